@@ -1,0 +1,135 @@
+"""Light sources: point, directional and spot (thesis ch. 2), Qt- and VTK-free."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Sequence
+
+import numpy as np
+
+__all__ = ["LIGHT_KINDS", "Light", "LightError"]
+
+LIGHT_KINDS = ("point", "directional", "spot")
+
+
+class LightError(ValueError):
+    """A light is declared with invalid values."""
+
+
+def _vec3(name: str, value: Sequence[float]) -> tuple[float, float, float]:
+    try:
+        t = tuple(float(c) for c in value)
+    except (TypeError, ValueError):
+        raise LightError(f"light {name} must be three numbers, got {value!r}") from None
+    if len(t) != 3 or not all(math.isfinite(c) for c in t):
+        raise LightError(f"light {name} must be three finite numbers, got {value!r}")
+    return t  # type: ignore[return-value]
+
+
+@dataclass(frozen=True)
+class Light:
+    """A light source, in world coordinates.
+
+    Parameters
+    ----------
+    kind : {"point", "directional", "spot"}
+    position : (x, y, z)
+        Position of a point or spot light.
+    direction : (x, y, z) or None
+        From the surface towards the light. For a directional light it is the
+        light's direction; for a spot light the spot shines along
+        ``-direction``. ``None`` (spot only) aims the spot at the scene centre.
+    color : (r, g, b)
+        Linear colour of the light (its diffuse colour ``Id``).
+    intensity : float
+        Multiplies the colour: ``Id = color * intensity``.
+    specular_color : (r, g, b) or None
+        The specular colour ``Is`` before intensity (``None``: same as ``color``).
+    cutoff : float
+        Spot cut-off half-angle in degrees, 0 to 90.
+    exponent : float
+        Spot angular fall-off: ``cos(angle)^exponent`` inside the cone.
+    attenuation : (constant, linear, quadratic)
+        Distance attenuation ``1 / (c + l d + q d^2)`` of point and spot
+        lights; ``(1, 0, 0)`` (the default) is none, as in the thesis.
+    """
+
+    kind: str = "directional"
+    position: tuple[float, float, float] = (3.0, 4.0, 5.0)
+    direction: tuple[float, float, float] | None = (0.4, 0.5, 0.75)
+    color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    intensity: float = 1.0
+    specular_color: tuple[float, float, float] | None = None
+    cutoff: float = 30.0
+    exponent: float = 1.0
+    attenuation: tuple[float, float, float] = field(default=(1.0, 0.0, 0.0))
+
+    def __post_init__(self) -> None:
+        if self.kind not in LIGHT_KINDS:
+            raise LightError(f"unknown light kind {self.kind!r} (expected point, directional or spot)")
+        object.__setattr__(self, "position", _vec3("position", self.position))
+        if self.direction is not None:
+            object.__setattr__(self, "direction", _vec3("direction", self.direction))
+        elif self.kind == "directional":
+            raise LightError("a directional light needs a direction")
+        object.__setattr__(self, "color", _vec3("colour", self.color))
+        if self.specular_color is not None:
+            object.__setattr__(self, "specular_color", _vec3("specular colour", self.specular_color))
+        if min(self.color) < 0 or (self.specular_color and min(self.specular_color) < 0):
+            raise LightError("light colours must not be negative")
+        if not (math.isfinite(self.intensity) and self.intensity >= 0):
+            raise LightError(f"light intensity must be a finite number >= 0, got {self.intensity!r}")
+        if not (0.0 <= self.cutoff <= 90.0):
+            raise LightError(f"spot cut-off must be between 0 and 90 degrees, got {self.cutoff!r}")
+        if not (math.isfinite(self.exponent) and self.exponent >= 0):
+            raise LightError(f"spot exponent must be >= 0, got {self.exponent!r}")
+        att = _vec3("attenuation", self.attenuation)
+        if min(att) < 0 or sum(att) <= 0:
+            raise LightError(f"attenuation must be non-negative and not all zero, got {self.attenuation!r}")
+        object.__setattr__(self, "attenuation", att)
+
+    # ------------------------------------------------------------------
+    @property
+    def attenuated(self) -> bool:
+        """Whether distance attenuation applies (not for directional lights)."""
+        return self.kind != "directional" and self.attenuation != (1.0, 0.0, 0.0)
+
+    @property
+    def positional(self) -> bool:
+        return self.kind in ("point", "spot")
+
+    @property
+    def diffuse_rgb(self) -> np.ndarray:
+        return np.asarray(self.color) * self.intensity
+
+    @property
+    def specular_rgb(self) -> np.ndarray:
+        return np.asarray(self.specular_color or self.color) * self.intensity
+
+    def unit_direction(self, centre: Sequence[float] = (0.0, 0.0, 0.0)) -> np.ndarray:
+        """The unit 'towards the light' direction (spot: from ``centre`` if unset).
+
+        A zero-length direction gives ``(0, 0, 1)``.
+        """
+        d = np.asarray(self.direction if self.direction is not None
+                       else np.asarray(self.position) - np.asarray(centre), dtype=float)
+        n = float(np.linalg.norm(d))
+        return d / n if n > 0 else np.array([0.0, 0.0, 1.0])
+
+    def with_(self, **changes) -> "Light":
+        """A copy with some fields changed."""
+        return replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        return {
+            "kind": self.kind,
+            "position": list(self.position),
+            "direction": None if self.direction is None else list(self.direction),
+            "color": list(self.color),
+            "intensity": self.intensity,
+            "specular_color": None if self.specular_color is None else list(self.specular_color),
+            "cutoff": self.cutoff,
+            "exponent": self.exponent,
+            "attenuation": list(self.attenuation),
+        }

@@ -1,0 +1,182 @@
+"""The lighting-model plugin base class.
+
+A lighting model is a class (one per model, built-in or third-party) that
+declares, as class attributes:
+
+``name``
+    Stable identifier used on the command line and in files (``oren-nayar``).
+``label``
+    Human-readable name.
+``terms``
+    The terms the class implements itself: ``("diffuse",)``,
+    ``("specular",)`` or both.
+``diffuse_model``
+    For a specular-only model, the model class that supplies its diffuse
+    term (the thesis's Phong, Blinn-Phong and Ward reuse :class:`Lambert`).
+    Its GLSL, NumPy code and parameters are reused, never copied.
+``params``
+    The parameter schema, a tuple of :class:`~vislight.models.schema.Param`.
+``glsl``
+    The GLSL snippet. It defines ``float vl_diffuse(vec3 n, vec3 l, vec3 v)``
+    and/or ``float vl_specular(vec3 n, vec3 l, vec3 v)`` for its terms. All
+    vectors are unit length, in view coordinates: ``n`` the surface normal,
+    ``l`` towards the light, ``v`` towards the viewer. Parameter ``x`` is
+    the uniform ``u_x`` (declared by vislight); a choice option ``form =
+    thesis`` is the constant ``FORM_THESIS``. The helpers of
+    :data:`vislight.models.glsl.PRELUDE` (``vl_pow``, ``VL_PI``...) are in scope.
+    Name private helper functions after the model to keep snippets composable.
+
+and implements the same formula in NumPy: ``diffuse(self, n, l, v, p)``
+and/or ``specular(self, n, l, v, p)`` with ``n, l, v`` float64 arrays of
+shape ``(..., 3)`` (unit vectors) and ``p`` a dict of parameter values,
+returning an array of shape ``(...)``.
+
+The shading equation shared by all models (the thesis's structure) is::
+
+    colour = tex_d * (ka * Ia + sum_i Id_i * kd * D) + tex_s * sum_i Is_i * ks * S
+
+with ``D = vl_diffuse`` and ``S = vl_specular``. Both terms are in the
+thesis's units: ``D`` of a Lambertian surface is ``max(n.l, 0)`` (no
+``1/pi``), i.e. ``D`` and ``S`` are ``pi * BRDF * cos(theta_l)``.
+
+Every class attribute is checked when the class is defined; a bad declaration
+raises :class:`~vislight.models.schema.SchemaError` naming the model.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Any, ClassVar, Mapping
+
+import numpy as np
+
+from .schema import Param, SchemaError, check_schema, resolve_values
+
+__all__ = ["LightingModel", "TERMS"]
+
+TERMS = ("diffuse", "specular")
+_NAME = re.compile(r"^[a-z][a-z0-9]*(-[a-z0-9]+)*$")
+_FUNC = {t: re.compile(rf"\bfloat\s+vl_{t}\s*\(\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*\)") for t in TERMS}
+_UNIFORM = re.compile(r"^\s*uniform\b", re.MULTILINE)
+
+
+class LightingModel:
+    """Base class of every lighting model; see the module docstring."""
+
+    name: ClassVar[str]
+    label: ClassVar[str] = ""
+    terms: ClassVar[tuple[str, ...]] = ()
+    diffuse_model: ClassVar[type["LightingModel"] | None] = None
+    params: ClassVar[tuple[Param, ...]] = ()
+    glsl: ClassVar[str] = ""
+    #: One-line summary of the formula, shown by ``vislight models``.
+    formula: ClassVar[str] = ""
+
+    def __init_subclass__(cls, abstract: bool = False, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if abstract:
+            return
+        name = cls.__dict__.get("name", None)
+        who = name if isinstance(name, str) else cls.__qualname__
+        if not isinstance(name, str) or not _NAME.match(name):
+            raise SchemaError(
+                f"model {who!r}: name must be lower-case words joined by '-' (got {name!r})"
+            )
+        if not cls.label:
+            cls.label = name
+        terms = tuple(cls.terms)
+        if not terms or any(t not in TERMS for t in terms) or len(set(terms)) != len(terms):
+            raise SchemaError(f"model {name!r}: terms must be a non-empty subset of {TERMS}, got {terms!r}")
+        cls.terms = terms
+        dm = cls.diffuse_model
+        if dm is not None:
+            if not (isinstance(dm, type) and issubclass(dm, LightingModel) and "diffuse" in dm.terms):
+                raise SchemaError(f"model {name!r}: diffuse_model must be a model class with a diffuse term")
+            if "diffuse" in terms:
+                raise SchemaError(f"model {name!r}: implements 'diffuse' itself and names a diffuse_model")
+        cls.params = check_schema(name, cls.params)
+        reused = dm.all_params() if dm is not None else ()
+        clash = {p.name for p in reused} & {p.name for p in cls.params}
+        if clash:
+            raise SchemaError(
+                f"model {name!r}: parameter {sorted(clash)[0]!r} is also declared by its diffuse model {dm.name!r}"
+            )
+        if not isinstance(cls.glsl, str) or not cls.glsl.strip():
+            raise SchemaError(f"model {name!r}: no GLSL snippet (class attribute 'glsl')")
+        if _UNIFORM.search(cls.glsl):
+            raise SchemaError(
+                f"model {name!r}: the GLSL snippet declares a uniform; declare parameters in 'params' instead"
+            )
+        for t in terms:
+            if not _FUNC[t].search(cls.glsl):
+                raise SchemaError(
+                    f"model {name!r}: the GLSL snippet must define 'float vl_{t}(vec3 n, vec3 l, vec3 v)'"
+                )
+            if getattr(cls, t) is getattr(LightingModel, t):
+                raise SchemaError(f"model {name!r}: no NumPy implementation of its {t} term (method '{t}')")
+
+    # ------------------------------------------------------------------
+    # Introspection
+    @classmethod
+    def all_params(cls) -> tuple[Param, ...]:
+        """Parameters of the whole model: the reused diffuse model's, then its own."""
+        reused = cls.diffuse_model.all_params() if cls.diffuse_model is not None else ()
+        return tuple(reused) + tuple(cls.params)
+
+    @classmethod
+    def supplied_terms(cls) -> tuple[str, ...]:
+        """Every term the model renders, reused ones included."""
+        out = list(cls.terms)
+        if cls.diffuse_model is not None:
+            out.insert(0, "diffuse")
+        return tuple(t for t in TERMS if t in out)
+
+    @classmethod
+    def glsl_parts(cls) -> list[tuple[str, str]]:
+        """``(owner name, snippet)`` in composition order (reused diffuse first)."""
+        parts = cls.diffuse_model.glsl_parts() if cls.diffuse_model is not None else []
+        return parts + [(cls.name, cls.glsl)]
+
+    @classmethod
+    def resolve(cls, values: Mapping[str, Any] | None = None) -> dict[str, Any]:
+        """All parameter values: defaults overlaid with ``values``, validated."""
+        return resolve_values(cls.all_params(), values, owner=cls.name)
+
+    @classmethod
+    def describe(cls) -> dict:
+        """A JSON-ready description (``vislight models --json``)."""
+        return {
+            "name": cls.name,
+            "label": cls.label,
+            "terms": list(cls.supplied_terms()),
+            "diffuse_from": cls.diffuse_model.name if cls.diffuse_model else (cls.name if "diffuse" in cls.terms else None),
+            "formula": cls.formula,
+            "params": [p.to_dict() for p in cls.all_params()],
+        }
+
+    # ------------------------------------------------------------------
+    # NumPy reference
+    def diffuse(self, n: np.ndarray, l: np.ndarray, v: np.ndarray, p: Mapping[str, Any]) -> np.ndarray:
+        """Diffuse term ``D`` (override for models whose terms include 'diffuse')."""
+        raise NotImplementedError
+
+    def specular(self, n: np.ndarray, l: np.ndarray, v: np.ndarray, p: Mapping[str, Any]) -> np.ndarray:
+        """Specular term ``S`` (override for models whose terms include 'specular')."""
+        raise NotImplementedError
+
+    @classmethod
+    def evaluate(
+        cls, n, l, v, values: Mapping[str, Any] | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(D, S)`` of the whole model in float64, zeros for a missing term."""
+        n, l, v = (np.asarray(a, dtype=np.float64) for a in (n, l, v))
+        shape = np.broadcast_shapes(n.shape, l.shape, v.shape)[:-1]
+        p = cls.resolve(values)
+        if "diffuse" in cls.terms:
+            d = cls().diffuse(n, l, v, p)
+        elif cls.diffuse_model is not None:
+            d = cls.diffuse_model().diffuse(n, l, v, p)
+        else:
+            d = np.zeros(shape)
+        s = cls().specular(n, l, v, p) if "specular" in cls.terms else np.zeros(shape)
+        return np.broadcast_to(d, shape).astype(np.float64), np.broadcast_to(s, shape).astype(np.float64)

@@ -1,0 +1,69 @@
+"""The Oren-Nayar rough diffuse model."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .base import LightingModel
+from .glsl import dot
+from .schema import FloatParam
+
+
+class OrenNayar(LightingModel):
+    """Oren-Nayar (1994), qualitative model: rough matte surfaces (clay, plaster, the Moon).
+
+    ``D = max(n.l, 0) * (A + B * max(0, cos(phi_v - phi_l)) * sin(alpha) * tan(beta))``
+
+    with ``A = 1 - 0.5 s^2 / (s^2 + 0.33)``, ``B = 0.45 s^2 / (s^2 + 0.09)``,
+    ``s = sigma`` (roughness, the standard deviation of facet slope angles in
+    radians, 0 to pi/2), ``alpha = max(theta_l, theta_v)``,
+    ``beta = min(theta_l, theta_v)``. ``sigma = 0`` is Lambert.
+
+    Evaluated without ``acos``, ``tan`` or normalising tangent vectors: with
+    ``cl = n.l``, ``cv = n.v`` (both clamped to [0, 1]),
+    ``cos(phi_v - phi_l) sin(alpha) sin(beta) = v.l - cl cv`` and
+    ``cos(beta) = max(cl, cv)``, so the bracket is
+    ``A + B * max(0, v.l - cl cv) / max(cl, cv)`` -- the same value, defined
+    also where the azimuth is not (``v = n`` or ``l = n``).
+
+    Thesis eqs. 2.10-2.12 print ``s^2 - 0.33``, ``0.99`` and ``alpha = min``;
+    all three are typos, the listing (and the paper) are right. The listing's
+    roughness ``10.0`` lies outside [0, pi/2]; the default here is the
+    nearest valid value, ``pi/2``, which gives almost the same A and B.
+
+    References
+    ----------
+    M. Oren, S. K. Nayar, "Generalization of Lambert's reflectance model",
+    SIGGRAPH 1994.
+    """
+
+    name = "oren-nayar"
+    label = "Oren-Nayar"
+    terms = ("diffuse",)
+    formula = "D = max(n.l,0) * (A + B max(0, cos(phi_v-phi_l)) sin(alpha) tan(beta))"
+    params = (
+        FloatParam("sigma", math.pi / 2, 0.0, math.pi / 2, 0.01, unit="rad",
+                   description="roughness: standard deviation of the facet slope angle"),
+    )
+    glsl = """\
+float vl_diffuse(vec3 n, vec3 l, vec3 v) {
+  float s2 = u_sigma * u_sigma;
+  float A = 1.0 - 0.5 * s2 / (s2 + 0.33);
+  float B = 0.45 * s2 / (s2 + 0.09);
+  float cl = clamp(dot(n, l), 0.0, 1.0);
+  float cv = clamp(dot(n, v), 0.0, 1.0);
+  float g = max(0.0, dot(v, l) - cl * cv) / max(max(cl, cv), 1e-6);
+  return cl * (A + B * g);
+}
+"""
+
+    def diffuse(self, n, l, v, p):
+        s2 = p["sigma"] ** 2
+        a = 1.0 - 0.5 * s2 / (s2 + 0.33)
+        b = 0.45 * s2 / (s2 + 0.09)
+        cl = np.clip(dot(n, l), 0.0, 1.0)
+        cv = np.clip(dot(n, v), 0.0, 1.0)
+        g = np.maximum(0.0, dot(v, l) - cl * cv) / np.maximum(np.maximum(cl, cv), 1e-6)
+        return cl * (a + b * g)

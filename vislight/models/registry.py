@@ -1,0 +1,175 @@
+"""The model registry: built-in and third-party models, one mechanism.
+
+Every model, built-in or not, comes in through the entry-point group
+``vislight.models``. A third-party package needs nothing but an entry in its
+own ``pyproject.toml``::
+
+    [project.entry-points."vislight.models"]
+    toon = "vislight_toon:Toon"
+
+An entry point may name a model class or a list/tuple of model classes.
+:func:`register` adds a model at run time. A plugin that fails to import or
+declares a bad schema is recorded in :attr:`Registry.errors` with its name and
+the reason; every other model keeps working.
+"""
+
+from __future__ import annotations
+
+import traceback
+from dataclasses import dataclass
+from importlib import metadata
+from typing import Iterator
+
+from .base import LightingModel
+
+__all__ = [
+    "ENTRY_POINT_GROUP",
+    "PluginError",
+    "DuplicateModelError",
+    "UnknownModelError",
+    "Registry",
+    "default_registry",
+    "register",
+    "get_model",
+]
+
+ENTRY_POINT_GROUP = "vislight.models"
+
+
+@dataclass(frozen=True)
+class PluginError:
+    """A model plugin that could not be used, and why."""
+
+    name: str
+    source: str
+    reason: str
+
+    def __str__(self) -> str:
+        return f"model plugin {self.name!r} ({self.source}): {self.reason}"
+
+
+class DuplicateModelError(ValueError):
+    """Two models claim the same name."""
+
+
+class UnknownModelError(KeyError):
+    """No model of that name is registered."""
+
+    def __str__(self) -> str:  # KeyError quotes its argument otherwise
+        return str(self.args[0])
+
+
+def _describe_exception(exc: BaseException) -> str:
+    last = traceback.extract_tb(exc.__traceback__)[-1:] if exc.__traceback__ else []
+    where = f" (at {last[0].filename}:{last[0].lineno})" if last else ""
+    return f"{type(exc).__name__}: {exc}{where}"
+
+
+class Registry:
+    """Lighting models by name, with the source each came from."""
+
+    def __init__(self) -> None:
+        self._models: dict[str, type[LightingModel]] = {}
+        self._sources: dict[str, str] = {}
+        self.errors: list[PluginError] = []
+
+    # ------------------------------------------------------------------
+    def load_entry_points(self, group: str = ENTRY_POINT_GROUP) -> "Registry":
+        """Load every model of the entry-point ``group``; failures go to :attr:`errors`."""
+        # Built-ins first (in their declared order) so that a third party
+        # cannot shadow them; then the others by distribution, in file order.
+        eps = list(metadata.entry_points(group=group))
+        eps.sort(key=lambda e: (0, "") if e.value.startswith("vislight.") else (1, e.dist.name if e.dist else ""))
+        seen: set[tuple[str, str]] = set()
+        for ep in eps:
+            key = (ep.name, ep.value)
+            if key in seen:  # the same distribution visible twice on sys.path
+                continue
+            seen.add(key)
+            dist = f"{ep.dist.name} {ep.dist.version}" if ep.dist else "unknown distribution"
+            source = f"entry point {ep.name} = {ep.value} in {dist}"
+            try:
+                obj = ep.load()
+            except Exception as exc:  # noqa: BLE001 - a plugin may raise anything
+                self.errors.append(PluginError(ep.name, source, _describe_exception(exc)))
+                continue
+            models = obj if isinstance(obj, (list, tuple)) else [obj]
+            for m in models:
+                if not (isinstance(m, type) and issubclass(m, LightingModel)):
+                    self.errors.append(PluginError(ep.name, source, f"{m!r} is not a LightingModel subclass"))
+                    continue
+                try:
+                    self.register(m, source)
+                except DuplicateModelError as exc:
+                    self.errors.append(PluginError(m.name, source, str(exc)))
+        return self
+
+    def register(self, model: type[LightingModel], source: str | None = None) -> type[LightingModel]:
+        """Add ``model``; usable as a class decorator. A taken name raises
+        :class:`DuplicateModelError` naming both sources."""
+        if not (isinstance(model, type) and issubclass(model, LightingModel)):
+            raise TypeError(f"{model!r} is not a LightingModel subclass")
+        source = source or f"register() of {model.__module__}.{model.__qualname__}"
+        old = self._models.get(model.name)
+        if old is not None and old is not model:
+            raise DuplicateModelError(
+                f"model name {model.name!r} is taken: {self._sources[model.name]} and {source}"
+            )
+        self._models[model.name] = model
+        self._sources[model.name] = source
+        return model
+
+    def unregister(self, name: str) -> None:
+        self._models.pop(name, None)
+        self._sources.pop(name, None)
+
+    # ------------------------------------------------------------------
+    def get(self, name: str) -> type[LightingModel]:
+        try:
+            return self._models[name]
+        except KeyError:
+            broken = [e for e in self.errors if e.name == name]
+            if broken:
+                raise UnknownModelError(f"model {name!r} is not available: {broken[0]}") from None
+            raise UnknownModelError(
+                f"unknown model {name!r} (available: {', '.join(self.names())})"
+            ) from None
+
+    def source(self, name: str) -> str:
+        return self._sources[name]
+
+    def names(self) -> list[str]:
+        return list(self._models)
+
+    def models(self) -> list[type[LightingModel]]:
+        return list(self._models.values())
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._models
+
+    def __iter__(self) -> Iterator[type[LightingModel]]:
+        return iter(list(self._models.values()))
+
+    def __len__(self) -> int:
+        return len(self._models)
+
+
+_default: Registry | None = None
+
+
+def default_registry() -> Registry:
+    """The process-wide registry, loaded from entry points on first use."""
+    global _default
+    if _default is None:
+        _default = Registry().load_entry_points()
+    return _default
+
+
+def register(model: type[LightingModel], source: str | None = None) -> type[LightingModel]:
+    """Register ``model`` in the default registry (also a class decorator)."""
+    return default_registry().register(model, source)
+
+
+def get_model(name: str) -> type[LightingModel]:
+    """The registered model called ``name``."""
+    return default_registry().get(name)

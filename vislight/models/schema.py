@@ -1,0 +1,368 @@
+"""Typed, immutable parameter declarations for lighting models.
+
+A model declares its parameters as a tuple of :class:`Param`. The same
+declaration is the single source of truth for
+
+* the GLSL uniform each parameter becomes (``u_<name>``, declared and
+  uploaded by vislight; a snippet never declares its own uniforms),
+* validation of values coming from the command line, files or the UI,
+* the parameter panel of the desktop app (range, step, unit, tooltip).
+
+Declarations are checked when the model class is defined; the error names the
+model and the parameter (see :func:`check_schema`).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from typing import Any, Iterable, Mapping, Sequence
+
+__all__ = [
+    "PARAM_TYPES",
+    "Param",
+    "FloatParam",
+    "IntParam",
+    "BoolParam",
+    "ColorParam",
+    "ChoiceParam",
+    "SchemaError",
+    "ParamValueError",
+    "check_schema",
+    "resolve_values",
+    "parse_value",
+    "uniform_name",
+    "glsl_uniform_declarations",
+    "glsl_choice_constants",
+]
+
+#: Parameter types and the GLSL type of the uniform each becomes.
+PARAM_TYPES = {
+    "float": "float",
+    "int": "int",
+    "bool": "int",
+    "color": "vec3",
+    "choice": "int",
+}
+
+_IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+# GLSL keywords and built-in names that cannot be used as identifiers.
+_GLSL_RESERVED = frozenset(
+    """attribute const uniform varying layout centroid flat smooth noperspective
+    break continue do for while switch case default if else in out inout float
+    int void bool true false invariant discard return mat2 mat3 mat4 mat2x2 mat2x3
+    mat2x4 mat3x2 mat3x3 mat3x4 mat4x2 mat4x3 mat4x4 vec2 vec3 vec4 ivec2 ivec3
+    ivec4 bvec2 bvec3 bvec4 uint uvec2 uvec3 uvec4 lowp mediump highp precision
+    sampler1D sampler2D sampler3D samplerCube struct common partition active asm
+    class union enum typedef template this packed goto inline noinline volatile
+    public static extern external interface long short double half fixed unsigned
+    superp input output hvec2 hvec3 hvec4 dvec2 dvec3 dvec4 fvec2 fvec3 fvec4
+    sampler2DRect filter image sizeof cast namespace using""".split()
+)
+
+
+class SchemaError(TypeError):
+    """A parameter declaration is invalid (raised when a model class is defined)."""
+
+
+class ParamValueError(ValueError):
+    """A parameter value is of the wrong type, out of range or unknown."""
+
+
+def _is_identifier(name: str) -> bool:
+    return (
+        isinstance(name, str)
+        and bool(_IDENT.match(name))
+        and name not in _GLSL_RESERVED
+        and not name.startswith("gl_")
+        and "__" not in name
+    )
+
+
+@dataclass(frozen=True)
+class Param:
+    """One parameter of a lighting model (or of the shared material).
+
+    Parameters
+    ----------
+    name : str
+        GLSL identifier; the uniform is ``u_<name>``.
+    type : str
+        One of ``float``, ``int``, ``bool``, ``color``, ``choice``.
+    default : Any
+        Default value: a number, a bool, an ``(r, g, b)`` tuple or a choice name.
+    min, max : float, optional
+        Inclusive range for ``float`` and ``int`` (and per channel for ``color``).
+    step : float, optional
+        Slider step for the UI.
+    unit : str
+        Unit shown next to the value (``"rad"``, ``""``...).
+    description : str
+        One line, shown as a tooltip and by ``vislight models``.
+    choices : tuple of str
+        Allowed values of a ``choice`` parameter; each must be an identifier.
+        In GLSL each becomes a constant ``<NAME>_<CHOICE>`` (upper case).
+    log : bool
+        Hint for the UI: map the slider logarithmically (wide ranges).
+    """
+
+    name: str
+    type: str
+    default: Any
+    min: float | None = None
+    max: float | None = None
+    step: float | None = None
+    unit: str = ""
+    description: str = ""
+    choices: tuple[str, ...] = ()
+    log: bool = False
+
+    # ------------------------------------------------------------------
+    @property
+    def glsl_type(self) -> str:
+        return PARAM_TYPES[self.type]
+
+    @property
+    def uniform(self) -> str:
+        return uniform_name(self.name)
+
+    def problems(self) -> list[str]:
+        """Everything wrong with this declaration (empty when valid)."""
+        out: list[str] = []
+        if not _is_identifier(self.name):
+            out.append(f"name {self.name!r} is not a valid GLSL identifier")
+        if self.type not in PARAM_TYPES:
+            out.append(
+                f"unknown type {self.type!r} (expected one of {', '.join(PARAM_TYPES)})"
+            )
+            return out
+        try:
+            value = _coerce(self, self.default)
+        except ParamValueError as exc:
+            out.append(f"default {self.default!r}: {exc}")
+            return out
+        if self.type in ("float", "int", "color"):
+            lo, hi = self._range()
+            if lo is not None and hi is not None and lo > hi:
+                out.append(f"min {lo} is greater than max {hi}")
+            for comp in value if self.type == "color" else (value,):
+                if lo is not None and comp < lo or hi is not None and comp > hi:
+                    out.append(f"default {self.default!r} is outside [{lo}, {hi}]")
+                    break
+        if self.type in ("float", "int") and (self.min is None or self.max is None):
+            out.append("a numeric parameter needs both min and max")
+        if self.type == "choice":
+            if not self.choices:
+                out.append("a choice parameter needs choices")
+            for c in self.choices:
+                if not _is_identifier(c):
+                    out.append(f"choice {c!r} is not a valid identifier")
+            if len(set(self.choices)) != len(self.choices):
+                out.append("choices are not unique")
+        if self.step is not None and not (self.step > 0):
+            out.append(f"step {self.step!r} must be positive")
+        if self.log and (self.type != "float" or (self.min is not None and self.min <= 0)):
+            out.append("log sliders need a float parameter with min > 0")
+        return out
+
+    def _range(self) -> tuple[float | None, float | None]:
+        if self.type == "color":
+            return (0.0 if self.min is None else self.min, self.max)
+        return self.min, self.max
+
+    def coerce(self, value: Any) -> Any:
+        """Validate and convert ``value``; raises :class:`ParamValueError`."""
+        v = _coerce(self, value)
+        lo, hi = self._range()
+        comps = v if self.type == "color" else (v,) if self.type in ("float", "int") else ()
+        for c in comps:
+            if lo is not None and c < lo:
+                raise ParamValueError(f"{self.name}={_fmt(value)} is below its minimum {lo:g}")
+            if hi is not None and c > hi:
+                raise ParamValueError(f"{self.name}={_fmt(value)} is above its maximum {hi:g}")
+        return v
+
+    def glsl_value(self, value: Any) -> Any:
+        """The uniform value for a (coerced) parameter value."""
+        if self.type == "choice":
+            return self.choices.index(value)
+        if self.type == "bool":
+            return int(bool(value))
+        return value
+
+    def to_dict(self) -> dict:
+        d = {
+            "name": self.name,
+            "type": self.type,
+            "default": list(self.default) if self.type == "color" else self.default,
+            "min": self.min,
+            "max": self.max,
+            "step": self.step,
+            "unit": self.unit,
+            "description": self.description,
+        }
+        if self.type == "choice":
+            d["choices"] = list(self.choices)
+        if self.log:
+            d["log"] = True
+        return d
+
+
+def _fmt(value: Any) -> str:
+    if isinstance(value, (tuple, list)):
+        return ",".join(f"{c:g}" if isinstance(c, (int, float)) else str(c) for c in value)
+    return str(value)
+
+
+def _coerce(p: Param, value: Any) -> Any:
+    t = p.type
+    if t == "float":
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ParamValueError(f"{p.name}: expected a number, got {value!r}")
+        v = float(value)
+        if not math.isfinite(v):
+            raise ParamValueError(f"{p.name}: {value!r} is not a finite number")
+        return v
+    if t == "int":
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or int(value) != value:
+            raise ParamValueError(f"{p.name}: expected an integer, got {value!r}")
+        return int(value)
+    if t == "bool":
+        if not isinstance(value, (bool, int)) or value not in (0, 1):
+            raise ParamValueError(f"{p.name}: expected true or false, got {value!r}")
+        return bool(value)
+    if t == "color":
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            value = (value, value, value)
+        if not isinstance(value, (tuple, list)) or len(value) != 3:
+            raise ParamValueError(f"{p.name}: expected a grey value or R,G,B, got {value!r}")
+        out = []
+        for c in value:
+            if isinstance(c, bool) or not isinstance(c, (int, float)) or not math.isfinite(c):
+                raise ParamValueError(f"{p.name}: colour component {c!r} is not a finite number")
+            out.append(float(c))
+        return tuple(out)
+    if t == "choice":
+        if value not in p.choices:
+            raise ParamValueError(
+                f"{p.name}: {value!r} is not one of {', '.join(p.choices)}"
+            )
+        return value
+    raise ParamValueError(f"{p.name}: unknown type {t!r}")
+
+
+def FloatParam(name, default, min, max, step=None, unit="", description="", log=False) -> Param:
+    """A ``float`` parameter."""
+    return Param(name, "float", default, min, max, step, unit, description, log=log)
+
+
+def IntParam(name, default, min, max, step=1, unit="", description="") -> Param:
+    """An ``int`` parameter."""
+    return Param(name, "int", default, min, max, step, unit, description)
+
+
+def BoolParam(name, default, description="") -> Param:
+    """A ``bool`` parameter (an ``int`` uniform, 0 or 1)."""
+    return Param(name, "bool", default, description=description)
+
+
+def ColorParam(name, default, description="", max=None, step=0.01) -> Param:
+    """A linear RGB ``color`` parameter (a ``vec3`` uniform), channels >= 0."""
+    if isinstance(default, (int, float)) and not isinstance(default, bool):
+        default = (float(default),) * 3
+    elif isinstance(default, list):
+        default = tuple(default)
+    return Param(name, "color", default, 0.0, max, step, "", description)
+
+
+def ChoiceParam(name, default, choices: Sequence[str], description="") -> Param:
+    """A ``choice`` parameter (an ``int`` uniform: the index into ``choices``)."""
+    return Param(name, "choice", default, choices=tuple(choices), description=description)
+
+
+def uniform_name(param_name: str) -> str:
+    """The GLSL uniform holding parameter ``param_name``."""
+    return f"u_{param_name}"
+
+
+def check_schema(owner: str, params: Iterable[Param]) -> tuple[Param, ...]:
+    """Validate a whole schema; raise :class:`SchemaError` naming ``owner``."""
+    params = tuple(params)
+    seen: set[str] = set()
+    for p in params:
+        if not isinstance(p, Param):
+            raise SchemaError(f"model {owner!r}: parameter {p!r} is not a vislight Param")
+        probs = p.problems()
+        if probs:
+            raise SchemaError(f"model {owner!r}: parameter {p.name!r}: {'; '.join(probs)}")
+        if p.name in seen:
+            raise SchemaError(f"model {owner!r}: parameter {p.name!r} is declared twice")
+        seen.add(p.name)
+    return params
+
+
+def resolve_values(
+    params: Sequence[Param], values: Mapping[str, Any] | None, owner: str = ""
+) -> dict[str, Any]:
+    """Defaults overlaid with ``values``, every value validated.
+
+    Raises :class:`ParamValueError` for an unknown name or a bad value.
+    """
+    by_name = {p.name: p for p in params}
+    out = {p.name: p.coerce(p.default) for p in params}
+    for key, value in (values or {}).items():
+        if key not in by_name:
+            known = ", ".join(by_name) or "none"
+            where = f" of {owner!r}" if owner else ""
+            raise ParamValueError(f"unknown parameter {key!r}{where} (parameters: {known})")
+        out[key] = by_name[key].coerce(value)
+    return out
+
+
+def parse_value(p: Param, text: str) -> Any:
+    """Parse a command-line value (``0.5``, ``1,0,0``, ``true``, ``thesis``)."""
+    text = text.strip()
+    try:
+        if p.type == "float":
+            return float(text)
+        if p.type == "int":
+            f = float(text)
+            return int(f) if f.is_integer() else f
+        if p.type == "bool":
+            low = text.lower()
+            if low in ("1", "true", "yes", "on"):
+                return True
+            if low in ("0", "false", "no", "off"):
+                return False
+            raise ParamValueError(f"{p.name}: expected true or false, got {text!r}")
+        if p.type == "color":
+            parts = [float(s) for s in text.split(",")]
+            if len(parts) == 1:
+                return parts[0]
+            if len(parts) == 3:
+                return tuple(parts)
+            raise ParamValueError(f"{p.name}: expected a grey value or R,G,B, got {text!r}")
+        if p.type == "choice":
+            return text
+    except ValueError as exc:
+        if isinstance(exc, ParamValueError):
+            raise
+        raise ParamValueError(f"{p.name}: cannot read {text!r} as {p.type}") from None
+    raise ParamValueError(f"{p.name}: unknown type {p.type!r}")
+
+
+def glsl_choice_constants(params: Iterable[Param]) -> str:
+    """``#define`` lines for every choice option: ``FORM_THESIS`` -> its index."""
+    lines = []
+    for p in params:
+        if p.type == "choice":
+            for i, c in enumerate(p.choices):
+                lines.append(f"#define {p.name.upper()}_{c.upper()} {i}")
+    return "\n".join(lines)
+
+
+def glsl_uniform_declarations(params: Iterable[Param]) -> str:
+    """The uniform declarations a schema generates (``uniform float u_sigma;``)."""
+    return "\n".join(f"uniform {p.glsl_type} {p.uniform};" for p in params)
+

@@ -1,0 +1,1 @@
+"""Qt user interface (the desktop app). All Qt code of vislight lives here."""
