@@ -11,6 +11,8 @@ import numpy as np
 __all__ = ["LIGHT_KINDS", "Light", "LightError"]
 
 LIGHT_KINDS = ("point", "directional", "spot")
+#: Direction (from the scene centre) of an automatically placed light.
+AUTO_POSITION = np.array([0.5, 0.6, 0.9])
 
 
 class LightError(ValueError):
@@ -34,8 +36,10 @@ class Light:
     Parameters
     ----------
     kind : {"point", "directional", "spot"}
-    position : (x, y, z)
-        Position of a point or spot light.
+    position : (x, y, z) or None
+        Position of a point or spot light. ``None`` places it automatically,
+        above, right of and in front of the scene at three times its radius
+        (:meth:`resolved`).
     direction : (x, y, z) or None
         From the surface towards the light. For a directional light it is the
         light's direction; for a spot light the spot shines along
@@ -56,7 +60,7 @@ class Light:
     """
 
     kind: str = "directional"
-    position: tuple[float, float, float] = (3.0, 4.0, 5.0)
+    position: tuple[float, float, float] | None = None
     direction: tuple[float, float, float] | None = (0.4, 0.5, 0.75)
     color: tuple[float, float, float] = (1.0, 1.0, 1.0)
     intensity: float = 1.0
@@ -68,7 +72,8 @@ class Light:
     def __post_init__(self) -> None:
         if self.kind not in LIGHT_KINDS:
             raise LightError(f"unknown light kind {self.kind!r} (expected point, directional or spot)")
-        object.__setattr__(self, "position", _vec3("position", self.position))
+        if self.position is not None:
+            object.__setattr__(self, "position", _vec3("position", self.position))
         if self.direction is not None:
             object.__setattr__(self, "direction", _vec3("direction", self.direction))
         elif self.kind == "directional":
@@ -107,15 +112,22 @@ class Light:
     def specular_rgb(self) -> np.ndarray:
         return np.asarray(self.specular_color or self.color) * self.intensity
 
-    def unit_direction(self, centre: Sequence[float] = (0.0, 0.0, 0.0)) -> np.ndarray:
-        """The unit 'towards the light' direction (spot: from ``centre`` if unset).
+    def resolved(self, centre: Sequence[float] = (0.0, 0.0, 0.0), radius: float = 1.0) -> "Light":
+        """This light with an automatic position and spot direction filled in."""
+        light = self
+        if light.position is None:
+            offset = AUTO_POSITION / np.linalg.norm(AUTO_POSITION) * 3.0 * radius
+            light = replace(light, position=tuple(float(c) for c in np.asarray(centre) + offset))
+        if light.direction is None:
+            d = np.asarray(light.position) - np.asarray(centre, dtype=float)
+            light = replace(light, direction=tuple(float(c) for c in d))
+        return light
 
-        A zero-length direction gives ``(0, 0, 1)``.
-        """
-        d = np.asarray(self.direction if self.direction is not None
-                       else np.asarray(self.position) - np.asarray(centre), dtype=float)
+    def unit_direction(self) -> np.ndarray:
+        """The unit 'towards the light' direction; a zero-length one gives ``(0, 0, 1)``."""
+        d = np.asarray(self.direction if self.direction is not None else (0.0, 0.0, 1.0), dtype=float)
         n = float(np.linalg.norm(d))
-        return d / n if n > 0 else np.array([0.0, 0.0, 1.0])
+        return d / n if n > 0 and np.isfinite(n) else np.array([0.0, 0.0, 1.0])
 
     def with_(self, **changes) -> "Light":
         """A copy with some fields changed."""
@@ -124,7 +136,7 @@ class Light:
     def to_dict(self) -> dict:
         return {
             "kind": self.kind,
-            "position": list(self.position),
+            "position": None if self.position is None else list(self.position),
             "direction": None if self.direction is None else list(self.direction),
             "color": list(self.color),
             "intensity": self.intensity,

@@ -223,11 +223,15 @@ def load_mesh(path: str | os.PathLike) -> MeshData:
     p = Path(path)
     if not p.is_file():
         raise MeshError(f"cannot read mesh {str(p)!r}: no such file")
+    if p.stat().st_size == 0:
+        raise MeshError(f"cannot read mesh {p.name!r}: the file is empty")
     try:
         scene = trimesh.load(p, force="scene", process=False)
     except Exception as exc:  # noqa: BLE001 - trimesh raises many kinds
-        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise MeshError(f"cannot read mesh {p.name!r}: {msg}") from None
+        text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+        if isinstance(exc, (KeyError, IndexError, TypeError)) or len(text) < 8:
+            text = f"malformed {p.suffix.lstrip('.').upper() or 'mesh'} file ({type(exc).__name__}: {text})"
+        raise MeshError(f"cannot read mesh {p.name!r}: {text}") from None
     pts_all, faces_all, nrm_all, uv_all = [], [], [], []
     offset = 0
     for node in scene.graph.nodes_geometry:

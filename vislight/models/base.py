@@ -71,6 +71,8 @@ class LightingModel:
     glsl: ClassVar[str] = ""
     #: One-line summary of the formula, shown by ``vislight models``.
     formula: ClassVar[str] = ""
+    #: Sort key for listings (the built-ins use 10-70, the thesis order).
+    order: ClassVar[int] = 1000
 
     def __init_subclass__(cls, abstract: bool = False, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)

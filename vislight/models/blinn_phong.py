@@ -25,6 +25,7 @@ class BlinnPhong(LightingModel):
 
     name = "blinn-phong"
     label = "Blinn-Phong"
+    order = 60
     terms = ("specular",)
     diffuse_model = Lambert
     formula = "S = max(n.h, 0)^shininess if n.l > 0 else 0"

@@ -23,6 +23,7 @@ class Lambert(LightingModel):
 
     name = "lambert"
     label = "Lambert"
+    order = 10
     terms = ("diffuse",)
     formula = "D = max(n.l, 0)"
     glsl = """\

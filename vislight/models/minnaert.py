@@ -39,6 +39,7 @@ class Minnaert(LightingModel):
 
     name = "minnaert"
     label = "Minnaert"
+    order = 40
     terms = ("diffuse",)
     formula = "law: D = max(n.l,0)^k (n.v)^(k-1); thesis: max(n.l,0)^(1+k) (1-n.v)^(1-k)"
     params = (

@@ -41,6 +41,7 @@ class OrenNayar(LightingModel):
 
     name = "oren-nayar"
     label = "Oren-Nayar"
+    order = 30
     terms = ("diffuse",)
     formula = "D = max(n.l,0) * (A + B max(0, cos(phi_v-phi_l)) sin(alpha) tan(beta))"
     params = (

@@ -32,6 +32,7 @@ class Phong(LightingModel):
 
     name = "phong"
     label = "Phong"
+    order = 50
     terms = ("specular",)
     diffuse_model = Lambert
     formula = "S = max(v.r, 0)^shininess if n.l > 0 else 0"

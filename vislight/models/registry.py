@@ -139,16 +139,18 @@ class Registry:
         return self._sources[name]
 
     def names(self) -> list[str]:
-        return list(self._models)
+        """Model names, in listing order (``order``, then name)."""
+        return [m.name for m in self.models()]
 
     def models(self) -> list[type[LightingModel]]:
-        return list(self._models.values())
+        """Model classes, in listing order (``order``, then name)."""
+        return sorted(self._models.values(), key=lambda m: (m.order, m.name))
 
     def __contains__(self, name: object) -> bool:
         return name in self._models
 
     def __iter__(self) -> Iterator[type[LightingModel]]:
-        return iter(list(self._models.values()))
+        return iter(self.models())
 
     def __len__(self) -> int:
         return len(self._models)

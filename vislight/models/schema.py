@@ -212,6 +212,8 @@ class Param:
 def _fmt(value: Any) -> str:
     if isinstance(value, (tuple, list)):
         return ",".join(f"{c:g}" if isinstance(c, (int, float)) else str(c) for c in value)
+    if isinstance(value, float):
+        return f"{value:g}"
     return str(value)
 
 

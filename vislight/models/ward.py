@@ -40,6 +40,7 @@ class Ward(LightingModel):
 
     name = "ward"
     label = "Ward (isotropic)"
+    order = 70
     terms = ("specular",)
     diffuse_model = Lambert
     formula = "thesis: S = exp(-tan^2(theta_h)/alpha^2); normalized: x sqrt(n.l/n.v)/(4 alpha^2)"

@@ -26,6 +26,7 @@ class WrapAround(LightingModel):
 
     name = "wrap"
     label = "Wrap-around"
+    order = 20
     terms = ("diffuse",)
     formula = "D = max(n.l + wrap, 0) / (1 + wrap)"
     params = (

@@ -1,0 +1,162 @@
+"""The GPU image equals the NumPy reference, for every built-in model.
+
+Unit sphere, orthographic front view, float framebuffer read back; every
+pixel away from the silhouette is compared with the reference evaluated at
+the analytic sphere normal.
+
+The GPU shades interpolated vertex normals, which differ from the analytic
+ones by ~1e-4. Two narrow bands amplify that difference and are left out:
+the silhouette (``n.v`` -> 0) and the terminator (``|n.l| < 0.02``), where
+several formulas jump (the ``n.l > 0`` cut-off of the specular models) or have
+an unbounded slope (Minnaert's ``(n.l)^k``, k < 1). The hard-case suite tests
+those regions with exact inputs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import sphere_pixels
+from vislight.evaluate import shade
+from vislight.lights import Light
+from vislight.models import default_registry
+from vislight.scene import Scene
+
+TOL = 0.01
+TERMINATOR_BAND = 0.02
+
+# Defaults plus at least two other settings per model (parameters, material, light).
+CASES = {
+    "lambert": [{}, {"material": {"kd": (0.9, 0.3, 0.1)}, "ambient": 0.25},
+                {"light": (-0.7, 0.2, 0.3), "intensity": 1.7}],
+    "wrap": [{}, {"params": {"wrap": 0.0}}, {"params": {"wrap": 1.0}, "light": (-0.8, 0.1, 0.2)}],
+    "oren-nayar": [{}, {"params": {"sigma": 0.0}}, {"params": {"sigma": 0.4}, "light": (-0.5, 0.3, 0.6)}],
+    "minnaert": [{}, {"params": {"k": 0.5}}, {"params": {"k": 1.6}},
+                 {"params": {"k": 0.5, "form": "thesis"}}],
+    "phong": [{}, {"params": {"shininess": 5.0}}, {"params": {"shininess": 200.0}, "material": {"ks": 1.0}}],
+    "blinn-phong": [{}, {"params": {"shininess": 1.0}}, {"params": {"shininess": 500.0}}],
+    "ward": [{}, {"params": {"alpha": 0.5}}, {"params": {"alpha": 0.3, "form": "normalized"}}],
+}
+
+
+def test_every_builtin_model_has_cases():
+    builtins = [m.name for m in default_registry() if m.__module__.startswith("vislight.")]
+    assert sorted(builtins) == sorted(CASES)
+
+
+def _case_id(val):
+    return ",".join(f"{k}={v}" for k, v in val.items()) or "defaults"
+
+
+@pytest.mark.parametrize(
+    "model_name,case",
+    [(m, c) for m, cases in CASES.items() for c in cases],
+    ids=[f"{m}-{_case_id(c)}" for m, cases in CASES.items() for c in cases],
+)
+def test_gpu_matches_numpy(renderer, model_name, case):
+    model = default_registry().get(model_name)
+    light = Light("directional", direction=case.get("light", (0.3, 0.4, 0.87)),
+                  intensity=case.get("intensity", 1.0), color=(1.0, 0.95, 0.9))
+    scene = Scene(mesh="sphere", model=model_name, params=case.get("params", {}),
+                  material=case.get("material", {}), lights=[light], ambient=case.get("ambient", 0.1),
+                  view="front", projection="ortho", light_markers=False)
+    renderer.load(scene)
+    img = renderer.render().linear
+    size = img.shape[0]
+    scale = renderer.renderer.GetActiveCamera().GetParallelScale()
+    rows, cols, n = sphere_pixels(size, scale)
+    keep = np.abs(n @ light.unit_direction()) >= TERMINATOR_BAND
+    assert keep.mean() > 0.9
+    rows, cols, n = rows[keep], cols[keep], n[keep]
+    v = np.broadcast_to([0.0, 0.0, 1.0], n.shape)
+    ref = shade(model, n, n, v, [light], scene.params, scene.material, scene.ambient)
+    got = img[rows, cols].astype(np.float64)
+    err = np.abs(got - ref)
+    assert np.isfinite(got).all()
+    worst = np.unravel_index(np.argmax(err), err.shape)
+    assert err.max() <= TOL, (
+        f"{model_name} {case}: max |GPU - NumPy| = {err.max():.4g} at pixel "
+        f"{rows[worst[0]]},{cols[worst[0]]} (GPU {got[worst[0]]}, NumPy {ref[worst[0]]})"
+    )
+    # The comparison must not be vacuous: the lit region is large and varied.
+    assert len(rows) > 0.6 * size * size * 0.6
+    assert ref.max() - ref.min() > 0.1
+
+
+def test_background_is_zero_and_values_unclamped(renderer):
+    """--raw semantics: background exactly 0, highlights above 1 kept."""
+    scene = Scene(mesh="sphere", model="phong", params={"shininess": 10.0}, material={"ks": 2.0},
+                  lights=[Light("directional", direction=(0, 0, 1))], view="front", projection="ortho",
+                  light_markers=False)
+    renderer.load(scene)
+    res = renderer.render()
+    assert res.linear[0, 0].tolist() == [0.0, 0.0, 0.0]
+    assert not res.coverage[0, 0]
+    assert res.linear.max() > 1.5
+    h = res.linear.shape[0]
+    assert res.coverage[h // 2, h // 2]
+
+
+@pytest.mark.parametrize("kind", ["point", "spot"])
+def test_positional_lights_match_numpy(renderer, kind):
+    """Point and spot lights (with attenuation) against the NumPy reference."""
+    model = default_registry().get("blinn-phong")
+    light = Light(kind, position=(0.8, 1.2, 2.5), direction=(0.3, 0.45, 1.0), cutoff=25.0, exponent=4.0,
+                  attenuation=(0.5, 0.1, 0.05), intensity=2.0)
+    scene = Scene(mesh="sphere", model="blinn-phong", params={"shininess": 16.0}, lights=[light],
+                  view="front", projection="ortho", light_markers=False)
+    renderer.load(scene)
+    img = renderer.render().linear
+    scale = renderer.renderer.GetActiveCamera().GetParallelScale()
+    rows, cols, n = sphere_pixels(img.shape[0], scale)
+    ref = shade(model, n, n, np.broadcast_to([0.0, 0.0, 1.0], n.shape), [light], scene.params)
+    got = img[rows, cols]
+    if kind == "spot":
+        # Pixels straddling the hard cone edge may fall either way; exclude them.
+        cs = np.sum((light.position - n) / np.linalg.norm(light.position - n, axis=1, keepdims=True)
+                    * light.unit_direction(), axis=1)
+        keep = np.abs(cs - np.cos(np.radians(light.cutoff))) > 2e-3
+        got, ref = got[keep], ref[keep]
+        assert (ref.max(axis=1) < 0.11).sum() > 100  # part of the sphere lies outside the cone
+    assert np.abs(got - ref).max() <= TOL
+
+
+def test_diffuse_texture_and_specular_map(renderer, tmp_path):
+    """tex_d multiplies ambient and diffuse, tex_s the specular term (thesis structure)."""
+    from vislight.imageio import write_png
+
+    td = np.array([128, 64, 255], dtype=np.uint8)
+    ts = np.array([51, 51, 51], dtype=np.uint8)
+    write_png(tmp_path / "d.png", np.tile(td, (4, 4, 1)))
+    write_png(tmp_path / "s.png", np.tile(ts, (4, 4, 1)))
+    model = default_registry().get("phong")
+    light = Light("directional", direction=(0.2, 0.3, 0.93))
+    scene = Scene(mesh="sphere", model="phong", lights=[light], view="front", projection="ortho",
+                  diffuse_texture=tmp_path / "d.png", specular_texture=tmp_path / "s.png", light_markers=False)
+    renderer.load(scene)
+    img = renderer.render().linear
+    rows, cols, n = sphere_pixels(img.shape[0], renderer.renderer.GetActiveCamera().GetParallelScale())
+    ref = shade(model, n, n, np.broadcast_to([0.0, 0.0, 1.0], n.shape), [light],
+                tex_d=td / 255.0, tex_s=ts / 255.0)
+    assert np.abs(img[rows, cols] - ref).max() <= TOL
+    # And without the textures the image is different (they are really applied).
+    renderer.load(Scene(mesh="sphere", model="phong", lights=[light], view="front", projection="ortho",
+                        light_markers=False))
+    plain = renderer.render().linear
+    assert np.abs(plain[rows, cols] - img[rows, cols]).max() > 0.2
+
+
+def test_value_changes_do_not_recompile(renderer):
+    renderer.load(Scene(mesh="sphere", model="oren-nayar", lights=[Light("directional")], light_markers=False))
+    shader = renderer.shader
+    before = shader.compile_count
+    a = renderer.render().linear
+    shader.set_params(sigma=0.1)
+    shader.set_material(kd=(0.2, 0.9, 0.2))
+    shader.set_lights([Light("directional", direction=(-1, 0.2, 0.5), intensity=0.5)])
+    b = renderer.render().linear
+    assert shader.compile_count == before
+    assert np.abs(a - b).max() > 0.1
+    shader.set_lights([Light("directional"), Light("point", position=(0, 3, 3))])
+    assert shader.compile_count == before + 1

@@ -1,0 +1,218 @@
+"""Run a lighting model on a VTK actor through fragment-shader replacements.
+
+:class:`ModelShader` owns the replacements and the custom uniforms of one
+actor. Values (model parameters, material, light colours and positions) are
+uploaded as uniforms and never recompile; the program changes only when the
+variant changes (model, number or kind of lights, presence of a texture).
+Camera-dependent uniforms are refreshed from the renderer's ``StartEvent``,
+so they are right for every render, interactive or not.
+
+A GLSL error does not raise inside VTK; :func:`vislight.vtkerrors.collect`
+captures the log and :meth:`ModelShader.check_compile` turns it into a
+:class:`ShaderCompileError` mapped to the snippet's own lines, after which the
+last good variant is restored.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from . import vtkerrors
+from .compose import ComposedShader, camera_uniform_values, compose, parse_compile_log, uniform_values
+from .lights import Light
+from .material import resolve_material
+from .models.base import LightingModel
+
+__all__ = ["ModelShader", "ShaderCompileError", "load_texture"]
+
+
+class ShaderCompileError(RuntimeError):
+    """The composed GLSL of a model does not compile."""
+
+    def __init__(self, model: str, entries: list[str], log: str = "") -> None:
+        self.model = model
+        self.entries = entries
+        self.log = log
+        detail = "\n  ".join(entries) if entries else (log.strip().splitlines() or ["(no log)"])[-1]
+        super().__init__(f"GLSL of model {model!r} does not compile:\n  {detail}")
+
+
+def load_texture(path) -> Any:
+    """A ``vtkTexture`` from an image file (PNG, JPEG...), repeat-wrapped, mipmapped."""
+    import pyvista as pv
+
+    tex = pv.read_texture(str(path))
+    tex.SetInterpolate(True)
+    tex.SetRepeat(True)
+    tex.SetMipmap(True)
+    return tex
+
+
+def _set_uniform(uniforms, name: str, value: Any) -> None:
+    if isinstance(value, tuple):
+        uniforms.SetUniform3f(name, list(value))
+    elif isinstance(value, (bool, int, np.integer)):
+        uniforms.SetUniformi(name, int(value))
+    else:
+        uniforms.SetUniformf(name, float(value))
+
+
+class ModelShader:
+    """Shades one actor with one lighting model.
+
+    Parameters
+    ----------
+    actor : vtkActor
+        The actor; its mapper's polydata needs point normals (and texture
+        coordinates when a texture is used).
+    renderer : vtkRenderer
+        The renderer whose camera the actor is seen through.
+    model : LightingModel subclass
+    params, material : mapping, optional
+        Parameter and material values (validated; defaults fill the rest).
+    lights : sequence of Light
+        Already resolved (positions and spot directions set).
+    ambient : float or (r, g, b)
+        Ambient light ``Ia``.
+    textures : mapping, optional
+        ``{"diffuse": vtkTexture, "specular": vtkTexture}``; either may be missing.
+    """
+
+    def __init__(self, actor, renderer, model: type[LightingModel], params=None, material=None,
+                 lights: Sequence[Light] = (), ambient: Any = 0.1, textures: Mapping[str, Any] | None = None):
+        self.actor = actor
+        self.renderer = renderer
+        self.model = model
+        self.params = model.resolve(params)
+        self.material = resolve_material(material)
+        self.lights: list[Light] = list(lights)
+        self.ambient = ambient
+        self.textures: dict[str, Any] = {k: v for k, v in (textures or {}).items() if v is not None}
+        self.shader: ComposedShader | None = None
+        self._good: tuple | None = None  # (model, params, lights, textures) of the last variant that compiled
+        self.compile_count = 0
+        self._observer = renderer.AddObserver("StartEvent", self._on_start)
+        self._rebuild()
+
+    # ------------------------------------------------------------------
+    # Structure
+    def _rebuild(self) -> None:
+        shader = compose(self.model, self.lights, "diffuse" in self.textures, "specular" in self.textures)
+        if self.shader is not None and shader.key == self.shader.key:
+            self.shader = shader
+            self._push_values()
+            return
+        sp = self.actor.GetShaderProperty()
+        sp.ClearAllFragmentShaderReplacements()
+        uniforms = sp.GetFragmentCustomUniforms()
+        uniforms.RemoveAllUniforms()
+        prop = self.actor.GetProperty()
+        for name in ("vl_tex_diffuse", "vl_tex_specular"):
+            prop.RemoveTexture(name)
+        if shader.key.diffuse_texture:
+            prop.SetTexture("vl_tex_diffuse", self.textures["diffuse"])
+        if shader.key.specular_texture:
+            prop.SetTexture("vl_tex_specular", self.textures["specular"])
+        sp.AddFragmentShaderReplacement("//VTK::Light::Dec", True, shader.declarations, False)
+        sp.AddFragmentShaderReplacement("//VTK::Light::Impl", True, shader.implementation, False)
+        if shader.samplers:
+            # VTK multiplies the colour by the first texture itself; the model samples its own.
+            sp.AddFragmentShaderReplacement("//VTK::TCoord::Impl", True, "", False)
+        self.shader = shader
+        self.compile_count += 1
+        self._push_values()
+
+    def set_model(self, model: type[LightingModel], params: Mapping[str, Any] | None = None,
+                  keep_values: bool = True) -> None:
+        """Switch model; parameter values that still exist are kept (unless ``keep_values`` is False)."""
+        old = self.params if keep_values else {}
+        kept = {}
+        for p in model.all_params():
+            if p.name in old:
+                try:
+                    kept[p.name] = p.coerce(old[p.name])
+                except ValueError:
+                    pass
+        kept.update(params or {})
+        self.params = model.resolve(kept)
+        self.model = model
+        self._rebuild()
+
+    def set_lights(self, lights: Sequence[Light]) -> None:
+        """New lights; recompiles only when their number, kinds or attenuation change."""
+        self.lights = list(lights)
+        self._rebuild()
+
+    def set_textures(self, diffuse=None, specular=None) -> None:
+        """Set or clear (None) the diffuse texture and the specular map."""
+        self.textures = {k: v for k, v in (("diffuse", diffuse), ("specular", specular)) if v is not None}
+        self._rebuild()
+
+    # ------------------------------------------------------------------
+    # Values: uniforms only, never a recompile
+    def set_params(self, **values: Any) -> None:
+        new = dict(self.params)
+        for k, v in values.items():
+            new[k] = v
+        self.params = self.model.resolve(new)
+        self._push_values()
+
+    def set_material(self, **values: Any) -> None:
+        new = dict(self.material)
+        new.update(values)
+        self.material = resolve_material(new)
+        self._push_values()
+
+    def set_ambient(self, ambient: Any) -> None:
+        self.ambient = ambient
+        self._push_values()
+
+    def _push_values(self) -> None:
+        assert self.shader is not None
+        u = self.actor.GetShaderProperty().GetFragmentCustomUniforms()
+        for name, value in uniform_values(self.shader, self.params, self.material, self.lights, self.ambient).items():
+            _set_uniform(u, name, value)
+        self._push_camera()
+
+    def _push_camera(self) -> None:
+        cam = self.renderer.GetActiveCamera()
+        m = cam.GetViewTransformMatrix()
+        view = np.array([[m.GetElement(r, c) for c in range(4)] for r in range(4)])
+        u = self.actor.GetShaderProperty().GetFragmentCustomUniforms()
+        for name, value in camera_uniform_values(self.shader, self.lights, view, bool(cam.GetParallelProjection())).items():
+            _set_uniform(u, name, value)
+
+    def _on_start(self, *_: Any) -> None:
+        if self.shader is not None:
+            self._push_camera()
+
+    # ------------------------------------------------------------------
+    def check_compile(self, messages: Sequence[str]) -> None:
+        """Raise :class:`ShaderCompileError` if ``messages`` (VTK errors of the
+        last render) report a compile failure of this shader; otherwise record
+        the current variant as good."""
+        log = "\n".join(m for m in messages if vtkerrors.is_shader_error(m))
+        if not log:
+            self._good = (self.model, dict(self.params), list(self.lights), dict(self.textures))
+            return
+        entries = parse_compile_log(log, self.shader)
+        raise ShaderCompileError(self.model.name, entries, log)
+
+    def restore_last_good(self) -> bool:
+        """Go back to the last variant that compiled; False if there was none."""
+        if self._good is None:
+            return False
+        model, params, lights, textures = self._good
+        self.model, self.params, self.lights, self.textures = model, params, lights, textures
+        self.shader = None
+        self._rebuild()
+        return True
+
+    def detach(self) -> None:
+        """Remove the replacements and the camera observer."""
+        self.renderer.RemoveObserver(self._observer)
+        sp = self.actor.GetShaderProperty()
+        sp.ClearAllFragmentShaderReplacements()
+        sp.GetFragmentCustomUniforms().RemoveAllUniforms()
