@@ -160,3 +160,35 @@ def test_value_changes_do_not_recompile(renderer):
     assert np.abs(a - b).max() > 0.1
     shader.set_lights([Light("directional"), Light("point", position=(0, 3, 3))])
     assert shader.compile_count == before + 1
+
+
+def test_lights_stay_fixed_in_the_world_when_the_camera_moves(renderer):
+    """Camera-dependent uniforms are refreshed on every render (renderer StartEvent)."""
+    light = Light("directional", direction=(1.0, 0.0, 0.0))
+    renderer.load(Scene(mesh="sphere", model="lambert", lights=[light], view="front", projection="ortho",
+                        ambient=0.0, light_markers=False))
+    front = renderer.render().linear
+    c = front.shape[0] // 2
+    assert front[c, c + c // 2, 0] > 0.3 and front[c, c - c // 2, 0] == 0.0  # lit from +x: the right half
+    renderer.set_view("side", "ortho")  # camera on +x: faces the light
+    side = renderer.render().linear
+    assert abs(side[c, c, 0] - 0.8) < 0.01
+    renderer.renderer.GetActiveCamera().Azimuth(180)  # now on -x: the unlit side
+    back = renderer.render().linear
+    assert back[c, c, 0] == 0.0
+
+
+def test_point_light_marker(renderer):
+    light = Light("point", position=(0.6, 0.6, 1.5), color=(1.0, 0.5, 0.0))
+    renderer.load(Scene(mesh="plane", model="lambert", lights=[light], view="front", projection="ortho"))
+    with_marker = renderer.render()
+    renderer.load(Scene(mesh="plane", model="lambert", lights=[light], view="front", projection="ortho",
+                        light_markers=False))
+    without = renderer.render()
+    diff = np.abs(with_marker.linear - without.linear).max(axis=2) > 0.05
+    assert 5 < diff.sum() < 0.05 * diff.size  # a small sphere ...
+    ys, xs = np.nonzero(diff)
+    marker = with_marker.linear[ys, xs]
+    assert np.allclose(marker, [1.0, 0.5, 0.0], atol=0.02)  # ... in the light's colour ...
+    h, w = diff.shape
+    assert xs.mean() > w / 2 and ys.mean() < h / 2  # ... at the light's position (upper right)

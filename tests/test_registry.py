@@ -186,3 +186,14 @@ def test_third_party_package_appears_and_renders(toon_install, tmp_path):
     # Two bands: the lit sphere shows only a handful of distinct tones (plus ambient and highlight).
     tones = np.unique(np.round(img[img.max(axis=2) > 0][:, 0], 3))
     assert 2 <= len(tones) <= 6, tones
+
+
+def test_cli_warns_about_broken_plugins_and_lists_the_rest(plugin_path):
+    folder = plugin_path("boom_plugin2", "boom_plugin2", IMPORT_FAILS, {"boom2": "boom_plugin2:Boom"})
+    proc = _vislight(["models", "--json"], folder)
+    assert proc.returncode == 0, proc.stderr
+    assert {m["name"] for m in json.loads(proc.stdout)} >= set(BUILTINS)
+    warning = [l for l in proc.stderr.splitlines() if "boom2" in l]
+    assert warning and "RuntimeError: plugin exploded on import" in warning[0]
+    proc = _vislight(["render", "--model", "boom2", "--size", "16"], folder, cwd=folder)
+    assert proc.returncode == 1 and "model 'boom2' is not available" in proc.stderr

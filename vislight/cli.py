@@ -135,11 +135,11 @@ def _add_scene_options(p: argparse.ArgumentParser, model_option: bool = True) ->
     lg = p.add_argument_group("light")
     lg.add_argument("--light", default="point", choices=LIGHT_KINDS, help="light kind (default: %(default)s)")
     lg.add_argument("--light-pos", metavar="X,Y,Z",
-                    help="world position of a point or spot light (default: above, right of and in "
+                    help="world position of a point or spot light (default: above, left of and in "
                          "front of the mesh at three times its radius)")
     lg.add_argument("--light-dir", metavar="X,Y,Z",
                     help="world direction from the surface towards the light (directional: default "
-                         "0.4,0.5,0.75; spot: default aims at the mesh centre)")
+                         "-0.5,0.6,0.65; spot: default aims at the mesh centre)")
     lg.add_argument("--light-color", default="1,1,1", metavar="R,G,B",
                     help="light colour, linear (default: %(default)s)")
     lg.add_argument("--light-specular-color", metavar="R,G,B",

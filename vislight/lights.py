@@ -12,7 +12,7 @@ __all__ = ["LIGHT_KINDS", "Light", "LightError"]
 
 LIGHT_KINDS = ("point", "directional", "spot")
 #: Direction (from the scene centre) of an automatically placed light.
-AUTO_POSITION = np.array([0.5, 0.6, 0.9])
+AUTO_POSITION = np.array([-0.5, 0.6, 0.65])
 
 
 class LightError(ValueError):
@@ -38,7 +38,7 @@ class Light:
     kind : {"point", "directional", "spot"}
     position : (x, y, z) or None
         Position of a point or spot light. ``None`` places it automatically,
-        above, right of and in front of the scene at three times its radius
+        above, left of and in front of the scene at three times its radius
         (:meth:`resolved`).
     direction : (x, y, z) or None
         From the surface towards the light. For a directional light it is the
@@ -61,7 +61,7 @@ class Light:
 
     kind: str = "directional"
     position: tuple[float, float, float] | None = None
-    direction: tuple[float, float, float] | None = (0.4, 0.5, 0.75)
+    direction: tuple[float, float, float] | None = (-0.5, 0.6, 0.65)
     color: tuple[float, float, float] = (1.0, 1.0, 1.0)
     intensity: float = 1.0
     specular_color: tuple[float, float, float] | None = None
