@@ -1,0 +1,231 @@
+"""One mesh shaded by one model in one VTK renderer (no Qt).
+
+:class:`SceneView` is the part shared by the off-screen renderer and each of
+the app's views: the mesh actor, its :class:`~vislight.shading.ModelShader`,
+the light markers and the camera presets. It works on any PyVista plotter
+(an off-screen :class:`pyvista.Plotter` or a ``pyvistaqt.QtInteractor``).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from .lights import Light
+from .material import resolve_material
+from .meshes import MeshData
+from .models.base import LightingModel
+from .shading import ModelShader, load_texture
+
+__all__ = ["VIEW_ANGLE", "FIT_MARGIN", "SceneView", "camera_for", "resolve_texture"]
+
+#: Vertical field of view of the perspective camera, degrees.
+VIEW_ANGLE = 30.0
+#: Margin around the mesh's bounding sphere.
+FIT_MARGIN = 1.1
+
+_VIEW_DIRS = {
+    "front": ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0)),
+    "side": ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0)),
+    "top": ((0.0, 1.0, 0.0), (0.0, 0.0, -1.0)),
+    "iso": ((1.0, 1.0, 1.0), (0.0, 1.0, 0.0)),
+}
+
+
+def camera_for(view: str, projection: str, centre: Sequence[float], radius: float) -> dict[str, Any]:
+    """Camera position, focal point, up vector and zoom that frame a bounding sphere."""
+    d, up = _VIEW_DIRS[view]
+    d = np.asarray(d) / np.linalg.norm(d)
+    r = max(float(radius), 1e-12) * FIT_MARGIN
+    dist = r / math.sin(math.radians(VIEW_ANGLE / 2))
+    return {
+        "position": tuple(float(c) for c in np.asarray(centre) + d * dist),
+        "focal_point": tuple(float(c) for c in centre),
+        "up": up,
+        "parallel": projection == "ortho",
+        "parallel_scale": r,
+        "distance": dist,
+    }
+
+
+def resolve_texture(spec: Any, role: str, mesh: MeshData | None) -> Path | None:
+    """The image file for a texture setting: a path, ``"auto"`` (the mesh's own) or None.
+
+    Raises FileNotFoundError naming the role and the path when a file is missing.
+    """
+    if spec is None or spec == "none":
+        return None
+    if spec == "auto":
+        return mesh.textures.get(role) if mesh is not None else None
+    p = Path(spec)
+    if not p.is_file():
+        raise FileNotFoundError(f"cannot read {role} texture {str(p)!r}: no such file")
+    return p
+
+
+class SceneView:
+    """The shaded mesh, light markers and camera of one renderer.
+
+    Parameters
+    ----------
+    plotter : pyvista.BasePlotter
+        Off-screen plotter or ``QtInteractor``. Its lights are replaced by one
+        headlight (VTK drops normals from the shader when no light is on;
+        vislight's own code does the lighting).
+    """
+
+    def __init__(self, plotter) -> None:
+        import pyvista as pv
+        from vtkmodules.vtkRenderingCore import vtkActor, vtkPolyDataMapper
+
+        self.plotter = plotter
+        self.renderer = plotter.renderer
+        self.renderer.RemoveAllLights()
+        plotter.add_light(pv.Light(light_type="headlight"))
+        self.mapper = vtkPolyDataMapper()
+        self.mapper.ScalarVisibilityOff()
+        self.actor = vtkActor()
+        self.actor.SetMapper(self.mapper)
+        self.actor.GetProperty().SetInterpolationToPhong()
+        self.actor.VisibilityOff()
+        self.renderer.AddActor(self.actor)
+        self.shader: ModelShader | None = None
+        self.mesh: MeshData | None = None
+        self.lights: list[Light] = []  # as given (auto positions unresolved)
+        self.markers_visible = True
+        self._markers: list = []
+        self._texture_paths: dict[str, Path | None] = {"diffuse": None, "specular": None}
+        self.centre = np.zeros(3)
+        self.radius = 1.0
+
+    # ------------------------------------------------------------------
+    def setup(self, mesh: MeshData, model: type[LightingModel], params=None, material=None,
+              lights: Sequence[Light] = (), ambient: Any = 0.1, diffuse_texture: Any = "auto",
+              specular_texture: Any = "auto", markers: bool = True) -> None:
+        """Set everything at once. Validates all inputs before changing anything."""
+        params = model.resolve(params)
+        material = resolve_material(material)
+        tex_paths = {"diffuse": resolve_texture(diffuse_texture, "diffuse", mesh),
+                     "specular": resolve_texture(specular_texture, "specular", mesh)}
+        textures = {k: load_texture(p) if p else None for k, p in tex_paths.items()}
+        self._set_mesh(mesh)
+        self.lights = list(lights)
+        self.markers_visible = markers
+        resolved = self.resolved_lights()
+        if self.shader is None:
+            self.shader = ModelShader(self.actor, self.renderer, model, params, material, resolved, ambient, textures)
+        else:
+            self.shader.set_model(model, params, keep_values=False)
+            self.shader.set_material(**material)
+            self.shader.set_ambient(ambient)
+            self.shader.set_textures(textures["diffuse"], textures["specular"])
+            self.shader.set_lights(resolved)
+        self._texture_paths = tex_paths
+        self._update_markers()
+
+    def _set_mesh(self, mesh: MeshData) -> None:
+        self.mapper.SetInputData(mesh.poly)
+        self.actor.VisibilityOn()
+        self.mesh = mesh
+        pts = np.asarray(mesh.poly.points)
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        self.centre = (lo + hi) / 2
+        self.radius = float(np.max(np.linalg.norm(pts - self.centre, axis=1))) or 1.0
+
+    def set_mesh(self, mesh: MeshData, diffuse_texture: Any = "auto", specular_texture: Any = "auto") -> None:
+        """Show another mesh (textures re-resolved: ``"auto"`` follows the mesh)."""
+        self._require_shader()
+        d = resolve_texture(diffuse_texture, "diffuse", mesh)
+        s = resolve_texture(specular_texture, "specular", mesh)
+        self._set_mesh(mesh)
+        self._apply_textures(d, s)
+        self.shader.set_lights(self.resolved_lights())  # auto positions follow the mesh
+        self._update_markers()
+
+    def set_textures(self, diffuse: Any = "auto", specular: Any = "auto") -> None:
+        self._require_shader()
+        self._apply_textures(resolve_texture(diffuse, "diffuse", self.mesh),
+                             resolve_texture(specular, "specular", self.mesh))
+
+    def _apply_textures(self, d: Path | None, s: Path | None) -> None:
+        if {"diffuse": d, "specular": s} != self._texture_paths:
+            self.shader.set_textures(load_texture(d) if d else None, load_texture(s) if s else None)
+            self._texture_paths = {"diffuse": d, "specular": s}
+
+    def set_model(self, model: type[LightingModel], params=None, keep_values: bool = True) -> None:
+        self._require_shader()
+        self.shader.set_model(model, params, keep_values)
+
+    def set_params(self, **values: Any) -> None:
+        self._require_shader()
+        self.shader.set_params(**values)
+
+    def set_material(self, **values: Any) -> None:
+        self._require_shader()
+        self.shader.set_material(**values)
+
+    def set_ambient(self, ambient: Any) -> None:
+        self._require_shader()
+        self.shader.set_ambient(ambient)
+
+    def set_lights(self, lights: Sequence[Light]) -> None:
+        self._require_shader()
+        self.lights = list(lights)
+        self.shader.set_lights(self.resolved_lights())
+        self._update_markers()
+
+    def set_markers(self, visible: bool) -> None:
+        self.markers_visible = bool(visible)
+        self._update_markers()
+
+    def resolved_lights(self) -> list[Light]:
+        """The lights with automatic positions and spot directions filled in."""
+        return [l.resolved(self.centre, self.radius) for l in self.lights]
+
+    def _require_shader(self) -> None:
+        if self.shader is None:
+            raise RuntimeError("SceneView.setup() has not been called")
+
+    def _update_markers(self) -> None:
+        import pyvista as pv
+
+        for m in self._markers:
+            self.renderer.RemoveActor(m)
+        self._markers = []
+        if not self.markers_visible:
+            return
+        for light in self.resolved_lights():
+            if light.positional:
+                colour = np.asarray(light.color, dtype=float)
+                colour = colour / colour.max() if colour.max() > 0 else colour
+                sphere = pv.Sphere(radius=self.marker_radius, center=light.position)
+                self._markers.append(self.plotter.add_mesh(sphere, color=colour, lighting=False,
+                                                           pickable=False, reset_camera=False))
+
+    @property
+    def marker_radius(self) -> float:
+        return 0.04 * self.radius
+
+    # ------------------------------------------------------------------
+    def set_view(self, view: str, projection: str | None = None) -> None:
+        """Camera preset ``front``/``side``/``top``/``iso``; projection kept unless given."""
+        c = self.renderer.GetActiveCamera()
+        if projection is None:
+            projection = "ortho" if c.GetParallelProjection() else "perspective"
+        cam = camera_for(view, projection, self.centre, self.radius)
+        c.SetFocalPoint(*cam["focal_point"])
+        c.SetPosition(*cam["position"])
+        c.SetViewUp(*cam["up"])
+        c.SetViewAngle(VIEW_ANGLE)
+        c.SetParallelProjection(cam["parallel"])
+        c.SetParallelScale(cam["parallel_scale"])
+        self.renderer.ResetCameraClippingRange()
+
+    def close(self) -> None:
+        """Detach the shader (its replacements and camera observer)."""
+        if self.shader is not None:
+            self.shader.detach()
+            self.shader = None
