@@ -6,6 +6,8 @@
     Render one image off screen (PNG, raw float32 ``.npy``, frame timings).
 ``vislight compare --left MODEL --right MODEL [options]``
     Render the same scene with two models, side by side.
+``vislight [--left MODEL] [--right MODEL] [--mesh NAME|PATH] [--session FILE] [--screenshot FILE.png]``
+    Open the desktop app (Qt; imported only here).
 
 Errors (unknown model, bad value, unreadable mesh, GLSL that does not
 compile) exit non-zero with one clear line on stderr.
@@ -169,6 +171,16 @@ def build_parser() -> argparse.ArgumentParser:
         description="Analyse meshes under local lighting models and compare the models side by side.",
     )
     parser.add_argument("--version", action="version", version=f"vislight {__version__}")
+    parser.add_argument("--plugins", action="append", default=[], metavar="DIR",
+                        help="also load model plugins from the .py files in DIR (repeatable)")
+    app = parser.add_argument_group("the desktop app (no COMMAND)")
+    app.add_argument("--left", metavar="MODEL", help="model of the left view (default: lambert)")
+    app.add_argument("--right", metavar="MODEL", help="model of the right view (default: oren-nayar)")
+    app.add_argument("--mesh", metavar="NAME|PATH", dest="app_mesh",
+                     help="object to open: a built-in name or a mesh file (default: torus)")
+    app.add_argument("--session", metavar="FILE", help="open a saved session (TOML)")
+    app.add_argument("--screenshot", metavar="FILE.png",
+                     help="render the window, save it as PNG and exit (for scripts and documentation)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
     pm = sub.add_parser("models", help="list the registered lighting models and their parameters",
@@ -204,17 +216,20 @@ def build_parser() -> argparse.ArgumentParser:
 
 # ----------------------------------------------------------------------
 # Commands
-def _registry():
+def _registry(args=None):
     from .models import default_registry
+    from .plugins import PluginFolders
 
     reg = default_registry()
+    if args is not None and getattr(args, "plugins", None):
+        PluginFolders(reg, args.plugins).load()
     for err in reg.errors:
         print(f"vislight: warning: {err}", file=sys.stderr)
     return reg
 
 
 def _cmd_models(args) -> int:
-    reg = _registry()
+    reg = _registry(args)
     failures: dict[str, str] = {}
     if args.check:
         failures = _check_models(reg)
@@ -318,7 +333,7 @@ def _cmd_render(args) -> int:
     from .imageio import write_png
     from .render import OffscreenRenderer
 
-    reg = _registry()
+    reg = _registry(args)
     size = _size(args.size)
     scene = _scene_from_args(args, args.model, reg)
     out = args.out or (None if (args.raw or args.frames) else "render.png")
@@ -348,7 +363,7 @@ def _cmd_compare(args) -> int:
     from .imageio import write_png
     from .render import OffscreenRenderer
 
-    reg = _registry()
+    reg = _registry(args)
     size = _size(args.size)
     outdir = Path(args.out)
     images = []
@@ -366,27 +381,36 @@ def _cmd_compare(args) -> int:
     return 0
 
 
+def _cmd_app(args) -> int:
+    from .session import SessionError
+    from .ui.qt_app import run_app
+
+    try:
+        return run_app(args.left, args.right, args.app_mesh, args.session, args.screenshot, args.plugins)
+    except SessionError as exc:
+        raise CliError(str(exc)) from None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     from .lights import LightError
     from .meshes import MeshError
     from .models.registry import DuplicateModelError, UnknownModelError
     from .models.schema import ParamValueError
+    from .session import SessionError
     from .shading import ShaderCompileError
 
     parser = build_parser()
     argv = _join_negative_values(sys.argv[1:] if argv is None else argv, parser)
     args = parser.parse_args(argv)
-    if args.command is None:
-        parser.print_help()
-        return EXIT_USAGE
-    handler = {"models": _cmd_models, "render": _cmd_render, "compare": _cmd_compare}[args.command]
+    handler = {"models": _cmd_models, "render": _cmd_render, "compare": _cmd_compare,
+               None: _cmd_app}[args.command]
     try:
         return handler(args)
     except ShaderCompileError as exc:
         print(f"vislight: error: {exc.args[0].splitlines()[0]} {'; '.join(exc.entries)}", file=sys.stderr)
         return EXIT_ERROR
     except (CliError, ParamValueError, UnknownModelError, DuplicateModelError, MeshError, LightError,
-            FileNotFoundError, ValueError) as exc:
+            SessionError, FileNotFoundError, ValueError) as exc:
         print(f"vislight: error: {exc}", file=sys.stderr)
         return EXIT_ERROR
 

@@ -83,6 +83,11 @@ class Light:
             object.__setattr__(self, "specular_color", _vec3("specular colour", self.specular_color))
         if min(self.color) < 0 or (self.specular_color and min(self.specular_color) < 0):
             raise LightError("light colours must not be negative")
+        for name in ("intensity", "cutoff", "exponent"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise LightError(f"light {name} must be a number, got {value!r}")
+            object.__setattr__(self, name, float(value))
         if not (math.isfinite(self.intensity) and self.intensity >= 0):
             raise LightError(f"light intensity must be a finite number >= 0, got {self.intensity!r}")
         if not (0.0 <= self.cutoff <= 90.0):
@@ -103,6 +108,16 @@ class Light:
     @property
     def positional(self) -> bool:
         return self.kind in ("point", "spot")
+
+    @property
+    def cos_cutoff(self) -> float:
+        """Cosine of the spot cut-off; a point lies in the cone where ``cos(angle) >= cos_cutoff``.
+
+        A zero cut-off is a cone of no solid angle: it lights nothing, so the
+        value is 2, which no cosine reaches (``cos 0 = 1`` would light only
+        the points whose float rounding happens to give exactly 1).
+        """
+        return float(math.cos(math.radians(self.cutoff))) if self.cutoff > 0 else 2.0
 
     @property
     def diffuse_rgb(self) -> np.ndarray:

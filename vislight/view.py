@@ -35,18 +35,25 @@ _VIEW_DIRS = {
 }
 
 
-def camera_for(view: str, projection: str, centre: Sequence[float], radius: float) -> dict[str, Any]:
-    """Camera position, focal point, up vector and zoom that frame a bounding sphere."""
+def camera_for(view: str, projection: str, centre: Sequence[float], radius: float,
+               aspect: float = 1.0) -> dict[str, Any]:
+    """Camera position, focal point, up vector and zoom that frame a bounding sphere.
+
+    ``aspect`` is the viewport's width / height: a tall viewport moves the
+    camera back so that the sphere fits horizontally too.
+    """
     d, up = _VIEW_DIRS[view]
     d = np.asarray(d) / np.linalg.norm(d)
     r = max(float(radius), 1e-12) * FIT_MARGIN
-    dist = r / math.sin(math.radians(VIEW_ANGLE / 2))
+    narrow = min(1.0, max(float(aspect), 1e-3))
+    half = math.atan(math.tan(math.radians(VIEW_ANGLE / 2)) * narrow)
+    dist = r / math.sin(half)
     return {
         "position": tuple(float(c) for c in np.asarray(centre) + d * dist),
         "focal_point": tuple(float(c) for c in centre),
         "up": up,
         "parallel": projection == "ortho",
-        "parallel_scale": r,
+        "parallel_scale": r / narrow,
         "distance": dist,
     }
 
@@ -215,7 +222,9 @@ class SceneView:
         c = self.renderer.GetActiveCamera()
         if projection is None:
             projection = "ortho" if c.GetParallelProjection() else "perspective"
-        cam = camera_for(view, projection, self.centre, self.radius)
+        w, h = self.renderer.GetSize()
+        aspect = w / h if w > 0 and h > 0 else 1.0
+        cam = camera_for(view, projection, self.centre, self.radius, aspect)
         c.SetFocalPoint(*cam["focal_point"])
         c.SetPosition(*cam["position"])
         c.SetViewUp(*cam["up"])

@@ -1,0 +1,409 @@
+"""Sessions: the app's whole state (scene, both views' models and values, camera) as TOML.
+
+A session file is human-readable and versioned::
+
+    [vislight]
+    format = "session"
+    version = 1
+
+    [scene]
+    mesh = "torus"
+    ambient = [0.1, 0.1, 0.1]
+    ...
+    [[scene.lights]]
+    kind = "point"
+    ...
+    [views.left]
+    model = "lambert"
+    [views.right]
+    model = "oren-nayar"
+    [views.right.params]
+    sigma = 0.4
+
+Reading validates everything and reports every problem at once, each with its
+key path and line (:class:`SessionError`); nothing half-read is returned.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterable
+
+from .lights import LIGHT_KINDS, Light, LightError
+from .material import MATERIAL_PARAMS
+from .models.schema import ParamValueError
+from .scene import Scene
+
+__all__ = ["SESSION_VERSION", "SessionError", "ViewState", "Session", "write_toml"]
+
+SESSION_VERSION = 1
+SIDES = ("left", "right")
+
+
+class SessionError(ValueError):
+    """A session file is malformed; ``errors`` lists every problem found."""
+
+    def __init__(self, source: str, errors: list[str]) -> None:
+        self.source = source
+        self.errors = errors
+        super().__init__(f"invalid session {source}: " + "; ".join(errors))
+
+
+@dataclass
+class ViewState:
+    """One view: its model and that model's parameter values."""
+
+    model: str
+    params: dict[str, Any] = field(default_factory=dict)
+
+
+def _default_lights() -> list[Light]:
+    return [Light(kind="point")]
+
+
+@dataclass
+class Session:
+    """Everything the app shows; see the module docstring for the file format."""
+
+    mesh: str = "torus"
+    material: dict[str, Any] = field(default_factory=dict)
+    lights: list[Light] = field(default_factory=_default_lights)
+    ambient: tuple[float, float, float] = (0.1, 0.1, 0.1)
+    diffuse_texture: str | None = "auto"
+    specular_texture: str | None = "auto"
+    left: ViewState = field(default_factory=lambda: ViewState("lambert"))
+    right: ViewState = field(default_factory=lambda: ViewState("oren-nayar"))
+    linked: bool = True
+    camera: dict[str, Any] | None = None
+
+    def view(self, side: str) -> ViewState:
+        return self.left if side == "left" else self.right
+
+    def scene_for(self, side: str, **overrides: Any) -> Scene:
+        """The off-screen :class:`Scene` of one view (camera presets aside)."""
+        v = self.view(side)
+        kw = dict(mesh=self.mesh, model=v.model, params=dict(v.params), material=dict(self.material),
+                  lights=list(self.lights), ambient=self.ambient, diffuse_texture=self.diffuse_texture,
+                  specular_texture=self.specular_texture)
+        kw.update(overrides)
+        return Scene(**kw)
+
+    # ------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        scene: dict[str, Any] = {
+            "mesh": self.mesh,
+            "ambient": list(self.ambient),
+            "diffuse_texture": "none" if self.diffuse_texture is None else str(self.diffuse_texture),
+            "specular_texture": "none" if self.specular_texture is None else str(self.specular_texture),
+            "material": {k: list(v) if isinstance(v, (tuple, list)) else v for k, v in self.material.items()},
+            "lights": [{k: v for k, v in l.to_dict().items() if v is not None} for l in self.lights],
+        }
+        views: dict[str, Any] = {"linked": self.linked}
+        for side in SIDES:
+            v = self.view(side)
+            views[side] = {"model": v.model,
+                           "params": {k: list(x) if isinstance(x, tuple) else x for k, x in v.params.items()}}
+        out = {"vislight": {"format": "session", "version": SESSION_VERSION}, "scene": scene, "views": views}
+        if self.camera:
+            out["camera"] = {k: list(v) if isinstance(v, (tuple, list)) else v for k, v in self.camera.items()}
+        return out
+
+    def to_toml(self) -> str:
+        return "# vislight session\n" + re.sub(r"\n{3,}", "\n\n", write_toml(self.to_dict()))
+
+    def save(self, path: str | Path) -> Path:
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text(self.to_toml())
+        tmp.replace(path)  # atomic: a crash never leaves half a file
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path, registry=None) -> "Session":
+        path = Path(path)
+        try:
+            text = path.read_text()
+        except OSError as exc:
+            raise SessionError(str(path), [f"cannot read the file: {exc.strerror or exc}"]) from None
+        return cls.from_toml(text, registry, source=str(path), base=path.parent)
+
+    @classmethod
+    def from_toml(cls, text: str, registry=None, source: str = "<string>", base: Path | None = None) -> "Session":
+        """Parse and validate; raises :class:`SessionError` listing every problem."""
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise SessionError(source, [f"not valid TOML: {exc}"]) from None
+        return _Reader(text, registry, base).read(data, source)
+
+
+# ----------------------------------------------------------------------
+class _Reader:
+    def __init__(self, text: str, registry, base: Path | None) -> None:
+        from .models import default_registry
+
+        self.lines = text.splitlines()
+        self.registry = registry if registry is not None else default_registry()
+        self.base = base
+        self.errors: list[str] = []
+
+    def line_of(self, path: str) -> int | None:
+        """Best-effort line of a key path (``views.left.params.sigma``) in the source."""
+        parts = path.split(".")
+        table: list[str] = []
+        array_index: dict[str, int] = {}
+        for i, raw in enumerate(self.lines, start=1):
+            line = raw.strip()
+            if line.startswith("[["):
+                name = line.strip("[] ")
+                array_index[name] = array_index.get(name, -1) + 1
+                table = name.split(".") + [str(array_index[name])]
+                if table == parts:
+                    return i
+                continue
+            if line.startswith("["):
+                table = line.strip("[] ").split(".")
+                if table == parts:
+                    return i
+                continue
+            if "=" in line and not line.startswith("#"):
+                key = line.split("=", 1)[0].strip().strip('"')
+                if table + [key] == parts:
+                    return i
+        return None
+
+    def error(self, path: str, message: str) -> None:
+        line = self.line_of(path)
+        where = f"{path} (line {line})" if line else path
+        self.errors.append(f"{where}: {message}")
+
+    def table(self, data: dict, path: str, allowed: Iterable[str]) -> dict:
+        allowed = set(allowed)
+        for key in data:
+            if key not in allowed:
+                full = f"{path}.{key}" if path else key
+                self.error(full, f"unknown key (expected one of {', '.join(sorted(allowed))})")
+        return data
+
+    def sub(self, data: dict, key: str, path: str) -> dict:
+        value = data.get(key, {})
+        if not isinstance(value, dict):
+            self.error(f"{path}.{key}" if path else key, "must be a table")
+            return {}
+        return value
+
+    def vec(self, value: Any, path: str, n: int = 3) -> tuple[float, ...] | None:
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and n == 3:
+            value = [value] * 3
+        if (not isinstance(value, list) or len(value) != n
+                or not all(isinstance(c, (int, float)) and not isinstance(c, bool) and math.isfinite(c) for c in value)):
+            self.error(path, f"expected {n} finite numbers, got {json.dumps(value) if _jsonable(value) else value!r}")
+            return None
+        return tuple(float(c) for c in value)
+
+    def path_value(self, value: Any, path: str, allow_special: Iterable[str] = ()) -> str | None:
+        if not isinstance(value, str) or not value:
+            self.error(path, "expected a name or a file path")
+            return None
+        if value in allow_special:
+            return value
+        p = Path(value)
+        if self.base is not None and not p.is_absolute() and (self.base / p).exists():
+            return str(self.base / p)
+        return value
+
+    def read(self, data: dict, source: str) -> Session:
+        from .meshes import BUILTIN_MESHES
+
+        self.table(data, "", ["vislight", "scene", "views", "camera"])
+        head = self.sub(data, "vislight", "")
+        self.table(head, "vislight", ["format", "version"])
+        if head.get("format", "session") not in ("session", "scene"):
+            self.error("vislight.format", f"expected 'session', got {head.get('format')!r}")
+        version = head.get("version", SESSION_VERSION)
+        if not isinstance(version, int) or version > SESSION_VERSION or version < 1:
+            self.error("vislight.version", f"unsupported version {version!r} (this vislight reads 1..{SESSION_VERSION})")
+        s = Session()
+        scene = self.table(self.sub(data, "scene", ""), "scene",
+                           ["mesh", "ambient", "diffuse_texture", "specular_texture", "material", "lights"])
+        if "mesh" in scene:
+            mesh = self.path_value(scene["mesh"], "scene.mesh", BUILTIN_MESHES)
+            if mesh is not None:
+                s.mesh = mesh
+        if "ambient" in scene:
+            amb = self.vec(scene["ambient"], "scene.ambient")
+            if amb is not None:
+                if min(amb) < 0:
+                    self.error("scene.ambient", "must not be negative")
+                s.ambient = amb  # type: ignore[assignment]
+        for key in ("diffuse_texture", "specular_texture"):
+            if key in scene:
+                v = self.path_value(scene[key], f"scene.{key}", ("auto", "none"))
+                if v is not None:
+                    setattr(s, key, None if v == "none" else v)
+        mat = self.table(self.sub(scene, "material", "scene"), "scene.material", [p.name for p in MATERIAL_PARAMS])
+        by = {p.name: p for p in MATERIAL_PARAMS}
+        for key, value in mat.items():
+            if key in by:
+                try:
+                    s.material[key] = by[key].coerce(tuple(value) if isinstance(value, list) else value)
+                except ParamValueError as exc:
+                    self.error(f"scene.material.{key}", str(exc))
+        if "lights" in scene:
+            s.lights = self.read_lights(scene["lights"])
+        views = self.table(self.sub(data, "views", ""), "views", ["linked", "left", "right"])
+        if "linked" in views:
+            if isinstance(views["linked"], bool):
+                s.linked = views["linked"]
+            else:
+                self.error("views.linked", "expected true or false")
+        for side in SIDES:
+            if side in views:
+                v = self.read_view(self.sub(views, side, "views"), f"views.{side}", s.view(side).model)
+                if v is not None:
+                    setattr(s, side, v)
+        if "camera" in data:
+            s.camera = self.read_camera(self.sub(data, "camera", ""))
+        if self.errors:
+            raise SessionError(source, self.errors)
+        return s
+
+    def read_lights(self, value: Any) -> list[Light]:
+        if not isinstance(value, list) or not all(isinstance(x, dict) for x in value):
+            self.error("scene.lights", "must be an array of tables ([[scene.lights]])")
+            return []
+        fields = ["kind", "position", "direction", "color", "intensity", "specular_color", "cutoff",
+                  "exponent", "attenuation"]
+        lights = []
+        for i, d in enumerate(value):
+            path = f"scene.lights.{i}"
+            self.table(d, path, fields)
+            kw: dict[str, Any] = {}
+            kind = d.get("kind", "point")
+            if kind not in LIGHT_KINDS:
+                self.error(f"{path}.kind", f"expected one of {', '.join(LIGHT_KINDS)}, got {kind!r}")
+                continue
+            kw["kind"] = kind
+            ok = True
+            for key in ("position", "direction", "color", "specular_color", "attenuation"):
+                if key in d:
+                    vec = self.vec(d[key], f"{path}.{key}")
+                    ok &= vec is not None
+                    kw[key] = vec
+            if kind == "spot" and "direction" not in d:
+                kw["direction"] = None
+            for key in ("intensity", "cutoff", "exponent"):
+                if key in d:
+                    if isinstance(d[key], (int, float)) and not isinstance(d[key], bool):
+                        kw[key] = float(d[key])
+                    else:
+                        self.error(f"{path}.{key}", f"expected a number, got {d[key]!r}")
+                        ok = False
+            if not ok:
+                continue
+            try:
+                lights.append(Light(**kw))
+            except LightError as exc:
+                self.error(path, str(exc))
+        return lights
+
+    def read_view(self, d: dict, path: str, default_model: str) -> ViewState | None:
+        self.table(d, path, ["model", "params"])
+        name = d.get("model", default_model)
+        try:
+            model = self.registry.get(name)
+        except KeyError as exc:
+            self.error(f"{path}.model", str(exc))
+            return None
+        params_in = self.sub(d, "params", path)
+        params: dict[str, Any] = {}
+        by = {p.name: p for p in model.all_params()}
+        for key, value in params_in.items():
+            if key not in by:
+                self.error(f"{path}.params.{key}", f"model {name!r} has no parameter {key!r}")
+                continue
+            try:
+                params[key] = by[key].coerce(tuple(value) if isinstance(value, list) else value)
+            except ParamValueError as exc:
+                self.error(f"{path}.params.{key}", str(exc))
+        return ViewState(name, params)
+
+    def read_camera(self, d: dict) -> dict[str, Any] | None:
+        self.table(d, "camera", ["position", "focal_point", "view_up", "view_angle", "parallel", "parallel_scale"])
+        cam: dict[str, Any] = {}
+        for key in ("position", "focal_point", "view_up"):
+            if key not in d:
+                self.error("camera", f"missing {key}")
+                continue
+            cam[key] = self.vec(d[key], f"camera.{key}")
+        for key, default in (("view_angle", 30.0), ("parallel_scale", 1.0)):
+            v = d.get(key, default)
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or not (v > 0 and math.isfinite(v)):
+                self.error(f"camera.{key}", f"expected a positive number, got {v!r}")
+            cam[key] = float(v) if isinstance(v, (int, float)) else default
+        cam["parallel"] = bool(d.get("parallel", False))
+        if cam.get("position") is not None and cam.get("position") == cam.get("focal_point"):
+            self.error("camera.position", "equals the focal point")
+        return cam
+
+
+def _jsonable(v: Any) -> bool:
+    try:
+        json.dumps(v)
+        return True
+    except (TypeError, ValueError):
+        return False
+
+
+# ----------------------------------------------------------------------
+# A small TOML writer (tomllib only reads)
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if not math.isfinite(v):
+            raise ValueError(f"cannot write {v!r} to a session")
+        r = repr(v)
+        return r if ("." in r or "e" in r or "inf" in r) else r + ".0"
+    if isinstance(v, str):
+        return json.dumps(v, ensure_ascii=False)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {type(v).__name__} to TOML")
+
+
+def write_toml(data: dict[str, Any], prefix: str = "") -> str:
+    """Serialise nested dicts (tables), lists of dicts (arrays of tables) and scalars."""
+    lines: list[str] = []
+    scalars = {k: v for k, v in data.items() if not isinstance(v, dict)
+               and not (isinstance(v, list) and v and all(isinstance(x, dict) for x in v))}
+    for k, v in scalars.items():
+        lines.append(f"{_key(k)} = {_toml_value(v)}")
+    for k, v in data.items():
+        name = f"{prefix}.{_key(k)}" if prefix else _key(k)
+        if isinstance(v, dict):
+            lines.append("")
+            lines.append(f"[{name}]")
+            body = write_toml(v, name)
+            if body:
+                lines.append(body)
+        elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+            for item in v:
+                lines.append("")
+                lines.append(f"[[{name}]]")
+                body = write_toml(item, name)
+                if body:
+                    lines.append(body)
+    return "\n".join(lines).strip("\n") + "\n" if lines else ""
+
+
+def _key(k: str) -> str:
+    return k if k.replace("_", "").replace("-", "").isalnum() else json.dumps(k)

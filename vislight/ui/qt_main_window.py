@@ -1,0 +1,626 @@
+"""The vislight main window: two linked views, the scene panel, menus, sessions."""
+
+from __future__ import annotations
+
+import copy
+import traceback
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+import numpy as np
+from qtpy import QtCore, QtGui, QtWidgets
+
+from .. import __version__
+from ..imageio import write_png
+from ..lights import Light
+from ..link import CameraLink
+from ..meshes import MESH_SUFFIXES, MeshData, MeshError, get_mesh
+from ..models import default_registry
+from ..models.registry import UnknownModelError
+from ..models.schema import ParamValueError
+from ..plugins import PluginFolders, user_plugin_dir
+from ..render import configure_vtk
+from ..session import Session, SessionError, ViewState
+from ..shading import ShaderCompileError
+from ..view import VIEW_ANGLE
+from .qt_difference import QtDifferenceView
+from .qt_scene_panel import MESH_FILTER, QtScenePanel
+from .qt_view import QtModelView
+
+__all__ = ["QtMainWindow"]
+
+SESSION_FILTER = "vislight sessions (*.toml);;All files (*)"
+PNG_FILTER = "PNG images (*.png)"
+MAX_RECENT = 8
+AUTOSAVE_DELAY_MS = 1000
+#: Errors a user's input can cause; reported, never fatal.
+USER_ERRORS = (MeshError, SessionError, ShaderCompileError, ParamValueError, UnknownModelError,
+               FileNotFoundError, OSError, ValueError, KeyError)
+
+
+class QtMainWindow(QtWidgets.QMainWindow):
+    """Two views side by side (one camera), each shading the scene with its own model.
+
+    Parameters
+    ----------
+    registry : Registry, optional
+        Models to offer (default: the process-wide registry).
+    session : Session, optional
+        What to show first (default: torus, Lambert left, Oren-Nayar right).
+    plugin_dirs : sequence of paths
+        Folders of ``.py`` model plugins, besides the per-user folder.
+    settings : QSettings, optional
+        Where window layout, recent files and the last session are kept.
+    autosave_path : path, optional
+        Where the session is autosaved after every change.
+    """
+
+    sessionChanged = QtCore.Signal()
+
+    def __init__(self, registry=None, session: Session | None = None, plugin_dirs: Sequence = (),
+                 settings: QtCore.QSettings | None = None, autosave_path: str | Path | None = None,
+                 user_plugins: bool = True, parent=None) -> None:
+        configure_vtk()
+        super().__init__(parent)
+        self.setWindowTitle(f"vislight {__version__}")
+        self.registry = registry if registry is not None else default_registry()
+        folders = ([user_plugin_dir()] if user_plugins else []) + [Path(p) for p in plugin_dirs]
+        self.plugins = PluginFolders(self.registry, folders)
+        plugin_errors = self.plugins.load()
+        self.settings = settings if settings is not None else QtCore.QSettings("vislight", "vislight")
+        if autosave_path is None:
+            base = QtCore.QStandardPaths.writableLocation(QtCore.QStandardPaths.AppDataLocation)
+            autosave_path = Path(base or Path.home() / ".vislight") / "autosave.toml"
+        self.autosave_path = Path(autosave_path)
+        self.session = Session()
+        self.session_path: Path | None = None
+        self.mesh: MeshData | None = None
+        self.last_error: str | None = None
+        self.errors: list[str] = []
+        self._error_box: QtWidgets.QMessageBox | None = None
+        self.projection = "perspective"
+
+        # Views ---------------------------------------------------------
+        self.left = QtModelView("left", self.registry)
+        self.right = QtModelView("right", self.registry)
+        self.views = {"left": self.left, "right": self.right}
+        self.difference = QtDifferenceView(self.registry)
+        self.right.stack.addWidget(self.difference)
+        self.splitter = QtWidgets.QSplitter(QtCore.Qt.Horizontal)
+        self.splitter.setObjectName("views_splitter")
+        self.splitter.addWidget(self.left)
+        self.splitter.addWidget(self.right)
+        self.setCentralWidget(self.splitter)
+        for v in self.views.values():
+            v.interactor.setAcceptDrops(False)  # drops go to the window (see dropEvent)
+        self.link = CameraLink([self.left.renderer, self.right.renderer])
+
+        # Scene panel -----------------------------------------------------
+        self.scene_panel = QtScenePanel()
+        scroll = QtWidgets.QScrollArea()
+        scroll.setWidgetResizable(True)
+        scroll.setWidget(self.scene_panel)
+        scroll.setHorizontalScrollBarPolicy(QtCore.Qt.ScrollBarAlwaysOff)
+        scroll.setMinimumWidth(self.scene_panel.sizeHint().width() + 24)
+        self.scene_dock = QtWidgets.QDockWidget("Scene", self)
+        self.scene_dock.setObjectName("scene_dock")
+        self.scene_dock.setWidget(scroll)
+        self.addDockWidget(QtCore.Qt.RightDockWidgetArea, self.scene_dock)
+        self.setAcceptDrops(True)
+
+        self._build_menus()
+        self._connect()
+        self._autosave_timer = QtCore.QTimer(self)
+        self._autosave_timer.setSingleShot(True)
+        self._autosave_timer.timeout.connect(self.autosave)
+        self._difference_timer = QtCore.QTimer(self)
+        self._difference_timer.setSingleShot(True)
+        self._difference_timer.timeout.connect(self._refresh_difference)
+
+        self.apply_session(session or Session())
+        self._restore_settings()
+        for e in list(self.registry.errors) + list(plugin_errors):
+            self.report(str(e), dialog=False)
+
+    # ------------------------------------------------------------------
+    # Building
+    def _build_menus(self) -> None:
+        mb = self.menuBar()
+        f = mb.addMenu("&File")
+        self.action_open_mesh = self._action(f, "Open &mesh\u2026", self.open_mesh_dialog, "Ctrl+M")
+        f.addSeparator()
+        self._action(f, "&Open session\u2026", self.open_session_dialog, QtGui.QKeySequence.Open)
+        self.recent_menu = f.addMenu("Open &recent")
+        self._action(f, "&Save session", self.save_session_action, QtGui.QKeySequence.Save)
+        self._action(f, "Save session &as\u2026", self.save_session_as_dialog, QtGui.QKeySequence.SaveAs)
+        self._action(f, "Recover &autosaved session", self.recover_autosave)
+        f.addSeparator()
+        shots = f.addMenu("&Export screenshot")
+        self._action(shots, "&Left view\u2026", lambda: self.export_screenshot_dialog("left"))
+        self._action(shots, "&Right view\u2026", lambda: self.export_screenshot_dialog("right"))
+        self._action(shots, "&Both views\u2026", lambda: self.export_screenshot_dialog("both"))
+        self._action(shots, "&Window\u2026", lambda: self.export_screenshot_dialog("window"))
+        f.addSeparator()
+        self._action(f, "&Quit", self.close, QtGui.QKeySequence.Quit)
+
+        m = mb.addMenu("&Models")
+        self.action_reload = self._action(m, "&Reload models", self.reload_models, "F5")
+        self._action(m, "Open plugin &folder", self.open_plugin_folder)
+
+        v = mb.addMenu("&View")
+        for preset, key in (("front", "1"), ("side", "2"), ("top", "3"), ("iso", "4")):
+            self._action(v, preset.capitalize(), lambda p=preset: self.set_view(p), key)
+        self._action(v, "&Reset camera", lambda: self.set_view(self.left.preset), "R")
+        self.action_ortho = self._action(v, "&Orthographic projection", self.set_orthographic, checkable=True)
+        v.addSeparator()
+        self.action_link = self._action(v, "&Link cameras", self.set_linked, "L", checkable=True, checked=True)
+        self.action_difference = self._action(v, "&Difference mode (right view)", self.set_difference_mode, "D",
+                                              checkable=True)
+        self.action_markers = self._action(v, "Light &markers", self.set_markers, checkable=True, checked=True)
+        self._refresh_recent_menu()
+
+    def _action(self, menu, text: str, slot: Callable, shortcut=None, checkable: bool = False,
+                checked: bool = False) -> QtWidgets.QAction:
+        a = QtWidgets.QAction(text, self)
+        if shortcut is not None:
+            a.setShortcut(QtGui.QKeySequence(shortcut))
+        a.setCheckable(checkable)
+        if checkable:
+            a.setChecked(checked)
+            a.toggled.connect(lambda on: self._guard(slot, on))
+        else:
+            a.triggered.connect(lambda _=False: self._guard(slot))
+        menu.addAction(a)
+        return a
+
+    def _connect(self) -> None:
+        for side, v in self.views.items():
+            v.modelChosen.connect(lambda name, s=side: self._guard(self.set_model, s, name))
+            v.paramChanged.connect(lambda n, val, s=side: self._param_changed(s, n, val))
+            v.lightMoved.connect(self._light_dragged)
+            v.resetRequested.connect(lambda: self.set_view(self.left.preset))
+            v.window.AddObserver("EndEvent", lambda *_: self._view_rendered())
+        sp = self.scene_panel
+        sp.meshRequested.connect(lambda path: self._guard(self.set_mesh, path))
+        sp.materialChanged.connect(lambda n, val: self._guard(self.set_material, n, val))
+        sp.ambientChanged.connect(lambda a: self._guard(self.set_ambient, a))
+        sp.texturesChanged.connect(lambda d, s: self._guard(self.set_textures, d, s))
+        sp.lightsChanged.connect(lambda lights: self._guard(self.set_lights, lights))
+        sp.error.connect(lambda msg: self.report(msg, dialog=False))
+
+    # ------------------------------------------------------------------
+    # Errors
+    def _guard(self, fn: Callable, *args: Any) -> Any:
+        """Run a user action; report errors instead of raising (the window keeps running)."""
+        try:
+            return fn(*args)
+        except ShaderCompileError as exc:
+            self.report(str(exc).splitlines()[0], details="\n".join(exc.entries) + "\n\n" + exc.log)
+        except USER_ERRORS as exc:
+            self.report(str(exc))
+        except Exception as exc:  # noqa: BLE001 - never let a bug kill the window
+            self.report(f"unexpected error: {type(exc).__name__}: {exc}", details=traceback.format_exc())
+        return None
+
+    def report(self, message: str, details: str | None = None, dialog: bool = True) -> None:
+        """Show an error in the status bar and (non-modally) in a dialog."""
+        self.last_error = message
+        self.errors.append(message)
+        self.statusBar().showMessage(message, 15000)
+        if dialog and self.isVisible():
+            box = QtWidgets.QMessageBox(QtWidgets.QMessageBox.Warning, "vislight", message,
+                                        QtWidgets.QMessageBox.Ok, self)
+            if details:
+                box.setDetailedText(details)
+            box.setModal(False)
+            box.show()
+            self._error_box = box
+
+    # ------------------------------------------------------------------
+    # Session state -> views
+    def apply_session(self, s: Session) -> None:
+        """Show a whole session; on any error the previous state is kept."""
+        mesh = get_mesh(s.mesh)  # may raise: nothing changed yet
+        for side in ("left", "right"):
+            self.registry.get(s.view(side).model)
+        old_session, old_mesh = copy.deepcopy(self.session), self.mesh
+        try:
+            for side, v in self.views.items():
+                v.setup(s, s.view(side), mesh)
+                v.render_checked()
+        except Exception:
+            if old_mesh is not None:
+                for side, v in self.views.items():
+                    v.setup(old_session, old_session.view(side), old_mesh)
+                    v.render_now()
+            raise
+        self.session, self.mesh = s, mesh
+        for side, v in self.views.items():
+            s.view(side).params = dict(v.shader.params)
+        self.scene_panel.set_session(s)
+        self.scene_panel.lights.set_resolved(self.left.scene_view.resolved_lights())
+        self.action_link.blockSignals(True)
+        self.action_link.setChecked(s.linked)
+        self.action_link.blockSignals(False)
+        self.link.set_linked(s.linked)
+        if s.camera:
+            self.set_camera(s.camera)
+        else:
+            self.set_view("front")
+        self._changed(autosave=False)
+
+    def set_model(self, side: str, name: str) -> None:
+        view = self.views[side]
+        model = self.registry.get(name)
+        view.apply_model(model)  # keeps values that still exist; raises on a GLSL error
+        self.session.view(side).model = model.name
+        self.session.view(side).params = dict(view.shader.params)
+        self.statusBar().showMessage(f"{side} view: {model.label}", 4000)
+        self._changed()
+
+    def set_params(self, side: str, **values: Any) -> None:
+        view = self.views[side]
+        view.scene_view.set_params(**values)
+        for name, value in values.items():
+            view.params.set_value(name, view.shader.params[name], emit=False)
+        self._param_changed(side, None, None)
+        view.render_now()
+
+    def _param_changed(self, side: str, _name, _value) -> None:
+        self.session.view(side).params = dict(self.views[side].shader.params)
+        self._changed()
+
+    def set_mesh(self, path_or_name: str) -> None:
+        """Show another object (a built-in name or a mesh file); the scene is kept on error."""
+        mesh = get_mesh(path_or_name)
+        for v in self.views.values():
+            v.scene_view.set_mesh(mesh, self.session.diffuse_texture, self.session.specular_texture)
+            v.update_light_widgets()
+        self.mesh = mesh
+        self.session.mesh = str(path_or_name)
+        self.scene_panel.set_mesh(self.session.mesh)
+        self.scene_panel.lights.set_resolved(self.left.scene_view.resolved_lights())
+        self.set_view(self.left.preset)
+        self.statusBar().showMessage(f"{mesh.name}: {mesh.n_triangles} triangles", 5000)
+        self._changed()
+
+    def set_material(self, name: str, value: Any) -> None:
+        for v in self.views.values():
+            v.scene_view.set_material(**{name: value})
+        self.session.material[name] = value
+        self._render_all()
+        self._changed()
+
+    def set_ambient(self, value: float) -> None:
+        amb = (float(value),) * 3
+        for v in self.views.values():
+            v.scene_view.set_ambient(amb)
+        self.session.ambient = amb
+        self._render_all()
+        self._changed()
+
+    def set_textures(self, diffuse, specular) -> None:
+        try:
+            for v in self.views.values():
+                v.scene_view.set_textures(diffuse, specular)
+        except Exception:
+            for v in self.views.values():
+                v.scene_view.set_textures(self.session.diffuse_texture, self.session.specular_texture)
+            self.scene_panel.diffuse_texture.set_value(self.session.diffuse_texture)
+            self.scene_panel.specular_texture.set_value(self.session.specular_texture)
+            raise
+        self.session.diffuse_texture, self.session.specular_texture = diffuse, specular
+        for v in self.views.values():
+            v.render_checked()
+        self._changed()
+
+    def set_lights(self, lights: Sequence[Light]) -> None:
+        lights = list(lights)
+        for v in self.views.values():
+            v.scene_view.set_lights(lights)
+            v.update_light_widgets()
+        self.session.lights = lights
+        for v in self.views.values():
+            v.render_checked()  # the number or kind of lights may have changed the program
+        self._changed()
+
+    def _light_dragged(self, index: int, position: tuple) -> None:
+        lights = list(self.session.lights)
+        lights[index] = lights[index].with_(position=position)
+        self.session.lights = lights
+        for v in self.views.values():
+            v.scene_view.set_lights(lights)  # uniforms only: same kinds and count
+            v.move_light_widget(index, position)
+        self.scene_panel.lights.set_lights(lights, self.left.scene_view.resolved_lights())
+        self._render_all()
+        self._changed()
+
+    def _render_all(self) -> None:
+        for v in self.views.values():
+            v.request_render()
+
+    # ------------------------------------------------------------------
+    # Camera
+    def set_view(self, preset: str) -> None:
+        for v in self.views.values():
+            v.set_view(preset, self.projection)
+        self._render_now_all()
+
+    def set_orthographic(self, on: bool) -> None:
+        self.projection = "ortho" if on else "perspective"
+        self.set_view(self.left.preset)
+
+    def set_camera(self, cam: dict[str, Any]) -> None:
+        for v in (self.views.values() if not self.link.linked else [self.left]):
+            c = v.renderer.GetActiveCamera()
+            c.SetPosition(*cam["position"])
+            c.SetFocalPoint(*cam["focal_point"])
+            c.SetViewUp(*cam["view_up"])
+            c.SetViewAngle(cam.get("view_angle", VIEW_ANGLE))
+            c.SetParallelProjection(bool(cam.get("parallel", False)))
+            c.SetParallelScale(cam.get("parallel_scale", 1.0))
+            v.renderer.ResetCameraClippingRange()
+        self.projection = "ortho" if cam.get("parallel") else "perspective"
+        self.action_ortho.blockSignals(True)
+        self.action_ortho.setChecked(self.projection == "ortho")
+        self.action_ortho.blockSignals(False)
+        self._render_now_all()
+
+    def camera_dict(self) -> dict[str, Any]:
+        c = self.left.renderer.GetActiveCamera()
+        return {"position": list(c.GetPosition()), "focal_point": list(c.GetFocalPoint()),
+                "view_up": list(c.GetViewUp()), "view_angle": c.GetViewAngle(),
+                "parallel": bool(c.GetParallelProjection()), "parallel_scale": c.GetParallelScale()}
+
+    def set_linked(self, on: bool) -> None:
+        self.link.set_linked(on)
+        self.session.linked = bool(on)
+        self._render_now_all()
+        self._changed()
+
+    def _render_now_all(self) -> None:
+        for v in self.views.values():
+            v.render_now()
+
+    # ------------------------------------------------------------------
+    # Difference mode
+    def set_difference_mode(self, on: bool) -> None:
+        self.right.stack.setCurrentIndex(1 if on else 0)
+        if on:
+            self._refresh_difference()
+
+    @property
+    def difference_mode(self) -> bool:
+        return self.right.stack.currentIndex() == 1
+
+    def _view_rendered(self) -> None:
+        if self.difference_mode:
+            self._difference_timer.start(30)
+
+    def _refresh_difference(self) -> None:
+        if self.difference_mode:
+            self._guard(self.difference.update_difference, self.session, self.left.renderer.GetActiveCamera())
+
+    def set_markers(self, on: bool) -> None:
+        for v in self.views.values():
+            if on:
+                v.update_light_widgets()
+            else:
+                v.interactor.clear_sphere_widgets()
+                v._widgets = []
+        self._render_now_all()
+
+    # ------------------------------------------------------------------
+    # Models
+    def reload_models(self) -> None:
+        """Re-import plugin files and recompile both views, keeping values that still exist."""
+        errors = self.plugins.reload()
+        for side, v in self.views.items():
+            name = self.session.view(side).model
+            v.refresh_models()
+            if name not in self.registry:
+                self.report(f"{side} view: model {name!r} is gone after reloading; showing Lambert", dialog=False)
+                name = "lambert"
+            try:
+                v.apply_model(self.registry.get(name), dict(v.shader.params))
+            except ShaderCompileError as exc:
+                self.report(str(exc).splitlines()[0], details="\n".join(exc.entries))
+            self.session.view(side).model = v.model.name
+            self.session.view(side).params = dict(v.shader.params)
+        if errors:
+            self.report("; ".join(str(e) for e in errors))
+        else:
+            self.statusBar().showMessage(f"models reloaded ({len(self.registry)} models)", 5000)
+
+    def open_plugin_folder(self) -> None:
+        folder = user_plugin_dir()
+        folder.mkdir(parents=True, exist_ok=True)
+        QtGui.QDesktopServices.openUrl(QtCore.QUrl.fromLocalFile(str(folder)))
+
+    # ------------------------------------------------------------------
+    # Files
+    def open_mesh_dialog(self) -> None:
+        path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Open mesh", "", MESH_FILTER)
+        if path:
+            self.set_mesh(path)
+
+    def current_session(self) -> Session:
+        s = copy.deepcopy(self.session)
+        s.camera = self.camera_dict()
+        return s
+
+    def save_session(self, path: str | Path) -> Path:
+        path = self.current_session().save(path)
+        self.session_path = Path(path)
+        self._add_recent(path)
+        self.statusBar().showMessage(f"saved {path}", 5000)
+        return Path(path)
+
+    def open_session(self, path: str | Path) -> None:
+        s = Session.load(path, self.registry)
+        self.apply_session(s)
+        self.session_path = Path(path)
+        self._add_recent(path)
+        self.statusBar().showMessage(f"opened {path}", 5000)
+
+    def open_session_dialog(self) -> None:
+        path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Open session", "", SESSION_FILTER)
+        if path:
+            self.open_session(path)
+
+    def save_session_action(self) -> None:
+        if self.session_path is None:
+            self.save_session_as_dialog()
+        else:
+            self.save_session(self.session_path)
+
+    def save_session_as_dialog(self) -> None:
+        path, _ = QtWidgets.QFileDialog.getSaveFileName(self, "Save session", "session.toml", SESSION_FILTER)
+        if path:
+            self.save_session(path)
+
+    def _add_recent(self, path: str | Path) -> None:
+        path = str(Path(path).resolve())
+        recent = [p for p in self.recent_files() if p != path]
+        self.settings.setValue("recent_sessions", [path] + recent[: MAX_RECENT - 1])
+        self.settings.setValue("last_session", path)
+        self._refresh_recent_menu()
+
+    def recent_files(self) -> list[str]:
+        value = self.settings.value("recent_sessions", [])
+        if isinstance(value, str):
+            value = [value]
+        return [str(v) for v in (value or [])]
+
+    def _refresh_recent_menu(self) -> None:
+        self.recent_menu.clear()
+        files = self.recent_files()
+        for path in files:
+            a = self.recent_menu.addAction(Path(path).name)
+            a.setToolTip(path)
+            a.triggered.connect(lambda _=False, p=path: self._guard(self.open_session, p))
+        self.recent_menu.setEnabled(bool(files))
+
+    def autosave(self) -> Path | None:
+        """Write the session to the autosave file (atomically)."""
+        try:
+            return self.current_session().save(self.autosave_path)
+        except OSError as exc:
+            self.report(f"autosave failed: {exc}", dialog=False)
+            return None
+
+    def recover_autosave(self) -> None:
+        if not self.autosave_path.is_file():
+            raise FileNotFoundError(f"no autosaved session at {self.autosave_path}")
+        self.apply_session(Session.load(self.autosave_path, self.registry))
+        self.statusBar().showMessage(f"recovered {self.autosave_path}", 5000)
+
+    def _changed(self, autosave: bool = True) -> None:
+        if autosave:
+            self._autosave_timer.start(AUTOSAVE_DELAY_MS)
+        self.sessionChanged.emit()
+
+    # ------------------------------------------------------------------
+    # Screenshots
+    def view_image(self, which: str) -> np.ndarray:
+        """``left``, ``right`` or ``both`` (side by side) as H x W x 3 uint8."""
+        if which == "both":
+            a, b = self.left.screenshot(), self.right.screenshot()
+            h = max(a.shape[0], b.shape[0])
+            pad = lambda x: np.pad(x, ((0, h - x.shape[0]), (0, 0), (0, 0)))  # noqa: E731
+            return np.concatenate([pad(a), np.full((h, 4, 3), 40, np.uint8), pad(b)], axis=1)
+        return self.views[which].screenshot()
+
+    def window_image(self) -> QtGui.QImage:
+        """The whole window, with both render views painted in from their framebuffers."""
+        QtWidgets.QApplication.processEvents()
+        img = self.grab().toImage().convertToFormat(QtGui.QImage.Format_RGB888)
+        painter = QtGui.QPainter(img)
+        ratio = img.devicePixelRatio() or 1.0
+        targets = [self.left.interactor]
+        targets.append(self.difference if self.difference_mode else self.right.interactor)
+        for widget in targets:
+            if widget is self.difference:
+                sub = widget.grab().toImage()
+            else:
+                arr = np.ascontiguousarray(self.views["left" if widget is self.left.interactor else "right"].screenshot())
+                h, w, _ = arr.shape
+                sub = QtGui.QImage(arr.data, w, h, 3 * w, QtGui.QImage.Format_RGB888).copy()
+            top_left = widget.mapTo(self, QtCore.QPoint(0, 0))
+            painter.drawImage(QtCore.QRectF(top_left.x(), top_left.y(), widget.width(), widget.height()), sub)
+        painter.end()
+        img.setDevicePixelRatio(ratio)
+        return img
+
+    def save_window_image(self, path: str | Path) -> Path:
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if not self.window_image().save(str(path), "PNG"):
+            raise OSError(f"cannot write {path}")
+        return path
+
+    def export_screenshot(self, which: str, path: str | Path) -> Path:
+        if which == "window":
+            return self.save_window_image(path)
+        return write_png(path, self.view_image(which))
+
+    def export_screenshot_dialog(self, which: str) -> None:
+        path, _ = QtWidgets.QFileDialog.getSaveFileName(self, "Export screenshot", f"vislight-{which}.png", PNG_FILTER)
+        if path:
+            out = self.export_screenshot(which, path)
+            self.statusBar().showMessage(f"wrote {out}", 5000)
+
+    # ------------------------------------------------------------------
+    # Drag and drop of mesh files
+    def dragEnterEvent(self, event) -> None:  # noqa: N802 - Qt API
+        urls = event.mimeData().urls() if event.mimeData().hasUrls() else []
+        if any(Path(u.toLocalFile()).suffix.lower() in MESH_SUFFIXES + (".toml",) for u in urls):
+            event.acceptProposedAction()
+        else:
+            event.ignore()
+
+    def dropEvent(self, event) -> None:  # noqa: N802 - Qt API
+        for u in event.mimeData().urls():
+            path = u.toLocalFile()
+            if path.lower().endswith(".toml"):
+                self._guard(self.open_session, path)
+            else:
+                self._guard(self.set_mesh, path)
+            event.acceptProposedAction()
+            return
+
+    # ------------------------------------------------------------------
+    # Settings
+    def _restore_settings(self) -> None:
+        geom = self.settings.value("geometry")
+        if geom is not None:
+            self.restoreGeometry(geom)
+        else:
+            self.resize(1400, 820)
+        state = self.settings.value("window_state")
+        if state is not None:
+            self.restoreState(state)
+        split = self.settings.value("splitter")
+        if split is not None:
+            self.splitter.restoreState(split)
+        self.crashed_last_time = (str(self.settings.value("clean_exit", "true")).lower() == "false"
+                                  and self.autosave_path.is_file())
+        if self.crashed_last_time:
+            self.statusBar().showMessage(
+                "vislight did not exit cleanly last time: File \u25b8 Recover autosaved session", 20000)
+        self.settings.setValue("clean_exit", "false")
+
+    def closeEvent(self, event) -> None:  # noqa: N802 - Qt API
+        self.autosave()
+        self.settings.setValue("geometry", self.saveGeometry())
+        self.settings.setValue("window_state", self.saveState())
+        self.settings.setValue("splitter", self.splitter.saveState())
+        self.settings.setValue("clean_exit", "true")
+        self.settings.sync()
+        self._autosave_timer.stop()
+        self._difference_timer.stop()
+        self.link.close()
+        self.difference.close_renderers()
+        for v in self.views.values():
+            v.close_view()
+        super().closeEvent(event)

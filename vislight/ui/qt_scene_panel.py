@@ -1,0 +1,160 @@
+"""The scene panel shared by both views: object, material, textures, ambient light, lights."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from qtpy import QtCore, QtWidgets
+
+from ..material import MATERIAL_PARAMS
+from ..meshes import BUILTIN_MESHES, MESH_SUFFIXES
+from ..models.schema import FloatParam
+from ..session import Session
+from .qt_lights import QtLightsPanel
+from .qt_params import QtParamPanel
+
+__all__ = ["QtScenePanel", "MESH_FILTER", "IMAGE_FILTER"]
+
+MESH_FILTER = "Meshes (" + " ".join(f"*{s}" for s in MESH_SUFFIXES) + ");;All files (*)"
+IMAGE_FILTER = "Images (*.png *.jpg *.jpeg *.bmp *.tif *.tiff);;All files (*)"
+OPEN_MESH = "Open mesh\u2026"
+AMBIENT = FloatParam("ambient", 0.1, 0.0, 2.0, 0.01, description="ambient light intensity Ia")
+
+
+class _TextureChooser(QtWidgets.QComboBox):
+    """auto (the object's own) / none / an image file."""
+
+    chosen = QtCore.Signal(object)  # "auto", None or a path string
+
+    def __init__(self, role: str, parent=None) -> None:
+        super().__init__(parent)
+        self.role = role
+        self.setObjectName(f"{role}_texture")
+        self._fill(None)
+        self.activated.connect(self._activated)
+
+    def _fill(self, path: str | None) -> None:
+        self.blockSignals(True)
+        self.clear()
+        self.addItem("object's own", "auto")
+        self.addItem("none", None)
+        if path:
+            self.addItem(Path(path).name, path)
+        self.addItem("Load image\u2026", "__load__")
+        self.blockSignals(False)
+
+    def set_value(self, value) -> None:
+        if value not in ("auto", None):
+            self._fill(str(value))
+            self.setCurrentIndex(2)
+        else:
+            self._fill(None)
+            self.setCurrentIndex(0 if value == "auto" else 1)
+
+    def value(self):
+        return self.currentData()
+
+    def _activated(self, index: int) -> None:
+        data = self.itemData(index)
+        if data == "__load__":
+            path, _ = QtWidgets.QFileDialog.getOpenFileName(self, f"Load {self.role} texture", "", IMAGE_FILTER)
+            if not path:
+                self.set_value("auto")
+                return
+            self.set_value(path)
+            data = path
+        self.chosen.emit(data)
+
+
+class QtScenePanel(QtWidgets.QWidget):
+    """Object, material colours, textures, ambient light and the lights."""
+
+    meshRequested = QtCore.Signal(str)
+    materialChanged = QtCore.Signal(str, object)
+    ambientChanged = QtCore.Signal(float)
+    texturesChanged = QtCore.Signal(object, object)
+    lightsChanged = QtCore.Signal(list)
+    error = QtCore.Signal(str)
+
+    def __init__(self, parent=None) -> None:
+        super().__init__(parent)
+        lay = QtWidgets.QVBoxLayout(self)
+        obj = QtWidgets.QGroupBox("Object")
+        ol = QtWidgets.QVBoxLayout(obj)
+        self.mesh = QtWidgets.QComboBox()
+        self.mesh.setObjectName("mesh_chooser")
+        self.mesh.addItems(list(BUILTIN_MESHES))
+        self.mesh.addItem(OPEN_MESH)
+        self.mesh.setToolTip("built-in object, or any OBJ/PLY/STL/OFF/GLB/glTF file (also by drag and drop)")
+        ol.addWidget(self.mesh)
+        lay.addWidget(obj)
+
+        mat = QtWidgets.QGroupBox("Material")
+        ml = QtWidgets.QVBoxLayout(mat)
+        self.material = QtParamPanel(MATERIAL_PARAMS)
+        self.material.setObjectName("material_panel")
+        ml.addWidget(self.material)
+        tex = QtWidgets.QFormLayout()
+        self.diffuse_texture = _TextureChooser("diffuse")
+        self.specular_texture = _TextureChooser("specular")
+        tex.addRow("diffuse texture", self.diffuse_texture)
+        tex.addRow("specular map", self.specular_texture)
+        ml.addLayout(tex)
+        lay.addWidget(mat)
+
+        lights = QtWidgets.QGroupBox("Lights")
+        ll = QtWidgets.QVBoxLayout(lights)
+        self.ambient = QtParamPanel([AMBIENT])
+        self.ambient.setObjectName("ambient_panel")
+        ll.addWidget(self.ambient)
+        self.lights = QtLightsPanel()
+        ll.addWidget(self.lights)
+        lay.addWidget(lights)
+        lay.addStretch(1)
+
+        self._mesh_value = "torus"
+        self.mesh.activated.connect(self._mesh_activated)
+        self.material.valueChanged.connect(self.materialChanged)
+        self.ambient.valueChanged.connect(lambda _n, v: self.ambientChanged.emit(float(v)))
+        self.diffuse_texture.chosen.connect(lambda _v: self._textures())
+        self.specular_texture.chosen.connect(lambda _v: self._textures())
+        self.lights.lightsChanged.connect(self.lightsChanged)
+        self.lights.error.connect(self.error)
+
+    def _textures(self) -> None:
+        self.texturesChanged.emit(self.diffuse_texture.value(), self.specular_texture.value())
+
+    def _mesh_activated(self, index: int) -> None:
+        text = self.mesh.itemText(index)
+        if text == OPEN_MESH:
+            path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Open mesh", "", MESH_FILTER)
+            self.set_mesh(self._mesh_value)  # until the main window accepts it
+            if path:
+                self.meshRequested.emit(path)
+            return
+        data = self.mesh.itemData(index)
+        self.meshRequested.emit(data or text)
+
+    def set_mesh(self, value: str) -> None:
+        """Show ``value`` (a built-in name or a path) as the current object (no signal)."""
+        self._mesh_value = value
+        self.mesh.blockSignals(True)
+        if value in BUILTIN_MESHES:
+            self.mesh.setCurrentText(value)
+        else:
+            i = self.mesh.findData(value)
+            if i < 0:
+                self.mesh.insertItem(self.mesh.count() - 1, Path(value).name, value)
+                i = self.mesh.findData(value)
+            self.mesh.setCurrentIndex(i)
+        self.mesh.blockSignals(False)
+
+    def set_session(self, s: Session) -> None:
+        """Show a session's scene (no signals)."""
+        self.set_mesh(s.mesh)
+        for p in MATERIAL_PARAMS:
+            self.material.set_value(p.name, s.material.get(p.name, p.default), emit=False)
+        self.ambient.set_value("ambient", float(max(s.ambient)), emit=False)
+        self.diffuse_texture.set_value(s.diffuse_texture)
+        self.specular_texture.set_value(s.specular_texture)
+        self.lights.set_lights(s.lights)
