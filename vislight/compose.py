@@ -170,9 +170,13 @@ def compose(model: type[LightingModel], lights: Sequence[Light], diffuse_texture
         samplers.append("vl_tex_specular")
 
     impl = [
-        "  vec3 vl_n = normalVCVSOutput;",
         "  vec3 vl_pos = vertexVC.xyz;",
         "  vec3 vl_v = vl_ortho != 0 ? vec3(0.0, 0.0, 1.0) : vl_safe_normalize(-vl_pos, vec3(0.0, 0.0, 1.0));",
+        # VTK's normalize() of a zero or NaN normal (degenerate triangles, bad
+        # files) is NaN: fall back to the facet normal facing the viewer, then v.
+        "  vec3 vl_fn = cross(dFdx(vl_pos), dFdy(vl_pos));",
+        "  vl_fn = vl_safe_normalize(dot(vl_fn, vl_v) < 0.0 ? -vl_fn : vl_fn, vl_v);",
+        "  vec3 vl_n = vl_safe_normalize(normalVCVSOutput, vl_fn);",
         "  vec3 vl_texd = " + ("texture(vl_tex_diffuse, tcoordVCVSOutput).rgb;" if key.diffuse_texture else "vec3(1.0);"),
     ]
     if has_s:
@@ -253,7 +257,7 @@ def uniform_values(shader: ComposedShader, params: Mapping[str, Any], material: 
         if pre + "specular" in names:
             out[pre + "specular"] = _rgb(light.specular_rgb)
         if pre + "cos_cutoff" in names:
-            out[pre + "cos_cutoff"] = float(np.cos(np.radians(light.cutoff)))
+            out[pre + "cos_cutoff"] = light.cos_cutoff
             out[pre + "exponent"] = float(light.exponent)
         if pre + "atten" in names:
             out[pre + "atten"] = _rgb(light.attenuation)

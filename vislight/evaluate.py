@@ -34,28 +34,37 @@ def light_vectors(light: Light, p: np.ndarray, n: np.ndarray) -> tuple[np.ndarra
         att = 1.0 / np.maximum(c + lin * d + q * d * d, 1e-12)
     if light.kind == "spot":
         cs = dot(l, light.unit_direction())
-        cutoff = np.cos(np.radians(light.cutoff))
-        att = att * np.where(cs >= cutoff, vl_pow(np.maximum(cs, 0.0), light.exponent), 0.0)
+        att = att * np.where(cs >= light.cos_cutoff, vl_pow(np.maximum(cs, 0.0), light.exponent), 0.0)
     return l, att
 
 
 def shade(model: type[LightingModel], n, p, v, lights: Sequence[Light], params: Mapping[str, Any] | None = None,
-          material: Mapping[str, Any] | None = None, ambient: Any = 0.1, tex_d=1.0, tex_s=1.0) -> np.ndarray:
+          material: Mapping[str, Any] | None = None, ambient: Any = 0.1, tex_d=1.0, tex_s=1.0,
+          fallback_normal=None) -> np.ndarray:
     """Linear RGB of ``model`` at surface points.
 
     Parameters
     ----------
     n, p, v : ndarray (..., 3)
-        Unit normals, positions and unit directions towards the viewer, in one
+        Normals, positions and unit directions towards the viewer, in one
         coordinate frame (world, say); ``lights`` must be resolved in it.
+        Normals are normalised; a zero-length or NaN one is replaced by
+        ``fallback_normal``.
     tex_d, tex_s : float or ndarray (..., 3)
         Diffuse texture and specular map values.
+    fallback_normal : ndarray (..., 3), optional
+        What a zero-length or NaN normal becomes. The GPU uses the facet
+        normal turned towards the viewer (or ``v`` where the facet has no
+        area); the default here is ``v``.
 
     Returns
     -------
     ndarray (..., 3), float64
     """
     n, p, v = (np.asarray(a, dtype=np.float64) for a in (n, p, v))
+    fb = v if fallback_normal is None else np.asarray(fallback_normal, dtype=np.float64)
+    shape = np.broadcast_shapes(n.shape, v.shape, fb.shape)
+    n = safe_normalize(np.broadcast_to(n, shape), np.broadcast_to(fb, shape))
     mat = resolve_material(material)
     values = model.resolve(params)
     ka, kd, ks = (np.asarray(mat[k]) for k in ("ka", "kd", "ks"))

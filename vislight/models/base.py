@@ -73,6 +73,12 @@ class LightingModel:
     formula: ClassVar[str] = ""
     #: Sort key for listings (the built-ins use 10-70, the thesis order).
     order: ClassVar[int] = 1000
+    #: Physical properties the model claims, each with the parameter values it
+    #: needs (``{}``: always): ``"reciprocal"`` (Helmholtz reciprocity of the
+    #: BRDF ``(D + S) / (pi n.l)``) and ``"energy-conserving"`` (directional
+    #: albedo of each term <= 1). Checked by the tests and ``vislight check
+    #: --physics`` (:mod:`vislight.physics`). Example: ``{"reciprocal": {"form": "law"}}``.
+    claims: ClassVar[dict[str, dict[str, Any]]] = {}
 
     def __init_subclass__(cls, abstract: bool = False, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)

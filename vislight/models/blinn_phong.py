@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .base import LightingModel
-from .glsl import dot, vl_pow
+from .glsl import dot, horizon, safe_normalize, vl_pow
 from .lambert import Lambert
 from .phong import SHININESS
 
@@ -13,9 +13,18 @@ from .phong import SHININESS
 class BlinnPhong(LightingModel):
     """Blinn-Phong (1977): Phong's highlight through the half vector.
 
-    ``S = max(n.h, 0)^shininess`` where ``n.l > 0``, else 0, with
-    ``h = normalize(l + v)``. Where ``l + v`` is (nearly) zero the half vector
-    is undefined and ``S = 0``.
+    ``S = H(n.l) * H(n.v) * max(n.h, 0)^shininess`` with
+    ``h = normalize(l + v)`` and ``H`` the horizon fade
+    (:func:`vislight.models.glsl.horizon`): 0 for a cosine ``<= 0``, 1 from
+    ``0.01`` on, a smoothstep between.
+
+    ``H(n.l)`` takes the highlight to 0 continuously at the terminator (a hard
+    ``n.l > 0`` cut-off jumps there by ``(n.h)^shininess``). ``H(n.v)`` defines
+    ``S`` where ``l + v = 0`` (the half vector is undefined): there
+    ``n.l = -n.v``, so one of the two fades is 0, and near it
+    ``S <= H(|l + v| / 2)``, so ``S = 0`` is the limit, from every direction.
+    ``S`` equals the classic formula wherever ``n.l >= 0.01`` and
+    ``n.v >= 0.01``.
 
     References
     ----------
@@ -28,21 +37,17 @@ class BlinnPhong(LightingModel):
     order = 60
     terms = ("specular",)
     diffuse_model = Lambert
-    formula = "S = max(n.h, 0)^shininess if n.l > 0 else 0"
+    formula = "S = H(n.l) H(n.v) max(n.h, 0)^shininess  (H: horizon fade; S = 0 where l + v = 0, its limit)"
     params = (SHININESS,)
     glsl = """\
 float vl_specular(vec3 n, vec3 l, vec3 v) {
-  vec3 hv = l + v;
-  if (dot(n, l) <= 0.0 || dot(hv, hv) < 1e-12) return 0.0;
-  vec3 h = normalize(hv);
-  return vl_pow(max(dot(n, h), 0.0), u_shininess);
+  float w = vl_horizon(dot(n, l)) * vl_horizon(dot(n, v));
+  vec3 h = vl_safe_normalize(l + v, n);
+  return w * vl_pow(max(dot(n, h), 0.0), u_shininess);
 }
 """
 
     def specular(self, n, l, v, p):
-        hv = l + v
-        len2 = dot(hv, hv)
-        ok = (dot(n, l) > 0.0) & (len2 >= 1e-12)
-        h = hv / np.sqrt(np.where(ok, len2, 1.0))[..., None]
-        s = vl_pow(np.maximum(dot(n, h), 0.0), p["shininess"])
-        return np.where(ok, s, 0.0)
+        w = horizon(dot(n, l)) * horizon(dot(n, v))
+        h = safe_normalize(l + v, n)
+        return w * vl_pow(np.maximum(dot(n, h), 0.0), p["shininess"])

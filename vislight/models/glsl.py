@@ -8,18 +8,28 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["PRELUDE", "dot", "vl_pow", "reflect", "safe_normalize"]
+__all__ = ["PRELUDE", "HORIZON", "dot", "vl_pow", "reflect", "safe_normalize", "horizon"]
+
+#: Width (in cosine) of the horizon fade :func:`horizon` (``VL_HORIZON``): about 0.57 degrees.
+HORIZON = 0.01
 
 #: Declarations prepended to the model snippets.
 PRELUDE = """\
 const float VL_PI = 3.14159265358979;
 const float VL_EPS = 1e-6;
+const float VL_HORIZON = 0.01;
 // x^e for x >= 0, with 0^0 = 1 and 0^e = 0 for e > 0 (GLSL's pow is undefined at x = 0).
 float vl_pow(float x, float e) { return x > 0.0 ? pow(x, e) : (e == 0.0 ? 1.0 : 0.0); }
 // normalize(x), or fallback where x is (nearly) the zero vector.
 vec3 vl_safe_normalize(vec3 x, vec3 fallback) {
   float len2 = dot(x, x);
   return len2 > 1e-30 ? x * inversesqrt(len2) : fallback;
+}
+// Horizon fade: 0 for c <= 0, 1 for c >= VL_HORIZON, smoothstep (C1) between.
+// Multiplying a term by vl_horizon(n.l) makes it go to 0 continuously at the terminator.
+float vl_horizon(float c) {
+  float t = clamp(c * (1.0 / VL_HORIZON), 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
 }
 """
 
@@ -49,3 +59,10 @@ def safe_normalize(x: np.ndarray, fallback: np.ndarray) -> np.ndarray:
     with np.errstate(divide="ignore", invalid="ignore"):
         unit = x / np.sqrt(np.where(len2 > 1e-30, len2, 1.0))
     return np.where(len2 > 1e-30, unit, np.broadcast_to(fallback, x.shape))
+
+
+def horizon(c):
+    """The horizon fade ``vl_horizon``: 0 for ``c <= 0``, 1 for ``c >= HORIZON``,
+    the smoothstep ``t^2 (3 - 2t)`` of ``t = c / HORIZON`` between."""
+    t = np.clip(np.asarray(c, dtype=np.float64) * (1.0 / HORIZON), 0.0, 1.0)
+    return t * t * (3.0 - 2.0 * t)

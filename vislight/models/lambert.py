@@ -24,6 +24,7 @@ class Lambert(LightingModel):
     name = "lambert"
     label = "Lambert"
     order = 10
+    claims = {"reciprocal": {}, "energy-conserving": {}}
     terms = ("diffuse",)
     formula = "D = max(n.l, 0)"
     glsl = """\

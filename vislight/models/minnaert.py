@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 
 from .base import LightingModel
-from .glsl import dot, vl_pow
+from .glsl import dot, horizon, vl_pow
 from .schema import ChoiceParam, FloatParam
 
-#: Lower bound of ``n.v`` (and ``1 - n.v``) where a negative exponent applies.
+#: Lower bound of a base raised to a negative exponent (``n.v``, ``n.l``, ``1 - n.v``).
 MINNAERT_EPS = 1e-4
 
 
@@ -17,19 +17,38 @@ class Minnaert(LightingModel):
 
     ``form = law`` (default), Minnaert's law::
 
-        D = max(n.l, 0)^k * (n.v)^(k - 1)
+        D = (n.l)^k * (n.v)^(k - 1)                       (exact)
+        D = n.l * b(n.l) * b(n.v),  b(c) = H(c) * max(c, 1e-4)^(k - 1)   (computed)
 
     ``k = 1`` is Lambert, ``k < 1`` brightens the limb, ``k > 1`` darkens it.
+    ``H`` is the horizon fade (:func:`vislight.models.glsl.horizon`): 0 for a
+    cosine ``<= 0``, 1 from ``0.01`` on, a smoothstep between.
+
+    Bounded formulation of the law. The exact law is infinite at the limb
+    (``(n.v)^(k-1)``, ``n.v -> 0``, for ``k < 1``), has an infinite slope at
+    the terminator for ``k < 1`` (``(n.l)^0.01`` rises from 0 to 0.95 within
+    ``n.l < 0.01``) and is a step there at ``k = 0``. With ``b`` both factors
+    go to 0 continuously at ``n.l = 0`` and ``n.v = 0`` and stay bounded
+    (``D <= 0.01^(k-1)``, 100 at ``k = 0``); the computed form is still
+    reciprocal (``D / n.l = b(n.l) b(n.v)``). It equals the exact law
+    wherever ``n.l >= 0.01`` and ``n.v >= 0.01`` (so ``k = 1`` is Lambert
+    there); :func:`vislight.hardcases.bounded_error` measures the difference
+    elsewhere. ``0^0`` is 1.
 
     ``form = thesis``, the thesis listing 4.5::
 
         D = max(n.l, 0)^(1 + k) * (1 - n.v)^(1 - k)
 
     (``1 - n.v`` differs from the thesis's own text and is 0 where the surface
-    faces the viewer). The thesis hard-codes ``k = 0.8``, the default here.
-
-    Where an exponent is negative its base is clamped to at least
-    ``1e-4`` (the exact law is infinite at ``n.v = 0``); ``0^0`` is 1.
+    faces the viewer). ``1 - n.v`` is computed as ``min(|n - v|^2 / 2, 1)``
+    (equal for unit vectors, and for back faces ``n.v`` clamped to 0): ``1 -
+    n.v`` itself cancels to 0 within 3e-4 rad of ``v = n`` in float32, where
+    ``(1 - n.v)^0.2`` would drop from 0.04 to 0, a jump. For ``k > 1`` the
+    exponent is negative and the form is
+    infinite where ``n.v = 1``; ``1 - n.v`` is then clamped to at least
+    ``1e-4`` (``D <= 1e4^(k - 1)``). ``n.v`` is clamped to ``[0, 1]``
+    (``1 - n.v`` of a back face would exceed 1). The thesis hard-codes
+    ``k = 0.8``, the default here.
 
     References
     ----------
@@ -40,38 +59,40 @@ class Minnaert(LightingModel):
     name = "minnaert"
     label = "Minnaert"
     order = 40
+    claims = {"reciprocal": {"form": "law"}}
     terms = ("diffuse",)
-    formula = "law: D = max(n.l,0)^k (n.v)^(k-1); thesis: max(n.l,0)^(1+k) (1-n.v)^(1-k)"
+    formula = ("law: D = (n.l)^k (n.v)^(k-1), bounded: n.l b(n.l) b(n.v), b(c) = H(c) max(c,1e-4)^(k-1); "
+               "thesis: max(n.l,0)^(1+k) (1-n.v)^(1-k)")
     params = (
         FloatParam("k", 0.8, 0.0, 2.0, 0.01, description="Minnaert exponent (1 = Lambert)"),
         ChoiceParam("form", "law", ("law", "thesis"),
                     description="law: Minnaert 1941; thesis: the listing's (1 - n.v) form"),
     )
     glsl = """\
-float minnaert_base(float x, float e) {
-  return e < 0.0 ? max(x, 1e-4) : max(x, 0.0);
+float minnaert_b(float c, float e) {
+  return vl_horizon(c) * vl_pow(max(c, 1e-4), e);
 }
 float vl_diffuse(vec3 n, vec3 l, vec3 v) {
-  float cl = max(dot(n, l), 0.0);
-  if (cl <= 0.0) return 0.0;
+  float cl = clamp(dot(n, l), 0.0, 1.0);
   float cv = clamp(dot(n, v), 0.0, 1.0);
   if (u_form == FORM_THESIS) {
-    return vl_pow(cl, 1.0 + u_k) * vl_pow(minnaert_base(1.0 - cv, 1.0 - u_k), 1.0 - u_k);
+    vec3 d = n - v;
+    float b = min(0.5 * dot(d, d), 1.0);  // 1 - n.v without cancellation near v = n
+    return vl_pow(cl, 1.0 + u_k) * vl_pow(u_k > 1.0 ? max(b, 1e-4) : b, 1.0 - u_k);
   }
-  return vl_pow(cl, u_k) * vl_pow(minnaert_base(cv, u_k - 1.0), u_k - 1.0);
+  return cl * minnaert_b(cl, u_k - 1.0) * minnaert_b(cv, u_k - 1.0);
 }
 """
 
     @staticmethod
-    def _base(x, e):
-        return np.maximum(x, MINNAERT_EPS) if e < 0 else np.maximum(x, 0.0)
+    def _b(c, e):
+        return horizon(c) * vl_pow(np.maximum(c, MINNAERT_EPS), e)
 
     def diffuse(self, n, l, v, p):
         k = p["k"]
-        cl = np.maximum(dot(n, l), 0.0)
+        cl = np.clip(dot(n, l), 0.0, 1.0)
         cv = np.clip(dot(n, v), 0.0, 1.0)
         if p["form"] == "thesis":
-            d = vl_pow(cl, 1.0 + k) * vl_pow(self._base(1.0 - cv, 1.0 - k), 1.0 - k)
-        else:
-            d = vl_pow(cl, k) * vl_pow(self._base(cv, k - 1.0), k - 1.0)
-        return np.where(cl > 0, d, 0.0)
+            b = np.minimum(0.5 * dot(n - v, n - v), 1.0)
+            return vl_pow(cl, 1.0 + k) * vl_pow(np.maximum(b, MINNAERT_EPS) if k > 1.0 else b, 1.0 - k)
+        return cl * self._b(cl, k - 1.0) * self._b(cv, k - 1.0)

@@ -28,6 +28,19 @@ class OrenNayar(LightingModel):
     ``A + B * max(0, v.l - cl cv) / max(cl, cv)`` -- the same value, defined
     also where the azimuth is not (``v = n`` or ``l = n``).
 
+    Bounded formulation. ``tan(beta)`` is infinite when both directions graze
+    (``beta -> 90`` degrees), and there the exact formula has no limit: with
+    the viewer at grazing (``n.v = 0``) it tends to ``B cos(phi_v - phi_l)``
+    as ``n.l -> 0+`` but is 0 at ``n.l = 0``, a jump at the terminator along
+    the silhouette. vislight divides by ``max(cos(beta), 0.01)`` instead of
+    ``cos(beta)``, i.e. ``tan(beta)`` becomes ``sin(beta) / max(cos(beta),
+    0.01)`` (at most 100, reached at ``beta = 89.4`` degrees), so
+    ``D <= n.l (A + 100 B)`` goes to 0 continuously at the terminator. It
+    equals the exact formula wherever ``max(n.l, n.v) >= 0.01``;
+    :func:`vislight.hardcases.bounded_error` measures the difference in the
+    corner where both are below 0.01. The bracket stays symmetric in ``l`` and
+    ``v``: the model is reciprocal.
+
     Thesis eqs. 2.10-2.12 print ``s^2 - 0.33``, ``0.99`` and ``alpha = min``;
     all three are typos, the listing (and the paper) are right. The listing's
     roughness ``10.0`` lies outside [0, pi/2]; the default here is the
@@ -39,11 +52,15 @@ class OrenNayar(LightingModel):
     SIGGRAPH 1994.
     """
 
+    #: Lower bound of ``cos(beta) = max(n.l, n.v)`` in the division.
+    DELTA = 0.01
+
     name = "oren-nayar"
     label = "Oren-Nayar"
     order = 30
+    claims = {"reciprocal": {}, "energy-conserving": {}}
     terms = ("diffuse",)
-    formula = "D = max(n.l,0) * (A + B max(0, cos(phi_v-phi_l)) sin(alpha) tan(beta))"
+    formula = "D = max(n.l,0) * (A + B max(0, cos(phi_v-phi_l)) sin(alpha) tan(beta)), tan(beta) <= 100"
     params = (
         FloatParam("sigma", math.pi / 2, 0.0, math.pi / 2, 0.01, unit="rad",
                    description="roughness: standard deviation of the facet slope angle"),
@@ -55,7 +72,7 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
   float B = 0.45 * s2 / (s2 + 0.09);
   float cl = clamp(dot(n, l), 0.0, 1.0);
   float cv = clamp(dot(n, v), 0.0, 1.0);
-  float g = max(0.0, dot(v, l) - cl * cv) / max(max(cl, cv), 1e-6);
+  float g = max(0.0, dot(v, l) - cl * cv) / max(max(cl, cv), 0.01);
   return cl * (A + B * g);
 }
 """
@@ -66,5 +83,5 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
         b = 0.45 * s2 / (s2 + 0.09)
         cl = np.clip(dot(n, l), 0.0, 1.0)
         cv = np.clip(dot(n, v), 0.0, 1.0)
-        g = np.maximum(0.0, dot(v, l) - cl * cv) / np.maximum(np.maximum(cl, cv), 1e-6)
+        g = np.maximum(0.0, dot(v, l) - cl * cv) / np.maximum(np.maximum(cl, cv), self.DELTA)
         return cl * (a + b * g)

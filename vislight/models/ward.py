@@ -5,12 +5,13 @@ from __future__ import annotations
 import numpy as np
 
 from .base import LightingModel
-from .glsl import dot
+from .glsl import dot, horizon, safe_normalize
 from .lambert import Lambert
 from .schema import ChoiceParam, FloatParam
 
-#: Lower bound of ``n.v`` in the normalised form's ``sqrt(n.l / n.v)``.
-WARD_EPS = 1e-4
+#: Lower bound of ``n.v`` under the normalised form's square root (only
+#: reached where the horizon fade is already below 1e-19: no effect on values).
+WARD_EPS = 1e-12
 
 
 class Ward(LightingModel):
@@ -18,19 +19,32 @@ class Ward(LightingModel):
 
     ``form = thesis`` (default), the thesis listing 4.8 with ``k = 1/alpha^2``::
 
-        S = exp(-tan^2(theta_h) / alpha^2)
+        S = H(n.l) H(n.v) exp(-tan^2(theta_h) / alpha^2)
 
     ``form = normalized``, the published model (BRDF
     ``exp(-tan^2(theta_h)/alpha^2) / (4 pi alpha^2 sqrt(cos_i cos_o))``) in the
     thesis's units (``S = pi * BRDF * n.l``)::
 
-        S = exp(-tan^2(theta_h) / alpha^2) * sqrt(n.l / n.v) / (4 alpha^2)
+        S = H(n.l) H(n.v) exp(-tan^2(theta_h) / alpha^2) sqrt(n.l / n.v) / (4 alpha^2)
 
-    with ``theta_h`` the angle between ``n`` and ``h = normalize(l + v)``.
-    ``tan^2(theta_h) = (1 - (n.h)^2) / (n.h)^2`` is evaluated so that it stays
-    finite (``S -> 0`` as ``n.h -> 0``). ``S = 0`` where ``n.l <= 0`` (the
-    thesis leaks the highlight onto the unlit side) and where ``l + v = 0``.
-    In the normalised form ``n.v`` is clamped to at least ``1e-4``.
+    with ``theta_h`` the angle between ``n`` and ``h = normalize(l + v)`` and
+    ``H`` the horizon fade (:func:`vislight.models.glsl.horizon`): 0 for a
+    cosine ``<= 0``, 1 from ``0.01`` on, a smoothstep between.
+
+    Bounded formulation. The published form is infinite at grazing view
+    (``1/sqrt(n.v)``, "Ward at grazing"), the thesis form jumps at the
+    terminator (it has no ``n.l`` factor) and both are undefined where
+    ``l + v = 0``. The fades make ``S`` continuous and bounded: ``H(n.v) /
+    sqrt(n.v) <= 1 / sqrt(0.01) = 10``, so ``S <= 10 / (4 alpha^2)``; where
+    ``l + v = 0`` one of ``n.l``, ``n.v`` is ``<= 0`` and ``S = 0``, which
+    is also its limit. ``S`` equals the exact formula wherever ``n.l >= 0.01``
+    and ``n.v >= 0.01``; :func:`vislight.hardcases.bounded_error` measures the
+    difference elsewhere. The normalised form stays reciprocal (symmetric in
+    ``l`` and ``v`` as a BRDF).
+
+    ``tan^2(theta_h)`` is evaluated as ``|n x h|^2 / (n.h)^2`` (no
+    cancellation in ``1 - (n.h)^2`` near the peak, which float32 cannot
+    resolve for ``alpha`` near 1e-4), and ``S -> 0`` as ``n.h -> 0``.
 
     References
     ----------
@@ -41,9 +55,11 @@ class Ward(LightingModel):
     name = "ward"
     label = "Ward (isotropic)"
     order = 70
+    claims = {"reciprocal": {"form": "normalized"}, "energy-conserving": {"form": "normalized"}}
     terms = ("specular",)
     diffuse_model = Lambert
-    formula = "thesis: S = exp(-tan^2(theta_h)/alpha^2); normalized: x sqrt(n.l/n.v)/(4 alpha^2)"
+    formula = ("thesis: S = H(n.l) H(n.v) exp(-tan^2(theta_h)/alpha^2); "
+               "normalized: x sqrt(n.l/n.v)/(4 alpha^2)  (H: horizon fade)")
     params = (
         FloatParam("alpha", 0.2, 1e-4, 1.0, 0.005, description="RMS surface slope (the thesis's k = 1/alpha^2)"),
         ChoiceParam("form", "thesis", ("thesis", "normalized"),
@@ -52,30 +68,30 @@ class Ward(LightingModel):
     glsl = """\
 float vl_specular(vec3 n, vec3 l, vec3 v) {
   float cl = dot(n, l);
-  vec3 hv = l + v;
-  if (cl <= 0.0 || dot(hv, hv) < 1e-12) return 0.0;
-  float c = dot(n, normalize(hv));
-  if (c <= 0.0) return 0.0;
-  float c2 = c * c;
+  float cv = dot(n, v);
+  float w = vl_horizon(cl) * vl_horizon(cv);
+  vec3 h = vl_safe_normalize(l + v, n);
+  float c = dot(n, h);
+  vec3 x = cross(n, h);
   float a2 = u_alpha * u_alpha;
-  float s = exp(-max(1.0 - c2, 0.0) / (max(c2, 1e-12) * a2));
+  float s = c > 0.0 ? exp(-dot(x, x) / (max(c * c, 1e-12) * a2)) : 0.0;
   if (u_form == FORM_NORMALIZED) {
-    s *= sqrt(min(cl, 1.0) / max(dot(n, v), 1e-4)) / (4.0 * a2);
+    w *= sqrt(max(cl, 0.0) / max(cv, 1e-12)) / (4.0 * a2);
   }
-  return s;
+  return w * s;
 }
 """
 
     def specular(self, n, l, v, p):
         cl = dot(n, l)
-        hv = l + v
-        len2 = dot(hv, hv)
-        ok = (cl > 0.0) & (len2 >= 1e-12)
-        c = dot(n, hv / np.sqrt(np.where(ok, len2, 1.0))[..., None])
-        ok &= c > 0.0
-        c2 = c * c
+        cv = dot(n, v)
+        w = horizon(cl) * horizon(cv)
+        h = safe_normalize(l + v, n)
+        c = dot(n, h)
+        x = np.cross(np.broadcast_to(n, h.shape), h)
         a2 = p["alpha"] ** 2
-        s = np.exp(-np.maximum(1.0 - c2, 0.0) / (np.maximum(c2, 1e-12) * a2))
+        with np.errstate(under="ignore"):
+            s = np.where(c > 0.0, np.exp(-dot(x, x) / (np.maximum(c * c, 1e-12) * a2)), 0.0)
         if p["form"] == "normalized":
-            s = s * np.sqrt(np.minimum(cl, 1.0).clip(0.0) / np.maximum(dot(n, v), WARD_EPS)) / (4.0 * a2)
-        return np.where(ok, s, 0.0)
+            w = w * np.sqrt(np.maximum(cl, 0.0) / np.maximum(cv, WARD_EPS)) / (4.0 * a2)
+        return w * s
