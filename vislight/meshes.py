@@ -267,8 +267,10 @@ def load_mesh(path: str | os.PathLike) -> MeshData:
     return MeshData(p.stem, from_arrays(pts, np.concatenate(faces_all), np.concatenate(nrm_all), np.concatenate(uv_all)))
 
 
-def get_mesh(name_or_path: str | os.PathLike) -> MeshData:
-    """A built-in object by name, or a mesh file by path."""
+def get_mesh(name_or_path: "str | os.PathLike | MeshData") -> MeshData:
+    """A built-in object by name, or a mesh file by path (a :class:`MeshData` is returned as it is)."""
+    if isinstance(name_or_path, MeshData):
+        return name_or_path
     s = str(name_or_path)
     if s in BUILTIN_MESHES:
         return builtin_mesh(s)

@@ -127,7 +127,7 @@ class OffscreenRenderer:
         previous scene stays as it was.
         """
         model = self.registry.get(scene.model)
-        mesh_key = str(scene.mesh)
+        mesh_key = f"MeshData@{id(scene.mesh)}" if isinstance(scene.mesh, MeshData) else str(scene.mesh)
         mesh = self.view.mesh if mesh_key == self._mesh_key else get_mesh(scene.mesh)
         self.view.setup(mesh, model, scene.params, scene.material, scene.lights, scene.ambient,
                         scene.diffuse_texture, scene.specular_texture, scene.light_markers)

@@ -24,9 +24,10 @@ class Scene:
 
     Parameters
     ----------
-    mesh : str
+    mesh : str or MeshData
         A built-in name (``sphere``, ``planet``, ``cube``, ``rock``, ``torus``,
-        ``plane``) or a mesh file path.
+        ``plane``), a mesh file path, or a mesh built in code
+        (:class:`vislight.meshes.MeshData`).
     model : str
         A registered model name.
     params : dict
