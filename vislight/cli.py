@@ -211,6 +211,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scene_options(pc, model_option=False)
     pc.add_argument("--out", default="out", metavar="DIR",
                     help="folder for LEFT.png, RIGHT.png and comparison.png (default: %(default)s)")
+    from . import check
+    check.add_parser(sub)
     return parser
 
 
@@ -402,7 +404,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     argv = _join_negative_values(sys.argv[1:] if argv is None else argv, parser)
     args = parser.parse_args(argv)
-    handler = {"models": _cmd_models, "render": _cmd_render, "compare": _cmd_compare,
+    from . import check
+    handler = {"models": _cmd_models, "render": _cmd_render, "compare": _cmd_compare, "check": check.run,
                None: _cmd_app}[args.command]
     try:
         return handler(args)
