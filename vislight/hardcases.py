@@ -629,8 +629,8 @@ LIGHT_CASES: tuple[SceneCase, ...] = (
               "angle lights nothing", _l_spot_zero_cutoff),
     SceneCase("directional-zero-length", "light", "a directional light of direction (0, 0, 0): "
               "taken as (0, 0, 1)", _l_zero_direction),
-    SceneCase("intensity-zero", "light", "light intensity 0: ambient only", _l_intensity(0.0)),
-    SceneCase("intensity-large", "light", "light intensity 1e6", _l_intensity(1e6)),
+    SceneCase("intensity-zero", "light", "light intensity 0: ambient only, 0 x D must not be NaN", _l_intensity(0.0)),
+    SceneCase("intensity-large", "light", "light intensity 1e6: values near 1e6 stay finite in float32", _l_intensity(1e6)),
 )
 
 
@@ -687,15 +687,35 @@ def _exact_oren_nayar(n, l, v, p):
     return np.maximum(cl, 0.0) * (a + b * g)
 
 
-#: Exact (unbounded) formulas of the built-in models' hardened terms: ``name -> (term, f(n, l, v, p))``.
-#: Where ``n.l > 0`` and ``n.v > 0`` they are finite (Minnaert's thesis form needs ``k <= 1`` or
-#: ``n.v < 1``); the specular ones keep the hard ``n.l > 0`` cut-off (the thesis has none).
-EXACT: dict[str, tuple[str, Callable]] = {
-    "phong": ("specular", _exact_phong),
-    "blinn-phong": ("specular", _exact_blinn),
-    "ward": ("specular", _exact_ward),
-    "minnaert": ("diffuse", _exact_minnaert),
-    "oren-nayar": ("diffuse", _exact_oren_nayar),
+def _bulk(n, l, v, p):
+    return (dot(n, l) >= 0.01) & (dot(n, v) >= 0.01)
+
+
+def _bulk_phong(n, l, v, p):
+    return _bulk(n, l, v, p) & ((dot(v, reflect(-l, n)) >= 0.01) | (p["shininess"] >= 1))
+
+
+def _bulk_blinn(n, l, v, p):
+    return _bulk(n, l, v, p) & ((dot(n, _half(l, v)) >= 0.01) | (p["shininess"] >= 1))
+
+
+def _bulk_minnaert(n, l, v, p):
+    if p["form"] == "thesis":
+        return (dot(n, l) > 0) & (1.0 - dot(n, v) >= 0.01)
+    return _bulk(n, l, v, p)
+
+
+#: Exact (unbounded) formulas of the built-in models' hardened terms:
+#: ``name -> (term, f(n, l, v, p), bulk(n, l, v, p))``, ``bulk`` the region where the bounded
+#: formulation is documented to equal the exact one. Where ``n.l > 0`` and ``n.v > 0`` the exact
+#: formulas are finite (Minnaert's thesis form needs ``k <= 1`` or ``n.v < 1``); the specular ones
+#: keep the hard ``n.l > 0`` cut-off (the thesis has none).
+EXACT: dict[str, tuple[str, Callable, Callable]] = {
+    "phong": ("specular", _exact_phong, _bulk_phong),
+    "blinn-phong": ("specular", _exact_blinn, _bulk_blinn),
+    "ward": ("specular", _exact_ward, _bulk),
+    "minnaert": ("diffuse", _exact_minnaert, _bulk_minnaert),
+    "oren-nayar": ("diffuse", _exact_oren_nayar, _bulk),
 }
 
 
@@ -737,7 +757,7 @@ def bounded_error(model: type[LightingModel], values: Mapping[str, Any] | None =
         differ by more than 1e-9 relative; ``max_abs_bulk``: the largest
         difference where ``n.l, n.v >= 0.01`` (0 by construction).
     """
-    term, exact = EXACT[model.name]
+    term, exact, in_bulk = EXACT[model.name]
     p = model.resolve(values)
     n, l, v = _hemisphere_pairs(count, seed)
     d, s = model.evaluate(n, l, v, p)
@@ -750,7 +770,7 @@ def bounded_error(model: type[LightingModel], values: Mapping[str, Any] | None =
     differs = err > 1e-9 * (1.0 + np.abs(ref))
     uniform = np.zeros(len(cl), dtype=bool)
     uniform[:count] = True
-    bulk = finite & (cl >= 0.01) & (cv >= 0.01)
+    bulk = finite & in_bulk(n, l, v, p)
     f = finite & uniform
     return {
         "max_abs": float(np.max(err[finite])) if finite.any() else 0.0,

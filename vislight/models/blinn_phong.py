@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .base import LightingModel
-from .glsl import dot, horizon, safe_normalize, vl_pow
+from .glsl import dot, horizon, lobe, safe_normalize
 from .lambert import Lambert
 from .phong import SHININESS
 
@@ -24,7 +24,9 @@ class BlinnPhong(LightingModel):
     ``n.l = -n.v``, so one of the two fades is 0, and near it
     ``S <= H(|l + v| / 2)``, so ``S = 0`` is the limit, from every direction.
     ``S`` equals the classic formula wherever ``n.l >= 0.01`` and
-    ``n.v >= 0.01``.
+    ``n.v >= 0.01`` (and, for ``shininess < 1``, ``n.h >= 0.01``: the power
+    is the lobe power ``vl_lobe`` of :func:`vislight.models.glsl.lobe`, as
+    in :class:`~vislight.models.phong.Phong`).
 
     References
     ----------
@@ -43,11 +45,11 @@ class BlinnPhong(LightingModel):
 float vl_specular(vec3 n, vec3 l, vec3 v) {
   float w = vl_horizon(dot(n, l)) * vl_horizon(dot(n, v));
   vec3 h = vl_safe_normalize(l + v, n);
-  return w * vl_pow(max(dot(n, h), 0.0), u_shininess);
+  return w * vl_lobe(dot(n, h), u_shininess);
 }
 """
 
     def specular(self, n, l, v, p):
         w = horizon(dot(n, l)) * horizon(dot(n, v))
         h = safe_normalize(l + v, n)
-        return w * vl_pow(np.maximum(dot(n, h), 0.0), p["shininess"])
+        return w * lobe(dot(n, h), p["shininess"])

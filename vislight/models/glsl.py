@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["PRELUDE", "HORIZON", "dot", "vl_pow", "reflect", "safe_normalize", "horizon"]
+__all__ = ["PRELUDE", "HORIZON", "dot", "vl_pow", "reflect", "safe_normalize", "horizon", "lobe"]
 
 #: Width (in cosine) of the horizon fade :func:`horizon` (``VL_HORIZON``): about 0.57 degrees.
 HORIZON = 0.01
@@ -30,6 +30,13 @@ vec3 vl_safe_normalize(vec3 x, vec3 fallback) {
 float vl_horizon(float c) {
   float t = clamp(c * (1.0 / VL_HORIZON), 0.0, 1.0);
   return t * t * (3.0 - 2.0 * t);
+}
+// max(x, 0)^e for a lobe: for e < 1 and x < VL_HORIZON the power (infinite slope at 0, and
+// 0^0 = 1 against 0^e = 0) is replaced by the line through 0 and (VL_HORIZON, VL_HORIZON^e),
+// so the result is continuous in x and in e (e = 0 gives min(x / VL_HORIZON, 1)).
+float vl_lobe(float x, float e) {
+  float c = max(x, 0.0);
+  return (c >= VL_HORIZON || e >= 1.0) ? vl_pow(c, e) : c * pow(VL_HORIZON, e - 1.0);
 }
 """
 
@@ -66,3 +73,11 @@ def horizon(c):
     the smoothstep ``t^2 (3 - 2t)`` of ``t = c / HORIZON`` between."""
     t = np.clip(np.asarray(c, dtype=np.float64) * (1.0 / HORIZON), 0.0, 1.0)
     return t * t * (3.0 - 2.0 * t)
+
+
+def lobe(x, e):
+    """The lobe power ``vl_lobe``: ``max(x, 0)^e``, except for ``e < 1`` below ``x = HORIZON``
+    where it is the line through 0 and ``(HORIZON, HORIZON^e)`` (continuous in ``x`` and ``e``)."""
+    c = np.maximum(np.asarray(x, dtype=np.float64), 0.0)
+    e = np.asarray(e, dtype=np.float64)
+    return np.where((c >= HORIZON) | (e >= 1.0), vl_pow(c, e), c * np.power(HORIZON, e - 1.0))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .base import LightingModel
-from .glsl import dot, horizon, vl_pow
+from .glsl import dot, horizon, lobe, vl_pow
 from .schema import ChoiceParam, FloatParam
 
 #: Lower bound of a base raised to a negative exponent (``n.v``, ``n.l``, ``1 - n.v``).
@@ -43,7 +43,10 @@ class Minnaert(LightingModel):
     faces the viewer). ``1 - n.v`` is computed as ``min(|n - v|^2 / 2, 1)``
     (equal for unit vectors, and for back faces ``n.v`` clamped to 0): ``1 -
     n.v`` itself cancels to 0 within 3e-4 rad of ``v = n`` in float32, where
-    ``(1 - n.v)^0.2`` would drop from 0.04 to 0, a jump. For ``k > 1`` the
+    ``(1 - n.v)^0.2`` would drop from 0.04 to 0, a jump. For ``k <= 1`` the
+    power is the lobe power ``vl_lobe`` (:func:`vislight.models.glsl.lobe`:
+    linear below ``1 - n.v = 0.01``, so ``k -> 1`` does not become a step
+    at ``v = n``). For ``k > 1`` the
     exponent is negative and the form is
     infinite where ``n.v = 1``; ``1 - n.v`` is then clamped to at least
     ``1e-4`` (``D <= 1e4^(k - 1)``). ``n.v`` is clamped to ``[0, 1]``
@@ -78,7 +81,7 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
   if (u_form == FORM_THESIS) {
     vec3 d = n - v;
     float b = min(0.5 * dot(d, d), 1.0);  // 1 - n.v without cancellation near v = n
-    return vl_pow(cl, 1.0 + u_k) * vl_pow(u_k > 1.0 ? max(b, 1e-4) : b, 1.0 - u_k);
+    return vl_pow(cl, 1.0 + u_k) * (u_k > 1.0 ? vl_pow(max(b, 1e-4), 1.0 - u_k) : vl_lobe(b, 1.0 - u_k));
   }
   return cl * minnaert_b(cl, u_k - 1.0) * minnaert_b(cv, u_k - 1.0);
 }
@@ -94,5 +97,5 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
         cv = np.clip(dot(n, v), 0.0, 1.0)
         if p["form"] == "thesis":
             b = np.minimum(0.5 * dot(n - v, n - v), 1.0)
-            return vl_pow(cl, 1.0 + k) * vl_pow(np.maximum(b, MINNAERT_EPS) if k > 1.0 else b, 1.0 - k)
+            return vl_pow(cl, 1.0 + k) * (vl_pow(np.maximum(b, MINNAERT_EPS), 1.0 - k) if k > 1.0 else lobe(b, 1.0 - k))
         return cl * self._b(cl, k - 1.0) * self._b(cv, k - 1.0)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .base import LightingModel
-from .glsl import dot, horizon, reflect, vl_pow
+from .glsl import dot, horizon, lobe, reflect
 from .lambert import Lambert
 from .schema import FloatParam
 
@@ -28,7 +28,13 @@ class Phong(LightingModel):
     light is behind the object, opposite the viewer); ``H`` makes ``S`` go
     to 0 continuously instead. ``S`` equals the cut-off formula wherever
     ``n.l >= 0.01`` (within 0.57 degrees of the terminator it is smaller).
-    ``0^0`` is 1, so ``shininess = 0`` gives ``S = H(n.l)``.
+    ``max(v.r, 0)^shininess`` is the lobe power ``vl_lobe``
+    (:func:`vislight.models.glsl.lobe`): for ``shininess < 1`` the power has
+    an infinite slope at ``v.r = 0`` (``shininess = 0.001`` is a step there)
+    and ``0^0 = 1`` makes ``shininess = 0`` light the whole back of the lobe
+    while ``shininess = 1e-39`` does not; below ``v.r = 0.01`` it is replaced
+    by the straight line to ``(0.01, 0.01^shininess)``. ``shininess >= 1``
+    is unchanged; ``shininess = 0`` gives ``min(v.r / 0.01, 1)``.
 
     References
     ----------
@@ -41,15 +47,15 @@ class Phong(LightingModel):
     order = 50
     terms = ("specular",)
     diffuse_model = Lambert
-    formula = "S = H(n.l) max(v.r, 0)^shininess  (H: horizon fade, 0 at n.l <= 0, 1 from n.l = 0.01)"
+    formula = "S = H(n.l) max(v.r, 0)^shininess  (H: horizon fade, 0 at n.l <= 0, 1 from n.l = 0.01; power linear below 0.01 if shininess < 1)"
     params = (SHININESS,)
     glsl = """\
 float vl_specular(vec3 n, vec3 l, vec3 v) {
   vec3 r = reflect(-l, n);
-  return vl_horizon(dot(n, l)) * vl_pow(max(dot(v, r), 0.0), u_shininess);
+  return vl_horizon(dot(n, l)) * vl_lobe(dot(v, r), u_shininess);
 }
 """
 
     def specular(self, n, l, v, p):
         r = reflect(-l, n)
-        return horizon(dot(n, l)) * vl_pow(np.maximum(dot(v, r), 0.0), p["shininess"])
+        return horizon(dot(n, l)) * lobe(dot(v, r), p["shininess"])
