@@ -116,7 +116,13 @@ def _join_negative_values(argv: Sequence[str], parser: argparse.ArgumentParser) 
 
 # ----------------------------------------------------------------------
 # Parser
+def _add_plugins_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--plugins", action="append", default=argparse.SUPPRESS, metavar="DIR",
+                   help="also load model plugins from the .py files in DIR (repeatable)")
+
+
 def _add_scene_options(p: argparse.ArgumentParser, model_option: bool = True) -> None:
+    _add_plugins_option(p)
     from .lights import LIGHT_KINDS
     from .scene import PROJECTIONS, VIEWS
 
@@ -188,6 +194,7 @@ def build_parser() -> argparse.ArgumentParser:
                                     "with its terms and full parameter schema.")
     pm.add_argument("--json", action="store_true",
                     help="print a JSON list of {name, label, terms, params: [{name, type, default, min, max, ...}]}")
+    _add_plugins_option(pm)
     pm.add_argument("--check", action="store_true",
                     help="also compile every model's GLSL off screen and report failures (exit 1 on any)")
 
@@ -384,12 +391,12 @@ def _cmd_compare(args) -> int:
 
 
 def _cmd_app(args) -> int:
-    from .session import SessionError
-    from .ui.qt_app import run_app
+    from .ui.qt_app import NoDisplayError, run_app
 
     try:
-        return run_app(args.left, args.right, args.app_mesh, args.session, args.screenshot, args.plugins)
-    except SessionError as exc:
+        return run_app(args.left, args.right, args.app_mesh, args.session, args.screenshot, args.plugins,
+                       argv=args.argv)
+    except NoDisplayError as exc:
         raise CliError(str(exc)) from None
 
 
@@ -404,6 +411,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     argv = _join_negative_values(sys.argv[1:] if argv is None else argv, parser)
     args = parser.parse_args(argv)
+    args.argv = list(argv)
     from . import check
     handler = {"models": _cmd_models, "render": _cmd_render, "compare": _cmd_compare, "check": check.run,
                None: _cmd_app}[args.command]

@@ -19,6 +19,7 @@ The composed code replaces two tags of VTK's polygonal fragment shader:
 
 from __future__ import annotations
 
+import hashlib
 import re
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
@@ -67,6 +68,8 @@ class ShaderKey:
     lights: tuple[LightSlot, ...]
     diffuse_texture: bool = False
     specular_texture: bool = False
+    #: Digest of the model's GLSL (an edited and reloaded plugin is a new variant).
+    source: str = ""
 
 
 def shader_key(model: type[LightingModel], lights: Sequence[Light], diffuse_texture: bool = False,
@@ -77,6 +80,7 @@ def shader_key(model: type[LightingModel], lights: Sequence[Light], diffuse_text
         tuple(LightSlot.of(l) for l in lights),
         diffuse_texture and "diffuse" in terms,
         specular_texture and "specular" in terms,
+        hashlib.sha1("\0".join(text for _, text in model.glsl_parts()).encode()).hexdigest()[:12],
     )
 
 

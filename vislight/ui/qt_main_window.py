@@ -59,14 +59,16 @@ class QtMainWindow(QtWidgets.QMainWindow):
 
     def __init__(self, registry=None, session: Session | None = None, plugin_dirs: Sequence = (),
                  settings: QtCore.QSettings | None = None, autosave_path: str | Path | None = None,
-                 user_plugins: bool = True, parent=None) -> None:
+                 user_plugins: bool = True, plugin_folders: PluginFolders | None = None, parent=None) -> None:
         configure_vtk()
         super().__init__(parent)
         self.setWindowTitle(f"vislight {__version__}")
         self.registry = registry if registry is not None else default_registry()
-        folders = ([user_plugin_dir()] if user_plugins else []) + [Path(p) for p in plugin_dirs]
-        self.plugins = PluginFolders(self.registry, folders)
-        plugin_errors = self.plugins.load()
+        if plugin_folders is None:
+            folders = ([user_plugin_dir()] if user_plugins else []) + [Path(p) for p in plugin_dirs]
+            plugin_folders = PluginFolders(self.registry, folders)
+            plugin_folders.load()
+        self.plugins = plugin_folders
         self.settings = settings if settings is not None else QtCore.QSettings("vislight", "vislight")
         if autosave_path is None:
             base = QtCore.QStandardPaths.writableLocation(QtCore.QStandardPaths.AppDataLocation)
@@ -76,6 +78,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.session_path: Path | None = None
         self.mesh: MeshData | None = None
         self.last_error: str | None = None
+        self.startup_failed = False
         self.errors: list[str] = []
         self._error_box: QtWidgets.QMessageBox | None = None
         self.projection = "perspective"
@@ -90,6 +93,9 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.splitter.setObjectName("views_splitter")
         self.splitter.addWidget(self.left)
         self.splitter.addWidget(self.right)
+        self.splitter.setStretchFactor(0, 1)
+        self.splitter.setStretchFactor(1, 1)
+        self.splitter.setChildrenCollapsible(False)
         self.setCentralWidget(self.splitter)
         for v in self.views.values():
             v.interactor.setAcceptDrops(False)  # drops go to the window (see dropEvent)
@@ -119,7 +125,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
 
         self.apply_session(session or Session())
         self._restore_settings()
-        for e in list(self.registry.errors) + list(plugin_errors):
+        for e in self.registry.errors:
             self.report(str(e), dialog=False)
 
     # ------------------------------------------------------------------
@@ -179,6 +185,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
             v.paramChanged.connect(lambda n, val, s=side: self._param_changed(s, n, val))
             v.lightMoved.connect(self._light_dragged)
             v.resetRequested.connect(lambda: self.set_view(self.left.preset))
+            v.error.connect(lambda msg: self.report(msg, dialog=False))
             v.window.AddObserver("EndEvent", lambda *_: self._view_rendered())
         sp = self.scene_panel
         sp.meshRequested.connect(lambda path: self._guard(self.set_mesh, path))
@@ -248,6 +255,12 @@ class QtMainWindow(QtWidgets.QMainWindow):
         else:
             self.set_view("front")
         self._changed(autosave=False)
+
+    def apply_session_or_report(self, s: Session) -> bool:
+        """:meth:`apply_session`, reporting a failure (the window keeps what it had)."""
+        ok = self._guard(lambda: self.apply_session(s) or True) is True
+        self.startup_failed = not ok
+        return ok
 
     def set_model(self, side: str, name: str) -> None:
         view = self.views[side]
@@ -603,6 +616,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
         split = self.settings.value("splitter")
         if split is not None:
             self.splitter.restoreState(split)
+        else:
+            self.splitter.setSizes([10000, 10000])
         self.crashed_last_time = (str(self.settings.value("clean_exit", "true")).lower() == "false"
                                   and self.autosave_path.is_file())
         if self.crashed_last_time:
@@ -619,6 +634,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.settings.sync()
         self._autosave_timer.stop()
         self._difference_timer.stop()
+        if self._error_box is not None:
+            self._error_box.close()
         self.link.close()
         self.difference.close_renderers()
         for v in self.views.values():

@@ -103,6 +103,7 @@ class _NumberEditor(QtWidgets.QWidget):
         lay.addWidget(self.slider, 1)
         lay.addWidget(self.spin)
         self._block = False
+        self._value: Any = p.default  # exact; the spin box shows it rounded
         self.slider.valueChanged.connect(self._from_slider)
         self.spin.valueChanged.connect(self._from_spin)
 
@@ -135,33 +136,38 @@ class _NumberEditor(QtWidgets.QWidget):
         return int(round(t * _SLIDER_STEPS))
 
     def value(self) -> Any:
-        v = self.spin.value()
-        return int(v) if self.p.type == "int" else float(v)
+        return self._value
+
+    def _clamp(self, v: float) -> Any:
+        v = min(max(v, self.p.min), self.p.max)
+        return int(round(v)) if self.p.type == "int" else float(v)
 
     def set_value(self, v: Any) -> None:
+        self._value = self._clamp(v)
         self._block = True
         try:
-            self.spin.setValue(v)
-            self.slider.setValue(self._value_to_slider(v))
+            self.spin.setValue(self._value)
+            self.slider.setValue(self._value_to_slider(self._value))
         finally:
             self._block = False
 
     def _from_slider(self, pos: int) -> None:
         if self._block:
             return
-        v = self._slider_to_value(pos)
+        self._value = self._clamp(self._slider_to_value(pos))
         self._block = True
-        self.spin.setValue(v)
+        self.spin.setValue(self._value)
         self._block = False
-        self.valueChanged.emit(self.value())
+        self.valueChanged.emit(self._value)
 
     def _from_spin(self, v: float) -> None:
         if self._block:
             return
+        self._value = self._clamp(v)
         self._block = True
-        self.slider.setValue(self._value_to_slider(v))
+        self.slider.setValue(self._value_to_slider(self._value))
         self._block = False
-        self.valueChanged.emit(self.value())
+        self.valueChanged.emit(self._value)
 
 
 class QtParamPanel(QtWidgets.QWidget):

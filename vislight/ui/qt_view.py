@@ -41,6 +41,7 @@ class QtModelView(QtWidgets.QWidget):
     paramChanged = QtCore.Signal(str, object)
     lightMoved = QtCore.Signal(int, tuple)
     resetRequested = QtCore.Signal()
+    error = QtCore.Signal(str)
 
     def __init__(self, side: str, registry, parent=None) -> None:
         from pyvistaqt import QtInteractor
@@ -59,6 +60,12 @@ class QtModelView(QtWidgets.QWidget):
         self.status = QtWidgets.QLabel("")
         self.status.setObjectName(f"{side}_status")
         self.status.setToolTip("model and median frame time of the last frames")
+        # Changing text must not resize the view (the two views stay the same size).
+        self.status.setSizePolicy(QtWidgets.QSizePolicy.Ignored, QtWidgets.QSizePolicy.Preferred)
+        self.status.setMinimumWidth(150)
+        self.status.setAlignment(QtCore.Qt.AlignRight | QtCore.Qt.AlignVCenter)
+        self.chooser.setSizeAdjustPolicy(QtWidgets.QComboBox.AdjustToMinimumContentsLengthWithIcon)
+        self.chooser.setMinimumContentsLength(12)
         head.addWidget(self.status)
         lay.addLayout(head)
 
@@ -78,6 +85,7 @@ class QtModelView(QtWidgets.QWidget):
         bl = QtWidgets.QVBoxLayout(box)
         self.params = QtParamPanel()
         self.params.setObjectName(f"{side}_params")
+        box.setSizePolicy(QtWidgets.QSizePolicy.Ignored, QtWidgets.QSizePolicy.Preferred)
         scroll = QtWidgets.QScrollArea()
         scroll.setWidgetResizable(True)
         scroll.setWidget(self.params)
@@ -87,6 +95,8 @@ class QtModelView(QtWidgets.QWidget):
 
         self.frame_ms: collections.deque[float] = collections.deque(maxlen=TIMING_WINDOW)
         self.render_count = 0
+        #: Camera modification time of each recent frame: which camera state it showed.
+        self.frame_cameras: collections.deque[int] = collections.deque(maxlen=200)
         self._t0 = 0.0
         self.window.AddObserver("StartEvent", self._on_start)
         self.window.AddObserver("EndEvent", self._on_end)
@@ -174,7 +184,12 @@ class QtModelView(QtWidgets.QWidget):
         self.render_now()
 
     def _param_edited(self, name: str, value: Any) -> None:
-        self.scene_view.set_params(**{name: value})
+        try:
+            self.scene_view.set_params(**{name: value})
+        except ValueError as exc:  # out of range: keep the last valid value
+            self.error.emit(str(exc))
+            self.params.set_value(name, self.shader.params[name], emit=False)
+            return
         self.paramChanged.emit(name, value)
         self.request_render()
 
@@ -239,6 +254,7 @@ class QtModelView(QtWidgets.QWidget):
     # Frame timing
     def _on_start(self, *_: Any) -> None:
         self._t0 = time.perf_counter()
+        self.frame_cameras.append(self.renderer.GetActiveCamera().GetMTime())
 
     def _on_end(self, *_: Any) -> None:
         self.window.WaitForCompletion()

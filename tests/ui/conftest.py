@@ -1,0 +1,54 @@
+"""pytest-qt fixtures for the app (run under Xvfb by pytest-xvfb)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pytestqt")
+
+
+@pytest.fixture
+def make_main_window(qtbot, tmp_path):
+    """Build main windows (like napari's ``make_napari_viewer``) and close them cleanly.
+
+    Each window gets its own settings file and autosave path. The test fails
+    if VTK reported errors nobody collected, or if a window was left open.
+    """
+    from qtpy import QtCore, QtWidgets
+
+    from vislight import vtkerrors
+    from vislight.ui.qt_main_window import QtMainWindow
+
+    vtkerrors.install()
+    vtkerrors.drain()
+    windows = []
+
+    def make(size=(1100, 640), **kwargs):
+        n = len(windows)
+        kwargs.setdefault("settings", QtCore.QSettings(str(tmp_path / f"settings{n}.ini"), QtCore.QSettings.IniFormat))
+        kwargs.setdefault("autosave_path", tmp_path / f"autosave{n}.toml")
+        kwargs.setdefault("user_plugins", False)
+        win = QtMainWindow(**kwargs)
+        qtbot.addWidget(win)
+        win.resize(*size)
+        win.show()
+        qtbot.waitExposed(win)
+        qtbot.wait(50)  # let the layout settle before the first read-back
+        win.set_view("front")
+        windows.append(win)
+        return win
+
+    yield make
+    for w in windows:
+        w.close()
+    QtWidgets.QApplication.processEvents()
+    errors = [m for m in vtkerrors.drain() if "ERROR" in m or "error" in m]
+    assert not errors, "VTK reported errors:\n" + "\n".join(e[:500] for e in errors)
+    leaked = [w for w in QtWidgets.QApplication.topLevelWidgets() if w.isVisible()]
+    assert not leaked, f"windows left open: {leaked}"
+
+
+def image(view) -> np.ndarray:
+    """The view's pixels read back from its render window (float, 0..1)."""
+    return view.screenshot().astype(np.float64) / 255.0

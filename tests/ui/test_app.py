@@ -1,0 +1,409 @@
+"""The desktop app, driven through its real widgets with qtbot (under Xvfb)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+import trimesh
+from qtpy import QtCore, QtGui, QtWidgets
+
+from conftest import image
+from vislight.models import default_registry
+from vislight.session import Session
+
+
+def send_mouse(widget, kind, pos, button=QtCore.Qt.LeftButton):
+    types = {"press": QtCore.QEvent.MouseButtonPress, "move": QtCore.QEvent.MouseMove,
+             "release": QtCore.QEvent.MouseButtonRelease}
+    buttons = QtCore.Qt.NoButton if kind == "release" else button
+    p = QtCore.QPointF(*pos)
+    ev = QtGui.QMouseEvent(types[kind], p, widget.mapToGlobal(p), button if kind != "move" else QtCore.Qt.NoButton,
+                           buttons, QtCore.Qt.NoModifier)
+    QtWidgets.QApplication.sendEvent(widget, ev)
+
+
+def drag(widget, start, end, steps=5, button=QtCore.Qt.LeftButton):
+    send_mouse(widget, "press", start, button)
+    for i in range(1, steps + 1):
+        t = i / steps
+        send_mouse(widget, "move", (start[0] + (end[0] - start[0]) * t, start[1] + (end[1] - start[1]) * t), button)
+    send_mouse(widget, "release", end, button)
+
+
+def camera_moves(view, count_before):
+    """How many frames of ``view`` since ``count_before`` showed a new camera state."""
+    frames = list(view.frame_cameras)
+    new = frames[len(frames) - (view.render_count - count_before):]
+    previous = frames[len(frames) - len(new) - 1]
+    states = []
+    for m in new:
+        if m != (states[-1] if states else previous):
+            states.append(m)
+    return len(states)
+
+
+def choose(combo, qtbot, data):
+    """Pick an item of a combo box as a user does: open the list, click the item."""
+    target = combo.findData(data)
+    if target < 0:
+        target = combo.findText(data)
+    assert target >= 0, f"{data!r} not offered"
+    combo.showPopup()
+    view = combo.view()
+    qtbot.waitUntil(view.isVisible)
+    index = view.model().index(target, combo.modelColumn(), view.rootIndex())
+    view.scrollTo(index)
+    rect = view.visualRect(index)
+    qtbot.mouseClick(view.viewport(), QtCore.Qt.LeftButton, pos=rect.center())
+    qtbot.waitUntil(lambda: not view.isVisible())
+
+
+def test_default_window_shows_the_default_comparison(make_main_window):
+    win = make_main_window()
+    assert win.left.model.name == "lambert" and win.right.model.name == "oren-nayar"
+    assert win.session.mesh == "torus"
+    a, b = image(win.left), image(win.right)
+    assert (a.max(axis=2) > 0.05).mean() > 0.1 and (b.max(axis=2) > 0.05).mean() > 0.1
+    h, w = min(a.shape[0], b.shape[0]), min(a.shape[1], b.shape[1])
+    assert np.abs(a[:h, :w] - b[:h, :w]).mean() > 0.02  # two different models
+    assert "ms/frame" in win.left.status.text() and "Lambert" in win.left.status.text()
+    assert win.left.median_frame_ms() > 0
+
+
+def test_slider_changes_pixels_without_recompiling(make_main_window, qtbot):
+    win = make_main_window()
+    view = win.right
+    before = image(view)
+    compiles = view.shader.compile_count
+    editor = view.params.editors["sigma"]
+    editor.slider.setFocus()
+    qtbot.keyClick(editor.slider, QtCore.Qt.Key_Home)  # sigma -> 0: Oren-Nayar becomes Lambert
+    qtbot.waitUntil(lambda: win.session.right.params["sigma"] == 0.0)
+    qtbot.wait(50)
+    after = image(view)
+    assert view.shader.compile_count == compiles
+    assert np.abs(after - before).max() > 0.05
+    # The reset button brings the default back.
+    qtbot.mouseClick(view.params.findChild(QtWidgets.QToolButton, "reset_sigma"), QtCore.Qt.LeftButton)
+    assert win.session.right.params["sigma"] == pytest.approx(np.pi / 2)
+    qtbot.wait(50)
+    assert np.abs(image(view) - before).max() <= 2 / 255
+    # With sigma = 0, Oren-Nayar is Lambert.
+    win.set_params("right", sigma=0.0)
+    zero = image(view)
+    choose(view.chooser, qtbot, "lambert")
+    qtbot.waitUntil(lambda: view.model.name == "lambert")
+    assert np.abs(image(view) - zero).max() <= 2 / 255
+
+
+def test_model_chooser_switches_the_model(make_main_window, qtbot):
+    win = make_main_window()
+    choose(win.left.chooser, qtbot, "phong")
+    qtbot.waitUntil(lambda: win.left.model.name == "phong")
+    assert win.session.left.model == "phong"
+    assert set(win.left.params.editors) == {"shininess"}
+    assert win.right.model.name == "oren-nayar"
+
+
+def test_cameras_stay_linked_on_drag_and_wheel(make_main_window, qtbot):
+    win = make_main_window()
+    left, right = win.left, win.right
+    before = image(right)
+    cam_before = right.renderer.GetActiveCamera().GetPosition()
+    nl, nr = left.render_count, right.render_count
+    w, h = left.interactor.width(), left.interactor.height()
+    drag(left.interactor, (w / 2, h / 2), (w / 2 + 80, h / 2 + 10))
+    QtWidgets.QApplication.processEvents()
+    moves = camera_moves(left, nl)
+    assert moves >= 3  # the drag moved the camera several times
+    # Exactly one render of the right view per camera move in the left one, showing the same state.
+    assert right.render_count - nr == moves
+    assert right.frame_cameras[-1] == left.frame_cameras[-1] or \
+        right.frame_cameras[-1] >= left.frame_cameras[-1]
+    assert left.renderer.GetActiveCamera() is right.renderer.GetActiveCamera()
+    assert right.renderer.GetActiveCamera().GetPosition() != cam_before
+    assert np.abs(image(right) - before).max() > 0.05
+
+    # A wheel event in the right view moves both.
+    nl, nr = left.render_count, right.render_count
+    dist = right.renderer.GetActiveCamera().GetDistance()
+    p = QtCore.QPointF(w / 2, h / 2)
+    ev = QtGui.QWheelEvent(p, right.interactor.mapToGlobal(p), QtCore.QPoint(0, 0), QtCore.QPoint(0, 120),
+                           QtCore.Qt.NoButton, QtCore.Qt.NoModifier, QtCore.Qt.NoScrollPhase, False)
+    QtWidgets.QApplication.sendEvent(right.interactor, ev)
+    QtWidgets.QApplication.processEvents()
+    assert left.renderer.GetActiveCamera().GetDistance() < dist
+    assert left.render_count - nl == camera_moves(right, nr) >= 1
+
+
+def test_unlinking(make_main_window, qtbot):
+    win = make_main_window()
+    left, right = win.left, win.right
+    win.action_link.trigger()  # unlink
+    assert not win.link.linked and not win.session.linked
+    cam_right = right.renderer.GetActiveCamera().GetPosition()
+    nr = right.render_count
+    w, h = left.interactor.width(), left.interactor.height()
+    drag(left.interactor, (w / 2, h / 2), (w / 2 + 60, h / 2))
+    QtWidgets.QApplication.processEvents()
+    assert right.renderer.GetActiveCamera().GetPosition() == cam_right
+    assert right.render_count == nr
+    win.action_link.trigger()  # link again: the right view takes the left camera
+    assert win.link.linked
+    assert right.renderer.GetActiveCamera().GetPosition() == left.renderer.GetActiveCamera().GetPosition()
+
+
+def test_keyboard_navigation(make_main_window, qtbot):
+    win = make_main_window()
+    cam = win.left.renderer.GetActiveCamera()
+    d0 = cam.GetDistance()
+    win.left.interactor.setFocus()
+    qtbot.keyClick(win.left.interactor, QtCore.Qt.Key_Up)
+    assert cam.GetDistance() < d0
+    f0 = cam.GetFocalPoint()
+    before = image(win.left)
+    qtbot.keyClick(win.left.interactor, QtCore.Qt.Key_Right)  # the scene moves right (as in the thesis)
+    assert cam.GetFocalPoint()[0] < f0[0]
+    after = image(win.left)
+    cols = lambda img: np.nonzero(img.max(axis=(0, 2)) > 0.05)[0].mean()  # noqa: E731
+    assert cols(after) > cols(before)
+    qtbot.keyClick(win.left.interactor, QtCore.Qt.Key_R)
+    assert cam.GetDistance() == pytest.approx(d0)
+    assert win.right.renderer.GetActiveCamera().GetDistance() == pytest.approx(d0)
+
+
+def test_third_party_model_appears_in_both_choosers(make_main_window, qtbot):
+    from vislight.models import LightingModel
+
+    reg = default_registry()
+
+    class Rim(LightingModel):
+        """Rim light only."""
+        name = "rim-test"
+        terms = ("diffuse",)
+        glsl = "float vl_diffuse(vec3 n, vec3 l, vec3 v) { return pow(1.0 - max(dot(n, v), 0.0), 2.0); }"
+
+        def diffuse(self, n, l, v, p):
+            return (1 - np.maximum(np.sum(n * v, -1), 0)) ** 2
+
+    reg.register(Rim)
+    try:
+        win = make_main_window()
+        for v in win.views.values():
+            assert v.chooser.findData("rim-test") >= 0
+        choose(win.right.chooser, qtbot, "rim-test")
+        qtbot.waitUntil(lambda: win.right.model.name == "rim-test")
+        img = image(win.right)
+        c = img.shape[0] // 2, img.shape[1] // 2
+        assert img.max() > 0.3
+    finally:
+        reg.unregister("rim-test")
+
+
+def test_add_and_remove_lights(make_main_window, qtbot):
+    win = make_main_window()
+    panel = win.scene_panel.lights
+    before = image(win.left)
+    qtbot.mouseClick(panel.add_button, QtCore.Qt.LeftButton)
+    assert len(win.session.lights) == 2
+    assert len(win.left.shader.lights) == 2 and len(win.right.shader.lights) == 2
+    # Make the new light a red directional light from the right.
+    choose(panel.kind, qtbot, "directional")
+    panel.color.set_rgb((1.0, 0.0, 0.0), emit=True)
+    assert win.session.lights[1].kind == "directional" and win.session.lights[1].color == (1.0, 0.0, 0.0)
+    qtbot.wait(50)
+    two = image(win.left)
+    assert (two[..., 0] - two[..., 2]).max() > 0.2 and np.abs(two - before).max() > 0.1
+    qtbot.mouseClick(panel.remove_button, QtCore.Qt.LeftButton)
+    assert len(win.session.lights) == 1 and len(win.right.shader.lights) == 1
+    qtbot.wait(50)
+    assert np.abs(image(win.left) - before).max() <= 2 / 255
+
+
+def _drop(win, path):
+    mime = QtCore.QMimeData()
+    mime.setUrls([QtCore.QUrl.fromLocalFile(str(path))])
+    pos = QtCore.QPointF(10, 10)
+    enter = QtGui.QDragEnterEvent(pos.toPoint(), QtCore.Qt.CopyAction, mime, QtCore.Qt.LeftButton, QtCore.Qt.NoModifier)
+    QtWidgets.QApplication.sendEvent(win, enter)
+    assert enter.isAccepted()
+    drop = QtGui.QDropEvent(pos, QtCore.Qt.CopyAction, mime, QtCore.Qt.LeftButton, QtCore.Qt.NoModifier)
+    QtWidgets.QApplication.sendEvent(win, drop)
+
+
+def test_mesh_files_by_drag_and_drop(make_main_window, qtbot, tmp_path):
+    win = make_main_window()
+    path = tmp_path / "ball.ply"
+    trimesh.creation.icosphere(subdivisions=3, radius=5.0).export(path)
+    _drop(win, path)
+    assert win.session.mesh == str(path) and win.mesh.n_triangles == 1280
+    assert win.scene_panel.mesh.currentText() == "ball.ply"
+    assert (image(win.left).max(axis=2) > 0.05).mean() > 0.2  # framed after the change of size
+    # A broken file: a message, and the scene stays as it was.
+    bad = tmp_path / "broken.obj"
+    bad.write_text("v 1 2\nf 1 2 3 4 5\n")
+    _drop(win, bad)
+    assert "broken.obj" in win.last_error
+    assert win.session.mesh == str(path)
+    assert (image(win.right).max(axis=2) > 0.05).mean() > 0.2
+
+
+def test_broken_glsl_plugin_is_reported_and_the_view_keeps_working(make_main_window, qtbot, tmp_path):
+    plugins = tmp_path / "plugins"
+    plugins.mkdir()
+    (plugins / "broken.py").write_text(textwrap.dedent('''
+        import numpy as np
+        from vislight.models import LightingModel
+
+        class Broken(LightingModel):
+            name = "broken-glsl"
+            terms = ("diffuse",)
+            glsl = """
+        float vl_diffuse(vec3 n, vec3 l, vec3 v) {
+          return nope(n);
+        }
+        """
+            def diffuse(self, n, l, v, p):
+                return np.zeros(n.shape[:-1])
+    '''))
+    win = make_main_window(plugin_dirs=[plugins])
+    try:
+        assert win.left.chooser.findData("broken-glsl") >= 0
+        before = image(win.left)
+        choose(win.left.chooser, qtbot, "broken-glsl")
+        qtbot.waitUntil(lambda: win.last_error is not None)
+        assert "broken-glsl" in win.last_error and "does not compile" in win.last_error
+        assert win.left.model.name == "lambert" and win.session.left.model == "lambert"
+        assert win.left.chooser.currentData() == "lambert"
+        assert np.abs(image(win.left) - before).max() <= 2 / 255
+        choose(win.left.chooser, qtbot, "wrap")
+        qtbot.waitUntil(lambda: win.left.model.name == "wrap")
+    finally:
+        default_registry().unregister("broken-glsl")
+
+
+def test_reload_models_keeps_values(make_main_window, qtbot, tmp_path):
+    plugins = tmp_path / "plugins"
+    plugins.mkdir()
+    src = textwrap.dedent('''
+        import numpy as np
+        from vislight.models import FloatParam, LightingModel
+
+        class Gain(LightingModel):
+            name = "gain-test"
+            terms = ("diffuse",)
+            params = (FloatParam("gain", 0.5, 0.0, 1.0, 0.01),)
+            glsl = "float vl_diffuse(vec3 n, vec3 l, vec3 v) { return u_gain * max(dot(n, l), 0.0); }"
+            def diffuse(self, n, l, v, p):
+                return p["gain"] * np.maximum(np.sum(n * l, -1), 0)
+    ''')
+    (plugins / "gain.py").write_text(src)
+    win = make_main_window(plugin_dirs=[plugins])
+    try:
+        choose(win.right.chooser, qtbot, "gain-test")
+        qtbot.waitUntil(lambda: win.right.model.name == "gain-test")
+        win.set_params("right", gain=0.8)
+        first = image(win.right)
+        (plugins / "gain.py").write_text(src.replace("u_gain * max(dot(n, l), 0.0)", "u_gain * 0.25"))
+        win.right.interactor.setFocus()
+        win.action_reload.trigger()
+        assert win.right.model.name == "gain-test"
+        assert win.right.shader.params["gain"] == 0.8 and win.session.right.params["gain"] == 0.8
+        second = image(win.right)
+        assert np.abs(second - first).max() > 0.1
+        lit = second[second.max(axis=2) > 0.15]
+        assert np.allclose(lit, 0.8 * 0.25 * 0.8 + 0.08, atol=3 / 255)  # flat: kd * gain * 0.25 + ka * Ia
+    finally:
+        default_registry().unregister("gain-test")
+
+
+def test_session_round_trip_gives_the_same_images(make_main_window, qtbot, tmp_path):
+    win = make_main_window()
+    choose(win.left.chooser, qtbot, "blinn-phong")
+    qtbot.waitUntil(lambda: win.left.model.name == "blinn-phong")
+    win.set_params("left", shininess=80.0)
+    win.set_params("right", sigma=0.3)
+    win.set_material("kd", (0.9, 0.4, 0.2))
+    qtbot.mouseClick(win.scene_panel.lights.add_button, QtCore.Qt.LeftButton)
+    win.set_mesh("sphere")
+    w, h = win.left.interactor.width(), win.left.interactor.height()
+    drag(win.left.interactor, (w / 2, h / 2), (w / 2 + 40, h / 2 - 30))
+    path = win.save_session(tmp_path / "s.toml")
+    images = [image(win.left), image(win.right)]
+    text = path.read_text()
+    assert 'model = "blinn-phong"' in text and "shininess = 80.0" in text and "[camera]" in text
+
+    fresh = make_main_window()
+    fresh.open_session(path)
+    assert fresh.session.left.model == "blinn-phong" and fresh.session.right.params["sigma"] == 0.3
+    assert len(fresh.session.lights) == 2 and fresh.session.mesh == "sphere"
+    for a, b in zip(images, [image(fresh.left), image(fresh.right)]):
+        assert a.shape == b.shape
+        assert np.abs(a - b).max() <= 2 / 255
+
+
+def test_invalid_session_is_reported_and_the_scene_kept(make_main_window, tmp_path):
+    win = make_main_window()
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[vislight]\nversion = 1\n[views.left]\nmodel = "nope"\n[scene]\nmesh = 3\n')
+    win._guard(win.open_session, bad)
+    assert "views.left.model (line 4)" in win.last_error and "scene.mesh (line 6)" in win.last_error
+    assert win.session.left.model == "lambert" and win.left.model.name == "lambert"
+
+
+def test_autosave_and_settings(make_main_window, qtbot, tmp_path):
+    win = make_main_window()
+    win.set_params("right", sigma=0.7)
+    qtbot.waitUntil(lambda: win.autosave_path.is_file(), timeout=5000)
+    assert Session.load(win.autosave_path).right.params["sigma"] == 0.7
+    win.save_session(tmp_path / "a.toml")
+    assert win.recent_files()[0].endswith("a.toml")
+    assert win.recent_menu.actions()[0].text() == "a.toml"
+
+
+def test_difference_mode(make_main_window, qtbot):
+    win = make_main_window()
+    win.action_difference.trigger()
+    assert win.difference_mode
+    qtbot.waitUntil(lambda: win.difference.diff is not None)
+    assert win.difference.max_value > 0.05  # Lambert vs Oren-Nayar differ
+    choose(win.right.chooser, qtbot, "lambert")
+    qtbot.waitUntil(lambda: win.session.right.model == "lambert")
+    win._refresh_difference()
+    assert win.difference.max_value < 1e-5  # the same model: no difference
+    shot = win.window_image()
+    assert not shot.isNull()
+    win.action_difference.trigger()
+    assert not win.difference_mode
+
+
+def test_screenshot_command_writes_both_views(tmp_path):
+    out = tmp_path / "window.png"
+    exe = os.path.join(os.path.dirname(sys.executable), "vislight")
+    proc = subprocess.run([exe, "--left", "phong", "--right", "minnaert", "--mesh", "sphere", "--screenshot", str(out)],
+                          capture_output=True, text=True, timeout=180, env=dict(os.environ, VISLIGHT_PLUGINS=str(tmp_path)))
+    assert proc.returncode == 0, proc.stderr
+    assert out.is_file()
+    img = QtGui.QImage(str(out))
+    assert img.width() >= 800 and img.height() >= 500
+    arr = np.array([[QtGui.QColor(img.pixel(x, y)).lightness() for x in range(0, img.width(), 8)]
+                    for y in range(0, img.height(), 8)])
+    # Both views show a lit sphere on black: bright pixels in the left and in the right half of the views.
+    views = arr[: int(arr.shape[0] * 0.8)]
+    half = views.shape[1] // 2
+    assert (views[:, :half // 2 * 2] > 120).sum() > 20
+    assert (views[:, half // 2: half + half // 2] > 120).sum() > 20
+
+
+def test_bad_command_line_exits_with_one_line(tmp_path):
+    exe = os.path.join(os.path.dirname(sys.executable), "vislight")
+    proc = subprocess.run([exe, "--left", "nope", "--screenshot", str(tmp_path / "x.png")],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 1
+    assert proc.stderr.strip().splitlines() == ["vislight: error: unknown model 'nope' (available: " +
+                                               ", ".join(default_registry().names()) + ")"]
