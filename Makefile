@@ -9,9 +9,15 @@ OUT    ?= out
 
 .PHONY: run test sysdeps assets clean
 
+# Opens the app; without a display it runs it under Xvfb and saves the window as a PNG.
 run: sysdeps $(STAMP)
-	$(BIN)/vislight compare --mesh torus --left lambert --right oren-nayar --view iso --size 640x480 --out $(OUT)
-	@echo "The default comparison (torus, Lambert left, Oren-Nayar right) is in $(OUT)/comparison.png"
+	@if [ -n "$$DISPLAY$$WAYLAND_DISPLAY" ]; then \
+		$(BIN)/vislight; \
+	else \
+		mkdir -p $(OUT) && \
+		xvfb-run -a -s "-screen 0 1920x1080x24" $(BIN)/vislight --screenshot $(OUT)/vislight-window.png && \
+		echo "No display here: vislight ran under Xvfb; the window is saved in $(OUT)/vislight-window.png"; \
+	fi
 
 test: sysdeps $(STAMP)
 	$(BIN)/python -m pytest

@@ -407,3 +407,30 @@ def test_bad_command_line_exits_with_one_line(tmp_path):
     assert proc.returncode == 1
     assert proc.stderr.strip().splitlines() == ["vislight: error: unknown model 'nope' (available: " +
                                                ", ".join(default_registry().names()) + ")"]
+
+
+def test_dragging_a_light_marker_moves_the_light(make_main_window, qtbot):
+    win = make_main_window()
+    (index, widget), = win.left._widgets  # the default point light has a marker in each view
+    before = image(win.left)
+    new = (2.5, -1.0, 2.0)
+    widget.SetCenter(*new)
+    widget.InvokeEvent("InteractionEvent")  # what VTK sends while the user drags it
+    QtWidgets.QApplication.processEvents()
+    assert win.session.lights[index].position == pytest.approx(new)
+    assert win.right.shader.lights[index].position == pytest.approx(new)
+    (_, other), = win.right._widgets
+    assert other.GetCenter() == pytest.approx(new)
+    assert win.scene_panel.lights.position.value() == pytest.approx(new)
+    qtbot.wait(50)
+    assert np.abs(image(win.left) - before).max() > 0.1
+
+
+def test_export_screenshots(make_main_window, tmp_path):
+    win = make_main_window()
+    both = win.export_screenshot("both", tmp_path / "both.png")
+    left = win.export_screenshot("left", tmp_path / "left.png")
+    whole = win.export_screenshot("window", tmp_path / "window.png")
+    a, b, w = (QtGui.QImage(str(p)) for p in (left, both, whole))
+    assert b.width() >= 2 * a.width() and b.height() == a.height()
+    assert w.width() == win.width() and w.height() >= win.height() - 2
