@@ -350,7 +350,8 @@ class _Reader:
         cam["parallel"] = bool(d.get("parallel", False))
         if cam.get("position") is not None and cam.get("position") == cam.get("focal_point"):
             self.error("camera.position", "equals the focal point")
-        return cam
+        order = ("position", "focal_point", "view_up", "view_angle", "parallel", "parallel_scale")
+        return {k: cam[k] for k in order if k in cam}
 
 
 def _jsonable(v: Any) -> bool:
