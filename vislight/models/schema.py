@@ -104,7 +104,8 @@ class Param:
         Allowed values of a ``choice`` parameter; each must be an identifier.
         In GLSL each becomes a constant ``<NAME>_<CHOICE>`` (upper case).
     log : bool
-        Hint for the UI: map the slider logarithmically (wide ranges).
+        Hint for the UI: map the slider logarithmically (wide ranges such as a
+        specular exponent); with ``min = 0`` the map is ``log(1 + x)``.
     """
 
     name: str
@@ -162,8 +163,8 @@ class Param:
                 out.append("choices are not unique")
         if self.step is not None and not (self.step > 0):
             out.append(f"step {self.step!r} must be positive")
-        if self.log and (self.type != "float" or (self.min is not None and self.min <= 0)):
-            out.append("log sliders need a float parameter with min > 0")
+        if self.log and (self.type != "float" or (self.min is not None and self.min < 0)):
+            out.append("log sliders need a float parameter with min >= 0")
         return out
 
     def _range(self) -> tuple[float | None, float | None]:

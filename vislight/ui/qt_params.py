@@ -114,7 +114,8 @@ class _NumberEditor(QtWidgets.QWidget):
             return pos
         t = pos / _SLIDER_STEPS
         if p.log:
-            v = math.exp(math.log(p.min) + t * (math.log(p.max) - math.log(p.min)))
+            lo, hi = self._log_range()
+            v = self._from_log(lo + t * (hi - lo))
         else:
             v = p.min + t * (p.max - p.min)
         if p.type == "int":
@@ -130,10 +131,21 @@ class _NumberEditor(QtWidgets.QWidget):
         if p.max == p.min:
             return 0
         if p.log:
-            t = (math.log(max(v, p.min)) - math.log(p.min)) / (math.log(p.max) - math.log(p.min))
+            lo, hi = self._log_range()
+            t = (self._to_log(max(v, p.min)) - lo) / (hi - lo)
         else:
             t = (v - p.min) / (p.max - p.min)
         return int(round(t * _SLIDER_STEPS))
+
+    # log sliders: log(x), or log(1 + x) when the range starts at 0
+    def _to_log(self, v: float) -> float:
+        return math.log1p(v) if self.p.min == 0 else math.log(v)
+
+    def _from_log(self, t: float) -> float:
+        return math.expm1(t) if self.p.min == 0 else math.exp(t)
+
+    def _log_range(self) -> tuple[float, float]:
+        return self._to_log(self.p.min), self._to_log(self.p.max)
 
     def value(self) -> Any:
         return self._value
