@@ -53,9 +53,8 @@ def shade(model: type[LightingModel], n, p, v, lights: Sequence[Light], params: 
     tex_d, tex_s : float or ndarray (..., 3)
         Diffuse texture and specular map values.
     fallback_normal : ndarray (..., 3), optional
-        What a zero-length or NaN normal becomes. The GPU uses the facet
-        normal turned towards the viewer (or ``v`` where the facet has no
-        area); the default here is ``v``.
+        What a zero-length or NaN normal becomes; default ``v``, as on the
+        GPU (the composed glue makes such a fragment face the viewer).
 
     Returns
     -------

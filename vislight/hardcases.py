@@ -602,10 +602,10 @@ def _l_intensity(value):
 
 
 GEOMETRY_CASES: tuple[SceneCase, ...] = (
-    SceneCase("zero-normals", "geometry", "every normal (0, 0, 0): normalize() gives NaN; the facet "
-              "normal facing the viewer is used", _g_zero_normals),
+    SceneCase("zero-normals", "geometry", "every normal (0, 0, 0): normalize() gives NaN; the fragment "
+              "is shaded as facing the viewer (n = v)", _g_zero_normals),
     SceneCase("nan-normals", "geometry", "every other vertex normal NaN (a broken file): triangles touching "
-              "one fall back to their facet normal", _g_nan_normals),
+              "one are shaded as facing the viewer", _g_nan_normals),
     SceneCase("zero-area-triangles", "geometry", "triangles collapsed to a point and to a segment, with "
               "vertices of their own (no face to take a normal from)", _g_zero_area),
     SceneCase("sliver-triangles", "geometry", "1e-7 thin triangles across the mesh", _g_slivers),

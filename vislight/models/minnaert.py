@@ -77,6 +77,7 @@ float minnaert_b(float c, float e) {
 }
 float vl_diffuse(vec3 n, vec3 l, vec3 v) {
   float cl = clamp(dot(n, l), 0.0, 1.0);
+  if (cl <= 0.0) return 0.0;  // both forms are 0 there: the same value, sooner
   float cv = clamp(dot(n, v), 0.0, 1.0);
   if (u_form == FORM_THESIS) {
     vec3 d = n - v;

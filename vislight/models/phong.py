@@ -51,8 +51,10 @@ class Phong(LightingModel):
     params = (SHININESS,)
     glsl = """\
 float vl_specular(vec3 n, vec3 l, vec3 v) {
+  float cl = dot(n, l);
+  if (cl <= 0.0) return 0.0;  // vl_horizon(cl) = 0: the same value, sooner
   vec3 r = reflect(-l, n);
-  return vl_horizon(dot(n, l)) * vl_lobe(dot(v, r), u_shininess);
+  return vl_horizon(cl) * vl_lobe(dot(v, r), u_shininess);
 }
 """
 

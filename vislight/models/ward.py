@@ -69,6 +69,7 @@ class Ward(LightingModel):
 float vl_specular(vec3 n, vec3 l, vec3 v) {
   float cl = dot(n, l);
   float cv = dot(n, v);
+  if (cl <= 0.0 || cv <= 0.0) return 0.0;  // a horizon fade is 0: the same value, sooner
   float w = vl_horizon(cl) * vl_horizon(cv);
   vec3 h = vl_safe_normalize(l + v, n);
   float c = dot(n, h);
