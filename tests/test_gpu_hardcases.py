@@ -21,7 +21,8 @@ from vislight.models import FloatParam, LightingModel, default_registry
 from vislight.models.glsl import dot, reflect, vl_pow
 from vislight.models.lambert import Lambert
 
-BUILTINS = ["lambert", "wrap", "oren-nayar", "minnaert", "phong", "blinn-phong", "ward"]
+BUILTINS = ["lambert", "wrap", "oren-nayar", "minnaert", "phong", "blinn-phong", "ward", "cook-torrance",
+            "blinn-phong-normalized"]
 
 pytestmark = pytest.mark.gpu
 

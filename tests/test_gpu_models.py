@@ -37,6 +37,11 @@ CASES = {
     "phong": [{}, {"params": {"shininess": 5.0}}, {"params": {"shininess": 200.0}, "material": {"ks": 1.0}}],
     "blinn-phong": [{}, {"params": {"shininess": 1.0}}, {"params": {"shininess": 500.0}}],
     "ward": [{}, {"params": {"alpha": 0.5}}, {"params": {"alpha": 0.3, "form": "normalized"}}],
+    "cook-torrance": [{}, {"params": {"alpha": 0.1, "f0": 0.9}, "material": {"ks": 0.2}},
+                      {"params": {"distribution": "beckmann", "alpha": 0.15}, "light": (-0.4, 0.3, 0.8)},
+                      {"params": {"distribution": "beckmann", "alpha": 0.6, "f0": 0.5}}],
+    "blinn-phong-normalized": [{}, {"params": {"shininess": 1.0}},
+                               {"params": {"shininess": 300.0}, "material": {"ks": 0.1}}],
 }
 
 

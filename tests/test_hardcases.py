@@ -18,7 +18,8 @@ from vislight.models import BoolParam, ChoiceParam, ColorParam, FloatParam, IntP
 from vislight.models.glsl import HORIZON, dot, horizon, reflect, vl_pow
 from vislight.models.lambert import Lambert
 
-BUILTINS = ["lambert", "wrap", "oren-nayar", "minnaert", "phong", "blinn-phong", "ward"]
+BUILTINS = ["lambert", "wrap", "oren-nayar", "minnaert", "phong", "blinn-phong", "ward", "cook-torrance",
+            "blinn-phong-normalized"]
 CASE_NAMES = [c.name for c in hc.DIRECTION_CASES]
 
 
