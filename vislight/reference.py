@@ -36,9 +36,11 @@ Mitsuba variant
 ---------------
 ``scalar_rgb`` works as installed. ``llvm_ad_rgb`` needs LLVM 19 and
 *aborts the process* with an older one, so :func:`probe_variant` tries it in
-a child process, and only Mitsuba's own ``direct``/``path`` integrators (used
-when every light is directional and shadows are on) run on it; everything
-else runs on ``scalar_rgb``. Every render runs in a child process anyway
+a child process. Mitsuba's own ``direct``/``path`` integrators (used when
+every light is directional and shadows are on: a ``directional`` emitter
+with ``irradiance = pi * Id`` has exactly vislight's units) run on the
+probed variant; our integrator (any other light, or no shadows) is written
+for ``scalar_rgb`` and always runs there. Every render runs in a child process anyway
 (:func:`render_reference`), which is also what makes cancellation immediate.
 
 Progressive convergence
@@ -557,9 +559,9 @@ def _child(settings: dict[str, Any], mesh_path: str, out_path: str, variant: str
     try:
         import mitsuba as mi
 
-        builtin = _builtin_possible(settings) and variant != "scalar_rgb"
-        mi.set_variant(variant if builtin else "scalar_rgb")
+        builtin = _builtin_possible(settings)
         variant_used = variant if builtin else "scalar_rgb"
+        mi.set_variant(variant_used)
         mesh = np.load(mesh_path)
         w, h = settings["size"]
         tmp = Path(out_path).with_suffix(".ply")
