@@ -19,6 +19,14 @@ baseline of whole frames, and ``shading``, the ratio of the medians after
 subtracting the flat-colour frame (the lighting code alone; ``nan`` when the
 shading costs under 5 % of the frame and the difference is noise). The issue
 asks for an overhead under 5 %.
+
+On a shared machine without a GPU, wall-clock ratios of a few per cent are
+noise. ``--instructions`` measures the same configurations as *instructions
+executed per frame* instead: the script runs itself under valgrind's
+callgrind with llvmpipe single-threaded (``LP_NUM_THREADS=0``), counting only
+inside ``Render()`` and ``WaitForCompletion()`` (one dump per frame). The
+count is deterministic, whatever else the machine is doing, so the ratio of a
+hardened shader to its baseline is exact on this device.
 """
 
 from __future__ import annotations
@@ -96,7 +104,8 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
 
 #: The composed glue's normal line before the hardening, and what replaced it.
 BASELINE_NORMAL = "  vec3 vl_n = normalVCVSOutput;\n"
-HARDENED_NORMAL = "  vec3 vl_n = dot(normalVCVSOutput, normalVCVSOutput) > 0.5 ? normalVCVSOutput : vl_v;\n"
+HARDENED_NORMAL = ("  vec3 vl_n = dot(normalVCVSOutput, normalVCVSOutput) > 0.5 ? normalVCVSOutput"
+                   " : vec3(0.0, 0.0, 1.0);\n")
 
 
 def baseline_model(model):
@@ -138,7 +147,12 @@ def main(argv=None) -> int:
     ap.add_argument("--json", default="hardening_overhead.json", help="where to write the results")
     ap.add_argument("--aa", action="store_true",
                     help="A/A run: the 'baseline' is the hardened code too (measures the set-up's bias and noise)")
+    ap.add_argument("--instructions", action="store_true",
+                    help="count instructions per frame under callgrind instead of timing (deterministic)")
+    ap.add_argument("--_labels", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    if args.instructions and not args._labels:
+        return _instructions(args)
 
     from vislight.lights import Light
     from vislight.meshes import uv_sphere
@@ -182,7 +196,11 @@ def main(argv=None) -> int:
     cam.SetParallelScale(1.05)
     cam.SetClippingRange(1, 10)
 
+    labels: list[str] = []
+    label_of = {id(a): k for k, a in configs.items()}
+
     def frame(actor) -> float:
+        labels.append(label_of[id(actor)])
         actor.VisibilityOn()
         t0 = time.perf_counter()
         window.Render()
@@ -194,6 +212,7 @@ def main(argv=None) -> int:
     for a in configs.values():  # compile every program, warm the caches
         frame(a)
         frame(a)
+    labels[:] = ["warm-up"] * len(labels)
     times: dict[str, list[float]] = {k: [] for k in configs}
     names = [m.name for m in builtins]
     for i in range(args.frames):
@@ -204,9 +223,16 @@ def main(argv=None) -> int:
             for variant in order:
                 key = f"{name}/{variant}"
                 times[key].append(frame(configs[key]))
-    med = {k: statistics.median(v) for k, v in times.items()}
     caps = window.ReportCapabilities() or ""
     device = next((ln.split(":", 1)[1].strip() for ln in caps.splitlines() if "renderer string" in ln), "unknown")
+    if args._labels:  # the child of --instructions: the counts are in callgrind's dumps
+        Path(args._labels).write_text(json.dumps({"labels": labels, "device": device,
+                                                  "triangles": int(mesh.n_cells)}))
+        for sh in shaders:
+            sh.detach()
+        plotter.close()
+        return 0
+    med = {k: statistics.median(v) for k, v in times.items()}
     rows = []
     print(f"device: {device}; {args.size}x{args.size}, {mesh.n_cells} triangles, MSAA off, "
           f"median of {args.frames} interleaved frames; flat colour {med['flat']:.2f} ms")
@@ -228,6 +254,73 @@ def main(argv=None) -> int:
     for sh in shaders:
         sh.detach()
     plotter.close()
+    return 0
+
+
+def _instructions(args) -> int:
+    """Run this script under callgrind and report instructions per frame."""
+    import os
+    import re
+    import shutil
+    import subprocess
+    import tempfile
+
+    if not shutil.which("valgrind"):
+        print("--instructions needs valgrind (apt-get install valgrind)", file=sys.stderr)
+        return 2
+    tmp = Path(tempfile.mkdtemp(prefix="vislight-callgrind-"))
+    labels_file = tmp / "labels.json"
+    out = tmp / "cg.out"
+    cmd = ["valgrind", "--tool=callgrind", "--collect-atstart=no",
+           "--toggle-collect=vtkOpenGLRenderWindow::Render()",
+           "--toggle-collect=vtkOpenGLRenderWindow::WaitForCompletion()",
+           "--dump-after=vtkOpenGLRenderWindow::WaitForCompletion()",
+           f"--callgrind-out-file={out}", sys.executable, __file__, "--size", str(args.size),
+           "--frames", str(args.frames), "--_labels", str(labels_file)] + (["--aa"] if args.aa else [])
+    env = dict(os.environ, LP_NUM_THREADS="0")
+    print(f"running under callgrind (slow: a few minutes): {' '.join(cmd[:6])} ...", file=sys.stderr)
+    proc = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    if proc.returncode != 0 or not labels_file.is_file():
+        print(proc.stderr[-3000:], file=sys.stderr)
+        return 1
+    meta = json.loads(labels_file.read_text())
+    dumps = sorted((p for p in tmp.glob("cg.out.*") if re.fullmatch(r"cg\.out\.\d+", p.name)),
+                   key=lambda p: int(p.name.rsplit(".", 1)[1]))
+    counts = []
+    for p in dumps:
+        m = re.search(r"^(?:summary|totals):\s*(\d+)", p.read_text(), re.MULTILINE)
+        counts.append(int(m.group(1)) if m else 0)
+    labels = meta["labels"]
+    if len(counts) < len(labels):
+        print(f"expected {len(labels)} dumps, found {len(counts)}", file=sys.stderr)
+        return 1
+    counts = counts[: len(labels)]
+    per: dict[str, list[int]] = {}
+    for label, c in zip(labels, counts):
+        if label != "warm-up":
+            per.setdefault(label, []).append(c)
+    med = {k: statistics.median(v) for k, v in per.items()}
+    flat = med["flat"]
+    print(f"device: {meta['device']} (LP_NUM_THREADS=0); {args.size}x{args.size}, {meta['triangles']} triangles, "
+          f"MSAA off; instructions per frame under callgrind, median of {args.frames}; flat colour {flat / 1e6:.2f} M")
+    print(f"{'model':<12} {'baseline M':>11} {'hardened M':>11} {'frame ratio':>11} {'shading ratio':>13}")
+    rows = []
+    for key in sorted({k.split('/')[0] for k in med if "/" in k}, key=lambda n: labels.index(f"{n}/baseline")):
+        b, h = med[f"{key}/baseline"], med[f"{key}/hardened"]
+        shading = (h - flat) / (b - flat) if b > flat else float("nan")
+        rows.append({"model": key, "baseline_instructions": b, "hardened_instructions": h,
+                     "frame_ratio": h / b, "shading_ratio": shading,
+                     "spread": max(max(per[f"{key}/baseline"]) / min(per[f"{key}/baseline"]),
+                                   max(per[f"{key}/hardened"]) / min(per[f"{key}/hardened"])) - 1})
+        print(f"{key:<12} {b / 1e6:>11.2f} {h / 1e6:>11.2f} {h / b:>11.4f} {shading:>13.4f}")
+    worst = max(r["frame_ratio"] for r in rows)
+    print(f"worst frame ratio {worst:.4f} ({'under' if worst < 1.05 else 'OVER'} the 5 % budget); "
+          f"largest frame-to-frame spread {max(r['spread'] for r in rows):.2e}")
+    Path(args.json).write_text(json.dumps({"device": meta["device"], "metric": "instructions per frame (callgrind)",
+                                           "size": args.size, "frames": args.frames, "flat_instructions": flat,
+                                           "rows": rows, "samples": per}, indent=1))
+    print(f"wrote {args.json}", file=sys.stderr)
+    shutil.rmtree(tmp, ignore_errors=True)
     return 0
 
 

@@ -177,9 +177,11 @@ def compose(model: type[LightingModel], lights: Sequence[Light], diffuse_texture
         "  vec3 vl_pos = vertexVC.xyz;",
         "  vec3 vl_v = vl_ortho != 0 ? vec3(0.0, 0.0, 1.0) : vl_safe_normalize(-vl_pos, vec3(0.0, 0.0, 1.0));",
         # VTK's normalize() of a zero or NaN normal (degenerate triangles, bad
-        # files) is NaN, and NaN > 0.5 is false: such a fragment faces the viewer.
-        # (A facet normal from dFdx/dFdy cost 10-15 % of a frame on llvmpipe.)
-        "  vec3 vl_n = dot(normalVCVSOutput, normalVCVSOutput) > 0.5 ? normalVCVSOutput : vl_v;",
+        # files) is NaN, and NaN > 0.5 is false: such a fragment faces the camera
+        # (view-space +z; that is v in orthographic views). Not vl_v: models that
+        # ignore v (Lambert) would then pay for computing it, +6 % instructions per
+        # frame on llvmpipe. (A facet normal from dFdx/dFdy cost 10-15 %.)
+        "  vec3 vl_n = dot(normalVCVSOutput, normalVCVSOutput) > 0.5 ? normalVCVSOutput : vec3(0.0, 0.0, 1.0);",
         "  vec3 vl_texd = " + ("texture(vl_tex_diffuse, tcoordVCVSOutput).rgb;" if key.diffuse_texture else "vec3(1.0);"),
     ]
     if has_s:

@@ -53,8 +53,10 @@ def shade(model: type[LightingModel], n, p, v, lights: Sequence[Light], params: 
     tex_d, tex_s : float or ndarray (..., 3)
         Diffuse texture and specular map values.
     fallback_normal : ndarray (..., 3), optional
-        What a zero-length or NaN normal becomes; default ``v``, as on the
-        GPU (the composed glue makes such a fragment face the viewer).
+        What a zero-length or NaN normal becomes; default ``v``. The GPU
+        glue uses the camera axis (view-space +z), which is ``v`` in
+        orthographic views and within the field of view's half-angle of it in
+        perspective ones.
 
     Returns
     -------

@@ -18,7 +18,8 @@ class Minnaert(LightingModel):
     ``form = law`` (default), Minnaert's law::
 
         D = (n.l)^k * (n.v)^(k - 1)                       (exact)
-        D = n.l * b(n.l) * b(n.v),  b(c) = H(c) * max(c, 1e-4)^(k - 1)   (computed)
+        D = n.l * b(n.l) * b(n.v),  b(c) = H(c) * max(c, 1e-4)^(k - 1)   (computed,
+            as n.l H(n.l) H(n.v) (max(n.l, 1e-4) max(n.v, 1e-4))^(k - 1): one power)
 
     ``k = 1`` is Lambert, ``k < 1`` brightens the limb, ``k > 1`` darkens it.
     ``H`` is the horizon fade (:func:`vislight.models.glsl.horizon`): 0 for a
@@ -72,9 +73,6 @@ class Minnaert(LightingModel):
                     description="law: Minnaert 1941; thesis: the listing's (1 - n.v) form"),
     )
     glsl = """\
-float minnaert_b(float c, float e) {
-  return vl_horizon(c) * vl_pow(max(c, 1e-4), e);
-}
 float vl_diffuse(vec3 n, vec3 l, vec3 v) {
   float cl = clamp(dot(n, l), 0.0, 1.0);
   if (cl <= 0.0) return 0.0;  // both forms are 0 there: the same value, sooner
@@ -84,13 +82,10 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
     float b = min(0.5 * dot(d, d), 1.0);  // 1 - n.v without cancellation near v = n
     return vl_pow(cl, 1.0 + u_k) * (u_k > 1.0 ? vl_pow(max(b, 1e-4), 1.0 - u_k) : vl_lobe(b, 1.0 - u_k));
   }
-  return cl * minnaert_b(cl, u_k - 1.0) * minnaert_b(cv, u_k - 1.0);
+  // cl * b(cl) * b(cv) with the two powers folded into one: pow(a, e) pow(b, e) = pow(a b, e)
+  return cl * vl_horizon(cl) * vl_horizon(cv) * pow(max(cl, 1e-4) * max(cv, 1e-4), u_k - 1.0);
 }
 """
-
-    @staticmethod
-    def _b(c, e):
-        return horizon(c) * vl_pow(np.maximum(c, MINNAERT_EPS), e)
 
     def diffuse(self, n, l, v, p):
         k = p["k"]
@@ -99,4 +94,6 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
         if p["form"] == "thesis":
             b = np.minimum(0.5 * dot(n - v, n - v), 1.0)
             return vl_pow(cl, 1.0 + k) * (vl_pow(np.maximum(b, MINNAERT_EPS), 1.0 - k) if k > 1.0 else lobe(b, 1.0 - k))
-        return cl * self._b(cl, k - 1.0) * self._b(cv, k - 1.0)
+        # b(cl) b(cv) with the two powers folded into one, as in the GLSL
+        return cl * horizon(cl) * horizon(cv) * np.power(np.maximum(cl, MINNAERT_EPS) * np.maximum(cv, MINNAERT_EPS),
+                                                        k - 1.0)
