@@ -359,20 +359,35 @@ def pareto_front(points: Sequence[tuple[float, float]]) -> list[int]:
     return front
 
 
-def write_plot(result: StudyResult, path: str | Path) -> Path:
+def write_plot(result: "StudyResult | dict", path: str | Path) -> Path:
     """The Pareto plot: ms/frame against relative RMSE, log axes, one labelled point per model,
-    the reference's own error against its render time (spp doubling), and the Pareto front."""
+    the reference's own error against its render time (spp doubling), and the Pareto front.
+
+    ``result`` is a :class:`StudyResult` or its JSON report (:meth:`StudyResult.to_json`).
+    """
     import matplotlib
 
     matplotlib.use("Agg", force=False)
     from matplotlib.figure import Figure
 
+    doc = result.to_json() if isinstance(result, StudyResult) else result
+    models = doc["models"]
+    ref = doc["reference"]
     fig = Figure(figsize=(8, 5.5), dpi=110)
     ax = fig.add_subplot(1, 1, 1)
-    pts = [(m.ms_per_frame, max(m.rel_rmse, 1e-6)) for m in result.models]
+    pts = [(m["ms_per_frame"], max(m["rel_rmse"], 1e-6)) for m in models]
     ax.scatter([p[0] for p in pts], [p[1] for p in pts], color="tab:blue", zorder=3, label="local models (fitted)")
-    for m, p in zip(result.models, pts):
-        ax.annotate(m.name, p, textcoords="offset points", xytext=(5, 4), fontsize=8)
+    # Labels in a column to the right, spread in log(error) so that close points stay readable.
+    order = sorted(range(len(pts)), key=lambda i: pts[i][1])
+    ys, last = {}, None
+    for i in order:
+        y = pts[i][1] if last is None else max(pts[i][1], last * 1.22)
+        ys[i] = last = y
+    shift = (math.log(last) - math.log(pts[order[-1]][1])) / 2 if order else 0.0
+    xmax = max(p[0] for p in pts) if pts else 1.0
+    for i in order:
+        ax.annotate(models[i]["name"], pts[i], xytext=(xmax * 2.2, ys[i] * math.exp(-shift)), fontsize=8,
+                    va="center", arrowprops={"arrowstyle": "-", "color": "0.6", "lw": 0.6})
     front = pareto_front(pts)
     if front:
         fx = [pts[i][0] for i in front]
@@ -382,12 +397,12 @@ def write_plot(result: StudyResult, path: str | Path) -> Path:
             sx += [x, x]
             sy += [sy[-1], y]
         ax.plot(sx, sy, color="tab:green", lw=1.5, ls="--", zorder=2, label="Pareto front")
-    hist = [h for h in result.reference.history if h["estimated_error"] > 0 and h["seconds"] > 0]
+    hist = [h for h in ref.get("history", []) if h["estimated_error"] > 0 and h["seconds"] > 0]
     if hist:
         hx = [h["seconds"] * 1000.0 for h in hist]
         hy = [h["estimated_error"] for h in hist]
         ax.plot(hx, hy, "o-", color="tab:red", ms=4, zorder=3,
-                label=f"reference ({result.preset}, {result.reference.variant}): error vs render time")
+                label=f"reference ({ref['preset']}, {ref.get('variant', 'mitsuba')}): estimated error vs render time")
         for h, x, y in zip(hist, hx, hy):
             ax.annotate(f"{h['spp']} spp", (x, y), textcoords="offset points", xytext=(4, -10), fontsize=7,
                         color="tab:red")
@@ -395,10 +410,16 @@ def write_plot(result: StudyResult, path: str | Path) -> Path:
     ax.set_yscale("log")
     ax.set_xlabel("time per frame [ms]")
     ax.set_ylabel("relative RMSE vs converged reference")
-    ax.set_title(f"What accuracy costs: {result.size[0]}x{result.size[1]} on {result.device}", fontsize=9)
+    size = doc.get("size", ["?", "?"])
+    ax.set_title(f"What accuracy costs: {size[0]}x{size[1]}, reference {ref['preset']}, on {doc['device']}",
+                 fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
-    fig.tight_layout()
+    ax.legend(fontsize=7, loc="lower left")
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # labels far outside a tiny plot: keep the figure as it is
+        fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)
