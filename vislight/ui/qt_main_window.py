@@ -23,6 +23,7 @@ from ..render import configure_vtk
 from ..session import Session, SessionError, ViewState
 from ..shading import ShaderCompileError
 from ..view import VIEW_ANGLE
+from .qt_cost import QtCostPanel
 from .qt_difference import QtDifferenceView
 from .qt_scene_panel import MESH_FILTER, QtScenePanel
 from .qt_view import QtModelView
@@ -112,6 +113,13 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.scene_dock.setObjectName("scene_dock")
         self.scene_dock.setWidget(scroll)
         self.addDockWidget(QtCore.Qt.RightDockWidgetArea, self.scene_dock)
+        self.cost_panel = QtCostPanel(self)
+        self.cost_dock = QtWidgets.QDockWidget("Cost and accuracy", self)
+        self.cost_dock.setObjectName("cost_dock")
+        self.cost_dock.setWidget(self.cost_panel)
+        self.addDockWidget(QtCore.Qt.BottomDockWidgetArea, self.cost_dock)
+        self.cost_dock.hide()
+        self.cost_panel.applyRequested.connect(lambda *a: self._guard(self.apply_fitted, *a))
         self.setAcceptDrops(True)
 
         self._build_menus()
@@ -152,6 +160,11 @@ class QtMainWindow(QtWidgets.QMainWindow):
         m = mb.addMenu("&Models")
         self.action_reload = self._action(m, "&Reload models", self.reload_models, "F5")
         self._action(m, "Open plugin &folder", self.open_plugin_folder)
+        m.addSeparator()
+        self.action_cost = self.cost_dock.toggleViewAction()
+        self.action_cost.setText("&Cost and accuracy…")
+        self.action_cost.setShortcut(QtGui.QKeySequence("Ctrl+K"))
+        m.addAction(self.action_cost)
 
         v = mb.addMenu("&View")
         for preset, key in (("front", "1"), ("side", "2"), ("top", "3"), ("iso", "4")):
@@ -278,6 +291,17 @@ class QtMainWindow(QtWidgets.QMainWindow):
             view.params.set_value(name, view.shader.params[name], emit=False)
         self._param_changed(side, None, None)
         view.render_now()
+
+    def apply_fitted(self, side: str, model: str, params: dict, material: dict) -> None:
+        """Put a model's fitted values into a view (and, if given, the fitted kd, ks into the material)."""
+        if self.views[side].model.name != model:
+            self.set_model(side, model)
+        if params:
+            self.set_params(side, **params)
+        for name, value in material.items():
+            self.set_material(name, tuple(value))
+            self.scene_panel.material.set_value(name, tuple(value), emit=False)
+        self.statusBar().showMessage(f"{side} view: fitted {model} applied", 5000)
 
     def _param_changed(self, side: str, _name, _value) -> None:
         self.session.view(side).params = dict(self.views[side].shader.params)
@@ -636,6 +660,9 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self._difference_timer.stop()
         if self._error_box is not None:
             self._error_box.close()
+        if self.cost_panel.worker is not None:
+            self.cost_panel.cancel()
+            self.cost_panel.wait(60000)
         self.link.close()
         self.difference.close_renderers()
         for v in self.views.values():

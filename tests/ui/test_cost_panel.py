@@ -1,0 +1,67 @@
+"""The Cost and accuracy panel: the study in the background, its results, one-click apply."""
+
+from __future__ import annotations
+
+import pytest
+from qtpy import QtCore
+
+pytest.importorskip("mitsuba")
+
+
+def _tiny(panel, models="lambert,phong"):
+    panel.models.setText(models)
+    panel.size.setValue(48)
+    panel.spp.setValue(4)
+    panel.frames.setValue(2)
+
+
+def test_study_runs_in_the_background_and_applies_fitted_values(make_main_window, qtbot):
+    win = make_main_window()
+    win.action_cost.trigger()
+    assert win.cost_dock.isVisible()
+    panel = win.cost_panel
+    _tiny(panel)
+    seen = []
+    panel.worker_started = False
+    qtbot.mouseClick(panel.run_button, QtCore.Qt.LeftButton)
+    assert panel.worker is not None and not panel.run_button.isEnabled()
+    panel.worker.progressed.connect(lambda f, m: seen.append(f))
+    # The window stays responsive while the study runs: the views still render.
+    win.set_view("side")
+    qtbot.waitUntil(lambda: panel.result is not None, timeout=300000)
+    qtbot.waitUntil(lambda: panel.worker is None, timeout=10000)
+    assert panel.progress.value() == 1000 and seen and max(seen) <= 1.0
+    assert panel.table.rowCount() == 2
+    names = [panel.table.item(r, 0).data(QtCore.Qt.UserRole) for r in range(2)]
+    assert names == ["lambert", "phong"]
+    assert not panel.plot.pixmap().isNull() and not panel.reference.pixmap().isNull()
+    assert panel.result.device in panel.status.text()
+    phong = panel.result.model("phong")
+    panel.table.selectRow(1)
+    qtbot.mouseClick(panel.apply_right, QtCore.Qt.LeftButton)
+    assert win.right.model.name == "phong"
+    assert win.session.right.params["shininess"] == pytest.approx(phong.params["shininess"])
+    assert win.session.material["kd"] == pytest.approx(phong.material["kd"])
+    assert win.scene_panel.material.value("kd") == pytest.approx(phong.material["kd"])
+
+
+def test_study_can_be_cancelled(make_main_window, qtbot):
+    win = make_main_window()
+    panel = win.cost_panel
+    _tiny(panel, models="lambert")
+    panel.spp.setValue(4096)  # long enough to be cancelled while the reference renders
+    panel.size.setValue(256)
+    qtbot.mouseClick(panel.run_button, QtCore.Qt.LeftButton)
+    qtbot.waitUntil(lambda: panel.progress.value() > 0 or "reference" in panel.status.text().lower(),
+                    timeout=60000)
+    qtbot.mouseClick(panel.cancel_button, QtCore.Qt.LeftButton)
+    qtbot.waitUntil(lambda: panel.worker is None, timeout=60000)
+    assert panel.result is None and "cancelled" in panel.status.text()
+    assert panel.run_button.isEnabled()
+
+
+def test_unknown_model_is_reported_before_starting(make_main_window):
+    win = make_main_window()
+    win.cost_panel.models.setText("lambert,nope")
+    win.cost_panel.start()
+    assert win.cost_panel.worker is None and "nope" in win.cost_panel.status.text()
