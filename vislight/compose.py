@@ -1,4 +1,9 @@
-"""Shader composition: (model, lights, textures) -> GLSL for VTK's fragment shader.
+"""Shader composition: an effect set -> GLSL for VTK's fragment shader.
+
+The effect set of an object (:func:`vislight.effects.derive`: model, lights,
+textures, material) decides what is compiled; :func:`compose_effects` emits
+exactly that code, or (``all_effects``) the uber-shader with every effect
+compiled in and switched by uniforms, which renders the same image.
 
 Pure Python, no VTK: the output is text plus the list of uniforms it uses, so
 the composition can be inspected and tested without a GL context.
@@ -14,7 +19,8 @@ The composed code replaces two tags of VTK's polygonal fragment shader:
     the shading equation, one unrolled block per light, specialised for the
     light's kind. Only the terms, textures and light code the scene uses are
     emitted; values (parameters, colours, positions) are uniforms, so changing
-    one never recompiles.
+    one never recompiles, except ``ks`` moving between 0 and a positive
+    value, which switches the specular term (a different variant).
 """
 
 from __future__ import annotations
@@ -26,6 +32,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from .effects import EffectSet, derive
 from .lights import Light
 from .models.base import LightingModel
 from .models.glsl import PRELUDE
@@ -37,6 +44,7 @@ __all__ = [
     "ShaderKey",
     "ComposedShader",
     "compose",
+    "compose_effects",
     "shader_key",
     "uniform_values",
     "camera_uniform_values",
@@ -62,7 +70,14 @@ class LightSlot:
 
 @dataclass(frozen=True)
 class ShaderKey:
-    """Everything that selects a program variant (values excluded)."""
+    """Everything that selects a program variant (values excluded).
+
+    Derived from an :class:`~vislight.effects.EffectSet` by its ``key()``:
+    ``effects`` are the names of the compiled effects; ``lights``,
+    ``diffuse_texture`` and ``specular_texture`` restate the light slots and
+    textures among them. The all-effects uber-shader has ``all_effects`` True,
+    no effects (all are compiled, switched by uniforms) and ``slots`` light slots.
+    """
 
     model: str
     lights: tuple[LightSlot, ...]
@@ -70,18 +85,22 @@ class ShaderKey:
     specular_texture: bool = False
     #: Digest of the model's GLSL (an edited and reloaded plugin is a new variant).
     source: str = ""
+    effects: tuple[str, ...] = ()
+    all_effects: bool = False
+    slots: int = 0
+
+    @property
+    def variant(self) -> str:
+        """A short printable name of the variant: ``model/digest`` (``model/all-effects-N/digest``)."""
+        text = "\0".join([self.model, self.source, *self.effects, str(self.all_effects), str(self.slots)])
+        tag = f"/all-effects-{self.slots}" if self.all_effects else ""
+        return f"{self.model}{tag}/{hashlib.sha1(text.encode()).hexdigest()[:10]}"
 
 
 def shader_key(model: type[LightingModel], lights: Sequence[Light], diffuse_texture: bool = False,
-               specular_texture: bool = False) -> ShaderKey:
-    terms = model.supplied_terms()
-    return ShaderKey(
-        model.name,
-        tuple(LightSlot.of(l) for l in lights),
-        diffuse_texture and "diffuse" in terms,
-        specular_texture and "specular" in terms,
-        hashlib.sha1("\0".join(text for _, text in model.glsl_parts()).encode()).hexdigest()[:12],
-    )
+               specular_texture: bool = False, material: Mapping[str, Any] | None = None) -> ShaderKey:
+    """The variant key of the effect set of ``model`` under these lights, textures and material."""
+    return derive(model, lights, material, diffuse_texture, specular_texture).key()
 
 
 @dataclass(frozen=True)
@@ -102,6 +121,9 @@ class ComposedShader:
     uniforms: tuple[tuple[str, str], ...]
     samplers: tuple[str, ...]
     blocks: tuple[Block, ...] = field(default=())
+    #: The effect set the shader was built from (for the uber-shader: the
+    #: scene's own set, which gives the values of the switch uniforms).
+    effects: EffectSet | None = None
 
     @property
     def terms(self) -> tuple[str, ...]:
@@ -140,12 +162,45 @@ def _snippet_block(owner: str, k: int, text: str) -> tuple[Block, str]:
 
 
 def compose(model: type[LightingModel], lights: Sequence[Light], diffuse_texture: bool = False,
-            specular_texture: bool = False) -> ComposedShader:
-    """Compose the fragment code of ``model`` for these lights and textures."""
-    key = shader_key(model, lights, diffuse_texture, specular_texture)
-    terms = model.supplied_terms()
-    has_d, has_s = "diffuse" in terms, "specular" in terms
-    params = model.all_params()
+            specular_texture: bool = False, material: Mapping[str, Any] | None = None,
+            all_effects: bool = False) -> ComposedShader:
+    """Compose the fragment code of ``model`` for these lights, textures and material.
+
+    The effect set is derived by :func:`vislight.effects.derive` (no material
+    means the default one, whose ``ks`` is positive); see :func:`compose_effects`.
+    """
+    return compose_effects(derive(model, lights, material, diffuse_texture, specular_texture), all_effects)
+
+
+def _code_parts(model: type[LightingModel], specular: bool) -> tuple[list[tuple[str, str]], tuple]:
+    """Snippets and parameters compiled in: a reused diffuse model alone when the specular term is off."""
+    if model.diffuse_model is not None and not specular:
+        dm = model.diffuse_model
+        return dm.glsl_parts(), dm.all_params()
+    return model.glsl_parts(), model.all_params()
+
+
+def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedShader:
+    """Compose the fragment code of an effect set.
+
+    Specialised (the default), the code holds exactly the compiled effects of
+    ``effects``. With ``all_effects`` it is the uber-shader: every effect the
+    model can have compiled in, for :data:`~vislight.effects.UBER_LIGHTS` light
+    slots (or more), each effect switched by an ``int`` uniform
+    (``vl_fx_specular``, ``vl_fx_texd``, ``vl_fx_texs``, ``vl_fx_view``,
+    ``vl_light<i>_on``, ``vl_light<i>_kind`` 0/1/2 for directional/point/spot,
+    ``vl_light<i>_fx_atten``) whose values :func:`uniform_values` takes from
+    ``effects``; it renders the same image as the specialised shader.
+    """
+    model = effects.model
+    key = effects.key(all_effects)
+    fx = set(effects.compiled)
+    model_has_s = "specular" in model.supplied_terms()
+    if all_effects:
+        has_s, texd, texs, view = model_has_s, True, model_has_s, True
+    else:
+        has_s, texd, texs, view = "specular" in fx, "diffuse-texture" in fx, "specular-map" in fx, "view-vector" in fx
+    parts, params = _code_parts(model, has_s)
 
     blocks: list[Block] = []
     dec: list[str] = ["//VTK::Light::Dec"]
@@ -153,7 +208,7 @@ def compose(model: type[LightingModel], lights: Sequence[Light], diffuse_texture
     blk, text = _snippet_block("vislight prelude", 1, PRELUDE + (consts + "\n" if consts else ""))
     blocks.append(blk)
     dec.append(text)
-    for k, (owner, snippet) in enumerate(model.glsl_parts(), start=2):
+    for k, (owner, snippet) in enumerate(parts, start=2):
         blk, text = _snippet_block(owner, k, snippet)
         blocks.append(blk)
         dec.append(text)
@@ -162,64 +217,105 @@ def compose(model: type[LightingModel], lights: Sequence[Light], diffuse_texture
     dec.append(text)
 
     uniforms: list[tuple[str, str]] = [(p.uniform, p.glsl_type) for p in params]
-    uniforms += [("vl_ortho", "int"), ("vl_ka", "vec3"), ("vl_ambient", "vec3")]
-    if has_d:
-        uniforms.append(("vl_kd", "vec3"))
+    if view:
+        uniforms.append(("vl_ortho", "int"))
+    uniforms += [("vl_ka", "vec3"), ("vl_ambient", "vec3"), ("vl_kd", "vec3")]
     if has_s:
         uniforms.append(("vl_ks", "vec3"))
+    if all_effects:
+        uniforms += [("vl_fx_texd", "int"), ("vl_fx_view", "int")]
+        if has_s:
+            uniforms += [("vl_fx_specular", "int"), ("vl_fx_texs", "int")]
     samplers = []
-    if key.diffuse_texture:
+    if texd:
         samplers.append("vl_tex_diffuse")
-    if key.specular_texture:
+    if texs:
         samplers.append("vl_tex_specular")
 
-    impl = [
-        "  vec3 vl_pos = vertexVC.xyz;",
-        "  vec3 vl_v = vl_ortho != 0 ? vec3(0.0, 0.0, 1.0) : vl_safe_normalize(-vl_pos, vec3(0.0, 0.0, 1.0));",
-        # VTK's normalize() of a zero or NaN normal (degenerate triangles, bad
-        # files) is NaN, and NaN > 0.5 is false: such a fragment faces the camera
-        # (view-space +z; that is v in orthographic views). Not vl_v: models that
-        # ignore v (Lambert) would then pay for computing it, +6 % instructions per
-        # frame on llvmpipe. (A facet normal from dFdx/dFdy cost 10-15 %.)
-        "  vec3 vl_n = dot(normalVCVSOutput, normalVCVSOutput) > 0.5 ? normalVCVSOutput : vec3(0.0, 0.0, 1.0);",
-        "  vec3 vl_texd = " + ("texture(vl_tex_diffuse, tcoordVCVSOutput).rgb;" if key.diffuse_texture else "vec3(1.0);"),
-    ]
+    def switched(flag: str, on: str, off: str) -> str:
+        return f"{flag} != 0 ? {on} : {off}" if all_effects else on
+
+    v_code = "vl_ortho != 0 ? vec3(0.0, 0.0, 1.0) : vl_safe_normalize(-vl_pos, vec3(0.0, 0.0, 1.0))"
+    impl = ["  vec3 vl_pos = vertexVC.xyz;"]
+    if all_effects:
+        impl.append(f"  vec3 vl_v = vl_fx_view != 0 ? ({v_code}) : vec3(0.0, 0.0, 1.0);")
+    elif view:
+        impl.append(f"  vec3 vl_v = {v_code};")
+    else:
+        # No compiled term uses v (their models declare so): a constant, nothing computed.
+        impl.append("  const vec3 vl_v = vec3(0.0, 0.0, 1.0);")
+    # VTK's normalize() of a zero or NaN normal (degenerate triangles, bad
+    # files) is NaN, and NaN > 0.5 is false: such a fragment faces the camera
+    # (view-space +z; that is v in orthographic views). Not vl_v: models that
+    # ignore v (Lambert) would then pay for computing it, +6 % instructions per
+    # frame on llvmpipe. (A facet normal from dFdx/dFdy cost 10-15 %.)
+    impl.append("  vec3 vl_n = dot(normalVCVSOutput, normalVCVSOutput) > 0.5 ? normalVCVSOutput : vec3(0.0, 0.0, 1.0);")
+    tex_d = "texture(vl_tex_diffuse, tcoordVCVSOutput).rgb"
+    impl.append("  vec3 vl_texd = " + (switched("vl_fx_texd", tex_d, "vec3(1.0)") if texd else "vec3(1.0)") + ";")
     if has_s:
-        impl.append("  vec3 vl_texs = " + ("texture(vl_tex_specular, tcoordVCVSOutput).rgb;" if key.specular_texture else "vec3(1.0);"))
+        tex_s = "texture(vl_tex_specular, tcoordVCVSOutput).rgb"
+        impl.append("  vec3 vl_texs = " + (switched("vl_fx_texs", tex_s, "vec3(1.0)") if texs else "vec3(1.0)") + ";")
     impl.append("  vec3 vl_sum_d = vec3(0.0);")
     if has_s:
         impl.append("  vec3 vl_sum_s = vec3(0.0);")
-    for i, slot in enumerate(key.lights):
+    n_slots = key.slots
+    for i in range(n_slots):
         pre = f"vl_light{i}_"
-        impl.append(f"  {{ // light {i}: {slot.kind}{' (attenuated)' if slot.attenuated else ''}")
         uniforms.append((pre + "diffuse", "vec3"))
         if has_s:
             uniforms.append((pre + "specular", "vec3"))
-        if slot.kind == "directional":
-            uniforms.append((pre + "dir", "vec3"))
-            impl.append(f"    vec3 l = {pre}dir;")
-            impl.append("    float att = 1.0;")
+        if all_effects:
+            uniforms += [(pre + "on", "int"), (pre + "kind", "int"), (pre + "fx_atten", "int"),
+                         (pre + "dir", "vec3"), (pre + "pos", "vec3"), (pre + "atten", "vec3"),
+                         (pre + "cos_cutoff", "float"), (pre + "exponent", "float")]
+            impl += [
+                f"  if ({pre}on != 0) {{ // light slot {i}: every kind, switched",
+                "    vec3 l;",
+                "    float att = 1.0;",
+                f"    if ({pre}kind == 0) {{",
+                f"      l = {pre}dir;",
+                "    } else {",
+                f"      vec3 to_l = {pre}pos - vl_pos;",
+                "      l = vl_safe_normalize(to_l, vl_n);",
+                f"      if ({pre}fx_atten != 0) {{",
+                "        float dist = length(to_l);",
+                f"        att = 1.0 / max(dot({pre}atten, vec3(1.0, dist, dist * dist)), 1e-12);",
+                "      }",
+                f"      if ({pre}kind == 2) {{",
+                f"        float cs = dot(l, {pre}dir);",
+                f"        att *= cs >= {pre}cos_cutoff ? vl_pow(max(cs, 0.0), {pre}exponent) : 0.0;",
+                "      }",
+                "    }",
+            ]
         else:
-            uniforms.append((pre + "pos", "vec3"))
-            impl.append(f"    vec3 to_l = {pre}pos - vl_pos;")
-            impl.append("    vec3 l = vl_safe_normalize(to_l, vl_n);")
-            impl.append("    float att = 1.0;")
-            if slot.attenuated:
-                uniforms.append((pre + "atten", "vec3"))
-                impl.append("    float dist = length(to_l);")
-                impl.append(f"    att = 1.0 / max(dot({pre}atten, vec3(1.0, dist, dist * dist)), 1e-12);")
-            if slot.kind == "spot":
-                uniforms += [(pre + "dir", "vec3"), (pre + "cos_cutoff", "float"), (pre + "exponent", "float")]
-                impl.append(f"    float cs = dot(l, {pre}dir);")
-                impl.append(f"    att *= cs >= {pre}cos_cutoff ? vl_pow(max(cs, 0.0), {pre}exponent) : 0.0;")
-        if has_d:
-            impl.append(f"    vl_sum_d += att * {pre}diffuse * vl_diffuse(vl_n, l, vl_v);")
+            kind, attenuated = effects.light_kind(i), effects.light_attenuated(i)
+            impl.append(f"  {{ // light {i}: {kind}{' (attenuated)' if attenuated else ''}")
+            if kind == "directional":
+                uniforms.append((pre + "dir", "vec3"))
+                impl.append(f"    vec3 l = {pre}dir;")
+                impl.append("    float att = 1.0;")
+            else:
+                uniforms.append((pre + "pos", "vec3"))
+                impl.append(f"    vec3 to_l = {pre}pos - vl_pos;")
+                impl.append("    vec3 l = vl_safe_normalize(to_l, vl_n);")
+                impl.append("    float att = 1.0;")
+                if attenuated:
+                    uniforms.append((pre + "atten", "vec3"))
+                    impl.append("    float dist = length(to_l);")
+                    impl.append(f"    att = 1.0 / max(dot({pre}atten, vec3(1.0, dist, dist * dist)), 1e-12);")
+                if kind == "spot":
+                    uniforms += [(pre + "dir", "vec3"), (pre + "cos_cutoff", "float"), (pre + "exponent", "float")]
+                    impl.append(f"    float cs = dot(l, {pre}dir);")
+                    impl.append(f"    att *= cs >= {pre}cos_cutoff ? vl_pow(max(cs, 0.0), {pre}exponent) : 0.0;")
+        impl.append(f"    vl_sum_d += att * {pre}diffuse * vl_diffuse(vl_n, l, vl_v);")
         if has_s:
-            impl.append(f"    vl_sum_s += att * {pre}specular * vl_specular(vl_n, l, vl_v);")
+            spec = f"vl_sum_s += att * {pre}specular * vl_specular(vl_n, l, vl_v);"
+            impl.append(f"    if (vl_fx_specular != 0) {spec}" if all_effects else f"    {spec}")
         impl.append("  }")
-    colour = "vl_texd * (vl_ka * vl_ambient" + (" + vl_kd * vl_sum_d" if has_d else "") + ")"
+    colour = "vl_texd * (vl_ka * vl_ambient + vl_kd * vl_sum_d)"
     if has_s:
-        colour += " + vl_texs * vl_ks * vl_sum_s"
+        colour += " + " + (f"(vl_fx_specular != 0 ? vl_texs * vl_ks * vl_sum_s : vec3(0.0))" if all_effects
+                           else "vl_texs * vl_ks * vl_sum_s")
     impl.append(f"  vec3 vl_color = {colour};")
     impl.append("  gl_FragData[0] = vec4(vl_color, 1.0);")
     impl_text = "\n".join(impl) + "\n"
@@ -232,6 +328,7 @@ def compose(model: type[LightingModel], lights: Sequence[Light], diffuse_texture
         uniforms=tuple(uniforms),
         samplers=tuple(samplers),
         blocks=tuple(blocks),
+        effects=effects,
     )
 
 
@@ -242,30 +339,51 @@ def _rgb(value: Any) -> tuple[float, float, float]:
     return (float(a[0]), float(a[1]), float(a[2]))
 
 
+_KIND_CODE = {"directional": 0, "point": 1, "spot": 2}
+
+
 def uniform_values(shader: ComposedShader, params: Mapping[str, Any], material: Mapping[str, Any],
                    lights: Sequence[Light], ambient: Any) -> dict[str, Any]:
-    """Values of the uniforms that do not depend on the camera."""
+    """Values of the uniforms that do not depend on the camera.
+
+    Only uniforms of ``shader`` are returned (VTK declares every custom
+    uniform that is set). For the uber-shader this includes the effect
+    switches, from the effect set it was built with.
+    """
     model = shader.model
+    names = {n for n, _ in shader.uniforms}
     out: dict[str, Any] = {}
     for p in model.all_params():
-        out[p.uniform] = p.glsl_value(params[p.name])
+        if p.uniform in names:
+            out[p.uniform] = p.glsl_value(params[p.name])
     out["vl_ka"] = _rgb(material["ka"])
     out["vl_ambient"] = _rgb(ambient)
-    names = {n for n, _ in shader.uniforms}
-    if "vl_kd" in names:
-        out["vl_kd"] = _rgb(material["kd"])
+    out["vl_kd"] = _rgb(material["kd"])
     if "vl_ks" in names:
         out["vl_ks"] = _rgb(material["ks"])
-    for i, light in enumerate(lights):
+    fx = set(shader.effects.compiled) if shader.effects is not None else set()
+    if shader.key.all_effects:
+        for name, effect in (("vl_fx_texd", "diffuse-texture"), ("vl_fx_view", "view-vector"),
+                             ("vl_fx_specular", "specular"), ("vl_fx_texs", "specular-map")):
+            if name in names:
+                out[name] = int(effect in fx)
+    for i in range(max(shader.key.slots, len(lights))):
         pre = f"vl_light{i}_"
-        out[pre + "diffuse"] = _rgb(light.diffuse_rgb)
+        if pre + "diffuse" not in names:
+            continue
+        light = lights[i] if i < len(lights) else None
+        if shader.key.all_effects:
+            out[pre + "on"] = int(light is not None)
+            out[pre + "kind"] = _KIND_CODE[light.kind] if light is not None else 0
+            out[pre + "fx_atten"] = int(light is not None and f"light{i}:attenuation" in fx)
+        out[pre + "diffuse"] = _rgb(light.diffuse_rgb if light is not None else 0.0)
         if pre + "specular" in names:
-            out[pre + "specular"] = _rgb(light.specular_rgb)
+            out[pre + "specular"] = _rgb(light.specular_rgb if light is not None else 0.0)
         if pre + "cos_cutoff" in names:
-            out[pre + "cos_cutoff"] = light.cos_cutoff
-            out[pre + "exponent"] = float(light.exponent)
+            out[pre + "cos_cutoff"] = light.cos_cutoff if light is not None else 2.0
+            out[pre + "exponent"] = float(light.exponent) if light is not None else 1.0
         if pre + "atten" in names:
-            out[pre + "atten"] = _rgb(light.attenuation)
+            out[pre + "atten"] = _rgb(light.attenuation if light is not None else (1.0, 0.0, 0.0))
     return out
 
 
@@ -279,13 +397,17 @@ def camera_uniform_values(shader: ComposedShader, lights: Sequence[Light], view_
     m = np.asarray(view_matrix, dtype=float)
     rot = m[:3, :3]
     names = {n for n, _ in shader.uniforms}
-    out: dict[str, Any] = {"vl_ortho": int(bool(parallel))}
-    for i, light in enumerate(lights):
+    out: dict[str, Any] = {}
+    if "vl_ortho" in names:
+        out["vl_ortho"] = int(bool(parallel))
+    for i in range(max(shader.key.slots, len(lights))):
         pre = f"vl_light{i}_"
+        light = lights[i] if i < len(lights) else None
         if pre + "pos" in names:
-            out[pre + "pos"] = _rgb((m @ np.append(np.asarray(light.position, dtype=float), 1.0))[:3])
+            pos = light.position if light is not None and light.position is not None else (0.0, 0.0, 0.0)
+            out[pre + "pos"] = _rgb((m @ np.append(np.asarray(pos, dtype=float), 1.0))[:3])
         if pre + "dir" in names:
-            d = rot @ light.unit_direction()
+            d = rot @ (light.unit_direction() if light is not None else np.array([0.0, 0.0, 1.0]))
             out[pre + "dir"] = _rgb(d / max(np.linalg.norm(d), 1e-30))
     return out
 

@@ -120,8 +120,11 @@ class OffscreenRenderer:
         return self.view.mesh
 
     # ------------------------------------------------------------------
-    def load(self, scene: Scene) -> None:
+    def load(self, scene: Scene, all_effects: bool = False) -> None:
         """Set up ``scene`` (mesh, model, lights, textures, camera).
+
+        ``all_effects`` renders with the all-effects uber-shader (for
+        comparison with the specialised one).
 
         Every input is validated before anything changes: on an error the
         previous scene stays as it was.
@@ -130,7 +133,7 @@ class OffscreenRenderer:
         mesh_key = f"MeshData@{id(scene.mesh)}" if isinstance(scene.mesh, MeshData) else str(scene.mesh)
         mesh = self.view.mesh if mesh_key == self._mesh_key else get_mesh(scene.mesh)
         self.view.setup(mesh, model, scene.params, scene.material, scene.lights, scene.ambient,
-                        scene.diffuse_texture, scene.specular_texture, scene.light_markers)
+                        scene.diffuse_texture, scene.specular_texture, scene.light_markers, all_effects)
         self._mesh_key = mesh_key
         self.scene = scene
         self.set_view(scene.view, scene.projection)

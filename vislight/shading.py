@@ -3,7 +3,9 @@
 :class:`ModelShader` owns the replacements and the custom uniforms of one
 actor. Values (model parameters, material, light colours and positions) are
 uploaded as uniforms and never recompile; the program changes only when the
-variant changes (model, number or kind of lights, presence of a texture).
+variant (the object's effect set, :mod:`vislight.effects`) changes: model,
+number or kind of lights, attenuation, presence of a texture, and ``ks``
+moving between 0 and a positive value.
 Camera-dependent uniforms are refreshed from the renderer's ``StartEvent``,
 so they are right for every render, interactive or not.
 
@@ -59,6 +61,18 @@ def _set_uniform(uniforms, name: str, value: Any) -> None:
         uniforms.SetUniformf(name, float(value))
 
 
+_WHITE: list = []
+
+
+def _white_texture() -> Any:
+    """A 1x1 white ``vtkTexture`` (bound where the uber-shader's sampler has no texture)."""
+    if not _WHITE:
+        import pyvista as pv
+
+        _WHITE.append(pv.numpy_to_texture(np.full((1, 1, 3), 255, dtype=np.uint8)))
+    return _WHITE[0]
+
+
 class ModelShader:
     """Shades one actor with one lighting model.
 
@@ -78,10 +92,20 @@ class ModelShader:
         Ambient light ``Ia``.
     textures : mapping, optional
         ``{"diffuse": vtkTexture, "specular": vtkTexture}``; either may be missing.
+    all_effects : bool
+        Use the all-effects uber-shader instead of the shader specialised to
+        the effect set (:mod:`vislight.effects`).
+
+    Notes
+    -----
+    The variant follows the effect set: the specular term is compiled only
+    when ``ks > 0``, so a material change that moves ``ks`` from 0 to a
+    positive value (or back) recompiles; other value changes never do.
     """
 
     def __init__(self, actor, renderer, model: type[LightingModel], params=None, material=None,
-                 lights: Sequence[Light] = (), ambient: Any = 0.1, textures: Mapping[str, Any] | None = None):
+                 lights: Sequence[Light] = (), ambient: Any = 0.1, textures: Mapping[str, Any] | None = None,
+                 all_effects: bool = False):
         self.actor = actor
         self.renderer = renderer
         self.model = model
@@ -90,6 +114,7 @@ class ModelShader:
         self.lights: list[Light] = list(lights)
         self.ambient = ambient
         self.textures: dict[str, Any] = {k: v for k, v in (textures or {}).items() if v is not None}
+        self.all_effects = bool(all_effects)
         self.shader: ComposedShader | None = None
         self._good: tuple | None = None  # (model, params, lights, textures) of the last variant that compiled
         self.compile_count = 0
@@ -99,7 +124,8 @@ class ModelShader:
     # ------------------------------------------------------------------
     # Structure
     def _rebuild(self) -> None:
-        shader = compose(self.model, self.lights, "diffuse" in self.textures, "specular" in self.textures)
+        shader = compose(self.model, self.lights, "diffuse" in self.textures, "specular" in self.textures,
+                         self.material, self.all_effects)
         if self.shader is not None and shader.key == self.shader.key:
             self.shader = shader
             self._push_values()
@@ -111,10 +137,10 @@ class ModelShader:
         prop = self.actor.GetProperty()
         for name in ("vl_tex_diffuse", "vl_tex_specular"):
             prop.RemoveTexture(name)
-        if shader.key.diffuse_texture:
-            prop.SetTexture("vl_tex_diffuse", self.textures["diffuse"])
-        if shader.key.specular_texture:
-            prop.SetTexture("vl_tex_specular", self.textures["specular"])
+        # The uber-shader samples both; a missing texture is a white 1x1 one (switched off anyway).
+        for role, sampler in (("diffuse", "vl_tex_diffuse"), ("specular", "vl_tex_specular")):
+            if sampler in shader.samplers:
+                prop.SetTexture(sampler, self.textures.get(role) or _white_texture())
         sp.AddFragmentShaderReplacement("//VTK::Light::Dec", True, shader.declarations, False)
         sp.AddFragmentShaderReplacement("//VTK::Light::Impl", True, shader.implementation, False)
         if shader.samplers:
@@ -123,6 +149,16 @@ class ModelShader:
         self.shader = shader
         self.compile_count += 1
         self._push_values()
+
+    def set_all_effects(self, on: bool) -> None:
+        """Use the all-effects uber-shader (every effect compiled, switched by uniforms) or not."""
+        self.all_effects = bool(on)
+        self._rebuild()
+
+    @property
+    def effects(self):
+        """The :class:`~vislight.effects.EffectSet` of the current variant."""
+        return self.shader.effects if self.shader is not None else None
 
     def set_model(self, model: type[LightingModel], params: Mapping[str, Any] | None = None,
                   keep_values: bool = True) -> None:
@@ -163,7 +199,7 @@ class ModelShader:
         new = dict(self.material)
         new.update(values)
         self.material = resolve_material(new)
-        self._push_values()
+        self._rebuild()  # ks = 0 <-> ks > 0 switches the specular term (a variant); otherwise values only
 
     def set_ambient(self, ambient: Any) -> None:
         self.ambient = ambient
@@ -195,7 +231,7 @@ class ModelShader:
         the current variant as good."""
         log = "\n".join(m for m in messages if vtkerrors.is_shader_error(m))
         if not log:
-            self._good = (self.model, dict(self.params), list(self.lights), dict(self.textures))
+            self._good = (self.model, dict(self.params), list(self.lights), dict(self.textures), dict(self.material))
             return
         entries = parse_compile_log(log, self.shader)
         raise ShaderCompileError(self.model.name, entries, log)
@@ -204,8 +240,8 @@ class ModelShader:
         """Go back to the last variant that compiled; False if there was none."""
         if self._good is None:
             return False
-        model, params, lights, textures = self._good
-        self.model, self.params, self.lights, self.textures = model, params, lights, textures
+        model, params, lights, textures, material = self._good
+        self.model, self.params, self.lights, self.textures, self.material = model, params, lights, textures, material
         self.shader = None
         self._rebuild()
         return True

@@ -111,8 +111,12 @@ class SceneView:
     # ------------------------------------------------------------------
     def setup(self, mesh: MeshData, model: type[LightingModel], params=None, material=None,
               lights: Sequence[Light] = (), ambient: Any = 0.1, diffuse_texture: Any = "auto",
-              specular_texture: Any = "auto", markers: bool = True) -> None:
-        """Set everything at once. Validates all inputs before changing anything."""
+              specular_texture: Any = "auto", markers: bool = True, all_effects: bool = False) -> None:
+        """Set everything at once. Validates all inputs before changing anything.
+
+        ``all_effects`` shades with the all-effects uber-shader instead of the
+        shader specialised to the object's effect set.
+        """
         params = model.resolve(params)
         material = resolve_material(material)
         tex_paths = {"diffuse": resolve_texture(diffuse_texture, "diffuse", mesh),
@@ -123,8 +127,10 @@ class SceneView:
         self.markers_visible = markers
         resolved = self.resolved_lights()
         if self.shader is None:
-            self.shader = ModelShader(self.actor, self.renderer, model, params, material, resolved, ambient, textures)
+            self.shader = ModelShader(self.actor, self.renderer, model, params, material, resolved, ambient, textures,
+                                      all_effects)
         else:
+            self.shader.all_effects = bool(all_effects)
             self.shader.set_model(model, params, keep_values=False)
             self.shader.set_material(**material)
             self.shader.set_ambient(ambient)

@@ -52,9 +52,10 @@ import numpy as np
 
 from .schema import Param, SchemaError, check_schema, resolve_values
 
-__all__ = ["LightingModel", "TERMS"]
+__all__ = ["LightingModel", "TERMS", "NEEDS"]
 
 TERMS = ("diffuse", "specular")
+NEEDS = ("view-vector", "half-vector")
 _NAME = re.compile(r"^[a-z][a-z0-9]*(-[a-z0-9]+)*$")
 _FUNC = {t: re.compile(rf"\bfloat\s+vl_{t}\s*\(\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*\)") for t in TERMS}
 _UNIFORM = re.compile(r"^\s*uniform\b", re.MULTILINE)
@@ -79,6 +80,15 @@ class LightingModel:
     #: albedo of each term <= 1). Checked by the tests and ``vislight check
     #: --physics`` (:mod:`vislight.physics`). Example: ``{"reciprocal": {"form": "law"}}``.
     claims: ClassVar[dict[str, dict[str, Any]]] = {}
+    #: Inputs the model's own GLSL needs from the shading glue, from
+    #: :data:`NEEDS`: ``"view-vector"`` (``v`` is used; without it ``v`` is the
+    #: constant ``(0, 0, 1)`` and its computation is not compiled) and
+    #: ``"half-vector"`` (the snippet forms ``h = normalize(l + v)``; implies
+    #: the view vector). ``None`` (the default, for models that do not say)
+    #: is taken as ``("view-vector",)``. A model reusing a ``diffuse_model``
+    #: declares the needs of its own term; those of the diffuse model are
+    #: added by :mod:`vislight.effects`.
+    needs: ClassVar[tuple[str, ...] | None] = None
 
     def __init_subclass__(cls, abstract: bool = False, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
@@ -103,6 +113,11 @@ class LightingModel:
             if "diffuse" in terms:
                 raise SchemaError(f"model {name!r}: implements 'diffuse' itself and names a diffuse_model")
         cls.params = check_schema(name, cls.params)
+        needs = cls.__dict__.get("needs", None)
+        if needs is not None:
+            if isinstance(needs, str) or not all(isinstance(x, str) and x in NEEDS for x in needs):
+                raise SchemaError(f"model {name!r}: needs must be a tuple of {NEEDS}, got {needs!r}")
+            cls.needs = tuple(needs)
         reused = dm.all_params() if dm is not None else ()
         clash = {p.name for p in reused} & {p.name for p in cls.params}
         if clash:

@@ -91,6 +91,7 @@ class CookTorrance(LightingModel):
     order = 80
     claims = {"reciprocal": {}}
     terms = ("specular",)
+    needs = ('view-vector', 'half-vector')
     diffuse_model = Lambert
     formula = ("S = H(n.l) H(n.v) pi D(n.h) F(v.h) G1(n.l) G1(n.v) / (4 n.v); D GGX or Beckmann, "
                "G1 Smith, F Schlick f0 + (1 - f0)(1 - v.h)^5")

@@ -26,6 +26,7 @@ class Lambert(LightingModel):
     order = 10
     claims = {"reciprocal": {}, "energy-conserving": {}}
     terms = ("diffuse",)
+    needs = ()
     formula = "D = max(n.l, 0)"
     glsl = """\
 float vl_diffuse(vec3 n, vec3 l, vec3 v) {

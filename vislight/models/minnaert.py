@@ -65,6 +65,7 @@ class Minnaert(LightingModel):
     order = 40
     claims = {"reciprocal": {"form": "law"}}
     terms = ("diffuse",)
+    needs = ('view-vector',)
     formula = ("law: D = (n.l)^k (n.v)^(k-1), bounded: n.l b(n.l) b(n.v), b(c) = H(c) max(c,1e-4)^(k-1); "
                "thesis: max(n.l,0)^(1+k) (1-n.v)^(1-k)")
     params = (

@@ -46,6 +46,7 @@ class Phong(LightingModel):
     label = "Phong"
     order = 50
     terms = ("specular",)
+    needs = ('view-vector',)
     diffuse_model = Lambert
     formula = "S = H(n.l) max(v.r, 0)^shininess  (H: horizon fade, 0 at n.l <= 0, 1 from n.l = 0.01; power linear below 0.01 if shininess < 1)"
     params = (SHININESS,)

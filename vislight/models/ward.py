@@ -57,6 +57,7 @@ class Ward(LightingModel):
     order = 70
     claims = {"reciprocal": {"form": "normalized"}, "energy-conserving": {"form": "normalized"}}
     terms = ("specular",)
+    needs = ('view-vector', 'half-vector')
     diffuse_model = Lambert
     formula = ("thesis: S = H(n.l) H(n.v) exp(-tan^2(theta_h)/alpha^2); "
                "normalized: x sqrt(n.l/n.v)/(4 alpha^2)  (H: horizon fade)")

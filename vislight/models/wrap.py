@@ -28,6 +28,7 @@ class WrapAround(LightingModel):
     label = "Wrap-around"
     order = 20
     terms = ("diffuse",)
+    needs = ()
     formula = "D = max(n.l + wrap, 0) / (1 + wrap)"
     params = (
         FloatParam("wrap", 0.5, 0.0, 1.0, 0.01, description="wrap factor f: how far light reaches past the terminator"),
