@@ -222,6 +222,8 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_parser(sub)
     from . import cost
     cost.add_parser(sub)
+    from . import scenecli
+    scenecli.add_parser(sub)
     return parser
 
 
@@ -414,9 +416,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = _join_negative_values(sys.argv[1:] if argv is None else argv, parser)
     args = parser.parse_args(argv)
     args.argv = list(argv)
-    from . import check, cost
+    from . import check, cost, scenecli
     handler = {"models": _cmd_models, "render": _cmd_render, "compare": _cmd_compare, "check": check.run,
-               "cost": cost.run, None: _cmd_app}[args.command]
+               "cost": cost.run, "scene": scenecli.run, None: _cmd_app}[args.command]
     try:
         return handler(args)
     except ShaderCompileError as exc:

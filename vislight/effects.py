@@ -28,6 +28,9 @@ Effects (names as printed by ``vislight scene info``):
 ``light<i>:attenuation``
     Distance attenuation of a point or spot light whose attenuation is not
     ``(1, 0, 0)``.
+``normal-map``
+    The object has a normal map. Reported (``compiled`` False): perturbing
+    the normal with a tangent frame is not built yet.
 ``shadows``
     A light casts shadows and another object can receive them. Reported
     (``compiled`` False): the shadow-map pass is not built yet.
@@ -136,7 +139,7 @@ def _positive(value: Any) -> bool:
 
 def derive(model: type[LightingModel], lights: Sequence[Light], material: Mapping[str, Any] | None = None,
            diffuse_texture: bool = False, specular_texture: bool = False,
-           shadow_lights: Iterable[int] = (), receivers: bool = False) -> EffectSet:
+           shadow_lights: Iterable[int] = (), receivers: bool = False, normal_map: bool = False) -> EffectSet:
     """The effect set of one object.
 
     Parameters
@@ -154,6 +157,8 @@ def derive(model: type[LightingModel], lights: Sequence[Light], material: Mappin
     receivers : bool
         Whether some object can shade another (more than one object, or a
         self-shadowing one); shadows are called for only then.
+    normal_map : bool
+        Whether the object has a normal map (reported, not compiled yet).
     """
     from .material import resolve_material
 
@@ -172,6 +177,10 @@ def derive(model: type[LightingModel], lights: Sequence[Light], material: Mappin
         out.append(Effect("diffuse-texture", "the object has a diffuse texture"))
     if specular_texture and specular:
         out.append(Effect("specular-map", "the object has a specular map and a specular term"))
+
+    if normal_map:
+        out.append(Effect("normal-map", "the object has a normal map (not compiled yet: no tangent frame)",
+                          compiled=False))
 
     # Needs of the compiled terms: the diffuse model's, and the model's own if its term is compiled.
     needs: dict[str, str] = {}

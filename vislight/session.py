@@ -169,6 +169,12 @@ class _Reader:
                 continue
             if line.startswith("["):
                 table = line.strip("[] ").split(".")
+                # A sub-table of an array-of-tables element ([objects.params] after [[objects]]).
+                for j in range(len(table) - 1, 0, -1):
+                    head = ".".join(table[:j])
+                    if head in array_index:
+                        table = table[:j] + [str(array_index[head])] + table[j:]
+                        break
                 if table == parts:
                     return i
                 continue
@@ -274,15 +280,17 @@ class _Reader:
             raise SessionError(source, self.errors)
         return s
 
-    def read_lights(self, value: Any) -> list[Light]:
+    def read_lights(self, value: Any, where: str = "scene.lights", extra: Iterable[str] = ()) -> list[Light]:
+        """Lights of an array of tables at key path ``where``; keys in ``extra`` are
+        allowed (the caller reads them). A light with an error is left out (and reported)."""
         if not isinstance(value, list) or not all(isinstance(x, dict) for x in value):
-            self.error("scene.lights", "must be an array of tables ([[scene.lights]])")
+            self.error(where, f"must be an array of tables ([[{where}]])")
             return []
         fields = ["kind", "position", "direction", "color", "intensity", "specular_color", "cutoff",
-                  "exponent", "attenuation"]
+                  "exponent", "attenuation", *extra]
         lights = []
         for i, d in enumerate(value):
-            path = f"scene.lights.{i}"
+            path = f"{where}.{i}"
             self.table(d, path, fields)
             kw: dict[str, Any] = {}
             kind = d.get("kind", "point")

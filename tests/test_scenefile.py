@@ -1,0 +1,202 @@
+"""Scene files: format, validation (every error, key path and line), multi-object renders, the CLI."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vislight.cli import main
+from vislight.lights import Light
+from vislight.scenefile import DEFAULT_ATTENUATION, SceneFile, SceneObject
+from vislight.session import SessionError
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENES = sorted((ROOT / "assets" / "scenes").glob("*.toml"))
+
+
+def test_example_scenes_load_and_round_trip(tmp_path):
+    assert {p.stem for p in SCENES} >= {"thesis-demo", "rock-on-plane", "glossy-torus", "normal-mapped-rock"}
+    for path in SCENES:
+        s = SceneFile.load(path)
+        again = SceneFile.from_toml(s.to_toml(), base=path.parent)
+        assert again == s, path.name
+    torus = SceneFile.load(ROOT / "assets/scenes/glossy-torus.toml")
+    assert [l.kind for l in torus.lights] == ["directional", "point", "spot"]
+    assert torus.lights[2].attenuation == DEFAULT_ATTENUATION and not torus.lights[1].attenuated
+    rock = SceneFile.load(ROOT / "assets/scenes/rock-on-plane.toml")
+    assert rock.casts_shadows and rock.shadows == [True] and len(rock.objects) == 2
+    assert rock.objects[1].rotate == (-90.0, 0.0, 0.0) and rock.objects[1].scale == (3.0, 3.0, 1.0)
+    nm = SceneFile.load(ROOT / "assets/scenes/normal-mapped-rock.toml")
+    assert Path(nm.objects[0].textures["normal"]).is_file()
+    assert "normal-map" in nm.effects(0).names and "normal-map" not in nm.effects(0).compiled
+
+
+BAD = """\
+[vislight]
+format = "scene"
+version = 7
+
+[scene]
+ambient = [0.1, -0.2]
+fog = 3
+
+[[objects]]
+name = "a"
+mesh = "no-such-mesh.obj"
+model = "lambert"
+[objects.params]
+sigma = 0.3
+[objects.transform]
+scale = [1.0, 0.0, 1.0]
+rotate = "a lot"
+
+[[objects]]
+name = "a"
+model = "oren-nayar"
+[objects.params]
+sigma = 9.0
+[objects.material]
+kd = [0.5, 0.5]
+
+[[lights]]
+kind = "laser"
+
+[[lights]]
+kind = "spot"
+cutoff = 120.0
+casts_shadows = "yes"
+"""
+
+
+def test_every_error_with_key_path_and_line():
+    with pytest.raises(SessionError) as info:
+        SceneFile.from_toml(BAD, source="bad.toml")
+    errors = info.value.errors
+    lines = BAD.splitlines()
+
+    def find(path):
+        hits = [e for e in errors if e.startswith(path + " ") or e.startswith(path + ":")]
+        assert hits, f"no error for {path}: {errors}"
+        return hits[0]
+
+    expected = {
+        "vislight.version": "version = 7",
+        "scene.ambient": "ambient = [0.1, -0.2]",
+        "scene.fog": "fog = 3",
+        "objects.0.mesh": 'mesh = "no-such-mesh.obj"',
+        "objects.0.params.sigma": "sigma = 0.3",
+        "objects.0.transform.scale": "scale = [1.0, 0.0, 1.0]",
+        "objects.0.transform.rotate": 'rotate = "a lot"',
+        "objects.1.name": 'name = "a"',
+        "objects.1.params.sigma": "sigma = 9.0",
+        "objects.1.material.kd": "kd = [0.5, 0.5]",
+        "lights.0.kind": 'kind = "laser"',
+        "lights.1.casts_shadows": 'casts_shadows = "yes"',
+    }
+    for path, text in expected.items():
+        err = find(path)
+        line = int(err.split("(line ")[1].split(")")[0])
+        assert lines[line - 1] == text, (path, err)
+    # The second objects.1.name line (the duplicate) is line 20, not the first object's.
+    assert "(line 20)" in find("objects.1.name")
+    assert any(e.startswith("lights.1") and "cut-off" in e for e in errors)
+    assert len(errors) >= len(expected) + 1
+
+
+def test_nothing_half_loaded_and_required_parts():
+    with pytest.raises(SessionError, match="at least one object"):
+        SceneFile.from_toml('[vislight]\nformat = "scene"\nversion = 1\n')
+    with pytest.raises(SessionError, match="expected 'scene'"):
+        SceneFile.from_toml('[vislight]\nformat = "session"\nversion = 1\n[[objects]]\nmesh = "sphere"\n')
+    with pytest.raises(SessionError, match="not valid TOML"):
+        SceneFile.from_toml("[[objects]\n")
+
+
+# ----------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def scene_renderer():
+    from vislight.scenerender import SceneRenderer
+
+    r = SceneRenderer((64, 64))
+    yield r
+    r.close()
+
+
+@pytest.mark.parametrize("path", SCENES, ids=lambda p: p.stem)
+def test_example_scene_specialised_equals_all_effects(scene_renderer, path):
+    scene = SceneFile.load(path)
+    scene_renderer.load_file(scene)
+    spec = scene_renderer.render()
+    fx = [o.effects.compiled for o in scene_renderer.objects]
+    assert fx == [scene.effects(i).compiled for i in range(len(scene.objects))]  # the renderer's textures agree
+    scene_renderer.load_file(scene, all_effects=True)
+    assert all(o.shader.shader.key.all_effects for o in scene_renderer.objects)
+    uber = scene_renderer.render()
+    assert spec.linear.max() > 0.05 and spec.coverage.mean() > 0.1
+    assert np.abs(spec.linear - uber.linear).max() <= 2e-6 * max(1.0, float(spec.linear.max()))
+
+
+def test_transforms_move_objects_and_rotate_normals(scene_renderer):
+    """A plane rotated to face +y, lit from +y (Lambert, kd 1, no ambient), is 1.0 wherever seen from the top."""
+    plane = SceneObject("p", mesh="plane", model="lambert", material={"kd": 1.0, "ka": 0.0, "ks": 0.0},
+                        rotate=(-90.0, 0.0, 0.0), textures={"diffuse": None, "specular": None, "normal": None})
+    scene = SceneFile([plane], [Light("directional", direction=(0.0, 1.0, 0.0))], [False], ambient=(0, 0, 0),
+                      camera={"view": "top", "projection": "ortho"})
+    scene_renderer.load_file(scene)
+    img = scene_renderer.render()
+    assert img.coverage.mean() > 0.3  # the square inside its framed bounding circle
+    assert np.abs(img.linear[img.coverage] - 1.0).max() < 1e-5
+    # Unrotated its normal is +z: perpendicular to the light, black.
+    scene.objects[0] = SceneObject("p", mesh="plane", model="lambert", material=plane.material,
+                                   textures=plane.textures)
+    scene.camera = {"view": "front", "projection": "ortho"}
+    scene_renderer.load_file(scene)
+    assert scene_renderer.render().linear.max() < 1e-6
+    # Two spheres side by side: translate puts them left and right of the centre.
+    a = SceneObject("a", mesh="sphere", translate=(-1.5, 0, 0), textures=plane.textures)
+    b = SceneObject("b", mesh="sphere", translate=(1.5, 0, 0), scale=(0.5, 0.5, 0.5), textures=plane.textures)
+    two = SceneFile([a, b], [Light("directional", direction=(0, 0, 1))], [False],
+                    camera={"view": "front", "projection": "ortho"})
+    scene_renderer.load_file(two)
+    cov = scene_renderer.render().coverage
+    left, right = cov[:, :32].sum(), cov[:, 32:].sum()
+    assert left > 0 and right > 0 and 3.0 < left / right < 5.0  # area ratio 4 (radius 1 vs 0.5)
+    assert not cov[:, 31:33].any()
+
+
+# ----------------------------------------------------------------------
+def test_cli_info_json_schema(capsys):
+    path = ROOT / "assets/scenes/rock-on-plane.toml"
+    assert main(["scene", "info", str(path), "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert set(info) == {"objects", "shadows"} and info["shadows"] is True
+    assert [o["name"] for o in info["objects"]] == ["rock", "floor"]
+    for o in info["objects"]:
+        assert {"name", "model", "effects", "variant", "glsl_lines"} <= set(o)
+        assert isinstance(o["effects"], list) and isinstance(o["glsl_lines"], int) and o["glsl_lines"] > 20
+    rock, floor = info["objects"]
+    assert rock["model"] == "oren-nayar" and "view-vector" in rock["effects"] and "specular" not in rock["effects"]
+    assert "view-vector" not in floor["effects"] and rock["variant"] != floor["variant"]
+    assert main(["scene", "info", str(path)]) == 0
+    text = capsys.readouterr().out
+    assert "light0:spot" in text and "shadows: yes" in text and "uniforms:" in text
+
+
+def test_cli_render_raw_and_frames(tmp_path, capsys):
+    path = ROOT / "assets/scenes/glossy-torus.toml"
+    raw, raw_all = tmp_path / "s.npy", tmp_path / "a.npy"
+    assert main(["scene", "render", str(path), "--size", "48x40", "--raw", str(raw), "--frames", "2"]) == 0
+    timing = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert {"ms_per_frame", "frames", "device"} <= set(timing) and timing["frames"] == 2
+    assert main(["scene", "render", str(path), "--size", "48x40", "--raw", str(raw_all), "--all-effects",
+                 "--out", str(tmp_path / "a.png")]) == 0
+    a, b = np.load(raw), np.load(raw_all)
+    assert a.shape == (40, 48, 3) and a.max() > 0.05 and np.abs(a - b).max() <= 2e-6
+    assert (tmp_path / "a.png").is_file()
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[vislight]\nformat = "scene"\nversion = 1\n[[objects]]\nmodel = "nope"\n')
+    assert main(["scene", "info", str(bad)]) == 1
+    assert "objects.0.model (line 5)" in capsys.readouterr().err
