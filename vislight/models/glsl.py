@@ -36,7 +36,8 @@ float vl_horizon(float c) {
 // so the result is continuous in x and in e (e = 0 gives min(x / VL_HORIZON, 1)).
 float vl_lobe(float x, float e) {
   float c = max(x, 0.0);
-  return (c >= VL_HORIZON || e >= 1.0) ? vl_pow(c, e) : c * pow(VL_HORIZON, e - 1.0);
+  // c^e as c * c^(e - 1), and c * VL_HORIZON^(e - 1) below the horizon: one power either way
+  return c * vl_pow(e >= 1.0 ? c : max(c, VL_HORIZON), e - 1.0);
 }
 """
 

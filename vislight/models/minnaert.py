@@ -81,7 +81,10 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
   if (u_form == FORM_THESIS) {
     vec3 d = n - v;
     float b = min(0.5 * dot(d, d), 1.0);  // 1 - n.v without cancellation near v = n
-    return vl_pow(cl, 1.0 + u_k) * (u_k > 1.0 ? vl_pow(max(b, 1e-4), 1.0 - u_k) : vl_lobe(b, 1.0 - u_k));
+    // (k > 1: max(b, 1e-4)^(1 - k); k <= 1: vl_lobe(b, 1 - k)) with one power
+    float e = 1.0 - u_k;
+    float base = u_k > 1.0 ? max(b, 1e-4) : (e >= 1.0 ? b : max(b, VL_HORIZON));
+    return vl_pow(cl, 1.0 + u_k) * (u_k > 1.0 ? 1.0 : b) * vl_pow(base, u_k > 1.0 ? e : e - 1.0);
   }
   // cl * b(cl) * b(cv) with the two powers folded into one: pow(a, e) pow(b, e) = pow(a b, e)
   return cl * vl_horizon(cl) * vl_horizon(cv) * pow(max(cl, 1e-4) * max(cv, 1e-4), u_k - 1.0);
