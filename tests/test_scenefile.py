@@ -31,7 +31,7 @@ def test_example_scenes_load_and_round_trip(tmp_path):
     assert rock.objects[1].rotate == (-90.0, 0.0, 0.0) and rock.objects[1].scale == (3.0, 3.0, 1.0)
     nm = SceneFile.load(ROOT / "assets/scenes/normal-mapped-rock.toml")
     assert Path(nm.objects[0].textures["normal"]).is_file()
-    assert "normal-map" in nm.effects(0).names and "normal-map" not in nm.effects(0).compiled
+    assert "normal-map" in nm.effects(0).compiled and "normal-map" in nm.effects(0).key().effects
 
 
 BAD = """\
@@ -165,6 +165,29 @@ def test_transforms_move_objects_and_rotate_normals(scene_renderer):
     left, right = cov[:, :32].sum(), cov[:, 32:].sum()
     assert left > 0 and right > 0 and 3.0 < left / right < 5.0  # area ratio 4 (radius 1 vs 0.5)
     assert not cov[:, 31:33].any()
+
+
+def test_normal_map_bends_the_normals(scene_renderer):
+    scene = SceneFile.load(ROOT / "assets/scenes/normal-mapped-rock.toml")
+    scene_renderer.load_file(scene)
+    o = scene_renderer.objects[0]
+    assert "normal-map" in o.effects.compiled
+    assert o.actor.GetProperty().GetTexture("normalTex") is not None
+    assert o.mesh.poly.GetPointData().GetTangents() is not None
+    bumpy = scene_renderer.render().linear
+    plain_obj = SceneObject(**{**scene.objects[0].__dict__,
+                               "textures": {**scene.objects[0].textures, "normal": None}})
+    plain = SceneFile(**{**scene.__dict__, "objects": [plain_obj]})
+    assert "normal-map" not in plain.effects(0)
+    scene_renderer.load_file(plain)
+    o2 = scene_renderer.objects[0]
+    assert o2.actor.GetProperty().GetTexture("normalTex") is None
+    assert o2.shader.shader.key != o.shader.shader.key
+    smooth = scene_renderer.render().linear
+    diff = np.abs(bumpy - smooth)
+    assert diff.max() > 0.02 and diff.mean() > 1e-4  # the map changes the shading, not the silhouette
+    assert np.array_equal(bumpy.sum(-1) > 0, smooth.sum(-1) > 0) or (
+        (bumpy.sum(-1) > 0) != (smooth.sum(-1) > 0)).mean() < 0.01
 
 
 # ----------------------------------------------------------------------

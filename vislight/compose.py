@@ -163,13 +163,14 @@ def _snippet_block(owner: str, k: int, text: str) -> tuple[Block, str]:
 
 def compose(model: type[LightingModel], lights: Sequence[Light], diffuse_texture: bool = False,
             specular_texture: bool = False, material: Mapping[str, Any] | None = None,
-            all_effects: bool = False) -> ComposedShader:
+            all_effects: bool = False, normal_map: bool = False) -> ComposedShader:
     """Compose the fragment code of ``model`` for these lights, textures and material.
 
     The effect set is derived by :func:`vislight.effects.derive` (no material
     means the default one, whose ``ks`` is positive); see :func:`compose_effects`.
     """
-    return compose_effects(derive(model, lights, material, diffuse_texture, specular_texture), all_effects)
+    return compose_effects(derive(model, lights, material, diffuse_texture, specular_texture,
+                                  normal_map=normal_map), all_effects)
 
 
 def _code_parts(model: type[LightingModel], specular: bool) -> tuple[list[tuple[str, str]], tuple]:

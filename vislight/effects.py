@@ -29,8 +29,11 @@ Effects (names as printed by ``vislight scene info``):
     Distance attenuation of a point or spot light whose attenuation is not
     ``(1, 0, 0)``.
 ``normal-map``
-    The object has a normal map. Reported (``compiled`` False): perturbing
-    the normal with a tangent frame is not built yet.
+    The object has a normal map: it is bound as the property texture
+    ``normalTex`` and VTK's own code (with the mesh's tangents, from
+    ``vtkPolyDataTangents``) perturbs the normal before vislight's lighting.
+    That code is VTK's, not switchable by a uniform: the uber-shader holds
+    it exactly when the object has a normal map.
 ``shadows``
     A light casts shadows and another object can receive them. Reported
     (``compiled`` False): the shadow-map pass is not built yet.
@@ -117,7 +120,9 @@ class EffectSet:
         from .compose import LightSlot, ShaderKey
 
         if all_effects:
-            return ShaderKey(self.model.name, (), source=model_digest(self.model), effects=(),
+            # VTK's normal-map code has no switch: it is in the uber-shader only with a normal map.
+            vtk_own = tuple(n for n in ("normal-map",) if n in self.compiled)
+            return ShaderKey(self.model.name, (), source=model_digest(self.model), effects=vtk_own,
                              all_effects=True, slots=max(UBER_LIGHTS, self.n_lights))
         return ShaderKey(
             self.model.name,
@@ -158,7 +163,7 @@ def derive(model: type[LightingModel], lights: Sequence[Light], material: Mappin
         Whether some object can shade another (more than one object, or a
         self-shadowing one); shadows are called for only then.
     normal_map : bool
-        Whether the object has a normal map (reported, not compiled yet).
+        Whether the object has a normal map (its mesh needs tangents).
     """
     from .material import resolve_material
 
@@ -179,8 +184,7 @@ def derive(model: type[LightingModel], lights: Sequence[Light], material: Mappin
         out.append(Effect("specular-map", "the object has a specular map and a specular term"))
 
     if normal_map:
-        out.append(Effect("normal-map", "the object has a normal map (not compiled yet: no tangent frame)",
-                          compiled=False))
+        out.append(Effect("normal-map", "the object has a normal map (VTK's normalTex code, with tangents)"))
 
     # Needs of the compiled terms: the diffuse model's, and the model's own if its term is compiled.
     needs: dict[str, str] = {}

@@ -4,7 +4,8 @@ Each object is its own actor with its own :class:`~vislight.shading.ModelShader`
 (so its own variant, specialised to its effect set, or the all-effects
 uber-shader). The object's transform is the actor's user matrix; VTK derives
 the normal matrix from it, so normals stay right under rotation and
-non-uniform scale. Lights are shared by all objects; automatic light
+non-uniform scale. An object with a normal map gets point tangents
+(``vtkPolyDataTangents``) and the map as VTK's ``normalTex``. Lights are shared by all objects; automatic light
 positions are placed around the bounding sphere of the whole scene.
 """
 
@@ -41,6 +42,17 @@ def object_matrix(obj: SceneObject) -> np.ndarray:
     m[:3, :3] = rot(2, rz) @ rot(1, ry) @ rot(0, rx) @ np.diag(obj.scale)
     m[:3, 3] = obj.translate
     return m
+
+
+def with_tangents(poly):
+    """A copy of ``poly`` with point tangents (``vtkPolyDataTangents``: from normals and texture coordinates)."""
+    import pyvista as pv
+    from vtkmodules.vtkFiltersCore import vtkPolyDataTangents
+
+    f = vtkPolyDataTangents()
+    f.SetInputData(poly)
+    f.Update()
+    return pv.wrap(f.GetOutput())
 
 
 @dataclass
@@ -95,6 +107,9 @@ class SceneRenderer(OffscreenRenderer):
             for role in ("diffuse", "specular"):
                 path = resolve_texture(obj.textures.get(role), role, mesh)
                 textures[role] = load_texture(path) if path else None
+            if obj.textures.get("normal"):
+                textures["normal"] = load_texture(resolve_texture(obj.textures["normal"], "normal", mesh))
+                mesh = MeshData(mesh.name, with_tangents(mesh.poly), mesh.textures)
             prepared.append((obj, model, mesh, textures))
         self._clear_objects()
         # World bounding sphere of all objects (for automatic lights and camera presets).

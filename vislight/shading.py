@@ -91,7 +91,8 @@ class ModelShader:
     ambient : float or (r, g, b)
         Ambient light ``Ia``.
     textures : mapping, optional
-        ``{"diffuse": vtkTexture, "specular": vtkTexture}``; either may be missing.
+        ``{"diffuse": vtkTexture, "specular": vtkTexture, "normal": vtkTexture}``;
+        any may be missing. A normal map needs point tangents on the mesh.
     all_effects : bool
         Use the all-effects uber-shader instead of the shader specialised to
         the effect set (:mod:`vislight.effects`).
@@ -125,7 +126,7 @@ class ModelShader:
     # Structure
     def _rebuild(self) -> None:
         shader = compose(self.model, self.lights, "diffuse" in self.textures, "specular" in self.textures,
-                         self.material, self.all_effects)
+                         self.material, self.all_effects, "normal" in self.textures)
         if self.shader is not None and shader.key == self.shader.key:
             self.shader = shader
             self._push_values()
@@ -135,15 +136,19 @@ class ModelShader:
         uniforms = sp.GetFragmentCustomUniforms()
         uniforms.RemoveAllUniforms()
         prop = self.actor.GetProperty()
-        for name in ("vl_tex_diffuse", "vl_tex_specular"):
+        for name in ("vl_tex_diffuse", "vl_tex_specular", "normalTex"):
             prop.RemoveTexture(name)
+        normal_map = "normal-map" in shader.key.effects
+        if normal_map:
+            # VTK perturbs normalVCVSOutput with it (the mesh needs point tangents).
+            prop.SetTexture("normalTex", self.textures["normal"])
         # The uber-shader samples both; a missing texture is a white 1x1 one (switched off anyway).
         for role, sampler in (("diffuse", "vl_tex_diffuse"), ("specular", "vl_tex_specular")):
             if sampler in shader.samplers:
                 prop.SetTexture(sampler, self.textures.get(role) or _white_texture())
         sp.AddFragmentShaderReplacement("//VTK::Light::Dec", True, shader.declarations, False)
         sp.AddFragmentShaderReplacement("//VTK::Light::Impl", True, shader.implementation, False)
-        if shader.samplers:
+        if shader.samplers or normal_map:
             # VTK multiplies the colour by the first texture itself; the model samples its own.
             sp.AddFragmentShaderReplacement("//VTK::TCoord::Impl", True, "", False)
         self.shader = shader
@@ -181,9 +186,10 @@ class ModelShader:
         self.lights = list(lights)
         self._rebuild()
 
-    def set_textures(self, diffuse=None, specular=None) -> None:
-        """Set or clear (None) the diffuse texture and the specular map."""
-        self.textures = {k: v for k, v in (("diffuse", diffuse), ("specular", specular)) if v is not None}
+    def set_textures(self, diffuse=None, specular=None, normal=None) -> None:
+        """Set or clear (None) the diffuse texture, the specular map and the normal map."""
+        self.textures = {k: v for k, v in (("diffuse", diffuse), ("specular", specular), ("normal", normal))
+                         if v is not None}
         self._rebuild()
 
     # ------------------------------------------------------------------
