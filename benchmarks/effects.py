@@ -1,0 +1,166 @@
+#!/usr/bin/env python3
+"""Frame time of specialised shaders against the all-effects uber-shader and the thesis's approach.
+
+For each example scene (``assets/scenes/*.toml``) three configurations, each
+in its own off-screen window (so each keeps its compiled programs):
+
+``specialised``
+    every object's shader holds exactly its effect set;
+``all-effects``
+    every object's shader is the uber-shader: every effect compiled in,
+    switched off by uniforms;
+``thesis``
+    the thesis's final shader: two models evaluated for every fragment (the
+    object's own model and a second one, each as an all-effects shader) and
+    one picked by a uniform, as its split view did with ``gl_FragCoord.x``.
+
+Frames are timed round-robin (one frame of each configuration in turn,
+``Render()`` + ``WaitForCompletion()``, multisampling off), the median is
+reported. Compile time per variant is the first frame after loading minus the
+median frame (Mesa's shader disk cache off). Prints a table and writes JSON::
+
+    python benchmarks/effects.py [--size 512x512] [--rounds 15] [--json benchmarks/effects.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import statistics
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+os.environ.setdefault("MESA_SHADER_CACHE_DISABLE", "true")
+
+import numpy as np  # noqa: E402
+
+from vislight import vtkerrors  # noqa: E402
+from vislight.compose import compose, uniform_values  # noqa: E402
+from vislight.scenefile import SceneFile  # noqa: E402
+from vislight.scenerender import SceneRenderer  # noqa: E402
+from vislight.shading import _set_uniform  # noqa: E402
+
+CONFIGS = ("specialised", "all-effects", "thesis")
+
+
+def _second_model(name: str) -> str:
+    return "wrap" if name == "oren-nayar" else "oren-nayar"
+
+
+def make_thesis(r: SceneRenderer) -> None:
+    """Turn every object's uber-shader into the thesis's two-model shader (benchmark only)."""
+    for o in r.objects:
+        ms = o.shader
+        a = ms.shader
+        b_model = r.registry.get(_second_model(ms.model.name))
+        b = compose(b_model, ms.lights, "diffuse" in ms.textures, "specular" in ms.textures, ms.material, True)
+
+        def rename(text: str) -> str:
+            return re.sub(r"\bvl_(diffuse|specular)\(", r"vl_\1_b(", text)
+
+        b_snippets = "".join(f"#line {blk.base}\n{rename(blk.text)}" for blk in b.blocks
+                             if blk.owner not in ("vislight prelude", "vislight"))
+        dec = a.declarations + "\n" + b_snippets + "\n"
+
+        def body(sh, out: str, ren) -> str:
+            text = sh.implementation.split("\n", 1)[1]  # drop the #line
+            text = text.replace("gl_FragData[0] = vec4(vl_color, 1.0);", f"{out} = vl_color;")
+            return "  {\n" + ren(text) + "  }\n"
+
+        impl = ("  vec3 vl_col_a; vec3 vl_col_b;\n" + body(a, "vl_col_a", lambda t: t)
+                + body(b, "vl_col_b", rename)
+                + "  gl_FragData[0] = vec4(vl_pick == 0 ? vl_col_a : vl_col_b, 1.0);\n")
+        sp = o.actor.GetShaderProperty()
+        sp.ClearAllFragmentShaderReplacements()
+        sp.AddFragmentShaderReplacement("//VTK::Light::Dec", True, dec, False)
+        sp.AddFragmentShaderReplacement("//VTK::Light::Impl", True, impl, False)
+        sp.AddFragmentShaderReplacement("//VTK::TCoord::Impl", True, "", False)
+        u = sp.GetFragmentCustomUniforms()
+        for name, value in uniform_values(b, b_model.resolve(), ms.material, ms.lights, ms.ambient).items():
+            _set_uniform(u, name, value)
+        ms._push_values()  # the model's own values win where names are shared
+        u.SetUniformi("vl_pick", 0)
+
+
+def frame(r: SceneRenderer) -> float:
+    t0 = time.perf_counter()
+    r.window.Render()
+    r.window.WaitForCompletion()
+    return (time.perf_counter() - t0) * 1000.0
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--size", default="512x512")
+    ap.add_argument("--rounds", type=int, default=15)
+    ap.add_argument("--json", default=str(ROOT / "benchmarks" / "effects.json"))
+    ap.add_argument("--scenes", nargs="*", default=None, help="scene files (default: assets/scenes/*.toml)")
+    args = ap.parse_args(argv)
+    w, h = (int(x) for x in args.size.lower().split("x"))
+    paths = [Path(p) for p in args.scenes] if args.scenes else sorted((ROOT / "assets" / "scenes").glob("*.toml"))
+    results = []
+    device = None
+    for path in paths:
+        scene = SceneFile.load(path)
+        rs = {c: SceneRenderer((w, h)) for c in CONFIGS}
+        compile_ms = {}
+        try:
+            images = {}
+            for c, r in rs.items():
+                r.load_file(scene, all_effects=(c != "specialised"))
+                if c == "thesis":
+                    make_thesis(r)
+                with vtkerrors.collect() as messages:
+                    first = frame(r)
+                if any(vtkerrors.is_shader_error(m) for m in messages):
+                    raise RuntimeError(f"{path.stem}: the {c} shader does not compile:\n" + "\n".join(messages)[-2000:])
+                images[c] = r._float.read()[..., :3]
+                second = statistics.median(frame(r) for _ in range(3))
+                compile_ms[c] = max(first - second, 0.0)
+                device = device or r.device
+            for c in CONFIGS[1:]:  # the same picture, or the timing compares different work
+                diff = float(np.abs(images[c] - images["specialised"]).max())
+                if diff > 1e-5:
+                    raise RuntimeError(f"{path.stem}: {c} differs from specialised by {diff}")
+            times = {c: [] for c in CONFIGS}
+            for _ in range(args.rounds):
+                for c in CONFIGS:
+                    times[c].append(frame(rs[c]))
+            med = {c: statistics.median(t) for c, t in times.items()}
+            info = {
+                "scene": path.stem,
+                "objects": len(scene.objects),
+                "triangles": sum(o.mesh.n_triangles for o in rs["specialised"].objects),
+                "ms_per_frame": med,
+                "compile_ms": compile_ms,
+                "glsl_lines": {"specialised": [o.shader.shader.glsl_lines for o in rs["specialised"].objects],
+                               "all-effects": [o.shader.shader.glsl_lines for o in rs["all-effects"].objects]},
+                "speedup_vs_all_effects": med["all-effects"] / med["specialised"],
+                "speedup_vs_thesis": med["thesis"] / med["specialised"],
+            }
+            results.append(info)
+        finally:
+            for r in rs.values():
+                r.close()
+    out = {"device": device, "size": [w, h], "rounds": args.rounds, "msaa": 0, "scenes": results}
+    print(f"device: {device}; {w}x{h}, MSAA off, median of {args.rounds} interleaved frames")
+    print(f"{'scene':<22}{'specialised':>12}{'all-effects':>12}{'thesis':>10}{'x uber':>8}{'x thesis':>9}"
+          f"{'compile ms (spec/all/thesis)':>32}")
+    for s in results:
+        m, c = s["ms_per_frame"], s["compile_ms"]
+        print(f"{s['scene']:<22}{m['specialised']:>10.1f}ms{m['all-effects']:>10.1f}ms{m['thesis']:>8.1f}ms"
+              f"{s['speedup_vs_all_effects']:>8.2f}{s['speedup_vs_thesis']:>9.2f}"
+              f"{c['specialised']:>14.0f} /{c['all-effects']:>6.0f} /{c['thesis']:>6.0f}")
+    Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.json).write_text(json.dumps(out, indent=2) + "\n")
+    print(f"wrote {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
