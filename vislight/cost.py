@@ -408,6 +408,9 @@ def write_plot(result: "StudyResult | dict", path: str | Path) -> Path:
                         color="tab:red")
     ax.set_xscale("log")
     ax.set_yscale("log")
+    tops = [p[1] for p in pts] + [ys[i] * math.exp(-shift) for i in order] + (hy if hist else [])
+    if tops:
+        ax.set_ylim(top=max(tops) * 2.5)  # room for the label column below the title
     ax.set_xlabel("time per frame [ms]")
     ax.set_ylabel("relative RMSE vs converged reference")
     size = doc.get("size", ["?", "?"])
