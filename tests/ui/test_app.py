@@ -434,3 +434,23 @@ def test_export_screenshots(make_main_window, tmp_path):
     a, b, w = (QtGui.QImage(str(p)) for p in (left, both, whole))
     assert b.width() >= 2 * a.width() and b.height() == a.height()
     assert w.width() == win.width() and w.height() >= win.height() - 2
+
+
+def test_effect_indicator_and_recompiling_only_what_changed(make_main_window, qtbot):
+    win = make_main_window()
+    left, right = win.left, win.right
+    assert "light0:point" in left.effect_names() and "specular" not in left.effect_names()
+    assert "light0:point" in left.effects.text() and "diffuse" in left.effects.text()
+    choose(left.chooser, qtbot, "phong")
+    qtbot.waitUntil(lambda: left.model.name == "phong")
+    qtbot.wait(20)
+    assert {"specular", "view-vector"} <= set(left.effect_names())
+    assert "specular" in left.effects.text() and "ks" in left.effects.toolTip()
+    before = left.shader.compile_count, right.shader.compile_count
+    win.set_material("ks", (0.0, 0.0, 0.0))  # no specular reflectance: the term is not simulated
+    qtbot.wait(20)
+    assert "specular" not in left.effect_names()
+    assert left.shader.compile_count == before[0] + 1  # the Phong view recompiled ...
+    assert right.shader.compile_count == before[1]  # ... the Oren-Nayar view (no specular term) did not
+    win.set_material("kd", (0.5, 0.5, 0.5))  # a value change: no recompile anywhere
+    assert (left.shader.compile_count, right.shader.compile_count) == (before[0] + 1, before[1])

@@ -69,6 +69,15 @@ class QtModelView(QtWidgets.QWidget):
         head.addWidget(self.status)
         head.setStretch(2, 1)
         lay.addLayout(head)
+        self.effects = QtWidgets.QLabel("")
+        self.effects.setObjectName(f"{side}_effects")
+        self.effects.setWordWrap(True)
+        self.effects.setSizePolicy(QtWidgets.QSizePolicy.Ignored, QtWidgets.QSizePolicy.Preferred)
+        font = self.effects.font()
+        font.setPointSizeF(max(6.0, font.pointSizeF() * 0.85))
+        self.effects.setFont(font)
+        lay.addWidget(self.effects)
+        self._effects_key = None
 
         self.stack = QtWidgets.QStackedWidget()
         self.interactor = QtInteractor(self, auto_update=False, multi_samples=0)
@@ -262,6 +271,29 @@ class QtModelView(QtWidgets.QWidget):
         self.frame_ms.append((time.perf_counter() - self._t0) * 1000.0)
         self.render_count += 1
         self._update_status()
+        self._update_effects()
+
+    def effect_names(self) -> tuple[str, ...]:
+        """The effects the view's shader simulates (compiled in)."""
+        sh = self.shader.shader if self.shader is not None else None
+        return sh.key.effects if sh is not None else ()
+
+    def _update_effects(self) -> None:
+        """Show the effects this view simulates (the variant's effect set), with the reasons."""
+        sh = self.shader.shader if self.shader is not None else None
+        if sh is None or sh.key == self._effects_key:
+            return
+        self._effects_key = sh.key
+        es = sh.effects
+        items, tips = [], []
+        for e in (es.effects if es is not None else ()):
+            compiled = e.name in sh.key.effects or (sh.key.all_effects and e.compiled)
+            items.append(e.name if compiled else f"<span style='color:gray'>{e.name} (not compiled)</span>")
+            tips.append(f"{e.name}: {e.reason}" + ("" if compiled else " (not compiled)"))
+        kind = "all-effects uber-shader" if sh.key.all_effects else "specialised shader"
+        self.effects.setText("<small>simulating: " + ", ".join(items) + "</small>")
+        self.effects.setToolTip(f"{kind}, {sh.glsl_lines} GLSL lines, compiled {self.shader.compile_count} "
+                                f"times in this view\n" + "\n".join(tips))
 
     def median_frame_ms(self) -> float | None:
         return statistics.median(self.frame_ms) if self.frame_ms else None
