@@ -10,7 +10,7 @@ from .lambert import Lambert
 from .schema import FloatParam
 
 SHININESS = FloatParam(
-    "shininess", 32.0, 0.0, 10000.0, 1.0, log=False,
+    "shininess", 32.0, 0.0, 10000.0, 1.0, log=True,
     description="specular exponent: larger is a smaller, sharper highlight",
 )
 
