@@ -95,10 +95,22 @@ def test_plugin_needs_and_shadows_reported():
 
     fx = derive(Tilted, [POINT], shadow_lights=[0], receivers=True)
     assert {"view-vector", "half-vector"} <= set(fx.names)
-    assert "shadows" in fx.names and "shadows" not in fx.compiled
-    assert fx.key() == derive(Tilted, [POINT]).key()  # shadows are not compiled: same program
+    # VTK's shadow maps take no point lights: reported, not compiled, the same program.
+    assert "shadows" in fx.names and "shadows" not in fx.compiled and "light0:shadow" not in fx.compiled
+    assert fx.key() == derive(Tilted, [POINT]).key() and not compose_effects(fx).vtk_shadows
     assert "shadows" not in derive(Tilted, [POINT], shadow_lights=[0], receivers=False)
     assert "vl_ortho" in uniforms(compose_effects(fx))
+    # A spot light's and a directional light's shadows are compiled: VTK's factor k follows the headlight.
+    fx = derive(Tilted, [POINT, SPOT, DIRECTIONAL], shadow_lights=[1, 2], receivers=True)
+    assert {"shadows", "light1:shadow", "light2:shadow"} <= set(fx.compiled)
+    assert (fx.shadow_factor(0), fx.shadow_factor(1), fx.shadow_factor(2)) == (None, 1, 2)
+    sh, plain = compose_effects(fx), compose_effects(derive(Tilted, [POINT, SPOT, DIRECTIONAL]))
+    assert sh.vtk_shadows and not plain.vtk_shadows and sh.key != plain.key
+    assert uniforms(sh) == uniforms(plain)  # VTK's uniforms, not ours
+    assert sh.implementation.count("#ifdef VL_SHADOWS") == 2 and "factor1.r" in sh.implementation
+    assert "factor" not in plain.implementation and "factor3" not in sh.implementation
+    uber = compose_effects(fx, all_effects=True)
+    assert uber.vtk_shadows and uber.key.effects == ("shadows", "light1:shadow", "light2:shadow")
 
     class Silent(Tilted):
         name = "silent-test"

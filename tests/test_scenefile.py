@@ -190,6 +190,25 @@ def test_normal_map_bends_the_normals(scene_renderer):
         (bumpy.sum(-1) > 0) != (smooth.sum(-1) > 0)).mean() < 0.01
 
 
+def test_shadows_only_darken_and_are_a_variant(scene_renderer):
+    scene = SceneFile.load(ROOT / "assets/scenes/rock-on-plane.toml")
+    scene_renderer.load_file(scene)
+    shadowed = scene_renderer.render().linear
+    keys = [o.shader.shader.key for o in scene_renderer.objects]
+    assert all(o.shader.shader.vtk_shadows for o in scene_renderer.objects)
+    off = SceneFile(**{**scene.__dict__, "shadows": [False]})
+    assert not off.casts_shadows and "shadows" not in off.effects(0)
+    scene_renderer.load_file(off)
+    lit = scene_renderer.render().linear
+    assert [o.shader.shader.key for o in scene_renderer.objects] != keys
+    darker = (lit - shadowed).sum(-1)
+    assert (shadowed - lit).max() <= 1e-5  # a shadow never brightens
+    assert (darker > 0.05).mean() > 0.005  # the rock's shadow on the floor
+    # One object alone shades nothing: no shadow pass, same picture as without.
+    alone = SceneFile(**{**scene.__dict__, "objects": scene.objects[1:]})
+    assert not alone.casts_shadows and "shadows" not in alone.effects(0)
+
+
 # ----------------------------------------------------------------------
 def test_cli_info_json_schema(capsys):
     path = ROOT / "assets/scenes/rock-on-plane.toml"

@@ -50,6 +50,10 @@ __all__ = [
     "camera_uniform_values",
 ]
 
+#: Replacement that defines ``VL_SHADOWS`` where VTK declares its shadow factors
+#: (``vec2 factor0 =``, present in the shadow-map pass, absent in its baking pass).
+SHADOW_GUARD = ("vec2 factor0 =", "\n#define VL_SHADOWS 1\n  vec2 factor0 =")
+
 #: ``#line`` base of block k is ``k * BLOCK_BASE`` (Mesa numbers the next line base + 1).
 BLOCK_BASE = 10000
 _GLUE_DEC_BLOCK = 8
@@ -143,6 +147,12 @@ class ComposedShader:
         )
 
     @property
+    def vtk_shadows(self) -> bool:
+        """Whether the code reads VTK's shadow factors: it must then follow VTK's own light code
+        (replace-first off), where those are in scope, and guard them (:data:`SHADOW_GUARD`)."""
+        return "shadows" in self.key.effects
+
+    @property
     def glsl_lines(self) -> int:
         return self.source().count("\n")
 
@@ -163,13 +173,17 @@ def _snippet_block(owner: str, k: int, text: str) -> tuple[Block, str]:
 
 def compose(model: type[LightingModel], lights: Sequence[Light], diffuse_texture: bool = False,
             specular_texture: bool = False, material: Mapping[str, Any] | None = None,
-            all_effects: bool = False, normal_map: bool = False) -> ComposedShader:
+            all_effects: bool = False, normal_map: bool = False,
+            shadow_lights: Sequence[int] = ()) -> ComposedShader:
     """Compose the fragment code of ``model`` for these lights, textures and material.
 
     The effect set is derived by :func:`vislight.effects.derive` (no material
     means the default one, whose ``ks`` is positive); see :func:`compose_effects`.
+    ``shadow_lights`` are the indices of the lights whose shadows the scene
+    renders (given only when an object can shade another).
     """
     return compose_effects(derive(model, lights, material, diffuse_texture, specular_texture,
+                                  shadow_lights=shadow_lights, receivers=bool(shadow_lights),
                                   normal_map=normal_map), all_effects)
 
 
@@ -308,6 +322,10 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
                     uniforms += [(pre + "dir", "vec3"), (pre + "cos_cutoff", "float"), (pre + "exponent", "float")]
                     impl.append(f"    float cs = dot(l, {pre}dir);")
                     impl.append(f"    att *= cs >= {pre}cos_cutoff ? vl_pow(max(cs, 0.0), {pre}exponent) : 0.0;")
+        k = effects.shadow_factor(i) if i < effects.n_lights else None
+        if k is not None:
+            # VTK's shadow-map factor of this light; not declared in the shadow-map baking pass.
+            impl += ["#ifdef VL_SHADOWS", f"    att *= factor{k}.r;", "#endif"]
         impl.append(f"    vl_sum_d += att * {pre}diffuse * vl_diffuse(vl_n, l, vl_v);")
         if has_s:
             spec = f"vl_sum_s += att * {pre}specular * vl_specular(vl_n, l, vl_v);"

@@ -34,9 +34,16 @@ Effects (names as printed by ``vislight scene info``):
     ``vtkPolyDataTangents``) perturbs the normal before vislight's lighting.
     That code is VTK's, not switchable by a uniform: the uber-shader holds
     it exactly when the object has a normal map.
-``shadows``
-    A light casts shadows and another object can receive them. Reported
-    (``compiled`` False): the shadow-map pass is not built yet.
+``shadows``, ``light<i>:shadow``
+    A light casts shadows and there is more than one object (one can shade
+    another): VTK's shadow-map pass renders a map per such light, and light
+    ``i``'s contribution is multiplied by its visibility. VTK's shadow maps
+    take spot and directional lights only (a point light's shadow is
+    reported, not compiled). The renderer's VTK lights are the headlight
+    (VTK light 0) and one per shadow-casting light, in order: light ``i``'s
+    factor is ``factor<k>`` with ``k`` its rank plus one. Like the normal map
+    this is VTK's code, not switchable by a uniform: the uber-shader holds it
+    exactly when the scene calls for it.
 """
 
 from __future__ import annotations
@@ -48,10 +55,12 @@ from typing import Any, Iterable, Mapping, Sequence
 from .lights import Light
 from .models.base import LightingModel
 
-__all__ = ["Effect", "EffectSet", "derive", "model_digest", "LIGHT_EFFECTS", "UBER_LIGHTS"]
+__all__ = ["Effect", "EffectSet", "derive", "model_digest", "LIGHT_EFFECTS", "SHADOW_KINDS", "UBER_LIGHTS"]
 
 #: Per-light effect suffixes.
-LIGHT_EFFECTS = ("directional", "point", "spot", "attenuation")
+LIGHT_EFFECTS = ("directional", "point", "spot", "attenuation", "shadow")
+#: Light kinds whose shadows VTK's shadow-map pass renders.
+SHADOW_KINDS = ("spot", "directional")
 #: Light slots of the all-effects uber-shader (more if a scene has more lights).
 UBER_LIGHTS = 4
 
@@ -115,13 +124,18 @@ class EffectSet:
     def light_attenuated(self, i: int) -> bool:
         return f"light{i}:attenuation" in self
 
+    def shadow_factor(self, i: int) -> int | None:
+        """Index ``k`` of VTK's ``factor<k>`` that holds light ``i``'s shadow, or None (no compiled shadow)."""
+        mapped = [int(n[5:].split(":")[0]) for n in self.compiled if n.endswith(":shadow")]
+        return 1 + sorted(mapped).index(i) if i in mapped else None
+
     def key(self, all_effects: bool = False):
         """The program variant this set selects (:class:`vislight.compose.ShaderKey`)."""
         from .compose import LightSlot, ShaderKey
 
         if all_effects:
             # VTK's normal-map code has no switch: it is in the uber-shader only with a normal map.
-            vtk_own = tuple(n for n in ("normal-map",) if n in self.compiled)
+            vtk_own = tuple(n for n in self.compiled if n in ("normal-map", "shadows") or n.endswith(":shadow"))
             return ShaderKey(self.model.name, (), source=model_digest(self.model), effects=vtk_own,
                              all_effects=True, slots=max(UBER_LIGHTS, self.n_lights))
         return ShaderKey(
@@ -211,8 +225,16 @@ def derive(model: type[LightingModel], lights: Sequence[Light], material: Mappin
         out.append(Effect(f"light{i}:{light.kind}", f"light {i} is {why[light.kind]}"))
         if light.attenuated:
             out.append(Effect(f"light{i}:attenuation", f"light {i} attenuates with distance {list(light.attenuation)}"))
-    casting = sorted(set(int(i) for i in shadow_lights))
+    casting = sorted(set(int(i) for i in shadow_lights if 0 <= int(i) < len(lights)))
     if casting and receivers:
+        mapped = [i for i in casting if lights[i].kind in SHADOW_KINDS]
         out.append(Effect("shadows", f"light(s) {', '.join(map(str, casting))} cast shadows and an object can "
-                                     "shade another (not compiled yet: no shadow-map pass)", compiled=False))
+                                     "shade another (VTK's shadow-map pass)", compiled=bool(mapped)))
+        for i in casting:
+            if i in mapped:
+                out.append(Effect(f"light{i}:shadow", f"light {i} casts shadows: its shadow-map factor "
+                                                      f"(VTK light {1 + mapped.index(i)})"))
+            else:
+                out.append(Effect(f"light{i}:shadow", f"light {i} casts shadows, but VTK's shadow maps take only "
+                                                      "spot and directional lights", compiled=False))
     return EffectSet(model, tuple(out), len(lights))

@@ -5,7 +5,9 @@ Each object is its own actor with its own :class:`~vislight.shading.ModelShader`
 uber-shader). The object's transform is the actor's user matrix; VTK derives
 the normal matrix from it, so normals stay right under rotation and
 non-uniform scale. An object with a normal map gets point tangents
-(``vtkPolyDataTangents``) and the map as VTK's ``normalTex``. Lights are shared by all objects; automatic light
+(``vtkPolyDataTangents``) and the map as VTK's ``normalTex``. When the scene
+calls for shadows, each shadow-casting spot or directional light gets a VTK
+light and the float target renders through VTK's shadow-map passes. Lights are shared by all objects; automatic light
 positions are placed around the bounding sphere of the whole scene.
 """
 
@@ -17,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from . import vtkerrors
-from .effects import EffectSet
+from .effects import SHADOW_KINDS, EffectSet
 from .meshes import MeshData, get_mesh
 from .render import OffscreenRenderer, RenderResult
 from .scenefile import SceneFile, SceneObject
@@ -82,6 +84,8 @@ class SceneRenderer(OffscreenRenderer):
         super().__init__(size, registry)
         self.objects: list[ObjectView] = []
         self.scene_file: SceneFile | None = None
+        self._vtk_lights: list = []
+        self._shadow_pass = None
 
     @property
     def shaders(self) -> list[ModelShader]:
@@ -123,6 +127,8 @@ class SceneRenderer(OffscreenRenderer):
         centre = (lo + hi) / 2
         radius = float(np.max(np.linalg.norm(allp - centre, axis=1))) or 1.0
         lights = [l.resolved(centre, radius) for l in scene.lights]
+        casting = [i for i, on in enumerate(scene.shadows) if on] if scene.casts_shadows else []
+        self._set_shadow_lights([lights[i] for i in casting if lights[i].kind in SHADOW_KINDS], centre, radius)
         for obj, model, mesh, textures in prepared:
             mapper = vtkPolyDataMapper()
             mapper.ScalarVisibilityOff()
@@ -137,11 +143,58 @@ class SceneRenderer(OffscreenRenderer):
             actor.SetUserMatrix(vm)
             self.renderer.AddActor(actor)
             shader = ModelShader(actor, self.renderer, model, obj.params, obj.material, lights, scene.ambient,
-                                 textures, all_effects)
+                                 textures, all_effects, casting)
             self.objects.append(ObjectView(obj, actor, mesh, shader))
         self.renderer.SetBackground(*scene.background)
         self.scene_file = scene
         self._place_camera(scene.camera, centre, radius)
+
+    def _set_shadow_lights(self, lights, centre: np.ndarray, radius: float) -> None:
+        """VTK lights for the shadow-casting lights and the shadow-map passes, or neither.
+
+        VTK's light 0 stays the headlight (so normals reach the shader); the
+        shadow lights follow in order, which is what the composed code's
+        ``factor<k>`` indices assume (:meth:`vislight.effects.EffectSet.shadow_factor`).
+        VTK's own lighting from them is computed and overwritten by vislight's.
+        """
+        from vtkmodules.vtkRenderingCore import vtkLight
+        from vtkmodules.vtkRenderingOpenGL2 import (vtkCameraPass, vtkRenderPassCollection, vtkRenderStepsPass,
+                                                    vtkSequencePass, vtkShadowMapPass)
+
+        for vl in self._vtk_lights:
+            self.renderer.RemoveLight(vl)
+        self._vtk_lights = []
+        if self._shadow_pass is not None:
+            self._shadow_pass.ReleaseGraphicsResources(self.window)
+            self._shadow_pass = None
+        if not lights:
+            self._float.pass_.SetDelegatePass(vtkRenderStepsPass())
+            return
+        for light in lights:
+            vl = vtkLight()
+            vl.SetLightTypeToSceneLight()
+            d = light.unit_direction()
+            if light.kind == "spot":
+                vl.SetPositional(True)
+                vl.SetPosition(*light.position)
+                vl.SetFocalPoint(*(np.asarray(light.position) - d))
+                vl.SetConeAngle(light.cutoff)
+            else:  # directional: a light far along its direction, aimed at the scene centre
+                vl.SetPositional(False)
+                vl.SetPosition(*(centre + d * 3.0 * radius))
+                vl.SetFocalPoint(*centre)
+            self.renderer.AddLight(vl)
+            self._vtk_lights.append(vl)
+        shadows = vtkShadowMapPass()
+        passes = vtkRenderPassCollection()
+        passes.AddItem(shadows.GetShadowMapBakerPass())
+        passes.AddItem(shadows)
+        seq = vtkSequencePass()
+        seq.SetPasses(passes)
+        cam = vtkCameraPass()
+        cam.SetDelegatePass(seq)
+        self._float.pass_.SetDelegatePass(cam)
+        self._shadow_pass = shadows
 
     def _place_camera(self, cam: dict[str, Any], centre: np.ndarray, radius: float) -> None:
         c = self.renderer.GetActiveCamera()
@@ -186,4 +239,6 @@ class SceneRenderer(OffscreenRenderer):
 
     def close(self) -> None:
         self._clear_objects()
+        if self._float is not None:
+            self._set_shadow_lights([], np.zeros(3), 1.0)
         super().close()

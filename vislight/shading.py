@@ -22,7 +22,8 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from . import vtkerrors
-from .compose import ComposedShader, camera_uniform_values, compose, parse_compile_log, uniform_values
+from .compose import (SHADOW_GUARD, ComposedShader, camera_uniform_values, compose, parse_compile_log,
+                      uniform_values)
 from .lights import Light
 from .material import resolve_material
 from .models.base import LightingModel
@@ -96,6 +97,10 @@ class ModelShader:
     all_effects : bool
         Use the all-effects uber-shader instead of the shader specialised to
         the effect set (:mod:`vislight.effects`).
+    shadow_lights : sequence of int
+        Lights whose shadows are rendered (the renderer must run VTK's
+        shadow-map pass with matching VTK lights, see
+        :class:`vislight.scenerender.SceneRenderer`).
 
     Notes
     -----
@@ -106,7 +111,7 @@ class ModelShader:
 
     def __init__(self, actor, renderer, model: type[LightingModel], params=None, material=None,
                  lights: Sequence[Light] = (), ambient: Any = 0.1, textures: Mapping[str, Any] | None = None,
-                 all_effects: bool = False):
+                 all_effects: bool = False, shadow_lights: Sequence[int] = ()):
         self.actor = actor
         self.renderer = renderer
         self.model = model
@@ -116,6 +121,7 @@ class ModelShader:
         self.ambient = ambient
         self.textures: dict[str, Any] = {k: v for k, v in (textures or {}).items() if v is not None}
         self.all_effects = bool(all_effects)
+        self.shadow_lights: tuple[int, ...] = tuple(shadow_lights)
         self.shader: ComposedShader | None = None
         self._good: tuple | None = None  # (model, params, lights, textures) of the last variant that compiled
         self.compile_count = 0
@@ -126,7 +132,7 @@ class ModelShader:
     # Structure
     def _rebuild(self) -> None:
         shader = compose(self.model, self.lights, "diffuse" in self.textures, "specular" in self.textures,
-                         self.material, self.all_effects, "normal" in self.textures)
+                         self.material, self.all_effects, "normal" in self.textures, self.shadow_lights)
         if self.shader is not None and shader.key == self.shader.key:
             self.shader = shader
             self._push_values()
@@ -147,7 +153,12 @@ class ModelShader:
             if sampler in shader.samplers:
                 prop.SetTexture(sampler, self.textures.get(role) or _white_texture())
         sp.AddFragmentShaderReplacement("//VTK::Light::Dec", True, shader.declarations, False)
-        sp.AddFragmentShaderReplacement("//VTK::Light::Impl", True, shader.implementation, False)
+        if shader.vtk_shadows:
+            # After VTK's own light code, where the shadow factors are in scope (its result is overwritten).
+            sp.AddFragmentShaderReplacement("//VTK::Light::Impl", False, "\n" + shader.implementation, False)
+            sp.AddFragmentShaderReplacement(SHADOW_GUARD[0], False, SHADOW_GUARD[1], False)
+        else:
+            sp.AddFragmentShaderReplacement("//VTK::Light::Impl", True, shader.implementation, False)
         if shader.samplers or normal_map:
             # VTK multiplies the colour by the first texture itself; the model samples its own.
             sp.AddFragmentShaderReplacement("//VTK::TCoord::Impl", True, "", False)
@@ -158,6 +169,11 @@ class ModelShader:
     def set_all_effects(self, on: bool) -> None:
         """Use the all-effects uber-shader (every effect compiled, switched by uniforms) or not."""
         self.all_effects = bool(on)
+        self._rebuild()
+
+    def set_shadows(self, shadow_lights: Sequence[int]) -> None:
+        """Which lights' shadows are rendered; a change is a new variant."""
+        self.shadow_lights = tuple(shadow_lights)
         self._rebuild()
 
     @property
