@@ -40,7 +40,7 @@ os.environ.setdefault("MESA_SHADER_CACHE_DISABLE", "true")
 import numpy as np  # noqa: E402
 
 from vislight import vtkerrors  # noqa: E402
-from vislight.compose import compose, uniform_values  # noqa: E402
+from vislight.compose import SHADOW_GUARD, compose, uniform_values  # noqa: E402
 from vislight.scenefile import SceneFile  # noqa: E402
 from vislight.scenerender import SceneRenderer  # noqa: E402
 from vislight.shading import _set_uniform  # noqa: E402
@@ -58,7 +58,8 @@ def make_thesis(r: SceneRenderer) -> None:
         ms = o.shader
         a = ms.shader
         b_model = r.registry.get(_second_model(ms.model.name))
-        b = compose(b_model, ms.lights, "diffuse" in ms.textures, "specular" in ms.textures, ms.material, True)
+        b = compose(b_model, ms.lights, "diffuse" in ms.textures, "specular" in ms.textures, ms.material, True,
+                    "normal" in ms.textures, ms.shadow_lights)
 
         def rename(text: str) -> str:
             return re.sub(r"\bvl_(diffuse|specular)\(", r"vl_\1_b(", text)
@@ -78,7 +79,11 @@ def make_thesis(r: SceneRenderer) -> None:
         sp = o.actor.GetShaderProperty()
         sp.ClearAllFragmentShaderReplacements()
         sp.AddFragmentShaderReplacement("//VTK::Light::Dec", True, dec, False)
-        sp.AddFragmentShaderReplacement("//VTK::Light::Impl", True, impl, False)
+        if a.vtk_shadows:  # as ModelShader does: after VTK's light code, factors guarded
+            sp.AddFragmentShaderReplacement("//VTK::Light::Impl", False, "\n" + impl, False)
+            sp.AddFragmentShaderReplacement(SHADOW_GUARD[0], False, SHADOW_GUARD[1], False)
+        else:
+            sp.AddFragmentShaderReplacement("//VTK::Light::Impl", True, impl, False)
         sp.AddFragmentShaderReplacement("//VTK::TCoord::Impl", True, "", False)
         u = sp.GetFragmentCustomUniforms()
         for name, value in uniform_values(b, b_model.resolve(), ms.material, ms.lights, ms.ambient).items():
