@@ -5,7 +5,6 @@ The GPU side of the same catalogue is in test_gpu_hardcases.py.
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pytest

@@ -341,9 +341,6 @@ def _scene_from_args(args, model_name: str, reg):
 
 
 def _cmd_render(args) -> int:
-    import numpy as np
-
-    from .imageio import write_png
     from .render import OffscreenRenderer
 
     reg = _registry(args)
@@ -360,14 +357,23 @@ def _cmd_render(args) -> int:
             timing.update({"model": scene.model, "mesh": str(scene.mesh), "size": list(size),
                            "triangles": r.mesh.n_triangles})
             print(json.dumps(timing))
+    write_outputs(result, out, args.raw)
+    return 0
+
+
+def write_outputs(result, out: str | None, raw: str | None) -> None:
+    """``--out`` (8-bit PNG) and ``--raw`` (float32 .npy) of a render, each reported on stderr."""
+    import numpy as np
+
+    from .imageio import write_png
+
     if out:
         write_png(out, result.rgb8())
         print(f"wrote {out}", file=sys.stderr)
-    if args.raw:
-        Path(args.raw).parent.mkdir(parents=True, exist_ok=True)
-        np.save(args.raw, result.linear.astype(np.float32))
-        print(f"wrote {args.raw}", file=sys.stderr)
-    return 0
+    if raw:
+        Path(raw).parent.mkdir(parents=True, exist_ok=True)
+        np.save(raw, result.linear.astype(np.float32))
+        print(f"wrote {raw}", file=sys.stderr)
 
 
 def _cmd_compare(args) -> int:

@@ -36,7 +36,7 @@ from .effects import EffectSet, derive
 from .lights import Light
 from .models.base import LightingModel
 from .models.glsl import PRELUDE
-from .models.schema import glsl_choice_constants, glsl_uniform_declarations
+from .models.schema import glsl_choice_constants
 
 __all__ = [
     "BLOCK_BASE",
@@ -333,7 +333,7 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
         impl.append("  }")
     colour = "vl_texd * (vl_ka * vl_ambient + vl_kd * vl_sum_d)"
     if has_s:
-        colour += " + " + (f"(vl_fx_specular != 0 ? vl_texs * vl_ks * vl_sum_s : vec3(0.0))" if all_effects
+        colour += " + " + ("(vl_fx_specular != 0 ? vl_texs * vl_ks * vl_sum_s : vec3(0.0))" if all_effects
                            else "vl_texs * vl_ks * vl_sum_s")
     impl.append(f"  vec3 vl_color = {colour};")
     impl.append("  gl_FragData[0] = vec4(vl_color, 1.0);")

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import sys
-from pathlib import Path
 
 __all__ = ["add_parser", "run", "scene_info"]
 
@@ -75,9 +73,7 @@ def run(args) -> int:
         print(f"shadows: {'yes' if info['shadows'] else 'no'}")
         return 0
 
-    import numpy as np
-
-    from .imageio import write_png
+    from .cli import write_outputs
     from .scenerender import SceneRenderer
 
     size = _size(args.size)
@@ -93,11 +89,5 @@ def run(args) -> int:
                            "objects": len(r.objects),
                            "triangles": sum(o.mesh.n_triangles for o in r.objects)})
             print(json.dumps(timing))
-    if out:
-        write_png(out, result.rgb8())
-        print(f"wrote {out}", file=sys.stderr)
-    if args.raw:
-        Path(args.raw).parent.mkdir(parents=True, exist_ok=True)
-        np.save(args.raw, result.linear.astype(np.float32))
-        print(f"wrote {args.raw}", file=sys.stderr)
+    write_outputs(result, out, args.raw)
     return 0

@@ -52,7 +52,6 @@ from __future__ import annotations
 
 import math
 import re
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -62,7 +61,7 @@ from .lights import Light
 from .material import MATERIAL_PARAMS
 from .models.schema import ParamValueError
 from .scene import PROJECTIONS, VIEWS
-from .session import SessionError, _Reader, write_toml
+from .session import SessionError, TomlDocument, _Reader, write_toml
 
 __all__ = ["SCENE_VERSION", "DEFAULT_ATTENUATION", "SceneObject", "SceneFile"]
 
@@ -106,7 +105,7 @@ class SceneObject:
 
 
 @dataclass
-class SceneFile:
+class SceneFile(TomlDocument):
     """A whole scene; see the module docstring for the file format.
 
     ``shadows[i]`` says whether light ``i`` casts shadows.
@@ -168,30 +167,8 @@ class SceneFile:
     def to_toml(self) -> str:
         return "# vislight scene\n" + re.sub(r"\n{3,}", "\n\n", write_toml(self.to_dict()))
 
-    def save(self, path: str | Path) -> Path:
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(self.to_toml())
-        tmp.replace(path)
-        return path
-
     @classmethod
-    def load(cls, path: str | Path, registry=None) -> "SceneFile":
-        path = Path(path)
-        try:
-            text = path.read_text()
-        except OSError as exc:
-            raise SessionError(str(path), [f"cannot read the file: {exc.strerror or exc}"]) from None
-        return cls.from_toml(text, registry, source=str(path), base=path.parent)
-
-    @classmethod
-    def from_toml(cls, text: str, registry=None, source: str = "<string>", base: Path | None = None) -> "SceneFile":
-        """Parse and validate; raises :class:`~vislight.session.SessionError` listing every problem."""
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise SessionError(source, [f"not valid TOML: {exc}"]) from None
+    def _read(cls, text: str, data: dict, registry, base: Path | None, source: str) -> "SceneFile":
         return _SceneReader(text, registry, base).read_scene(data, source)
 
 

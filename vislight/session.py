@@ -39,7 +39,7 @@ from .material import MATERIAL_PARAMS
 from .models.schema import ParamValueError
 from .scene import Scene
 
-__all__ = ["SESSION_VERSION", "SessionError", "ViewState", "Session", "write_toml"]
+__all__ = ["SESSION_VERSION", "SessionError", "ViewState", "Session", "TomlDocument", "write_toml"]
 
 SESSION_VERSION = 1
 SIDES = ("left", "right")
@@ -66,8 +66,43 @@ def _default_lights() -> list[Light]:
     return [Light(kind="point")]
 
 
+class TomlDocument:
+    """Saving, loading and validating a TOML document (sessions, scene files).
+
+    A subclass provides ``to_toml()`` and ``_read(text, data, registry, base,
+    source)``, which validates the parsed ``data`` and raises
+    :class:`SessionError` listing every problem.
+    """
+
+    def save(self, path: str | Path) -> Path:
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text(self.to_toml())
+        tmp.replace(path)  # atomic: a crash never leaves half a file
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path, registry=None):
+        path = Path(path)
+        try:
+            text = path.read_text()
+        except OSError as exc:
+            raise SessionError(str(path), [f"cannot read the file: {exc.strerror or exc}"]) from None
+        return cls.from_toml(text, registry, source=str(path), base=path.parent)
+
+    @classmethod
+    def from_toml(cls, text: str, registry=None, source: str = "<string>", base: Path | None = None):
+        """Parse and validate; raises :class:`SessionError` listing every problem."""
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise SessionError(source, [f"not valid TOML: {exc}"]) from None
+        return cls._read(text, data, registry, base, source)
+
+
 @dataclass
-class Session:
+class Session(TomlDocument):
     """Everything the app shows; see the module docstring for the file format."""
 
     mesh: str = "torus"
@@ -113,35 +148,12 @@ class Session:
             out["camera"] = {k: list(v) if isinstance(v, (tuple, list)) else v for k, v in self.camera.items()}
         return out
 
-    def to_toml(self) -> str:
-        return "# vislight session\n" + re.sub(r"\n{3,}", "\n\n", write_toml(self.to_dict()))
-
-    def save(self, path: str | Path) -> Path:
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(self.to_toml())
-        tmp.replace(path)  # atomic: a crash never leaves half a file
-        return path
-
     @classmethod
-    def load(cls, path: str | Path, registry=None) -> "Session":
-        path = Path(path)
-        try:
-            text = path.read_text()
-        except OSError as exc:
-            raise SessionError(str(path), [f"cannot read the file: {exc.strerror or exc}"]) from None
-        return cls.from_toml(text, registry, source=str(path), base=path.parent)
-
-    @classmethod
-    def from_toml(cls, text: str, registry=None, source: str = "<string>", base: Path | None = None) -> "Session":
-        """Parse and validate; raises :class:`SessionError` listing every problem."""
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise SessionError(source, [f"not valid TOML: {exc}"]) from None
+    def _read(cls, text: str, data: dict, registry, base: Path | None, source: str) -> "Session":
         return _Reader(text, registry, base).read(data, source)
 
+    def to_toml(self) -> str:
+        return "# vislight session\n" + re.sub(r"\n{3,}", "\n\n", write_toml(self.to_dict()))
 
 # ----------------------------------------------------------------------
 class _Reader:

@@ -199,7 +199,6 @@ def test_third_party_model_appears_in_both_choosers(make_main_window, qtbot):
         choose(win.right.chooser, qtbot, "rim-test")
         qtbot.waitUntil(lambda: win.right.model.name == "rim-test")
         img = image(win.right)
-        c = img.shape[0] // 2, img.shape[1] // 2
         assert img.max() > 0.3
     finally:
         reg.unregister("rim-test")

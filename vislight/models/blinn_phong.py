@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from .base import LightingModel
 from .glsl import dot, horizon, lobe, safe_normalize
 from .lambert import Lambert

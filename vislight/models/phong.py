@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from .base import LightingModel
 from .glsl import dot, horizon, lobe, reflect
 from .lambert import Lambert

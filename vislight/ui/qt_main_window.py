@@ -20,7 +20,7 @@ from ..models.registry import UnknownModelError
 from ..models.schema import ParamValueError
 from ..plugins import PluginFolders, user_plugin_dir
 from ..render import configure_vtk
-from ..session import Session, SessionError, ViewState
+from ..session import Session, SessionError
 from ..shading import ShaderCompileError
 from ..view import VIEW_ANGLE
 from .qt_cost import QtCostPanel
