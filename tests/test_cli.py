@@ -132,3 +132,18 @@ def test_compare_writes_both_and_side_by_side(tmp_path):
                      "--out", str(tmp_path)]) == 0
     for f in ("lambert.png", "oren-nayar.png", "comparison.png"):
         assert (tmp_path / f).stat().st_size > 100
+
+
+def test_render_saves_a_scene_file_that_renders_the_same(tmp_path):
+    a, b, toml = tmp_path / "a.npy", tmp_path / "b.npy", tmp_path / "a.toml"
+    assert cli.main(["render", "--mesh", "torus", "--model", "ward", "--set", "alpha=0.3", "--set", "kd=0.9,0.5,0.2",
+                     "--light", "spot", "--light-pos", "1,2,3", "--light-cutoff", "25", "--ambient", "0.2",
+                     "--size", "64", "--raw", str(a), "--save-scene", str(toml), "--no-markers"]) == 0
+    from vislight.scenefile import SceneFile
+
+    sf = SceneFile.load(toml)
+    (obj,) = sf.objects
+    assert (obj.mesh, obj.model, obj.params) == ("torus", "ward", {"alpha": 0.3})
+    assert sf.lights[0].kind == "spot" and sf.lights[0].cutoff == 25.0 and sf.ambient == (0.2, 0.2, 0.2)
+    assert cli.main(["scene", "render", str(toml), "--size", "64", "--raw", str(b)]) == 0
+    assert np.abs(np.load(a) - np.load(b)).max() < 1e-6

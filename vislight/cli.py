@@ -209,6 +209,8 @@ def build_parser() -> argparse.ArgumentParser:
                          "row 0 at the top, background 0")
     pr.add_argument("--frames", type=int, metavar="N",
                     help="render N frames and print one JSON line: ms_per_frame (median), frames, device")
+    pr.add_argument("--save-scene", metavar="FILE.toml",
+                    help="also save the scene as a scene file (for 'vislight scene render|info')")
 
     pc = sub.add_parser("compare", help="render one scene with two models side by side",
                         description="Render the same scene with two models and write both images and "
@@ -346,7 +348,7 @@ def _cmd_render(args) -> int:
     reg = _registry(args)
     size = _size(args.size)
     scene = _scene_from_args(args, args.model, reg)
-    out = args.out or (None if (args.raw or args.frames) else "render.png")
+    out = args.out or (None if (args.raw or args.frames or args.save_scene) else "render.png")
     with OffscreenRenderer(size, reg) as r:
         r.load(scene)
         result = r.render()
@@ -358,6 +360,11 @@ def _cmd_render(args) -> int:
                            "triangles": r.mesh.n_triangles})
             print(json.dumps(timing))
     write_outputs(result, out, args.raw)
+    if args.save_scene:
+        from .scenefile import SceneFile
+
+        path = SceneFile.from_scene(scene, Path(str(scene.mesh)).stem or "object").save(args.save_scene)
+        print(f"wrote {path}", file=sys.stderr)
     return 0
 
 

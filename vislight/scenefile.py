@@ -164,6 +164,18 @@ class SceneFile(TomlDocument):
             "lights": lights,
         }
 
+    @classmethod
+    def from_scene(cls, scene, name: str = "object") -> "SceneFile":
+        """The scene file of a one-object :class:`~vislight.scene.Scene` (what ``vislight render`` draws)."""
+        obj = SceneObject(name=name, mesh=str(scene.mesh), model=scene.model, params=dict(scene.params),
+                          material=dict(scene.material),
+                          textures={"diffuse": scene.diffuse_texture, "specular": scene.specular_texture,
+                                    "normal": None})
+        amb = scene.ambient if isinstance(scene.ambient, (tuple, list)) else (scene.ambient,) * 3
+        return cls(objects=[obj], lights=list(scene.lights), shadows=[False] * len(scene.lights),
+                   ambient=tuple(float(c) for c in amb),
+                   camera={"view": scene.view, "projection": scene.projection})
+
     def to_toml(self) -> str:
         return "# vislight scene\n" + re.sub(r"\n{3,}", "\n\n", write_toml(self.to_dict()))
 
