@@ -26,7 +26,7 @@ import numpy as np
 from . import vtkerrors
 from .compose import compose, parse_compile_log
 from .models.base import LightingModel
-from .render import _FloatTarget, configure_vtk
+from .render import FloatWindow
 from .shading import ShaderCompileError, _set_uniform
 
 __all__ = ["GPUEvaluator", "TERM_EXPRESSIONS"]
@@ -50,7 +50,7 @@ _VS_IMPL = """//VTK::Normal::Impl
 _FS_IN = "flat in vec3 vl_n_vs;\nflat in vec3 vl_l_vs;\nflat in vec3 vl_v_vs;\n"
 
 
-class GPUEvaluator:
+class GPUEvaluator(FloatWindow):
     """Runs composed model GLSL on exact inputs, ``width x height`` samples per render.
 
     Parameters
@@ -67,20 +67,11 @@ class GPUEvaluator:
     """
 
     def __init__(self, size: tuple[int, int] = (64, 64), registry=None) -> None:
-        configure_vtk()
         import pyvista as pv
 
-        from .models import default_registry
-
-        self.size = (int(size[0]), int(size[1]))
-        self.registry = registry if registry is not None else default_registry()
-        self.plotter = pv.Plotter(off_screen=True, window_size=list(self.size), lighting=None)
-        self.plotter.render_window.SetMultiSamples(0)
-        self.plotter.set_background((0.0, 0.0, 0.0))
+        super().__init__(size, registry)
         self.plotter.add_light(pv.Light(light_type="headlight"))
-        self.renderer = self.plotter.renderer
-        self.window = self.plotter.render_window
-        self._float = _FloatTarget(self.renderer)
+        self._use_float_target()
         w, h = self.size
         cam = self.renderer.GetActiveCamera()
         cam.ParallelProjectionOn()
@@ -238,14 +229,5 @@ class GPUEvaluator:
 
     # ------------------------------------------------------------------
     def close(self) -> None:
-        if self._float is not None:
-            self._float.release(self.window)
-            self._float = None
         self._actors.clear()
-        self.plotter.close()
-
-    def __enter__(self) -> "GPUEvaluator":
-        return self
-
-    def __exit__(self, *exc: Any) -> None:
-        self.close()
+        super().close()

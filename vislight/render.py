@@ -24,7 +24,7 @@ from .scene import Scene
 from .shading import ModelShader
 from .view import VIEW_ANGLE, SceneView, camera_for
 
-__all__ = ["configure_vtk", "RenderResult", "OffscreenRenderer", "render_scene", "camera_for", "VIEW_ANGLE"]
+__all__ = ["configure_vtk", "RenderResult", "FloatWindow", "OffscreenRenderer", "render_scene", "camera_for", "VIEW_ANGLE"]
 
 
 def configure_vtk() -> None:
@@ -83,8 +83,9 @@ class _FloatTarget:
         self.pass_.ReleaseGraphicsResources(window)
 
 
-class OffscreenRenderer:
-    """Renders :class:`Scene` objects off screen.
+class FloatWindow:
+    """An off-screen window (EGL, multisampling off, black background) whose
+    renderer draws into a float32 target; the base of the off-screen renderers.
 
     Parameters
     ----------
@@ -106,8 +107,47 @@ class OffscreenRenderer:
         self.plotter.set_background((0.0, 0.0, 0.0))
         self.renderer = self.plotter.renderer
         self.window = self.plotter.render_window
-        self.view = SceneView(self.plotter)
+        self._float: _FloatTarget | None = None
+
+    def _use_float_target(self) -> None:
+        """Render into the float32 target from now on (after the window's set-up)."""
         self._float = _FloatTarget(self.renderer)
+
+    @property
+    def device(self) -> str:
+        """The OpenGL renderer string (e.g. ``llvmpipe (LLVM 15.0.6, 256 bits)``)."""
+        caps = self.window.ReportCapabilities() or ""
+        m = re.search(r"OpenGL renderer string:\s*(.+)", caps)
+        return m.group(1).strip() if m else "unknown"
+
+    def close(self) -> None:
+        if self._float is not None:
+            self._float.release(self.window)
+            self._float = None
+        self.plotter.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+
+class OffscreenRenderer(FloatWindow):
+    """Renders :class:`Scene` objects off screen.
+
+    Parameters
+    ----------
+    size : (width, height)
+        Framebuffer size in pixels.
+    registry : Registry, optional
+        Where model names are looked up (default: the process-wide registry).
+    """
+
+    def __init__(self, size: tuple[int, int] = (800, 600), registry=None) -> None:
+        super().__init__(size, registry)
+        self.view = SceneView(self.plotter)
+        self._use_float_target()
         self.scene: Scene | None = None
         self._mesh_key: str | None = None
 
@@ -172,25 +212,9 @@ class OffscreenRenderer:
             "device": self.device,
         }
 
-    @property
-    def device(self) -> str:
-        """The OpenGL renderer string (e.g. ``llvmpipe (LLVM 15.0.6, 256 bits)``)."""
-        caps = self.window.ReportCapabilities() or ""
-        m = re.search(r"OpenGL renderer string:\s*(.+)", caps)
-        return m.group(1).strip() if m else "unknown"
-
     def close(self) -> None:
-        if self._float is not None:
-            self._float.release(self.window)
-            self._float = None
         self.view.close()
-        self.plotter.close()
-
-    def __enter__(self) -> "OffscreenRenderer":
-        return self
-
-    def __exit__(self, *exc: Any) -> None:
-        self.close()
+        super().close()
 
 
 def render_scene(scene: Scene, size: tuple[int, int] = (800, 600), registry=None) -> RenderResult:
