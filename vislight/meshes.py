@@ -29,6 +29,7 @@ __all__ = [
     "cube",
     "plane",
     "from_arrays",
+    "with_tangents",
 ]
 
 BUILTIN_MESHES = ("sphere", "planet", "cube", "rock", "torus", "plane")
@@ -74,6 +75,18 @@ def from_arrays(points, faces, normals=None, uv=None):
         uv = _spherical_uv(points)
     poly.active_texture_coordinates = np.asarray(uv, dtype=np.float32)
     return poly
+
+
+def with_tangents(poly):
+    """A copy of ``poly`` with point tangents (``vtkPolyDataTangents``: from normals and texture
+    coordinates), which VTK's normal-map code (``normalTex``) needs."""
+    import pyvista as pv
+    from vtkmodules.vtkFiltersCore import vtkPolyDataTangents
+
+    f = vtkPolyDataTangents()
+    f.SetInputData(poly)
+    f.Update()
+    return pv.wrap(f.GetOutput())
 
 
 def _vertex_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:

@@ -173,7 +173,8 @@ class OffscreenRenderer(FloatWindow):
         mesh_key = f"MeshData@{id(scene.mesh)}" if isinstance(scene.mesh, MeshData) else str(scene.mesh)
         mesh = self.view.mesh if mesh_key == self._mesh_key else get_mesh(scene.mesh)
         self.view.setup(mesh, model, scene.params, scene.material, scene.lights, scene.ambient,
-                        scene.diffuse_texture, scene.specular_texture, scene.light_markers, all_effects)
+                        scene.diffuse_texture, scene.specular_texture, scene.light_markers, all_effects,
+                        scene.normal_texture)
         self._mesh_key = mesh_key
         self.scene = scene
         self.set_view(scene.view, scene.projection)

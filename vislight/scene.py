@@ -40,6 +40,8 @@ class Scene:
         Ambient light ``Ia``.
     diffuse_texture, specular_texture : str, ``"auto"`` or None
         Image files; ``"auto"`` uses the mesh's own (the planet's), None none.
+    normal_texture : str or None
+        A tangent-space normal map (the mesh gets point tangents for it).
     light_markers : bool
         Draw a small sphere in the light's colour at each point or spot light.
     view, projection : str
@@ -56,6 +58,7 @@ class Scene:
     ambient: Any = 0.1
     diffuse_texture: str | Path | None = "auto"
     specular_texture: str | Path | None = "auto"
+    normal_texture: str | Path | None = None
     light_markers: bool = True
     view: str = "front"
     projection: str = "perspective"

@@ -20,7 +20,7 @@ import numpy as np
 
 from . import vtkerrors
 from .effects import SHADOW_KINDS, EffectSet
-from .meshes import MeshData, get_mesh
+from .meshes import MeshData, get_mesh, with_tangents
 from .render import OffscreenRenderer, RenderResult
 from .scenefile import SceneFile, SceneObject
 from .shading import ModelShader, load_texture
@@ -44,17 +44,6 @@ def object_matrix(obj: SceneObject) -> np.ndarray:
     m[:3, :3] = rot(2, rz) @ rot(1, ry) @ rot(0, rx) @ np.diag(obj.scale)
     m[:3, 3] = obj.translate
     return m
-
-
-def with_tangents(poly):
-    """A copy of ``poly`` with point tangents (``vtkPolyDataTangents``: from normals and texture coordinates)."""
-    import pyvista as pv
-    from vtkmodules.vtkFiltersCore import vtkPolyDataTangents
-
-    f = vtkPolyDataTangents()
-    f.SetInputData(poly)
-    f.Update()
-    return pv.wrap(f.GetOutput())
 
 
 @dataclass

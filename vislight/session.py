@@ -111,6 +111,7 @@ class Session(TomlDocument):
     ambient: tuple[float, float, float] = (0.1, 0.1, 0.1)
     diffuse_texture: str | None = "auto"
     specular_texture: str | None = "auto"
+    normal_texture: str | None = None
     left: ViewState = field(default_factory=lambda: ViewState("lambert"))
     right: ViewState = field(default_factory=lambda: ViewState("oren-nayar"))
     linked: bool = True
@@ -124,7 +125,7 @@ class Session(TomlDocument):
         v = self.view(side)
         kw = dict(mesh=self.mesh, model=v.model, params=dict(v.params), material=dict(self.material),
                   lights=list(self.lights), ambient=self.ambient, diffuse_texture=self.diffuse_texture,
-                  specular_texture=self.specular_texture)
+                  specular_texture=self.specular_texture, normal_texture=self.normal_texture)
         kw.update(overrides)
         return Scene(**kw)
 
@@ -135,6 +136,7 @@ class Session(TomlDocument):
             "ambient": list(self.ambient),
             "diffuse_texture": "none" if self.diffuse_texture is None else str(self.diffuse_texture),
             "specular_texture": "none" if self.specular_texture is None else str(self.specular_texture),
+            "normal_texture": "none" if self.normal_texture is None else str(self.normal_texture),
             "material": {k: list(v) if isinstance(v, (tuple, list)) else v for k, v in self.material.items()},
             "lights": [{k: v for k, v in l.to_dict().items() if v is not None} for l in self.lights],
         }
@@ -249,7 +251,8 @@ class _Reader:
             self.error("vislight.version", f"unsupported version {version!r} (this vislight reads 1..{SESSION_VERSION})")
         s = Session()
         scene = self.table(self.sub(data, "scene", ""), "scene",
-                           ["mesh", "ambient", "diffuse_texture", "specular_texture", "material", "lights"])
+                           ["mesh", "ambient", "diffuse_texture", "specular_texture", "normal_texture", "material",
+                            "lights"])
         if "mesh" in scene:
             mesh = self.path_value(scene["mesh"], "scene.mesh", BUILTIN_MESHES)
             if mesh is not None:
@@ -260,7 +263,7 @@ class _Reader:
                 if min(amb) < 0:
                     self.error("scene.ambient", "must not be negative")
                 s.ambient = amb  # type: ignore[assignment]
-        for key in ("diffuse_texture", "specular_texture"):
+        for key in ("diffuse_texture", "specular_texture", "normal_texture"):
             if key in scene:
                 v = self.path_value(scene[key], f"scene.{key}", ("auto", "none"))
                 if v is not None:

@@ -16,7 +16,7 @@ import numpy as np
 
 from .lights import Light
 from .material import resolve_material
-from .meshes import MeshData
+from .meshes import MeshData, with_tangents
 from .models.base import LightingModel
 from .shading import ModelShader, load_texture
 
@@ -104,69 +104,88 @@ class SceneView:
         self.lights: list[Light] = []  # as given (auto positions unresolved)
         self.markers_visible = True
         self._markers: list = []
-        self._texture_paths: dict[str, Path | None] = {"diffuse": None, "specular": None}
+        self._texture_paths: dict[str, Path | None] = {"diffuse": None, "specular": None, "normal": None}
+        self._tangents: tuple[int, Any] | None = None  # (id of the mesh's poly, the poly with tangents)
         self.centre = np.zeros(3)
         self.radius = 1.0
 
     # ------------------------------------------------------------------
     def setup(self, mesh: MeshData, model: type[LightingModel], params=None, material=None,
               lights: Sequence[Light] = (), ambient: Any = 0.1, diffuse_texture: Any = "auto",
-              specular_texture: Any = "auto", markers: bool = True, all_effects: bool = False) -> None:
+              specular_texture: Any = "auto", markers: bool = True, all_effects: bool = False,
+              normal_texture: Any = None) -> None:
         """Set everything at once. Validates all inputs before changing anything.
 
         ``all_effects`` shades with the all-effects uber-shader instead of the
-        shader specialised to the object's effect set.
+        shader specialised to the object's effect set. ``normal_texture`` is a
+        normal map (tangent space; the mesh gets point tangents for it).
         """
         params = model.resolve(params)
         material = resolve_material(material)
         tex_paths = {"diffuse": resolve_texture(diffuse_texture, "diffuse", mesh),
-                     "specular": resolve_texture(specular_texture, "specular", mesh)}
+                     "specular": resolve_texture(specular_texture, "specular", mesh),
+                     "normal": resolve_texture(normal_texture, "normal", mesh)}
         textures = {k: load_texture(p) if p else None for k, p in tex_paths.items()}
+        self._texture_paths = tex_paths
         self._set_mesh(mesh)
         self.lights = list(lights)
         self.markers_visible = markers
         resolved = self.resolved_lights()
         if self.shader is None:
-            self.shader = ModelShader(self.actor, self.renderer, model, params, material, resolved, ambient, textures,
-                                      all_effects)
+            self.shader = ModelShader(self.actor, self.renderer, model, params, material, resolved, ambient,
+                                      textures, all_effects)
         else:
             self.shader.all_effects = bool(all_effects)
             self.shader.set_model(model, params, keep_values=False)
             self.shader.set_material(**material)
             self.shader.set_ambient(ambient)
-            self.shader.set_textures(textures["diffuse"], textures["specular"])
+            self.shader.set_textures(textures["diffuse"], textures["specular"], textures["normal"])
             self.shader.set_lights(resolved)
-        self._texture_paths = tex_paths
         self._update_markers()
 
     def _set_mesh(self, mesh: MeshData) -> None:
-        self.mapper.SetInputData(mesh.poly)
-        self.actor.VisibilityOn()
         self.mesh = mesh
+        self._update_mapper_input()
+        self.actor.VisibilityOn()
         pts = np.asarray(mesh.poly.points)
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         self.centre = (lo + hi) / 2
         self.radius = float(np.max(np.linalg.norm(pts - self.centre, axis=1))) or 1.0
 
-    def set_mesh(self, mesh: MeshData, diffuse_texture: Any = "auto", specular_texture: Any = "auto") -> None:
+    def _update_mapper_input(self) -> None:
+        """The mesh, with point tangents while a normal map is in use."""
+        poly = self.mesh.poly
+        if self._texture_paths.get("normal") is not None:
+            if self._tangents is None or self._tangents[0] != id(poly):
+                self._tangents = (id(poly), with_tangents(poly))
+            poly = self._tangents[1]
+        self.mapper.SetInputData(poly)
+
+    def set_mesh(self, mesh: MeshData, diffuse_texture: Any = "auto", specular_texture: Any = "auto",
+                 normal_texture: Any = None) -> None:
         """Show another mesh (textures re-resolved: ``"auto"`` follows the mesh)."""
         self._require_shader()
         d = resolve_texture(diffuse_texture, "diffuse", mesh)
         s = resolve_texture(specular_texture, "specular", mesh)
+        n = resolve_texture(normal_texture, "normal", mesh)
         self._set_mesh(mesh)
-        self._apply_textures(d, s)
+        self._apply_textures(d, s, n)
         self.shader.set_lights(self.resolved_lights())  # auto positions follow the mesh
         self._update_markers()
 
-    def set_textures(self, diffuse: Any = "auto", specular: Any = "auto") -> None:
+    def set_textures(self, diffuse: Any = "auto", specular: Any = "auto", normal: Any = None) -> None:
+        """Diffuse texture, specular map and normal map: paths, ``"auto"`` (the mesh's own) or None."""
         self._require_shader()
         self._apply_textures(resolve_texture(diffuse, "diffuse", self.mesh),
-                             resolve_texture(specular, "specular", self.mesh))
+                             resolve_texture(specular, "specular", self.mesh),
+                             resolve_texture(normal, "normal", self.mesh))
 
-    def _apply_textures(self, d: Path | None, s: Path | None) -> None:
-        if {"diffuse": d, "specular": s} != self._texture_paths:
-            self.shader.set_textures(load_texture(d) if d else None, load_texture(s) if s else None)
-            self._texture_paths = {"diffuse": d, "specular": s}
+    def _apply_textures(self, d: Path | None, s: Path | None, n: Path | None = None) -> None:
+        paths = {"diffuse": d, "specular": s, "normal": n}
+        if paths != self._texture_paths:
+            self._texture_paths = paths
+            self._update_mapper_input()
+            self.shader.set_textures(*(load_texture(p) if p else None for p in (d, s, n)))
 
     def set_model(self, model: type[LightingModel], params=None, keep_values: bool = True) -> None:
         self._require_shader()

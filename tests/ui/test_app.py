@@ -453,3 +453,30 @@ def test_effect_indicator_and_recompiling_only_what_changed(make_main_window, qt
     assert right.shader.compile_count == before[1]  # ... the Oren-Nayar view (no specular term) did not
     win.set_material("kd", (0.5, 0.5, 0.5))  # a value change: no recompile anywhere
     assert (left.shader.compile_count, right.shader.compile_count) == (before[0] + 1, before[1])
+
+
+def test_normal_map_compiles_in_only_while_loaded(make_main_window, qtbot, tmp_path):
+    from vislight.meshes import assets_dir
+
+    normal = assets_dir() / "rock_normal.png"
+    win = make_main_window()
+    win.set_mesh("rock")
+    qtbot.wait(20)
+    before = image(win.left)
+    counts = win.left.shader.compile_count, win.right.shader.compile_count
+    assert "normal-map" not in win.left.effect_names()
+    win.set_textures("auto", "auto", str(normal))
+    qtbot.wait(20)
+    assert "normal-map" in win.left.effect_names() and "normal-map" in win.right.effect_names()
+    assert (win.left.shader.compile_count, win.right.shader.compile_count) == (counts[0] + 1, counts[1] + 1)
+    assert win.scene_panel.normal_texture.currentText() == "rock_normal.png"
+    assert np.abs(image(win.left) - before).max() > 0.03  # the map perturbs the shading (8 % here)
+    win.set_material("kd", (0.7, 0.7, 0.7))  # values still never recompile
+    win.set_material("kd", (0.8, 0.8, 0.8))
+    assert win.left.shader.compile_count == counts[0] + 1
+    path = win.save_session(tmp_path / "n.toml")
+    assert Session.load(path).normal_texture == str(normal)
+    win.set_textures("auto", "auto", None)
+    qtbot.wait(20)
+    assert "normal-map" not in win.left.effect_names()
+    assert np.abs(image(win.left) - before).max() <= 2 / 255

@@ -122,6 +122,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.cost_panel.applyRequested.connect(lambda *a: self._guard(self.apply_fitted, *a))
         self.setAcceptDrops(True)
 
+        self.statusBar()  # from the start, so that a first message does not shrink the views
         self._build_menus()
         self._connect()
         self._autosave_timer = QtCore.QTimer(self)
@@ -204,7 +205,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         sp.meshRequested.connect(lambda path: self._guard(self.set_mesh, path))
         sp.materialChanged.connect(lambda n, val: self._guard(self.set_material, n, val))
         sp.ambientChanged.connect(lambda a: self._guard(self.set_ambient, a))
-        sp.texturesChanged.connect(lambda d, s: self._guard(self.set_textures, d, s))
+        sp.texturesChanged.connect(lambda d, s, n: self._guard(self.set_textures, d, s, n))
         sp.lightsChanged.connect(lambda lights: self._guard(self.set_lights, lights))
         sp.error.connect(lambda msg: self.report(msg, dialog=False))
 
@@ -311,7 +312,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
         """Show another object (a built-in name or a mesh file); the scene is kept on error."""
         mesh = get_mesh(path_or_name)
         for v in self.views.values():
-            v.scene_view.set_mesh(mesh, self.session.diffuse_texture, self.session.specular_texture)
+            v.scene_view.set_mesh(mesh, self.session.diffuse_texture, self.session.specular_texture,
+                                  self.session.normal_texture)
             v.update_light_widgets()
         self.mesh = mesh
         self.session.mesh = str(path_or_name)
@@ -336,17 +338,25 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self._render_all()
         self._changed()
 
-    def set_textures(self, diffuse, specular) -> None:
+    def set_textures(self, diffuse, specular, normal=None) -> None:
+        """Diffuse texture, specular map and normal map of the object (paths, ``"auto"`` or None)."""
+        s = self.session
         try:
             for v in self.views.values():
-                v.scene_view.set_textures(diffuse, specular)
+                v.scene_view.set_textures(diffuse, specular, normal)
         except Exception:
             for v in self.views.values():
-                v.scene_view.set_textures(self.session.diffuse_texture, self.session.specular_texture)
-            self.scene_panel.diffuse_texture.set_value(self.session.diffuse_texture)
-            self.scene_panel.specular_texture.set_value(self.session.specular_texture)
+                v.scene_view.set_textures(s.diffuse_texture, s.specular_texture, s.normal_texture)
+            self.scene_panel.diffuse_texture.set_value(s.diffuse_texture)
+            self.scene_panel.specular_texture.set_value(s.specular_texture)
+            self.scene_panel.normal_texture.set_value(s.normal_texture)
             raise
-        self.session.diffuse_texture, self.session.specular_texture = diffuse, specular
+        s.diffuse_texture, s.specular_texture, s.normal_texture = diffuse, specular, normal
+        for chooser, value in ((self.scene_panel.diffuse_texture, diffuse),
+                               (self.scene_panel.specular_texture, specular),
+                               (self.scene_panel.normal_texture, normal)):
+            if chooser.value() != value:
+                chooser.set_value(value)
         for v in self.views.values():
             v.render_checked()
         self._changed()

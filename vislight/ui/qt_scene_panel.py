@@ -26,9 +26,10 @@ class _TextureChooser(QtWidgets.QComboBox):
 
     chosen = QtCore.Signal(object)  # "auto", None or a path string
 
-    def __init__(self, role: str, parent=None) -> None:
+    def __init__(self, role: str, own: bool = True, parent=None) -> None:
         super().__init__(parent)
         self.role = role
+        self.own = own  # whether "the object's own" is offered (built-ins have no normal maps)
         self.setObjectName(f"{role}_texture")
         self._fill(None)
         self.activated.connect(self._activated)
@@ -36,7 +37,8 @@ class _TextureChooser(QtWidgets.QComboBox):
     def _fill(self, path: str | None) -> None:
         self.blockSignals(True)
         self.clear()
-        self.addItem("object's own", "auto")
+        if self.own:
+            self.addItem("object's own", "auto")
         self.addItem("none", None)
         if path:
             self.addItem(Path(path).name, path)
@@ -46,10 +48,10 @@ class _TextureChooser(QtWidgets.QComboBox):
     def set_value(self, value) -> None:
         if value not in ("auto", None):
             self._fill(str(value))
-            self.setCurrentIndex(2)
+            self.setCurrentIndex(self.count() - 2)  # the file, just before "Load image..."
         else:
             self._fill(None)
-            self.setCurrentIndex(0 if value == "auto" else 1)
+            self.setCurrentIndex(0 if value == "auto" or not self.own else 1)
 
     def value(self):
         return self.currentData()
@@ -59,7 +61,7 @@ class _TextureChooser(QtWidgets.QComboBox):
         if data == "__load__":
             path, _ = QtWidgets.QFileDialog.getOpenFileName(self, f"Load {self.role} texture", "", IMAGE_FILTER)
             if not path:
-                self.set_value("auto")
+                self.set_value("auto" if self.own else None)
                 return
             self.set_value(path)
             data = path
@@ -72,7 +74,7 @@ class QtScenePanel(QtWidgets.QWidget):
     meshRequested = QtCore.Signal(str)
     materialChanged = QtCore.Signal(str, object)
     ambientChanged = QtCore.Signal(float)
-    texturesChanged = QtCore.Signal(object, object)
+    texturesChanged = QtCore.Signal(object, object, object)
     lightsChanged = QtCore.Signal(list)
     error = QtCore.Signal(str)
 
@@ -97,8 +99,11 @@ class QtScenePanel(QtWidgets.QWidget):
         tex = QtWidgets.QFormLayout()
         self.diffuse_texture = _TextureChooser("diffuse")
         self.specular_texture = _TextureChooser("specular")
+        self.normal_texture = _TextureChooser("normal", own=False)
+        self.normal_texture.setToolTip("a tangent-space normal map (compiled in only when one is loaded)")
         tex.addRow("diffuse texture", self.diffuse_texture)
         tex.addRow("specular map", self.specular_texture)
+        tex.addRow("normal map", self.normal_texture)
         ml.addLayout(tex)
         lay.addWidget(mat)
 
@@ -118,11 +123,13 @@ class QtScenePanel(QtWidgets.QWidget):
         self.ambient.valueChanged.connect(lambda _n, v: self.ambientChanged.emit(float(v)))
         self.diffuse_texture.chosen.connect(lambda _v: self._textures())
         self.specular_texture.chosen.connect(lambda _v: self._textures())
+        self.normal_texture.chosen.connect(lambda _v: self._textures())
         self.lights.lightsChanged.connect(self.lightsChanged)
         self.lights.error.connect(self.error)
 
     def _textures(self) -> None:
-        self.texturesChanged.emit(self.diffuse_texture.value(), self.specular_texture.value())
+        self.texturesChanged.emit(self.diffuse_texture.value(), self.specular_texture.value(),
+                                  self.normal_texture.value())
 
     def _mesh_activated(self, index: int) -> None:
         text = self.mesh.itemText(index)
@@ -157,4 +164,5 @@ class QtScenePanel(QtWidgets.QWidget):
         self.ambient.set_value("ambient", float(max(s.ambient)), emit=False)
         self.diffuse_texture.set_value(s.diffuse_texture)
         self.specular_texture.set_value(s.specular_texture)
+        self.normal_texture.set_value(s.normal_texture)
         self.lights.set_lights(s.lights)

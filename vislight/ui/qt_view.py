@@ -8,7 +8,7 @@ import time
 from typing import Any
 
 import numpy as np
-from qtpy import QtCore, QtWidgets
+from qtpy import QtCore, QtGui, QtWidgets
 
 from .. import vtkerrors
 from ..models.base import LightingModel
@@ -71,11 +71,13 @@ class QtModelView(QtWidgets.QWidget):
         lay.addLayout(head)
         self.effects = QtWidgets.QLabel("")
         self.effects.setObjectName(f"{side}_effects")
-        self.effects.setWordWrap(True)
-        self.effects.setSizePolicy(QtWidgets.QSizePolicy.Ignored, QtWidgets.QSizePolicy.Preferred)
+        # One line whatever its text (the tooltip has it all): the view's size never changes with it.
+        self.effects.setWordWrap(False)
+        self.effects.setSizePolicy(QtWidgets.QSizePolicy.Ignored, QtWidgets.QSizePolicy.Fixed)
         font = self.effects.font()
         font.setPointSizeF(max(6.0, font.pointSizeF() * 0.85))
         self.effects.setFont(font)
+        self.effects.setFixedHeight(QtGui.QFontMetrics(font).height() + 2)
         lay.addWidget(self.effects)
         self._effects_key = None
 
@@ -155,7 +157,8 @@ class QtModelView(QtWidgets.QWidget):
         """Show a whole session (raises on invalid input, leaving the view as it was)."""
         model = self.registry.get(side_state.model)
         self.scene_view.setup(mesh, model, side_state.params, session.material, session.lights, session.ambient,
-                              session.diffuse_texture, session.specular_texture, markers=False)
+                              session.diffuse_texture, session.specular_texture, markers=False,
+                              normal_texture=session.normal_texture)
         self._show_model()
         self.update_light_widgets()
 
