@@ -173,3 +173,18 @@ def test_camera_link_renders_each_other_view_once_per_move():
     finally:
         for p in plotters:
             p.close()
+
+
+def test_one_object_scene_files_open_as_sessions():
+    from vislight.meshes import assets_dir
+
+    scenes = assets_dir() / "scenes"
+    s = Session.load(scenes / "thesis-demo.toml")
+    assert s.mesh == "planet" and s.left.model == "blinn-phong" and s.left.params == {"shininess": 40.0}
+    assert s.right.model == "oren-nayar" and len(s.lights) == 1 and s.lights[0].kind == "point"
+    rock = Session.load(scenes / "normal-mapped-rock.toml")
+    assert rock.normal_texture.endswith("rock_normal.png")
+    with pytest.raises(SessionError, match=r"objects: the app shows one object; this scene has 2"):
+        Session.load(scenes / "rock-on-plane.toml")
+    with pytest.raises(SessionError, match=r"objects.0.transform: the app shows objects untransformed"):
+        Session.load(scenes / "glossy-torus.toml")

@@ -176,6 +176,35 @@ class SceneFile(TomlDocument):
                    ambient=tuple(float(c) for c in amb),
                    camera={"view": scene.view, "projection": scene.projection})
 
+    def to_session(self, source: str = "<scene>", right_model: str = "oren-nayar"):
+        """The app's :class:`~vislight.session.Session` of a one-object scene: the object's
+        model and values in the left view, ``right_model`` in the right one.
+
+        Raises :class:`~vislight.session.SessionError` for what the app cannot show
+        yet (several objects, a transformed object); lights that cast shadows are
+        shown without them (a single object shades nothing else).
+        """
+        from .session import Session, ViewState
+
+        errors = []
+        if len(self.objects) != 1:
+            errors.append(f"objects: the app shows one object; this scene has {len(self.objects)} "
+                          f"(render it with 'vislight scene render')")
+        else:
+            o = self.objects[0]
+            if (o.translate, o.rotate, o.scale) != ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (1.0, 1.0, 1.0)):
+                errors.append("objects.0.transform: the app shows objects untransformed")
+        if errors:
+            raise SessionError(source, errors)
+        o = self.objects[0]
+        camera = None
+        if "position" in self.camera:
+            camera = dict(self.camera)
+        return Session(mesh=o.mesh, material=dict(o.material), lights=list(self.lights), ambient=self.ambient,
+                       diffuse_texture=o.textures.get("diffuse"), specular_texture=o.textures.get("specular"),
+                       normal_texture=o.textures.get("normal"), left=ViewState(o.model, dict(o.params)),
+                       right=ViewState(right_model), camera=camera)
+
     def to_toml(self) -> str:
         return "# vislight scene\n" + re.sub(r"\n{3,}", "\n\n", write_toml(self.to_dict()))
 

@@ -152,6 +152,12 @@ class Session(TomlDocument):
 
     @classmethod
     def _read(cls, text: str, data: dict, registry, base: Path | None, source: str) -> "Session":
+        head = data.get("vislight")
+        if isinstance(head, dict) and head.get("format") == "scene":
+            # A scene file (vislight.scenefile): the app shows it if it has one object.
+            from .scenefile import SceneFile
+
+            return SceneFile._read(text, data, registry, base, source).to_session(source)
         return _Reader(text, registry, base).read(data, source)
 
     def to_toml(self) -> str:

@@ -480,3 +480,14 @@ def test_normal_map_compiles_in_only_while_loaded(make_main_window, qtbot, tmp_p
     qtbot.wait(20)
     assert "normal-map" not in win.left.effect_names()
     assert np.abs(image(win.left) - before).max() <= 2 / 255
+
+
+def test_opening_a_scene_file(make_main_window, tmp_path):
+    from vislight.meshes import assets_dir
+
+    win = make_main_window()
+    win.open_session(assets_dir() / "scenes" / "thesis-demo.toml")
+    assert win.session.mesh == "planet" and win.left.model.name == "blinn-phong"
+    assert win.left.shader.params["shininess"] == 40.0 and "diffuse-texture" in win.left.effect_names()
+    win._guard(win.open_session, assets_dir() / "scenes" / "rock-on-plane.toml")
+    assert "this scene has 2" in win.last_error and win.session.mesh == "planet"

@@ -30,7 +30,7 @@ from .qt_view import QtModelView
 
 __all__ = ["QtMainWindow"]
 
-SESSION_FILTER = "vislight sessions (*.toml);;All files (*)"
+SESSION_FILTER = "vislight sessions and scene files (*.toml);;All files (*)"
 PNG_FILTER = "PNG images (*.png)"
 MAX_RECENT = 8
 AUTOSAVE_DELAY_MS = 1000
