@@ -303,7 +303,7 @@ def spec_from_scene(scene, size: tuple[int, int], preset: str = "diffuse", camer
         w, h = size
         cam = camera_for(scene.view, scene.projection, centre, radius, w / h)
         camera = {"position": list(cam["position"]), "focal_point": list(cam["focal_point"]),
-                  "up": list(cam["up"]), "view_angle": VIEW_ANGLE, "parallel": cam["parallel"],
+                  "up": list(cam["view_up"]), "view_angle": VIEW_ANGLE, "parallel": cam["parallel"],
                   "parallel_scale": cam["parallel_scale"]}
     lights = [l.resolved(centre, radius).to_dict() for l in scene.lights]
     kd = tuple(float(c) for c in resolve_material(scene.material)["kd"])

@@ -59,7 +59,6 @@ from typing import Any
 from .effects import EffectSet, derive
 from .lights import Light
 from .material import MATERIAL_PARAMS
-from .models.schema import ParamValueError
 from .scene import PROJECTIONS, VIEWS
 from .session import SessionError, TomlDocument, _Reader, write_toml
 
@@ -328,23 +327,9 @@ class _SceneReader(_Reader):
             self.error(f"{path}.model", str(exc))
             model = None
         if model is not None:
-            by = {p.name: p for p in model.all_params()}
-            for key, value in self.sub(d, "params", path).items():
-                if key not in by:
-                    self.error(f"{path}.params.{key}", f"model {model_name!r} has no parameter {key!r}")
-                    continue
-                try:
-                    obj.params[key] = by[key].coerce(tuple(value) if isinstance(value, list) else value)
-                except ParamValueError as exc:
-                    self.error(f"{path}.params.{key}", str(exc))
-        mat = self.table(self.sub(d, "material", path), f"{path}.material", [p.name for p in MATERIAL_PARAMS])
-        mby = {p.name: p for p in MATERIAL_PARAMS}
-        for key, value in mat.items():
-            if key in mby:
-                try:
-                    obj.material[key] = mby[key].coerce(tuple(value) if isinstance(value, list) else value)
-                except ParamValueError as exc:
-                    self.error(f"{path}.material.{key}", str(exc))
+            obj.params.update(self.read_values(model.all_params(), self.sub(d, "params", path), f"{path}.params",
+                                               owner=model_name))
+        obj.material.update(self.read_values(MATERIAL_PARAMS, self.sub(d, "material", path), f"{path}.material"))
         tr = self.table(self.sub(d, "transform", path), f"{path}.transform", ["translate", "rotate", "scale"])
         for key in ("translate", "rotate", "scale"):
             if key in tr:

@@ -24,7 +24,7 @@ from .meshes import MeshData, get_mesh, with_tangents
 from .render import OffscreenRenderer, RenderResult
 from .scenefile import SceneFile, SceneObject
 from .shading import ModelShader, load_texture
-from .view import VIEW_ANGLE, camera_for, resolve_texture
+from .view import apply_camera, camera_for, resolve_texture
 
 __all__ = ["SceneRenderer", "ObjectView", "object_matrix"]
 
@@ -189,20 +189,8 @@ class SceneRenderer(OffscreenRenderer):
         c = self.renderer.GetActiveCamera()
         if "view" in cam:
             w, h = self.size
-            p = camera_for(cam["view"], cam.get("projection", "perspective"), centre, radius, w / h)
-            c.SetFocalPoint(*p["focal_point"])
-            c.SetPosition(*p["position"])
-            c.SetViewUp(*p["up"])
-            c.SetViewAngle(VIEW_ANGLE)
-            c.SetParallelProjection(p["parallel"])
-            c.SetParallelScale(p["parallel_scale"])
-        else:
-            c.SetFocalPoint(*cam["focal_point"])
-            c.SetPosition(*cam["position"])
-            c.SetViewUp(*cam["view_up"])
-            c.SetViewAngle(cam.get("view_angle", VIEW_ANGLE))
-            c.SetParallelProjection(bool(cam.get("parallel", False)))
-            c.SetParallelScale(cam.get("parallel_scale", 1.0))
+            cam = camera_for(cam["view"], cam.get("projection", "perspective"), centre, radius, w / h)
+        apply_camera(c, cam)
         self.renderer.ResetCameraClippingRange()
 
     def render(self) -> RenderResult:

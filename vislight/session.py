@@ -217,6 +217,27 @@ class _Reader:
                 self.error(full, f"unknown key (expected one of {', '.join(sorted(allowed))})")
         return data
 
+    def read_values(self, params, values: dict, path: str, owner: str | None = None) -> dict[str, Any]:
+        """``values`` checked against a schema: every bad value reported at ``path.key``.
+
+        With ``owner`` (a model name) an unknown key is "model X has no
+        parameter Y"; without, the table's own unknown-key error.
+        """
+        by = {p.name: p for p in params}
+        if owner is None:
+            self.table(values, path, by)
+        out: dict[str, Any] = {}
+        for key, value in values.items():
+            if key not in by:
+                if owner is not None:
+                    self.error(f"{path}.{key}", f"model {owner!r} has no parameter {key!r}")
+                continue
+            try:
+                out[key] = by[key].coerce(tuple(value) if isinstance(value, list) else value)
+            except ParamValueError as exc:
+                self.error(f"{path}.{key}", str(exc))
+        return out
+
     def sub(self, data: dict, key: str, path: str) -> dict:
         value = data.get(key, {})
         if not isinstance(value, dict):
@@ -274,14 +295,7 @@ class _Reader:
                 v = self.path_value(scene[key], f"scene.{key}", ("auto", "none"))
                 if v is not None:
                     setattr(s, key, None if v == "none" else v)
-        mat = self.table(self.sub(scene, "material", "scene"), "scene.material", [p.name for p in MATERIAL_PARAMS])
-        by = {p.name: p for p in MATERIAL_PARAMS}
-        for key, value in mat.items():
-            if key in by:
-                try:
-                    s.material[key] = by[key].coerce(tuple(value) if isinstance(value, list) else value)
-                except ParamValueError as exc:
-                    self.error(f"scene.material.{key}", str(exc))
+        s.material.update(self.read_values(MATERIAL_PARAMS, self.sub(scene, "material", "scene"), "scene.material"))
         if "lights" in scene:
             s.lights = self.read_lights(scene["lights"])
         views = self.table(self.sub(data, "views", ""), "views", ["linked", "left", "right"])
@@ -350,17 +364,7 @@ class _Reader:
         except KeyError as exc:
             self.error(f"{path}.model", str(exc))
             return None
-        params_in = self.sub(d, "params", path)
-        params: dict[str, Any] = {}
-        by = {p.name: p for p in model.all_params()}
-        for key, value in params_in.items():
-            if key not in by:
-                self.error(f"{path}.params.{key}", f"model {name!r} has no parameter {key!r}")
-                continue
-            try:
-                params[key] = by[key].coerce(tuple(value) if isinstance(value, list) else value)
-            except ParamValueError as exc:
-                self.error(f"{path}.params.{key}", str(exc))
+        params = self.read_values(model.all_params(), self.sub(d, "params", path), f"{path}.params", owner=name)
         return ViewState(name, params)
 
     def read_camera(self, d: dict) -> dict[str, Any] | None:

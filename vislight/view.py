@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
@@ -20,7 +20,7 @@ from .meshes import MeshData, with_tangents
 from .models.base import LightingModel
 from .shading import ModelShader, load_texture
 
-__all__ = ["VIEW_ANGLE", "FIT_MARGIN", "SceneView", "camera_for", "resolve_texture"]
+__all__ = ["VIEW_ANGLE", "FIT_MARGIN", "SceneView", "camera_for", "camera_state", "apply_camera", "resolve_texture"]
 
 #: Vertical field of view of the perspective camera, degrees.
 VIEW_ANGLE = 30.0
@@ -51,11 +51,29 @@ def camera_for(view: str, projection: str, centre: Sequence[float], radius: floa
     return {
         "position": tuple(float(c) for c in np.asarray(centre) + d * dist),
         "focal_point": tuple(float(c) for c in centre),
-        "up": up,
+        "view_up": up,
+        "view_angle": VIEW_ANGLE,
         "parallel": projection == "ortho",
         "parallel_scale": r / narrow,
         "distance": dist,
     }
+
+
+def camera_state(camera) -> dict[str, Any]:
+    """A ``vtkCamera``'s state as saved in sessions and scene files."""
+    return {"position": list(camera.GetPosition()), "focal_point": list(camera.GetFocalPoint()),
+            "view_up": list(camera.GetViewUp()), "view_angle": camera.GetViewAngle(),
+            "parallel": bool(camera.GetParallelProjection()), "parallel_scale": camera.GetParallelScale()}
+
+
+def apply_camera(camera, state: Mapping[str, Any]) -> None:
+    """Set a ``vtkCamera`` from a state (:func:`camera_state`, :func:`camera_for`)."""
+    camera.SetFocalPoint(*state["focal_point"])
+    camera.SetPosition(*state["position"])
+    camera.SetViewUp(*state["view_up"])
+    camera.SetViewAngle(state.get("view_angle", VIEW_ANGLE))
+    camera.SetParallelProjection(bool(state.get("parallel", False)))
+    camera.SetParallelScale(state.get("parallel_scale", 1.0))
 
 
 def resolve_texture(spec: Any, role: str, mesh: MeshData | None) -> Path | None:
@@ -249,13 +267,7 @@ class SceneView:
             projection = "ortho" if c.GetParallelProjection() else "perspective"
         w, h = self.renderer.GetSize()
         aspect = w / h if w > 0 and h > 0 else 1.0
-        cam = camera_for(view, projection, self.centre, self.radius, aspect)
-        c.SetFocalPoint(*cam["focal_point"])
-        c.SetPosition(*cam["position"])
-        c.SetViewUp(*cam["up"])
-        c.SetViewAngle(VIEW_ANGLE)
-        c.SetParallelProjection(cam["parallel"])
-        c.SetParallelScale(cam["parallel_scale"])
+        apply_camera(c, camera_for(view, projection, self.centre, self.radius, aspect))
         self.renderer.ResetCameraClippingRange()
 
     def close(self) -> None:

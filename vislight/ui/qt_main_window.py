@@ -22,7 +22,7 @@ from ..plugins import PluginFolders, user_plugin_dir
 from ..render import configure_vtk
 from ..session import Session, SessionError
 from ..shading import ShaderCompileError
-from ..view import VIEW_ANGLE
+from ..view import apply_camera, camera_state
 from .qt_cost import QtCostPanel
 from .qt_difference import QtDifferenceView
 from .qt_scene_panel import MESH_FILTER, QtScenePanel
@@ -399,13 +399,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
 
     def set_camera(self, cam: dict[str, Any]) -> None:
         for v in (self.views.values() if not self.link.linked else [self.left]):
-            c = v.renderer.GetActiveCamera()
-            c.SetPosition(*cam["position"])
-            c.SetFocalPoint(*cam["focal_point"])
-            c.SetViewUp(*cam["view_up"])
-            c.SetViewAngle(cam.get("view_angle", VIEW_ANGLE))
-            c.SetParallelProjection(bool(cam.get("parallel", False)))
-            c.SetParallelScale(cam.get("parallel_scale", 1.0))
+            apply_camera(v.renderer.GetActiveCamera(), cam)
             v.renderer.ResetCameraClippingRange()
         self.projection = "ortho" if cam.get("parallel") else "perspective"
         self.action_ortho.blockSignals(True)
@@ -414,10 +408,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self._render_now_all()
 
     def camera_dict(self) -> dict[str, Any]:
-        c = self.left.renderer.GetActiveCamera()
-        return {"position": list(c.GetPosition()), "focal_point": list(c.GetFocalPoint()),
-                "view_up": list(c.GetViewUp()), "view_angle": c.GetViewAngle(),
-                "parallel": bool(c.GetParallelProjection()), "parallel_scale": c.GetParallelScale()}
+        return camera_state(self.left.renderer.GetActiveCamera())
 
     def set_linked(self, on: bool) -> None:
         self.link.set_linked(on)
