@@ -390,13 +390,19 @@ def test_screenshot_command_writes_both_views(tmp_path):
     assert out.is_file()
     img = QtGui.QImage(str(out))
     assert img.width() >= 800 and img.height() >= 500
-    arr = np.array([[QtGui.QColor(img.pixel(x, y)).lightness() for x in range(0, img.width(), 8)]
-                    for y in range(0, img.height(), 8)])
-    # Both views show a lit sphere on black: bright pixels in the left and in the right half of the views.
-    views = arr[: int(arr.shape[0] * 0.8)]
-    half = views.shape[1] // 2
-    assert (views[:, :half // 2 * 2] > 120).sum() > 20
-    assert (views[:, half // 2: half + half // 2] > 120).sum() > 20
+    arr = np.array([[QtGui.QColor(img.pixel(x, y)).lightness() for x in range(0, img.width(), 4)]
+                    for y in range(0, img.height(), 4)])
+    # The render views are the large black areas (the rest of the window is light Qt chrome):
+    # two runs of columns that are mostly black, each with a lit sphere inside.
+    view_cols = (arr < 15).mean(axis=0) > 0.15  # chrome columns: only text is that dark
+    edges = np.flatnonzero(np.diff(np.r_[0, view_cols.astype(int), 0]))
+    runs = [(a, b) for a, b in zip(edges[::2], edges[1::2]) if b - a > 20]
+    assert len(runs) == 2, runs
+    for a, b in runs:
+        block = arr[:, a:b]
+        rows = (block < 15).mean(axis=1) > 0.3  # the rows of the render view
+        assert rows.sum() > 50
+        assert (block[rows] > 60).mean() > 0.05  # a lit sphere, not an empty (black) view
 
 
 def test_bad_command_line_exits_with_one_line(tmp_path):
