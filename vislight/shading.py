@@ -13,6 +13,11 @@ A GLSL error does not raise inside VTK; :func:`vislight.vtkerrors.collect`
 captures the log and :meth:`ModelShader.check_compile` turns it into a
 :class:`ShaderCompileError` mapped to the snippet's own lines, after which the
 last good variant is restored.
+
+Compiled programs are cached: VTK's shader cache (one per render window)
+keeps every program it has compiled, keyed by its source, so switching back
+to a variant already rendered binds its program again without compiling it.
+:attr:`ModelShader.compile_count` counts only the switches that do compile.
 """
 
 from __future__ import annotations
@@ -102,11 +107,33 @@ class ModelShader:
         shadow-map pass with matching VTK lights, see
         :class:`vislight.scenerender.SceneRenderer`).
 
+    Attributes
+    ----------
+    shader : ComposedShader
+        The composed code of the current variant.
+    variant_count : int
+        How many times the variant changed (construction included): every
+        switch of the fragment-shader replacements to a different
+        :class:`~vislight.compose.ShaderKey`, and every
+        :meth:`restore_last_good`.
+    compile_count : int
+        How many of those switches compile a program: the switches to a
+        variant this shader has not rendered before. Returning to a variant
+        already rendered (and not reported as failing by
+        :meth:`check_compile`) reuses the program in VTK's shader cache and
+        does not count. A variant replaced before it was ever rendered is
+        counted although VTK never compiled it (the count errs on the high
+        side, never the low).
+
     Notes
     -----
     The variant follows the effect set: the specular term is compiled only
     when ``ks > 0``, so a material change that moves ``ks`` from 0 to a
-    positive value (or back) recompiles; other value changes never do.
+    positive value (or back) changes the variant; other value changes never
+    do. A variant is recorded as compiled when a render starts with it (the
+    renderer's ``StartEvent``, with the actor visible), and forgotten again
+    when :meth:`check_compile` finds that it failed, so that trying it again
+    counts as a compile (VTK does retry it).
     """
 
     def __init__(self, actor, renderer, model: type[LightingModel], params=None, material=None,
@@ -124,7 +151,9 @@ class ModelShader:
         self.shadow_lights: tuple[int, ...] = tuple(shadow_lights)
         self.shader: ComposedShader | None = None
         self._good: tuple | None = None  # (model, params, lights, textures) of the last variant that compiled
+        self._rendered: set = set()  # ShaderKeys rendered by this shader (compiled in VTK's shader cache)
         self.compile_count = 0
+        self.variant_count = 0
         self._observer = renderer.AddObserver("StartEvent", self._on_start)
         self._rebuild()
 
@@ -163,7 +192,9 @@ class ModelShader:
             # VTK multiplies the colour by the first texture itself; the model samples its own.
             sp.AddFragmentShaderReplacement("//VTK::TCoord::Impl", True, "", False)
         self.shader = shader
-        self.compile_count += 1
+        self.variant_count += 1
+        if shader.key not in self._rendered:
+            self.compile_count += 1  # compiled at the next render; otherwise VTK binds its cached program
         self._push_values()
 
     def set_all_effects(self, on: bool) -> None:
@@ -245,6 +276,8 @@ class ModelShader:
     def _on_start(self, *_: Any) -> None:
         if self.shader is not None:
             self._push_camera()
+            if self.actor.GetVisibility():
+                self._rendered.add(self.shader.key)  # VTK compiles it in this render (or has it cached)
 
     # ------------------------------------------------------------------
     def check_compile(self, messages: Sequence[str]) -> None:
@@ -255,11 +288,15 @@ class ModelShader:
         if not log:
             self._good = (self.model, dict(self.params), list(self.lights), dict(self.textures), dict(self.material))
             return
+        self._rendered.discard(self.shader.key)  # not a cached good program: a retry compiles again
         entries = parse_compile_log(log, self.shader)
         raise ShaderCompileError(self.model.name, entries, log)
 
     def restore_last_good(self) -> bool:
-        """Go back to the last variant that compiled; False if there was none."""
+        """Go back to the last variant that compiled; False if there was none.
+
+        Its program is still in VTK's shader cache: this is a variant switch
+        (``variant_count``) but not a compile (``compile_count``)."""
         if self._good is None:
             return False
         model, params, lights, textures, material = self._good
