@@ -106,9 +106,11 @@ def test_plugin_needs_and_shadows_reported():
     assert (fx.shadow_factor(0), fx.shadow_factor(1), fx.shadow_factor(2)) == (None, 1, 2)
     sh, plain = compose_effects(fx), compose_effects(derive(Tilted, [POINT, SPOT, DIRECTIONAL]))
     assert sh.vtk_shadows and not plain.vtk_shadows and sh.key != plain.key
-    assert uniforms(sh) == uniforms(plain)  # VTK's uniforms, not ours
-    assert sh.implementation.count("#ifdef VL_SHADOWS") == 2 and "factor1.r" in sh.implementation
-    assert "factor" not in plain.implementation and "factor3" not in sh.implementation
+    assert uniforms(sh) - uniforms(plain) == {"vl_shadow_aspect"}  # VTK's maps; ours: the viewport's aspect
+    # VTK's factor<k> is replaced by a lookup in map k - 1 that corrects its aspect-ratio error.
+    assert sh.implementation.count("#ifdef VL_SHADOWS") == 2
+    assert "shadowMap0" in sh.implementation and "shadowMap1" in sh.implementation
+    assert "shadowMap" not in plain.implementation and "shadowMap2" not in sh.implementation
     uber = compose_effects(fx, all_effects=True)
     assert uber.vtk_shadows and uber.key.effects == ("shadows", "light1:shadow", "light2:shadow")
 

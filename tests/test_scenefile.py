@@ -174,6 +174,7 @@ def test_normal_map_bends_the_normals(scene_renderer):
     assert "normal-map" in o.effects.compiled
     assert o.actor.GetProperty().GetTexture("normalTex") is not None
     assert o.mesh.poly.GetPointData().GetTangents() is not None
+    bumpy_key = o.shader.shader.key
     bumpy = scene_renderer.render().linear
     plain_obj = SceneObject(**{**scene.objects[0].__dict__,
                                "textures": {**scene.objects[0].textures, "normal": None}})
@@ -182,7 +183,7 @@ def test_normal_map_bends_the_normals(scene_renderer):
     scene_renderer.load_file(plain)
     o2 = scene_renderer.objects[0]
     assert o2.actor.GetProperty().GetTexture("normalTex") is None
-    assert o2.shader.shader.key != o.shader.shader.key
+    assert o2.shader.shader.key != bumpy_key
     smooth = scene_renderer.render().linear
     diff = np.abs(bumpy - smooth)
     assert diff.max() > 0.02 and diff.mean() > 1e-4  # the map changes the shading, not the silhouette

@@ -26,6 +26,7 @@ The composed code replaces two tags of VTK's polygonal fragment shader:
 from __future__ import annotations
 
 import hashlib
+import math
 import re
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
@@ -324,8 +325,22 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
                     impl.append(f"    att *= cs >= {pre}cos_cutoff ? vl_pow(max(cs, 0.0), {pre}exponent) : 0.0;")
         k = effects.shadow_factor(i) if i < effects.n_lights else None
         if k is not None:
-            # VTK's shadow-map factor of this light; not declared in the shadow-map baking pass.
-            impl += ["#ifdef VL_SHADOWS", f"    att *= factor{k}.r;", "#endif"]
+            # VTK's shadow map of this light (its k-th VTK light; VTK's light 0, the headlight, casts none, so
+            # map k - 1). VTK's own factor<k> is wrong in a viewport that is not square: the map is baked
+            # with the viewport's aspect ratio and looked up with 1. The lookup here scales x back (the
+            # projections differ only in x / aspect); outside the map nothing is shadowed (VTK's
+            # calcShadow gives 8 there). Not declared in the baking pass (VL_SHADOWS). The view widens
+            # the baked frustum so that the map still covers the scene (SceneView._fit_shadow_maps).
+            if ("vl_shadow_aspect", "float") not in uniforms:
+                uniforms.append(("vl_shadow_aspect", "float"))
+            j = k - 1
+            impl += ["#ifdef VL_SHADOWS", "    {",
+                     f"      mat4 vl_st = shadowTransform{j};",
+                     "      for (int c = 0; c < 4; ++c)",
+                     "        vl_st[c][0] = (vl_st[c][0] - 0.5 * vl_st[c][3]) / vl_shadow_aspect + 0.5 * vl_st[c][3];",
+                     f"      att *= min(calcShadow(vertexVC, shadowMap{j}, vl_st, shadowAttenuation{j},",
+                     f"                            shadowParallel{j}, shadowNearZ{j}, shadowFarZ{j}).r, 1.0);",
+                     "    }", "#endif"]
         impl.append(f"    vl_sum_d += att * {pre}diffuse * vl_diffuse(vl_n, l, vl_v);")
         if has_s:
             spec = f"vl_sum_s += att * {pre}specular * vl_specular(vl_n, l, vl_v);"
@@ -407,8 +422,9 @@ def uniform_values(shader: ComposedShader, params: Mapping[str, Any], material: 
 
 
 def camera_uniform_values(shader: ComposedShader, lights: Sequence[Light], view_matrix: np.ndarray,
-                          parallel: bool) -> dict[str, Any]:
-    """Light positions and directions in view coordinates, and the projection kind.
+                          parallel: bool, aspect: float = 1.0) -> dict[str, Any]:
+    """Light positions and directions in view coordinates, the projection kind and the
+    viewport's aspect ratio (width / height; the shadow-map lookup needs it).
 
     ``view_matrix`` is the camera's 4x4 world-to-view transform; ``lights``
     must be resolved (positions and directions set).
@@ -419,6 +435,8 @@ def camera_uniform_values(shader: ComposedShader, lights: Sequence[Light], view_
     out: dict[str, Any] = {}
     if "vl_ortho" in names:
         out["vl_ortho"] = int(bool(parallel))
+    if "vl_shadow_aspect" in names:
+        out["vl_shadow_aspect"] = float(aspect) if aspect > 0 and math.isfinite(aspect) else 1.0
     for i in range(max(shader.key.slots, len(lights))):
         pre = f"vl_light{i}_"
         light = lights[i] if i < len(lights) else None

@@ -109,6 +109,12 @@ class FloatWindow:
         self.window = self.plotter.render_window
         self._float: _FloatTarget | None = None
 
+    def _delegate(self, render_pass) -> None:
+        """Render through ``render_pass`` into the float target (None: VTK's default steps)."""
+        from vtkmodules.vtkRenderingOpenGL2 import vtkRenderStepsPass
+
+        self._float.pass_.SetDelegatePass(render_pass if render_pass is not None else vtkRenderStepsPass())
+
     def _use_float_target(self) -> None:
         """Render into the float32 target from now on (after the window's set-up)."""
         self._float = _FloatTarget(self.renderer)
@@ -146,7 +152,7 @@ class OffscreenRenderer(FloatWindow):
 
     def __init__(self, size: tuple[int, int] = (800, 600), registry=None) -> None:
         super().__init__(size, registry)
-        self.view = SceneView(self.plotter)
+        self.view = SceneView(self.plotter, install_pass=self._delegate)
         self._use_float_target()
         self.scene: Scene | None = None
         self._mesh_key: str | None = None
@@ -190,11 +196,12 @@ class OffscreenRenderer(FloatWindow):
             raise RuntimeError("nothing to render: call load(scene) first")
         with vtkerrors.collect() as messages:
             self.window.Render()
-        try:
-            self.shader.check_compile(messages)
-        except Exception:
-            self.shader.restore_last_good()
-            raise
+        for shader in self.view.shaders:
+            try:
+                shader.check_compile(messages)
+            except Exception:
+                shader.restore_last_good()
+                raise
         rgba = self._float.read()
         return RenderResult(np.ascontiguousarray(rgba[..., :3]), rgba[..., 3] > 0)
 

@@ -228,9 +228,12 @@ class ModelShader:
         self.model = model
         self._rebuild()
 
-    def set_lights(self, lights: Sequence[Light]) -> None:
-        """New lights; recompiles only when their number, kinds or attenuation change."""
+    def set_lights(self, lights: Sequence[Light], shadow_lights: Sequence[int] | None = None) -> None:
+        """New lights (and, if given, the lights whose shadows are rendered); recompiles
+        only when their number, kinds, attenuation or shadows change."""
         self.lights = list(lights)
+        if shadow_lights is not None:
+            self.shadow_lights = tuple(shadow_lights)
         self._rebuild()
 
     def set_textures(self, diffuse=None, specular=None, normal=None) -> None:
@@ -270,7 +273,9 @@ class ModelShader:
         m = cam.GetViewTransformMatrix()
         view = np.array([[m.GetElement(r, c) for c in range(4)] for r in range(4)])
         u = self.actor.GetShaderProperty().GetFragmentCustomUniforms()
-        for name, value in camera_uniform_values(self.shader, self.lights, view, bool(cam.GetParallelProjection())).items():
+        values = camera_uniform_values(self.shader, self.lights, view, bool(cam.GetParallelProjection()),
+                                       self.renderer.GetTiledAspectRatio())
+        for name, value in values.items():
             _set_uniform(u, name, value)
 
     def _on_start(self, *_: Any) -> None:

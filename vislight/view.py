@@ -1,8 +1,8 @@
-"""One mesh shaded by one model in one VTK renderer (no Qt).
+"""Objects shaded by their models in one VTK renderer (no Qt).
 
-:class:`SceneView` is the part shared by the off-screen renderer and each of
-the app's views: the mesh actor, its :class:`~vislight.shading.ModelShader`,
-the light markers and the camera presets. It works on any PyVista plotter
+:class:`SceneView` is the part shared by the off-screen renderers and each of
+the app's views: the object actors, their shaders (:class:`~vislight.shading.ModelShader`),
+the light markers, the shadow-map passes and the camera presets. It works on any PyVista plotter
 (an off-screen :class:`pyvista.Plotter` or a ``pyvistaqt.QtInteractor``).
 """
 
@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -18,14 +19,20 @@ from .lights import Light
 from .material import resolve_material
 from .meshes import MeshData, with_tangents
 from .models.base import LightingModel
+from .effects import SHADOW_KINDS
 from .shading import ModelShader, load_texture
 
-__all__ = ["VIEW_ANGLE", "FIT_MARGIN", "SceneView", "camera_for", "camera_state", "apply_camera", "resolve_texture"]
+__all__ = ["VIEW_ANGLE", "FIT_MARGIN", "SceneView", "ObjectView", "camera_for", "camera_state", "apply_camera",
+           "resolve_texture", "transform_matrix", "object_matrix", "prepare_object", "IDENTITY"]
 
 #: Vertical field of view of the perspective camera, degrees.
 VIEW_ANGLE = 30.0
 #: Margin around the mesh's bounding sphere.
 FIT_MARGIN = 1.1
+
+#: (translate, rotate in degrees, scale) of an untransformed object.
+IDENTITY = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (1.0, 1.0, 1.0))
+Transform = tuple
 
 _VIEW_DIRS = {
     "front": ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0)),
@@ -92,7 +99,15 @@ def resolve_texture(spec: Any, role: str, mesh: MeshData | None) -> Path | None:
 
 
 class SceneView:
-    """The shaded mesh, light markers and camera of one renderer.
+    """The shaded objects, light markers, shadows and camera of one renderer.
+
+    One object is the *subject*: its mesh, model, material and textures are
+    what :meth:`set_model`, :meth:`set_params`, :meth:`set_material` and
+    :meth:`set_textures` change (in the app, the object whose models the two
+    views compare). The other objects (:attr:`others`) each keep their own
+    model and values. Lights, ambient light and shadows are the whole
+    scene's; automatic light positions and camera presets frame the bounding
+    sphere of all objects (in world coordinates).
 
     Parameters
     ----------
@@ -100,30 +115,39 @@ class SceneView:
         Off-screen plotter or ``QtInteractor``. Its lights are replaced by one
         headlight (VTK drops normals from the shader when no light is on;
         vislight's own code does the lighting).
+    install_pass : callable, optional
+        ``install_pass(render_pass_or_None)`` puts the shadow-map passes in
+        place (None: the default passes). Default: ``renderer.SetPass``; the
+        off-screen renderer delegates from its float target instead.
     """
 
-    def __init__(self, plotter) -> None:
+    def __init__(self, plotter, install_pass: Callable[[Any], None] | None = None) -> None:
         import pyvista as pv
-        from vtkmodules.vtkRenderingCore import vtkActor, vtkPolyDataMapper
 
         self.plotter = plotter
         self.renderer = plotter.renderer
         self.renderer.RemoveAllLights()
         plotter.add_light(pv.Light(light_type="headlight"))
-        self.mapper = vtkPolyDataMapper()
-        self.mapper.ScalarVisibilityOff()
-        self.actor = vtkActor()
-        self.actor.SetMapper(self.mapper)
-        self.actor.GetProperty().SetInterpolationToPhong()
+        self.actor, self.mapper = _new_actor()
         self.actor.VisibilityOff()
         self.renderer.AddActor(self.actor)
         self.shader: ModelShader | None = None
         self.mesh: MeshData | None = None
+        self.transform: Transform = IDENTITY
+        self.others: list[ObjectView] = []
         self.lights: list[Light] = []  # as given (auto positions unresolved)
+        self.shadows: list[bool] = []  # per light: casts shadows
         self.markers_visible = True
         self._markers: list = []
         self._texture_paths: dict[str, Path | None] = {"diffuse": None, "specular": None, "normal": None}
         self._tangents: tuple[int, Any] | None = None  # (id of the mesh's poly, the poly with tangents)
+        self._install_pass = install_pass if install_pass is not None else self.renderer.SetPass
+        self._shadow_vtk_lights: list = []
+        self._shadow_pass = None
+        self._shadow_kinds: tuple[str, ...] = ()
+        self._shadow_lights_now: list[Light] = []
+        self._baked_aspect: float | None = None
+        self.renderer.AddObserver("StartEvent", self._on_start)
         self.centre = np.zeros(3)
         self.radius = 1.0
 
@@ -131,12 +155,18 @@ class SceneView:
     def setup(self, mesh: MeshData, model: type[LightingModel], params=None, material=None,
               lights: Sequence[Light] = (), ambient: Any = 0.1, diffuse_texture: Any = "auto",
               specular_texture: Any = "auto", markers: bool = True, all_effects: bool = False,
-              normal_texture: Any = None) -> None:
+              normal_texture: Any = None, transform: Transform | None = None,
+              others: Sequence[Any] = (), shadows: Sequence[bool] | None = None,
+              background: Sequence[float] | None = None, registry=None) -> None:
         """Set everything at once. Validates all inputs before changing anything.
 
         ``all_effects`` shades with the all-effects uber-shader instead of the
-        shader specialised to the object's effect set. ``normal_texture`` is a
+        shader specialised to each object's effect set. ``normal_texture`` is a
         normal map (tangent space; the mesh gets point tangents for it).
+        ``transform`` is the subject's ``(translate, rotate, scale)``
+        (:func:`transform_matrix`); ``others`` are the other objects
+        (:class:`~vislight.scenefile.SceneObject`, models looked up in
+        ``registry``); ``shadows[i]`` says whether light ``i`` casts shadows.
         """
         params = model.resolve(params)
         material = resolve_material(material)
@@ -144,28 +174,64 @@ class SceneView:
                      "specular": resolve_texture(specular_texture, "specular", mesh),
                      "normal": resolve_texture(normal_texture, "normal", mesh)}
         textures = {k: load_texture(p) if p else None for k, p in tex_paths.items()}
+        prepared = [prepare_object(o, registry) for o in others]
+        if transform is not None:
+            transform = _check_transform(transform)
+        # Nothing above changed the view; from here on nothing can fail on the input.
         self._texture_paths = tex_paths
+        self.transform = transform if transform is not None else IDENTITY
+        self._set_actor_matrix(self.actor, transform_matrix(*self.transform))
         self._set_mesh(mesh)
+        self._replace_others(prepared)
+        if background is not None:
+            self.renderer.SetBackground(*background)
         self.lights = list(lights)
+        self.shadows = _fit(shadows if shadows is not None else self.shadows, len(self.lights))
         self.markers_visible = markers
         resolved = self.resolved_lights()
+        casting = self.casting()
         if self.shader is None:
             self.shader = ModelShader(self.actor, self.renderer, model, params, material, resolved, ambient,
-                                      textures, all_effects)
+                                      textures, all_effects, casting)
         else:
-            self.shader.all_effects = bool(all_effects)
-            self.shader.set_model(model, params, keep_values=False)
-            self.shader.set_material(**material)
-            self.shader.set_ambient(ambient)
-            self.shader.set_textures(textures["diffuse"], textures["specular"], textures["normal"])
-            self.shader.set_lights(resolved)
+            sh = self.shader
+            # Lights and shadows first, so that no intermediate variant pairs old lights with new shadows.
+            sh.all_effects, sh.shadow_lights, sh.lights = bool(all_effects), tuple(casting), resolved
+            sh.set_model(model, params, keep_values=False)
+            sh.set_material(**material)
+            sh.set_ambient(ambient)
+            sh.set_textures(textures["diffuse"], textures["specular"], textures["normal"])
+        for o, (obj, omodel, _mesh, otex) in zip(self.others, prepared):
+            o.shader = ModelShader(o.actor, self.renderer, omodel, obj.params, obj.material, resolved, ambient,
+                                   otex, all_effects, casting)
+        self._update_shadow_lights()
         self._update_markers()
+
+    @property
+    def shown_mesh(self) -> MeshData | None:
+        """The subject's mesh as drawn (with point tangents while a normal map is in use)."""
+        if self.mesh is None or self._texture_paths.get("normal") is None or self._tangents is None:
+            return self.mesh
+        return MeshData(self.mesh.name, self._tangents[1], self.mesh.textures)
+
+    @property
+    def shaders(self) -> list[ModelShader]:
+        """Every object's shader, the subject's first."""
+        return ([self.shader] if self.shader is not None else []) + [o.shader for o in self.others]
 
     def _set_mesh(self, mesh: MeshData) -> None:
         self.mesh = mesh
         self._update_mapper_input()
         self.actor.VisibilityOn()
-        pts = np.asarray(mesh.poly.points)
+        self._update_bounds()
+
+    def _update_bounds(self) -> None:
+        """Bounding sphere of all objects, in world coordinates."""
+        parts = [_world_points(self.mesh.poly, transform_matrix(*self.transform))] if self.mesh is not None else []
+        parts += [_world_points(o.mesh.poly, object_matrix(o.obj)) for o in self.others]
+        if not parts:
+            return
+        pts = np.concatenate(parts)
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         self.centre = (lo + hi) / 2
         self.radius = float(np.max(np.linalg.norm(pts - self.centre, axis=1))) or 1.0
@@ -179,6 +245,58 @@ class SceneView:
             poly = self._tangents[1]
         self.mapper.SetInputData(poly)
 
+    @staticmethod
+    def _set_actor_matrix(actor, m: np.ndarray) -> None:
+        from vtkmodules.vtkCommonMath import vtkMatrix4x4
+
+        vm = vtkMatrix4x4()
+        for r, row in enumerate(m):
+            for c, v in enumerate(row):
+                vm.SetElement(r, c, float(v))
+        actor.SetUserMatrix(vm)
+
+    # ------------------------------------------------------------------
+    # Other objects
+    def set_others(self, objects: Sequence[Any], registry=None) -> None:
+        """Replace the other objects (:class:`~vislight.scenefile.SceneObject`); all are
+        loaded before any changes, so an error leaves the view as it was."""
+        self._require_shader()
+        prepared = [prepare_object(o, registry) for o in objects]
+        self._replace_others(prepared)
+        resolved, casting = self.resolved_lights(), self.casting()
+        sh = self.shader
+        for o, (obj, model, _mesh, tex) in zip(self.others, prepared):
+            o.shader = ModelShader(o.actor, self.renderer, model, obj.params, obj.material, resolved, sh.ambient,
+                                   tex, sh.all_effects, casting)
+        self._relight()
+
+    def _replace_others(self, prepared) -> None:
+        for o in self.others:
+            if o.shader is not None:
+                o.shader.detach()
+            self.renderer.RemoveActor(o.actor)
+        self.others = []
+        for obj, _model, mesh, _tex in prepared:
+            actor, mapper = _new_actor()
+            mapper.SetInputData(mesh.poly)
+            self._set_actor_matrix(actor, object_matrix(obj))
+            self.renderer.AddActor(actor)
+            self.others.append(ObjectView(obj, actor, mesh, None))
+        self._update_bounds()
+
+    def set_transform(self, translate: Sequence[float] = (0.0, 0.0, 0.0), rotate: Sequence[float] = (0.0, 0.0, 0.0),
+                      scale: Any = 1.0) -> None:
+        """Place the subject: scale, rotate about x, y, z (degrees), translate."""
+        self._require_shader()
+        self.transform = _check_transform((translate, rotate, scale))
+        self._set_actor_matrix(self.actor, transform_matrix(*self.transform))
+        self._update_bounds()
+        self._relight()
+
+    def set_background(self, rgb: Sequence[float]) -> None:
+        self.renderer.SetBackground(*rgb)
+
+    # ------------------------------------------------------------------
     def set_mesh(self, mesh: MeshData, diffuse_texture: Any = "auto", specular_texture: Any = "auto",
                  normal_texture: Any = None) -> None:
         """Show another mesh (textures re-resolved: ``"auto"`` follows the mesh)."""
@@ -188,8 +306,7 @@ class SceneView:
         n = resolve_texture(normal_texture, "normal", mesh)
         self._set_mesh(mesh)
         self._apply_textures(d, s, n)
-        self.shader.set_lights(self.resolved_lights())  # auto positions follow the mesh
-        self._update_markers()
+        self._relight()  # auto positions follow the objects
 
     def set_textures(self, diffuse: Any = "auto", specular: Any = "auto", normal: Any = None) -> None:
         """Diffuse texture, specular map and normal map: paths, ``"auto"`` (the mesh's own) or None."""
@@ -219,13 +336,117 @@ class SceneView:
 
     def set_ambient(self, ambient: Any) -> None:
         self._require_shader()
-        self.shader.set_ambient(ambient)
+        for sh in self.shaders:
+            sh.set_ambient(ambient)
 
-    def set_lights(self, lights: Sequence[Light]) -> None:
+    def set_all_effects(self, on: bool) -> None:
+        """Shade every object with the all-effects uber-shader (True) or its specialised shader."""
+        for sh in self.shaders:
+            sh.set_all_effects(on)
+
+    def set_lights(self, lights: Sequence[Light], shadows: Sequence[bool] | None = None) -> None:
+        """New lights (and, if given, which cast shadows; otherwise each light keeps its setting)."""
         self._require_shader()
         self.lights = list(lights)
-        self.shader.set_lights(self.resolved_lights())
+        self.shadows = _fit(shadows if shadows is not None else self.shadows, len(self.lights))
+        self._relight()
+
+    def set_shadows(self, shadows: Sequence[bool]) -> None:
+        """Which lights cast shadows (one flag per light); only what changes recompiles."""
+        self.set_lights(self.lights, shadows)
+
+    def casting(self) -> list[int]:
+        """The lights whose shadows the scene calls for: casting ones, if an object can shade another."""
+        return [i for i, on in enumerate(self.shadows) if on] if self.others else []
+
+    def _relight(self) -> None:
+        resolved, casting = self.resolved_lights(), tuple(self.casting())
+        for sh in self.shaders:
+            sh.set_lights(resolved, shadow_lights=casting)
+        self._update_shadow_lights()
         self._update_markers()
+
+    def _update_shadow_lights(self) -> None:
+        """VTK lights for the shadow-casting spot and directional lights, and the shadow-map passes.
+
+        VTK's light 0 stays the headlight (so normals reach the shader); the
+        shadow lights follow in order, which is what the composed code's
+        ``factor<k>`` indices assume (:meth:`vislight.effects.EffectSet.shadow_factor`).
+        VTK's own lighting from them is computed and overwritten by vislight's.
+        The passes are rebuilt only when the kinds of shadow lights change;
+        moving a light only moves its VTK light.
+        """
+        from vtkmodules.vtkRenderingCore import vtkLight
+
+        resolved = self.resolved_lights()
+        lights = [resolved[i] for i in self.casting() if resolved[i].kind in SHADOW_KINDS]
+        kinds = tuple(l.kind for l in lights)
+        if kinds != self._shadow_kinds:
+            for vl in self._shadow_vtk_lights:
+                self.renderer.RemoveLight(vl)
+            self._shadow_vtk_lights = []
+            self._release_shadow_pass()
+            for _ in lights:
+                vl = vtkLight()
+                vl.SetLightTypeToSceneLight()
+                self.renderer.AddLight(vl)
+                self._shadow_vtk_lights.append(vl)
+            self._shadow_kinds = kinds
+            if lights:
+                self._shadow_pass, passes = _shadow_passes()
+                self._install_pass(passes)
+        for vl, light in zip(self._shadow_vtk_lights, lights):
+            d = light.unit_direction()
+            if light.kind == "spot":
+                vl.SetPositional(True)
+                vl.SetPosition(*light.position)
+                vl.SetFocalPoint(*(np.asarray(light.position) - d))
+            else:  # directional: a spot light far along its direction, aimed at the scene centre
+                vl.SetPositional(True)
+                vl.SetPosition(*(self.centre + d * SUN_DISTANCE * self.radius))
+                vl.SetFocalPoint(*self.centre)
+        self._shadow_lights_now = lights
+        self._baked_aspect = None
+        self._fit_shadow_maps()
+
+    def _on_start(self, *_: Any) -> None:
+        if self._shadow_vtk_lights and self.renderer.GetTiledAspectRatio() != self._baked_aspect:
+            self._fit_shadow_maps()
+
+    def _fit_shadow_maps(self) -> None:
+        """Make VTK's shadow maps cover the scene in this viewport.
+
+        VTK bakes a shadow map with the viewport's aspect ratio ``a`` (and
+        looks it up with 1, which the composed code corrects): in a viewport
+        taller than wide the map covers only ``a`` of the light's width. So a
+        spot light's VTK cone is widened to ``atan(tan(cutoff) / a)``. A
+        directional light is baked as a spot light :data:`SUN_DISTANCE` scene
+        radii away whose cone just covers the scene (a parallel map's extent
+        cannot be widened; the rays' spread is under 1 / SUN_DISTANCE). The
+        maps are re-baked whenever the aspect ratio changes.
+        """
+        a = self.renderer.GetTiledAspectRatio()
+        a = a if a > 0 and math.isfinite(a) else 1.0
+        narrow = min(1.0, a)
+        for vl, light in zip(self._shadow_vtk_lights, self._shadow_lights_now):
+            if light.kind == "spot":
+                tan_half = math.tan(math.radians(min(light.cutoff, 89.0)))
+            else:
+                tan_half = 1.0 / (SUN_DISTANCE - 1.0)  # the bounding sphere seen from the light
+            vl.SetConeAngle(min(89.0, math.degrees(math.atan(tan_half / narrow))))
+            vl.Modified()  # re-bake
+        self._baked_aspect = self.renderer.GetTiledAspectRatio()
+
+    def _release_shadow_pass(self) -> None:
+        if self._shadow_pass is not None:
+            self._shadow_pass.ReleaseGraphicsResources(self.renderer.GetRenderWindow())
+            self._shadow_pass = None
+            self._install_pass(None)
+
+    @property
+    def shadows_rendered(self) -> bool:
+        """Whether VTK's shadow-map passes are in place."""
+        return self._shadow_pass is not None
 
     def set_markers(self, visible: bool) -> None:
         self.markers_visible = bool(visible)
@@ -253,7 +474,8 @@ class SceneView:
                 colour = colour / colour.max() if colour.max() > 0 else colour
                 sphere = pv.Sphere(radius=self.marker_radius, center=light.position)
                 self._markers.append(self.plotter.add_mesh(sphere, color=colour, lighting=False,
-                                                           pickable=False, reset_camera=False))
+                                                           pickable=False, reset_camera=False,
+                                                           opacity=MARKER_OPACITY))
 
     @property
     def marker_radius(self) -> float:
@@ -271,7 +493,127 @@ class SceneView:
         self.renderer.ResetCameraClippingRange()
 
     def close(self) -> None:
-        """Detach the shader (its replacements and camera observer)."""
+        """Detach the shaders (their replacements and camera observers) and the shadow passes."""
+        self._replace_others([])
+        self.lights, self.shadows = [], []
+        self._update_shadow_lights()
         if self.shader is not None:
             self.shader.detach()
             self.shader = None
+
+
+# ----------------------------------------------------------------------
+def _new_actor():
+    from vtkmodules.vtkRenderingCore import vtkActor, vtkPolyDataMapper
+
+    mapper = vtkPolyDataMapper()
+    mapper.ScalarVisibilityOff()
+    actor = vtkActor()
+    actor.SetMapper(mapper)
+    actor.GetProperty().SetInterpolationToPhong()
+    return actor, mapper
+
+
+#: How far (in scene radii) the shadow map of a directional light is baked from.
+SUN_DISTANCE = 200.0
+#: Opacity of light markers: just below 1, so that they are drawn in the translucent pass, which
+#: VTK's shadow-map baker skips (an opaque marker around a light would shadow the whole scene).
+MARKER_OPACITY = 0.999
+
+
+def _shadow_passes():
+    """VTK's shadow-map baking and shadow passes behind a camera pass: (shadow pass, camera pass).
+
+    Only opaque props cast and receive shadows; translucent ones (the light
+    markers, :data:`MARKER_OPACITY`) and overlays are drawn after them."""
+    from vtkmodules.vtkRenderingOpenGL2 import (vtkCameraPass, vtkOverlayPass, vtkRenderPassCollection,
+                                                vtkSequencePass, vtkShadowMapPass, vtkTranslucentPass)
+
+    shadows = vtkShadowMapPass()
+    passes = vtkRenderPassCollection()
+    passes.AddItem(shadows.GetShadowMapBakerPass())
+    passes.AddItem(shadows)
+    passes.AddItem(vtkTranslucentPass())
+    passes.AddItem(vtkOverlayPass())
+    seq = vtkSequencePass()
+    seq.SetPasses(passes)
+    cam = vtkCameraPass()
+    cam.SetDelegatePass(seq)
+    return shadows, cam
+
+
+def _fit(flags: Sequence[bool], n: int) -> list[bool]:
+    """``flags`` cut or padded (with False) to ``n``."""
+    flags = [bool(f) for f in flags][:n]
+    return flags + [False] * (n - len(flags))
+
+
+def _world_points(poly, m: np.ndarray) -> np.ndarray:
+    return np.asarray(poly.points) @ m[:3, :3].T + m[:3, 3]
+
+
+def _check_transform(t) -> Transform:
+    translate, rotate, scale = t
+    if isinstance(scale, (int, float)):
+        scale = (scale,) * 3
+    out = tuple(tuple(float(c) for c in v) for v in (translate, rotate, scale))
+    if any(len(v) != 3 for v in out) or not all(math.isfinite(c) for v in out for c in v):
+        raise ValueError(f"a transform needs 3 finite numbers each for translate, rotate and scale, got {t!r}")
+    if min(out[2]) <= 0:
+        raise ValueError(f"scale must be positive, got {list(out[2])}")
+    return out  # type: ignore[return-value]
+
+
+def transform_matrix(translate: Sequence[float] = (0.0, 0.0, 0.0), rotate: Sequence[float] = (0.0, 0.0, 0.0),
+                     scale: Any = 1.0) -> np.ndarray:
+    """The 4x4 object-to-world matrix: scale, rotate about x, y, z (degrees, in that order), translate."""
+    if isinstance(scale, (int, float)):
+        scale = (scale,) * 3
+    rx, ry, rz = (np.radians(a) for a in rotate)
+
+    def rot(axis: int, a: float) -> np.ndarray:
+        c, s = np.cos(a), np.sin(a)
+        i, j = [(1, 2), (2, 0), (0, 1)][axis]
+        m = np.eye(3)
+        m[i, i], m[i, j], m[j, i], m[j, j] = c, -s, s, c
+        return m
+
+    m = np.eye(4)
+    m[:3, :3] = rot(2, rz) @ rot(1, ry) @ rot(0, rx) @ np.diag(scale)
+    m[:3, 3] = translate
+    return m
+
+
+def object_matrix(obj) -> np.ndarray:
+    """The object-to-world matrix of a :class:`~vislight.scenefile.SceneObject`."""
+    return transform_matrix(obj.translate, obj.rotate, obj.scale)
+
+
+def prepare_object(obj, registry=None):
+    """Everything an object needs, loaded (raises on a bad mesh, model or texture):
+    ``(obj, model class, MeshData (with tangents if normal-mapped), textures by role)``."""
+    from .meshes import get_mesh
+    from .models import default_registry
+
+    reg = registry if registry is not None else default_registry()
+    model = reg.get(obj.model)
+    mesh = get_mesh(obj.mesh)
+    paths = {role: resolve_texture(obj.textures.get(role), role, mesh) for role in ("diffuse", "specular", "normal")}
+    textures = {role: load_texture(p) if p else None for role, p in paths.items()}
+    if paths["normal"] is not None:
+        mesh = MeshData(mesh.name, with_tangents(mesh.poly), mesh.textures)
+    return obj, model, mesh, textures
+
+
+@dataclass
+class ObjectView:
+    """One object's scene entry, actor, mesh and shader."""
+
+    obj: Any
+    actor: Any
+    mesh: MeshData
+    shader: ModelShader | None
+
+    @property
+    def effects(self):
+        return self.shader.effects
