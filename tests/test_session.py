@@ -21,7 +21,7 @@ def test_round_trip():
                 camera={"position": (1.0, 2.0, 3.0), "focal_point": (0.0, 0.0, 0.0), "view_up": (0.0, 1.0, 0.0),
                         "view_angle": 30.0, "parallel": True, "parallel_scale": 1.5})
     text = s.to_toml()
-    assert text.startswith("# vislight session\n[vislight]\nformat = \"session\"\nversion = 1\n")
+    assert "[vislight]\nformat = \"scene\"\nversion = 2\n" in text  # a session is a scene file
     back = Session.from_toml(text)
     assert back.lights == s.lights
     assert back.left == s.left and back.right == s.right
@@ -29,6 +29,43 @@ def test_round_trip():
     assert back.linked is False and back.diffuse_texture is None and back.specular_texture == "auto"
     assert back.camera == s.camera
     assert back.to_toml() == text
+    # The same text is a scene file: the compared object carries the left model, [views] has both.
+    from vislight.scenefile import SceneFile
+
+    scene = SceneFile.from_toml(text)
+    assert [o.model for o in scene.objects] == ["phong"] and scene.objects[0].mesh == "rock"
+    assert scene.views.right == ViewState("minnaert", {"k": 1.2, "form": "thesis"}) and scene.views.linked is False
+    assert scene.for_side("right").objects[0].model == "minnaert"
+    assert scene.for_side("right").objects[0].params == {"k": 1.2, "form": "thesis"}
+
+
+def test_first_session_format_still_reads():
+    legacy = textwrap.dedent('''\
+        # vislight session
+        [vislight]
+        format = "session"
+        version = 1
+
+        [scene]
+        mesh = "cube"
+        ambient = [0.2, 0.2, 0.2]
+
+        [[scene.lights]]
+        kind = "directional"
+        direction = [0.0, 1.0, 0.0]
+
+        [views.left]
+        model = "phong"
+        [views.left.params]
+        shininess = 12.0
+        [views.right]
+        model = "ward"
+        ''')
+    s = Session.from_toml(legacy)
+    assert (s.mesh, s.left, s.right.model) == ("cube", ViewState("phong", {"shininess": 12.0}), "ward")
+    assert s.lights[0].kind == "directional" and s.others == []
+    again = Session.from_toml(s.to_toml())  # saved again: as a scene file
+    assert (again.mesh, again.left, again.right, again.lights) == (s.mesh, s.left, s.right, s.lights)
 
 
 def test_every_error_with_key_path_and_line():
@@ -175,8 +212,9 @@ def test_camera_link_renders_each_other_view_once_per_move():
             p.close()
 
 
-def test_one_object_scene_files_open_as_sessions():
+def test_scene_files_open_as_sessions_and_save_back():
     from vislight.meshes import assets_dir
+    from vislight.scenefile import SceneFile
 
     scenes = assets_dir() / "scenes"
     s = Session.load(scenes / "thesis-demo.toml")
@@ -184,7 +222,49 @@ def test_one_object_scene_files_open_as_sessions():
     assert s.right.model == "oren-nayar" and len(s.lights) == 1 and s.lights[0].kind == "point"
     rock = Session.load(scenes / "normal-mapped-rock.toml")
     assert rock.normal_texture.endswith("rock_normal.png")
-    with pytest.raises(SessionError, match=r"objects: the app shows one object; this scene has 2"):
-        Session.load(scenes / "rock-on-plane.toml")
-    with pytest.raises(SessionError, match=r"objects.0.transform: the app shows objects untransformed"):
-        Session.load(scenes / "glossy-torus.toml")
+    plane = Session.load(scenes / "rock-on-plane.toml")
+    assert (plane.name, plane.mesh, plane.left.model, plane.subject) == ("rock", "rock", "oren-nayar", 0)
+    assert [o.name for o in plane.others] == ["floor"] and plane.light_shadows() == [True]
+    torus = Session.load(scenes / "glossy-torus.toml")
+    original = SceneFile.load(scenes / "glossy-torus.toml")
+    assert torus.transform == (original.objects[0].translate, original.objects[0].rotate, original.objects[0].scale)
+    assert torus.transform != ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (1.0, 1.0, 1.0))
+    # Saved back, the scene is the same scene (plus the views).
+    for name in ("rock-on-plane", "glossy-torus", "thesis-demo", "normal-mapped-rock"):
+        original = SceneFile.load(scenes / f"{name}.toml")
+        back = SceneFile.from_toml(Session.load(scenes / f"{name}.toml").to_toml())
+        assert back.objects == original.objects and back.lights == original.lights
+        assert (back.shadows, back.ambient, back.background, back.camera) == (
+            original.shadows, original.ambient, original.background, original.camera)
+        assert back.views.object == original.objects[0].name
+
+
+def test_views_table_is_validated():
+    from vislight.meshes import assets_dir
+
+    text = (assets_dir() / "scenes" / "rock-on-plane.toml").read_text()
+    bad = text.replace("version = 1", "version = 2") + textwrap.dedent('''
+        [views]
+        object = "boulder"
+        linked = "yes"
+        [views.left]
+        model = "nope"
+        ''')
+    with pytest.raises(SessionError) as e:
+        Session.from_toml(bad)
+    assert any("views.object" in m and "'rock', 'floor'" in m for m in e.value.errors)
+    assert any(m.startswith("views.linked (line") for m in e.value.errors)
+    assert any("views.left.model" in m and "nope" in m for m in e.value.errors)
+    old = text + '\n[views]\nobject = "rock"\n'
+    with pytest.raises(SessionError, match=r"views.*needs version = 2"):
+        Session.from_toml(old)
+    ok = text.replace("version = 1", "version = 2") + textwrap.dedent('''
+        [views]
+        object = "floor"
+        [views.right]
+        model = "ward"
+        ''')
+    s = Session.from_toml(ok)
+    assert (s.name, s.mesh, s.left.model, s.right.model, s.subject) == ("floor", "plane", "lambert", "ward", 1)
+    assert [o.name for o in s.others] == ["rock"]
+    assert [o.name for o in s.to_scene_file().objects] == ["rock", "floor"]  # the order is kept

@@ -42,6 +42,20 @@ A scene file is human-readable and versioned::
     attenuation = false           # false (none), true (1, 0.09, 0.032) or [c, l, q]
     casts_shadows = false
 
+    [views]                       # optional (version 2): the app's two views
+    object = "planet"             # the object whose model the two views compare
+    linked = true                 # one camera
+    [views.left]
+    model = "minnaert"
+    [views.left.params]
+    k = 0.8
+    [views.right]
+    model = "lambert"
+
+The app's session file is a scene file with a ``[views]`` table; the
+object named there carries the left view's model, so ``vislight scene render``
+draws what the left view shows (``--side right``: the right one).
+
 Reading validates everything and reports every problem at once, each with its
 key path and line (:class:`~vislight.session.SessionError`); nothing
 half-read is returned. The reader and writer are those of
@@ -60,11 +74,12 @@ from .effects import EffectSet, derive
 from .lights import Light
 from .material import MATERIAL_PARAMS
 from .scene import PROJECTIONS, VIEWS
-from .session import SessionError, TomlDocument, _Reader, write_toml
+from .session import SIDES, SessionError, TomlDocument, ViewState, _Reader, write_toml
 
-__all__ = ["SCENE_VERSION", "DEFAULT_ATTENUATION", "SceneObject", "SceneFile"]
+__all__ = ["SCENE_VERSION", "DEFAULT_ATTENUATION", "SceneObject", "SceneViews", "SceneFile"]
 
-SCENE_VERSION = 1
+#: Version 2 added the optional ``[views]`` table; version 1 files read unchanged.
+SCENE_VERSION = 2
 #: Attenuation of ``attenuation = true``: (constant, linear, quadratic).
 DEFAULT_ATTENUATION = (1.0, 0.09, 0.032)
 _TEXTURE_ROLES = ("diffuse", "specular", "normal")
@@ -104,6 +119,27 @@ class SceneObject:
 
 
 @dataclass
+class SceneViews:
+    """The app's two views of a scene: which object they compare, each view's model, linked cameras."""
+
+    object: str
+    left: ViewState
+    right: ViewState
+    linked: bool = True
+
+    def view(self, side: str) -> ViewState:
+        return self.left if side == "left" else self.right
+
+    def to_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"object": self.object, "linked": self.linked}
+        for side in SIDES:
+            v = self.view(side)
+            out[side] = {"model": v.model,
+                         "params": {k: list(x) if isinstance(x, tuple) else x for k, x in v.params.items()}}
+        return out
+
+
+@dataclass
 class SceneFile(TomlDocument):
     """A whole scene; see the module docstring for the file format.
 
@@ -118,6 +154,27 @@ class SceneFile(TomlDocument):
     #: ``{"view": ..., "projection": ...}`` or an explicit camera
     #: (position, focal_point, view_up, view_angle, parallel, parallel_scale).
     camera: dict[str, Any] = field(default_factory=lambda: {"view": "front", "projection": "perspective"})
+    #: The app's views (``[views]``), or None.
+    views: SceneViews | None = None
+
+    # ------------------------------------------------------------------
+    def subject_index(self) -> int:
+        """Index of the object the views compare (``views.object``; the first object without views)."""
+        if self.views is not None:
+            for i, o in enumerate(self.objects):
+                if o.name == self.views.object:
+                    return i
+        return 0
+
+    def for_side(self, side: str) -> "SceneFile":
+        """This scene as the app's ``side`` view shows it: the compared object gets that view's model."""
+        if self.views is None:
+            return self
+        i = self.subject_index()
+        v = self.views.view(side)
+        objects = list(self.objects)
+        objects[i] = SceneObject(**{**objects[i].__dict__, "model": v.model, "params": dict(v.params)})
+        return SceneFile(**{**self.__dict__, "objects": objects})
 
     # ------------------------------------------------------------------
     def effects(self, obj: SceneObject | int, registry=None, textures: dict[str, bool] | None = None) -> EffectSet:
@@ -155,13 +212,17 @@ class SceneFile(TomlDocument):
             d["casts_shadows"] = bool(sh)
             lights.append(d)
         cam = {k: list(v) if isinstance(v, (tuple, list)) else v for k, v in self.camera.items()}
-        return {
-            "vislight": {"format": "scene", "version": SCENE_VERSION},
+        out = {
+            # Version 1 where it says all (older vislight reads it); 2 only for the [views] table.
+            "vislight": {"format": "scene", "version": 2 if self.views is not None else 1},
             "scene": {"ambient": list(self.ambient), "background": list(self.background)},
             "camera": cam,
             "objects": [o.to_dict() for o in self.objects],
             "lights": lights,
         }
+        if self.views is not None:
+            out["views"] = self.views.to_dict()
+        return out
 
     @classmethod
     def from_scene(cls, scene, name: str = "object") -> "SceneFile":
@@ -176,33 +237,26 @@ class SceneFile(TomlDocument):
                    camera={"view": scene.view, "projection": scene.projection})
 
     def to_session(self, source: str = "<scene>", right_model: str = "oren-nayar"):
-        """The app's :class:`~vislight.session.Session` of a one-object scene: the object's
-        model and values in the left view, ``right_model`` in the right one.
+        """The app's :class:`~vislight.session.Session` of this scene.
 
-        Raises :class:`~vislight.session.SessionError` for what the app cannot show
-        yet (several objects, a transformed object); lights that cast shadows are
-        shown without them (a single object shades nothing else).
+        The views compare ``views.object`` (without ``[views]``: the first
+        object, its model in the left view and ``right_model`` in the right).
         """
-        from .session import Session, ViewState
+        from .session import Session
 
-        errors = []
-        if len(self.objects) != 1:
-            errors.append(f"objects: the app shows one object; this scene has {len(self.objects)} "
-                          f"(render it with 'vislight scene render')")
+        i = self.subject_index()
+        o = self.objects[i]
+        if self.views is not None:
+            left, right, linked = self.views.left, self.views.right, self.views.linked
         else:
-            o = self.objects[0]
-            if (o.translate, o.rotate, o.scale) != ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (1.0, 1.0, 1.0)):
-                errors.append("objects.0.transform: the app shows objects untransformed")
-        if errors:
-            raise SessionError(source, errors)
-        o = self.objects[0]
-        camera = None
-        if "position" in self.camera:
-            camera = dict(self.camera)
+            left, right, linked = ViewState(o.model, dict(o.params)), ViewState(right_model), True
         return Session(mesh=o.mesh, material=dict(o.material), lights=list(self.lights), ambient=self.ambient,
                        diffuse_texture=o.textures.get("diffuse"), specular_texture=o.textures.get("specular"),
-                       normal_texture=o.textures.get("normal"), left=ViewState(o.model, dict(o.params)),
-                       right=ViewState(right_model), camera=camera)
+                       normal_texture=o.textures.get("normal"), left=ViewState(left.model, dict(left.params)),
+                       right=ViewState(right.model, dict(right.params)), linked=linked, camera=dict(self.camera),
+                       name=o.name, transform=(o.translate, o.rotate, o.scale),
+                       others=[x for k, x in enumerate(self.objects) if k != i], subject=i,
+                       shadows=list(self.shadows), background=self.background)
 
     def to_toml(self) -> str:
         return "# vislight scene\n" + re.sub(r"\n{3,}", "\n\n", write_toml(self.to_dict()))
@@ -233,7 +287,7 @@ class _SceneReader(_Reader):
         return float(value)
 
     def read_scene(self, data: dict, source: str) -> SceneFile:
-        self.table(data, "", ["vislight", "scene", "camera", "objects", "lights"])
+        self.table(data, "", ["vislight", "scene", "camera", "objects", "lights", "views"])
         head = self.sub(data, "vislight", "")
         self.table(head, "vislight", ["format", "version"])
         if head.get("format") != "scene":
@@ -287,9 +341,33 @@ class _SceneReader(_Reader):
             s.shadows = shadows if len(s.lights) == len(cleaned) and len(self.errors) == n_before else []
         else:
             self.read_lights(raw, "lights")
+        if "views" in data:
+            if isinstance(version, int) and version < 2:
+                self.error("views", "needs version = 2 in [vislight]")
+            s.views = self.read_views(self.sub(data, "views", ""), s.objects)
         if self.errors:
             raise SessionError(source, self.errors)
         return s
+
+    def read_views(self, d: dict, objects: list[SceneObject]) -> SceneViews | None:
+        self.table(d, "views", ["object", "linked", "left", "right"])
+        names = [o.name for o in objects]
+        name = d.get("object", names[0] if names else "")
+        bad_name = not isinstance(name, str) or (objects and name not in names)
+        if bad_name:
+            self.error("views.object", f"expected the name of an object ({', '.join(map(repr, names))}), "
+                                       f"got {name!r}")
+        linked = d.get("linked", True)
+        if not isinstance(linked, bool):
+            self.error("views.linked", "expected true or false")
+            linked = True
+        subject = next((o for o in objects if o.name == name), None)
+        sides = {}
+        for side, default in (("left", subject.model if subject else "lambert"), ("right", "oren-nayar")):
+            sides[side] = self.read_view(self.sub(d, side, "views"), f"views.{side}", default)
+        if bad_name or sides["left"] is None or sides["right"] is None:
+            return None
+        return SceneViews(name, sides["left"], sides["right"], linked)
 
     def read_scene_camera(self, d: dict) -> dict[str, Any]:
         if "view" in d or "projection" in d or not d:

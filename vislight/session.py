@@ -1,24 +1,30 @@
-"""Sessions: the app's whole state (scene, both views' models and values, camera) as TOML.
+"""Sessions: the app's whole state (objects, lights, both views' models and values, camera).
 
-A session file is human-readable and versioned::
+A session is saved as a scene file (:mod:`vislight.scenefile`) with a
+``[views]`` table: which object the two views compare, each view's model
+and values, and whether their cameras are linked::
 
     [vislight]
-    format = "session"
-    version = 1
-
-    [scene]
+    format = "scene"
+    version = 2
+    ...
+    [[objects]]
+    name = "object"
     mesh = "torus"
-    ambient = [0.1, 0.1, 0.1]
+    model = "lambert"             # the left view's model
     ...
-    [[scene.lights]]
-    kind = "point"
-    ...
+    [views]
+    object = "object"
+    linked = true
     [views.left]
     model = "lambert"
     [views.right]
     model = "oren-nayar"
     [views.right.params]
     sigma = 0.4
+
+Files of the first session format (``format = "session"``, one object, with
+``[scene]`` and ``[views.left]``/``[views.right]``) still read.
 
 Reading validates everything and reports every problem at once, each with its
 key path and line (:class:`SessionError`); nothing half-read is returned.
@@ -115,7 +121,18 @@ class Session(TomlDocument):
     left: ViewState = field(default_factory=lambda: ViewState("lambert"))
     right: ViewState = field(default_factory=lambda: ViewState("oren-nayar"))
     linked: bool = True
+    #: An explicit camera (position, focal_point, ...) or a preset ({"view", "projection"}); None: front.
     camera: dict[str, Any] | None = None
+    #: The compared object's name and transform ((translate, rotate degrees, scale)).
+    name: str = "object"
+    transform: tuple = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (1.0, 1.0, 1.0))
+    #: The scene's other objects (:class:`~vislight.scenefile.SceneObject`), each with its own model.
+    others: list = field(default_factory=list)
+    #: Position of the compared object among all objects (kept when saving).
+    subject: int = 0
+    #: Per light: whether it casts shadows (rendered when some object can shade another).
+    shadows: list[bool] = field(default_factory=list)
+    background: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def view(self, side: str) -> ViewState:
         return self.left if side == "left" else self.right
@@ -130,38 +147,56 @@ class Session(TomlDocument):
         return Scene(**kw)
 
     # ------------------------------------------------------------------
+    def light_shadows(self) -> list[bool]:
+        """:attr:`shadows`, one flag per light."""
+        flags = [bool(f) for f in self.shadows][: len(self.lights)]
+        return flags + [False] * (len(self.lights) - len(flags))
+
+    def subject_object(self, side: str = "left"):
+        """The compared object as a :class:`~vislight.scenefile.SceneObject`, with ``side``'s model."""
+        from .scenefile import SceneObject
+
+        v = self.view(side)
+        translate, rotate, scale = self.transform
+        return SceneObject(name=self.name, mesh=str(self.mesh), model=v.model, params=dict(v.params),
+                           material=dict(self.material), translate=tuple(translate), rotate=tuple(rotate),
+                           scale=tuple(scale),
+                           textures={"diffuse": self.diffuse_texture, "specular": self.specular_texture,
+                                     "normal": self.normal_texture})
+
+    def to_scene_file(self, side: str = "left", views: bool = True):
+        """The :class:`~vislight.scenefile.SceneFile` of this session: the compared object
+        carries ``side``'s model; with ``views``, the ``[views]`` table too."""
+        from .scenefile import SceneFile, SceneViews
+
+        objects = list(self.others)
+        objects.insert(min(max(self.subject, 0), len(objects)), self.subject_object(side))
+        camera = dict(self.camera) if self.camera else {"view": "front", "projection": "perspective"}
+        sv = None
+        if views:
+            sv = SceneViews(self.name, ViewState(self.left.model, dict(self.left.params)),
+                            ViewState(self.right.model, dict(self.right.params)), self.linked)
+        amb = tuple(float(c) for c in self.ambient)
+        return SceneFile(objects=objects, lights=list(self.lights), shadows=self.light_shadows(), ambient=amb,
+                         background=tuple(self.background), camera=camera, views=sv)
+
     def to_dict(self) -> dict[str, Any]:
-        scene: dict[str, Any] = {
-            "mesh": self.mesh,
-            "ambient": list(self.ambient),
-            "diffuse_texture": "none" if self.diffuse_texture is None else str(self.diffuse_texture),
-            "specular_texture": "none" if self.specular_texture is None else str(self.specular_texture),
-            "normal_texture": "none" if self.normal_texture is None else str(self.normal_texture),
-            "material": {k: list(v) if isinstance(v, (tuple, list)) else v for k, v in self.material.items()},
-            "lights": [{k: v for k, v in l.to_dict().items() if v is not None} for l in self.lights],
-        }
-        views: dict[str, Any] = {"linked": self.linked}
-        for side in SIDES:
-            v = self.view(side)
-            views[side] = {"model": v.model,
-                           "params": {k: list(x) if isinstance(x, tuple) else x for k, x in v.params.items()}}
-        out = {"vislight": {"format": "session", "version": SESSION_VERSION}, "scene": scene, "views": views}
-        if self.camera:
-            out["camera"] = {k: list(v) if isinstance(v, (tuple, list)) else v for k, v in self.camera.items()}
-        return out
+        """The session as a scene file's tables (see the module docstring)."""
+        return self.to_scene_file().to_dict()
 
     @classmethod
     def _read(cls, text: str, data: dict, registry, base: Path | None, source: str) -> "Session":
         head = data.get("vislight")
         if isinstance(head, dict) and head.get("format") == "scene":
-            # A scene file (vislight.scenefile): the app shows it if it has one object.
+            # A scene file (vislight.scenefile): what sessions are saved as.
             from .scenefile import SceneFile
 
             return SceneFile._read(text, data, registry, base, source).to_session(source)
         return _Reader(text, registry, base).read(data, source)
 
     def to_toml(self) -> str:
-        return "# vislight session\n" + re.sub(r"\n{3,}", "\n\n", write_toml(self.to_dict()))
+        return ("# vislight session: a scene file with the app's two views ([views])\n"
+                + re.sub(r"\n{3,}", "\n\n", write_toml(self.to_dict())))
 
 # ----------------------------------------------------------------------
 class _Reader:
