@@ -52,3 +52,21 @@ def make_main_window(qtbot, tmp_path):
 def image(view) -> np.ndarray:
     """The view's pixels read back from its render window (float, 0..1)."""
     return view.screenshot().astype(np.float64) / 255.0
+
+
+def choose(combo, qtbot, data):
+    """Pick an item of a combo box as a user does: open the list, click the item."""
+    from qtpy import QtCore
+
+    target = combo.findData(data)
+    if target < 0:
+        target = combo.findText(data)
+    assert target >= 0, f"{data!r} not offered"
+    combo.showPopup()
+    view = combo.view()
+    qtbot.waitUntil(view.isVisible)
+    index = view.model().index(target, combo.modelColumn(), view.rootIndex())
+    view.scrollTo(index)
+    rect = view.visualRect(index)
+    qtbot.mouseClick(view.viewport(), QtCore.Qt.LeftButton, pos=rect.center())
+    qtbot.waitUntil(lambda: not view.isVisible())

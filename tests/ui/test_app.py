@@ -12,7 +12,7 @@ import pytest
 import trimesh
 from qtpy import QtCore, QtGui, QtWidgets
 
-from conftest import image
+from conftest import choose, image
 from vislight.models import default_registry
 from vislight.session import Session
 
@@ -45,22 +45,6 @@ def camera_moves(view, count_before):
         if m != (states[-1] if states else previous):
             states.append(m)
     return len(states)
-
-
-def choose(combo, qtbot, data):
-    """Pick an item of a combo box as a user does: open the list, click the item."""
-    target = combo.findData(data)
-    if target < 0:
-        target = combo.findText(data)
-    assert target >= 0, f"{data!r} not offered"
-    combo.showPopup()
-    view = combo.view()
-    qtbot.waitUntil(view.isVisible)
-    index = view.model().index(target, combo.modelColumn(), view.rootIndex())
-    view.scrollTo(index)
-    rect = view.visualRect(index)
-    qtbot.mouseClick(view.viewport(), QtCore.Qt.LeftButton, pos=rect.center())
-    qtbot.waitUntil(lambda: not view.isVisible())
 
 
 def test_default_window_shows_the_default_comparison(make_main_window):
@@ -495,5 +479,9 @@ def test_opening_a_scene_file(make_main_window, tmp_path):
     win.open_session(assets_dir() / "scenes" / "thesis-demo.toml")
     assert win.session.mesh == "planet" and win.left.model.name == "blinn-phong"
     assert win.left.shader.params["shininess"] == 40.0 and "diffuse-texture" in win.left.effect_names()
-    win._guard(win.open_session, assets_dir() / "scenes" / "rock-on-plane.toml")
-    assert "this scene has 2" in win.last_error and win.session.mesh == "planet"
+    broken = tmp_path / "broken.toml"
+    broken.write_text((assets_dir() / "scenes" / "rock-on-plane.toml").read_text().replace('mesh = "plane"',
+                                                                                            'mesh = "nothing.obj"'))
+    win._guard(win.open_session, broken)
+    assert "objects.1.mesh (line" in win.last_error and "nothing.obj" in win.last_error
+    assert win.session.mesh == "planet" and win.left.scene_view.others == []  # nothing half-loaded

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from qtpy import QtCore, QtGui, QtWidgets
 
-from ..render import OffscreenRenderer
+from ..scenerender import SceneRenderer
 
 __all__ = ["QtDifferenceView", "heat_map", "difference_image"]
 
@@ -37,18 +37,18 @@ class QtDifferenceView(QtWidgets.QWidget):
         self.registry = registry
         self.setObjectName("difference_view")
         self.setMinimumSize(200, 200)
-        self._renderers: dict[str, OffscreenRenderer] = {}
+        self._renderers: dict[str, SceneRenderer] = {}
         self._loaded: dict[str, object] = {}
         self.diff: np.ndarray | None = None
         self.max_value = 0.0
         self._image: QtGui.QImage | None = None
 
-    def _renderer(self, side: str, size: tuple[int, int]) -> OffscreenRenderer:
+    def _renderer(self, side: str, size: tuple[int, int]) -> SceneRenderer:
         r = self._renderers.get(side)
         if r is None or r.size != size:
             if r is not None:
                 r.close()
-            r = OffscreenRenderer(size, self.registry)
+            r = SceneRenderer(size, self.registry)
             self._renderers[side] = r
             self._loaded.pop(side, None)
         return r
@@ -60,10 +60,10 @@ class QtDifferenceView(QtWidgets.QWidget):
         images = []
         for side in ("left", "right"):
             r = self._renderer(side, size)
-            scene = session.scene_for(side, light_markers=False)
+            scene = session.to_scene_file(side, views=False)  # every object, as that view shows them
             key = repr(scene)
             if self._loaded.get(side) != key:
-                r.load(scene)
+                r.load_file(scene)
                 self._loaded[side] = key
             r.renderer.GetActiveCamera().DeepCopy(camera)
             r.renderer.ResetCameraClippingRange()

@@ -54,15 +54,20 @@ class QtLightsPanel(QtWidgets.QWidget):
     Signals
     -------
     lightsChanged(list)
-        The whole (valid) list of :class:`~vislight.lights.Light` after an edit.
+        The whole (valid) list of :class:`~vislight.lights.Light` after an edit
+        (:meth:`shadows` has the matching shadow flags).
+    shadowsChanged(list)
+        The user switched a light's shadows: one flag per light.
     """
 
     lightsChanged = QtCore.Signal(list)
+    shadowsChanged = QtCore.Signal(list)
     error = QtCore.Signal(str)
 
     def __init__(self, lights: Sequence[Light] = (), parent=None) -> None:
         super().__init__(parent)
         self._lights: list[Light] = list(lights)
+        self._shadows: list[bool] = [False] * len(self._lights)
         self._resolved: list[Light] = list(lights)
         outer = QtWidgets.QVBoxLayout(self)
         outer.setContentsMargins(0, 0, 0, 0)
@@ -117,6 +122,11 @@ class QtLightsPanel(QtWidgets.QWidget):
         form.addRow("spot fall-off", self.exponent)
         form.addRow(self.attenuate)
         form.addRow("", self.attenuation)
+        self.casts_shadows = QtWidgets.QCheckBox("casts shadows")
+        self.casts_shadows.setObjectName("casts_shadows")
+        self.casts_shadows.setToolTip("VTK's shadow-map pass, compiled in only when a light casts shadows and "
+                                      "some object can shade another (spot and directional lights)")
+        form.addRow(self.casts_shadows)
         self.editor = QtWidgets.QWidget()
         self.editor.setLayout(form)
         outer.addWidget(self.editor)
@@ -133,6 +143,7 @@ class QtLightsPanel(QtWidgets.QWidget):
         for w in (self.intensity, self.cutoff, self.exponent):
             w.valueChanged.connect(lambda _v: self._edited())
         self.color.colorChanged.connect(lambda _c: self._edited())
+        self.casts_shadows.toggled.connect(self._shadow_toggled)
         self._loading = False
         self.set_lights(self._lights)
 
@@ -140,15 +151,41 @@ class QtLightsPanel(QtWidgets.QWidget):
     def lights(self) -> list[Light]:
         return list(self._lights)
 
-    def set_lights(self, lights: Sequence[Light], resolved: Sequence[Light] | None = None) -> None:
-        """Show ``lights`` (no signal). ``resolved`` gives the automatic positions to display."""
+    def shadows(self) -> list[bool]:
+        """Per light: whether it casts shadows."""
+        return list(self._shadows)
+
+    def set_shadows(self, shadows: Sequence[bool]) -> None:
+        """Show the lights' shadow flags (no signal)."""
+        flags = [bool(f) for f in shadows][: len(self._lights)]
+        self._shadows = flags + [False] * (len(self._lights) - len(flags))
+        self._show(self.list.currentRow())
+
+    def _shadow_toggled(self, on: bool) -> None:
+        row = self.list.currentRow()
+        if self._loading or not (0 <= row < len(self._lights)):
+            return
+        self._shadows[row] = bool(on)
+        self.list.item(row).setText(self._label(row))
+        self.shadowsChanged.emit(self.shadows())
+
+    def _label(self, i: int) -> str:
+        return f"{i + 1}: {self._lights[i].kind}" + (", casts shadows" if self._shadows[i] else "")
+
+    def set_lights(self, lights: Sequence[Light], resolved: Sequence[Light] | None = None,
+                   shadows: Sequence[bool] | None = None) -> None:
+        """Show ``lights`` (no signal). ``resolved`` gives the automatic positions to display;
+        ``shadows`` the shadow flags (default: each light keeps its own)."""
+        old = self._shadows
         self._lights = list(lights)
+        flags = [bool(f) for f in (shadows if shadows is not None else old)][: len(self._lights)]
+        self._shadows = flags + [False] * (len(self._lights) - len(flags))
         self._resolved = list(resolved) if resolved is not None else list(lights)
         row = max(0, min(self.list.currentRow(), len(self._lights) - 1))
         self.list.blockSignals(True)
         self.list.clear()
-        for i, l in enumerate(self._lights):
-            self.list.addItem(f"{i + 1}: {l.kind}")
+        for i in range(len(self._lights)):
+            self.list.addItem(self._label(i))
         self.list.blockSignals(False)
         self.remove_button.setEnabled(bool(self._lights))
         self.editor.setEnabled(bool(self._lights))
@@ -171,9 +208,10 @@ class QtLightsPanel(QtWidgets.QWidget):
         row = self.list.currentRow()
         if 0 <= row < len(self._lights):
             del self._lights[row]
+            shadows = self._shadows[:row] + self._shadows[row + 1:]
             if row < len(self._resolved):
                 del self._resolved[row]
-            self.set_lights(self._lights, self._resolved)
+            self.set_lights(self._lights, self._resolved, shadows)
             self.lightsChanged.emit(self.lights())
 
     def move_light(self, index: int, position: Sequence[float]) -> None:
@@ -193,8 +231,9 @@ class QtLightsPanel(QtWidgets.QWidget):
         self._loading = True
         try:
             for w in (self.kind, self.auto_position, self.aim, self.attenuate, self.intensity, self.cutoff,
-                      self.exponent):
+                      self.exponent, self.casts_shadows):
                 w.blockSignals(True)
+            self.casts_shadows.setChecked(self._shadows[row] if row < len(self._shadows) else False)
             self.kind.setCurrentText(light.kind)
             self.auto_position.setChecked(light.position is None)
             self.position.set_value(shown.position or (0.0, 0.0, 0.0))
@@ -208,7 +247,7 @@ class QtLightsPanel(QtWidgets.QWidget):
             self.attenuation.set_value(light.attenuation)
         finally:
             for w in (self.kind, self.auto_position, self.aim, self.attenuate, self.intensity, self.cutoff,
-                      self.exponent):
+                      self.exponent, self.casts_shadows):
                 w.blockSignals(False)
             self._loading = False
         self._enable(light.kind)
@@ -251,5 +290,5 @@ class QtLightsPanel(QtWidgets.QWidget):
             self.error.emit(str(exc))
             return
         self._lights[row] = light
-        self.list.item(row).setText(f"{row + 1}: {kind}")
+        self.list.item(row).setText(self._label(row))
         self.lightsChanged.emit(self.lights())

@@ -207,6 +207,10 @@ class QtMainWindow(QtWidgets.QMainWindow):
         sp.ambientChanged.connect(lambda a: self._guard(self.set_ambient, a))
         sp.texturesChanged.connect(lambda d, s, n: self._guard(self.set_textures, d, s, n))
         sp.lightsChanged.connect(lambda lights: self._guard(self.set_lights, lights))
+        sp.shadowsChanged.connect(lambda flags: self._guard(self.set_shadows, flags))
+        sp.subjectRequested.connect(lambda name: self._guard(self.set_subject, name))
+        sp.transformChanged.connect(lambda t: self._guard(self.set_transform, t))
+        sp.backgroundChanged.connect(lambda rgb: self._guard(self.set_background, rgb))
         sp.error.connect(lambda msg: self.report(msg, dialog=False))
 
     # ------------------------------------------------------------------
@@ -264,10 +268,12 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.action_link.setChecked(s.linked)
         self.action_link.blockSignals(False)
         self.link.set_linked(s.linked)
-        if s.camera:
+        if s.camera and "position" in s.camera:
             self.set_camera(s.camera)
-        else:
-            self.set_view("front")
+        else:  # a preset (scene files may name one) or none: front
+            preset = dict(s.camera or {})
+            self._set_projection(preset.get("projection", "perspective"))
+            self.set_view(preset.get("view", "front"))
         self._changed(autosave=False)
 
     def apply_session_or_report(self, s: Session) -> bool:
@@ -361,14 +367,69 @@ class QtMainWindow(QtWidgets.QMainWindow):
             v.render_checked()
         self._changed()
 
-    def set_lights(self, lights: Sequence[Light]) -> None:
+    def set_lights(self, lights: Sequence[Light], shadows: Sequence[bool] | None = None) -> None:
+        """New lights; ``shadows`` (one flag per light) defaults to the lights panel's."""
         lights = list(lights)
+        if shadows is None:
+            shadows = self.scene_panel.lights.shadows()
+        shadows = (list(shadows) + [False] * len(lights))[: len(lights)]
         for v in self.views.values():
-            v.scene_view.set_lights(lights)
+            v.scene_view.set_lights(lights, shadows)
             v.update_light_widgets()
-        self.session.lights = lights
+        self.session.lights, self.session.shadows = lights, shadows
         for v in self.views.values():
             v.render_checked()  # the number or kind of lights may have changed the program
+        self._changed()
+
+    def set_shadows(self, shadows: Sequence[bool]) -> None:
+        """Which lights cast shadows (one flag per light). Only the variants that change recompile:
+        shadows are compiled in only where a light casts them and some object can shade another."""
+        from ..effects import SHADOW_KINDS
+
+        shadows = (list(shadows) + [False] * len(self.session.lights))[: len(self.session.lights)]
+        for v in self.views.values():
+            v.scene_view.set_shadows(shadows)
+        self.session.shadows = shadows
+        self.scene_panel.lights.set_shadows(shadows)
+        for v in self.views.values():
+            v.render_checked()
+        casting = [self.session.lights[i] for i, on in enumerate(shadows) if on]
+        if casting and not self.session.others:
+            self.statusBar().showMessage("shadows need a second object to fall on: this scene has one object, "
+                                         "so none are simulated", 8000)
+        elif casting and not any(l.kind in SHADOW_KINDS for l in casting):
+            self.statusBar().showMessage("VTK's shadow maps are for spot and directional lights: point-light "
+                                         "shadows are not simulated", 8000)
+        self._changed()
+
+    def set_transform(self, transform: tuple) -> None:
+        """Place the compared object: (translate, rotate about x, y, z in degrees, scale); values only."""
+        for v in self.views.values():
+            v.scene_view.set_transform(*transform)
+            v.update_light_widgets()
+        self.session.transform = tuple(tuple(float(c) for c in part) for part in transform)
+        self.scene_panel.lights.set_resolved(self.left.scene_view.resolved_lights())
+        self._render_all()
+        self._changed()
+
+    def set_subject(self, name: str) -> None:
+        """Compare the models on another object of the scene. The views keep their models and
+        values; the object compared so far keeps the left view's model."""
+        if name == self.session.name:
+            return
+        scene = self.current_session().to_scene_file()
+        if name not in [o.name for o in scene.objects]:
+            raise ValueError(f"no object named {name!r} in this scene")
+        scene.views.object = name
+        self.apply_session(scene.to_session())
+        self.statusBar().showMessage(f"comparing the models on {name!r}", 5000)
+
+    def set_background(self, rgb: Sequence[float]) -> None:
+        rgb = tuple(float(c) for c in rgb)
+        for v in self.views.values():
+            v.scene_view.set_background(rgb)
+        self.session.background = rgb
+        self._render_all()
         self._changed()
 
     def _light_dragged(self, index: int, position: tuple) -> None:
@@ -376,9 +437,10 @@ class QtMainWindow(QtWidgets.QMainWindow):
         lights[index] = lights[index].with_(position=position)
         self.session.lights = lights
         for v in self.views.values():
-            v.scene_view.set_lights(lights)  # uniforms only: same kinds and count
+            v.scene_view.set_lights(lights)  # uniforms only: same kinds, count and shadows
             v.move_light_widget(index, position)
-        self.scene_panel.lights.set_lights(lights, self.left.scene_view.resolved_lights())
+        self.scene_panel.lights.set_lights(lights, self.left.scene_view.resolved_lights(),
+                                           self.session.light_shadows())
         self._render_all()
         self._changed()
 
@@ -397,14 +459,17 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.projection = "ortho" if on else "perspective"
         self.set_view(self.left.preset)
 
+    def _set_projection(self, projection: str) -> None:
+        self.projection = "ortho" if projection == "ortho" else "perspective"
+        self.action_ortho.blockSignals(True)
+        self.action_ortho.setChecked(self.projection == "ortho")
+        self.action_ortho.blockSignals(False)
+
     def set_camera(self, cam: dict[str, Any]) -> None:
         for v in (self.views.values() if not self.link.linked else [self.left]):
             apply_camera(v.renderer.GetActiveCamera(), cam)
             v.renderer.ResetCameraClippingRange()
-        self.projection = "ortho" if cam.get("parallel") else "perspective"
-        self.action_ortho.blockSignals(True)
-        self.action_ortho.setChecked(self.projection == "ortho")
-        self.action_ortho.blockSignals(False)
+        self._set_projection("ortho" if cam.get("parallel") else "perspective")
         self._render_now_all()
 
     def camera_dict(self) -> dict[str, Any]:

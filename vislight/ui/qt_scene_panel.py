@@ -10,8 +10,8 @@ from ..material import MATERIAL_PARAMS
 from ..meshes import BUILTIN_MESHES, MESH_SUFFIXES
 from ..models.schema import FloatParam
 from ..session import Session
-from .qt_lights import QtLightsPanel
-from .qt_params import QtParamPanel
+from .qt_lights import QtLightsPanel, _Vec3
+from .qt_params import QtColorButton, QtParamPanel
 
 __all__ = ["QtScenePanel", "MESH_FILTER", "IMAGE_FILTER"]
 
@@ -69,9 +69,14 @@ class _TextureChooser(QtWidgets.QComboBox):
 
 
 class QtScenePanel(QtWidgets.QWidget):
-    """Object, material colours, textures, ambient light and the lights."""
+    """The compared object (which, its mesh and placement), material colours, textures,
+    background, ambient light and the lights."""
 
     meshRequested = QtCore.Signal(str)
+    subjectRequested = QtCore.Signal(str)
+    transformChanged = QtCore.Signal(tuple)
+    backgroundChanged = QtCore.Signal(tuple)
+    shadowsChanged = QtCore.Signal(list)
     materialChanged = QtCore.Signal(str, object)
     ambientChanged = QtCore.Signal(float)
     texturesChanged = QtCore.Signal(object, object, object)
@@ -88,7 +93,28 @@ class QtScenePanel(QtWidgets.QWidget):
         self.mesh.addItems(list(BUILTIN_MESHES))
         self.mesh.addItem(OPEN_MESH)
         self.mesh.setToolTip("built-in object, or any OBJ/PLY/STL/OFF/GLB/glTF file (also by drag and drop)")
+        self.subject = QtWidgets.QComboBox()
+        self.subject.setObjectName("subject_chooser")
+        self.subject.setToolTip("the object whose model the two views compare (the others keep their own "
+                                "models); the panel below edits it")
+        self.subject_row = QtWidgets.QWidget()
+        sl = QtWidgets.QHBoxLayout(self.subject_row)
+        sl.setContentsMargins(0, 0, 0, 0)
+        sl.addWidget(QtWidgets.QLabel("compare models on"))
+        sl.addWidget(self.subject, 1)
+        ol.addWidget(self.subject_row)
+        self.subject_row.setVisible(False)
         ol.addWidget(self.mesh)
+        place = QtWidgets.QFormLayout()
+        self.translate = _Vec3(step=0.1)
+        self.rotate = _Vec3(-3600.0, 3600.0, 5.0)
+        self.scale = _Vec3(1e-6, 1e6, 0.1)
+        for name, w in (("translate", self.translate), ("rotate", self.rotate), ("scale", self.scale)):
+            w.setObjectName(f"{name}_editor")
+            place.addRow(name, w)
+        self.rotate.setToolTip("degrees about x, then y, then z")
+        self.scale.set_value((1.0, 1.0, 1.0))
+        ol.addLayout(place)
         lay.addWidget(obj)
 
         mat = QtWidgets.QGroupBox("Material")
@@ -114,6 +140,13 @@ class QtScenePanel(QtWidgets.QWidget):
         ll.addWidget(self.ambient)
         self.lights = QtLightsPanel()
         ll.addWidget(self.lights)
+        bg = QtWidgets.QHBoxLayout()
+        bg.addWidget(QtWidgets.QLabel("background"))
+        self.background = QtColorButton()
+        self.background.setObjectName("background_color")
+        bg.addWidget(self.background)
+        bg.addStretch(1)
+        ll.addLayout(bg)
         lay.addWidget(lights)
         lay.addStretch(1)
 
@@ -125,7 +158,16 @@ class QtScenePanel(QtWidgets.QWidget):
         self.specular_texture.chosen.connect(lambda _v: self._textures())
         self.normal_texture.chosen.connect(lambda _v: self._textures())
         self.lights.lightsChanged.connect(self.lightsChanged)
+        self.lights.shadowsChanged.connect(self.shadowsChanged)
         self.lights.error.connect(self.error)
+        self.subject.activated.connect(lambda i: self.subjectRequested.emit(self.subject.itemText(i)))
+        for w in (self.translate, self.rotate, self.scale):
+            w.changed.connect(lambda: self.transformChanged.emit(self.transform()))
+        self.background.colorChanged.connect(lambda c: self.backgroundChanged.emit(tuple(self.background.rgb())))
+
+    def transform(self) -> tuple:
+        """(translate, rotate, scale) of the compared object as edited."""
+        return (self.translate.value(), self.rotate.value(), self.scale.value())
 
     def _textures(self) -> None:
         self.texturesChanged.emit(self.diffuse_texture.value(), self.specular_texture.value(),
@@ -165,4 +207,17 @@ class QtScenePanel(QtWidgets.QWidget):
         self.diffuse_texture.set_value(s.diffuse_texture)
         self.specular_texture.set_value(s.specular_texture)
         self.normal_texture.set_value(s.normal_texture)
-        self.lights.set_lights(s.lights)
+        self.lights.set_lights(s.lights, shadows=s.light_shadows())
+        names = [o.name for o in s.others]
+        names.insert(min(max(s.subject, 0), len(names)), s.name)
+        self.subject.blockSignals(True)
+        self.subject.clear()
+        self.subject.addItems(names)
+        self.subject.setCurrentText(s.name)
+        self.subject.blockSignals(False)
+        self.subject_row.setVisible(len(names) > 1)
+        for w, v in zip((self.translate, self.rotate, self.scale), s.transform):
+            w.set_value(v)
+        self.background.blockSignals(True)
+        self.background.set_rgb(s.background)
+        self.background.blockSignals(False)

@@ -13,7 +13,7 @@ from qtpy import QtCore, QtGui, QtWidgets
 from .. import vtkerrors
 from ..models.base import LightingModel
 from ..shading import ShaderCompileError
-from ..view import SceneView
+from ..view import MARKER_OPACITY, SceneView
 from .qt_params import QtParamPanel
 
 __all__ = ["QtModelView"]
@@ -158,7 +158,10 @@ class QtModelView(QtWidgets.QWidget):
         model = self.registry.get(side_state.model)
         self.scene_view.setup(mesh, model, side_state.params, session.material, session.lights, session.ambient,
                               session.diffuse_texture, session.specular_texture, markers=False,
-                              normal_texture=session.normal_texture)
+                              normal_texture=session.normal_texture, transform=session.transform,
+                              others=session.others, shadows=session.light_shadows(),
+                              background=session.background, registry=self.registry)
+        self._effects_key = None
         self._show_model()
         self.update_light_widgets()
 
@@ -178,7 +181,8 @@ class QtModelView(QtWidgets.QWidget):
     def render_checked(self) -> None:
         """Render now and raise :class:`ShaderCompileError` if the shader did not compile."""
         msgs = self.render_now()
-        self.shader.check_compile(msgs)
+        for shader in self.scene_view.shaders:  # the compared object's and the other objects'
+            shader.check_compile(msgs)
 
     def render_now(self) -> list[str]:
         """Render synchronously; returns VTK's messages of that frame."""
@@ -220,6 +224,8 @@ class QtModelView(QtWidgets.QWidget):
                 lambda centre, i=i: self.lightMoved.emit(i, tuple(float(c) for c in centre)),
                 center=light.position, radius=self.scene_view.marker_radius, color=tuple(colour),
                 selected_color="white", interaction_event="always", test_callback=False)
+            for prop in (w.GetSphereProperty(), w.GetSelectedSphereProperty()):
+                prop.SetOpacity(MARKER_OPACITY)  # translucent: casts no shadow (see vislight.view)
             self._widgets.append((i, w))
 
     def move_light_widget(self, index: int, position) -> None:
@@ -295,8 +301,11 @@ class QtModelView(QtWidgets.QWidget):
             tips.append(f"{e.name}: {e.reason}" + ("" if compiled else " (not compiled)"))
         kind = "all-effects uber-shader" if sh.key.all_effects else "specialised shader"
         self.effects.setText("<small>simulating: " + ", ".join(items) + "</small>")
+        others = [f"{o.obj.name} ({o.shader.model.name}): {', '.join(o.shader.shader.key.effects)}"
+                  for o in self.scene_view.others if o.shader is not None and o.shader.shader is not None]
         self.effects.setToolTip(f"{kind}, {sh.glsl_lines} GLSL lines, compiled {self.shader.compile_count} "
-                                f"times in this view\n" + "\n".join(tips))
+                                f"times in this view\n" + "\n".join(tips)
+                                + ("\n\nother objects:\n" + "\n".join(others) if others else ""))
 
     def median_frame_ms(self) -> float | None:
         return statistics.median(self.frame_ms) if self.frame_ms else None

@@ -1,0 +1,124 @@
+"""Scene files in the app: several objects, transforms, shadows, the session as a scene file."""
+
+from __future__ import annotations
+
+import numpy as np
+from qtpy import QtCore
+
+from conftest import choose, image
+from vislight.meshes import assets_dir
+from vislight.scenefile import SceneFile
+from vislight.scenerender import SceneRenderer
+
+SCENES = assets_dir() / "scenes"
+
+
+def counts(win):
+    """(compile_count, variant_count) of every shader of both views."""
+    return {side: [(sh.compile_count, sh.variant_count) for sh in v.scene_view.shaders]
+            for side, v in win.views.items()}
+
+
+def test_a_multi_object_scene_with_shadows_shows_what_scene_render_draws(make_main_window):
+    win = make_main_window()
+    win.open_session(SCENES / "rock-on-plane.toml")
+    assert (win.session.name, win.session.mesh) == ("rock", "rock")
+    for v in win.views.values():
+        assert [o.obj.name for o in v.scene_view.others] == ["floor"] and v.scene_view.shadows_rendered
+        assert "light0:shadow" in v.effect_names()
+        assert "light0:shadow" in v.scene_view.others[0].shader.shader.key.effects  # the floor receives it
+    panel = win.scene_panel
+    assert panel.subject_row.isVisible() and [panel.subject.itemText(i) for i in range(2)] == ["rock", "floor"]
+    assert panel.lights.casts_shadows.isChecked() and "casts shadows" in panel.lights.list.item(0).text()
+    # The app's view is pixel for pixel what the scene renderer draws (same size, same camera),
+    # light markers and all: they are translucent, so they cast no shadow over the scene.
+    shot = win.left.screenshot()
+    h, w, _ = shot.shape
+    with SceneRenderer((w, h)) as r:
+        r.load_file(win.session.to_scene_file("left"))
+        r.view.set_markers(True)
+        r.renderer.GetActiveCamera().DeepCopy(win.left.renderer.GetActiveCamera())
+        r.renderer.ResetCameraClippingRange()
+        off = r.render().rgb8()
+        r.view.set_markers(False)
+        no_markers = r.render().rgb8()
+    assert (np.abs(shot.astype(int) - off).max(-1) > 2).mean() < 0.002
+    lit = no_markers.astype(int).sum(-1) > 60
+    assert lit.mean() > 0.05  # the spot light reaches the floor and the rock: not all in shadow
+
+
+def test_switching_shadows_recompiles_only_what_changed_and_returns_to_cached_variants(make_main_window, qtbot):
+    win = make_main_window()
+    win.open_session(SCENES / "rock-on-plane.toml")
+    qtbot.wait(20)
+    shadowed = image(win.left)
+    before = counts(win)
+    box = win.scene_panel.lights.casts_shadows
+    qtbot.mouseClick(box, QtCore.Qt.LeftButton, pos=QtCore.QPoint(8, box.height() // 2))
+    qtbot.waitUntil(lambda: not win.left.scene_view.shadows_rendered)
+    assert win.session.light_shadows() == [False] and not win.right.scene_view.shadows_rendered
+    after = counts(win)
+    for side in after:  # every object's variant changed once (each received the shadow), a new program each
+        assert after[side] == [(c + 1, n + 1) for c, n in before[side]]
+        assert "shadows" not in win.views[side].effect_names()
+    qtbot.wait(20)
+    lit = image(win.left)
+    # The floor under the rock is lit now; nothing got darker.
+    assert ((lit - shadowed).max(-1) > 0.05).mean() > 0.01 and ((shadowed - lit).max(-1) > 0.02).mean() < 0.001
+    win.set_material("kd", (0.5, 0.5, 0.5))  # values: no variant anywhere
+    assert counts(win) == after
+    qtbot.mouseClick(box, QtCore.Qt.LeftButton, pos=QtCore.QPoint(8, box.height() // 2))
+    qtbot.waitUntil(lambda: win.left.scene_view.shadows_rendered)
+    back = counts(win)
+    for side in back:  # back to the shadowed variants: VTK still has them, no compile
+        assert back[side] == [(c, n + 1) for c, n in after[side]]
+    assert "light0:shadow" in win.left.effect_names()
+
+
+def test_shadows_in_a_one_object_scene_are_not_simulated(make_main_window):
+    win = make_main_window()
+    before = counts(win)
+    win.set_shadows([True])
+    assert counts(win) == before and not win.left.scene_view.shadows_rendered
+    assert "second object" in win.statusBar().currentMessage()
+    assert win.session.light_shadows() == [True]  # kept: it is the scene's setting
+
+
+def test_transform_subject_and_saving_as_a_scene_file(make_main_window, qtbot, tmp_path):
+    win = make_main_window()
+    win.open_session(SCENES / "rock-on-plane.toml")
+    qtbot.wait(20)
+    before_img, before = image(win.left), counts(win)
+    win.scene_panel.rotate.spins[1].setValue(80.0)  # the user edits rotate y
+    qtbot.waitUntil(lambda: win.session.transform[1] == (0.0, 80.0, 0.0))
+    qtbot.wait(20)
+    assert counts(win) == before  # placing an object is values only
+    assert np.abs(image(win.left) - before_img).max() > 0.05
+    choose(win.left.chooser, qtbot, "phong")
+    qtbot.waitUntil(lambda: win.left.model.name == "phong")
+    path = win.save_session(tmp_path / "mine.toml")
+    saved = SceneFile.load(path)
+    rock = saved.objects[0]
+    assert (rock.name, rock.model, rock.rotate) == ("rock", "phong", (0.0, 80.0, 0.0))
+    assert saved.views.object == "rock" and saved.views.right.model == win.right.model.name
+    assert saved.shadows == [True] and [o.name for o in saved.objects] == ["rock", "floor"]
+    # Compare the models on the floor instead: the views keep their models, the rock keeps the left one.
+    choose(win.scene_panel.subject, qtbot, "floor")
+    qtbot.waitUntil(lambda: win.session.name == "floor")
+    assert win.left.scene_view.mesh.name == "plane" and win.left.model.name == "phong"
+    assert [(o.obj.name, o.shader.model.name) for o in win.right.scene_view.others] == [("rock", "phong")]
+    assert win.scene_panel.rotate.value() == (-90.0, 0.0, 0.0)
+    # Reopening the saved file brings the saved state back.
+    win.open_session(path)
+    assert (win.session.name, win.session.transform[1], win.left.model.name) == ("rock", (0.0, 80.0, 0.0), "phong")
+    assert win.scene_panel.rotate.value() == (0.0, 80.0, 0.0)
+
+
+def test_a_transformed_scene_with_three_lights_opens(make_main_window):
+    win = make_main_window()
+    win.open_session(SCENES / "glossy-torus.toml")
+    original = SceneFile.load(SCENES / "glossy-torus.toml")
+    o = original.objects[0]
+    assert win.left.scene_view.transform == (o.translate, o.rotate, o.scale)
+    assert len(win.session.lights) == 3 and not win.scene_panel.subject_row.isVisible()
+    assert image(win.left).max() > 0.3
