@@ -147,3 +147,26 @@ def test_render_saves_a_scene_file_that_renders_the_same(tmp_path):
     assert sf.lights[0].kind == "spot" and sf.lights[0].cutoff == 25.0 and sf.ambient == (0.2, 0.2, 0.2)
     assert cli.main(["scene", "render", str(toml), "--size", "64", "--raw", str(b)]) == 0
     assert np.abs(np.load(a) - np.load(b)).max() < 1e-6
+
+
+def test_scene_commands_read_app_sessions_with_side(tmp_path, capsys):
+    from vislight.meshes import assets_dir
+    from vislight.session import Session, ViewState
+
+    s = Session.load(assets_dir() / "scenes" / "rock-on-plane.toml")
+    s.right = ViewState("ward", {"alpha": 0.4})
+    path = s.save(tmp_path / "session.toml")
+    capsys.readouterr()
+    assert cli.main(["scene", "info", str(path), "--json"]) == 0
+    left = json.loads(capsys.readouterr().out)
+    assert cli.main(["scene", "info", str(path), "--json", "--side", "right"]) == 0
+    right = json.loads(capsys.readouterr().out)
+    assert [o["model"] for o in left["objects"]] == ["oren-nayar", "lambert"] and left["shadows"] is True
+    assert [o["model"] for o in right["objects"]] == ["ward", "lambert"]
+    assert right["objects"][1] == left["objects"][1]  # the floor is the same in both views
+    a, b = tmp_path / "l.npy", tmp_path / "r.npy"
+    assert cli.main(["scene", "render", str(path), "--size", "48", "--raw", str(a)]) == 0
+    assert cli.main(["scene", "render", str(path), "--size", "48", "--raw", str(b), "--side", "right"]) == 0
+    assert np.abs(np.load(a) - np.load(b)).max() > 0.01
+    assert cli.main(["scene", "info", str(assets_dir() / "scenes" / "glossy-torus.toml"), "--side", "left"]) == 1
+    assert "has no [views] table" in capsys.readouterr().err

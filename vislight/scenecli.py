@@ -29,6 +29,9 @@ def add_parser(subparsers) -> None:
     from .cli import _add_plugins_option
 
     for q in (pi, pr):
+        q.add_argument("--side", choices=("left", "right"),
+                       help="a session (a scene file with [views]): the compared object with that view's model "
+                            "(default: as written, which is the left view's)")
         _add_plugins_option(q)
 
 
@@ -59,6 +62,10 @@ def run(args) -> int:
 
     reg = _registry(args)
     scene = SceneFile.load(args.file, reg)
+    if args.side:
+        if scene.views is None:
+            raise CliError(f"--side {args.side}: {args.file} has no [views] table (it is not an app session)")
+        scene = scene.for_side(args.side)
     if args.scene_command == "info":
         info = scene_info(scene, reg, args.all_effects)
         if args.json:
