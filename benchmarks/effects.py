@@ -14,6 +14,11 @@ in its own off-screen window (so each keeps its compiled programs):
     object's own model and a second one, each as an all-effects shader) and
     one picked by a uniform, as its split view did with ``gl_FragCoord.x``.
 
+``flat``
+    the same objects, passes and shadow maps, each writing a constant colour:
+    the frame's cost outside vislight's shading (geometry, VTK's fixed code,
+    the passes). ``shading`` columns subtract it: what the lighting code costs.
+
 Frames are timed round-robin (one frame of each configuration in turn,
 ``Render()`` + ``WaitForCompletion()``, multisampling off), the median is
 reported. Compile time per variant is the first frame after loading minus the
@@ -40,12 +45,12 @@ os.environ.setdefault("MESA_SHADER_CACHE_DISABLE", "true")
 import numpy as np  # noqa: E402
 
 from vislight import vtkerrors  # noqa: E402
-from vislight.compose import SHADOW_GUARD, compose, uniform_values  # noqa: E402
+from vislight.compose import compose, uniform_values  # noqa: E402
 from vislight.scenefile import SceneFile  # noqa: E402
 from vislight.scenerender import SceneRenderer  # noqa: E402
-from vislight.shading import _set_uniform  # noqa: E402
+from vislight.shading import _set_uniform, install_replacements  # noqa: E402
 
-CONFIGS = ("specialised", "all-effects", "thesis")
+CONFIGS = ("specialised", "all-effects", "thesis", "flat")
 
 
 def _second_model(name: str) -> str:
@@ -78,18 +83,23 @@ def make_thesis(r: SceneRenderer) -> None:
                 + "  gl_FragData[0] = vec4(vl_pick == 0 ? vl_col_a : vl_col_b, 1.0);\n")
         sp = o.actor.GetShaderProperty()
         sp.ClearAllFragmentShaderReplacements()
-        sp.AddFragmentShaderReplacement("//VTK::Light::Dec", True, dec, False)
-        if a.vtk_shadows:  # as ModelShader does: after VTK's light code, factors guarded
-            sp.AddFragmentShaderReplacement("//VTK::Light::Impl", False, "\n" + impl, False)
-            sp.AddFragmentShaderReplacement(SHADOW_GUARD[0], False, SHADOW_GUARD[1], False)
-        else:
-            sp.AddFragmentShaderReplacement("//VTK::Light::Impl", True, impl, False)
+        install_replacements(sp, dec, impl, a.vtk_shadows)  # as ModelShader does
         sp.AddFragmentShaderReplacement("//VTK::TCoord::Impl", True, "", False)
         u = sp.GetFragmentCustomUniforms()
         for name, value in uniform_values(b, b_model.resolve(), ms.material, ms.lights, ms.ambient).items():
             _set_uniform(u, name, value)
         ms._push_values()  # the model's own values win where names are shared
         u.SetUniformi("vl_pick", 0)
+
+
+def make_flat(r: SceneRenderer) -> None:
+    """Every object writes a constant colour (same geometry, passes and shadow maps; benchmark only)."""
+    for o in r.objects:
+        a = o.shader.shader
+        sp = o.actor.GetShaderProperty()
+        sp.ClearAllFragmentShaderReplacements()
+        install_replacements(sp, a.declarations, "  gl_FragData[0] = vec4(0.5, 0.5, 0.5, 1.0);\n", a.vtk_shadows)
+        sp.AddFragmentShaderReplacement("//VTK::TCoord::Impl", True, "", False)
 
 
 def frame(r: SceneRenderer) -> float:
@@ -120,6 +130,8 @@ def main(argv=None) -> int:
                 r.load_file(scene, all_effects=(c != "specialised"))
                 if c == "thesis":
                     make_thesis(r)
+                elif c == "flat":
+                    make_flat(r)
                 with vtkerrors.collect() as messages:
                     first = frame(r)
                 if any(vtkerrors.is_shader_error(m) for m in messages):
@@ -128,7 +140,7 @@ def main(argv=None) -> int:
                 second = statistics.median(frame(r) for _ in range(3))
                 compile_ms[c] = max(first - second, 0.0)
                 device = device or r.device
-            for c in CONFIGS[1:]:  # the same picture, or the timing compares different work
+            for c in ("all-effects", "thesis"):  # the same picture, or the timing compares different work
                 diff = float(np.abs(images[c] - images["specialised"]).max())
                 if diff > 1e-5:
                     raise RuntimeError(f"{path.stem}: {c} differs from specialised by {diff}")
@@ -147,19 +159,29 @@ def main(argv=None) -> int:
                                "all-effects": [o.shader.shader.glsl_lines for o in rs["all-effects"].objects]},
                 "speedup_vs_all_effects": med["all-effects"] / med["specialised"],
                 "speedup_vs_thesis": med["thesis"] / med["specialised"],
+                # The lighting code alone: each frame minus the flat frame.
+                "shading_ms": {c: max(med[c] - med["flat"], 0.0) for c in CONFIGS[:3]},
             }
+            sh = info["shading_ms"]
+            info["shading_speedup_vs_all_effects"] = sh["all-effects"] / sh["specialised"] if sh["specialised"] else None
+            info["shading_speedup_vs_thesis"] = sh["thesis"] / sh["specialised"] if sh["specialised"] else None
             results.append(info)
         finally:
             for r in rs.values():
                 r.close()
     out = {"device": device, "size": [w, h], "rounds": args.rounds, "msaa": 0, "scenes": results}
     print(f"device: {device}; {w}x{h}, MSAA off, median of {args.rounds} interleaved frames")
-    print(f"{'scene':<22}{'specialised':>12}{'all-effects':>12}{'thesis':>10}{'x uber':>8}{'x thesis':>9}"
-          f"{'compile ms (spec/all/thesis)':>32}")
+    print(f"{'scene':<22}{'specialised':>12}{'all-effects':>12}{'thesis':>10}{'flat':>9}{'x uber':>8}{'x thesis':>9}"
+          f"{'shading x uber':>15}{'x thesis':>9}{'compile ms (spec/all/thesis)':>32}")
+
+    def ratio(v):
+        return f"{v:.2f}" if v is not None else "-"
+
     for s in results:
         m, c = s["ms_per_frame"], s["compile_ms"]
         print(f"{s['scene']:<22}{m['specialised']:>10.1f}ms{m['all-effects']:>10.1f}ms{m['thesis']:>8.1f}ms"
-              f"{s['speedup_vs_all_effects']:>8.2f}{s['speedup_vs_thesis']:>9.2f}"
+              f"{m['flat']:>7.1f}ms{s['speedup_vs_all_effects']:>8.2f}{s['speedup_vs_thesis']:>9.2f}"
+              f"{ratio(s['shading_speedup_vs_all_effects']):>15}{ratio(s['shading_speedup_vs_thesis']):>9}"
               f"{c['specialised']:>14.0f} /{c['all-effects']:>6.0f} /{c['thesis']:>6.0f}")
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
     Path(args.json).write_text(json.dumps(out, indent=2) + "\n")

@@ -49,11 +49,18 @@ __all__ = [
     "shader_key",
     "uniform_values",
     "camera_uniform_values",
+    "SHADOW_GUARD",
+    "SHADOW_TAIL",
 ]
 
-#: Replacement that defines ``VL_SHADOWS`` where VTK declares its shadow factors
-#: (``vec2 factor0 =``, present in the shadow-map pass, absent in its baking pass).
-SHADOW_GUARD = ("vec2 factor0 =", "\n#define VL_SHADOWS 1\n  vec2 factor0 =")
+#: Replacement that defines ``VL_SHADOWS`` where VTK's shadow-map pass declares its
+#: first map (present in that pass, absent in its baking pass, which needs VTK's
+#: light code for the depth it writes).
+SHADOW_GUARD = ("uniform mat4 shadowTransform0;",
+                "uniform mat4 shadowTransform0;\n#define VL_SHADOWS 1")
+#: What follows vislight's code in a shadowed variant: VTK's own light code (and the
+#: baker's depth output after it), compiled only where VL_SHADOWS is not defined.
+SHADOW_TAIL = "#ifndef VL_SHADOWS\n//VTK::Light::Impl\n#endif\n"
 
 #: ``#line`` base of block k is ``k * BLOCK_BASE`` (Mesa numbers the next line base + 1).
 BLOCK_BASE = 10000
@@ -149,8 +156,9 @@ class ComposedShader:
 
     @property
     def vtk_shadows(self) -> bool:
-        """Whether the code reads VTK's shadow factors: it must then follow VTK's own light code
-        (replace-first off), where those are in scope, and guard them (:data:`SHADOW_GUARD`)."""
+        """Whether the code reads VTK's shadow maps: the program then runs in VTK's shadow-map
+        passes, and VTK's light code must stay in the baking pass (:data:`SHADOW_GUARD`,
+        :data:`SHADOW_TAIL`)."""
         return "shadows" in self.key.effects
 
     @property

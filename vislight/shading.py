@@ -27,7 +27,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from . import vtkerrors
-from .compose import (SHADOW_GUARD, ComposedShader, camera_uniform_values, compose, parse_compile_log,
+from .compose import (SHADOW_GUARD, SHADOW_TAIL, ComposedShader, camera_uniform_values, compose, parse_compile_log,
                       uniform_values)
 from .lights import Light
 from .material import resolve_material
@@ -68,6 +68,26 @@ def _set_uniform(uniforms, name: str, value: Any) -> None:
 
 
 _WHITE: list = []
+
+
+def install_replacements(shader_property, declarations: str, implementation: str, vtk_shadows: bool) -> None:
+    """Put vislight's declarations and implementation in place of VTK's light code.
+
+    With ``vtk_shadows`` the program also runs in VTK's shadow-map passes:
+    the baking pass writes depth after VTK's own light code, so that code
+    stays behind vislight's, compiled only where the shadow lookup is absent
+    (:data:`~vislight.compose.SHADOW_TAIL`); in the shadow pass
+    (:data:`~vislight.compose.SHADOW_GUARD` defines ``VL_SHADOWS``) VTK's
+    light code and shadow factors are compiled out and vislight looks the
+    maps up itself.
+    """
+    sp = shader_property
+    sp.AddFragmentShaderReplacement("//VTK::Light::Dec", True, declarations, False)
+    if vtk_shadows:
+        sp.AddFragmentShaderReplacement("//VTK::Light::Impl", True, implementation + SHADOW_TAIL, False)
+        sp.AddFragmentShaderReplacement(SHADOW_GUARD[0], False, SHADOW_GUARD[1], False)
+    else:
+        sp.AddFragmentShaderReplacement("//VTK::Light::Impl", True, implementation, False)
 
 
 def _white_texture() -> Any:
@@ -181,13 +201,7 @@ class ModelShader:
         for role, sampler in (("diffuse", "vl_tex_diffuse"), ("specular", "vl_tex_specular")):
             if sampler in shader.samplers:
                 prop.SetTexture(sampler, self.textures.get(role) or _white_texture())
-        sp.AddFragmentShaderReplacement("//VTK::Light::Dec", True, shader.declarations, False)
-        if shader.vtk_shadows:
-            # After VTK's own light code, where the shadow factors are in scope (its result is overwritten).
-            sp.AddFragmentShaderReplacement("//VTK::Light::Impl", False, "\n" + shader.implementation, False)
-            sp.AddFragmentShaderReplacement(SHADOW_GUARD[0], False, SHADOW_GUARD[1], False)
-        else:
-            sp.AddFragmentShaderReplacement("//VTK::Light::Impl", True, shader.implementation, False)
+        install_replacements(sp, shader.declarations, shader.implementation, shader.vtk_shadows)
         if shader.samplers or normal_map:
             # VTK multiplies the colour by the first texture itself; the model samples its own.
             sp.AddFragmentShaderReplacement("//VTK::TCoord::Impl", True, "", False)
