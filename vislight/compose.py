@@ -222,8 +222,11 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
     model_has_s = "specular" in model.supplied_terms()
     if all_effects:
         has_s, texd, texs, view = model_has_s, True, model_has_s, True
+        # The model's own input, not the scene's: computed whenever a term of the model reads it.
+        tangent = any("tangent-frame" in (m.needs or ()) for m in (model, model.diffuse_model) if m is not None)
     else:
         has_s, texd, texs, view = "specular" in fx, "diffuse-texture" in fx, "specular-map" in fx, "view-vector" in fx
+        tangent = "tangent-frame" in fx
     parts, params = _code_parts(model, has_s)
 
     blocks: list[Block] = []
@@ -274,6 +277,10 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
     # ignore v (Lambert) would then pay for computing it, +6 % instructions per
     # frame on llvmpipe. (A facet normal from dFdx/dFdy cost 10-15 %.)
     impl.append("  vec3 vl_n = dot(normalVCVSOutput, normalVCVSOutput) > 0.5 ? normalVCVSOutput : vec3(0.0, 0.0, 1.0);")
+    if tangent:  # the object's y axis in view coordinates, per frame (camera_uniform_values)
+        uniforms.append(("vl_tangent_axis", "vec3"))
+        impl.append("  vl_t = vl_tangent(vl_n, vl_tangent_axis);")
+        impl.append("  vl_b = cross(vl_n, vl_t);")
     tex_d = "texture(vl_tex_diffuse, tcoordVCVSOutput).rgb"
     impl.append("  vec3 vl_texd = " + (switched("vl_fx_texd", tex_d, "vec3(1.0)") if texd else "vec3(1.0)") + ";")
     if has_s:
@@ -430,12 +437,15 @@ def uniform_values(shader: ComposedShader, params: Mapping[str, Any], material: 
 
 
 def camera_uniform_values(shader: ComposedShader, lights: Sequence[Light], view_matrix: np.ndarray,
-                          parallel: bool, aspect: float = 1.0) -> dict[str, Any]:
-    """Light positions and directions in view coordinates, the projection kind and the
-    viewport's aspect ratio (width / height; the shadow-map lookup needs it).
+                          parallel: bool, aspect: float = 1.0, model_matrix: np.ndarray | None = None
+                          ) -> dict[str, Any]:
+    """Light positions and directions in view coordinates, the projection kind, the
+    viewport's aspect ratio (width / height; the shadow-map lookup needs it) and the
+    object's y axis in view coordinates (the tangent frame's axis).
 
-    ``view_matrix`` is the camera's 4x4 world-to-view transform; ``lights``
-    must be resolved (positions and directions set).
+    ``view_matrix`` is the camera's 4x4 world-to-view transform and
+    ``model_matrix`` the object's object-to-world one (default identity);
+    ``lights`` must be resolved (positions and directions set).
     """
     m = np.asarray(view_matrix, dtype=float)
     rot = m[:3, :3]
@@ -443,6 +453,10 @@ def camera_uniform_values(shader: ComposedShader, lights: Sequence[Light], view_
     out: dict[str, Any] = {}
     if "vl_ortho" in names:
         out["vl_ortho"] = int(bool(parallel))
+    if "vl_tangent_axis" in names:
+        mm = np.eye(4) if model_matrix is None else np.asarray(model_matrix, dtype=float)
+        axis = rot @ (mm[:3, :3] @ np.array([0.0, 1.0, 0.0]))
+        out["vl_tangent_axis"] = _rgb(axis / max(np.linalg.norm(axis), 1e-30))
     if "vl_shadow_aspect" in names:
         out["vl_shadow_aspect"] = float(aspect) if aspect > 0 and math.isfinite(aspect) else 1.0
     for i in range(max(shader.key.slots, len(lights))):

@@ -217,6 +217,9 @@ def derive(model: type[LightingModel], lights: Sequence[Light], material: Mappin
         out.append(Effect("view-vector", needs["view-vector"]))
     if "half-vector" in needs:
         out.append(Effect("half-vector", needs["half-vector"] + " (formed inside the model's own code)"))
+    if "tangent-frame" in needs:
+        out.append(Effect("tangent-frame", needs["tangent-frame"] + " (t along the object's y axis in the "
+                                                                    "tangent plane, b = n x t)"))
 
     for i, light in enumerate(lights):
         why = {"directional": "a directional light: one direction, no position math",

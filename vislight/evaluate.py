@@ -40,7 +40,7 @@ def light_vectors(light: Light, p: np.ndarray, n: np.ndarray) -> tuple[np.ndarra
 
 def shade(model: type[LightingModel], n, p, v, lights: Sequence[Light], params: Mapping[str, Any] | None = None,
           material: Mapping[str, Any] | None = None, ambient: Any = 0.1, tex_d=1.0, tex_s=1.0,
-          fallback_normal=None) -> np.ndarray:
+          fallback_normal=None, tangent_axis=(0.0, 1.0, 0.0)) -> np.ndarray:
     """Linear RGB of ``model`` at surface points.
 
     Parameters
@@ -52,6 +52,9 @@ def shade(model: type[LightingModel], n, p, v, lights: Sequence[Light], params: 
         ``fallback_normal``.
     tex_d, tex_s : float or ndarray (..., 3)
         Diffuse texture and specular map values.
+    tangent_axis : (3,)
+        The object's y axis in this frame: the tangent frame's axis (models
+        that need ``"tangent-frame"``).
     fallback_normal : ndarray (..., 3), optional
         What a zero-length or NaN normal becomes; default ``v``. The GPU
         glue uses the camera axis (view-space +z), which is ``v`` in
@@ -72,9 +75,14 @@ def shade(model: type[LightingModel], n, p, v, lights: Sequence[Light], params: 
     ia = np.broadcast_to(np.asarray(ambient, dtype=float), (3,))
     sum_d = np.zeros(n.shape)
     sum_s = np.zeros(n.shape)
+    t = None
+    if any("tangent-frame" in (m.needs or ()) for m in (model, model.diffuse_model) if m is not None):
+        from .models.glsl import tangent
+
+        t = tangent(n, tangent_axis)
     for light in lights:
         l, att = light_vectors(light, p, n)
-        d, s = model.evaluate(n, l, v, values)
+        d, s = model.evaluate(n, l, v, values, t=t)
         sum_d += (att * d)[..., None] * light.diffuse_rgb
         sum_s += (att * s)[..., None] * light.specular_rgb
     return np.asarray(tex_d) * (ka * ia + kd * sum_d) + np.asarray(tex_s) * ks * sum_s

@@ -121,9 +121,11 @@ class GPUEvaluator(FloatWindow):
         sp.AddVertexShaderReplacement("//VTK::Normal::Impl", True, _VS_IMPL, False)
         sp.AddFragmentShaderReplacement("//VTK::Light::Dec", True, _FS_IN + shader.declarations, False)
         channels = list(exprs) + ["0.0"] * (3 - len(exprs))
+        # The tangent frame along y, as LightingModel.evaluate's default (for models that need it).
+        frame = "  vl_t = vl_tangent(n, vec3(0.0, 1.0, 0.0));\n  vl_b = cross(n, vl_t);\n"
         impl = (
-            "  vec3 n = vl_n_vs;\n  vec3 l = vl_l_vs;\n  vec3 v = vl_v_vs;\n"
-            f"  gl_FragData[0] = vec4({channels[0]}, {channels[1]}, {channels[2]}, 1.0);\n"
+            "  vec3 n = vl_n_vs;\n  vec3 l = vl_l_vs;\n  vec3 v = vl_v_vs;\n" + frame
+            + f"  gl_FragData[0] = vec4({channels[0]}, {channels[1]}, {channels[2]}, 1.0);\n"
         )
         sp.AddFragmentShaderReplacement("//VTK::Light::Impl", True, impl, False)
         self._actors[key] = (actor, mapper, shader)

@@ -287,8 +287,10 @@ class ModelShader:
         m = cam.GetViewTransformMatrix()
         view = np.array([[m.GetElement(r, c) for c in range(4)] for r in range(4)])
         u = self.actor.GetShaderProperty().GetFragmentCustomUniforms()
+        am = self.actor.GetMatrix()
+        model = np.array([[am.GetElement(r, c) for c in range(4)] for r in range(4)])
         values = camera_uniform_values(self.shader, self.lights, view, bool(cam.GetParallelProjection()),
-                                       self.renderer.GetTiledAspectRatio())
+                                       self.renderer.GetTiledAspectRatio(), model)
         for name, value in values.items():
             _set_uniform(u, name, value)
 

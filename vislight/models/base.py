@@ -55,7 +55,7 @@ from .schema import Param, SchemaError, check_schema, resolve_values
 __all__ = ["LightingModel", "TERMS", "NEEDS"]
 
 TERMS = ("diffuse", "specular")
-NEEDS = ("view-vector", "half-vector")
+NEEDS = ("view-vector", "half-vector", "tangent-frame")
 _NAME = re.compile(r"^[a-z][a-z0-9]*(-[a-z0-9]+)*$")
 _FUNC = {t: re.compile(rf"\bfloat\s+vl_{t}\s*\(\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*\)") for t in TERMS}
 _UNIFORM = re.compile(r"^\s*uniform\b", re.MULTILINE)
@@ -84,7 +84,10 @@ class LightingModel:
     #: :data:`NEEDS`: ``"view-vector"`` (``v`` is used; without it ``v`` is the
     #: constant ``(0, 0, 1)`` and its computation is not compiled) and
     #: ``"half-vector"`` (the snippet forms ``h = normalize(l + v)``; implies
-    #: the view vector). ``None`` (the default, for models that do not say)
+    #: the view vector) and ``"tangent-frame"`` (the snippet reads the globals
+    #: ``vl_t``, the unit tangent along the object's y axis in the tangent plane
+    #: (``vl_tangent``), and ``vl_b = cross(n, t)``; the NumPy methods get it as
+    #: keyword ``t``). ``None`` (the default, for models that do not say)
     #: is taken as ``("view-vector",)``. A model reusing a ``diffuse_model``
     #: declares the needs of its own term; those of the diffuse model are
     #: added by :mod:`vislight.effects`.
@@ -189,17 +192,30 @@ class LightingModel:
 
     @classmethod
     def evaluate(
-        cls, n, l, v, values: Mapping[str, Any] | None = None
+        cls, n, l, v, values: Mapping[str, Any] | None = None, t=None
     ) -> tuple[np.ndarray, np.ndarray]:
-        """``(D, S)`` of the whole model in float64, zeros for a missing term."""
+        """``(D, S)`` of the whole model in float64, zeros for a missing term.
+
+        ``t`` is the unit tangent, for models that need ``"tangent-frame"``
+        (default: along the y axis of ``n``'s frame, :func:`vislight.models.glsl.tangent`).
+        """
         n, l, v = (np.asarray(a, dtype=np.float64) for a in (n, l, v))
         shape = np.broadcast_shapes(n.shape, l.shape, v.shape)[:-1]
         p = cls.resolve(values)
+
+        def kw(m) -> dict:
+            if "tangent-frame" not in (m.needs or ()):
+                return {}
+            from .glsl import tangent
+
+            return {"t": tangent(np.broadcast_to(n, shape + (3,)), (0.0, 1.0, 0.0)) if t is None
+                    else np.asarray(t, dtype=np.float64)}
+
         if "diffuse" in cls.terms:
-            d = cls().diffuse(n, l, v, p)
+            d = cls().diffuse(n, l, v, p, **kw(cls))
         elif cls.diffuse_model is not None:
-            d = cls.diffuse_model().diffuse(n, l, v, p)
+            d = cls.diffuse_model().diffuse(n, l, v, p, **kw(cls.diffuse_model))
         else:
             d = np.zeros(shape)
-        s = cls().specular(n, l, v, p) if "specular" in cls.terms else np.zeros(shape)
+        s = cls().specular(n, l, v, p, **kw(cls)) if "specular" in cls.terms else np.zeros(shape)
         return np.broadcast_to(d, shape).astype(np.float64), np.broadcast_to(s, shape).astype(np.float64)

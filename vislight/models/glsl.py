@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["PRELUDE", "HORIZON", "dot", "vl_pow", "reflect", "safe_normalize", "horizon", "lobe"]
+__all__ = ["PRELUDE", "HORIZON", "dot", "vl_pow", "reflect", "safe_normalize", "horizon", "lobe", "tangent"]
 
 #: Width (in cosine) of the horizon fade :func:`horizon` (``VL_HORIZON``): about 0.57 degrees.
 HORIZON = 0.01
@@ -38,6 +38,19 @@ float vl_lobe(float x, float e) {
   float c = max(x, 0.0);
   // c^e as c * c^(e - 1), and c * VL_HORIZON^(e - 1) below the horizon: one power either way
   return c * vl_pow(e >= 1.0 ? c : max(c, VL_HORIZON), e - 1.0);
+}
+// The tangent frame of models that need "tangent-frame": set by the glue before the terms run.
+vec3 vl_t = vec3(1.0, 0.0, 0.0);
+vec3 vl_b = vec3(0.0, 1.0, 0.0);
+// The unit tangent along axis: axis minus its part along n, normalised; where n is (nearly)
+// parallel to axis, the same construction with the axis (1, 0, 0), or (0, 0, 1) if n is near that.
+vec3 vl_tangent(vec3 n, vec3 axis) {
+  vec3 t = axis - n * dot(n, axis);
+  if (dot(t, t) < 1e-8) {
+    vec3 alt = abs(n.x) < 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 0.0, 1.0);
+    t = alt - n * dot(n, alt);
+  }
+  return normalize(t);
 }
 """
 
@@ -82,3 +95,13 @@ def lobe(x, e):
     c = np.maximum(np.asarray(x, dtype=np.float64), 0.0)
     e = np.asarray(e, dtype=np.float64)
     return np.where((c >= HORIZON) | (e >= 1.0), vl_pow(c, e), c * np.power(HORIZON, e - 1.0))
+
+
+def tangent(n: np.ndarray, axis) -> np.ndarray:
+    """NumPy twin of ``vl_tangent``: the unit tangent along ``axis`` at normals ``n`` (..., 3)."""
+    n = np.asarray(n, dtype=np.float64)
+    axis = np.broadcast_to(np.asarray(axis, dtype=np.float64), n.shape)
+    t = axis - n * dot(n, axis)[..., None]
+    alt = np.where((np.abs(n[..., 0]) < 0.9)[..., None], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0])
+    t = np.where((dot(t, t) < 1e-8)[..., None], alt - n * dot(n, alt)[..., None], t)
+    return t / np.linalg.norm(t, axis=-1, keepdims=True)

@@ -1,0 +1,113 @@
+"""The tangent frame: an effect a plugin model declares it needs, compiled only for it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import sphere_pixels
+from vislight.compose import compose_effects
+from vislight.effects import derive
+from vislight.evaluate import shade
+from vislight.lights import Light
+from vislight.models import FloatParam, LightingModel, Registry, default_registry
+from vislight.models.glsl import dot, tangent
+from vislight.scene import Scene
+
+
+class Brushed(LightingModel):
+    """Kajiya-Kay-like highlight along the tangent (a brushed metal), for the tests."""
+
+    name = "brushed-test"
+    terms = ("diffuse", "specular")
+    needs = ("view-vector", "half-vector", "tangent-frame")
+    params = (FloatParam("p", 20.0, 1.0, 200.0),)
+    glsl = """
+float vl_diffuse(vec3 n, vec3 l, vec3 v) { return max(dot(n, l), 0.0); }
+float vl_specular(vec3 n, vec3 l, vec3 v) {
+  vec3 h = vl_safe_normalize(l + v, n);
+  float th = dot(vl_t, h);
+  return max(dot(n, l), 0.0) * vl_pow(sqrt(max(1.0 - th * th, 0.0)), u_p);
+}
+"""
+
+    def diffuse(self, n, l, v, p, t=None):
+        return np.maximum(dot(n, l), 0.0)
+
+    def specular(self, n, l, v, p, t):
+        h = l + v
+        h = h / np.linalg.norm(h, axis=-1, keepdims=True)
+        th = dot(t, h)
+        return np.maximum(dot(n, l), 0.0) * np.sqrt(np.maximum(1.0 - th * th, 0.0)) ** p["p"]
+
+
+LIGHT = Light("directional", direction=(0.3, 0.4, 0.87))
+
+
+@pytest.fixture(scope="module")
+def registry():
+    reg = Registry()
+    for m in default_registry():
+        reg.register(m)
+    reg.register(Brushed)
+    return reg
+
+
+def test_compiled_only_for_a_model_that_needs_it():
+    fx = derive(Brushed, [LIGHT])
+    assert "tangent-frame" in fx.compiled and "y axis" in fx.reason("tangent-frame")
+    sh = compose_effects(fx)
+    assert ("vl_tangent_axis", "vec3") in sh.uniforms and "vl_t = vl_tangent(" in sh.implementation
+    lam = compose_effects(derive(default_registry().get("lambert"), [LIGHT]))
+    assert "vl_tangent_axis" not in {n for n, _ in lam.uniforms} and "vl_tangent(" not in lam.implementation
+    assert compose_effects(fx, all_effects=True).implementation.count("vl_t = vl_tangent(") == 1
+
+
+def test_numpy_twin_of_the_tangent():
+    rng = np.random.default_rng(3)
+    n = rng.normal(size=(500, 3))
+    n /= np.linalg.norm(n, axis=-1, keepdims=True)
+    n[0] = (0.0, 1.0, 0.0)  # along the axis: the fallback
+    t = tangent(n, (0.0, 1.0, 0.0))
+    assert np.allclose(np.linalg.norm(t, axis=-1), 1.0) and np.abs(dot(t, n)).max() < 1e-12
+    assert np.allclose(t[0], (1.0, 0.0, 0.0))
+    assert (t[1:, 1] >= 0).all()  # along +y where it can be
+
+
+def test_gpu_matches_numpy_on_exact_inputs(registry):
+    from vislight.gpu_eval import GPUEvaluator
+
+    rng = np.random.default_rng(7)
+    n, l, v = (rng.normal(size=(400, 3)) for _ in range(3))
+    n, l, v = (a / np.linalg.norm(a, axis=-1, keepdims=True) for a in (n, l, v))
+    n, l, v = (a.astype(np.float32).astype(np.float64) for a in (n, l, v))
+    with GPUEvaluator(registry=registry) as ev:
+        d, s = ev.evaluate("brushed-test", n, l, v)
+    rd, rs = Brushed.evaluate(n, l, v)
+    assert np.abs(d - rd).max() < 1e-5 and np.abs(s - rs).max() < 2e-4
+    assert rs.std() > 0.05  # the highlight varies: the test compares something
+
+
+@pytest.mark.parametrize("rotate", [0.0, 90.0])
+def test_rendered_frame_follows_the_object(registry, rotate):
+    from vislight.render import OffscreenRenderer
+
+    with OffscreenRenderer((160, 160), registry) as r:
+        scene = Scene(mesh="sphere", model="brushed-test", material={"ks": 0.8}, lights=[LIGHT],
+                      view="front", projection="ortho", light_markers=False)
+        r.load(scene)
+        r.view.set_transform(rotate=(0.0, 0.0, rotate))  # turn the sphere (and its y axis) about z
+        img = r.render().linear
+        scale = r.renderer.GetActiveCamera().GetParallelScale()
+    rows, cols, n = sphere_pixels(160, scale)
+    keep = np.abs(n @ LIGHT.unit_direction()) >= 0.02
+    rows, cols, n = rows[keep], cols[keep], n[keep]
+    a = np.radians(rotate)
+    axis = (-np.sin(a), np.cos(a), 0.0)  # the object's y axis in the world
+    v = np.broadcast_to([0.0, 0.0, 1.0], n.shape)
+    ref = shade(Brushed, n, n, v, [LIGHT], {}, scene.material, scene.ambient, tangent_axis=axis)
+    err = np.abs(img[rows, cols] - ref)
+    assert np.percentile(err, 99) < 0.01 and err.max() < 0.05
+    unturned = shade(Brushed, n, n, v, [LIGHT], {}, scene.material, scene.ambient)
+    if rotate:
+        assert np.abs(img[rows, cols] - unturned).max() > 0.1  # the highlight turned with the object
