@@ -122,3 +122,28 @@ def test_a_transformed_scene_with_three_lights_opens(make_main_window):
     assert win.left.scene_view.transform == (o.translate, o.rotate, o.scale)
     assert len(win.session.lights) == 3 and not win.scene_panel.subject_row.isVisible()
     assert image(win.left).max() > 0.3
+
+
+def test_difference_mode_renders_every_object(make_main_window, qtbot):
+    win = make_main_window()
+    win.open_session(SCENES / "rock-on-plane.toml")
+    win.set_model("right", "lambert")  # the rock: Oren-Nayar left, Lambert right; the floor Lambert in both
+    win.action_difference.trigger()
+    qtbot.waitUntil(lambda: win.difference.diff is not None)
+    diff = win.difference.diff
+    r = win.difference._renderers["left"]
+    assert [o.obj.name for o in r.objects] == ["rock", "floor"] and r.view.shadows_rendered
+    # Which pixels show the rock (in front of the floor here): the rock rendered alone.
+    scene = win.session.to_scene_file("left", views=False)
+    rock_only = SceneFile(**{**scene.__dict__, "objects": [scene.objects[0]], "shadows": [False]})
+    with SceneRenderer((diff.shape[1], diff.shape[0])) as fr:
+        fr.load_file(rock_only)
+        fr.renderer.GetActiveCamera().DeepCopy(r.renderer.GetActiveCamera())
+        fr.renderer.ResetCameraClippingRange()
+        rock = fr.render().coverage
+    full = r.render()
+    floor = full.coverage & ~rock
+    assert rock.mean() > 0.02 and diff[rock].max() > 0.05  # the models differ on the rock ...
+    lit_floor = floor & (full.linear.max(-1) > 0.05)
+    assert lit_floor.mean() > 0.05 and np.percentile(diff[lit_floor], 95) < 1e-5  # ... not on the floor
+    win.action_difference.trigger()
