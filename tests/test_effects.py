@@ -95,10 +95,11 @@ def test_plugin_needs_and_shadows_reported():
 
     fx = derive(Tilted, [POINT], shadow_lights=[0], receivers=True)
     assert {"view-vector", "half-vector"} <= set(fx.names)
-    # VTK's shadow maps take no point lights: reported, not compiled, the same program.
-    assert "shadows" in fx.names and "shadows" not in fx.compiled and "light0:shadow" not in fx.compiled
-    assert fx.key() == derive(Tilted, [POINT]).key() and not compose_effects(fx).vtk_shadows
-    assert "shadows" not in derive(Tilted, [POINT], shadow_lights=[0], receivers=False)
+    # A point light's shadows are compiled too (a spot map aimed at the objects); with nothing to
+    # shade (one object) they are not called for: the same program as without.
+    assert {"shadows", "light0:shadow"} <= set(fx.compiled) and compose_effects(fx).vtk_shadows
+    alone = derive(Tilted, [POINT], shadow_lights=[0], receivers=False)
+    assert "shadows" not in alone and alone.key() == derive(Tilted, [POINT]).key()
     assert "vl_ortho" in uniforms(compose_effects(fx))
     # A spot light's and a directional light's shadows are compiled: VTK's factor k follows the headlight.
     fx = derive(Tilted, [POINT, SPOT, DIRECTIONAL], shadow_lights=[1, 2], receivers=True)

@@ -49,3 +49,49 @@ def test_shadows_do_not_depend_on_the_viewport_shape(light, view):
         b = img if offset >= 0 else img[:, -offset:-offset + 200]
         off = np.abs(a - b).max(-1) > 0.05
         assert off.mean() < 0.01, f"{off.mean():.3f} of the pixels differ"
+
+
+def _ball_over_floor(light):
+    from vislight.scenefile import SceneObject
+
+    ball = SceneObject("ball", mesh="sphere", model="lambert", scale=(0.5, 0.5, 0.5))
+    floor = SceneObject("floor", mesh="plane", model="lambert", translate=(0.0, -1.0, 0.0),
+                        rotate=(-90.0, 0.0, 0.0), scale=(3.0, 3.0, 1.0))
+    return SceneFile([ball, floor], [light], [True], ambient=(0.0, 0.0, 0.0),
+                     camera={"view": "top", "projection": "ortho"})
+
+
+@pytest.mark.parametrize("light,inside", [
+    # A light 3 above a ball of radius 0.5 on a floor 1 below its centre: the shadow is the disk of
+    # radius 4 tan(asin(0.5 / 3)) = 0.676 (point and spot light).
+    (Light("point", position=(0.0, 3.0, 0.0)), lambda x, z: np.hypot(x, z) / 0.676),
+    (Light("spot", position=(0.0, 3.0, 0.0), direction=(0.0, 1.0, 0.0), cutoff=60.0, exponent=0.0),
+     lambda x, z: np.hypot(x, z) / 0.676),
+    # Parallel light along (1, 2, 0): an ellipse centred at x = -0.5, semi-axes 0.559 (x) and 0.5 (z).
+    (Light("directional", direction=(1.0, 2.0, 0.0)), lambda x, z: np.hypot((x + 0.5) / 0.559, z / 0.5)),
+], ids=["point", "spot", "directional"])
+def test_shadow_falls_where_geometry_puts_it(light, inside):
+    size = 400  # 0.024 scene units a pixel: the point light's shadow ring is 7 pixels wide
+    with SceneRenderer((size, size)) as r:
+        r.load_file(_ball_over_floor(light))
+        assert r.view.shadows_rendered and not r.view.shadow_warnings
+        img = r.render().linear.max(-1)
+        s = r.renderer.GetActiveCamera().GetParallelScale()
+    c = (np.arange(size) + 0.5) / size * 2 * s - s
+    x, z = c[None, :], c[:, None]  # top view: right is +x, up is -z (row 0 at z = -s)
+    x, z = np.broadcast_arrays(x, z)
+    floor = np.hypot(x, z) > 0.53  # not under the ball in this view
+    e = inside(x, z)
+    lit_level = np.median(img[floor & (e > 1.12) & (np.hypot(x, z) < 1.5)])
+    assert lit_level > 0.2
+    dark = img[floor & (e < 0.9)]
+    assert dark.size > 50 and np.percentile(dark, 95) < 0.2 * lit_level  # in the shadow
+    lit = img[floor & (e > 1.12) & (np.hypot(x, z) < 1.5)]
+    assert np.percentile(lit, 5) > 0.7 * lit_level  # and out of it
+
+
+def test_a_point_light_inside_the_scene_is_reported():
+    with SceneRenderer((64, 64)) as r:
+        r.load_file(_ball_over_floor(Light("point", position=(0.0, -0.7, 0.0))))
+        r.render()
+        assert any("among the objects" in w for w in r.view.shadow_warnings)

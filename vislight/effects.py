@@ -38,8 +38,10 @@ Effects (names as printed by ``vislight scene info``):
     A light casts shadows and there is more than one object (one can shade
     another): VTK's shadow-map pass renders a map per such light, and light
     ``i``'s contribution is multiplied by its visibility. VTK's shadow maps
-    take spot and directional lights only (a point light's shadow is
-    reported, not compiled). The renderer's VTK lights are the headlight
+    are spot-light maps (a cone under 90 degrees): a directional light is
+    baked as a distant spot, a point light as a spot whose cone holds every
+    object (a point light among the objects shadows only within 89 degrees
+    of the cone's axis; the view warns). The renderer's VTK lights are the headlight
     (VTK light 0) and one per shadow-casting light, in order: light ``i``'s
     factor is ``factor<k>`` with ``k`` its rank plus one. Like the normal map
     this is VTK's code, not switchable by a uniform: the uber-shader holds it
@@ -59,8 +61,8 @@ __all__ = ["Effect", "EffectSet", "derive", "model_digest", "LIGHT_EFFECTS", "SH
 
 #: Per-light effect suffixes.
 LIGHT_EFFECTS = ("directional", "point", "spot", "attenuation", "shadow")
-#: Light kinds whose shadows VTK's shadow-map pass renders.
-SHADOW_KINDS = ("spot", "directional")
+#: Light kinds whose shadows VTK's shadow-map pass renders (every kind, see ``shadows`` above).
+SHADOW_KINDS = ("spot", "directional", "point")
 #: Light slots of the all-effects uber-shader (more if a scene has more lights).
 UBER_LIGHTS = 4
 
@@ -237,7 +239,7 @@ def derive(model: type[LightingModel], lights: Sequence[Light], material: Mappin
             if i in mapped:
                 out.append(Effect(f"light{i}:shadow", f"light {i} casts shadows: its shadow-map factor "
                                                       f"(VTK light {1 + mapped.index(i)})"))
-            else:
-                out.append(Effect(f"light{i}:shadow", f"light {i} casts shadows, but VTK's shadow maps take only "
-                                                      "spot and directional lights", compiled=False))
+            else:  # no kind is left out today; a future kind without maps would be reported here
+                out.append(Effect(f"light{i}:shadow", f"light {i} casts shadows, but VTK's shadow maps do not "
+                                                      f"take {lights[i].kind} lights", compiled=False))
     return EffectSet(model, tuple(out), len(lights))

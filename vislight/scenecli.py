@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 
 __all__ = ["add_parser", "run", "scene_info"]
 
@@ -90,6 +91,8 @@ def run(args) -> int:
     with SceneRenderer(size, reg) as r:
         r.load_file(scene, all_effects=args.all_effects)
         result = r.render()
+        for message in r.view.shadow_warnings:
+            print(f"warning: {message}", file=sys.stderr)
         if args.frames is not None:
             timing = r.time_frames(args.frames)
             timing.update({"scene": str(args.file), "all_effects": bool(args.all_effects), "size": list(size),

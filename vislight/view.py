@@ -146,6 +146,8 @@ class SceneView:
         self._shadow_pass = None
         self._shadow_kinds: tuple[str, ...] = ()
         self._shadow_lights_now: list[Light] = []
+        #: What the shadow maps cannot cover (a point light among the objects), for the user.
+        self.shadow_warnings: list[str] = []
         self._baked_aspect: float | None = None
         self.renderer.AddObserver("StartEvent", self._on_start)
         self.centre = np.zeros(3)
@@ -232,6 +234,7 @@ class SceneView:
         if not parts:
             return
         pts = np.concatenate(parts)
+        self._world_points = pts[:: max(1, len(pts) // 20000)]  # what shadow cones must hold
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         self.centre = (lo + hi) / 2
         self.radius = float(np.max(np.linalg.norm(pts - self.centre, axis=1))) or 1.0
@@ -401,6 +404,11 @@ class SceneView:
                 vl.SetPositional(True)
                 vl.SetPosition(*light.position)
                 vl.SetFocalPoint(*(np.asarray(light.position) - d))
+            elif light.kind == "point":  # a spot light aimed at the objects (cone: _fit_shadow_maps)
+                vl.SetPositional(True)
+                vl.SetPosition(*light.position)
+                axis, _half = self._point_cone(light.position)
+                vl.SetFocalPoint(*(np.asarray(light.position) + axis))
             else:  # directional: a spot light far along its direction, aimed at the scene centre
                 vl.SetPositional(True)
                 vl.SetPosition(*(self.centre + d * SUN_DISTANCE * self.radius))
@@ -408,6 +416,23 @@ class SceneView:
         self._shadow_lights_now = lights
         self._baked_aspect = None
         self._fit_shadow_maps()
+
+    def _point_cone(self, position) -> tuple[np.ndarray, float]:
+        """Axis (unit) and half-angle (radians, 1 degree of margin) of the cone from ``position``
+        that holds the objects' points (a point light's shadow map is a spot map)."""
+        pts = getattr(self, "_world_points", None)
+        pos = np.asarray(position, dtype=float)
+        if pts is None or not len(pts):
+            return np.array([0.0, -1.0, 0.0]), math.pi / 2
+        d = pts - pos
+        dist = np.linalg.norm(d, axis=1)
+        d = d[dist > 1e-9 * self.radius] / dist[dist > 1e-9 * self.radius, None]
+        axis = d.mean(axis=0)
+        norm = np.linalg.norm(axis)
+        if not len(d) or norm < 1e-6:  # the objects surround the light
+            return np.array([0.0, -1.0, 0.0]), math.pi
+        axis /= norm
+        return axis, float(np.arccos(np.clip((d @ axis).min(), -1.0, 1.0))) + math.radians(1.0)
 
     def _on_start(self, *_: Any) -> None:
         if self._shadow_vtk_lights and self.renderer.GetTiledAspectRatio() != self._baked_aspect:
@@ -422,19 +447,30 @@ class SceneView:
         spot light's VTK cone is widened to ``atan(tan(cutoff) / a)``. A
         directional light is baked as a spot light :data:`SUN_DISTANCE` scene
         radii away whose cone just covers the scene (a parallel map's extent
-        cannot be widened; the rays' spread is under 1 / SUN_DISTANCE). The
-        maps are re-baked whenever the aspect ratio changes.
+        cannot be widened; the rays' spread is under 1 / SUN_DISTANCE), and a
+        point light as a spot light whose cone holds every object's points
+        (VTK's cones stay under 90 degrees: a point light among the objects
+        gets :attr:`shadow_warnings`). The maps are re-baked whenever the
+        aspect ratio changes.
         """
         a = self.renderer.GetTiledAspectRatio()
         a = a if a > 0 and math.isfinite(a) else 1.0
         narrow = min(1.0, a)
-        for vl, light in zip(self._shadow_vtk_lights, self._shadow_lights_now):
+        warnings = []
+        for i, (vl, light) in enumerate(zip(self._shadow_vtk_lights, self._shadow_lights_now)):
             if light.kind == "spot":
                 tan_half = math.tan(math.radians(min(light.cutoff, 89.0)))
+            elif light.kind == "point":  # the cone from the light that holds every object
+                half = self._point_cone(light.position)[1]
+                tan_half = math.tan(half) if half < math.radians(89.9) else math.inf
+                if not math.isfinite(tan_half) or math.degrees(math.atan(tan_half / narrow)) > 89.0:
+                    warnings.append(f"a point light at {tuple(round(c, 3) for c in light.position)} is among "
+                                    "the objects: its shadow map reaches only 89 degrees around the objects")
             else:
                 tan_half = 1.0 / (SUN_DISTANCE - 1.0)  # the bounding sphere seen from the light
             vl.SetConeAngle(min(89.0, math.degrees(math.atan(tan_half / narrow))))
             vl.Modified()  # re-bake
+        self.shadow_warnings = warnings
         self._baked_aspect = self.renderer.GetTiledAspectRatio()
 
     def _release_shadow_pass(self) -> None:

@@ -379,13 +379,12 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.session.lights, self.session.shadows = lights, shadows
         for v in self.views.values():
             v.render_checked()  # the number or kind of lights may have changed the program
+        self._report_shadow_warnings()
         self._changed()
 
     def set_shadows(self, shadows: Sequence[bool]) -> None:
         """Which lights cast shadows (one flag per light). Only the variants that change recompile:
         shadows are compiled in only where a light casts them and some object can shade another."""
-        from ..effects import SHADOW_KINDS
-
         shadows = (list(shadows) + [False] * len(self.session.lights))[: len(self.session.lights)]
         for v in self.views.values():
             v.scene_view.set_shadows(shadows)
@@ -393,14 +392,15 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.scene_panel.lights.set_shadows(shadows)
         for v in self.views.values():
             v.render_checked()
-        casting = [self.session.lights[i] for i, on in enumerate(shadows) if on]
-        if casting and not self.session.others:
+        if any(shadows) and not self.session.others:
             self.statusBar().showMessage("shadows need a second object to fall on: this scene has one object, "
                                          "so none are simulated", 8000)
-        elif casting and not any(l.kind in SHADOW_KINDS for l in casting):
-            self.statusBar().showMessage("VTK's shadow maps are for spot and directional lights: point-light "
-                                         "shadows are not simulated", 8000)
+        self._report_shadow_warnings()
         self._changed()
+
+    def _report_shadow_warnings(self) -> None:
+        for message in self.left.scene_view.shadow_warnings:
+            self.report(message, dialog=False)
 
     def set_transform(self, transform: tuple) -> None:
         """Place the compared object: (translate, rotate about x, y, z in degrees, scale); values only."""
