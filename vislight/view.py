@@ -152,6 +152,8 @@ class SceneView:
         self.renderer.AddObserver("StartEvent", self._on_start)
         self.centre = np.zeros(3)
         self.radius = 1.0
+        #: World bounding box of all objects, (lo, hi).
+        self.bounds = (-np.ones(3), np.ones(3))
 
     # ------------------------------------------------------------------
     def setup(self, mesh: MeshData, model: type[LightingModel], params=None, material=None,
@@ -236,6 +238,7 @@ class SceneView:
         pts = np.concatenate(parts)
         self._world_points = pts[:: max(1, len(pts) // 20000)]  # what shadow cones must hold
         lo, hi = pts.min(axis=0), pts.max(axis=0)
+        self.bounds = (lo, hi)
         self.centre = (lo + hi) / 2
         self.radius = float(np.max(np.linalg.norm(pts - self.centre, axis=1))) or 1.0
 

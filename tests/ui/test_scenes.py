@@ -147,3 +147,32 @@ def test_difference_mode_renders_every_object(make_main_window, qtbot):
     lit_floor = floor & (full.linear.max(-1) > 0.05)
     assert lit_floor.mean() > 0.05 and np.percentile(diff[lit_floor], 95) < 1e-5  # ... not on the floor
     win.action_difference.trigger()
+
+
+def test_adding_a_floor_makes_shadows_possible_and_removing_it_takes_them_away(make_main_window, qtbot):
+    win = make_main_window()  # the torus alone
+    panel = win.scene_panel
+    assert not panel.remove_object.isEnabled()
+    menu = panel.add_object.menu()
+    action = next(a for a in menu.actions() if a.text() == "plane")
+    action.trigger()
+    qtbot.waitUntil(lambda: len(win.session.others) == 1)
+    floor = win.session.others[0]
+    assert (floor.name, floor.mesh, floor.model) == ("floor", "plane", "lambert")
+    lo, _ = win.left.scene_view.bounds
+    assert abs(floor.translate[1] - lo[1]) < 0.1  # under the torus
+    assert panel.subject_row.isVisible() and panel.remove_object.isEnabled()
+    assert [o.obj.name for o in win.right.scene_view.others] == ["floor"]
+    win.set_shadows([True])
+    assert win.left.scene_view.shadows_rendered and "light0:shadow" in win.left.effect_names()
+    saved = SceneFile.from_toml(win.current_session().to_toml())
+    assert [o.name for o in saved.objects] == ["object", "floor"] and saved.shadows == [True]
+    # Compare the models on the floor, then remove it: the torus is alone again, without shadows.
+    choose(panel.subject, qtbot, "floor")
+    qtbot.waitUntil(lambda: win.session.name == "floor")
+    qtbot.mouseClick(panel.remove_object, QtCore.Qt.LeftButton)
+    qtbot.waitUntil(lambda: not win.session.others)
+    assert win.session.mesh == "torus" and not win.left.scene_view.shadows_rendered
+    assert "shadows" not in win.left.effect_names() and not panel.remove_object.isEnabled()
+    win._guard(win.add_object, "/nonexistent/mesh.obj")
+    assert "mesh.obj" in win.last_error and not win.session.others  # nothing added

@@ -209,6 +209,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
         sp.lightsChanged.connect(lambda lights: self._guard(self.set_lights, lights))
         sp.shadowsChanged.connect(lambda flags: self._guard(self.set_shadows, flags))
         sp.subjectRequested.connect(lambda name: self._guard(self.set_subject, name))
+        sp.objectAddRequested.connect(lambda mesh: self._guard(self.add_object, mesh))
+        sp.objectRemoveRequested.connect(lambda: self._guard(self.remove_object))
         sp.transformChanged.connect(lambda t: self._guard(self.set_transform, t))
         sp.backgroundChanged.connect(lambda rgb: self._guard(self.set_background, rgb))
         sp.error.connect(lambda msg: self.report(msg, dialog=False))
@@ -423,6 +425,63 @@ class QtMainWindow(QtWidgets.QMainWindow):
         scene.views.object = name
         self.apply_session(scene.to_session())
         self.statusBar().showMessage(f"comparing the models on {name!r}", 5000)
+
+    def add_object(self, mesh: str) -> None:
+        """Add an object (a built-in name or a mesh file) with its own model (Lambert).
+
+        A plane becomes a floor under the objects; anything else goes beside the
+        compared object, on the same ground, 0.6 times its size. Its placement is then edited by comparing models on it."""
+        from ..scenefile import SceneObject
+
+        new = get_mesh(mesh)  # a bad file fails here, before anything changes
+        sv = self.left.scene_view
+        lo, hi = sv.bounds
+        r = sv.radius
+        # Sized after the compared object (not the whole scene, which a floor makes large).
+        from ..view import transform_matrix
+
+        m = transform_matrix(*sv.transform)
+        pts = np.asarray(sv.mesh.poly.points) @ m[:3, :3].T + m[:3, 3]
+        s_lo, s_hi = pts.min(axis=0), pts.max(axis=0)
+        own = float(np.max(np.linalg.norm(pts - (s_lo + s_hi) / 2, axis=1))) or 1.0
+        pts = np.asarray(new.poly.points)
+        n_lo, n_hi = pts.min(axis=0), pts.max(axis=0)
+        new_r = float(np.max(np.linalg.norm(pts - (n_lo + n_hi) / 2, axis=1))) or 1.0
+        base = "floor" if mesh == "plane" else Path(mesh).stem
+        names = {self.session.name} | {o.name for o in self.session.others}
+        name = base if base not in names else next(f"{base}{k}" for k in range(2, 10000) if f"{base}{k}" not in names)
+        if mesh == "plane":
+            obj = SceneObject(name, mesh="plane", translate=(float(sv.centre[0]), float(lo[1] - 0.01 * r),
+                                                             float(sv.centre[2])),
+                              rotate=(-90.0, 0.0, 0.0), scale=(2.5 * r, 2.5 * r, 1.0))
+        else:  # beside the compared object, standing on what it stands on, 0.6 times its size
+            s = 0.6 * own / new_r
+            x = s_hi[0] + 0.3 * own - s * n_lo[0]
+            y = s_lo[1] - s * n_lo[1]
+            obj = SceneObject(name, mesh=str(mesh), translate=(float(x), float(y), float((s_lo[2] + s_hi[2]) / 2)),
+                              scale=(s, s, s))
+        others = list(self.session.others) + [obj]
+        for v in self.views.values():
+            v.scene_view.set_others(others, self.registry)
+            v.update_light_widgets()
+        self.session.others = others
+        self.scene_panel.set_session(self.session)
+        self.scene_panel.lights.set_resolved(sv.resolved_lights())
+        for v in self.views.values():
+            v.render_checked()
+        self.statusBar().showMessage(f"added {name!r} ({mesh}); compare models on it to place it", 6000)
+        self._changed()
+
+    def remove_object(self) -> None:
+        """Remove the compared object; the views then compare the first object left."""
+        if not self.session.others:
+            raise ValueError("a scene needs at least one object")
+        scene = self.current_session().to_scene_file()
+        gone = self.session.name
+        scene.objects = [o for o in scene.objects if o.name != gone]
+        scene.views.object = scene.objects[0].name
+        self.apply_session(scene.to_session())
+        self.statusBar().showMessage(f"removed {gone!r}", 5000)
 
     def set_background(self, rgb: Sequence[float]) -> None:
         rgb = tuple(float(c) for c in rgb)

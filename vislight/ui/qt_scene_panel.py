@@ -74,6 +74,8 @@ class QtScenePanel(QtWidgets.QWidget):
 
     meshRequested = QtCore.Signal(str)
     subjectRequested = QtCore.Signal(str)
+    objectAddRequested = QtCore.Signal(str)
+    objectRemoveRequested = QtCore.Signal()
     transformChanged = QtCore.Signal(tuple)
     backgroundChanged = QtCore.Signal(tuple)
     shadowsChanged = QtCore.Signal(list)
@@ -105,6 +107,26 @@ class QtScenePanel(QtWidgets.QWidget):
         ol.addWidget(self.subject_row)
         self.subject_row.setVisible(False)
         ol.addWidget(self.mesh)
+        buttons = QtWidgets.QHBoxLayout()
+        self.add_object = QtWidgets.QToolButton()
+        self.add_object.setText("Add object")
+        self.add_object.setObjectName("add_object")
+        self.add_object.setToolTip("add another object to the scene (a plane goes under the objects as a floor); "
+                                   "it keeps its own model, Lambert to start with")
+        self.add_object.setPopupMode(QtWidgets.QToolButton.InstantPopup)
+        menu = QtWidgets.QMenu(self.add_object)
+        for name in BUILTIN_MESHES:
+            menu.addAction(name, lambda n=name: self.objectAddRequested.emit(n))
+        menu.addAction(OPEN_MESH, self._add_mesh_file)
+        self.add_object.setMenu(menu)
+        self.remove_object = QtWidgets.QPushButton("Remove object")
+        self.remove_object.setObjectName("remove_object")
+        self.remove_object.setToolTip("remove the compared object from the scene")
+        self.remove_object.clicked.connect(self.objectRemoveRequested)
+        buttons.addWidget(self.add_object)
+        buttons.addWidget(self.remove_object)
+        buttons.addStretch(1)
+        ol.addLayout(buttons)
         place = QtWidgets.QFormLayout()
         self.translate = _Vec3(step=0.1)
         self.rotate = _Vec3(-3600.0, 3600.0, 5.0)
@@ -165,6 +187,11 @@ class QtScenePanel(QtWidgets.QWidget):
             w.changed.connect(lambda: self.transformChanged.emit(self.transform()))
         self.background.colorChanged.connect(lambda c: self.backgroundChanged.emit(tuple(self.background.rgb())))
 
+    def _add_mesh_file(self) -> None:
+        path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Add object", "", MESH_FILTER)
+        if path:
+            self.objectAddRequested.emit(path)
+
     def transform(self) -> tuple:
         """(translate, rotate, scale) of the compared object as edited."""
         return (self.translate.value(), self.rotate.value(), self.scale.value())
@@ -216,6 +243,7 @@ class QtScenePanel(QtWidgets.QWidget):
         self.subject.setCurrentText(s.name)
         self.subject.blockSignals(False)
         self.subject_row.setVisible(len(names) > 1)
+        self.remove_object.setEnabled(len(names) > 1)
         for w, v in zip((self.translate, self.rotate, self.scale), s.transform):
             w.set_value(v)
         self.background.blockSignals(True)
