@@ -149,7 +149,8 @@ class SceneView:
         #: What the shadow maps cannot cover (a point light among the objects), for the user.
         self.shadow_warnings: list[str] = []
         self._baked_aspect: float | None = None
-        self.renderer.AddObserver("StartEvent", self._on_start)
+        self._world_points = np.zeros((0, 3))  # a sample of all objects' points (for shadow cones)
+        self._start_observer = self.renderer.AddObserver("StartEvent", self._on_start)
         self.centre = np.zeros(3)
         self.radius = 1.0
         #: World bounding box of all objects, (lo, hi).
@@ -423,9 +424,9 @@ class SceneView:
     def _point_cone(self, position) -> tuple[np.ndarray, float]:
         """Axis (unit) and half-angle (radians, 1 degree of margin) of the cone from ``position``
         that holds the objects' points (a point light's shadow map is a spot map)."""
-        pts = getattr(self, "_world_points", None)
+        pts = self._world_points
         pos = np.asarray(position, dtype=float)
-        if pts is None or not len(pts):
+        if not len(pts):
             return np.array([0.0, -1.0, 0.0]), math.pi / 2
         d = pts - pos
         dist = np.linalg.norm(d, axis=1)
@@ -536,6 +537,7 @@ class SceneView:
         self._replace_others([])
         self.lights, self.shadows = [], []
         self._update_shadow_lights()
+        self.renderer.RemoveObserver(self._start_observer)
         if self.shader is not None:
             self.shader.detach()
             self.shader = None
