@@ -439,7 +439,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                     "render time per frame, time per shaded pixel, ratio to Lambert, image error (relative "
                     "RMSE over the object's interior pixels) and BRDF-space error (Ngan et al. 2005).")
     src = p.add_mutually_exclusive_group()
-    src.add_argument("--scene", metavar="FILE", help="a vislight session (TOML): its mesh, lights and material")
+    src.add_argument("--scene", metavar="FILE", help="a vislight session or scene file (TOML): the compared object's mesh and material "
+                          "and the lights (other objects and transforms are not part of the study)")
     src.add_argument("--mesh", metavar="NAME|PATH", help="a built-in object or a mesh file (default: torus)")
     p.add_argument("--reference", default=DEFAULT_PRESET, metavar="PRESET",
                    help="reference material, see --list-references (default: %(default)s)")

@@ -138,7 +138,9 @@ class Session(TomlDocument):
         return self.left if side == "left" else self.right
 
     def scene_for(self, side: str, **overrides: Any) -> Scene:
-        """The off-screen :class:`Scene` of one view (camera presets aside)."""
+        """The one-object :class:`Scene` of one view: the compared object, untransformed, under
+        the session's lights (camera presets aside; the cost study's scene). The whole scene
+        of a view is :meth:`to_scene_file`."""
         v = self.view(side)
         kw = dict(mesh=self.mesh, model=v.model, params=dict(v.params), material=dict(self.material),
                   lights=list(self.lights), ambient=self.ambient, diffuse_texture=self.diffuse_texture,
