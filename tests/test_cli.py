@@ -163,6 +163,7 @@ def test_scene_commands_read_app_sessions_with_side(tmp_path, capsys):
     right = json.loads(capsys.readouterr().out)
     assert [o["model"] for o in left["objects"]] == ["oren-nayar", "lambert"] and left["shadows"] is True
     assert [o["model"] for o in right["objects"]] == ["ward", "lambert"]
+    assert left["views"] == {"object": "rock", "left": "oren-nayar", "right": "ward", "linked": True}
     assert right["objects"][1] == left["objects"][1]  # the floor is the same in both views
     a, b = tmp_path / "l.npy", tmp_path / "r.npy"
     assert cli.main(["scene", "render", str(path), "--size", "48", "--raw", str(a)]) == 0

@@ -54,7 +54,11 @@ def scene_info(scene, registry, all_effects: bool = False) -> dict:
             "not_compiled": [e.name for e in fx.effects if not e.compiled],
             "uniforms": [f"{t} {n}" for n, t in sh.uniforms] + [f"sampler2D {s}" for s in sh.samplers],
         })
-    return {"objects": objects, "shadows": scene.casts_shadows}
+    views = None
+    if scene.views is not None:  # an app session: what its two views compare
+        views = {"object": scene.views.object, "left": scene.views.left.model, "right": scene.views.right.model,
+                 "linked": scene.views.linked}
+    return {"objects": objects, "shadows": scene.casts_shadows, "views": views}
 
 
 def run(args) -> int:
@@ -79,6 +83,9 @@ def run(args) -> int:
                 print(f"  {name:<22} {o['reasons'][name]}{flag}")
             print(f"  uniforms: {', '.join(o['uniforms'])}")
         print(f"shadows: {'yes' if info['shadows'] else 'no'}")
+        if info["views"]:
+            v = info["views"]
+            print(f"views: {v['left']} (left) and {v['right']} (right) on {v['object']!r}")
         return 0
 
     from .cli import write_outputs
