@@ -43,7 +43,8 @@ Effects (names as printed by ``vislight scene info``):
     object (a point light among the objects shadows only within 89 degrees
     of the cone's axis; the view warns). The renderer's VTK lights are the headlight
     (VTK light 0) and one per shadow-casting light, in order: light ``i``'s
-    factor is ``factor<k>`` with ``k`` its rank plus one. Like the normal map
+    map is VTK's ``shadowMap<k - 1>``, ``k`` its rank plus one (VTK's own
+    ``factor<k>``, which the composed code replaces). Like the normal map
     this is VTK's code, not switchable by a uniform: the uber-shader holds it
     exactly when the scene calls for it.
 """

@@ -374,12 +374,13 @@ class SceneView:
         self._update_markers()
 
     def _update_shadow_lights(self) -> None:
-        """VTK lights for the shadow-casting spot and directional lights, and the shadow-map passes.
+        """VTK lights for the shadow-casting lights, and the shadow-map passes.
 
         VTK's light 0 stays the headlight (so normals reach the shader); the
-        shadow lights follow in order, which is what the composed code's
-        ``factor<k>`` indices assume (:meth:`vislight.effects.EffectSet.shadow_factor`).
-        VTK's own lighting from them is computed and overwritten by vislight's.
+        shadow lights follow in order, which is what the composed code's map
+        indices assume (:meth:`vislight.effects.EffectSet.shadow_factor`).
+        They only bake maps: in the shadow pass VTK's own light code is
+        compiled out (:func:`vislight.shading.install_replacements`).
         The passes are rebuilt only when the kinds of shadow lights change;
         moving a light only moves its VTK light.
         """

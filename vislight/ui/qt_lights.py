@@ -125,7 +125,7 @@ class QtLightsPanel(QtWidgets.QWidget):
         self.casts_shadows = QtWidgets.QCheckBox("casts shadows")
         self.casts_shadows.setObjectName("casts_shadows")
         self.casts_shadows.setToolTip("VTK's shadow-map pass, compiled in only when a light casts shadows and "
-                                      "some object can shade another (spot and directional lights)")
+                                      "some object can shade another")
         form.addRow(self.casts_shadows)
         self.editor = QtWidgets.QWidget()
         self.editor.setLayout(form)
