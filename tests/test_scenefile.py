@@ -215,7 +215,8 @@ def test_cli_info_json_schema(capsys):
     path = ROOT / "assets/scenes/rock-on-plane.toml"
     assert main(["scene", "info", str(path), "--json"]) == 0
     info = json.loads(capsys.readouterr().out)
-    assert set(info) == {"objects", "shadows"} and info["shadows"] is True
+    assert set(info) == {"objects", "shadows", "views"} and info["shadows"] is True
+    assert info["views"] is None  # a plain scene file, not an app session
     assert [o["name"] for o in info["objects"]] == ["rock", "floor"]
     for o in info["objects"]:
         assert {"name", "model", "effects", "variant", "glsl_lines"} <= set(o)
