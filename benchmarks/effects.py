@@ -19,12 +19,15 @@ in its own off-screen window (so each keeps its compiled programs):
     the frame's cost outside vislight's shading (geometry, VTK's fixed code,
     the passes). ``shading`` columns subtract it: what the lighting code costs.
 
-Frames are timed round-robin (one frame of each configuration in turn,
-``Render()`` + ``WaitForCompletion()``, multisampling off), the median is
-reported. Compile time per variant is the first frame after loading minus the
-median frame (Mesa's shader disk cache off). Prints a table and writes JSON::
+Frames are timed as the app draws them, into the window's own framebuffer
+(``--target float``: into the float target that the image check reads back,
+which adds a framebuffer and a copy to every configuration), round-robin (one
+frame of each configuration in turn, ``Render()`` + ``WaitForCompletion()``,
+multisampling off); the median is reported. Compile time per variant is the
+first frame after loading minus the median frame (Mesa's shader disk cache
+off, float target). Prints a table and writes JSON::
 
-    python benchmarks/effects.py [--size 512x512] [--rounds 15] [--json benchmarks/effects.json]
+    python benchmarks/effects.py [--size 512x512] [--rounds 15] [--target window|float] [--json FILE]
 """
 
 from __future__ import annotations
@@ -115,6 +118,8 @@ def main(argv=None) -> int:
     ap.add_argument("--rounds", type=int, default=15)
     ap.add_argument("--json", default=str(ROOT / "benchmarks" / "effects.json"))
     ap.add_argument("--scenes", nargs="*", default=None, help="scene files (default: assets/scenes/*.toml)")
+    ap.add_argument("--target", choices=("window", "float"), default="window",
+                    help="what frames are timed drawing into (default: %(default)s, as the app)")
     args = ap.parse_args(argv)
     w, h = (int(x) for x in args.size.lower().split("x"))
     paths = [Path(p) for p in args.scenes] if args.scenes else sorted((ROOT / "assets" / "scenes").glob("*.toml"))
@@ -144,6 +149,9 @@ def main(argv=None) -> int:
                 diff = float(np.abs(images[c] - images["specialised"]).max())
                 if diff > 1e-5:
                     raise RuntimeError(f"{path.stem}: {c} differs from specialised by {diff}")
+            for r in rs.values():
+                r.draw_to_window(args.target == "window")
+                frame(r)  # the window's passes warm
             times = {c: [] for c in CONFIGS}
             for _ in range(args.rounds):
                 for c in CONFIGS:
@@ -169,8 +177,10 @@ def main(argv=None) -> int:
         finally:
             for r in rs.values():
                 r.close()
-    out = {"device": device, "size": [w, h], "rounds": args.rounds, "msaa": 0, "scenes": results}
-    print(f"device: {device}; {w}x{h}, MSAA off, median of {args.rounds} interleaved frames")
+    out = {"device": device, "size": [w, h], "rounds": args.rounds, "msaa": 0, "target": args.target,
+           "scenes": results}
+    print(f"device: {device}; {w}x{h}, MSAA off, median of {args.rounds} interleaved frames "
+          f"drawn into the {'window framebuffer' if args.target == 'window' else 'float target'}")
     print(f"{'scene':<22}{'specialised':>12}{'all-effects':>12}{'thesis':>10}{'flat':>9}{'x uber':>8}{'x thesis':>9}"
           f"{'shading x uber':>15}{'x thesis':>9}{'compile ms (spec/all/thesis)':>32}")
 

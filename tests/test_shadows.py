@@ -95,3 +95,27 @@ def test_a_point_light_inside_the_scene_is_reported():
         r.load_file(_ball_over_floor(Light("point", position=(0.0, -0.7, 0.0))))
         r.render()
         assert any("among the objects" in w for w in r.view.shadow_warnings)
+
+
+def test_drawing_into_the_window_gives_the_float_targets_picture():
+    """What the benchmark times (the window's framebuffer, as the app) is what the float target reads."""
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    from vtkmodules.vtkRenderingCore import vtkWindowToImageFilter
+
+    with SceneRenderer((160, 120)) as r:
+        r.load_file(SceneFile.load(ROCK_ON_PLANE))
+        float_img = r.render().rgb8()
+        r.draw_to_window(True)
+        with pytest.raises(RuntimeError, match="draw_to_window"):
+            r.render()
+        r.window.Render()
+        grab = vtkWindowToImageFilter()
+        grab.SetInput(r.window)
+        grab.ReadFrontBufferOff()
+        grab.Update()
+        shown = vtk_to_numpy(grab.GetOutput().GetPointData().GetScalars()).reshape(120, 160, -1)[::-1, :, :3]
+        r.draw_to_window(False)
+        again = r.render().rgb8()
+    assert np.array_equal(again, float_img)
+    assert (float_img.sum(-1) > 60).mean() > 0.05  # something lit to compare
+    assert np.abs(shown.astype(int) - float_img).max() <= 1  # shadows and all, 8-bit rounding apart

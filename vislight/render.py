@@ -108,12 +108,33 @@ class FloatWindow:
         self.renderer = self.plotter.renderer
         self.window = self.plotter.render_window
         self._float: _FloatTarget | None = None
+        self._scene_pass = None  # the passes the scene needs (shadow maps), None: VTK's default
+        self._to_window = False
 
     def _delegate(self, render_pass) -> None:
-        """Render through ``render_pass`` into the float target (None: VTK's default steps)."""
+        """Render through ``render_pass`` (None: VTK's default steps), into the float target
+        or, after :meth:`draw_to_window`, into the window's framebuffer."""
         from vtkmodules.vtkRenderingOpenGL2 import vtkRenderStepsPass
 
-        self._float.pass_.SetDelegatePass(render_pass if render_pass is not None else vtkRenderStepsPass())
+        self._scene_pass = render_pass
+        if self._to_window:
+            self.renderer.SetPass(render_pass)
+        else:
+            self._float.pass_.SetDelegatePass(render_pass if render_pass is not None else vtkRenderStepsPass())
+
+    def draw_to_window(self, on: bool = True) -> None:
+        """Draw into the window's own 8-bit framebuffer, as the app's views do (True), or into
+        the float target (False, the default; reading images back needs it). The float
+        target's extra framebuffer and copy cost a few ms a frame (5-8 ms at 768 x 768 on
+        llvmpipe): frame times of what the app draws are measured with this on."""
+        if self._float is None or bool(on) == self._to_window:
+            return
+        self._to_window = bool(on)
+        if self._to_window:
+            self.renderer.SetPass(self._scene_pass)
+        else:
+            self.renderer.SetPass(self._float.pass_)
+            self._delegate(self._scene_pass)
 
     def _use_float_target(self) -> None:
         """Render into the float32 target from now on (after the window's set-up)."""
@@ -194,6 +215,8 @@ class OffscreenRenderer(FloatWindow):
         :class:`~vislight.shading.ShaderCompileError` if the model's GLSL fails."""
         if self.shader is None:
             raise RuntimeError("nothing to render: call load(scene) first")
+        if self._to_window:
+            raise RuntimeError("render() reads the float target back: call draw_to_window(False) first")
         with vtkerrors.collect() as messages:
             self.window.Render()
         for shader in self.view.shaders:
