@@ -244,3 +244,25 @@ def test_cli_render_raw_and_frames(tmp_path, capsys):
     bad.write_text('[vislight]\nformat = "scene"\nversion = 1\n[[objects]]\nmodel = "nope"\n')
     assert main(["scene", "info", str(bad)]) == 1
     assert "objects.0.model (line 5)" in capsys.readouterr().err
+
+
+def test_new_objects_are_placed_on_the_ground_beside_the_subject(scene_renderer):
+    from vislight.scenerender import object_matrix
+
+    scene_renderer.load_file(SceneFile([SceneObject("t", mesh="torus", rotate=(90.0, 0.0, 0.0))],
+                                       [Light("directional")], [False]))
+    view = scene_renderer.view
+    (lo, hi), r = view.bounds, view.radius
+    floor = view.new_object("plane", "floor")
+    m = object_matrix(floor)
+    corners = np.array([[-1, -1, 0], [1, 1, 0]]) @ m[:3, :3].T + m[:3, 3]
+    assert np.allclose(corners[:, 1], lo[1] - 0.01 * r)  # flat, just under the torus
+    assert (corners.min(axis=0)[[0, 2]] < lo[[0, 2]]).all() and (corners.max(axis=0)[[0, 2]] > hi[[0, 2]]).all()
+    cube = view.new_object("cube", "box")
+    m = object_matrix(cube)
+    pts = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) @ m[:3, :3].T + m[:3, 3]
+    assert np.isclose(pts[:, 1].min(), lo[1]) and pts[:, 0].min() > hi[0]  # on the same ground, beside it
+    cube_r = np.linalg.norm(pts - pts.mean(axis=0), axis=1).max()
+    assert np.isclose(cube_r, 0.6 * 1.4)  # 0.6 times the torus's radius (1.4)
+    with pytest.raises(Exception, match="nothing.obj"):
+        view.new_object("nothing.obj", "x")

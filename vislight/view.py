@@ -291,6 +291,34 @@ class SceneView:
             self.others.append(ObjectView(obj, actor, mesh, None))
         self._update_bounds()
 
+    def new_object(self, mesh: str, name: str, model: str = "lambert"):
+        """A :class:`~vislight.scenefile.SceneObject` placed for adding to this scene.
+
+        A ``plane`` becomes a floor: under all objects, 2.5 scene radii across.
+        Anything else stands beside the subject, on the same ground (its lowest
+        point level with the subject's), 0.6 times the subject's size. Raises
+        :class:`~vislight.meshes.MeshError` for a mesh that cannot be read.
+        """
+        from .meshes import get_mesh
+        from .scenefile import SceneObject
+
+        new = get_mesh(mesh)
+        lo, _hi = self.bounds
+        r = self.radius
+        if mesh == "plane":
+            return SceneObject(name, mesh="plane", model=model,
+                               translate=(float(self.centre[0]), float(lo[1] - 0.01 * r), float(self.centre[2])),
+                               rotate=(-90.0, 0.0, 0.0), scale=(2.5 * r, 2.5 * r, 1.0))
+        pts = _world_points(self.mesh.poly, transform_matrix(*self.transform))
+        s_lo, s_hi = pts.min(axis=0), pts.max(axis=0)
+        own = float(np.max(np.linalg.norm(pts - (s_lo + s_hi) / 2, axis=1))) or 1.0
+        pts = np.asarray(new.poly.points)
+        n_lo, n_hi = pts.min(axis=0), pts.max(axis=0)
+        s = 0.6 * own / (float(np.max(np.linalg.norm(pts - (n_lo + n_hi) / 2, axis=1))) or 1.0)
+        translate = (s_hi[0] + 0.3 * own - s * n_lo[0], s_lo[1] - s * n_lo[1], (s_lo[2] + s_hi[2]) / 2)
+        return SceneObject(name, mesh=str(mesh), model=model, translate=tuple(float(c) for c in translate),
+                           scale=(s, s, s))
+
     def set_transform(self, translate: Sequence[float] = (0.0, 0.0, 0.0), rotate: Sequence[float] = (0.0, 0.0, 0.0),
                       scale: Any = 1.0) -> None:
         """Place the subject: scale, rotate about x, y, z (degrees), translate."""

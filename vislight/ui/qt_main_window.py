@@ -427,39 +427,13 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.statusBar().showMessage(f"comparing the models on {name!r}", 5000)
 
     def add_object(self, mesh: str) -> None:
-        """Add an object (a built-in name or a mesh file) with its own model (Lambert).
-
-        A plane becomes a floor under the objects; anything else goes beside the
-        compared object, on the same ground, 0.6 times its size. Its placement is then edited by comparing models on it."""
-        from ..scenefile import SceneObject
-
-        new = get_mesh(mesh)  # a bad file fails here, before anything changes
+        """Add an object (a built-in name or a mesh file) with its own model (Lambert), placed by
+        :meth:`vislight.view.SceneView.new_object`; comparing models on it edits its placement."""
         sv = self.left.scene_view
-        lo, hi = sv.bounds
-        r = sv.radius
-        # Sized after the compared object (not the whole scene, which a floor makes large).
-        from ..view import transform_matrix
-
-        m = transform_matrix(*sv.transform)
-        pts = np.asarray(sv.mesh.poly.points) @ m[:3, :3].T + m[:3, 3]
-        s_lo, s_hi = pts.min(axis=0), pts.max(axis=0)
-        own = float(np.max(np.linalg.norm(pts - (s_lo + s_hi) / 2, axis=1))) or 1.0
-        pts = np.asarray(new.poly.points)
-        n_lo, n_hi = pts.min(axis=0), pts.max(axis=0)
-        new_r = float(np.max(np.linalg.norm(pts - (n_lo + n_hi) / 2, axis=1))) or 1.0
         base = "floor" if mesh == "plane" else Path(mesh).stem
         names = {self.session.name} | {o.name for o in self.session.others}
         name = base if base not in names else next(f"{base}{k}" for k in range(2, 10000) if f"{base}{k}" not in names)
-        if mesh == "plane":
-            obj = SceneObject(name, mesh="plane", translate=(float(sv.centre[0]), float(lo[1] - 0.01 * r),
-                                                             float(sv.centre[2])),
-                              rotate=(-90.0, 0.0, 0.0), scale=(2.5 * r, 2.5 * r, 1.0))
-        else:  # beside the compared object, standing on what it stands on, 0.6 times its size
-            s = 0.6 * own / new_r
-            x = s_hi[0] + 0.3 * own - s * n_lo[0]
-            y = s_lo[1] - s * n_lo[1]
-            obj = SceneObject(name, mesh=str(mesh), translate=(float(x), float(y), float((s_lo[2] + s_hi[2]) / 2)),
-                              scale=(s, s, s))
+        obj = sv.new_object(mesh, name)  # a bad file fails here, before anything changes
         others = list(self.session.others) + [obj]
         for v in self.views.values():
             v.scene_view.set_others(others, self.registry)
