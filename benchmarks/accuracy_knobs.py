@@ -42,7 +42,7 @@ class PerVertex:
 
     def __init__(self, view) -> None:
         from vislight.compose import camera_uniform_values, uniform_values
-        from vislight.shading import _set_uniform
+        from vislight.shading import _set_uniform, matrix_array
 
         self.view = view
         sh = view.shader
@@ -67,8 +67,7 @@ class PerVertex:
 
         def push(*_):
             cam = view.renderer.GetActiveCamera()
-            m = cam.GetViewTransformMatrix()
-            mat = np.array([[m.GetElement(r, c) for c in range(4)] for r in range(4)])
+            mat = matrix_array(cam.GetViewTransformMatrix())
             values = uniform_values(comp, sh.params, sh.material, sh.lights, sh.ambient)
             values.update(camera_uniform_values(comp, sh.lights, mat, bool(cam.GetParallelProjection())))
             for name, value in values.items():

@@ -154,6 +154,10 @@ class ComposedShader:
             f"{self.declarations}\nvoid main() {{\n{self.implementation}}}\n"
         )
 
+    def reads(self, uniform: str) -> bool:
+        """Whether the code declares the uniform ``uniform``."""
+        return any(n == uniform for n, _ in self.uniforms)
+
     @property
     def vtk_shadows(self) -> bool:
         """Whether the code reads VTK's shadow maps: the program then runs in VTK's shadow-map

@@ -8,11 +8,17 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["LIGHT_KINDS", "Light", "LightError"]
+__all__ = ["LIGHT_KINDS", "Light", "LightError", "shadow_flags"]
 
 LIGHT_KINDS = ("point", "directional", "spot")
 #: Direction (from the scene centre) of an automatically placed light.
 AUTO_POSITION = np.array([-0.5, 0.6, 0.65])
+
+
+def shadow_flags(flags: Sequence[bool], n: int) -> list[bool]:
+    """One "casts shadows" flag per light for ``n`` lights: ``flags`` cut, or padded with False."""
+    out = [bool(f) for f in flags][:n]
+    return out + [False] * (n - len(out))
 
 
 class LightError(ValueError):

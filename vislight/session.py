@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
 
-from .lights import LIGHT_KINDS, Light, LightError
+from .lights import LIGHT_KINDS, Light, LightError, shadow_flags
 from .material import MATERIAL_PARAMS
 from .models.schema import ParamValueError
 from .scene import Scene
@@ -151,8 +151,7 @@ class Session(TomlDocument):
     # ------------------------------------------------------------------
     def light_shadows(self) -> list[bool]:
         """:attr:`shadows`, one flag per light."""
-        flags = [bool(f) for f in self.shadows][: len(self.lights)]
-        return flags + [False] * (len(self.lights) - len(flags))
+        return shadow_flags(self.shadows, len(self.lights))
 
     def subject_object(self, side: str = "left"):
         """The compared object as a :class:`~vislight.scenefile.SceneObject`, with ``side``'s model."""

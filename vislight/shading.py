@@ -58,6 +58,11 @@ def load_texture(path) -> Any:
     return tex
 
 
+def matrix_array(m) -> np.ndarray:
+    """A ``vtkMatrix4x4`` as a 4 x 4 NumPy array."""
+    return np.array([[m.GetElement(r, c) for c in range(4)] for r in range(4)])
+
+
 def _set_uniform(uniforms, name: str, value: Any) -> None:
     if isinstance(value, tuple):
         uniforms.SetUniform3f(name, list(value))
@@ -284,11 +289,10 @@ class ModelShader:
 
     def _push_camera(self) -> None:
         cam = self.renderer.GetActiveCamera()
-        m = cam.GetViewTransformMatrix()
-        view = np.array([[m.GetElement(r, c) for c in range(4)] for r in range(4)])
+        view = matrix_array(cam.GetViewTransformMatrix())
         u = self.actor.GetShaderProperty().GetFragmentCustomUniforms()
-        am = self.actor.GetMatrix()
-        model = np.array([[am.GetElement(r, c) for c in range(4)] for r in range(4)])
+        # The object's matrix only where the code reads it (the tangent frame's axis).
+        model = matrix_array(self.actor.GetMatrix()) if self.shader.reads("vl_tangent_axis") else None
         values = camera_uniform_values(self.shader, self.lights, view, bool(cam.GetParallelProjection()),
                                        self.renderer.GetTiledAspectRatio(), model)
         for name, value in values.items():

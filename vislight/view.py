@@ -15,7 +15,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from .lights import Light
+from .lights import Light, shadow_flags
 from .material import resolve_material
 from .meshes import MeshData, with_tangents
 from .models.base import LightingModel
@@ -191,7 +191,7 @@ class SceneView:
         if background is not None:
             self.renderer.SetBackground(*background)
         self.lights = list(lights)
-        self.shadows = _fit(shadows if shadows is not None else self.shadows, len(self.lights))
+        self.shadows = shadow_flags(shadows if shadows is not None else self.shadows, len(self.lights))
         self.markers_visible = markers
         resolved = self.resolved_lights()
         casting = self.casting()
@@ -383,7 +383,7 @@ class SceneView:
         """New lights (and, if given, which cast shadows; otherwise each light keeps its setting)."""
         self._require_shader()
         self.lights = list(lights)
-        self.shadows = _fit(shadows if shadows is not None else self.shadows, len(self.lights))
+        self.shadows = shadow_flags(shadows if shadows is not None else self.shadows, len(self.lights))
         self._relight()
 
     def set_shadows(self, shadows: Sequence[bool]) -> None:
@@ -610,12 +610,6 @@ def _shadow_passes():
     cam = vtkCameraPass()
     cam.SetDelegatePass(seq)
     return shadows, cam
-
-
-def _fit(flags: Sequence[bool], n: int) -> list[bool]:
-    """``flags`` cut or padded (with False) to ``n``."""
-    flags = [bool(f) for f in flags][:n]
-    return flags + [False] * (n - len(flags))
 
 
 def _world_points(poly, m: np.ndarray) -> np.ndarray:

@@ -6,7 +6,7 @@ from typing import Sequence
 
 from qtpy import QtCore, QtWidgets
 
-from ..lights import LIGHT_KINDS, Light, LightError
+from ..lights import LIGHT_KINDS, Light, LightError, shadow_flags
 from .qt_params import QtColorButton
 
 __all__ = ["QtLightsPanel"]
@@ -157,8 +157,7 @@ class QtLightsPanel(QtWidgets.QWidget):
 
     def set_shadows(self, shadows: Sequence[bool]) -> None:
         """Show the lights' shadow flags (no signal)."""
-        flags = [bool(f) for f in shadows][: len(self._lights)]
-        self._shadows = flags + [False] * (len(self._lights) - len(flags))
+        self._shadows = shadow_flags(shadows, len(self._lights))
         self._show(self.list.currentRow())
 
     def _shadow_toggled(self, on: bool) -> None:
@@ -178,8 +177,7 @@ class QtLightsPanel(QtWidgets.QWidget):
         ``shadows`` the shadow flags (default: each light keeps its own)."""
         old = self._shadows
         self._lights = list(lights)
-        flags = [bool(f) for f in (shadows if shadows is not None else old)][: len(self._lights)]
-        self._shadows = flags + [False] * (len(self._lights) - len(flags))
+        self._shadows = shadow_flags(shadows if shadows is not None else old, len(self._lights))
         self._resolved = list(resolved) if resolved is not None else list(lights)
         row = max(0, min(self.list.currentRow(), len(self._lights) - 1))
         self.list.blockSignals(True)

@@ -12,7 +12,7 @@ from qtpy import QtCore, QtGui, QtWidgets
 
 from .. import __version__
 from ..imageio import write_png
-from ..lights import Light
+from ..lights import Light, shadow_flags
 from ..link import CameraLink
 from ..meshes import MESH_SUFFIXES, MeshData, MeshError, get_mesh
 from ..models import default_registry
@@ -374,7 +374,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         lights = list(lights)
         if shadows is None:
             shadows = self.scene_panel.lights.shadows()
-        shadows = (list(shadows) + [False] * len(lights))[: len(lights)]
+        shadows = shadow_flags(shadows, len(lights))
         for v in self.views.values():
             v.scene_view.set_lights(lights, shadows)
             v.update_light_widgets()
@@ -387,7 +387,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
     def set_shadows(self, shadows: Sequence[bool]) -> None:
         """Which lights cast shadows (one flag per light). Only the variants that change recompile:
         shadows are compiled in only where a light casts them and some object can shade another."""
-        shadows = (list(shadows) + [False] * len(self.session.lights))[: len(self.session.lights)]
+        shadows = shadow_flags(shadows, len(self.session.lights))
         for v in self.views.values():
             v.scene_view.set_shadows(shadows)
         self.session.shadows = shadows
