@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from .base import LightingModel
-from .glsl import dot, horizon, lobe, safe_normalize
+from .glsl import dot, half, lobe
 from .lambert import Lambert
 from .phong import SHININESS
 
@@ -42,16 +42,12 @@ class BlinnPhong(LightingModel):
     params = (SHININESS,)
     glsl = """\
 float vl_specular(vec3 n, vec3 l, vec3 v) {
-  float cl = dot(n, l);
-  float cv = dot(n, v);
-  if (cl <= 0.0 || cv <= 0.0) return 0.0;  // a horizon fade is 0: the same value, sooner
-  float w = vl_horizon(cl) * vl_horizon(cv);
-  vec3 h = vl_safe_normalize(l + v, n);
-  return w * vl_lobe(dot(n, h), u_shininess);
+  VlHalf f = vl_half(n, l, v);
+  if (f.w <= 0.0) return 0.0;
+  return f.w * vl_lobe(dot(n, f.h), u_shininess);
 }
 """
 
     def specular(self, n, l, v, p):
-        w = horizon(dot(n, l)) * horizon(dot(n, v))
-        h = safe_normalize(l + v, n)
+        _, _, w, h = half(n, l, v)
         return w * lobe(dot(n, h), p["shininess"])

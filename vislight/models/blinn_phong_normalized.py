@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from .base import LightingModel
-from .glsl import dot, horizon, lobe, safe_normalize
+from .glsl import dot, half, lobe
 from .lambert import Lambert
 from .phong import SHININESS
 
@@ -42,18 +42,13 @@ class BlinnPhongNormalized(LightingModel):
     params = (SHININESS,)
     glsl = """\
 float vl_specular(vec3 n, vec3 l, vec3 v) {
-  float cl = dot(n, l);
-  float cv = dot(n, v);
-  if (cl <= 0.0 || cv <= 0.0) return 0.0;  // a horizon fade is 0: the same value, sooner
-  float w = vl_horizon(cl) * vl_horizon(cv);
-  vec3 h = vl_safe_normalize(l + v, n);
-  return w * (u_shininess + 8.0) * 0.125 * vl_lobe(dot(n, h), u_shininess) * cl;
+  VlHalf f = vl_half(n, l, v);
+  if (f.w <= 0.0) return 0.0;
+  return f.w * (u_shininess + 8.0) * 0.125 * vl_lobe(dot(n, f.h), u_shininess) * f.cl;
 }
 """
 
     def specular(self, n, l, v, p):
-        cl = dot(n, l)
-        w = horizon(cl) * horizon(dot(n, v))
-        h = safe_normalize(l + v, n)
+        cl, _, w, h = half(n, l, v)
         s = float(p["shininess"])
         return w * (s + 8.0) * 0.125 * lobe(dot(n, h), s) * cl

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .base import LightingModel
-from .glsl import dot, horizon, safe_normalize
+from .glsl import dot, half
 from .lambert import Lambert
 from .schema import ChoiceParam, FloatParam
 
@@ -116,11 +116,10 @@ float cook_torrance_g1_over_cos(float c, float a) {
   return (3.535 + 2.181 * b) / (a * s * (1.0 + 2.276 * b + 2.577 * b * b));
 }
 float vl_specular(vec3 n, vec3 l, vec3 v) {
-  float cl = dot(n, l);
-  float cv = dot(n, v);
-  if (cl <= 0.0 || cv <= 0.0) return 0.0;  // a horizon fade is 0: the same value, sooner
-  float w = vl_horizon(cl) * vl_horizon(cv);
-  vec3 h = vl_safe_normalize(l + v, n);
+  VlHalf hf = vl_half(n, l, v);
+  if (hf.w <= 0.0) return 0.0;
+  float cl = hf.cl, cv = hf.cv, w = hf.w;
+  vec3 h = hf.h;
   float c = dot(n, h);
   if (c <= 0.0) return 0.0;
   float a = u_alpha;
@@ -142,10 +141,7 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
 """
 
     def specular(self, n, l, v, p):
-        cl = dot(n, l)
-        cv = dot(n, v)
-        w = horizon(cl) * horizon(cv)
-        h = safe_normalize(l + v, n)
+        cl, cv, w, h = half(n, l, v)
         c = dot(n, h)
         a = float(p["alpha"])
         if p["distribution"] == "ggx":

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["PRELUDE", "HORIZON", "dot", "vl_pow", "reflect", "safe_normalize", "horizon", "lobe", "tangent"]
+__all__ = ["PRELUDE", "HORIZON", "dot", "vl_pow", "reflect", "safe_normalize", "horizon", "lobe", "half",
+           "tangent"]
 
 #: Width (in cosine) of the horizon fade :func:`horizon` (``VL_HORIZON``): about 0.57 degrees.
 HORIZON = 0.01
@@ -38,6 +39,23 @@ float vl_lobe(float x, float e) {
   float c = max(x, 0.0);
   // c^e as c * c^(e - 1), and c * VL_HORIZON^(e - 1) below the horizon: one power either way
   return c * vl_pow(e >= 1.0 ? c : max(c, VL_HORIZON), e - 1.0);
+}
+// What a half-vector specular lobe starts from: cl = n.l, cv = n.v, the horizon weight
+// w = H(n.l) H(n.v) and the half vector h. w is 0 where either cosine is <= 0 (h is then n):
+// the term is 0 there, so a snippet returns 0 when w is.
+struct VlHalf { float cl; float cv; float w; vec3 h; };
+VlHalf vl_half(vec3 n, vec3 l, vec3 v) {
+  VlHalf f;
+  f.cl = dot(n, l);
+  f.cv = dot(n, v);
+  if (f.cl <= 0.0 || f.cv <= 0.0) {
+    f.w = 0.0;
+    f.h = n;
+  } else {
+    f.w = vl_horizon(f.cl) * vl_horizon(f.cv);
+    f.h = vl_safe_normalize(l + v, n);
+  }
+  return f;
 }
 // The tangent frame of models that need "tangent-frame": set by the glue before the terms run.
 vec3 vl_t = vec3(1.0, 0.0, 0.0);
@@ -95,6 +113,13 @@ def lobe(x, e):
     c = np.maximum(np.asarray(x, dtype=np.float64), 0.0)
     e = np.asarray(e, dtype=np.float64)
     return np.where((c >= HORIZON) | (e >= 1.0), vl_pow(c, e), c * np.power(HORIZON, e - 1.0))
+
+
+def half(n: np.ndarray, l: np.ndarray, v: np.ndarray):
+    """NumPy twin of ``vl_half``: ``(cl, cv, w, h)`` with ``w = H(n.l) H(n.v)`` (0 where either
+    cosine is <= 0) and ``h`` the half vector (``n`` where ``l + v = 0``)."""
+    cl, cv = dot(n, l), dot(n, v)
+    return cl, cv, horizon(cl) * horizon(cv), safe_normalize(l + v, n)
 
 
 def tangent(n: np.ndarray, axis) -> np.ndarray:

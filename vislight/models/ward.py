@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .base import LightingModel
-from .glsl import dot, horizon, safe_normalize
+from .glsl import dot, half
 from .lambert import Lambert
 from .schema import ChoiceParam, FloatParam
 
@@ -68,27 +68,22 @@ class Ward(LightingModel):
     )
     glsl = """\
 float vl_specular(vec3 n, vec3 l, vec3 v) {
-  float cl = dot(n, l);
-  float cv = dot(n, v);
-  if (cl <= 0.0 || cv <= 0.0) return 0.0;  // a horizon fade is 0: the same value, sooner
-  float w = vl_horizon(cl) * vl_horizon(cv);
-  vec3 h = vl_safe_normalize(l + v, n);
-  float c = dot(n, h);
-  vec3 x = cross(n, h);
+  VlHalf f = vl_half(n, l, v);
+  if (f.w <= 0.0) return 0.0;
+  float c = dot(n, f.h);
+  vec3 x = cross(n, f.h);
   float a2 = u_alpha * u_alpha;
   float s = c > 0.0 ? exp(-dot(x, x) / (max(c * c, 1e-12) * a2)) : 0.0;
+  float w = f.w;
   if (u_form == FORM_NORMALIZED) {
-    w *= sqrt(max(cl, 0.0) / max(cv, 1e-12)) / (4.0 * a2);
+    w *= sqrt(max(f.cl, 0.0) / max(f.cv, 1e-12)) / (4.0 * a2);
   }
   return w * s;
 }
 """
 
     def specular(self, n, l, v, p):
-        cl = dot(n, l)
-        cv = dot(n, v)
-        w = horizon(cl) * horizon(cv)
-        h = safe_normalize(l + v, n)
+        cl, cv, w, h = half(n, l, v)
         c = dot(n, h)
         x = np.cross(np.broadcast_to(n, h.shape), h)
         a2 = p["alpha"] ** 2
