@@ -38,7 +38,7 @@ def render(size, light, view, camera=None):
 def test_shadows_do_not_depend_on_the_viewport_shape(light, view):
     # Same camera, same pixel size (orthographic, same height): a tall and a wide viewport must show
     # the square one's middle columns. VTK alone bakes the map with the viewport's aspect ratio and
-    # looks it up with 1: there a quarter of these pixels were off (the shadow stretched sideways).
+    # looks it up with 1: there 12-26 % of these pixels were off (the shadow stretched sideways).
     square, cam = render((200, 200), light, view)
     tall, _ = render((124, 200), light, view, cam)
     wide, _ = render((320, 200), light, view, cam)

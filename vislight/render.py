@@ -125,8 +125,8 @@ class FloatWindow:
     def draw_to_window(self, on: bool = True) -> None:
         """Draw into the window's own 8-bit framebuffer, as the app's views do (True), or into
         the float target (False, the default; reading images back needs it). The float
-        target's extra framebuffer and copy cost a few ms a frame (5-8 ms at 768 x 768 on
-        llvmpipe): frame times of what the app draws are measured with this on."""
+        target's extra framebuffer and copy cost a few ms a frame (4.5-7.7 ms at 768 x 768 on
+        llvmpipe, the example scenes): frame times of what the app draws are measured with this on."""
         if self._float is None or bool(on) == self._to_window:
             return
         self._to_window = bool(on)
