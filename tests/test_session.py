@@ -118,6 +118,8 @@ def test_toml_syntax_errors_and_versions(tmp_path):
         Session.from_toml("[vislight]\nversion = = 1\n")
     with pytest.raises(SessionError, match="unsupported version 9"):
         Session.from_toml("[vislight]\nversion = 9\n")
+    with pytest.raises(SessionError, match=r"vislight.format \(line 2\): expected 'scene' or 'session', got 'mesh'"):
+        Session.from_toml('[vislight]\nformat = "mesh"\n')
     with pytest.raises(SessionError, match="cannot read the file"):
         Session.load(tmp_path / "missing.toml")
 

@@ -307,8 +307,8 @@ class _Reader:
         self.table(data, "", ["vislight", "scene", "views", "camera"])
         head = self.sub(data, "vislight", "")
         self.table(head, "vislight", ["format", "version"])
-        if head.get("format", "session") not in ("session", "scene"):
-            self.error("vislight.format", f"expected 'session', got {head.get('format')!r}")
+        if head.get("format", "session") != "session":  # "scene" files were read by SceneFile already
+            self.error("vislight.format", f"expected 'scene' or 'session', got {head.get('format')!r}")
         version = head.get("version", SESSION_VERSION)
         if not isinstance(version, int) or version > SESSION_VERSION or version < 1:
             self.error("vislight.version", f"unsupported version {version!r} (this vislight reads 1..{SESSION_VERSION})")
