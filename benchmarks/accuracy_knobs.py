@@ -41,8 +41,8 @@ class PerVertex:
     """Run a SceneView's composed shader in the vertex shader instead (no textures)."""
 
     def __init__(self, view) -> None:
-        from vislight.compose import camera_uniform_values, uniform_values
-        from vislight.shading import _set_uniform, matrix_array
+        from vislight.render.shading import _set_uniform, matrix_array
+        from vislight.shaders.compose import camera_uniform_values, uniform_values
 
         self.view = view
         sh = view.shader
@@ -50,26 +50,40 @@ class PerVertex:
         if comp.samplers:
             raise ValueError("the per-vertex variant does not sample textures")
         impl = comp.implementation.replace("normalVCVSOutput", "vl_nvs").replace(
-            "gl_FragData[0] = vec4(vl_color, 1.0);", "vl_vcolor = vl_color;")
+            "gl_FragData[0] = vec4(vl_color, 1.0);", "vl_vcolor = vl_color;"
+        )
         assert "vl_vcolor = vl_color;" in impl, "the composed glue changed: update PerVertex"
         sp = view.actor.GetShaderProperty()
         sp.ClearAllFragmentShaderReplacements()
         sp.AddVertexShaderReplacement(
-            "//VTK::Light::Dec", True,
-            "//VTK::Light::Dec\nout vec3 vl_vcolor;\n" + comp.declarations.replace("//VTK::Light::Dec", ""), False)
+            "//VTK::Light::Dec",
+            True,
+            "//VTK::Light::Dec\nout vec3 vl_vcolor;\n"
+            + comp.declarations.replace("//VTK::Light::Dec", ""),
+            False,
+        )
         sp.AddVertexShaderReplacement(
-            "//VTK::Light::Impl", True,
+            "//VTK::Light::Impl",
+            True,
             "//VTK::Light::Impl\n  vec4 vertexVC = vertexVCVSOutput;\n  vec3 vl_nvs = normalize(normalVCVSOutput);\n"
-            + impl, False)
-        sp.AddFragmentShaderReplacement("//VTK::Light::Dec", True, "//VTK::Light::Dec\nin vec3 vl_vcolor;\n", False)
-        sp.AddFragmentShaderReplacement("//VTK::Light::Impl", True, "  gl_FragData[0] = vec4(vl_vcolor, 1.0);\n", False)
+            + impl,
+            False,
+        )
+        sp.AddFragmentShaderReplacement(
+            "//VTK::Light::Dec", True, "//VTK::Light::Dec\nin vec3 vl_vcolor;\n", False
+        )
+        sp.AddFragmentShaderReplacement(
+            "//VTK::Light::Impl", True, "  gl_FragData[0] = vec4(vl_vcolor, 1.0);\n", False
+        )
         uniforms = sp.GetVertexCustomUniforms()
 
         def push(*_):
             cam = view.renderer.GetActiveCamera()
             mat = matrix_array(cam.GetViewTransformMatrix())
             values = uniform_values(comp, sh.params, sh.material, sh.lights, sh.ambient)
-            values.update(camera_uniform_values(comp, sh.lights, mat, bool(cam.GetParallelProjection())))
+            values.update(
+                camera_uniform_values(comp, sh.lights, mat, bool(cam.GetParallelProjection()))
+            )
             for name, value in values.items():
                 _set_uniform(uniforms, name, value)
 
@@ -88,15 +102,28 @@ class PerVertex:
 
 
 def _fitted_study(scene, size, preset, model, spp, frames):
-    from vislight.cost import StudyConfig, run_study
+    from vislight.analysis.cost import StudyConfig, run_study
 
-    cfg = StudyConfig(scene=scene, size=size, preset=preset, models=["lambert", model], frames=frames,
-                      max_spp=spp, min_spp=min(8, spp), target_error=0.0, compile_times=False)
+    cfg = StudyConfig(
+        scene=scene,
+        size=size,
+        preset=preset,
+        models=["lambert", model],
+        frames=frames,
+        max_spp=spp,
+        min_spp=min(8, spp),
+        target_error=0.0,
+        compile_times=False,
+    )
     return run_study(cfg, progress=_bar)
 
 
 def _bar(fraction: float, message: str) -> None:
-    print(f"\r[{'#' * int(30 * fraction):<30}] {fraction:4.0%} {message[:60]:<60}", end="", file=sys.stderr)
+    print(
+        f"\r[{'#' * int(30 * fraction):<30}] {fraction:4.0%} {message[:60]:<60}",
+        end="",
+        file=sys.stderr,
+    )
 
 
 def main(argv=None) -> int:
@@ -111,20 +138,26 @@ def main(argv=None) -> int:
 
     import pyvista as pv
 
-    from vislight.fit import object_mask, rel_rmse
-    from vislight.meshes import MeshData, torus, uv_sphere
+    from vislight.analysis.fit import object_mask, rel_rmse
     from vislight.models import default_registry
-    from vislight.render import OffscreenRenderer, configure_vtk
-    from vislight.scene import Scene
-    from vislight.view import SceneView
+    from vislight.render.meshes import MeshData, torus, uv_sphere
+    from vislight.render.offscreen import OffscreenRenderer, configure_vtk
+    from vislight.render.sceneview import SceneView
+    from vislight.scene.document import Scene
 
     configure_vtk()
     reg = default_registry()
     model = reg.get(args.model)
     size = (args.size, args.size)
     objects = {
-        "sphere": [(f"{2 * k}x{k}", MeshData("sphere", uv_sphere(n_lon=2 * k, n_lat=k))) for k in (8, 16, 32, 64, 128)],
-        "torus": [(f"{2 * k}x{k}", MeshData("torus", torus(n_major=2 * k, n_minor=k))) for k in (6, 12, 24, 48, 96)],
+        "sphere": [
+            (f"{2 * k}x{k}", MeshData("sphere", uv_sphere(n_lon=2 * k, n_lat=k)))
+            for k in (8, 16, 32, 64, 128)
+        ],
+        "torus": [
+            (f"{2 * k}x{k}", MeshData("torus", torus(n_major=2 * k, n_minor=k)))
+            for k in (6, 12, 24, 48, 96)
+        ],
     }
     rows = []
     refs = {}
@@ -138,12 +171,27 @@ def main(argv=None) -> int:
         base = {"object": obj, "fit": fit, "scene": scene, "msaa": None}
         for label, mesh in meshes:
             for per_vertex in (False, True):
-                configs.append(dict(base, knob="per-vertex" if per_vertex else "per-fragment", setting=label,
-                                    mesh=mesh, per_vertex=per_vertex))
+                configs.append(
+                    dict(
+                        base,
+                        knob="per-vertex" if per_vertex else "per-fragment",
+                        setting=label,
+                        mesh=mesh,
+                        per_vertex=per_vertex,
+                    )
+                )
         if obj == "sphere":
             for samples in (0, 2, 4, 8):
-                configs.append(dict(base, knob="msaa", setting=f"{samples} samples", mesh=meshes[-1][1],
-                                    per_vertex=False, msaa=samples))
+                configs.append(
+                    dict(
+                        base,
+                        knob="msaa",
+                        setting=f"{samples} samples",
+                        mesh=meshes[-1][1],
+                        per_vertex=False,
+                        msaa=samples,
+                    )
+                )
 
     # Errors: float read-back (MSAA rows: 8-bit window read-back).
     device = ""
@@ -151,15 +199,26 @@ def main(argv=None) -> int:
         for c in configs:
             if c["msaa"] is not None:
                 continue
-            r.load(replace(c["scene"], mesh=c["mesh"], params=c["fit"].params, material=c["fit"].material))
+            r.load(
+                replace(
+                    c["scene"], mesh=c["mesh"], params=c["fit"].params, material=c["fit"].material
+                )
+            )
             per_vertex = PerVertex(r.view) if c["per_vertex"] else None
             res = r.render()
             if per_vertex is not None:
                 per_vertex.undo()
             ref = refs[c["object"]]
             mask = object_mask(res.coverage, ref.coverage)
-            rows.append({"object": c["object"], "knob": c["knob"], "setting": c["setting"],
-                         "triangles": c["mesh"].n_triangles, "rel_rmse": rel_rmse(res.linear, ref.image, mask)})
+            rows.append(
+                {
+                    "object": c["object"],
+                    "knob": c["knob"],
+                    "setting": c["setting"],
+                    "triangles": c["mesh"].n_triangles,
+                    "rel_rmse": rel_rmse(res.linear, ref.image, mask),
+                }
+            )
         device = r.device
     for c in configs:
         if c["msaa"] is None:
@@ -168,16 +227,32 @@ def main(argv=None) -> int:
         p.render_window.SetMultiSamples(c["msaa"])
         p.set_background((0, 0, 0))
         v = SceneView(p)
-        v.setup(c["mesh"], model, c["fit"].params, c["fit"].material, c["scene"].lights, 0.0, None, None,
-                markers=False)
+        v.setup(
+            c["mesh"],
+            model,
+            c["fit"].params,
+            c["fit"].material,
+            c["scene"].lights,
+            0.0,
+            None,
+            None,
+            markers=False,
+        )
         v.set_view(c["scene"].view, c["scene"].projection)
         p.camera_set = True  # or pyvista resets the camera on the first render
         img = np.asarray(p.screenshot(return_img=True))[..., :3].astype(np.float64) / 255.0
         ref = refs[c["object"]]
         mask = object_mask((img.max(axis=2) > 0).astype(np.float32), ref.coverage)
-        rows.append({"object": c["object"], "knob": c["knob"], "setting": c["setting"],
-                     "triangles": c["mesh"].n_triangles, "rel_rmse": rel_rmse(img, np.clip(ref.image, 0, 1), mask),
-                     "ms_per_frame": _time_window(p, args.frames)})
+        rows.append(
+            {
+                "object": c["object"],
+                "knob": c["knob"],
+                "setting": c["setting"],
+                "triangles": c["mesh"].n_triangles,
+                "rel_rmse": rel_rmse(img, np.clip(ref.image, 0, 1), mask),
+                "ms_per_frame": _time_window(p, args.frames),
+            }
+        )
         v.close()
         p.close()
 
@@ -189,8 +264,17 @@ def main(argv=None) -> int:
     views = []
     for c in timed:
         v = SceneView(_SharedRenderer(plotter))
-        v.setup(c["mesh"], model, c["fit"].params, c["fit"].material, c["scene"].lights, 0.0, None, None,
-                markers=False)
+        v.setup(
+            c["mesh"],
+            model,
+            c["fit"].params,
+            c["fit"].material,
+            c["scene"].lights,
+            0.0,
+            None,
+            None,
+            markers=False,
+        )
         if c["per_vertex"]:
             PerVertex(v)
         v.actor.VisibilityOff()
@@ -214,21 +298,40 @@ def main(argv=None) -> int:
         v.close()
     plotter.close()
 
-    print(f"device: {device}; model {args.model} fitted to {args.reference}; {args.size}x{args.size}; "
-          f"median of {args.frames} frames, round-robin")
-    print(f"{'object':<7} {'knob':<13} {'setting':<11} {'triangles':>9} {'ms/frame':>9} {'rel. RMSE':>9}")
+    print(
+        f"device: {device}; model {args.model} fitted to {args.reference}; {args.size}x{args.size}; "
+        f"median of {args.frames} frames, round-robin"
+    )
+    print(
+        f"{'object':<7} {'knob':<13} {'setting':<11} {'triangles':>9} {'ms/frame':>9} {'rel. RMSE':>9}"
+    )
     for r in rows:
-        print(f"{r['object']:<7} {r['knob']:<13} {r['setting']:<11} {r['triangles']:>9} "
-              f"{r['ms_per_frame']:>9.2f} {100 * r['rel_rmse']:>8.2f}%")
+        print(
+            f"{r['object']:<7} {r['knob']:<13} {r['setting']:<11} {r['triangles']:>9} "
+            f"{r['ms_per_frame']:>9.2f} {100 * r['rel_rmse']:>8.2f}%"
+        )
     spp = []
     for obj, ref in refs.items():
         for h in ref.history:
             spp.append({"object": obj, **h})
-            print(f"{obj:<7} {'reference':<13} {str(h['spp']) + ' spp':<11} {'':>9} "
-                  f"{1000 * h['seconds']:>9.0f} {100 * h['estimated_error']:>8.3f}%  (ms of Mitsuba, estimated)")
-    Path(args.json).write_text(json.dumps({"device": device, "model": args.model, "reference": args.reference,
-                                           "size": size, "frames": args.frames, "rows": rows,
-                                           "reference_spp": spp}, indent=1))
+            print(
+                f"{obj:<7} {'reference':<13} {str(h['spp']) + ' spp':<11} {'':>9} "
+                f"{1000 * h['seconds']:>9.0f} {100 * h['estimated_error']:>8.3f}%  (ms of Mitsuba, estimated)"
+            )
+    Path(args.json).write_text(
+        json.dumps(
+            {
+                "device": device,
+                "model": args.model,
+                "reference": args.reference,
+                "size": size,
+                "frames": args.frames,
+                "rows": rows,
+                "reference_spp": spp,
+            },
+            indent=1,
+        )
+    )
     print(f"wrote {args.json}", file=sys.stderr)
     return 0
 

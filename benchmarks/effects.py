@@ -48,10 +48,10 @@ os.environ.setdefault("MESA_SHADER_CACHE_DISABLE", "true")
 import numpy as np  # noqa: E402
 
 from vislight import vtkerrors  # noqa: E402
-from vislight.compose import compose, uniform_values  # noqa: E402
-from vislight.scenefile import SceneFile  # noqa: E402
-from vislight.scenerender import SceneRenderer  # noqa: E402
-from vislight.shading import _set_uniform, install_replacements  # noqa: E402
+from vislight.render.scenerender import SceneRenderer  # noqa: E402
+from vislight.render.shading import _set_uniform, install_replacements  # noqa: E402
+from vislight.scene.file import SceneFile  # noqa: E402
+from vislight.shaders.compose import compose, uniform_values  # noqa: E402
 
 CONFIGS = ("specialised", "all-effects", "thesis", "flat")
 
@@ -66,14 +66,25 @@ def make_thesis(r: SceneRenderer) -> None:
         ms = o.shader
         a = ms.shader
         b_model = r.registry.get(_second_model(ms.model.name))
-        b = compose(b_model, ms.lights, "diffuse" in ms.textures, "specular" in ms.textures, ms.material, True,
-                    "normal" in ms.textures, ms.shadow_lights)
+        b = compose(
+            b_model,
+            ms.lights,
+            "diffuse" in ms.textures,
+            "specular" in ms.textures,
+            ms.material,
+            True,
+            "normal" in ms.textures,
+            ms.shadow_lights,
+        )
 
         def rename(text: str) -> str:
             return re.sub(r"\bvl_(diffuse|specular)\(", r"vl_\1_b(", text)
 
-        b_snippets = "".join(f"#line {blk.base}\n{rename(blk.text)}" for blk in b.blocks
-                             if blk.owner not in ("vislight prelude", "vislight"))
+        b_snippets = "".join(
+            f"#line {blk.base}\n{rename(blk.text)}"
+            for blk in b.blocks
+            if blk.owner not in ("vislight prelude", "vislight")
+        )
         dec = a.declarations + "\n" + b_snippets + "\n"
 
         def body(sh, out: str, ren) -> str:
@@ -81,15 +92,20 @@ def make_thesis(r: SceneRenderer) -> None:
             text = text.replace("gl_FragData[0] = vec4(vl_color, 1.0);", f"{out} = vl_color;")
             return "  {\n" + ren(text) + "  }\n"
 
-        impl = ("  vec3 vl_col_a; vec3 vl_col_b;\n" + body(a, "vl_col_a", lambda t: t)
-                + body(b, "vl_col_b", rename)
-                + "  gl_FragData[0] = vec4(vl_pick == 0 ? vl_col_a : vl_col_b, 1.0);\n")
+        impl = (
+            "  vec3 vl_col_a; vec3 vl_col_b;\n"
+            + body(a, "vl_col_a", lambda t: t)
+            + body(b, "vl_col_b", rename)
+            + "  gl_FragData[0] = vec4(vl_pick == 0 ? vl_col_a : vl_col_b, 1.0);\n"
+        )
         sp = o.actor.GetShaderProperty()
         sp.ClearAllFragmentShaderReplacements()
         install_replacements(sp, dec, impl, a.vtk_shadows)  # as ModelShader does
         sp.AddFragmentShaderReplacement("//VTK::TCoord::Impl", True, "", False)
         u = sp.GetFragmentCustomUniforms()
-        for name, value in uniform_values(b, b_model.resolve(), ms.material, ms.lights, ms.ambient).items():
+        for name, value in uniform_values(
+            b, b_model.resolve(), ms.material, ms.lights, ms.ambient
+        ).items():
             _set_uniform(u, name, value)
         ms._push_values()  # the model's own values win where names are shared
         u.SetUniformi("vl_pick", 0)
@@ -101,7 +117,9 @@ def make_flat(r: SceneRenderer) -> None:
         a = o.shader.shader
         sp = o.actor.GetShaderProperty()
         sp.ClearAllFragmentShaderReplacements()
-        install_replacements(sp, a.declarations, "  gl_FragData[0] = vec4(0.5, 0.5, 0.5, 1.0);\n", a.vtk_shadows)
+        install_replacements(
+            sp, a.declarations, "  gl_FragData[0] = vec4(0.5, 0.5, 0.5, 1.0);\n", a.vtk_shadows
+        )
         sp.AddFragmentShaderReplacement("//VTK::TCoord::Impl", True, "", False)
 
 
@@ -117,12 +135,22 @@ def main(argv=None) -> int:
     ap.add_argument("--size", default="512x512")
     ap.add_argument("--rounds", type=int, default=15)
     ap.add_argument("--json", default=str(ROOT / "benchmarks" / "effects.json"))
-    ap.add_argument("--scenes", nargs="*", default=None, help="scene files (default: assets/scenes/*.toml)")
-    ap.add_argument("--target", choices=("window", "float"), default="window",
-                    help="what frames are timed drawing into (default: %(default)s, as the app)")
+    ap.add_argument(
+        "--scenes", nargs="*", default=None, help="scene files (default: assets/scenes/*.toml)"
+    )
+    ap.add_argument(
+        "--target",
+        choices=("window", "float"),
+        default="window",
+        help="what frames are timed drawing into (default: %(default)s, as the app)",
+    )
     args = ap.parse_args(argv)
     w, h = (int(x) for x in args.size.lower().split("x"))
-    paths = [Path(p) for p in args.scenes] if args.scenes else sorted((ROOT / "assets" / "scenes").glob("*.toml"))
+    paths = (
+        [Path(p) for p in args.scenes]
+        if args.scenes
+        else sorted((ROOT / "assets" / "scenes").glob("*.toml"))
+    )
     results = []
     device = None
     for path in paths:
@@ -140,12 +168,18 @@ def main(argv=None) -> int:
                 with vtkerrors.collect() as messages:
                     first = frame(r)
                 if any(vtkerrors.is_shader_error(m) for m in messages):
-                    raise RuntimeError(f"{path.stem}: the {c} shader does not compile:\n" + "\n".join(messages)[-2000:])
+                    raise RuntimeError(
+                        f"{path.stem}: the {c} shader does not compile:\n"
+                        + "\n".join(messages)[-2000:]
+                    )
                 images[c] = r._float.read()[..., :3]
                 second = statistics.median(frame(r) for _ in range(3))
                 compile_ms[c] = max(first - second, 0.0)
                 device = device or r.device
-            for c in ("all-effects", "thesis"):  # the same picture, or the timing compares different work
+            for c in (
+                "all-effects",
+                "thesis",
+            ):  # the same picture, or the timing compares different work
                 diff = float(np.abs(images[c] - images["specialised"]).max())
                 if diff > 1e-5:
                     raise RuntimeError(f"{path.stem}: {c} differs from specialised by {diff}")
@@ -163,36 +197,54 @@ def main(argv=None) -> int:
                 "triangles": sum(o.mesh.n_triangles for o in rs["specialised"].objects),
                 "ms_per_frame": med,
                 "compile_ms": compile_ms,
-                "glsl_lines": {"specialised": [o.shader.shader.glsl_lines for o in rs["specialised"].objects],
-                               "all-effects": [o.shader.shader.glsl_lines for o in rs["all-effects"].objects]},
+                "glsl_lines": {
+                    "specialised": [o.shader.shader.glsl_lines for o in rs["specialised"].objects],
+                    "all-effects": [o.shader.shader.glsl_lines for o in rs["all-effects"].objects],
+                },
                 "speedup_vs_all_effects": med["all-effects"] / med["specialised"],
                 "speedup_vs_thesis": med["thesis"] / med["specialised"],
                 # The lighting code alone: each frame minus the flat frame.
                 "shading_ms": {c: max(med[c] - med["flat"], 0.0) for c in CONFIGS[:3]},
             }
             sh = info["shading_ms"]
-            info["shading_speedup_vs_all_effects"] = sh["all-effects"] / sh["specialised"] if sh["specialised"] else None
-            info["shading_speedup_vs_thesis"] = sh["thesis"] / sh["specialised"] if sh["specialised"] else None
+            info["shading_speedup_vs_all_effects"] = (
+                sh["all-effects"] / sh["specialised"] if sh["specialised"] else None
+            )
+            info["shading_speedup_vs_thesis"] = (
+                sh["thesis"] / sh["specialised"] if sh["specialised"] else None
+            )
             results.append(info)
         finally:
             for r in rs.values():
                 r.close()
-    out = {"device": device, "size": [w, h], "rounds": args.rounds, "msaa": 0, "target": args.target,
-           "scenes": results}
-    print(f"device: {device}; {w}x{h}, MSAA off, median of {args.rounds} interleaved frames "
-          f"drawn into the {'window framebuffer' if args.target == 'window' else 'float target'}")
-    print(f"{'scene':<22}{'specialised':>12}{'all-effects':>12}{'thesis':>10}{'flat':>9}{'x uber':>8}{'x thesis':>9}"
-          f"{'shading x uber':>15}{'x thesis':>9}{'compile ms (spec/all/thesis)':>32}")
+    out = {
+        "device": device,
+        "size": [w, h],
+        "rounds": args.rounds,
+        "msaa": 0,
+        "target": args.target,
+        "scenes": results,
+    }
+    print(
+        f"device: {device}; {w}x{h}, MSAA off, median of {args.rounds} interleaved frames "
+        f"drawn into the {'window framebuffer' if args.target == 'window' else 'float target'}"
+    )
+    print(
+        f"{'scene':<22}{'specialised':>12}{'all-effects':>12}{'thesis':>10}{'flat':>9}{'x uber':>8}{'x thesis':>9}"
+        f"{'shading x uber':>15}{'x thesis':>9}{'compile ms (spec/all/thesis)':>32}"
+    )
 
     def ratio(v):
         return f"{v:.2f}" if v is not None else "-"
 
     for s in results:
         m, c = s["ms_per_frame"], s["compile_ms"]
-        print(f"{s['scene']:<22}{m['specialised']:>10.1f}ms{m['all-effects']:>10.1f}ms{m['thesis']:>8.1f}ms"
-              f"{m['flat']:>7.1f}ms{s['speedup_vs_all_effects']:>8.2f}{s['speedup_vs_thesis']:>9.2f}"
-              f"{ratio(s['shading_speedup_vs_all_effects']):>15}{ratio(s['shading_speedup_vs_thesis']):>9}"
-              f"{c['specialised']:>14.0f} /{c['all-effects']:>6.0f} /{c['thesis']:>6.0f}")
+        print(
+            f"{s['scene']:<22}{m['specialised']:>10.1f}ms{m['all-effects']:>10.1f}ms{m['thesis']:>8.1f}ms"
+            f"{m['flat']:>7.1f}ms{s['speedup_vs_all_effects']:>8.2f}{s['speedup_vs_thesis']:>9.2f}"
+            f"{ratio(s['shading_speedup_vs_all_effects']):>15}{ratio(s['shading_speedup_vs_thesis']):>9}"
+            f"{c['specialised']:>14.0f} /{c['all-effects']:>6.0f} /{c['thesis']:>6.0f}"
+        )
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
     Path(args.json).write_text(json.dumps(out, indent=2) + "\n")
     print(f"wrote {args.json}")

@@ -104,8 +104,10 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
 
 #: The composed glue's normal line before the hardening, and what replaced it.
 BASELINE_NORMAL = "  vec3 vl_n = normalVCVSOutput;\n"
-HARDENED_NORMAL = ("  vec3 vl_n = dot(normalVCVSOutput, normalVCVSOutput) > 0.5 ? normalVCVSOutput"
-                   " : vec3(0.0, 0.0, 1.0);\n")
+HARDENED_NORMAL = (
+    "  vec3 vl_n = dot(normalVCVSOutput, normalVCVSOutput) > 0.5 ? normalVCVSOutput"
+    " : vec3(0.0, 0.0, 1.0);\n"
+)
 
 
 def baseline_model(model):
@@ -142,23 +144,33 @@ def _actor(plotter, mesh):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--size", type=int, default=512, help="framebuffer width and height (default 512)")
-    ap.add_argument("--frames", type=int, default=15, help="frames per configuration (median; default 15)")
+    ap.add_argument(
+        "--size", type=int, default=512, help="framebuffer width and height (default 512)"
+    )
+    ap.add_argument(
+        "--frames", type=int, default=15, help="frames per configuration (median; default 15)"
+    )
     ap.add_argument("--json", default="hardening_overhead.json", help="where to write the results")
-    ap.add_argument("--aa", action="store_true",
-                    help="A/A run: the 'baseline' is the hardened code too (measures the set-up's bias and noise)")
-    ap.add_argument("--instructions", action="store_true",
-                    help="count instructions per frame under callgrind instead of timing (deterministic)")
+    ap.add_argument(
+        "--aa",
+        action="store_true",
+        help="A/A run: the 'baseline' is the hardened code too (measures the set-up's bias and noise)",
+    )
+    ap.add_argument(
+        "--instructions",
+        action="store_true",
+        help="count instructions per frame under callgrind instead of timing (deterministic)",
+    )
     ap.add_argument("--_labels", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.instructions and not args._labels:
         return _instructions(args)
 
-    from vislight.lights import Light
-    from vislight.meshes import uv_sphere
     from vislight.models import default_registry
-    from vislight.render import configure_vtk
-    from vislight.shading import ModelShader
+    from vislight.render.meshes import uv_sphere
+    from vislight.render.offscreen import configure_vtk
+    from vislight.render.shading import ModelShader
+    from vislight.scene.lights import Light
 
     configure_vtk()
     import pyvista as pv
@@ -224,32 +236,61 @@ def main(argv=None) -> int:
                 key = f"{name}/{variant}"
                 times[key].append(frame(configs[key]))
     caps = window.ReportCapabilities() or ""
-    device = next((ln.split(":", 1)[1].strip() for ln in caps.splitlines() if "renderer string" in ln), "unknown")
+    device = next(
+        (ln.split(":", 1)[1].strip() for ln in caps.splitlines() if "renderer string" in ln),
+        "unknown",
+    )
     if args._labels:  # the child of --instructions: the counts are in callgrind's dumps
-        Path(args._labels).write_text(json.dumps({"labels": labels, "device": device,
-                                                  "triangles": int(mesh.n_cells)}))
+        Path(args._labels).write_text(
+            json.dumps({"labels": labels, "device": device, "triangles": int(mesh.n_cells)})
+        )
         for sh in shaders:
             sh.detach()
         plotter.close()
         return 0
     med = {k: statistics.median(v) for k, v in times.items()}
     rows = []
-    print(f"device: {device}; {args.size}x{args.size}, {mesh.n_cells} triangles, MSAA off, "
-          f"median of {args.frames} interleaved frames; flat colour {med['flat']:.2f} ms")
-    print(f"{'model':<12} {'baseline ms':>11} {'hardened ms':>11} {'frame ratio':>11} {'shading ratio':>13}")
+    print(
+        f"device: {device}; {args.size}x{args.size}, {mesh.n_cells} triangles, MSAA off, "
+        f"median of {args.frames} interleaved frames; flat colour {med['flat']:.2f} ms"
+    )
+    print(
+        f"{'model':<12} {'baseline ms':>11} {'hardened ms':>11} {'frame ratio':>11} {'shading ratio':>13}"
+    )
     for m in builtins:
         tb, th = np.array(times[f"{m.name}/baseline"]), np.array(times[f"{m.name}/hardened"])
         b, h = med[f"{m.name}/baseline"], med[f"{m.name}/hardened"]
         paired = float(np.median(th / tb))  # median of the back-to-back ratios
-        shading = (h - med["flat"]) / (b - med["flat"]) if b - med["flat"] > 0.05 * b else float("nan")
-        rows.append({"model": m.name, "baseline_ms": b, "hardened_ms": h, "frame_ratio": paired,
-                     "median_ratio": h / b, "shading_ratio": shading})
+        shading = (
+            (h - med["flat"]) / (b - med["flat"]) if b - med["flat"] > 0.05 * b else float("nan")
+        )
+        rows.append(
+            {
+                "model": m.name,
+                "baseline_ms": b,
+                "hardened_ms": h,
+                "frame_ratio": paired,
+                "median_ratio": h / b,
+                "shading_ratio": shading,
+            }
+        )
         print(f"{m.name:<12} {b:>11.2f} {h:>11.2f} {paired:>11.3f} {shading:>13.3f}")
     worst = max(r["frame_ratio"] for r in rows)
     print(f"worst frame ratio {worst:.3f} ({'under' if worst < 1.05 else 'OVER'} the 5 % budget)")
-    Path(args.json).write_text(json.dumps({
-        "device": device, "size": args.size, "frames": args.frames, "triangles": int(mesh.n_cells),
-        "flat_ms": med["flat"], "rows": rows, "samples_ms": times}, indent=1))
+    Path(args.json).write_text(
+        json.dumps(
+            {
+                "device": device,
+                "size": args.size,
+                "frames": args.frames,
+                "triangles": int(mesh.n_cells),
+                "flat_ms": med["flat"],
+                "rows": rows,
+                "samples_ms": times,
+            },
+            indent=1,
+        )
+    )
     print(f"wrote {args.json}", file=sys.stderr)
     for sh in shaders:
         sh.detach()
@@ -271,21 +312,36 @@ def _instructions(args) -> int:
     tmp = Path(tempfile.mkdtemp(prefix="vislight-callgrind-"))
     labels_file = tmp / "labels.json"
     out = tmp / "cg.out"
-    cmd = ["valgrind", "--tool=callgrind", "--collect-atstart=no",
-           "--toggle-collect=vtkOpenGLRenderWindow::Render()",
-           "--toggle-collect=vtkOpenGLRenderWindow::WaitForCompletion()",
-           "--dump-after=vtkOpenGLRenderWindow::WaitForCompletion()",
-           f"--callgrind-out-file={out}", sys.executable, __file__, "--size", str(args.size),
-           "--frames", str(args.frames), "--_labels", str(labels_file)] + (["--aa"] if args.aa else [])
+    cmd = [
+        "valgrind",
+        "--tool=callgrind",
+        "--collect-atstart=no",
+        "--toggle-collect=vtkOpenGLRenderWindow::Render()",
+        "--toggle-collect=vtkOpenGLRenderWindow::WaitForCompletion()",
+        "--dump-after=vtkOpenGLRenderWindow::WaitForCompletion()",
+        f"--callgrind-out-file={out}",
+        sys.executable,
+        __file__,
+        "--size",
+        str(args.size),
+        "--frames",
+        str(args.frames),
+        "--_labels",
+        str(labels_file),
+    ] + (["--aa"] if args.aa else [])
     env = dict(os.environ, LP_NUM_THREADS="0")
-    print(f"running under callgrind (slow: a few minutes): {' '.join(cmd[:6])} ...", file=sys.stderr)
+    print(
+        f"running under callgrind (slow: a few minutes): {' '.join(cmd[:6])} ...", file=sys.stderr
+    )
     proc = subprocess.run(cmd, env=env, capture_output=True, text=True)
     if proc.returncode != 0 or not labels_file.is_file():
         print(proc.stderr[-3000:], file=sys.stderr)
         return 1
     meta = json.loads(labels_file.read_text())
-    dumps = sorted((p for p in tmp.glob("cg.out.*") if re.fullmatch(r"cg\.out\.\d+", p.name)),
-                   key=lambda p: int(p.name.rsplit(".", 1)[1]))
+    dumps = sorted(
+        (p for p in tmp.glob("cg.out.*") if re.fullmatch(r"cg\.out\.\d+", p.name)),
+        key=lambda p: int(p.name.rsplit(".", 1)[1]),
+    )
     counts = []
     for p in dumps:
         m = re.search(r"^(?:summary|totals):\s*(\d+)", p.read_text(), re.MULTILINE)
@@ -301,24 +357,53 @@ def _instructions(args) -> int:
             per.setdefault(label, []).append(c)
     med = {k: statistics.median(v) for k, v in per.items()}
     flat = med["flat"]
-    print(f"device: {meta['device']} (LP_NUM_THREADS=0); {args.size}x{args.size}, {meta['triangles']} triangles, "
-          f"MSAA off; instructions per frame under callgrind, median of {args.frames}; flat colour {flat / 1e6:.2f} M")
-    print(f"{'model':<12} {'baseline M':>11} {'hardened M':>11} {'frame ratio':>11} {'shading ratio':>13}")
+    print(
+        f"device: {meta['device']} (LP_NUM_THREADS=0); {args.size}x{args.size}, {meta['triangles']} triangles, "
+        f"MSAA off; instructions per frame under callgrind, median of {args.frames}; flat colour {flat / 1e6:.2f} M"
+    )
+    print(
+        f"{'model':<12} {'baseline M':>11} {'hardened M':>11} {'frame ratio':>11} {'shading ratio':>13}"
+    )
     rows = []
-    for key in sorted({k.split('/')[0] for k in med if "/" in k}, key=lambda n: labels.index(f"{n}/baseline")):
+    for key in sorted(
+        {k.split("/")[0] for k in med if "/" in k}, key=lambda n: labels.index(f"{n}/baseline")
+    ):
         b, h = med[f"{key}/baseline"], med[f"{key}/hardened"]
         shading = (h - flat) / (b - flat) if b > flat else float("nan")
-        rows.append({"model": key, "baseline_instructions": b, "hardened_instructions": h,
-                     "frame_ratio": h / b, "shading_ratio": shading,
-                     "spread": max(max(per[f"{key}/baseline"]) / min(per[f"{key}/baseline"]),
-                                   max(per[f"{key}/hardened"]) / min(per[f"{key}/hardened"])) - 1})
+        rows.append(
+            {
+                "model": key,
+                "baseline_instructions": b,
+                "hardened_instructions": h,
+                "frame_ratio": h / b,
+                "shading_ratio": shading,
+                "spread": max(
+                    max(per[f"{key}/baseline"]) / min(per[f"{key}/baseline"]),
+                    max(per[f"{key}/hardened"]) / min(per[f"{key}/hardened"]),
+                )
+                - 1,
+            }
+        )
         print(f"{key:<12} {b / 1e6:>11.2f} {h / 1e6:>11.2f} {h / b:>11.4f} {shading:>13.4f}")
     worst = max(r["frame_ratio"] for r in rows)
-    print(f"worst frame ratio {worst:.4f} ({'under' if worst < 1.05 else 'OVER'} the 5 % budget); "
-          f"largest frame-to-frame spread {max(r['spread'] for r in rows):.2e}")
-    Path(args.json).write_text(json.dumps({"device": meta["device"], "metric": "instructions per frame (callgrind)",
-                                           "size": args.size, "frames": args.frames, "flat_instructions": flat,
-                                           "rows": rows, "samples": per}, indent=1))
+    print(
+        f"worst frame ratio {worst:.4f} ({'under' if worst < 1.05 else 'OVER'} the 5 % budget); "
+        f"largest frame-to-frame spread {max(r['spread'] for r in rows):.2e}"
+    )
+    Path(args.json).write_text(
+        json.dumps(
+            {
+                "device": meta["device"],
+                "metric": "instructions per frame (callgrind)",
+                "size": args.size,
+                "frames": args.frames,
+                "flat_instructions": flat,
+                "rows": rows,
+                "samples": per,
+            },
+            indent=1,
+        )
+    )
     print(f"wrote {args.json}", file=sys.stderr)
     shutil.rmtree(tmp, ignore_errors=True)
     return 0

@@ -19,7 +19,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from vislight.imageio import write_png  # noqa: E402
+from vislight.render.imageio import write_png  # noqa: E402
 
 
 def noise3(p: np.ndarray, octaves: int, seed: int) -> np.ndarray:
@@ -38,17 +38,48 @@ def noise3(p: np.ndarray, octaves: int, seed: int) -> np.ndarray:
 
 
 def icosphere(subdivisions: int):
-    t = (1 + 5 ** 0.5) / 2
-    v = [(-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t), (0, -1, -t), (0, 1, -t),
-         (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)]
-    f = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4), (11, 10, 2),
-         (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8), (3, 8, 9), (4, 9, 5),
-         (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)]
+    t = (1 + 5**0.5) / 2
+    v = [
+        (-1, t, 0),
+        (1, t, 0),
+        (-1, -t, 0),
+        (1, -t, 0),
+        (0, -1, t),
+        (0, 1, t),
+        (0, -1, -t),
+        (0, 1, -t),
+        (t, 0, -1),
+        (t, 0, 1),
+        (-t, 0, -1),
+        (-t, 0, 1),
+    ]
+    f = [
+        (0, 11, 5),
+        (0, 5, 1),
+        (0, 1, 7),
+        (0, 7, 10),
+        (0, 10, 11),
+        (1, 5, 9),
+        (5, 11, 4),
+        (11, 10, 2),
+        (10, 7, 6),
+        (7, 1, 8),
+        (3, 9, 4),
+        (3, 4, 2),
+        (3, 2, 6),
+        (3, 6, 8),
+        (3, 8, 9),
+        (4, 9, 5),
+        (2, 4, 11),
+        (6, 2, 10),
+        (8, 6, 7),
+        (9, 8, 1),
+    ]
     verts = [np.array(x, float) / np.linalg.norm(x) for x in v]
     for _ in range(subdivisions):
         cache: dict[tuple[int, int], int] = {}
 
-        def mid(a: int, b: int) -> int:
+        def mid(a: int, b: int, cache: dict = cache) -> int:
             key = (min(a, b), max(a, b))
             if key not in cache:
                 m = verts[a] + verts[b]
@@ -65,7 +96,7 @@ def icosphere(subdivisions: int):
 
 
 def make_rock(path: Path) -> None:
-    from vislight.meshes import _spherical_uv, _vertex_normals
+    from vislight.render.meshes import _spherical_uv, _vertex_normals
 
     dirs, faces = icosphere(5)
     r = 1.0 + 0.28 * noise3(dirs * 1.1, 5, seed=7)
@@ -89,11 +120,15 @@ def make_planet(albedo_path: Path, spec_path: Path, w: int = 1024, h: int = 512)
     uu, vv = np.meshgrid(u, v)
     phi = 2 * math.pi * uu - math.pi
     theta = math.pi * (1.0 - vv)
-    d = np.stack([np.sin(theta) * np.sin(phi), np.cos(theta), np.sin(theta) * np.cos(phi)], -1).reshape(-1, 3)
+    d = np.stack(
+        [np.sin(theta) * np.sin(phi), np.cos(theta), np.sin(theta) * np.cos(phi)], -1
+    ).reshape(-1, 3)
     height = noise3(d * 1.3, 6, seed=3).reshape(h, w)
     land = height > 0.05
     lat = np.abs(np.cos(theta))
-    ocean = np.stack([0.02 + 0.05 * (height + 1), 0.10 + 0.12 * (height + 1), 0.35 + 0.15 * (height + 1)], -1)
+    ocean = np.stack(
+        [0.02 + 0.05 * (height + 1), 0.10 + 0.12 * (height + 1), 0.35 + 0.15 * (height + 1)], -1
+    )
     t = np.clip((height - 0.05) * 2.5, 0, 1)[..., None]
     green = np.array([0.16, 0.36, 0.10])
     brown = np.array([0.45, 0.36, 0.20])

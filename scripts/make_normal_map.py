@@ -17,7 +17,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from vislight.imageio import write_png  # noqa: E402
+from vislight.render.imageio import write_png  # noqa: E402
 
 
 def height(size: int, seed: int = 7, octaves: int = 5) -> np.ndarray:

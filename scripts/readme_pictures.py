@@ -11,10 +11,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from vislight.imageio import write_png  # noqa: E402
-from vislight.lights import Light  # noqa: E402
-from vislight.render import OffscreenRenderer  # noqa: E402
-from vislight.scene import Scene  # noqa: E402
+from vislight.render.imageio import write_png  # noqa: E402
+from vislight.render.offscreen import OffscreenRenderer  # noqa: E402
+from vislight.scene.document import Scene  # noqa: E402
+from vislight.scene.lights import Light  # noqa: E402
 
 PANELS = [
     ("torus", "lambert", {}, "iso"),
@@ -30,8 +30,16 @@ def main() -> None:
     tiles = []
     with OffscreenRenderer((320, 320)) as r:
         for mesh, model, params, view in PANELS:
-            r.load(Scene(mesh=mesh, model=model, params=params, view=view, light_markers=False,
-                         lights=[Light("point", color=(1.0, 0.97, 0.92))]))
+            r.load(
+                Scene(
+                    mesh=mesh,
+                    model=model,
+                    params=params,
+                    view=view,
+                    light_markers=False,
+                    lights=[Light("point", color=(1.0, 0.97, 0.92))],
+                )
+            )
             tiles.append(r.render().rgb8())
     gap = np.full((320, 4, 3), 30, np.uint8)
     row1 = np.concatenate([tiles[0], gap, tiles[1], gap, tiles[2]], axis=1)

@@ -14,7 +14,7 @@ SHARED = ROOT.parent / "shared"
 @pytest.fixture(scope="session")
 def renderer():
     """A 160x160 off-screen renderer reused by the GPU tests."""
-    from vislight.render import OffscreenRenderer
+    from vislight.render.offscreen import OffscreenRenderer
 
     r = OffscreenRenderer((160, 160))
     yield r

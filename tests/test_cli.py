@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from vislight import cli
-from vislight.meshes import BUILTIN_MESHES
+from vislight.render.meshes import BUILTIN_MESHES
 
 BUILTINS = ["lambert", "wrap", "oren-nayar", "minnaert", "phong", "blinn-phong", "ward"]
 
@@ -54,8 +54,24 @@ def test_models_text_and_check(capsys):
 def test_render_every_builtin_object_with_every_model(mesh, tmp_path):
     for model in BUILTINS:
         png, raw = tmp_path / f"{model}.png", tmp_path / f"{model}.npy"
-        assert cli.main(["render", "--mesh", mesh, "--model", model, "--size", "64x48",
-                         "--out", str(png), "--raw", str(raw)]) == 0
+        assert (
+            cli.main(
+                [
+                    "render",
+                    "--mesh",
+                    mesh,
+                    "--model",
+                    model,
+                    "--size",
+                    "64x48",
+                    "--out",
+                    str(png),
+                    "--raw",
+                    str(raw),
+                ]
+            )
+            == 0
+        )
         img = np.load(raw)
         assert img.shape == (48, 64, 3) and img.dtype == np.float32
         assert np.isfinite(img).all() and img.min() >= 0
@@ -66,11 +82,39 @@ def test_render_every_builtin_object_with_every_model(mesh, tmp_path):
 
 def test_render_options_end_to_end(tmp_path):
     raw = tmp_path / "x.npy"
-    proc = run_cli("render", "--mesh", "sphere", "--model", "blinn-phong", "--set", "shininess=64",
-                   "--set", "kd=1,0.2,0.1", "--set", "ks=0.9", "--light", "directional",
-                   "--light-dir", "-0.6,0.1,0.55", "--light-color", "1,0.9,0.8", "--light-intensity", "1.5",
-                   "--ambient", "0.05", "--view", "front", "--projection", "ortho", "--size", "96x64",
-                   "--raw", str(raw), "--frames", "3")
+    proc = run_cli(
+        "render",
+        "--mesh",
+        "sphere",
+        "--model",
+        "blinn-phong",
+        "--set",
+        "shininess=64",
+        "--set",
+        "kd=1,0.2,0.1",
+        "--set",
+        "ks=0.9",
+        "--light",
+        "directional",
+        "--light-dir",
+        "-0.6,0.1,0.55",
+        "--light-color",
+        "1,0.9,0.8",
+        "--light-intensity",
+        "1.5",
+        "--ambient",
+        "0.05",
+        "--view",
+        "front",
+        "--projection",
+        "ortho",
+        "--size",
+        "96x64",
+        "--raw",
+        str(raw),
+        "--frames",
+        "3",
+    )
     assert proc.returncode == 0, proc.stderr
     timing = json.loads(proc.stdout.strip().splitlines()[-1])
     assert timing["frames"] == 3 and timing["ms_per_frame"] > 0 and timing["device"]
@@ -85,11 +129,28 @@ def test_render_options_end_to_end(tmp_path):
 def test_help_documents_every_option():
     proc = run_cli("render", "--help")
     assert proc.returncode == 0
-    for opt in ["--mesh", "--model", "--set", "--light", "--light-pos", "--light-dir", "--light-color",
-                "--light-intensity", "--ambient", "--view", "--projection", "--size", "--out", "--raw", "--frames"]:
+    for opt in [
+        "--mesh",
+        "--model",
+        "--set",
+        "--light",
+        "--light-pos",
+        "--light-dir",
+        "--light-color",
+        "--light-intensity",
+        "--ambient",
+        "--view",
+        "--projection",
+        "--size",
+        "--out",
+        "--raw",
+        "--frames",
+    ]:
         assert opt in proc.stdout
     text = " ".join(proc.stdout.split())  # argparse wraps lines
-    assert "(default: torus)" in text and "(default: lambert)" in text and "(default: 800x600)" in text
+    assert (
+        "(default: torus)" in text and "(default: lambert)" in text and "(default: 800x600)" in text
+    )
 
 
 @pytest.mark.parametrize(
@@ -128,30 +189,76 @@ def test_unreadable_mesh_files(tmp_path):
 
 
 def test_compare_writes_both_and_side_by_side(tmp_path):
-    assert cli.main(["compare", "--left", "lambert", "--right", "oren-nayar", "--size", "80x60",
-                     "--out", str(tmp_path)]) == 0
+    assert (
+        cli.main(
+            [
+                "compare",
+                "--left",
+                "lambert",
+                "--right",
+                "oren-nayar",
+                "--size",
+                "80x60",
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 0
+    )
     for f in ("lambert.png", "oren-nayar.png", "comparison.png"):
         assert (tmp_path / f).stat().st_size > 100
 
 
 def test_render_saves_a_scene_file_that_renders_the_same(tmp_path):
     a, b, toml = tmp_path / "a.npy", tmp_path / "b.npy", tmp_path / "a.toml"
-    assert cli.main(["render", "--mesh", "torus", "--model", "ward", "--set", "alpha=0.3", "--set", "kd=0.9,0.5,0.2",
-                     "--light", "spot", "--light-pos", "1,2,3", "--light-cutoff", "25", "--ambient", "0.2",
-                     "--size", "64", "--raw", str(a), "--save-scene", str(toml), "--no-markers"]) == 0
-    from vislight.scenefile import SceneFile
+    assert (
+        cli.main(
+            [
+                "render",
+                "--mesh",
+                "torus",
+                "--model",
+                "ward",
+                "--set",
+                "alpha=0.3",
+                "--set",
+                "kd=0.9,0.5,0.2",
+                "--light",
+                "spot",
+                "--light-pos",
+                "1,2,3",
+                "--light-cutoff",
+                "25",
+                "--ambient",
+                "0.2",
+                "--size",
+                "64",
+                "--raw",
+                str(a),
+                "--save-scene",
+                str(toml),
+                "--no-markers",
+            ]
+        )
+        == 0
+    )
+    from vislight.scene.file import SceneFile
 
     sf = SceneFile.load(toml)
     (obj,) = sf.objects
     assert (obj.mesh, obj.model, obj.params) == ("torus", "ward", {"alpha": 0.3})
-    assert sf.lights[0].kind == "spot" and sf.lights[0].cutoff == 25.0 and sf.ambient == (0.2, 0.2, 0.2)
+    assert (
+        sf.lights[0].kind == "spot"
+        and sf.lights[0].cutoff == 25.0
+        and sf.ambient == (0.2, 0.2, 0.2)
+    )
     assert cli.main(["scene", "render", str(toml), "--size", "64", "--raw", str(b)]) == 0
     assert np.abs(np.load(a) - np.load(b)).max() < 1e-6
 
 
 def test_scene_commands_read_app_sessions_with_side(tmp_path, capsys):
-    from vislight.meshes import assets_dir
-    from vislight.session import Session, ViewState
+    from vislight.render.meshes import assets_dir
+    from vislight.scene.session import Session, ViewState
 
     s = Session.load(assets_dir() / "scenes" / "rock-on-plane.toml")
     s.right = ViewState("ward", {"alpha": 0.4})
@@ -161,13 +268,28 @@ def test_scene_commands_read_app_sessions_with_side(tmp_path, capsys):
     left = json.loads(capsys.readouterr().out)
     assert cli.main(["scene", "info", str(path), "--json", "--side", "right"]) == 0
     right = json.loads(capsys.readouterr().out)
-    assert [o["model"] for o in left["objects"]] == ["oren-nayar", "lambert"] and left["shadows"] is True
+    assert [o["model"] for o in left["objects"]] == ["oren-nayar", "lambert"] and left[
+        "shadows"
+    ] is True
     assert [o["model"] for o in right["objects"]] == ["ward", "lambert"]
-    assert left["views"] == {"object": "rock", "left": "oren-nayar", "right": "ward", "linked": True}
+    assert left["views"] == {
+        "object": "rock",
+        "left": "oren-nayar",
+        "right": "ward",
+        "linked": True,
+    }
     assert right["objects"][1] == left["objects"][1]  # the floor is the same in both views
     a, b = tmp_path / "l.npy", tmp_path / "r.npy"
     assert cli.main(["scene", "render", str(path), "--size", "48", "--raw", str(a)]) == 0
-    assert cli.main(["scene", "render", str(path), "--size", "48", "--raw", str(b), "--side", "right"]) == 0
+    assert (
+        cli.main(["scene", "render", str(path), "--size", "48", "--raw", str(b), "--side", "right"])
+        == 0
+    )
     assert np.abs(np.load(a) - np.load(b)).max() > 0.01
-    assert cli.main(["scene", "info", str(assets_dir() / "scenes" / "glossy-torus.toml"), "--side", "left"]) == 1
+    assert (
+        cli.main(
+            ["scene", "info", str(assets_dir() / "scenes" / "glossy-torus.toml"), "--side", "left"]
+        )
+        == 1
+    )
     assert "has no [views] table" in capsys.readouterr().err

@@ -16,13 +16,18 @@ import pytest
 
 pytest.importorskip("mitsuba")
 
-from vislight.cost import StudyConfig, format_table, pareto_front, run_study, write_plot  # noqa: E402
-from vislight.fit import BRDFTable, fit_model, model_brdf_cos, object_mask, rel_rmse  # noqa: E402
-from vislight.lights import Light  # noqa: E402
+from vislight.analysis.cost import StudyConfig, format_table, pareto_front, run_study, write_plot  # noqa: E402
+from vislight.analysis.fit import BRDFTable, fit_model, model_brdf_cos, object_mask, rel_rmse  # noqa: E402
 from vislight.models import default_registry  # noqa: E402
-from vislight.reference import (PRESETS, ReferenceCancelled, brdf_directions, render_reference,  # noqa: E402
-                                spec_from_scene)
-from vislight.scene import Scene  # noqa: E402
+from vislight.reference import (
+    PRESETS,
+    ReferenceCancelled,
+    brdf_directions,
+    render_reference,  # noqa: E402
+    spec_from_scene,
+)
+from vislight.scene.document import Scene  # noqa: E402
+from vislight.scene.lights import Light  # noqa: E402
 
 pytestmark = pytest.mark.gpu
 
@@ -35,7 +40,7 @@ def cache(tmp_path_factory):
 
 
 def _vislight(renderer_size, scene):
-    from vislight.render import OffscreenRenderer
+    from vislight.render.offscreen import OffscreenRenderer
 
     with OffscreenRenderer(renderer_size) as r:
         r.load(scene)
@@ -45,8 +50,14 @@ def _vislight(renderer_size, scene):
 @pytest.mark.parametrize("mesh", ["sphere", "torus"])
 def test_lambert_matches_mitsuba_diffuse(mesh, cache):
     """A vislight Lambert render and Mitsuba 'diffuse' agree per pixel within 2 % relative RMSE."""
-    scene = Scene(mesh=mesh, model="lambert", ambient=0.0, light_markers=False,
-                  material={"kd": (0.9, 0.6, 0.3)}, lights=[Light("point", intensity=1.3)])
+    scene = Scene(
+        mesh=mesh,
+        model="lambert",
+        ambient=0.0,
+        light_markers=False,
+        material={"kd": (0.9, 0.6, 0.3)},
+        lights=[Light("point", intensity=1.3)],
+    )
     ours = _vislight(SIZE, scene)
     spec = spec_from_scene(scene, SIZE, "diffuse", min_spp=8, max_spp=16, brdf_samples=0)
     ref = render_reference(spec, cache=cache)
@@ -66,11 +77,19 @@ def test_lambert_matches_mitsuba_diffuse(mesh, cache):
 def test_our_integrator_matches_mitsubas_direct(cache):
     """Directional light, convex object: Mitsuba's own 'direct' + 'directional' emitter
     (irradiance pi * Id) equals our integrator (no shadow rays) pixel for pixel."""
-    scene = Scene(mesh="sphere", ambient=0.0, light_markers=False,
-                  lights=[Light("directional", direction=(0.4, 0.5, 0.77), intensity=0.8)])
+    scene = Scene(
+        mesh="sphere",
+        ambient=0.0,
+        light_markers=False,
+        lights=[Light("directional", direction=(0.4, 0.5, 0.77), intensity=0.8)],
+    )
     common = dict(min_spp=8, max_spp=8, brdf_samples=0)
-    theirs = render_reference(spec_from_scene(scene, (64, 64), "principled", shadows=True, **common), cache=cache)
-    ours = render_reference(spec_from_scene(scene, (64, 64), "principled", shadows=False, **common), cache=cache)
+    theirs = render_reference(
+        spec_from_scene(scene, (64, 64), "principled", shadows=True, **common), cache=cache
+    )
+    ours = render_reference(
+        spec_from_scene(scene, (64, 64), "principled", shadows=False, **common), cache=cache
+    )
     assert theirs.integrator == "direct" and ours.integrator.startswith("vislight_direct")
     mask = object_mask(ours.coverage > 0.999, theirs.coverage)
     assert mask.sum() > 1000
@@ -79,8 +98,15 @@ def test_our_integrator_matches_mitsubas_direct(cache):
 
 def test_progressive_doubling_and_estimate(cache):
     scene = Scene(mesh="torus", ambient=0.0, light_markers=False)
-    spec = spec_from_scene(scene, (48, 48), "roughplastic-ggx-0.2", min_spp=8, max_spp=32, target_error=0.0,
-                           brdf_samples=0)
+    spec = spec_from_scene(
+        scene,
+        (48, 48),
+        "roughplastic-ggx-0.2",
+        min_spp=8,
+        max_spp=32,
+        target_error=0.0,
+        brdf_samples=0,
+    )
     seen = []
     ref = render_reference(spec, cache=cache, progress=lambda f, m: seen.append((f, m)))
     assert [h["spp"] for h in ref.history] == [8, 16, 32] and ref.spp == 32
@@ -100,21 +126,32 @@ def test_cache_hit_and_key(tmp_path):
     t0 = time.perf_counter()
     second = render_reference(spec, cache=tmp_path)
     assert second.cached and time.perf_counter() - t0 < 1.0
-    assert np.array_equal(first.image, second.image) and np.array_equal(first.brdf["value"], second.brdf["value"])
+    assert np.array_equal(first.image, second.image) and np.array_equal(
+        first.brdf["value"], second.brdf["value"]
+    )
     # Everything that affects the render is in the key; nothing else is.
-    other = [replace(spec, preset="principled"), replace(spec, max_spp=16),
-             replace(spec, lights=[dict(spec.lights[0], intensity=2.0)]), replace(spec, size=(32, 31)),
-             replace(spec, normals=-spec.normals), replace(spec, integrator="path")]
+    other = [
+        replace(spec, preset="principled"),
+        replace(spec, max_spp=16),
+        replace(spec, lights=[dict(spec.lights[0], intensity=2.0)]),
+        replace(spec, size=(32, 31)),
+        replace(spec, normals=-spec.normals),
+        replace(spec, integrator="path"),
+    ]
     keys = {s.key() for s in other}
     assert spec.key() not in keys and len(keys) == len(other)
-    assert spec_from_scene(scene, (32, 32), "diffuse", min_spp=8, max_spp=8, brdf_samples=16).key() == spec.key()
+    assert (
+        spec_from_scene(scene, (32, 32), "diffuse", min_spp=8, max_spp=8, brdf_samples=16).key()
+        == spec.key()
+    )
     assert render_reference(spec, cache=tmp_path, use_cache=False).cached is False
 
 
 def test_cancel_stops_the_child_and_caches_nothing(tmp_path):
     scene = Scene(mesh="torus", ambient=0.0, light_markers=False)
-    spec = spec_from_scene(scene, (256, 256), "principled", min_spp=8, max_spp=1024, target_error=0.0,
-                           brdf_samples=0)
+    spec = spec_from_scene(
+        scene, (256, 256), "principled", min_spp=8, max_spp=1024, target_error=0.0, brdf_samples=0
+    )
     stop = threading.Event()
     started = []
 
@@ -135,10 +172,12 @@ def test_fit_recovers_known_parameters():
     """Fit each model to its own NumPy output: the parameters and kd, ks come back."""
     reg = default_registry()
     wi, wo = brdf_directions(3000, seed=3)
-    cases = [("cook-torrance", {"distribution": "ggx", "alpha": 0.35, "f0": 0.2}, 0.5, 0.8),
-             ("cook-torrance", {"distribution": "beckmann", "alpha": 0.12, "f0": 0.6}, 0.3, 0.4),
-             ("blinn-phong-normalized", {"shininess": 80.0}, 0.6, 0.3),
-             ("oren-nayar", {"sigma": 0.5}, 0.7, 0.0)]
+    cases = [
+        ("cook-torrance", {"distribution": "ggx", "alpha": 0.35, "f0": 0.2}, 0.5, 0.8),
+        ("cook-torrance", {"distribution": "beckmann", "alpha": 0.12, "f0": 0.6}, 0.3, 0.4),
+        ("blinn-phong-normalized", {"shininess": 80.0}, 0.6, 0.3),
+        ("oren-nayar", {"sigma": 0.5}, 0.7, 0.0),
+    ]
     for name, values, kd, ks in cases:
         m = reg.get(name)
         table = BRDFTable(wi, wo, np.zeros((len(wi), 3)))
@@ -158,7 +197,9 @@ def test_fit_recovers_known_parameters():
 def test_cook_torrance_fit_to_mitsuba_roughplastic(cache):
     """Against Mitsuba's bsdf.eval: GGX Cook-Torrance finds the roughplastic coat's alpha."""
     scene = Scene(mesh="sphere", ambient=0.0, light_markers=False)
-    spec = spec_from_scene(scene, (16, 16), "roughplastic-ggx-0.2", min_spp=8, max_spp=8, brdf_samples=4096)
+    spec = spec_from_scene(
+        scene, (16, 16), "roughplastic-ggx-0.2", min_spp=8, max_spp=8, brdf_samples=4096
+    )
     ref = render_reference(spec, cache=cache)
     table = BRDFTable.from_reference(ref.brdf)
     ct = fit_model(default_registry().get("cook-torrance"), table)
@@ -171,9 +212,18 @@ def test_cook_torrance_fit_to_mitsuba_roughplastic(cache):
 
 @pytest.fixture(scope="module")
 def study(cache):
-    config = StudyConfig(scene=Scene(mesh="torus"), size=(64, 64), preset="roughplastic-ggx-0.2",
-                         models=["lambert", "phong", "cook-torrance"], frames=3, min_spp=8, max_spp=8,
-                         brdf_samples=2048, compile_times=True, use_cache=False)
+    config = StudyConfig(
+        scene=Scene(mesh="torus"),
+        size=(64, 64),
+        preset="roughplastic-ggx-0.2",
+        models=["lambert", "phong", "cook-torrance"],
+        frames=3,
+        min_spp=8,
+        max_spp=8,
+        brdf_samples=2048,
+        compile_times=True,
+        use_cache=False,
+    )
     seen = []
     result = run_study(config, progress=lambda f, m: seen.append(f))
     return result, seen
@@ -222,15 +272,41 @@ def test_cli_cost(tmp_path, monkeypatch, capsys):
     assert main(["cost", "--list-references"]) == 0
     listed = [line.split()[0] for line in capsys.readouterr().out.splitlines()]
     assert listed == list(PRESETS) and "diffuse" in listed
-    assert {"roughplastic-ggx-0.2", "roughplastic-beckmann-0.1", "roughconductor-ggx-0.2", "principled"} <= set(listed)
+    assert {
+        "roughplastic-ggx-0.2",
+        "roughplastic-beckmann-0.1",
+        "roughconductor-ggx-0.2",
+        "principled",
+    } <= set(listed)
     assert main(["cost", "--reference", "nonsense"]) == 1
     assert "unknown preset" in capsys.readouterr().err
-    rc = main(["cost", "--mesh", "sphere", "--reference", "diffuse", "--models", "lambert,wrap", "--size", "40",
-               "--frames", "2", "--spp", "8", "--no-compile-times", "--json", str(tmp_path / "c.json"),
-               "--plot", str(tmp_path / "c.png")])
+    rc = main(
+        [
+            "cost",
+            "--mesh",
+            "sphere",
+            "--reference",
+            "diffuse",
+            "--models",
+            "lambert,wrap",
+            "--size",
+            "40",
+            "--frames",
+            "2",
+            "--spp",
+            "8",
+            "--no-compile-times",
+            "--json",
+            str(tmp_path / "c.json"),
+            "--plot",
+            str(tmp_path / "c.png"),
+        ]
+    )
     out = capsys.readouterr()
     assert rc == 0
-    assert "lambert" in out.out and "wrap" in out.out and "%" in out.err  # table on stdout, progress on stderr
+    assert (
+        "lambert" in out.out and "wrap" in out.out and "%" in out.err
+    )  # table on stdout, progress on stderr
     doc = json.loads((tmp_path / "c.json").read_text())
     assert doc["reference"]["preset"] == "diffuse"
     lam = doc["models"][0]

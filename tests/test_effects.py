@@ -6,14 +6,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vislight.compose import compose, compose_effects, uniform_values
-from vislight.effects import UBER_LIGHTS, derive
-from vislight.lights import Light
-from vislight.material import resolve_material
 from vislight.models import default_registry
 from vislight.models.base import LightingModel
 from vislight.models.schema import FloatParam, SchemaError
-from vislight.scene import Scene
+from vislight.scene.document import Scene
+from vislight.scene.lights import Light
+from vislight.scene.material import resolve_material
+from vislight.shaders.compose import compose, compose_effects, uniform_values
+from vislight.shaders.effects import UBER_LIGHTS, derive
 
 REG = default_registry()
 DIRECTIONAL = Light("directional", direction=(0.3, 0.4, 1.0))
@@ -53,7 +53,12 @@ def test_specular_term_only_when_ks_positive():
     # Without the term, Phong's snippet and its parameter are not in the program at all.
     assert owners(sh_off) == ["vislight prelude", "lambert", "vislight", "vislight"]
     assert owners(sh_on) == ["vislight prelude", "lambert", "phong", "vislight", "vislight"]
-    assert uniforms(sh_on) - uniforms(sh_off) == {"u_shininess", "vl_ks", "vl_light0_specular", "vl_ortho"}
+    assert uniforms(sh_on) - uniforms(sh_off) == {
+        "u_shininess",
+        "vl_ks",
+        "vl_light0_specular",
+        "vl_ortho",
+    }
     assert sh_off.samplers == () and sh_on.samplers == ("vl_tex_specular",)
     assert sh_off.key != sh_on.key and sh_off.glsl_lines < sh_on.glsl_lines
     vals = uniform_values(sh_off, phong.resolve(), resolve_material({"ks": 0.0}), [POINT], 0.1)
@@ -63,8 +68,18 @@ def test_specular_term_only_when_ks_positive():
 def test_textures_and_light_kinds():
     bp = REG.get("blinn-phong")
     fx = derive(bp, [DIRECTIONAL, POINT, SPOT, ATTENUATED], diffuse_texture=True)
-    assert fx.names == ("diffuse", "specular", "diffuse-texture", "view-vector", "half-vector",
-                        "light0:directional", "light1:point", "light2:spot", "light3:point", "light3:attenuation")
+    assert fx.names == (
+        "diffuse",
+        "specular",
+        "diffuse-texture",
+        "view-vector",
+        "half-vector",
+        "light0:directional",
+        "light1:point",
+        "light2:spot",
+        "light3:point",
+        "light3:attenuation",
+    )
     sh = compose_effects(fx)
     u = uniforms(sh)
     assert sh.samplers == ("vl_tex_diffuse",)
@@ -75,10 +90,17 @@ def test_textures_and_light_kinds():
     assert sh.implementation.count("vl_diffuse(vl_n, l, vl_v)") == 4  # code for exactly 4 lights
     assert fx.key() == sh.key and sh.key.effects == fx.compiled
     # Values never change the variant; kinds and attenuation do.
-    moved = derive(bp, [DIRECTIONAL.with_(intensity=2.0), POINT.with_(position=(0, 0, 9)), SPOT, ATTENUATED],
-                   {"ks": 0.9}, diffuse_texture=True)
+    moved = derive(
+        bp,
+        [DIRECTIONAL.with_(intensity=2.0), POINT.with_(position=(0, 0, 9)), SPOT, ATTENUATED],
+        {"ks": 0.9},
+        diffuse_texture=True,
+    )
     assert moved.key() == fx.key()
-    assert derive(bp, [DIRECTIONAL, POINT, SPOT, POINT]).key() != derive(bp, [DIRECTIONAL, POINT, SPOT, ATTENUATED]).key()
+    assert (
+        derive(bp, [DIRECTIONAL, POINT, SPOT, POINT]).key()
+        != derive(bp, [DIRECTIONAL, POINT, SPOT, ATTENUATED]).key()
+    )
 
 
 def test_plugin_needs_and_shadows_reported():
@@ -107,7 +129,9 @@ def test_plugin_needs_and_shadows_reported():
     assert (fx.shadow_factor(0), fx.shadow_factor(1), fx.shadow_factor(2)) == (None, 1, 2)
     sh, plain = compose_effects(fx), compose_effects(derive(Tilted, [POINT, SPOT, DIRECTIONAL]))
     assert sh.vtk_shadows and not plain.vtk_shadows and sh.key != plain.key
-    assert uniforms(sh) - uniforms(plain) == {"vl_shadow_aspect"}  # VTK's maps; ours: the viewport's aspect
+    assert uniforms(sh) - uniforms(plain) == {
+        "vl_shadow_aspect"
+    }  # VTK's maps; ours: the viewport's aspect
     # VTK's factor<k> is replaced by a lookup in map k - 1 that corrects its aspect-ratio error.
     assert sh.implementation.count("#ifdef VL_SHADOWS") == 2
     assert "shadowMap0" in sh.implementation and "shadowMap1" in sh.implementation
@@ -118,9 +142,11 @@ def test_plugin_needs_and_shadows_reported():
     class Silent(Tilted):
         name = "silent-test"
         needs = None
+
     assert "assumed" in derive(Silent, [POINT]).reason("view-vector")
 
     with pytest.raises(SchemaError, match="needs"):
+
         class Bad(Tilted):
             name = "bad-needs-test"
             needs = ("tangent-space-of-doom",)
@@ -132,11 +158,16 @@ def test_uber_shader_holds_every_effect():
     assert sh.key.all_effects and sh.key.slots == UBER_LIGHTS
     assert {"vl_fx_texd", "vl_fx_view", "vl_ortho"} <= u and sh.samplers == ("vl_tex_diffuse",)
     for i in range(UBER_LIGHTS):
-        assert {f"vl_light{i}_{x}" for x in ("on", "kind", "fx_atten", "pos", "dir", "atten", "cos_cutoff")} <= u
+        assert {
+            f"vl_light{i}_{x}"
+            for x in ("on", "kind", "fx_atten", "pos", "dir", "atten", "cos_cutoff")
+        } <= u
     # Same program for every scene of a model: only the switch values differ.
     other = compose(REG.get("lambert"), [SPOT, ATTENUATED], True, True, {"ks": 0}, all_effects=True)
     assert other.key == sh.key
-    vals = uniform_values(other, REG.get("lambert").resolve(), resolve_material(), [SPOT, ATTENUATED], 0.1)
+    vals = uniform_values(
+        other, REG.get("lambert").resolve(), resolve_material(), [SPOT, ATTENUATED], 0.1
+    )
     assert (vals["vl_fx_texd"], vals["vl_fx_view"]) == (1, 0)
     assert [vals[f"vl_light{i}_on"] for i in range(4)] == [1, 1, 0, 0]
     assert (vals["vl_light0_kind"], vals["vl_light1_kind"]) == (2, 1)
@@ -149,7 +180,7 @@ def test_uber_shader_holds_every_effect():
 # On the GPU (llvmpipe here): 64x64 float read-back
 @pytest.fixture(scope="module")
 def small():
-    from vislight.render import OffscreenRenderer
+    from vislight.render.offscreen import OffscreenRenderer
 
     r = OffscreenRenderer((64, 64))
     yield r
@@ -157,15 +188,40 @@ def small():
 
 
 SCENES = {
-    "planet-point-textured": Scene(mesh="planet", model="phong", lights=[POINT], light_markers=False),
-    "torus-three-lights": Scene(mesh="torus", model="blinn-phong", lights=[DIRECTIONAL, SPOT, ATTENUATED],
-                                diffuse_texture=None, specular_texture=None, light_markers=False, view="iso"),
-    "rock-ks0": Scene(mesh="rock", model="ward", material={"ks": 0.0}, lights=[SPOT],
-                      light_markers=False, projection="ortho"),
-    "sphere-lambert": Scene(mesh="sphere", model="lambert", lights=[POINT.with_(attenuation=(1, 0.3, 0))],
-                            light_markers=False),
-    "cube-oren-nayar": Scene(mesh="cube", model="oren-nayar", params={"sigma": 0.5}, lights=[DIRECTIONAL, POINT],
-                             light_markers=False, view="iso"),
+    "planet-point-textured": Scene(
+        mesh="planet", model="phong", lights=[POINT], light_markers=False
+    ),
+    "torus-three-lights": Scene(
+        mesh="torus",
+        model="blinn-phong",
+        lights=[DIRECTIONAL, SPOT, ATTENUATED],
+        diffuse_texture=None,
+        specular_texture=None,
+        light_markers=False,
+        view="iso",
+    ),
+    "rock-ks0": Scene(
+        mesh="rock",
+        model="ward",
+        material={"ks": 0.0},
+        lights=[SPOT],
+        light_markers=False,
+        projection="ortho",
+    ),
+    "sphere-lambert": Scene(
+        mesh="sphere",
+        model="lambert",
+        lights=[POINT.with_(attenuation=(1, 0.3, 0))],
+        light_markers=False,
+    ),
+    "cube-oren-nayar": Scene(
+        mesh="cube",
+        model="oren-nayar",
+        params={"sigma": 0.5},
+        lights=[DIRECTIONAL, POINT],
+        light_markers=False,
+        view="iso",
+    ),
 }
 
 
@@ -186,7 +242,9 @@ def test_specialised_render_equals_all_effects_render(small, name):
 
 def test_uber_switches_are_live_and_needs_are_right(small):
     """Forcing a switch changes the uber image where it should, and only there."""
-    scene = Scene(mesh="sphere", model="phong", material={"ks": 0.6}, lights=[POINT], light_markers=False)
+    scene = Scene(
+        mesh="sphere", model="phong", material={"ks": 0.6}, lights=[POINT], light_markers=False
+    )
     small.load(scene, all_effects=True)
     both = small.render().linear
     u = small.shader.actor.GetShaderProperty().GetFragmentCustomUniforms()
@@ -197,7 +255,9 @@ def test_uber_switches_are_live_and_needs_are_right(small):
     assert np.abs(both - no_spec).max() > 0.05  # the highlight is gone
     assert np.abs(no_spec - diffuse_only).max() <= 2e-6
     # Lambert declares it needs no view vector: computing it changes nothing.
-    small.load(Scene(mesh="sphere", model="lambert", lights=[POINT], light_markers=False), all_effects=True)
+    small.load(
+        Scene(mesh="sphere", model="lambert", lights=[POINT], light_markers=False), all_effects=True
+    )
     off = small.render().linear
     small.shader.actor.GetShaderProperty().GetFragmentCustomUniforms().SetUniformi("vl_fx_view", 1)
     assert np.array_equal(small.render().linear, off)
@@ -205,7 +265,11 @@ def test_uber_switches_are_live_and_needs_are_right(small):
 
 
 def test_ks_from_zero_recompiles_once(small):
-    small.load(Scene(mesh="sphere", model="phong", material={"ks": 0.0}, lights=[POINT], light_markers=False))
+    small.load(
+        Scene(
+            mesh="sphere", model="phong", material={"ks": 0.0}, lights=[POINT], light_markers=False
+        )
+    )
     sh = small.shader
     n = sh.compile_count
     sh.set_material(ks=(0.5, 0.5, 0.5))

@@ -15,21 +15,30 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from vislight import hardcases as hc
-from vislight.check import check_directions, check_scenes
+from vislight.analysis import hardcases as hc
+from vislight.analysis.check import check_directions, check_scenes
 from vislight.models import FloatParam, LightingModel, default_registry
 from vislight.models.glsl import dot, reflect, vl_pow
 from vislight.models.lambert import Lambert
 
-BUILTINS = ["lambert", "wrap", "oren-nayar", "minnaert", "phong", "blinn-phong", "ward", "cook-torrance",
-            "blinn-phong-normalized"]
+BUILTINS = [
+    "lambert",
+    "wrap",
+    "oren-nayar",
+    "minnaert",
+    "phong",
+    "blinn-phong",
+    "ward",
+    "cook-torrance",
+    "blinn-phong-normalized",
+]
 
 pytestmark = pytest.mark.gpu
 
 
 @pytest.fixture(scope="module")
 def gpu():
-    from vislight.gpu_eval import GPUEvaluator
+    from vislight.render.gpu_eval import GPUEvaluator
 
     g = GPUEvaluator((128, 128))
     yield g
@@ -38,7 +47,7 @@ def gpu():
 
 @pytest.fixture(scope="module")
 def small_renderer():
-    from vislight.render import OffscreenRenderer
+    from vislight.render.offscreen import OffscreenRenderer
 
     r = OffscreenRenderer((48, 48))
     yield r
@@ -55,7 +64,7 @@ def test_inputs_reach_the_shader_exactly(gpu):
 
 
 def test_compile_errors_are_reported(gpu):
-    from vislight.shading import ShaderCompileError
+    from vislight.render.shading import ShaderCompileError
 
     class Broken(LightingModel):
         name = "broken-gpu-eval-test"
@@ -123,7 +132,9 @@ def test_terminator_sweep_on_the_gpu(gpu):
     assert np.max(np.abs(np.diff(new))) < 0.01
     assert new[t <= 0].max() == 0.0 and new[-1] == pytest.approx(old[-1], rel=1e-3)
     with pytest.raises(AssertionError):  # and the catalogue check says so
-        rows, _ = check_directions(CutOffPhong, gpu, settings=[("defaults", {})], cases=["grazing-light"])
+        rows, _ = check_directions(
+            CutOffPhong, gpu, settings=[("defaults", {})], cases=["grazing-light"]
+        )
         assert all(r.ok for r in rows)
 
 
@@ -184,8 +195,12 @@ def _directions(draw):
 def test_property_random_directions_and_values(gpu, name):
     model = default_registry().get(name)
 
-    @settings(max_examples=12, deadline=None, derandomize=True,
-              suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+    @settings(
+        max_examples=12,
+        deadline=None,
+        derandomize=True,
+        suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+    )
     @given(dirs=_directions(), values=_param_values(model))
     def prop(dirs, values):
         n, l, v = (a.astype(np.float64) for a in dirs)

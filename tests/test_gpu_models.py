@@ -16,32 +16,53 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from conftest import sphere_pixels
-from vislight.evaluate import shade
-from vislight.lights import Light
+
 from vislight.models import default_registry
-from vislight.scene import Scene
+from vislight.scene.document import Scene
+from vislight.scene.lights import Light
+from vislight.shaders.equation import shade
 
 TOL = 0.01
 TERMINATOR_BAND = 0.02
 
 # Defaults plus at least two other settings per model (parameters, material, light).
 CASES = {
-    "lambert": [{}, {"material": {"kd": (0.9, 0.3, 0.1)}, "ambient": 0.25},
-                {"light": (-0.7, 0.2, 0.3), "intensity": 1.7}],
+    "lambert": [
+        {},
+        {"material": {"kd": (0.9, 0.3, 0.1)}, "ambient": 0.25},
+        {"light": (-0.7, 0.2, 0.3), "intensity": 1.7},
+    ],
     "wrap": [{}, {"params": {"wrap": 0.0}}, {"params": {"wrap": 1.0}, "light": (-0.8, 0.1, 0.2)}],
-    "oren-nayar": [{}, {"params": {"sigma": 0.0}}, {"params": {"sigma": 0.4}, "light": (-0.5, 0.3, 0.6)}],
-    "minnaert": [{}, {"params": {"k": 0.5}}, {"params": {"k": 1.6}},
-                 {"params": {"k": 0.5, "form": "thesis"}}],
-    "phong": [{}, {"params": {"shininess": 5.0}}, {"params": {"shininess": 200.0}, "material": {"ks": 1.0}}],
+    "oren-nayar": [
+        {},
+        {"params": {"sigma": 0.0}},
+        {"params": {"sigma": 0.4}, "light": (-0.5, 0.3, 0.6)},
+    ],
+    "minnaert": [
+        {},
+        {"params": {"k": 0.5}},
+        {"params": {"k": 1.6}},
+        {"params": {"k": 0.5, "form": "thesis"}},
+    ],
+    "phong": [
+        {},
+        {"params": {"shininess": 5.0}},
+        {"params": {"shininess": 200.0}, "material": {"ks": 1.0}},
+    ],
     "blinn-phong": [{}, {"params": {"shininess": 1.0}}, {"params": {"shininess": 500.0}}],
     "ward": [{}, {"params": {"alpha": 0.5}}, {"params": {"alpha": 0.3, "form": "normalized"}}],
-    "cook-torrance": [{}, {"params": {"alpha": 0.1, "f0": 0.9}, "material": {"ks": 0.2}},
-                      {"params": {"distribution": "beckmann", "alpha": 0.15}, "light": (-0.4, 0.3, 0.8)},
-                      {"params": {"distribution": "beckmann", "alpha": 0.6, "f0": 0.5}}],
-    "blinn-phong-normalized": [{}, {"params": {"shininess": 1.0}},
-                               {"params": {"shininess": 300.0}, "material": {"ks": 0.1}}],
+    "cook-torrance": [
+        {},
+        {"params": {"alpha": 0.1, "f0": 0.9}, "material": {"ks": 0.2}},
+        {"params": {"distribution": "beckmann", "alpha": 0.15}, "light": (-0.4, 0.3, 0.8)},
+        {"params": {"distribution": "beckmann", "alpha": 0.6, "f0": 0.5}},
+    ],
+    "blinn-phong-normalized": [
+        {},
+        {"params": {"shininess": 1.0}},
+        {"params": {"shininess": 300.0}, "material": {"ks": 0.1}},
+    ],
 }
 
 
@@ -61,11 +82,23 @@ def _case_id(val):
 )
 def test_gpu_matches_numpy(renderer, model_name, case):
     model = default_registry().get(model_name)
-    light = Light("directional", direction=case.get("light", (0.3, 0.4, 0.87)),
-                  intensity=case.get("intensity", 1.0), color=(1.0, 0.95, 0.9))
-    scene = Scene(mesh="sphere", model=model_name, params=case.get("params", {}),
-                  material=case.get("material", {}), lights=[light], ambient=case.get("ambient", 0.1),
-                  view="front", projection="ortho", light_markers=False)
+    light = Light(
+        "directional",
+        direction=case.get("light", (0.3, 0.4, 0.87)),
+        intensity=case.get("intensity", 1.0),
+        color=(1.0, 0.95, 0.9),
+    )
+    scene = Scene(
+        mesh="sphere",
+        model=model_name,
+        params=case.get("params", {}),
+        material=case.get("material", {}),
+        lights=[light],
+        ambient=case.get("ambient", 0.1),
+        view="front",
+        projection="ortho",
+        light_markers=False,
+    )
     renderer.load(scene)
     img = renderer.render().linear
     size = img.shape[0]
@@ -91,9 +124,16 @@ def test_gpu_matches_numpy(renderer, model_name, case):
 
 def test_background_is_zero_and_values_unclamped(renderer):
     """--raw semantics: background exactly 0, highlights above 1 kept."""
-    scene = Scene(mesh="sphere", model="phong", params={"shininess": 10.0}, material={"ks": 2.0},
-                  lights=[Light("directional", direction=(0, 0, 1))], view="front", projection="ortho",
-                  light_markers=False)
+    scene = Scene(
+        mesh="sphere",
+        model="phong",
+        params={"shininess": 10.0},
+        material={"ks": 2.0},
+        lights=[Light("directional", direction=(0, 0, 1))],
+        view="front",
+        projection="ortho",
+        light_markers=False,
+    )
     renderer.load(scene)
     res = renderer.render()
     assert res.linear[0, 0].tolist() == [0.0, 0.0, 0.0]
@@ -107,10 +147,24 @@ def test_background_is_zero_and_values_unclamped(renderer):
 def test_positional_lights_match_numpy(renderer, kind):
     """Point and spot lights (with attenuation) against the NumPy reference."""
     model = default_registry().get("blinn-phong")
-    light = Light(kind, position=(0.8, 1.2, 2.5), direction=(0.3, 0.45, 1.0), cutoff=25.0, exponent=4.0,
-                  attenuation=(0.5, 0.1, 0.05), intensity=2.0)
-    scene = Scene(mesh="sphere", model="blinn-phong", params={"shininess": 16.0}, lights=[light],
-                  view="front", projection="ortho", light_markers=False)
+    light = Light(
+        kind,
+        position=(0.8, 1.2, 2.5),
+        direction=(0.3, 0.45, 1.0),
+        cutoff=25.0,
+        exponent=4.0,
+        attenuation=(0.5, 0.1, 0.05),
+        intensity=2.0,
+    )
+    scene = Scene(
+        mesh="sphere",
+        model="blinn-phong",
+        params={"shininess": 16.0},
+        lights=[light],
+        view="front",
+        projection="ortho",
+        light_markers=False,
+    )
     renderer.load(scene)
     img = renderer.render().linear
     scale = renderer.renderer.GetActiveCamera().GetParallelScale()
@@ -119,8 +173,12 @@ def test_positional_lights_match_numpy(renderer, kind):
     got = img[rows, cols]
     if kind == "spot":
         # Pixels straddling the hard cone edge may fall either way; exclude them.
-        cs = np.sum((light.position - n) / np.linalg.norm(light.position - n, axis=1, keepdims=True)
-                    * light.unit_direction(), axis=1)
+        cs = np.sum(
+            (light.position - n)
+            / np.linalg.norm(light.position - n, axis=1, keepdims=True)
+            * light.unit_direction(),
+            axis=1,
+        )
         keep = np.abs(cs - np.cos(np.radians(light.cutoff))) > 2e-3
         got, ref = got[keep], ref[keep]
         assert (ref.max(axis=1) < 0.11).sum() > 100  # part of the sphere lies outside the cone
@@ -129,7 +187,7 @@ def test_positional_lights_match_numpy(renderer, kind):
 
 def test_diffuse_texture_and_specular_map(renderer, tmp_path):
     """tex_d multiplies ambient and diffuse, tex_s the specular term (thesis structure)."""
-    from vislight.imageio import write_png
+    from vislight.render.imageio import write_png
 
     td = np.array([128, 64, 255], dtype=np.uint8)
     ts = np.array([51, 51, 51], dtype=np.uint8)
@@ -137,23 +195,50 @@ def test_diffuse_texture_and_specular_map(renderer, tmp_path):
     write_png(tmp_path / "s.png", np.tile(ts, (4, 4, 1)))
     model = default_registry().get("phong")
     light = Light("directional", direction=(0.2, 0.3, 0.93))
-    scene = Scene(mesh="sphere", model="phong", lights=[light], view="front", projection="ortho",
-                  diffuse_texture=tmp_path / "d.png", specular_texture=tmp_path / "s.png", light_markers=False)
+    scene = Scene(
+        mesh="sphere",
+        model="phong",
+        lights=[light],
+        view="front",
+        projection="ortho",
+        diffuse_texture=tmp_path / "d.png",
+        specular_texture=tmp_path / "s.png",
+        light_markers=False,
+    )
     renderer.load(scene)
     img = renderer.render().linear
-    rows, cols, n = sphere_pixels(img.shape[0], renderer.renderer.GetActiveCamera().GetParallelScale())
-    ref = shade(model, n, n, np.broadcast_to([0.0, 0.0, 1.0], n.shape), [light],
-                tex_d=td / 255.0, tex_s=ts / 255.0)
+    rows, cols, n = sphere_pixels(
+        img.shape[0], renderer.renderer.GetActiveCamera().GetParallelScale()
+    )
+    ref = shade(
+        model,
+        n,
+        n,
+        np.broadcast_to([0.0, 0.0, 1.0], n.shape),
+        [light],
+        tex_d=td / 255.0,
+        tex_s=ts / 255.0,
+    )
     assert np.abs(img[rows, cols] - ref).max() <= TOL
     # And without the textures the image is different (they are really applied).
-    renderer.load(Scene(mesh="sphere", model="phong", lights=[light], view="front", projection="ortho",
-                        light_markers=False))
+    renderer.load(
+        Scene(
+            mesh="sphere",
+            model="phong",
+            lights=[light],
+            view="front",
+            projection="ortho",
+            light_markers=False,
+        )
+    )
     plain = renderer.render().linear
     assert np.abs(plain[rows, cols] - img[rows, cols]).max() > 0.2
 
 
 def test_value_changes_do_not_recompile(renderer):
-    renderer.load(Scene(mesh="sphere", model="oren-nayar", lights=[Light("directional")], light_markers=False))
+    renderer.load(
+        Scene(mesh="sphere", model="oren-nayar", lights=[Light("directional")], light_markers=False)
+    )
     shader = renderer.shader
     before = shader.compile_count
     a = renderer.render().linear
@@ -170,11 +255,22 @@ def test_value_changes_do_not_recompile(renderer):
 def test_lights_stay_fixed_in_the_world_when_the_camera_moves(renderer):
     """Camera-dependent uniforms are refreshed on every render (renderer StartEvent)."""
     light = Light("directional", direction=(1.0, 0.0, 0.0))
-    renderer.load(Scene(mesh="sphere", model="lambert", lights=[light], view="front", projection="ortho",
-                        ambient=0.0, light_markers=False))
+    renderer.load(
+        Scene(
+            mesh="sphere",
+            model="lambert",
+            lights=[light],
+            view="front",
+            projection="ortho",
+            ambient=0.0,
+            light_markers=False,
+        )
+    )
     front = renderer.render().linear
     c = front.shape[0] // 2
-    assert front[c, c + c // 2, 0] > 0.3 and front[c, c - c // 2, 0] == 0.0  # lit from +x: the right half
+    assert (
+        front[c, c + c // 2, 0] > 0.3 and front[c, c - c // 2, 0] == 0.0
+    )  # lit from +x: the right half
     renderer.set_view("side", "ortho")  # camera on +x: faces the light
     side = renderer.render().linear
     assert abs(side[c, c, 0] - 0.8) < 0.01
@@ -185,10 +281,20 @@ def test_lights_stay_fixed_in_the_world_when_the_camera_moves(renderer):
 
 def test_point_light_marker(renderer):
     light = Light("point", position=(0.6, 0.6, 1.5), color=(1.0, 0.5, 0.0))
-    renderer.load(Scene(mesh="plane", model="lambert", lights=[light], view="front", projection="ortho"))
+    renderer.load(
+        Scene(mesh="plane", model="lambert", lights=[light], view="front", projection="ortho")
+    )
     with_marker = renderer.render()
-    renderer.load(Scene(mesh="plane", model="lambert", lights=[light], view="front", projection="ortho",
-                        light_markers=False))
+    renderer.load(
+        Scene(
+            mesh="plane",
+            model="lambert",
+            lights=[light],
+            view="front",
+            projection="ortho",
+            light_markers=False,
+        )
+    )
     without = renderer.render()
     diff = np.abs(with_marker.linear - without.linear).max(axis=2) > 0.05
     assert 5 < diff.sum() < 0.05 * diff.size  # a small sphere ...

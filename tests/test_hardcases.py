@@ -5,20 +5,36 @@ The GPU side of the same catalogue is in test_gpu_hardcases.py.
 
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
 
-from vislight import hardcases as hc
-from vislight import physics
-from vislight.evaluate import light_vectors, shade
-from vislight.lights import Light
-from vislight.models import BoolParam, ChoiceParam, ColorParam, FloatParam, IntParam, LightingModel, default_registry
+from vislight.analysis import hardcases as hc
+from vislight.analysis import physics
+from vislight.models import (
+    BoolParam,
+    ChoiceParam,
+    ColorParam,
+    FloatParam,
+    IntParam,
+    LightingModel,
+    default_registry,
+)
 from vislight.models.glsl import HORIZON, dot, horizon, reflect, vl_pow
 from vislight.models.lambert import Lambert
+from vislight.scene.lights import Light
+from vislight.shaders.equation import light_vectors, shade
 
-BUILTINS = ["lambert", "wrap", "oren-nayar", "minnaert", "phong", "blinn-phong", "ward", "cook-torrance",
-            "blinn-phong-normalized"]
+BUILTINS = [
+    "lambert",
+    "wrap",
+    "oren-nayar",
+    "minnaert",
+    "phong",
+    "blinn-phong",
+    "ward",
+    "cook-torrance",
+    "blinn-phong-normalized",
+]
 CASE_NAMES = [c.name for c in hc.DIRECTION_CASES]
 
 
@@ -32,17 +48,39 @@ def samples():
 
 
 def test_builtins_are_all_covered():
-    assert sorted(m.name for m in default_registry() if m.__module__.startswith("vislight.")) == sorted(BUILTINS)
+    assert sorted(
+        m.name for m in default_registry() if m.__module__.startswith("vislight.")
+    ) == sorted(BUILTINS)
 
 
 def test_catalogue_names_the_issue_cases():
-    assert set(CASE_NAMES) == {"grazing-light", "grazing-view", "light-behind-viewer", "light-behind-surface",
-                               "normal-incidence", "light-equals-view", "back-faces"}
+    assert set(CASE_NAMES) == {
+        "grazing-light",
+        "grazing-view",
+        "light-behind-viewer",
+        "light-behind-surface",
+        "normal-incidence",
+        "light-equals-view",
+        "back-faces",
+    }
     assert {c.name for c in hc.GEOMETRY_CASES} == {
-        "zero-normals", "nan-normals", "zero-area-triangles", "sliver-triangles", "duplicated-vertices",
-        "far-from-origin", "tiny-mesh", "no-normals", "inverted-normals"}
-    assert {"point-light-on-surface", "spot-zero-cutoff", "directional-zero-length", "intensity-zero",
-            "intensity-large"} <= {c.name for c in hc.LIGHT_CASES}
+        "zero-normals",
+        "nan-normals",
+        "zero-area-triangles",
+        "sliver-triangles",
+        "duplicated-vertices",
+        "far-from-origin",
+        "tiny-mesh",
+        "no-normals",
+        "inverted-normals",
+    }
+    assert {
+        "point-light-on-surface",
+        "spot-zero-cutoff",
+        "directional-zero-length",
+        "intensity-zero",
+        "intensity-large",
+    } <= {c.name for c in hc.LIGHT_CASES}
     for c in hc.DIRECTION_CASES + hc.GEOMETRY_CASES + hc.LIGHT_CASES:
         assert len(c.explanation) > 20, c.name
 
@@ -55,7 +93,9 @@ def test_direction_samples_hit_the_singular_configurations(samples):
     s = samples["light-behind-viewer"]
     assert np.min(np.linalg.norm(s.l + s.v, axis=1)) == 0.0
     s = samples["normal-incidence"]
-    assert np.any((np.linalg.norm(s.l - s.n, axis=1) < 1e-12) & (np.linalg.norm(s.v - s.n, axis=1) < 1e-12))
+    assert np.any(
+        (np.linalg.norm(s.l - s.n, axis=1) < 1e-12) & (np.linalg.norm(s.v - s.n, axis=1) < 1e-12)
+    )
     assert np.min(dot(samples["back-faces"].n, samples["back-faces"].v)) < -0.9
     for name, s in samples.items():
         for a in (s.n, s.l, s.v):
@@ -79,15 +119,23 @@ def test_parameter_settings_reach_every_extreme():
                 assert {s.get(p.name, p.default) for s in settings} == set(p.choices)
     # Every numeric extreme is combined with every formula (Ward: alpha = 1e-4 in both forms).
     ward = [v for _, v in hc.parameter_settings(get("ward"))]
-    assert {"alpha": 1e-4, "form": "normalized"} in ward and {"alpha": 1e-4, "form": "thesis"} in ward
+    assert {"alpha": 1e-4, "form": "normalized"} in ward and {
+        "alpha": 1e-4,
+        "form": "thesis",
+    } in ward
 
 
 def test_parameter_settings_for_a_third_party_schema():
     class Odd(LightingModel):
         name = "odd-test-model"
         terms = ("diffuse",)
-        params = (IntParam("bands", 3, 1, 16), BoolParam("flip", False), ColorParam("tint", 0.5),
-                  ChoiceParam("mode", "a", ("a", "b")), FloatParam("g", 1.0, 1e-3, 1e3, log=True))
+        params = (
+            IntParam("bands", 3, 1, 16),
+            BoolParam("flip", False),
+            ColorParam("tint", 0.5),
+            ChoiceParam("mode", "a", ("a", "b")),
+            FloatParam("g", 1.0, 1e-3, 1e3, log=True),
+        )
         glsl = "float vl_diffuse(vec3 n, vec3 l, vec3 v) { return 1.0; }"
 
         def diffuse(self, n, l, v, p):
@@ -161,8 +209,11 @@ class RawMinnaert(LightingModel):
 def test_the_checks_reject_the_unguarded_forms(samples):
     jd, js = hc.sweep_jumps(CutOffPhong, {"shininess": 1.0}, samples["grazing-light"])
     assert js > 0.3  # the terminator jump of (-v.l)^s
-    d, s = NaiveBlinn.evaluate(samples["light-behind-viewer"].n, samples["light-behind-viewer"].l,
-                               samples["light-behind-viewer"].v)
+    d, s = NaiveBlinn.evaluate(
+        samples["light-behind-viewer"].n,
+        samples["light-behind-viewer"].l,
+        samples["light-behind-viewer"].v,
+    )
     assert not np.isfinite(s).all()  # h = normalize(0) where l = -v
     jd, _ = hc.sweep_jumps(RawMinnaert, {}, samples["grazing-light"])
     assert jd > 0.5  # (n.l)^0.01 is a jump at any visible scale
@@ -189,7 +240,9 @@ def test_blinn_phong_at_l_equals_minus_v_is_its_limit():
         l /= np.linalg.norm(l, axis=1, keepdims=True)
         for name in ("blinn-phong", "ward"):
             for form in ({}, {"form": "normalized"}) if name == "ward" else ({},):
-                s = get(name).evaluate(n, l, v, {**form, **({"shininess": 0.0} if name != "ward" else {})})[1]
+                s = get(name).evaluate(
+                    n, l, v, {**form, **({"shininess": 0.0} if name != "ward" else {})}
+                )[1]
                 bound = horizon(np.linalg.norm(l + v, axis=1) / 2)
                 scale = 10 / (4 * 0.2**2) if form else 1.0
                 assert np.all(s <= scale * bound + 1e-15), (name, eps)
@@ -213,7 +266,11 @@ def test_bounded_formulations_against_the_exact_ones(name):
     """Equal where n.l, n.v >= 0.01; different on under 3 % of the direction pairs."""
     m = get(name)
     for label, values in hc.parameter_settings(m):
-        if name == "minnaert" and m.resolve(values)["form"] == "thesis" and m.resolve(values)["k"] > 1:
+        if (
+            name == "minnaert"
+            and m.resolve(values)["form"] == "thesis"
+            and m.resolve(values)["k"] > 1
+        ):
             continue  # the exact thesis form is infinite at v = n; see the model docstring
         e = hc.bounded_error(m, values, count=20000)
         assert e["max_abs_bulk"] <= 1e-9 * max(1.0, e["max_abs"]), (label, e)
@@ -240,8 +297,13 @@ def test_reciprocity_where_claimed(name):
 
 
 def test_reciprocity_check_detects_non_reciprocal_models():
-    for name, values in (("phong", {}), ("blinn-phong", {}), ("wrap", {"wrap": 0.5}),
-                         ("ward", {"form": "thesis"}), ("minnaert", {"form": "thesis"})):
+    for name, values in (
+        ("phong", {}),
+        ("blinn-phong", {}),
+        ("wrap", {"wrap": 0.5}),
+        ("ward", {"form": "thesis"}),
+        ("minnaert", {"form": "thesis"}),
+    ):
         assert physics.reciprocity_error(get(name), values, count=4000) > 0.01, name
 
 
@@ -271,7 +333,12 @@ def test_energy_conserved_where_claimed(name):
             continue
         for cv in physics.VIEW_COSINES:
             rd, rs = physics.directional_albedo(m, values, cv)
-            assert rd <= 1 + physics.ENERGY_TOLERANCE and rs <= 1 + physics.ENERGY_TOLERANCE, (label, cv, rd, rs)
+            assert rd <= 1 + physics.ENERGY_TOLERANCE and rs <= 1 + physics.ENERGY_TOLERANCE, (
+                label,
+                cv,
+                rd,
+                rs,
+            )
 
 
 def test_energy_report_lists_the_thesis_violations():
@@ -291,7 +358,9 @@ def test_light_glue_cases():
     p = np.array([[0.3, 0.2, 0.0]])
     l, att = light_vectors(Light("point", position=(0.3, 0.2, 0.0)), p, n)
     assert np.allclose(l, n) and att[0] == 1.0  # on the surface: the normal, documented
-    l, att = light_vectors(Light("point", position=(0.3, 0.2, 0.0), attenuation=(0.0, 0.0, 1.0)), p, n)
+    l, att = light_vectors(
+        Light("point", position=(0.3, 0.2, 0.0), attenuation=(0.0, 0.0, 1.0)), p, n
+    )
     assert np.isfinite(att).all() and att[0] > 0
     spot = Light("spot", position=(0.3, 0.2, 2.0), direction=(0.0, 0.0, 1.0), cutoff=0.0)
     assert spot.cos_cutoff > 1.0
@@ -304,6 +373,8 @@ def test_shade_with_bad_normals_uses_the_fallback():
     n = np.array([[0.0, 0.0, 0.0], [np.nan, 0.0, 1.0], [0.0, 0.0, 2.0]])
     v = np.broadcast_to([0.0, 0.0, 1.0], n.shape)
     for name in BUILTINS:
-        out = shade(get(name), n, np.zeros_like(v), v, [Light("directional", direction=(0.3, 0.4, 0.87))])
+        out = shade(
+            get(name), n, np.zeros_like(v), v, [Light("directional", direction=(0.3, 0.4, 0.87))]
+        )
         assert np.isfinite(out).all() and (out >= 0).all()
         assert np.allclose(out[0], out[1]) and np.allclose(out[0], out[2])

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from vislight.meshes import BUILTIN_MESHES, MeshError, get_mesh, load_mesh
+from vislight.render.meshes import BUILTIN_MESHES, MeshError, get_mesh, load_mesh
 
 
 @pytest.mark.parametrize("name", BUILTIN_MESHES)
@@ -63,7 +63,9 @@ def test_missing_normals_are_computed(tmp_path):
 
 def test_file_normals_are_kept(tmp_path):
     path = tmp_path / "tri.obj"
-    path.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0.6 0.8\nvn 0 0.6 0.8\nvn 0 0.6 0.8\nf 1//1 2//2 3//3\n")
+    path.write_text(
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0.6 0.8\nvn 0 0.6 0.8\nvn 0 0.6 0.8\nf 1//1 2//2 3//3\n"
+    )
     n = np.asarray(load_mesh(path).poly.point_data["Normals"])
     assert np.allclose(n, [0, 0.6, 0.8], atol=1e-6)
 
@@ -72,7 +74,10 @@ def test_file_normals_are_kept(tmp_path):
     "content,fragment",
     [
         (b"", "the file is empty"),
-        (b"ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nend_header\n", "malformed PLY file"),
+        (
+            b"ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nend_header\n",
+            "malformed PLY file",
+        ),
         (b"v 0 0 0\nv 1 0 0\n", "has no triangles"),
         (b"\x00\x01garbage\xff" * 10, "has no triangles"),
     ],

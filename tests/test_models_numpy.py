@@ -44,7 +44,9 @@ def test_lambert(dirs):
 def test_wrap_is_lambert_at_zero(dirs):
     n, l, v = dirs
     assert np.allclose(get("wrap").evaluate(n, l, v, {"wrap": 0.0})[0], l[:, 2])
-    d = get("wrap").evaluate(n, -l, v, {"wrap": 0.5})[0]  # light below: wraps to max(-n.l + f, 0)/(1+f)
+    d = get("wrap").evaluate(n, -l, v, {"wrap": 0.5})[
+        0
+    ]  # light below: wraps to max(-n.l + f, 0)/(1+f)
     assert np.allclose(d, np.maximum(-l[:, 2] + 0.5, 0) / 1.5)
 
 
@@ -114,7 +116,9 @@ def test_ward_forms(dirs):
     assert np.allclose(norm, math.pi * brdf * l[:, 2])
 
 
-@pytest.mark.parametrize("name", ["lambert", "wrap", "oren-nayar", "minnaert", "phong", "blinn-phong", "ward"])
+@pytest.mark.parametrize(
+    "name", ["lambert", "wrap", "oren-nayar", "minnaert", "phong", "blinn-phong", "ward"]
+)
 def test_finite_and_non_negative_everywhere(name):
     """Every direction pair, grazing and behind included, at the parameter extremes."""
     rng = np.random.default_rng(5)

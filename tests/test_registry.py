@@ -11,11 +11,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vislight.lights import Light
 from vislight.models import DuplicateModelError, LightingModel, Registry, default_registry
-from vislight.render import OffscreenRenderer
-from vislight.scene import Scene
-from vislight.shading import ShaderCompileError
+from vislight.render.offscreen import OffscreenRenderer
+from vislight.render.shading import ShaderCompileError
+from vislight.scene.document import Scene
+from vislight.scene.lights import Light
 
 ROOT = Path(__file__).resolve().parent.parent
 BUILTINS = ["lambert", "wrap", "oren-nayar", "minnaert", "phong", "blinn-phong", "ward"]
@@ -51,7 +51,7 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
         return np.zeros(n.shape[:-1])
 '''
 
-BAD_SCHEMA = '''
+BAD_SCHEMA = """
 from vislight.models import LightingModel, FloatParam
 
 class BadSchema(LightingModel):
@@ -59,7 +59,7 @@ class BadSchema(LightingModel):
     terms = ("diffuse",)
     params = (FloatParam("gain", 5.0, 0.0, 1.0),)
     glsl = "float vl_diffuse(vec3 n, vec3 l, vec3 v) { return 1.0; }"
-'''
+"""
 
 IMPORT_FAILS = "import numpy\nraise RuntimeError('plugin exploded on import')\n"
 
@@ -74,14 +74,19 @@ def test_builtins_come_through_entry_points():
 
 def test_broken_plugins_are_reported_and_the_rest_keep_working(plugin_path, renderer):
     plugin_path("good_plugin", "good_plugin", GOOD, {"flat-test": "good_plugin:Flat"})
-    plugin_path("schema_plugin", "schema_plugin", BAD_SCHEMA, {"bad-schema": "schema_plugin:BadSchema"})
+    plugin_path(
+        "schema_plugin", "schema_plugin", BAD_SCHEMA, {"bad-schema": "schema_plugin:BadSchema"}
+    )
     plugin_path("boom_plugin", "boom_plugin", IMPORT_FAILS, {"boom": "boom_plugin:Boom"})
     plugin_path("glsl_plugin", "glsl_plugin", BAD_GLSL, {"bad-glsl": "glsl_plugin:BadGlsl"})
     reg = Registry().load_entry_points()
     assert set(BUILTINS) | {"flat-test", "bad-glsl"} <= set(reg.names())
     errors = {e.name: e for e in reg.errors}
     assert set(errors) == {"bad-schema", "boom"}
-    assert "parameter 'gain'" in errors["bad-schema"].reason and "outside [0.0, 1.0]" in errors["bad-schema"].reason
+    assert (
+        "parameter 'gain'" in errors["bad-schema"].reason
+        and "outside [0.0, 1.0]" in errors["bad-schema"].reason
+    )
     assert "RuntimeError: plugin exploded on import" in errors["boom"].reason
     assert "boom_plugin:Boom" in errors["boom"].source
     with pytest.raises(KeyError, match="not available"):
@@ -90,18 +95,31 @@ def test_broken_plugins_are_reported_and_the_rest_keep_working(plugin_path, rend
     # The GLSL error is reported with the snippet's own line number ...
     r = OffscreenRenderer((48, 48), reg)
     try:
-        r.load(Scene(mesh="sphere", model="flat-test", lights=[Light("directional")], light_markers=False))
+        r.load(
+            Scene(
+                mesh="sphere", model="flat-test", lights=[Light("directional")], light_markers=False
+            )
+        )
         good = r.render().linear
-        r.load(Scene(mesh="sphere", model="bad-glsl", lights=[Light("directional")], light_markers=False))
+        r.load(
+            Scene(
+                mesh="sphere", model="bad-glsl", lights=[Light("directional")], light_markers=False
+            )
+        )
         with pytest.raises(ShaderCompileError) as info:
             r.render()
         assert info.value.model == "bad-glsl"
-        assert any(e.startswith("bad-glsl line 3") and "undefined_thing" in e for e in info.value.entries), \
-            info.value.entries
+        assert any(
+            e.startswith("bad-glsl line 3") and "undefined_thing" in e for e in info.value.entries
+        ), info.value.entries
         # ... the renderer went back to the last good shader, and other models still render.
         again = r.render().linear
         assert np.array_equal(again, good)
-        r.load(Scene(mesh="sphere", model="lambert", lights=[Light("directional")], light_markers=False))
+        r.load(
+            Scene(
+                mesh="sphere", model="lambert", lights=[Light("directional")], light_markers=False
+            )
+        )
         assert r.render().linear.max() > 0.5
     finally:
         r.close()
@@ -123,7 +141,10 @@ def test_duplicate_names_are_errors_naming_both_sources(plugin_path):
         def diffuse(self, n, l, v, p):
             return n[..., 0] * 0
 
-    with pytest.raises(DuplicateModelError, match=r"model name 'lambert' is taken: entry point lambert = .* and register\(\)"):
+    with pytest.raises(
+        DuplicateModelError,
+        match=r"model name 'lambert' is taken: entry point lambert = .* and register\(\)",
+    ):
         reg.register(Again)
 
 
@@ -141,8 +162,17 @@ def test_register_at_run_time(renderer):
 
     try:
         assert "half-lambert-test" in reg
-        renderer.load(Scene(mesh="sphere", model="half-lambert-test", lights=[Light("directional", direction=(0, 0, 1))],
-                            view="front", projection="ortho", ambient=0.0, light_markers=False))
+        renderer.load(
+            Scene(
+                mesh="sphere",
+                model="half-lambert-test",
+                lights=[Light("directional", direction=(0, 0, 1))],
+                view="front",
+                projection="ortho",
+                ambient=0.0,
+                light_markers=False,
+            )
+        )
         img = renderer.render().linear
         c = img.shape[0] // 2
         assert abs(img[c, c, 0] - 0.5 * 0.8) < 0.01
@@ -154,8 +184,19 @@ def test_register_at_run_time(renderer):
 def toon_install(tmp_path_factory):
     """The example third-party package, installed with pip from its own pyproject.toml."""
     target = tmp_path_factory.mktemp("site")
-    cmd = [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
-           "--no-index", "--target", str(target), str(ROOT / "examples" / "vislight-toon")]
+    cmd = [
+        sys.executable,
+        "-m",
+        "pip",
+        "install",
+        "--quiet",
+        "--no-deps",
+        "--no-build-isolation",
+        "--no-index",
+        "--target",
+        str(target),
+        str(ROOT / "examples" / "vislight-toon"),
+    ]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     return target
@@ -165,8 +206,14 @@ def _vislight(args, pythonpath=None, **kw):
     env = dict(os.environ)
     if pythonpath:
         env["PYTHONPATH"] = str(pythonpath) + os.pathsep + env.get("PYTHONPATH", "")
-    return subprocess.run([sys.executable, "-m", "vislight.cli", *args], capture_output=True, text=True,
-                          env=env, timeout=120, **kw)
+    return subprocess.run(
+        [sys.executable, "-m", "vislight.cli", *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+        **kw,
+    )
 
 
 def test_third_party_package_appears_and_renders(toon_install, tmp_path):
@@ -178,9 +225,27 @@ def test_third_party_package_appears_and_renders(toon_install, tmp_path):
     assert toon["terms"] == ["diffuse", "specular"]
     assert [p["name"] for p in toon["params"]] == ["bands", "spot_size"]
     out = tmp_path / "toon.npy"
-    proc = _vislight(["render", "--model", "toon", "--mesh", "sphere", "--set", "bands=2", "--size", "64",
-                      "--raw", str(out), "--light", "directional", "--projection", "ortho", "--no-markers"],
-                     toon_install)
+    proc = _vislight(
+        [
+            "render",
+            "--model",
+            "toon",
+            "--mesh",
+            "sphere",
+            "--set",
+            "bands=2",
+            "--size",
+            "64",
+            "--raw",
+            str(out),
+            "--light",
+            "directional",
+            "--projection",
+            "ortho",
+            "--no-markers",
+        ],
+        toon_install,
+    )
     assert proc.returncode == 0, proc.stderr
     img = np.load(out)
     # Two bands: the lit sphere shows only a handful of distinct tones (plus ambient and highlight).
@@ -189,7 +254,9 @@ def test_third_party_package_appears_and_renders(toon_install, tmp_path):
 
 
 def test_cli_warns_about_broken_plugins_and_lists_the_rest(plugin_path):
-    folder = plugin_path("boom_plugin2", "boom_plugin2", IMPORT_FAILS, {"boom2": "boom_plugin2:Boom"})
+    folder = plugin_path(
+        "boom_plugin2", "boom_plugin2", IMPORT_FAILS, {"boom2": "boom_plugin2:Boom"}
+    )
     proc = _vislight(["models", "--json"], folder)
     assert proc.returncode == 0, proc.stderr
     assert {m["name"] for m in json.loads(proc.stdout)} >= set(BUILTINS)

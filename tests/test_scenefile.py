@@ -9,16 +9,21 @@ import numpy as np
 import pytest
 
 from vislight.cli import main
-from vislight.lights import Light
-from vislight.scenefile import DEFAULT_ATTENUATION, SceneFile, SceneObject
-from vislight.session import SessionError
+from vislight.scene.file import DEFAULT_ATTENUATION, SceneFile, SceneObject
+from vislight.scene.lights import Light
+from vislight.scene.session import SessionError
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENES = sorted((ROOT / "assets" / "scenes").glob("*.toml"))
 
 
 def test_example_scenes_load_and_round_trip(tmp_path):
-    assert {p.stem for p in SCENES} >= {"thesis-demo", "rock-on-plane", "glossy-torus", "normal-mapped-rock"}
+    assert {p.stem for p in SCENES} >= {
+        "thesis-demo",
+        "rock-on-plane",
+        "glossy-torus",
+        "normal-mapped-rock",
+    }
     for path in SCENES:
         s = SceneFile.load(path)
         again = SceneFile.from_toml(s.to_toml(), base=path.parent)
@@ -110,7 +115,9 @@ def test_nothing_half_loaded_and_required_parts():
     with pytest.raises(SessionError, match="at least one object"):
         SceneFile.from_toml('[vislight]\nformat = "scene"\nversion = 1\n')
     with pytest.raises(SessionError, match="expected 'scene'"):
-        SceneFile.from_toml('[vislight]\nformat = "session"\nversion = 1\n[[objects]]\nmesh = "sphere"\n')
+        SceneFile.from_toml(
+            '[vislight]\nformat = "session"\nversion = 1\n[[objects]]\nmesh = "sphere"\n'
+        )
     with pytest.raises(SessionError, match="not valid TOML"):
         SceneFile.from_toml("[[objects]\n")
 
@@ -118,7 +125,7 @@ def test_nothing_half_loaded_and_required_parts():
 # ----------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def scene_renderer():
-    from vislight.scenerender import SceneRenderer
+    from vislight.render.scenerender import SceneRenderer
 
     r = SceneRenderer((64, 64))
     yield r
@@ -131,7 +138,9 @@ def test_example_scene_specialised_equals_all_effects(scene_renderer, path):
     scene_renderer.load_file(scene)
     spec = scene_renderer.render()
     fx = [o.effects.compiled for o in scene_renderer.objects]
-    assert fx == [scene.effects(i).compiled for i in range(len(scene.objects))]  # the renderer's textures agree
+    assert fx == [
+        scene.effects(i).compiled for i in range(len(scene.objects))
+    ]  # the renderer's textures agree
     scene_renderer.load_file(scene, all_effects=True)
     assert all(o.shader.shader.key.all_effects for o in scene_renderer.objects)
     uber = scene_renderer.render()
@@ -141,25 +150,43 @@ def test_example_scene_specialised_equals_all_effects(scene_renderer, path):
 
 def test_transforms_move_objects_and_rotate_normals(scene_renderer):
     """A plane rotated to face +y, lit from +y (Lambert, kd 1, no ambient), is 1.0 wherever seen from the top."""
-    plane = SceneObject("p", mesh="plane", model="lambert", material={"kd": 1.0, "ka": 0.0, "ks": 0.0},
-                        rotate=(-90.0, 0.0, 0.0), textures={"diffuse": None, "specular": None, "normal": None})
-    scene = SceneFile([plane], [Light("directional", direction=(0.0, 1.0, 0.0))], [False], ambient=(0, 0, 0),
-                      camera={"view": "top", "projection": "ortho"})
+    plane = SceneObject(
+        "p",
+        mesh="plane",
+        model="lambert",
+        material={"kd": 1.0, "ka": 0.0, "ks": 0.0},
+        rotate=(-90.0, 0.0, 0.0),
+        textures={"diffuse": None, "specular": None, "normal": None},
+    )
+    scene = SceneFile(
+        [plane],
+        [Light("directional", direction=(0.0, 1.0, 0.0))],
+        [False],
+        ambient=(0, 0, 0),
+        camera={"view": "top", "projection": "ortho"},
+    )
     scene_renderer.load_file(scene)
     img = scene_renderer.render()
     assert img.coverage.mean() > 0.3  # the square inside its framed bounding circle
     assert np.abs(img.linear[img.coverage] - 1.0).max() < 1e-5
     # Unrotated its normal is +z: perpendicular to the light, black.
-    scene.objects[0] = SceneObject("p", mesh="plane", model="lambert", material=plane.material,
-                                   textures=plane.textures)
+    scene.objects[0] = SceneObject(
+        "p", mesh="plane", model="lambert", material=plane.material, textures=plane.textures
+    )
     scene.camera = {"view": "front", "projection": "ortho"}
     scene_renderer.load_file(scene)
     assert scene_renderer.render().linear.max() < 1e-6
     # Two spheres side by side: translate puts them left and right of the centre.
     a = SceneObject("a", mesh="sphere", translate=(-1.5, 0, 0), textures=plane.textures)
-    b = SceneObject("b", mesh="sphere", translate=(1.5, 0, 0), scale=(0.5, 0.5, 0.5), textures=plane.textures)
-    two = SceneFile([a, b], [Light("directional", direction=(0, 0, 1))], [False],
-                    camera={"view": "front", "projection": "ortho"})
+    b = SceneObject(
+        "b", mesh="sphere", translate=(1.5, 0, 0), scale=(0.5, 0.5, 0.5), textures=plane.textures
+    )
+    two = SceneFile(
+        [a, b],
+        [Light("directional", direction=(0, 0, 1))],
+        [False],
+        camera={"view": "front", "projection": "ortho"},
+    )
     scene_renderer.load_file(two)
     cov = scene_renderer.render().coverage
     left, right = cov[:, :32].sum(), cov[:, 32:].sum()
@@ -176,8 +203,9 @@ def test_normal_map_bends_the_normals(scene_renderer):
     assert o.mesh.poly.GetPointData().GetTangents() is not None
     bumpy_key = o.shader.shader.key
     bumpy = scene_renderer.render().linear
-    plain_obj = SceneObject(**{**scene.objects[0].__dict__,
-                               "textures": {**scene.objects[0].textures, "normal": None}})
+    plain_obj = SceneObject(
+        **{**scene.objects[0].__dict__, "textures": {**scene.objects[0].textures, "normal": None}}
+    )
     plain = SceneFile(**{**scene.__dict__, "objects": [plain_obj]})
     assert "normal-map" not in plain.effects(0)
     scene_renderer.load_file(plain)
@@ -186,9 +214,13 @@ def test_normal_map_bends_the_normals(scene_renderer):
     assert o2.shader.shader.key != bumpy_key
     smooth = scene_renderer.render().linear
     diff = np.abs(bumpy - smooth)
-    assert diff.max() > 0.02 and diff.mean() > 1e-4  # the map changes the shading, not the silhouette
-    assert np.array_equal(bumpy.sum(-1) > 0, smooth.sum(-1) > 0) or (
-        (bumpy.sum(-1) > 0) != (smooth.sum(-1) > 0)).mean() < 0.01
+    assert (
+        diff.max() > 0.02 and diff.mean() > 1e-4
+    )  # the map changes the shading, not the silhouette
+    assert (
+        np.array_equal(bumpy.sum(-1) > 0, smooth.sum(-1) > 0)
+        or ((bumpy.sum(-1) > 0) != (smooth.sum(-1) > 0)).mean() < 0.01
+    )
 
 
 def test_shadows_only_darken_and_are_a_variant(scene_renderer):
@@ -220,9 +252,17 @@ def test_cli_info_json_schema(capsys):
     assert [o["name"] for o in info["objects"]] == ["rock", "floor"]
     for o in info["objects"]:
         assert {"name", "model", "effects", "variant", "glsl_lines"} <= set(o)
-        assert isinstance(o["effects"], list) and isinstance(o["glsl_lines"], int) and o["glsl_lines"] > 20
+        assert (
+            isinstance(o["effects"], list)
+            and isinstance(o["glsl_lines"], int)
+            and o["glsl_lines"] > 20
+        )
     rock, floor = info["objects"]
-    assert rock["model"] == "oren-nayar" and "view-vector" in rock["effects"] and "specular" not in rock["effects"]
+    assert (
+        rock["model"] == "oren-nayar"
+        and "view-vector" in rock["effects"]
+        and "specular" not in rock["effects"]
+    )
     assert "view-vector" not in floor["effects"] and rock["variant"] != floor["variant"]
     assert main(["scene", "info", str(path)]) == 0
     text = capsys.readouterr().out
@@ -232,11 +272,29 @@ def test_cli_info_json_schema(capsys):
 def test_cli_render_raw_and_frames(tmp_path, capsys):
     path = ROOT / "assets/scenes/glossy-torus.toml"
     raw, raw_all = tmp_path / "s.npy", tmp_path / "a.npy"
-    assert main(["scene", "render", str(path), "--size", "48x40", "--raw", str(raw), "--frames", "2"]) == 0
+    assert (
+        main(["scene", "render", str(path), "--size", "48x40", "--raw", str(raw), "--frames", "2"])
+        == 0
+    )
     timing = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert {"ms_per_frame", "frames", "device"} <= set(timing) and timing["frames"] == 2
-    assert main(["scene", "render", str(path), "--size", "48x40", "--raw", str(raw_all), "--all-effects",
-                 "--out", str(tmp_path / "a.png")]) == 0
+    assert (
+        main(
+            [
+                "scene",
+                "render",
+                str(path),
+                "--size",
+                "48x40",
+                "--raw",
+                str(raw_all),
+                "--all-effects",
+                "--out",
+                str(tmp_path / "a.png"),
+            ]
+        )
+        == 0
+    )
     a, b = np.load(raw), np.load(raw_all)
     assert a.shape == (40, 48, 3) and a.max() > 0.05 and np.abs(a - b).max() <= 2e-6
     assert (tmp_path / "a.png").is_file()
@@ -247,21 +305,33 @@ def test_cli_render_raw_and_frames(tmp_path, capsys):
 
 
 def test_new_objects_are_placed_on_the_ground_beside_the_subject(scene_renderer):
-    from vislight.scenerender import object_matrix
+    from vislight.render.scenerender import object_matrix
 
-    scene_renderer.load_file(SceneFile([SceneObject("t", mesh="torus", rotate=(90.0, 0.0, 0.0))],
-                                       [Light("directional")], [False]))
+    scene_renderer.load_file(
+        SceneFile(
+            [SceneObject("t", mesh="torus", rotate=(90.0, 0.0, 0.0))],
+            [Light("directional")],
+            [False],
+        )
+    )
     view = scene_renderer.view
     (lo, hi), r = view.bounds, view.radius
     floor = view.new_object("plane", "floor")
     m = object_matrix(floor)
     corners = np.array([[-1, -1, 0], [1, 1, 0]]) @ m[:3, :3].T + m[:3, 3]
     assert np.allclose(corners[:, 1], lo[1] - 0.01 * r)  # flat, just under the torus
-    assert (corners.min(axis=0)[[0, 2]] < lo[[0, 2]]).all() and (corners.max(axis=0)[[0, 2]] > hi[[0, 2]]).all()
+    assert (corners.min(axis=0)[[0, 2]] < lo[[0, 2]]).all() and (
+        corners.max(axis=0)[[0, 2]] > hi[[0, 2]]
+    ).all()
     cube = view.new_object("cube", "box")
     m = object_matrix(cube)
-    pts = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) @ m[:3, :3].T + m[:3, 3]
-    assert np.isclose(pts[:, 1].min(), lo[1]) and pts[:, 0].min() > hi[0]  # on the same ground, beside it
+    pts = (
+        np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) @ m[:3, :3].T
+        + m[:3, 3]
+    )
+    assert (
+        np.isclose(pts[:, 1].min(), lo[1]) and pts[:, 0].min() > hi[0]
+    )  # on the same ground, beside it
     cube_r = np.linalg.norm(pts - pts.mean(axis=0), axis=1).max()
     assert np.isclose(cube_r, 0.6 * 1.4)  # 0.6 times the torus's radius (1.4)
     with pytest.raises(Exception, match="nothing.obj"):

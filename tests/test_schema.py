@@ -6,17 +6,32 @@ import math
 
 import pytest
 
-from vislight.material import MATERIAL_PARAMS, resolve_material
-from vislight.models import (BoolParam, ChoiceParam, ColorParam, FloatParam, IntParam, LightingModel, Param,
-                             ParamValueError, SchemaError, default_registry)
+from vislight.models import (
+    BoolParam,
+    ChoiceParam,
+    ColorParam,
+    FloatParam,
+    IntParam,
+    LightingModel,
+    Param,
+    ParamValueError,
+    SchemaError,
+    default_registry,
+)
 from vislight.models.schema import glsl_choice_constants, glsl_uniform_declarations, parse_value
+from vislight.scene.material import MATERIAL_PARAMS, resolve_material
 
 GLSL = "float vl_diffuse(vec3 n, vec3 l, vec3 v) { return max(dot(n, l), 0.0); }"
 
 
 def define(params=(), name="test-model", glsl=GLSL, **extra):
-    attrs = {"name": name, "terms": ("diffuse",), "params": tuple(params), "glsl": glsl,
-             "diffuse": lambda self, n, l, v, p: n[..., 0] * 0}
+    attrs = {
+        "name": name,
+        "terms": ("diffuse",),
+        "params": tuple(params),
+        "glsl": glsl,
+        "diffuse": lambda self, n, l, v, p: n[..., 0] * 0,
+    }
     attrs.update(extra)
     return type("TestModel", (LightingModel,), attrs)
 
@@ -60,11 +75,18 @@ def test_duplicate_parameter_names_fail():
 def test_clash_with_reused_diffuse_model_fails():
     base = define([FloatParam("x", 0.5, 0, 1)], name="base-model")
     with pytest.raises(SchemaError, match="also declared by its diffuse model 'base-model'"):
-        type("Spec", (LightingModel,), {
-            "name": "spec-model", "terms": ("specular",), "diffuse_model": base,
-            "params": (FloatParam("x", 0.5, 0, 1),),
-            "glsl": "float vl_specular(vec3 n, vec3 l, vec3 v) { return 0.0; }",
-            "specular": lambda self, n, l, v, p: n[..., 0] * 0})
+        type(
+            "Spec",
+            (LightingModel,),
+            {
+                "name": "spec-model",
+                "terms": ("specular",),
+                "diffuse_model": base,
+                "params": (FloatParam("x", 0.5, 0, 1),),
+                "glsl": "float vl_specular(vec3 n, vec3 l, vec3 v) { return 0.0; }",
+                "specular": lambda self, n, l, v, p: n[..., 0] * 0,
+            },
+        )
 
 
 @pytest.mark.parametrize(
@@ -127,7 +149,9 @@ def test_schema_generates_uniforms_and_choice_constants():
     ward = default_registry().get("ward")
     decl = glsl_uniform_declarations(ward.all_params())
     assert decl.splitlines() == ["uniform float u_alpha;", "uniform int u_form;"]
-    assert glsl_choice_constants(ward.all_params()).splitlines() == ["#define FORM_THESIS 0",
-                                                                     "#define FORM_NORMALIZED 1"]
+    assert glsl_choice_constants(ward.all_params()).splitlines() == [
+        "#define FORM_THESIS 0",
+        "#define FORM_NORMALIZED 1",
+    ]
     p = ward.params[1]
     assert p.glsl_value("normalized") == 1

@@ -6,22 +6,37 @@ import textwrap
 
 import pytest
 
-from vislight.lights import Light
 from vislight.models import Registry
-from vislight.plugins import PluginFolders
-from vislight.session import Session, SessionError, ViewState
+from vislight.models.plugins import PluginFolders
+from vislight.scene.lights import Light
+from vislight.scene.session import Session, SessionError, ViewState
 
 
 def test_round_trip():
-    s = Session(mesh="rock", material={"kd": (1.0, 0.5, 0.2)}, ambient=(0.2, 0.2, 0.2),
-                lights=[Light("point", position=(1, 2, 3)), Light("spot", position=(0, 4, 0), direction=None, cutoff=20),
-                        Light("directional", direction=(-1, 0, 0.5), color=(1, 0.5, 0.5), intensity=2)],
-                left=ViewState("phong", {"shininess": 80.0}), right=ViewState("minnaert", {"k": 1.2, "form": "thesis"}),
-                linked=False, diffuse_texture=None,
-                camera={"position": (1.0, 2.0, 3.0), "focal_point": (0.0, 0.0, 0.0), "view_up": (0.0, 1.0, 0.0),
-                        "view_angle": 30.0, "parallel": True, "parallel_scale": 1.5})
+    s = Session(
+        mesh="rock",
+        material={"kd": (1.0, 0.5, 0.2)},
+        ambient=(0.2, 0.2, 0.2),
+        lights=[
+            Light("point", position=(1, 2, 3)),
+            Light("spot", position=(0, 4, 0), direction=None, cutoff=20),
+            Light("directional", direction=(-1, 0, 0.5), color=(1, 0.5, 0.5), intensity=2),
+        ],
+        left=ViewState("phong", {"shininess": 80.0}),
+        right=ViewState("minnaert", {"k": 1.2, "form": "thesis"}),
+        linked=False,
+        diffuse_texture=None,
+        camera={
+            "position": (1.0, 2.0, 3.0),
+            "focal_point": (0.0, 0.0, 0.0),
+            "view_up": (0.0, 1.0, 0.0),
+            "view_angle": 30.0,
+            "parallel": True,
+            "parallel_scale": 1.5,
+        },
+    )
     text = s.to_toml()
-    assert "[vislight]\nformat = \"scene\"\nversion = 2\n" in text  # a session is a scene file
+    assert '[vislight]\nformat = "scene"\nversion = 2\n' in text  # a session is a scene file
     back = Session.from_toml(text)
     assert back.lights == s.lights
     assert back.left == s.left and back.right == s.right
@@ -30,17 +45,20 @@ def test_round_trip():
     assert back.camera == s.camera
     assert back.to_toml() == text
     # The same text is a scene file: the compared object carries the left model, [views] has both.
-    from vislight.scenefile import SceneFile
+    from vislight.scene.file import SceneFile
 
     scene = SceneFile.from_toml(text)
     assert [o.model for o in scene.objects] == ["phong"] and scene.objects[0].mesh == "rock"
-    assert scene.views.right == ViewState("minnaert", {"k": 1.2, "form": "thesis"}) and scene.views.linked is False
+    assert (
+        scene.views.right == ViewState("minnaert", {"k": 1.2, "form": "thesis"})
+        and scene.views.linked is False
+    )
     assert scene.for_side("right").objects[0].model == "minnaert"
     assert scene.for_side("right").objects[0].params == {"k": 1.2, "form": "thesis"}
 
 
 def test_first_session_format_still_reads():
-    legacy = textwrap.dedent('''\
+    legacy = textwrap.dedent("""\
         # vislight session
         [vislight]
         format = "session"
@@ -60,16 +78,25 @@ def test_first_session_format_still_reads():
         shininess = 12.0
         [views.right]
         model = "ward"
-        ''')
+        """)
     s = Session.from_toml(legacy)
-    assert (s.mesh, s.left, s.right.model) == ("cube", ViewState("phong", {"shininess": 12.0}), "ward")
+    assert (s.mesh, s.left, s.right.model) == (
+        "cube",
+        ViewState("phong", {"shininess": 12.0}),
+        "ward",
+    )
     assert s.lights[0].kind == "directional" and s.others == []
     again = Session.from_toml(s.to_toml())  # saved again: as a scene file
-    assert (again.mesh, again.left, again.right, again.lights) == (s.mesh, s.left, s.right, s.lights)
+    assert (again.mesh, again.left, again.right, again.lights) == (
+        s.mesh,
+        s.left,
+        s.right,
+        s.lights,
+    )
 
 
 def test_every_error_with_key_path_and_line():
-    text = textwrap.dedent('''\
+    text = textwrap.dedent("""\
         [vislight]
         version = 1
 
@@ -94,7 +121,7 @@ def test_every_error_with_key_path_and_line():
         [views.right.params]
         sigma = 4.0
         gloss = 1
-        ''')
+        """)
     with pytest.raises(SessionError) as info:
         Session.from_toml(text, source="bad.toml")
     errors = info.value.errors
@@ -118,7 +145,9 @@ def test_toml_syntax_errors_and_versions(tmp_path):
         Session.from_toml("[vislight]\nversion = = 1\n")
     with pytest.raises(SessionError, match="unsupported version 9"):
         Session.from_toml("[vislight]\nversion = 9\n")
-    with pytest.raises(SessionError, match=r"vislight.format \(line 2\): expected 'scene' or 'session', got 'mesh'"):
+    with pytest.raises(
+        SessionError, match=r"vislight.format \(line 2\): expected 'scene' or 'session', got 'mesh'"
+    ):
         Session.from_toml('[vislight]\nformat = "mesh"\n')
     with pytest.raises(SessionError, match="cannot read the file"):
         Session.load(tmp_path / "missing.toml")
@@ -139,7 +168,7 @@ def test_scene_for_a_side():
     assert scene.model == "ward" and scene.params == {"alpha": 0.3} and scene.mesh == "torus"
 
 
-MODEL_SRC = '''
+MODEL_SRC = """
 import numpy as np
 from vislight.models import LightingModel, FloatParam
 
@@ -150,7 +179,7 @@ class Flat(LightingModel):
     glsl = "float vl_diffuse(vec3 n, vec3 l, vec3 v) { return u_level * LEVEL_SCALE; }"
     def diffuse(self, n, l, v, p):
         return np.full(n.shape[:-1], p["level"])
-'''
+"""
 
 
 def test_plugin_folders_load_and_reload(tmp_path):
@@ -180,8 +209,8 @@ def test_plugin_folders_load_and_reload(tmp_path):
 def test_camera_link_renders_each_other_view_once_per_move():
     import pyvista as pv
 
-    from vislight.link import CameraLink
-    from vislight.render import configure_vtk
+    from vislight.render.link import CameraLink
+    from vislight.render.offscreen import configure_vtk
 
     configure_vtk()
     plotters = [pv.Plotter(off_screen=True, window_size=[64, 64]) for _ in range(2)]
@@ -195,7 +224,7 @@ def test_camera_link_renders_each_other_view_once_per_move():
         link = CameraLink([p.renderer for p in plotters])
         assert plotters[0].renderer.GetActiveCamera() is plotters[1].renderer.GetActiveCamera()
         counts[:] = [0, 0]
-        for k in range(4):
+        for _k in range(4):
             link.camera.Azimuth(10)
             a.Render()
         assert counts == [4, 4]
@@ -215,21 +244,34 @@ def test_camera_link_renders_each_other_view_once_per_move():
 
 
 def test_scene_files_open_as_sessions_and_save_back():
-    from vislight.meshes import assets_dir
-    from vislight.scenefile import SceneFile
+    from vislight.render.meshes import assets_dir
+    from vislight.scene.file import SceneFile
 
     scenes = assets_dir() / "scenes"
     s = Session.load(scenes / "thesis-demo.toml")
-    assert s.mesh == "planet" and s.left.model == "blinn-phong" and s.left.params == {"shininess": 40.0}
+    assert (
+        s.mesh == "planet"
+        and s.left.model == "blinn-phong"
+        and s.left.params == {"shininess": 40.0}
+    )
     assert s.right.model == "oren-nayar" and len(s.lights) == 1 and s.lights[0].kind == "point"
     rock = Session.load(scenes / "normal-mapped-rock.toml")
     assert rock.normal_texture.endswith("rock_normal.png")
     plane = Session.load(scenes / "rock-on-plane.toml")
-    assert (plane.name, plane.mesh, plane.left.model, plane.subject) == ("rock", "rock", "oren-nayar", 0)
+    assert (plane.name, plane.mesh, plane.left.model, plane.subject) == (
+        "rock",
+        "rock",
+        "oren-nayar",
+        0,
+    )
     assert [o.name for o in plane.others] == ["floor"] and plane.light_shadows() == [True]
     torus = Session.load(scenes / "glossy-torus.toml")
     original = SceneFile.load(scenes / "glossy-torus.toml")
-    assert torus.transform == (original.objects[0].translate, original.objects[0].rotate, original.objects[0].scale)
+    assert torus.transform == (
+        original.objects[0].translate,
+        original.objects[0].rotate,
+        original.objects[0].scale,
+    )
     assert torus.transform != ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (1.0, 1.0, 1.0))
     # Saved back, the scene is the same scene (plus the views).
     for name in ("rock-on-plane", "glossy-torus", "thesis-demo", "normal-mapped-rock"):
@@ -237,21 +279,25 @@ def test_scene_files_open_as_sessions_and_save_back():
         back = SceneFile.from_toml(Session.load(scenes / f"{name}.toml").to_toml())
         assert back.objects == original.objects and back.lights == original.lights
         assert (back.shadows, back.ambient, back.background, back.camera) == (
-            original.shadows, original.ambient, original.background, original.camera)
+            original.shadows,
+            original.ambient,
+            original.background,
+            original.camera,
+        )
         assert back.views.object == original.objects[0].name
 
 
 def test_views_table_is_validated():
-    from vislight.meshes import assets_dir
+    from vislight.render.meshes import assets_dir
 
     text = (assets_dir() / "scenes" / "rock-on-plane.toml").read_text()
-    bad = text.replace("version = 1", "version = 2") + textwrap.dedent('''
+    bad = text.replace("version = 1", "version = 2") + textwrap.dedent("""
         [views]
         object = "boulder"
         linked = "yes"
         [views.left]
         model = "nope"
-        ''')
+        """)
     with pytest.raises(SessionError) as e:
         Session.from_toml(bad)
     assert any("views.object" in m and "'rock', 'floor'" in m for m in e.value.errors)
@@ -260,13 +306,19 @@ def test_views_table_is_validated():
     old = text + '\n[views]\nobject = "rock"\n'
     with pytest.raises(SessionError, match=r"views.*needs version = 2"):
         Session.from_toml(old)
-    ok = text.replace("version = 1", "version = 2") + textwrap.dedent('''
+    ok = text.replace("version = 1", "version = 2") + textwrap.dedent("""
         [views]
         object = "floor"
         [views.right]
         model = "ward"
-        ''')
+        """)
     s = Session.from_toml(ok)
-    assert (s.name, s.mesh, s.left.model, s.right.model, s.subject) == ("floor", "plane", "lambert", "ward", 1)
+    assert (s.name, s.mesh, s.left.model, s.right.model, s.subject) == (
+        "floor",
+        "plane",
+        "lambert",
+        "ward",
+        1,
+    )
     assert [o.name for o in s.others] == ["rock"]
     assert [o.name for o in s.to_scene_file().objects] == ["rock", "floor"]  # the order is kept

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vislight.lights import Light
-from vislight.meshes import assets_dir
-from vislight.scenefile import SceneFile
-from vislight.scenerender import SceneRenderer
+from vislight.render.meshes import assets_dir
+from vislight.render.scenerender import SceneRenderer
+from vislight.scene.file import SceneFile
+from vislight.scene.lights import Light
 
 ROCK_ON_PLANE = assets_dir() / "scenes" / "rock-on-plane.toml"
 
@@ -30,10 +30,21 @@ def render(size, light, view, camera=None):
         return r.render().linear, cam
 
 
-@pytest.mark.parametrize("light", [
-    Light("spot", position=(1.5, 4.0, 2.0), direction=(1.5, 4.0, 2.0), cutoff=35.0, exponent=4.0, intensity=1.6),
-    Light("directional", direction=(1.5, 4.0, 2.0)),
-], ids=["spot", "directional"])
+@pytest.mark.parametrize(
+    "light",
+    [
+        Light(
+            "spot",
+            position=(1.5, 4.0, 2.0),
+            direction=(1.5, 4.0, 2.0),
+            cutoff=35.0,
+            exponent=4.0,
+            intensity=1.6,
+        ),
+        Light("directional", direction=(1.5, 4.0, 2.0)),
+    ],
+    ids=["spot", "directional"],
+)
 @pytest.mark.parametrize("view", ["top", "iso"])
 def test_shadows_do_not_depend_on_the_viewport_shape(light, view):
     # Same camera, same pixel size (orthographic, same height): a tall and a wide viewport must show
@@ -45,31 +56,57 @@ def test_shadows_do_not_depend_on_the_viewport_shape(light, view):
     shadowed = square.max(-1) < 0.5 * np.percentile(square.max(-1)[square.max(-1) > 0.02], 90)
     assert shadowed.mean() > 0.02  # there is a shadow to get wrong
     for img, offset in ((tall, 38), (wide, -60)):
-        a = square[:, offset:offset + img.shape[1]] if offset >= 0 else square
-        b = img if offset >= 0 else img[:, -offset:-offset + 200]
+        a = square[:, offset : offset + img.shape[1]] if offset >= 0 else square
+        b = img if offset >= 0 else img[:, -offset : -offset + 200]
         off = np.abs(a - b).max(-1) > 0.05
         assert off.mean() < 0.01, f"{off.mean():.3f} of the pixels differ"
 
 
 def _ball_over_floor(light):
-    from vislight.scenefile import SceneObject
+    from vislight.scene.file import SceneObject
 
     ball = SceneObject("ball", mesh="sphere", model="lambert", scale=(0.5, 0.5, 0.5))
-    floor = SceneObject("floor", mesh="plane", model="lambert", translate=(0.0, -1.0, 0.0),
-                        rotate=(-90.0, 0.0, 0.0), scale=(3.0, 3.0, 1.0))
-    return SceneFile([ball, floor], [light], [True], ambient=(0.0, 0.0, 0.0),
-                     camera={"view": "top", "projection": "ortho"})
+    floor = SceneObject(
+        "floor",
+        mesh="plane",
+        model="lambert",
+        translate=(0.0, -1.0, 0.0),
+        rotate=(-90.0, 0.0, 0.0),
+        scale=(3.0, 3.0, 1.0),
+    )
+    return SceneFile(
+        [ball, floor],
+        [light],
+        [True],
+        ambient=(0.0, 0.0, 0.0),
+        camera={"view": "top", "projection": "ortho"},
+    )
 
 
-@pytest.mark.parametrize("light,inside", [
-    # A light 3 above a ball of radius 0.5 on a floor 1 below its centre: the shadow is the disk of
-    # radius 4 tan(asin(0.5 / 3)) = 0.676 (point and spot light).
-    (Light("point", position=(0.0, 3.0, 0.0)), lambda x, z: np.hypot(x, z) / 0.676),
-    (Light("spot", position=(0.0, 3.0, 0.0), direction=(0.0, 1.0, 0.0), cutoff=60.0, exponent=0.0),
-     lambda x, z: np.hypot(x, z) / 0.676),
-    # Parallel light along (1, 2, 0): an ellipse centred at x = -0.5, semi-axes 0.559 (x) and 0.5 (z).
-    (Light("directional", direction=(1.0, 2.0, 0.0)), lambda x, z: np.hypot((x + 0.5) / 0.559, z / 0.5)),
-], ids=["point", "spot", "directional"])
+@pytest.mark.parametrize(
+    "light,inside",
+    [
+        # A light 3 above a ball of radius 0.5 on a floor 1 below its centre: the shadow is the disk of
+        # radius 4 tan(asin(0.5 / 3)) = 0.676 (point and spot light).
+        (Light("point", position=(0.0, 3.0, 0.0)), lambda x, z: np.hypot(x, z) / 0.676),
+        (
+            Light(
+                "spot",
+                position=(0.0, 3.0, 0.0),
+                direction=(0.0, 1.0, 0.0),
+                cutoff=60.0,
+                exponent=0.0,
+            ),
+            lambda x, z: np.hypot(x, z) / 0.676,
+        ),
+        # Parallel light along (1, 2, 0): an ellipse centred at x = -0.5, semi-axes 0.559 (x) and 0.5 (z).
+        (
+            Light("directional", direction=(1.0, 2.0, 0.0)),
+            lambda x, z: np.hypot((x + 0.5) / 0.559, z / 0.5),
+        ),
+    ],
+    ids=["point", "spot", "directional"],
+)
 def test_shadow_falls_where_geometry_puts_it(light, inside):
     size = 400  # 0.024 scene units a pixel: the point light's shadow ring is 7 pixels wide
     with SceneRenderer((size, size)) as r:
@@ -113,7 +150,9 @@ def test_drawing_into_the_window_gives_the_float_targets_picture():
         grab.SetInput(r.window)
         grab.ReadFrontBufferOff()
         grab.Update()
-        shown = vtk_to_numpy(grab.GetOutput().GetPointData().GetScalars()).reshape(120, 160, -1)[::-1, :, :3]
+        shown = vtk_to_numpy(grab.GetOutput().GetPointData().GetScalars()).reshape(120, 160, -1)[
+            ::-1, :, :3
+        ]
         r.draw_to_window(False)
         again = r.render().rgb8()
     assert np.array_equal(again, float_img)

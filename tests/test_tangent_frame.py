@@ -4,15 +4,15 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from conftest import sphere_pixels
-from vislight.compose import compose_effects
-from vislight.effects import derive
-from vislight.evaluate import shade
-from vislight.lights import Light
+
 from vislight.models import FloatParam, LightingModel, Registry, default_registry
 from vislight.models.glsl import dot, tangent
-from vislight.scene import Scene
+from vislight.scene.document import Scene
+from vislight.scene.lights import Light
+from vislight.shaders.compose import compose_effects
+from vislight.shaders.effects import derive
+from vislight.shaders.equation import shade
 
 
 class Brushed(LightingModel):
@@ -59,7 +59,10 @@ def test_compiled_only_for_a_model_that_needs_it():
     sh = compose_effects(fx)
     assert ("vl_tangent_axis", "vec3") in sh.uniforms and "vl_t = vl_tangent(" in sh.implementation
     lam = compose_effects(derive(default_registry().get("lambert"), [LIGHT]))
-    assert "vl_tangent_axis" not in {n for n, _ in lam.uniforms} and "vl_tangent(" not in lam.implementation
+    assert (
+        "vl_tangent_axis" not in {n for n, _ in lam.uniforms}
+        and "vl_tangent(" not in lam.implementation
+    )
     assert compose_effects(fx, all_effects=True).implementation.count("vl_t = vl_tangent(") == 1
 
 
@@ -75,7 +78,7 @@ def test_numpy_twin_of_the_tangent():
 
 
 def test_gpu_matches_numpy_on_exact_inputs(registry):
-    from vislight.gpu_eval import GPUEvaluator
+    from vislight.render.gpu_eval import GPUEvaluator
 
     rng = np.random.default_rng(7)
     n, l, v = (rng.normal(size=(400, 3)) for _ in range(3))
@@ -90,11 +93,18 @@ def test_gpu_matches_numpy_on_exact_inputs(registry):
 
 @pytest.mark.parametrize("rotate", [0.0, 90.0])
 def test_rendered_frame_follows_the_object(registry, rotate):
-    from vislight.render import OffscreenRenderer
+    from vislight.render.offscreen import OffscreenRenderer
 
     with OffscreenRenderer((160, 160), registry) as r:
-        scene = Scene(mesh="sphere", model="brushed-test", material={"ks": 0.8}, lights=[LIGHT],
-                      view="front", projection="ortho", light_markers=False)
+        scene = Scene(
+            mesh="sphere",
+            model="brushed-test",
+            material={"ks": 0.8},
+            lights=[LIGHT],
+            view="front",
+            projection="ortho",
+            light_markers=False,
+        )
         r.load(scene)
         r.view.set_transform(rotate=(0.0, 0.0, rotate))  # turn the sphere (and its y axis) about z
         img = r.render().linear
@@ -110,4 +120,6 @@ def test_rendered_frame_follows_the_object(registry, rotate):
     assert np.percentile(err, 99) < 0.01 and err.max() < 0.05
     unturned = shade(Brushed, n, n, v, [LIGHT], {}, scene.material, scene.ambient)
     if rotate:
-        assert np.abs(img[rows, cols] - unturned).max() > 0.1  # the highlight turned with the object
+        assert (
+            np.abs(img[rows, cols] - unturned).max() > 0.1
+        )  # the highlight turned with the object

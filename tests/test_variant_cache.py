@@ -12,10 +12,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vislight.lights import Light
 from vislight.models.base import LightingModel
-from vislight.scene import Scene
-from vislight.shading import ShaderCompileError
+from vislight.render.shading import ShaderCompileError
+from vislight.scene.document import Scene
+from vislight.scene.lights import Light
 
 POINT = Light("point", position=(-2.0, 1.5, 3.0))
 DIRECTIONAL = Light("directional", direction=(0.3, 0.4, 1.0))
@@ -24,7 +24,7 @@ DIRECTIONAL = Light("directional", direction=(0.3, 0.4, 1.0))
 @pytest.fixture
 def fresh():
     """A renderer of its own: no variant rendered yet, an empty shader cache."""
-    from vislight.render import OffscreenRenderer
+    from vislight.render.offscreen import OffscreenRenderer
 
     r = OffscreenRenderer((64, 64))
     yield r
@@ -60,7 +60,11 @@ class Programs:
 
 
 def test_returning_to_a_variant_reuses_its_program(fresh):
-    fresh.load(Scene(mesh="sphere", model="phong", material={"ks": 0.0}, lights=[POINT], light_markers=False))
+    fresh.load(
+        Scene(
+            mesh="sphere", model="phong", material={"ks": 0.0}, lights=[POINT], light_markers=False
+        )
+    )
     sh = fresh.shader
     programs = Programs(fresh)
     assert "specular" not in sh.effects.compiled
@@ -86,12 +90,16 @@ def test_returning_to_a_variant_reuses_its_program(fresh):
 
     sh.set_material(ks=(0.9, 0.1, 0.1))  # and B again, with other values: its program, no compile
     b2, prog_b2 = programs.render()
-    assert prog_b2 is prog_b and (sh.compile_count, sh.variant_count) == (compiles + 1, variants + 3)
+    assert prog_b2 is prog_b and (sh.compile_count, sh.variant_count) == (
+        compiles + 1,
+        variants + 3,
+    )
     assert not np.array_equal(b2, b)  # the new ks is a uniform of the cached program
 
 
 def test_light_kinds_through_scene_loads(fresh):
     """Directional <-> point light, each time through a whole ``load``."""
+
     def scene(light):
         return Scene(mesh="sphere", model="blinn-phong", lights=[light], light_markers=False)
 
@@ -116,7 +124,9 @@ def test_light_kinds_through_scene_loads(fresh):
 
     fresh.load(scene(POINT))
     p2, prog_p2 = programs.render()
-    assert prog_p2 is prog_p and sh.compile_count == compiles + 1 and sh.variant_count == variants + 3
+    assert (
+        prog_p2 is prog_p and sh.compile_count == compiles + 1 and sh.variant_count == variants + 3
+    )
     assert np.array_equal(p2, p)
 
 

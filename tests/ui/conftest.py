@@ -17,8 +17,8 @@ def make_main_window(qtbot, tmp_path):
     """
     from qtpy import QtCore, QtWidgets
 
-    from vislight import vtkerrors
-    from vislight.ui.qt_main_window import QtMainWindow
+    from vislight.render import vtkerrors
+    from vislight.ui.main_window import QtMainWindow
 
     vtkerrors.install()
     vtkerrors.drain()
@@ -26,7 +26,10 @@ def make_main_window(qtbot, tmp_path):
 
     def make(size=(1100, 640), **kwargs):
         n = len(windows)
-        kwargs.setdefault("settings", QtCore.QSettings(str(tmp_path / f"settings{n}.ini"), QtCore.QSettings.IniFormat))
+        kwargs.setdefault(
+            "settings",
+            QtCore.QSettings(str(tmp_path / f"settings{n}.ini"), QtCore.QSettings.IniFormat),
+        )
         kwargs.setdefault("autosave_path", tmp_path / f"autosave{n}.toml")
         kwargs.setdefault("user_plugins", False)
         win = QtMainWindow(**kwargs)

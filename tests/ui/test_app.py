@@ -10,20 +10,29 @@ import textwrap
 import numpy as np
 import pytest
 import trimesh
+from conftest import choose, image
 from qtpy import QtCore, QtGui, QtWidgets
 
-from conftest import choose, image
 from vislight.models import default_registry
-from vislight.session import Session
+from vislight.scene.session import Session
 
 
 def send_mouse(widget, kind, pos, button=QtCore.Qt.LeftButton):
-    types = {"press": QtCore.QEvent.MouseButtonPress, "move": QtCore.QEvent.MouseMove,
-             "release": QtCore.QEvent.MouseButtonRelease}
+    types = {
+        "press": QtCore.QEvent.MouseButtonPress,
+        "move": QtCore.QEvent.MouseMove,
+        "release": QtCore.QEvent.MouseButtonRelease,
+    }
     buttons = QtCore.Qt.NoButton if kind == "release" else button
     p = QtCore.QPointF(*pos)
-    ev = QtGui.QMouseEvent(types[kind], p, widget.mapToGlobal(p), button if kind != "move" else QtCore.Qt.NoButton,
-                           buttons, QtCore.Qt.NoModifier)
+    ev = QtGui.QMouseEvent(
+        types[kind],
+        p,
+        widget.mapToGlobal(p),
+        button if kind != "move" else QtCore.Qt.NoButton,
+        buttons,
+        QtCore.Qt.NoModifier,
+    )
     QtWidgets.QApplication.sendEvent(widget, ev)
 
 
@@ -31,14 +40,19 @@ def drag(widget, start, end, steps=5, button=QtCore.Qt.LeftButton):
     send_mouse(widget, "press", start, button)
     for i in range(1, steps + 1):
         t = i / steps
-        send_mouse(widget, "move", (start[0] + (end[0] - start[0]) * t, start[1] + (end[1] - start[1]) * t), button)
+        send_mouse(
+            widget,
+            "move",
+            (start[0] + (end[0] - start[0]) * t, start[1] + (end[1] - start[1]) * t),
+            button,
+        )
     send_mouse(widget, "release", end, button)
 
 
 def camera_moves(view, count_before):
     """How many frames of ``view`` since ``count_before`` showed a new camera state."""
     frames = list(view.frame_cameras)
-    new = frames[len(frames) - (view.render_count - count_before):]
+    new = frames[len(frames) - (view.render_count - count_before) :]
     previous = frames[len(frames) - len(new) - 1]
     states = []
     for m in new:
@@ -73,7 +87,9 @@ def test_slider_changes_pixels_without_recompiling(make_main_window, qtbot):
     assert view.shader.compile_count == compiles
     assert np.abs(after - before).max() > 0.05
     # The reset button brings the default back.
-    qtbot.mouseClick(view.params.findChild(QtWidgets.QToolButton, "reset_sigma"), QtCore.Qt.LeftButton)
+    qtbot.mouseClick(
+        view.params.findChild(QtWidgets.QToolButton, "reset_sigma"), QtCore.Qt.LeftButton
+    )
     assert win.session.right.params["sigma"] == pytest.approx(np.pi / 2)
     qtbot.wait(50)
     assert np.abs(image(view) - before).max() <= 2 / 255
@@ -107,8 +123,10 @@ def test_cameras_stay_linked_on_drag_and_wheel(make_main_window, qtbot):
     assert moves >= 3  # the drag moved the camera several times
     # Exactly one render of the right view per camera move in the left one, showing the same state.
     assert right.render_count - nr == moves
-    assert right.frame_cameras[-1] == left.frame_cameras[-1] or \
-        right.frame_cameras[-1] >= left.frame_cameras[-1]
+    assert (
+        right.frame_cameras[-1] == left.frame_cameras[-1]
+        or right.frame_cameras[-1] >= left.frame_cameras[-1]
+    )
     assert left.renderer.GetActiveCamera() is right.renderer.GetActiveCamera()
     assert right.renderer.GetActiveCamera().GetPosition() != cam_before
     assert np.abs(image(right) - before).max() > 0.05
@@ -117,8 +135,16 @@ def test_cameras_stay_linked_on_drag_and_wheel(make_main_window, qtbot):
     nl, nr = left.render_count, right.render_count
     dist = right.renderer.GetActiveCamera().GetDistance()
     p = QtCore.QPointF(w / 2, h / 2)
-    ev = QtGui.QWheelEvent(p, right.interactor.mapToGlobal(p), QtCore.QPoint(0, 0), QtCore.QPoint(0, 120),
-                           QtCore.Qt.NoButton, QtCore.Qt.NoModifier, QtCore.Qt.NoScrollPhase, False)
+    ev = QtGui.QWheelEvent(
+        p,
+        right.interactor.mapToGlobal(p),
+        QtCore.QPoint(0, 0),
+        QtCore.QPoint(0, 120),
+        QtCore.Qt.NoButton,
+        QtCore.Qt.NoModifier,
+        QtCore.Qt.NoScrollPhase,
+        False,
+    )
     QtWidgets.QApplication.sendEvent(right.interactor, ev)
     QtWidgets.QApplication.processEvents()
     assert left.renderer.GetActiveCamera().GetDistance() < dist
@@ -139,7 +165,10 @@ def test_unlinking(make_main_window, qtbot):
     assert right.render_count == nr
     win.action_link.trigger()  # link again: the right view takes the left camera
     assert win.link.linked
-    assert right.renderer.GetActiveCamera().GetPosition() == left.renderer.GetActiveCamera().GetPosition()
+    assert (
+        right.renderer.GetActiveCamera().GetPosition()
+        == left.renderer.GetActiveCamera().GetPosition()
+    )
 
 
 def test_keyboard_navigation(make_main_window, qtbot):
@@ -151,7 +180,9 @@ def test_keyboard_navigation(make_main_window, qtbot):
     assert cam.GetDistance() < d0
     f0 = cam.GetFocalPoint()
     before = image(win.left)
-    qtbot.keyClick(win.left.interactor, QtCore.Qt.Key_Right)  # the scene moves right (as in the thesis)
+    qtbot.keyClick(
+        win.left.interactor, QtCore.Qt.Key_Right
+    )  # the scene moves right (as in the thesis)
     assert cam.GetFocalPoint()[0] < f0[0]
     after = image(win.left)
     cols = lambda img: np.nonzero(img.max(axis=(0, 2)) > 0.05)[0].mean()  # noqa: E731
@@ -168,6 +199,7 @@ def test_third_party_model_appears_in_both_choosers(make_main_window, qtbot):
 
     class Rim(LightingModel):
         """Rim light only."""
+
         name = "rim-test"
         terms = ("diffuse",)
         glsl = "float vl_diffuse(vec3 n, vec3 l, vec3 v) { return pow(1.0 - max(dot(n, v), 0.0), 2.0); }"
@@ -198,7 +230,11 @@ def test_add_and_remove_lights(make_main_window, qtbot):
     # Make the new light a red directional light from the right.
     choose(panel.kind, qtbot, "directional")
     panel.color.set_rgb((1.0, 0.0, 0.0), emit=True)
-    assert win.session.lights[1].kind == "directional" and win.session.lights[1].color == (1.0, 0.0, 0.0)
+    assert win.session.lights[1].kind == "directional" and win.session.lights[1].color == (
+        1.0,
+        0.0,
+        0.0,
+    )
     qtbot.wait(50)
     two = image(win.left)
     assert (two[..., 0] - two[..., 2]).max() > 0.2 and np.abs(two - before).max() > 0.1
@@ -212,10 +248,14 @@ def _drop(win, path):
     mime = QtCore.QMimeData()
     mime.setUrls([QtCore.QUrl.fromLocalFile(str(path))])
     pos = QtCore.QPointF(10, 10)
-    enter = QtGui.QDragEnterEvent(pos.toPoint(), QtCore.Qt.CopyAction, mime, QtCore.Qt.LeftButton, QtCore.Qt.NoModifier)
+    enter = QtGui.QDragEnterEvent(
+        pos.toPoint(), QtCore.Qt.CopyAction, mime, QtCore.Qt.LeftButton, QtCore.Qt.NoModifier
+    )
     QtWidgets.QApplication.sendEvent(win, enter)
     assert enter.isAccepted()
-    drop = QtGui.QDropEvent(pos, QtCore.Qt.CopyAction, mime, QtCore.Qt.LeftButton, QtCore.Qt.NoModifier)
+    drop = QtGui.QDropEvent(
+        pos, QtCore.Qt.CopyAction, mime, QtCore.Qt.LeftButton, QtCore.Qt.NoModifier
+    )
     QtWidgets.QApplication.sendEvent(win, drop)
 
 
@@ -236,10 +276,13 @@ def test_mesh_files_by_drag_and_drop(make_main_window, qtbot, tmp_path):
     assert (image(win.right).max(axis=2) > 0.05).mean() > 0.2
 
 
-def test_broken_glsl_plugin_is_reported_and_the_view_keeps_working(make_main_window, qtbot, tmp_path):
+def test_broken_glsl_plugin_is_reported_and_the_view_keeps_working(
+    make_main_window, qtbot, tmp_path
+):
     plugins = tmp_path / "plugins"
     plugins.mkdir()
-    (plugins / "broken.py").write_text(textwrap.dedent('''
+    (plugins / "broken.py").write_text(
+        textwrap.dedent('''
         import numpy as np
         from vislight.models import LightingModel
 
@@ -253,7 +296,8 @@ def test_broken_glsl_plugin_is_reported_and_the_view_keeps_working(make_main_win
         """
             def diffuse(self, n, l, v, p):
                 return np.zeros(n.shape[:-1])
-    '''))
+    ''')
+    )
     win = make_main_window(plugin_dirs=[plugins])
     try:
         assert win.left.chooser.findData("broken-glsl") >= 0
@@ -273,7 +317,7 @@ def test_broken_glsl_plugin_is_reported_and_the_view_keeps_working(make_main_win
 def test_reload_models_keeps_values(make_main_window, qtbot, tmp_path):
     plugins = tmp_path / "plugins"
     plugins.mkdir()
-    src = textwrap.dedent('''
+    src = textwrap.dedent("""
         import numpy as np
         from vislight.models import FloatParam, LightingModel
 
@@ -284,7 +328,7 @@ def test_reload_models_keeps_values(make_main_window, qtbot, tmp_path):
             glsl = "float vl_diffuse(vec3 n, vec3 l, vec3 v) { return u_gain * max(dot(n, l), 0.0); }"
             def diffuse(self, n, l, v, p):
                 return p["gain"] * np.maximum(np.sum(n * l, -1), 0)
-    ''')
+    """)
     (plugins / "gain.py").write_text(src)
     win = make_main_window(plugin_dirs=[plugins])
     try:
@@ -292,7 +336,9 @@ def test_reload_models_keeps_values(make_main_window, qtbot, tmp_path):
         qtbot.waitUntil(lambda: win.right.model.name == "gain-test")
         win.set_params("right", gain=0.8)
         first = image(win.right)
-        (plugins / "gain.py").write_text(src.replace("u_gain * max(dot(n, l), 0.0)", "u_gain * 0.25"))
+        (plugins / "gain.py").write_text(
+            src.replace("u_gain * max(dot(n, l), 0.0)", "u_gain * 0.25")
+        )
         win.right.interactor.setFocus()
         win.action_reload.trigger()
         assert win.right.model.name == "gain-test"
@@ -300,7 +346,9 @@ def test_reload_models_keeps_values(make_main_window, qtbot, tmp_path):
         second = image(win.right)
         assert np.abs(second - first).max() > 0.1
         lit = second[second.max(axis=2) > 0.15]
-        assert np.allclose(lit, 0.8 * 0.25 * 0.8 + 0.08, atol=3 / 255)  # flat: kd * gain * 0.25 + ka * Ia
+        assert np.allclose(
+            lit, 0.8 * 0.25 * 0.8 + 0.08, atol=3 / 255
+        )  # flat: kd * gain * 0.25 + ka * Ia
     finally:
         default_registry().unregister("gain-test")
 
@@ -368,14 +416,33 @@ def test_difference_mode(make_main_window, qtbot):
 def test_screenshot_command_writes_both_views(tmp_path):
     out = tmp_path / "window.png"
     exe = os.path.join(os.path.dirname(sys.executable), "vislight")
-    proc = subprocess.run([exe, "--left", "phong", "--right", "minnaert", "--mesh", "sphere", "--screenshot", str(out)],
-                          capture_output=True, text=True, timeout=180, env=dict(os.environ, VISLIGHT_PLUGINS=str(tmp_path)))
+    proc = subprocess.run(
+        [
+            exe,
+            "--left",
+            "phong",
+            "--right",
+            "minnaert",
+            "--mesh",
+            "sphere",
+            "--screenshot",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=180,
+        env=dict(os.environ, VISLIGHT_PLUGINS=str(tmp_path)),
+    )
     assert proc.returncode == 0, proc.stderr
     assert out.is_file()
     img = QtGui.QImage(str(out))
     assert img.width() >= 800 and img.height() >= 500
-    arr = np.array([[QtGui.QColor(img.pixel(x, y)).lightness() for x in range(0, img.width(), 4)]
-                    for y in range(0, img.height(), 4)])
+    arr = np.array(
+        [
+            [QtGui.QColor(img.pixel(x, y)).lightness() for x in range(0, img.width(), 4)]
+            for y in range(0, img.height(), 4)
+        ]
+    )
     # The render views are the large black areas (the rest of the window is light Qt chrome):
     # two runs of columns that are mostly black, each with a lit sphere inside.
     view_cols = (arr < 15).mean(axis=0) > 0.15  # chrome columns: only text is that dark
@@ -391,16 +458,23 @@ def test_screenshot_command_writes_both_views(tmp_path):
 
 def test_bad_command_line_exits_with_one_line(tmp_path):
     exe = os.path.join(os.path.dirname(sys.executable), "vislight")
-    proc = subprocess.run([exe, "--left", "nope", "--screenshot", str(tmp_path / "x.png")],
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [exe, "--left", "nope", "--screenshot", str(tmp_path / "x.png")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 1
-    assert proc.stderr.strip().splitlines() == ["vislight: error: unknown model 'nope' (available: " +
-                                               ", ".join(default_registry().names()) + ")"]
+    assert proc.stderr.strip().splitlines() == [
+        "vislight: error: unknown model 'nope' (available: "
+        + ", ".join(default_registry().names())
+        + ")"
+    ]
 
 
 def test_dragging_a_light_marker_moves_the_light(make_main_window, qtbot):
     win = make_main_window()
-    (index, widget), = win.left._widgets  # the default point light has a marker in each view
+    ((index, widget),) = win.left._widgets  # the default point light has a marker in each view
     before = image(win.left)
     new = (2.5, -1.0, 2.0)
     widget.SetCenter(*new)
@@ -408,7 +482,7 @@ def test_dragging_a_light_marker_moves_the_light(make_main_window, qtbot):
     QtWidgets.QApplication.processEvents()
     assert win.session.lights[index].position == pytest.approx(new)
     assert win.right.shader.lights[index].position == pytest.approx(new)
-    (_, other), = win.right._widgets
+    ((_, other),) = win.right._widgets
     assert other.GetCenter() == pytest.approx(new)
     assert win.scene_panel.lights.position.value() == pytest.approx(new)
     qtbot.wait(50)
@@ -440,13 +514,15 @@ def test_effect_indicator_and_recompiling_only_what_changed(make_main_window, qt
     qtbot.wait(20)
     assert "specular" not in left.effect_names()
     assert left.shader.compile_count == before[0] + 1  # the Phong view recompiled ...
-    assert right.shader.compile_count == before[1]  # ... the Oren-Nayar view (no specular term) did not
+    assert (
+        right.shader.compile_count == before[1]
+    )  # ... the Oren-Nayar view (no specular term) did not
     win.set_material("kd", (0.5, 0.5, 0.5))  # a value change: no recompile anywhere
     assert (left.shader.compile_count, right.shader.compile_count) == (before[0] + 1, before[1])
 
 
 def test_normal_map_compiles_in_only_while_loaded(make_main_window, qtbot, tmp_path):
-    from vislight.meshes import assets_dir
+    from vislight.render.meshes import assets_dir
 
     normal = assets_dir() / "rock_normal.png"
     win = make_main_window()
@@ -458,7 +534,10 @@ def test_normal_map_compiles_in_only_while_loaded(make_main_window, qtbot, tmp_p
     win.set_textures("auto", "auto", str(normal))
     qtbot.wait(20)
     assert "normal-map" in win.left.effect_names() and "normal-map" in win.right.effect_names()
-    assert (win.left.shader.compile_count, win.right.shader.compile_count) == (counts[0] + 1, counts[1] + 1)
+    assert (win.left.shader.compile_count, win.right.shader.compile_count) == (
+        counts[0] + 1,
+        counts[1] + 1,
+    )
     assert win.scene_panel.normal_texture.currentText() == "rock_normal.png"
     assert np.abs(image(win.left) - before).max() > 0.03  # the map perturbs the shading (8 % here)
     win.set_material("kd", (0.7, 0.7, 0.7))  # values still never recompile
@@ -473,15 +552,20 @@ def test_normal_map_compiles_in_only_while_loaded(make_main_window, qtbot, tmp_p
 
 
 def test_opening_a_scene_file(make_main_window, tmp_path):
-    from vislight.meshes import assets_dir
+    from vislight.render.meshes import assets_dir
 
     win = make_main_window()
     win.open_session(assets_dir() / "scenes" / "thesis-demo.toml")
     assert win.session.mesh == "planet" and win.left.model.name == "blinn-phong"
-    assert win.left.shader.params["shininess"] == 40.0 and "diffuse-texture" in win.left.effect_names()
+    assert (
+        win.left.shader.params["shininess"] == 40.0 and "diffuse-texture" in win.left.effect_names()
+    )
     broken = tmp_path / "broken.toml"
-    broken.write_text((assets_dir() / "scenes" / "rock-on-plane.toml").read_text().replace('mesh = "plane"',
-                                                                                            'mesh = "nothing.obj"'))
+    broken.write_text(
+        (assets_dir() / "scenes" / "rock-on-plane.toml")
+        .read_text()
+        .replace('mesh = "plane"', 'mesh = "nothing.obj"')
+    )
     win._guard(win.open_session, broken)
     assert "objects.1.mesh (line" in win.last_error and "nothing.obj" in win.last_error
     assert win.session.mesh == "planet" and win.left.scene_view.others == []  # nothing half-loaded

@@ -52,8 +52,10 @@ def test_study_can_be_cancelled(make_main_window, qtbot):
     panel.spp.setValue(4096)  # long enough to be cancelled while the reference renders
     panel.size.setValue(256)
     qtbot.mouseClick(panel.run_button, QtCore.Qt.LeftButton)
-    qtbot.waitUntil(lambda: panel.progress.value() > 0 or "reference" in panel.status.text().lower(),
-                    timeout=60000)
+    qtbot.waitUntil(
+        lambda: panel.progress.value() > 0 or "reference" in panel.status.text().lower(),
+        timeout=60000,
+    )
     qtbot.mouseClick(panel.cancel_button, QtCore.Qt.LeftButton)
     qtbot.waitUntil(lambda: panel.worker is None, timeout=60000)
     assert panel.result is None and "cancelled" in panel.status.text()

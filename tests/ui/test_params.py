@@ -6,7 +6,7 @@ import pytest
 from qtpy import QtCore, QtWidgets
 
 from vislight.models import BoolParam, ChoiceParam, ColorParam, FloatParam, IntParam
-from vislight.ui.qt_params import QtParamPanel
+from vislight.ui.params import QtParamPanel
 
 PARAMS = (
     FloatParam("shininess", 32.0, 0.0, 10000.0, 1.0, description="exponent", log=True),
@@ -30,11 +30,21 @@ def test_one_editor_per_parameter_with_schema_metadata(panel):
     assert set(panel.editors) == {p.name for p in PARAMS}
     alpha = panel.editors["alpha"]
     assert alpha.spin.minimum() == pytest.approx(1e-4) and alpha.spin.maximum() == 1.0
-    assert alpha.spin.suffix() == " rad" and "slope" in alpha.toolTip() and "[0.0001, 1]" in alpha.toolTip()
+    assert (
+        alpha.spin.suffix() == " rad"
+        and "slope" in alpha.toolTip()
+        and "[0.0001, 1]" in alpha.toolTip()
+    )
     assert isinstance(panel.editors["flag"], QtWidgets.QCheckBox)
     assert isinstance(panel.editors["form"], QtWidgets.QComboBox)
-    assert panel.values() == {"shininess": 32.0, "alpha": 0.2, "bands": 3, "flag": True,
-                              "tint": (1.0, 0.5, 0.25), "form": "a"}
+    assert panel.values() == {
+        "shininess": 32.0,
+        "alpha": 0.2,
+        "bands": 3,
+        "flag": True,
+        "tint": (1.0, 0.5, 0.25),
+        "form": "a",
+    }
 
 
 def test_log_slider_spreads_a_wide_range(panel, qtbot):

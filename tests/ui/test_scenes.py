@@ -3,20 +3,22 @@
 from __future__ import annotations
 
 import numpy as np
+from conftest import choose, image
 from qtpy import QtCore
 
-from conftest import choose, image
-from vislight.meshes import assets_dir
-from vislight.scenefile import SceneFile
-from vislight.scenerender import SceneRenderer
+from vislight.render.meshes import assets_dir
+from vislight.render.scenerender import SceneRenderer
+from vislight.scene.file import SceneFile
 
 SCENES = assets_dir() / "scenes"
 
 
 def counts(win):
     """(compile_count, variant_count) of every shader of both views."""
-    return {side: [(sh.compile_count, sh.variant_count) for sh in v.scene_view.shaders]
-            for side, v in win.views.items()}
+    return {
+        side: [(sh.compile_count, sh.variant_count) for sh in v.scene_view.shaders]
+        for side, v in win.views.items()
+    }
 
 
 def test_a_multi_object_scene_with_shadows_shows_what_scene_render_draws(make_main_window):
@@ -24,12 +26,22 @@ def test_a_multi_object_scene_with_shadows_shows_what_scene_render_draws(make_ma
     win.open_session(SCENES / "rock-on-plane.toml")
     assert (win.session.name, win.session.mesh) == ("rock", "rock")
     for v in win.views.values():
-        assert [o.obj.name for o in v.scene_view.others] == ["floor"] and v.scene_view.shadows_rendered
+        assert [o.obj.name for o in v.scene_view.others] == [
+            "floor"
+        ] and v.scene_view.shadows_rendered
         assert "light0:shadow" in v.effect_names()
-        assert "light0:shadow" in v.scene_view.others[0].shader.shader.key.effects  # the floor receives it
+        assert (
+            "light0:shadow" in v.scene_view.others[0].shader.shader.key.effects
+        )  # the floor receives it
     panel = win.scene_panel
-    assert panel.subject_row.isVisible() and [panel.subject.itemText(i) for i in range(2)] == ["rock", "floor"]
-    assert panel.lights.casts_shadows.isChecked() and "casts shadows" in panel.lights.list.item(0).text()
+    assert panel.subject_row.isVisible() and [panel.subject.itemText(i) for i in range(2)] == [
+        "rock",
+        "floor",
+    ]
+    assert (
+        panel.lights.casts_shadows.isChecked()
+        and "casts shadows" in panel.lights.list.item(0).text()
+    )
     # The app's view is pixel for pixel what the scene renderer draws (same size, same camera),
     # light markers and all: they are translucent, so they cast no shadow over the scene.
     shot = win.left.screenshot()
@@ -47,7 +59,9 @@ def test_a_multi_object_scene_with_shadows_shows_what_scene_render_draws(make_ma
     assert lit.mean() > 0.05  # the spot light reaches the floor and the rock: not all in shadow
 
 
-def test_switching_shadows_recompiles_only_what_changed_and_returns_to_cached_variants(make_main_window, qtbot):
+def test_switching_shadows_recompiles_only_what_changed_and_returns_to_cached_variants(
+    make_main_window, qtbot
+):
     win = make_main_window()
     win.open_session(SCENES / "rock-on-plane.toml")
     qtbot.wait(20)
@@ -58,13 +72,17 @@ def test_switching_shadows_recompiles_only_what_changed_and_returns_to_cached_va
     qtbot.waitUntil(lambda: not win.left.scene_view.shadows_rendered)
     assert win.session.light_shadows() == [False] and not win.right.scene_view.shadows_rendered
     after = counts(win)
-    for side in after:  # every object's variant changed once (each received the shadow), a new program each
+    for side in (
+        after
+    ):  # every object's variant changed once (each received the shadow), a new program each
         assert after[side] == [(c + 1, n + 1) for c, n in before[side]]
         assert "shadows" not in win.views[side].effect_names()
     qtbot.wait(20)
     lit = image(win.left)
     # The floor under the rock is lit now; nothing got darker.
-    assert ((lit - shadowed).max(-1) > 0.05).mean() > 0.01 and ((shadowed - lit).max(-1) > 0.02).mean() < 0.001
+    assert ((lit - shadowed).max(-1) > 0.05).mean() > 0.01 and (
+        (shadowed - lit).max(-1) > 0.02
+    ).mean() < 0.001
     win.set_material("kd", (0.5, 0.5, 0.5))  # values: no variant anywhere
     assert counts(win) == after
     qtbot.mouseClick(box, QtCore.Qt.LeftButton, pos=QtCore.QPoint(8, box.height() // 2))
@@ -106,11 +124,17 @@ def test_transform_subject_and_saving_as_a_scene_file(make_main_window, qtbot, t
     choose(win.scene_panel.subject, qtbot, "floor")
     qtbot.waitUntil(lambda: win.session.name == "floor")
     assert win.left.scene_view.mesh.name == "plane" and win.left.model.name == "phong"
-    assert [(o.obj.name, o.shader.model.name) for o in win.right.scene_view.others] == [("rock", "phong")]
+    assert [(o.obj.name, o.shader.model.name) for o in win.right.scene_view.others] == [
+        ("rock", "phong")
+    ]
     assert win.scene_panel.rotate.value() == (-90.0, 0.0, 0.0)
     # Reopening the saved file brings the saved state back.
     win.open_session(path)
-    assert (win.session.name, win.session.transform[1], win.left.model.name) == ("rock", (0.0, 80.0, 0.0), "phong")
+    assert (win.session.name, win.session.transform[1], win.left.model.name) == (
+        "rock",
+        (0.0, 80.0, 0.0),
+        "phong",
+    )
     assert win.scene_panel.rotate.value() == (0.0, 80.0, 0.0)
 
 
@@ -127,7 +151,9 @@ def test_a_transformed_scene_with_three_lights_opens(make_main_window):
 def test_difference_mode_renders_every_object(make_main_window, qtbot):
     win = make_main_window()
     win.open_session(SCENES / "rock-on-plane.toml")
-    win.set_model("right", "lambert")  # the rock: Oren-Nayar left, Lambert right; the floor Lambert in both
+    win.set_model(
+        "right", "lambert"
+    )  # the rock: Oren-Nayar left, Lambert right; the floor Lambert in both
     win.action_difference.trigger()
     qtbot.waitUntil(lambda: win.difference.diff is not None)
     diff = win.difference.diff
@@ -145,11 +171,15 @@ def test_difference_mode_renders_every_object(make_main_window, qtbot):
     floor = full.coverage & ~rock
     assert rock.mean() > 0.02 and diff[rock].max() > 0.05  # the models differ on the rock ...
     lit_floor = floor & (full.linear.max(-1) > 0.05)
-    assert lit_floor.mean() > 0.05 and np.percentile(diff[lit_floor], 95) < 1e-5  # ... not on the floor
+    assert (
+        lit_floor.mean() > 0.05 and np.percentile(diff[lit_floor], 95) < 1e-5
+    )  # ... not on the floor
     win.action_difference.trigger()
 
 
-def test_adding_a_floor_makes_shadows_possible_and_removing_it_takes_them_away(make_main_window, qtbot):
+def test_adding_a_floor_makes_shadows_possible_and_removing_it_takes_them_away(
+    make_main_window, qtbot
+):
     win = make_main_window()  # the torus alone
     panel = win.scene_panel
     assert not panel.remove_object.isEnabled()

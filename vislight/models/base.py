@@ -46,7 +46,8 @@ raises :class:`~vislight.models.schema.SchemaError` naming the model.
 from __future__ import annotations
 
 import re
-from typing import Any, ClassVar, Mapping
+from collections.abc import Mapping
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -57,7 +58,10 @@ __all__ = ["LightingModel", "TERMS", "NEEDS"]
 TERMS = ("diffuse", "specular")
 NEEDS = ("view-vector", "half-vector", "tangent-frame")
 _NAME = re.compile(r"^[a-z][a-z0-9]*(-[a-z0-9]+)*$")
-_FUNC = {t: re.compile(rf"\bfloat\s+vl_{t}\s*\(\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*\)") for t in TERMS}
+_FUNC = {
+    t: re.compile(rf"\bfloat\s+vl_{t}\s*\(\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*\)")
+    for t in TERMS
+}
 _UNIFORM = re.compile(r"^\s*uniform\b", re.MULTILINE)
 
 
@@ -67,7 +71,7 @@ class LightingModel:
     name: ClassVar[str]
     label: ClassVar[str] = ""
     terms: ClassVar[tuple[str, ...]] = ()
-    diffuse_model: ClassVar[type["LightingModel"] | None] = None
+    diffuse_model: ClassVar[type[LightingModel] | None] = None
     params: ClassVar[tuple[Param, ...]] = ()
     glsl: ClassVar[str] = ""
     #: One-line summary of the formula, shown by ``vislight models``.
@@ -107,19 +111,29 @@ class LightingModel:
             cls.label = name
         terms = tuple(cls.terms)
         if not terms or any(t not in TERMS for t in terms) or len(set(terms)) != len(terms):
-            raise SchemaError(f"model {name!r}: terms must be a non-empty subset of {TERMS}, got {terms!r}")
+            raise SchemaError(
+                f"model {name!r}: terms must be a non-empty subset of {TERMS}, got {terms!r}"
+            )
         cls.terms = terms
         dm = cls.diffuse_model
         if dm is not None:
-            if not (isinstance(dm, type) and issubclass(dm, LightingModel) and "diffuse" in dm.terms):
-                raise SchemaError(f"model {name!r}: diffuse_model must be a model class with a diffuse term")
+            if not (
+                isinstance(dm, type) and issubclass(dm, LightingModel) and "diffuse" in dm.terms
+            ):
+                raise SchemaError(
+                    f"model {name!r}: diffuse_model must be a model class with a diffuse term"
+                )
             if "diffuse" in terms:
-                raise SchemaError(f"model {name!r}: implements 'diffuse' itself and names a diffuse_model")
+                raise SchemaError(
+                    f"model {name!r}: implements 'diffuse' itself and names a diffuse_model"
+                )
         cls.params = check_schema(name, cls.params)
         needs = cls.__dict__.get("needs", None)
         if needs is not None:
             if isinstance(needs, str) or not all(isinstance(x, str) and x in NEEDS for x in needs):
-                raise SchemaError(f"model {name!r}: needs must be a tuple of {NEEDS}, got {needs!r}")
+                raise SchemaError(
+                    f"model {name!r}: needs must be a tuple of {NEEDS}, got {needs!r}"
+                )
             cls.needs = tuple(needs)
         reused = dm.all_params() if dm is not None else ()
         clash = {p.name for p in reused} & {p.name for p in cls.params}
@@ -139,7 +153,9 @@ class LightingModel:
                     f"model {name!r}: the GLSL snippet must define 'float vl_{t}(vec3 n, vec3 l, vec3 v)'"
                 )
             if getattr(cls, t) is getattr(LightingModel, t):
-                raise SchemaError(f"model {name!r}: no NumPy implementation of its {t} term (method '{t}')")
+                raise SchemaError(
+                    f"model {name!r}: no NumPy implementation of its {t} term (method '{t}')"
+                )
 
     # ------------------------------------------------------------------
     # Introspection
@@ -175,18 +191,24 @@ class LightingModel:
             "name": cls.name,
             "label": cls.label,
             "terms": list(cls.supplied_terms()),
-            "diffuse_from": cls.diffuse_model.name if cls.diffuse_model else (cls.name if "diffuse" in cls.terms else None),
+            "diffuse_from": cls.diffuse_model.name
+            if cls.diffuse_model
+            else (cls.name if "diffuse" in cls.terms else None),
             "formula": cls.formula,
             "params": [p.to_dict() for p in cls.all_params()],
         }
 
     # ------------------------------------------------------------------
     # NumPy reference
-    def diffuse(self, n: np.ndarray, l: np.ndarray, v: np.ndarray, p: Mapping[str, Any]) -> np.ndarray:
+    def diffuse(
+        self, n: np.ndarray, l: np.ndarray, v: np.ndarray, p: Mapping[str, Any]
+    ) -> np.ndarray:
         """Diffuse term ``D`` (override for models whose terms include 'diffuse')."""
         raise NotImplementedError
 
-    def specular(self, n: np.ndarray, l: np.ndarray, v: np.ndarray, p: Mapping[str, Any]) -> np.ndarray:
+    def specular(
+        self, n: np.ndarray, l: np.ndarray, v: np.ndarray, p: Mapping[str, Any]
+    ) -> np.ndarray:
         """Specular term ``S`` (override for models whose terms include 'specular')."""
         raise NotImplementedError
 
@@ -208,8 +230,11 @@ class LightingModel:
                 return {}
             from .glsl import tangent
 
-            return {"t": tangent(np.broadcast_to(n, shape + (3,)), (0.0, 1.0, 0.0)) if t is None
-                    else np.asarray(t, dtype=np.float64)}
+            return {
+                "t": tangent(np.broadcast_to(n, shape + (3,)), (0.0, 1.0, 0.0))
+                if t is None
+                else np.asarray(t, dtype=np.float64)
+            }
 
         if "diffuse" in cls.terms:
             d = cls().diffuse(n, l, v, p, **kw(cls))
@@ -218,4 +243,6 @@ class LightingModel:
         else:
             d = np.zeros(shape)
         s = cls().specular(n, l, v, p, **kw(cls)) if "specular" in cls.terms else np.zeros(shape)
-        return np.broadcast_to(d, shape).astype(np.float64), np.broadcast_to(s, shape).astype(np.float64)
+        return np.broadcast_to(d, shape).astype(np.float64), np.broadcast_to(s, shape).astype(
+            np.float64
+        )

@@ -36,7 +36,7 @@ class BlinnPhong(LightingModel):
     label = "Blinn-Phong"
     order = 60
     terms = ("specular",)
-    needs = ('view-vector', 'half-vector')
+    needs = ("view-vector", "half-vector")
     diffuse_model = Lambert
     formula = "S = H(n.l) H(n.v) max(n.h, 0)^shininess  (H: horizon fade; S = 0 where l + v = 0, its limit)"
     params = (SHININESS,)

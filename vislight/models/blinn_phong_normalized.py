@@ -36,9 +36,11 @@ class BlinnPhongNormalized(LightingModel):
     order = 90
     claims = {"reciprocal": {}}
     terms = ("specular",)
-    needs = ('view-vector', 'half-vector')
+    needs = ("view-vector", "half-vector")
     diffuse_model = Lambert
-    formula = "S = H(n.l) H(n.v) (shininess + 8)/8 max(n.h, 0)^shininess n.l  (BRDF (s+8)/(8 pi) (n.h)^s)"
+    formula = (
+        "S = H(n.l) H(n.v) (shininess + 8)/8 max(n.h, 0)^shininess n.l  (BRDF (s+8)/(8 pi) (n.h)^s)"
+    )
     params = (SHININESS,)
     glsl = """\
 float vl_specular(vec3 n, vec3 l, vec3 v) {

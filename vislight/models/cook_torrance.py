@@ -43,7 +43,9 @@ def beckmann_g1_over_cos(c: np.ndarray, alpha: float) -> np.ndarray:
     s = np.sqrt(np.maximum(1.0 - c * c, 0.0))
     with np.errstate(divide="ignore", invalid="ignore"):
         a = np.where(s > 0.0, c / (alpha * np.where(s > 0.0, s, 1.0)), np.inf)
-        fit = (3.535 + 2.181 * a) / (alpha * np.where(s > 0, s, 1.0) * (1.0 + 2.276 * a + 2.577 * a * a))
+        fit = (3.535 + 2.181 * a) / (
+            alpha * np.where(s > 0, s, 1.0) * (1.0 + 2.276 * a + 2.577 * a * a)
+        )
         one = 1.0 / np.maximum(c, 1e-12)
     return np.where(a < 1.6, fit, one)
 
@@ -91,17 +93,35 @@ class CookTorrance(LightingModel):
     order = 80
     claims = {"reciprocal": {}}
     terms = ("specular",)
-    needs = ('view-vector', 'half-vector')
+    needs = ("view-vector", "half-vector")
     diffuse_model = Lambert
-    formula = ("S = H(n.l) H(n.v) pi D(n.h) F(v.h) G1(n.l) G1(n.v) / (4 n.v); D GGX or Beckmann, "
-               "G1 Smith, F Schlick f0 + (1 - f0)(1 - v.h)^5")
+    formula = (
+        "S = H(n.l) H(n.v) pi D(n.h) F(v.h) G1(n.l) G1(n.v) / (4 n.v); D GGX or Beckmann, "
+        "G1 Smith, F Schlick f0 + (1 - f0)(1 - v.h)^5"
+    )
     params = (
-        ChoiceParam("distribution", "ggx", ("ggx", "beckmann"),
-                    description="microfacet normal distribution: GGX (long tails) or Beckmann"),
-        FloatParam("alpha", 0.3, 0.02, 1.0, 0.005,
-                   description="roughness alpha (Mitsuba's alpha; RMS slope for Beckmann)"),
-        FloatParam("f0", 0.04, 0.0, 1.0, 0.01,
-                   description="Fresnel reflectance at normal incidence (Schlick); 0.04 is glass/plastic"),
+        ChoiceParam(
+            "distribution",
+            "ggx",
+            ("ggx", "beckmann"),
+            description="microfacet normal distribution: GGX (long tails) or Beckmann",
+        ),
+        FloatParam(
+            "alpha",
+            0.3,
+            0.02,
+            1.0,
+            0.005,
+            description="roughness alpha (Mitsuba's alpha; RMS slope for Beckmann)",
+        ),
+        FloatParam(
+            "f0",
+            0.04,
+            0.0,
+            1.0,
+            0.01,
+            description="Fresnel reflectance at normal incidence (Schlick); 0.04 is glass/plastic",
+        ),
     )
     glsl = """\
 float cook_torrance_g1_over_cos(float c, float a) {

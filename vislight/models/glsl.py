@@ -8,8 +8,18 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["PRELUDE", "HORIZON", "dot", "vl_pow", "reflect", "safe_normalize", "horizon", "lobe", "half",
-           "tangent"]
+__all__ = [
+    "PRELUDE",
+    "HORIZON",
+    "dot",
+    "vl_pow",
+    "reflect",
+    "safe_normalize",
+    "horizon",
+    "lobe",
+    "half",
+    "tangent",
+]
 
 #: Width (in cosine) of the horizon fade :func:`horizon` (``VL_HORIZON``): about 0.57 degrees.
 HORIZON = 0.01

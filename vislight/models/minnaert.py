@@ -65,13 +65,19 @@ class Minnaert(LightingModel):
     order = 40
     claims = {"reciprocal": {"form": "law"}}
     terms = ("diffuse",)
-    needs = ('view-vector',)
-    formula = ("law: D = (n.l)^k (n.v)^(k-1), bounded: n.l b(n.l) b(n.v), b(c) = H(c) max(c,1e-4)^(k-1); "
-               "thesis: max(n.l,0)^(1+k) (1-n.v)^(1-k)")
+    needs = ("view-vector",)
+    formula = (
+        "law: D = (n.l)^k (n.v)^(k-1), bounded: n.l b(n.l) b(n.v), b(c) = H(c) max(c,1e-4)^(k-1); "
+        "thesis: max(n.l,0)^(1+k) (1-n.v)^(1-k)"
+    )
     params = (
         FloatParam("k", 0.8, 0.0, 2.0, 0.01, description="Minnaert exponent (1 = Lambert)"),
-        ChoiceParam("form", "law", ("law", "thesis"),
-                    description="law: Minnaert 1941; thesis: the listing's (1 - n.v) form"),
+        ChoiceParam(
+            "form",
+            "law",
+            ("law", "thesis"),
+            description="law: Minnaert 1941; thesis: the listing's (1 - n.v) form",
+        ),
     )
     glsl = """\
 float vl_diffuse(vec3 n, vec3 l, vec3 v) {
@@ -97,7 +103,13 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
         cv = np.clip(dot(n, v), 0.0, 1.0)
         if p["form"] == "thesis":
             b = np.minimum(0.5 * dot(n - v, n - v), 1.0)
-            return vl_pow(cl, 1.0 + k) * (vl_pow(np.maximum(b, MINNAERT_EPS), 1.0 - k) if k > 1.0 else lobe(b, 1.0 - k))
+            return vl_pow(cl, 1.0 + k) * (
+                vl_pow(np.maximum(b, MINNAERT_EPS), 1.0 - k) if k > 1.0 else lobe(b, 1.0 - k)
+            )
         # b(cl) b(cv) with the two powers folded into one, as in the GLSL
-        return cl * horizon(cl) * horizon(cv) * np.power(np.maximum(cl, MINNAERT_EPS) * np.maximum(cv, MINNAERT_EPS),
-                                                        k - 1.0)
+        return (
+            cl
+            * horizon(cl)
+            * horizon(cv)
+            * np.power(np.maximum(cl, MINNAERT_EPS) * np.maximum(cv, MINNAERT_EPS), k - 1.0)
+        )

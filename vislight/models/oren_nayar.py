@@ -60,11 +60,20 @@ class OrenNayar(LightingModel):
     order = 30
     claims = {"reciprocal": {}, "energy-conserving": {}}
     terms = ("diffuse",)
-    needs = ('view-vector',)
-    formula = "D = max(n.l,0) * (A + B max(0, cos(phi_v-phi_l)) sin(alpha) tan(beta)), tan(beta) <= 100"
+    needs = ("view-vector",)
+    formula = (
+        "D = max(n.l,0) * (A + B max(0, cos(phi_v-phi_l)) sin(alpha) tan(beta)), tan(beta) <= 100"
+    )
     params = (
-        FloatParam("sigma", math.pi / 2, 0.0, math.pi / 2, 0.01, unit="rad",
-                   description="roughness: standard deviation of the facet slope angle"),
+        FloatParam(
+            "sigma",
+            math.pi / 2,
+            0.0,
+            math.pi / 2,
+            0.01,
+            unit="rad",
+            description="roughness: standard deviation of the facet slope angle",
+        ),
     )
     glsl = """\
 float vl_diffuse(vec3 n, vec3 l, vec3 v) {

@@ -8,7 +8,12 @@ from .lambert import Lambert
 from .schema import FloatParam
 
 SHININESS = FloatParam(
-    "shininess", 32.0, 0.0, 10000.0, 1.0, log=True,
+    "shininess",
+    32.0,
+    0.0,
+    10000.0,
+    1.0,
+    log=True,
     description="specular exponent: larger is a smaller, sharper highlight",
 )
 
@@ -44,7 +49,7 @@ class Phong(LightingModel):
     label = "Phong"
     order = 50
     terms = ("specular",)
-    needs = ('view-vector',)
+    needs = ("view-vector",)
     diffuse_model = Lambert
     formula = "S = H(n.l) max(v.r, 0)^shininess  (H: horizon fade, 0 at n.l <= 0, 1 from n.l = 0.01; power linear below 0.01 if shininess < 1)"
     params = (SHININESS,)

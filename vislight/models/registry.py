@@ -16,9 +16,9 @@ the reason; every other model keeps working.
 from __future__ import annotations
 
 import traceback
+from collections.abc import Iterator
 from dataclasses import dataclass
 from importlib import metadata
-from typing import Iterator
 
 from .base import LightingModel
 
@@ -74,12 +74,16 @@ class Registry:
         self.errors: list[PluginError] = []
 
     # ------------------------------------------------------------------
-    def load_entry_points(self, group: str = ENTRY_POINT_GROUP) -> "Registry":
+    def load_entry_points(self, group: str = ENTRY_POINT_GROUP) -> Registry:
         """Load every model of the entry-point ``group``; failures go to :attr:`errors`."""
         # Built-ins first (in their declared order) so that a third party
         # cannot shadow them; then the others by distribution, in file order.
         eps = list(metadata.entry_points(group=group))
-        eps.sort(key=lambda e: (0, "") if e.value.startswith("vislight.") else (1, e.dist.name if e.dist else ""))
+        eps.sort(
+            key=lambda e: (
+                (0, "") if e.value.startswith("vislight.") else (1, e.dist.name if e.dist else "")
+            )
+        )
         seen: set[tuple[str, str]] = set()
         for ep in eps:
             key = (ep.name, ep.value)
@@ -96,7 +100,9 @@ class Registry:
             models = obj if isinstance(obj, (list, tuple)) else [obj]
             for m in models:
                 if not (isinstance(m, type) and issubclass(m, LightingModel)):
-                    self.errors.append(PluginError(ep.name, source, f"{m!r} is not a LightingModel subclass"))
+                    self.errors.append(
+                        PluginError(ep.name, source, f"{m!r} is not a LightingModel subclass")
+                    )
                     continue
                 try:
                     self.register(m, source)
@@ -104,7 +110,9 @@ class Registry:
                     self.errors.append(PluginError(m.name, source, str(exc)))
         return self
 
-    def register(self, model: type[LightingModel], source: str | None = None) -> type[LightingModel]:
+    def register(
+        self, model: type[LightingModel], source: str | None = None
+    ) -> type[LightingModel]:
         """Add ``model``; usable as a class decorator. A taken name raises
         :class:`DuplicateModelError` naming both sources."""
         if not (isinstance(model, type) and issubclass(model, LightingModel)):

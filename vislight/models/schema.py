@@ -16,8 +16,9 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any
 
 __all__ = [
     "PARAM_TYPES",
@@ -134,9 +135,7 @@ class Param:
         if not _is_identifier(self.name):
             out.append(f"name {self.name!r} is not a valid GLSL identifier")
         if self.type not in PARAM_TYPES:
-            out.append(
-                f"unknown type {self.type!r} (expected one of {', '.join(PARAM_TYPES)})"
-            )
+            out.append(f"unknown type {self.type!r} (expected one of {', '.join(PARAM_TYPES)})")
             return out
         try:
             value = _coerce(self, self.default)
@@ -248,9 +247,7 @@ def _coerce(p: Param, value: Any) -> Any:
         return tuple(out)
     if t == "choice":
         if value not in p.choices:
-            raise ParamValueError(
-                f"{p.name}: {value!r} is not one of {', '.join(p.choices)}"
-            )
+            raise ParamValueError(f"{p.name}: {value!r} is not one of {', '.join(p.choices)}")
         return value
     raise ParamValueError(f"{p.name}: unknown type {t!r}")
 
@@ -368,4 +365,3 @@ def glsl_choice_constants(params: Iterable[Param]) -> str:
 def glsl_uniform_declarations(params: Iterable[Param]) -> str:
     """The uniform declarations a schema generates (``uniform float u_sigma;``)."""
     return "\n".join(f"uniform {p.glsl_type} {p.uniform};" for p in params)
-

@@ -57,14 +57,27 @@ class Ward(LightingModel):
     order = 70
     claims = {"reciprocal": {"form": "normalized"}, "energy-conserving": {"form": "normalized"}}
     terms = ("specular",)
-    needs = ('view-vector', 'half-vector')
+    needs = ("view-vector", "half-vector")
     diffuse_model = Lambert
-    formula = ("thesis: S = H(n.l) H(n.v) exp(-tan^2(theta_h)/alpha^2); "
-               "normalized: x sqrt(n.l/n.v)/(4 alpha^2)  (H: horizon fade)")
+    formula = (
+        "thesis: S = H(n.l) H(n.v) exp(-tan^2(theta_h)/alpha^2); "
+        "normalized: x sqrt(n.l/n.v)/(4 alpha^2)  (H: horizon fade)"
+    )
     params = (
-        FloatParam("alpha", 0.2, 1e-4, 1.0, 0.005, description="RMS surface slope (the thesis's k = 1/alpha^2)"),
-        ChoiceParam("form", "thesis", ("thesis", "normalized"),
-                    description="thesis: listing 4.8; normalized: Ward 1992 with its 1/(4 pi alpha^2 sqrt(cos_i cos_o))"),
+        FloatParam(
+            "alpha",
+            0.2,
+            1e-4,
+            1.0,
+            0.005,
+            description="RMS surface slope (the thesis's k = 1/alpha^2)",
+        ),
+        ChoiceParam(
+            "form",
+            "thesis",
+            ("thesis", "normalized"),
+            description="thesis: listing 4.8; normalized: Ward 1992 with its 1/(4 pi alpha^2 sqrt(cos_i cos_o))",
+        ),
     )
     glsl = """\
 float vl_specular(vec3 n, vec3 l, vec3 v) {

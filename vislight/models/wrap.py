@@ -31,7 +31,14 @@ class WrapAround(LightingModel):
     needs = ()
     formula = "D = max(n.l + wrap, 0) / (1 + wrap)"
     params = (
-        FloatParam("wrap", 0.5, 0.0, 1.0, 0.01, description="wrap factor f: how far light reaches past the terminator"),
+        FloatParam(
+            "wrap",
+            0.5,
+            0.0,
+            1.0,
+            0.01,
+            description="wrap factor f: how far light reaches past the terminator",
+        ),
     )
     glsl = """\
 float vl_diffuse(vec3 n, vec3 l, vec3 v) {

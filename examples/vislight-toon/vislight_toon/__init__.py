@@ -22,7 +22,14 @@ class Toon(LightingModel):
     formula = "D = round(max(n.l,0) * bands) / bands; S = [n.h > 1 - spot_size]"
     params = (
         IntParam("bands", 3, 1, 16, description="number of flat diffuse tones"),
-        FloatParam("spot_size", 0.02, 0.0, 0.5, 0.005, description="size of the highlight (1 - cos of its radius)"),
+        FloatParam(
+            "spot_size",
+            0.02,
+            0.0,
+            0.5,
+            0.005,
+            description="size of the highlight (1 - cos of its radius)",
+        ),
     )
     glsl = """\
 float vl_diffuse(vec3 n, vec3 l, vec3 v) {

@@ -1,0 +1,1 @@
+"""Analyses of models: hard cases, physics, fitting, the check and cost libraries."""

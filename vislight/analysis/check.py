@@ -1,0 +1,401 @@
+"""``vislight check [--model NAME]``: the hard-case catalogue against the GPU, as a table.
+
+For every model (built-in or third-party) and every case of
+:mod:`vislight.hardcases`:
+
+* ``direction`` and ``parameter`` rows: the model's composed GLSL is run on
+  exact float32 inputs by :class:`vislight.gpu_eval.GPUEvaluator`, for every
+  parameter setting x every direction sample; the NumPy reference is
+  evaluated on the same float32 values. A row passes when GPU and NumPy
+  values are finite and non-negative, every GPU value is within
+  :func:`~vislight.hardcases.allowed_difference` of NumPy, and no sweep has
+  a jump (:func:`~vislight.hardcases.sweep_jumps`, float64).
+* ``geometry`` and ``light`` rows: the scene is rendered through VTK (the
+  whole shading equation, orthographic front view, float framebuffer) and
+  compared with :func:`vislight.evaluate.shade` per pixel.
+* ``--physics`` adds reciprocity and energy rows for what each model claims
+  (:attr:`~vislight.models.base.LightingModel.claims`) and prints the energy
+  report of every setting, claimed or not.
+
+The exit status is 1 if any row fails.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from collections.abc import Iterable, Sequence
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+__all__ = [
+    "Row",
+    "check_directions",
+    "check_scenes",
+    "check_physics",
+    "format_table",
+    "add_parser",
+    "run",
+]
+
+#: Pixel tolerance of the rendered geometry and light cases (as tests/test_gpu_models.py), x max(1, peak).
+SCENE_TOL = 0.01
+#: Rendered scenes leave out pixels this close to the terminator (interpolated normals, ~1e-4 off).
+TERMINATOR_BAND = 0.02
+
+
+@dataclass
+class Row:
+    """One line of the table."""
+
+    model: str
+    kind: str
+    case: str
+    worst_value: float = 0.0
+    worst_diff: float = 0.0
+    diff_ratio: float = 0.0  # worst diff / allowed diff (<= 1 passes)
+    jump: float = 0.0
+    bad_values: int = 0  # non-finite or negative
+    samples: int = 0
+    ok: bool = True
+    note: str = ""
+
+    def merge(self, other: Row) -> None:
+        self.worst_value = max(self.worst_value, other.worst_value)
+        self.worst_diff = max(self.worst_diff, other.worst_diff)
+        self.diff_ratio = max(self.diff_ratio, other.diff_ratio)
+        self.jump = max(self.jump, other.jump)
+        self.bad_values += other.bad_values
+        self.samples += other.samples
+        self.ok = self.ok and other.ok
+        if other.note and other.note not in self.note:
+            self.note = (self.note + "; " if self.note else "") + other.note
+
+
+def _f32(a: np.ndarray) -> np.ndarray:
+    return np.asarray(a, dtype=np.float32).astype(np.float64)
+
+
+def _stats(
+    model: str,
+    kind: str,
+    case: str,
+    ref: Sequence[np.ndarray],
+    gpu: Sequence[np.ndarray],
+    allowed: Sequence[np.ndarray],
+    jump: float,
+) -> Row:
+    bad = 0
+    worst = 0.0
+    diff = 0.0
+    ratio = 0.0
+    for r, g, a in zip(ref, gpu, allowed):
+        for x in (r, g):
+            bad += int(np.sum(~np.isfinite(x)) + np.sum(x < 0))
+            fin = x[np.isfinite(x)]
+            if fin.size:
+                worst = max(worst, float(np.max(np.abs(fin))))
+        with np.errstate(invalid="ignore"):
+            d = np.abs(g - r)
+        d = np.where(np.isfinite(d), d, np.inf)
+        if d.size:
+            diff = max(diff, float(np.max(d)))
+            ratio = max(ratio, float(np.max(d / a)))
+    ok = bad == 0 and ratio <= 1.0 and jump == 0.0
+    return Row(model, kind, case, worst, diff, ratio, jump, bad, int(ref[0].size), ok)
+
+
+def check_directions(model, gpu, settings=None, cases=None) -> tuple[list[Row], list[Row]]:
+    """Direction rows and parameter rows of one model (see the module docstring).
+
+    Parameters
+    ----------
+    model : LightingModel subclass
+    gpu : GPUEvaluator
+    settings : list of (name, values), optional
+        Default: :func:`~vislight.hardcases.parameter_settings` of the model.
+    cases : sequence of str, optional
+        Direction case names (default: all).
+    """
+    from vislight.analysis import hardcases as hc
+
+    samples = hc.direction_samples(cases)
+    names = list(samples)
+    offsets = np.cumsum([0] + [len(samples[c]) for c in names])
+    n = np.concatenate([samples[c].n for c in names])
+    l = np.concatenate([samples[c].l for c in names])
+    v = np.concatenate([samples[c].v for c in names])
+    n32, l32, v32 = _f32(n), _f32(l), _f32(v)
+    by_case = {c: Row(model.name, "direction", c) for c in names}
+    by_param: list[Row] = []
+    for pname, values in settings or hc.parameter_settings(model):
+        p = model.resolve(values)
+        d64, s64 = model.evaluate(n, l, v, p)
+        dref, sref = model.evaluate(n32, l32, v32, p)
+        sd, ss = hc.perturbation_sensitivity(model, n32, l32, v32, p)
+        dg, sg = gpu.evaluate(model, n32, l32, v32, p)
+        prow = Row(model.name, "parameter", pname)
+        for i, c in enumerate(names):
+            sl = slice(offsets[i], offsets[i + 1])
+            jd, js = hc.sweep_jumps(model, p, samples[c], (d64[sl], s64[sl]))
+            row = _stats(
+                model.name,
+                "direction",
+                c,
+                (dref[sl], sref[sl]),
+                (dg[sl], sg[sl]),
+                (hc.allowed_difference(dref[sl], sd[sl]), hc.allowed_difference(sref[sl], ss[sl])),
+                max(jd, js),
+            )
+            if not row.ok:
+                row.note = f"fails at {pname}"
+            by_case[c].merge(row)
+            row.case = pname
+            row.kind = "parameter"
+            row.note = f"fails in {c}" if not row.ok else ""
+            prow.merge(row)
+        by_param.append(prow)
+    return list(by_case.values()), by_param
+
+
+def _pixel_world(renderer, size) -> tuple[np.ndarray, np.ndarray]:
+    cam = renderer.renderer.GetActiveCamera()
+    w, h = size
+    scale = cam.GetParallelScale()
+    fx, fy, _ = cam.GetFocalPoint()
+    cx = ((np.arange(w) + 0.5) / w * 2.0 - 1.0) * scale * (w / h)
+    cy = -((np.arange(h) + 0.5) / h * 2.0 - 1.0) * scale
+    return np.broadcast_arrays(fx + cx[None, :], fy + cy[:, None])
+
+
+def check_scenes(model, renderer, cases=None, kinds=("geometry", "light")) -> list[Row]:
+    """Geometry and light rows of one model, rendered through VTK (default parameters)."""
+    from vislight.analysis import hardcases as hc
+    from vislight.scene.document import Scene
+    from vislight.shaders.equation import shade
+
+    all_cases = [c for c in hc.GEOMETRY_CASES + hc.LIGHT_CASES if c.kind in kinds]
+    if cases is not None:
+        all_cases = [c for c in all_cases if c.name in cases]
+    rows = []
+    for case in all_cases:
+        mesh, lights, expect = case.build()
+        scene = Scene(
+            mesh=mesh,
+            model=model.name,
+            lights=lights,
+            ambient=0.1,
+            view="front",
+            projection="ortho",
+            diffuse_texture=None,
+            specular_texture=None,
+            light_markers=False,
+        )
+        renderer.load(scene)
+        img = renderer.render().linear.astype(np.float64)
+        x, y = _pixel_world(renderer, renderer.size)
+        mask, nrm, pos = expect(x, y)
+        resolved = renderer.view.resolved_lights()
+        if any(lt.kind == "directional" for lt in resolved):
+            d = resolved[0].unit_direction()
+            mask = mask & (np.abs(np.sum(nrm * d, axis=-1)) >= TERMINATOR_BAND)
+        bad = int(np.sum(~np.isfinite(img)) + np.sum(img < 0))
+        got = img[mask]
+        ref = shade(
+            model,
+            nrm[mask],
+            pos[mask],
+            np.broadcast_to([0.0, 0.0, 1.0], (int(mask.sum()), 3)),
+            resolved,
+            {},
+            {},
+            0.1,
+        )
+        scale = max(1.0, float(np.max(np.abs(ref))) if ref.size else 1.0)
+        diff = np.abs(got - ref)
+        worst_diff = float(np.max(diff)) if diff.size else 0.0
+        fin = img[np.isfinite(img)]
+        row = Row(
+            model.name,
+            case.kind,
+            case.name,
+            float(np.max(np.abs(fin))) if fin.size else math.inf,
+            worst_diff,
+            worst_diff / (SCENE_TOL * scale),
+            0.0,
+            bad,
+            int(mask.sum()),
+        )
+        row.ok = bad == 0 and row.diff_ratio <= 1.0 and mask.sum() > 0
+        if mask.sum() == 0:
+            row.note = "no pixel to compare"
+        rows.append(row)
+    return rows
+
+
+def check_physics(model) -> list[Row]:
+    """Reciprocity and energy rows for the settings where the model claims them."""
+    from vislight.analysis import hardcases as hc
+    from vislight.analysis.physics import (
+        ENERGY_TOLERANCE,
+        VIEW_COSINES,
+        claim_applies,
+        directional_albedo,
+        reciprocity_error,
+    )
+
+    rows = []
+    for pname, values in hc.parameter_settings(model):
+        if claim_applies(model, "reciprocal", values):
+            err = reciprocity_error(model, values)
+            rows.append(
+                Row(
+                    model.name,
+                    "reciprocity",
+                    pname,
+                    err,
+                    0.0,
+                    err / 1e-9,
+                    0.0,
+                    0,
+                    0,
+                    err <= 1e-9,
+                    "relative BRDF asymmetry",
+                )
+            )
+        if claim_applies(model, "energy-conserving", values):
+            rho = max(max(directional_albedo(model, values, cv)) for cv in VIEW_COSINES)
+            rows.append(
+                Row(
+                    model.name,
+                    "energy",
+                    pname,
+                    rho,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0,
+                    0,
+                    rho <= 1.0 + ENERGY_TOLERANCE,
+                    "largest directional albedo of a term",
+                )
+            )
+    return rows
+
+
+def format_table(rows: Iterable[Row]) -> str:
+    """The rows as a text table."""
+    head = (
+        f"{'model':<12} {'kind':<11} {'case':<40} {'worst value':>11} {'|GPU-NumPy|':>11} "
+        f"{'/allowed':>8} {'jump':>8}  result"
+    )
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        res = "ok" if r.ok else "FAIL"
+        if r.bad_values:
+            res += f" ({r.bad_values} non-finite or negative)"
+        if r.note and not r.ok:
+            res += f" [{r.note}]"
+        lines.append(
+            f"{r.model:<12} {r.kind:<11} {r.case[:40]:<40} {r.worst_value:>11.4g} {r.worst_diff:>11.3g} "
+            f"{r.diff_ratio:>8.3f} {r.jump:>8.3g}  {res}"
+        )
+    return "\n".join(lines)
+
+
+# ----------------------------------------------------------------------
+# Command line
+def add_parser(subparsers):
+    """Add the ``check`` command to ``vislight``'s sub-parsers."""
+    p = subparsers.add_parser(
+        "check",
+        help="run the hard-case catalogue against the GPU and print a table",
+        description="Run every hard case (directions, parameter extremes, degenerate geometry, odd lights) "
+        "through each model's GLSL on the GPU and through its NumPy reference, and print "
+        "model x case: worst value, worst GPU/NumPy difference, pass or fail. Exit status 1 "
+        "on any failure. Works for third-party models too.",
+    )
+    p.add_argument(
+        "--model",
+        action="append",
+        metavar="NAME",
+        help="check only this model (repeatable; default: every registered model)",
+    )
+    p.add_argument(
+        "--kind",
+        action="append",
+        choices=("direction", "parameter", "geometry", "light"),
+        help="only these kinds of case (repeatable; default: all)",
+    )
+    p.add_argument(
+        "--physics",
+        action="store_true",
+        help="also check the reciprocity and energy conservation each model claims and print "
+        "the energy report (directional albedo) of every setting",
+    )
+    p.add_argument("--json", metavar="FILE", help="also write the rows as JSON")
+    p.add_argument(
+        "--size",
+        type=int,
+        default=48,
+        metavar="PX",
+        help="image size of the rendered geometry and light cases (default: %(default)s)",
+    )
+    return p
+
+
+def run(args) -> int:
+    """Run ``vislight check``; returns the exit status."""
+    from vislight.analysis.physics import energy_report, format_energy_report
+    from vislight.models import default_registry
+    from vislight.render.gpu_eval import GPUEvaluator
+    from vislight.render.offscreen import OffscreenRenderer
+
+    reg = default_registry()
+    for err in reg.errors:
+        print(f"vislight: warning: {err}", file=sys.stderr)
+    models = [reg.get(n) for n in args.model] if args.model else list(reg)
+    kinds = tuple(args.kind or ("direction", "parameter", "geometry", "light"))
+    rows: list[Row] = []
+    t0 = time.perf_counter()
+    device = "unknown"
+    if "direction" in kinds or "parameter" in kinds:
+        with GPUEvaluator((128, 128), reg) as gpu:
+            for m in models:
+                d, p = check_directions(m, gpu)
+                if "direction" in kinds:
+                    rows += d
+                if "parameter" in kinds:
+                    rows += p
+            device = gpu.device
+    scene_kinds = tuple(k for k in kinds if k in ("geometry", "light"))
+    if scene_kinds:
+        with OffscreenRenderer((args.size, args.size), reg) as r:
+            for m in models:
+                rows += check_scenes(m, r, kinds=scene_kinds)
+            device = r.device
+    if args.physics:
+        for m in models:
+            rows += check_physics(m)
+    print(format_table(rows))
+    failed = [r for r in rows if not r.ok]
+    print(f"\n{len(rows)} rows, {len(failed)} failed, {time.perf_counter() - t0:.1f} s on {device}")
+    if args.physics:
+        print(
+            "\nDirectional albedo (white furnace) of every setting; energy is conserved for every "
+            "material with kd + ks <= 1 where both terms are <= 1:"
+        )
+        print(format_energy_report(energy_report(models)))
+    if args.json:
+        from pathlib import Path
+
+        Path(args.json).write_text(
+            json.dumps(
+                {"device": device, "rows": [asdict(r) for r in rows]}, indent=1, default=float
+            )
+        )
+        print(f"wrote {args.json}", file=sys.stderr)
+    return 1 if failed else 0

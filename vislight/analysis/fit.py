@@ -1,0 +1,322 @@
+"""Fitting a lighting model to a reference BRDF, and the BRDF-space error.
+
+A *BRDF table* holds pairs of directions in the local shading frame (``n =
+z``; ``wi`` towards the viewer, ``wo`` towards the light, uniform in solid
+angle over the hemisphere up to 80 degrees, see
+:func:`vislight.reference.brdf_directions`) and the reference's
+``f * cos(theta_l)`` there (RGB). In vislight's units a model gives
+``f * cos(theta_l) = (kd * D + ks * S) / pi`` (``D``, ``S`` are ``pi * BRDF *
+cos(theta_l)``), so model and reference are compared directly.
+
+Error
+-----
+:func:`brdf_l2` is the cosine-weighted L2 distance of Ngan, Durand and
+Matusik (2005)::
+
+    E = sqrt( mean over the table and RGB of ((f_ref - f_model) * cos(theta_l))^2 )
+
+a Monte Carlo estimate of ``sqrt(int int (df cos theta_l)^2 dw_i dw_o /
+int int dw_i dw_o)``, in units of 1/sr.
+
+Fit
+---
+:func:`fit_model` minimises ``E`` over the model's float parameters (within
+their schema ranges; every combination of its choice parameters is tried)
+and the material colours ``kd``, ``ks``. For given model parameters the
+image is linear in ``kd`` and ``ks``, so those are solved exactly per
+channel (non-negative least squares in two unknowns); the model parameters
+are searched by a grid and then Nelder-Mead in the unit cube (log-scaled
+where a range spans decades). Int and bool parameters keep their values.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from vislight.models.base import LightingModel
+
+__all__ = [
+    "BRDFTable",
+    "FitResult",
+    "model_brdf_cos",
+    "brdf_l2",
+    "fit_model",
+    "rel_rmse",
+    "object_mask",
+]
+
+
+@dataclass
+class BRDFTable:
+    """Directions and reference values; see the module docstring.
+
+    Attributes
+    ----------
+    wi, wo : ndarray (N, 3)
+        Towards the viewer, towards the light (local frame, z = normal).
+    value : ndarray (N, 3)
+        Reference ``f * cos(theta_l)`` (RGB).
+    """
+
+    wi: np.ndarray
+    wo: np.ndarray
+    value: np.ndarray
+
+    @classmethod
+    def from_reference(cls, brdf: Mapping[str, np.ndarray]) -> BRDFTable:
+        return cls(
+            np.asarray(brdf["wi"], float),
+            np.asarray(brdf["wo"], float),
+            np.asarray(brdf["value"], float),
+        )
+
+
+@dataclass
+class FitResult:
+    """A fitted model.
+
+    Attributes
+    ----------
+    model : str
+    params : dict
+        Fitted model parameters (every parameter of the model).
+    material : dict
+        Fitted ``kd`` and ``ks`` colours.
+    brdf_l2 : float
+        :func:`brdf_l2` at the fit.
+    evaluations : int
+        Objective evaluations used.
+    """
+
+    model: str
+    params: dict[str, Any]
+    material: dict[str, tuple[float, float, float]]
+    brdf_l2: float
+    evaluations: int
+
+    def all_values(self) -> dict[str, Any]:
+        """Model parameters and material colours in one dict (as the JSON reports them)."""
+        out = dict(self.params)
+        out.update({k: list(v) for k, v in self.material.items()})
+        return out
+
+
+def _terms(
+    model: type[LightingModel], values: Mapping[str, Any], table: BRDFTable
+) -> tuple[np.ndarray, np.ndarray]:
+    n = np.broadcast_to([0.0, 0.0, 1.0], table.wi.shape)
+    d, s = model.evaluate(n, table.wo, table.wi, values)
+    return d / math.pi, s / math.pi
+
+
+def model_brdf_cos(
+    model: type[LightingModel], values: Mapping[str, Any] | None, kd, ks, table: BRDFTable
+) -> np.ndarray:
+    """The model's ``f * cos(theta_l)`` (RGB, ``(N, 3)``) at the table's directions."""
+    d, s = _terms(model, model.resolve(values), table)
+    kd = np.broadcast_to(np.asarray(kd, float), (3,))
+    ks = np.broadcast_to(np.asarray(ks, float), (3,))
+    return d[:, None] * kd + s[:, None] * ks
+
+
+def brdf_l2(
+    model: type[LightingModel], values: Mapping[str, Any] | None, kd, ks, table: BRDFTable
+) -> float:
+    """The cosine-weighted BRDF-space L2 error (Ngan et al. 2005), 1/sr."""
+    r = model_brdf_cos(model, values, kd, ks, table) - table.value
+    return float(np.sqrt(np.mean(r * r)))
+
+
+def _solve_kd_ks(
+    d: np.ndarray, s: np.ndarray, y: np.ndarray, has_d: bool, has_s: bool
+) -> tuple[float, float, float]:
+    """Non-negative least squares of ``kd d + ks s = y``; returns (kd, ks, residual sum of squares)."""
+
+    def rss(a, b):
+        r = a * d + b * s - y
+        return float(r @ r)
+
+    cands = [(0.0, 0.0)]
+    dd, ss, ds, dy, sy = d @ d, s @ s, d @ s, d @ y, s @ y
+    if has_d and dd > 0:
+        cands.append((max(dy / dd, 0.0), 0.0))
+    if has_s and ss > 0:
+        cands.append((0.0, max(sy / ss, 0.0)))
+    det = dd * ss - ds * ds
+    if has_d and has_s and det > 1e-12 * max(dd * ss, 1e-300):
+        a = (dy * ss - sy * ds) / det
+        b = (sy * dd - dy * ds) / det
+        if a >= 0 and b >= 0:
+            cands.append((a, b))
+    best = min(cands, key=lambda c: rss(*c))
+    return best[0], best[1], rss(*best)
+
+
+def _linear_fit(model, values, table) -> tuple[np.ndarray, np.ndarray, float]:
+    d, s = _terms(model, values, table)
+    terms = model.supplied_terms()
+    kd, ks, total = np.zeros(3), np.zeros(3), 0.0
+    for c in range(3):
+        kd[c], ks[c], r = _solve_kd_ks(
+            d, s, table.value[:, c], "diffuse" in terms, "specular" in terms
+        )
+        total += r
+    return kd, ks, math.sqrt(total / table.value.size)
+
+
+class _Axis:
+    """Maps [0, 1] onto a float parameter's range (log-scaled when it spans decades)."""
+
+    def __init__(self, p) -> None:
+        self.p = p
+        lo, hi = float(p.min), float(p.max)
+        self.lo, self.hi = lo, hi
+        self.log = lo >= 0 and hi / max(lo, (p.step or 1e-3)) > 100
+
+    def value(self, u: float) -> float:
+        u = min(max(u, 0.0), 1.0)
+        if self.log:
+            return self.lo + math.expm1(u * math.log1p(self.hi - self.lo))
+        return self.lo + u * (self.hi - self.lo)
+
+
+def _nelder_mead(
+    f: Callable[[np.ndarray], float],
+    x0: np.ndarray,
+    step: float = 0.08,
+    iters: int = 200,
+    tol: float = 1e-10,
+) -> tuple[np.ndarray, float, int]:
+    """Minimise ``f`` on the unit cube (points are clipped) from ``x0``."""
+    k = len(x0)
+    pts = [np.clip(x0, 0, 1)] + [np.clip(x0 + step * np.eye(k)[i], 0, 1) for i in range(k)]
+    vals = [f(p) for p in pts]
+    evals = len(pts)
+    for _ in range(iters):
+        order = np.argsort(vals)
+        pts = [pts[i] for i in order]
+        vals = [vals[i] for i in order]
+        if abs(vals[-1] - vals[0]) <= tol * (abs(vals[0]) + tol):
+            break
+        centroid = np.mean(pts[:-1], axis=0)
+        xr = np.clip(centroid + (centroid - pts[-1]), 0, 1)
+        fr = f(xr)
+        evals += 1
+        if fr < vals[0]:
+            xe = np.clip(centroid + 2 * (centroid - pts[-1]), 0, 1)
+            fe = f(xe)
+            evals += 1
+            pts[-1], vals[-1] = (xe, fe) if fe < fr else (xr, fr)
+        elif fr < vals[-2]:
+            pts[-1], vals[-1] = xr, fr
+        else:
+            xc = np.clip(centroid + 0.5 * (pts[-1] - centroid), 0, 1)
+            fc = f(xc)
+            evals += 1
+            if fc < vals[-1]:
+                pts[-1], vals[-1] = xc, fc
+            else:
+                for i in range(1, len(pts)):
+                    pts[i] = pts[0] + 0.5 * (pts[i] - pts[0])
+                    vals[i] = f(pts[i])
+                    evals += 1
+    i = int(np.argmin(vals))
+    return pts[i], vals[i], evals
+
+
+def fit_model(
+    model: type[LightingModel],
+    table: BRDFTable,
+    start: Mapping[str, Any] | None = None,
+    grid: int = 12,
+    cancel: Any = None,
+) -> FitResult:
+    """Fit ``model``'s float parameters and ``kd``, ``ks`` to ``table`` (least squares).
+
+    Parameters
+    ----------
+    model : LightingModel subclass
+    table : BRDFTable
+    start : dict, optional
+        Values of the parameters that are not fitted (int, bool; defaults otherwise).
+    grid : int
+        Grid points per fitted parameter before Nelder-Mead (``grid ** k``
+        for ``k`` parameters, capped at 400 points).
+    cancel : threading.Event or callable, optional
+        Checked between choice combinations.
+
+    Returns
+    -------
+    FitResult
+    """
+    base = model.resolve(start)
+    floats = [p for p in model.all_params() if p.type == "float"]
+    choices = [p for p in model.all_params() if p.type == "choice"]
+    axes = [_Axis(p) for p in floats]
+    best: tuple[float, dict, np.ndarray, np.ndarray] | None = None
+    evals = 0
+    for combo in itertools.product(*[p.choices for p in choices]) if choices else [()]:
+        if cancel is not None and (cancel.is_set() if hasattr(cancel, "is_set") else cancel()):
+            from vislight.reference import ReferenceCancelled
+
+            raise ReferenceCancelled("fit cancelled")
+        values = dict(base)
+        values.update({p.name: c for p, c in zip(choices, combo)})
+
+        def at(u: np.ndarray, values: dict = values) -> dict:
+            v = dict(values)
+            v.update({a.p.name: a.value(float(x)) for a, x in zip(axes, u)})
+            return v
+
+        def objective(u: np.ndarray) -> float:
+            return _linear_fit(model, at(u), table)[2]
+
+        if axes:
+            per = max(2, min(grid, int(round(400 ** (1.0 / len(axes))))))
+            ticks = (np.arange(per) + 0.5) / per
+            cands = [np.array(c) for c in itertools.product(ticks, repeat=len(axes))]
+            scores = [objective(c) for c in cands]
+            evals += len(cands)
+            u0 = cands[int(np.argmin(scores))]
+            u, _, e = _nelder_mead(objective, u0, step=0.5 / per)
+            evals += e
+            v = at(u)
+        else:
+            v = values
+        kd, ks, err = _linear_fit(model, v, table)
+        evals += 1
+        if best is None or err < best[0]:
+            best = (err, v, kd, ks)
+    assert best is not None
+    err, v, kd, ks = best
+    material = {"kd": tuple(float(x) for x in kd), "ks": tuple(float(x) for x in ks)}
+    return FitResult(model.name, dict(model.resolve(v)), material, float(err), evals)
+
+
+def object_mask(coverage: np.ndarray, ref_coverage: np.ndarray | None = None) -> np.ndarray:
+    """The object's interior pixels: covered, with all four neighbours covered (and fully covered in the reference).
+
+    Silhouette pixels are left out: the reference averages each pixel's area
+    (box filter) while the rasteriser samples its centre, a difference of the
+    pixel grid, not of the lighting model.
+    """
+    c = np.asarray(coverage, bool)
+    m = np.zeros_like(c)
+    m[1:-1, 1:-1] = c[1:-1, 1:-1] & c[:-2, 1:-1] & c[2:, 1:-1] & c[1:-1, :-2] & c[1:-1, 2:]
+    if ref_coverage is not None:
+        m &= np.asarray(ref_coverage) > 0.999
+    return m
+
+
+def rel_rmse(image: np.ndarray, reference: np.ndarray, mask: np.ndarray) -> float:
+    """Relative RMSE ``rms(image - reference) / rms(reference)`` over ``mask`` (all channels)."""
+    a = np.asarray(image, np.float64)[mask]
+    b = np.asarray(reference, np.float64)[mask]
+    den = math.sqrt(float(np.mean(b * b))) if b.size else 0.0
+    return math.sqrt(float(np.mean((a - b) ** 2))) / den if den > 0 else float("nan")

@@ -1,0 +1,155 @@
+"""``vislight scene info|render``: the effects of a scene file, and renders of it."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+__all__ = ["add_parser", "run", "scene_info"]
+
+
+def add_parser(subparsers) -> None:
+    """Add the ``scene`` command (with ``info`` and ``render``) to the CLI's subparsers."""
+    p = subparsers.add_parser(
+        "scene",
+        help="inspect or render a scene file (objects, lights, effects)",
+        description="Scene files (TOML): the effects each object calls for, and renders.",
+    )
+    sub = p.add_subparsers(dest="scene_command", metavar="ACTION", required=True)
+    pi = sub.add_parser(
+        "info", help="per object: the effects it calls for and why, variant, GLSL lines, uniforms"
+    )
+    pi.add_argument("file", metavar="FILE")
+    pi.add_argument(
+        "--json",
+        action="store_true",
+        help="print {objects: [{name, model, effects, variant, glsl_lines}], shadows}",
+    )
+    pi.add_argument(
+        "--all-effects", action="store_true", help="describe the all-effects uber-shader instead"
+    )
+    pr = sub.add_parser("render", help="render a scene file off screen")
+    pr.add_argument("file", metavar="FILE")
+    pr.add_argument(
+        "--out",
+        metavar="FILE.png",
+        help="write the image as PNG (default: scene.png unless --raw or --frames)",
+    )
+    pr.add_argument(
+        "--raw", metavar="FILE.npy", help="write float32 H x W x 3 linear values, unclamped"
+    )
+    pr.add_argument(
+        "--size", default="800x600", metavar="WxH", help="image size (default: %(default)s)"
+    )
+    pr.add_argument(
+        "--all-effects",
+        action="store_true",
+        help="shade with the uber-shader (every effect compiled in, switched off by uniforms)",
+    )
+    pr.add_argument(
+        "--frames",
+        type=int,
+        metavar="N",
+        help="render N frames and print one JSON line: ms_per_frame (median), frames, device",
+    )
+    from vislight.cli import _add_plugins_option
+
+    for q in (pi, pr):
+        q.add_argument(
+            "--side",
+            choices=("left", "right"),
+            help="a session (a scene file with [views]): the compared object with that view's model "
+            "(default: as written, which is the left view's)",
+        )
+        _add_plugins_option(q)
+
+
+def scene_info(scene, registry, all_effects: bool = False) -> dict:
+    """The JSON description of a scene's objects: effects, reasons, variant, GLSL lines, uniforms."""
+    from vislight.shaders.compose import compose_effects
+
+    objects = []
+    for i, obj in enumerate(scene.objects):
+        fx = scene.effects(i, registry)
+        sh = compose_effects(fx, all_effects)
+        objects.append(
+            {
+                "name": obj.name,
+                "model": obj.model,
+                "effects": list(fx.names),
+                "variant": sh.key.variant,
+                "glsl_lines": sh.glsl_lines,
+                "reasons": {e.name: e.reason for e in fx.effects},
+                "not_compiled": [e.name for e in fx.effects if not e.compiled],
+                "uniforms": [f"{t} {n}" for n, t in sh.uniforms]
+                + [f"sampler2D {s}" for s in sh.samplers],
+            }
+        )
+    views = None
+    if scene.views is not None:  # an app session: what its two views compare
+        views = {
+            "object": scene.views.object,
+            "left": scene.views.left.model,
+            "right": scene.views.right.model,
+            "linked": scene.views.linked,
+        }
+    return {"objects": objects, "shadows": scene.casts_shadows, "views": views}
+
+
+def run(args) -> int:
+    from vislight.cli import CliError, _registry, _size
+    from vislight.scene.file import SceneFile
+
+    reg = _registry(args)
+    scene = SceneFile.load(args.file, reg)
+    if args.side:
+        if scene.views is None:
+            raise CliError(
+                f"--side {args.side}: {args.file} has no [views] table (it is not an app session)"
+            )
+        scene = scene.for_side(args.side)
+    if args.scene_command == "info":
+        info = scene_info(scene, reg, args.all_effects)
+        if args.json:
+            print(json.dumps(info, indent=2))
+            return 0
+        for o in info["objects"]:
+            print(
+                f"{o['name']}: model {o['model']}, variant {o['variant']}, {o['glsl_lines']} GLSL lines"
+            )
+            for name in o["effects"]:
+                flag = "  (reported, not compiled)" if name in o["not_compiled"] else ""
+                print(f"  {name:<22} {o['reasons'][name]}{flag}")
+            print(f"  uniforms: {', '.join(o['uniforms'])}")
+        print(f"shadows: {'yes' if info['shadows'] else 'no'}")
+        if info["views"]:
+            v = info["views"]
+            print(f"views: {v['left']} (left) and {v['right']} (right) on {v['object']!r}")
+        return 0
+
+    from vislight.cli import write_outputs
+    from vislight.render.scenerender import SceneRenderer
+
+    size = _size(args.size)
+    out = args.out or (None if (args.raw or args.frames) else "scene.png")
+    if args.frames is not None and args.frames < 1:
+        raise CliError(f"--frames must be at least 1, got {args.frames}")
+    with SceneRenderer(size, reg) as r:
+        r.load_file(scene, all_effects=args.all_effects)
+        result = r.render()
+        for message in r.view.shadow_warnings:
+            print(f"warning: {message}", file=sys.stderr)
+        if args.frames is not None:
+            timing = r.time_frames(args.frames)
+            timing.update(
+                {
+                    "scene": str(args.file),
+                    "all_effects": bool(args.all_effects),
+                    "size": list(size),
+                    "objects": len(r.objects),
+                    "triangles": sum(o.mesh.n_triangles for o in r.objects),
+                }
+            )
+            print(json.dumps(timing))
+    write_outputs(result, out, args.raw)
+    return 0

@@ -1,0 +1,106 @@
+"""Model plugins as plain ``.py`` files in a folder: the quick edit-and-look loop.
+
+Besides entry points, every ``*.py`` file in a plugin folder (the per-user
+folder :func:`user_plugin_dir` and any ``--plugins DIR``) may define
+:class:`~vislight.models.LightingModel` subclasses; each one defined in the file
+is registered. :meth:`PluginFolders.reload` re-imports the files, so an edited
+model is picked up without restarting. A file that fails to import is recorded
+in the registry's ``errors``; the other models keep working.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import sys
+import traceback
+from collections.abc import Iterable
+from pathlib import Path
+
+from vislight.models.base import LightingModel
+from vislight.models.registry import DuplicateModelError, PluginError, Registry
+
+__all__ = ["user_plugin_dir", "PluginFolders"]
+
+
+def user_plugin_dir() -> Path:
+    """``$VISLIGHT_PLUGINS`` or ``$XDG_DATA_HOME/vislight/plugins`` (``~/.local/share/...``)."""
+    env = os.environ.get("VISLIGHT_PLUGINS")
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_DATA_HOME") or os.path.join(
+        os.path.expanduser("~"), ".local", "share"
+    )
+    return Path(base) / "vislight" / "plugins"
+
+
+class PluginFolders:
+    """The plugin folders of one registry, loadable and reloadable."""
+
+    def __init__(self, registry: Registry, folders: Iterable[str | os.PathLike] = ()) -> None:
+        self.registry = registry
+        self.folders = [Path(f) for f in folders]
+        self._loaded: dict[Path, list[str]] = {}  # file -> model names it registered
+
+    def add(self, folder: str | os.PathLike) -> None:
+        folder = Path(folder)
+        if folder not in self.folders:
+            self.folders.append(folder)
+
+    def files(self) -> list[Path]:
+        out = []
+        for folder in self.folders:
+            if folder.is_dir():
+                out += sorted(p for p in folder.glob("*.py") if not p.name.startswith("_"))
+        return out
+
+    def load(self) -> list[PluginError]:
+        """(Re-)import every plugin file; returns the errors of this pass."""
+        for names in self._loaded.values():
+            for name in names:
+                self.registry.unregister(name)
+        files = self.files()
+        self.registry.errors[:] = [
+            e for e in self.registry.errors if not e.source.startswith("plugin file ")
+        ]
+        self._loaded = {}
+        errors: list[PluginError] = []
+        for path in files:
+            source = f"plugin file {path}"
+            mod_name = f"vislight_plugin_{abs(hash(str(path.resolve())))}"
+            try:
+                spec = importlib.util.spec_from_file_location(mod_name, path)
+                module = importlib.util.module_from_spec(spec)
+                sys.modules[mod_name] = module
+                spec.loader.exec_module(module)
+            except Exception as exc:  # noqa: BLE001 - a plugin may raise anything
+                sys.modules.pop(mod_name, None)
+                tb = traceback.extract_tb(exc.__traceback__)
+                where = next(
+                    (f" (line {f.lineno})" for f in reversed(tb) if f.filename == str(path)), ""
+                )
+                errors.append(PluginError(path.stem, source, f"{type(exc).__name__}: {exc}{where}"))
+                continue
+            names = []
+            for obj in vars(module).values():
+                if (
+                    isinstance(obj, type)
+                    and issubclass(obj, LightingModel)
+                    and obj.__module__ == mod_name
+                    and "name" in obj.__dict__
+                ):
+                    try:
+                        self.registry.register(obj, source)
+                        names.append(obj.name)
+                    except DuplicateModelError as exc:
+                        errors.append(PluginError(obj.name, source, str(exc)))
+            if not names and not any(e.source == source for e in errors):
+                errors.append(PluginError(path.stem, source, "defines no LightingModel subclass"))
+            self._loaded[path] = names
+        self.registry.errors.extend(errors)
+        return errors
+
+    reload = load
+
+    def names(self) -> list[str]:
+        return [n for names in self._loaded.values() for n in names]

@@ -1,0 +1,293 @@
+"""The Mitsuba side of a reference render, run in a child process (``python -m vislight.reference.child``)."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+import traceback
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vislight.reference.presets import PRESETS
+from vislight.reference.spec import brdf_directions
+from vislight.scene.lights import Light
+
+
+# ----------------------------------------------------------------------
+# The child process
+def _as_light(d: Mapping[str, Any]) -> Light:
+    return Light(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in d.items()})
+
+
+def _light_irradiance(mi, lt: Light, p) -> tuple[Any, Any, float]:
+    """(unit direction towards the light, pi * Id * attenuation * spot, distance) at point ``p``."""
+    idiff = lt.diffuse_rgb * math.pi
+    if lt.kind == "directional":
+        d = lt.unit_direction()
+        return mi.Vector3f(*d), mi.Color3f(*idiff), math.inf
+    to_l = np.asarray(lt.position) - np.array([p[0], p[1], p[2]], dtype=float)
+    dist = float(np.linalg.norm(to_l))
+    if dist <= 1e-12:
+        return None, None, 0.0
+    d = to_l / dist
+    att = 1.0
+    if lt.attenuated:
+        c, lin, q = lt.attenuation
+        att = 1.0 / max(c + lin * dist + q * dist * dist, 1e-12)
+    if lt.kind == "spot":
+        cs = float(np.dot(d, lt.unit_direction()))
+        att *= (
+            (max(cs, 0.0) ** lt.exponent if lt.exponent > 0 else 1.0)
+            if cs >= lt.cos_cutoff
+            else 0.0
+        )
+    return mi.Vector3f(*d), mi.Color3f(*(idiff * att)), dist
+
+
+def _make_integrator(mi, light_dicts: list[dict[str, Any]], max_depth: int, shadows: bool):
+    lights = [_as_light(d) for d in light_dicts]
+
+    class VislightIntegrator(mi.SamplingIntegrator):
+        """Lights as vislight defines them (irradiance pi * Id * a), Mitsuba's BSDFs and geometry."""
+
+        def __init__(self, props):
+            super().__init__(props)
+
+        def sample(self, scene, sampler, ray, medium=None, active=True):
+            result = mi.Color3f(0.0)
+            throughput = mi.Color3f(1.0)
+            ctx = mi.BSDFContext()
+            hit = False
+            r = mi.Ray3f(ray)
+            for depth in range(max_depth):
+                si = scene.ray_intersect(r)
+                if not si.is_valid():
+                    break
+                hit = hit or depth == 0
+                bsdf = si.bsdf(r)
+                for light in lights:
+                    wl, e, dist = _light_irradiance(mi, light, si.p)
+                    if wl is None or max(e[0], e[1], e[2]) <= 0.0:
+                        continue
+                    if shadows:
+                        sray = si.spawn_ray(wl)
+                        if math.isfinite(dist):
+                            sray.maxt = dist * (1.0 - 1e-4)
+                        if scene.ray_test(sray):
+                            continue
+                    f = bsdf.eval(ctx, si, si.to_local(wl))
+                    result += throughput * f * e
+                if depth + 1 >= max_depth:
+                    break
+                bs, weight = bsdf.sample(ctx, si, sampler.next_1d(), sampler.next_2d())
+                throughput = throughput * weight
+                if max(throughput[0], throughput[1], throughput[2]) <= 0.0:
+                    break
+                r = si.spawn_ray(si.to_world(bs.wo))
+            return (result, hit, [])
+
+    return VislightIntegrator
+
+
+def _look_at(mi, cam: Mapping[str, Any], aspect: float):
+    t = mi.ScalarTransform4f().look_at(
+        origin=cam["position"], target=cam["focal_point"], up=cam["up"]
+    )
+    if cam.get("parallel"):
+        s = float(cam["parallel_scale"]) * aspect
+        t = t @ mi.ScalarTransform4f().scale([s, s, 1.0])
+    return t
+
+
+def _write_ply(path: Path, pts: np.ndarray, nrm: np.ndarray, faces: np.ndarray) -> None:
+    v = np.empty(len(pts), dtype=[(c, "<f4") for c in ("x", "y", "z", "nx", "ny", "nz")])
+    for i, c in enumerate("xyz"):
+        v[c] = pts[:, i]
+        v["n" + c] = nrm[:, i]
+    f = np.empty(len(faces), dtype=[("n", "u1"), ("i", "<i4", (3,))])
+    f["n"] = 3
+    f["i"] = faces
+    hdr = (
+        "ply\nformat binary_little_endian 1.0\n"
+        f"element vertex {len(pts)}\n"
+        + "".join(f"property float {c}\n" for c in ("x", "y", "z", "nx", "ny", "nz"))
+        + f"element face {len(faces)}\nproperty list uchar int vertex_indices\nend_header\n"
+    )
+    with open(path, "wb") as fh:
+        fh.write(hdr.encode())
+        fh.write(v.tobytes())
+        fh.write(f.tobytes())
+
+
+def uses_builtin_integrator(spec_settings: Mapping[str, Any]) -> bool:
+    return spec_settings["shadows"] and all(
+        l["kind"] == "directional" for l in spec_settings["lights"]
+    )
+
+
+class _LineQueue:
+    """The child's side of the channel: one JSON message per line on stdout."""
+
+    def __init__(self, stream) -> None:
+        self.stream = stream
+
+    def put(self, msg) -> None:
+        self.stream.write(json.dumps(list(msg)) + "\n")
+        self.stream.flush()
+
+
+def _child(settings: dict[str, Any], mesh_path: str, out_path: str, variant: str, q) -> None:
+    """Render in the child process; report ("progress", ...), ("done", path) or ("error", text) on ``q``."""
+    try:
+        import mitsuba as mi
+
+        builtin = uses_builtin_integrator(settings)
+        variant_used = variant if builtin else "scalar_rgb"
+        mi.set_variant(variant_used)
+        mesh = np.load(mesh_path)
+        w, h = settings["size"]
+        tmp = Path(out_path).with_suffix(".ply")
+        _write_ply(tmp, mesh["points"], mesh["normals"], mesh["faces"])
+        preset = PRESETS[settings["preset"]]
+        cam = settings["camera"]
+        film = {
+            "type": "hdrfilm",
+            "width": w,
+            "height": h,
+            "rfilter": {"type": "box"},
+            "pixel_format": "rgba",
+        }
+        if cam.get("parallel"):
+            sensor = {"type": "orthographic", "to_world": _look_at(mi, cam, w / h), "film": film}
+        else:
+            sensor = {
+                "type": "perspective",
+                "fov": float(cam["view_angle"]),
+                "fov_axis": "y",
+                "to_world": _look_at(mi, cam, w / h),
+                "film": film,
+            }
+        sensor["sampler"] = {"type": "multijitter", "sample_count": settings["chunk_spp"]}
+        depth = 1 if settings["integrator"] == "direct" else int(settings["max_depth"])
+        scene_d: dict[str, Any] = {
+            "type": "scene",
+            "sensor": sensor,
+            "object": {
+                "type": "ply",
+                "filename": str(tmp),
+                "face_normals": False,
+                "bsdf": preset.bsdf_dict(settings["kd"]),
+            },
+        }
+        if builtin:
+            integrator = (
+                {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0}
+                if settings["integrator"] == "direct"
+                else {"type": "path", "max_depth": depth + 1}
+            )
+            for i, l in enumerate(settings["lights"]):
+                lt = _as_light(l)
+                scene_d[f"light{i}"] = {
+                    "type": "directional",
+                    "direction": list(-lt.unit_direction()),
+                    "irradiance": {"type": "rgb", "value": list(lt.diffuse_rgb * math.pi)},
+                }
+            integrator_name = integrator["type"]
+        else:
+            cls = _make_integrator(mi, settings["lights"], depth, settings["shadows"])
+            mi.register_integrator("vislight_direct", lambda props: cls(props))
+            integrator = {"type": "vislight_direct"}
+            integrator_name = (
+                f"vislight_direct (depth {depth}, shadows {'on' if settings['shadows'] else 'off'})"
+            )
+        scene_d["integrator"] = integrator
+        scene = mi.load_dict(scene_d)
+        tmp.unlink(missing_ok=True)
+
+        t0 = time.perf_counter()
+        s1 = np.zeros((h, w, 3))
+        s2 = np.zeros((h, w, 3))
+        alpha = np.zeros((h, w))
+        k = 0
+        chunk = settings["chunk_spp"]
+        checkpoint = settings["min_spp"]
+        history = []
+        err = float("nan")
+        while True:
+            img = np.array(
+                mi.render(scene, seed=settings["seed"] * 100003 + k, spp=chunk), dtype=np.float64
+            )
+            k += 1
+            s1 += img[..., :3]
+            s2 += img[..., :3] ** 2
+            alpha += img[..., 3]
+            spp = k * chunk
+            if spp >= checkpoint or spp >= settings["max_spp"]:
+                mean = s1 / k
+                var_mean = (
+                    np.maximum(s2 / k - mean**2, 0.0) * k / (k - 1) / k
+                    if k > 1
+                    else np.zeros_like(mean)
+                )
+                inside = (alpha / k) > 0.999
+                if inside.any():
+                    rms = math.sqrt(float(np.mean(mean[inside] ** 2)))
+                    err = math.sqrt(float(np.mean(var_mean[inside]))) / rms if rms > 0 else 0.0
+                else:
+                    err = 0.0
+                history.append(
+                    {"spp": spp, "estimated_error": err, "seconds": time.perf_counter() - t0}
+                )
+                checkpoint *= 2
+                if err <= settings["target_error"] or spp >= settings["max_spp"]:
+                    q.put(("progress", spp, spp, err))
+                    break
+            q.put(("progress", spp, settings["max_spp"], err))
+        seconds = time.perf_counter() - t0
+
+        n = int(settings["brdf_samples"])
+        brdf = {}
+        if n > 0:
+            wi, wo = brdf_directions(n, settings["seed"])
+            b = mi.load_dict(preset.bsdf_dict(settings["kd"]))
+            ctx = mi.BSDFContext()
+            si = mi.SurfaceInteraction3f()
+            si.sh_frame = mi.Frame3f(mi.Vector3f(0.0, 0.0, 1.0))
+            si.n = mi.Normal3f(0.0, 0.0, 1.0)
+            vals = np.empty((n, 3))
+            for i in range(n):
+                si.wi = mi.Vector3f(*wi[i])
+                v = b.eval(ctx, si, mi.Vector3f(*wo[i]))
+                vals[i] = (v[0], v[1], v[2])
+            brdf = {"brdf_wi": wi, "brdf_wo": wo, "brdf_value": vals}
+        np.savez(
+            out_path,
+            image=(s1 / k).astype(np.float32),
+            coverage=(alpha / k).astype(np.float32),
+            spp=k * chunk,
+            estimated_error=err,
+            seconds=seconds,
+            history=json.dumps(history),
+            variant=variant_used,
+            integrator=integrator_name,
+            **brdf,
+        )
+        q.put(("done", out_path))
+    except BaseException:  # noqa: BLE001 - everything goes back to the parent
+        q.put(("error", traceback.format_exc()))
+
+
+def _child_main(argv: Sequence[str]) -> int:
+    settings_path, mesh_path, out_path, variant = argv
+    settings = json.loads(Path(settings_path).read_text())
+    _child(settings, mesh_path, out_path, variant, _LineQueue(sys.stdout))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(_child_main(sys.argv[1:]))

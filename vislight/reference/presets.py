@@ -1,0 +1,103 @@
+"""Named Mitsuba materials: the references the cost study fits the models to."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+
+# ----------------------------------------------------------------------
+# Material presets
+@dataclass(frozen=True)
+class Preset:
+    """A named Mitsuba material.
+
+    Attributes
+    ----------
+    name : str
+        What ``--reference`` takes.
+    plugin : str
+        The Mitsuba BSDF plugin.
+    description : str
+        One line for ``vislight cost --list-references``.
+    props : dict
+        Plugin properties; the scene's diffuse colour ``kd`` is filled in as
+        ``reflectance``/``diffuse_reflectance``/``base_color``.
+    """
+
+    name: str
+    plugin: str
+    description: str
+    props: Mapping[str, Any] = field(default_factory=dict)
+
+    def bsdf_dict(self, kd: Sequence[float]) -> dict[str, Any]:
+        """The Mitsuba ``load_dict`` description with diffuse colour ``kd``."""
+        rgb = {"type": "rgb", "value": [float(c) for c in kd]}
+        d: dict[str, Any] = {"type": self.plugin}
+        colour_key = {
+            "diffuse": "reflectance",
+            "roughplastic": "diffuse_reflectance",
+            "principled": "base_color",
+        }.get(self.plugin)
+        if colour_key:
+            d[colour_key] = rgb
+        d.update(dict(self.props))
+        return d
+
+
+def _presets() -> dict[str, Preset]:
+    out = [Preset("diffuse", "diffuse", "Mitsuba 'diffuse': ideal Lambertian, reflectance = kd")]
+    for dist, alphas in (("ggx", (0.05, 0.2, 0.5)), ("beckmann", (0.1, 0.3))):
+        for a in alphas:
+            out.append(
+                Preset(
+                    f"roughplastic-{dist}-{a:g}",
+                    "roughplastic",
+                    f"Mitsuba 'roughplastic': kd diffuse under a {dist.upper()} coat, alpha {a:g}, "
+                    "ior 1.49",
+                    {"distribution": dist, "alpha": a},
+                )
+            )
+    out.append(
+        Preset(
+            "roughconductor-ggx-0.2",
+            "roughconductor",
+            "Mitsuba 'roughconductor': aluminium, GGX, alpha 0.2",
+            {"material": "Al", "distribution": "ggx", "alpha": 0.2},
+        )
+    )
+    out.append(
+        Preset(
+            "roughconductor-beckmann-0.3",
+            "roughconductor",
+            "Mitsuba 'roughconductor': gold, Beckmann, alpha 0.3",
+            {"material": "Au", "distribution": "beckmann", "alpha": 0.3},
+        )
+    )
+    out.append(
+        Preset(
+            "principled",
+            "principled",
+            "Mitsuba 'principled' (Disney): base colour kd, roughness 0.4, specular 0.5",
+            {"roughness": 0.4, "metallic": 0.0, "specular": 0.5},
+        )
+    )
+    out.append(
+        Preset(
+            "principled-metal",
+            "principled",
+            "Mitsuba 'principled': base colour kd, metallic 1, roughness 0.3",
+            {"roughness": 0.3, "metallic": 1.0},
+        )
+    )
+    return {p.name: p for p in out}
+
+
+#: Every reference material, by name.
+PRESETS: dict[str, Preset] = _presets()
+
+
+def list_presets() -> list[Preset]:
+    """The presets in listing order."""
+    return list(PRESETS.values())

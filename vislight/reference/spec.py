@@ -1,0 +1,261 @@
+"""What a reference render is: mesh, camera, lights, material and sampling (its cache key), and its result."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from vislight.reference.presets import PRESETS
+
+CACHE_VERSION = 1
+#: Largest polar angle of the BRDF table's directions (Ngan et al. leave out grazing angles).
+BRDF_MAX_THETA_DEG = 80.0
+
+
+class ReferenceError(RuntimeError):
+    """The reference render failed (Mitsuba missing, the child crashed...)."""
+
+
+class ReferenceCancelled(Exception):
+    """The reference render was cancelled."""
+
+
+# ----------------------------------------------------------------------
+# What is rendered
+def mitsuba_version() -> str:
+    try:
+        from importlib.metadata import version
+
+        return version("mitsuba")
+    except Exception:  # noqa: BLE001 - not installed
+        return "none"
+
+
+@dataclass
+class ReferenceSpec:
+    """Everything a reference render depends on.
+
+    Attributes
+    ----------
+    points, normals : ndarray (N, 3) float32
+        Vertex positions and the vertex normals vislight shades with.
+    faces : ndarray (M, 3) int32
+    size : (width, height)
+    camera : dict
+        ``position``, ``focal_point``, ``up``, ``view_angle`` (vertical,
+        degrees), ``parallel`` (bool), ``parallel_scale`` (half the view
+        height, orthographic).
+    lights : list of dict
+        Resolved :class:`~vislight.lights.Light` s as ``Light.to_dict()``.
+    kd : (r, g, b)
+        Diffuse colour given to the preset.
+    preset : str
+        A :data:`PRESETS` name.
+    integrator : {"direct", "path"}
+    max_depth : int
+        Path length for ``path`` (``direct`` is 1).
+    shadows : bool or None
+        Shadow rays; None: off for ``direct``, on for ``path``.
+    min_spp, max_spp, chunk_spp : int
+        Progressive sampling: first error check, cap, samples per chunk.
+    target_error : float
+        Stop once the estimated relative RMSE is below this.
+    seed : int
+    brdf_samples : int
+        Size of the BRDF table (pairs of directions) evaluated with Mitsuba's
+        ``bsdf.eval`` for fitting (0: none).
+    """
+
+    points: np.ndarray
+    normals: np.ndarray
+    faces: np.ndarray
+    size: tuple[int, int]
+    camera: dict[str, Any]
+    lights: list[dict[str, Any]]
+    kd: tuple[float, float, float] = (0.8, 0.8, 0.8)
+    preset: str = "diffuse"
+    integrator: str = "direct"
+    max_depth: int = 8
+    shadows: bool | None = None
+    min_spp: int = 8
+    max_spp: int = 64
+    chunk_spp: int = 4
+    target_error: float = 0.002
+    seed: int = 0
+    brdf_samples: int = 4096
+
+    def __post_init__(self) -> None:
+        if self.preset not in PRESETS:
+            raise ValueError(
+                f"unknown reference preset {self.preset!r} (presets: {', '.join(PRESETS)})"
+            )
+        if self.integrator not in ("direct", "path"):
+            raise ValueError(f"unknown integrator {self.integrator!r} (expected direct or path)")
+        self.points = np.ascontiguousarray(self.points, dtype=np.float32)
+        self.normals = np.ascontiguousarray(self.normals, dtype=np.float32)
+        self.faces = np.ascontiguousarray(self.faces, dtype=np.int32)
+        self.size = (int(self.size[0]), int(self.size[1]))
+        self.chunk_spp = max(1, int(self.chunk_spp))
+        self.min_spp = max(2 * self.chunk_spp, int(self.min_spp))
+        self.max_spp = max(self.min_spp, int(self.max_spp))
+
+    @property
+    def use_shadows(self) -> bool:
+        return (self.integrator == "path") if self.shadows is None else bool(self.shadows)
+
+    def settings(self) -> dict[str, Any]:
+        """The JSON-able settings (no mesh arrays)."""
+        d = {k: v for k, v in asdict(self).items() if k not in ("points", "normals", "faces")}
+        d["size"] = list(self.size)
+        d["kd"] = [float(c) for c in self.kd]
+        d["shadows"] = self.use_shadows
+        return d
+
+    def key(self) -> str:
+        """SHA-256 of everything that affects the result."""
+        h = hashlib.sha256()
+        h.update(f"vislight-reference-{CACHE_VERSION}-mitsuba-{mitsuba_version()}".encode())
+        for a in (self.points, self.normals, self.faces):
+            h.update(str(a.shape).encode())
+            h.update(a.tobytes())
+        h.update(json.dumps(self.settings(), sort_keys=True, default=float).encode())
+        return h.hexdigest()
+
+
+def camera_from_vtk(camera) -> dict[str, Any]:
+    """The reference's camera dict from a ``vtkCamera`` (what a view shows now)."""
+    return {
+        "position": [float(c) for c in camera.GetPosition()],
+        "focal_point": [float(c) for c in camera.GetFocalPoint()],
+        "up": [float(c) for c in camera.GetViewUp()],
+        "view_angle": float(camera.GetViewAngle()),
+        "parallel": bool(camera.GetParallelProjection()),
+        "parallel_scale": float(camera.GetParallelScale()),
+    }
+
+
+def spec_from_scene(
+    scene,
+    size: tuple[int, int],
+    preset: str = "diffuse",
+    camera: Mapping[str, Any] | None = None,
+    **options: Any,
+) -> ReferenceSpec:
+    """The reference of a :class:`~vislight.scene.Scene` as vislight renders it.
+
+    Parameters
+    ----------
+    scene : Scene
+        Mesh, lights, material ``kd`` and camera preset are taken from it.
+    size : (width, height)
+    preset : str
+    camera : dict, optional
+        As :func:`camera_from_vtk`; default: the scene's view preset framed
+        exactly as :meth:`vislight.view.SceneView.set_view` does.
+    **options
+        Other :class:`ReferenceSpec` fields (``integrator``, ``max_spp``...).
+    """
+    from vislight.render.meshes import get_mesh
+    from vislight.render.sceneview import VIEW_ANGLE, camera_for
+    from vislight.scene.material import resolve_material
+
+    mesh = get_mesh(scene.mesh)
+    pts = np.asarray(mesh.poly.points, dtype=np.float64)
+    faces = np.asarray(mesh.poly.regular_faces)
+    normals = np.asarray(mesh.poly.point_data["Normals"], dtype=np.float64)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    centre = (lo + hi) / 2
+    radius = float(np.max(np.linalg.norm(pts - centre, axis=1))) or 1.0
+    if camera is None:
+        w, h = size
+        cam = camera_for(scene.view, scene.projection, centre, radius, w / h)
+        camera = {
+            "position": list(cam["position"]),
+            "focal_point": list(cam["focal_point"]),
+            "up": list(cam["view_up"]),
+            "view_angle": VIEW_ANGLE,
+            "parallel": cam["parallel"],
+            "parallel_scale": cam["parallel_scale"],
+        }
+    lights = [l.resolved(centre, radius).to_dict() for l in scene.lights]
+    kd = tuple(float(c) for c in resolve_material(scene.material)["kd"])
+    return ReferenceSpec(
+        points=pts,
+        normals=normals,
+        faces=faces,
+        size=tuple(size),
+        camera=dict(camera),
+        lights=lights,
+        kd=kd,
+        preset=preset,
+        **options,
+    )
+
+
+@dataclass
+class ReferenceResult:
+    """A converged (or capped) reference render.
+
+    Attributes
+    ----------
+    image : ndarray (H, W, 3) float32
+        Linear radiance in vislight's units, row 0 at the top.
+    coverage : ndarray (H, W) float32
+        Fraction of each pixel covered by the object (Mitsuba's alpha).
+    spp : int
+        Samples per pixel accumulated.
+    estimated_error : float
+        Estimated relative RMSE of ``image`` (see the module docstring).
+    history : list of dict
+        ``{"spp", "estimated_error", "seconds"}`` at every doubling.
+    seconds : float
+        Render time in the child (excluding start-up), 0 when cached.
+    variant : str
+        The Mitsuba variant used; ``integrator`` the Mitsuba integrator.
+    brdf : dict or None
+        ``{"wi", "wo", "value"}``: view and light directions in the local
+        shading frame (z = normal) and Mitsuba's ``bsdf.eval`` there
+        (``f * cos(theta_l)``, RGB).
+    cached : bool
+        Whether it came from the cache.
+    """
+
+    image: np.ndarray
+    coverage: np.ndarray
+    spp: int
+    estimated_error: float
+    history: list[dict[str, float]]
+    seconds: float
+    variant: str
+    integrator: str
+    brdf: dict[str, np.ndarray] | None
+    key: str
+    cached: bool = False
+
+
+# ----------------------------------------------------------------------
+# BRDF table directions
+def brdf_directions(count: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """``count`` pairs (view, light) uniform in solid angle over the hemisphere up to 80 degrees.
+
+    Returns two ``(count, 3)`` float64 arrays of unit vectors in the local
+    frame (z = normal). Uniform in solid angle, so a mean over the table is
+    an estimate of the integral over both hemispheres (the BRDF-space error
+    of :func:`vislight.fit.brdf_l2`).
+    """
+    rng = np.random.default_rng(seed)
+    cmin = math.cos(math.radians(BRDF_MAX_THETA_DEG))
+
+    def draw():
+        z = rng.uniform(cmin, 1.0, count)
+        phi = rng.uniform(0.0, 2 * math.pi, count)
+        s = np.sqrt(1.0 - z * z)
+        return np.stack([s * np.cos(phi), s * np.sin(phi), z], axis=-1)
+
+    return draw(), draw()

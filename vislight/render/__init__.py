@@ -1,0 +1,1 @@
+"""Rendering with VTK: shading actors, meshes, image files, cameras, scene views, off-screen renderers."""

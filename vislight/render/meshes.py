@@ -1,0 +1,300 @@
+"""Meshes: the built-in objects and any mesh file trimesh reads.
+
+Every mesh comes out as a :class:`pyvista.PolyData` of triangles with point
+normals (``Normals``, active) and texture coordinates (active), plus the
+textures that belong to it (the planet's).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from vislight.scene.assets import BUILTIN_MESHES, BUILTIN_TEXTURES, MESH_SUFFIXES, assets_dir
+
+__all__ = [
+    "BUILTIN_MESHES",
+    "MESH_SUFFIXES",
+    "MeshError",
+    "MeshData",
+    "assets_dir",
+    "builtin_mesh",
+    "load_mesh",
+    "get_mesh",
+    "uv_sphere",
+    "torus",
+    "cube",
+    "plane",
+    "from_arrays",
+    "with_tangents",
+]
+
+
+class MeshError(ValueError):
+    """A mesh could not be read or used."""
+
+
+@dataclass
+class MeshData:
+    """A triangle mesh ready for rendering."""
+
+    name: str
+    poly: object  # pyvista.PolyData
+    textures: dict[str, Path] = field(default_factory=dict)
+
+    @property
+    def n_triangles(self) -> int:
+        return int(self.poly.n_cells)
+
+
+def from_arrays(points, faces, normals=None, uv=None):
+    """A PolyData from triangle arrays; normals are computed when missing or unusable."""
+    import pyvista as pv
+
+    points = np.asarray(points, dtype=np.float64)
+    faces = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    poly = pv.PolyData.from_regular_faces(points, faces)
+    if normals is None:
+        normals = _vertex_normals(points, faces)
+    normals = np.asarray(normals, dtype=np.float32)
+    poly.point_data["Normals"] = normals
+    poly.point_data.active_normals_name = "Normals"
+    if uv is None:
+        uv = _spherical_uv(points)
+    poly.active_texture_coordinates = np.asarray(uv, dtype=np.float32)
+    return poly
+
+
+def with_tangents(poly):
+    """A copy of ``poly`` with point tangents (``vtkPolyDataTangents``: from normals and texture
+    coordinates), which VTK's normal-map code (``normalTex``) needs."""
+    import pyvista as pv
+    from vtkmodules.vtkFiltersCore import vtkPolyDataTangents
+
+    f = vtkPolyDataTangents()
+    f.SetInputData(poly)
+    f.Update()
+    return pv.wrap(f.GetOutput())
+
+
+def _vertex_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Area-weighted vertex normals; vertices of no usable face get (0, 0, 1)."""
+    tri = points[faces]
+    fn = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    vn = np.zeros_like(points)
+    for k in range(3):
+        np.add.at(vn, faces[:, k], fn)
+    length = np.linalg.norm(vn, axis=1, keepdims=True)
+    ok = np.isfinite(length) & (length > 1e-30)
+    return np.where(ok, vn / np.where(ok, length, 1.0), np.array([0.0, 0.0, 1.0]))
+
+
+def _spherical_uv(points: np.ndarray) -> np.ndarray:
+    c = points - points.mean(axis=0) if len(points) else points
+    r = np.linalg.norm(c, axis=1)
+    r = np.where(r > 0, r, 1.0)
+    u = 0.5 + np.arctan2(c[:, 0], c[:, 2]) / (2 * math.pi)
+    v = 0.5 + np.arcsin(np.clip(c[:, 1] / r, -1, 1)) / math.pi
+    return np.stack([u, v], axis=1)
+
+
+# ----------------------------------------------------------------------
+# Built-in objects
+def uv_sphere(radius: float = 1.0, n_lon: int = 256, n_lat: int = 128):
+    """Unit sphere, poles on +-y, exact smooth normals, equirectangular UVs."""
+    i = np.arange(n_lat + 1)
+    j = np.arange(n_lon + 1)
+    theta = math.pi * i / n_lat  # 0 at +y
+    phi = 2 * math.pi * j / n_lon - math.pi  # u = 0.5 faces +z
+    th, ph = np.meshgrid(theta, phi, indexing="ij")
+    n = np.stack([np.sin(th) * np.sin(ph), np.cos(th), np.sin(th) * np.cos(ph)], axis=-1).reshape(
+        -1, 3
+    )
+    uv = np.stack([(ph + math.pi) / (2 * math.pi), 1.0 - th / math.pi], axis=-1).reshape(-1, 2)
+    faces = []
+    w = n_lon + 1
+    for a in range(n_lat):
+        for b in range(n_lon):
+            p0, p1, p2, p3 = a * w + b, a * w + b + 1, (a + 1) * w + b, (a + 1) * w + b + 1
+            if a != 0:
+                faces.append((p0, p2, p1))
+            if a != n_lat - 1:
+                faces.append((p1, p2, p3))
+    return from_arrays(n * radius, faces, n, uv)
+
+
+def torus(major: float = 1.0, minor: float = 0.4, n_major: int = 192, n_minor: int = 96):
+    """Torus around the z axis, exact normals, UVs along both angles."""
+    u = 2 * math.pi * np.arange(n_major + 1) / n_major
+    v = 2 * math.pi * np.arange(n_minor + 1) / n_minor
+    uu, vv = np.meshgrid(u, v, indexing="ij")
+    nrm = np.stack([np.cos(vv) * np.cos(uu), np.cos(vv) * np.sin(uu), np.sin(vv)], axis=-1)
+    centre = np.stack([major * np.cos(uu), major * np.sin(uu), np.zeros_like(uu)], axis=-1)
+    pts = (centre + minor * nrm).reshape(-1, 3)
+    uv = np.stack([uu / (2 * math.pi), vv / (2 * math.pi)], axis=-1).reshape(-1, 2)
+    w = n_minor + 1
+    faces = []
+    for a in range(n_major):
+        for b in range(n_minor):
+            p0, p1, p2, p3 = a * w + b, a * w + b + 1, (a + 1) * w + b, (a + 1) * w + b + 1
+            faces += [(p0, p2, p1), (p1, p2, p3)]
+    return from_arrays(pts, faces, nrm.reshape(-1, 3), uv)
+
+
+def cube(half: float = 1.0, n: int = 8):
+    """Cube ``[-half, half]^3``: 6 faces of ``n x n`` quads, flat normals, UVs per face."""
+    pts, nrms, uvs, faces = [], [], [], []
+    s = np.linspace(-half, half, n + 1)
+    t = np.linspace(0.0, 1.0, n + 1)
+    for axis in range(3):
+        for sign in (1.0, -1.0):
+            normal = np.zeros(3)
+            normal[axis] = sign
+            a1, a2 = [(axis + 1) % 3, (axis + 2) % 3][:: int(sign)]
+            base = len(pts)
+            for i in range(n + 1):
+                for j in range(n + 1):
+                    p = np.zeros(3)
+                    p[axis] = sign * half
+                    p[a1], p[a2] = s[i], s[j]
+                    pts.append(p)
+                    nrms.append(normal)
+                    uvs.append((t[i], t[j]))
+            for i in range(n):
+                for j in range(n):
+                    q0 = base + i * (n + 1) + j
+                    q1, q2, q3 = q0 + (n + 1), q0 + 1, q0 + (n + 1) + 1
+                    faces += [(q0, q1, q3), (q0, q3, q2)]
+    return from_arrays(np.array(pts), faces, np.array(nrms), np.array(uvs))
+
+
+def plane(half: float = 1.0, n: int = 16):
+    """Square ``[-half, half]^2`` in the xy plane, facing +z."""
+    s = np.linspace(-half, half, n + 1)
+    xx, yy = np.meshgrid(s, s, indexing="ij")
+    pts = np.stack([xx, yy, np.zeros_like(xx)], axis=-1).reshape(-1, 3)
+    uv = (pts[:, :2] + half) / (2 * half)
+    faces = []
+    for i in range(n):
+        for j in range(n):
+            q0 = i * (n + 1) + j
+            faces += [(q0, q0 + n + 1, q0 + n + 2), (q0, q0 + n + 2, q0 + 1)]
+    return from_arrays(pts, faces, np.tile([0.0, 0.0, 1.0], (len(pts), 1)), uv)
+
+
+@functools.cache
+def _builtin(name: str) -> MeshData:
+    if name == "sphere":
+        return MeshData(name, uv_sphere())
+    if name == "planet":
+        tex = {}
+        for role, file in BUILTIN_TEXTURES["planet"].items():
+            path = assets_dir() / file
+            if not path.is_file():
+                raise MeshError(
+                    f"built-in mesh 'planet': texture {path} is missing (run scripts/make_assets.py)"
+                )
+            tex[role] = path
+        return MeshData(name, uv_sphere(), tex)
+    if name == "torus":
+        return MeshData(name, torus())
+    if name == "cube":
+        return MeshData(name, cube())
+    if name == "plane":
+        return MeshData(name, plane())
+    if name == "rock":
+        path = assets_dir() / "rock.obj"
+        if not path.is_file():
+            raise MeshError(f"built-in mesh 'rock': {path} is missing (run scripts/make_assets.py)")
+        m = load_mesh(path)
+        return MeshData(name, m.poly)
+    raise MeshError(f"unknown built-in mesh {name!r} (built-ins: {', '.join(BUILTIN_MESHES)})")
+
+
+def builtin_mesh(name: str) -> MeshData:
+    """A fresh copy of the built-in object ``name``."""
+    m = _builtin(name)
+    return MeshData(m.name, m.poly.copy(), dict(m.textures))
+
+
+def load_mesh(path: str | os.PathLike) -> MeshData:
+    """Read OBJ, PLY, STL, OFF, GLB or glTF through trimesh.
+
+    Raises :class:`MeshError` with one clear line when the file is missing,
+    unreadable, empty or has no triangles.
+    """
+    import trimesh
+
+    p = Path(path)
+    if not p.is_file():
+        raise MeshError(f"cannot read mesh {str(p)!r}: no such file")
+    if p.stat().st_size == 0:
+        raise MeshError(f"cannot read mesh {p.name!r}: the file is empty")
+    try:
+        scene = trimesh.load(p, force="scene", process=False)
+    except Exception as exc:  # noqa: BLE001 - trimesh raises many kinds
+        text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+        if isinstance(exc, (KeyError, IndexError, TypeError)) or len(text) < 8:
+            text = f"malformed {p.suffix.lstrip('.').upper() or 'mesh'} file ({type(exc).__name__}: {text})"
+        raise MeshError(f"cannot read mesh {p.name!r}: {text}") from None
+    pts_all, faces_all, nrm_all, uv_all = [], [], [], []
+    offset = 0
+    for node in scene.graph.nodes_geometry:
+        transform, geom_name = scene.graph[node]
+        g = scene.geometry.get(geom_name)
+        if not isinstance(g, trimesh.Trimesh) or len(g.faces) == 0:
+            continue
+        # Normals stored in the file live in trimesh's cache; read them first.
+        stored = g._cache.cache.get("vertex_normals") if hasattr(g, "_cache") else None
+        pts = np.asarray(g.vertices, dtype=np.float64)
+        faces = np.asarray(g.faces, dtype=np.int64)
+        pts = pts @ transform[:3, :3].T + transform[:3, 3]
+        computed = _vertex_normals(pts, faces)
+        if stored is not None and len(stored) == len(pts):
+            normals = np.asarray(stored, dtype=np.float64) @ np.linalg.inv(transform[:3, :3])
+            length = np.linalg.norm(normals, axis=1, keepdims=True)
+            ok = np.isfinite(length) & (length > 1e-12)
+            normals = np.where(ok, normals / np.where(ok, length, 1.0), computed)
+        else:
+            normals = computed
+        uv = getattr(getattr(g, "visual", None), "uv", None)
+        uv = (
+            np.asarray(uv, dtype=np.float64)
+            if uv is not None and len(uv) == len(pts)
+            else _spherical_uv(pts)
+        )
+        pts_all.append(pts)
+        faces_all.append(faces + offset)
+        nrm_all.append(normals)
+        uv_all.append(uv)
+        offset += len(pts)
+    if not faces_all:
+        raise MeshError(f"mesh {p.name!r} has no triangles")
+    pts = np.concatenate(pts_all)
+    if not np.all(np.isfinite(pts)):
+        raise MeshError(f"mesh {p.name!r} has non-finite vertex coordinates")
+    return MeshData(
+        p.stem,
+        from_arrays(
+            pts, np.concatenate(faces_all), np.concatenate(nrm_all), np.concatenate(uv_all)
+        ),
+    )
+
+
+def get_mesh(name_or_path: str | os.PathLike | MeshData) -> MeshData:
+    """A built-in object by name, or a mesh file by path (a :class:`MeshData` is returned as it is)."""
+    if isinstance(name_or_path, MeshData):
+        return name_or_path
+    s = str(name_or_path)
+    if s in BUILTIN_MESHES:
+        return builtin_mesh(s)
+    if Path(s).suffix.lower() not in MESH_SUFFIXES and not Path(s).exists():
+        raise MeshError(
+            f"unknown mesh {s!r}: not a built-in ({', '.join(BUILTIN_MESHES)}) and no such file"
+        )
+    return load_mesh(s)

@@ -1,0 +1,283 @@
+"""Off-screen rendering: a scene in, a float image (and timings) out. No Qt.
+
+On a machine without a display VTK renders through EGL (Mesa llvmpipe here).
+The image is read back from a float32 framebuffer, so values are linear and
+unclamped (see :class:`RenderResult`).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import statistics
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from vislight.models import default_registry
+from vislight.render import vtkerrors
+from vislight.render.imageio import to_uint8
+from vislight.render.meshes import MeshData, get_mesh
+from vislight.render.sceneview import VIEW_ANGLE, SceneView, camera_for
+from vislight.render.shading import ModelShader
+from vislight.scene.document import Scene
+
+__all__ = [
+    "configure_vtk",
+    "RenderResult",
+    "FloatWindow",
+    "OffscreenRenderer",
+    "render_scene",
+    "camera_for",
+    "VIEW_ANGLE",
+]
+
+
+def configure_vtk() -> None:
+    """Process-wide VTK set-up: off-screen windows through EGL, errors captured.
+
+    ``VTK_DEFAULT_OPENGL_WINDOW`` set in the environment takes precedence.
+    (Qt views create their own window class and are not affected.)
+    """
+    os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+    vtkerrors.install()
+
+
+@dataclass
+class RenderResult:
+    """One rendered frame.
+
+    Attributes
+    ----------
+    linear : ndarray, float32, H x W x 3
+        Linear values straight from the float framebuffer, unclamped, row 0
+        at the top, background 0.
+    coverage : ndarray, bool, H x W
+        Pixels covered by geometry (the object and light markers).
+    """
+
+    linear: np.ndarray
+    coverage: np.ndarray
+
+    def rgb8(self) -> np.ndarray:
+        """8-bit image: linear values clamped to [0, 1] (no gamma, as the thesis)."""
+        return to_uint8(self.linear)
+
+
+class _FloatTarget:
+    """A float32 colour framebuffer as the renderer's pass, read back to NumPy."""
+
+    def __init__(self, renderer) -> None:
+        from vtkmodules.vtkRenderingOpenGL2 import (
+            vtkFramebufferPass,
+            vtkRenderStepsPass,
+            vtkTextureObject,
+        )
+
+        self.pass_ = vtkFramebufferPass()
+        self.pass_.SetColorFormat(vtkTextureObject.Float32)
+        self.pass_.SetDelegatePass(vtkRenderStepsPass())
+        renderer.SetPass(self.pass_)
+
+    def read(self) -> np.ndarray:
+        from vtkmodules.vtkCommonCore import VTK_FLOAT
+
+        tex = self.pass_.GetColorTexture()
+        w, h, c = tex.GetWidth(), tex.GetHeight(), tex.GetComponents()
+        pbo = tex.Download()
+        buf = np.empty(w * h * c, dtype=np.float32)
+        pbo.Download1D(VTK_FLOAT, buf, buf.size, 1, 0)
+        return buf.reshape(h, w, c)[::-1].copy()
+
+    def release(self, window) -> None:
+        self.pass_.ReleaseGraphicsResources(window)
+
+
+class FloatWindow:
+    """An off-screen window (EGL, multisampling off, black background) whose
+    renderer draws into a float32 target; the base of the off-screen renderers.
+
+    Parameters
+    ----------
+    size : (width, height)
+        Framebuffer size in pixels.
+    registry : Registry, optional
+        Where model names are looked up (default: the process-wide registry).
+    """
+
+    def __init__(self, size: tuple[int, int] = (800, 600), registry=None) -> None:
+        configure_vtk()
+        import pyvista as pv
+
+        self.size = (int(size[0]), int(size[1]))
+        self.registry = registry if registry is not None else default_registry()
+        self.plotter = pv.Plotter(off_screen=True, window_size=list(self.size), lighting=None)
+        # Multisampling would dominate frame times and blur the float read-back.
+        self.plotter.render_window.SetMultiSamples(0)
+        self.plotter.set_background((0.0, 0.0, 0.0))
+        self.renderer = self.plotter.renderer
+        self.window = self.plotter.render_window
+        self._float: _FloatTarget | None = None
+        self._scene_pass = None  # the passes the scene needs (shadow maps), None: VTK's default
+        self._to_window = False
+
+    def _delegate(self, render_pass) -> None:
+        """Render through ``render_pass`` (None: VTK's default steps), into the float target
+        or, after :meth:`draw_to_window`, into the window's framebuffer."""
+        from vtkmodules.vtkRenderingOpenGL2 import vtkRenderStepsPass
+
+        self._scene_pass = render_pass
+        if self._to_window:
+            self.renderer.SetPass(render_pass)
+        else:
+            self._float.pass_.SetDelegatePass(
+                render_pass if render_pass is not None else vtkRenderStepsPass()
+            )
+
+    def draw_to_window(self, on: bool = True) -> None:
+        """Draw into the window's own 8-bit framebuffer, as the app's views do (True), or into
+        the float target (False, the default; reading images back needs it). The float
+        target's extra framebuffer and copy cost a few ms a frame (4.5-7.7 ms at 768 x 768 on
+        llvmpipe, the example scenes): frame times of what the app draws are measured with this on."""
+        if self._float is None or bool(on) == self._to_window:
+            return
+        self._to_window = bool(on)
+        if self._to_window:
+            self.renderer.SetPass(self._scene_pass)
+        else:
+            self.renderer.SetPass(self._float.pass_)
+            self._delegate(self._scene_pass)
+
+    def _use_float_target(self) -> None:
+        """Render into the float32 target from now on (after the window's set-up)."""
+        self._float = _FloatTarget(self.renderer)
+
+    @property
+    def device(self) -> str:
+        """The OpenGL renderer string (e.g. ``llvmpipe (LLVM 15.0.6, 256 bits)``)."""
+        caps = self.window.ReportCapabilities() or ""
+        m = re.search(r"OpenGL renderer string:\s*(.+)", caps)
+        return m.group(1).strip() if m else "unknown"
+
+    def close(self) -> None:
+        if self._float is not None:
+            self._float.release(self.window)
+            self._float = None
+        self.plotter.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+
+class OffscreenRenderer(FloatWindow):
+    """Renders :class:`Scene` objects off screen.
+
+    Parameters
+    ----------
+    size : (width, height)
+        Framebuffer size in pixels.
+    registry : Registry, optional
+        Where model names are looked up (default: the process-wide registry).
+    """
+
+    def __init__(self, size: tuple[int, int] = (800, 600), registry=None) -> None:
+        super().__init__(size, registry)
+        self.view = SceneView(self.plotter, install_pass=self._delegate)
+        self._use_float_target()
+        self.scene: Scene | None = None
+        self._mesh_key: str | None = None
+
+    @property
+    def shader(self) -> ModelShader | None:
+        return self.view.shader
+
+    @property
+    def mesh(self) -> MeshData | None:
+        return self.view.mesh
+
+    # ------------------------------------------------------------------
+    def load(self, scene: Scene, all_effects: bool = False) -> None:
+        """Set up ``scene`` (mesh, model, lights, textures, camera).
+
+        ``all_effects`` renders with the all-effects uber-shader (for
+        comparison with the specialised one).
+
+        Every input is validated before anything changes: on an error the
+        previous scene stays as it was.
+        """
+        model = self.registry.get(scene.model)
+        mesh_key = (
+            f"MeshData@{id(scene.mesh)}" if isinstance(scene.mesh, MeshData) else str(scene.mesh)
+        )
+        mesh = self.view.mesh if mesh_key == self._mesh_key else get_mesh(scene.mesh)
+        self.view.setup(
+            mesh,
+            model,
+            scene.params,
+            scene.material,
+            scene.lights,
+            scene.ambient,
+            scene.diffuse_texture,
+            scene.specular_texture,
+            scene.light_markers,
+            all_effects,
+            scene.normal_texture,
+        )
+        self._mesh_key = mesh_key
+        self.scene = scene
+        self.set_view(scene.view, scene.projection)
+
+    def set_view(self, view: str, projection: str = "perspective") -> None:
+        self.view.set_view(view, projection)
+
+    # ------------------------------------------------------------------
+    def render(self) -> RenderResult:
+        """Render one frame and read it back. Raises
+        :class:`~vislight.shading.ShaderCompileError` if the model's GLSL fails."""
+        if self.shader is None:
+            raise RuntimeError("nothing to render: call load(scene) first")
+        if self._to_window:
+            raise RuntimeError(
+                "render() reads the float target back: call draw_to_window(False) first"
+            )
+        with vtkerrors.collect() as messages:
+            self.window.Render()
+        for shader in self.view.shaders:
+            try:
+                shader.check_compile(messages)
+            except Exception:
+                shader.restore_last_good()
+                raise
+        rgba = self._float.read()
+        return RenderResult(np.ascontiguousarray(rgba[..., :3]), rgba[..., 3] > 0)
+
+    def time_frames(self, frames: int) -> dict[str, Any]:
+        """Render ``frames`` frames (after one warm-up) and time each one."""
+        self.render()
+        times = []
+        for _ in range(max(1, int(frames))):
+            t0 = time.perf_counter()
+            self.window.Render()
+            self.window.WaitForCompletion()
+            times.append((time.perf_counter() - t0) * 1000.0)
+        return {
+            "ms_per_frame": statistics.median(times),
+            "frames": len(times),
+            "device": self.device,
+        }
+
+    def close(self) -> None:
+        self.view.close()
+        super().close()
+
+
+def render_scene(scene: Scene, size: tuple[int, int] = (800, 600), registry=None) -> RenderResult:
+    """Render one scene in a fresh off-screen renderer."""
+    with OffscreenRenderer(size, registry) as r:
+        r.load(scene)
+        return r.render()

@@ -1,0 +1,407 @@
+"""Run a lighting model on a VTK actor through fragment-shader replacements.
+
+:class:`ModelShader` owns the replacements and the custom uniforms of one
+actor. Values (model parameters, material, light colours and positions) are
+uploaded as uniforms and never recompile; the program changes only when the
+variant (the object's effect set, :mod:`vislight.effects`) changes: model,
+number or kind of lights, attenuation, presence of a texture, and ``ks``
+moving between 0 and a positive value.
+Camera-dependent uniforms are refreshed from the renderer's ``StartEvent``,
+so they are right for every render, interactive or not.
+
+A GLSL error does not raise inside VTK; :func:`vislight.vtkerrors.collect`
+captures the log and :meth:`ModelShader.check_compile` turns it into a
+:class:`ShaderCompileError` mapped to the snippet's own lines, after which the
+last good variant is restored.
+
+Compiled programs are cached: VTK's shader cache (one per render window)
+keeps every program it has compiled, keyed by its source, so switching back
+to a variant already rendered binds its program again without compiling it.
+:attr:`ModelShader.compile_count` counts only the switches that do compile.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from vislight.models.base import LightingModel
+from vislight.render import vtkerrors
+from vislight.scene.lights import Light
+from vislight.scene.material import resolve_material
+from vislight.shaders.compose import (
+    SHADOW_GUARD,
+    SHADOW_TAIL,
+    ComposedShader,
+    camera_uniform_values,
+    compose,
+    parse_compile_log,
+    uniform_values,
+)
+
+__all__ = ["ModelShader", "ShaderCompileError", "load_texture"]
+
+
+class ShaderCompileError(RuntimeError):
+    """The composed GLSL of a model does not compile."""
+
+    def __init__(self, model: str, entries: list[str], log: str = "") -> None:
+        self.model = model
+        self.entries = entries
+        self.log = log
+        detail = "\n  ".join(entries) if entries else (log.strip().splitlines() or ["(no log)"])[-1]
+        super().__init__(f"GLSL of model {model!r} does not compile:\n  {detail}")
+
+
+def load_texture(path) -> Any:
+    """A ``vtkTexture`` from an image file (PNG, JPEG...), repeat-wrapped, mipmapped."""
+    import pyvista as pv
+
+    tex = pv.read_texture(str(path))
+    tex.SetInterpolate(True)
+    tex.SetRepeat(True)
+    tex.SetMipmap(True)
+    return tex
+
+
+def matrix_array(m) -> np.ndarray:
+    """A ``vtkMatrix4x4`` as a 4 x 4 NumPy array."""
+    return np.array([[m.GetElement(r, c) for c in range(4)] for r in range(4)])
+
+
+def _set_uniform(uniforms, name: str, value: Any) -> None:
+    if isinstance(value, tuple):
+        uniforms.SetUniform3f(name, list(value))
+    elif isinstance(value, (bool, int, np.integer)):
+        uniforms.SetUniformi(name, int(value))
+    else:
+        uniforms.SetUniformf(name, float(value))
+
+
+_WHITE: list = []
+
+
+def install_replacements(
+    shader_property, declarations: str, implementation: str, vtk_shadows: bool
+) -> None:
+    """Put vislight's declarations and implementation in place of VTK's light code.
+
+    With ``vtk_shadows`` the program also runs in VTK's shadow-map passes:
+    the baking pass writes depth after VTK's own light code, so that code
+    stays behind vislight's, compiled only where the shadow lookup is absent
+    (:data:`~vislight.compose.SHADOW_TAIL`); in the shadow pass
+    (:data:`~vislight.compose.SHADOW_GUARD` defines ``VL_SHADOWS``) VTK's
+    light code and shadow factors are compiled out and vislight looks the
+    maps up itself.
+    """
+    sp = shader_property
+    sp.AddFragmentShaderReplacement("//VTK::Light::Dec", True, declarations, False)
+    if vtk_shadows:
+        sp.AddFragmentShaderReplacement(
+            "//VTK::Light::Impl", True, implementation + SHADOW_TAIL, False
+        )
+        sp.AddFragmentShaderReplacement(SHADOW_GUARD[0], False, SHADOW_GUARD[1], False)
+    else:
+        sp.AddFragmentShaderReplacement("//VTK::Light::Impl", True, implementation, False)
+
+
+def _white_texture() -> Any:
+    """A 1x1 white ``vtkTexture`` (bound where the uber-shader's sampler has no texture)."""
+    if not _WHITE:
+        import pyvista as pv
+
+        _WHITE.append(pv.numpy_to_texture(np.full((1, 1, 3), 255, dtype=np.uint8)))
+    return _WHITE[0]
+
+
+class ModelShader:
+    """Shades one actor with one lighting model.
+
+    Parameters
+    ----------
+    actor : vtkActor
+        The actor; its mapper's polydata needs point normals (and texture
+        coordinates when a texture is used).
+    renderer : vtkRenderer
+        The renderer whose camera the actor is seen through.
+    model : LightingModel subclass
+    params, material : mapping, optional
+        Parameter and material values (validated; defaults fill the rest).
+    lights : sequence of Light
+        Already resolved (positions and spot directions set).
+    ambient : float or (r, g, b)
+        Ambient light ``Ia``.
+    textures : mapping, optional
+        ``{"diffuse": vtkTexture, "specular": vtkTexture, "normal": vtkTexture}``;
+        any may be missing. A normal map needs point tangents on the mesh.
+    all_effects : bool
+        Use the all-effects uber-shader instead of the shader specialised to
+        the effect set (:mod:`vislight.effects`).
+    shadow_lights : sequence of int
+        Lights whose shadows are rendered (the renderer must run VTK's
+        shadow-map pass with matching VTK lights, see
+        :class:`vislight.scenerender.SceneRenderer`).
+
+    Attributes
+    ----------
+    shader : ComposedShader
+        The composed code of the current variant.
+    variant_count : int
+        How many times the variant changed (construction included): every
+        switch of the fragment-shader replacements to a different
+        :class:`~vislight.compose.ShaderKey`, and every
+        :meth:`restore_last_good`.
+    compile_count : int
+        How many of those switches compile a program: the switches to a
+        variant this shader has not rendered before. Returning to a variant
+        already rendered (and not reported as failing by
+        :meth:`check_compile`) reuses the program in VTK's shader cache and
+        does not count. A variant replaced before it was ever rendered is
+        counted although VTK never compiled it (the count errs on the high
+        side, never the low).
+
+    Notes
+    -----
+    The variant follows the effect set: the specular term is compiled only
+    when ``ks > 0``, so a material change that moves ``ks`` from 0 to a
+    positive value (or back) changes the variant; other value changes never
+    do. A variant is recorded as compiled when a render starts with it (the
+    renderer's ``StartEvent``, with the actor visible), and forgotten again
+    when :meth:`check_compile` finds that it failed, so that trying it again
+    counts as a compile (VTK does retry it).
+    """
+
+    def __init__(
+        self,
+        actor,
+        renderer,
+        model: type[LightingModel],
+        params=None,
+        material=None,
+        lights: Sequence[Light] = (),
+        ambient: Any = 0.1,
+        textures: Mapping[str, Any] | None = None,
+        all_effects: bool = False,
+        shadow_lights: Sequence[int] = (),
+    ):
+        self.actor = actor
+        self.renderer = renderer
+        self.model = model
+        self.params = model.resolve(params)
+        self.material = resolve_material(material)
+        self.lights: list[Light] = list(lights)
+        self.ambient = ambient
+        self.textures: dict[str, Any] = {k: v for k, v in (textures or {}).items() if v is not None}
+        self.all_effects = bool(all_effects)
+        self.shadow_lights: tuple[int, ...] = tuple(shadow_lights)
+        self.shader: ComposedShader | None = None
+        self._good: tuple | None = (
+            None  # (model, params, lights, textures) of the last variant that compiled
+        )
+        self._rendered: set = (
+            set()
+        )  # ShaderKeys rendered by this shader (compiled in VTK's shader cache)
+        self.compile_count = 0
+        self.variant_count = 0
+        self._observer = renderer.AddObserver("StartEvent", self._on_start)
+        self._rebuild()
+
+    # ------------------------------------------------------------------
+    # Structure
+    def _rebuild(self) -> None:
+        shader = compose(
+            self.model,
+            self.lights,
+            "diffuse" in self.textures,
+            "specular" in self.textures,
+            self.material,
+            self.all_effects,
+            "normal" in self.textures,
+            self.shadow_lights,
+        )
+        if self.shader is not None and shader.key == self.shader.key:
+            self.shader = shader
+            self._push_values()
+            return
+        sp = self.actor.GetShaderProperty()
+        sp.ClearAllFragmentShaderReplacements()
+        uniforms = sp.GetFragmentCustomUniforms()
+        uniforms.RemoveAllUniforms()
+        prop = self.actor.GetProperty()
+        for name in ("vl_tex_diffuse", "vl_tex_specular", "normalTex"):
+            prop.RemoveTexture(name)
+        normal_map = "normal-map" in shader.key.effects
+        if normal_map:
+            # VTK perturbs normalVCVSOutput with it (the mesh needs point tangents).
+            prop.SetTexture("normalTex", self.textures["normal"])
+        # The uber-shader samples both; a missing texture is a white 1x1 one (switched off anyway).
+        for role, sampler in (("diffuse", "vl_tex_diffuse"), ("specular", "vl_tex_specular")):
+            if sampler in shader.samplers:
+                prop.SetTexture(sampler, self.textures.get(role) or _white_texture())
+        install_replacements(sp, shader.declarations, shader.implementation, shader.vtk_shadows)
+        if shader.samplers or normal_map:
+            # VTK multiplies the colour by the first texture itself; the model samples its own.
+            sp.AddFragmentShaderReplacement("//VTK::TCoord::Impl", True, "", False)
+        self.shader = shader
+        self.variant_count += 1
+        if shader.key not in self._rendered:
+            self.compile_count += (
+                1  # compiled at the next render; otherwise VTK binds its cached program
+            )
+        self._push_values()
+
+    def set_all_effects(self, on: bool) -> None:
+        """Use the all-effects uber-shader (every effect compiled, switched by uniforms) or not."""
+        self.all_effects = bool(on)
+        self._rebuild()
+
+    def set_shadows(self, shadow_lights: Sequence[int]) -> None:
+        """Which lights' shadows are rendered; a change is a new variant."""
+        self.shadow_lights = tuple(shadow_lights)
+        self._rebuild()
+
+    @property
+    def effects(self):
+        """The :class:`~vislight.effects.EffectSet` of the current variant."""
+        return self.shader.effects if self.shader is not None else None
+
+    def set_model(
+        self,
+        model: type[LightingModel],
+        params: Mapping[str, Any] | None = None,
+        keep_values: bool = True,
+    ) -> None:
+        """Switch model; parameter values that still exist are kept (unless ``keep_values`` is False)."""
+        old = self.params if keep_values else {}
+        kept = {}
+        for p in model.all_params():
+            if p.name in old:
+                try:
+                    kept[p.name] = p.coerce(old[p.name])
+                except ValueError:
+                    pass
+        kept.update(params or {})
+        self.params = model.resolve(kept)
+        self.model = model
+        self._rebuild()
+
+    def set_lights(
+        self, lights: Sequence[Light], shadow_lights: Sequence[int] | None = None
+    ) -> None:
+        """New lights (and, if given, the lights whose shadows are rendered); recompiles
+        only when their number, kinds, attenuation or shadows change."""
+        self.lights = list(lights)
+        if shadow_lights is not None:
+            self.shadow_lights = tuple(shadow_lights)
+        self._rebuild()
+
+    def set_textures(self, diffuse=None, specular=None, normal=None) -> None:
+        """Set or clear (None) the diffuse texture, the specular map and the normal map."""
+        self.textures = {
+            k: v
+            for k, v in (("diffuse", diffuse), ("specular", specular), ("normal", normal))
+            if v is not None
+        }
+        self._rebuild()
+
+    # ------------------------------------------------------------------
+    # Values: uniforms only, never a recompile
+    def set_params(self, **values: Any) -> None:
+        new = dict(self.params)
+        for k, v in values.items():
+            new[k] = v
+        self.params = self.model.resolve(new)
+        self._push_values()
+
+    def set_material(self, **values: Any) -> None:
+        new = dict(self.material)
+        new.update(values)
+        self.material = resolve_material(new)
+        self._rebuild()  # ks = 0 <-> ks > 0 switches the specular term (a variant); otherwise values only
+
+    def set_ambient(self, ambient: Any) -> None:
+        self.ambient = ambient
+        self._push_values()
+
+    def _push_values(self) -> None:
+        assert self.shader is not None
+        u = self.actor.GetShaderProperty().GetFragmentCustomUniforms()
+        for name, value in uniform_values(
+            self.shader, self.params, self.material, self.lights, self.ambient
+        ).items():
+            _set_uniform(u, name, value)
+        self._push_camera()
+
+    def _push_camera(self) -> None:
+        cam = self.renderer.GetActiveCamera()
+        view = matrix_array(cam.GetViewTransformMatrix())
+        u = self.actor.GetShaderProperty().GetFragmentCustomUniforms()
+        # The object's matrix only where the code reads it (the tangent frame's axis).
+        model = (
+            matrix_array(self.actor.GetMatrix()) if self.shader.reads("vl_tangent_axis") else None
+        )
+        values = camera_uniform_values(
+            self.shader,
+            self.lights,
+            view,
+            bool(cam.GetParallelProjection()),
+            self.renderer.GetTiledAspectRatio(),
+            model,
+        )
+        for name, value in values.items():
+            _set_uniform(u, name, value)
+
+    def _on_start(self, *_: Any) -> None:
+        if self.shader is not None:
+            self._push_camera()
+            if self.actor.GetVisibility():
+                self._rendered.add(
+                    self.shader.key
+                )  # VTK compiles it in this render (or has it cached)
+
+    # ------------------------------------------------------------------
+    def check_compile(self, messages: Sequence[str]) -> None:
+        """Raise :class:`ShaderCompileError` if ``messages`` (VTK errors of the
+        last render) report a compile failure of this shader; otherwise record
+        the current variant as good."""
+        log = "\n".join(m for m in messages if vtkerrors.is_shader_error(m))
+        if not log:
+            self._good = (
+                self.model,
+                dict(self.params),
+                list(self.lights),
+                dict(self.textures),
+                dict(self.material),
+            )
+            return
+        self._rendered.discard(self.shader.key)  # not a cached good program: a retry compiles again
+        entries = parse_compile_log(log, self.shader)
+        raise ShaderCompileError(self.model.name, entries, log)
+
+    def restore_last_good(self) -> bool:
+        """Go back to the last variant that compiled; False if there was none.
+
+        Its program is still in VTK's shader cache: this is a variant switch
+        (``variant_count``) but not a compile (``compile_count``)."""
+        if self._good is None:
+            return False
+        model, params, lights, textures, material = self._good
+        self.model, self.params, self.lights, self.textures, self.material = (
+            model,
+            params,
+            lights,
+            textures,
+            material,
+        )
+        self.shader = None
+        self._rebuild()
+        return True
+
+    def detach(self) -> None:
+        """Remove the replacements and the camera observer."""
+        self.renderer.RemoveObserver(self._observer)
+        sp = self.actor.GetShaderProperty()
+        sp.ClearAllFragmentShaderReplacements()
+        sp.GetFragmentCustomUniforms().RemoveAllUniforms()

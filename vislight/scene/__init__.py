@@ -1,0 +1,1 @@
+"""The scene document: objects, lights, material, camera and the app's views (no VTK, no Qt)."""

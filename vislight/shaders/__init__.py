@@ -1,0 +1,1 @@
+"""Shader composition: effect sets and the shader key, GLSL composition, the NumPy shading equation."""

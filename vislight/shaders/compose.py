@@ -1,0 +1,524 @@
+"""Shader composition: an effect set -> GLSL for VTK's fragment shader.
+
+The effect set of an object (:func:`vislight.effects.derive`: model, lights,
+textures, material) decides what is compiled; :func:`compose_effects` emits
+exactly that code, or (``all_effects``) the uber-shader with every effect
+compiled in and switched by uniforms, which renders the same image.
+
+Pure Python, no VTK: the output is text plus the list of uniforms it uses, so
+the composition can be inspected and tested without a GL context.
+
+The composed code replaces two tags of VTK's polygonal fragment shader:
+
+``//VTK::Light::Dec``
+    the prelude, the model snippets (reused diffuse model first) and nothing
+    else; every block starts with a ``#line`` directive at its own base line
+    (:data:`BLOCK_BASE`) so that compile errors map back to the snippet's own
+    line numbers (:meth:`ComposedShader.map_line`).
+``//VTK::Light::Impl``
+    the shading equation, one unrolled block per light, specialised for the
+    light's kind. Only the terms, textures and light code the scene uses are
+    emitted; values (parameters, colours, positions) are uniforms, so changing
+    one never recompiles, except ``ks`` moving between 0 and a positive
+    value, which switches the specular term (a different variant).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from vislight.models.base import LightingModel
+from vislight.models.glsl import PRELUDE
+from vislight.models.schema import glsl_choice_constants
+from vislight.scene.lights import Light
+from vislight.shaders.effects import EffectSet, LightSlot, ShaderKey, derive, shader_key  # noqa: F401
+
+__all__ = [
+    "BLOCK_BASE",
+    "LightSlot",
+    "ShaderKey",
+    "ComposedShader",
+    "compose",
+    "compose_effects",
+    "shader_key",
+    "uniform_values",
+    "camera_uniform_values",
+    "SHADOW_GUARD",
+    "SHADOW_TAIL",
+]
+
+#: Replacement that defines ``VL_SHADOWS`` where VTK's shadow-map pass declares its
+#: first map (present in that pass, absent in its baking pass, which needs VTK's
+#: light code for the depth it writes).
+SHADOW_GUARD = (
+    "uniform mat4 shadowTransform0;",
+    "uniform mat4 shadowTransform0;\n#define VL_SHADOWS 1",
+)
+#: What follows vislight's code in a shadowed variant: VTK's own light code (and the
+#: baker's depth output after it), compiled only where VL_SHADOWS is not defined.
+SHADOW_TAIL = "#ifndef VL_SHADOWS\n//VTK::Light::Impl\n#endif\n"
+
+#: ``#line`` base of block k is ``k * BLOCK_BASE`` (Mesa numbers the next line base + 1).
+BLOCK_BASE = 10000
+_GLUE_DEC_BLOCK = 8
+_IMPL_BLOCK = 9
+
+
+@dataclass(frozen=True)
+class Block:
+    owner: str  # "vislight prelude", a model name, "vislight"
+    base: int
+    text: str
+
+
+@dataclass
+class ComposedShader:
+    """The composed fragment code of one variant."""
+
+    key: ShaderKey
+    model: type[LightingModel]
+    declarations: str
+    implementation: str
+    uniforms: tuple[tuple[str, str], ...]
+    samplers: tuple[str, ...]
+    blocks: tuple[Block, ...] = field(default=())
+    #: The effect set the shader was built from (for the uber-shader: the
+    #: scene's own set, which gives the values of the switch uniforms).
+    effects: EffectSet | None = None
+
+    @property
+    def terms(self) -> tuple[str, ...]:
+        return self.model.supplied_terms()
+
+    def uniform_declarations(self) -> str:
+        """Declarations of every uniform (VTK emits these from the custom uniforms)."""
+        lines = [f"uniform {t} {n};" for n, t in self.uniforms]
+        lines += [f"uniform sampler2D {s};" for s in self.samplers]
+        return "\n".join(lines)
+
+    def source(self) -> str:
+        """A readable listing of the whole variant (uniforms, functions, shading)."""
+        return (
+            f"// vislight variant {self.key}\n{self.uniform_declarations()}\n"
+            f"{self.declarations}\nvoid main() {{\n{self.implementation}}}\n"
+        )
+
+    def reads(self, uniform: str) -> bool:
+        """Whether the code declares the uniform ``uniform``."""
+        return any(n == uniform for n, _ in self.uniforms)
+
+    @property
+    def vtk_shadows(self) -> bool:
+        """Whether the code reads VTK's shadow maps: the program then runs in VTK's shadow-map
+        passes, and VTK's light code must stay in the baking pass (:data:`SHADOW_GUARD`,
+        :data:`SHADOW_TAIL`)."""
+        return "shadows" in self.key.effects
+
+    @property
+    def glsl_lines(self) -> int:
+        return self.source().count("\n")
+
+    def map_line(self, line: int) -> tuple[str, int]:
+        """``(owner, line within that block)`` for a line number of the compile log."""
+        k, rel = divmod(line, BLOCK_BASE)
+        for b in self.blocks:
+            if b.base == k * BLOCK_BASE:
+                return b.owner, rel
+        return "VTK shader", line
+
+
+def _snippet_block(owner: str, k: int, text: str) -> tuple[Block, str]:
+    base = k * BLOCK_BASE
+    body = text if text.endswith("\n") else text + "\n"
+    return Block(owner, base, body), f"#line {base}\n{body}"
+
+
+def compose(
+    model: type[LightingModel],
+    lights: Sequence[Light],
+    diffuse_texture: bool = False,
+    specular_texture: bool = False,
+    material: Mapping[str, Any] | None = None,
+    all_effects: bool = False,
+    normal_map: bool = False,
+    shadow_lights: Sequence[int] = (),
+) -> ComposedShader:
+    """Compose the fragment code of ``model`` for these lights, textures and material.
+
+    The effect set is derived by :func:`vislight.effects.derive` (no material
+    means the default one, whose ``ks`` is positive); see :func:`compose_effects`.
+    ``shadow_lights`` are the indices of the lights whose shadows the scene
+    renders (given only when an object can shade another).
+    """
+    return compose_effects(
+        derive(
+            model,
+            lights,
+            material,
+            diffuse_texture,
+            specular_texture,
+            shadow_lights=shadow_lights,
+            receivers=bool(shadow_lights),
+            normal_map=normal_map,
+        ),
+        all_effects,
+    )
+
+
+def _code_parts(model: type[LightingModel], specular: bool) -> tuple[list[tuple[str, str]], tuple]:
+    """Snippets and parameters compiled in: a reused diffuse model alone when the specular term is off."""
+    if model.diffuse_model is not None and not specular:
+        dm = model.diffuse_model
+        return dm.glsl_parts(), dm.all_params()
+    return model.glsl_parts(), model.all_params()
+
+
+def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedShader:
+    """Compose the fragment code of an effect set.
+
+    Specialised (the default), the code holds exactly the compiled effects of
+    ``effects``. With ``all_effects`` it is the uber-shader: every effect the
+    model can have compiled in, for :data:`~vislight.effects.UBER_LIGHTS` light
+    slots (or more), each effect switched by an ``int`` uniform
+    (``vl_fx_specular``, ``vl_fx_texd``, ``vl_fx_texs``, ``vl_fx_view``,
+    ``vl_light<i>_on``, ``vl_light<i>_kind`` 0/1/2 for directional/point/spot,
+    ``vl_light<i>_fx_atten``) whose values :func:`uniform_values` takes from
+    ``effects``; it renders the same image as the specialised shader.
+    """
+    model = effects.model
+    key = effects.key(all_effects)
+    fx = set(effects.compiled)
+    model_has_s = "specular" in model.supplied_terms()
+    if all_effects:
+        has_s, texd, texs, view = model_has_s, True, model_has_s, True
+        # The model's own input, not the scene's: computed whenever a term of the model reads it.
+        tangent = any(
+            "tangent-frame" in (m.needs or ())
+            for m in (model, model.diffuse_model)
+            if m is not None
+        )
+    else:
+        has_s, texd, texs, view = (
+            "specular" in fx,
+            "diffuse-texture" in fx,
+            "specular-map" in fx,
+            "view-vector" in fx,
+        )
+        tangent = "tangent-frame" in fx
+    parts, params = _code_parts(model, has_s)
+
+    blocks: list[Block] = []
+    dec: list[str] = ["//VTK::Light::Dec"]
+    consts = glsl_choice_constants(params)
+    blk, text = _snippet_block("vislight prelude", 1, PRELUDE + (consts + "\n" if consts else ""))
+    blocks.append(blk)
+    dec.append(text)
+    for k, (owner, snippet) in enumerate(parts, start=2):
+        blk, text = _snippet_block(owner, k, snippet)
+        blocks.append(blk)
+        dec.append(text)
+    blk, text = _snippet_block("vislight", _GLUE_DEC_BLOCK, "// end of vislight declarations\n")
+    blocks.append(blk)
+    dec.append(text)
+
+    uniforms: list[tuple[str, str]] = [(p.uniform, p.glsl_type) for p in params]
+    if view:
+        uniforms.append(("vl_ortho", "int"))
+    uniforms += [("vl_ka", "vec3"), ("vl_ambient", "vec3"), ("vl_kd", "vec3")]
+    if has_s:
+        uniforms.append(("vl_ks", "vec3"))
+    if all_effects:
+        uniforms += [("vl_fx_texd", "int"), ("vl_fx_view", "int")]
+        if has_s:
+            uniforms += [("vl_fx_specular", "int"), ("vl_fx_texs", "int")]
+    samplers = []
+    if texd:
+        samplers.append("vl_tex_diffuse")
+    if texs:
+        samplers.append("vl_tex_specular")
+
+    def switched(flag: str, on: str, off: str) -> str:
+        return f"{flag} != 0 ? {on} : {off}" if all_effects else on
+
+    v_code = "vl_ortho != 0 ? vec3(0.0, 0.0, 1.0) : vl_safe_normalize(-vl_pos, vec3(0.0, 0.0, 1.0))"
+    impl = ["  vec3 vl_pos = vertexVC.xyz;"]
+    if all_effects:
+        impl.append(f"  vec3 vl_v = vl_fx_view != 0 ? ({v_code}) : vec3(0.0, 0.0, 1.0);")
+    elif view:
+        impl.append(f"  vec3 vl_v = {v_code};")
+    else:
+        # No compiled term uses v (their models declare so): a constant, nothing computed.
+        impl.append("  const vec3 vl_v = vec3(0.0, 0.0, 1.0);")
+    # VTK's normalize() of a zero or NaN normal (degenerate triangles, bad
+    # files) is NaN, and NaN > 0.5 is false: such a fragment faces the camera
+    # (view-space +z; that is v in orthographic views). Not vl_v: models that
+    # ignore v (Lambert) would then pay for computing it, +6 % instructions per
+    # frame on llvmpipe. (A facet normal from dFdx/dFdy cost 10-15 %.)
+    impl.append(
+        "  vec3 vl_n = dot(normalVCVSOutput, normalVCVSOutput) > 0.5 ? normalVCVSOutput : vec3(0.0, 0.0, 1.0);"
+    )
+    if tangent:  # the object's y axis in view coordinates, per frame (camera_uniform_values)
+        uniforms.append(("vl_tangent_axis", "vec3"))
+        impl.append("  vl_t = vl_tangent(vl_n, vl_tangent_axis);")
+        impl.append("  vl_b = cross(vl_n, vl_t);")
+    tex_d = "texture(vl_tex_diffuse, tcoordVCVSOutput).rgb"
+    impl.append(
+        "  vec3 vl_texd = "
+        + (switched("vl_fx_texd", tex_d, "vec3(1.0)") if texd else "vec3(1.0)")
+        + ";"
+    )
+    if has_s:
+        tex_s = "texture(vl_tex_specular, tcoordVCVSOutput).rgb"
+        impl.append(
+            "  vec3 vl_texs = "
+            + (switched("vl_fx_texs", tex_s, "vec3(1.0)") if texs else "vec3(1.0)")
+            + ";"
+        )
+    impl.append("  vec3 vl_sum_d = vec3(0.0);")
+    if has_s:
+        impl.append("  vec3 vl_sum_s = vec3(0.0);")
+    n_slots = key.slots
+    for i in range(n_slots):
+        pre = f"vl_light{i}_"
+        uniforms.append((pre + "diffuse", "vec3"))
+        if has_s:
+            uniforms.append((pre + "specular", "vec3"))
+        if all_effects:
+            uniforms += [
+                (pre + "on", "int"),
+                (pre + "kind", "int"),
+                (pre + "fx_atten", "int"),
+                (pre + "dir", "vec3"),
+                (pre + "pos", "vec3"),
+                (pre + "atten", "vec3"),
+                (pre + "cos_cutoff", "float"),
+                (pre + "exponent", "float"),
+            ]
+            impl += [
+                f"  if ({pre}on != 0) {{ // light slot {i}: every kind, switched",
+                "    vec3 l;",
+                "    float att = 1.0;",
+                f"    if ({pre}kind == 0) {{",
+                f"      l = {pre}dir;",
+                "    } else {",
+                f"      vec3 to_l = {pre}pos - vl_pos;",
+                "      l = vl_safe_normalize(to_l, vl_n);",
+                f"      if ({pre}fx_atten != 0) {{",
+                "        float dist = length(to_l);",
+                f"        att = 1.0 / max(dot({pre}atten, vec3(1.0, dist, dist * dist)), 1e-12);",
+                "      }",
+                f"      if ({pre}kind == 2) {{",
+                f"        float cs = dot(l, {pre}dir);",
+                f"        att *= cs >= {pre}cos_cutoff ? vl_pow(max(cs, 0.0), {pre}exponent) : 0.0;",
+                "      }",
+                "    }",
+            ]
+        else:
+            kind, attenuated = effects.light_kind(i), effects.light_attenuated(i)
+            impl.append(f"  {{ // light {i}: {kind}{' (attenuated)' if attenuated else ''}")
+            if kind == "directional":
+                uniforms.append((pre + "dir", "vec3"))
+                impl.append(f"    vec3 l = {pre}dir;")
+                impl.append("    float att = 1.0;")
+            else:
+                uniforms.append((pre + "pos", "vec3"))
+                impl.append(f"    vec3 to_l = {pre}pos - vl_pos;")
+                impl.append("    vec3 l = vl_safe_normalize(to_l, vl_n);")
+                impl.append("    float att = 1.0;")
+                if attenuated:
+                    uniforms.append((pre + "atten", "vec3"))
+                    impl.append("    float dist = length(to_l);")
+                    impl.append(
+                        f"    att = 1.0 / max(dot({pre}atten, vec3(1.0, dist, dist * dist)), 1e-12);"
+                    )
+                if kind == "spot":
+                    uniforms += [
+                        (pre + "dir", "vec3"),
+                        (pre + "cos_cutoff", "float"),
+                        (pre + "exponent", "float"),
+                    ]
+                    impl.append(f"    float cs = dot(l, {pre}dir);")
+                    impl.append(
+                        f"    att *= cs >= {pre}cos_cutoff ? vl_pow(max(cs, 0.0), {pre}exponent) : 0.0;"
+                    )
+        k = effects.shadow_factor(i) if i < effects.n_lights else None
+        if k is not None:
+            # VTK's shadow map of this light (its k-th VTK light; VTK's light 0, the headlight, casts none, so
+            # map k - 1). VTK's own factor<k> is wrong in a viewport that is not square: the map is baked
+            # with the viewport's aspect ratio and looked up with 1. The lookup here scales x back (the
+            # projections differ only in x / aspect); outside the map nothing is shadowed (VTK's
+            # calcShadow gives 8 there). Not declared in the baking pass (VL_SHADOWS). The view widens
+            # the baked frustum so that the map still covers the scene (SceneView._fit_shadow_maps).
+            if ("vl_shadow_aspect", "float") not in uniforms:
+                uniforms.append(("vl_shadow_aspect", "float"))
+            j = k - 1
+            impl += [
+                "#ifdef VL_SHADOWS",
+                "    {",
+                f"      mat4 vl_st = shadowTransform{j};",
+                "      for (int c = 0; c < 4; ++c)",
+                "        vl_st[c][0] = (vl_st[c][0] - 0.5 * vl_st[c][3]) / vl_shadow_aspect + 0.5 * vl_st[c][3];",
+                f"      att *= min(calcShadow(vertexVC, shadowMap{j}, vl_st, shadowAttenuation{j},",
+                f"                            shadowParallel{j}, shadowNearZ{j}, shadowFarZ{j}).r, 1.0);",
+                "    }",
+                "#endif",
+            ]
+        impl.append(f"    vl_sum_d += att * {pre}diffuse * vl_diffuse(vl_n, l, vl_v);")
+        if has_s:
+            spec = f"vl_sum_s += att * {pre}specular * vl_specular(vl_n, l, vl_v);"
+            impl.append(f"    if (vl_fx_specular != 0) {spec}" if all_effects else f"    {spec}")
+        impl.append("  }")
+    colour = "vl_texd * (vl_ka * vl_ambient + vl_kd * vl_sum_d)"
+    if has_s:
+        colour += " + " + (
+            "(vl_fx_specular != 0 ? vl_texs * vl_ks * vl_sum_s : vec3(0.0))"
+            if all_effects
+            else "vl_texs * vl_ks * vl_sum_s"
+        )
+    impl.append(f"  vec3 vl_color = {colour};")
+    impl.append("  gl_FragData[0] = vec4(vl_color, 1.0);")
+    impl_text = "\n".join(impl) + "\n"
+    blocks.append(Block("vislight", _IMPL_BLOCK * BLOCK_BASE, impl_text))
+    return ComposedShader(
+        key=key,
+        model=model,
+        declarations="\n".join(dec),
+        implementation=f"#line {_IMPL_BLOCK * BLOCK_BASE}\n{impl_text}",
+        uniforms=tuple(uniforms),
+        samplers=tuple(samplers),
+        blocks=tuple(blocks),
+        effects=effects,
+    )
+
+
+# ----------------------------------------------------------------------
+# Uniform values
+def _rgb(value: Any) -> tuple[float, float, float]:
+    a = np.broadcast_to(np.asarray(value, dtype=float), (3,))
+    return (float(a[0]), float(a[1]), float(a[2]))
+
+
+_KIND_CODE = {"directional": 0, "point": 1, "spot": 2}
+
+
+def uniform_values(
+    shader: ComposedShader,
+    params: Mapping[str, Any],
+    material: Mapping[str, Any],
+    lights: Sequence[Light],
+    ambient: Any,
+) -> dict[str, Any]:
+    """Values of the uniforms that do not depend on the camera.
+
+    Only uniforms of ``shader`` are returned (VTK declares every custom
+    uniform that is set). For the uber-shader this includes the effect
+    switches, from the effect set it was built with.
+    """
+    model = shader.model
+    names = {n for n, _ in shader.uniforms}
+    out: dict[str, Any] = {}
+    for p in model.all_params():
+        if p.uniform in names:
+            out[p.uniform] = p.glsl_value(params[p.name])
+    out["vl_ka"] = _rgb(material["ka"])
+    out["vl_ambient"] = _rgb(ambient)
+    out["vl_kd"] = _rgb(material["kd"])
+    if "vl_ks" in names:
+        out["vl_ks"] = _rgb(material["ks"])
+    fx = set(shader.effects.compiled) if shader.effects is not None else set()
+    if shader.key.all_effects:
+        for name, effect in (
+            ("vl_fx_texd", "diffuse-texture"),
+            ("vl_fx_view", "view-vector"),
+            ("vl_fx_specular", "specular"),
+            ("vl_fx_texs", "specular-map"),
+        ):
+            if name in names:
+                out[name] = int(effect in fx)
+    for i in range(max(shader.key.slots, len(lights))):
+        pre = f"vl_light{i}_"
+        if pre + "diffuse" not in names:
+            continue
+        light = lights[i] if i < len(lights) else None
+        if shader.key.all_effects:
+            out[pre + "on"] = int(light is not None)
+            out[pre + "kind"] = _KIND_CODE[light.kind] if light is not None else 0
+            out[pre + "fx_atten"] = int(light is not None and f"light{i}:attenuation" in fx)
+        out[pre + "diffuse"] = _rgb(light.diffuse_rgb if light is not None else 0.0)
+        if pre + "specular" in names:
+            out[pre + "specular"] = _rgb(light.specular_rgb if light is not None else 0.0)
+        if pre + "cos_cutoff" in names:
+            out[pre + "cos_cutoff"] = light.cos_cutoff if light is not None else 2.0
+            out[pre + "exponent"] = float(light.exponent) if light is not None else 1.0
+        if pre + "atten" in names:
+            out[pre + "atten"] = _rgb(light.attenuation if light is not None else (1.0, 0.0, 0.0))
+    return out
+
+
+def camera_uniform_values(
+    shader: ComposedShader,
+    lights: Sequence[Light],
+    view_matrix: np.ndarray,
+    parallel: bool,
+    aspect: float = 1.0,
+    model_matrix: np.ndarray | None = None,
+) -> dict[str, Any]:
+    """Light positions and directions in view coordinates, the projection kind, the
+    viewport's aspect ratio (width / height; the shadow-map lookup needs it) and the
+    object's y axis in view coordinates (the tangent frame's axis).
+
+    ``view_matrix`` is the camera's 4x4 world-to-view transform and
+    ``model_matrix`` the object's object-to-world one (default identity);
+    ``lights`` must be resolved (positions and directions set).
+    """
+    m = np.asarray(view_matrix, dtype=float)
+    rot = m[:3, :3]
+    names = {n for n, _ in shader.uniforms}
+    out: dict[str, Any] = {}
+    if "vl_ortho" in names:
+        out["vl_ortho"] = int(bool(parallel))
+    if "vl_tangent_axis" in names:
+        mm = np.eye(4) if model_matrix is None else np.asarray(model_matrix, dtype=float)
+        axis = rot @ (mm[:3, :3] @ np.array([0.0, 1.0, 0.0]))
+        out["vl_tangent_axis"] = _rgb(axis / max(np.linalg.norm(axis), 1e-30))
+    if "vl_shadow_aspect" in names:
+        out["vl_shadow_aspect"] = float(aspect) if aspect > 0 and math.isfinite(aspect) else 1.0
+    for i in range(max(shader.key.slots, len(lights))):
+        pre = f"vl_light{i}_"
+        light = lights[i] if i < len(lights) else None
+        if pre + "pos" in names:
+            pos = (
+                light.position
+                if light is not None and light.position is not None
+                else (0.0, 0.0, 0.0)
+            )
+            out[pre + "pos"] = _rgb((m @ np.append(np.asarray(pos, dtype=float), 1.0))[:3])
+        if pre + "dir" in names:
+            d = rot @ (light.unit_direction() if light is not None else np.array([0.0, 0.0, 1.0]))
+            out[pre + "dir"] = _rgb(d / max(np.linalg.norm(d), 1e-30))
+    return out
+
+
+_LOG_LINE = re.compile(
+    r"(?P<src>\d+)[:(](?P<line>\d+)\)?(?:\((?P<col>\d+)\))?\s*:\s*(?P<kind>error|warning)\b[: ]*(?P<msg>.*)"
+)
+
+
+def parse_compile_log(log: str, shader: ComposedShader | None) -> list[str]:
+    """Compile-log entries, each mapped to ``owner line N[, column C]: message``."""
+    out = []
+    for raw in log.splitlines():
+        m = _LOG_LINE.search(raw)
+        if not m or m.group("kind") != "error":
+            continue
+        line = int(m.group("line"))
+        owner, rel = shader.map_line(line) if shader is not None else ("shader", line)
+        col = f", column {m.group('col')}" if m.group("col") else ""
+        out.append(f"{owner} line {rel}{col}: {m.group('msg').strip()}")
+    return out

@@ -1,0 +1,378 @@
+"""Effect sets: what one object of a scene calls for, each effect with its reason.
+
+The effect set of an object is derived from the scene by one function,
+:func:`derive`; :func:`vislight.compose.compose_effects` builds the shader
+from it, holding exactly the code of those effects. Pure Python, no VTK.
+
+Effects (names as printed by ``vislight scene info``):
+
+``diffuse``
+    The model's diffuse term (every model has one, own or reused).
+``specular``
+    The specular term: only if the model has one *and* ``ks > 0`` in some
+    channel. Skipping it is a variant change: moving ``ks`` from 0 to a
+    positive value recompiles (once; the variant is cached by VTK).
+``diffuse-texture``, ``specular-map``
+    Sampling the diffuse texture; sampling the specular map (only with the
+    specular term).
+``view-vector``
+    Computing ``v`` (towards the viewer) per fragment; only if a compiled
+    term's model declares it needs it (:attr:`LightingModel.needs`).
+``half-vector``
+    Declared by a model whose term forms ``h = normalize(l + v)``; implies
+    ``view-vector``.
+``light<i>:directional|point|spot``
+    The code of light ``i`` for its kind: a directional light has no position
+    math; a spot light adds the cone and fall-off. There is code for exactly
+    as many lights as the scene has.
+``light<i>:attenuation``
+    Distance attenuation of a point or spot light whose attenuation is not
+    ``(1, 0, 0)``.
+``normal-map``
+    The object has a normal map: it is bound as the property texture
+    ``normalTex`` and VTK's own code (with the mesh's tangents, from
+    ``vtkPolyDataTangents``) perturbs the normal before vislight's lighting.
+    That code is VTK's, not switchable by a uniform: the uber-shader holds
+    it exactly when the object has a normal map.
+``shadows``, ``light<i>:shadow``
+    A light casts shadows and there is more than one object (one can shade
+    another): VTK's shadow-map pass renders a map per such light, and light
+    ``i``'s contribution is multiplied by its visibility. VTK's shadow maps
+    are spot-light maps (a cone under 90 degrees): a directional light is
+    baked as a distant spot, a point light as a spot whose cone holds every
+    object (a point light among the objects shadows only within 89 degrees
+    of the cone's axis; the view warns). The renderer's VTK lights are the headlight
+    (VTK light 0) and one per shadow-casting light, in order: light ``i``'s
+    map is VTK's ``shadowMap<k - 1>``, ``k`` its rank plus one (VTK's own
+    ``factor<k>``, which the composed code replaces). Like the normal map
+    this is VTK's code, not switchable by a uniform: the uber-shader holds it
+    exactly when the scene calls for it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from vislight.models.base import LightingModel
+from vislight.scene.lights import Light
+
+__all__ = [
+    "Effect",
+    "EffectSet",
+    "LightSlot",
+    "ShaderKey",
+    "shader_key",
+    "derive",
+    "model_digest",
+    "LIGHT_EFFECTS",
+    "SHADOW_KINDS",
+    "UBER_LIGHTS",
+]
+
+#: Per-light effect suffixes.
+LIGHT_EFFECTS = ("directional", "point", "spot", "attenuation", "shadow")
+#: Light kinds whose shadows VTK's shadow-map pass renders (every kind, see ``shadows`` above).
+SHADOW_KINDS = ("spot", "directional", "point")
+#: Light slots of the all-effects uber-shader (more if a scene has more lights).
+UBER_LIGHTS = 4
+
+
+def model_digest(model: type[LightingModel]) -> str:
+    """Digest of a model's GLSL: an edited and reloaded plugin is a new variant."""
+    return hashlib.sha1("\0".join(text for _, text in model.glsl_parts()).encode()).hexdigest()[:12]
+
+
+@dataclass(frozen=True)
+class Effect:
+    """One effect of an object, why it is there, and whether its code is compiled."""
+
+    name: str
+    reason: str
+    compiled: bool = True
+
+
+@dataclass(frozen=True)
+class EffectSet:
+    """The effects one object calls for (see the module docstring).
+
+    Attributes
+    ----------
+    model : LightingModel subclass
+    effects : tuple of Effect
+        In a fixed order: terms, textures, view and half vector, lights, shadows.
+    n_lights : int
+        Number of lights (the shader has code for exactly this many).
+    """
+
+    model: type[LightingModel]
+    effects: tuple[Effect, ...]
+    n_lights: int
+
+    def __contains__(self, name: object) -> bool:
+        return any(e.name == name for e in self.effects)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Every effect's name, compiled or not."""
+        return tuple(e.name for e in self.effects)
+
+    @property
+    def compiled(self) -> tuple[str, ...]:
+        """The names of the effects whose code is in the shader."""
+        return tuple(e.name for e in self.effects if e.compiled)
+
+    def reason(self, name: str) -> str:
+        for e in self.effects:
+            if e.name == name:
+                return e.reason
+        raise KeyError(name)
+
+    def light_kind(self, i: int) -> str:
+        for kind in ("directional", "point", "spot"):
+            if f"light{i}:{kind}" in self:
+                return kind
+        raise IndexError(f"no light {i}")
+
+    def light_attenuated(self, i: int) -> bool:
+        return f"light{i}:attenuation" in self
+
+    def shadow_factor(self, i: int) -> int | None:
+        """Index ``k`` of VTK's ``factor<k>`` that holds light ``i``'s shadow, or None (no compiled shadow)."""
+        mapped = [int(n[5:].split(":")[0]) for n in self.compiled if n.endswith(":shadow")]
+        return 1 + sorted(mapped).index(i) if i in mapped else None
+
+    def key(self, all_effects: bool = False):
+        """The program variant this set selects (:class:`ShaderKey`)."""
+        if all_effects:
+            # VTK's normal-map code has no switch: it is in the uber-shader only with a normal map.
+            vtk_own = tuple(
+                n for n in self.compiled if n in ("normal-map", "shadows") or n.endswith(":shadow")
+            )
+            return ShaderKey(
+                self.model.name,
+                (),
+                source=model_digest(self.model),
+                effects=vtk_own,
+                all_effects=True,
+                slots=max(UBER_LIGHTS, self.n_lights),
+            )
+        return ShaderKey(
+            self.model.name,
+            tuple(
+                LightSlot(self.light_kind(i), self.light_attenuated(i))
+                for i in range(self.n_lights)
+            ),
+            "diffuse-texture" in self.compiled,
+            "specular-map" in self.compiled,
+            model_digest(self.model),
+            effects=self.compiled,
+            slots=self.n_lights,
+        )
+
+
+@dataclass(frozen=True)
+class LightSlot:
+    """What of a light changes the program: its kind and whether it attenuates."""
+
+    kind: str
+    attenuated: bool = False
+
+    @classmethod
+    def of(cls, light: Light) -> LightSlot:
+        return cls(light.kind, light.attenuated)
+
+
+@dataclass(frozen=True)
+class ShaderKey:
+    """Everything that selects a program variant (values excluded).
+
+    Derived from an :class:`~vislight.effects.EffectSet` by its ``key()``:
+    ``effects`` are the names of the compiled effects; ``lights``,
+    ``diffuse_texture`` and ``specular_texture`` restate the light slots and
+    textures among them. The all-effects uber-shader has ``all_effects`` True,
+    no effects (all are compiled, switched by uniforms) and ``slots`` light slots.
+    """
+
+    model: str
+    lights: tuple[LightSlot, ...]
+    diffuse_texture: bool = False
+    specular_texture: bool = False
+    #: Digest of the model's GLSL (an edited and reloaded plugin is a new variant).
+    source: str = ""
+    effects: tuple[str, ...] = ()
+    all_effects: bool = False
+    slots: int = 0
+
+    @property
+    def variant(self) -> str:
+        """A short printable name of the variant: ``model/digest`` (``model/all-effects-N/digest``)."""
+        text = "\0".join(
+            [self.model, self.source, *self.effects, str(self.all_effects), str(self.slots)]
+        )
+        tag = f"/all-effects-{self.slots}" if self.all_effects else ""
+        return f"{self.model}{tag}/{hashlib.sha1(text.encode()).hexdigest()[:10]}"
+
+
+def shader_key(
+    model: type[LightingModel],
+    lights: Sequence[Light],
+    diffuse_texture: bool = False,
+    specular_texture: bool = False,
+    material: Mapping[str, Any] | None = None,
+) -> ShaderKey:
+    """The variant key of the effect set of ``model`` under these lights, textures and material."""
+    return derive(model, lights, material, diffuse_texture, specular_texture).key()
+
+
+def _positive(value: Any) -> bool:
+    try:
+        return any(
+            float(c) > 0 for c in (value if isinstance(value, (list, tuple)) else [value] * 3)
+        )
+    except (TypeError, ValueError):
+        return True
+
+
+def derive(
+    model: type[LightingModel],
+    lights: Sequence[Light],
+    material: Mapping[str, Any] | None = None,
+    diffuse_texture: bool = False,
+    specular_texture: bool = False,
+    shadow_lights: Iterable[int] = (),
+    receivers: bool = False,
+    normal_map: bool = False,
+) -> EffectSet:
+    """The effect set of one object.
+
+    Parameters
+    ----------
+    model : LightingModel subclass
+    lights : sequence of Light
+        The scene's lights, in order.
+    material : mapping, optional
+        ``ka``, ``kd``, ``ks``; missing (or no material) means the defaults,
+        whose ``ks`` is positive.
+    diffuse_texture, specular_texture : bool
+        Whether the object has a diffuse texture and a specular map.
+    shadow_lights : iterable of int
+        Indices of the lights that cast shadows.
+    receivers : bool
+        Whether some object can shade another (more than one object, or a
+        self-shadowing one); shadows are called for only then.
+    normal_map : bool
+        Whether the object has a normal map (its mesh needs tangents).
+    """
+    from vislight.scene.material import resolve_material
+
+    mat = resolve_material(material)
+    terms = model.supplied_terms()
+    out: list[Effect] = []
+    dm = model.diffuse_model
+    out.append(
+        Effect(
+            "diffuse",
+            f"{model.name} has a diffuse term"
+            if dm is None
+            else f"{model.name} reuses the diffuse term of {dm.name}",
+        )
+    )
+    specular = False
+    if "specular" in terms:
+        if _positive(mat["ks"]):
+            specular = True
+            out.append(
+                Effect(
+                    "specular", f"{model.name} has a specular term and ks = {list(mat['ks'])} > 0"
+                )
+            )
+    if diffuse_texture:
+        out.append(Effect("diffuse-texture", "the object has a diffuse texture"))
+    if specular_texture and specular:
+        out.append(Effect("specular-map", "the object has a specular map and a specular term"))
+
+    if normal_map:
+        out.append(
+            Effect(
+                "normal-map", "the object has a normal map (VTK's normalTex code, with tangents)"
+            )
+        )
+
+    # Needs of the compiled terms: the diffuse model's, and the model's own if its term is compiled.
+    needs: dict[str, str] = {}
+    parts = [(dm, "diffuse")] if dm is not None else []
+    if dm is None or specular:
+        parts.append((model, "specular" if dm is not None else "diffuse"))
+    for m, term in parts:
+        declared = m.needs
+        for n in ("view-vector",) if declared is None else declared:
+            why = (
+                f"{m.name} does not declare its needs (assumed)"
+                if declared is None
+                else f"{m.name} ({term} term) needs it"
+            )
+            needs.setdefault(n, why)
+    if "half-vector" in needs and "view-vector" not in needs:
+        needs["view-vector"] = "the half vector needs it"
+    if "view-vector" in needs:
+        out.append(Effect("view-vector", needs["view-vector"]))
+    if "half-vector" in needs:
+        out.append(
+            Effect("half-vector", needs["half-vector"] + " (formed inside the model's own code)")
+        )
+    if "tangent-frame" in needs:
+        out.append(
+            Effect(
+                "tangent-frame",
+                needs["tangent-frame"] + " (t along the object's y axis in the "
+                "tangent plane, b = n x t)",
+            )
+        )
+
+    for i, light in enumerate(lights):
+        why = {
+            "directional": "a directional light: one direction, no position math",
+            "point": "a point light: direction from its position",
+            "spot": f"a spot light: position, cone of {light.cutoff:g} degrees, fall-off {light.exponent:g}",
+        }
+        out.append(Effect(f"light{i}:{light.kind}", f"light {i} is {why[light.kind]}"))
+        if light.attenuated:
+            out.append(
+                Effect(
+                    f"light{i}:attenuation",
+                    f"light {i} attenuates with distance {list(light.attenuation)}",
+                )
+            )
+    casting = sorted(set(int(i) for i in shadow_lights if 0 <= int(i) < len(lights)))
+    if casting and receivers:
+        mapped = [i for i in casting if lights[i].kind in SHADOW_KINDS]
+        out.append(
+            Effect(
+                "shadows",
+                f"light(s) {', '.join(map(str, casting))} cast shadows and an object can "
+                "shade another (VTK's shadow-map pass)",
+                compiled=bool(mapped),
+            )
+        )
+        for i in casting:
+            if i in mapped:
+                out.append(
+                    Effect(
+                        f"light{i}:shadow",
+                        f"light {i} casts shadows: its shadow-map factor "
+                        f"(VTK light {1 + mapped.index(i)})",
+                    )
+                )
+            else:  # no kind is left out today; a future kind without maps would be reported here
+                out.append(
+                    Effect(
+                        f"light{i}:shadow",
+                        f"light {i} casts shadows, but VTK's shadow maps do not "
+                        f"take {lights[i].kind} lights",
+                        compiled=False,
+                    )
+                )
+    return EffectSet(model, tuple(out), len(lights))

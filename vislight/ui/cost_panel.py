@@ -1,0 +1,315 @@
+"""The "Cost and accuracy" panel: each model's render time against its error versus Mitsuba.
+
+Runs :func:`vislight.cost.run_study` for the current scene in a background
+thread with a progress bar and a Cancel button, then shows the Pareto plot,
+the table, and the reference image, and puts any model's fitted parameters
+into a view with one click.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import threading
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from qtpy import QtCore, QtGui, QtWidgets
+
+__all__ = ["QtCostPanel", "StudyWorker"]
+
+COLUMNS = (
+    "model",
+    "fitted parameters",
+    "ms/frame",
+    "ns/pixel",
+    "ratio to Lambert",
+    "image rel. RMSE",
+    "BRDF L2",
+)
+
+
+def _qimage(rgb8: np.ndarray) -> QtGui.QImage:
+    rgb8 = np.ascontiguousarray(rgb8[..., :3])
+    h, w, _ = rgb8.shape
+    return QtGui.QImage(rgb8.data, w, h, 3 * w, QtGui.QImage.Format_RGB888).copy()
+
+
+class StudyWorker(QtCore.QThread):
+    """Runs one study off the GUI thread; ``cancel()`` stops it soon."""
+
+    progressed = QtCore.Signal(float, str)
+    succeeded = QtCore.Signal(object)
+    failed = QtCore.Signal(str)
+
+    def __init__(self, config, registry, parent=None) -> None:
+        super().__init__(parent)
+        self.config = config
+        self.registry = registry
+        self._cancel = threading.Event()
+        self.result = None
+
+    def cancel(self) -> None:
+        self._cancel.set()
+
+    @property
+    def cancelled(self) -> bool:
+        return self._cancel.is_set()
+
+    def run(self) -> None:  # noqa: D401 - QThread API
+        from vislight.analysis.cost import StudyCancelled, run_study
+
+        try:
+            self.result = run_study(
+                self.config,
+                progress=lambda f, m: self.progressed.emit(float(f), str(m)),
+                cancel=self._cancel,
+                registry=self.registry,
+            )
+        except StudyCancelled:
+            self.failed.emit("study cancelled")
+        except Exception as exc:  # noqa: BLE001 - reported in the panel, never fatal
+            self.failed.emit(f"{type(exc).__name__}: {exc}")
+        else:
+            self.succeeded.emit(self.result)
+
+
+class QtCostPanel(QtWidgets.QWidget):
+    """Run the cost/accuracy study for the main window's scene and show it.
+
+    Signals
+    -------
+    applyRequested(str side, str model, dict params, dict material)
+    """
+
+    applyRequested = QtCore.Signal(str, str, dict, dict)
+
+    def __init__(self, window, parent=None) -> None:
+        from vislight.analysis.cost import DEFAULT_PRESET
+        from vislight.reference import PRESETS
+
+        super().__init__(parent)
+        self.window = window
+        self.worker: StudyWorker | None = None
+        self.result = None
+        lay = QtWidgets.QVBoxLayout(self)
+        form = QtWidgets.QFormLayout()
+        self.preset = QtWidgets.QComboBox()
+        self.preset.setObjectName("cost_preset")
+        for name, p in PRESETS.items():
+            self.preset.addItem(name, name)
+            self.preset.setItemData(self.preset.count() - 1, p.description, QtCore.Qt.ToolTipRole)
+        self.preset.setCurrentIndex(self.preset.findData(DEFAULT_PRESET))
+        form.addRow("reference", self.preset)
+        self.models = QtWidgets.QLineEdit()
+        self.models.setObjectName("cost_models")
+        self.models.setPlaceholderText("all registered models")
+        self.models.setToolTip("comma-separated model names; empty: every registered model")
+        form.addRow("models", self.models)
+        self.size = QtWidgets.QSpinBox()
+        self.size.setRange(32, 1024)
+        self.size.setValue(128)
+        self.size.setSuffix(" px")
+        form.addRow("image size", self.size)
+        self.spp = QtWidgets.QSpinBox()
+        self.spp.setRange(1, 4096)
+        self.spp.setValue(64)
+        self.spp.setToolTip(
+            "most samples per pixel of the reference (it stops earlier once converged)"
+        )
+        form.addRow("reference spp", self.spp)
+        self.frames = QtWidgets.QSpinBox()
+        self.frames.setRange(1, 200)
+        self.frames.setValue(11)
+        form.addRow("timed frames", self.frames)
+        self.integrator = QtWidgets.QComboBox()
+        self.integrator.addItems(["direct", "path"])
+        form.addRow("integrator", self.integrator)
+        lay.addLayout(form)
+        row = QtWidgets.QHBoxLayout()
+        self.run_button = QtWidgets.QPushButton("Run study")
+        self.run_button.setObjectName("cost_run")
+        self.cancel_button = QtWidgets.QPushButton("Cancel")
+        self.cancel_button.setObjectName("cost_cancel")
+        self.cancel_button.setEnabled(False)
+        row.addWidget(self.run_button)
+        row.addWidget(self.cancel_button)
+        lay.addLayout(row)
+        self.progress = QtWidgets.QProgressBar()
+        self.progress.setRange(0, 1000)
+        self.status = QtWidgets.QLabel("")
+        self.status.setWordWrap(True)
+        lay.addWidget(self.progress)
+        lay.addWidget(self.status)
+
+        images = QtWidgets.QHBoxLayout()
+        self.plot = QtWidgets.QLabel()
+        self.plot.setObjectName("cost_plot")
+        self.plot.setMinimumSize(200, 150)
+        self.plot.setScaledContents(False)
+        self.reference = QtWidgets.QLabel()
+        self.reference.setObjectName("cost_reference")
+        self.reference.setToolTip("the Mitsuba reference image")
+        images.addWidget(self.plot, 2)
+        images.addWidget(self.reference, 1)
+        lay.addLayout(images)
+        self.table = QtWidgets.QTableWidget(0, len(COLUMNS))
+        self.table.setObjectName("cost_table")
+        self.table.setHorizontalHeaderLabels(list(COLUMNS))
+        self.table.setSelectionBehavior(QtWidgets.QAbstractItemView.SelectRows)
+        self.table.setSelectionMode(QtWidgets.QAbstractItemView.SingleSelection)
+        self.table.setEditTriggers(QtWidgets.QAbstractItemView.NoEditTriggers)
+        self.table.horizontalHeader().setStretchLastSection(True)
+        lay.addWidget(self.table, 1)
+        apply_row = QtWidgets.QHBoxLayout()
+        self.apply_material = QtWidgets.QCheckBox("also the fitted kd, ks (both views)")
+        self.apply_material.setChecked(True)
+        self.apply_left = QtWidgets.QPushButton("Apply to left")
+        self.apply_left.setObjectName("cost_apply_left")
+        self.apply_right = QtWidgets.QPushButton("Apply to right")
+        self.apply_right.setObjectName("cost_apply_right")
+        for b in (self.apply_left, self.apply_right):
+            b.setEnabled(False)
+        apply_row.addWidget(self.apply_material)
+        apply_row.addStretch(1)
+        apply_row.addWidget(self.apply_left)
+        apply_row.addWidget(self.apply_right)
+        lay.addLayout(apply_row)
+
+        self.run_button.clicked.connect(self.start)
+        self.cancel_button.clicked.connect(self.cancel)
+        self.apply_left.clicked.connect(lambda: self._apply("left"))
+        self.apply_right.clicked.connect(lambda: self._apply("right"))
+        self.table.itemSelectionChanged.connect(self._selection_changed)
+
+    # ------------------------------------------------------------------
+    def config(self):
+        """The study of the main window's current scene with the panel's settings."""
+        from vislight.analysis.cost import StudyConfig
+
+        s = self.window.current_session()
+        scene = s.scene_for(
+            "left",
+            view=self.window.left.preset,
+            projection=self.window.projection,
+            light_markers=False,
+        )
+        text = self.models.text().strip()
+        models = [m.strip() for m in text.split(",") if m.strip()] or None
+        for m in models or []:
+            self.window.registry.get(m)  # a clear error before the thread starts
+        n = self.size.value()
+        return StudyConfig(
+            scene=scene,
+            size=(n, n),
+            preset=self.preset.currentData(),
+            models=models,
+            frames=self.frames.value(),
+            integrator=self.integrator.currentText(),
+            max_spp=self.spp.value(),
+            min_spp=min(8, self.spp.value()),
+        )
+
+    def start(self) -> None:
+        if self.worker is not None:
+            return
+        try:
+            config = self.config()
+        except (KeyError, ValueError) as exc:
+            self.status.setText(str(exc))
+            return
+        self.worker = StudyWorker(config, self.window.registry, self)
+        self.worker.progressed.connect(self._progress)
+        self.worker.succeeded.connect(self._done)
+        self.worker.failed.connect(self._failed)
+        self.worker.finished.connect(self._finished)
+        self.run_button.setEnabled(False)
+        self.cancel_button.setEnabled(True)
+        self.progress.setValue(0)
+        self.status.setText("starting\u2026")
+        self.worker.start()
+
+    def cancel(self) -> None:
+        if self.worker is not None:
+            self.worker.cancel()
+            self.status.setText("cancelling\u2026")
+
+    def wait(self, ms: int = 600000) -> bool:
+        """Block until the running study ends (for scripts and tests)."""
+        return self.worker.wait(ms) if self.worker is not None else True
+
+    def _progress(self, fraction: float, message: str) -> None:
+        self.progress.setValue(int(round(1000 * max(0.0, min(1.0, fraction)))))
+        self.status.setText(message)
+
+    def _failed(self, message: str) -> None:
+        self.status.setText(message)
+
+    def _finished(self) -> None:
+        self.worker = None
+        self.run_button.setEnabled(True)
+        self.cancel_button.setEnabled(False)
+
+    def _done(self, result) -> None:
+        from vislight.analysis.cost import write_plot
+        from vislight.render.imageio import to_uint8
+
+        self.result = result
+        self.progress.setValue(1000)
+        ref = result.reference
+        self.status.setText(
+            f"{result.device}; reference {result.preset}, {ref.spp} spp, "
+            f"estimated error {ref.estimated_error:.2g}"
+        )
+        with tempfile.TemporaryDirectory() as tmp:
+            path = write_plot(result, Path(tmp) / "pareto.png")
+            pix = QtGui.QPixmap(str(path))
+        self.plot.setPixmap(
+            pix.scaledToWidth(max(200, self.plot.width()), QtCore.Qt.SmoothTransformation)
+        )
+        self.reference.setPixmap(QtGui.QPixmap.fromImage(_qimage(to_uint8(ref.image))))
+        self.table.setRowCount(len(result.models))
+        for r, m in enumerate(result.models):
+            params = ", ".join(f"{k}={_fmt(v)}" for k, v in {**m.params, **m.material}.items())
+            cells = (
+                m.label,
+                params,
+                f"{m.ms_per_frame:.2f}",
+                f"{m.ns_per_pixel:.1f}",
+                "" if m.ratio_to_lambert is None else f"{m.ratio_to_lambert:.2f}",
+                f"{m.rel_rmse:.4f}",
+                f"{m.brdf_l2:.4f}",
+            )
+            for c, text in enumerate(cells):
+                item = QtWidgets.QTableWidgetItem(text)
+                item.setData(QtCore.Qt.UserRole, m.name)
+                self.table.setItem(r, c, item)
+        self.table.resizeColumnsToContents()
+        if result.models:
+            self.table.selectRow(0)
+
+    def _selection_changed(self) -> None:
+        ok = self.selected() is not None
+        self.apply_left.setEnabled(ok)
+        self.apply_right.setEnabled(ok)
+
+    def selected(self):
+        rows = self.table.selectionModel().selectedRows() if self.table.selectionModel() else []
+        if not rows or self.result is None:
+            return None
+        return self.result.models[rows[0].row()]
+
+    def _apply(self, side: str) -> None:
+        m = self.selected()
+        if m is None:
+            return
+        material = dict(m.material) if self.apply_material.isChecked() else {}
+        self.applyRequested.emit(side, m.name, dict(m.params), material)
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, (tuple, list)):
+        return "(" + ",".join(f"{c:.3g}" for c in v) + ")"
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)

@@ -1,0 +1,136 @@
+"""Start the desktop app (``vislight`` with no command)."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+__all__ = ["run_app", "make_window", "NoDisplayError"]
+
+
+class NoDisplayError(RuntimeError):
+    """There is no display to open the window on."""
+
+
+def has_display() -> bool:
+    if sys.platform != "linux":
+        return True
+    if os.environ.get("QT_QPA_PLATFORM", "").startswith(("offscreen", "minimal", "vnc", "eglfs")):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def _application():
+    from qtpy import QtWidgets
+
+    app = QtWidgets.QApplication.instance()
+    if app is None:
+        app = QtWidgets.QApplication(sys.argv[:1])
+        app.setApplicationName("vislight")
+        app.setOrganizationName("vislight")
+    return app
+
+
+def make_window(
+    left: str | None = None,
+    right: str | None = None,
+    mesh: str | None = None,
+    session: str | None = None,
+    plugins: Sequence[str] = (),
+    registry=None,
+    **kwargs,
+):
+    """Create the main window with the command line's choices applied.
+
+    Every choice is validated (models, mesh, session file) before any window
+    exists; a bad one raises the user error.
+    """
+    from vislight.models import default_registry
+    from vislight.models.plugins import PluginFolders, user_plugin_dir
+    from vislight.render.meshes import get_mesh
+    from vislight.scene.session import Session, ViewState
+
+    registry = registry if registry is not None else default_registry()
+    folders = ([user_plugin_dir()] if kwargs.get("user_plugins", True) else []) + [
+        Path(p) for p in plugins
+    ]
+    plugin_folders = PluginFolders(registry, folders)
+    plugin_folders.load()
+    s = Session.load(session, registry) if session else Session()
+    if left:
+        s.left = ViewState(registry.get(left).name)
+    if right:
+        s.right = ViewState(registry.get(right).name)
+    if mesh:
+        get_mesh(mesh)
+        s.mesh = mesh
+        s.camera = None
+    _application()
+    from vislight.ui.main_window import QtMainWindow
+
+    win = QtMainWindow(registry, plugin_folders=plugin_folders, **kwargs)
+    win.apply_session_or_report(s)
+    if session:
+        win.session_path = Path(session)
+    return win
+
+
+def _rerun_under_xvfb(argv: Sequence[str]) -> int:
+    cmd = [
+        "xvfb-run",
+        "-a",
+        "-s",
+        "-screen 0 1920x1080x24",
+        sys.executable,
+        "-m",
+        "vislight.cli",
+        *argv,
+    ]
+    return subprocess.call(cmd)
+
+
+def run_app(
+    left=None,
+    right=None,
+    mesh=None,
+    session=None,
+    screenshot=None,
+    plugins=(),
+    argv: Sequence[str] | None = None,
+) -> int:
+    """Open the window; with ``screenshot``, save the window as PNG and exit.
+
+    Without a display, ``--screenshot`` runs itself under Xvfb when
+    ``xvfb-run`` is installed; otherwise :class:`NoDisplayError` is raised.
+    """
+    if not has_display():
+        if screenshot and shutil.which("xvfb-run") and argv is not None:
+            return _rerun_under_xvfb(argv)
+        hint = (
+            " (install xvfb, or run 'make run')"
+            if not shutil.which("xvfb-run")
+            else " (run it under Xvfb: xvfb-run -a vislight ...)"
+        )
+        raise NoDisplayError(f"no display to open the window on: DISPLAY is not set{hint}")
+    win = make_window(left, right, mesh, session, plugins)
+    app = _application()
+    if screenshot:
+        win.resize(1500, 860)
+    win.show()
+    if screenshot:
+        for _ in range(5):
+            app.processEvents()
+        if win.session.camera is None:
+            win.set_view(win.left.preset)  # frame the object for the final window size
+        win._render_now_all()
+        app.processEvents()
+        out = win.save_window_image(screenshot)
+        print(f"wrote {out}")
+        failed = win.last_error is not None and win.startup_failed
+        win.close()
+        return 1 if failed else 0
+    return app.exec()

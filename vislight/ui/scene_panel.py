@@ -1,0 +1,270 @@
+"""The scene panel shared by both views: object, material, textures, ambient light, lights."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from qtpy import QtCore, QtWidgets
+
+from vislight.models.schema import FloatParam
+from vislight.render.meshes import BUILTIN_MESHES, MESH_SUFFIXES
+from vislight.scene.material import MATERIAL_PARAMS
+from vislight.scene.session import Session
+from vislight.ui.lights_panel import QtLightsPanel, _Vec3
+from vislight.ui.params import QtColorButton, QtParamPanel
+
+__all__ = ["QtScenePanel", "MESH_FILTER", "IMAGE_FILTER"]
+
+MESH_FILTER = "Meshes (" + " ".join(f"*{s}" for s in MESH_SUFFIXES) + ");;All files (*)"
+IMAGE_FILTER = "Images (*.png *.jpg *.jpeg *.bmp *.tif *.tiff);;All files (*)"
+OPEN_MESH = "Open mesh\u2026"
+AMBIENT = FloatParam("ambient", 0.1, 0.0, 2.0, 0.01, description="ambient light intensity Ia")
+
+
+class _TextureChooser(QtWidgets.QComboBox):
+    """auto (the object's own) / none / an image file."""
+
+    chosen = QtCore.Signal(object)  # "auto", None or a path string
+
+    def __init__(self, role: str, own: bool = True, parent=None) -> None:
+        super().__init__(parent)
+        self.role = role
+        self.own = own  # whether "the object's own" is offered (built-ins have no normal maps)
+        self.setObjectName(f"{role}_texture")
+        self._fill(None)
+        self.activated.connect(self._activated)
+
+    def _fill(self, path: str | None) -> None:
+        self.blockSignals(True)
+        self.clear()
+        if self.own:
+            self.addItem("object's own", "auto")
+        self.addItem("none", None)
+        if path:
+            self.addItem(Path(path).name, path)
+        self.addItem("Load image\u2026", "__load__")
+        self.blockSignals(False)
+
+    def set_value(self, value) -> None:
+        if value not in ("auto", None):
+            self._fill(str(value))
+            self.setCurrentIndex(self.count() - 2)  # the file, just before "Load image..."
+        else:
+            self._fill(None)
+            self.setCurrentIndex(0 if value == "auto" or not self.own else 1)
+
+    def value(self):
+        return self.currentData()
+
+    def _activated(self, index: int) -> None:
+        data = self.itemData(index)
+        if data == "__load__":
+            path, _ = QtWidgets.QFileDialog.getOpenFileName(
+                self, f"Load {self.role} texture", "", IMAGE_FILTER
+            )
+            if not path:
+                self.set_value("auto" if self.own else None)
+                return
+            self.set_value(path)
+            data = path
+        self.chosen.emit(data)
+
+
+class QtScenePanel(QtWidgets.QWidget):
+    """The compared object (which, its mesh and placement), material colours, textures,
+    background, ambient light and the lights."""
+
+    meshRequested = QtCore.Signal(str)
+    subjectRequested = QtCore.Signal(str)
+    objectAddRequested = QtCore.Signal(str)
+    objectRemoveRequested = QtCore.Signal()
+    transformChanged = QtCore.Signal(tuple)
+    backgroundChanged = QtCore.Signal(tuple)
+    shadowsChanged = QtCore.Signal(list)
+    materialChanged = QtCore.Signal(str, object)
+    ambientChanged = QtCore.Signal(float)
+    texturesChanged = QtCore.Signal(object, object, object)
+    lightsChanged = QtCore.Signal(list)
+    error = QtCore.Signal(str)
+
+    def __init__(self, parent=None) -> None:
+        super().__init__(parent)
+        lay = QtWidgets.QVBoxLayout(self)
+        obj = QtWidgets.QGroupBox("Object")
+        ol = QtWidgets.QVBoxLayout(obj)
+        self.mesh = QtWidgets.QComboBox()
+        self.mesh.setObjectName("mesh_chooser")
+        self.mesh.addItems(list(BUILTIN_MESHES))
+        self.mesh.addItem(OPEN_MESH)
+        self.mesh.setToolTip(
+            "built-in object, or any OBJ/PLY/STL/OFF/GLB/glTF file (also by drag and drop)"
+        )
+        self.subject = QtWidgets.QComboBox()
+        self.subject.setObjectName("subject_chooser")
+        self.subject.setToolTip(
+            "the object whose model the two views compare (the others keep their own "
+            "models); the panel below edits it"
+        )
+        self.subject_row = QtWidgets.QWidget()
+        sl = QtWidgets.QHBoxLayout(self.subject_row)
+        sl.setContentsMargins(0, 0, 0, 0)
+        sl.addWidget(QtWidgets.QLabel("compare models on"))
+        sl.addWidget(self.subject, 1)
+        ol.addWidget(self.subject_row)
+        self.subject_row.setVisible(False)
+        ol.addWidget(self.mesh)
+        buttons = QtWidgets.QHBoxLayout()
+        self.add_object = QtWidgets.QToolButton()
+        self.add_object.setText("Add object")
+        self.add_object.setObjectName("add_object")
+        self.add_object.setToolTip(
+            "add another object to the scene (a plane goes under the objects as a floor); "
+            "it keeps its own model, Lambert to start with"
+        )
+        self.add_object.setPopupMode(QtWidgets.QToolButton.InstantPopup)
+        menu = QtWidgets.QMenu(self.add_object)
+        for name in BUILTIN_MESHES:
+            menu.addAction(name, lambda n=name: self.objectAddRequested.emit(n))
+        menu.addAction(OPEN_MESH, self._add_mesh_file)
+        self.add_object.setMenu(menu)
+        self.remove_object = QtWidgets.QPushButton("Remove object")
+        self.remove_object.setObjectName("remove_object")
+        self.remove_object.setToolTip("remove the compared object from the scene")
+        self.remove_object.clicked.connect(self.objectRemoveRequested)
+        buttons.addWidget(self.add_object)
+        buttons.addWidget(self.remove_object)
+        buttons.addStretch(1)
+        ol.addLayout(buttons)
+        place = QtWidgets.QFormLayout()
+        self.translate = _Vec3(step=0.1)
+        self.rotate = _Vec3(-3600.0, 3600.0, 5.0)
+        self.scale = _Vec3(1e-6, 1e6, 0.1)
+        for name, w in (
+            ("translate", self.translate),
+            ("rotate", self.rotate),
+            ("scale", self.scale),
+        ):
+            w.setObjectName(f"{name}_editor")
+            place.addRow(name, w)
+        self.rotate.setToolTip("degrees about x, then y, then z")
+        self.scale.set_value((1.0, 1.0, 1.0))
+        ol.addLayout(place)
+        lay.addWidget(obj)
+
+        mat = QtWidgets.QGroupBox("Material")
+        ml = QtWidgets.QVBoxLayout(mat)
+        self.material = QtParamPanel(MATERIAL_PARAMS)
+        self.material.setObjectName("material_panel")
+        ml.addWidget(self.material)
+        tex = QtWidgets.QFormLayout()
+        self.diffuse_texture = _TextureChooser("diffuse")
+        self.specular_texture = _TextureChooser("specular")
+        self.normal_texture = _TextureChooser("normal", own=False)
+        self.normal_texture.setToolTip(
+            "a tangent-space normal map (compiled in only when one is loaded)"
+        )
+        tex.addRow("diffuse texture", self.diffuse_texture)
+        tex.addRow("specular map", self.specular_texture)
+        tex.addRow("normal map", self.normal_texture)
+        ml.addLayout(tex)
+        lay.addWidget(mat)
+
+        lights = QtWidgets.QGroupBox("Lights")
+        ll = QtWidgets.QVBoxLayout(lights)
+        self.ambient = QtParamPanel([AMBIENT])
+        self.ambient.setObjectName("ambient_panel")
+        ll.addWidget(self.ambient)
+        self.lights = QtLightsPanel()
+        ll.addWidget(self.lights)
+        bg = QtWidgets.QHBoxLayout()
+        bg.addWidget(QtWidgets.QLabel("background"))
+        self.background = QtColorButton()
+        self.background.setObjectName("background_color")
+        bg.addWidget(self.background)
+        bg.addStretch(1)
+        ll.addLayout(bg)
+        lay.addWidget(lights)
+        lay.addStretch(1)
+
+        self._mesh_value = "torus"
+        self.mesh.activated.connect(self._mesh_activated)
+        self.material.valueChanged.connect(self.materialChanged)
+        self.ambient.valueChanged.connect(lambda _n, v: self.ambientChanged.emit(float(v)))
+        self.diffuse_texture.chosen.connect(lambda _v: self._textures())
+        self.specular_texture.chosen.connect(lambda _v: self._textures())
+        self.normal_texture.chosen.connect(lambda _v: self._textures())
+        self.lights.lightsChanged.connect(self.lightsChanged)
+        self.lights.shadowsChanged.connect(self.shadowsChanged)
+        self.lights.error.connect(self.error)
+        self.subject.activated.connect(
+            lambda i: self.subjectRequested.emit(self.subject.itemText(i))
+        )
+        for w in (self.translate, self.rotate, self.scale):
+            w.changed.connect(lambda: self.transformChanged.emit(self.transform()))
+        self.background.colorChanged.connect(
+            lambda c: self.backgroundChanged.emit(tuple(self.background.rgb()))
+        )
+
+    def _add_mesh_file(self) -> None:
+        path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Add object", "", MESH_FILTER)
+        if path:
+            self.objectAddRequested.emit(path)
+
+    def transform(self) -> tuple:
+        """(translate, rotate, scale) of the compared object as edited."""
+        return (self.translate.value(), self.rotate.value(), self.scale.value())
+
+    def _textures(self) -> None:
+        self.texturesChanged.emit(
+            self.diffuse_texture.value(), self.specular_texture.value(), self.normal_texture.value()
+        )
+
+    def _mesh_activated(self, index: int) -> None:
+        text = self.mesh.itemText(index)
+        if text == OPEN_MESH:
+            path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Open mesh", "", MESH_FILTER)
+            self.set_mesh(self._mesh_value)  # until the main window accepts it
+            if path:
+                self.meshRequested.emit(path)
+            return
+        data = self.mesh.itemData(index)
+        self.meshRequested.emit(data or text)
+
+    def set_mesh(self, value: str) -> None:
+        """Show ``value`` (a built-in name or a path) as the current object (no signal)."""
+        self._mesh_value = value
+        self.mesh.blockSignals(True)
+        if value in BUILTIN_MESHES:
+            self.mesh.setCurrentText(value)
+        else:
+            i = self.mesh.findData(value)
+            if i < 0:
+                self.mesh.insertItem(self.mesh.count() - 1, Path(value).name, value)
+                i = self.mesh.findData(value)
+            self.mesh.setCurrentIndex(i)
+        self.mesh.blockSignals(False)
+
+    def set_session(self, s: Session) -> None:
+        """Show a session's scene (no signals)."""
+        self.set_mesh(s.mesh)
+        for p in MATERIAL_PARAMS:
+            self.material.set_value(p.name, s.material.get(p.name, p.default), emit=False)
+        self.ambient.set_value("ambient", float(max(s.ambient)), emit=False)
+        self.diffuse_texture.set_value(s.diffuse_texture)
+        self.specular_texture.set_value(s.specular_texture)
+        self.normal_texture.set_value(s.normal_texture)
+        self.lights.set_lights(s.lights, shadows=s.light_shadows())
+        names = [o.name for o in s.others]
+        names.insert(min(max(s.subject, 0), len(names)), s.name)
+        self.subject.blockSignals(True)
+        self.subject.clear()
+        self.subject.addItems(names)
+        self.subject.setCurrentText(s.name)
+        self.subject.blockSignals(False)
+        self.subject_row.setVisible(len(names) > 1)
+        self.remove_object.setEnabled(len(names) > 1)
+        for w, v in zip((self.translate, self.rotate, self.scale), s.transform):
+            w.set_value(v)
+        self.background.blockSignals(True)
+        self.background.set_rgb(s.background)
+        self.background.blockSignals(False)
