@@ -41,7 +41,7 @@ class PerVertex:
     """Run a SceneView's composed shader in the vertex shader instead (no textures)."""
 
     def __init__(self, view) -> None:
-        from vislight.render.shading import _set_uniform, matrix_array
+        from vislight.render.shading import matrix_array, set_uniform
         from vislight.shaders.compose import camera_uniform_values, uniform_values
 
         self.view = view
@@ -53,7 +53,7 @@ class PerVertex:
             "gl_FragData[0] = vec4(vl_color, 1.0);", "vl_vcolor = vl_color;"
         )
         assert "vl_vcolor = vl_color;" in impl, "the composed glue changed: update PerVertex"
-        sp = view.actor.GetShaderProperty()
+        sp = view.objects[0].actor.GetShaderProperty()
         sp.ClearAllFragmentShaderReplacements()
         sp.AddVertexShaderReplacement(
             "//VTK::Light::Dec",
@@ -85,7 +85,7 @@ class PerVertex:
                 camera_uniform_values(comp, sh.lights, mat, bool(cam.GetParallelProjection()))
             )
             for name, value in values.items():
-                _set_uniform(uniforms, name, value)
+                set_uniform(uniforms, name, value)
 
         push()
         self._observer = view.renderer.AddObserver("StartEvent", push)
@@ -93,12 +93,25 @@ class PerVertex:
     def undo(self) -> None:
         """Back to per-fragment evaluation (the ModelShader re-applies its replacements)."""
         self.view.renderer.RemoveObserver(self._observer)
-        sp = self.view.actor.GetShaderProperty()
+        sp = self.view.objects[0].actor.GetShaderProperty()
         sp.ClearAllVertexShaderReplacements()
         sp.GetVertexCustomUniforms().RemoveAllUniforms()
         sh = self.view.shader
-        sh.shader = None  # force the rebuild of the same variant
-        sh._rebuild()
+        sh.restore_last_good()  # the same variant, its replacements put back
+
+
+def _with(scene, mesh, fit):
+    """``scene`` with its object's mesh, the fitted values and no textures (no ambient light)."""
+    s = scene.copy()
+    s.ambient = (0.0, 0.0, 0.0)
+    s.objects[0] = replace(
+        s.objects[0],
+        mesh=mesh,
+        params=dict(fit.params),
+        material=dict(fit.material),
+        textures={"diffuse": None, "specular": None, "normal": None},
+    )
+    return s
 
 
 def _fitted_study(scene, size, preset, model, spp, frames):
@@ -147,7 +160,7 @@ def main(argv=None) -> int:
 
     configure_vtk()
     reg = default_registry()
-    model = reg.get(args.model)
+    reg.get(args.model)  # an unknown model fails here, before any rendering
     size = (args.size, args.size)
     objects = {
         "sphere": [
@@ -163,7 +176,7 @@ def main(argv=None) -> int:
     refs = {}
     configs = []  # dicts: object, knob, setting, mesh, per_vertex, msaa (None: float read-back), fit, scene
     for obj, meshes in objects.items():
-        scene = Scene(mesh=obj, model=args.model, ambient=0.0, light_markers=False)
+        scene = Scene.single(mesh=obj, model=args.model, ambient=0.0)
         study = _fitted_study(scene, size, args.reference, args.model, args.spp, 3)
         print(file=sys.stderr)
         fit = study.model(args.model)
@@ -199,11 +212,7 @@ def main(argv=None) -> int:
         for c in configs:
             if c["msaa"] is not None:
                 continue
-            r.load(
-                replace(
-                    c["scene"], mesh=c["mesh"], params=c["fit"].params, material=c["fit"].material
-                )
-            )
+            r.load(_with(c["scene"], c["mesh"], c["fit"]))
             per_vertex = PerVertex(r.view) if c["per_vertex"] else None
             res = r.render()
             if per_vertex is not None:
@@ -227,18 +236,8 @@ def main(argv=None) -> int:
         p.render_window.SetMultiSamples(c["msaa"])
         p.set_background((0, 0, 0))
         v = SceneView(p)
-        v.setup(
-            c["mesh"],
-            model,
-            c["fit"].params,
-            c["fit"].material,
-            c["scene"].lights,
-            0.0,
-            None,
-            None,
-            markers=False,
-        )
-        v.set_view(c["scene"].view, c["scene"].projection)
+        v.show(_with(c["scene"], c["mesh"], c["fit"]), markers=False)
+        v.place_camera(c["scene"].camera)
         p.camera_set = True  # or pyvista resets the camera on the first render
         img = np.asarray(p.screenshot(return_img=True))[..., :3].astype(np.float64) / 255.0
         ref = refs[c["object"]]
@@ -264,31 +263,21 @@ def main(argv=None) -> int:
     views = []
     for c in timed:
         v = SceneView(_SharedRenderer(plotter))
-        v.setup(
-            c["mesh"],
-            model,
-            c["fit"].params,
-            c["fit"].material,
-            c["scene"].lights,
-            0.0,
-            None,
-            None,
-            markers=False,
-        )
+        v.show(_with(c["scene"], c["mesh"], c["fit"]), markers=False)
         if c["per_vertex"]:
             PerVertex(v)
-        v.actor.VisibilityOff()
+        v.objects[0].actor.VisibilityOff()
         views.append(v)
     views[0].set_view("front", "perspective")  # all views share the renderer's camera
     times = [[] for _ in timed]
     for a in range(2 + args.frames):
         for i, v in enumerate(views):
-            v.actor.VisibilityOn()
+            v.objects[0].actor.VisibilityOn()
             t0 = time.perf_counter()
             window.Render()
             window.WaitForCompletion()
             dt = (time.perf_counter() - t0) * 1000.0
-            v.actor.VisibilityOff()
+            v.objects[0].actor.VisibilityOff()
             if a >= 2:
                 times[i].append(dt)
     by_key = {(r["object"], r["knob"], r["setting"]): r for r in rows}

@@ -47,10 +47,10 @@ os.environ.setdefault("MESA_SHADER_CACHE_DISABLE", "true")
 
 import numpy as np  # noqa: E402
 
-from vislight import vtkerrors  # noqa: E402
-from vislight.render.scenerender import SceneRenderer  # noqa: E402
-from vislight.render.shading import _set_uniform, install_replacements  # noqa: E402
-from vislight.scene.file import SceneFile  # noqa: E402
+from vislight.render import vtkerrors  # noqa: E402
+from vislight.render.offscreen import OffscreenRenderer  # noqa: E402
+from vislight.render.shading import install_replacements, set_uniform  # noqa: E402
+from vislight.scene.reading import load_scene  # noqa: E402
 from vislight.shaders.compose import compose, uniform_values  # noqa: E402
 
 CONFIGS = ("specialised", "all-effects", "thesis", "flat")
@@ -60,7 +60,7 @@ def _second_model(name: str) -> str:
     return "wrap" if name == "oren-nayar" else "oren-nayar"
 
 
-def make_thesis(r: SceneRenderer) -> None:
+def make_thesis(r: OffscreenRenderer) -> None:
     """Turn every object's uber-shader into the thesis's two-model shader (benchmark only)."""
     for o in r.objects:
         ms = o.shader
@@ -106,12 +106,12 @@ def make_thesis(r: SceneRenderer) -> None:
         for name, value in uniform_values(
             b, b_model.resolve(), ms.material, ms.lights, ms.ambient
         ).items():
-            _set_uniform(u, name, value)
-        ms._push_values()  # the model's own values win where names are shared
+            set_uniform(u, name, value)
+        ms.push_values()  # the model's own values win where names are shared
         u.SetUniformi("vl_pick", 0)
 
 
-def make_flat(r: SceneRenderer) -> None:
+def make_flat(r: OffscreenRenderer) -> None:
     """Every object writes a constant colour (same geometry, passes and shadow maps; benchmark only)."""
     for o in r.objects:
         a = o.shader.shader
@@ -123,7 +123,7 @@ def make_flat(r: SceneRenderer) -> None:
         sp.AddFragmentShaderReplacement("//VTK::TCoord::Impl", True, "", False)
 
 
-def frame(r: SceneRenderer) -> float:
+def frame(r: OffscreenRenderer) -> float:
     t0 = time.perf_counter()
     r.window.Render()
     r.window.WaitForCompletion()
@@ -154,13 +154,13 @@ def main(argv=None) -> int:
     results = []
     device = None
     for path in paths:
-        scene = SceneFile.load(path)
-        rs = {c: SceneRenderer((w, h)) for c in CONFIGS}
+        scene = load_scene(path)
+        rs = {c: OffscreenRenderer((w, h)) for c in CONFIGS}
         compile_ms = {}
         try:
             images = {}
             for c, r in rs.items():
-                r.load_file(scene, all_effects=(c != "specialised"))
+                r.load(scene, all_effects=(c != "specialised"))
                 if c == "thesis":
                     make_thesis(r)
                 elif c == "flat":

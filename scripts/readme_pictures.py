@@ -31,12 +31,11 @@ def main() -> None:
     with OffscreenRenderer((320, 320)) as r:
         for mesh, model, params, view in PANELS:
             r.load(
-                Scene(
+                Scene.single(
                     mesh=mesh,
                     model=model,
                     params=params,
                     view=view,
-                    light_markers=False,
                     lights=[Light("point", color=(1.0, 0.97, 0.92))],
                 )
             )

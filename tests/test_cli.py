@@ -242,9 +242,9 @@ def test_render_saves_a_scene_file_that_renders_the_same(tmp_path):
         )
         == 0
     )
-    from vislight.scene.file import SceneFile
+    from vislight.scene import load_scene
 
-    sf = SceneFile.load(toml)
+    sf = load_scene(toml)
     (obj,) = sf.objects
     assert (obj.mesh, obj.model, obj.params) == ("torus", "ward", {"alpha": 0.3})
     assert (
@@ -258,11 +258,11 @@ def test_render_saves_a_scene_file_that_renders_the_same(tmp_path):
 
 def test_scene_commands_read_app_sessions_with_side(tmp_path, capsys):
     from vislight.render.meshes import assets_dir
-    from vislight.scene.session import Session, ViewState
+    from vislight.scene import ViewState, load_scene, save_scene
 
-    s = Session.load(assets_dir() / "scenes" / "rock-on-plane.toml")
-    s.right = ViewState("ward", {"alpha": 0.4})
-    path = s.save(tmp_path / "session.toml")
+    s = load_scene(assets_dir() / "scenes" / "rock-on-plane.toml").with_views()
+    s.views.right = ViewState("ward", {"alpha": 0.4})
+    path = save_scene(s, tmp_path / "session.toml")
     capsys.readouterr()
     assert cli.main(["scene", "info", str(path), "--json"]) == 0
     left = json.loads(capsys.readouterr().out)

@@ -113,12 +113,11 @@ def test_every_variant_compiles_and_lights_add_up(renderer, name):
     ]
     for ls in ([lights[0]], [lights[1]], [lights[2]], lights):
         renderer.load(
-            Scene(
+            Scene.single(
                 mesh="sphere",
                 model=name,
                 lights=ls,
                 ambient=0.0,
-                light_markers=False,
                 view="front",
                 projection="ortho",
             )

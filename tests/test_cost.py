@@ -50,11 +50,10 @@ def _vislight(renderer_size, scene):
 @pytest.mark.parametrize("mesh", ["sphere", "torus"])
 def test_lambert_matches_mitsuba_diffuse(mesh, cache):
     """A vislight Lambert render and Mitsuba 'diffuse' agree per pixel within 2 % relative RMSE."""
-    scene = Scene(
+    scene = Scene.single(
         mesh=mesh,
         model="lambert",
         ambient=0.0,
-        light_markers=False,
         material={"kd": (0.9, 0.6, 0.3)},
         lights=[Light("point", intensity=1.3)],
     )
@@ -77,10 +76,9 @@ def test_lambert_matches_mitsuba_diffuse(mesh, cache):
 def test_our_integrator_matches_mitsubas_direct(cache):
     """Directional light, convex object: Mitsuba's own 'direct' + 'directional' emitter
     (irradiance pi * Id) equals our integrator (no shadow rays) pixel for pixel."""
-    scene = Scene(
+    scene = Scene.single(
         mesh="sphere",
         ambient=0.0,
-        light_markers=False,
         lights=[Light("directional", direction=(0.4, 0.5, 0.77), intensity=0.8)],
     )
     common = dict(min_spp=8, max_spp=8, brdf_samples=0)
@@ -97,7 +95,7 @@ def test_our_integrator_matches_mitsubas_direct(cache):
 
 
 def test_progressive_doubling_and_estimate(cache):
-    scene = Scene(mesh="torus", ambient=0.0, light_markers=False)
+    scene = Scene.single(mesh="torus", ambient=0.0)
     spec = spec_from_scene(
         scene,
         (48, 48),
@@ -119,7 +117,7 @@ def test_progressive_doubling_and_estimate(cache):
 
 
 def test_cache_hit_and_key(tmp_path):
-    scene = Scene(mesh="sphere", ambient=0.0, light_markers=False)
+    scene = Scene.single(mesh="sphere", ambient=0.0)
     spec = spec_from_scene(scene, (32, 32), "diffuse", min_spp=8, max_spp=8, brdf_samples=16)
     first = render_reference(spec, cache=tmp_path)
     assert not first.cached and len(list(tmp_path.glob("*.npz"))) == 1
@@ -148,7 +146,7 @@ def test_cache_hit_and_key(tmp_path):
 
 
 def test_cancel_stops_the_child_and_caches_nothing(tmp_path):
-    scene = Scene(mesh="torus", ambient=0.0, light_markers=False)
+    scene = Scene.single(mesh="torus", ambient=0.0)
     spec = spec_from_scene(
         scene, (256, 256), "principled", min_spp=8, max_spp=1024, target_error=0.0, brdf_samples=0
     )
@@ -196,7 +194,7 @@ def test_fit_recovers_known_parameters():
 
 def test_cook_torrance_fit_to_mitsuba_roughplastic(cache):
     """Against Mitsuba's bsdf.eval: GGX Cook-Torrance finds the roughplastic coat's alpha."""
-    scene = Scene(mesh="sphere", ambient=0.0, light_markers=False)
+    scene = Scene.single(mesh="sphere", ambient=0.0)
     spec = spec_from_scene(
         scene, (16, 16), "roughplastic-ggx-0.2", min_spp=8, max_spp=8, brdf_samples=4096
     )
@@ -213,7 +211,7 @@ def test_cook_torrance_fit_to_mitsuba_roughplastic(cache):
 @pytest.fixture(scope="module")
 def study(cache):
     config = StudyConfig(
-        scene=Scene(mesh="torus"),
+        scene=Scene.single(mesh="torus"),
         size=(64, 64),
         preset="roughplastic-ggx-0.2",
         models=["lambert", "phong", "cook-torrance"],

@@ -188,38 +188,34 @@ def small():
 
 
 SCENES = {
-    "planet-point-textured": Scene(
-        mesh="planet", model="phong", lights=[POINT], light_markers=False
+    "planet-point-textured": Scene.single(
+        mesh="planet", model="phong", lights=[POINT]
     ),
-    "torus-three-lights": Scene(
+    "torus-three-lights": Scene.single(
         mesh="torus",
         model="blinn-phong",
         lights=[DIRECTIONAL, SPOT, ATTENUATED],
         diffuse_texture=None,
         specular_texture=None,
-        light_markers=False,
         view="iso",
     ),
-    "rock-ks0": Scene(
+    "rock-ks0": Scene.single(
         mesh="rock",
         model="ward",
         material={"ks": 0.0},
         lights=[SPOT],
-        light_markers=False,
         projection="ortho",
     ),
-    "sphere-lambert": Scene(
+    "sphere-lambert": Scene.single(
         mesh="sphere",
         model="lambert",
         lights=[POINT.with_(attenuation=(1, 0.3, 0))],
-        light_markers=False,
     ),
-    "cube-oren-nayar": Scene(
+    "cube-oren-nayar": Scene.single(
         mesh="cube",
         model="oren-nayar",
         params={"sigma": 0.5},
         lights=[DIRECTIONAL, POINT],
-        light_markers=False,
         view="iso",
     ),
 }
@@ -242,32 +238,34 @@ def test_specialised_render_equals_all_effects_render(small, name):
 
 def test_uber_switches_are_live_and_needs_are_right(small):
     """Forcing a switch changes the uber image where it should, and only there."""
-    scene = Scene(
-        mesh="sphere", model="phong", material={"ks": 0.6}, lights=[POINT], light_markers=False
+    scene = Scene.single(
+        mesh="sphere", model="phong", material={"ks": 0.6}, lights=[POINT]
     )
     small.load(scene, all_effects=True)
     both = small.render().linear
     u = small.shader.actor.GetShaderProperty().GetFragmentCustomUniforms()
     u.SetUniformi("vl_fx_specular", 0)
     no_spec = small.render().linear
-    small.load(scene.__class__(**{**scene.__dict__, "material": {"ks": 0.0}}))
+    no_ks = scene.copy()
+    no_ks.objects[0].material = {"ks": 0.0}
+    small.load(no_ks)
     diffuse_only = small.render().linear
     assert np.abs(both - no_spec).max() > 0.05  # the highlight is gone
     assert np.abs(no_spec - diffuse_only).max() <= 2e-6
     # Lambert declares it needs no view vector: computing it changes nothing.
     small.load(
-        Scene(mesh="sphere", model="lambert", lights=[POINT], light_markers=False), all_effects=True
+        Scene.single(mesh="sphere", model="lambert", lights=[POINT]), all_effects=True
     )
     off = small.render().linear
     small.shader.actor.GetShaderProperty().GetFragmentCustomUniforms().SetUniformi("vl_fx_view", 1)
     assert np.array_equal(small.render().linear, off)
-    small.load(Scene(mesh="sphere", model="lambert", lights=[POINT], light_markers=False))
+    small.load(Scene.single(mesh="sphere", model="lambert", lights=[POINT]))
 
 
 def test_ks_from_zero_recompiles_once(small):
     small.load(
-        Scene(
-            mesh="sphere", model="phong", material={"ks": 0.0}, lights=[POINT], light_markers=False
+        Scene.single(
+            mesh="sphere", model="phong", material={"ks": 0.0}, lights=[POINT]
         )
     )
     sh = small.shader

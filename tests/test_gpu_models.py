@@ -88,7 +88,7 @@ def test_gpu_matches_numpy(renderer, model_name, case):
         intensity=case.get("intensity", 1.0),
         color=(1.0, 0.95, 0.9),
     )
-    scene = Scene(
+    scene = Scene.single(
         mesh="sphere",
         model=model_name,
         params=case.get("params", {}),
@@ -97,7 +97,6 @@ def test_gpu_matches_numpy(renderer, model_name, case):
         ambient=case.get("ambient", 0.1),
         view="front",
         projection="ortho",
-        light_markers=False,
     )
     renderer.load(scene)
     img = renderer.render().linear
@@ -108,7 +107,7 @@ def test_gpu_matches_numpy(renderer, model_name, case):
     assert keep.mean() > 0.9
     rows, cols, n = rows[keep], cols[keep], n[keep]
     v = np.broadcast_to([0.0, 0.0, 1.0], n.shape)
-    ref = shade(model, n, n, v, [light], scene.params, scene.material, scene.ambient)
+    ref = shade(model, n, n, v, [light], scene.subject.params, scene.subject.material, scene.ambient)
     got = img[rows, cols].astype(np.float64)
     err = np.abs(got - ref)
     assert np.isfinite(got).all()
@@ -124,7 +123,7 @@ def test_gpu_matches_numpy(renderer, model_name, case):
 
 def test_background_is_zero_and_values_unclamped(renderer):
     """--raw semantics: background exactly 0, highlights above 1 kept."""
-    scene = Scene(
+    scene = Scene.single(
         mesh="sphere",
         model="phong",
         params={"shininess": 10.0},
@@ -132,7 +131,6 @@ def test_background_is_zero_and_values_unclamped(renderer):
         lights=[Light("directional", direction=(0, 0, 1))],
         view="front",
         projection="ortho",
-        light_markers=False,
     )
     renderer.load(scene)
     res = renderer.render()
@@ -156,20 +154,19 @@ def test_positional_lights_match_numpy(renderer, kind):
         attenuation=(0.5, 0.1, 0.05),
         intensity=2.0,
     )
-    scene = Scene(
+    scene = Scene.single(
         mesh="sphere",
         model="blinn-phong",
         params={"shininess": 16.0},
         lights=[light],
         view="front",
         projection="ortho",
-        light_markers=False,
     )
     renderer.load(scene)
     img = renderer.render().linear
     scale = renderer.renderer.GetActiveCamera().GetParallelScale()
     rows, cols, n = sphere_pixels(img.shape[0], scale)
-    ref = shade(model, n, n, np.broadcast_to([0.0, 0.0, 1.0], n.shape), [light], scene.params)
+    ref = shade(model, n, n, np.broadcast_to([0.0, 0.0, 1.0], n.shape), [light], scene.subject.params)
     got = img[rows, cols]
     if kind == "spot":
         # Pixels straddling the hard cone edge may fall either way; exclude them.
@@ -195,7 +192,7 @@ def test_diffuse_texture_and_specular_map(renderer, tmp_path):
     write_png(tmp_path / "s.png", np.tile(ts, (4, 4, 1)))
     model = default_registry().get("phong")
     light = Light("directional", direction=(0.2, 0.3, 0.93))
-    scene = Scene(
+    scene = Scene.single(
         mesh="sphere",
         model="phong",
         lights=[light],
@@ -203,7 +200,6 @@ def test_diffuse_texture_and_specular_map(renderer, tmp_path):
         projection="ortho",
         diffuse_texture=tmp_path / "d.png",
         specular_texture=tmp_path / "s.png",
-        light_markers=False,
     )
     renderer.load(scene)
     img = renderer.render().linear
@@ -222,13 +218,12 @@ def test_diffuse_texture_and_specular_map(renderer, tmp_path):
     assert np.abs(img[rows, cols] - ref).max() <= TOL
     # And without the textures the image is different (they are really applied).
     renderer.load(
-        Scene(
+        Scene.single(
             mesh="sphere",
             model="phong",
             lights=[light],
             view="front",
             projection="ortho",
-            light_markers=False,
         )
     )
     plain = renderer.render().linear
@@ -237,7 +232,7 @@ def test_diffuse_texture_and_specular_map(renderer, tmp_path):
 
 def test_value_changes_do_not_recompile(renderer):
     renderer.load(
-        Scene(mesh="sphere", model="oren-nayar", lights=[Light("directional")], light_markers=False)
+        Scene.single(mesh="sphere", model="oren-nayar", lights=[Light("directional")])
     )
     shader = renderer.shader
     before = shader.compile_count
@@ -256,14 +251,13 @@ def test_lights_stay_fixed_in_the_world_when_the_camera_moves(renderer):
     """Camera-dependent uniforms are refreshed on every render (renderer StartEvent)."""
     light = Light("directional", direction=(1.0, 0.0, 0.0))
     renderer.load(
-        Scene(
+        Scene.single(
             mesh="sphere",
             model="lambert",
             lights=[light],
             view="front",
             projection="ortho",
             ambient=0.0,
-            light_markers=False,
         )
     )
     front = renderer.render().linear
@@ -282,17 +276,17 @@ def test_lights_stay_fixed_in_the_world_when_the_camera_moves(renderer):
 def test_point_light_marker(renderer):
     light = Light("point", position=(0.6, 0.6, 1.5), color=(1.0, 0.5, 0.0))
     renderer.load(
-        Scene(mesh="plane", model="lambert", lights=[light], view="front", projection="ortho")
+        Scene.single(mesh="plane", model="lambert", lights=[light], view="front", projection="ortho"),
+        markers=True,
     )
     with_marker = renderer.render()
     renderer.load(
-        Scene(
+        Scene.single(
             mesh="plane",
             model="lambert",
             lights=[light],
             view="front",
             projection="ortho",
-            light_markers=False,
         )
     )
     without = renderer.render()

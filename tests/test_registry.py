@@ -96,14 +96,14 @@ def test_broken_plugins_are_reported_and_the_rest_keep_working(plugin_path, rend
     r = OffscreenRenderer((48, 48), reg)
     try:
         r.load(
-            Scene(
-                mesh="sphere", model="flat-test", lights=[Light("directional")], light_markers=False
+            Scene.single(
+                mesh="sphere", model="flat-test", lights=[Light("directional")]
             )
         )
         good = r.render().linear
         r.load(
-            Scene(
-                mesh="sphere", model="bad-glsl", lights=[Light("directional")], light_markers=False
+            Scene.single(
+                mesh="sphere", model="bad-glsl", lights=[Light("directional")]
             )
         )
         with pytest.raises(ShaderCompileError) as info:
@@ -116,8 +116,8 @@ def test_broken_plugins_are_reported_and_the_rest_keep_working(plugin_path, rend
         again = r.render().linear
         assert np.array_equal(again, good)
         r.load(
-            Scene(
-                mesh="sphere", model="lambert", lights=[Light("directional")], light_markers=False
+            Scene.single(
+                mesh="sphere", model="lambert", lights=[Light("directional")]
             )
         )
         assert r.render().linear.max() > 0.5
@@ -163,14 +163,13 @@ def test_register_at_run_time(renderer):
     try:
         assert "half-lambert-test" in reg
         renderer.load(
-            Scene(
+            Scene.single(
                 mesh="sphere",
                 model="half-lambert-test",
                 lights=[Light("directional", direction=(0, 0, 1))],
                 view="front",
                 projection="ortho",
                 ambient=0.0,
-                light_markers=False,
             )
         )
         img = renderer.render().linear

@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 
 from vislight.cli import main
-from vislight.scene.file import DEFAULT_ATTENUATION, SceneFile, SceneObject
-from vislight.scene.lights import Light
-from vislight.scene.session import SessionError
+from vislight.scene import Light, Scene, SceneObject, SessionError, load_scene, scene_from_toml
+from vislight.scene.document import DEFAULT_ATTENUATION
+from vislight.scene.writing import scene_to_toml
+from vislight.shaders.effects import object_effects
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENES = sorted((ROOT / "assets" / "scenes").glob("*.toml"))
@@ -25,18 +26,20 @@ def test_example_scenes_load_and_round_trip(tmp_path):
         "normal-mapped-rock",
     }
     for path in SCENES:
-        s = SceneFile.load(path)
-        again = SceneFile.from_toml(s.to_toml(), base=path.parent)
+        s = load_scene(path)
+        again = scene_from_toml(scene_to_toml(s), base=path.parent)
         assert again == s, path.name
-    torus = SceneFile.load(ROOT / "assets/scenes/glossy-torus.toml")
+    torus = load_scene(ROOT / "assets/scenes/glossy-torus.toml")
     assert [l.kind for l in torus.lights] == ["directional", "point", "spot"]
     assert torus.lights[2].attenuation == DEFAULT_ATTENUATION and not torus.lights[1].attenuated
-    rock = SceneFile.load(ROOT / "assets/scenes/rock-on-plane.toml")
-    assert rock.casts_shadows and rock.shadows == [True] and len(rock.objects) == 2
+    rock = load_scene(ROOT / "assets/scenes/rock-on-plane.toml")
+    assert rock.casts_shadows and [x.casts_shadows for x in rock.lights] == [True]
+    assert len(rock.objects) == 2
     assert rock.objects[1].rotate == (-90.0, 0.0, 0.0) and rock.objects[1].scale == (3.0, 3.0, 1.0)
-    nm = SceneFile.load(ROOT / "assets/scenes/normal-mapped-rock.toml")
+    nm = load_scene(ROOT / "assets/scenes/normal-mapped-rock.toml")
     assert Path(nm.objects[0].textures["normal"]).is_file()
-    assert "normal-map" in nm.effects(0).compiled and "normal-map" in nm.effects(0).key().effects
+    fx = object_effects(nm, 0)
+    assert "normal-map" in fx.compiled and "normal-map" in fx.key().effects
 
 
 BAD = """\
@@ -78,7 +81,7 @@ casts_shadows = "yes"
 
 def test_every_error_with_key_path_and_line():
     with pytest.raises(SessionError) as info:
-        SceneFile.from_toml(BAD, source="bad.toml")
+        scene_from_toml(BAD, source="bad.toml")
     errors = info.value.errors
     lines = BAD.splitlines()
 
@@ -113,35 +116,35 @@ def test_every_error_with_key_path_and_line():
 
 def test_nothing_half_loaded_and_required_parts():
     with pytest.raises(SessionError, match="at least one object"):
-        SceneFile.from_toml('[vislight]\nformat = "scene"\nversion = 1\n')
+        scene_from_toml('[vislight]\nformat = "scene"\nversion = 1\n')
     with pytest.raises(SessionError, match="expected 'scene'"):
-        SceneFile.from_toml(
+        scene_from_toml(
             '[vislight]\nformat = "session"\nversion = 1\n[[objects]]\nmesh = "sphere"\n'
         )
     with pytest.raises(SessionError, match="not valid TOML"):
-        SceneFile.from_toml("[[objects]\n")
+        scene_from_toml("[[objects]\n")
 
 
 # ----------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def scene_renderer():
-    from vislight.render.scenerender import SceneRenderer
+    from vislight.render.offscreen import OffscreenRenderer
 
-    r = SceneRenderer((64, 64))
+    r = OffscreenRenderer((64, 64))
     yield r
     r.close()
 
 
 @pytest.mark.parametrize("path", SCENES, ids=lambda p: p.stem)
 def test_example_scene_specialised_equals_all_effects(scene_renderer, path):
-    scene = SceneFile.load(path)
-    scene_renderer.load_file(scene)
+    scene = load_scene(path)
+    scene_renderer.load(scene)
     spec = scene_renderer.render()
     fx = [o.effects.compiled for o in scene_renderer.objects]
     assert fx == [
-        scene.effects(i).compiled for i in range(len(scene.objects))
+        object_effects(scene, i).compiled for i in range(len(scene.objects))
     ]  # the renderer's textures agree
-    scene_renderer.load_file(scene, all_effects=True)
+    scene_renderer.load(scene, all_effects=True)
     assert all(o.shader.shader.key.all_effects for o in scene_renderer.objects)
     uber = scene_renderer.render()
     assert spec.linear.max() > 0.05 and spec.coverage.mean() > 0.1
@@ -158,14 +161,13 @@ def test_transforms_move_objects_and_rotate_normals(scene_renderer):
         rotate=(-90.0, 0.0, 0.0),
         textures={"diffuse": None, "specular": None, "normal": None},
     )
-    scene = SceneFile(
+    scene = Scene(
         [plane],
         [Light("directional", direction=(0.0, 1.0, 0.0))],
-        [False],
         ambient=(0, 0, 0),
         camera={"view": "top", "projection": "ortho"},
     )
-    scene_renderer.load_file(scene)
+    scene_renderer.load(scene)
     img = scene_renderer.render()
     assert img.coverage.mean() > 0.3  # the square inside its framed bounding circle
     assert np.abs(img.linear[img.coverage] - 1.0).max() < 1e-5
@@ -174,20 +176,19 @@ def test_transforms_move_objects_and_rotate_normals(scene_renderer):
         "p", mesh="plane", model="lambert", material=plane.material, textures=plane.textures
     )
     scene.camera = {"view": "front", "projection": "ortho"}
-    scene_renderer.load_file(scene)
+    scene_renderer.load(scene)
     assert scene_renderer.render().linear.max() < 1e-6
     # Two spheres side by side: translate puts them left and right of the centre.
     a = SceneObject("a", mesh="sphere", translate=(-1.5, 0, 0), textures=plane.textures)
     b = SceneObject(
         "b", mesh="sphere", translate=(1.5, 0, 0), scale=(0.5, 0.5, 0.5), textures=plane.textures
     )
-    two = SceneFile(
+    two = Scene(
         [a, b],
         [Light("directional", direction=(0, 0, 1))],
-        [False],
         camera={"view": "front", "projection": "ortho"},
     )
-    scene_renderer.load_file(two)
+    scene_renderer.load(two)
     cov = scene_renderer.render().coverage
     left, right = cov[:, :32].sum(), cov[:, 32:].sum()
     assert left > 0 and right > 0 and 3.0 < left / right < 5.0  # area ratio 4 (radius 1 vs 0.5)
@@ -195,20 +196,18 @@ def test_transforms_move_objects_and_rotate_normals(scene_renderer):
 
 
 def test_normal_map_bends_the_normals(scene_renderer):
-    scene = SceneFile.load(ROOT / "assets/scenes/normal-mapped-rock.toml")
-    scene_renderer.load_file(scene)
+    scene = load_scene(ROOT / "assets/scenes/normal-mapped-rock.toml")
+    scene_renderer.load(scene)
     o = scene_renderer.objects[0]
     assert "normal-map" in o.effects.compiled
     assert o.actor.GetProperty().GetTexture("normalTex") is not None
     assert o.mesh.poly.GetPointData().GetTangents() is not None
     bumpy_key = o.shader.shader.key
     bumpy = scene_renderer.render().linear
-    plain_obj = SceneObject(
-        **{**scene.objects[0].__dict__, "textures": {**scene.objects[0].textures, "normal": None}}
-    )
-    plain = SceneFile(**{**scene.__dict__, "objects": [plain_obj]})
-    assert "normal-map" not in plain.effects(0)
-    scene_renderer.load_file(plain)
+    plain = scene.copy()
+    plain.objects[0].textures["normal"] = None
+    assert "normal-map" not in object_effects(plain, 0)
+    scene_renderer.load(plain)
     o2 = scene_renderer.objects[0]
     assert o2.actor.GetProperty().GetTexture("normalTex") is None
     assert o2.shader.shader.key != bumpy_key
@@ -224,22 +223,24 @@ def test_normal_map_bends_the_normals(scene_renderer):
 
 
 def test_shadows_only_darken_and_are_a_variant(scene_renderer):
-    scene = SceneFile.load(ROOT / "assets/scenes/rock-on-plane.toml")
-    scene_renderer.load_file(scene)
+    scene = load_scene(ROOT / "assets/scenes/rock-on-plane.toml")
+    scene_renderer.load(scene)
     shadowed = scene_renderer.render().linear
     keys = [o.shader.shader.key for o in scene_renderer.objects]
     assert all(o.shader.shader.vtk_shadows for o in scene_renderer.objects)
-    off = SceneFile(**{**scene.__dict__, "shadows": [False]})
-    assert not off.casts_shadows and "shadows" not in off.effects(0)
-    scene_renderer.load_file(off)
+    off = scene.copy()
+    off.lights = [light.with_(casts_shadows=False) for light in scene.lights]
+    assert not off.casts_shadows and "shadows" not in object_effects(off, 0)
+    scene_renderer.load(off)
     lit = scene_renderer.render().linear
     assert [o.shader.shader.key for o in scene_renderer.objects] != keys
     darker = (lit - shadowed).sum(-1)
     assert (shadowed - lit).max() <= 1e-5  # a shadow never brightens
     assert (darker > 0.05).mean() > 0.005  # the rock's shadow on the floor
     # One object alone shades nothing: no shadow pass, same picture as without.
-    alone = SceneFile(**{**scene.__dict__, "objects": scene.objects[1:]})
-    assert not alone.casts_shadows and "shadows" not in alone.effects(0)
+    alone = scene.copy()
+    alone.objects = alone.objects[1:]
+    assert not alone.casts_shadows and "shadows" not in object_effects(alone, 0)
 
 
 # ----------------------------------------------------------------------
@@ -305,26 +306,20 @@ def test_cli_render_raw_and_frames(tmp_path, capsys):
 
 
 def test_new_objects_are_placed_on_the_ground_beside_the_subject(scene_renderer):
-    from vislight.render.scenerender import object_matrix
-
-    scene_renderer.load_file(
-        SceneFile(
-            [SceneObject("t", mesh="torus", rotate=(90.0, 0.0, 0.0))],
-            [Light("directional")],
-            [False],
-        )
+    scene_renderer.load(
+        Scene([SceneObject("t", mesh="torus", rotate=(90.0, 0.0, 0.0))], [Light("directional")])
     )
     view = scene_renderer.view
     (lo, hi), r = view.bounds, view.radius
     floor = view.new_object("plane", "floor")
-    m = object_matrix(floor)
+    m = floor.matrix()
     corners = np.array([[-1, -1, 0], [1, 1, 0]]) @ m[:3, :3].T + m[:3, 3]
     assert np.allclose(corners[:, 1], lo[1] - 0.01 * r)  # flat, just under the torus
     assert (corners.min(axis=0)[[0, 2]] < lo[[0, 2]]).all() and (
         corners.max(axis=0)[[0, 2]] > hi[[0, 2]]
     ).all()
     cube = view.new_object("cube", "box")
-    m = object_matrix(cube)
+    m = cube.matrix()
     pts = (
         np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) @ m[:3, :3].T
         + m[:3, 3]

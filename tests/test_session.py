@@ -1,4 +1,4 @@
-"""Sessions (TOML), plugin folders and the camera link: the app's Qt-free core."""
+"""Sessions (the scene document with its views, as TOML), plugin folders and the camera link."""
 
 from __future__ import annotations
 
@@ -9,23 +9,37 @@ import pytest
 from vislight.models import Registry
 from vislight.models.plugins import PluginFolders
 from vislight.scene.lights import Light
-from vislight.scene.session import Session, SessionError, ViewState
+from vislight.scene import (
+    Scene,
+    SceneObject,
+    SessionError,
+    Views,
+    ViewState,
+    load_scene,
+    save_scene,
+    scene_from_toml,
+    scene_to_toml,
+)
 
 
 def test_round_trip():
-    s = Session(
+    obj = SceneObject(
+        "object",
         mesh="rock",
+        model="phong",
+        params={"shininess": 80.0},
         material={"kd": (1.0, 0.5, 0.2)},
+        textures={"diffuse": None, "specular": "auto", "normal": None},
+    )
+    s = Scene(
+        objects=[obj],
         ambient=(0.2, 0.2, 0.2),
         lights=[
             Light("point", position=(1, 2, 3)),
             Light("spot", position=(0, 4, 0), direction=None, cutoff=20),
             Light("directional", direction=(-1, 0, 0.5), color=(1, 0.5, 0.5), intensity=2),
         ],
-        left=ViewState("phong", {"shininess": 80.0}),
-        right=ViewState("minnaert", {"k": 1.2, "form": "thesis"}),
-        linked=False,
-        diffuse_texture=None,
+        views=Views("object", ViewState("minnaert", {"k": 1.2, "form": "thesis"}), linked=False),
         camera={
             "position": (1.0, 2.0, 3.0),
             "focal_point": (0.0, 0.0, 0.0),
@@ -35,19 +49,19 @@ def test_round_trip():
             "parallel_scale": 1.5,
         },
     )
-    text = s.to_toml()
+    text = scene_to_toml(s)
     assert '[vislight]\nformat = "scene"\nversion = 2\n' in text  # a session is a scene file
-    back = Session.from_toml(text)
+    back = scene_from_toml(text, sessions=True)
     assert back.lights == s.lights
-    assert back.left == s.left and back.right == s.right
-    assert back.material == s.material and back.ambient == s.ambient
-    assert back.linked is False and back.diffuse_texture is None and back.specular_texture == "auto"
+    assert back.view("left").model == "phong" and back.view("left").params == {"shininess": 80.0}
+    assert back.view("right") == s.views.right
+    assert back.subject.material == obj.material and back.ambient == s.ambient
+    assert back.views.linked is False
+    assert back.subject.textures["diffuse"] is None and back.subject.textures["specular"] == "auto"
     assert back.camera == s.camera
-    assert back.to_toml() == text
+    assert scene_to_toml(back) == text
     # The same text is a scene file: the compared object carries the left model, [views] has both.
-    from vislight.scene.file import SceneFile
-
-    scene = SceneFile.from_toml(text)
+    scene = scene_from_toml(text)
     assert [o.model for o in scene.objects] == ["phong"] and scene.objects[0].mesh == "rock"
     assert (
         scene.views.right == ViewState("minnaert", {"k": 1.2, "form": "thesis"})
@@ -55,6 +69,44 @@ def test_round_trip():
     )
     assert scene.for_side("right").objects[0].model == "minnaert"
     assert scene.for_side("right").objects[0].params == {"k": 1.2, "form": "thesis"}
+    assert scene.objects[0].model == "phong"  # for_side copies
+
+
+def test_every_field_round_trips_in_both_file_versions(tmp_path):
+    """Every field of the document, a normal map included, saved and read back: as a plain
+    scene file (version 1) and as an app session (version 2)."""
+    image = tmp_path / "n.png"
+    from vislight.render.imageio import write_png
+    import numpy as np
+
+    write_png(image, np.full((4, 4, 3), 128, np.uint8))
+    a = SceneObject(
+        "a",
+        mesh="sphere",
+        model="ward",
+        params={"alpha": 0.3, "form": "normalized"},
+        material={"ka": (0.1, 0.2, 0.3), "kd": (0.4, 0.5, 0.6), "ks": (0.7, 0.8, 0.9)},
+        translate=(1.0, 2.0, 3.0),
+        rotate=(10.0, 20.0, 30.0),
+        scale=(0.5, 1.5, 2.0),
+        textures={"diffuse": str(image), "specular": "auto", "normal": str(image)},
+    )
+    b = SceneObject("b", mesh="plane", model="lambert", textures={"diffuse": None, "specular": None, "normal": None})
+    lights = [
+        Light("spot", position=(0, 4, 0), direction=(0, 1, 0), cutoff=20, exponent=3,
+              attenuation=(1.0, 0.09, 0.032), casts_shadows=True, specular_color=(1, 0, 0)),
+        Light("directional", direction=(-1, 0, 0.5), color=(1, 0.5, 0.5), intensity=2),
+    ]
+    plain = Scene([a, b], lights, ambient=(0.2, 0.3, 0.4), background=(0.1, 0.1, 0.2),
+                  camera={"view": "iso", "projection": "ortho"})
+    session = plain.copy()
+    session.views = Views("b", ViewState("oren-nayar", {"sigma": 0.4}), linked=False)
+    for scene, version in ((plain, 1), (session, 2)):
+        path = save_scene(scene, tmp_path / f"v{version}.toml")
+        assert f"version = {version}\n" in path.read_text()
+        back = load_scene(path, sessions=True)
+        assert back == scene, version
+        assert back.objects[0].textures["normal"] == str(image)
 
 
 def test_first_session_format_still_reads():
@@ -79,20 +131,17 @@ def test_first_session_format_still_reads():
         [views.right]
         model = "ward"
         """)
-    s = Session.from_toml(legacy)
-    assert (s.mesh, s.left, s.right.model) == (
+    s = scene_from_toml(legacy, sessions=True)
+    assert (s.subject.mesh, s.subject.model, s.subject.params, s.view("right").model) == (
         "cube",
-        ViewState("phong", {"shininess": 12.0}),
+        "phong",
+        {"shininess": 12.0},
         "ward",
     )
-    assert s.lights[0].kind == "directional" and s.others == []
-    again = Session.from_toml(s.to_toml())  # saved again: as a scene file
-    assert (again.mesh, again.left, again.right, again.lights) == (
-        s.mesh,
-        s.left,
-        s.right,
-        s.lights,
-    )
+    assert s.lights[0].kind == "directional" and len(s.objects) == 1
+    again = scene_from_toml(scene_to_toml(s), sessions=True)  # saved again: as a scene file
+    assert again == s
+    assert 'format = "scene"' in scene_to_toml(s)
 
 
 def test_every_error_with_key_path_and_line():
@@ -123,7 +172,7 @@ def test_every_error_with_key_path_and_line():
         gloss = 1
         """)
     with pytest.raises(SessionError) as info:
-        Session.from_toml(text, source="bad.toml")
+        scene_from_toml(text, source="bad.toml", sessions=True)
     errors = info.value.errors
     expected = [
         "scene.colour (line 7): unknown key",
@@ -142,30 +191,31 @@ def test_every_error_with_key_path_and_line():
 
 def test_toml_syntax_errors_and_versions(tmp_path):
     with pytest.raises(SessionError, match=r"not valid TOML: .*line 2"):
-        Session.from_toml("[vislight]\nversion = = 1\n")
+        scene_from_toml("[vislight]\nversion = = 1\n", sessions=True)
     with pytest.raises(SessionError, match="unsupported version 9"):
-        Session.from_toml("[vislight]\nversion = 9\n")
+        scene_from_toml("[vislight]\nversion = 9\n", sessions=True)
     with pytest.raises(
         SessionError, match=r"vislight.format \(line 2\): expected 'scene' or 'session', got 'mesh'"
     ):
-        Session.from_toml('[vislight]\nformat = "mesh"\n')
+        scene_from_toml('[vislight]\nformat = "mesh"\n', sessions=True)
     with pytest.raises(SessionError, match="cannot read the file"):
-        Session.load(tmp_path / "missing.toml")
+        load_scene(tmp_path / "missing.toml", sessions=True)
 
 
 def test_save_is_atomic_and_relative_paths_resolve(tmp_path):
     mesh = tmp_path / "m.obj"
     mesh.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
-    path = Session(mesh="m.obj").save(tmp_path / "sub" / "s.toml")
-    assert not list(tmp_path.glob("sub/*.tmp"))
+    path = save_scene(Scene.single(mesh="m.obj").with_views(), tmp_path / "sub" / "s.toml")
+    assert not list(tmp_path.glob("sub/*.tmp")) and not list(tmp_path.glob("sub/.*"))
     (tmp_path / "sub" / "m.obj").write_text(mesh.read_text())
-    assert Session.load(path).mesh == str(tmp_path / "sub" / "m.obj")
+    assert load_scene(path, sessions=True).subject.mesh == str(tmp_path / "sub" / "m.obj")
 
 
 def test_scene_for_a_side():
-    s = Session(right=ViewState("ward", {"alpha": 0.3}))
-    scene = s.scene_for("right")
-    assert scene.model == "ward" and scene.params == {"alpha": 0.3} and scene.mesh == "torus"
+    s = Scene(views=Views("object", ViewState("ward", {"alpha": 0.3})))
+    right = s.for_side("right").subject
+    assert right.model == "ward" and right.params == {"alpha": 0.3} and right.mesh == "torus"
+    assert s.for_side("left") is s and s.subject.model == "lambert"
 
 
 MODEL_SRC = """
@@ -209,7 +259,7 @@ def test_plugin_folders_load_and_reload(tmp_path):
 def test_camera_link_renders_each_other_view_once_per_move():
     import pyvista as pv
 
-    from vislight.render.link import CameraLink
+    from vislight.render.camera import CameraLink
     from vislight.render.offscreen import configure_vtk
 
     configure_vtk()
@@ -244,42 +294,42 @@ def test_camera_link_renders_each_other_view_once_per_move():
 
 
 def test_scene_files_open_as_sessions_and_save_back():
-    from vislight.render.meshes import assets_dir
-    from vislight.scene.file import SceneFile
+    from vislight.scene.assets import assets_dir
 
     scenes = assets_dir() / "scenes"
-    s = Session.load(scenes / "thesis-demo.toml")
+
+    def session(name):
+        return load_scene(scenes / f"{name}.toml", sessions=True).with_views()
+
+    s = session("thesis-demo")
     assert (
-        s.mesh == "planet"
-        and s.left.model == "blinn-phong"
-        and s.left.params == {"shininess": 40.0}
+        s.subject.mesh == "planet"
+        and s.view("left").model == "blinn-phong"
+        and s.view("left").params == {"shininess": 40.0}
     )
-    assert s.right.model == "oren-nayar" and len(s.lights) == 1 and s.lights[0].kind == "point"
-    rock = Session.load(scenes / "normal-mapped-rock.toml")
-    assert rock.normal_texture.endswith("rock_normal.png")
-    plane = Session.load(scenes / "rock-on-plane.toml")
-    assert (plane.name, plane.mesh, plane.left.model, plane.subject) == (
+    assert s.view("right").model == "oren-nayar"
+    assert len(s.lights) == 1 and s.lights[0].kind == "point"
+    rock = session("normal-mapped-rock")
+    assert rock.subject.textures["normal"].endswith("rock_normal.png")
+    plane = session("rock-on-plane")
+    assert (plane.subject.name, plane.subject.mesh, plane.view("left").model) == (
         "rock",
         "rock",
         "oren-nayar",
-        0,
     )
-    assert [o.name for o in plane.others] == ["floor"] and plane.light_shadows() == [True]
-    torus = Session.load(scenes / "glossy-torus.toml")
-    original = SceneFile.load(scenes / "glossy-torus.toml")
-    assert torus.transform == (
-        original.objects[0].translate,
-        original.objects[0].rotate,
-        original.objects[0].scale,
-    )
-    assert torus.transform != ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (1.0, 1.0, 1.0))
+    assert plane.subject_index() == 0
+    assert [o.name for o in plane.objects[1:]] == ["floor"]
+    assert [light.casts_shadows for light in plane.lights] == [True]
+    torus = session("glossy-torus")
+    original = load_scene(scenes / "glossy-torus.toml")
+    assert torus.subject.transform == original.objects[0].transform
+    assert torus.subject.transform != ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (1.0, 1.0, 1.0))
     # Saved back, the scene is the same scene (plus the views).
     for name in ("rock-on-plane", "glossy-torus", "thesis-demo", "normal-mapped-rock"):
-        original = SceneFile.load(scenes / f"{name}.toml")
-        back = SceneFile.from_toml(Session.load(scenes / f"{name}.toml").to_toml())
+        original = load_scene(scenes / f"{name}.toml")
+        back = scene_from_toml(scene_to_toml(session(name)))
         assert back.objects == original.objects and back.lights == original.lights
-        assert (back.shadows, back.ambient, back.background, back.camera) == (
-            original.shadows,
+        assert (back.ambient, back.background, back.camera) == (
             original.ambient,
             original.background,
             original.camera,
@@ -299,26 +349,25 @@ def test_views_table_is_validated():
         model = "nope"
         """)
     with pytest.raises(SessionError) as e:
-        Session.from_toml(bad)
+        scene_from_toml(bad, sessions=True)
     assert any("views.object" in m and "'rock', 'floor'" in m for m in e.value.errors)
     assert any(m.startswith("views.linked (line") for m in e.value.errors)
     assert any("views.left.model" in m and "nope" in m for m in e.value.errors)
     old = text + '\n[views]\nobject = "rock"\n'
     with pytest.raises(SessionError, match=r"views.*needs version = 2"):
-        Session.from_toml(old)
+        scene_from_toml(old, sessions=True)
     ok = text.replace("version = 1", "version = 2") + textwrap.dedent("""
         [views]
         object = "floor"
         [views.right]
         model = "ward"
         """)
-    s = Session.from_toml(ok)
-    assert (s.name, s.mesh, s.left.model, s.right.model, s.subject) == (
+    s = scene_from_toml(ok, sessions=True)
+    assert (s.subject.name, s.subject.mesh, s.view("left").model, s.view("right").model) == (
         "floor",
         "plane",
         "lambert",
         "ward",
-        1,
     )
-    assert [o.name for o in s.others] == ["rock"]
-    assert [o.name for o in s.to_scene_file().objects] == ["rock", "floor"]  # the order is kept
+    assert s.subject_index() == 1
+    assert [o.name for o in s.objects] == ["rock", "floor"]  # the order is kept

@@ -6,19 +6,18 @@ import numpy as np
 import pytest
 
 from vislight.render.meshes import assets_dir
-from vislight.render.scenerender import SceneRenderer
-from vislight.scene.file import SceneFile
-from vislight.scene.lights import Light
+from vislight.render.offscreen import OffscreenRenderer
+from vislight.scene import Light, Scene, SceneObject, load_scene
 
 ROCK_ON_PLANE = assets_dir() / "scenes" / "rock-on-plane.toml"
 
 
 def render(size, light, view, camera=None):
-    scene = SceneFile.load(ROCK_ON_PLANE)
+    scene = load_scene(ROCK_ON_PLANE)
     scene.camera = {"view": view, "projection": "ortho"}
-    scene.lights = [light]
-    with SceneRenderer(size) as r:
-        r.load_file(scene)
+    scene.lights = [light.with_(casts_shadows=True)]
+    with OffscreenRenderer(size) as r:
+        r.load(scene)
         if camera is not None:
             r.renderer.GetActiveCamera().DeepCopy(camera)
             r.renderer.ResetCameraClippingRange()
@@ -63,8 +62,6 @@ def test_shadows_do_not_depend_on_the_viewport_shape(light, view):
 
 
 def _ball_over_floor(light):
-    from vislight.scene.file import SceneObject
-
     ball = SceneObject("ball", mesh="sphere", model="lambert", scale=(0.5, 0.5, 0.5))
     floor = SceneObject(
         "floor",
@@ -74,10 +71,9 @@ def _ball_over_floor(light):
         rotate=(-90.0, 0.0, 0.0),
         scale=(3.0, 3.0, 1.0),
     )
-    return SceneFile(
+    return Scene(
         [ball, floor],
-        [light],
-        [True],
+        [light.with_(casts_shadows=True)],
         ambient=(0.0, 0.0, 0.0),
         camera={"view": "top", "projection": "ortho"},
     )
@@ -109,8 +105,8 @@ def _ball_over_floor(light):
 )
 def test_shadow_falls_where_geometry_puts_it(light, inside):
     size = 400  # 0.024 scene units a pixel: the point light's shadow ring is 7 pixels wide
-    with SceneRenderer((size, size)) as r:
-        r.load_file(_ball_over_floor(light))
+    with OffscreenRenderer((size, size)) as r:
+        r.load(_ball_over_floor(light))
         assert r.view.shadows_rendered and not r.view.shadow_warnings
         img = r.render().linear.max(-1)
         s = r.renderer.GetActiveCamera().GetParallelScale()
@@ -128,8 +124,8 @@ def test_shadow_falls_where_geometry_puts_it(light, inside):
 
 
 def test_a_point_light_inside_the_scene_is_reported():
-    with SceneRenderer((64, 64)) as r:
-        r.load_file(_ball_over_floor(Light("point", position=(0.0, -0.7, 0.0))))
+    with OffscreenRenderer((64, 64)) as r:
+        r.load(_ball_over_floor(Light("point", position=(0.0, -0.7, 0.0))))
         r.render()
         assert any("among the objects" in w for w in r.view.shadow_warnings)
 
@@ -139,8 +135,8 @@ def test_drawing_into_the_window_gives_the_float_targets_picture():
     from vtkmodules.util.numpy_support import vtk_to_numpy
     from vtkmodules.vtkRenderingCore import vtkWindowToImageFilter
 
-    with SceneRenderer((160, 120)) as r:
-        r.load_file(SceneFile.load(ROCK_ON_PLANE))
+    with OffscreenRenderer((160, 120)) as r:
+        r.load(load_scene(ROCK_ON_PLANE))
         float_img = r.render().rgb8()
         r.draw_to_window(True)
         with pytest.raises(RuntimeError, match="draw_to_window"):

@@ -96,17 +96,16 @@ def test_rendered_frame_follows_the_object(registry, rotate):
     from vislight.render.offscreen import OffscreenRenderer
 
     with OffscreenRenderer((160, 160), registry) as r:
-        scene = Scene(
+        scene = Scene.single(
             mesh="sphere",
             model="brushed-test",
             material={"ks": 0.8},
             lights=[LIGHT],
             view="front",
             projection="ortho",
-            light_markers=False,
         )
+        scene.objects[0].rotate = (0.0, 0.0, rotate)  # turn the sphere (and its y axis) about z
         r.load(scene)
-        r.view.set_transform(rotate=(0.0, 0.0, rotate))  # turn the sphere (and its y axis) about z
         img = r.render().linear
         scale = r.renderer.GetActiveCamera().GetParallelScale()
     rows, cols, n = sphere_pixels(160, scale)
@@ -115,10 +114,10 @@ def test_rendered_frame_follows_the_object(registry, rotate):
     a = np.radians(rotate)
     axis = (-np.sin(a), np.cos(a), 0.0)  # the object's y axis in the world
     v = np.broadcast_to([0.0, 0.0, 1.0], n.shape)
-    ref = shade(Brushed, n, n, v, [LIGHT], {}, scene.material, scene.ambient, tangent_axis=axis)
+    ref = shade(Brushed, n, n, v, [LIGHT], {}, scene.subject.material, scene.ambient, tangent_axis=axis)
     err = np.abs(img[rows, cols] - ref)
     assert np.percentile(err, 99) < 0.01 and err.max() < 0.05
-    unturned = shade(Brushed, n, n, v, [LIGHT], {}, scene.material, scene.ambient)
+    unturned = shade(Brushed, n, n, v, [LIGHT], {}, scene.subject.material, scene.ambient)
     if rotate:
         assert (
             np.abs(img[rows, cols] - unturned).max() > 0.1

@@ -61,8 +61,8 @@ class Programs:
 
 def test_returning_to_a_variant_reuses_its_program(fresh):
     fresh.load(
-        Scene(
-            mesh="sphere", model="phong", material={"ks": 0.0}, lights=[POINT], light_markers=False
+        Scene.single(
+            mesh="sphere", model="phong", material={"ks": 0.0}, lights=[POINT]
         )
     )
     sh = fresh.shader
@@ -101,7 +101,7 @@ def test_light_kinds_through_scene_loads(fresh):
     """Directional <-> point light, each time through a whole ``load``."""
 
     def scene(light):
-        return Scene(mesh="sphere", model="blinn-phong", lights=[light], light_markers=False)
+        return Scene.single(mesh="sphere", model="blinn-phong", lights=[light])
 
     fresh.load(scene(DIRECTIONAL))
     sh = fresh.shader
@@ -140,7 +140,7 @@ class Broken(LightingModel):
 
 
 def test_a_failed_variant_is_not_cached_as_good(fresh):
-    fresh.load(Scene(mesh="sphere", model="lambert", lights=[POINT], light_markers=False))
+    fresh.load(Scene.single(mesh="sphere", model="lambert", lights=[POINT]))
     sh = fresh.shader
     programs = Programs(fresh)
     good, prog_good = programs.render()

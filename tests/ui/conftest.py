@@ -30,7 +30,7 @@ def make_main_window(qtbot, tmp_path):
             "settings",
             QtCore.QSettings(str(tmp_path / f"settings{n}.ini"), QtCore.QSettings.IniFormat),
         )
-        kwargs.setdefault("autosave_path", tmp_path / f"autosave{n}.toml")
+        kwargs.setdefault("autosave_dir", tmp_path / "autosave")
         kwargs.setdefault("user_plugins", False)
         win = QtMainWindow(**kwargs)
         qtbot.addWidget(win)
@@ -38,7 +38,7 @@ def make_main_window(qtbot, tmp_path):
         win.show()
         qtbot.waitExposed(win)
         qtbot.wait(50)  # let the layout settle before the first read-back
-        win.set_view("front")
+        win.model.set_view("front")
         windows.append(win)
         return win
 
@@ -73,3 +73,15 @@ def choose(combo, qtbot, data):
     rect = view.visualRect(index)
     qtbot.mouseClick(view.viewport(), QtCore.Qt.LeftButton, pos=rect.center())
     qtbot.waitUntil(lambda: not view.isVisible())
+
+
+def others(win):
+    """The document's objects other than the compared one."""
+    s = win.model.scene
+    return [o for o in s.objects if o is not s.subject]
+
+
+def others_shown(view):
+    """A view's objects other than the compared one."""
+    sv = view.scene_view
+    return [o for o in sv.objects if o is not sv.subject]

@@ -10,11 +10,12 @@ import textwrap
 import numpy as np
 import pytest
 import trimesh
-from conftest import choose, image
+from conftest import choose, image, others_shown
 from qtpy import QtCore, QtGui, QtWidgets
 
 from vislight.models import default_registry
-from vislight.scene.session import Session
+from vislight.scene import load_scene
+from vislight.ui import menus, shots
 
 
 def send_mouse(widget, kind, pos, button=QtCore.Qt.LeftButton):
@@ -64,7 +65,7 @@ def camera_moves(view, count_before):
 def test_default_window_shows_the_default_comparison(make_main_window):
     win = make_main_window()
     assert win.left.model.name == "lambert" and win.right.model.name == "oren-nayar"
-    assert win.session.mesh == "torus"
+    assert win.model.scene.subject.mesh == "torus"
     a, b = image(win.left), image(win.right)
     assert (a.max(axis=2) > 0.05).mean() > 0.1 and (b.max(axis=2) > 0.05).mean() > 0.1
     h, w = min(a.shape[0], b.shape[0]), min(a.shape[1], b.shape[1])
@@ -81,7 +82,7 @@ def test_slider_changes_pixels_without_recompiling(make_main_window, qtbot):
     editor = view.params.editors["sigma"]
     editor.slider.setFocus()
     qtbot.keyClick(editor.slider, QtCore.Qt.Key_Home)  # sigma -> 0: Oren-Nayar becomes Lambert
-    qtbot.waitUntil(lambda: win.session.right.params["sigma"] == 0.0)
+    qtbot.waitUntil(lambda: win.model.scene.view("right").params["sigma"] == 0.0)
     qtbot.wait(50)
     after = image(view)
     assert view.shader.compile_count == compiles
@@ -90,11 +91,11 @@ def test_slider_changes_pixels_without_recompiling(make_main_window, qtbot):
     qtbot.mouseClick(
         view.params.findChild(QtWidgets.QToolButton, "reset_sigma"), QtCore.Qt.LeftButton
     )
-    assert win.session.right.params["sigma"] == pytest.approx(np.pi / 2)
+    assert win.model.scene.view("right").params["sigma"] == pytest.approx(np.pi / 2)
     qtbot.wait(50)
     assert np.abs(image(view) - before).max() <= 2 / 255
     # With sigma = 0, Oren-Nayar is Lambert.
-    win.set_params("right", sigma=0.0)
+    win.model.set_params("right", sigma=0.0)
     zero = image(view)
     choose(view.chooser, qtbot, "lambert")
     qtbot.waitUntil(lambda: view.model.name == "lambert")
@@ -105,7 +106,7 @@ def test_model_chooser_switches_the_model(make_main_window, qtbot):
     win = make_main_window()
     choose(win.left.chooser, qtbot, "phong")
     qtbot.waitUntil(lambda: win.left.model.name == "phong")
-    assert win.session.left.model == "phong"
+    assert win.model.scene.view("left").model == "phong"
     assert set(win.left.params.editors) == {"shininess"}
     assert win.right.model.name == "oren-nayar"
 
@@ -155,7 +156,7 @@ def test_unlinking(make_main_window, qtbot):
     win = make_main_window()
     left, right = win.left, win.right
     win.action_link.trigger()  # unlink
-    assert not win.link.linked and not win.session.linked
+    assert not win.model.link.linked and not win.model.scene.views.linked
     cam_right = right.renderer.GetActiveCamera().GetPosition()
     nr = right.render_count
     w, h = left.interactor.width(), left.interactor.height()
@@ -164,7 +165,7 @@ def test_unlinking(make_main_window, qtbot):
     assert right.renderer.GetActiveCamera().GetPosition() == cam_right
     assert right.render_count == nr
     win.action_link.trigger()  # link again: the right view takes the left camera
-    assert win.link.linked
+    assert win.model.link.linked
     assert (
         right.renderer.GetActiveCamera().GetPosition()
         == left.renderer.GetActiveCamera().GetPosition()
@@ -225,12 +226,12 @@ def test_add_and_remove_lights(make_main_window, qtbot):
     panel = win.scene_panel.lights
     before = image(win.left)
     qtbot.mouseClick(panel.add_button, QtCore.Qt.LeftButton)
-    assert len(win.session.lights) == 2
+    assert len(win.model.scene.lights) == 2
     assert len(win.left.shader.lights) == 2 and len(win.right.shader.lights) == 2
     # Make the new light a red directional light from the right.
     choose(panel.kind, qtbot, "directional")
     panel.color.set_rgb((1.0, 0.0, 0.0), emit=True)
-    assert win.session.lights[1].kind == "directional" and win.session.lights[1].color == (
+    assert win.model.scene.lights[1].kind == "directional" and win.model.scene.lights[1].color == (
         1.0,
         0.0,
         0.0,
@@ -239,7 +240,7 @@ def test_add_and_remove_lights(make_main_window, qtbot):
     two = image(win.left)
     assert (two[..., 0] - two[..., 2]).max() > 0.2 and np.abs(two - before).max() > 0.1
     qtbot.mouseClick(panel.remove_button, QtCore.Qt.LeftButton)
-    assert len(win.session.lights) == 1 and len(win.right.shader.lights) == 1
+    assert len(win.model.scene.lights) == 1 and len(win.right.shader.lights) == 1
     qtbot.wait(50)
     assert np.abs(image(win.left) - before).max() <= 2 / 255
 
@@ -264,7 +265,7 @@ def test_mesh_files_by_drag_and_drop(make_main_window, qtbot, tmp_path):
     path = tmp_path / "ball.ply"
     trimesh.creation.icosphere(subdivisions=3, radius=5.0).export(path)
     _drop(win, path)
-    assert win.session.mesh == str(path) and win.mesh.n_triangles == 1280
+    assert win.model.scene.subject.mesh == str(path) and win.left.scene_view.mesh.n_triangles == 1280
     assert win.scene_panel.mesh.currentText() == "ball.ply"
     assert (image(win.left).max(axis=2) > 0.05).mean() > 0.2  # framed after the change of size
     # A broken file: a message, and the scene stays as it was.
@@ -272,7 +273,7 @@ def test_mesh_files_by_drag_and_drop(make_main_window, qtbot, tmp_path):
     bad.write_text("v 1 2\nf 1 2 3 4 5\n")
     _drop(win, bad)
     assert "broken.obj" in win.last_error
-    assert win.session.mesh == str(path)
+    assert win.model.scene.subject.mesh == str(path)
     assert (image(win.right).max(axis=2) > 0.05).mean() > 0.2
 
 
@@ -305,7 +306,7 @@ def test_broken_glsl_plugin_is_reported_and_the_view_keeps_working(
         choose(win.left.chooser, qtbot, "broken-glsl")
         qtbot.waitUntil(lambda: win.last_error is not None)
         assert "broken-glsl" in win.last_error and "does not compile" in win.last_error
-        assert win.left.model.name == "lambert" and win.session.left.model == "lambert"
+        assert win.left.model.name == "lambert" and win.model.scene.view("left").model == "lambert"
         assert win.left.chooser.currentData() == "lambert"
         assert np.abs(image(win.left) - before).max() <= 2 / 255
         choose(win.left.chooser, qtbot, "wrap")
@@ -334,7 +335,7 @@ def test_reload_models_keeps_values(make_main_window, qtbot, tmp_path):
     try:
         choose(win.right.chooser, qtbot, "gain-test")
         qtbot.waitUntil(lambda: win.right.model.name == "gain-test")
-        win.set_params("right", gain=0.8)
+        win.model.set_params("right", gain=0.8)
         first = image(win.right)
         (plugins / "gain.py").write_text(
             src.replace("u_gain * max(dot(n, l), 0.0)", "u_gain * 0.25")
@@ -342,7 +343,7 @@ def test_reload_models_keeps_values(make_main_window, qtbot, tmp_path):
         win.right.interactor.setFocus()
         win.action_reload.trigger()
         assert win.right.model.name == "gain-test"
-        assert win.right.shader.params["gain"] == 0.8 and win.session.right.params["gain"] == 0.8
+        assert win.right.shader.params["gain"] == 0.8 and win.model.scene.view("right").params["gain"] == 0.8
         second = image(win.right)
         assert np.abs(second - first).max() > 0.1
         lit = second[second.max(axis=2) > 0.15]
@@ -357,11 +358,11 @@ def test_session_round_trip_gives_the_same_images(make_main_window, qtbot, tmp_p
     win = make_main_window()
     choose(win.left.chooser, qtbot, "blinn-phong")
     qtbot.waitUntil(lambda: win.left.model.name == "blinn-phong")
-    win.set_params("left", shininess=80.0)
-    win.set_params("right", sigma=0.3)
-    win.set_material("kd", (0.9, 0.4, 0.2))
+    win.model.set_params("left", shininess=80.0)
+    win.model.set_params("right", sigma=0.3)
+    win.model.set_material("kd", (0.9, 0.4, 0.2))
     qtbot.mouseClick(win.scene_panel.lights.add_button, QtCore.Qt.LeftButton)
-    win.set_mesh("sphere")
+    win.model.set_mesh("sphere")
     w, h = win.left.interactor.width(), win.left.interactor.height()
     drag(win.left.interactor, (w / 2, h / 2), (w / 2 + 40, h / 2 - 30))
     path = win.save_session(tmp_path / "s.toml")
@@ -371,8 +372,8 @@ def test_session_round_trip_gives_the_same_images(make_main_window, qtbot, tmp_p
 
     fresh = make_main_window()
     fresh.open_session(path)
-    assert fresh.session.left.model == "blinn-phong" and fresh.session.right.params["sigma"] == 0.3
-    assert len(fresh.session.lights) == 2 and fresh.session.mesh == "sphere"
+    assert fresh.model.scene.view("left").model == "blinn-phong" and fresh.model.scene.view("right").params["sigma"] == 0.3
+    assert len(fresh.model.scene.lights) == 2 and fresh.model.scene.subject.mesh == "sphere"
     for a, b in zip(images, [image(fresh.left), image(fresh.right)]):
         assert a.shape == b.shape
         assert np.abs(a - b).max() <= 2 / 255
@@ -382,18 +383,18 @@ def test_invalid_session_is_reported_and_the_scene_kept(make_main_window, tmp_pa
     win = make_main_window()
     bad = tmp_path / "bad.toml"
     bad.write_text('[vislight]\nversion = 1\n[views.left]\nmodel = "nope"\n[scene]\nmesh = 3\n')
-    win._guard(win.open_session, bad)
+    win.guard(win.open_session, bad)
     assert "views.left.model (line 4)" in win.last_error and "scene.mesh (line 6)" in win.last_error
-    assert win.session.left.model == "lambert" and win.left.model.name == "lambert"
+    assert win.model.scene.view("left").model == "lambert" and win.left.model.name == "lambert"
 
 
 def test_autosave_and_settings(make_main_window, qtbot, tmp_path):
     win = make_main_window()
-    win.set_params("right", sigma=0.7)
-    qtbot.waitUntil(lambda: win.autosave_path.is_file(), timeout=5000)
-    assert Session.load(win.autosave_path).right.params["sigma"] == 0.7
+    win.model.set_params("right", sigma=0.7)
+    qtbot.waitUntil(lambda: win.autosave_file.path.is_file(), timeout=5000)
+    assert load_scene(win.autosave_file.path, sessions=True).view("right").params["sigma"] == 0.7
     win.save_session(tmp_path / "a.toml")
-    assert win.recent_files()[0].endswith("a.toml")
+    assert menus.recent_files(win)[0].endswith("a.toml")
     assert win.recent_menu.actions()[0].text() == "a.toml"
 
 
@@ -404,10 +405,10 @@ def test_difference_mode(make_main_window, qtbot):
     qtbot.waitUntil(lambda: win.difference.diff is not None)
     assert win.difference.max_value > 0.05  # Lambert vs Oren-Nayar differ
     choose(win.right.chooser, qtbot, "lambert")
-    qtbot.waitUntil(lambda: win.session.right.model == "lambert")
-    win._refresh_difference()
+    qtbot.waitUntil(lambda: win.model.scene.view("right").model == "lambert")
+    win.refresh_difference()
     assert win.difference.max_value < 1e-5  # the same model: no difference
-    shot = win.window_image()
+    shot = shots.window_image(win)
     assert not shot.isNull()
     win.action_difference.trigger()
     assert not win.difference_mode
@@ -474,15 +475,15 @@ def test_bad_command_line_exits_with_one_line(tmp_path):
 
 def test_dragging_a_light_marker_moves_the_light(make_main_window, qtbot):
     win = make_main_window()
-    ((index, widget),) = win.left._widgets  # the default point light has a marker in each view
+    ((index, widget),) = win.left.light_widgets  # the default point light has a marker in each view
     before = image(win.left)
     new = (2.5, -1.0, 2.0)
     widget.SetCenter(*new)
     widget.InvokeEvent("InteractionEvent")  # what VTK sends while the user drags it
     QtWidgets.QApplication.processEvents()
-    assert win.session.lights[index].position == pytest.approx(new)
+    assert win.model.scene.lights[index].position == pytest.approx(new)
     assert win.right.shader.lights[index].position == pytest.approx(new)
-    ((_, other),) = win.right._widgets
+    ((_, other),) = win.right.light_widgets
     assert other.GetCenter() == pytest.approx(new)
     assert win.scene_panel.lights.position.value() == pytest.approx(new)
     qtbot.wait(50)
@@ -491,9 +492,9 @@ def test_dragging_a_light_marker_moves_the_light(make_main_window, qtbot):
 
 def test_export_screenshots(make_main_window, tmp_path):
     win = make_main_window()
-    both = win.export_screenshot("both", tmp_path / "both.png")
-    left = win.export_screenshot("left", tmp_path / "left.png")
-    whole = win.export_screenshot("window", tmp_path / "window.png")
+    both = shots.export_screenshot(win, "both", tmp_path / "both.png")
+    left = shots.export_screenshot(win, "left", tmp_path / "left.png")
+    whole = shots.export_screenshot(win, "window", tmp_path / "window.png")
     a, b, w = (QtGui.QImage(str(p)) for p in (left, both, whole))
     assert b.width() >= 2 * a.width() and b.height() == a.height()
     assert w.width() == win.width() and w.height() >= win.height() - 2
@@ -510,14 +511,14 @@ def test_effect_indicator_and_recompiling_only_what_changed(make_main_window, qt
     assert {"specular", "view-vector"} <= set(left.effect_names())
     assert "specular" in left.effects.text() and "ks" in left.effects.toolTip()
     before = left.shader.compile_count, right.shader.compile_count
-    win.set_material("ks", (0.0, 0.0, 0.0))  # no specular reflectance: the term is not simulated
+    win.model.set_material("ks", (0.0, 0.0, 0.0))  # no specular reflectance: the term is not simulated
     qtbot.wait(20)
     assert "specular" not in left.effect_names()
     assert left.shader.compile_count == before[0] + 1  # the Phong view recompiled ...
     assert (
         right.shader.compile_count == before[1]
     )  # ... the Oren-Nayar view (no specular term) did not
-    win.set_material("kd", (0.5, 0.5, 0.5))  # a value change: no recompile anywhere
+    win.model.set_material("kd", (0.5, 0.5, 0.5))  # a value change: no recompile anywhere
     assert (left.shader.compile_count, right.shader.compile_count) == (before[0] + 1, before[1])
 
 
@@ -526,12 +527,12 @@ def test_normal_map_compiles_in_only_while_loaded(make_main_window, qtbot, tmp_p
 
     normal = assets_dir() / "rock_normal.png"
     win = make_main_window()
-    win.set_mesh("rock")
+    win.model.set_mesh("rock")
     qtbot.wait(20)
     before = image(win.left)
     counts = win.left.shader.compile_count, win.right.shader.compile_count
     assert "normal-map" not in win.left.effect_names()
-    win.set_textures("auto", "auto", str(normal))
+    win.model.set_textures("auto", "auto", str(normal))
     qtbot.wait(20)
     assert "normal-map" in win.left.effect_names() and "normal-map" in win.right.effect_names()
     assert (win.left.shader.compile_count, win.right.shader.compile_count) == (
@@ -540,12 +541,12 @@ def test_normal_map_compiles_in_only_while_loaded(make_main_window, qtbot, tmp_p
     )
     assert win.scene_panel.normal_texture.currentText() == "rock_normal.png"
     assert np.abs(image(win.left) - before).max() > 0.03  # the map perturbs the shading (8 % here)
-    win.set_material("kd", (0.7, 0.7, 0.7))  # values still never recompile
-    win.set_material("kd", (0.8, 0.8, 0.8))
+    win.model.set_material("kd", (0.7, 0.7, 0.7))  # values still never recompile
+    win.model.set_material("kd", (0.8, 0.8, 0.8))
     assert win.left.shader.compile_count == counts[0] + 1
     path = win.save_session(tmp_path / "n.toml")
-    assert Session.load(path).normal_texture == str(normal)
-    win.set_textures("auto", "auto", None)
+    assert load_scene(path, sessions=True).subject.textures["normal"] == str(normal)
+    win.model.set_textures("auto", "auto", None)
     qtbot.wait(20)
     assert "normal-map" not in win.left.effect_names()
     assert np.abs(image(win.left) - before).max() <= 2 / 255
@@ -556,7 +557,7 @@ def test_opening_a_scene_file(make_main_window, tmp_path):
 
     win = make_main_window()
     win.open_session(assets_dir() / "scenes" / "thesis-demo.toml")
-    assert win.session.mesh == "planet" and win.left.model.name == "blinn-phong"
+    assert win.model.scene.subject.mesh == "planet" and win.left.model.name == "blinn-phong"
     assert (
         win.left.shader.params["shininess"] == 40.0 and "diffuse-texture" in win.left.effect_names()
     )
@@ -566,6 +567,6 @@ def test_opening_a_scene_file(make_main_window, tmp_path):
         .read_text()
         .replace('mesh = "plane"', 'mesh = "nothing.obj"')
     )
-    win._guard(win.open_session, broken)
+    win.guard(win.open_session, broken)
     assert "objects.1.mesh (line" in win.last_error and "nothing.obj" in win.last_error
-    assert win.session.mesh == "planet" and win.left.scene_view.others == []  # nothing half-loaded
+    assert win.model.scene.subject.mesh == "planet" and others_shown(win.left) == []  # nothing half-loaded

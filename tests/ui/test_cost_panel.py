@@ -27,7 +27,7 @@ def test_study_runs_in_the_background_and_applies_fitted_values(make_main_window
     assert panel.worker is not None and not panel.run_button.isEnabled()
     panel.worker.progressed.connect(lambda f, m: seen.append(f))
     # The window stays responsive while the study runs: the views still render.
-    win.set_view("side")
+    win.model.set_view("side")
     qtbot.waitUntil(lambda: panel.result is not None, timeout=300000)
     qtbot.waitUntil(lambda: panel.worker is None, timeout=10000)
     assert panel.progress.value() == 1000 and seen and max(seen) <= 1.0
@@ -40,8 +40,8 @@ def test_study_runs_in_the_background_and_applies_fitted_values(make_main_window
     panel.table.selectRow(1)
     qtbot.mouseClick(panel.apply_right, QtCore.Qt.LeftButton)
     assert win.right.model.name == "phong"
-    assert win.session.right.params["shininess"] == pytest.approx(phong.params["shininess"])
-    assert win.session.material["kd"] == pytest.approx(phong.material["kd"])
+    assert win.model.scene.view("right").params["shininess"] == pytest.approx(phong.params["shininess"])
+    assert win.model.scene.subject.material["kd"] == pytest.approx(phong.material["kd"])
     assert win.scene_panel.material.value("kd") == pytest.approx(phong.material["kd"])
 
 

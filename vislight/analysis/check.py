@@ -183,7 +183,7 @@ def check_scenes(model, renderer, cases=None, kinds=("geometry", "light")) -> li
     rows = []
     for case in all_cases:
         mesh, lights, expect = case.build()
-        scene = Scene(
+        scene = Scene.single(
             mesh=mesh,
             model=model.name,
             lights=lights,
@@ -192,7 +192,6 @@ def check_scenes(model, renderer, cases=None, kinds=("geometry", "light")) -> li
             projection="ortho",
             diffuse_texture=None,
             specular_texture=None,
-            light_markers=False,
         )
         renderer.load(scene)
         img = renderer.render().linear.astype(np.float64)

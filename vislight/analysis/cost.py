@@ -31,13 +31,14 @@ raised when it is set.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import statistics
 import sys
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -53,6 +54,8 @@ from vislight.reference import (
     spec_from_scene,
 )
 from vislight.scene.document import Scene
+from vislight.scene.reading import load_scene
+from vislight.scene.transform import IDENTITY
 
 __all__ = [
     "StudyConfig",
@@ -63,6 +66,7 @@ __all__ = [
     "write_plot",
     "format_table",
     "FlatBaseline",
+    "study_scene",
     "add_parser",
     "run",
     "DEFAULT_PRESET",
@@ -96,7 +100,8 @@ class StudyConfig:
     Attributes
     ----------
     scene : Scene
-        Mesh, lights, material and camera (its model and ambient are ignored).
+        The compared object's mesh, material and textures, the lights and the camera preset
+        (:func:`study_scene`; the object's model and the ambient light are ignored).
     size : (width, height)
     preset : str
         Reference material (:data:`vislight.reference.PRESETS`).
@@ -216,27 +221,31 @@ def _check_cancel(cancel) -> None:
         raise StudyCancelled("study cancelled")
 
 
-def _setup(renderer, mesh, model: type[LightingModel], scene: Scene, params, material) -> None:
-    renderer.view.setup(
-        mesh,
-        model,
-        params,
-        material,
-        scene.lights,
-        0.0,
-        scene.diffuse_texture,
-        scene.specular_texture,
-        False,
+def study_scene(scene: Scene) -> Scene:
+    """What a study renders of ``scene``: the compared object, untransformed, under the scene's
+    lights (no shadows), without ambient light, seen through the camera preset (front where
+    the camera is explicit)."""
+    obj = scene.subject.with_transform(IDENTITY)
+    camera = scene.camera if "view" in scene.camera else {"view": "front"}
+    lights = [dataclasses.replace(light, casts_shadows=False) for light in scene.lights]
+    return Scene(objects=[obj], lights=lights, ambient=(0.0, 0.0, 0.0), camera=dict(camera))
+
+
+def _setup(renderer, scene: Scene, model: type[LightingModel], params, material) -> None:
+    """Show the study scene's object with ``model`` and these values."""
+    s = scene.copy()
+    s.objects[0] = dataclasses.replace(
+        s.objects[0], model=model, params=dict(params or {}), material=dict(material or {})
     )
-    renderer.set_view(scene.view, scene.projection)
+    renderer.load(s)
 
 
-def _compile_ms(model: type[LightingModel], mesh, scene: Scene) -> float:
+def _compile_ms(model: type[LightingModel], scene: Scene) -> float:
     """First frame in a fresh window (compile and link) minus the median warm frame."""
     from vislight.render.offscreen import OffscreenRenderer
 
     with OffscreenRenderer((64, 64)) as r:
-        _setup(r, mesh, model, scene, None, None)
+        _setup(r, scene, model, None, None)
         t0 = time.perf_counter()
         r.window.Render()
         r.window.WaitForCompletion()
@@ -277,7 +286,6 @@ def run_study(
     StudyResult
     """
     from vislight.models import default_registry
-    from vislight.render.meshes import get_mesh
     from vislight.render.offscreen import OffscreenRenderer
 
     report = progress or (lambda f, m: None)
@@ -288,7 +296,7 @@ def run_study(
         raise ValueError(
             f"unknown reference preset {config.preset!r} (presets: {', '.join(PRESETS)})"
         )
-    scene = replace(config.scene, ambient=0.0, light_markers=False)
+    scene = study_scene(config.scene)
 
     # 1. reference
     if reference is None:
@@ -320,7 +328,6 @@ def run_study(
         fits[m.name] = fit_model(m, table, cancel=cancel)
 
     # 3. images and errors; 4. timing
-    mesh = get_mesh(scene.mesh)
     configs: list[tuple[str, type[LightingModel], dict, dict]] = [
         ("flat-baseline", FlatBaseline, {}, {})
     ]
@@ -331,7 +338,7 @@ def run_study(
         mask = None
         for name, model, params, material in configs[1:]:
             _check_cancel(cancel)
-            _setup(r, mesh, model, scene, params, material)
+            _setup(r, scene, model, params, material)
             res = r.render()
             images[name] = res.linear
             if mask is None:
@@ -343,7 +350,7 @@ def run_study(
             _check_cancel(cancel)
             report(0.7 + 0.25 * k / rounds, f"timing: round {k + 1} of {rounds}")
             for name, model, params, material in configs:
-                _setup(r, mesh, model, scene, params, material)
+                _setup(r, scene, model, params, material)
                 r.render()  # untimed: switches the program
                 t0 = time.perf_counter()
                 r.window.Render()
@@ -355,7 +362,7 @@ def run_study(
         _check_cancel(cancel)
         if config.compile_times:
             report(0.95 + 0.05 * i / len(models), f"compile time: {m.name}")
-            compile_ms[m.name] = _compile_ms(m, mesh, scene)
+            compile_ms[m.name] = _compile_ms(m, scene)
         else:
             compile_ms[m.name] = None
     base = statistics.median(times["flat-baseline"])
@@ -684,11 +691,9 @@ def run(args) -> int:
         raise CliError(f"--reference: unknown preset {args.reference!r} (see --list-references)")
     reg = _registry(args)
     if args.scene:
-        from vislight.scene.session import Session
-
-        scene = Session.load(args.scene, reg).scene_for("left")
+        scene = load_scene(args.scene, reg, sessions=True)
     else:
-        scene = Scene(mesh=args.mesh or "torus")
+        scene = Scene.single(mesh=args.mesh or "torus")
     models = [s.strip() for s in args.models.split(",") if s.strip()] if args.models else None
     for n in models or []:
         reg.get(n)

@@ -433,11 +433,10 @@ def _check_models(reg) -> dict[str, str]:
         for m in reg:
             try:
                 r.load(
-                    Scene(
+                    Scene.single(
                         mesh="sphere",
                         model=m.name,
                         lights=[Light("directional", direction=(0, 0, 1))],
-                        light_markers=False,
                     )
                 )
                 r.render()
@@ -476,7 +475,7 @@ def _scene_from_args(args, model_name: str, reg):
     def tex(v: str):
         return None if v.lower() == "none" else v
 
-    return Scene(
+    return Scene.single(
         mesh=args.mesh,
         model=model_name,
         params=params,
@@ -485,9 +484,9 @@ def _scene_from_args(args, model_name: str, reg):
         ambient=ambient,
         diffuse_texture=tex(args.diffuse_texture),
         specular_texture=tex(args.specular_texture),
-        light_markers=not args.no_markers,
         view=args.view,
         projection=args.projection,
+        name=Path(str(args.mesh)).stem or "object",
     )
 
 
@@ -499,7 +498,7 @@ def _cmd_render(args) -> int:
     scene = _scene_from_args(args, args.model, reg)
     out = args.out or (None if (args.raw or args.frames or args.save_scene) else "render.png")
     with OffscreenRenderer(size, reg) as r:
-        r.load(scene)
+        r.load(scene, markers=not args.no_markers)
         result = r.render()
         if args.frames is not None:
             if args.frames < 1:
@@ -507,8 +506,8 @@ def _cmd_render(args) -> int:
             timing = r.time_frames(args.frames)
             timing.update(
                 {
-                    "model": scene.model,
-                    "mesh": str(scene.mesh),
+                    "model": scene.subject.model,
+                    "mesh": str(scene.subject.mesh),
                     "size": list(size),
                     "triangles": r.mesh.n_triangles,
                 }
@@ -516,11 +515,9 @@ def _cmd_render(args) -> int:
             print(json.dumps(timing))
     write_outputs(result, out, args.raw)
     if args.save_scene:
-        from vislight.scene.file import SceneFile
+        from vislight.scene.writing import save_scene
 
-        path = SceneFile.from_scene(scene, Path(str(scene.mesh)).stem or "object").save(
-            args.save_scene
-        )
+        path = save_scene(scene, args.save_scene)
         print(f"wrote {path}", file=sys.stderr)
     return 0
 
@@ -553,7 +550,7 @@ def _cmd_compare(args) -> int:
     with OffscreenRenderer(size, reg) as r:
         for name in (args.left, args.right):
             scene = _scene_from_args(args, name, reg)
-            r.load(scene)
+            r.load(scene, markers=not args.no_markers)
             img = r.render().rgb8()
             images.append(img)
             path = write_png(outdir / f"{name}.png", img)
@@ -587,7 +584,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     from vislight.render.meshes import MeshError
     from vislight.render.shading import ShaderCompileError
     from vislight.scene.lights import LightError
-    from vislight.scene.session import SessionError
+    from vislight.scene.reading import SessionError
 
     parser = build_parser()
     argv = _join_negative_values(sys.argv[1:] if argv is None else argv, parser)

@@ -67,10 +67,11 @@ def add_parser(subparsers) -> None:
 def scene_info(scene, registry, all_effects: bool = False) -> dict:
     """The JSON description of a scene's objects: effects, reasons, variant, GLSL lines, uniforms."""
     from vislight.shaders.compose import compose_effects
+    from vislight.shaders.effects import object_effects
 
     objects = []
     for i, obj in enumerate(scene.objects):
-        fx = scene.effects(i, registry)
+        fx = object_effects(scene, i, registry)
         sh = compose_effects(fx, all_effects)
         objects.append(
             {
@@ -85,23 +86,28 @@ def scene_info(scene, registry, all_effects: bool = False) -> dict:
                 + [f"sampler2D {s}" for s in sh.samplers],
             }
         )
-    views = None
-    if scene.views is not None:  # an app session: what its two views compare
-        views = {
-            "object": scene.views.object,
-            "left": scene.views.left.model,
-            "right": scene.views.right.model,
-            "linked": scene.views.linked,
-        }
-    return {"objects": objects, "shadows": scene.casts_shadows, "views": views}
+    return {"objects": objects, "shadows": scene.casts_shadows, "views": views_info(scene)}
+
+
+def views_info(scene) -> dict | None:
+    """What an app session's two views compare (None for a plain scene file)."""
+    if scene.views is None:
+        return None
+    return {
+        "object": scene.views.object,
+        "left": scene.subject.model,
+        "right": scene.views.right.model,
+        "linked": scene.views.linked,
+    }
 
 
 def run(args) -> int:
     from vislight.cli import CliError, _registry, _size
-    from vislight.scene.file import SceneFile
+    from vislight.scene.reading import load_scene
 
     reg = _registry(args)
-    scene = SceneFile.load(args.file, reg)
+    scene = load_scene(args.file, reg)
+    views = views_info(scene)
     if args.side:
         if scene.views is None:
             raise CliError(
@@ -110,6 +116,7 @@ def run(args) -> int:
         scene = scene.for_side(args.side)
     if args.scene_command == "info":
         info = scene_info(scene, reg, args.all_effects)
+        info["views"] = views
         if args.json:
             print(json.dumps(info, indent=2))
             return 0
@@ -128,14 +135,14 @@ def run(args) -> int:
         return 0
 
     from vislight.cli import write_outputs
-    from vislight.render.scenerender import SceneRenderer
+    from vislight.render.offscreen import OffscreenRenderer
 
     size = _size(args.size)
     out = args.out or (None if (args.raw or args.frames) else "scene.png")
     if args.frames is not None and args.frames < 1:
         raise CliError(f"--frames must be at least 1, got {args.frames}")
-    with SceneRenderer(size, reg) as r:
-        r.load_file(scene, all_effects=args.all_effects)
+    with OffscreenRenderer(size, reg) as r:
+        r.load(scene, all_effects=args.all_effects)
         result = r.render()
         for message in r.view.shadow_warnings:
             print(f"warning: {message}", file=sys.stderr)

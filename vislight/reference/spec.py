@@ -12,6 +12,9 @@ from typing import Any
 import numpy as np
 
 from vislight.reference.presets import PRESETS
+from vislight.render.camera import VIEW_ANGLE, camera_for
+from vislight.render.meshes import get_mesh
+from vislight.scene.material import resolve_material
 
 CACHE_VERSION = 1
 #: Largest polar angle of the BRDF table's directions (Ngan et al. leave out grazing angles).
@@ -147,25 +150,24 @@ def spec_from_scene(
     camera: Mapping[str, Any] | None = None,
     **options: Any,
 ) -> ReferenceSpec:
-    """The reference of a :class:`~vislight.scene.Scene` as vislight renders it.
+    """The reference of a :class:`~vislight.scene.document.Scene` as vislight renders it.
 
     Parameters
     ----------
     scene : Scene
-        Mesh, lights, material ``kd`` and camera preset are taken from it.
+        The compared object (its mesh, untransformed, and its material ``kd``),
+        the lights and the camera preset (front where the camera is explicit)
+        are taken from it.
     size : (width, height)
     preset : str
     camera : dict, optional
         As :func:`camera_from_vtk`; default: the scene's view preset framed
-        exactly as :meth:`vislight.view.SceneView.set_view` does.
+        exactly as :meth:`vislight.render.sceneview.SceneView.set_view` does.
     **options
         Other :class:`ReferenceSpec` fields (``integrator``, ``max_spp``...).
     """
-    from vislight.render.meshes import get_mesh
-    from vislight.render.sceneview import VIEW_ANGLE, camera_for
-    from vislight.scene.material import resolve_material
-
-    mesh = get_mesh(scene.mesh)
+    obj = scene.subject
+    mesh = get_mesh(obj.mesh)
     pts = np.asarray(mesh.poly.points, dtype=np.float64)
     faces = np.asarray(mesh.poly.regular_faces)
     normals = np.asarray(mesh.poly.point_data["Normals"], dtype=np.float64)
@@ -174,7 +176,9 @@ def spec_from_scene(
     radius = float(np.max(np.linalg.norm(pts - centre, axis=1))) or 1.0
     if camera is None:
         w, h = size
-        cam = camera_for(scene.view, scene.projection, centre, radius, w / h)
+        view = scene.camera if "view" in scene.camera else {"view": "front"}
+        projection = view.get("projection", "perspective")
+        cam = camera_for(view["view"], projection, centre, radius, w / h)
         camera = {
             "position": list(cam["position"]),
             "focal_point": list(cam["focal_point"]),
@@ -184,7 +188,7 @@ def spec_from_scene(
             "parallel_scale": cam["parallel_scale"],
         }
     lights = [l.resolved(centre, radius).to_dict() for l in scene.lights]
-    kd = tuple(float(c) for c in resolve_material(scene.material)["kd"])
+    kd = tuple(float(c) for c in resolve_material(obj.material)["kd"])
     return ReferenceSpec(
         points=pts,
         normals=normals,

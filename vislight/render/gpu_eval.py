@@ -27,7 +27,7 @@ import numpy as np
 from vislight.models.base import LightingModel
 from vislight.render import vtkerrors
 from vislight.render.offscreen import FloatWindow
-from vislight.render.shading import ShaderCompileError, _set_uniform
+from vislight.render.shading import ShaderCompileError, set_uniform
 from vislight.shaders.compose import compose, parse_compile_log
 
 __all__ = ["GPUEvaluator", "TERM_EXPRESSIONS"]
@@ -209,7 +209,7 @@ class GPUEvaluator(FloatWindow):
         self._show(actor)
         uniforms = actor.GetShaderProperty().GetFragmentCustomUniforms()
         for prm in model.all_params():
-            _set_uniform(uniforms, prm.uniform, prm.glsl_value(p[prm.name]))
+            set_uniform(uniforms, prm.uniform, prm.glsl_value(p[prm.name]))
         out = np.empty((total, len(exprs)))
         h = self.size[1]
         for start in range(0, max(total, 1), self.capacity):

@@ -19,20 +19,12 @@ import numpy as np
 from vislight.models import default_registry
 from vislight.render import vtkerrors
 from vislight.render.imageio import to_uint8
-from vislight.render.meshes import MeshData, get_mesh
-from vislight.render.sceneview import VIEW_ANGLE, SceneView, camera_for
+from vislight.render.meshes import MeshData
+from vislight.render.sceneview import ObjectView, SceneView
 from vislight.render.shading import ModelShader
 from vislight.scene.document import Scene
 
-__all__ = [
-    "configure_vtk",
-    "RenderResult",
-    "FloatWindow",
-    "OffscreenRenderer",
-    "render_scene",
-    "camera_for",
-    "VIEW_ANGLE",
-]
+__all__ = ["configure_vtk", "RenderResult", "FloatWindow", "OffscreenRenderer", "render_scene"]
 
 
 def configure_vtk() -> None:
@@ -175,7 +167,14 @@ class FloatWindow:
 
 
 class OffscreenRenderer(FloatWindow):
-    """Renders :class:`Scene` objects off screen.
+    """Renders :class:`~vislight.scene.document.Scene` documents off screen (float read-back).
+
+    Every object is its own actor with its own
+    :class:`~vislight.render.shading.ModelShader` (its own variant, specialised
+    to its effect set, or the all-effects uber-shader); when the scene calls
+    for shadows the float target renders through VTK's shadow-map passes. The
+    app's views are the same :class:`~vislight.render.sceneview.SceneView`, so
+    they show what this renders.
 
     Parameters
     ----------
@@ -187,50 +186,49 @@ class OffscreenRenderer(FloatWindow):
 
     def __init__(self, size: tuple[int, int] = (800, 600), registry=None) -> None:
         super().__init__(size, registry)
-        self.view = SceneView(self.plotter, install_pass=self._delegate)
+        self.view = SceneView(self.plotter, install_pass=self._delegate, registry=self.registry)
         self._use_float_target()
         self.scene: Scene | None = None
-        self._mesh_key: str | None = None
 
     @property
     def shader(self) -> ModelShader | None:
+        """The compared object's shader (the only object's, in a one-object scene)."""
         return self.view.shader
 
     @property
     def mesh(self) -> MeshData | None:
         return self.view.mesh
 
+    @property
+    def objects(self) -> list[ObjectView]:
+        """Every object's actor, mesh and shader, in the document's order."""
+        return list(self.view.objects)
+
+    @property
+    def shaders(self) -> list[ModelShader]:
+        return self.view.shaders
+
     # ------------------------------------------------------------------
-    def load(self, scene: Scene, all_effects: bool = False) -> None:
-        """Set up ``scene`` (mesh, model, lights, textures, camera).
+    def load(
+        self,
+        scene: Scene,
+        all_effects: bool = False,
+        markers: bool = False,
+        side: str | None = None,
+    ) -> None:
+        """Set up ``scene``: every object, the lights, the background and the camera.
 
-        ``all_effects`` renders with the all-effects uber-shader (for
-        comparison with the specialised one).
-
+        ``all_effects`` renders with the all-effects uber-shader (for comparison
+        with the specialised one); ``markers`` draws a sphere at each point and
+        spot light; ``side`` renders an app session as that view shows it.
         Every input is validated before anything changes: on an error the
         previous scene stays as it was.
         """
-        model = self.registry.get(scene.model)
-        mesh_key = (
-            f"MeshData@{id(scene.mesh)}" if isinstance(scene.mesh, MeshData) else str(scene.mesh)
-        )
-        mesh = self.view.mesh if mesh_key == self._mesh_key else get_mesh(scene.mesh)
-        self.view.setup(
-            mesh,
-            model,
-            scene.params,
-            scene.material,
-            scene.lights,
-            scene.ambient,
-            scene.diffuse_texture,
-            scene.specular_texture,
-            scene.light_markers,
-            all_effects,
-            scene.normal_texture,
-        )
-        self._mesh_key = mesh_key
+        if side is not None:
+            scene = scene.for_side(side)
+        self.view.show(scene, all_effects=all_effects, markers=markers)
         self.scene = scene
-        self.set_view(scene.view, scene.projection)
+        self.view.place_camera(scene.camera)
 
     def set_view(self, view: str, projection: str = "perspective") -> None:
         self.view.set_view(view, projection)
@@ -276,7 +274,9 @@ class OffscreenRenderer(FloatWindow):
         super().close()
 
 
-def render_scene(scene: Scene, size: tuple[int, int] = (800, 600), registry=None) -> RenderResult:
+def render_scene(
+    scene: Scene, size: tuple[int, int] = (800, 600), registry=None
+) -> RenderResult:
     """Render one scene in a fresh off-screen renderer."""
     with OffscreenRenderer(size, registry) as r:
         r.load(scene)

@@ -71,7 +71,7 @@ def matrix_array(m) -> np.ndarray:
     return np.array([[m.GetElement(r, c) for c in range(4)] for r in range(4)])
 
 
-def _set_uniform(uniforms, name: str, value: Any) -> None:
+def set_uniform(uniforms, name: str, value: Any) -> None:
     if isinstance(value, tuple):
         uniforms.SetUniform3f(name, list(value))
     elif isinstance(value, (bool, int, np.integer)):
@@ -221,25 +221,16 @@ class ModelShader:
             "normal" in self.textures,
             self.shadow_lights,
         )
-        if self.shader is not None and shader.key == self.shader.key:
+        same = self.shader is not None and shader.key == self.shader.key
+        self._bind_textures(shader)
+        if same:
             self.shader = shader
-            self._push_values()
+            self.push_values()
             return
         sp = self.actor.GetShaderProperty()
         sp.ClearAllFragmentShaderReplacements()
-        uniforms = sp.GetFragmentCustomUniforms()
-        uniforms.RemoveAllUniforms()
-        prop = self.actor.GetProperty()
-        for name in ("vl_tex_diffuse", "vl_tex_specular", "normalTex"):
-            prop.RemoveTexture(name)
+        sp.GetFragmentCustomUniforms().RemoveAllUniforms()
         normal_map = "normal-map" in shader.key.effects
-        if normal_map:
-            # VTK perturbs normalVCVSOutput with it (the mesh needs point tangents).
-            prop.SetTexture("normalTex", self.textures["normal"])
-        # The uber-shader samples both; a missing texture is a white 1x1 one (switched off anyway).
-        for role, sampler in (("diffuse", "vl_tex_diffuse"), ("specular", "vl_tex_specular")):
-            if sampler in shader.samplers:
-                prop.SetTexture(sampler, self.textures.get(role) or _white_texture())
         install_replacements(sp, shader.declarations, shader.implementation, shader.vtk_shadows)
         if shader.samplers or normal_map:
             # VTK multiplies the colour by the first texture itself; the model samples its own.
@@ -250,7 +241,68 @@ class ModelShader:
             self.compile_count += (
                 1  # compiled at the next render; otherwise VTK binds its cached program
             )
-        self._push_values()
+        self.push_values()
+
+    def _bind_textures(self, shader: ComposedShader) -> None:
+        """Bind the textures ``shader`` samples (the same variant may take other images)."""
+        prop = self.actor.GetProperty()
+        bound = {}
+        if "normal-map" in shader.key.effects:
+            # VTK perturbs normalVCVSOutput with it (the mesh needs point tangents).
+            bound["normalTex"] = self.textures["normal"]
+        # The uber-shader samples both; a missing texture is a white 1x1 one (switched off anyway).
+        for role, sampler in (("diffuse", "vl_tex_diffuse"), ("specular", "vl_tex_specular")):
+            if sampler in shader.samplers:
+                bound[sampler] = self.textures.get(role) or _white_texture()
+        for name in ("vl_tex_diffuse", "vl_tex_specular", "normalTex"):
+            if name not in bound:
+                prop.RemoveTexture(name)
+            elif prop.GetTexture(name) is not bound[name]:
+                prop.SetTexture(name, bound[name])
+
+    def update(
+        self,
+        model: type[LightingModel] | None = None,
+        params: Mapping[str, Any] | None = None,
+        material: Mapping[str, Any] | None = None,
+        lights: Sequence[Light] | None = None,
+        ambient: Any = None,
+        textures: Mapping[str, Any] | None = None,
+        all_effects: bool | None = None,
+        shadow_lights: Sequence[int] | None = None,
+    ) -> None:
+        """Change any of these at once (None: unchanged). ``params`` replaces all parameter
+        values (defaults fill the rest). The program is rebuilt only if the variant changes;
+        values alone only update uniforms."""
+        structural = False
+        if model is not None and model is not self.model:
+            self.model, structural = model, True
+        if params is not None or structural:
+            self.params = self.model.resolve(params if params is not None else {})
+        if material is not None:
+            new = resolve_material(material)
+            structural |= new != self.material
+            self.material = new
+        if lights is not None:
+            lights = list(lights)
+            structural |= lights != self.lights
+            self.lights = lights
+        if ambient is not None:
+            self.ambient = ambient
+        if textures is not None:
+            new_tex = {k: v for k, v in textures.items() if v is not None}
+            structural |= new_tex.keys() != self.textures.keys() or any(
+                new_tex[k] is not self.textures[k] for k in new_tex
+            )
+            self.textures = new_tex
+        if all_effects is not None and bool(all_effects) != self.all_effects:
+            self.all_effects, structural = bool(all_effects), True
+        if shadow_lights is not None and tuple(shadow_lights) != self.shadow_lights:
+            self.shadow_lights, structural = tuple(shadow_lights), True
+        if structural:
+            self._rebuild()
+        else:
+            self.push_values()
 
     def set_all_effects(self, on: bool) -> None:
         """Use the all-effects uber-shader (every effect compiled, switched by uniforms) or not."""
@@ -313,7 +365,7 @@ class ModelShader:
         for k, v in values.items():
             new[k] = v
         self.params = self.model.resolve(new)
-        self._push_values()
+        self.push_values()
 
     def set_material(self, **values: Any) -> None:
         new = dict(self.material)
@@ -323,15 +375,16 @@ class ModelShader:
 
     def set_ambient(self, ambient: Any) -> None:
         self.ambient = ambient
-        self._push_values()
+        self.push_values()
 
-    def _push_values(self) -> None:
+    def push_values(self) -> None:
+        """Upload every value (parameters, material, lights, camera) as uniforms."""
         assert self.shader is not None
         u = self.actor.GetShaderProperty().GetFragmentCustomUniforms()
         for name, value in uniform_values(
             self.shader, self.params, self.material, self.lights, self.ambient
         ).items():
-            _set_uniform(u, name, value)
+            set_uniform(u, name, value)
         self._push_camera()
 
     def _push_camera(self) -> None:
@@ -351,7 +404,7 @@ class ModelShader:
             model,
         )
         for name, value in values.items():
-            _set_uniform(u, name, value)
+            set_uniform(u, name, value)
 
     def _on_start(self, *_: Any) -> None:
         if self.shader is not None:

@@ -1,72 +1,435 @@
-"""What is rendered: one mesh, one model with its values, material, lights, camera view."""
+"""The scene document: objects, lights, ambient light, background, camera and the app's views.
+
+One document serves the command line, the renderers and the app. A scene
+file is this document as TOML (:mod:`vislight.scene.reading`,
+:mod:`vislight.scene.writing`)::
+
+    [vislight]
+    format = "scene"
+    version = 1                   # 2 when the file has a [views] table
+
+    [scene]
+    ambient = [0.1, 0.1, 0.1]
+    background = [0.0, 0.0, 0.0]
+
+    [camera]                      # a preset ...
+    view = "front"                # front, side, top, iso
+    projection = "perspective"    # or "ortho"
+    # ... or explicit: position, focal_point, view_up, view_angle, parallel, parallel_scale
+
+    [[objects]]
+    name = "planet"
+    mesh = "planet"               # a built-in name or a mesh file (relative to the scene file)
+    model = "minnaert"
+    [objects.params]
+    k = 0.8
+    [objects.material]
+    ka = [0.8, 0.8, 0.8]
+    kd = [0.8, 0.8, 0.8]
+    ks = 0.0
+    [objects.transform]
+    translate = [0.0, 0.0, 0.0]
+    rotate = [0.0, 30.0, 0.0]     # degrees about x, then y, then z
+    scale = 1.0                   # or [sx, sy, sz]
+    [objects.textures]
+    diffuse = "auto"              # "auto" (the mesh's own), "none" or an image file
+    specular = "auto"
+    normal = "none"
+
+    [[lights]]
+    kind = "point"                # point, directional, spot
+    position = [3.0, 3.0, 4.0]
+    color = [1.0, 1.0, 1.0]
+    intensity = 1.0
+    attenuation = false           # false (none), true (1, 0.09, 0.032) or [c, l, q]
+    casts_shadows = false
+
+    [views]                       # optional (version 2): the app's two views
+    object = "planet"             # the object whose model the two views compare
+    linked = true                 # one camera
+    [views.left]                  # the left view: the compared object's own model and values
+    model = "minnaert"
+    [views.left.params]
+    k = 0.8
+    [views.right]
+    model = "lambert"
+
+The app's session is this document with its :class:`Views`. The compared
+object carries the left view's model and values (there is no other copy of
+them), so ``vislight scene render session.toml`` draws what the left view
+shows; :meth:`Scene.for_side` gives the document as the right view shows it.
+"""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from vislight.scene.assets import BUILTIN_MESHES, BUILTIN_TEXTURES
 from vislight.scene.lights import Light
+from vislight.scene.transform import IDENTITY, Transform, check_transform, transform_matrix
 
-__all__ = ["VIEWS", "PROJECTIONS", "Scene"]
+__all__ = [
+    "VIEWS",
+    "PROJECTIONS",
+    "SIDES",
+    "TEXTURE_ROLES",
+    "SCENE_VERSION",
+    "DEFAULT_ATTENUATION",
+    "DEFAULT_RIGHT_MODEL",
+    "SceneObject",
+    "ViewState",
+    "Views",
+    "Scene",
+]
 
+#: Camera presets: ``front`` on +z looking at the scene centre, up +y; ``side`` on +x;
+#: ``top`` on +y, up -z; ``iso`` on (1, 1, 1).
 VIEWS = ("front", "side", "top", "iso")
 PROJECTIONS = ("perspective", "ortho")
+#: The app's two views.
+SIDES = ("left", "right")
+TEXTURE_ROLES = ("diffuse", "specular", "normal")
+#: Version 2 added the optional ``[views]`` table; version 1 files read unchanged.
+SCENE_VERSION = 2
+#: Attenuation of ``attenuation = true``: (constant, linear, quadratic).
+DEFAULT_ATTENUATION = (1.0, 0.09, 0.032)
+#: The right view's model where a document has no views yet (the app's default comparison).
+DEFAULT_RIGHT_MODEL = "oren-nayar"
+
+
+def _default_textures() -> dict[str, Any]:
+    return {"diffuse": "auto", "specular": "auto", "normal": None}
+
+
+def _plain(value: Any) -> Any:
+    """Tuples as lists, for TOML and JSON."""
+    return list(value) if isinstance(value, (tuple, list)) else value
+
+
+@dataclass
+class SceneObject:
+    """One object: a mesh, its transform, its lighting model with values, material and textures.
+
+    Parameters
+    ----------
+    name : str
+        Unique within the scene.
+    mesh : str or MeshData
+        A built-in name (:data:`~vislight.scene.assets.BUILTIN_MESHES`), a mesh
+        file path, or a mesh built in code (:class:`vislight.render.meshes.MeshData`;
+        such a scene cannot be saved).
+    model : str or LightingModel subclass
+        A registered model name (or a model class built in code, which cannot be saved).
+    params, material : dict
+        Model parameter values and ``ka``/``kd``/``ks`` (defaults fill the rest).
+    translate, rotate, scale : (x, y, z)
+        The object-to-world transform: scale, then rotate about x, y and z
+        (degrees, in that order), then translate.
+    textures : dict
+        By role (``diffuse``, ``specular``, ``normal``): an image path,
+        ``"auto"`` (the built-in object's own) or None.
+    """
+
+    name: str = "object"
+    mesh: Any = "torus"
+    model: str = "lambert"
+    params: dict[str, Any] = field(default_factory=dict)
+    material: dict[str, Any] = field(default_factory=dict)
+    translate: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    rotate: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    textures: dict[str, Any] = field(default_factory=_default_textures)
+
+    @property
+    def transform(self) -> Transform:
+        """``(translate, rotate, scale)``."""
+        return (tuple(self.translate), tuple(self.rotate), tuple(self.scale))
+
+    def with_transform(self, transform: Any) -> SceneObject:
+        """A copy placed by ``transform`` (validated: ValueError naming the problem)."""
+        t, r, s = check_transform(transform)
+        return dataclasses.replace(self.copy(), translate=t, rotate=r, scale=s)
+
+    def matrix(self) -> np.ndarray:
+        """The 4x4 object-to-world matrix."""
+        return transform_matrix(self.translate, self.rotate, self.scale)
+
+    @property
+    def placed(self) -> bool:
+        """Whether the transform is not the identity."""
+        return self.transform != IDENTITY
+
+    def has_texture(self, role: str) -> bool:
+        """Whether the texture of ``role`` resolves to an image (``"auto"``: the built-in's own)."""
+        spec = self.textures.get(role)
+        if spec is None or spec == "none":
+            return False
+        if spec == "auto":
+            return isinstance(self.mesh, str) and role in BUILTIN_TEXTURES.get(self.mesh, {})
+        return True
+
+    def copy(self) -> SceneObject:
+        """A copy whose dicts can be changed freely (a mesh built in code is shared)."""
+        return dataclasses.replace(
+            self,
+            params=dict(self.params),
+            material=dict(self.material),
+            textures=dict(self.textures),
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``[[objects]]`` table."""
+        return {
+            "name": self.name,
+            "mesh": str(self.mesh) if not isinstance(self.mesh, str) else self.mesh,
+            "model": self.model if isinstance(self.model, str) else self.model.name,
+            "params": {k: _plain(v) for k, v in self.params.items()},
+            "material": {k: _plain(v) for k, v in self.material.items()},
+            "transform": {
+                "translate": list(self.translate),
+                "rotate": list(self.rotate),
+                "scale": list(self.scale),
+            },
+            "textures": {
+                r: "none" if self.textures.get(r) is None else str(self.textures[r])
+                for r in TEXTURE_ROLES
+            },
+        }
+
+    @property
+    def builtin(self) -> bool:
+        return isinstance(self.mesh, str) and self.mesh in BUILTIN_MESHES
+
+
+@dataclass
+class ViewState:
+    """A model and its parameter values (the right view's; the left view's are the compared
+    object's own)."""
+
+    model: str
+    params: dict[str, Any] = field(default_factory=dict)
+
+    def copy(self) -> ViewState:
+        return ViewState(self.model, dict(self.params))
+
+
+@dataclass
+class Views:
+    """The app's two views of a scene: the object they compare, the right view's model, whether
+    their cameras are linked. The left view shows the compared object with its own model."""
+
+    object: str
+    right: ViewState = field(default_factory=lambda: ViewState(DEFAULT_RIGHT_MODEL))
+    linked: bool = True
+
+    def copy(self) -> Views:
+        return Views(self.object, self.right.copy(), self.linked)
+
+
+def _default_objects() -> list[SceneObject]:
+    return [SceneObject()]
 
 
 def _default_lights() -> list[Light]:
     return [Light(kind="point")]
 
 
+def _default_camera() -> dict[str, Any]:
+    return {"view": "front", "projection": "perspective"}
+
+
 @dataclass
 class Scene:
-    """A scene for the off-screen renderer (and the app).
+    """A whole scene; see the module docstring for its file format.
 
     Parameters
     ----------
-    mesh : str or MeshData
-        A built-in name (``sphere``, ``planet``, ``cube``, ``rock``, ``torus``,
-        ``plane``), a mesh file path, or a mesh built in code
-        (:class:`vislight.meshes.MeshData`).
-    model : str
-        A registered model name.
-    params : dict
-        Model parameter values (defaults fill the rest).
-    material : dict
-        ``ka``, ``kd``, ``ks`` colours (defaults fill the rest).
+    objects : list of SceneObject
+        At least one; names unique.
     lights : list of Light
-        Light sources; positions of ``None`` are placed automatically.
-    ambient : float or (r, g, b)
-        Ambient light ``Ia``.
-    diffuse_texture, specular_texture : str, ``"auto"`` or None
-        Image files; ``"auto"`` uses the mesh's own (the planet's), None none.
-    normal_texture : str or None
-        A tangent-space normal map (the mesh gets point tangents for it).
-    light_markers : bool
-        Draw a small sphere in the light's colour at each point or spot light.
-    view, projection : str
-        Camera preset (``front``: on +z looking at the mesh centre, up +y;
-        ``side``: on +x; ``top``: on +y, up -z; ``iso``: on (1, 1, 1)) and
-        projection.
+        Shared by every object; positions of ``None`` are placed automatically
+        around the scene (:meth:`vislight.scene.lights.Light.resolved`).
+    ambient, background : (r, g, b)
+        Ambient light ``Ia`` and background colour.
+    camera : dict
+        A preset ``{"view": ..., "projection": ...}`` (:data:`VIEWS`,
+        :data:`PROJECTIONS`) or an explicit camera (``position``,
+        ``focal_point``, ``view_up``, ``view_angle``, ``parallel``,
+        ``parallel_scale``).
+    views : Views or None
+        The app's two views (``[views]``).
     """
 
-    mesh: str = "torus"
-    model: str = "lambert"
-    params: dict[str, Any] = field(default_factory=dict)
-    material: dict[str, Any] = field(default_factory=dict)
+    objects: list[SceneObject] = field(default_factory=_default_objects)
     lights: list[Light] = field(default_factory=_default_lights)
-    ambient: Any = 0.1
-    diffuse_texture: str | Path | None = "auto"
-    specular_texture: str | Path | None = "auto"
-    normal_texture: str | Path | None = None
-    light_markers: bool = True
-    view: str = "front"
-    projection: str = "perspective"
+    ambient: tuple[float, float, float] = (0.1, 0.1, 0.1)
+    background: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    camera: dict[str, Any] = field(default_factory=_default_camera)
+    views: Views | None = None
 
-    def __post_init__(self) -> None:
-        if self.view not in VIEWS:
-            raise ValueError(f"unknown view {self.view!r} (expected {', '.join(VIEWS)})")
-        if self.projection not in PROJECTIONS:
+    @classmethod
+    def single(
+        cls,
+        mesh: Any = "torus",
+        model: str = "lambert",
+        params: dict[str, Any] | None = None,
+        material: dict[str, Any] | None = None,
+        lights: list[Light] | None = None,
+        ambient: Any = 0.1,
+        diffuse_texture: Any = "auto",
+        specular_texture: Any = "auto",
+        normal_texture: Any = None,
+        view: str = "front",
+        projection: str = "perspective",
+        name: str = "object",
+    ) -> Scene:
+        """A scene of one untransformed object (what ``vislight render`` draws).
+
+        ``ambient`` is one grey value or ``(r, g, b)``; ``view`` and ``projection``
+        name the camera preset.
+        """
+        if view not in VIEWS:
+            raise ValueError(f"unknown view {view!r} (expected {', '.join(VIEWS)})")
+        if projection not in PROJECTIONS:
             raise ValueError(
-                f"unknown projection {self.projection!r} (expected {', '.join(PROJECTIONS)})"
+                f"unknown projection {projection!r} (expected {', '.join(PROJECTIONS)})"
             )
+        amb = ambient if isinstance(ambient, (tuple, list)) else (ambient,) * 3
+        obj = SceneObject(
+            name=name,
+            mesh=mesh,
+            model=model,
+            params=dict(params or {}),
+            material=dict(material or {}),
+            textures={
+                "diffuse": diffuse_texture,
+                "specular": specular_texture,
+                "normal": normal_texture,
+            },
+        )
+        return cls(
+            objects=[obj],
+            lights=list(lights) if lights is not None else _default_lights(),
+            ambient=tuple(float(c) for c in amb),
+            camera={"view": view, "projection": projection},
+        )
+
+    # ------------------------------------------------------------------
+    # The compared object and the views
+    def subject_index(self) -> int:
+        """Index of the object the views compare (``views.object``; the first one without)."""
+        if self.views is not None:
+            for i, o in enumerate(self.objects):
+                if o.name == self.views.object:
+                    return i
+        return 0
+
+    @property
+    def subject(self) -> SceneObject:
+        """The object the views compare."""
+        return self.objects[self.subject_index()]
+
+    def view(self, side: str) -> SceneObject | ViewState:
+        """What ``side`` shows on the compared object: ``.model`` and ``.params`` of the compared
+        object itself (left) or of the right view. Raises ValueError without views."""
+        if side not in SIDES:
+            raise ValueError(f"unknown view {side!r} (expected left or right)")
+        if side == "left":
+            return self.subject
+        if self.views is None:
+            raise ValueError("this scene has no [views] table")
+        return self.views.right
+
+    def for_side(self, side: str) -> Scene:
+        """The scene as the app's ``side`` view shows it: the compared object with that view's
+        model and values (the scene itself for the left view or a scene without views)."""
+        if side == "left" or self.views is None:
+            return self
+        out = self.copy()
+        i = out.subject_index()
+        right = self.views.right
+        out.objects[i] = dataclasses.replace(
+            out.objects[i], model=right.model, params=dict(right.params)
+        )
+        return out
+
+    def with_views(self, right: str = DEFAULT_RIGHT_MODEL, linked: bool = True) -> Scene:
+        """This scene with views, if it has none: the views compare the first object, its own
+        model on the left and ``right`` on the right."""
+        if self.views is not None:
+            return self
+        out = self.copy()
+        out.views = Views(out.objects[0].name, ViewState(right), linked)
+        return out
+
+    def object_index(self, name: str) -> int:
+        """Index of the object called ``name`` (ValueError if there is none)."""
+        for i, o in enumerate(self.objects):
+            if o.name == name:
+                return i
+        raise ValueError(f"no object named {name!r} in this scene")
+
+    def unique_name(self, base: str) -> str:
+        """``base``, or ``base2``, ``base3``... whichever no object has."""
+        names = {o.name for o in self.objects}
+        if base not in names:
+            return base
+        return next(f"{base}{k}" for k in range(2, 10**6) if f"{base}{k}" not in names)
+
+    # ------------------------------------------------------------------
+    @property
+    def casts_shadows(self) -> bool:
+        """Whether the scene calls for shadows: a light casts them and an object can shade
+        another."""
+        return any(light.casts_shadows for light in self.lights) and len(self.objects) > 1
+
+    def copy(self) -> Scene:
+        """A copy whose parts can be changed freely (lights are immutable; meshes built in code
+        are shared)."""
+        return Scene(
+            objects=[o.copy() for o in self.objects],
+            lights=list(self.lights),
+            ambient=tuple(self.ambient),
+            background=tuple(self.background),
+            camera=dict(self.camera),
+            views=self.views.copy() if self.views is not None else None,
+        )
+
+    # ------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        """The scene file's tables (:func:`vislight.scene.writing.scene_to_toml` writes them)."""
+        lights = []
+        for light in self.lights:
+            d = {k: v for k, v in light.to_dict().items() if v is not None}
+            d["attenuation"] = list(light.attenuation) if light.attenuated else False
+            if light.kind == "directional":
+                d.pop("attenuation")
+            d["casts_shadows"] = light.casts_shadows
+            lights.append(d)
+        out: dict[str, Any] = {
+            # Version 1 where it says all (older vislight reads it); 2 only for the [views] table.
+            "vislight": {"format": "scene", "version": 2 if self.views is not None else 1},
+            "scene": {"ambient": list(self.ambient), "background": list(self.background)},
+            "camera": {k: _plain(v) for k, v in self.camera.items()},
+            "objects": [o.to_dict() for o in self.objects],
+            "lights": lights,
+        }
+        if self.views is not None:
+            subject = self.subject
+            out["views"] = {
+                "object": self.views.object,
+                "linked": self.views.linked,
+                "left": {
+                    "model": subject.model,
+                    "params": {k: _plain(v) for k, v in subject.params.items()},
+                },
+                "right": {
+                    "model": self.views.right.model,
+                    "params": {k: _plain(v) for k, v in self.views.right.params.items()},
+                },
+            }
+        return out

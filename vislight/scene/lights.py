@@ -8,17 +8,11 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-__all__ = ["LIGHT_KINDS", "Light", "LightError", "shadow_flags"]
+__all__ = ["LIGHT_KINDS", "Light", "LightError"]
 
 LIGHT_KINDS = ("point", "directional", "spot")
 #: Direction (from the scene centre) of an automatically placed light.
 AUTO_POSITION = np.array([-0.5, 0.6, 0.65])
-
-
-def shadow_flags(flags: Sequence[bool], n: int) -> list[bool]:
-    """One "casts shadows" flag per light for ``n`` lights: ``flags`` cut, or padded with False."""
-    out = [bool(f) for f in flags][:n]
-    return out + [False] * (n - len(out))
 
 
 class LightError(ValueError):
@@ -63,6 +57,9 @@ class Light:
     attenuation : (constant, linear, quadratic)
         Distance attenuation ``1 / (c + l d + q d^2)`` of point and spot
         lights; ``(1, 0, 0)`` (the default) is none, as in the thesis.
+    casts_shadows : bool
+        Whether the light casts shadows (rendered where one object can shade
+        another).
     """
 
     kind: str = "directional"
@@ -74,6 +71,7 @@ class Light:
     cutoff: float = 30.0
     exponent: float = 1.0
     attenuation: tuple[float, float, float] = field(default=(1.0, 0.0, 0.0))
+    casts_shadows: bool = False
 
     def __post_init__(self) -> None:
         if self.kind not in LIGHT_KINDS:
@@ -112,6 +110,8 @@ class Light:
                 f"attenuation must be non-negative and not all zero, got {self.attenuation!r}"
             )
         object.__setattr__(self, "attenuation", att)
+        if not isinstance(self.casts_shadows, bool):
+            raise LightError(f"casts_shadows must be true or false, got {self.casts_shadows!r}")
 
     # ------------------------------------------------------------------
     @property
@@ -165,6 +165,8 @@ class Light:
         return replace(self, **changes)
 
     def to_dict(self) -> dict:
+        """The light's geometry and colour (what a reference render's cache key holds; the
+        shadow flag is the scene's business, written by the scene file)."""
         return {
             "kind": self.kind,
             "position": None if self.position is None else list(self.position),

@@ -56,15 +56,17 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from vislight.models import default_registry
 from vislight.models.base import LightingModel
 from vislight.scene.lights import Light
+from vislight.scene.material import resolve_material
 
 __all__ = [
     "Effect",
     "EffectSet",
     "LightSlot",
     "ShaderKey",
-    "shader_key",
+    "shader_key", "object_effects",
     "derive",
     "model_digest",
     "LIGHT_EFFECTS",
@@ -266,8 +268,6 @@ def derive(
     normal_map : bool
         Whether the object has a normal map (its mesh needs tangents).
     """
-    from vislight.scene.material import resolve_material
-
     mat = resolve_material(material)
     terms = model.supplied_terms()
     out: list[Effect] = []
@@ -376,3 +376,26 @@ def derive(
                     )
                 )
     return EffectSet(model, tuple(out), len(lights))
+
+
+def object_effects(scene, index: int, registry=None, textures: Mapping[str, bool] | None = None):
+    """The effect set of object ``index`` of a :class:`~vislight.scene.document.Scene`.
+
+    ``textures`` says which texture roles resolve to an image (default: from the object's
+    settings, :meth:`~vislight.scene.document.SceneObject.has_texture`).
+    """
+    obj = scene.objects[index]
+    reg = registry if registry is not None else default_registry()
+    if textures is None:
+        textures = {r: obj.has_texture(r) for r in ("diffuse", "specular", "normal")}
+    casting = [i for i, light in enumerate(scene.lights) if light.casts_shadows]
+    return derive(
+        reg.get(obj.model),
+        scene.lights,
+        obj.material,
+        textures.get("diffuse", False),
+        textures.get("specular", False),
+        shadow_lights=casting,
+        receivers=len(scene.objects) > 1,
+        normal_map=textures.get("normal", False),
+    )

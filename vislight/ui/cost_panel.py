@@ -187,13 +187,9 @@ class QtCostPanel(QtWidgets.QWidget):
         """The study of the main window's current scene with the panel's settings."""
         from vislight.analysis.cost import StudyConfig
 
-        s = self.window.current_session()
-        scene = s.scene_for(
-            "left",
-            view=self.window.left.preset,
-            projection=self.window.projection,
-            light_markers=False,
-        )
+        model = self.window.model
+        scene = model.scene.copy()  # the compared object, from the views' camera preset
+        scene.camera = {"view": model.preset, "projection": model.projection}
         text = self.models.text().strip()
         models = [m.strip() for m in text.split(",") if m.strip()] or None
         for m in models or []:

@@ -5,79 +5,29 @@ from __future__ import annotations
 import numpy as np
 from qtpy import QtCore, QtGui, QtWidgets
 
-from vislight.render.scenerender import SceneRenderer
+from vislight.app.difference import DifferenceRenderer, heat_map
 
-__all__ = ["QtDifferenceView", "heat_map", "difference_image"]
-
-# A perceptually ordered map (dark blue -> magenta -> orange -> yellow), 5 stops.
-_STOPS = np.array(
-    [
-        [0.0, 0.0, 0.02],
-        [0.25, 0.05, 0.45],
-        [0.72, 0.18, 0.45],
-        [0.98, 0.55, 0.12],
-        [0.99, 0.99, 0.65],
-    ]
-)
-
-
-def heat_map(t: np.ndarray) -> np.ndarray:
-    """Map values in [0, 1] to RGB uint8 (H x W x 3)."""
-    t = np.clip(np.nan_to_num(t), 0.0, 1.0) * (len(_STOPS) - 1)
-    i = np.minimum(t.astype(int), len(_STOPS) - 2)
-    f = (t - i)[..., None]
-    rgb = _STOPS[i] * (1 - f) + _STOPS[i + 1] * f
-    return np.round(rgb * 255).astype(np.uint8)
-
-
-def difference_image(left: np.ndarray, right: np.ndarray) -> np.ndarray:
-    """Per-pixel max over channels of ``|left - right|`` (float images H x W x 3)."""
-    return np.abs(left.astype(np.float64) - right.astype(np.float64)).max(axis=2)
+__all__ = ["QtDifferenceView"]
 
 
 class QtDifferenceView(QtWidgets.QWidget):
     """Shows |left - right| with a colour bar; renders both models off screen with
     the shared camera, at this widget's size, from float framebuffers."""
 
-    def __init__(self, registry, parent=None) -> None:
+    def __init__(self, registry=None, parent=None) -> None:
         super().__init__(parent)
-        self.registry = registry
         self.setObjectName("difference_view")
         self.setMinimumSize(200, 200)
-        self._renderers: dict[str, SceneRenderer] = {}
-        self._loaded: dict[str, object] = {}
+        self.renderer = DifferenceRenderer(registry)
         self.diff: np.ndarray | None = None
         self.max_value = 0.0
         self._image: QtGui.QImage | None = None
 
-    def _renderer(self, side: str, size: tuple[int, int]) -> SceneRenderer:
-        r = self._renderers.get(side)
-        if r is None or r.size != size:
-            if r is not None:
-                r.close()
-            r = SceneRenderer(size, self.registry)
-            self._renderers[side] = r
-            self._loaded.pop(side, None)
-        return r
-
-    def update_difference(self, session, camera) -> None:
+    def update_difference(self, scene, camera) -> None:
         """Render both views' scenes with ``camera`` and show the difference."""
         ratio = self.devicePixelRatioF()
         size = (max(16, int(self.width() * ratio)), max(16, int(self.height() * ratio)))
-        images = []
-        for side in ("left", "right"):
-            r = self._renderer(side, size)
-            scene = session.to_scene_file(
-                side, views=False
-            )  # every object, as that view shows them
-            key = repr(scene)
-            if self._loaded.get(side) != key:
-                r.load_file(scene)
-                self._loaded[side] = key
-            r.renderer.GetActiveCamera().DeepCopy(camera)
-            r.renderer.ResetCameraClippingRange()
-            images.append(r.render().linear)
-        self.diff = difference_image(images[0], images[1])
+        self.diff = self.renderer.update(scene, camera, size).max(axis=2)
         self.max_value = float(self.diff.max())
         scale = self.max_value if self.max_value > 0 else 1.0
         rgb = np.ascontiguousarray(heat_map(self.diff / scale))
@@ -106,6 +56,4 @@ class QtDifferenceView(QtWidgets.QWidget):
         p.end()
 
     def close_renderers(self) -> None:
-        for r in self._renderers.values():
-            r.close()
-        self._renderers = {}
+        self.renderer.close()

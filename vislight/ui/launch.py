@@ -52,7 +52,7 @@ def make_window(
     from vislight.models import default_registry
     from vislight.models.plugins import PluginFolders, user_plugin_dir
     from vislight.render.meshes import get_mesh
-    from vislight.scene.session import Session, ViewState
+    from vislight.scene import Scene, load_scene
 
     registry = registry if registry is not None else default_registry()
     folders = ([user_plugin_dir()] if kwargs.get("user_plugins", True) else []) + [
@@ -60,22 +60,21 @@ def make_window(
     ]
     plugin_folders = PluginFolders(registry, folders)
     plugin_folders.load()
-    s = Session.load(session, registry) if session else Session()
+    scene = (load_scene(session, registry, sessions=True) if session else Scene()).with_views()
     if left:
-        s.left = ViewState(registry.get(left).name)
+        scene.subject.model, scene.subject.params = registry.get(left).name, {}
     if right:
-        s.right = ViewState(registry.get(right).name)
+        scene.views.right.model, scene.views.right.params = registry.get(right).name, {}
     if mesh:
         get_mesh(mesh)
-        s.mesh = mesh
-        s.camera = None
+        scene.subject.mesh = mesh
+        scene.camera = {"view": "front", "projection": "perspective"}
     _application()
     from vislight.ui.main_window import QtMainWindow
 
-    win = QtMainWindow(registry, plugin_folders=plugin_folders, **kwargs)
-    win.apply_session_or_report(s)
-    if session:
-        win.session_path = Path(session)
+    win = QtMainWindow(registry, scene=scene, plugin_folders=plugin_folders, **kwargs)
+    if session and not win.startup_failed:
+        win.model.path = Path(session)
     return win
 
 
@@ -116,6 +115,8 @@ def run_app(
             else " (run it under Xvfb: xvfb-run -a vislight ...)"
         )
         raise NoDisplayError(f"no display to open the window on: DISPLAY is not set{hint}")
+    from vislight.ui.shots import save_window_image
+
     win = make_window(left, right, mesh, session, plugins)
     app = _application()
     if screenshot:
@@ -124,11 +125,11 @@ def run_app(
     if screenshot:
         for _ in range(5):
             app.processEvents()
-        if win.session.camera is None:
-            win.set_view(win.left.preset)  # frame the object for the final window size
-        win._render_now_all()
+        if "position" not in win.model.scene.camera:
+            win.model.set_view()  # frame the object for the final window size
+        win.model.render_all()
         app.processEvents()
-        out = win.save_window_image(screenshot)
+        out = save_window_image(win, screenshot)
         print(f"wrote {out}")
         failed = win.last_error is not None and win.startup_failed
         win.close()

@@ -6,10 +6,10 @@ from collections.abc import Sequence
 
 from qtpy import QtCore, QtWidgets
 
-from vislight.scene.lights import LIGHT_KINDS, Light, LightError, shadow_flags
+from vislight.scene.lights import LIGHT_KINDS, Light, LightError
 from vislight.ui.params import QtColorButton
 
-__all__ = ["QtLightsPanel"]
+__all__ = ["QtLightsPanel", "Vec3Editor"]
 
 
 def _spin(
@@ -24,7 +24,7 @@ def _spin(
     return s
 
 
-class _Vec3(QtWidgets.QWidget):
+class Vec3Editor(QtWidgets.QWidget):
     changed = QtCore.Signal()
 
     def __init__(self, lo=-1e6, hi=1e6, step=0.1) -> None:
@@ -56,8 +56,7 @@ class QtLightsPanel(QtWidgets.QWidget):
     Signals
     -------
     lightsChanged(list)
-        The whole (valid) list of :class:`~vislight.lights.Light` after an edit
-        (:meth:`shadows` has the matching shadow flags).
+        The whole (valid) list of :class:`~vislight.scene.lights.Light` after an edit.
     shadowsChanged(list)
         The user switched a light's shadows: one flag per light.
     """
@@ -69,7 +68,6 @@ class QtLightsPanel(QtWidgets.QWidget):
     def __init__(self, lights: Sequence[Light] = (), parent=None) -> None:
         super().__init__(parent)
         self._lights: list[Light] = list(lights)
-        self._shadows: list[bool] = [False] * len(self._lights)
         self._resolved: list[Light] = list(lights)
         outer = QtWidgets.QVBoxLayout(self)
         outer.setContentsMargins(0, 0, 0, 0)
@@ -98,8 +96,8 @@ class QtLightsPanel(QtWidgets.QWidget):
         self.auto_position.setToolTip(
             "above, left of and in front of the object at three times its radius"
         )
-        self.position = _Vec3()
-        self.direction = _Vec3(step=0.05)
+        self.position = Vec3Editor()
+        self.direction = Vec3Editor(step=0.05)
         self.aim = QtWidgets.QCheckBox("aim")
         self.aim.setToolTip("aim the spot at the object's centre")
         self.color = QtColorButton()
@@ -108,7 +106,7 @@ class QtLightsPanel(QtWidgets.QWidget):
         self.cutoff.setSuffix(" \u00b0")
         self.exponent = _spin(0.0, 1000.0, 0.5, 2, 1.0)
         self.attenuate = QtWidgets.QCheckBox("attenuation 1/(c + l d + q d\u00b2)")
-        self.attenuation = _Vec3(0.0, 1e3, 0.05)
+        self.attenuation = Vec3Editor(0.0, 1e3, 0.05)
         for s, name in zip(self.attenuation.spins, ("c", "l", "q")):
             s.setPrefix(f"{name} ")
         pos_row = QtWidgets.QHBoxLayout()
@@ -159,37 +157,27 @@ class QtLightsPanel(QtWidgets.QWidget):
 
     def shadows(self) -> list[bool]:
         """Per light: whether it casts shadows."""
-        return list(self._shadows)
-
-    def set_shadows(self, shadows: Sequence[bool]) -> None:
-        """Show the lights' shadow flags (no signal)."""
-        self._shadows = shadow_flags(shadows, len(self._lights))
-        self._show(self.list.currentRow())
+        return [light.casts_shadows for light in self._lights]
 
     def _shadow_toggled(self, on: bool) -> None:
         row = self.list.currentRow()
         if self._loading or not (0 <= row < len(self._lights)):
             return
-        self._shadows[row] = bool(on)
-        self.list.item(row).setText(self._label(row))
-        self.shadowsChanged.emit(self.shadows())
+        flags = self.shadows()
+        flags[row] = bool(on)
+        self.shadowsChanged.emit(flags)
 
     def _label(self, i: int) -> str:
-        return f"{i + 1}: {self._lights[i].kind}" + (", casts shadows" if self._shadows[i] else "")
+        light = self._lights[i]
+        return f"{i + 1}: {light.kind}" + (", casts shadows" if light.casts_shadows else "")
 
-    def set_lights(
-        self,
-        lights: Sequence[Light],
-        resolved: Sequence[Light] | None = None,
-        shadows: Sequence[bool] | None = None,
-    ) -> None:
-        """Show ``lights`` (no signal). ``resolved`` gives the automatic positions to display;
-        ``shadows`` the shadow flags (default: each light keeps its own)."""
-        old = self._shadows
+    def set_lights(self, lights: Sequence[Light], resolved: Sequence[Light] | None = None) -> None:
+        """Show ``lights`` (no signal); ``resolved`` gives the automatic positions to display."""
+        grew = len(lights) > len(self._lights)
         self._lights = list(lights)
-        self._shadows = shadow_flags(shadows if shadows is not None else old, len(self._lights))
         self._resolved = list(resolved) if resolved is not None else list(lights)
-        row = max(0, min(self.list.currentRow(), len(self._lights) - 1))
+        row = len(self._lights) - 1 if grew else self.list.currentRow()
+        row = max(0, min(row, len(self._lights) - 1))
         self.list.blockSignals(True)
         self.list.clear()
         for i in range(len(self._lights)):
@@ -207,28 +195,12 @@ class QtLightsPanel(QtWidgets.QWidget):
         self._show(self.list.currentRow())
 
     def add_light(self) -> None:
-        self._lights.append(Light("point"))
-        self.set_lights(self._lights, self._resolved + [Light("point")])
-        self.list.setCurrentRow(len(self._lights) - 1)
-        self.lightsChanged.emit(self.lights())
+        self.lightsChanged.emit(self.lights() + [Light("point")])
 
     def remove_light(self) -> None:
         row = self.list.currentRow()
         if 0 <= row < len(self._lights):
-            del self._lights[row]
-            shadows = self._shadows[:row] + self._shadows[row + 1 :]
-            if row < len(self._resolved):
-                del self._resolved[row]
-            self.set_lights(self._lights, self._resolved, shadows)
-            self.lightsChanged.emit(self.lights())
-
-    def move_light(self, index: int, position: Sequence[float]) -> None:
-        """Set a light's position (a marker was dragged); emits ``lightsChanged``."""
-        self._lights[index] = self._lights[index].with_(position=tuple(float(c) for c in position))
-        self._resolved[index] = self._lights[index]
-        if self.list.currentRow() == index:
-            self._show(index)
-        self.lightsChanged.emit(self.lights())
+            self.lightsChanged.emit(self.lights()[:row] + self.lights()[row + 1 :])
 
     # ------------------------------------------------------------------
     def _show(self, row: int) -> None:
@@ -249,7 +221,7 @@ class QtLightsPanel(QtWidgets.QWidget):
                 self.casts_shadows,
             ):
                 w.blockSignals(True)
-            self.casts_shadows.setChecked(self._shadows[row] if row < len(self._shadows) else False)
+            self.casts_shadows.setChecked(light.casts_shadows)
             self.kind.setCurrentText(light.kind)
             self.auto_position.setChecked(light.position is None)
             self.position.set_value(shown.position or (0.0, 0.0, 0.0))
@@ -313,10 +285,11 @@ class QtLightsPanel(QtWidgets.QWidget):
                 if self.attenuate.isChecked()
                 else (1.0, 0.0, 0.0),
                 specular_color=self._lights[row].specular_color,
+                casts_shadows=self._lights[row].casts_shadows,
             )
         except LightError as exc:
             self.error.emit(str(exc))
             return
-        self._lights[row] = light
-        self.list.item(row).setText(self._label(row))
-        self.lightsChanged.emit(self.lights())
+        lights = self.lights()
+        lights[row] = light
+        self.lightsChanged.emit(lights)

@@ -1,4 +1,9 @@
-"""One of the two views: a PyVista render view shading the scene with its own model."""
+"""One of the two views: a model chooser, a PyVista render view, its frame time, its parameters.
+
+The view shows what the app's document says (:meth:`QtModelView.show_view`)
+and forwards what the user does as signals; the shading itself is the
+:class:`~vislight.render.sceneview.SceneView` the app model drives.
+"""
 
 from __future__ import annotations
 
@@ -10,10 +15,9 @@ from typing import Any
 import numpy as np
 from qtpy import QtCore, QtGui, QtWidgets
 
-from vislight.models.base import LightingModel
 from vislight.render import vtkerrors
-from vislight.render.sceneview import MARKER_OPACITY, SceneView
-from vislight.render.shading import ShaderCompileError
+from vislight.render.sceneview import SceneView
+from vislight.render.shadows import MARKER_OPACITY
 from vislight.ui.params import QtParamPanel
 
 __all__ = ["QtModelView"]
@@ -30,7 +34,7 @@ class QtModelView(QtWidgets.QWidget):
     modelChosen(str)
         The user picked another model in the chooser.
     paramChanged(str, object)
-        The user changed a parameter value (already applied to the view).
+        The user changed a parameter value.
     lightMoved(int, tuple)
         A light marker was dragged to a new world position.
     resetRequested()
@@ -41,7 +45,6 @@ class QtModelView(QtWidgets.QWidget):
     paramChanged = QtCore.Signal(str, object)
     lightMoved = QtCore.Signal(int, tuple)
     resetRequested = QtCore.Signal()
-    error = QtCore.Signal(str)
 
     def __init__(self, side: str, registry, parent=None) -> None:
         from pyvistaqt import QtInteractor
@@ -56,6 +59,10 @@ class QtModelView(QtWidgets.QWidget):
         self.chooser = QtWidgets.QComboBox()
         self.chooser.setObjectName(f"{side}_model")
         self.chooser.setToolTip("lighting model of this view")
+        self.chooser.setSizeAdjustPolicy(
+            QtWidgets.QComboBox.AdjustToMinimumContentsLengthWithIcon
+        )
+        self.chooser.setMinimumContentsLength(14)
         head.addWidget(self.chooser)
         self.status = QtWidgets.QLabel("")
         self.status.setObjectName(f"{side}_status")
@@ -64,14 +71,12 @@ class QtModelView(QtWidgets.QWidget):
         self.status.setSizePolicy(QtWidgets.QSizePolicy.Ignored, QtWidgets.QSizePolicy.Preferred)
         self.status.setMinimumWidth(150)
         self.status.setAlignment(QtCore.Qt.AlignRight | QtCore.Qt.AlignVCenter)
-        self.chooser.setSizeAdjustPolicy(QtWidgets.QComboBox.AdjustToMinimumContentsLengthWithIcon)
-        self.chooser.setMinimumContentsLength(14)
         head.addWidget(self.status)
         head.setStretch(2, 1)
         lay.addLayout(head)
         self.effects = QtWidgets.QLabel("")
         self.effects.setObjectName(f"{side}_effects")
-        # One line whatever its text (the tooltip has it all): the view's size never changes with it.
+        # One line whatever its text (the tooltip has it all): the view's size never changes.
         self.effects.setWordWrap(False)
         self.effects.setSizePolicy(QtWidgets.QSizePolicy.Ignored, QtWidgets.QSizePolicy.Fixed)
         font = self.effects.font()
@@ -88,7 +93,7 @@ class QtModelView(QtWidgets.QWidget):
         self.interactor.setMinimumSize(200, 200)
         self.stack.addWidget(self.interactor)
         lay.addWidget(self.stack, 1)
-        self.scene_view = SceneView(self.interactor)
+        self.scene_view = SceneView(self.interactor, registry=registry)
         self.scene_view.set_markers(False)  # markers are draggable widgets here
         self.window = self.interactor.GetRenderWindow()
         self.renderer = self.interactor.renderer
@@ -113,23 +118,24 @@ class QtModelView(QtWidgets.QWidget):
         self.window.AddObserver("StartEvent", self._on_start)
         self.window.AddObserver("EndEvent", self._on_end)
         self.interactor.installEventFilter(self)
-        self.preset = "front"
-        self._widgets: list = []
+        self.light_widgets: list = []
         self._render_queued = False
+        self._shown_model = None
 
         self.refresh_models()
         self.chooser.activated.connect(lambda i: self.modelChosen.emit(self.chooser.itemData(i)))
-        self.params.valueChanged.connect(self._param_edited)
+        self.params.valueChanged.connect(self.paramChanged)
 
     # ------------------------------------------------------------------
     @property
-    def model(self) -> type[LightingModel] | None:
-        sh = self.scene_view.shader
-        return sh.model if sh is not None else None
+    def shader(self):
+        """The compared object's shader in this view."""
+        return self.scene_view.shader
 
     @property
-    def shader(self):
-        return self.scene_view.shader
+    def model(self):
+        sh = self.shader
+        return sh.model if sh is not None else None
 
     def refresh_models(self) -> None:
         """List every registered model (third-party ones included)."""
@@ -138,69 +144,35 @@ class QtModelView(QtWidgets.QWidget):
         self.chooser.clear()
         for m in self.registry.models():
             self.chooser.addItem(m.label, m.name)
-            self.chooser.setItemData(
-                self.chooser.count() - 1,
-                (m.__doc__ or m.label).strip().split("\n")[0],
-                QtCore.Qt.ToolTipRole,
-            )
+            tip = (m.__doc__ or m.label).strip().split("\n")[0]
+            self.chooser.setItemData(self.chooser.count() - 1, tip, QtCore.Qt.ToolTipRole)
         if current:
             self.chooser.setCurrentIndex(max(0, self.chooser.findData(current)))
         self.chooser.blockSignals(False)
 
-    def _show_model(self) -> None:
+    def show_view(self, force: bool = False) -> None:
+        """Show the shown model in the chooser and its values in the panel (no signals); the
+        panel is rebuilt only for another model (``force``: always)."""
         m = self.model
+        if m is None:
+            return
         self.chooser.blockSignals(True)
         self.chooser.setCurrentIndex(max(0, self.chooser.findData(m.name)))
         self.chooser.blockSignals(False)
-        self.params.set_params(m.all_params(), self.shader.params)
+        values = self.shader.params
+        if force or m is not self._shown_model:
+            self.params.set_params(m.all_params(), values)
+            self._shown_model = m
+        else:
+            for name, value in values.items():
+                if name in self.params.editors:
+                    self.params.set_value(name, value, emit=False)
         self._update_status()
 
     # ------------------------------------------------------------------
-    def setup(self, session, side_state, mesh) -> None:
-        """Show a whole session (raises on invalid input, leaving the view as it was)."""
-        model = self.registry.get(side_state.model)
-        self.scene_view.setup(
-            mesh,
-            model,
-            side_state.params,
-            session.material,
-            session.lights,
-            session.ambient,
-            session.diffuse_texture,
-            session.specular_texture,
-            markers=False,
-            normal_texture=session.normal_texture,
-            transform=session.transform,
-            others=session.others,
-            shadows=session.light_shadows(),
-            background=session.background,
-            registry=self.registry,
-        )
-        self._effects_key = None
-        self._show_model()
-        self.update_light_widgets()
-
-    def apply_model(self, model: type[LightingModel], params: dict | None = None) -> None:
-        """Switch model, keeping values that still exist. On a GLSL error the view goes
-        back to its last good shader and :class:`ShaderCompileError` is raised."""
-        self.scene_view.set_model(model, params)
-        try:
-            self.render_checked()
-        except ShaderCompileError:
-            self.shader.restore_last_good()
-            self.render_now()
-            raise
-        finally:
-            self._show_model()
-
-    def render_checked(self) -> None:
-        """Render now and raise :class:`ShaderCompileError` if the shader did not compile."""
-        msgs = self.render_now()
-        for shader in self.scene_view.shaders:  # the compared object's and the other objects'
-            shader.check_compile(msgs)
-
     def render_now(self) -> list[str]:
         """Render synchronously; returns VTK's messages of that frame."""
+        self._render_queued = False
         with vtkerrors.collect() as msgs:
             self.window.Render()
         return msgs
@@ -212,31 +184,25 @@ class QtModelView(QtWidgets.QWidget):
             QtCore.QTimer.singleShot(0, self._queued_render)
 
     def _queued_render(self) -> None:
-        self._render_queued = False
-        self.render_now()
-
-    def _param_edited(self, name: str, value: Any) -> None:
-        try:
-            self.scene_view.set_params(**{name: value})
-        except ValueError as exc:  # out of range: keep the last valid value
-            self.error.emit(str(exc))
-            self.params.set_value(name, self.shader.params[name], emit=False)
-            return
-        self.paramChanged.emit(name, value)
-        self.request_render()
+        if self._render_queued:
+            self.render_now()
 
     # ------------------------------------------------------------------
     # Light markers: draggable spheres for point and spot lights
     def update_light_widgets(self) -> None:
         self.interactor.clear_sphere_widgets()
-        self._widgets = []
+        self.light_widgets = []
         for i, light in enumerate(self.scene_view.resolved_lights()):
             if not light.positional:
                 continue
             colour = np.asarray(light.color, dtype=float)
             colour = colour / colour.max() if colour.max() > 0 else np.array([0.3, 0.3, 0.3])
+
+            def moved(centre, i=i) -> None:
+                self.lightMoved.emit(i, tuple(float(c) for c in centre))
+
             w = self.interactor.add_sphere_widget(
-                lambda centre, i=i: self.lightMoved.emit(i, tuple(float(c) for c in centre)),
+                moved,
                 center=light.position,
                 radius=self.scene_view.marker_radius,
                 color=tuple(colour),
@@ -245,20 +211,20 @@ class QtModelView(QtWidgets.QWidget):
                 test_callback=False,
             )
             for prop in (w.GetSphereProperty(), w.GetSelectedSphereProperty()):
-                prop.SetOpacity(MARKER_OPACITY)  # translucent: casts no shadow (see vislight.view)
-            self._widgets.append((i, w))
+                prop.SetOpacity(MARKER_OPACITY)  # translucent: casts no shadow
+            self.light_widgets.append((i, w))
+
+    def clear_light_widgets(self) -> None:
+        self.interactor.clear_sphere_widgets()
+        self.light_widgets = []
 
     def move_light_widget(self, index: int, position) -> None:
-        for i, w in self._widgets:
+        for i, w in self.light_widgets:
             if i == index:
                 w.SetCenter(*position)
 
     # ------------------------------------------------------------------
-    # Camera and keyboard
-    def set_view(self, preset: str, projection: str | None = None) -> None:
-        self.preset = preset
-        self.scene_view.set_view(preset, projection)
-
+    # Keyboard
     def eventFilter(self, obj, event) -> bool:  # noqa: N802 - Qt API
         if obj is self.interactor and event.type() == QtCore.QEvent.KeyPress:
             return self._key(event.key())
@@ -296,6 +262,7 @@ class QtModelView(QtWidgets.QWidget):
         self.frame_cameras.append(self.renderer.GetActiveCamera().GetMTime())
 
     def _on_end(self, *_: Any) -> None:
+        self._render_queued = False  # any frame answers a pending request
         self.window.WaitForCompletion()
         self.frame_ms.append((time.perf_counter() - self._t0) * 1000.0)
         self.render_count += 1
@@ -323,14 +290,15 @@ class QtModelView(QtWidgets.QWidget):
             tips.append(f"{e.name}: {e.reason}" + ("" if compiled else " (not compiled)"))
         kind = "all-effects uber-shader" if sh.key.all_effects else "specialised shader"
         self.effects.setText("<small>simulating: " + ", ".join(items) + "</small>")
+        subject = self.scene_view.subject
         others = [
             f"{o.obj.name} ({o.shader.model.name}): {', '.join(o.shader.shader.key.effects)}"
-            for o in self.scene_view.others
-            if o.shader is not None and o.shader.shader is not None
+            for o in self.scene_view.objects
+            if o is not subject and o.shader is not None and o.shader.shader is not None
         ]
         self.effects.setToolTip(
             f"{kind}, {sh.glsl_lines} GLSL lines, compiled {self.shader.compile_count} "
-            f"times in this view\n"
+            "times in this view\n"
             + "\n".join(tips)
             + ("\n\nother objects:\n" + "\n".join(others) if others else "")
         )

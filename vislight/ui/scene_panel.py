@@ -7,10 +7,10 @@ from pathlib import Path
 from qtpy import QtCore, QtWidgets
 
 from vislight.models.schema import FloatParam
-from vislight.render.meshes import BUILTIN_MESHES, MESH_SUFFIXES
+from vislight.scene.assets import BUILTIN_MESHES, MESH_SUFFIXES
 from vislight.scene.material import MATERIAL_PARAMS
-from vislight.scene.session import Session
-from vislight.ui.lights_panel import QtLightsPanel, _Vec3
+from vislight.scene.document import Scene
+from vislight.ui.lights_panel import QtLightsPanel, Vec3Editor
 from vislight.ui.params import QtColorButton, QtParamPanel
 
 __all__ = ["QtScenePanel", "MESH_FILTER", "IMAGE_FILTER"]
@@ -136,9 +136,9 @@ class QtScenePanel(QtWidgets.QWidget):
         buttons.addStretch(1)
         ol.addLayout(buttons)
         place = QtWidgets.QFormLayout()
-        self.translate = _Vec3(step=0.1)
-        self.rotate = _Vec3(-3600.0, 3600.0, 5.0)
-        self.scale = _Vec3(1e-6, 1e6, 0.1)
+        self.translate = Vec3Editor(step=0.1)
+        self.rotate = Vec3Editor(-3600.0, 3600.0, 5.0)
+        self.scale = Vec3Editor(1e-6, 1e6, 0.1)
         for name, w in (
             ("translate", self.translate),
             ("rotate", self.rotate),
@@ -244,18 +244,18 @@ class QtScenePanel(QtWidgets.QWidget):
             self.mesh.setCurrentIndex(i)
         self.mesh.blockSignals(False)
 
-    def set_session(self, s: Session) -> None:
-        """Show a session's scene (no signals)."""
-        self.set_mesh(s.mesh)
+    def set_scene(self, scene: Scene, resolved: list | None = None) -> None:
+        """Show a document (no signals); ``resolved`` are its lights with automatic positions."""
+        s = scene.subject
+        self.set_mesh(str(s.mesh))
         for p in MATERIAL_PARAMS:
             self.material.set_value(p.name, s.material.get(p.name, p.default), emit=False)
-        self.ambient.set_value("ambient", float(max(s.ambient)), emit=False)
-        self.diffuse_texture.set_value(s.diffuse_texture)
-        self.specular_texture.set_value(s.specular_texture)
-        self.normal_texture.set_value(s.normal_texture)
-        self.lights.set_lights(s.lights, shadows=s.light_shadows())
-        names = [o.name for o in s.others]
-        names.insert(min(max(s.subject, 0), len(names)), s.name)
+        self.ambient.set_value("ambient", float(max(scene.ambient)), emit=False)
+        self.diffuse_texture.set_value(s.textures.get("diffuse"))
+        self.specular_texture.set_value(s.textures.get("specular"))
+        self.normal_texture.set_value(s.textures.get("normal"))
+        self.lights.set_lights(scene.lights, resolved)
+        names = [o.name for o in scene.objects]
         self.subject.blockSignals(True)
         self.subject.clear()
         self.subject.addItems(names)
@@ -266,5 +266,5 @@ class QtScenePanel(QtWidgets.QWidget):
         for w, v in zip((self.translate, self.rotate, self.scale), s.transform):
             w.set_value(v)
         self.background.blockSignals(True)
-        self.background.set_rgb(s.background)
+        self.background.set_rgb(scene.background)
         self.background.blockSignals(False)

@@ -1,0 +1,225 @@
+"""Reading scene files: every problem reported at once, each with its key path and line.
+
+:func:`scene_from_toml` and :func:`load_scene` read a scene file into a
+:class:`~vislight.scene.document.Scene`, validating everything (models and their
+parameters against the registry, meshes and textures on disk, lights,
+camera, views); nothing half-read is returned. With ``sessions=True`` they
+also read the app's first session format (``format = "session"``, one
+object, ``[scene]`` with ``[views.left]``/``[views.right]``,
+:mod:`vislight.scene.legacy`).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+from vislight.scene.assets import BUILTIN_MESHES
+from vislight.scene.document import (
+    DEFAULT_ATTENUATION,
+    PROJECTIONS,
+    SCENE_VERSION,
+    TEXTURE_ROLES,
+    VIEWS,
+    Scene,
+    SceneObject,
+    Views,
+)
+from vislight.scene.legacy import read_legacy_session
+from vislight.scene.material import MATERIAL_PARAMS
+from vislight.scene.validation import SessionError, TomlReader, parse_toml
+
+__all__ = ["SessionError", "SceneReader", "scene_from_toml", "load_scene"]
+
+
+class SceneReader(TomlReader):
+    """Reads ``format = "scene"`` files (versions 1 and 2)."""
+
+    def read_scene(self, data: dict, source: str) -> Scene:
+        self.table(data, "", ["vislight", "scene", "camera", "objects", "lights", "views"])
+        head = self.sub(data, "vislight", "")
+        self.table(head, "vislight", ["format", "version"])
+        if head.get("format") != "scene":
+            self.error("vislight.format", f"expected 'scene', got {head.get('format')!r}")
+        version = head.get("version")
+        if not isinstance(version, int) or isinstance(version, bool) or not 1 <= version <= 2:
+            self.error(
+                "vislight.version",
+                f"unsupported version {version!r} (this vislight reads 1..{SCENE_VERSION})",
+            )
+        s = Scene(objects=[], lights=[])
+        scene = self.table(self.sub(data, "scene", ""), "scene", ["ambient", "background"])
+        for key in ("ambient", "background"):
+            if key in scene:
+                v = self.vec(scene[key], f"scene.{key}")
+                if v is not None:
+                    if min(v) < 0:
+                        self.error(f"scene.{key}", "must not be negative")
+                    setattr(s, key, v)
+        if "camera" in data:
+            s.camera = self.read_scene_camera(self.sub(data, "camera", ""))
+        objects = data.get("objects", [])
+        if not isinstance(objects, list) or not all(isinstance(o, dict) for o in objects):
+            self.error("objects", "must be an array of tables ([[objects]])")
+            objects = []
+        if not objects:
+            self.error("objects", "a scene needs at least one object ([[objects]])")
+        names: set[str] = set()
+        for i, d in enumerate(objects):
+            name = d.get("name", f"object{i}")
+            if isinstance(name, str) and name in names:
+                self.error(f"objects.{i}.name", f"duplicate object name {name!r}")
+            names.add(name if isinstance(name, str) else "")
+            obj = self.read_object(d, f"objects.{i}", i)
+            if obj is not None:
+                s.objects.append(obj)
+        raw = data.get("lights", [])
+        if isinstance(raw, list) and all(isinstance(x, dict) for x in raw):
+            cleaned = []
+            for i, d in enumerate(raw):
+                d = dict(d)
+                if isinstance(d.get("attenuation"), bool):
+                    if d["attenuation"] and d.get("kind") == "directional":
+                        self.error(
+                            f"lights.{i}.attenuation", "a directional light does not attenuate"
+                        )
+                    d["attenuation"] = (
+                        list(DEFAULT_ATTENUATION) if d["attenuation"] else [1.0, 0.0, 0.0]
+                    )
+                cleaned.append(d)
+            s.lights = self.read_lights(cleaned, "lights", extra=("casts_shadows",))
+        else:
+            self.read_lights(raw, "lights")
+        if "views" in data:
+            if isinstance(version, int) and version < 2:
+                self.error("views", "needs version = 2 in [vislight]")
+            self.read_views(self.sub(data, "views", ""), s)
+        if self.errors:
+            raise SessionError(source, self.errors)
+        return s
+
+    def read_views(self, d: dict, scene: Scene) -> None:
+        """The ``[views]`` table into ``scene``: the left view's model and values become the
+        compared object's own."""
+        self.table(d, "views", ["object", "linked", "left", "right"])
+        objects = scene.objects
+        names = [o.name for o in objects]
+        name = d.get("object", names[0] if names else "")
+        bad_name = not isinstance(name, str) or (objects and name not in names)
+        if bad_name:
+            self.error(
+                "views.object",
+                f"expected the name of an object ({', '.join(map(repr, names))}), got {name!r}",
+            )
+        linked = d.get("linked", True)
+        if not isinstance(linked, bool):
+            self.error("views.linked", "expected true or false")
+            linked = True
+        subject = next((o for o in objects if o.name == name), None)
+        left_default = subject.model if subject else "lambert"
+        left = self.read_view(self.sub(d, "left", "views"), "views.left", left_default)
+        right = self.read_view(self.sub(d, "right", "views"), "views.right", "oren-nayar")
+        if bad_name or left is None or right is None or subject is None:
+            return
+        subject.model, subject.params = left.model, left.params
+        scene.views = Views(name, right, linked)
+
+    def read_scene_camera(self, d: dict) -> dict[str, Any]:
+        if "view" in d or "projection" in d or not d:
+            self.table(d, "camera", ["view", "projection"])
+            view, proj = d.get("view", "front"), d.get("projection", "perspective")
+            if view not in VIEWS:
+                self.error("camera.view", f"expected one of {', '.join(VIEWS)}, got {view!r}")
+            if proj not in PROJECTIONS:
+                self.error(
+                    "camera.projection",
+                    f"expected one of {', '.join(PROJECTIONS)}, got {proj!r}",
+                )
+            return {"view": view, "projection": proj}
+        return self.read_camera(d) or {}
+
+    def read_object(self, d: dict, path: str, index: int) -> SceneObject | None:
+        keys = ["name", "mesh", "model", "params", "material", "transform", "textures"]
+        self.table(d, path, keys)
+        n_before = len(self.errors)
+        name = d.get("name", f"object{index}")
+        if not isinstance(name, str) or not name.strip():
+            self.error(f"{path}.name", f"expected a non-empty string, got {name!r}")
+            name = f"object{index}"
+        obj = SceneObject(name, mesh="sphere")
+        if "mesh" in d:
+            mesh = self.path_value(d["mesh"], f"{path}.mesh", BUILTIN_MESHES)
+            if mesh is not None:
+                if mesh not in BUILTIN_MESHES and not Path(mesh).is_file():
+                    self.error(
+                        f"{path}.mesh",
+                        f"not a built-in mesh ({', '.join(BUILTIN_MESHES)}) "
+                        f"nor a readable file: {d['mesh']!r}",
+                    )
+                obj.mesh = mesh
+        model_name = d.get("model", obj.model)
+        model = self.model(model_name, f"{path}.model")
+        if model is not None:
+            obj.model = model_name
+            obj.params.update(
+                self.read_values(
+                    model.all_params(),
+                    self.sub(d, "params", path),
+                    f"{path}.params",
+                    owner=model_name,
+                )
+            )
+        obj.material.update(
+            self.read_values(MATERIAL_PARAMS, self.sub(d, "material", path), f"{path}.material")
+        )
+        tr = self.table(
+            self.sub(d, "transform", path), f"{path}.transform", ["translate", "rotate", "scale"]
+        )
+        for key in ("translate", "rotate", "scale"):
+            if key in tr:
+                v = self.vec(tr[key], f"{path}.transform.{key}")
+                if v is not None:
+                    if key == "scale" and min(v) <= 0:
+                        self.error(f"{path}.transform.scale", f"must be positive, got {list(v)}")
+                    setattr(obj, key, v)
+        tex = self.table(self.sub(d, "textures", path), f"{path}.textures", TEXTURE_ROLES)
+        for role in TEXTURE_ROLES:
+            if role in tex:
+                v = self.path_value(tex[role], f"{path}.textures.{role}", ("auto", "none"))
+                if v is None:
+                    continue
+                if v not in ("auto", "none") and not Path(v).is_file():
+                    self.error(f"{path}.textures.{role}", f"no such image file: {tex[role]!r}")
+                if role == "normal" and v == "auto":
+                    self.error(f"{path}.textures.normal", "expected 'none' or an image file")
+                obj.textures[role] = None if v == "none" else v
+        return obj if len(self.errors) == n_before else None
+
+
+def scene_from_toml(
+    text: str,
+    registry=None,
+    source: str = "<string>",
+    base: Path | None = None,
+    sessions: bool = False,
+) -> Scene:
+    """Parse and validate a scene file; raises :class:`SessionError` listing every problem.
+
+    ``sessions`` also accepts the app's first session format.
+    """
+    data = parse_toml(text, source)
+    head = data.get("vislight")
+    if sessions and not (isinstance(head, dict) and head.get("format") == "scene"):
+        return read_legacy_session(text, data, registry, base, source)
+    return SceneReader(text, registry, base).read_scene(data, source)
+
+
+def load_scene(path: str | os.PathLike, registry=None, sessions: bool = False) -> Scene:
+    """Read a scene file (relative file names in it are relative to its folder)."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise SessionError(str(path), [f"cannot read the file: {exc.strerror or exc}"]) from None
+    return scene_from_toml(text, registry, source=str(path), base=path.parent, sessions=sessions)

@@ -1,0 +1,67 @@
+"""Object transforms: scale, then rotate about x, y and z (degrees), then translate."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+__all__ = ["IDENTITY", "Transform", "check_transform", "transform_matrix"]
+
+#: (translate, rotate in degrees, scale) of an untransformed object.
+IDENTITY = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (1.0, 1.0, 1.0))
+Transform = tuple
+
+
+def check_transform(t: Any) -> Transform:
+    """``(translate, rotate, scale)`` as float triples (a scalar scale is uniform).
+
+    Raises ValueError naming the problem: not three finite numbers each, or a
+    scale that is not positive.
+    """
+    try:
+        translate, rotate, scale = t
+        if isinstance(scale, (int, float)):
+            scale = (scale,) * 3
+        out = tuple(tuple(float(c) for c in v) for v in (translate, rotate, scale))
+    except (TypeError, ValueError):
+        out = ()
+    if (
+        len(out) != 3
+        or any(len(v) != 3 for v in out)
+        or not all(math.isfinite(c) for v in out for c in v)
+    ):
+        raise ValueError(
+            "a transform needs 3 finite numbers each for translate, rotate and scale, "
+            f"got {t!r}"
+        )
+    if min(out[2]) <= 0:
+        raise ValueError(f"scale must be positive, got {list(out[2])}")
+    return out  # type: ignore[return-value]
+
+
+def _rotation(axis: int, degrees: float) -> np.ndarray:
+    a = math.radians(degrees)
+    c, s = math.cos(a), math.sin(a)
+    i, j = [(1, 2), (2, 0), (0, 1)][axis]
+    m = np.eye(3)
+    m[i, i], m[i, j], m[j, i], m[j, j] = c, -s, s, c
+    return m
+
+
+def transform_matrix(
+    translate: Sequence[float] = (0.0, 0.0, 0.0),
+    rotate: Sequence[float] = (0.0, 0.0, 0.0),
+    scale: Any = 1.0,
+) -> np.ndarray:
+    """The 4x4 object-to-world matrix: scale, rotate about x, y, z (degrees, in that order),
+    translate."""
+    if isinstance(scale, (int, float)):
+        scale = (scale,) * 3
+    rx, ry, rz = rotate
+    m = np.eye(4)
+    m[:3, :3] = _rotation(2, rz) @ _rotation(1, ry) @ _rotation(0, rx) @ np.diag(scale)
+    m[:3, 3] = translate
+    return m

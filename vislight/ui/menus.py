@@ -1,0 +1,212 @@
+"""The main window's menus, file dialogs, recent files and window settings."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+from qtpy import QtGui, QtWidgets
+
+from vislight.app.autosave import crashed_sessions
+from vislight.scene.reading import load_scene
+from vislight.ui import shots
+from vislight.ui.scene_panel import MESH_FILTER
+
+__all__ = ["build", "refresh_edit", "add_recent", "recent_files", "restore_settings",
+           "save_settings"]  # fmt: skip
+
+SESSION_FILTER = "vislight sessions and scene files (*.toml);;All files (*)"
+PNG_FILTER = "PNG images (*.png)"
+MAX_RECENT = 8
+
+
+def _action(win, menu, text: str, slot: Callable, shortcut=None, checkable: bool = False,
+            checked: bool = False) -> QtWidgets.QAction:  # fmt: skip
+    a = QtWidgets.QAction(text, win)
+    if shortcut is not None:
+        a.setShortcut(QtGui.QKeySequence(shortcut))
+    a.setCheckable(checkable)
+    if checkable:
+        a.setChecked(checked)
+        a.toggled.connect(lambda on: win.guard(slot, on))
+    else:
+        a.triggered.connect(lambda _=False: win.guard(slot))
+    menu.addAction(a)
+    return a
+
+
+def build(win) -> None:
+    """The File, Edit, Models and View menus of ``win`` (a :class:`QtMainWindow`)."""
+    m = win.model
+    mb = win.menuBar()
+    f = mb.addMenu("&File")
+    win.action_open_mesh = _action(win, f, "Open &mesh\u2026", lambda: _open_mesh(win), "Ctrl+M")
+    f.addSeparator()
+    _action(win, f, "&Open session\u2026", lambda: _open_session(win), QtGui.QKeySequence.Open)
+    win.recent_menu = f.addMenu("Open &recent")
+    _action(win, f, "&Save session", lambda: _save(win), QtGui.QKeySequence.Save)
+    _action(win, f, "Save session &as\u2026", lambda: _save_as(win), QtGui.QKeySequence.SaveAs)
+    _action(win, f, "Recover &autosaved session\u2026", lambda: recover(win))
+    f.addSeparator()
+    exports = f.addMenu("&Export screenshot")
+    for which, text in (("left", "&Left view"), ("right", "&Right view"), ("both", "&Both views"),
+                        ("window", "&Window")):  # fmt: skip
+        _action(win, exports, text + "\u2026", lambda w=which: _export(win, w))
+    f.addSeparator()
+    _action(win, f, "&Quit", win.close, QtGui.QKeySequence.Quit)
+
+    e = mb.addMenu("&Edit")
+    win.action_undo = _action(win, e, "&Undo", m.undo, QtGui.QKeySequence.Undo)
+    win.action_redo = _action(win, e, "&Redo", m.redo, QtGui.QKeySequence.Redo)
+
+    mm = mb.addMenu("&Models")
+    win.action_reload = _action(win, mm, "&Reload models", win.reload_models, "F5")
+    _action(win, mm, "Open plugin &folder", win.open_plugin_folder)
+    mm.addSeparator()
+    win.action_cost = win.cost_dock.toggleViewAction()
+    win.action_cost.setText("&Cost and accuracy\u2026")
+    win.action_cost.setShortcut(QtGui.QKeySequence("Ctrl+K"))
+    mm.addAction(win.action_cost)
+
+    v = mb.addMenu("&View")
+    for preset, key in (("front", "1"), ("side", "2"), ("top", "3"), ("iso", "4")):
+        _action(win, v, preset.capitalize(), lambda p=preset: m.set_view(p), key)
+    _action(win, v, "&Reset camera", m.set_view, "R")
+    win.action_ortho = _action(win, v, "&Orthographic projection",
+                               lambda on: m.set_view(None, "ortho" if on else "perspective"),
+                               checkable=True)  # fmt: skip
+    v.addSeparator()
+    win.action_link = _action(win, v, "&Link cameras", m.set_linked, "L", checkable=True,
+                              checked=True)  # fmt: skip
+    win.action_difference = _action(win, v, "&Difference mode (right view)",
+                                    win.set_difference_mode, "D", checkable=True)  # fmt: skip
+    win.action_markers = _action(win, v, "Light &markers", win.set_markers, checkable=True,
+                                 checked=True)  # fmt: skip
+    v.addSeparator()
+    v.addAction(win.scene_dock.toggleViewAction())
+    refresh_recent(win)
+
+
+def refresh_edit(win) -> None:
+    """Undo/Redo texts and availability from the history."""
+    h = win.model.history
+    win.action_undo.setEnabled(h.can_undo)
+    win.action_redo.setEnabled(h.can_redo)
+    win.action_undo.setText(f"&Undo {h.undo_text()}" if h.can_undo else "&Undo")
+    win.action_redo.setText(f"&Redo {h.redo_text()}" if h.can_redo else "&Redo")
+
+
+# ----------------------------------------------------------------------
+# Files
+def _open_mesh(win) -> None:
+    path, _ = QtWidgets.QFileDialog.getOpenFileName(win, "Open mesh", "", MESH_FILTER)
+    if path:
+        win.model.set_mesh(path)
+
+
+def _open_session(win) -> None:
+    path, _ = QtWidgets.QFileDialog.getOpenFileName(win, "Open session", "", SESSION_FILTER)
+    if path:
+        win.open_session(path)
+
+
+def _save(win) -> None:
+    if win.model.path is None:
+        _save_as(win)
+    else:
+        win.save_session(win.model.path)
+
+
+def _save_as(win) -> None:
+    path, _ = QtWidgets.QFileDialog.getSaveFileName(
+        win, "Save session", "session.toml", SESSION_FILTER
+    )
+    if path:
+        win.save_session(path)
+
+
+def _export(win, which: str) -> None:
+    path, _ = QtWidgets.QFileDialog.getSaveFileName(
+        win, "Export screenshot", f"vislight-{which}.png", PNG_FILTER
+    )
+    if path:
+        out = shots.export_screenshot(win, which, path)
+        win.statusBar().showMessage(f"wrote {out}", 5000)
+
+
+def recover(win, index: int | None = None) -> None:
+    """Open a crashed instance's autosave (``index`` into :func:`crashed_sessions`; None: ask)."""
+    found = crashed_sessions(win.autosave_file.folder)
+    if not found:
+        raise FileNotFoundError(f"no autosaved session to recover in {win.autosave_file.folder}")
+    if index is None:
+        items = [c.summary(win.registry) for c in found]
+        text, ok = QtWidgets.QInputDialog.getItem(
+            win, "Recover autosaved session", "Sessions of instances that did not exit cleanly:",
+            items, 0, False,
+        )  # fmt: skip
+        if not ok:
+            return
+        index = items.index(text)
+    crashed = found[index]
+    win.model.open(load_scene(crashed.path, win.registry, sessions=True))
+    crashed.discard()  # now the running instance's own autosave holds it
+    win.autosave()
+    win.statusBar().showMessage(f"recovered the session autosaved {crashed.summary()}", 8000)
+
+
+def recent_files(win) -> list[str]:
+    value = win.settings.value("recent_sessions", [])
+    if isinstance(value, str):
+        value = [value]
+    return [str(v) for v in (value or [])]
+
+
+def add_recent(win, path) -> None:
+    path = str(Path(path).resolve())
+    recent = [p for p in recent_files(win) if p != path]
+    win.settings.setValue("recent_sessions", [path] + recent[: MAX_RECENT - 1])
+    refresh_recent(win)
+
+
+def refresh_recent(win) -> None:
+    win.recent_menu.clear()
+    files = recent_files(win)
+    for path in files:
+        a = win.recent_menu.addAction(Path(path).name)
+        a.setToolTip(path)
+        a.triggered.connect(lambda _=False, p=path: win.guard(win.open_session, p))
+    win.recent_menu.setEnabled(bool(files))
+
+
+# ----------------------------------------------------------------------
+# Settings
+def restore_settings(win) -> None:
+    s = win.settings
+    geom = s.value("geometry")
+    if geom is not None:
+        win.restoreGeometry(geom)
+    else:
+        win.resize(1400, 820)
+    state = s.value("window_state")
+    if state is not None:
+        win.restoreState(state)
+    split = s.value("splitter")
+    if split is not None:
+        win.splitter.restoreState(split)
+    else:
+        win.splitter.setSizes([10000, 10000])
+    win.crashed = crashed_sessions(win.autosave_file.folder)
+    if win.crashed:
+        win.statusBar().showMessage(
+            f"{len(win.crashed)} session(s) did not exit cleanly: "
+            "File \u25b8 Recover autosaved session", 20000,
+        )  # fmt: skip
+
+
+def save_settings(win) -> None:
+    s = win.settings
+    s.setValue("geometry", win.saveGeometry())
+    s.setValue("window_state", win.saveState())
+    s.setValue("splitter", win.splitter.saveState())
+    s.sync()

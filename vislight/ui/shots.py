@@ -1,0 +1,65 @@
+"""Screenshots of the main window and its views, as a person sees them."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from qtpy import QtCore, QtGui, QtWidgets
+
+from vislight.render.imageio import write_png
+
+__all__ = ["view_image", "window_image", "save_window_image", "export_screenshot"]
+
+
+def view_image(win, which: str) -> np.ndarray:
+    """``left``, ``right`` or ``both`` (side by side) as H x W x 3 uint8."""
+    if which == "both":
+        a, b = win.left.screenshot(), win.right.screenshot()
+        h = max(a.shape[0], b.shape[0])
+
+        def pad(x: np.ndarray) -> np.ndarray:
+            return np.pad(x, ((0, h - x.shape[0]), (0, 0), (0, 0)))
+
+        return np.concatenate([pad(a), np.full((h, 4, 3), 40, np.uint8), pad(b)], axis=1)
+    return win.views[which].screenshot()
+
+
+def window_image(win) -> QtGui.QImage:
+    """The whole window, with both render views painted in from their framebuffers."""
+    QtWidgets.QApplication.processEvents()
+    img = win.grab().toImage().convertToFormat(QtGui.QImage.Format_RGB888)
+    painter = QtGui.QPainter(img)
+    ratio = img.devicePixelRatio() or 1.0
+    targets = [(win.left.interactor, win.left)]
+    if win.difference_mode:
+        targets.append((win.difference, None))
+    else:
+        targets.append((win.right.interactor, win.right))
+    for widget, view in targets:
+        if view is None:
+            sub = widget.grab().toImage()
+        else:
+            arr = np.ascontiguousarray(view.screenshot())
+            h, w, _ = arr.shape
+            sub = QtGui.QImage(arr.data, w, h, 3 * w, QtGui.QImage.Format_RGB888).copy()
+        top_left = widget.mapTo(win, QtCore.QPoint(0, 0))
+        rect = QtCore.QRectF(top_left.x(), top_left.y(), widget.width(), widget.height())
+        painter.drawImage(rect, sub)
+    painter.end()
+    img.setDevicePixelRatio(ratio)
+    return img
+
+
+def save_window_image(win, path: str | Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if not window_image(win).save(str(path), "PNG"):
+        raise OSError(f"cannot write {path}")
+    return path
+
+
+def export_screenshot(win, which: str, path: str | Path) -> Path:
+    if which == "window":
+        return save_window_image(win, path)
+    return write_png(path, view_image(win, which))
