@@ -6,6 +6,8 @@ folder :func:`user_plugin_dir` and any ``--plugins DIR``) may define
 is registered. :meth:`PluginFolders.reload` re-imports the files, so an edited
 model is picked up without restarting. A file that fails to import is recorded
 in the registry's ``errors``; the other models keep working.
+:func:`load_plugins` sets the folders up and loads them (the command line and
+the app alike).
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from pathlib import Path
 from vislight.models.base import LightingModel
 from vislight.models.registry import DuplicateModelError, PluginError, Registry
 
-__all__ = ["user_plugin_dir", "PluginFolders"]
+__all__ = ["user_plugin_dir", "PluginFolders", "load_plugins"]
 
 
 def user_plugin_dir() -> Path:
@@ -41,6 +43,9 @@ class PluginFolders:
         self.registry = registry
         self.folders = [Path(f) for f in folders]
         self._loaded: dict[Path, list[str]] = {}  # file -> model names it registered
+        #: Problems with the folders themselves (one line each), e.g. a named folder that does
+        #: not exist; :func:`load_plugins` fills it.
+        self.warnings: list[str] = []
 
     def add(self, folder: str | os.PathLike) -> None:
         folder = Path(folder)
@@ -104,3 +109,35 @@ class PluginFolders:
 
     def names(self) -> list[str]:
         return [n for names in self._loaded.values() for n in names]
+
+
+def load_plugins(
+    registry: Registry, folders: Iterable[str | os.PathLike] = (), user: bool = True
+) -> PluginFolders:
+    """Set up the plugin folders of ``registry`` and load them.
+
+    Parameters
+    ----------
+    registry : Registry
+        Where the plugins' models are registered (their errors go to its ``errors``).
+    folders : iterable of path
+        Folders named by the user (``--plugins DIR``), loaded after the per-user folder.
+    user : bool
+        Also load the per-user folder, :func:`user_plugin_dir` (``$VISLIGHT_PLUGINS``
+        or ``~/.local/share/vislight/plugins``); it need not exist.
+
+    Returns
+    -------
+    PluginFolders
+        Loaded (reload it with :meth:`PluginFolders.reload`); its ``warnings`` name
+        each of ``folders`` that does not exist or is not a folder.
+    """
+    named = [Path(f) for f in folders]
+    plugins = PluginFolders(registry, ([user_plugin_dir()] if user else []) + named)
+    for folder in named:
+        if not folder.exists():
+            plugins.warnings.append(f"plugin folder {str(folder)!r} does not exist")
+        elif not folder.is_dir():
+            plugins.warnings.append(f"plugin folder {str(folder)!r} is not a folder")
+    plugins.load()
+    return plugins
