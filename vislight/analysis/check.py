@@ -1,35 +1,43 @@
-"""``vislight check [--model NAME]``: the hard-case catalogue against the GPU, as a table.
+"""The hard-case catalogue against the GPU, as table rows (``vislight check``).
 
 For every model (built-in or third-party) and every case of
-:mod:`vislight.hardcases`:
+:mod:`vislight.analysis.hardcases`:
 
-* ``direction`` and ``parameter`` rows: the model's composed GLSL is run on
-  exact float32 inputs by :class:`vislight.gpu_eval.GPUEvaluator`, for every
-  parameter setting x every direction sample; the NumPy reference is
-  evaluated on the same float32 values. A row passes when GPU and NumPy
-  values are finite and non-negative, every GPU value is within
-  :func:`~vislight.hardcases.allowed_difference` of NumPy, and no sweep has
-  a jump (:func:`~vislight.hardcases.sweep_jumps`, float64).
-* ``geometry`` and ``light`` rows: the scene is rendered through VTK (the
-  whole shading equation, orthographic front view, float framebuffer) and
-  compared with :func:`vislight.evaluate.shade` per pixel.
-* ``--physics`` adds reciprocity and energy rows for what each model claims
-  (:attr:`~vislight.models.base.LightingModel.claims`) and prints the energy
-  report of every setting, claimed or not.
+* ``direction`` and ``parameter`` rows (:func:`check_directions`): the model's
+  composed GLSL is run on exact float32 inputs by
+  :class:`vislight.render.gpu_eval.GPUEvaluator`, for every parameter setting x
+  every direction sample; the NumPy reference is evaluated on the same float32
+  values. A row passes when GPU and NumPy values are finite and non-negative,
+  every GPU value is within :func:`~vislight.analysis.hardcases.allowed_difference`
+  of NumPy, and no sweep has a jump (:func:`~vislight.analysis.hardcases.sweep_jumps`,
+  float64).
+* ``geometry`` and ``light`` rows (:func:`check_scenes`): the scene is rendered
+  through VTK (the whole shading equation, orthographic front view, float
+  framebuffer) and compared with :func:`vislight.shaders.equation.shade` per pixel.
+* reciprocity and energy rows (:func:`check_physics`, ``--physics``) for what
+  each model claims (:attr:`~vislight.models.base.LightingModel.claims`).
 
-The exit status is 1 if any row fails.
+The command itself is :mod:`vislight.cli.check`.
 """
 
 from __future__ import annotations
 
-import json
 import math
-import sys
-import time
 from collections.abc import Iterable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
+
+from vislight.analysis import hardcases as hc
+from vislight.analysis.physics import (
+    ENERGY_TOLERANCE,
+    VIEW_COSINES,
+    claim_applies,
+    directional_albedo,
+    reciprocity_error,
+)
+from vislight.scene.document import Scene
+from vislight.shaders.equation import shade
 
 __all__ = [
     "Row",
@@ -37,11 +45,10 @@ __all__ = [
     "check_scenes",
     "check_physics",
     "format_table",
-    "add_parser",
-    "run",
 ]
 
-#: Pixel tolerance of the rendered geometry and light cases (as tests/test_gpu_models.py), x max(1, peak).
+#: Pixel tolerance of the rendered geometry and light cases (as tests/test_gpu_models.py),
+#: x max(1, peak).
 SCENE_TOL = 0.01
 #: Rendered scenes leave out pixels this close to the terminator (interpolated normals, ~1e-4 off).
 TERMINATOR_BAND = 0.02
@@ -120,8 +127,6 @@ def check_directions(model, gpu, settings=None, cases=None) -> tuple[list[Row], 
     cases : sequence of str, optional
         Direction case names (default: all).
     """
-    from vislight.analysis import hardcases as hc
-
     samples = hc.direction_samples(cases)
     names = list(samples)
     offsets = np.cumsum([0] + [len(samples[c]) for c in names])
@@ -173,10 +178,6 @@ def _pixel_world(renderer, size) -> tuple[np.ndarray, np.ndarray]:
 
 def check_scenes(model, renderer, cases=None, kinds=("geometry", "light")) -> list[Row]:
     """Geometry and light rows of one model, rendered through VTK (default parameters)."""
-    from vislight.analysis import hardcases as hc
-    from vislight.scene.document import Scene
-    from vislight.shaders.equation import shade
-
     all_cases = [c for c in hc.GEOMETRY_CASES + hc.LIGHT_CASES if c.kind in kinds]
     if cases is not None:
         all_cases = [c for c in all_cases if c.name in cases]
@@ -238,15 +239,6 @@ def check_scenes(model, renderer, cases=None, kinds=("geometry", "light")) -> li
 
 def check_physics(model) -> list[Row]:
     """Reciprocity and energy rows for the settings where the model claims them."""
-    from vislight.analysis import hardcases as hc
-    from vislight.analysis.physics import (
-        ENERGY_TOLERANCE,
-        VIEW_COSINES,
-        claim_applies,
-        directional_albedo,
-        reciprocity_error,
-    )
-
     rows = []
     for pname, values in hc.parameter_settings(model):
         if claim_applies(model, "reciprocal", values):
@@ -300,102 +292,7 @@ def format_table(rows: Iterable[Row]) -> str:
         if r.note and not r.ok:
             res += f" [{r.note}]"
         lines.append(
-            f"{r.model:<12} {r.kind:<11} {r.case[:40]:<40} {r.worst_value:>11.4g} {r.worst_diff:>11.3g} "
-            f"{r.diff_ratio:>8.3f} {r.jump:>8.3g}  {res}"
+            f"{r.model:<12} {r.kind:<11} {r.case[:40]:<40} {r.worst_value:>11.4g} "
+            f"{r.worst_diff:>11.3g} {r.diff_ratio:>8.3f} {r.jump:>8.3g}  {res}"
         )
     return "\n".join(lines)
-
-
-# ----------------------------------------------------------------------
-# Command line
-def add_parser(subparsers):
-    """Add the ``check`` command to ``vislight``'s sub-parsers."""
-    p = subparsers.add_parser(
-        "check",
-        help="run the hard-case catalogue against the GPU and print a table",
-        description="Run every hard case (directions, parameter extremes, degenerate geometry, odd lights) "
-        "through each model's GLSL on the GPU and through its NumPy reference, and print "
-        "model x case: worst value, worst GPU/NumPy difference, pass or fail. Exit status 1 "
-        "on any failure. Works for third-party models too.",
-    )
-    p.add_argument(
-        "--model",
-        action="append",
-        metavar="NAME",
-        help="check only this model (repeatable; default: every registered model)",
-    )
-    p.add_argument(
-        "--kind",
-        action="append",
-        choices=("direction", "parameter", "geometry", "light"),
-        help="only these kinds of case (repeatable; default: all)",
-    )
-    p.add_argument(
-        "--physics",
-        action="store_true",
-        help="also check the reciprocity and energy conservation each model claims and print "
-        "the energy report (directional albedo) of every setting",
-    )
-    p.add_argument("--json", metavar="FILE", help="also write the rows as JSON")
-    p.add_argument(
-        "--size",
-        type=int,
-        default=48,
-        metavar="PX",
-        help="image size of the rendered geometry and light cases (default: %(default)s)",
-    )
-    return p
-
-
-def run(args) -> int:
-    """Run ``vislight check``; returns the exit status."""
-    from vislight.analysis.physics import energy_report, format_energy_report
-    from vislight.models import default_registry
-    from vislight.render.gpu_eval import GPUEvaluator
-    from vislight.render.offscreen import OffscreenRenderer
-
-    reg = default_registry()
-    for err in reg.errors:
-        print(f"vislight: warning: {err}", file=sys.stderr)
-    models = [reg.get(n) for n in args.model] if args.model else list(reg)
-    kinds = tuple(args.kind or ("direction", "parameter", "geometry", "light"))
-    rows: list[Row] = []
-    t0 = time.perf_counter()
-    device = "unknown"
-    if "direction" in kinds or "parameter" in kinds:
-        with GPUEvaluator((128, 128), reg) as gpu:
-            for m in models:
-                d, p = check_directions(m, gpu)
-                if "direction" in kinds:
-                    rows += d
-                if "parameter" in kinds:
-                    rows += p
-            device = gpu.device
-    scene_kinds = tuple(k for k in kinds if k in ("geometry", "light"))
-    if scene_kinds:
-        with OffscreenRenderer((args.size, args.size), reg) as r:
-            for m in models:
-                rows += check_scenes(m, r, kinds=scene_kinds)
-            device = r.device
-    if args.physics:
-        for m in models:
-            rows += check_physics(m)
-    print(format_table(rows))
-    failed = [r for r in rows if not r.ok]
-    print(f"\n{len(rows)} rows, {len(failed)} failed, {time.perf_counter() - t0:.1f} s on {device}")
-    if args.physics:
-        print(
-            "\nDirectional albedo (white furnace) of every setting; energy is conserved for every "
-            "material with kd + ks <= 1 where both terms are <= 1:"
-        )
-        print(format_energy_report(energy_report(models)))
-    if args.json:
-        from pathlib import Path
-
-        Path(args.json).write_text(
-            json.dumps(
-                {"device": device, "rows": [asdict(r) for r in rows]}, indent=1, default=float
-            )
-        )
-        print(f"wrote {args.json}", file=sys.stderr)
-    return 1 if failed else 0

@@ -7,12 +7,12 @@ The study (:func:`run_study`) for one scene:
    material, together with a BRDF table of the material (Mitsuba's
    ``bsdf.eval``);
 2. fits every model's parameters and ``kd``, ``ks`` to the table
-   (:func:`vislight.fit.fit_model`);
+   (:func:`vislight.analysis.fit.fit_model`);
 3. renders every fitted model off screen at the reference's size and
    camera (ambient 0: the ambient term is the same for every model and is not
    part of the reference) and measures the relative RMSE over the object's
-   interior pixels (:func:`vislight.fit.object_mask`) and the BRDF-space
-   error (:func:`vislight.fit.brdf_l2`);
+   interior pixels (:func:`vislight.analysis.fit.object_mask`) and the BRDF-space
+   error (:func:`vislight.analysis.fit.brdf_l2`);
 4. times every model: frames interleaved round-robin (each model's timed
    frame follows an untimed one that switches the program), median of
    ``frames``, multisampling off, ``Render()`` + ``WaitForCompletion()``. A
@@ -25,17 +25,15 @@ The study (:func:`run_study`) for one scene:
 The API is Qt-free and meant to run in a worker thread: ``progress(fraction,
 message)`` is called from that thread and ``cancel`` (a
 ``threading.Event`` or a callable) is polled; :class:`StudyCancelled` is
-raised when it is set.
+raised when it is set. The command (``vislight cost``) is :mod:`vislight.cli.cost`.
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
 import statistics
-import sys
 import time
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -44,6 +42,7 @@ from typing import Any
 import numpy as np
 
 from vislight.analysis.fit import BRDFTable, brdf_l2, fit_model, object_mask, rel_rmse
+from vislight.models import default_registry
 from vislight.models.base import LightingModel
 from vislight.reference import (
     PRESETS,
@@ -52,6 +51,8 @@ from vislight.reference import (
     render_reference,
     spec_from_scene,
 )
+from vislight.render.meshes import get_mesh
+from vislight.render.offscreen import OffscreenRenderer
 from vislight.scene.document import Scene
 
 __all__ = [
@@ -63,8 +64,7 @@ __all__ = [
     "write_plot",
     "format_table",
     "FlatBaseline",
-    "add_parser",
-    "run",
+    "pareto_front",
     "DEFAULT_PRESET",
 ]
 
@@ -75,7 +75,7 @@ StudyCancelled = ReferenceCancelled
 
 
 class FlatBaseline(LightingModel, abstract=True):
-    """The timing baseline: vislight's shading glue on the same geometry with ``D = 1`` and no specular term."""
+    """The timing baseline: vislight's shading glue on the same geometry, ``D = 1``, no specular."""
 
     name = "flat-baseline"
     terms = ("diffuse",)
@@ -172,7 +172,7 @@ class StudyResult:
     mask: np.ndarray
 
     def to_json(self) -> dict[str, Any]:
-        """The report: ``device``, ``reference`` {preset, spp, estimated_error, ...}, ``models`` [...]."""
+        """The report: ``device``, ``reference`` {preset, spp, ...}, ``models`` [...], ..."""
         ref = self.reference
         return {
             "device": self.device,
@@ -233,8 +233,6 @@ def _setup(renderer, mesh, model: type[LightingModel], scene: Scene, params, mat
 
 def _compile_ms(model: type[LightingModel], mesh, scene: Scene) -> float:
     """First frame in a fresh window (compile and link) minus the median warm frame."""
-    from vislight.render.offscreen import OffscreenRenderer
-
     with OffscreenRenderer((64, 64)) as r:
         _setup(r, mesh, model, scene, None, None)
         t0 = time.perf_counter()
@@ -276,10 +274,6 @@ def run_study(
     -------
     StudyResult
     """
-    from vislight.models import default_registry
-    from vislight.render.meshes import get_mesh
-    from vislight.render.offscreen import OffscreenRenderer
-
     report = progress or (lambda f, m: None)
     reg = registry if registry is not None else default_registry()
     names = list(config.models) if config.models else [m.name for m in reg]
@@ -412,8 +406,9 @@ def format_table(result: StudyResult) -> str:
     ref = result.reference
     lines = [
         f"device: {result.device}",
-        f"reference: {result.preset}, {ref.integrator}, {ref.variant}, {ref.spp} spp, estimated error "
-        f"{ref.estimated_error:.2%}{' (cached)' if ref.cached else f', {ref.seconds:.1f} s'}",
+        f"reference: {result.preset}, {ref.integrator}, {ref.variant}, {ref.spp} spp, "
+        f"estimated error {ref.estimated_error:.2%}"
+        f"{' (cached)' if ref.cached else f', {ref.seconds:.1f} s'}",
         f"{result.size[0]}x{result.size[1]}, {result.shaded_pixels} shaded pixels, flat baseline "
         f"{result.baseline_ms:.2f} ms/frame",
         "",
@@ -524,7 +519,8 @@ def write_plot(result: StudyResult | dict, path: str | Path) -> Path:
             color="tab:red",
             ms=4,
             zorder=3,
-            label=f"reference ({ref['preset']}, {ref.get('variant', 'mitsuba')}): estimated error vs render time",
+            label=f"reference ({ref['preset']}, {ref.get('variant', 'mitsuba')}): "
+            "estimated error vs render time",
         )
         for h, x, y in zip(hist, hx, hy):
             ax.annotate(
@@ -549,8 +545,6 @@ def write_plot(result: StudyResult | dict, path: str | Path) -> Path:
     )
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, loc="lower left")
-    import warnings
-
     with warnings.catch_warnings():
         warnings.simplefilter(
             "ignore", UserWarning
@@ -560,163 +554,3 @@ def write_plot(result: StudyResult | dict, path: str | Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)
     return path
-
-
-# ----------------------------------------------------------------------
-# Command line
-def add_parser(subparsers) -> argparse.ArgumentParser:
-    """Add ``vislight cost`` to the command line's subparsers."""
-    p = subparsers.add_parser(
-        "cost",
-        help="each model's render time against its error versus a Mitsuba reference",
-        description="Fit every model to a physically based reference material (Mitsuba 3), then report "
-        "render time per frame, time per shaded pixel, ratio to Lambert, image error (relative "
-        "RMSE over the object's interior pixels) and BRDF-space error (Ngan et al. 2005).",
-    )
-    src = p.add_mutually_exclusive_group()
-    src.add_argument(
-        "--scene",
-        metavar="FILE",
-        help="a vislight session or scene file (TOML): the compared object's mesh and material "
-        "and the lights (other objects and transforms are not part of the study)",
-    )
-    src.add_argument(
-        "--mesh", metavar="NAME|PATH", help="a built-in object or a mesh file (default: torus)"
-    )
-    p.add_argument(
-        "--reference",
-        default=DEFAULT_PRESET,
-        metavar="PRESET",
-        help="reference material, see --list-references (default: %(default)s)",
-    )
-    p.add_argument(
-        "--list-references",
-        action="store_true",
-        help="list the reference material presets and exit",
-    )
-    p.add_argument(
-        "--models", metavar="A,B,...", help="models to study (default: every registered model)"
-    )
-    p.add_argument("--json", metavar="FILE", help="write the report as JSON")
-    p.add_argument(
-        "--plot", metavar="FILE.png", help="write the Pareto plot (time against error) as PNG"
-    )
-    p.add_argument(
-        "--size", default="256x256", metavar="W[xH]", help="image size (default: %(default)s)"
-    )
-    p.add_argument(
-        "--frames",
-        type=int,
-        default=21,
-        metavar="N",
-        help="timed frames per model (default: %(default)s)",
-    )
-    p.add_argument(
-        "--integrator",
-        default="direct",
-        choices=("direct", "path"),
-        help="reference integrator (default: %(default)s)",
-    )
-    p.add_argument(
-        "--spp",
-        type=int,
-        default=64,
-        metavar="N",
-        help="most samples per pixel of the reference (default: %(default)s)",
-    )
-    p.add_argument(
-        "--target-error",
-        type=float,
-        default=0.002,
-        metavar="E",
-        help="stop the reference once its estimated relative RMSE is below E (default: %(default)s)",
-    )
-    p.add_argument(
-        "--no-cache", action="store_true", help="render the reference again, ignoring the cache"
-    )
-    p.add_argument(
-        "--no-compile-times", action="store_true", help="skip measuring shader compile times"
-    )
-    p.add_argument(
-        "--plugins",
-        action="append",
-        default=argparse.SUPPRESS,
-        metavar="DIR",
-        help="also load model plugins from the .py files in DIR (repeatable)",
-    )
-    return p
-
-
-class _Bar:
-    """A one-line terminal progress bar on stderr."""
-
-    def __init__(self, stream=None) -> None:
-        self._stream = stream
-        self.last = ""
-
-    @property
-    def stream(self):
-        return self._stream if self._stream is not None else sys.stderr
-
-    def __call__(self, fraction: float, message: str) -> None:
-        n = int(round(30 * max(0.0, min(1.0, fraction))))
-        line = f"\r[{'#' * n}{'.' * (30 - n)}] {fraction:4.0%} {message}"[:110]
-        pad = max(0, len(self.last) - len(line))
-        self.stream.write(line + " " * pad)
-        self.stream.flush()
-        self.last = line
-
-    def done(self) -> None:
-        if self.last:
-            self.stream.write("\n")
-            self.stream.flush()
-
-
-def run(args) -> int:
-    """``vislight cost``."""
-    from vislight.cli import CliError, _registry, _size
-
-    if args.list_references:
-        for p in PRESETS.values():
-            print(f"{p.name:28s} {p.description}")
-        return 0
-    if args.reference not in PRESETS:
-        raise CliError(f"--reference: unknown preset {args.reference!r} (see --list-references)")
-    reg = _registry(args)
-    if args.scene:
-        from vislight.scene.session import Session
-
-        scene = Session.load(args.scene, reg).scene_for("left")
-    else:
-        scene = Scene(mesh=args.mesh or "torus")
-    models = [s.strip() for s in args.models.split(",") if s.strip()] if args.models else None
-    for n in models or []:
-        reg.get(n)
-    config = StudyConfig(
-        scene=scene,
-        size=_size(args.size),
-        preset=args.reference,
-        models=models,
-        frames=args.frames,
-        integrator=args.integrator,
-        max_spp=args.spp,
-        target_error=args.target_error,
-        use_cache=not args.no_cache,
-        compile_times=not args.no_compile_times,
-    )
-    bar = _Bar()
-    try:
-        result = run_study(config, progress=bar, registry=reg)
-    except KeyboardInterrupt:
-        bar.done()
-        print("vislight: cancelled", file=sys.stderr)
-        return 130
-    finally:
-        bar.done()
-    print(format_table(result))
-    if args.json:
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps(result.to_json(), indent=2) + "\n")
-    if args.plot:
-        write_plot(result, args.plot)
-    return 0

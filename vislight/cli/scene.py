@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import sys
+
+from vislight.cli.common import CliError, add_plugins_option, load_registry, size, write_outputs
+from vislight.render.scenerender import SceneRenderer
+from vislight.scene.file import SceneFile
+from vislight.shaders.compose import compose_effects
 
 __all__ = ["add_parser", "run", "scene_info"]
 
@@ -52,22 +58,18 @@ def add_parser(subparsers) -> None:
         metavar="N",
         help="render N frames and print one JSON line: ms_per_frame (median), frames, device",
     )
-    from vislight.cli import _add_plugins_option
-
     for q in (pi, pr):
         q.add_argument(
             "--side",
             choices=("left", "right"),
-            help="a session (a scene file with [views]): the compared object with that view's model "
-            "(default: as written, which is the left view's)",
+            help="a session (a scene file with [views]): the compared object with that view's "
+            "model (default: as written, which is the left view's)",
         )
-        _add_plugins_option(q)
+        add_plugins_option(q)
 
 
 def scene_info(scene, registry, all_effects: bool = False) -> dict:
-    """The JSON description of a scene's objects: effects, reasons, variant, GLSL lines, uniforms."""
-    from vislight.shaders.compose import compose_effects
-
+    """The JSON description of a scene's objects: effects, reasons, variant, GLSL, uniforms."""
     objects = []
     for i, obj in enumerate(scene.objects):
         fx = scene.effects(i, registry)
@@ -96,11 +98,9 @@ def scene_info(scene, registry, all_effects: bool = False) -> dict:
     return {"objects": objects, "shadows": scene.casts_shadows, "views": views}
 
 
-def run(args) -> int:
-    from vislight.cli import CliError, _registry, _size
-    from vislight.scene.file import SceneFile
-
-    reg = _registry(args)
+def run(args: argparse.Namespace) -> int:
+    """Run ``vislight scene info|render``; returns the exit status."""
+    reg = load_registry(args)
     scene = SceneFile.load(args.file, reg)
     if args.side:
         if scene.views is None:
@@ -115,7 +115,8 @@ def run(args) -> int:
             return 0
         for o in info["objects"]:
             print(
-                f"{o['name']}: model {o['model']}, variant {o['variant']}, {o['glsl_lines']} GLSL lines"
+                f"{o['name']}: model {o['model']}, variant {o['variant']}, "
+                f"{o['glsl_lines']} GLSL lines"
             )
             for name in o["effects"]:
                 flag = "  (reported, not compiled)" if name in o["not_compiled"] else ""
@@ -127,14 +128,11 @@ def run(args) -> int:
             print(f"views: {v['left']} (left) and {v['right']} (right) on {v['object']!r}")
         return 0
 
-    from vislight.cli import write_outputs
-    from vislight.render.scenerender import SceneRenderer
-
-    size = _size(args.size)
+    wh = size(args.size)
     out = args.out or (None if (args.raw or args.frames) else "scene.png")
     if args.frames is not None and args.frames < 1:
         raise CliError(f"--frames must be at least 1, got {args.frames}")
-    with SceneRenderer(size, reg) as r:
+    with SceneRenderer(wh, reg) as r:
         r.load_file(scene, all_effects=args.all_effects)
         result = r.render()
         for message in r.view.shadow_warnings:
@@ -145,7 +143,7 @@ def run(args) -> int:
                 {
                     "scene": str(args.file),
                     "all_effects": bool(args.all_effects),
-                    "size": list(size),
+                    "size": list(wh),
                     "objects": len(r.objects),
                     "triangles": sum(o.mesh.n_triangles for o in r.objects),
                 }

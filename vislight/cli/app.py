@@ -1,0 +1,48 @@
+"""``vislight`` with no command: the desktop app (Qt, imported only when it runs)."""
+
+from __future__ import annotations
+
+import argparse
+
+from vislight.cli.common import CliError
+
+__all__ = ["add_options", "run"]
+
+
+def add_options(parser: argparse.ArgumentParser) -> None:
+    """Add the app's options (``--left``, ``--right``, ``--mesh``, ...) to the top-level parser."""
+    app = parser.add_argument_group("the desktop app (no COMMAND)")
+    app.add_argument("--left", metavar="MODEL", help="model of the left view (default: lambert)")
+    app.add_argument(
+        "--right", metavar="MODEL", help="model of the right view (default: oren-nayar)"
+    )
+    app.add_argument(
+        "--mesh",
+        metavar="NAME|PATH",
+        dest="app_mesh",
+        help="object to open: a built-in name or a mesh file (default: torus)",
+    )
+    app.add_argument("--session", metavar="FILE", help="open a saved session (TOML)")
+    app.add_argument(
+        "--screenshot",
+        metavar="FILE.png",
+        help="render the window, save it as PNG and exit (for scripts and documentation)",
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    """Open the desktop app; returns its exit status."""
+    from vislight.ui.launch import NoDisplayError, run_app  # Qt: only when the app runs
+
+    try:
+        return run_app(
+            args.left,
+            args.right,
+            args.app_mesh,
+            args.session,
+            args.screenshot,
+            args.plugins,
+            argv=args.argv,
+        )
+    except NoDisplayError as exc:
+        raise CliError(str(exc)) from None

@@ -1,0 +1,342 @@
+"""What the commands share: errors and exit codes, value parsing, option groups, outputs.
+
+Every command module (:mod:`vislight.cli.models`, :mod:`~vislight.cli.render`,
+:mod:`~vislight.cli.check`, :mod:`~vislight.cli.cost`, :mod:`~vislight.cli.scene`,
+:mod:`~vislight.cli.app`) builds its parser and runs its command with these.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vislight.models import Registry, default_registry
+from vislight.models.plugins import load_plugins
+from vislight.models.schema import parse_value
+from vislight.render.imageio import write_png
+from vislight.scene.document import PROJECTIONS, VIEWS, Scene
+from vislight.scene.lights import LIGHT_KINDS, Light
+from vislight.scene.material import MATERIAL_PARAMS
+
+__all__ = [
+    "EXIT_ERROR",
+    "EXIT_USAGE",
+    "CliError",
+    "floats",
+    "colour",
+    "size",
+    "split_sets",
+    "join_negative_values",
+    "add_plugins_option",
+    "add_scene_options",
+    "load_registry",
+    "scene_from_args",
+    "write_outputs",
+]
+
+EXIT_ERROR = 1
+EXIT_USAGE = 2
+
+
+class CliError(Exception):
+    """A user error: printed as one line, exit status 1."""
+
+
+# ----------------------------------------------------------------------
+# Value parsing
+def floats(text: str, n: int, what: str) -> tuple[float, ...]:
+    """``n`` comma-separated numbers; ``what`` (the option) names them in the error."""
+    try:
+        parts = tuple(float(s) for s in text.split(","))
+    except ValueError:
+        raise CliError(f"{what}: expected {n} comma-separated numbers, got {text!r}") from None
+    if len(parts) != n:
+        raise CliError(f"{what}: expected {n} comma-separated numbers, got {text!r}")
+    return parts
+
+
+def colour(text: str, what: str) -> tuple[float, float, float]:
+    """A colour: one grey value or ``R,G,B``."""
+    parts = text.split(",")
+    if len(parts) == 1:
+        (g,) = floats(text, 1, what)
+        return (g, g, g)
+    return floats(text, 3, what)  # type: ignore[return-value]
+
+
+def size(text: str) -> tuple[int, int]:
+    """``--size W`` or ``WxH`` in pixels, each 1..8192."""
+    m = re.fullmatch(r"(\d+)(?:[xX](\d+))?", text.strip())
+    if not m:
+        raise CliError(f"--size: expected W or WxH in pixels, got {text!r}")
+    w = int(m.group(1))
+    h = int(m.group(2) or w)
+    if not (1 <= w <= 8192 and 1 <= h <= 8192):
+        raise CliError(f"--size: {w}x{h} is outside 1..8192 pixels")
+    return w, h
+
+
+def split_sets(model, sets: Sequence[str]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``--set NAME=VALUE`` into model parameters and material colours."""
+    mparams = {p.name: p for p in model.all_params()}
+    matparams = {p.name: p for p in MATERIAL_PARAMS}
+    params: dict[str, Any] = {}
+    material: dict[str, Any] = {}
+    for item in sets:
+        name, sep, value = item.partition("=")
+        name = name.strip()
+        if not sep or not name:
+            raise CliError(f"--set: expected PARAM=VALUE, got {item!r}")
+        if name in mparams:
+            params[name] = parse_value(mparams[name], value)
+        elif name in matparams:
+            material[name] = parse_value(matparams[name], value)
+        else:
+            known = ", ".join(list(mparams) + list(matparams))
+            raise CliError(
+                f"--set: model {model.name!r} has no parameter {name!r} (parameters: {known})"
+            )
+    return params, material
+
+
+def join_negative_values(argv: Sequence[str], parser: argparse.ArgumentParser) -> list[str]:
+    """Let ``--light-dir -0.6,0.1,0.55`` work: argparse would take the value for an option."""
+    takes_value = set()
+    for action in parser._actions:  # noqa: SLF001 - argparse offers no public API for this
+        if action.option_strings and action.nargs != 0:
+            takes_value.update(action.option_strings)
+    for sub in parser._subparsers._group_actions if parser._subparsers else []:  # noqa: SLF001
+        for p in sub.choices.values():
+            for action in p._actions:  # noqa: SLF001
+                if action.option_strings and action.nargs != 0:
+                    takes_value.update(action.option_strings)
+    out: list[str] = []
+    i = 0
+    argv = list(argv)
+    while i < len(argv):
+        tok = argv[i]
+        if tok in takes_value and i + 1 < len(argv) and re.match(r"^-(\d|\.\d)", argv[i + 1]):
+            out.append(f"{tok}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(tok)
+        i += 1
+    return out
+
+
+# ----------------------------------------------------------------------
+# Option groups
+def add_plugins_option(p: argparse.ArgumentParser, default: Any = argparse.SUPPRESS) -> None:
+    """``--plugins DIR`` (repeatable).
+
+    A command's default is :data:`argparse.SUPPRESS`, so that ``vislight --plugins DIR
+    COMMAND`` (the top-level option, default ``[]``) keeps its value.
+    """
+    p.add_argument(
+        "--plugins",
+        action="append",
+        default=default,
+        metavar="DIR",
+        help="also load model plugins from the .py files in DIR (repeatable)",
+    )
+
+
+def add_scene_options(p: argparse.ArgumentParser, model_option: bool = True) -> None:
+    """``--plugins`` and the scene, light and camera options of ``render`` and ``compare``."""
+    add_plugins_option(p)
+    g = p.add_argument_group("scene")
+    g.add_argument(
+        "--mesh",
+        default="torus",
+        metavar="NAME|PATH",
+        help="built-in object (sphere, planet, cube, rock, torus, plane) or a mesh file "
+        "(OBJ, PLY, STL, OFF, GLB, glTF) (default: %(default)s)",
+    )
+    if model_option:
+        g.add_argument(
+            "--model",
+            default="lambert",
+            metavar="NAME",
+            help="lighting model, see 'vislight models' (default: %(default)s)",
+        )
+    g.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="PARAM=VALUE",
+        help="set a model parameter or a material colour ka, kd, ks (repeatable); a colour "
+        "takes one grey value or R,G,B; e.g. --set sigma=0.3 --set kd=1,0.5,0.2",
+    )
+    g.add_argument(
+        "--diffuse-texture",
+        default="auto",
+        metavar="FILE|auto|none",
+        help="diffuse texture image; 'auto' uses the mesh's own (planet) (default: %(default)s)",
+    )
+    g.add_argument(
+        "--specular-texture",
+        default="auto",
+        metavar="FILE|auto|none",
+        help="specular map image; 'auto' uses the mesh's own (planet) (default: %(default)s)",
+    )
+    lg = p.add_argument_group("light")
+    lg.add_argument(
+        "--light", default="point", choices=LIGHT_KINDS, help="light kind (default: %(default)s)"
+    )
+    lg.add_argument(
+        "--light-pos",
+        metavar="X,Y,Z",
+        help="world position of a point or spot light (default: above, left of and in "
+        "front of the mesh at three times its radius)",
+    )
+    lg.add_argument(
+        "--light-dir",
+        metavar="X,Y,Z",
+        help="world direction from the surface towards the light (directional: default "
+        "-0.5,0.6,0.65; spot: default aims at the mesh centre)",
+    )
+    lg.add_argument(
+        "--light-color",
+        default="1,1,1",
+        metavar="R,G,B",
+        help="light colour, linear (default: %(default)s)",
+    )
+    lg.add_argument(
+        "--light-specular-color",
+        metavar="R,G,B",
+        help="specular light colour Is if it differs from the light colour",
+    )
+    lg.add_argument(
+        "--light-intensity",
+        type=float,
+        default=1.0,
+        metavar="F",
+        help="light intensity, multiplies the colour (default: %(default)s)",
+    )
+    lg.add_argument(
+        "--light-cutoff",
+        type=float,
+        default=30.0,
+        metavar="DEG",
+        help="spot cut-off half-angle, 0-90 degrees (default: %(default)s)",
+    )
+    lg.add_argument(
+        "--light-exponent",
+        type=float,
+        default=1.0,
+        metavar="E",
+        help="spot angular fall-off exponent (default: %(default)s)",
+    )
+    lg.add_argument(
+        "--light-attenuation",
+        default="1,0,0",
+        metavar="C,L,Q",
+        help="distance attenuation 1/(C + L d + Q d^2); 1,0,0 is none (default: %(default)s)",
+    )
+    lg.add_argument(
+        "--ambient",
+        default="0.1",
+        metavar="F|R,G,B",
+        help="ambient light intensity Ia (default: %(default)s)",
+    )
+    lg.add_argument(
+        "--no-markers", action="store_true", help="do not draw spheres at point and spot lights"
+    )
+    cg = p.add_argument_group("camera and output")
+    cg.add_argument(
+        "--view",
+        default="front",
+        choices=VIEWS,
+        help="camera preset; front: on +z looking at the mesh centre, up +y (default: %(default)s)",
+    )
+    cg.add_argument(
+        "--projection",
+        default="perspective",
+        choices=PROJECTIONS,
+        help="camera projection (default: %(default)s)",
+    )
+    cg.add_argument(
+        "--size",
+        default="800x600",
+        metavar="W[xH]",
+        help="image size in pixels (default: %(default)s)",
+    )
+
+
+# ----------------------------------------------------------------------
+# Set-up and outputs
+def load_registry(args: argparse.Namespace | None = None) -> Registry:
+    """The process-wide registry with the ``--plugins`` folders of ``args`` loaded.
+
+    Prints one ``vislight: warning:`` line on stderr per ``--plugins`` folder that does
+    not exist and per model plugin that could not be used. The per-user plugin folder
+    is the app's, not the command line's.
+    """
+    reg = default_registry()
+    folders = getattr(args, "plugins", None)
+    if folders:
+        for warning in load_plugins(reg, folders, user=False).warnings:
+            print(f"vislight: warning: {warning}", file=sys.stderr)
+    for err in reg.errors:
+        print(f"vislight: warning: {err}", file=sys.stderr)
+    return reg
+
+
+def scene_from_args(args: argparse.Namespace, model_name: str, reg: Registry) -> Scene:
+    """The scene of the scene, light and camera options (:func:`add_scene_options`)."""
+    model = reg.get(model_name)
+    params, material = split_sets(model, args.set)
+    model.resolve(params)
+    kw: dict[str, Any] = {
+        "kind": args.light,
+        "color": colour(args.light_color, "--light-color"),
+        "intensity": args.light_intensity,
+        "cutoff": args.light_cutoff,
+        "exponent": args.light_exponent,
+        "attenuation": floats(args.light_attenuation, 3, "--light-attenuation"),
+    }
+    if args.light_pos:
+        kw["position"] = floats(args.light_pos, 3, "--light-pos")
+    if args.light_dir:
+        kw["direction"] = floats(args.light_dir, 3, "--light-dir")
+    elif args.light == "spot":
+        kw["direction"] = None
+    if args.light_specular_color:
+        kw["specular_color"] = colour(args.light_specular_color, "--light-specular-color")
+    ambient = colour(args.ambient, "--ambient")
+    if min(ambient) < 0:
+        raise CliError(f"--ambient must not be negative, got {args.ambient!r}")
+
+    def tex(v: str):
+        return None if v.lower() == "none" else v
+
+    return Scene(
+        mesh=args.mesh,
+        model=model_name,
+        params=params,
+        material=material,
+        lights=[Light(**kw)],
+        ambient=ambient,
+        diffuse_texture=tex(args.diffuse_texture),
+        specular_texture=tex(args.specular_texture),
+        light_markers=not args.no_markers,
+        view=args.view,
+        projection=args.projection,
+    )
+
+
+def write_outputs(result, out: str | None, raw: str | None) -> None:
+    """``--out`` (8-bit PNG) and ``--raw`` (float32 .npy) of a render, each reported on stderr."""
+    if out:
+        write_png(out, result.rgb8())
+        print(f"wrote {out}", file=sys.stderr)
+    if raw:
+        Path(raw).parent.mkdir(parents=True, exist_ok=True)
+        np.save(raw, result.linear.astype(np.float32))
+        print(f"wrote {raw}", file=sys.stderr)

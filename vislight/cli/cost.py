@@ -1,0 +1,176 @@
+"""``vislight cost``: each model's render time against its error versus a Mitsuba reference.
+
+The study is :func:`vislight.analysis.cost.run_study`; this module parses the
+options, shows its progress on stderr and writes the table, JSON and plot.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from vislight.analysis.cost import (
+    DEFAULT_PRESET,
+    StudyConfig,
+    format_table,
+    run_study,
+    write_plot,
+)
+from vislight.cli.common import CliError, add_plugins_option, load_registry, size
+from vislight.reference import PRESETS
+from vislight.scene.document import Scene
+from vislight.scene.session import Session
+
+__all__ = ["add_parser", "run"]
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    """Add ``vislight cost`` to the command line's subparsers."""
+    p = subparsers.add_parser(
+        "cost",
+        help="each model's render time against its error versus a Mitsuba reference",
+        description="Fit every model to a physically based reference material (Mitsuba 3), "
+        "then report render time per frame, time per shaded pixel, ratio to Lambert, image "
+        "error (relative RMSE over the object's interior pixels) and BRDF-space error "
+        "(Ngan et al. 2005).",
+    )
+    src = p.add_mutually_exclusive_group()
+    src.add_argument(
+        "--scene",
+        metavar="FILE",
+        help="a vislight session or scene file (TOML): the compared object's mesh and material "
+        "and the lights (other objects and transforms are not part of the study)",
+    )
+    src.add_argument(
+        "--mesh", metavar="NAME|PATH", help="a built-in object or a mesh file (default: torus)"
+    )
+    p.add_argument(
+        "--reference",
+        default=DEFAULT_PRESET,
+        metavar="PRESET",
+        help="reference material, see --list-references (default: %(default)s)",
+    )
+    p.add_argument(
+        "--list-references",
+        action="store_true",
+        help="list the reference material presets and exit",
+    )
+    p.add_argument(
+        "--models", metavar="A,B,...", help="models to study (default: every registered model)"
+    )
+    p.add_argument("--json", metavar="FILE", help="write the report as JSON")
+    p.add_argument(
+        "--plot", metavar="FILE.png", help="write the Pareto plot (time against error) as PNG"
+    )
+    p.add_argument(
+        "--size", default="256x256", metavar="W[xH]", help="image size (default: %(default)s)"
+    )
+    p.add_argument(
+        "--frames",
+        type=int,
+        default=21,
+        metavar="N",
+        help="timed frames per model (default: %(default)s)",
+    )
+    p.add_argument(
+        "--integrator",
+        default="direct",
+        choices=("direct", "path"),
+        help="reference integrator (default: %(default)s)",
+    )
+    p.add_argument(
+        "--spp",
+        type=int,
+        default=64,
+        metavar="N",
+        help="most samples per pixel of the reference (default: %(default)s)",
+    )
+    p.add_argument(
+        "--target-error",
+        type=float,
+        default=0.002,
+        metavar="E",
+        help="stop the reference once its estimated relative RMSE is below E "
+        "(default: %(default)s)",
+    )
+    p.add_argument(
+        "--no-cache", action="store_true", help="render the reference again, ignoring the cache"
+    )
+    p.add_argument(
+        "--no-compile-times", action="store_true", help="skip measuring shader compile times"
+    )
+    add_plugins_option(p)
+    return p
+
+
+class _Bar:
+    """A one-line terminal progress bar on stderr."""
+
+    def __init__(self, stream=None) -> None:
+        self._stream = stream
+        self.last = ""
+
+    @property
+    def stream(self):
+        return self._stream if self._stream is not None else sys.stderr
+
+    def __call__(self, fraction: float, message: str) -> None:
+        n = int(round(30 * max(0.0, min(1.0, fraction))))
+        line = f"\r[{'#' * n}{'.' * (30 - n)}] {fraction:4.0%} {message}"[:110]
+        pad = max(0, len(self.last) - len(line))
+        self.stream.write(line + " " * pad)
+        self.stream.flush()
+        self.last = line
+
+    def done(self) -> None:
+        if self.last:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``vislight cost``; returns the exit status."""
+    if args.list_references:
+        for p in PRESETS.values():
+            print(f"{p.name:28s} {p.description}")
+        return 0
+    if args.reference not in PRESETS:
+        raise CliError(f"--reference: unknown preset {args.reference!r} (see --list-references)")
+    reg = load_registry(args)
+    if args.scene:
+        scene = Session.load(args.scene, reg).scene_for("left")
+    else:
+        scene = Scene(mesh=args.mesh or "torus")
+    models = [s.strip() for s in args.models.split(",") if s.strip()] if args.models else None
+    for n in models or []:
+        reg.get(n)
+    config = StudyConfig(
+        scene=scene,
+        size=size(args.size),
+        preset=args.reference,
+        models=models,
+        frames=args.frames,
+        integrator=args.integrator,
+        max_spp=args.spp,
+        target_error=args.target_error,
+        use_cache=not args.no_cache,
+        compile_times=not args.no_compile_times,
+    )
+    bar = _Bar()
+    try:
+        result = run_study(config, progress=bar, registry=reg)
+    except KeyboardInterrupt:
+        bar.done()
+        print("vislight: cancelled", file=sys.stderr)
+        return 130
+    finally:
+        bar.done()
+    print(format_table(result))
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(result.to_json(), indent=2) + "\n")
+    if args.plot:
+        write_plot(result, args.plot)
+    return 0

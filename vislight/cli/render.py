@@ -1,0 +1,128 @@
+"""``vislight render`` (one image off screen) and ``vislight compare`` (two models side by side)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from vislight.cli.common import (
+    CliError,
+    add_scene_options,
+    load_registry,
+    scene_from_args,
+    size,
+    write_outputs,
+)
+from vislight.render.imageio import write_png
+from vislight.render.offscreen import OffscreenRenderer
+from vislight.scene.file import SceneFile
+
+__all__ = ["add_parsers", "run_render", "run_compare"]
+
+
+def add_parsers(subparsers) -> None:
+    """Add the ``render`` and ``compare`` commands to the CLI's subparsers."""
+    pr = subparsers.add_parser(
+        "render",
+        help="render one image off screen",
+        description="Render one image off screen with one lighting model.",
+    )
+    add_scene_options(pr)
+    pr.add_argument(
+        "--out",
+        metavar="FILE.png",
+        help="write the image as PNG (linear values clamped to [0, 1]) "
+        "(default: render.png unless --raw or --frames is given)",
+    )
+    pr.add_argument(
+        "--raw",
+        metavar="FILE.npy",
+        help="write float32 H x W x 3 linear values from a float framebuffer, unclamped, "
+        "row 0 at the top, background 0",
+    )
+    pr.add_argument(
+        "--frames",
+        type=int,
+        metavar="N",
+        help="render N frames and print one JSON line: ms_per_frame (median), frames, device",
+    )
+    pr.add_argument(
+        "--save-scene",
+        metavar="FILE.toml",
+        help="also save the scene as a scene file (for 'vislight scene render|info')",
+    )
+
+    pc = subparsers.add_parser(
+        "compare",
+        help="render one scene with two models side by side",
+        description="Render the same scene with two models and write both images and "
+        "a side-by-side comparison.",
+    )
+    pc.add_argument(
+        "--left", default="lambert", metavar="MODEL", help="left model (default: %(default)s)"
+    )
+    pc.add_argument(
+        "--right", default="oren-nayar", metavar="MODEL", help="right model (default: %(default)s)"
+    )
+    add_scene_options(pc, model_option=False)
+    pc.add_argument(
+        "--out",
+        default="out",
+        metavar="DIR",
+        help="folder for LEFT.png, RIGHT.png and comparison.png (default: %(default)s)",
+    )
+
+
+def run_render(args: argparse.Namespace) -> int:
+    """Run ``vislight render``; returns the exit status."""
+    reg = load_registry(args)
+    wh = size(args.size)
+    scene = scene_from_args(args, args.model, reg)
+    out = args.out or (None if (args.raw or args.frames or args.save_scene) else "render.png")
+    with OffscreenRenderer(wh, reg) as r:
+        r.load(scene)
+        result = r.render()
+        if args.frames is not None:
+            if args.frames < 1:
+                raise CliError(f"--frames must be at least 1, got {args.frames}")
+            timing = r.time_frames(args.frames)
+            timing.update(
+                {
+                    "model": scene.model,
+                    "mesh": str(scene.mesh),
+                    "size": list(wh),
+                    "triangles": r.mesh.n_triangles,
+                }
+            )
+            print(json.dumps(timing))
+    write_outputs(result, out, args.raw)
+    if args.save_scene:
+        path = SceneFile.from_scene(scene, Path(str(scene.mesh)).stem or "object").save(
+            args.save_scene
+        )
+        print(f"wrote {path}", file=sys.stderr)
+    return 0
+
+
+def run_compare(args: argparse.Namespace) -> int:
+    """Run ``vislight compare``; returns the exit status."""
+    reg = load_registry(args)
+    wh = size(args.size)
+    outdir = Path(args.out)
+    images = []
+    with OffscreenRenderer(wh, reg) as r:
+        for name in (args.left, args.right):
+            scene = scene_from_args(args, name, reg)
+            r.load(scene)
+            img = r.render().rgb8()
+            images.append(img)
+            path = write_png(outdir / f"{name}.png", img)
+            print(f"wrote {path}")
+    gap = np.full((wh[1], 4, 3), 40, dtype=np.uint8)
+    both = write_png(outdir / "comparison.png", np.concatenate([images[0], gap, images[1]], axis=1))
+    print(f"wrote {both}  ({args.left} left, {args.right} right, mesh {args.mesh})")
+    return 0
