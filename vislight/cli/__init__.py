@@ -7,8 +7,7 @@
 ``vislight compare --left MODEL --right MODEL [options]``
     Render the same scene with two models, side by side.
 ``vislight [--left MODEL] [--right MODEL] [--mesh NAME|PATH] [--session FILE] [--screenshot PNG]``
-    Open the desktop app (Qt; imported only here).
-
+    Open the desktop app (:mod:`vislight.cli.app`: Qt is imported only when it runs).
 ``vislight check``, ``vislight cost``, ``vislight scene info|render``
     The hard-case table, the cost study, scene files (see each ``--help``).
 
