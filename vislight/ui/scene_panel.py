@@ -8,8 +8,8 @@ from qtpy import QtCore, QtWidgets
 
 from vislight.models.schema import FloatParam
 from vislight.scene.assets import BUILTIN_MESHES, MESH_SUFFIXES
-from vislight.scene.material import MATERIAL_PARAMS
 from vislight.scene.document import Scene
+from vislight.scene.material import MATERIAL_PARAMS
 from vislight.ui.lights_panel import QtLightsPanel, Vec3Editor
 from vislight.ui.params import QtColorButton, QtParamPanel
 
