@@ -1,0 +1,80 @@
+"""Parameter cases: every parameter of a model at its extremes, generated from its schema."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from vislight.models.base import LightingModel
+
+__all__ = ["parameter_settings"]
+
+
+def _numeric_values(p) -> list[tuple[str, Any]]:
+    lo, hi = p.min, p.max
+    if p.type == "int":
+        step = max(1, int(p.step or 1))
+        vals = [
+            ("min", int(lo)),
+            ("min+step", int(lo) + step),
+            ("max-step", int(hi) - step),
+            ("max", int(hi)),
+        ]
+    else:
+        step = float(p.step) if p.step else (hi - lo) * 1e-3
+        if p.log and lo > 0:
+            near_lo, near_hi = lo * (hi / lo) ** 1e-3, hi / (hi / lo) ** 1e-3
+        else:
+            near_lo, near_hi = lo + step, hi - step
+        vals = [
+            ("min", float(lo)),
+            ("min+step", near_lo),
+            ("max-step", near_hi),
+            ("max", float(hi)),
+        ]
+    out, seen = [], set()
+    for label, x in vals:
+        if lo <= x <= hi and x not in seen:
+            seen.add(x)
+            out.append((label, x))
+    return out
+
+
+def parameter_settings(model: type[LightingModel]) -> list[tuple[str, dict[str, Any]]]:
+    """Named parameter settings covering every parameter's extremes, from the schema.
+
+    The defaults; each ``float``/``int`` parameter at its minimum, maximum and
+    one slider step inside them (the others at their defaults); each ``bool``
+    both ways; each ``color`` at 0 and at its maximum (100 when unbounded).
+    Every combination of ``choice`` values (they switch formulas) is crossed
+    with all of these.
+    """
+    params = model.all_params()
+    single: list[tuple[str, dict[str, Any]]] = [("defaults", {})]
+    for p in params:
+        if p.type in ("float", "int"):
+            for label, x in _numeric_values(p):
+                single.append((f"{p.name}={x:g} ({label})", {p.name: x}))
+        elif p.type == "bool":
+            single += [(f"{p.name}={b}", {p.name: b}) for b in (False, True)]
+        elif p.type == "color":
+            hi = p.max if p.max is not None else 100.0
+            single += [
+                (f"{p.name}=0", {p.name: (0.0, 0.0, 0.0)}),
+                (f"{p.name}={hi:g}", {p.name: (hi, hi, hi)}),
+            ]
+    choices = [p for p in params if p.type == "choice"]
+    combos: list[dict[str, Any]] = [{}]
+    for p in choices:
+        combos = [dict(c, **{p.name: ch}) for c in combos for ch in p.choices]
+    out = []
+    for combo in combos:
+        tag = ", ".join(
+            f"{k}={v}"
+            for k, v in combo.items()
+            if v != next(p.default for p in choices if p.name == k)
+        )
+        for label, values in single:
+            merged = dict(values, **combo)
+            name = label if not tag else (tag if label == "defaults" else f"{tag}, {label}")
+            out.append((name, merged))
+    return out
