@@ -1,4 +1,4 @@
-"""The hard-case catalogue in NumPy: every built-in model x every case, physics, bounded formulations.
+"""The hard-case catalogue in NumPy: every built-in model x every case, physics, bounded forms.
 
 The GPU side of the same catalogue is in test_gpu_hardcases.py.
 """
@@ -17,6 +17,7 @@ from vislight.models import (
     FloatParam,
     IntParam,
     LightingModel,
+    SchemaError,
     default_registry,
 )
 from vislight.models.glsl import HORIZON, dot, horizon, reflect, vl_pow
@@ -261,7 +262,26 @@ def test_minnaert_k1_is_lambert_away_from_the_horizons():
     assert np.all(np.abs(d[seen] - np.maximum(l[seen, 2], 0)) <= HORIZON)
 
 
-@pytest.mark.parametrize("name", sorted(hc.EXACT))
+#: The built-in models with a bounded formulation: each gives its exact formula (exact_* hooks).
+BOUNDED = [
+    "oren-nayar",
+    "minnaert",
+    "phong",
+    "blinn-phong",
+    "ward",
+    "cook-torrance",
+    "blinn-phong-normalized",
+]
+
+
+def test_bounded_models_give_their_exact_formulas():
+    assert [name for name in BUILTINS if get(name).exact_terms()] == BOUNDED
+    assert get("oren-nayar").exact_terms() == ("diffuse",)
+    assert get("cook-torrance").exact_terms() == ("specular",)
+    assert get("lambert").exact_terms() == () and get("wrap").exact_terms() == ()
+
+
+@pytest.mark.parametrize("name", BOUNDED)
 def test_bounded_formulations_against_the_exact_ones(name):
     """Equal where n.l, n.v >= 0.01; different on under 3 % of the direction pairs."""
     m = get(name)
@@ -275,10 +295,99 @@ def test_bounded_formulations_against_the_exact_ones(name):
         e = hc.bounded_error(m, values, count=20000)
         assert e["max_abs_bulk"] <= 1e-9 * max(1.0, e["max_abs"]), (label, e)
         if m.resolve(values).get("shininess", 1.0) < 1.0:
-            # shininess 0: the exact 0^0 = 1 lights the back half of the lobe, the bounded form does not
+            # shininess 0: the exact 0^0 = 1 lights the back half of the lobe, the bounded form
+            # does not
             assert e["fraction"] < 0.5, (label, e)
         else:
             assert e["fraction"] < 0.03, (label, e)
+
+
+@pytest.mark.parametrize("name", ["cook-torrance", "blinn-phong-normalized"])
+def test_bounded_error_of_the_energy_normalised_models(name):
+    """Their fades are the only difference: none inside the region, on 0.5-2 % of the pairs."""
+    m = get(name)
+    for values in ({}, {"distribution": "beckmann"} if name == "cook-torrance" else {}):
+        e = hc.bounded_error(m, values, count=50000)
+        assert e["max_abs_bulk"] <= 1e-12 * e["max_abs"], e
+        assert 0.003 < e["fraction"] < 0.025, e
+        assert e["max_abs"] > 0.1  # the fade itself, near the horizons
+
+
+class BoostTest(LightingModel):
+    """A third-party model bounding ``n.l / n.v`` by dividing by ``max(n.v, 0.1)``."""
+
+    name = "grazing-boost-test"
+    terms = ("diffuse",)
+    glsl = """\
+float vl_diffuse(vec3 n, vec3 l, vec3 v) { return max(dot(n, l), 0.0) / max(dot(n, v), 0.1); }
+"""
+
+    def diffuse(self, n, l, v, p):
+        return np.maximum(dot(n, l), 0.0) / np.maximum(dot(n, v), 0.1)
+
+    def exact_diffuse(self, n, l, v, p):
+        return np.maximum(dot(n, l), 0.0) / dot(n, v)  # infinite at n.v = 0
+
+    def exact_region(self, n, l, v, p):
+        return dot(n, v) >= 0.1
+
+
+def test_bounded_error_of_a_third_party_model():
+    assert BoostTest.exact_terms() == ("diffuse",)
+    e = hc.bounded_error(BoostTest, count=50000)
+    assert e["max_abs_bulk"] == 0.0
+    # different wherever n.v < 0.1: a tenth of the solid angle of v
+    assert e["fraction"] == pytest.approx(0.1, abs=0.01)
+    assert e["max_abs"] > 1e4  # up to 1/1e-6 on the grazing grid
+
+    class DefaultRegion(BoostTest):
+        name = "grazing-boost-default-region-test"
+        exact_region = LightingModel.exact_region
+
+    # the default region (n.l, n.v >= 0.01) is not where this model equals its exact formula
+    assert hc.bounded_error(DefaultRegion, count=50000)["max_abs_bulk"] > 1.0
+
+
+def test_bounded_error_says_when_a_model_has_no_exact_formula():
+    with pytest.raises(ValueError, match="model 'lambert' defines no exact formula"):
+        hc.bounded_error(Lambert)
+    with pytest.raises(ValueError, match="exact_diffuse and/or exact_specular"):
+        hc.bounded_error(NaiveBlinn)
+
+
+def test_a_reused_diffuse_models_exact_formula_counts():
+    from vislight.models.phong import SHININESS
+
+    class RoughPhong(LightingModel):
+        name = "rough-phong-test"
+        terms = ("specular",)
+        diffuse_model = get("oren-nayar")
+        params = (SHININESS,)
+        glsl = get("phong").glsl
+
+        def specular(self, n, l, v, p):
+            return get("phong")().specular(n, l, v, p)
+
+    assert RoughPhong.exact_terms() == ("diffuse",)
+    n, l, v = hc.Z, np.array([0.6, 0.0, 0.8]), np.array([0.0, 0.0, 1.0])
+    (exact, region) = RoughPhong.evaluate_exact(n, l, v)["diffuse"]
+    assert exact.shape == () and bool(region)
+    assert exact == pytest.approx(get("oren-nayar").evaluate(n, l, v)[0])
+
+
+def test_exact_hook_of_a_term_the_model_lacks_fails():
+    with pytest.raises(SchemaError, match="defines exact_specular but 'specular' is not among"):
+
+        class Odd(LightingModel):
+            name = "odd-exact-test"
+            terms = ("diffuse",)
+            glsl = "float vl_diffuse(vec3 n, vec3 l, vec3 v) { return 1.0; }"
+
+            def diffuse(self, n, l, v, p):
+                return np.ones(np.shape(n)[:-1])
+
+            def exact_specular(self, n, l, v, p):
+                return np.ones(np.shape(n)[:-1])
 
 
 # ----------------------------------------------------------------------

@@ -41,6 +41,30 @@ thesis's units: ``D`` of a Lambertian surface is ``max(n.l, 0)`` (no
 
 Every class attribute is checked when the class is defined; a bad declaration
 raises :class:`~vislight.models.schema.SchemaError` naming the model.
+
+Optional hooks: exact formulas
+------------------------------
+A term that vislight evaluates in a *bounded formulation* (a textbook formula
+that is infinite, undefined or discontinuous somewhere, made finite and
+continuous near those configurations, as the built-in models document) may
+also give the textbook formula, so that
+:func:`vislight.analysis.hardcases.bounded_error` can measure how far the
+two are apart:
+
+``exact_diffuse(self, n, l, v, p)`` / ``exact_specular(self, n, l, v, p)``
+    The exact formula of the term, same arguments and shape as ``diffuse`` /
+    ``specular`` (``t=`` included, for a model that needs the tangent frame);
+    it may be ``inf`` or ``NaN`` at singular configurations (those are left
+    out of the comparison). Define only the hooks of the model's own terms.
+``exact_region(self, n, l, v, p)``
+    A boolean array: where the bounded terms are documented to equal the
+    exact ones. Default: ``n.l >= 0.01`` and ``n.v >= 0.01`` (the width
+    :data:`~vislight.models.glsl.HORIZON` of the horizon fade).
+
+:meth:`LightingModel.exact_terms` lists the terms that have an exact formula
+and :meth:`LightingModel.evaluate_exact` evaluates them (the reused diffuse
+model's included). A model without hooks has nothing to compare, and
+``bounded_error`` says so.
 """
 
 from __future__ import annotations
@@ -51,6 +75,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from .glsl import HORIZON, dot
 from .schema import Param, SchemaError, check_schema, resolve_values
 
 __all__ = ["LightingModel", "TERMS", "NEEDS"]
@@ -63,6 +88,20 @@ _FUNC = {
     for t in TERMS
 }
 _UNIFORM = re.compile(r"^\s*uniform\b", re.MULTILINE)
+_EXACT = {t: f"exact_{t}" for t in TERMS}
+
+
+def _frame_kw(m: type[LightingModel], n, shape, t) -> dict:
+    """The ``t=`` keyword of model ``m``'s NumPy methods (only if it needs the tangent frame)."""
+    if "tangent-frame" not in (m.needs or ()):
+        return {}
+    from .glsl import tangent
+
+    return {
+        "t": tangent(np.broadcast_to(n, shape + (3,)), (0.0, 1.0, 0.0))
+        if t is None
+        else np.asarray(t, dtype=np.float64)
+    }
 
 
 class LightingModel:
@@ -139,22 +178,30 @@ class LightingModel:
         clash = {p.name for p in reused} & {p.name for p in cls.params}
         if clash:
             raise SchemaError(
-                f"model {name!r}: parameter {sorted(clash)[0]!r} is also declared by its diffuse model {dm.name!r}"
+                f"model {name!r}: parameter {sorted(clash)[0]!r} is also declared by its "
+                f"diffuse model {dm.name!r}"
             )
         if not isinstance(cls.glsl, str) or not cls.glsl.strip():
             raise SchemaError(f"model {name!r}: no GLSL snippet (class attribute 'glsl')")
         if _UNIFORM.search(cls.glsl):
             raise SchemaError(
-                f"model {name!r}: the GLSL snippet declares a uniform; declare parameters in 'params' instead"
+                f"model {name!r}: the GLSL snippet declares a uniform; "
+                "declare parameters in 'params' instead"
             )
         for t in terms:
             if not _FUNC[t].search(cls.glsl):
                 raise SchemaError(
-                    f"model {name!r}: the GLSL snippet must define 'float vl_{t}(vec3 n, vec3 l, vec3 v)'"
+                    f"model {name!r}: the GLSL snippet must define "
+                    f"'float vl_{t}(vec3 n, vec3 l, vec3 v)'"
                 )
             if getattr(cls, t) is getattr(LightingModel, t):
                 raise SchemaError(
                     f"model {name!r}: no NumPy implementation of its {t} term (method '{t}')"
+                )
+        for t in TERMS:
+            if t not in terms and _EXACT[t] in cls.__dict__:
+                raise SchemaError(
+                    f"model {name!r}: defines {_EXACT[t]} but {t!r} is not among its terms"
                 )
 
     # ------------------------------------------------------------------
@@ -226,15 +273,7 @@ class LightingModel:
         p = cls.resolve(values)
 
         def kw(m) -> dict:
-            if "tangent-frame" not in (m.needs or ()):
-                return {}
-            from .glsl import tangent
-
-            return {
-                "t": tangent(np.broadcast_to(n, shape + (3,)), (0.0, 1.0, 0.0))
-                if t is None
-                else np.asarray(t, dtype=np.float64)
-            }
+            return _frame_kw(m, n, shape, t)
 
         if "diffuse" in cls.terms:
             d = cls().diffuse(n, l, v, p, **kw(cls))
@@ -246,3 +285,102 @@ class LightingModel:
         return np.broadcast_to(d, shape).astype(np.float64), np.broadcast_to(s, shape).astype(
             np.float64
         )
+
+    # ------------------------------------------------------------------
+    # Optional hooks: the exact formulas of bounded terms (see the module docstring)
+    def exact_diffuse(
+        self, n: np.ndarray, l: np.ndarray, v: np.ndarray, p: Mapping[str, Any]
+    ) -> np.ndarray:
+        """The textbook formula of ``D`` that :meth:`diffuse` bounds (optional hook).
+
+        Parameters
+        ----------
+        n, l, v : ndarray (..., 3)
+            Unit vectors, float64, as for :meth:`diffuse`.
+        p : mapping
+            Parameter values (resolved).
+
+        Returns
+        -------
+        ndarray (...)
+            The exact value; ``inf`` or ``NaN`` where the formula is singular.
+        """
+        raise NotImplementedError
+
+    def exact_specular(
+        self, n: np.ndarray, l: np.ndarray, v: np.ndarray, p: Mapping[str, Any]
+    ) -> np.ndarray:
+        """The textbook formula of ``S`` that :meth:`specular` bounds (optional hook).
+
+        Same parameters and result as :meth:`exact_diffuse`.
+        """
+        raise NotImplementedError
+
+    def exact_region(
+        self, n: np.ndarray, l: np.ndarray, v: np.ndarray, p: Mapping[str, Any]
+    ) -> np.ndarray:
+        """Where the bounded terms are documented to equal the exact ones (optional hook).
+
+        Parameters
+        ----------
+        n, l, v : ndarray (..., 3)
+            Unit vectors, float64.
+        p : mapping
+            Parameter values (resolved).
+
+        Returns
+        -------
+        ndarray of bool (...)
+            The default is ``n.l >= 0.01`` and ``n.v >= 0.01``
+            (:data:`~vislight.models.glsl.HORIZON`, the width of the horizon fade).
+        """
+        return (dot(n, l) >= HORIZON) & (dot(n, v) >= HORIZON)
+
+    @classmethod
+    def exact_terms(cls) -> tuple[str, ...]:
+        """The supplied terms whose model (this one, or the reused ``diffuse_model``)
+        defines its exact formula (:meth:`exact_diffuse`, :meth:`exact_specular`)."""
+        out = []
+        for term in cls.supplied_terms():
+            owner = cls if term in cls.terms else cls.diffuse_model
+            if getattr(owner, _EXACT[term]) is not getattr(LightingModel, _EXACT[term]):
+                out.append(term)
+        return tuple(out)
+
+    @classmethod
+    def evaluate_exact(
+        cls, n, l, v, values: Mapping[str, Any] | None = None, t=None
+    ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """The exact formulas of :meth:`exact_terms`, float64, with the regions where they
+        equal the bounded terms.
+
+        Parameters
+        ----------
+        n, l, v : array_like (..., 3)
+            Unit vectors, broadcast together.
+        values : mapping, optional
+            Parameter values (defaults fill the rest).
+        t : array_like (..., 3), optional
+            The unit tangent, as for :meth:`evaluate`.
+
+        Returns
+        -------
+        dict
+            ``term -> (exact value, exact_region)``, arrays of shape ``(...)``;
+            empty for a model without exact formulas.
+        """
+        n, l, v = (np.asarray(a, dtype=np.float64) for a in (n, l, v))
+        shape = np.broadcast_shapes(n.shape, l.shape, v.shape)[:-1]
+        p = cls.resolve(values)
+        out = {}
+        for term in cls.exact_terms():
+            owner = cls if term in cls.terms else cls.diffuse_model
+            model, kw = owner(), _frame_kw(owner, n, shape, t)
+            with np.errstate(all="ignore"):
+                value = getattr(model, _EXACT[term])(n, l, v, p, **kw)
+            region = model.exact_region(n, l, v, p)
+            out[term] = (
+                np.broadcast_to(value, shape).astype(np.float64),
+                np.broadcast_to(region, shape).astype(bool),
+            )
+        return out

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from .base import LightingModel
-from .glsl import dot, half, lobe
+from .glsl import HORIZON, dot, half, lobe
 from .lambert import Lambert
 from .phong import SHININESS
 
@@ -26,6 +28,11 @@ class BlinnPhong(LightingModel):
     is the lobe power ``vl_lobe`` of :func:`vislight.models.glsl.lobe`, as
     in :class:`~vislight.models.phong.Phong`).
 
+    Exact formula (:meth:`exact_specular`): ``max(n.h, 0)^shininess`` where
+    ``n.l > 0``, 0 elsewhere (``h`` undefined where ``l + v = 0``); equal to
+    ``S`` where ``n.l >= 0.01``, ``n.v >= 0.01`` and, for ``shininess < 1``,
+    ``n.h >= 0.01`` (:meth:`exact_region`).
+
     References
     ----------
     J. F. Blinn, "Models of light reflection for computer synthesized
@@ -38,7 +45,10 @@ class BlinnPhong(LightingModel):
     terms = ("specular",)
     needs = ("view-vector", "half-vector")
     diffuse_model = Lambert
-    formula = "S = H(n.l) H(n.v) max(n.h, 0)^shininess  (H: horizon fade; S = 0 where l + v = 0, its limit)"
+    formula = (
+        "S = H(n.l) H(n.v) max(n.h, 0)^shininess  (H: horizon fade; S = 0 where l + v = 0, "
+        "its limit)"
+    )
     params = (SHININESS,)
     glsl = """\
 float vl_specular(vec3 n, vec3 l, vec3 v) {
@@ -51,3 +61,16 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
     def specular(self, n, l, v, p):
         _, _, w, h = half(n, l, v)
         return w * lobe(dot(n, h), p["shininess"])
+
+    def exact_specular(self, n, l, v, p):
+        with np.errstate(all="ignore"):
+            h = (l + v) / np.linalg.norm(l + v, axis=-1, keepdims=True)
+            s = np.maximum(dot(n, h), 0.0) ** p["shininess"]
+        return np.where(dot(n, l) > 0, s, 0.0)
+
+    def exact_region(self, n, l, v, p):
+        with np.errstate(all="ignore"):
+            h = (l + v) / np.linalg.norm(l + v, axis=-1, keepdims=True)
+        lobe_ok = (dot(n, h) >= HORIZON) | (p["shininess"] >= 1)
+        # LightingModel's default, named (not super()): BlinnPhongNormalized reuses this method.
+        return LightingModel.exact_region(self, n, l, v, p) & lobe_ok

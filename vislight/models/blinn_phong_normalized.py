@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from .base import LightingModel
+from .blinn_phong import BlinnPhong
 from .glsl import dot, half, lobe
 from .lambert import Lambert
 from .phong import SHININESS
@@ -23,6 +26,11 @@ class BlinnPhongNormalized(LightingModel):
     as ``s / 8``) and carries the ``n.l`` of a BRDF, so it is reciprocal.
     ``(n.h)^s`` is the lobe power ``vl_lobe``; where ``l + v = 0`` one fade
     is 0 and ``S = 0``, its limit.
+
+    Exact formula (:meth:`exact_specular`): ``(s + 8) / 8 * max(n.h, 0)^s *
+    n.l`` where ``n.l > 0``, 0 elsewhere; equal to ``S`` where the
+    Blinn-Phong one is (:meth:`exact_region`: ``n.l >= 0.01``, ``n.v >=
+    0.01`` and, for ``s < 1``, ``n.h >= 0.01``).
 
     References
     ----------
@@ -54,3 +62,13 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
         cl, _, w, h = half(n, l, v)
         s = float(p["shininess"])
         return w * (s + 8.0) * 0.125 * lobe(dot(n, h), s) * cl
+
+    def exact_specular(self, n, l, v, p):
+        cl, s = dot(n, l), float(p["shininess"])
+        with np.errstate(all="ignore"):
+            h = (l + v) / np.linalg.norm(l + v, axis=-1, keepdims=True)
+            spec = (s + 8.0) / 8.0 * np.maximum(dot(n, h), 0.0) ** s * cl
+        return np.where(cl > 0, spec, 0.0)
+
+    # The same lobe as Blinn-Phong's: equal to the exact formula where that one is.
+    exact_region = BlinnPhong.exact_region

@@ -11,14 +11,16 @@ from .schema import ChoiceParam, FloatParam
 
 
 def ggx_d(c: np.ndarray, alpha: float) -> np.ndarray:
-    """GGX (Trowbridge-Reitz) normal distribution ``a^2 / (pi (c^2 (a^2 - 1) + 1)^2)``, 0 for ``c <= 0``."""
+    """GGX (Trowbridge-Reitz) normal distribution ``a^2 / (pi (c^2 (a^2 - 1) + 1)^2)``,
+    0 for ``c <= 0``."""
     a2 = alpha * alpha
     t = c * c * (a2 - 1.0) + 1.0
     return np.where(c > 0.0, a2 / (np.pi * t * t), 0.0)
 
 
 def beckmann_d(c: np.ndarray, x2: np.ndarray, alpha: float) -> np.ndarray:
-    """Beckmann distribution ``exp(-tan^2 / a^2) / (pi a^2 c^4)`` with ``tan^2 = x2 / c^2``, 0 for ``c <= 0``."""
+    """Beckmann distribution ``exp(-tan^2 / a^2) / (pi a^2 c^4)`` with ``tan^2 = x2 / c^2``,
+    0 for ``c <= 0``."""
     a2 = alpha * alpha
     c2 = np.maximum(c * c, 1e-12)
     with np.errstate(under="ignore"):
@@ -26,7 +28,8 @@ def beckmann_d(c: np.ndarray, x2: np.ndarray, alpha: float) -> np.ndarray:
 
 
 def ggx_g1_over_cos(c: np.ndarray, alpha: float) -> np.ndarray:
-    """Smith's GGX masking divided by the cosine: ``G1(c) / c = 2 / (c + sqrt(a^2 + (1 - a^2) c^2))``."""
+    """Smith's GGX masking divided by the cosine:
+    ``G1(c) / c = 2 / (c + sqrt(a^2 + (1 - a^2) c^2))``."""
     c = np.maximum(c, 0.0)
     a2 = alpha * alpha
     return 2.0 / (c + np.sqrt(a2 + (1.0 - a2) * c * c))
@@ -35,9 +38,9 @@ def ggx_g1_over_cos(c: np.ndarray, alpha: float) -> np.ndarray:
 def beckmann_g1_over_cos(c: np.ndarray, alpha: float) -> np.ndarray:
     """Smith's Beckmann masking (Walter et al.'s rational fit, as Mitsuba 3) divided by the cosine.
 
-    With ``a = c / (alpha sqrt(1 - c^2))``: ``G1 = (3.535 a + 2.181 a^2) / (1 + 2.276 a + 2.577 a^2)``
-    for ``a < 1.6``, else 1. ``G1 / c`` is written so that ``c -> 0`` stays finite
-    (``-> 3.535 / alpha``).
+    With ``a = c / (alpha sqrt(1 - c^2))``:
+    ``G1 = (3.535 a + 2.181 a^2) / (1 + 2.276 a + 2.577 a^2)`` for ``a < 1.6``, else 1.
+    ``G1 / c`` is written so that ``c -> 0`` stays finite (``-> 3.535 / alpha``).
     """
     c = np.clip(c, 0.0, 1.0)
     s = np.sqrt(np.maximum(1.0 - c * c, 0.0))
@@ -78,6 +81,12 @@ class CookTorrance(LightingModel):
     continuously on back faces and where ``l + v = 0`` (there one of ``n.l``,
     ``n.v`` is ``<= 0``). ``tan^2(theta_h) = |n x h|^2 / (n.h)^2`` (no
     cancellation near the peak). Reciprocal (symmetric in ``l`` and ``v``).
+
+    Exact formula (:meth:`exact_specular`): the same product without the
+    fades, ``pi D(n.h) F(v.h) G1(n.l) G1(n.v) / (4 n.v)`` with the textbook
+    ``G1`` and ``tan^2(theta_h) = (1 - (n.h)^2) / (n.h)^2``, 0 where ``n.l <=
+    0`` or ``n.v <= 0``; equal to ``S`` wherever ``n.l >= 0.01`` and ``n.v >=
+    0.01`` (the default :meth:`exact_region`).
 
     References
     ----------
@@ -175,3 +184,27 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
         f = p["f0"] + (1.0 - p["f0"]) * (1.0 - vh) ** 5
         g = g1(cl, a) * np.maximum(cl, 0.0) * g1(cv, a)
         return np.where((cl > 0) & (cv > 0), w * np.pi * d * f * g * 0.25, 0.0)
+
+    def exact_specular(self, n, l, v, p):
+        cl, cv = dot(n, l), dot(n, v)
+        a = float(p["alpha"])
+        a2 = a * a
+        with np.errstate(all="ignore"):
+            h = (l + v) / np.linalg.norm(l + v, axis=-1, keepdims=True)
+            c = dot(n, h)
+            if p["distribution"] == "ggx":
+                d = a2 / (np.pi * (c * c * (a2 - 1.0) + 1.0) ** 2)
+
+                def g1(x):
+                    return 2.0 * x / (x + np.sqrt(a2 + (1.0 - a2) * x * x))
+            else:
+                d = np.exp(-(1.0 - c * c) / (c * c) / a2) / (np.pi * a2 * c**4)
+
+                def g1(x):
+                    b = x / (a * np.sqrt(1.0 - x * x))
+                    fit = (3.535 * b + 2.181 * b * b) / (1.0 + 2.276 * b + 2.577 * b * b)
+                    return np.where(b < 1.6, fit, 1.0)
+
+            f = p["f0"] + (1.0 - p["f0"]) * (1.0 - dot(v, h)) ** 5
+            s = np.pi * d * f * g1(cl) * g1(cv) / (4.0 * cv)
+        return np.where((cl > 0) & (cv > 0) & (c > 0), s, 0.0)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .base import LightingModel
-from .glsl import dot, horizon, lobe, vl_pow
+from .glsl import HORIZON, dot, horizon, lobe, vl_pow
 from .schema import ChoiceParam, FloatParam
 
 #: Lower bound of a base raised to a negative exponent (``n.v``, ``n.l``, ``1 - n.v``).
@@ -33,7 +33,8 @@ class Minnaert(LightingModel):
     (``D <= 0.01^(k-1)``, 100 at ``k = 0``); the computed form is still
     reciprocal (``D / n.l = b(n.l) b(n.v)``). It equals the exact law
     wherever ``n.l >= 0.01`` and ``n.v >= 0.01`` (so ``k = 1`` is Lambert
-    there); :func:`vislight.hardcases.bounded_error` measures the difference
+    there, the default :meth:`exact_region`);
+    :func:`vislight.analysis.hardcases.bounded_error` measures the difference
     elsewhere. ``0^0`` is 1.
 
     ``form = thesis``, the thesis listing 4.5::
@@ -54,6 +55,11 @@ class Minnaert(LightingModel):
     (``1 - n.v`` of a back face would exceed 1). The thesis hard-codes
     ``k = 0.8``, the default here.
 
+    Exact formulas (:meth:`exact_diffuse`): the law and the thesis form as
+    printed above (with ``max(n.l, 0)``, 0 where ``n.l <= 0``). The computed
+    thesis form equals its exact one where ``n.l > 0`` and ``1 - n.v >=
+    0.01`` (:meth:`exact_region`); it is infinite at ``v = n`` for ``k > 1``.
+
     References
     ----------
     M. Minnaert, "The reciprocity principle in lunar photometry",
@@ -67,7 +73,8 @@ class Minnaert(LightingModel):
     terms = ("diffuse",)
     needs = ("view-vector",)
     formula = (
-        "law: D = (n.l)^k (n.v)^(k-1), bounded: n.l b(n.l) b(n.v), b(c) = H(c) max(c,1e-4)^(k-1); "
+        "law: D = (n.l)^k (n.v)^(k-1), bounded: n.l b(n.l) b(n.v), "
+        "b(c) = H(c) max(c,1e-4)^(k-1); "
         "thesis: max(n.l,0)^(1+k) (1-n.v)^(1-k)"
     )
     params = (
@@ -113,3 +120,18 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
             * horizon(cv)
             * np.power(np.maximum(cl, MINNAERT_EPS) * np.maximum(cv, MINNAERT_EPS), k - 1.0)
         )
+
+    def exact_diffuse(self, n, l, v, p):
+        k = p["k"]
+        cl, cv = dot(n, l), dot(n, v)
+        with np.errstate(all="ignore"):
+            if p["form"] == "thesis":
+                d = np.maximum(cl, 0.0) ** (1 + k) * (1.0 - cv) ** (1 - k)
+            else:
+                d = np.maximum(cl, 0.0) ** k * cv ** (k - 1)
+        return np.where(cl > 0, d, 0.0)
+
+    def exact_region(self, n, l, v, p):
+        if p["form"] == "thesis":
+            return (dot(n, l) > 0) & (1.0 - dot(n, v) >= HORIZON)
+        return super().exact_region(n, l, v, p)

@@ -36,10 +36,11 @@ class OrenNayar(LightingModel):
     ``cos(beta)``, i.e. ``tan(beta)`` becomes ``sin(beta) / max(cos(beta),
     0.01)`` (at most 100, reached at ``beta = 89.4`` degrees), so
     ``D <= n.l (A + 100 B)`` goes to 0 continuously at the terminator. It
-    equals the exact formula wherever ``max(n.l, n.v) >= 0.01``;
-    :func:`vislight.hardcases.bounded_error` measures the difference in the
-    corner where both are below 0.01. The bracket stays symmetric in ``l`` and
-    ``v``: the model is reciprocal.
+    equals the exact formula (:meth:`exact_diffuse`: the bracket with
+    ``cos(beta)`` itself) wherever ``max(n.l, n.v) >= 0.01``
+    (:meth:`exact_region`); :func:`vislight.analysis.hardcases.bounded_error`
+    measures the difference in the corner where both are below 0.01. The
+    bracket stays symmetric in ``l`` and ``v``: the model is reciprocal.
 
     Thesis eqs. 2.10-2.12 print ``s^2 - 0.33``, ``0.99`` and ``alpha = min``;
     all three are typos, the listing (and the paper) are right. The listing's
@@ -95,3 +96,15 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
         cv = np.clip(dot(n, v), 0.0, 1.0)
         g = np.maximum(0.0, dot(v, l) - cl * cv) / np.maximum(np.maximum(cl, cv), self.DELTA)
         return cl * (a + b * g)
+
+    def exact_diffuse(self, n, l, v, p):
+        s2 = p["sigma"] ** 2
+        a = 1.0 - 0.5 * s2 / (s2 + 0.33)
+        b = 0.45 * s2 / (s2 + 0.09)
+        cl, cv = dot(n, l), dot(n, v)
+        with np.errstate(all="ignore"):
+            g = np.maximum(0.0, dot(v, l) - cl * cv) / np.maximum(cl, cv)
+        return np.maximum(cl, 0.0) * (a + b * g)
+
+    def exact_region(self, n, l, v, p):
+        return np.maximum(dot(n, l), dot(n, v)) >= self.DELTA

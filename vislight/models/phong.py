@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from .base import LightingModel
-from .glsl import dot, horizon, lobe, reflect
+from .glsl import HORIZON, dot, horizon, lobe, reflect
 from .lambert import Lambert
 from .schema import FloatParam
 
@@ -39,6 +41,11 @@ class Phong(LightingModel):
     by the straight line to ``(0.01, 0.01^shininess)``. ``shininess >= 1``
     is unchanged; ``shininess = 0`` gives ``min(v.r / 0.01, 1)``.
 
+    Exact formula (:meth:`exact_specular`): ``max(v.r, 0)^shininess`` where
+    ``n.l > 0``, 0 elsewhere (the hard cut-off, ``0^0 = 1``); equal to ``S``
+    where ``n.l >= 0.01``, ``n.v >= 0.01`` and, for ``shininess < 1``,
+    ``v.r >= 0.01`` (:meth:`exact_region`).
+
     References
     ----------
     B. T. Phong, "Illumination for computer generated pictures", CACM 18(6),
@@ -51,7 +58,10 @@ class Phong(LightingModel):
     terms = ("specular",)
     needs = ("view-vector",)
     diffuse_model = Lambert
-    formula = "S = H(n.l) max(v.r, 0)^shininess  (H: horizon fade, 0 at n.l <= 0, 1 from n.l = 0.01; power linear below 0.01 if shininess < 1)"
+    formula = (
+        "S = H(n.l) max(v.r, 0)^shininess  (H: horizon fade, 0 at n.l <= 0, 1 from n.l = 0.01; "
+        "power linear below 0.01 if shininess < 1)"
+    )
     params = (SHININESS,)
     glsl = """\
 float vl_specular(vec3 n, vec3 l, vec3 v) {
@@ -65,3 +75,12 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
     def specular(self, n, l, v, p):
         r = reflect(-l, n)
         return horizon(dot(n, l)) * lobe(dot(v, r), p["shininess"])
+
+    def exact_specular(self, n, l, v, p):
+        with np.errstate(all="ignore"):
+            s = np.maximum(dot(v, reflect(-l, n)), 0.0) ** p["shininess"]
+        return np.where(dot(n, l) > 0, s, 0.0)
+
+    def exact_region(self, n, l, v, p):
+        lobe_ok = (dot(v, reflect(-l, n)) >= HORIZON) | (p["shininess"] >= 1)
+        return super().exact_region(n, l, v, p) & lobe_ok

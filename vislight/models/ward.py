@@ -37,9 +37,11 @@ class Ward(LightingModel):
     ``l + v = 0``. The fades make ``S`` continuous and bounded: ``H(n.v) /
     sqrt(n.v) <= 1 / sqrt(0.01) = 10``, so ``S <= 10 / (4 alpha^2)``; where
     ``l + v = 0`` one of ``n.l``, ``n.v`` is ``<= 0`` and ``S = 0``, which
-    is also its limit. ``S`` equals the exact formula wherever ``n.l >= 0.01``
-    and ``n.v >= 0.01``; :func:`vislight.hardcases.bounded_error` measures the
-    difference elsewhere. The normalised form stays reciprocal (symmetric in
+    is also its limit. ``S`` equals the exact formula (:meth:`exact_specular`:
+    either form without the fades, 0 where ``n.l <= 0``) wherever ``n.l >=
+    0.01`` and ``n.v >= 0.01`` (the default :meth:`exact_region`);
+    :func:`vislight.analysis.hardcases.bounded_error` measures the difference
+    elsewhere. The normalised form stays reciprocal (symmetric in
     ``l`` and ``v`` as a BRDF).
 
     ``tan^2(theta_h)`` is evaluated as ``|n x h|^2 / (n.h)^2`` (no
@@ -76,7 +78,8 @@ class Ward(LightingModel):
             "form",
             "thesis",
             ("thesis", "normalized"),
-            description="thesis: listing 4.8; normalized: Ward 1992 with its 1/(4 pi alpha^2 sqrt(cos_i cos_o))",
+            description="thesis: listing 4.8; normalized: Ward 1992 with its "
+            "1/(4 pi alpha^2 sqrt(cos_i cos_o))",
         ),
     )
     glsl = """\
@@ -105,3 +108,14 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
         if p["form"] == "normalized":
             w = w * np.sqrt(np.maximum(cl, 0.0) / np.maximum(cv, WARD_EPS)) / (4.0 * a2)
         return w * s
+
+    def exact_specular(self, n, l, v, p):
+        cl, cv = dot(n, l), dot(n, v)
+        a2 = p["alpha"] ** 2
+        with np.errstate(all="ignore"):
+            h = (l + v) / np.linalg.norm(l + v, axis=-1, keepdims=True)
+            c = dot(n, h)
+            s = np.exp(-(1.0 - c * c) / (c * c) / a2)
+            if p["form"] == "normalized":
+                s = s * np.sqrt(cl / cv) / (4.0 * a2)
+        return np.where(cl > 0, s, 0.0)

@@ -25,9 +25,11 @@ A result passes when it is finite and non-negative everywhere, continuous on
 every sweep, and (on the GPU) within :func:`allowed_difference` of the NumPy
 reference evaluated on the same float32 inputs.
 
-:func:`bounded_error` measures how far the bounded formulations of the
-built-in models (documented in their docstrings) are from the exact formulas,
-on the region where the exact ones are finite.
+:func:`bounded_error` measures how far the bounded formulations of a model
+(documented in the built-in models' docstrings) are from its exact formulas
+(the optional hooks ``exact_diffuse``, ``exact_specular`` and ``exact_region``
+of :class:`~vislight.models.base.LightingModel`), on the region where the
+exact ones are finite.
 
 The package's modules, by concern (everything is re-exported here, so
 ``from vislight.analysis.hardcases import sweep_jumps`` keeps working):
@@ -44,7 +46,7 @@ The package's modules, by concern (everything is re-exported here, so
     the error of the bounded formulations.
 """
 
-from vislight.analysis.hardcases.bounded import EXACT, bounded_error
+from vislight.analysis.hardcases.bounded import bounded_error
 from vislight.analysis.hardcases.directions import (
     DIRECTION_CASES,
     SWEEP_HALF_WIDTH,
@@ -81,7 +83,6 @@ __all__ = [
     "sweep_jumps",
     "perturbation_sensitivity",
     "allowed_difference",
-    "EXACT",
     "bounded_error",
     "BISECTIONS",
     "SUSPECTS",
