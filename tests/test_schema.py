@@ -155,3 +155,117 @@ def test_schema_generates_uniforms_and_choice_constants():
     ]
     p = ward.params[1]
     assert p.glsl_value("normalized") == 1
+
+
+# ----------------------------------------------------------------------
+# What the GLSL reads is what `needs` declares (checked at class definition, comments ignored)
+FRAME_GLSL = "float vl_diffuse(vec3 n, vec3 l, vec3 v) { return max(dot(vl_t, l), 0.0); }"
+
+
+@pytest.mark.parametrize(
+    "glsl,needs",
+    [
+        (FRAME_GLSL, None),
+        (FRAME_GLSL, ("view-vector",)),
+        (FRAME_GLSL.replace("vl_t", "vl_b"), ("view-vector", "half-vector")),
+        (
+            "vec3 tf_axis() { return vl_t; }\n"
+            "float vl_diffuse(vec3 n, vec3 l, vec3 v) { return dot(tf_axis(), l); }",
+            (),
+        ),
+    ],
+)
+def test_tangent_frame_read_without_declaring_it_fails(glsl, needs):
+    with pytest.raises(
+        SchemaError, match=r"model 'test-model': .* reads vl_[tb] .*'tangent-frame'"
+    ):
+        define(glsl=glsl, needs=needs)
+
+
+@pytest.mark.parametrize(
+    "glsl,needs",
+    [
+        ("float vl_diffuse(vec3 n, vec3 l, vec3 v) { return max(dot(n, v), 0.0); }", ()),
+        # through a helper, and under another name for the third parameter
+        (
+            "float vl_diffuse(vec3 n, vec3 l, vec3 eye) {\n"
+            "  VlHalf f = vl_half(n, l, eye);\n  return f.w;\n}",
+            (),
+        ),
+        (
+            "float vl_diffuse(vec3 n, vec3 l, vec3 v) { return dot(n, normalize(l + v)); }",
+            ("tangent-frame",),
+        ),
+    ],
+)
+def test_view_vector_read_with_needs_without_it_fails(glsl, needs):
+    with pytest.raises(
+        SchemaError,
+        match=r"model 'test-model': vl_diffuse reads its view vector '(v|eye)' but needs = "
+        r".* declares neither 'view-vector' nor 'half-vector'",
+    ):
+        define(glsl=glsl, needs=needs)
+
+
+def test_specular_view_vector_read_is_checked_too():
+    with pytest.raises(SchemaError, match="vl_specular reads its view vector 'v'"):
+        define(
+            name="test-model",
+            terms=("specular",),
+            needs=(),
+            glsl="float vl_specular(vec3 n, vec3 l, vec3 v) { return dot(reflect(-l, n), v); }",
+            specular=lambda self, n, l, v, p: n[..., 0] * 0,
+        )
+
+
+@pytest.mark.parametrize(
+    "glsl,needs",
+    [
+        (GLSL, ()),  # v only in the signature
+        ("float vl_diffuse(vec3 n, vec3 l, vec3 v) { return max(dot(n, v), 0.0); }", None),
+        (
+            "float vl_diffuse(vec3 n, vec3 l, vec3 v) { return max(dot(n, v), 0.0); }",
+            ("half-vector",),
+        ),
+        (FRAME_GLSL, ("tangent-frame",)),
+        (
+            "// uses v and vl_t only in a comment: uniform\n"
+            "float vl_diffuse(vec3 n, vec3 l, vec3 v) {\n"
+            "  /* max(dot(n, v), 0.0) * dot(vl_t, l); uniform float u_x; */\n"
+            "  float vv = 1.0, v2 = vv;  // v\n  return max(dot(n, l), 0.0) * v2;\n}",
+            (),
+        ),
+        # a helper that takes a `v` of its own is not the view vector
+        (
+            "float quant(float v) { return floor(v * 4.0) / 4.0; }\n"
+            "float vl_diffuse(vec3 n, vec3 l, vec3 v) { return quant(max(dot(n, l), 0.0)); }",
+            (),
+        ),
+    ],
+)
+def test_glsl_matching_its_needs_defines_cleanly(glsl, needs):
+    define(glsl=glsl, needs=needs)
+
+
+@pytest.mark.parametrize(
+    "glsl",
+    [
+        "float vl_k = 1.0; uniform float u_x;\n" + GLSL,
+        GLSL + "\n  uniform vec3 u_tint;",
+        "/* a comment */ uniform float u_x;\n" + GLSL,
+    ],
+)
+def test_uniform_anywhere_outside_comments_fails(glsl):
+    with pytest.raises(
+        SchemaError, match="model 'test-model': the GLSL snippet declares a uniform"
+    ):
+        define(glsl=glsl)
+
+
+def test_every_builtin_declares_what_its_glsl_reads():
+    """Redefining each built-in (a subclass inherits its GLSL and needs) runs every check again."""
+    models = [m for m in default_registry() if m.__module__.startswith("vislight.")]
+    assert len(models) == 9 and default_registry().errors == []
+    for m in models:
+        type(m.__name__, (m,), {"name": f"{m.name}-again"})
+    assert [m.name for m in models if m.needs == ()] == ["lambert", "wrap"]

@@ -40,7 +40,12 @@ thesis's units: ``D`` of a Lambertian surface is ``max(n.l, 0)`` (no
 ``1/pi``), i.e. ``D`` and ``S`` are ``pi * BRDF * cos(theta_l)``.
 
 Every class attribute is checked when the class is defined; a bad declaration
-raises :class:`~vislight.models.schema.SchemaError` naming the model.
+raises :class:`~vislight.models.schema.SchemaError` naming the model. That
+includes what the GLSL reads (comments are ignored): a snippet that declares
+a ``uniform``, reads ``vl_t`` or ``vl_b`` without ``"tangent-frame"`` in
+``needs``, or whose ``vl_diffuse``/``vl_specular`` reads its view-vector
+parameter (the third one, directly or by passing it to a helper) while its
+``needs`` declares neither ``"view-vector"`` nor ``"half-vector"``, is refused.
 
 Optional hooks: exact formulas
 ------------------------------
@@ -87,8 +92,56 @@ _FUNC = {
     t: re.compile(rf"\bfloat\s+vl_{t}\s*\(\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*\)")
     for t in TERMS
 }
-_UNIFORM = re.compile(r"^\s*uniform\b", re.MULTILINE)
+_UNIFORM = re.compile(r"\buniform\b")
+_COMMENT = re.compile(r"//[^\n]*|/\*.*?\*/", re.DOTALL)
+_TERM_HEAD = re.compile(
+    r"\bfloat\s+vl_(diffuse|specular)\s*\(\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*,"
+    r"\s*vec3\s+(\w+)\s*\)\s*\{"
+)
+_TANGENT_FRAME = re.compile(r"\b(vl_t|vl_b)\b")
 _EXACT = {t: f"exact_{t}" for t in TERMS}
+
+
+def _strip_comments(glsl: str) -> str:
+    """``glsl`` with its ``//`` and ``/* */`` comments replaced by a space."""
+    return _COMMENT.sub(" ", glsl)
+
+
+def _term_bodies(code: str) -> list[tuple[str, str, str]]:
+    """``(term, view parameter name, body)`` of each ``vl_diffuse``/``vl_specular`` in ``code``."""
+    out = []
+    for m in _TERM_HEAD.finditer(code):
+        depth, i = 1, m.end()
+        while i < len(code) and depth:
+            depth += {"{": 1, "}": -1}.get(code[i], 0)
+            i += 1
+        out.append((m.group(1), m.group(2), code[m.end() : i - 1]))
+    return out
+
+
+def _check_glsl_needs(name: str, glsl: str, needs: tuple[str, ...] | None) -> None:
+    """Refuse GLSL that reads what its ``needs`` does not declare (see the module docstring)."""
+    code = _strip_comments(glsl)
+    if _UNIFORM.search(code):
+        raise SchemaError(
+            f"model {name!r}: the GLSL snippet declares a uniform; "
+            "declare parameters in 'params' instead"
+        )
+    declared = ("view-vector",) if needs is None else needs
+    frame = _TANGENT_FRAME.search(code)
+    if frame and "tangent-frame" not in declared:
+        raise SchemaError(
+            f"model {name!r}: the GLSL snippet reads {frame.group(1)} but needs does not "
+            f"declare 'tangent-frame' (needs = {needs!r})"
+        )
+    if "view-vector" in declared or "half-vector" in declared:
+        return
+    for term, v, body in _term_bodies(code):
+        if re.search(rf"\b{re.escape(v)}\b", body):
+            raise SchemaError(
+                f"model {name!r}: vl_{term} reads its view vector {v!r} but needs = {needs!r} "
+                "declares neither 'view-vector' nor 'half-vector'"
+            )
 
 
 def _frame_kw(m: type[LightingModel], n, shape, t) -> dict:
@@ -183,11 +236,7 @@ class LightingModel:
             )
         if not isinstance(cls.glsl, str) or not cls.glsl.strip():
             raise SchemaError(f"model {name!r}: no GLSL snippet (class attribute 'glsl')")
-        if _UNIFORM.search(cls.glsl):
-            raise SchemaError(
-                f"model {name!r}: the GLSL snippet declares a uniform; "
-                "declare parameters in 'params' instead"
-            )
+        _check_glsl_needs(name, cls.glsl, cls.needs)
         for t in terms:
             if not _FUNC[t].search(cls.glsl):
                 raise SchemaError(
