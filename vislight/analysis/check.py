@@ -41,10 +41,14 @@ __all__ = [
     "run",
 ]
 
-#: Pixel tolerance of the rendered geometry and light cases (as tests/test_gpu_models.py), x max(1, peak).
+#: Pixel tolerance of the rendered geometry and light cases (as tests/test_gpu_models.py),
+#: x max(1, peak).
 SCENE_TOL = 0.01
 #: Rendered scenes leave out pixels this close to the terminator (interpolated normals, ~1e-4 off).
 TERMINATOR_BAND = 0.02
+#: Input perturbation (relative) and repetitions of the sensitivity of models that are
+#: discontinuous by design: a sample this close to a step may land on either side on the GPU.
+DISCONTINUOUS_PERTURBATION = (2.0**-16, 16)
 
 
 @dataclass
@@ -87,6 +91,7 @@ def _stats(
     gpu: Sequence[np.ndarray],
     allowed: Sequence[np.ndarray],
     jump: float,
+    allow_jump: bool = False,
 ) -> Row:
     bad = 0
     worst = 0.0
@@ -104,11 +109,13 @@ def _stats(
         if d.size:
             diff = max(diff, float(np.max(d)))
             ratio = max(ratio, float(np.max(d / a)))
-    ok = bad == 0 and ratio <= 1.0 and jump == 0.0
+    ok = bad == 0 and ratio <= 1.0 and (jump == 0.0 or allow_jump)
     return Row(model, kind, case, worst, diff, ratio, jump, bad, int(ref[0].size), ok)
 
 
-def check_directions(model, gpu, settings=None, cases=None) -> tuple[list[Row], list[Row]]:
+def check_directions(
+    model, gpu, settings=None, cases=None, discontinuous=False
+) -> tuple[list[Row], list[Row]]:
     """Direction rows and parameter rows of one model (see the module docstring).
 
     Parameters
@@ -119,6 +126,11 @@ def check_directions(model, gpu, settings=None, cases=None) -> tuple[list[Row], 
         Default: :func:`~vislight.hardcases.parameter_settings` of the model.
     cases : sequence of str, optional
         Direction case names (default: all).
+    discontinuous : bool
+        The model is discontinuous by design (cel shading): jumps on the sweeps
+        are reported but do not fail, and the sensitivity that widens the allowed
+        difference uses :data:`DISCONTINUOUS_PERTURBATION`, so that a sample next
+        to a step may take the value on its other side.
     """
     from vislight.analysis import hardcases as hc
 
@@ -135,7 +147,8 @@ def check_directions(model, gpu, settings=None, cases=None) -> tuple[list[Row], 
         p = model.resolve(values)
         d64, s64 = model.evaluate(n, l, v, p)
         dref, sref = model.evaluate(n32, l32, v32, p)
-        sd, ss = hc.perturbation_sensitivity(model, n32, l32, v32, p)
+        rel, reps = DISCONTINUOUS_PERTURBATION if discontinuous else (2.0**-21, 2)
+        sd, ss = hc.perturbation_sensitivity(model, n32, l32, v32, p, reps=reps, rel=rel)
         dg, sg = gpu.evaluate(model, n32, l32, v32, p)
         prow = Row(model.name, "parameter", pname)
         for i, c in enumerate(names):
@@ -149,6 +162,7 @@ def check_directions(model, gpu, settings=None, cases=None) -> tuple[list[Row], 
                 (dg[sl], sg[sl]),
                 (hc.allowed_difference(dref[sl], sd[sl]), hc.allowed_difference(sref[sl], ss[sl])),
                 max(jd, js),
+                discontinuous,
             )
             if not row.ok:
                 row.note = f"fails at {pname}"
@@ -171,8 +185,15 @@ def _pixel_world(renderer, size) -> tuple[np.ndarray, np.ndarray]:
     return np.broadcast_arrays(fx + cx[None, :], fy + cy[:, None])
 
 
-def check_scenes(model, renderer, cases=None, kinds=("geometry", "light")) -> list[Row]:
-    """Geometry and light rows of one model, rendered through VTK (default parameters)."""
+def check_scenes(
+    model, renderer, cases=None, kinds=("geometry", "light"), discontinuous=False
+) -> list[Row]:
+    """Geometry and light rows of one model, rendered through VTK (default parameters).
+
+    ``discontinuous``: the model is discontinuous by design; a pixel next to a
+    step may differ from the reference by the step (interpolated normals), so
+    the per-pixel difference is reported but does not fail.
+    """
     from vislight.analysis import hardcases as hc
     from vislight.scene.document import Scene
     from vislight.shaders.equation import shade
@@ -229,7 +250,7 @@ def check_scenes(model, renderer, cases=None, kinds=("geometry", "light")) -> li
             bad,
             int(mask.sum()),
         )
-        row.ok = bad == 0 and row.diff_ratio <= 1.0 and mask.sum() > 0
+        row.ok = bad == 0 and (discontinuous or row.diff_ratio <= 1.0) and mask.sum() > 0
         if mask.sum() == 0:
             row.note = "no pixel to compare"
         rows.append(row)
@@ -300,7 +321,8 @@ def format_table(rows: Iterable[Row]) -> str:
         if r.note and not r.ok:
             res += f" [{r.note}]"
         lines.append(
-            f"{r.model:<12} {r.kind:<11} {r.case[:40]:<40} {r.worst_value:>11.4g} {r.worst_diff:>11.3g} "
+            f"{r.model:<12} {r.kind:<11} {r.case[:40]:<40} "
+            f"{r.worst_value:>11.4g} {r.worst_diff:>11.3g} "
             f"{r.diff_ratio:>8.3f} {r.jump:>8.3g}  {res}"
         )
     return "\n".join(lines)
