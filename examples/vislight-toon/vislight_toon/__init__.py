@@ -13,7 +13,12 @@ class Toon(LightingModel):
     """Cel shading: Lambert quantised into ``bands`` flat tones, plus a hard highlight.
 
     ``D = floor(max(n.l, 0) * bands + 0.5) / bands`` (rounded to the nearest band)
-    ``S = 1 where n.h > 1 - spot_size and n.l > 0, else 0``
+    ``S = 1 where n.h > 1 - spot_size and n.l > 0, else 0`` (no highlight at
+    ``spot_size = 0``, where only rounding could make ``n.h > 1``)
+
+    Discontinuous by design: check it with
+    ``vislight.testing.check_model(Toon, discontinuous=True)``
+    (``tests/test_toon.py``).
     """
 
     name = "toon"
@@ -38,7 +43,7 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
 }
 float vl_specular(vec3 n, vec3 l, vec3 v) {
   vec3 hv = l + v;
-  if (dot(n, l) <= 0.0 || dot(hv, hv) < 1e-12) return 0.0;
+  if (u_spot_size <= 0.0 || dot(n, l) <= 0.0 || dot(hv, hv) < 1e-12) return 0.0;
   return dot(n, normalize(hv)) > 1.0 - u_spot_size ? 1.0 : 0.0;
 }
 """
@@ -50,6 +55,6 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
     def specular(self, n, l, v, p):
         hv = l + v
         len2 = np.sum(hv * hv, -1)
-        ok = (np.sum(n * l, -1) > 0) & (len2 >= 1e-12)
+        ok = (p["spot_size"] > 0) & (np.sum(n * l, -1) > 0) & (len2 >= 1e-12)
         h = hv / np.sqrt(np.where(ok, len2, 1.0))[..., None]
         return np.where(ok & (np.sum(n * h, -1) > 1.0 - p["spot_size"]), 1.0, 0.0)
