@@ -80,7 +80,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from .glsl import HORIZON, dot
+from .glsl import HORIZON, dot, tangent
 from .schema import Param, SchemaError, check_schema, resolve_values
 
 __all__ = ["LightingModel", "TERMS", "NEEDS"]
@@ -148,8 +148,6 @@ def _frame_kw(m: type[LightingModel], n, shape, t) -> dict:
     """The ``t=`` keyword of model ``m``'s NumPy methods (only if it needs the tangent frame)."""
     if "tangent-frame" not in (m.needs or ()):
         return {}
-    from .glsl import tangent
-
     return {
         "t": tangent(np.broadcast_to(n, shape + (3,)), (0.0, 1.0, 0.0))
         if t is None
