@@ -20,6 +20,9 @@ run: sysdeps $(STAMP)
 	fi
 
 test: sysdeps $(STAMP)
+	$(BIN)/ruff check vislight tests scripts benchmarks examples
+	$(BIN)/ruff format --check vislight tests scripts benchmarks examples
+	$(BIN)/lint-imports
 	$(BIN)/python -m pytest
 
 sysdeps:

@@ -112,7 +112,8 @@ def make_thesis(r: OffscreenRenderer) -> None:
 
 
 def make_flat(r: OffscreenRenderer) -> None:
-    """Every object writes a constant colour (same geometry, passes and shadow maps; benchmark only)."""
+    """Every object writes a constant colour (same geometry, passes and shadow maps; benchmark
+    only)."""
     for o in r.objects:
         a = o.shader.shader
         sp = o.actor.GetShaderProperty()
@@ -172,7 +173,7 @@ def main(argv=None) -> int:
                         f"{path.stem}: the {c} shader does not compile:\n"
                         + "\n".join(messages)[-2000:]
                     )
-                images[c] = r._float.read()[..., :3]
+                images[c] = r.read_target()[..., :3]
                 second = statistics.median(frame(r) for _ in range(3))
                 compile_ms[c] = max(first - second, 0.0)
                 device = device or r.device

@@ -161,9 +161,9 @@ def main(argv=None) -> int:
         action="store_true",
         help="count instructions per frame under callgrind instead of timing (deterministic)",
     )
-    ap.add_argument("--_labels", help=argparse.SUPPRESS)
+    ap.add_argument("--labels-file", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
-    if args.instructions and not args._labels:
+    if args.instructions and not args.labels_file:
         return _instructions(args)
 
     from vislight.models import default_registry
@@ -240,8 +240,8 @@ def main(argv=None) -> int:
         (ln.split(":", 1)[1].strip() for ln in caps.splitlines() if "renderer string" in ln),
         "unknown",
     )
-    if args._labels:  # the child of --instructions: the counts are in callgrind's dumps
-        Path(args._labels).write_text(
+    if args.labels_file:  # the child of --instructions: the counts are in callgrind's dumps
+        Path(args.labels_file).write_text(
             json.dumps({"labels": labels, "device": device, "triangles": int(mesh.n_cells)})
         )
         for sh in shaders:
@@ -326,7 +326,7 @@ def _instructions(args) -> int:
         str(args.size),
         "--frames",
         str(args.frames),
-        "--_labels",
+        "--labels-file",
         str(labels_file),
     ] + (["--aa"] if args.aa else [])
     env = dict(os.environ, LP_NUM_THREADS="0")

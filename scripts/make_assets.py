@@ -96,15 +96,15 @@ def icosphere(subdivisions: int):
 
 
 def make_rock(path: Path) -> None:
-    from vislight.render.meshes import _spherical_uv, _vertex_normals
+    from vislight.render.meshes import spherical_uv, vertex_normals
 
     dirs, faces = icosphere(5)
     r = 1.0 + 0.28 * noise3(dirs * 1.1, 5, seed=7)
     pts = dirs * r[:, None] * np.array([1.15, 0.8, 0.95])
     # Flatten the bottom a little, as a rock resting on the ground.
     pts[:, 1] = np.maximum(pts[:, 1], -0.6 + 0.05 * pts[:, 1])
-    normals = _vertex_normals(pts, faces)
-    uv = _spherical_uv(pts)
+    normals = vertex_normals(pts, faces)
+    uv = spherical_uv(pts)
     lines = ["# vislight built-in rock: made by scripts/make_assets.py"]
     lines += [f"v {x:.5f} {y:.5f} {z:.5f}" for x, y, z in pts]
     lines += [f"vt {u:.5f} {v:.5f}" for u, v in uv]

@@ -1,14 +1,114 @@
-"""Shared fixtures: one off-screen renderer per test session (EGL, llvmpipe here)."""
+"""Shared fixtures (one off-screen renderer per test session: EGL, llvmpipe here), and the
+``gpu`` marker, put on every test that opens an OpenGL context.
+
+A test is marked ``gpu`` at collection when its own code or a fixture it uses (directly or
+through other fixtures) creates a renderer, a Qt view or a window, runs a rendering command or
+a child ``vislight`` process (:data:`GL_CODE`). That rule is checked as the tests run: a test
+that is not marked but creates a pyvista plotter (every OpenGL window in vislight is one) fails
+and says so.
+"""
 
 from __future__ import annotations
 
+import inspect
+import re
 from pathlib import Path
 
-import numpy as np
 import pytest
+
+#: Code that opens an OpenGL context, here or in a child process.
+GL_CODE = re.compile(
+    r"OffscreenRenderer|GPUEvaluator|FloatWindow|pv\.Plotter|QtInteractor|QtMainWindow|"
+    r"make_window|render_scene|\bmain\(|subprocess|run_study|check_model|qtbot|"
+    r"\bvislight_(gpu|renderer|check_model)\b"
+)
 
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = ROOT.parent / "shared"
+
+
+def _source(obj) -> str:
+    try:
+        return inspect.getsource(obj)
+    except (OSError, TypeError):
+        return ""
+
+
+def _code(fn, module, seen: set) -> str:
+    """The source of ``fn`` and of the functions of its module that it calls, recursively."""
+    if fn is None or id(fn) in seen:
+        return ""
+    seen.add(id(fn))
+    text = _source(fn)
+    names = set(re.findall(r"\b([A-Za-z_]\w*)\s*\(", text))
+    for name in names:
+        obj = getattr(module, name, None)
+        if inspect.isfunction(obj) and obj.__module__ == getattr(module, "__name__", None):
+            text += _code(obj, module, seen)
+    return text
+
+
+def _opens_gl(item) -> bool:
+    module = getattr(item, "module", None)
+    seen: set = set()
+    if GL_CODE.search(_code(getattr(item, "function", None), module, seen)):
+        return True
+    defs = getattr(getattr(item, "_fixtureinfo", None), "name2fixturedefs", None)
+    if defs is None:  # another pytest: mark rather than miss
+        return True
+    return any(
+        GL_CODE.search(_code(d.func, inspect.getmodule(d.func), seen))
+        for fds in defs.values()
+        for d in fds
+    )
+
+
+def pytest_collection_modifyitems(items):
+    for item in items:
+        if _opens_gl(item):
+            item.add_marker(pytest.mark.gpu)
+
+
+_PLOTTERS = [0]
+
+
+def _count_plotters() -> None:
+    from pyvista.plotting.plotter import BasePlotter
+
+    if getattr(BasePlotter.__init__, "vislight_counted", False):
+        return
+    original = BasePlotter.__init__
+
+    def counted(self, *args, **kwargs):
+        _PLOTTERS[0] += 1
+        original(self, *args, **kwargs)
+
+    counted.vislight_counted = True
+    BasePlotter.__init__ = counted
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_setup(item):
+    _count_plotters()
+    before = _PLOTTERS[0]
+    yield
+    _check_marked(item, before, "set-up")
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_call(item):
+    before = _PLOTTERS[0]
+    yield
+    _check_marked(item, before, "test")
+
+
+def _check_marked(item, before: int, when: str) -> None:
+    if _PLOTTERS[0] > before and item.get_closest_marker("gpu") is None:
+        pytest.fail(
+            f"{item.nodeid}: its {when} opened an OpenGL context but it is not marked gpu "
+            "(extend GL_CODE in tests/conftest.py)",
+            pytrace=False,
+        )
 
 
 @pytest.fixture(scope="session")
@@ -19,24 +119,6 @@ def renderer():
     r = OffscreenRenderer((160, 160))
     yield r
     r.close()
-
-
-def sphere_pixels(size: int, scale: float, inner: float = 0.97):
-    """Pixel centres of an orthographic front view of the unit sphere.
-
-    Returns the (row, col) index arrays and the analytic normals of the
-    pixels whose centre lies within ``inner`` of the silhouette radius.
-    ``scale`` is the camera's parallel scale (half the view height).
-    """
-    c = (np.arange(size) + 0.5) / size * 2.0 - 1.0
-    x = c[None, :] * scale
-    y = -c[:, None] * scale  # row 0 is the top
-    xx, yy = np.broadcast_arrays(x, y)
-    r2 = xx**2 + yy**2
-    inside = r2 < inner**2
-    rows, cols = np.nonzero(inside)
-    n = np.stack([xx[inside], yy[inside], np.sqrt(1.0 - r2[inside])], axis=-1)
-    return rows, cols, n
 
 
 @pytest.fixture

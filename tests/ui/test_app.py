@@ -203,7 +203,10 @@ def test_third_party_model_appears_in_both_choosers(make_main_window, qtbot):
 
         name = "rim-test"
         terms = ("diffuse",)
-        glsl = "float vl_diffuse(vec3 n, vec3 l, vec3 v) { return pow(1.0 - max(dot(n, v), 0.0), 2.0); }"
+        glsl = (
+            "float vl_diffuse(vec3 n, vec3 l, vec3 v) "
+            "{ return pow(1.0 - max(dot(n, v), 0.0), 2.0); }"
+        )
 
         def diffuse(self, n, l, v, p):
             return (1 - np.maximum(np.sum(n * v, -1), 0)) ** 2
@@ -265,7 +268,9 @@ def test_mesh_files_by_drag_and_drop(make_main_window, qtbot, tmp_path):
     path = tmp_path / "ball.ply"
     trimesh.creation.icosphere(subdivisions=3, radius=5.0).export(path)
     _drop(win, path)
-    assert win.model.scene.subject.mesh == str(path) and win.left.scene_view.mesh.n_triangles == 1280
+    assert (
+        win.model.scene.subject.mesh == str(path) and win.left.scene_view.mesh.n_triangles == 1280
+    )
     assert win.scene_panel.mesh.currentText() == "ball.ply"
     assert (image(win.left).max(axis=2) > 0.05).mean() > 0.2  # framed after the change of size
     # A broken file: a message, and the scene stays as it was.
@@ -326,7 +331,10 @@ def test_reload_models_keeps_values(make_main_window, qtbot, tmp_path):
             name = "gain-test"
             terms = ("diffuse",)
             params = (FloatParam("gain", 0.5, 0.0, 1.0, 0.01),)
-            glsl = "float vl_diffuse(vec3 n, vec3 l, vec3 v) { return u_gain * max(dot(n, l), 0.0); }"
+            glsl = (
+                "float vl_diffuse(vec3 n, vec3 l, vec3 v) "
+                "{ return u_gain * max(dot(n, l), 0.0); }"
+            )
             def diffuse(self, n, l, v, p):
                 return p["gain"] * np.maximum(np.sum(n * l, -1), 0)
     """)
@@ -343,7 +351,10 @@ def test_reload_models_keeps_values(make_main_window, qtbot, tmp_path):
         win.right.interactor.setFocus()
         win.action_reload.trigger()
         assert win.right.model.name == "gain-test"
-        assert win.right.shader.params["gain"] == 0.8 and win.model.scene.view("right").params["gain"] == 0.8
+        assert (
+            win.right.shader.params["gain"] == 0.8
+            and win.model.scene.view("right").params["gain"] == 0.8
+        )
         second = image(win.right)
         assert np.abs(second - first).max() > 0.1
         lit = second[second.max(axis=2) > 0.15]
@@ -372,7 +383,10 @@ def test_session_round_trip_gives_the_same_images(make_main_window, qtbot, tmp_p
 
     fresh = make_main_window()
     fresh.open_session(path)
-    assert fresh.model.scene.view("left").model == "blinn-phong" and fresh.model.scene.view("right").params["sigma"] == 0.3
+    assert (
+        fresh.model.scene.view("left").model == "blinn-phong"
+        and fresh.model.scene.view("right").params["sigma"] == 0.3
+    )
     assert len(fresh.model.scene.lights) == 2 and fresh.model.scene.subject.mesh == "sphere"
     for a, b in zip(images, [image(fresh.left), image(fresh.right)]):
         assert a.shape == b.shape
@@ -511,7 +525,9 @@ def test_effect_indicator_and_recompiling_only_what_changed(make_main_window, qt
     assert {"specular", "view-vector"} <= set(left.effect_names())
     assert "specular" in left.effects.text() and "ks" in left.effects.toolTip()
     before = left.shader.compile_count, right.shader.compile_count
-    win.model.set_material("ks", (0.0, 0.0, 0.0))  # no specular reflectance: the term is not simulated
+    win.model.set_material(
+        "ks", (0.0, 0.0, 0.0)
+    )  # no specular reflectance: the term is not simulated
     qtbot.wait(20)
     assert "specular" not in left.effect_names()
     assert left.shader.compile_count == before[0] + 1  # the Phong view recompiled ...
@@ -569,4 +585,6 @@ def test_opening_a_scene_file(make_main_window, tmp_path):
     )
     win.guard(win.open_session, broken)
     assert "objects.1.mesh (line" in win.last_error and "nothing.obj" in win.last_error
-    assert win.model.scene.subject.mesh == "planet" and others_shown(win.left) == []  # nothing half-loaded
+    assert (
+        win.model.scene.subject.mesh == "planet" and others_shown(win.left) == []
+    )  # nothing half-loaded

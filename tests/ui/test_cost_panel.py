@@ -40,7 +40,9 @@ def test_study_runs_in_the_background_and_applies_fitted_values(make_main_window
     panel.table.selectRow(1)
     qtbot.mouseClick(panel.apply_right, QtCore.Qt.LeftButton)
     assert win.right.model.name == "phong"
-    assert win.model.scene.view("right").params["shininess"] == pytest.approx(phong.params["shininess"])
+    assert win.model.scene.view("right").params["shininess"] == pytest.approx(
+        phong.params["shininess"]
+    )
     assert win.model.scene.subject.material["kd"] == pytest.approx(phong.material["kd"])
     assert win.scene_panel.material.value("kd") == pytest.approx(phong.material["kd"])
 

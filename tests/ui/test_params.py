@@ -57,7 +57,7 @@ def test_log_slider_spreads_a_wide_range(panel, qtbot):
     assert seen[-1] == ("shininess", 10000.0)
     ed.slider.setValue(0)
     assert seen[-1] == ("shininess", 0.0)
-    values = [ed._slider_to_value(i) for i in range(0, 1001, 50)]
+    values = [ed.slider_to_value(i) for i in range(0, 1001, 50)]
     assert values == sorted(values)
 
 

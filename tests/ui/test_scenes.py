@@ -26,9 +26,7 @@ def test_a_multi_object_scene_with_shadows_shows_what_scene_render_draws(make_ma
     win.open_session(SCENES / "rock-on-plane.toml")
     assert (win.model.scene.subject.name, win.model.scene.subject.mesh) == ("rock", "rock")
     for v in win.views.values():
-        assert [o.obj.name for o in others_shown(v)] == [
-            "floor"
-        ] and v.scene_view.shadows_rendered
+        assert [o.obj.name for o in others_shown(v)] == ["floor"] and v.scene_view.shadows_rendered
         assert "light0:shadow" in v.effect_names()
         assert (
             "light0:shadow" in others_shown(v)[0].shader.shader.key.effects
@@ -70,7 +68,9 @@ def test_switching_shadows_recompiles_only_what_changed_and_returns_to_cached_va
     box = win.scene_panel.lights.casts_shadows
     qtbot.mouseClick(box, QtCore.Qt.LeftButton, pos=QtCore.QPoint(8, box.height() // 2))
     qtbot.waitUntil(lambda: not win.left.scene_view.shadows_rendered)
-    assert [x.casts_shadows for x in win.model.scene.lights] == [False] and not win.right.scene_view.shadows_rendered
+    assert [x.casts_shadows for x in win.model.scene.lights] == [
+        False
+    ] and not win.right.scene_view.shadows_rendered
     after = counts(win)
     for side in (
         after
@@ -99,7 +99,9 @@ def test_shadows_in_a_one_object_scene_are_not_simulated(make_main_window):
     win.model.set_shadows([True])
     assert counts(win) == before and not win.left.scene_view.shadows_rendered
     assert "second object" in win.statusBar().currentMessage()
-    assert [x.casts_shadows for x in win.model.scene.lights] == [True]  # kept: it is the scene's setting
+    assert [x.casts_shadows for x in win.model.scene.lights] == [
+        True
+    ]  # kept: it is the scene's setting
 
 
 def test_transform_subject_and_saving_as_a_scene_file(make_main_window, qtbot, tmp_path):
@@ -121,7 +123,8 @@ def test_transform_subject_and_saving_as_a_scene_file(make_main_window, qtbot, t
     assert saved.views.object == "rock" and saved.views.right.model == win.right.model.name
     assert [x.casts_shadows for x in saved.lights] == [True]
     assert [o.name for o in saved.objects] == ["rock", "floor"]
-    # Compare the models on the floor instead: the views keep their models, the rock keeps the left one.
+    # Compare the models on the floor instead: the views keep their models, the rock keeps the left
+    # one.
     choose(win.scene_panel.subject, qtbot, "floor")
     qtbot.waitUntil(lambda: win.model.scene.subject.name == "floor")
     assert win.left.scene_view.mesh.name == "plane" and win.left.model.name == "phong"
@@ -131,7 +134,11 @@ def test_transform_subject_and_saving_as_a_scene_file(make_main_window, qtbot, t
     assert win.scene_panel.rotate.value() == (-90.0, 0.0, 0.0)
     # Reopening the saved file brings the saved state back.
     win.open_session(path)
-    assert (win.model.scene.subject.name, win.model.scene.subject.transform[1], win.left.model.name) == (
+    assert (
+        win.model.scene.subject.name,
+        win.model.scene.subject.transform[1],
+        win.left.model.name,
+    ) == (
         "rock",
         (0.0, 80.0, 0.0),
         "phong",

@@ -47,7 +47,7 @@ __all__ = [
     "format_table",
 ]
 
-#: Pixel tolerance of the rendered geometry and light cases (as tests/test_gpu_models.py),
+#: Pixel tolerance of the rendered geometry and light cases (as tests/models/test_gpu_models.py),
 #: x max(1, peak).
 SCENE_TOL = 0.01
 #: Rendered scenes leave out pixels this close to the terminator (interpolated normals, ~1e-4 off).

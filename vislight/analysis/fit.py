@@ -40,6 +40,7 @@ from typing import Any
 import numpy as np
 
 from vislight.models.base import LightingModel
+from vislight.reference import ReferenceCancelled
 
 __all__ = [
     "BRDFTable",
@@ -136,7 +137,7 @@ def brdf_l2(
 def _solve_kd_ks(
     d: np.ndarray, s: np.ndarray, y: np.ndarray, has_d: bool, has_s: bool
 ) -> tuple[float, float, float]:
-    """Non-negative least squares of ``kd d + ks s = y``; returns (kd, ks, residual sum of squares)."""
+    """Non-negative least squares of ``kd d + ks s = y``: (kd, ks, residual sum of squares)."""
 
     def rss(a, b):
         r = a * d + b * s - y
@@ -263,8 +264,6 @@ def fit_model(
     evals = 0
     for combo in itertools.product(*[p.choices for p in choices]) if choices else [()]:
         if cancel is not None and (cancel.is_set() if hasattr(cancel, "is_set") else cancel()):
-            from vislight.reference import ReferenceCancelled
-
             raise ReferenceCancelled("fit cancelled")
         values = dict(base)
         values.update({p.name: c for p, c in zip(choices, combo)})
@@ -300,7 +299,8 @@ def fit_model(
 
 
 def object_mask(coverage: np.ndarray, ref_coverage: np.ndarray | None = None) -> np.ndarray:
-    """The object's interior pixels: covered, with all four neighbours covered (and fully covered in the reference).
+    """The object's interior pixels: covered, with all four neighbours covered (and fully covered in
+    the reference).
 
     Silhouette pixels are left out: the reference averages each pixel's area
     (box filter) while the rasteriser samples its centre, a difference of the

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from vislight.analysis.hardcases import parameter_settings
 from vislight.models.base import LightingModel
 from vislight.models.glsl import reflect
 
@@ -44,7 +45,7 @@ VIEW_COSINES = (1.0, 0.7, 0.3, 0.1, 0.03, 0.01, 0.003)
 def claim_applies(
     model: type[LightingModel], claim: str, values: Mapping[str, Any] | None = None
 ) -> bool:
-    """Whether ``model`` claims ``claim`` (``"reciprocal"``, ``"energy-conserving"``) at ``values``."""
+    """Whether ``model`` claims ``claim`` (``"reciprocal"``, ``"energy-conserving"``) there."""
     cond = dict(getattr(model, "claims", {}) or {}).get(claim)
     if cond is None:
         return False
@@ -191,8 +192,6 @@ def energy_report(
     ``settings(model)`` gives ``[(name, values)]``; the default is
     :func:`vislight.hardcases.parameter_settings`.
     """
-    from vislight.analysis.hardcases import parameter_settings
-
     settings = settings or parameter_settings
     rows = []
     for m in models:
@@ -211,7 +210,8 @@ def energy_report(
 def format_energy_report(rows: Sequence[AlbedoRow]) -> str:
     """The report as a text table, violations marked."""
     lines = [
-        f"{'model':<12} {'setting':<42} {'rho_D':>9} {'at n.v':>6} {'rho_S':>10} {'at n.v':>6}  verdict"
+        f"{'model':<12} {'setting':<42} {'rho_D':>9} {'at n.v':>6} {'rho_S':>10} {'at n.v':>6}  "
+        "verdict"
     ]
     for r in rows:
         if r.violation > ENERGY_TOLERANCE:
@@ -219,7 +219,8 @@ def format_energy_report(rows: Sequence[AlbedoRow]) -> str:
         else:
             verdict = "<= 1" + ("  (claimed)" if r.claimed else "")
         lines.append(
-            f"{r.model:<12} {r.setting[:42]:<42} {r.rho_d:>9.4g} {r.cos_view_d:>6g} {r.rho_s:>10.4g} "
+            f"{r.model:<12} {r.setting[:42]:<42} {r.rho_d:>9.4g} {r.cos_view_d:>6g} "
+            f"{r.rho_s:>10.4g} "
             f"{r.cos_view_s:>6g}  {verdict}"
         )
     return "\n".join(lines)

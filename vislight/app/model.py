@@ -392,9 +392,7 @@ class AppModel:
         name = self.scene.unique_name(base)
         obj = self.views["left"].new_object(mesh, name)  # a bad file fails here
         change = self.edit(f"add {name!r}", lambda s: s.objects.append(obj))
-        self.emit(
-            "status", message=f"added {name!r} ({mesh}); compare models on it to place it"
-        )
+        self.emit("status", message=f"added {name!r} ({mesh}); compare models on it to place it")
         return change
 
     def remove_object(self) -> Change:

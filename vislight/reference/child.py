@@ -1,4 +1,5 @@
-"""The Mitsuba side of a reference render, run in a child process (``python -m vislight.reference.child``)."""
+"""The Mitsuba side of a reference render, run in a child process (``python -m
+vislight.reference.child``)."""
 
 from __future__ import annotations
 
@@ -53,7 +54,7 @@ def _make_integrator(mi, light_dicts: list[dict[str, Any]], max_depth: int, shad
     lights = [_as_light(d) for d in light_dicts]
 
     class VislightIntegrator(mi.SamplingIntegrator):
-        """Lights as vislight defines them (irradiance pi * Id * a), Mitsuba's BSDFs and geometry."""
+        """Lights as vislight defines them (irradiance pi Id a), Mitsuba's BSDFs and geometry."""
 
         def __init__(self, props):
             super().__init__(props)
@@ -142,7 +143,8 @@ class _LineQueue:
 
 
 def _child(settings: dict[str, Any], mesh_path: str, out_path: str, variant: str, q) -> None:
-    """Render in the child process; report ("progress", ...), ("done", path) or ("error", text) on ``q``."""
+    """Render in the child process; report ("progress", ...), ("done", path) or ("error", text) on
+    ``q``."""
     try:
         import mitsuba as mi
 

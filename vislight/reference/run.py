@@ -160,7 +160,8 @@ def render_reference(
             if progress:
                 progress(
                     1.0,
-                    f"reference from cache: {res.spp} spp, estimated error {res.estimated_error:.2%}",
+                    f"reference from cache: {res.spp} spp, estimated error "
+                    f"{res.estimated_error:.2%}",
                 )
             return res
         except Exception:  # noqa: BLE001 - a damaged entry is re-rendered

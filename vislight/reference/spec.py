@@ -1,4 +1,5 @@
-"""What a reference render is: mesh, camera, lights, material and sampling (its cache key), and its result."""
+"""What a reference render is: mesh, camera, lights, material and sampling (its cache key), and its
+result."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import json
 import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass
+from importlib.metadata import version
 from typing import Any
 
 import numpy as np
@@ -33,8 +35,6 @@ class ReferenceCancelled(Exception):
 # What is rendered
 def mitsuba_version() -> str:
     try:
-        from importlib.metadata import version
-
         return version("mitsuba")
     except Exception:  # noqa: BLE001 - not installed
         return "none"

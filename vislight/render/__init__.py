@@ -1,1 +1,2 @@
-"""Rendering with VTK: shading actors, meshes, image files, cameras, scene views, off-screen renderers."""
+"""Rendering with VTK: shading actors, meshes, image files, cameras, scene views, off-screen
+renderers."""

@@ -19,6 +19,7 @@ float32 and evaluate the NumPy reference on the same rounded values.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -95,8 +96,6 @@ class GPUEvaluator(FloatWindow):
     @property
     def device(self) -> str:
         """The OpenGL renderer string."""
-        import re
-
         caps = self.window.ReportCapabilities() or ""
         m = re.search(r"OpenGL renderer string:\s*(.+)", caps)
         return m.group(1).strip() if m else "unknown"
@@ -224,7 +223,8 @@ class GPUEvaluator(FloatWindow):
             log = "\n".join(m for m in messages if vtkerrors.is_shader_error(m))
             if log:
                 raise ShaderCompileError(model.name, parse_compile_log(log, shader), log)
-            rgba = self._float.read()  # row 0 at the top
+            rgba = self.read_target()  # row 0 at the top
+            self.release_context()
             px = rgba[h - 1 - y, x]
             if not np.all(px[:, 3] == 1.0):
                 raise RuntimeError(

@@ -32,6 +32,8 @@ __all__ = [
     "plane",
     "from_arrays",
     "with_tangents",
+    "vertex_normals",
+    "spherical_uv",
 ]
 
 
@@ -60,12 +62,12 @@ def from_arrays(points, faces, normals=None, uv=None):
     faces = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
     poly = pv.PolyData.from_regular_faces(points, faces)
     if normals is None:
-        normals = _vertex_normals(points, faces)
+        normals = vertex_normals(points, faces)
     normals = np.asarray(normals, dtype=np.float32)
     poly.point_data["Normals"] = normals
     poly.point_data.active_normals_name = "Normals"
     if uv is None:
-        uv = _spherical_uv(points)
+        uv = spherical_uv(points)
     poly.active_texture_coordinates = np.asarray(uv, dtype=np.float32)
     return poly
 
@@ -82,7 +84,7 @@ def with_tangents(poly):
     return pv.wrap(f.GetOutput())
 
 
-def _vertex_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+def vertex_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Area-weighted vertex normals; vertices of no usable face get (0, 0, 1)."""
     tri = points[faces]
     fn = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
@@ -94,7 +96,7 @@ def _vertex_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return np.where(ok, vn / np.where(ok, length, 1.0), np.array([0.0, 0.0, 1.0]))
 
 
-def _spherical_uv(points: np.ndarray) -> np.ndarray:
+def spherical_uv(points: np.ndarray) -> np.ndarray:
     c = points - points.mean(axis=0) if len(points) else points
     r = np.linalg.norm(c, axis=1)
     r = np.where(r > 0, r, 1.0)
@@ -197,7 +199,8 @@ def _builtin(name: str) -> MeshData:
             path = assets_dir() / file
             if not path.is_file():
                 raise MeshError(
-                    f"built-in mesh 'planet': texture {path} is missing (run scripts/make_assets.py)"
+                    f"built-in mesh 'planet': texture {path} is missing (run "
+                    "scripts/make_assets.py)"
                 )
             tex[role] = path
         return MeshData(name, uv_sphere(), tex)
@@ -240,7 +243,8 @@ def load_mesh(path: str | os.PathLike) -> MeshData:
     except Exception as exc:  # noqa: BLE001 - trimesh raises many kinds
         text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
         if isinstance(exc, (KeyError, IndexError, TypeError)) or len(text) < 8:
-            text = f"malformed {p.suffix.lstrip('.').upper() or 'mesh'} file ({type(exc).__name__}: {text})"
+            kind = p.suffix.lstrip(".").upper() or "mesh"
+            text = f"malformed {kind} file ({type(exc).__name__}: {text})"
         raise MeshError(f"cannot read mesh {p.name!r}: {text}") from None
     pts_all, faces_all, nrm_all, uv_all = [], [], [], []
     offset = 0
@@ -254,7 +258,7 @@ def load_mesh(path: str | os.PathLike) -> MeshData:
         pts = np.asarray(g.vertices, dtype=np.float64)
         faces = np.asarray(g.faces, dtype=np.int64)
         pts = pts @ transform[:3, :3].T + transform[:3, 3]
-        computed = _vertex_normals(pts, faces)
+        computed = vertex_normals(pts, faces)
         if stored is not None and len(stored) == len(pts):
             normals = np.asarray(stored, dtype=np.float64) @ np.linalg.inv(transform[:3, :3])
             length = np.linalg.norm(normals, axis=1, keepdims=True)
@@ -266,7 +270,7 @@ def load_mesh(path: str | os.PathLike) -> MeshData:
         uv = (
             np.asarray(uv, dtype=np.float64)
             if uv is not None and len(uv) == len(pts)
-            else _spherical_uv(pts)
+            else spherical_uv(pts)
         )
         pts_all.append(pts)
         faces_all.append(faces + offset)
@@ -287,7 +291,7 @@ def load_mesh(path: str | os.PathLike) -> MeshData:
 
 
 def get_mesh(name_or_path: str | os.PathLike | MeshData) -> MeshData:
-    """A built-in object by name, or a mesh file by path (a :class:`MeshData` is returned as it is)."""
+    """A built-in object by name, or a mesh file by path (a :class:`MeshData` as it is)."""
     if isinstance(name_or_path, MeshData):
         return name_or_path
     s = str(name_or_path)

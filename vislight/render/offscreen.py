@@ -132,7 +132,8 @@ class FloatWindow:
         """Draw into the window's own 8-bit framebuffer, as the app's views do (True), or into
         the float target (False, the default; reading images back needs it). The float
         target's extra framebuffer and copy cost a few ms a frame (4.5-7.7 ms at 768 x 768 on
-        llvmpipe, the example scenes): frame times of what the app draws are measured with this on."""
+        llvmpipe, the example scenes): frame times of what the app draws are measured with this
+        on."""
         if self._float is None or bool(on) == self._to_window:
             return
         self._to_window = bool(on)
@@ -141,6 +142,19 @@ class FloatWindow:
         else:
             self.renderer.SetPass(self._float.pass_)
             self._delegate(self._scene_pass)
+
+    def release_context(self) -> None:
+        """Make no OpenGL context current on this thread.
+
+        An EGL context left current after an off-screen frame keeps Qt's views in the same
+        process from making theirs current ("QOpenGLWidget: Failed to make context current"),
+        so every off-screen frame ends here; the next render makes it current again.
+        """
+        self.window.ReleaseCurrent()
+
+    def read_target(self) -> np.ndarray:
+        """The float target's last frame, H x W x 4 float32, row 0 at the top."""
+        return self._float.read()
 
     def _use_float_target(self) -> None:
         """Render into the float32 target from now on (after the window's set-up)."""
@@ -251,7 +265,8 @@ class OffscreenRenderer(FloatWindow):
             except Exception:
                 shader.restore_last_good()
                 raise
-        rgba = self._float.read()
+        rgba = self.read_target()
+        self.release_context()
         return RenderResult(np.ascontiguousarray(rgba[..., :3]), rgba[..., 3] > 0)
 
     def time_frames(self, frames: int) -> dict[str, Any]:
@@ -263,6 +278,7 @@ class OffscreenRenderer(FloatWindow):
             self.window.Render()
             self.window.WaitForCompletion()
             times.append((time.perf_counter() - t0) * 1000.0)
+        self.release_context()
         return {
             "ms_per_frame": statistics.median(times),
             "frames": len(times),
@@ -274,9 +290,7 @@ class OffscreenRenderer(FloatWindow):
         super().close()
 
 
-def render_scene(
-    scene: Scene, size: tuple[int, int] = (800, 600), registry=None
-) -> RenderResult:
+def render_scene(scene: Scene, size: tuple[int, int] = (800, 600), registry=None) -> RenderResult:
     """Render one scene in a fresh off-screen renderer."""
     with OffscreenRenderer(size, registry) as r:
         r.load(scene)

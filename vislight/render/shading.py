@@ -325,7 +325,8 @@ class ModelShader:
         params: Mapping[str, Any] | None = None,
         keep_values: bool = True,
     ) -> None:
-        """Switch model; parameter values that still exist are kept (unless ``keep_values`` is False)."""
+        """Switch model; parameter values that still exist are kept (unless ``keep_values`` is
+        False)."""
         old = self.params if keep_values else {}
         kept = {}
         for p in model.all_params():
@@ -371,7 +372,8 @@ class ModelShader:
         new = dict(self.material)
         new.update(values)
         self.material = resolve_material(new)
-        self._rebuild()  # ks = 0 <-> ks > 0 switches the specular term (a variant); otherwise values only
+        # ks = 0 <-> ks > 0 switches the specular term (a variant); otherwise values only
+        self._rebuild()
 
     def set_ambient(self, ambient: Any) -> None:
         self.ambient = ambient

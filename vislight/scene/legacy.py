@@ -108,8 +108,6 @@ class LegacySessionReader(TomlReader):
         return s
 
 
-def read_legacy_session(
-    text: str, data: dict, registry, base: Path | None, source: str
-) -> Scene:
+def read_legacy_session(text: str, data: dict, registry, base: Path | None, source: str) -> Scene:
     """A file of the first session format (already parsed into ``data``) as a scene with views."""
     return LegacySessionReader(text, registry, base).read(data, source)

@@ -34,8 +34,7 @@ def check_transform(t: Any) -> Transform:
         or not all(math.isfinite(c) for v in out for c in v)
     ):
         raise ValueError(
-            "a transform needs 3 finite numbers each for translate, rotate and scale, "
-            f"got {t!r}"
+            f"a transform needs 3 finite numbers each for translate, rotate and scale, got {t!r}"
         )
     if min(out[2]) <= 0:
         raise ValueError(f"scale must be positive, got {list(out[2])}")

@@ -142,7 +142,8 @@ class TomlReader:
                 self.error(f"{path}.{key}", str(exc))
         if unknown > MAX_UNKNOWN_KEYS:
             self.errors.append(
-                f"{path}: {unknown - MAX_UNKNOWN_KEYS} more parameters model {owner!r} does not have"
+                f"{path}: {unknown - MAX_UNKNOWN_KEYS} more parameters model {owner!r} does not "
+                "have"
             )
         return out
 
@@ -285,5 +286,3 @@ def parse_toml(text: str, source: str) -> dict:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SessionError(source, [f"not valid TOML: {exc}"]) from None
-
-

@@ -1,1 +1,1 @@
-"""Shader composition: effect sets and the shader key, GLSL composition, the NumPy shading equation."""
+"""Shader composition: effect sets and shader keys, GLSL, the NumPy shading equation."""

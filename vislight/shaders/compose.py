@@ -172,7 +172,8 @@ def compose(
 
 
 def _code_parts(model: type[LightingModel], specular: bool) -> tuple[list[tuple[str, str]], tuple]:
-    """Snippets and parameters compiled in: a reused diffuse model alone when the specular term is off."""
+    """Snippets and parameters compiled in: a reused diffuse model alone when the specular term is
+    off."""
     if model.diffuse_model is not None and not specular:
         dm = model.diffuse_model
         return dm.glsl_parts(), dm.all_params()
@@ -261,7 +262,8 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
     # ignore v (Lambert) would then pay for computing it, +6 % instructions per
     # frame on llvmpipe. (A facet normal from dFdx/dFdy cost 10-15 %.)
     impl.append(
-        "  vec3 vl_n = dot(normalVCVSOutput, normalVCVSOutput) > 0.5 ? normalVCVSOutput : vec3(0.0, 0.0, 1.0);"
+        "  vec3 vl_n = dot(normalVCVSOutput, normalVCVSOutput) > 0.5 ? normalVCVSOutput : "
+        "vec3(0.0, 0.0, 1.0);"
     )
     if tangent:  # the object's y axis in view coordinates, per frame (camera_uniform_values)
         uniforms.append(("vl_tangent_axis", "vec3"))
@@ -315,7 +317,8 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
                 "      }",
                 f"      if ({pre}kind == 2) {{",
                 f"        float cs = dot(l, {pre}dir);",
-                f"        att *= cs >= {pre}cos_cutoff ? vl_pow(max(cs, 0.0), {pre}exponent) : 0.0;",
+                f"        att *= cs >= {pre}cos_cutoff ? vl_pow(max(cs, 0.0), {pre}exponent) : "
+                "0.0;",
                 "      }",
                 "    }",
             ]
@@ -335,7 +338,8 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
                     uniforms.append((pre + "atten", "vec3"))
                     impl.append("    float dist = length(to_l);")
                     impl.append(
-                        f"    att = 1.0 / max(dot({pre}atten, vec3(1.0, dist, dist * dist)), 1e-12);"
+                        f"    att = 1.0 / max(dot({pre}atten, vec3(1.0, dist, dist * dist)), "
+                        "1e-12);"
                     )
                 if kind == "spot":
                     uniforms += [
@@ -345,16 +349,21 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
                     ]
                     impl.append(f"    float cs = dot(l, {pre}dir);")
                     impl.append(
-                        f"    att *= cs >= {pre}cos_cutoff ? vl_pow(max(cs, 0.0), {pre}exponent) : 0.0;"
+                        f"    att *= cs >= {pre}cos_cutoff ? vl_pow(max(cs, 0.0), {pre}exponent) "
+                        ": 0.0;"
                     )
         k = effects.shadow_factor(i) if i < effects.n_lights else None
         if k is not None:
-            # VTK's shadow map of this light (its k-th VTK light; VTK's light 0, the headlight, casts none, so
-            # map k - 1). VTK's own factor<k> is wrong in a viewport that is not square: the map is baked
-            # with the viewport's aspect ratio and looked up with 1. The lookup here scales x back (the
+            # VTK's shadow map of this light (its k-th VTK light; VTK's light 0, the headlight,
+            # casts none, so
+            # map k - 1). VTK's own factor<k> is wrong in a viewport that is not square: the map is
+            # baked
+            # with the viewport's aspect ratio and looked up with 1. The lookup here scales x back
+            # (the
             # projections differ only in x / aspect); outside the map nothing is shadowed (VTK's
-            # calcShadow gives 8 there). Not declared in the baking pass (VL_SHADOWS). The view widens
-            # the baked frustum so that the map still covers the scene (SceneView._fit_shadow_maps).
+            # calcShadow gives 8 there). Not declared in the baking pass (VL_SHADOWS). The view
+            # widens
+            # the baked frustum so that the map still covers the scene (vislight.render.shadows).
             if ("vl_shadow_aspect", "float") not in uniforms:
                 uniforms.append(("vl_shadow_aspect", "float"))
             j = k - 1
@@ -363,9 +372,11 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
                 "    {",
                 f"      mat4 vl_st = shadowTransform{j};",
                 "      for (int c = 0; c < 4; ++c)",
-                "        vl_st[c][0] = (vl_st[c][0] - 0.5 * vl_st[c][3]) / vl_shadow_aspect + 0.5 * vl_st[c][3];",
+                "        vl_st[c][0] = (vl_st[c][0] - 0.5 * vl_st[c][3]) / vl_shadow_aspect + 0.5 "
+                "* vl_st[c][3];",
                 f"      att *= min(calcShadow(vertexVC, shadowMap{j}, vl_st, shadowAttenuation{j},",
-                f"                            shadowParallel{j}, shadowNearZ{j}, shadowFarZ{j}).r, 1.0);",
+                f"                            shadowParallel{j}, shadowNearZ{j}, "
+                f"shadowFarZ{j}).r, 1.0);",
                 "    }",
                 "#endif",
             ]
@@ -506,7 +517,8 @@ def camera_uniform_values(
 
 
 _LOG_LINE = re.compile(
-    r"(?P<src>\d+)[:(](?P<line>\d+)\)?(?:\((?P<col>\d+)\))?\s*:\s*(?P<kind>error|warning)\b[: ]*(?P<msg>.*)"
+    r"(?P<src>\d+)[:(](?P<line>\d+)\)?(?:\((?P<col>\d+)\))?\s*:\s*(?P<kind>error|warning)\b[: "
+    r"]*(?P<msg>.*)"
 )
 
 

@@ -66,7 +66,8 @@ __all__ = [
     "EffectSet",
     "LightSlot",
     "ShaderKey",
-    "shader_key", "object_effects",
+    "shader_key",
+    "object_effects",
     "derive",
     "model_digest",
     "LIGHT_EFFECTS",
@@ -142,7 +143,8 @@ class EffectSet:
         return f"light{i}:attenuation" in self
 
     def shadow_factor(self, i: int) -> int | None:
-        """Index ``k`` of VTK's ``factor<k>`` that holds light ``i``'s shadow, or None (no compiled shadow)."""
+        """Index ``k`` of VTK's ``factor<k>`` that holds light ``i``'s shadow, or None (no compiled
+        shadow)."""
         mapped = [int(n[5:].split(":")[0]) for n in self.compiled if n.endswith(":shadow")]
         return 1 + sorted(mapped).index(i) if i in mapped else None
 
@@ -210,7 +212,8 @@ class ShaderKey:
 
     @property
     def variant(self) -> str:
-        """A short printable name of the variant: ``model/digest`` (``model/all-effects-N/digest``)."""
+        """A short printable name of the variant: ``model/digest``
+        (``model/all-effects-N/digest``)."""
         text = "\0".join(
             [self.model, self.source, *self.effects, str(self.all_effects), str(self.slots)]
         )
@@ -336,7 +339,8 @@ def derive(
         why = {
             "directional": "a directional light: one direction, no position math",
             "point": "a point light: direction from its position",
-            "spot": f"a spot light: position, cone of {light.cutoff:g} degrees, fall-off {light.exponent:g}",
+            "spot": f"a spot light: position, cone of {light.cutoff:g} degrees, "
+            f"fall-off {light.exponent:g}",
         }
         out.append(Effect(f"light{i}:{light.kind}", f"light {i} is {why[light.kind]}"))
         if light.attenuated:

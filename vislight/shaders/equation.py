@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from vislight.models.base import LightingModel
-from vislight.models.glsl import dot, safe_normalize, vl_pow
+from vislight.models.glsl import dot, safe_normalize, tangent, vl_pow
 from vislight.scene.lights import Light
 from vislight.scene.material import resolve_material
 
@@ -93,8 +93,6 @@ def shade(
     if any(
         "tangent-frame" in (m.needs or ()) for m in (model, model.diffuse_model) if m is not None
     ):
-        from vislight.models.glsl import tangent
-
         t = tangent(n, tangent_axis)
     for light in lights:
         l, att = light_vectors(light, p, n)

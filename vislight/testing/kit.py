@@ -9,6 +9,8 @@ from typing import Any
 from vislight.analysis.check import Row, check_directions, check_scenes, format_table
 from vislight.analysis.contract import check_claims, check_numpy
 from vislight.models import LightingModel, Registry, default_registry
+from vislight.render.gpu_eval import GPUEvaluator
+from vislight.render.offscreen import OffscreenRenderer
 
 __all__ = ["KINDS", "GPU_SIZE", "SCENE_SIZE", "check_model", "registered"]
 
@@ -48,8 +50,6 @@ def _gpu(gpu) -> Iterator[Any]:
     if gpu is not None:
         yield gpu
         return
-    from vislight.render.gpu_eval import GPUEvaluator
-
     with GPUEvaluator(GPU_SIZE) as made:
         yield made
 
@@ -60,8 +60,6 @@ def _renderer(renderer, model) -> Iterator[Any]:
         with registered(renderer.registry, model):
             yield renderer
         return
-    from vislight.render.offscreen import OffscreenRenderer
-
     reg = Registry()
     reg.register(model, f"vislight.testing.check_model({model.__qualname__})")
     with OffscreenRenderer(SCENE_SIZE, reg) as made:

@@ -14,7 +14,8 @@ use and kept for the session.
 ``vislight_renderer``
     A 160 x 160 :class:`vislight.render.offscreen.OffscreenRenderer` on the
     process-wide registry (entry points and :func:`vislight.models.register`):
-    ``vislight_renderer.load(Scene.single(mesh="sphere", model="toon")); vislight_renderer.render()``.
+    ``vislight_renderer.load(Scene.single(mesh="sphere", model="toon"))``, then
+    ``vislight_renderer.render()``.
 """
 
 from __future__ import annotations
@@ -24,6 +25,8 @@ import functools
 import pytest
 
 from vislight.models import Registry
+from vislight.render.gpu_eval import GPUEvaluator
+from vislight.render.offscreen import OffscreenRenderer
 from vislight.testing.kit import GPU_SIZE, KINDS, SCENE_SIZE, check_model
 
 #: Size of :func:`vislight_renderer`'s images.
@@ -33,8 +36,6 @@ RENDERER_SIZE = (160, 160)
 @pytest.fixture(scope="session")
 def vislight_gpu():
     """A GPU evaluator of composed model GLSL on exact inputs, for the session."""
-    from vislight.render.gpu_eval import GPUEvaluator
-
     with GPUEvaluator(GPU_SIZE) as gpu:
         yield gpu
 
@@ -42,8 +43,6 @@ def vislight_gpu():
 @pytest.fixture(scope="session")
 def vislight_renderer():
     """An off-screen renderer (160 x 160, float read-back) of registered models, for the session."""
-    from vislight.render.offscreen import OffscreenRenderer
-
     with OffscreenRenderer(RENDERER_SIZE) as renderer:
         yield renderer
 
@@ -51,8 +50,6 @@ def vislight_renderer():
 @pytest.fixture(scope="session")
 def vislight_scene_renderer():
     """The small renderer of ``check_model``'s scene cases (own registry), for the session."""
-    from vislight.render.offscreen import OffscreenRenderer
-
     with OffscreenRenderer(SCENE_SIZE, Registry()) as renderer:
         yield renderer
 

@@ -16,6 +16,16 @@ from typing import Any
 import numpy as np
 from qtpy import QtCore, QtGui, QtWidgets
 
+from vislight.analysis.cost import (
+    DEFAULT_PRESET,
+    StudyCancelled,
+    StudyConfig,
+    run_study,
+    write_plot,
+)
+from vislight.reference import PRESETS
+from vislight.render.imageio import to_uint8
+
 __all__ = ["QtCostPanel", "StudyWorker"]
 
 COLUMNS = (
@@ -57,8 +67,6 @@ class StudyWorker(QtCore.QThread):
         return self._cancel.is_set()
 
     def run(self) -> None:  # noqa: D401 - QThread API
-        from vislight.analysis.cost import StudyCancelled, run_study
-
         try:
             self.result = run_study(
                 self.config,
@@ -85,9 +93,6 @@ class QtCostPanel(QtWidgets.QWidget):
     applyRequested = QtCore.Signal(str, str, dict, dict)
 
     def __init__(self, window, parent=None) -> None:
-        from vislight.analysis.cost import DEFAULT_PRESET
-        from vislight.reference import PRESETS
-
         super().__init__(parent)
         self.window = window
         self.worker: StudyWorker | None = None
@@ -185,8 +190,6 @@ class QtCostPanel(QtWidgets.QWidget):
     # ------------------------------------------------------------------
     def config(self):
         """The study of the main window's current scene with the panel's settings."""
-        from vislight.analysis.cost import StudyConfig
-
         model = self.window.model
         scene = model.scene.copy()  # the compared object, from the views' camera preset
         scene.camera = {"view": model.preset, "projection": model.projection}
@@ -247,9 +250,6 @@ class QtCostPanel(QtWidgets.QWidget):
         self.cancel_button.setEnabled(False)
 
     def _done(self, result) -> None:
-        from vislight.analysis.cost import write_plot
-        from vislight.render.imageio import to_uint8
-
         self.result = result
         self.progress.setValue(1000)
         ref = result.reference

@@ -9,6 +9,15 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from qtpy import QtWidgets
+
+from vislight.models import default_registry
+from vislight.models.plugins import load_plugins
+from vislight.render.meshes import get_mesh
+from vislight.scene import Scene, load_scene
+from vislight.ui.main_window import QtMainWindow
+from vislight.ui.shots import save_window_image
+
 __all__ = ["run_app", "make_window", "NoDisplayError"]
 
 
@@ -25,8 +34,6 @@ def has_display() -> bool:
 
 
 def _application():
-    from qtpy import QtWidgets
-
     app = QtWidgets.QApplication.instance()
     if app is None:
         app = QtWidgets.QApplication(sys.argv[:1])
@@ -49,17 +56,10 @@ def make_window(
     Every choice is validated (models, mesh, session file) before any window
     exists; a bad one raises the user error.
     """
-    from vislight.models import default_registry
-    from vislight.models.plugins import PluginFolders, user_plugin_dir
-    from vislight.render.meshes import get_mesh
-    from vislight.scene import Scene, load_scene
-
     registry = registry if registry is not None else default_registry()
-    folders = ([user_plugin_dir()] if kwargs.get("user_plugins", True) else []) + [
-        Path(p) for p in plugins
-    ]
-    plugin_folders = PluginFolders(registry, folders)
-    plugin_folders.load()
+    plugin_folders = load_plugins(registry, plugins, user=kwargs.pop("user_plugins", True))
+    for warning in plugin_folders.warnings:
+        print(f"vislight: warning: {warning}", file=sys.stderr)
     scene = (load_scene(session, registry, sessions=True) if session else Scene()).with_views()
     if left:
         scene.subject.model, scene.subject.params = registry.get(left).name, {}
@@ -70,8 +70,6 @@ def make_window(
         scene.subject.mesh = mesh
         scene.camera = {"view": "front", "projection": "perspective"}
     _application()
-    from vislight.ui.main_window import QtMainWindow
-
     win = QtMainWindow(registry, scene=scene, plugin_folders=plugin_folders, **kwargs)
     if session and not win.startup_failed:
         win.model.path = Path(session)
@@ -115,8 +113,6 @@ def run_app(
             else " (run it under Xvfb: xvfb-run -a vislight ...)"
         )
         raise NoDisplayError(f"no display to open the window on: DISPLAY is not set{hint}")
-    from vislight.ui.shots import save_window_image
-
     win = make_window(left, right, mesh, session, plugins)
     app = _application()
     if screenshot:

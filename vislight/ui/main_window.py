@@ -19,7 +19,7 @@ from vislight import __version__
 from vislight.app.autosave import Autosave
 from vislight.app.model import AppModel, Event
 from vislight.models import default_registry
-from vislight.models.plugins import PluginFolders, user_plugin_dir
+from vislight.models.plugins import PluginFolders, load_plugins, user_plugin_dir
 from vislight.models.registry import UnknownModelError
 from vislight.models.schema import ParamValueError
 from vislight.render.meshes import MeshError
@@ -27,7 +27,7 @@ from vislight.render.offscreen import configure_vtk
 from vislight.render.shading import ShaderCompileError
 from vislight.scene.assets import MESH_SUFFIXES
 from vislight.scene.document import Scene
-from vislight.scene.reading import SessionError
+from vislight.scene.reading import SessionError, load_scene
 from vislight.ui import menus
 from vislight.ui.cost_panel import QtCostPanel
 from vislight.ui.difference import QtDifferenceView
@@ -76,10 +76,10 @@ class QtMainWindow(QtWidgets.QMainWindow):
         super().__init__(parent)
         self.registry = registry if registry is not None else default_registry()
         if plugin_folders is None:
-            folders = ([user_plugin_dir()] if user_plugins else []) + [Path(p) for p in plugin_dirs]
-            plugin_folders = PluginFolders(self.registry, folders)
-            plugin_folders.load()
-        self.settings = settings if settings is not None else QtCore.QSettings("vislight", "vislight")
+            plugin_folders = load_plugins(self.registry, plugin_dirs, user=user_plugins)
+        self.settings = (
+            settings if settings is not None else QtCore.QSettings("vislight", "vislight")
+        )
         self.autosave_file = Autosave(autosave_dir)
         self.last_error: str | None = None
         self.errors: list[str] = []
@@ -106,7 +106,9 @@ class QtMainWindow(QtWidgets.QMainWindow):
         )
         self.difference.renderer.registry = self.model.models
         self.scene_panel = QtScenePanel()
-        self.scene_dock = self._dock("Scene", "scene_dock", self.scene_panel, QtCore.Qt.RightDockWidgetArea)
+        self.scene_dock = self._dock(
+            "Scene", "scene_dock", self.scene_panel, QtCore.Qt.RightDockWidgetArea
+        )
         self.cost_panel = QtCostPanel(self)
         self.cost_dock = self._dock("Cost and accuracy", "cost_dock", self.cost_panel,
                                     QtCore.Qt.BottomDockWidgetArea, scroll=False)  # fmt: skip
@@ -179,9 +181,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
             fn(*args)
             return True
         except ShaderCompileError as exc:
-            self.report(
-                str(exc).splitlines()[0], details="\n".join(exc.entries) + "\n\n" + exc.log
-            )
+            self.report(str(exc).splitlines()[0], details="\n".join(exc.entries) + "\n\n" + exc.log)
         except USER_ERRORS as exc:
             self.report(str(exc))
         except Exception as exc:  # noqa: BLE001 - never let a bug kill the window
@@ -251,7 +251,9 @@ class QtMainWindow(QtWidgets.QMainWindow):
 
     def _update_title(self) -> None:
         name = self.model.path.name if self.model.path else "untitled"
-        self.setWindowTitle(f"{name}{' *' if self.model.modified else ''} \u2014 vislight {__version__}")
+        self.setWindowTitle(
+            f"{name}{' *' if self.model.modified else ''} \u2014 vislight {__version__}"
+        )
 
     def _param(self, side: str, name: str, value: Any) -> None:
         self.guard(lambda: self.model.set_params(side, **{name: value}))
@@ -307,8 +309,6 @@ class QtMainWindow(QtWidgets.QMainWindow):
             self.statusBar().showMessage(f"models reloaded ({len(self.registry)} models)", 5000)
 
     def open_session(self, path: str | Path) -> None:
-        from vislight.scene.reading import load_scene
-
         self.model.open(load_scene(path, self.registry, sessions=True), path)
         menus.add_recent(self, path)
         self.statusBar().showMessage(f"opened {path}", 5000)

@@ -59,9 +59,7 @@ class QtModelView(QtWidgets.QWidget):
         self.chooser = QtWidgets.QComboBox()
         self.chooser.setObjectName(f"{side}_model")
         self.chooser.setToolTip("lighting model of this view")
-        self.chooser.setSizeAdjustPolicy(
-            QtWidgets.QComboBox.AdjustToMinimumContentsLengthWithIcon
-        )
+        self.chooser.setSizeAdjustPolicy(QtWidgets.QComboBox.AdjustToMinimumContentsLengthWithIcon)
         self.chooser.setMinimumContentsLength(14)
         head.addWidget(self.chooser)
         self.status = QtWidgets.QLabel("")

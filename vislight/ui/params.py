@@ -109,7 +109,7 @@ class _NumberEditor(QtWidgets.QWidget):
         self.spin.valueChanged.connect(self._from_spin)
 
     # slider position <-> value
-    def _slider_to_value(self, pos: int) -> float:
+    def slider_to_value(self, pos: int) -> float:
         p = self.p
         if p.type == "int" and self.slider.maximum() == int(p.max):
             return pos
@@ -125,7 +125,7 @@ class _NumberEditor(QtWidgets.QWidget):
             v = p.min + round((v - p.min) / p.step) * p.step if not p.log else v
         return min(max(v, p.min), p.max)
 
-    def _value_to_slider(self, v: float) -> int:
+    def value_to_slider(self, v: float) -> int:
         p = self.p
         if p.type == "int" and self.slider.maximum() == int(p.max):
             return int(v)
@@ -160,14 +160,14 @@ class _NumberEditor(QtWidgets.QWidget):
         self._block = True
         try:
             self.spin.setValue(self._value)
-            self.slider.setValue(self._value_to_slider(self._value))
+            self.slider.setValue(self.value_to_slider(self._value))
         finally:
             self._block = False
 
     def _from_slider(self, pos: int) -> None:
         if self._block:
             return
-        self._value = self._clamp(self._slider_to_value(pos))
+        self._value = self._clamp(self.slider_to_value(pos))
         self._block = True
         self.spin.setValue(self._value)
         self._block = False
@@ -178,7 +178,7 @@ class _NumberEditor(QtWidgets.QWidget):
             return
         self._value = self._clamp(v)
         self._block = True
-        self.slider.setValue(self._value_to_slider(self._value))
+        self.slider.setValue(self.value_to_slider(self._value))
         self._block = False
         self.valueChanged.emit(self._value)
 

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from vislight.render.meshes import MeshData, from_arrays, uv_sphere
 from vislight.scene.lights import Light
 
 __all__ = ["SceneCase", "GEOMETRY_CASES", "LIGHT_CASES"]
@@ -76,8 +77,6 @@ def _plane_arrays(n: int = 8, half: float = 1.0):
 
 
 def _mesh(name, pts, faces, normals=None, keep_normals=True):
-    from vislight.render.meshes import MeshData, from_arrays
-
     poly = from_arrays(pts, faces, normals)
     if not keep_normals:
         poly.point_data.remove("Normals")
@@ -144,8 +143,6 @@ def _g_duplicated():
 
 
 def _sphere(radius=1.0, centre=(0.0, 0.0, 0.0), flip=False, name="sphere"):
-    from vislight.render.meshes import MeshData, uv_sphere
-
     poly = uv_sphere(radius, 96, 48)
     poly.points = np.asarray(poly.points) + np.asarray(centre)
     if flip:

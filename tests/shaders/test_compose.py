@@ -104,7 +104,8 @@ def test_compile_log_maps_to_snippet_lines():
     "name", ["lambert", "wrap", "oren-nayar", "minnaert", "phong", "blinn-phong", "ward"]
 )
 def test_every_variant_compiles_and_lights_add_up(renderer, name):
-    """Each model with each light kind, and with three lights at once, compiles; lights add linearly."""
+    """Each model with each light kind, and with three lights at once, compiles; lights add
+    linearly."""
     images = []
     lights = [
         Light("directional", direction=(0.2, 0.3, 1.0)),

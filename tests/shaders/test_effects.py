@@ -109,7 +109,10 @@ def test_plugin_needs_and_shadows_reported():
         terms = ("diffuse",)
         needs = ("half-vector",)
         params = (FloatParam("t", 0.5, 0.0, 1.0),)
-        glsl = "float vl_diffuse(vec3 n, vec3 l, vec3 v) { return max(dot(n, normalize(l + v)), 0.0) * u_t; }\n"
+        glsl = (
+            "float vl_diffuse(vec3 n, vec3 l, vec3 v) "
+            "{ return max(dot(n, normalize(l + v)), 0.0) * u_t; }\n"
+        )
 
         def diffuse(self, n, l, v, p):
             h = l + v
@@ -123,7 +126,8 @@ def test_plugin_needs_and_shadows_reported():
     alone = derive(Tilted, [POINT], shadow_lights=[0], receivers=False)
     assert "shadows" not in alone and alone.key() == derive(Tilted, [POINT]).key()
     assert "vl_ortho" in uniforms(compose_effects(fx))
-    # A spot light's and a directional light's shadows are compiled: VTK's factor k follows the headlight.
+    # A spot light's and a directional light's shadows are compiled: VTK's factor k follows the
+    # headlight.
     fx = derive(Tilted, [POINT, SPOT, DIRECTIONAL], shadow_lights=[1, 2], receivers=True)
     assert {"shadows", "light1:shadow", "light2:shadow"} <= set(fx.compiled)
     assert (fx.shadow_factor(0), fx.shadow_factor(1), fx.shadow_factor(2)) == (None, 1, 2)
@@ -188,9 +192,7 @@ def small():
 
 
 SCENES = {
-    "planet-point-textured": Scene.single(
-        mesh="planet", model="phong", lights=[POINT]
-    ),
+    "planet-point-textured": Scene.single(mesh="planet", model="phong", lights=[POINT]),
     "torus-three-lights": Scene.single(
         mesh="torus",
         model="blinn-phong",
@@ -238,9 +240,7 @@ def test_specialised_render_equals_all_effects_render(small, name):
 
 def test_uber_switches_are_live_and_needs_are_right(small):
     """Forcing a switch changes the uber image where it should, and only there."""
-    scene = Scene.single(
-        mesh="sphere", model="phong", material={"ks": 0.6}, lights=[POINT]
-    )
+    scene = Scene.single(mesh="sphere", model="phong", material={"ks": 0.6}, lights=[POINT])
     small.load(scene, all_effects=True)
     both = small.render().linear
     u = small.shader.actor.GetShaderProperty().GetFragmentCustomUniforms()
@@ -253,9 +253,7 @@ def test_uber_switches_are_live_and_needs_are_right(small):
     assert np.abs(both - no_spec).max() > 0.05  # the highlight is gone
     assert np.abs(no_spec - diffuse_only).max() <= 2e-6
     # Lambert declares it needs no view vector: computing it changes nothing.
-    small.load(
-        Scene.single(mesh="sphere", model="lambert", lights=[POINT]), all_effects=True
-    )
+    small.load(Scene.single(mesh="sphere", model="lambert", lights=[POINT]), all_effects=True)
     off = small.render().linear
     small.shader.actor.GetShaderProperty().GetFragmentCustomUniforms().SetUniformi("vl_fx_view", 1)
     assert np.array_equal(small.render().linear, off)
@@ -263,11 +261,7 @@ def test_uber_switches_are_live_and_needs_are_right(small):
 
 
 def test_ks_from_zero_recompiles_once(small):
-    small.load(
-        Scene.single(
-            mesh="sphere", model="phong", material={"ks": 0.0}, lights=[POINT]
-        )
-    )
+    small.load(Scene.single(mesh="sphere", model="phong", material={"ks": 0.0}, lights=[POINT]))
     sh = small.shader
     n = sh.compile_count
     sh.set_material(ks=(0.5, 0.5, 0.5))

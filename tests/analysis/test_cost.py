@@ -1,4 +1,5 @@
-"""Issue 5: the Mitsuba reference (alignment, convergence, cancellation, cache), fitting, the cost study.
+"""Issue 5: the Mitsuba reference (alignment, convergence, cancellation, cache), fitting, the cost
+study.
 
 Renders are tiny (64-96 pixels, 8-16 spp): the full study is a benchmark
 (``vislight cost``), not a test.

@@ -23,7 +23,7 @@ from vislight.models.glsl import dot
 from vislight.testing import KINDS, check_model
 from vislight.testing.kit import registered
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 TOON = ROOT / "examples" / "vislight-toon"
 
 

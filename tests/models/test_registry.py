@@ -17,7 +17,7 @@ from vislight.render.shading import ShaderCompileError
 from vislight.scene.document import Scene
 from vislight.scene.lights import Light
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 BUILTINS = ["lambert", "wrap", "oren-nayar", "minnaert", "phong", "blinn-phong", "ward"]
 
 GOOD = '''
@@ -95,17 +95,9 @@ def test_broken_plugins_are_reported_and_the_rest_keep_working(plugin_path, rend
     # The GLSL error is reported with the snippet's own line number ...
     r = OffscreenRenderer((48, 48), reg)
     try:
-        r.load(
-            Scene.single(
-                mesh="sphere", model="flat-test", lights=[Light("directional")]
-            )
-        )
+        r.load(Scene.single(mesh="sphere", model="flat-test", lights=[Light("directional")]))
         good = r.render().linear
-        r.load(
-            Scene.single(
-                mesh="sphere", model="bad-glsl", lights=[Light("directional")]
-            )
-        )
+        r.load(Scene.single(mesh="sphere", model="bad-glsl", lights=[Light("directional")]))
         with pytest.raises(ShaderCompileError) as info:
             r.render()
         assert info.value.model == "bad-glsl"
@@ -115,11 +107,7 @@ def test_broken_plugins_are_reported_and_the_rest_keep_working(plugin_path, rend
         # ... the renderer went back to the last good shader, and other models still render.
         again = r.render().linear
         assert np.array_equal(again, good)
-        r.load(
-            Scene.single(
-                mesh="sphere", model="lambert", lights=[Light("directional")]
-            )
-        )
+        r.load(Scene.single(mesh="sphere", model="lambert", lights=[Light("directional")]))
         assert r.render().linear.max() > 0.5
     finally:
         r.close()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import sphere_pixels
+from helpers import sphere_pixels
 
 from vislight.models import FloatParam, LightingModel, Registry, default_registry
 from vislight.models.glsl import dot, tangent
@@ -114,7 +114,9 @@ def test_rendered_frame_follows_the_object(registry, rotate):
     a = np.radians(rotate)
     axis = (-np.sin(a), np.cos(a), 0.0)  # the object's y axis in the world
     v = np.broadcast_to([0.0, 0.0, 1.0], n.shape)
-    ref = shade(Brushed, n, n, v, [LIGHT], {}, scene.subject.material, scene.ambient, tangent_axis=axis)
+    ref = shade(
+        Brushed, n, n, v, [LIGHT], {}, scene.subject.material, scene.ambient, tangent_axis=axis
+    )
     err = np.abs(img[rows, cols] - ref)
     assert np.percentile(err, 99) < 0.01 and err.max() < 0.05
     unturned = shade(Brushed, n, n, v, [LIGHT], {}, scene.subject.material, scene.ambient)

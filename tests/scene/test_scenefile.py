@@ -1,4 +1,4 @@
-"""Scene files: format, validation (every error, key path and line), multi-object renders, the CLI."""
+"""Scene files: format, validation (every error, key path and line), renders, the CLI."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from vislight.scene.document import DEFAULT_ATTENUATION
 from vislight.scene.writing import scene_to_toml
 from vislight.shaders.effects import object_effects
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SCENES = sorted((ROOT / "assets" / "scenes").glob("*.toml"))
 
 
@@ -152,7 +152,8 @@ def test_example_scene_specialised_equals_all_effects(scene_renderer, path):
 
 
 def test_transforms_move_objects_and_rotate_normals(scene_renderer):
-    """A plane rotated to face +y, lit from +y (Lambert, kd 1, no ambient), is 1.0 wherever seen from the top."""
+    """A plane rotated to face +y, lit from +y (Lambert, kd 1, no ambient), is 1.0 wherever seen
+    from the top."""
     plane = SceneObject(
         "p",
         mesh="plane",

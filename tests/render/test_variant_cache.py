@@ -60,11 +60,7 @@ class Programs:
 
 
 def test_returning_to_a_variant_reuses_its_program(fresh):
-    fresh.load(
-        Scene.single(
-            mesh="sphere", model="phong", material={"ks": 0.0}, lights=[POINT]
-        )
-    )
+    fresh.load(Scene.single(mesh="sphere", model="phong", material={"ks": 0.0}, lights=[POINT]))
     sh = fresh.shader
     programs = Programs(fresh)
     assert "specular" not in sh.effects.compiled

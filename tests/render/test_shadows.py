@@ -82,7 +82,8 @@ def _ball_over_floor(light):
 @pytest.mark.parametrize(
     "light,inside",
     [
-        # A light 3 above a ball of radius 0.5 on a floor 1 below its centre: the shadow is the disk of
+        # A light 3 above a ball of radius 0.5 on a floor 1 below its centre: the shadow is the disk
+        # of
         # radius 4 tan(asin(0.5 / 3)) = 0.676 (point and spot light).
         (Light("point", position=(0.0, 3.0, 0.0)), lambda x, z: np.hypot(x, z) / 0.676),
         (
@@ -95,7 +96,8 @@ def _ball_over_floor(light):
             ),
             lambda x, z: np.hypot(x, z) / 0.676,
         ),
-        # Parallel light along (1, 2, 0): an ellipse centred at x = -0.5, semi-axes 0.559 (x) and 0.5 (z).
+        # Parallel light along (1, 2, 0): an ellipse centred at x = -0.5, semi-axes 0.559 (x) and
+        # 0.5 (z).
         (
             Light("directional", direction=(1.0, 2.0, 0.0)),
             lambda x, z: np.hypot((x + 0.5) / 0.559, z / 0.5),
@@ -131,7 +133,8 @@ def test_a_point_light_inside_the_scene_is_reported():
 
 
 def test_drawing_into_the_window_gives_the_float_targets_picture():
-    """What the benchmark times (the window's framebuffer, as the app) is what the float target reads."""
+    """What the benchmark times (the window's framebuffer, as the app) is what the float target
+    reads."""
     from vtkmodules.util.numpy_support import vtk_to_numpy
     from vtkmodules.vtkRenderingCore import vtkWindowToImageFilter
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import sphere_pixels
+from helpers import sphere_pixels
 
 from vislight.models import default_registry
 from vislight.scene.document import Scene
@@ -107,7 +107,9 @@ def test_gpu_matches_numpy(renderer, model_name, case):
     assert keep.mean() > 0.9
     rows, cols, n = rows[keep], cols[keep], n[keep]
     v = np.broadcast_to([0.0, 0.0, 1.0], n.shape)
-    ref = shade(model, n, n, v, [light], scene.subject.params, scene.subject.material, scene.ambient)
+    ref = shade(
+        model, n, n, v, [light], scene.subject.params, scene.subject.material, scene.ambient
+    )
     got = img[rows, cols].astype(np.float64)
     err = np.abs(got - ref)
     assert np.isfinite(got).all()
@@ -166,7 +168,9 @@ def test_positional_lights_match_numpy(renderer, kind):
     img = renderer.render().linear
     scale = renderer.renderer.GetActiveCamera().GetParallelScale()
     rows, cols, n = sphere_pixels(img.shape[0], scale)
-    ref = shade(model, n, n, np.broadcast_to([0.0, 0.0, 1.0], n.shape), [light], scene.subject.params)
+    ref = shade(
+        model, n, n, np.broadcast_to([0.0, 0.0, 1.0], n.shape), [light], scene.subject.params
+    )
     got = img[rows, cols]
     if kind == "spot":
         # Pixels straddling the hard cone edge may fall either way; exclude them.
@@ -231,9 +235,7 @@ def test_diffuse_texture_and_specular_map(renderer, tmp_path):
 
 
 def test_value_changes_do_not_recompile(renderer):
-    renderer.load(
-        Scene.single(mesh="sphere", model="oren-nayar", lights=[Light("directional")])
-    )
+    renderer.load(Scene.single(mesh="sphere", model="oren-nayar", lights=[Light("directional")]))
     shader = renderer.shader
     before = shader.compile_count
     a = renderer.render().linear
@@ -276,7 +278,9 @@ def test_lights_stay_fixed_in_the_world_when_the_camera_moves(renderer):
 def test_point_light_marker(renderer):
     light = Light("point", position=(0.6, 0.6, 1.5), color=(1.0, 0.5, 0.0))
     renderer.load(
-        Scene.single(mesh="plane", model="lambert", lights=[light], view="front", projection="ortho"),
+        Scene.single(
+            mesh="plane", model="lambert", lights=[light], view="front", projection="ortho"
+        ),
         markers=True,
     )
     with_marker = renderer.render()

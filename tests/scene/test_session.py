@@ -8,7 +8,6 @@ import pytest
 
 from vislight.models import Registry
 from vislight.models.plugins import PluginFolders
-from vislight.scene.lights import Light
 from vislight.scene import (
     Scene,
     SceneObject,
@@ -20,6 +19,7 @@ from vislight.scene import (
     scene_from_toml,
     scene_to_toml,
 )
+from vislight.scene.lights import Light
 
 
 def test_round_trip():
@@ -76,8 +76,9 @@ def test_every_field_round_trips_in_both_file_versions(tmp_path):
     """Every field of the document, a normal map included, saved and read back: as a plain
     scene file (version 1) and as an app session (version 2)."""
     image = tmp_path / "n.png"
-    from vislight.render.imageio import write_png
     import numpy as np
+
+    from vislight.render.imageio import write_png
 
     write_png(image, np.full((4, 4, 3), 128, np.uint8))
     a = SceneObject(
@@ -91,14 +92,32 @@ def test_every_field_round_trips_in_both_file_versions(tmp_path):
         scale=(0.5, 1.5, 2.0),
         textures={"diffuse": str(image), "specular": "auto", "normal": str(image)},
     )
-    b = SceneObject("b", mesh="plane", model="lambert", textures={"diffuse": None, "specular": None, "normal": None})
+    b = SceneObject(
+        "b",
+        mesh="plane",
+        model="lambert",
+        textures={"diffuse": None, "specular": None, "normal": None},
+    )
     lights = [
-        Light("spot", position=(0, 4, 0), direction=(0, 1, 0), cutoff=20, exponent=3,
-              attenuation=(1.0, 0.09, 0.032), casts_shadows=True, specular_color=(1, 0, 0)),
+        Light(
+            "spot",
+            position=(0, 4, 0),
+            direction=(0, 1, 0),
+            cutoff=20,
+            exponent=3,
+            attenuation=(1.0, 0.09, 0.032),
+            casts_shadows=True,
+            specular_color=(1, 0, 0),
+        ),
         Light("directional", direction=(-1, 0, 0.5), color=(1, 0.5, 0.5), intensity=2),
     ]
-    plain = Scene([a, b], lights, ambient=(0.2, 0.3, 0.4), background=(0.1, 0.1, 0.2),
-                  camera={"view": "iso", "projection": "ortho"})
+    plain = Scene(
+        [a, b],
+        lights,
+        ambient=(0.2, 0.3, 0.4),
+        background=(0.1, 0.1, 0.2),
+        camera={"view": "iso", "projection": "ortho"},
+    )
     session = plain.copy()
     session.views = Views("b", ViewState("oren-nayar", {"sigma": 0.4}), linked=False)
     for scene, version in ((plain, 1), (session, 2)):

@@ -1,0 +1,23 @@
+"""Helpers shared by the tests (importable as ``helpers``: tests/ is on the path)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def sphere_pixels(size: int, scale: float, inner: float = 0.97):
+    """Pixel centres of an orthographic front view of the unit sphere.
+
+    Returns the (row, col) index arrays and the analytic normals of the
+    pixels whose centre lies within ``inner`` of the silhouette radius.
+    ``scale`` is the camera's parallel scale (half the view height).
+    """
+    c = (np.arange(size) + 0.5) / size * 2.0 - 1.0
+    x = c[None, :] * scale
+    y = -c[:, None] * scale  # row 0 is the top
+    xx, yy = np.broadcast_arrays(x, y)
+    r2 = xx**2 + yy**2
+    inside = r2 < inner**2
+    rows, cols = np.nonzero(inside)
+    n = np.stack([xx[inside], yy[inside], np.sqrt(1.0 - r2[inside])], axis=-1)
+    return rows, cols, n

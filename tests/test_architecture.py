@@ -1,0 +1,178 @@
+"""The package's shape: layers, no import cycles, lazy imports only for heavy packages, small
+modules, no private names across modules, Qt only in the UI.
+
+The layers themselves are an import-linter contract (``[tool.importlinter]`` in
+pyproject.toml, run by ``make test``); this test runs it too and checks what import-linter
+does not: cycles between modules counting function-level imports, what a function-level
+import may defer, module sizes and private names.
+"""
+
+from __future__ import annotations
+
+import ast
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = ROOT / "vislight"
+#: Third-party packages slow to import (or only present for some work): the only reason a
+#: module may import something inside a function.
+HEAVY = {"qtpy", "PySide6", "pyvistaqt", "pyvista", "vtk", "vtkmodules", "mitsuba", "drjit",
+         "matplotlib", "trimesh", "h5py", "dask", "distributed", "imageio", "pyqtgraph",
+         }  # fmt: skip
+QT = {"qtpy", "PySide6", "pyvistaqt"}
+MAX_LINES = 600
+
+
+def module_name(path: Path) -> str:
+    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+    return ".".join(parts)
+
+
+def modules() -> dict[str, Path]:
+    return {module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
+
+
+def imports(path: Path, name: str):
+    """``(target, names, top_level, line)`` of every import statement in a module."""
+    tree = ast.parse(path.read_text())
+    is_pkg = path.name == "__init__.py"
+    top = {id(n) for n in tree.body}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                yield a.name, (), id(node) in top, node.lineno
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = name.split(".") if is_pkg else name.split(".")[:-1]
+                base = base[: len(base) - node.level + 1]
+                target = ".".join(base + ([node.module] if node.module else []))
+            else:
+                target = node.module or ""
+            yield target, tuple(a.name for a in node.names), id(node) in top, node.lineno
+
+
+def resolve(target: str, names, known) -> list[str]:
+    """The vislight modules an import statement imports."""
+    out = [target] if target in known else []
+    out += [f"{target}.{n}" for n in names if f"{target}.{n}" in known]
+    return out
+
+
+def graph():
+    known = modules()
+    edges: dict[str, set[str]] = {m: set() for m in known}
+    for m, path in known.items():
+        for target, names, _top, _line in imports(path, m):
+            edges[m].update(t for t in resolve(target, names, known) if t != m)
+    return known, edges
+
+
+def test_no_import_cycles_counting_function_level_imports():
+    _known, edges = graph()
+    index, low, stack, on, cycles = {}, {}, [], set(), []
+
+    def visit(v):  # Tarjan's strongly connected components
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in edges[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                cycles.append(sorted(comp))
+
+    sys.setrecursionlimit(10000)
+    for v in edges:
+        if v not in index:
+            visit(v)
+    assert not cycles, f"import cycles: {cycles}"
+
+
+def test_function_level_imports_only_defer_heavy_packages():
+    known, _ = graph()
+    top_heavy: dict[str, bool] = {}
+
+    def heavy(m: str, seen=()) -> bool:
+        """Whether importing ``m`` imports a heavy package (at the top level, transitively)."""
+        if m in top_heavy:
+            return top_heavy[m]
+        result = False
+        for target, names, top, _ in imports(known[m], m):
+            if not top:
+                continue
+            if target.split(".")[0] in HEAVY:
+                result = True
+            for t in resolve(target, names, known):
+                if t not in seen and heavy(t, (*seen, m)):
+                    result = True
+        top_heavy[m] = result
+        return result
+
+    bad = []
+    for m, path in known.items():
+        for target, names, top, line in imports(path, m):
+            if top or target.split(".")[0] in HEAVY or target == "__future__":
+                continue
+            inner = resolve(target, names, known)
+            if target.split(".")[0] != "vislight":
+                bad.append(f"{m}:{line} imports {target} inside a function")
+            elif inner and not any(heavy(t) for t in inner):
+                bad.append(f"{m}:{line} imports {', '.join(inner)} inside a function")
+    assert not bad, "\n".join(bad)
+
+
+def test_no_module_is_over_600_lines():
+    big = {m: n for m, p in modules().items() if (n := len(p.read_text().splitlines())) > MAX_LINES}
+    assert not big, big
+
+
+def test_no_private_name_is_imported_across_modules():
+    files = [
+        p for d in ("vislight", "tests", "benchmarks", "scripts") for p in (ROOT / d).rglob("*.py")
+    ]
+    bad = []
+    for path in files:
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("vislight"):
+                for a in node.names:
+                    if a.name.startswith("_") and not a.name.startswith("__"):
+                        bad.append(f"{path.relative_to(ROOT)}:{node.lineno}: {a.name}")
+    assert not bad, "\n".join(bad)
+
+
+def test_qt_only_in_the_ui():
+    bad = []
+    for m, path in modules().items():
+        if m.startswith("vislight.ui"):
+            continue
+        for target, _names, _top, line in imports(path, m):
+            if target.split(".")[0] in QT:
+                bad.append(f"{m}:{line} imports {target}")
+    assert not bad, "\n".join(bad)
+
+
+@pytest.mark.skipif(shutil.which("lint-imports", path=str(Path(sys.executable).parent)) is None,
+                    reason="import-linter is not installed")  # fmt: skip
+def test_import_linter_contracts_hold():
+    exe = Path(sys.executable).parent / "lint-imports"
+    proc = subprocess.run([str(exe), "--no-cache"], cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
