@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from qtpy import QtCore, QtGui, QtWidgets
 
 pytest.importorskip("pytestqt")
 
@@ -85,3 +86,35 @@ def others_shown(view):
     """A view's objects other than the compared one."""
     sv = view.scene_view
     return [o for o in sv.objects if o is not sv.subject]
+
+
+def send_mouse(widget, kind, pos, button=QtCore.Qt.LeftButton):
+    types = {
+        "press": QtCore.QEvent.MouseButtonPress,
+        "move": QtCore.QEvent.MouseMove,
+        "release": QtCore.QEvent.MouseButtonRelease,
+    }
+    buttons = QtCore.Qt.NoButton if kind == "release" else button
+    p = QtCore.QPointF(*pos)
+    ev = QtGui.QMouseEvent(
+        types[kind],
+        p,
+        widget.mapToGlobal(p),
+        button if kind != "move" else QtCore.Qt.NoButton,
+        buttons,
+        QtCore.Qt.NoModifier,
+    )
+    QtWidgets.QApplication.sendEvent(widget, ev)
+
+
+def drag_mouse(widget, start, end, steps=5, button=QtCore.Qt.LeftButton):
+    send_mouse(widget, "press", start, button)
+    for i in range(1, steps + 1):
+        t = i / steps
+        send_mouse(
+            widget,
+            "move",
+            (start[0] + (end[0] - start[0]) * t, start[1] + (end[1] - start[1]) * t),
+            button,
+        )
+    send_mouse(widget, "release", end, button)

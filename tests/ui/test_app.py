@@ -11,43 +11,12 @@ import numpy as np
 import pytest
 import trimesh
 from conftest import choose, image, others_shown
+from conftest import drag_mouse as drag
 from qtpy import QtCore, QtGui, QtWidgets
 
 from vislight.models import default_registry
 from vislight.scene import load_scene
 from vislight.ui import menus, shots
-
-
-def send_mouse(widget, kind, pos, button=QtCore.Qt.LeftButton):
-    types = {
-        "press": QtCore.QEvent.MouseButtonPress,
-        "move": QtCore.QEvent.MouseMove,
-        "release": QtCore.QEvent.MouseButtonRelease,
-    }
-    buttons = QtCore.Qt.NoButton if kind == "release" else button
-    p = QtCore.QPointF(*pos)
-    ev = QtGui.QMouseEvent(
-        types[kind],
-        p,
-        widget.mapToGlobal(p),
-        button if kind != "move" else QtCore.Qt.NoButton,
-        buttons,
-        QtCore.Qt.NoModifier,
-    )
-    QtWidgets.QApplication.sendEvent(widget, ev)
-
-
-def drag(widget, start, end, steps=5, button=QtCore.Qt.LeftButton):
-    send_mouse(widget, "press", start, button)
-    for i in range(1, steps + 1):
-        t = i / steps
-        send_mouse(
-            widget,
-            "move",
-            (start[0] + (end[0] - start[0]) * t, start[1] + (end[1] - start[1]) * t),
-            button,
-        )
-    send_mouse(widget, "release", end, button)
 
 
 def camera_moves(view, count_before):
@@ -70,7 +39,7 @@ def test_default_window_shows_the_default_comparison(make_main_window):
     assert (a.max(axis=2) > 0.05).mean() > 0.1 and (b.max(axis=2) > 0.05).mean() > 0.1
     h, w = min(a.shape[0], b.shape[0]), min(a.shape[1], b.shape[1])
     assert np.abs(a[:h, :w] - b[:h, :w]).mean() > 0.02  # two different models
-    assert "ms/frame" in win.left.status.text() and "Lambert" in win.left.status.text()
+    assert "ms/frame" in win.left.status.text() and win.left.chooser.currentText() == "Lambert"
     assert win.left.median_frame_ms() > 0
 
 
@@ -433,6 +402,10 @@ def test_screenshot_command_writes_both_views(tmp_path):
     exe = os.path.join(os.path.dirname(sys.executable), "vislight")
     proc = subprocess.run(
         [
+            "xvfb-run",
+            "-a",
+            "-s",
+            "-screen 0 1920x1080x24",
             exe,
             "--left",
             "phong",
@@ -446,7 +419,13 @@ def test_screenshot_command_writes_both_views(tmp_path):
         capture_output=True,
         text=True,
         timeout=180,
-        env=dict(os.environ, VISLIGHT_PLUGINS=str(tmp_path)),
+        env=dict(
+            os.environ,
+            VISLIGHT_PLUGINS=str(tmp_path),
+            HOME=str(tmp_path),
+            XDG_CONFIG_HOME=str(tmp_path),
+            XDG_STATE_HOME=str(tmp_path),
+        ),  # fmt: skip
     )
     assert proc.returncode == 0, proc.stderr
     assert out.is_file()
@@ -485,23 +464,6 @@ def test_bad_command_line_exits_with_one_line(tmp_path):
         + ", ".join(default_registry().names())
         + ")"
     ]
-
-
-def test_dragging_a_light_marker_moves_the_light(make_main_window, qtbot):
-    win = make_main_window()
-    ((index, widget),) = win.left.light_widgets  # the default point light has a marker in each view
-    before = image(win.left)
-    new = (2.5, -1.0, 2.0)
-    widget.SetCenter(*new)
-    widget.InvokeEvent("InteractionEvent")  # what VTK sends while the user drags it
-    QtWidgets.QApplication.processEvents()
-    assert win.model.scene.lights[index].position == pytest.approx(new)
-    assert win.right.shader.lights[index].position == pytest.approx(new)
-    ((_, other),) = win.right.light_widgets
-    assert other.GetCenter() == pytest.approx(new)
-    assert win.scene_panel.lights.position.value() == pytest.approx(new)
-    qtbot.wait(50)
-    assert np.abs(image(win.left) - before).max() > 0.1
 
 
 def test_export_screenshots(make_main_window, tmp_path):

@@ -66,6 +66,9 @@ __all__ = [
     "format_table",
     "FlatBaseline",
     "study_scene",
+    "format_ns",
+    "median_interval",
+    "shading_cost",
     "pareto_front",
     "DEFAULT_PRESET",
 ]
@@ -144,6 +147,14 @@ class ModelCost:
     brdf_l2: float
     compile_ms: float | None
     image: np.ndarray | None = None
+    #: 95 % intervals (bootstrap over the interleaved rounds) of ms/frame and ns/pixel.
+    ms_per_frame_ci: tuple[float, float] = (0.0, 0.0)
+    ns_per_pixel_ci: tuple[float, float] = (0.0, 0.0)
+
+    @property
+    def below_noise(self) -> bool:
+        """Whether the shading cost is below measurement noise (its interval reaches 0)."""
+        return self.ns_per_pixel_ci[0] <= 0.0
 
     def to_json(self) -> dict[str, Any]:
         values = dict(self.params)
@@ -154,6 +165,9 @@ class ModelCost:
             "params": _jsonable(values),
             "ms_per_frame": self.ms_per_frame,
             "ns_per_pixel": self.ns_per_pixel,
+            "ms_per_frame_ci": list(self.ms_per_frame_ci),
+            "ns_per_pixel_ci": list(self.ns_per_pixel_ci),
+            "below_noise": self.below_noise,
             "ratio_to_lambert": self.ratio_to_lambert,
             "rel_rmse": self.rel_rmse,
             "brdf_l2": self.brdf_l2,
@@ -217,6 +231,25 @@ def _jsonable(v: Any) -> Any:
 def _check_cancel(cancel) -> None:
     if cancel is not None and (cancel.is_set() if hasattr(cancel, "is_set") else cancel()):
         raise StudyCancelled("study cancelled")
+
+
+def median_interval(samples, level: float = 0.95, resamples: int = 2000, seed: int = 0):
+    """A ``level`` confidence interval of the median of ``samples`` (percentile bootstrap)."""
+    x = np.asarray(samples, dtype=float)
+    if x.size < 2:
+        v = float(x[0]) if x.size else 0.0
+        return (v, v)
+    rng = np.random.default_rng(seed)
+    medians = np.median(x[rng.integers(0, x.size, (resamples, x.size))], axis=1)
+    a = (1.0 - level) / 2.0
+    return (float(np.quantile(medians, a)), float(np.quantile(medians, 1.0 - a)))
+
+
+def shading_cost(times, baseline, level: float = 0.95):
+    """``(median, interval)`` of a model's ms per frame over the flat baseline's, from rounds
+    timed interleaved (round ``k`` of both in the same pass: paired differences)."""
+    d = np.asarray(times, dtype=float) - np.asarray(baseline, dtype=float)
+    return float(np.median(d)), median_interval(d, level)
 
 
 def study_scene(scene: Scene) -> Scene:
@@ -359,11 +392,20 @@ def run_study(
         else:
             compile_ms[m.name] = None
     base = statistics.median(times["flat-baseline"])
-    lam = statistics.median(times["lambert"]) - base if "lambert" in times else None
+    per_pixel = 1e6 / max(shaded, 1)
+    costs = {n: shading_cost(times[n], times["flat-baseline"]) for n in times}
+    lam = costs.get("lambert")
     rows = []
     for m in models:
         ms = statistics.median(times[m.name])
+        shading, shading_ci = costs[m.name]
         f = fits[m.name]
+        if m.name == "lambert":
+            ratio = 1.0
+        elif lam is not None and shading_ci[0] > 0 and lam[1][0] > 0:
+            ratio = shading / lam[0]
+        else:
+            ratio = None  # one of the two is below measurement noise
         rows.append(
             ModelCost(
                 name=m.name,
@@ -371,12 +413,14 @@ def run_study(
                 params=f.params,
                 material=f.material,
                 ms_per_frame=ms,
-                ns_per_pixel=(ms - base) * 1e6 / max(shaded, 1),
-                ratio_to_lambert=((ms - base) / lam) if lam is not None and lam > 0 else None,
+                ns_per_pixel=max(shading, 0.0) * per_pixel,
+                ratio_to_lambert=ratio,
                 rel_rmse=rel_rmse(images[m.name], reference.image, mask),
                 brdf_l2=brdf_l2(m, f.params, f.material["kd"], f.material["ks"], table),
                 compile_ms=compile_ms[m.name],
                 image=images[m.name],
+                ms_per_frame_ci=median_interval(times[m.name]),
+                ns_per_pixel_ci=(max(shading_ci[0], 0.0) * per_pixel, shading_ci[1] * per_pixel),
             )
         )
     report(1.0, "study done")
@@ -407,6 +451,14 @@ def _fmt_params(m: ModelCost) -> str:
     return " ".join(parts)
 
 
+def format_ns(m: ModelCost) -> str:
+    """A model's shading cost per pixel with its 95 % interval, or "below noise"."""
+    lo, hi = m.ns_per_pixel_ci
+    if m.below_noise:
+        return f"below noise (< {hi:.1f})"
+    return f"{m.ns_per_pixel:.1f} [{lo:.1f}, {hi:.1f}]"
+
+
 def format_table(result: StudyResult) -> str:
     """The study as a text table (the rows of ``vislight cost``)."""
     ref = result.reference
@@ -423,7 +475,7 @@ def format_table(result: StudyResult) -> str:
         "model",
         "fitted parameters",
         "ms/frame",
-        "ns/pixel",
+        "ns/pixel [95 %]",
         "x Lambert",
         "image err",
         "BRDF err",
@@ -435,7 +487,7 @@ def format_table(result: StudyResult) -> str:
                 m.name,
                 _fmt_params(m),
                 f"{m.ms_per_frame:.2f}",
-                f"{m.ns_per_pixel:.1f}",
+                format_ns(m),
                 "-" if m.ratio_to_lambert is None else f"{m.ratio_to_lambert:.2f}",
                 f"{m.rel_rmse:.2%}",
                 f"{m.brdf_l2:.4f}",
@@ -488,6 +540,15 @@ def write_plot(result: StudyResult | dict, path: str | Path) -> Path:
         zorder=3,
         label="local models (fitted)",
     )
+    ci = [m.get("ms_per_frame_ci") for m in models]
+    if all(c for c in ci):  # the 95 % interval of each time
+        ax.errorbar(
+            [p[0] for p in pts],
+            [p[1] for p in pts],
+            xerr=[[max(p[0] - c[0], 0.0) for p, c in zip(pts, ci)],
+                  [max(c[1] - p[0], 0.0) for p, c in zip(pts, ci)]],
+            fmt="none", ecolor="tab:blue", elinewidth=1, capsize=2, alpha=0.7, zorder=3,
+        )  # fmt: skip
     # Labels in a column to the right, spread in log(error) so that close points stay readable.
     order = sorted(range(len(pts)), key=lambda i: pts[i][1])
     ys, last = {}, None

@@ -24,6 +24,8 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from vislight.app.history import ALL, Change, History, aspects
 from vislight.models import default_registry
 from vislight.models.base import LightingModel
@@ -36,6 +38,7 @@ from vislight.scene.document import SIDES, Scene
 from vislight.scene.lights import Light
 from vislight.scene.material import resolve_material
 from vislight.scene.writing import save_scene
+from vislight.shaders.equation import light_vectors, shade
 
 __all__ = ["AppModel", "Event", "kept_values"]
 
@@ -118,6 +121,10 @@ class AppModel:
         self.path: Path | None = None
         self.preset = "front"
         self.projection = "perspective"
+        self._framed: dict[str, dict] | None = None  # the cameras as the last preset framed them
+        self.exposure = 1.0
+        self.mark_clipped = False
+        self._frame_lights = False
         self.link = CameraLink([self.views[s].renderer for s in SIDES])
         self._listeners: list[Callable[[Event], None]] = []
 
@@ -423,25 +430,105 @@ class AppModel:
         return change
 
     # ------------------------------------------------------------------
+    # The pixel probe
+    def probe(self, point: Sequence[float], normal: Sequence[float], index: int) -> dict:
+        """What the two views compute at a surface point of object ``index`` (world
+        coordinates): each side's linear RGB (the shading equation in NumPy, textures left
+        out), ``n.l`` of every light, ``n.v``, the object's name."""
+        p = np.asarray(point, dtype=float)
+        n = np.asarray(normal, dtype=float)
+        n = n / (np.linalg.norm(n) or 1.0)
+        cam = self.views["left"].renderer.GetActiveCamera()
+        if cam.GetParallelProjection():
+            v = np.asarray(cam.GetPosition()) - np.asarray(cam.GetFocalPoint())
+        else:
+            v = np.asarray(cam.GetPosition()) - p
+        v = v / (np.linalg.norm(v) or 1.0)
+        lights = self.views["left"].resolved_lights()
+        out: dict[str, Any] = {
+            "object": self.scene.objects[index].name,
+            "position": tuple(float(c) for c in p),
+            "n_dot_v": float(n @ v),
+            "n_dot_l": [float(n @ light_vectors(lt, p[None], n[None])[0][0]) for lt in lights],
+        }
+        for side in SIDES:
+            obj = self.scene.for_side(side).objects[index]
+            axis = obj.matrix()[:3, 1]
+            rgb = shade(self.models.get(obj.model), n[None], p[None], v[None], lights, obj.params,
+                        obj.material, self.scene.ambient, tangent_axis=axis)[0]  # fmt: skip
+            out[side] = tuple(float(c) for c in rgb)
+        return out
+
+    # ------------------------------------------------------------------
+    # Display (how the views show their pictures; not part of the document)
+    def set_display(self, exposure: float | None = None, mark_clipped: bool | None = None) -> None:
+        """The views' exposure (the colour shown is the colour times it) and whether pixels
+        clipped on screen are marked. Values only: what is measured or saved never changes."""
+        if exposure is not None:
+            if not (exposure > 0 and np.isfinite(exposure)):
+                raise ValueError(f"exposure must be a positive number, got {exposure!r}")
+            self.exposure = float(exposure)
+        if mark_clipped is not None:
+            self.mark_clipped = bool(mark_clipped)
+        for sv in self.views.values():
+            sv.set_display(self.exposure, self.mark_clipped)
+        self.render_all()
+        self.emit("display")
+
+    # ------------------------------------------------------------------
     # Camera
     def _cameras(self):
         sides = SIDES if not self.link.linked else ("left",)
         return [self.views[s] for s in sides]
 
-    def set_view(self, preset: str | None = None, projection: str | None = None) -> None:
-        """Frame every object from a preset (``front``, ``side``, ``top``, ``iso``)."""
+    def set_view(
+        self, preset: str | None = None, projection: str | None = None, lights: bool = False
+    ) -> None:
+        """Frame every object (and, with ``lights``, every point and spot light) from a preset
+        (``front``, ``side``, ``top``, ``iso``), by the rule ``vislight render`` frames with.
+
+        The views stay framed: while the camera is not moved, a view that changes shape
+        (:meth:`viewports_resized`) is framed again for its new shape."""
         self.preset = preset or self.preset
         self.projection = projection or self.projection
+        self._frame_lights = bool(lights)
         for sv in self.views.values():
-            sv.set_view(self.preset, self.projection)
+            sv.set_view(self.preset, self.projection, lights=self._frame_lights)
+        self._framed = {side: self._camera_of(side) for side in SIDES}
         self.render_all()
         self.emit("camera")
+
+    def _camera_of(self, side: str) -> dict[str, Any]:
+        return camera_state(self.views[side].renderer.GetActiveCamera())
+
+    @property
+    def framed(self) -> bool:
+        """Whether the cameras are as the last preset framed them (not moved since)."""
+        if self._framed is None:
+            return False
+        for side in SIDES:
+            now, then = self._camera_of(side), self._framed[side]
+            if any(
+                not np.allclose(np.ravel(now[k]), np.ravel(then[k]), rtol=1e-9, atol=1e-12)
+                for k in ("position", "focal_point", "view_up", "view_angle", "parallel_scale")
+            ):
+                return False
+        return True
+
+    def viewports_resized(self) -> None:
+        """The views changed shape: frame them again if the camera was not moved since the
+        last preset (what is framed stays whole on any screen and after any resize)."""
+        if self.framed:
+            self.set_view(lights=self._frame_lights)
+        else:
+            self.render_all()
 
     def set_camera(self, state: Mapping[str, Any]) -> None:
         """An explicit camera (as saved in scene files)."""
         for sv in self._cameras():
             apply_camera(sv.renderer.GetActiveCamera(), state)
             sv.renderer.ResetCameraClippingRange()
+        self._framed = None
         self.projection = "ortho" if state.get("parallel") else "perspective"
         self.render_all()
         self.emit("camera")

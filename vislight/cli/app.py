@@ -26,7 +26,19 @@ def add_options(parser: argparse.ArgumentParser) -> None:
     app.add_argument(
         "--screenshot",
         metavar="FILE.png",
-        help="render the window, save it as PNG and exit (for scripts and documentation)",
+        help="save the window as PNG, at the size it opens with on this screen, and exit "
+        "(for scripts and documentation)",
+    )
+    app.add_argument(
+        "--screenshot-views",
+        metavar="PREFIX",
+        help="save PREFIX-left.png and PREFIX-right.png, each view exactly as shown on screen at "
+        "its on-screen size, and exit (with --screenshot: both)",
+    )
+    app.add_argument(
+        "--difference",
+        action="store_true",
+        help="start in difference mode (the right view shows |left - right|)",
     )
 
 
@@ -43,6 +55,8 @@ def run(args: argparse.Namespace) -> int:
             args.screenshot,
             args.plugins,
             argv=args.argv,
+            screenshot_views=args.screenshot_views,
+            difference=args.difference,
         )
     except NoDisplayError as exc:
         raise CliError(str(exc)) from None

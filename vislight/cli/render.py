@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vislight.app.difference import CHANNELS, SCALES, write_difference_png
 from vislight.cli.common import (
     CliError,
     add_scene_options,
@@ -17,7 +18,7 @@ from vislight.cli.common import (
     size,
     write_outputs,
 )
-from vislight.render.imageio import write_png
+from vislight.render.imageio import write_npy, write_png
 from vislight.render.offscreen import OffscreenRenderer
 from vislight.scene.writing import save_scene
 
@@ -71,10 +72,27 @@ def add_parsers(subparsers) -> None:
     add_scene_options(pc, model_option=False)
     pc.add_argument(
         "--out",
-        default="out",
-        metavar="DIR",
-        help="folder for LEFT.png, RIGHT.png and comparison.png (default: %(default)s)",
+        default=None,
+        metavar="DIR|FILE.png",
+        help="folder for LEFT.png, RIGHT.png and comparison.png (default: out); with "
+        "--difference the heat map with its scale (default: difference.png unless --raw)",
     )
+    dg = pc.add_argument_group("difference")
+    dg.add_argument(
+        "--difference",
+        action="store_true",
+        help="compare the two float renders pixel by pixel: |left - right| per channel",
+    )
+    dg.add_argument(
+        "--raw",
+        metavar="FILE.npy",
+        help="with --difference: float32 H x W x 3, per-channel |left - right| of the two float "
+        "renders at one camera",
+    )
+    dg.add_argument("--channel", choices=CHANNELS, default="max",
+                    help="what the heat map shows (default: %(default)s)")  # fmt: skip
+    dg.add_argument("--scale", choices=SCALES, default="linear",
+                    help="the heat map's scale (default: %(default)s)")  # fmt: skip
 
 
 def run_render(args: argparse.Namespace) -> int:
@@ -106,11 +124,39 @@ def run_render(args: argparse.Namespace) -> int:
     return 0
 
 
-def run_compare(args: argparse.Namespace) -> int:
-    """Run ``vislight compare``; returns the exit status."""
+def run_difference(args: argparse.Namespace) -> int:
+    """``vislight compare --difference``: |left - right| of the two float renders."""
     reg = load_registry(args)
     wh = size(args.size)
-    outdir = Path(args.out)
+    out = args.out or (None if args.raw else "difference.png")
+    renders = []
+    with OffscreenRenderer(wh, reg) as r:
+        for name in (args.left, args.right):
+            r.load(scene_from_args(args, name, reg))
+            renders.append(r.render().linear)
+    diff = np.abs(renders[0] - renders[1]).astype(np.float32)
+    if args.raw:
+        print(f"wrote {write_npy(args.raw, diff)}", file=sys.stderr)
+    if out:
+        title = f"|{args.left} \u2212 {args.right}|"
+        path = write_difference_png(diff, out, args.channel, args.scale, title=title)
+        print(f"wrote {path}", file=sys.stderr)
+    finite = diff[np.isfinite(diff)]
+    print(json.dumps({"left": args.left, "right": args.right, "size": list(wh),
+                      "max": float(finite.max()) if finite.size else None,
+                      "mean": float(finite.mean()) if finite.size else None}))  # fmt: skip
+    return 0
+
+
+def run_compare(args: argparse.Namespace) -> int:
+    """Run ``vislight compare``; returns the exit status."""
+    if args.difference:
+        return run_difference(args)
+    if args.raw:
+        raise CliError("--raw needs --difference (compare writes PNGs)")
+    reg = load_registry(args)
+    wh = size(args.size)
+    outdir = Path(args.out or "out")
     images = []
     with OffscreenRenderer(wh, reg) as r:
         for name in (args.left, args.right):

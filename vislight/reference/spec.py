@@ -187,7 +187,7 @@ def spec_from_scene(
             "parallel": cam["parallel"],
             "parallel_scale": cam["parallel_scale"],
         }
-    lights = [l.resolved(centre, radius).to_dict() for l in scene.lights]
+    lights = [l.resolved(centre, radius, i).to_dict() for i, l in enumerate(scene.lights)]
     kd = tuple(float(c) for c in resolve_material(obj.material)["kd"])
     return ReferenceSpec(
         points=pts,

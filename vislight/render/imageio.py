@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import io
 import struct
 import zlib
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["write_png", "to_uint8"]
+from vislight.files import atomic_write
+
+__all__ = ["write_png", "write_npy", "to_uint8"]
 
 
 def to_uint8(linear: np.ndarray) -> np.ndarray:
@@ -42,7 +45,11 @@ def write_png(path: str | Path, image: np.ndarray) -> Path:
         + chunk(b"IDAT", zlib.compress(raw, 9))
         + chunk(b"IEND", b"")
     )
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_bytes(png)
-    return path
+    return atomic_write(path, png)
+
+
+def write_npy(path: str | Path, array: np.ndarray) -> Path:
+    """Write a NumPy ``.npy`` file atomically (a kill mid-write leaves the old file whole)."""
+    buf = io.BytesIO()
+    np.save(buf, array)
+    return atomic_write(path, buf.getvalue())

@@ -24,16 +24,34 @@ from vislight.render.sceneview import ObjectView, SceneView
 from vislight.render.shading import ModelShader
 from vislight.scene.document import Scene
 
-__all__ = ["configure_vtk", "RenderResult", "FloatWindow", "OffscreenRenderer", "render_scene"]
+__all__ = [
+    "BESIDE_QT_ON_X",
+    "configure_vtk",
+    "RenderResult",
+    "FloatWindow",
+    "OffscreenRenderer",
+    "render_scene",
+]
 
 
-def configure_vtk() -> None:
-    """Process-wide VTK set-up: off-screen windows through EGL, errors captured.
+#: The off-screen window class beside Qt views on X: GLX, as Qt's own views. An EGL context in
+#: the same process as Qt's GLX ones loses its drawing to them (measured: the second off-screen
+#: frame after Qt painted read back black, intermittently).
+BESIDE_QT_ON_X = "vtkXOpenGLRenderWindow"
 
-    ``VTK_DEFAULT_OPENGL_WINDOW`` set in the environment takes precedence.
-    (Qt views create their own window class and are not affected.)
+
+def configure_vtk(window: str | None = None) -> None:
+    """Process-wide VTK set-up: off-screen windows through EGL (or the class ``window``, which
+    wins over the environment), errors captured.
+
+    Without ``window``, ``VTK_DEFAULT_OPENGL_WINDOW`` set in the environment takes precedence.
+    The app's views create their own window class; the app asks for :data:`BESIDE_QT_ON_X` for
+    its off-screen renders (difference mode) when Qt draws through X.
     """
-    os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+    if window is not None:
+        os.environ["VTK_DEFAULT_OPENGL_WINDOW"] = window
+    else:
+        os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
     vtkerrors.install()
 
 
@@ -257,6 +275,7 @@ class OffscreenRenderer(FloatWindow):
             raise RuntimeError(
                 "render() reads the float target back: call draw_to_window(False) first"
             )
+        self.window.MakeCurrent()  # another window (a Qt view) may have made its own current
         with vtkerrors.collect() as messages:
             self.window.Render()
         for shader in self.view.shaders:

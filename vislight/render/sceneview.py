@@ -30,9 +30,10 @@ import numpy as np
 from vislight.models import default_registry
 from vislight.models.base import LightingModel
 from vislight.render.camera import apply_camera, camera_for
+from vislight.render.markers import LightMarkers
 from vislight.render.meshes import MeshData, get_mesh, with_tangents
 from vislight.render.shading import ModelShader, load_texture
-from vislight.render.shadows import MARKER_OPACITY, ShadowMaps
+from vislight.render.shadows import ShadowMaps
 from vislight.scene.document import TEXTURE_ROLES, Scene, SceneObject
 from vislight.scene.lights import Light
 from vislight.scene.material import resolve_material
@@ -150,6 +151,10 @@ class SceneView:
         off-screen renderer delegates from its float target instead.
     registry : Registry, optional
         Where model names are looked up (default: the process-wide registry).
+    display : bool
+        Shade for a person to look at: the shaders end in the display stage
+        (:data:`vislight.shaders.compose.DISPLAY_STAGE`: exposure, and NaN, infinite or negative
+        pixels in a warning colour). Off for renders that are measured or saved.
 
     Attributes
     ----------
@@ -162,7 +167,11 @@ class SceneView:
     """
 
     def __init__(
-        self, plotter, install_pass: Callable[[Any], None] | None = None, registry=None
+        self,
+        plotter,
+        install_pass: Callable[[Any], None] | None = None,
+        registry=None,
+        display: bool = False,
     ) -> None:
         import pyvista as pv
 
@@ -174,8 +183,11 @@ class SceneView:
         self.scene: Scene | None = None
         self.objects: list[ObjectView] = []
         self.all_effects = False
+        self.display = bool(display)
+        self.exposure = 1.0
+        self.mark_clipped = False
         self.markers_visible = True
-        self._markers: list = []
+        self.markers = LightMarkers(self.renderer)
         self._shadows = ShadowMaps(
             self.renderer, install_pass if install_pass is not None else self.renderer.SetPass
         )
@@ -259,7 +271,9 @@ class SceneView:
         if moved:
             self._update_bounds()
         if moved or prev.lights != scene.lights:
-            self._lights = [light.resolved(self.centre, self.radius) for light in scene.lights]
+            self._lights = [
+                light.resolved(self.centre, self.radius, i) for i, light in enumerate(scene.lights)
+            ]
             relit = True
         else:
             relit = False
@@ -269,8 +283,10 @@ class SceneView:
             if ov.shader is None:
                 ov.shader = ModelShader(
                     ov.actor, self.renderer, ld.model, ld.params, ld.material, lights,
-                    scene.ambient, ld.textures, self.all_effects, casting,
+                    scene.ambient, ld.textures, self.all_effects, casting, self.display,
                 )  # fmt: skip
+                if self.display:
+                    ov.shader.set_display(self.exposure, self.mark_clipped)
             else:
                 ov.shader.update(
                     ld.model, ld.params, ld.material, lights, scene.ambient, ld.textures,
@@ -348,32 +364,26 @@ class SceneView:
         for sh in self.shaders:
             sh.set_all_effects(on)
 
+    def set_display(self, exposure: float | None = None, mark_clipped: bool | None = None) -> None:
+        """Exposure and clipped-pixel marks of every object (``display`` views; values only)."""
+        if exposure is not None:
+            self.exposure = float(exposure)
+        if mark_clipped is not None:
+            self.mark_clipped = bool(mark_clipped)
+        for sh in self.shaders:
+            sh.set_display(self.exposure, self.mark_clipped)
+
     def set_markers(self, visible: bool) -> None:
         self.markers_visible = bool(visible)
-        self._update_markers(self.resolved_lights())
+        self.markers.set_visible(self.markers_visible)
 
     @property
     def marker_radius(self) -> float:
-        return 0.04 * self.radius
+        """About the world radius of a marker at the scene centre (its on-screen size is fixed)."""
+        return 0.5 * self.markers.pixels * self.markers.world_per_pixel(self.centre)
 
     def _update_markers(self, lights: Sequence[Light]) -> None:
-        import pyvista as pv
-
-        for m in self._markers:
-            self.renderer.RemoveActor(m)
-        self._markers = []
-        if not self.markers_visible:
-            return
-        for light in lights:
-            if light.positional:
-                colour = np.asarray(light.color, dtype=float)
-                colour = colour / colour.max() if colour.max() > 0 else colour
-                sphere = pv.Sphere(radius=self.marker_radius, center=light.position)
-                actor = self.plotter.add_mesh(
-                    sphere, color=colour, lighting=False, pickable=False, reset_camera=False,
-                    opacity=MARKER_OPACITY,
-                )  # fmt: skip
-                self._markers.append(actor)
+        self.markers.set_lights(lights, self.markers_visible)
 
     # ------------------------------------------------------------------
     def new_object(self, mesh: str, name: str, model: str = "lambert") -> SceneObject:
@@ -417,16 +427,38 @@ class SceneView:
         )
 
     # ------------------------------------------------------------------
-    def set_view(self, view: str, projection: str | None = None) -> None:
-        """Camera preset ``front``/``side``/``top``/``iso`` framing every object; the
-        projection is kept unless given."""
+    def set_view(self, view: str, projection: str | None = None, lights: bool = False) -> None:
+        """Camera preset ``front``/``side``/``top``/``iso`` framing every object (and, with
+        ``lights``, every point and spot light) for this viewport's shape; the projection is
+        kept unless given."""
         c = self.renderer.GetActiveCamera()
         if projection is None:
             projection = "ortho" if c.GetParallelProjection() else "perspective"
         w, h = self.renderer.GetSize()
         aspect = w / h if w > 0 and h > 0 else 1.0
-        apply_camera(c, camera_for(view, projection, self.centre, self.radius, aspect))
+        centre, radius = self.centre, self.radius
+        if lights:
+            centre, radius = self.frame_all()
+        apply_camera(c, camera_for(view, projection, centre, radius, aspect))
         self.renderer.ResetCameraClippingRange()
+
+    def frame_all(self) -> tuple[np.ndarray, float]:
+        """Centre and radius of a sphere holding every object and every point and spot light."""
+        pts = [p for p in (light.position for light in self._lights if light.positional) if p]
+        if not pts:
+            return self.centre, self.radius
+        lo, hi = self.bounds
+        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                            for z in (lo[2], hi[2])])  # fmt: skip
+        every = np.concatenate([corners, np.asarray(pts, dtype=float)])
+        a, b = every.min(axis=0), every.max(axis=0)
+        centre = (a + b) / 2
+        # the objects' own sphere, and the markers' spheres around the lights
+        radius = max(
+            float(np.linalg.norm(self.centre - centre)) + self.radius,
+            float(np.max(np.linalg.norm(np.asarray(pts) - centre, axis=1))) + self.marker_radius,
+        )
+        return centre, radius
 
     def place_camera(self, camera: Mapping[str, Any]) -> None:
         """A scene's camera: a preset (``view``, ``projection``) framed for this viewport, or an
@@ -444,6 +476,6 @@ class SceneView:
                 ov.shader.detach()
             self.renderer.RemoveActor(ov.actor)
         self.objects = []
-        self._update_markers([])
+        self.markers.close()
         self._shadows.close()
         self.scene = None

@@ -37,6 +37,7 @@ from vislight.shaders.compose import (
     ComposedShader,
     camera_uniform_values,
     compose,
+    display_stage,
     parse_compile_log,
     uniform_values,
 )
@@ -185,8 +186,13 @@ class ModelShader:
         textures: Mapping[str, Any] | None = None,
         all_effects: bool = False,
         shadow_lights: Sequence[int] = (),
+        display: bool = False,
     ):
         self.actor = actor
+        self.display = bool(display)
+        #: The display stage's exposure and whether clipped pixels are marked (``display``).
+        self.exposure = 1.0
+        self.mark_clipped = False
         self.renderer = renderer
         self.model = model
         self.params = model.resolve(params)
@@ -197,12 +203,10 @@ class ModelShader:
         self.all_effects = bool(all_effects)
         self.shadow_lights: tuple[int, ...] = tuple(shadow_lights)
         self.shader: ComposedShader | None = None
-        self._good: tuple | None = (
-            None  # (model, params, lights, textures) of the last variant that compiled
-        )
-        self._rendered: set = (
-            set()
-        )  # ShaderKeys rendered by this shader (compiled in VTK's shader cache)
+        # (model, params, lights, textures) of the last variant that compiled
+        self._good: tuple | None = None
+        # ShaderKeys rendered by this shader (compiled in VTK's shader cache)
+        self._rendered: set = set()
         self.compile_count = 0
         self.variant_count = 0
         self._observer = renderer.AddObserver("StartEvent", self._on_start)
@@ -231,7 +235,8 @@ class ModelShader:
         sp.ClearAllFragmentShaderReplacements()
         sp.GetFragmentCustomUniforms().RemoveAllUniforms()
         normal_map = "normal-map" in shader.key.effects
-        install_replacements(sp, shader.declarations, shader.implementation, shader.vtk_shadows)
+        impl = display_stage(shader.implementation) if self.display else shader.implementation
+        install_replacements(sp, shader.declarations, impl, shader.vtk_shadows)
         if shader.samplers or normal_map:
             # VTK multiplies the colour by the first texture itself; the model samples its own.
             sp.AddFragmentShaderReplacement("//VTK::TCoord::Impl", True, "", False)
@@ -388,6 +393,18 @@ class ModelShader:
         ).items():
             set_uniform(u, name, value)
         self._push_camera()
+        if self.display:
+            u.SetUniformf("vl_exposure", float(self.exposure))
+            u.SetUniformi("vl_display_flags", 1 if self.mark_clipped else 0)
+
+    def set_display(self, exposure: float | None = None, mark_clipped: bool | None = None) -> None:
+        """The display stage's exposure (the colour shown is the colour times it) and whether
+        pixels clipped on screen are marked; values only (``display`` shaders)."""
+        if exposure is not None:
+            self.exposure = float(exposure)
+        if mark_clipped is not None:
+            self.mark_clipped = bool(mark_clipped)
+        self.push_values()
 
     def _push_camera(self) -> None:
         cam = self.renderer.GetActiveCamera()

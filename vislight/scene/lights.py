@@ -13,6 +13,17 @@ __all__ = ["LIGHT_KINDS", "Light", "LightError"]
 LIGHT_KINDS = ("point", "directional", "spot")
 #: Direction (from the scene centre) of an automatically placed light.
 AUTO_POSITION = np.array([-0.5, 0.6, 0.65])
+#: Directions of the automatic positions of the first, second, ... light: the first is
+#: :data:`AUTO_POSITION` (above, left, in front), the next ones around the scene, all in front
+#: of it (+z, where the front camera looks from), so that each new light is somewhere else.
+AUTO_DIRECTIONS = (
+    AUTO_POSITION,
+    np.array([0.65, 0.45, 0.6]),
+    np.array([0.1, -0.65, 0.75]),
+    np.array([-0.75, -0.3, 0.6]),
+    np.array([0.55, -0.35, 0.75]),
+    np.array([0.0, 0.9, 0.45]),
+)
 
 
 class LightError(ValueError):
@@ -141,11 +152,15 @@ class Light:
     def specular_rgb(self) -> np.ndarray:
         return np.asarray(self.specular_color or self.color) * self.intensity
 
-    def resolved(self, centre: Sequence[float] = (0.0, 0.0, 0.0), radius: float = 1.0) -> Light:
-        """This light with an automatic position and spot direction filled in."""
+    def resolved(
+        self, centre: Sequence[float] = (0.0, 0.0, 0.0), radius: float = 1.0, index: int = 0
+    ) -> Light:
+        """This light with an automatic position and spot direction filled in: the scene's
+        ``index``-th light at three radii along ``AUTO_DIRECTIONS[index]`` (cycling)."""
         light = self
         if light.position is None:
-            offset = AUTO_POSITION / np.linalg.norm(AUTO_POSITION) * 3.0 * radius
+            d = AUTO_DIRECTIONS[index % len(AUTO_DIRECTIONS)]
+            offset = d / np.linalg.norm(d) * 3.0 * radius
             light = replace(light, position=tuple(float(c) for c in np.asarray(centre) + offset))
         if light.direction is None:
             d = np.asarray(light.position) - np.asarray(centre, dtype=float)

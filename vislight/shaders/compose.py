@@ -51,6 +51,12 @@ __all__ = [
     "camera_uniform_values",
     "SHADOW_GUARD",
     "SHADOW_TAIL",
+    "OUTPUT_LINE",
+    "DISPLAY_STAGE",
+    "DISPLAY_UNIFORMS",
+    "BAD_PIXEL_RGB",
+    "CLIPPED_PIXEL_RGB",
+    "display_stage",
 ]
 
 #: Replacement that defines ``VL_SHADOWS`` where VTK's shadow-map pass declares its
@@ -63,6 +69,32 @@ SHADOW_GUARD = (
 #: What follows vislight's code in a shadowed variant: VTK's own light code (and the
 #: baker's depth output after it), compiled only where VL_SHADOWS is not defined.
 SHADOW_TAIL = "#ifndef VL_SHADOWS\n//VTK::Light::Impl\n#endif\n"
+
+#: The composed code's last line: the linear colour out.
+OUTPUT_LINE = "  gl_FragData[0] = vec4(vl_color, 1.0);"
+#: What the app's views show instead (:func:`display_stage`): the colour times the display
+#: exposure; a pixel a model made NaN, infinite or negative in the warning colour (green); with
+#: ``vl_display_flags`` 1, pixels over 1 after exposure (clipped on screen) in magenta.
+DISPLAY_STAGE = """  vec3 vl_shown = vl_color * vl_exposure;
+  if (any(isnan(vl_color)) || any(isinf(vl_color)) || any(lessThan(vl_color, vec3(0.0))))
+    vl_shown = vec3(0.0, 1.0, 0.0);
+  else if (vl_display_flags == 1 && any(greaterThan(vl_shown, vec3(1.0))))
+    vl_shown = vec3(1.0, 0.0, 1.0);
+  gl_FragData[0] = vec4(vl_shown, 1.0);"""
+#: The warning colours of :data:`DISPLAY_STAGE`, 8-bit.
+BAD_PIXEL_RGB = (0, 255, 0)
+CLIPPED_PIXEL_RGB = (255, 0, 255)
+#: Uniforms of the display stage (declared by VTK from the values set).
+DISPLAY_UNIFORMS = (("vl_exposure", "float"), ("vl_display_flags", "int"))
+
+
+def display_stage(implementation: str) -> str:
+    """``implementation`` ending in :data:`DISPLAY_STAGE` instead of the plain output: what a
+    person sees on screen (exposure, warnings), never what is measured or saved."""
+    if OUTPUT_LINE not in implementation:
+        raise ValueError("the composed code has no output line to put the display stage on")
+    return implementation.replace(OUTPUT_LINE, DISPLAY_STAGE)
+
 
 #: ``#line`` base of block k is ``k * BLOCK_BASE`` (Mesa numbers the next line base + 1).
 BLOCK_BASE = 10000
@@ -393,7 +425,7 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
             else "vl_texs * vl_ks * vl_sum_s"
         )
     impl.append(f"  vec3 vl_color = {colour};")
-    impl.append("  gl_FragData[0] = vec4(vl_color, 1.0);")
+    impl.append(OUTPUT_LINE)
     impl_text = "\n".join(impl) + "\n"
     blocks.append(Block("vislight", _IMPL_BLOCK * BLOCK_BASE, impl_text))
     return ComposedShader(

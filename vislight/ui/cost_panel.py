@@ -20,6 +20,7 @@ from vislight.analysis.cost import (
     DEFAULT_PRESET,
     StudyCancelled,
     StudyConfig,
+    format_ns,
     run_study,
     write_plot,
 )
@@ -31,8 +32,8 @@ __all__ = ["QtCostPanel", "StudyWorker"]
 COLUMNS = (
     "model",
     "fitted parameters",
-    "ms/frame",
-    "ns/pixel",
+    "ms/frame [95 %]",
+    "ns/pixel [95 %]",
     "ratio to Lambert",
     "image rel. RMSE",
     "BRDF L2",
@@ -43,6 +44,40 @@ def _qimage(rgb8: np.ndarray) -> QtGui.QImage:
     rgb8 = np.ascontiguousarray(rgb8[..., :3])
     h, w, _ = rgb8.shape
     return QtGui.QImage(rgb8.data, w, h, 3 * w, QtGui.QImage.Format_RGB888).copy()
+
+
+#: The least height of the plot and the table, so that every point and label is readable.
+PLOT_HEIGHT = 300
+
+
+class _Picture(QtWidgets.QLabel):
+    """A picture scaled to fit (aspect kept), as large as the room allows."""
+
+    def __init__(self, tip: str) -> None:
+        super().__init__()
+        self.setToolTip(tip)
+        self.setAlignment(QtCore.Qt.AlignCenter)
+        self.setSizePolicy(QtWidgets.QSizePolicy.Ignored, QtWidgets.QSizePolicy.Ignored)
+        self._full: QtGui.QPixmap | None = None
+
+    def set_pixmap(self, pix: QtGui.QPixmap) -> None:
+        self._full = pix
+        self._fit()
+
+    def full_pixmap(self) -> QtGui.QPixmap | None:
+        return self._full
+
+    def resizeEvent(self, event) -> None:  # noqa: N802 - Qt API
+        super().resizeEvent(event)
+        self._fit()
+
+    def _fit(self) -> None:
+        if self._full is not None and not self._full.isNull():
+            self.setPixmap(
+                self._full.scaled(
+                    self.size(), QtCore.Qt.KeepAspectRatio, QtCore.Qt.SmoothTransformation
+                )
+            )
 
 
 class StudyWorker(QtCore.QThread):
@@ -147,17 +182,13 @@ class QtCostPanel(QtWidgets.QWidget):
         lay.addWidget(self.progress)
         lay.addWidget(self.status)
 
-        images = QtWidgets.QHBoxLayout()
-        self.plot = QtWidgets.QLabel()
+        self.results = QtWidgets.QTabWidget()
+        self.results.setObjectName("cost_results")
+        self.plot = _Picture("the study's plot: each model's time against its error")
         self.plot.setObjectName("cost_plot")
-        self.plot.setMinimumSize(200, 150)
-        self.plot.setScaledContents(False)
-        self.reference = QtWidgets.QLabel()
+        self.plot.setMinimumHeight(PLOT_HEIGHT)
+        self.reference = _Picture("the Mitsuba reference image")
         self.reference.setObjectName("cost_reference")
-        self.reference.setToolTip("the Mitsuba reference image")
-        images.addWidget(self.plot, 2)
-        images.addWidget(self.reference, 1)
-        lay.addLayout(images)
         self.table = QtWidgets.QTableWidget(0, len(COLUMNS))
         self.table.setObjectName("cost_table")
         self.table.setHorizontalHeaderLabels(list(COLUMNS))
@@ -165,7 +196,11 @@ class QtCostPanel(QtWidgets.QWidget):
         self.table.setSelectionMode(QtWidgets.QAbstractItemView.SingleSelection)
         self.table.setEditTriggers(QtWidgets.QAbstractItemView.NoEditTriggers)
         self.table.horizontalHeader().setStretchLastSection(True)
-        lay.addWidget(self.table, 1)
+        self.table.setMinimumHeight(PLOT_HEIGHT)
+        self.results.addTab(self.table, "Table")
+        self.results.addTab(self.plot, "Plot")
+        self.results.addTab(self.reference, "Reference")
+        lay.addWidget(self.results, 1)
         apply_row = QtWidgets.QHBoxLayout()
         self.apply_material = QtWidgets.QCheckBox("also the fitted kd, ks (both views)")
         self.apply_material.setChecked(True)
@@ -259,20 +294,17 @@ class QtCostPanel(QtWidgets.QWidget):
         )
         with tempfile.TemporaryDirectory() as tmp:
             path = write_plot(result, Path(tmp) / "pareto.png")
-            pix = QtGui.QPixmap(str(path))
-        self.plot.setPixmap(
-            pix.scaledToWidth(max(200, self.plot.width()), QtCore.Qt.SmoothTransformation)
-        )
-        self.reference.setPixmap(QtGui.QPixmap.fromImage(_qimage(to_uint8(ref.image))))
+            self.plot.set_pixmap(QtGui.QPixmap(str(path)))
+        self.reference.set_pixmap(QtGui.QPixmap.fromImage(_qimage(to_uint8(ref.image))))
         self.table.setRowCount(len(result.models))
         for r, m in enumerate(result.models):
             params = ", ".join(f"{k}={_fmt(v)}" for k, v in {**m.params, **m.material}.items())
             cells = (
                 m.label,
                 params,
-                f"{m.ms_per_frame:.2f}",
-                f"{m.ns_per_pixel:.1f}",
-                "" if m.ratio_to_lambert is None else f"{m.ratio_to_lambert:.2f}",
+                f"{m.ms_per_frame:.2f} [{m.ms_per_frame_ci[0]:.2f}, {m.ms_per_frame_ci[1]:.2f}]",
+                format_ns(m),
+                "below noise" if m.ratio_to_lambert is None else f"{m.ratio_to_lambert:.2f}",
                 f"{m.rel_rmse:.4f}",
                 f"{m.brdf_l2:.4f}",
             )

@@ -6,6 +6,7 @@ import os
 import shutil
 import subprocess
 import sys
+import time
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -16,7 +17,7 @@ from vislight.models.plugins import load_plugins
 from vislight.render.meshes import get_mesh
 from vislight.scene import Scene, load_scene
 from vislight.ui.main_window import QtMainWindow
-from vislight.ui.shots import save_window_image
+from vislight.ui.shots import save_view_image, save_window_image
 
 __all__ = ["run_app", "make_window", "NoDisplayError"]
 
@@ -76,6 +77,14 @@ def make_window(
     return win
 
 
+def settle(app, rounds: int = 8) -> None:
+    """Let the window take its size and the views frame themselves (resize events, queued
+    renders) before a screenshot."""
+    for _ in range(rounds):
+        app.processEvents()
+        time.sleep(0.02)
+
+
 def _rerun_under_xvfb(argv: Sequence[str]) -> int:
     cmd = [
         "xvfb-run",
@@ -98,14 +107,18 @@ def run_app(
     screenshot=None,
     plugins=(),
     argv: Sequence[str] | None = None,
+    screenshot_views: str | None = None,
+    difference: bool = False,
 ) -> int:
-    """Open the window; with ``screenshot``, save the window as PNG and exit.
+    """Open the window; with ``screenshot`` (the window) and/or ``screenshot_views`` (each view,
+    ``PREFIX-left.png`` and ``PREFIX-right.png``) save PNGs and exit.
 
-    Without a display, ``--screenshot`` runs itself under Xvfb when
-    ``xvfb-run`` is installed; otherwise :class:`NoDisplayError` is raised.
+    Without a display, a screenshot runs itself under Xvfb when ``xvfb-run`` is installed
+    (a 1920 x 1080 screen); otherwise :class:`NoDisplayError` is raised.
     """
+    shots = screenshot or screenshot_views
     if not has_display():
-        if screenshot and shutil.which("xvfb-run") and argv is not None:
+        if shots and shutil.which("xvfb-run") and argv is not None:
             return _rerun_under_xvfb(argv)
         hint = (
             " (install xvfb, or run 'make run')"
@@ -115,19 +128,21 @@ def run_app(
         raise NoDisplayError(f"no display to open the window on: DISPLAY is not set{hint}")
     win = make_window(left, right, mesh, session, plugins)
     app = _application()
-    if screenshot:
-        win.resize(1500, 860)
     win.show()
+    if difference:
+        win.action_difference.setChecked(True)
+    if not shots:
+        return app.exec()
+    settle(app)
+    if difference:
+        win.refresh_difference()
+    if screenshot_views:
+        for side in ("left", "right"):
+            out = save_view_image(win, side, f"{screenshot_views}-{side}.png")
+            print(f"wrote {out}")
     if screenshot:
-        for _ in range(5):
-            app.processEvents()
-        if "position" not in win.model.scene.camera:
-            win.model.set_view()  # frame the object for the final window size
-        win.model.render_all()
-        app.processEvents()
         out = save_window_image(win, screenshot)
         print(f"wrote {out}")
-        failed = win.last_error is not None and win.startup_failed
-        win.close()
-        return 1 if failed else 0
-    return app.exec()
+    failed = win.last_error is not None and win.startup_failed
+    win.close()
+    return 1 if failed else 0

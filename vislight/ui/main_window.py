@@ -13,7 +13,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from qtpy import QtCore, QtWidgets
+from qtpy import QtCore, QtGui, QtWidgets
 
 from vislight import __version__
 from vislight.app.autosave import Autosave
@@ -23,12 +23,12 @@ from vislight.models.plugins import PluginFolders, load_plugins, user_plugin_dir
 from vislight.models.registry import UnknownModelError
 from vislight.models.schema import ParamValueError
 from vislight.render.meshes import MeshError
-from vislight.render.offscreen import configure_vtk
+from vislight.render.offscreen import BESIDE_QT_ON_X, configure_vtk
 from vislight.render.shading import ShaderCompileError
 from vislight.scene.assets import MESH_SUFFIXES
 from vislight.scene.document import Scene
 from vislight.scene.reading import SessionError, load_scene
-from vislight.ui import menus
+from vislight.ui import display, menus
 from vislight.ui.cost_panel import QtCostPanel
 from vislight.ui.difference import QtDifferenceView
 from vislight.ui.model_view import QtModelView
@@ -37,6 +37,8 @@ from vislight.ui.scene_panel import QtScenePanel
 __all__ = ["QtMainWindow", "USER_ERRORS"]
 
 AUTOSAVE_DELAY_MS = 1000
+#: The scene dock's least width (it scrolls sideways below its content's width).
+SCENE_DOCK_MIN_WIDTH = 300
 #: Errors a user's input can cause; reported, never fatal.
 USER_ERRORS = (
     MeshError, SessionError, ShaderCompileError, ParamValueError, UnknownModelError,
@@ -72,7 +74,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
         plugin_folders: PluginFolders | None = None,
         parent=None,
     ) -> None:
-        configure_vtk()
+        on_x = QtGui.QGuiApplication.platformName() == "xcb"
+        configure_vtk(BESIDE_QT_ON_X if on_x else None)
         super().__init__(parent)
         self.registry = registry if registry is not None else default_registry()
         if plugin_folders is None:
@@ -111,14 +114,16 @@ class QtMainWindow(QtWidgets.QMainWindow):
         )
         self.cost_panel = QtCostPanel(self)
         self.cost_dock = self._dock("Cost and accuracy", "cost_dock", self.cost_panel,
-                                    QtCore.Qt.BottomDockWidgetArea, scroll=False)  # fmt: skip
+                                    QtCore.Qt.BottomDockWidgetArea, min_width=0)  # fmt: skip
         self.cost_dock.hide()
         self.setAcceptDrops(True)
         self.statusBar()  # from the start, so that a first message does not shrink the views
-        menus.build(self)
-        self._connect()
         self._autosave_timer = self._timer(self.autosave)
+        self._resize_timer = self._timer(self._resized)
         self._difference_timer = self._timer(self.refresh_difference)
+        menus.build(self)
+        display.build_bar(self)
+        self._connect()
         self.model.subscribe(self._on_event)
         if not self.guard(self.model.open, scene or Scene()):
             self.startup_failed = True
@@ -129,14 +134,13 @@ class QtMainWindow(QtWidgets.QMainWindow):
 
     # ------------------------------------------------------------------
     # Building
-    def _dock(self, title, name, widget, area, scroll: bool = True) -> QtWidgets.QDockWidget:
-        if scroll:
-            box = QtWidgets.QScrollArea()
-            box.setWidgetResizable(True)
-            box.setWidget(widget)
-            box.setHorizontalScrollBarPolicy(QtCore.Qt.ScrollBarAlwaysOff)
-            box.setMinimumWidth(widget.sizeHint().width() + 24)
-            widget = box
+    def _dock(self, title, name, widget, area, min_width: int | None = None):
+        """A dock holding ``widget`` in a scroll area: a dock scrolls, never grows the window."""
+        box = QtWidgets.QScrollArea()
+        box.setWidgetResizable(True)
+        box.setWidget(widget)
+        box.setMinimumWidth(SCENE_DOCK_MIN_WIDTH if min_width is None else min_width)
+        widget = box
         dock = QtWidgets.QDockWidget(title, self)
         dock.setObjectName(name)
         dock.setWidget(widget)
@@ -156,6 +160,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
             v.paramChanged.connect(lambda n, val, s=side: self._param(s, n, val))
             v.lightMoved.connect(lambda i, pos: self.guard(m.move_light, i, pos))
             v.resetRequested.connect(lambda: self.guard(m.set_view))
+            v.resized.connect(lambda: self._resize_timer.start(0))
+            v.probed.connect(lambda i, pos, nrm: self.guard(display.show_probe, self, i, pos, nrm))
             v.window.AddObserver("EndEvent", lambda *_: self._view_rendered())
         sp = self.scene_panel
         sp.meshRequested.connect(lambda path: self.guard(m.set_mesh, path))
@@ -234,13 +240,9 @@ class QtMainWindow(QtWidgets.QMainWindow):
         for side, v in self.views.items():
             if every or {f"model:{side}", f"params:{side}", "objects"} & aspects:
                 v.show_view()
-        structure = {"objects", "mesh", "lights", "transform", "others"}
+        self.even_views()
         if every or not aspects <= {"params:left", "params:right", "model:left", "model:right"}:
             self.scene_panel.set_scene(m.scene, self.left.scene_view.resolved_lights())
-        if every or structure & aspects:
-            if self.action_markers.isChecked():
-                for v in self.views.values():
-                    v.update_light_widgets()
         self.action_link.blockSignals(True)
         self.action_link.setChecked(m.scene.views.linked)
         self.action_link.blockSignals(False)
@@ -248,6 +250,20 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.action_ortho.setChecked(m.projection == "ortho")
         self.action_ortho.blockSignals(False)
         menus.refresh_edit(self)
+
+    def _resized(self) -> None:
+        self.even_views()
+        self.guard(self.model.viewports_resized)
+
+    def even_views(self) -> None:
+        """Both parameter panels as tall as the taller one needs: the two render views stay the
+        same size, so that they frame and show the scene alike."""
+        scrolls = [v.params_scroll for v in self.views.values()]
+        for s in scrolls:
+            s.setMinimumHeight(0)
+        need = max(s.sizeHint().height() for s in scrolls)
+        for s in scrolls:
+            s.setMinimumHeight(need)
 
     def _update_title(self) -> None:
         name = self.model.path.name if self.model.path else "untitled"
@@ -280,17 +296,19 @@ class QtMainWindow(QtWidgets.QMainWindow):
         return self.right.stack.currentIndex() == 1
 
     def _view_rendered(self) -> None:
-        if self.difference_mode:
-            self._difference_timer.start(30)
+        if self.difference_mode and not self._difference_timer.isActive():
+            self._difference_timer.start(30)  # at most every 30 ms, and always after the last
 
     def refresh_difference(self) -> None:
+        """Compute the difference as the views show it now: the left view's camera and size."""
         if self.difference_mode:
             camera = self.left.renderer.GetActiveCamera()
-            self.guard(self.difference.update_difference, self.model.scene, camera)
+            size = tuple(self.left.window.GetSize())
+            self.guard(self.difference.update_difference, self.model.scene, camera, size)
 
     def set_markers(self, on: bool) -> None:
         for v in self.views.values():
-            v.update_light_widgets() if on else v.clear_light_widgets()
+            v.scene_view.set_markers(on)
         self.model.render_all()
 
     # ------------------------------------------------------------------
@@ -304,7 +322,9 @@ class QtMainWindow(QtWidgets.QMainWindow):
             v.refresh_models()
             v.show_view(force=True)
         if problems:
-            self.report(problems[0], details="\n".join(problems))
+            more = f" (and {len(problems) - 1} more: see the details)" if len(problems) > 1 else ""
+            self.report(problems[0] + more, details="\n".join(problems))
+            self.errors.extend(problems[1:])
         else:
             self.statusBar().showMessage(f"models reloaded ({len(self.registry)} models)", 5000)
 

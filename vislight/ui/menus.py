@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
+import platform
 from collections.abc import Callable
 from pathlib import Path
 
-from qtpy import QtGui, QtWidgets
+import vtkmodules
+from qtpy import QT_VERSION, QtCore, QtGui, QtWidgets
 
+from vislight import __version__
 from vislight.app.autosave import crashed_sessions
+from vislight.reference.spec import mitsuba_version
 from vislight.scene.reading import load_scene
-from vislight.ui import shots
+from vislight.ui import display, shots
 from vislight.ui.scene_panel import MESH_FILTER
 
 __all__ = ["build", "refresh_edit", "add_recent", "recent_files", "restore_settings",
@@ -82,9 +86,92 @@ def build(win) -> None:
                                     win.set_difference_mode, "D", checkable=True)  # fmt: skip
     win.action_markers = _action(win, v, "Light &markers", win.set_markers, checkable=True,
                                  checked=True)  # fmt: skip
+    _action(win, v, "&Frame all (objects and lights)", lambda: m.set_view(lights=True), "F")
     v.addSeparator()
-    v.addAction(win.scene_dock.toggleViewAction())
+    win.action_mark_clipped = _action(win, v, "Mark &clipped pixels",
+                                      lambda on: display.set_mark_clipped(win, on), "C",
+                                      checkable=True)  # fmt: skip
+    win.action_probe = _action(
+        win, v, "Pixel &probe (hover)", lambda on: display.set_probe(win, on), "P", checkable=True
+    )
+    v.addSeparator()
+    docks = v.addMenu("&Panels")
+    for dock in win.findChildren(QtWidgets.QDockWidget):
+        docks.addAction(dock.toggleViewAction())
+
+    h = mb.addMenu("&Help")
+    _action(win, h, "&Keyboard shortcuts", lambda: shortcuts(win), QtGui.QKeySequence.HelpContents)
+    _action(win, h, "&Documentation", lambda: open_docs(win))
+    _action(win, h, "&About vislight", lambda: about(win))
     refresh_recent(win)
+
+
+#: The shortcuts the Help menu lists (menu shortcuts are listed from the menus themselves).
+VIEW_KEYS = (
+    ("left drag", "rotate"),
+    ("right drag, wheel, Up/Down", "zoom"),
+    ("middle drag, Left/Right", "pan"),
+    ("drag a light's marker", "move the light"),
+)
+
+
+def shortcuts(win) -> None:
+    """A dialog of every keyboard shortcut (from the menus) and the mouse controls."""
+    rows = []
+    for menu in win.menuBar().findChildren(QtWidgets.QMenu):
+        for a in menu.actions():
+            key = a.shortcut().toString(QtGui.QKeySequence.NativeText)
+            if key:
+                rows.append((key, a.text().replace("&", "").rstrip("\u2026")))
+    rows += list(VIEW_KEYS)
+    html = "<table>" + "".join(f"<tr><td><b>{k}</b></td><td>&nbsp;&nbsp;{v}</td></tr>"
+                               for k, v in rows) + "</table>"  # fmt: skip
+    box = QtWidgets.QMessageBox(QtWidgets.QMessageBox.NoIcon, "Keyboard shortcuts", html,
+                                QtWidgets.QMessageBox.Ok, win)  # fmt: skip
+    box.setObjectName("shortcuts_dialog")
+    box.setModal(False)
+    box.show()
+    win.dialog = box
+
+
+def versions(win) -> dict[str, str]:
+    """vislight's, Python's, VTK's, Qt's, Mitsuba's versions and the OpenGL renderer."""
+    caps = win.left.window.ReportCapabilities() or ""
+    renderer = next((line.split(":", 1)[1].strip() for line in caps.splitlines()
+                     if "OpenGL renderer string" in line), "unknown")  # fmt: skip
+    return {
+        "vislight": __version__,
+        "Python": platform.python_version(),
+        "VTK": vtkmodules.__version__,
+        "Qt": QT_VERSION,
+        "Mitsuba": mitsuba_version(),
+        "OpenGL renderer": renderer,
+    }
+
+
+def about(win) -> None:
+    html = (
+        "<h3>vislight</h3><p>Lighting models compared side by side.</p><table>"
+        + "".join(
+            f"<tr><td>{k}</td><td>&nbsp;&nbsp;{v}</td></tr>" for k, v in versions(win).items()
+        )
+        + f"</table><p>Documentation: {DOCS}</p>"
+    )
+    box = QtWidgets.QMessageBox(QtWidgets.QMessageBox.Information, "About vislight", html,
+                                QtWidgets.QMessageBox.Ok, win)  # fmt: skip
+    box.setObjectName("about_dialog")
+    box.setModal(False)
+    box.show()
+    win.dialog = box
+
+
+#: The documentation: the README and docs/ beside the package.
+DOCS = Path(__file__).resolve().parents[2] / "README.md"
+
+
+def open_docs(win) -> None:
+    QtGui.QDesktopServices.openUrl(QtCore.QUrl.fromLocalFile(str(DOCS)))
+    win.statusBar().showMessage(f"documentation: {DOCS}", 8000)
 
 
 def refresh_edit(win) -> None:
@@ -181,16 +268,53 @@ def refresh_recent(win) -> None:
 
 # ----------------------------------------------------------------------
 # Settings
+#: The window's size where there is room for it (and no saved layout).
+DEFAULT_SIZE = (1400, 820)
+
+
+def fit_to_screen(win) -> None:
+    """Keep the window inside its screen's available area: at most the default size, at most
+    the area (less a margin), and moved back onto it where a restored geometry left it off."""
+    screen = win.screen() or QtWidgets.QApplication.primaryScreen()
+    if screen is None:
+        return
+    avail = screen.availableGeometry()
+    g = win.frameGeometry() if win.isVisible() else win.geometry()
+    w = min(g.width(), avail.width())
+    h = min(g.height(), avail.height())
+    if (w, h) != (g.width(), g.height()):
+        win.resize(w - (g.width() - win.width()), h - (g.height() - win.height()))
+    x = min(max(g.x(), avail.x()), avail.x() + avail.width() - w)
+    y = min(max(g.y(), avail.y()), avail.y() + avail.height() - h)
+    if (x, y) != (g.x(), g.y()):
+        win.move(x, y)
+
+
+def default_size(win) -> tuple[int, int]:
+    """:data:`DEFAULT_SIZE`, or less on a smaller screen (the window then fills most of it)."""
+    screen = win.screen() or QtWidgets.QApplication.primaryScreen()
+    if screen is None:
+        return DEFAULT_SIZE
+    avail = screen.availableGeometry()
+    return (min(DEFAULT_SIZE[0], int(avail.width() * 0.96)),
+            min(DEFAULT_SIZE[1], int(avail.height() * 0.94)))  # fmt: skip
+
+
 def restore_settings(win) -> None:
     s = win.settings
     geom = s.value("geometry")
     if geom is not None:
         win.restoreGeometry(geom)
     else:
-        win.resize(1400, 820)
+        win.resize(*default_size(win))
+    fit_to_screen(win)
     state = s.value("window_state")
     if state is not None:
         win.restoreState(state)
+    else:  # the scene panel's own width, where the window leaves the views room
+        want = win.scene_dock.widget().widget().sizeHint().width() + 24
+        width = min(want, int(0.32 * win.width()))
+        win.resizeDocks([win.scene_dock], [width], QtCore.Qt.Horizontal)
     split = s.value("splitter")
     if split is not None:
         win.splitter.restoreState(split)

@@ -17,13 +17,34 @@ from qtpy import QtCore, QtGui, QtWidgets
 
 from vislight.render import vtkerrors
 from vislight.render.sceneview import SceneView
-from vislight.render.shadows import MARKER_OPACITY
+from vislight.shaders.compose import BAD_PIXEL_RGB, CLIPPED_PIXEL_RGB
 from vislight.ui.params import QtParamPanel
 
 __all__ = ["QtModelView"]
 
 #: Frames whose times make up the median shown in the status line.
 TIMING_WINDOW = 15
+
+
+class FitScrollArea(QtWidgets.QScrollArea):
+    """A scroll area as tall as its content needs, scrolling only beyond ``fraction`` of the
+    height of ``owner`` (the parameter panels: every row shown where there is room)."""
+
+    def __init__(self, owner: QtWidgets.QWidget, fraction: float = 0.4) -> None:
+        super().__init__()
+        self.owner = owner
+        self.fraction = fraction
+        self.setWidgetResizable(True)
+        self.setHorizontalScrollBarPolicy(QtCore.Qt.ScrollBarAlwaysOff)
+
+    def sizeHint(self) -> QtCore.QSize:  # noqa: N802 - Qt API
+        w = self.widget()
+        need = (w.sizeHint().height() if w is not None else 0) + 2 * self.frameWidth()
+        room = max(80, int(self.owner.height() * self.fraction))
+        return QtCore.QSize(super().sizeHint().width(), min(need, room))
+
+    def minimumSizeHint(self) -> QtCore.QSize:  # noqa: N802 - Qt API
+        return QtCore.QSize(0, max(self.minimumHeight(), min(self.sizeHint().height(), 80)))
 
 
 class QtModelView(QtWidgets.QWidget):
@@ -39,12 +60,18 @@ class QtModelView(QtWidgets.QWidget):
         A light marker was dragged to a new world position.
     resetRequested()
         The user pressed R in the view.
+    resized()
+        The render view changed size.
+    probed(int, tuple, tuple)
+        With the probe on, the mouse rests on object ``index`` at a world point with a normal.
     """
 
     modelChosen = QtCore.Signal(str)
     paramChanged = QtCore.Signal(str, object)
     lightMoved = QtCore.Signal(int, tuple)
     resetRequested = QtCore.Signal()
+    resized = QtCore.Signal()
+    probed = QtCore.Signal(int, tuple, tuple)
 
     def __init__(self, side: str, registry, parent=None) -> None:
         from pyvistaqt import QtInteractor
@@ -67,7 +94,7 @@ class QtModelView(QtWidgets.QWidget):
         self.status.setToolTip("model and median frame time of the last frames")
         # Changing text must not resize the view (the two views stay the same size).
         self.status.setSizePolicy(QtWidgets.QSizePolicy.Ignored, QtWidgets.QSizePolicy.Preferred)
-        self.status.setMinimumWidth(150)
+        self.status.setMinimumWidth(40)
         self.status.setAlignment(QtCore.Qt.AlignRight | QtCore.Qt.AlignVCenter)
         head.addWidget(self.status)
         head.setStretch(2, 1)
@@ -91,8 +118,7 @@ class QtModelView(QtWidgets.QWidget):
         self.interactor.setMinimumSize(200, 200)
         self.stack.addWidget(self.interactor)
         lay.addWidget(self.stack, 1)
-        self.scene_view = SceneView(self.interactor, registry=registry)
-        self.scene_view.set_markers(False)  # markers are draggable widgets here
+        self.scene_view = SceneView(self.interactor, registry=registry, display=True)
         self.window = self.interactor.GetRenderWindow()
         self.renderer = self.interactor.renderer
 
@@ -101,11 +127,9 @@ class QtModelView(QtWidgets.QWidget):
         self.params = QtParamPanel()
         self.params.setObjectName(f"{side}_params")
         box.setSizePolicy(QtWidgets.QSizePolicy.Ignored, QtWidgets.QSizePolicy.Preferred)
-        scroll = QtWidgets.QScrollArea()
-        scroll.setWidgetResizable(True)
-        scroll.setWidget(self.params)
-        scroll.setMaximumHeight(170)
-        bl.addWidget(scroll)
+        self.params_scroll = FitScrollArea(self)
+        self.params_scroll.setWidget(self.params)
+        bl.addWidget(self.params_scroll)
         lay.addWidget(box)
 
         self.frame_ms: collections.deque[float] = collections.deque(maxlen=TIMING_WINDOW)
@@ -116,7 +140,19 @@ class QtModelView(QtWidgets.QWidget):
         self.window.AddObserver("StartEvent", self._on_start)
         self.window.AddObserver("EndEvent", self._on_end)
         self.interactor.installEventFilter(self)
-        self.light_widgets: list = []
+        self._drag: tuple[int, float] | None = None  # (light, marker depth) while dragged
+        self.probe_enabled = False
+        self._probe_at: tuple[float, float] | None = None
+        self._probe_timer = QtCore.QTimer(self)
+        self._probe_timer.setSingleShot(True)
+        self._probe_timer.timeout.connect(self._probe)
+        self._count_timer = QtCore.QTimer(self)
+        self._count_timer.setSingleShot(True)
+        self._count_timer.timeout.connect(self.count_warnings)
+        #: Pixels of the last frame a model made NaN, infinite or negative; share of the
+        #: objects' pixels clipped on screen.
+        self.bad_pixels = 0
+        self.clipped = 0.0
         self._render_queued = False
         self._shown_model = None
 
@@ -161,6 +197,7 @@ class QtModelView(QtWidgets.QWidget):
         if force or m is not self._shown_model:
             self.params.set_params(m.all_params(), values)
             self._shown_model = m
+            self.params_scroll.updateGeometry()
         else:
             for name, value in values.items():
                 if name in self.params.editors:
@@ -186,47 +223,112 @@ class QtModelView(QtWidgets.QWidget):
             self.render_now()
 
     # ------------------------------------------------------------------
-    # Light markers: draggable spheres for point and spot lights
-    def update_light_widgets(self) -> None:
-        self.interactor.clear_sphere_widgets()
-        self.light_widgets = []
-        for i, light in enumerate(self.scene_view.resolved_lights()):
-            if not light.positional:
-                continue
-            colour = np.asarray(light.color, dtype=float)
-            colour = colour / colour.max() if colour.max() > 0 else np.array([0.3, 0.3, 0.3])
+    # Light markers: drag one to move its light (the view's LightMarkers find it)
+    def _display(self, event) -> tuple[float, float]:
+        """VTK display coordinates (device pixels, origin at the bottom left) of a mouse event."""
+        pos = event.position() if hasattr(event, "position") else event.pos()
+        r = self.interactor.devicePixelRatioF()
+        return pos.x() * r, (self.interactor.height() - pos.y()) * r
 
-            def moved(centre, i=i) -> None:
-                self.lightMoved.emit(i, tuple(float(c) for c in centre))
+    def _mouse(self, event) -> bool:
+        """Start, follow or end a marker drag; True where the event was the drag's."""
+        kind = event.type()
+        markers = self.scene_view.markers
+        if kind == QtCore.QEvent.MouseButtonPress and event.button() == QtCore.Qt.LeftButton:
+            x, y = self._display(event)
+            hit = markers.hit(x, y)
+            if hit is None:
+                return False
+            self._drag = (hit, markers.depth_of(hit))
+            self.interactor.setCursor(QtCore.Qt.ClosedHandCursor)
+            return True
+        if kind == QtCore.QEvent.MouseMove and self._drag is not None:
+            index, depth = self._drag
+            position = markers.world_at(*self._display(event), depth)
+            markers.move(index, position)
+            self.lightMoved.emit(index, tuple(float(c) for c in position))
+            return True
+        if kind == QtCore.QEvent.MouseButtonRelease and self._drag is not None:
+            self._drag = None
+            self.interactor.unsetCursor()
+            return True
+        if kind == QtCore.QEvent.MouseMove and not event.buttons():
+            over = markers.hit(*self._display(event)) is not None
+            if over:
+                self.interactor.setCursor(QtCore.Qt.OpenHandCursor)
+            else:
+                self.interactor.unsetCursor()
+            if self.probe_enabled and not over:
+                self._probe_at = self._display(event)
+                if not self._probe_timer.isActive():
+                    self._probe_timer.start(40)
+        return False
 
-            w = self.interactor.add_sphere_widget(
-                moved,
-                center=light.position,
-                radius=self.scene_view.marker_radius,
-                color=tuple(colour),
-                selected_color="white",
-                interaction_event="always",
-                test_callback=False,
-            )
-            for prop in (w.GetSphereProperty(), w.GetSelectedSphereProperty()):
-                prop.SetOpacity(MARKER_OPACITY)  # translucent: casts no shadow
-            self.light_widgets.append((i, w))
+    # ------------------------------------------------------------------
+    # The pixel probe and the warning counts
+    def _probe(self) -> None:
+        from vtkmodules.vtkRenderingCore import vtkCellPicker
 
-    def clear_light_widgets(self) -> None:
-        self.interactor.clear_sphere_widgets()
-        self.light_widgets = []
+        if self._probe_at is None:
+            return
+        picker = vtkCellPicker()
+        picker.SetTolerance(0.0005)
+        if not picker.Pick(*self._probe_at, 0.0, self.renderer):
+            return
+        actor = picker.GetActor()
+        for i, ov in enumerate(self.scene_view.objects):
+            if ov.actor is actor:
+                self.probed.emit(i, tuple(picker.GetPickPosition()), tuple(picker.GetPickNormal()))
+                return
 
-    def move_light_widget(self, index: int, position) -> None:
-        for i, w in self.light_widgets:
-            if i == index:
-                w.SetCenter(*position)
+    def frame_pixels(self) -> np.ndarray:
+        """The last frame as drawn (H x W x 3 uint8, row 0 at the top), without rendering."""
+        from vtkmodules.util.numpy_support import vtk_to_numpy
+        from vtkmodules.vtkRenderingCore import vtkWindowToImageFilter
+
+        f = vtkWindowToImageFilter()
+        f.SetInput(self.window)
+        f.ShouldRerenderOff()
+        f.ReadFrontBufferOff()
+        f.Update()
+        img = f.GetOutput()
+        w, h, _ = img.GetDimensions()
+        arr = vtk_to_numpy(img.GetPointData().GetScalars()).reshape(h, w, -1)[::-1, :, :3]
+        return np.ascontiguousarray(arr)
+
+    def count_warnings(self) -> None:
+        """Count the warning-coloured (NaN, infinite, negative) and the clipped pixels of the
+        last frame and show them in the header."""
+        if not self.isVisible() or self.shader is None:
+            return
+        img = self.frame_pixels().astype(np.int16)
+        bg = np.round(np.asarray(self.renderer.GetBackground()) * 255).astype(np.int16)
+        drawn = np.any(img != bg, axis=-1)
+        self.bad_pixels = int(np.all(img == BAD_PIXEL_RGB, axis=-1).sum())
+        if self.scene_view.mark_clipped:
+            clipped = np.all(img == CLIPPED_PIXEL_RGB, axis=-1)
+        else:
+            clipped = np.any(img >= 255, axis=-1) & drawn
+        self.clipped = float(clipped.sum()) / max(int(drawn.sum()), 1)
+        self._update_status()
 
     # ------------------------------------------------------------------
     # Keyboard
     def eventFilter(self, obj, event) -> bool:  # noqa: N802 - Qt API
         if obj is self.interactor and event.type() == QtCore.QEvent.KeyPress:
             return self._key(event.key())
+        if obj is self.interactor and event.type() == QtCore.QEvent.Resize:
+            self.resized.emit()
+        if obj is self.interactor and event.type() in (
+            QtCore.QEvent.MouseButtonPress, QtCore.QEvent.MouseMove,
+            QtCore.QEvent.MouseButtonRelease,
+        ):  # fmt: skip
+            return self._mouse(event)
         return super().eventFilter(obj, event)
+
+    def resizeEvent(self, event) -> None:  # noqa: N802 - Qt API
+        super().resizeEvent(event)
+        self.params_scroll.updateGeometry()  # its room is a share of the view's height
 
     def _key(self, key: int) -> bool:
         cam = self.renderer.GetActiveCamera()
@@ -261,6 +363,7 @@ class QtModelView(QtWidgets.QWidget):
 
     def _on_end(self, *_: Any) -> None:
         self._render_queued = False  # any frame answers a pending request
+        self._count_timer.start(150)
         self.window.WaitForCompletion()
         self.frame_ms.append((time.perf_counter() - self._t0) * 1000.0)
         self.render_count += 1
@@ -305,12 +408,21 @@ class QtModelView(QtWidgets.QWidget):
         return statistics.median(self.frame_ms) if self.frame_ms else None
 
     def _update_status(self) -> None:
-        m = self.model
         ms = self.median_frame_ms()
-        text = m.label if m else ""
-        if ms is not None:
-            text += f"  {ms:.1f} ms/frame"
+        text = f"{ms:.1f} ms/frame" if ms is not None else ""  # the chooser names the model
+        if self.clipped >= 0.001:
+            text = f"<span style='color:#c60'>{100 * self.clipped:.1f} % clipped</span>  " + text
+        if self.bad_pixels:
+            text = (f"<span style='color:white;background:#c00'>&nbsp;{self.bad_pixels} NaN, "
+                    "infinite or negative&nbsp;</span>  " + text)  # fmt: skip
         self.status.setText(text)
+        self.status.setToolTip(
+            "model and median frame time of the last frames"
+            + ("; clipped: pixels over 1 on screen (View ▸ Mark clipped pixels, or lower "
+               "the exposure)" if self.clipped >= 0.001 else "")
+            + ("; NaN, infinite or negative: the model's value there is not a colour (shown "
+               "in green)" if self.bad_pixels else "")
+        )  # fmt: skip
 
     # ------------------------------------------------------------------
     def screenshot(self) -> np.ndarray:
@@ -319,6 +431,5 @@ class QtModelView(QtWidgets.QWidget):
         return np.asarray(self.interactor.screenshot(return_img=True))[..., :3]
 
     def close_view(self) -> None:
-        self.interactor.clear_sphere_widgets()
         self.scene_view.close()
         self.interactor.close()

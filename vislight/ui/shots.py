@@ -7,9 +7,17 @@ from pathlib import Path
 import numpy as np
 from qtpy import QtCore, QtGui, QtWidgets
 
+from vislight.files import atomic_write
 from vislight.render.imageio import write_png
 
-__all__ = ["view_image", "window_image", "save_window_image", "export_screenshot"]
+__all__ = [
+    "view_image",
+    "view_as_shown",
+    "window_image",
+    "save_window_image",
+    "save_view_image",
+    "export_screenshot",
+]
 
 
 def view_image(win, which: str) -> np.ndarray:
@@ -51,12 +59,32 @@ def window_image(win) -> QtGui.QImage:
     return img
 
 
+def view_as_shown(win, side: str) -> QtGui.QImage:
+    """A view exactly as it is on screen at its on-screen size: the render view (in difference
+    mode, the right view shows the difference view), in device pixels."""
+    QtWidgets.QApplication.processEvents()
+    if side == "right" and win.difference_mode:
+        return win.difference.grab().toImage().convertToFormat(QtGui.QImage.Format_RGB888)
+    arr = np.ascontiguousarray(win.views[side].screenshot())
+    h, w, _ = arr.shape
+    return QtGui.QImage(arr.data, w, h, 3 * w, QtGui.QImage.Format_RGB888).copy()
+
+
+def _save(image: QtGui.QImage, path: str | Path) -> Path:
+    """A QImage as PNG, written atomically."""
+    buf = QtCore.QBuffer()
+    buf.open(QtCore.QIODevice.WriteOnly)
+    if not image.save(buf, "PNG"):
+        raise OSError(f"cannot encode {path} as PNG")
+    return atomic_write(path, bytes(buf.data()))
+
+
+def save_view_image(win, side: str, path: str | Path) -> Path:
+    return _save(view_as_shown(win, side), path)
+
+
 def save_window_image(win, path: str | Path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    if not window_image(win).save(str(path), "PNG"):
-        raise OSError(f"cannot write {path}")
-    return path
+    return _save(window_image(win), path)
 
 
 def export_screenshot(win, which: str, path: str | Path) -> Path:

@@ -1,0 +1,56 @@
+"""The main window's display controls: exposure, clipped-pixel marks, the pixel probe."""
+
+from __future__ import annotations
+
+from qtpy import QtWidgets
+
+__all__ = ["build_bar", "set_mark_clipped", "set_probe", "show_probe"]
+
+
+def build_bar(win) -> None:
+    """The Display toolbar: exposure in stops, marks of clipped pixels, the probe."""
+    bar = win.addToolBar("Display")
+    bar.setObjectName("display_toolbar")
+    bar.addWidget(QtWidgets.QLabel(" exposure "))
+    win.exposure = QtWidgets.QDoubleSpinBox()
+    win.exposure.setObjectName("exposure")
+    win.exposure.setRange(-8.0, 8.0)
+    win.exposure.setSingleStep(0.5)
+    win.exposure.setDecimals(1)
+    win.exposure.setSuffix(" EV")
+    win.exposure.setToolTip(
+        "display exposure in stops: the colour shown is the colour x 2^EV "
+        "(never what is measured or saved)"
+    )
+    win.exposure.valueChanged.connect(
+        lambda ev: win.guard(lambda: win.model.set_display(exposure=2.0**ev))
+    )
+    bar.addWidget(win.exposure)
+    bar.addAction(win.action_mark_clipped)
+    bar.addAction(win.action_probe)
+
+
+def set_mark_clipped(win, on: bool) -> None:
+    win.model.set_display(mark_clipped=on)
+
+
+def set_probe(win, on: bool) -> None:
+    for v in win.views.values():
+        v.probe_enabled = bool(on)
+    if not on:
+        win.statusBar().clearMessage()
+
+
+def show_probe(win, index: int, position: tuple, normal: tuple) -> None:
+    """The probe's readout in the status bar: both models' values there, n.l, n.v."""
+    r = win.model.probe(position, normal, index)
+
+    def rgb(c) -> str:
+        return " ".join(f"{x:.3f}" for x in c)
+
+    nl = ", ".join(f"{x:.3f}" for x in r["n_dot_l"])
+    win.probe_text = (
+        f"{r['object']}: left {rgb(r['left'])} | right {rgb(r['right'])} | "
+        f"n\u00b7l {nl}  n\u00b7v {r['n_dot_v']:.3f}"
+    )
+    win.statusBar().showMessage(win.probe_text)
