@@ -17,7 +17,8 @@ import pytest
 
 pytest.importorskip("mitsuba")
 
-from vislight.analysis.cost import StudyConfig, format_table, pareto_front, run_study, write_plot  # noqa: E402
+from vislight.analysis.cost import StudyConfig, run_study  # noqa: E402
+from vislight.analysis.cost_report import format_table, pareto_front, write_plot  # noqa: E402
 from vislight.analysis.fit import BRDFTable, fit_model, model_brdf_cos, object_mask, rel_rmse  # noqa: E402
 from vislight.models import default_registry  # noqa: E402
 from vislight.reference import (

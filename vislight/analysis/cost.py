@@ -31,13 +31,10 @@ raised when it is set. The command (``vislight cost``) is :mod:`vislight.cli.cos
 from __future__ import annotations
 
 import dataclasses
-import math
 import statistics
 import time
-import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -62,14 +59,10 @@ __all__ = [
     "StudyResult",
     "StudyCancelled",
     "run_study",
-    "write_plot",
-    "format_table",
     "FlatBaseline",
     "study_scene",
-    "format_ns",
     "median_interval",
     "shading_cost",
-    "pareto_front",
     "DEFAULT_PRESET",
 ]
 
@@ -434,190 +427,3 @@ def run_study(
         size=tuple(config.size),
         mask=mask,
     )
-
-
-# ----------------------------------------------------------------------
-# Output
-def _fmt_params(m: ModelCost) -> str:
-    parts = []
-    for k, v in m.params.items():
-        parts.append(f"{k}={v:.3g}" if isinstance(v, float) else f"{k}={v}")
-    for k, v in m.material.items():
-        parts.append(
-            f"{k}={np.mean(v):.3g}"
-            if np.ptp(v) < 1e-3
-            else f"{k}=" + ",".join(f"{c:.3g}" for c in v)
-        )
-    return " ".join(parts)
-
-
-def format_ns(m: ModelCost) -> str:
-    """A model's shading cost per pixel with its 95 % interval, or "below noise"."""
-    lo, hi = m.ns_per_pixel_ci
-    if m.below_noise:
-        return f"below noise (< {hi:.1f})"
-    return f"{m.ns_per_pixel:.1f} [{lo:.1f}, {hi:.1f}]"
-
-
-def format_table(result: StudyResult) -> str:
-    """The study as a text table (the rows of ``vislight cost``)."""
-    ref = result.reference
-    lines = [
-        f"device: {result.device}",
-        f"reference: {result.preset}, {ref.integrator}, {ref.variant}, {ref.spp} spp, "
-        f"estimated error {ref.estimated_error:.2%}"
-        f"{' (cached)' if ref.cached else f', {ref.seconds:.1f} s'}",
-        f"{result.size[0]}x{result.size[1]}, {result.shaded_pixels} shaded pixels, flat baseline "
-        f"{result.baseline_ms:.2f} ms/frame",
-        "",
-    ]
-    head = (
-        "model",
-        "fitted parameters",
-        "ms/frame",
-        "ns/pixel [95 %]",
-        "x Lambert",
-        "image err",
-        "BRDF err",
-    )
-    rows = [head]
-    for m in result.models:
-        rows.append(
-            (
-                m.name,
-                _fmt_params(m),
-                f"{m.ms_per_frame:.2f}",
-                format_ns(m),
-                "-" if m.ratio_to_lambert is None else f"{m.ratio_to_lambert:.2f}",
-                f"{m.rel_rmse:.2%}",
-                f"{m.brdf_l2:.4f}",
-            )
-        )
-    widths = [max(len(r[i]) for r in rows) for i in range(len(head))]
-    for j, r in enumerate(rows):
-        lines.append(
-            "  ".join(
-                c.ljust(w) if i < 2 else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths))
-            )
-        )
-        if j == 0:
-            lines.append("  ".join("-" * w for w in widths))
-    return "\n".join(lines)
-
-
-def pareto_front(points: Sequence[tuple[float, float]]) -> list[int]:
-    """Indices of the points no other point beats in both time and error, by increasing time."""
-    order = sorted(range(len(points)), key=lambda i: (points[i][0], points[i][1]))
-    front, best = [], math.inf
-    for i in order:
-        if points[i][1] < best:
-            front.append(i)
-            best = points[i][1]
-    return front
-
-
-def write_plot(result: StudyResult | dict, path: str | Path) -> Path:
-    """The Pareto plot: ms/frame against relative RMSE, log axes, one labelled point per model,
-    the reference's own error against its render time (spp doubling), and the Pareto front.
-
-    ``result`` is a :class:`StudyResult` or its JSON report (:meth:`StudyResult.to_json`).
-    """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    from matplotlib.figure import Figure
-
-    doc = result.to_json() if isinstance(result, StudyResult) else result
-    models = doc["models"]
-    ref = doc["reference"]
-    fig = Figure(figsize=(8, 5.5), dpi=110)
-    ax = fig.add_subplot(1, 1, 1)
-    pts = [(m["ms_per_frame"], max(m["rel_rmse"], 1e-6)) for m in models]
-    ax.scatter(
-        [p[0] for p in pts],
-        [p[1] for p in pts],
-        color="tab:blue",
-        zorder=3,
-        label="local models (fitted)",
-    )
-    ci = [m.get("ms_per_frame_ci") for m in models]
-    if all(c for c in ci):  # the 95 % interval of each time
-        ax.errorbar(
-            [p[0] for p in pts],
-            [p[1] for p in pts],
-            xerr=[[max(p[0] - c[0], 0.0) for p, c in zip(pts, ci)],
-                  [max(c[1] - p[0], 0.0) for p, c in zip(pts, ci)]],
-            fmt="none", ecolor="tab:blue", elinewidth=1, capsize=2, alpha=0.7, zorder=3,
-        )  # fmt: skip
-    # Labels in a column to the right, spread in log(error) so that close points stay readable.
-    order = sorted(range(len(pts)), key=lambda i: pts[i][1])
-    ys, last = {}, None
-    for i in order:
-        y = pts[i][1] if last is None else max(pts[i][1], last * 1.22)
-        ys[i] = last = y
-    shift = (math.log(last) - math.log(pts[order[-1]][1])) / 2 if order else 0.0
-    xmax = max(p[0] for p in pts) if pts else 1.0
-    for i in order:
-        ax.annotate(
-            models[i]["name"],
-            pts[i],
-            xytext=(xmax * 2.2, ys[i] * math.exp(-shift)),
-            fontsize=8,
-            va="center",
-            arrowprops={"arrowstyle": "-", "color": "0.6", "lw": 0.6},
-        )
-    front = pareto_front(pts)
-    if front:
-        fx = [pts[i][0] for i in front]
-        fy = [pts[i][1] for i in front]
-        sx, sy = [fx[0]], [fy[0]]
-        for x, y in zip(fx[1:], fy[1:]):
-            sx += [x, x]
-            sy += [sy[-1], y]
-        ax.plot(sx, sy, color="tab:green", lw=1.5, ls="--", zorder=2, label="Pareto front")
-    hist = [h for h in ref.get("history", []) if h["estimated_error"] > 0 and h["seconds"] > 0]
-    if hist:
-        hx = [h["seconds"] * 1000.0 for h in hist]
-        hy = [h["estimated_error"] for h in hist]
-        ax.plot(
-            hx,
-            hy,
-            "o-",
-            color="tab:red",
-            ms=4,
-            zorder=3,
-            label=f"reference ({ref['preset']}, {ref.get('variant', 'mitsuba')}): "
-            "estimated error vs render time",
-        )
-        for h, x, y in zip(hist, hx, hy):
-            ax.annotate(
-                f"{h['spp']} spp",
-                (x, y),
-                textcoords="offset points",
-                xytext=(4, -10),
-                fontsize=7,
-                color="tab:red",
-            )
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    tops = [p[1] for p in pts] + [ys[i] * math.exp(-shift) for i in order] + (hy if hist else [])
-    if tops:
-        ax.set_ylim(top=max(tops) * 2.5)  # room for the label column below the title
-    ax.set_xlabel("time per frame [ms]")
-    ax.set_ylabel("relative RMSE vs converged reference")
-    size = doc.get("size", ["?", "?"])
-    ax.set_title(
-        f"What accuracy costs: {size[0]}x{size[1]}, reference {ref['preset']}, on {doc['device']}",
-        fontsize=9,
-    )
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, loc="lower left")
-    with warnings.catch_warnings():
-        warnings.simplefilter(
-            "ignore", UserWarning
-        )  # labels far outside a tiny plot: keep the figure as it is
-        fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    return path

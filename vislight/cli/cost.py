@@ -14,10 +14,9 @@ from pathlib import Path
 from vislight.analysis.cost import (
     DEFAULT_PRESET,
     StudyConfig,
-    format_table,
     run_study,
-    write_plot,
 )
+from vislight.analysis.cost_report import format_table, write_plot
 from vislight.cli.common import CliError, add_plugins_option, load_registry, size
 from vislight.reference import PRESETS
 from vislight.scene.document import Scene

@@ -20,10 +20,9 @@ from vislight.analysis.cost import (
     DEFAULT_PRESET,
     StudyCancelled,
     StudyConfig,
-    format_ns,
     run_study,
-    write_plot,
 )
+from vislight.analysis.cost_report import format_ns, write_plot
 from vislight.reference import PRESETS
 from vislight.render.imageio import to_uint8
 
