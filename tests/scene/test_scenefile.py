@@ -201,8 +201,7 @@ def test_normal_map_bends_the_normals(scene_renderer):
     scene_renderer.load(scene)
     o = scene_renderer.objects[0]
     assert "normal-map" in o.effects.compiled
-    assert o.actor.GetProperty().GetTexture("normalTex") is not None
-    assert o.mesh.poly.GetPointData().GetTangents() is not None
+    assert o.actor.GetProperty().GetTexture("vl_tex_normal") is not None
     bumpy_key = o.shader.shader.key
     bumpy = scene_renderer.render().linear
     plain = scene.copy()
@@ -210,7 +209,7 @@ def test_normal_map_bends_the_normals(scene_renderer):
     assert "normal-map" not in object_effects(plain, 0)
     scene_renderer.load(plain)
     o2 = scene_renderer.objects[0]
-    assert o2.actor.GetProperty().GetTexture("normalTex") is None
+    assert o2.actor.GetProperty().GetTexture("vl_tex_normal") is None
     assert o2.shader.shader.key != bumpy_key
     smooth = scene_renderer.render().linear
     diff = np.abs(bumpy - smooth)
@@ -332,3 +331,30 @@ def test_new_objects_are_placed_on_the_ground_beside_the_subject(scene_renderer)
     assert np.isclose(cube_r, 0.6 * 1.4)  # 0.6 times the torus's radius (1.4)
     with pytest.raises(Exception, match="nothing.obj"):
         view.new_object("nothing.obj", "x")
+
+
+@pytest.mark.parametrize("tilt", [0.0, 0.5])
+def test_a_normal_map_tilts_the_normal_in_the_texture_frame(scene_renderer, tmp_path, tilt):
+    """A constant map (n_ts = normalize(tilt, 0, 1), red along +u) on a plane whose u runs along
+    +x: Lambert under a light from +x/+z is kd (n.l) with the tilted normal, every pixel; a flat
+    map (tilt 0) is the plane without one."""
+    from vislight.render.imageio import write_png
+
+    n_ts = np.array([tilt, 0.0, 1.0]) / np.linalg.norm([tilt, 0.0, 1.0])
+    rgb = np.round((n_ts + 1) / 2 * 255).astype(np.uint8)
+    write_png(tmp_path / "n.png", np.tile(rgb, (16, 16, 1)))
+    n_ts = np.asarray(rgb, float) / 255 * 2 - 1  # what the texture holds
+    n_ts /= np.linalg.norm(n_ts)
+    light = np.array([0.6, 0.0, 0.8])
+    maps = {"diffuse": None, "specular": None, "normal": str(tmp_path / "n.png")}
+    plane = SceneObject("p", mesh="plane", model="lambert",
+                        material={"kd": 1.0, "ka": 0.0, "ks": 0.0}, textures=maps)  # fmt: skip
+    scene = Scene([plane], [Light("directional", direction=tuple(light))], ambient=(0, 0, 0),
+                  camera={"view": "front", "projection": "ortho"})  # fmt: skip
+    scene_renderer.load(scene)
+    img = scene_renderer.render()
+    inside = img.coverage.copy()
+    inside[[0, -1], :] = inside[:, [0, -1]] = False
+    got = img.linear[inside][:, 0]
+    assert got.size > 500
+    assert np.abs(got - max(float(n_ts @ light), 0.0)).max() < 2e-3

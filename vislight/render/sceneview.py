@@ -12,9 +12,9 @@ its name changes. It works on any PyVista plotter (an off-screen
 
 Each object's transform is its actor's user matrix; VTK derives the normal
 matrix from it, so normals stay right under rotation and non-uniform scale.
-An object with a normal map gets point tangents (``vtkPolyDataTangents``)
-and the map as VTK's ``normalTex``. Lights are shared by all objects;
-automatic light positions and camera presets frame the bounding sphere of
+An object with a normal map has it applied in the composed code (its tangent
+frame from the texture coordinates' screen-space derivatives, no tangents needed).
+Lights are shared by all objects; automatic light positions and camera presets frame the bounding sphere of
 every object, in world coordinates.
 """
 
@@ -31,7 +31,7 @@ from vislight.models import default_registry
 from vislight.models.base import LightingModel
 from vislight.render.camera import apply_camera, camera_for
 from vislight.render.markers import LightMarkers
-from vislight.render.meshes import MeshData, get_mesh, with_tangents
+from vislight.render.meshes import MeshData, get_mesh
 from vislight.render.shading import ModelShader, load_texture
 from vislight.render.shadows import ShadowMaps
 from vislight.scene.document import TEXTURE_ROLES, Scene, SceneObject
@@ -111,25 +111,15 @@ class ObjectView:
     paths: dict[str, Path | None] = field(default_factory=dict)
     textures: dict[str, Any] = field(default_factory=dict)
     shader: ModelShader | None = None
-    _tangents: tuple[int, Any] | None = None
 
     @property
     def mesh(self) -> MeshData:
-        """The mesh as drawn (with point tangents while a normal map is in use)."""
-        if self.paths.get("normal") is None:
-            return self.source
-        return MeshData(self.source.name, self._tangent_poly(), self.source.textures)
-
-    def _tangent_poly(self):
-        poly = self.source.poly
-        if self._tangents is None or self._tangents[0] != id(poly):
-            self._tangents = (id(poly), with_tangents(poly))
-        return self._tangents[1]
+        """The mesh as drawn."""
+        return self.source
 
     def update_input(self) -> None:
-        poly = self.source.poly if self.paths.get("normal") is None else self._tangent_poly()
-        if self.mapper.GetInput() is not poly:
-            self.mapper.SetInputData(poly)
+        if self.mapper.GetInput() is not self.source.poly:
+            self.mapper.SetInputData(self.source.poly)
 
     @property
     def effects(self):

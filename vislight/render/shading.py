@@ -32,6 +32,7 @@ from vislight.render import vtkerrors
 from vislight.scene.lights import Light
 from vislight.scene.material import resolve_material
 from vislight.shaders.compose import (
+    NORMAL_SAMPLER,
     SHADOW_GUARD,
     SHADOW_TAIL,
     ComposedShader,
@@ -136,7 +137,7 @@ class ModelShader:
         Ambient light ``Ia``.
     textures : mapping, optional
         ``{"diffuse": vtkTexture, "specular": vtkTexture, "normal": vtkTexture}``;
-        any may be missing. A normal map needs point tangents on the mesh.
+        any may be missing. A normal map needs texture coordinates on the mesh.
     all_effects : bool
         Use the all-effects uber-shader instead of the shader specialised to
         the effect set (:mod:`vislight.effects`).
@@ -234,10 +235,9 @@ class ModelShader:
         sp = self.actor.GetShaderProperty()
         sp.ClearAllFragmentShaderReplacements()
         sp.GetFragmentCustomUniforms().RemoveAllUniforms()
-        normal_map = "normal-map" in shader.key.effects
         impl = display_stage(shader.implementation) if self.display else shader.implementation
         install_replacements(sp, shader.declarations, impl, shader.vtk_shadows)
-        if shader.samplers or normal_map:
+        if shader.samplers:
             # VTK multiplies the colour by the first texture itself; the model samples its own.
             sp.AddFragmentShaderReplacement("//VTK::TCoord::Impl", True, "", False)
         self.shader = shader
@@ -252,14 +252,12 @@ class ModelShader:
         """Bind the textures ``shader`` samples (the same variant may take other images)."""
         prop = self.actor.GetProperty()
         bound = {}
-        if "normal-map" in shader.key.effects:
-            # VTK perturbs normalVCVSOutput with it (the mesh needs point tangents).
-            bound["normalTex"] = self.textures["normal"]
-        # The uber-shader samples both; a missing texture is a white 1x1 one (switched off anyway).
-        for role, sampler in (("diffuse", "vl_tex_diffuse"), ("specular", "vl_tex_specular")):
+        # The uber-shader samples both maps; a missing one is a white 1x1 texture (switched off).
+        for role, sampler in (("diffuse", "vl_tex_diffuse"), ("specular", "vl_tex_specular"),
+                              ("normal", NORMAL_SAMPLER)):  # fmt: skip
             if sampler in shader.samplers:
                 bound[sampler] = self.textures.get(role) or _white_texture()
-        for name in ("vl_tex_diffuse", "vl_tex_specular", "normalTex"):
+        for name in ("vl_tex_diffuse", "vl_tex_specular", NORMAL_SAMPLER):
             if name not in bound:
                 prop.RemoveTexture(name)
             elif prop.GetTexture(name) is not bound[name]:

@@ -57,6 +57,8 @@ __all__ = [
     "BAD_PIXEL_RGB",
     "CLIPPED_PIXEL_RGB",
     "display_stage",
+    "NORMAL_SAMPLER",
+    "NORMAL_MAP_CODE",
 ]
 
 #: Replacement that defines ``VL_SHADOWS`` where VTK's shadow-map pass declares its
@@ -69,6 +71,26 @@ SHADOW_GUARD = (
 #: What follows vislight's code in a shadowed variant: VTK's own light code (and the
 #: baker's depth output after it), compiled only where VL_SHADOWS is not defined.
 SHADOW_TAIL = "#ifndef VL_SHADOWS\n//VTK::Light::Impl\n#endif\n"
+
+#: The sampler of an object's normal map.
+NORMAL_SAMPLER = "vl_tex_normal"
+#: Normal mapping (tangent space, OpenGL convention: red +u, green +v, blue the normal). The
+#: tangent frame is the cotangent frame of the surface's texture coordinates, from screen-space
+#: derivatives (C. Schueler, "Normal mapping without precomputed tangents", 2013): no tangent
+#: attribute, the same on every mesh. Where the derivatives vanish the normal stays as it is.
+NORMAL_MAP_CODE = """  {
+    vec3 vl_dp1 = dFdx(vl_pos), vl_dp2 = dFdy(vl_pos);
+    vec2 vl_duv1 = dFdx(tcoordVCVSOutput), vl_duv2 = dFdy(tcoordVCVSOutput);
+    vec3 vl_dp2perp = cross(vl_dp2, vl_n), vl_dp1perp = cross(vl_n, vl_dp1);
+    vec3 vl_tu = vl_dp2perp * vl_duv1.x + vl_dp1perp * vl_duv2.x;
+    vec3 vl_tv = vl_dp2perp * vl_duv1.y + vl_dp1perp * vl_duv2.y;
+    float vl_len2 = max(dot(vl_tu, vl_tu), dot(vl_tv, vl_tv));
+    if (vl_len2 > 1e-30) {
+      vec3 vl_m = texture(vl_tex_normal, tcoordVCVSOutput).xyz * 2.0 - 1.0;
+      vec3 vl_pn = mat3(vl_tu, vl_tv, vl_n * sqrt(vl_len2)) * vl_m;
+      if (dot(vl_pn, vl_pn) > 0.0) vl_n = normalize(vl_pn);
+    }
+  }"""
 
 #: The composed code's last line: the linear colour out.
 OUTPUT_LINE = "  gl_FragData[0] = vec4(vl_color, 1.0);"
@@ -244,6 +266,8 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
             "view-vector" in fx,
         )
         tangent = "tangent-frame" in fx
+    # The normal map is the object's, not a switch: in the uber-shader only with a map too.
+    normal_map = "normal-map" in fx
     parts, params = _code_parts(model, has_s)
 
     blocks: list[Block] = []
@@ -275,6 +299,8 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
         samplers.append("vl_tex_diffuse")
     if texs:
         samplers.append("vl_tex_specular")
+    if normal_map:
+        samplers.append(NORMAL_SAMPLER)
 
     def switched(flag: str, on: str, off: str) -> str:
         return f"{flag} != 0 ? {on} : {off}" if all_effects else on
@@ -297,6 +323,8 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
         "  vec3 vl_n = dot(normalVCVSOutput, normalVCVSOutput) > 0.5 ? normalVCVSOutput : "
         "vec3(0.0, 0.0, 1.0);"
     )
+    if normal_map:
+        impl.append(NORMAL_MAP_CODE)
     if tangent:  # the object's y axis in view coordinates, per frame (camera_uniform_values)
         uniforms.append(("vl_tangent_axis", "vec3"))
         impl.append("  vl_t = vl_tangent(vl_n, vl_tangent_axis);")

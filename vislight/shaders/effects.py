@@ -29,11 +29,11 @@ Effects (names as printed by ``vislight scene info``):
     Distance attenuation of a point or spot light whose attenuation is not
     ``(1, 0, 0)``.
 ``normal-map``
-    The object has a normal map: it is bound as the property texture
-    ``normalTex`` and VTK's own code (with the mesh's tangents, from
-    ``vtkPolyDataTangents``) perturbs the normal before vislight's lighting.
-    That code is VTK's, not switchable by a uniform: the uber-shader holds
-    it exactly when the object has a normal map.
+    The object has a normal map (sampler ``vl_tex_normal``): the composed code
+    perturbs the normal before the lighting, in the tangent frame of the
+    texture coordinates (:data:`vislight.shaders.compose.NORMAL_MAP_CODE`).
+    It is the object's, not switchable by a uniform: the uber-shader holds it
+    exactly when the object has a normal map.
 ``shadows``, ``light<i>:shadow``
     A light casts shadows and there is more than one object (one can shade
     another): VTK's shadow-map pass renders a map per such light, and light
@@ -269,7 +269,7 @@ def derive(
         Whether some object can shade another (more than one object, or a
         self-shadowing one); shadows are called for only then.
     normal_map : bool
-        Whether the object has a normal map (its mesh needs tangents).
+        Whether the object has a normal map (its mesh needs texture coordinates).
     """
     mat = resolve_material(material)
     terms = model.supplied_terms()
@@ -300,7 +300,8 @@ def derive(
     if normal_map:
         out.append(
             Effect(
-                "normal-map", "the object has a normal map (VTK's normalTex code, with tangents)"
+                "normal-map",
+                "the object has a normal map (in its texture coordinates' tangent frame)",
             )
         )
 

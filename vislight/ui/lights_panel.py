@@ -34,7 +34,7 @@ class Vec3Editor(QtWidgets.QWidget):
         self.spins = [_spin(lo, hi, step) for _ in range(3)]
         for s, axis in zip(self.spins, "xyz"):
             s.setPrefix(f"{axis} ")
-            s.setMinimumWidth(60)
+            s.setMinimumWidth(52)
             s.setButtonSymbols(QtWidgets.QAbstractSpinBox.NoButtons)
             s.setToolTip(axis)
             s.valueChanged.connect(lambda _v: self.changed.emit())

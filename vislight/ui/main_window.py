@@ -139,7 +139,9 @@ class QtMainWindow(QtWidgets.QMainWindow):
         box = QtWidgets.QScrollArea()
         box.setWidgetResizable(True)
         box.setWidget(widget)
-        box.setMinimumWidth(SCENE_DOCK_MIN_WIDTH if min_width is None else min_width)
+        least = widget.minimumSizeHint().width() + box.verticalScrollBar().sizeHint().width() + 4
+        box.setMinimumWidth(max(SCENE_DOCK_MIN_WIDTH, least) if min_width is None else min_width)
+        box.setHorizontalScrollBarPolicy(QtCore.Qt.ScrollBarAlwaysOff)
         widget = box
         dock = QtWidgets.QDockWidget(title, self)
         dock.setObjectName(name)
