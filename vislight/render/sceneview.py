@@ -14,8 +14,8 @@ Each object's transform is its actor's user matrix; VTK derives the normal
 matrix from it, so normals stay right under rotation and non-uniform scale.
 An object with a normal map has it applied in the composed code (its tangent
 frame from the texture coordinates' screen-space derivatives, no tangents needed).
-Lights are shared by all objects; automatic light positions and camera presets frame the bounding sphere of
-every object, in world coordinates.
+Lights are shared by all objects; automatic light positions and camera presets
+frame the bounding sphere of every object, in world coordinates.
 """
 
 from __future__ import annotations

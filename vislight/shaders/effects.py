@@ -301,7 +301,7 @@ def derive(
         out.append(
             Effect(
                 "normal-map",
-                "the object has a normal map (in its texture coordinates' tangent frame)",
+                "the object has a normal map (in its texture tangent frame)",
             )
         )
 
