@@ -10,8 +10,8 @@ import textwrap
 import numpy as np
 import pytest
 import trimesh
-from conftest import choose, image, others_shown
-from conftest import drag_mouse as drag
+from qt_helpers import choose, image, others_shown
+from qt_helpers import drag_mouse as drag
 from qtpy import QtCore, QtGui, QtWidgets
 
 from vislight.models import default_registry
@@ -374,8 +374,13 @@ def test_invalid_session_is_reported_and_the_scene_kept(make_main_window, tmp_pa
 def test_autosave_and_settings(make_main_window, qtbot, tmp_path):
     win = make_main_window()
     win.model.set_params("right", sigma=0.7)
-    qtbot.waitUntil(lambda: win.autosave_file.path.is_file(), timeout=5000)
-    assert load_scene(win.autosave_file.path, sessions=True).view("right").params["sigma"] == 0.7
+
+    def saved_sigma():
+        if not win.autosave_file.path.is_file():
+            return None
+        return load_scene(win.autosave_file.path, sessions=True).view("right").params.get("sigma")
+
+    qtbot.waitUntil(lambda: saved_sigma() == 0.7, timeout=5000)  # the change autosaved
     win.save_session(tmp_path / "a.toml")
     assert menus.recent_files(win)[0].endswith("a.toml")
     assert win.recent_menu.actions()[0].text() == "a.toml"

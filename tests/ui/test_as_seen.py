@@ -11,7 +11,7 @@ import textwrap
 
 import numpy as np
 import pytest
-from conftest import choose, drag_mouse
+from qt_helpers import choose, drag_mouse
 from qtpy import QtCore, QtGui, QtWidgets
 
 from vislight.render.imageio import to_uint8

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-from conftest import choose, image, others, others_shown
+from qt_helpers import choose, image, others, others_shown
 from qtpy import QtCore
 
 from vislight.render.meshes import assets_dir

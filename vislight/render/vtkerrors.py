@@ -3,8 +3,10 @@
 VTK reports GLSL compile errors through its output window and keeps drawing.
 :func:`install` routes VTK's messages into a buffer (and silences its own
 stderr logger); :func:`collect` is a context manager that yields the list of
-messages emitted inside it. Messages nobody collects are passed on to
-Python's :mod:`logging` (logger ``vislight.vtk``).
+messages emitted inside it, and shader failures still pending from a frame
+drawn before it (a paint event). Other messages nobody collects are passed on
+to Python's :mod:`logging` (logger ``vislight.vtk``): their first line as a
+warning, the full text at debug level.
 """
 
 from __future__ import annotations
@@ -62,15 +64,35 @@ def drain() -> list[str]:
 @contextlib.contextmanager
 def collect() -> Iterator[list[str]]:
     """Collect VTK's messages emitted inside the ``with`` block."""
-    for m in drain():
-        _log.warning("%s", m)
     out: list[str] = []
+    for m in drain():
+        if is_shader_error(m):
+            # A frame drawn before this block (a paint event) failed to build
+            # its shader: that failure belongs to what is checked here.
+            out.append(m)
+        else:
+            _log_uncollected(m)
     try:
         yield out
     finally:
         out.extend(drain())
 
 
+def _log_uncollected(message: str) -> None:
+    """Log a message nobody collected: one line, the full text at debug level."""
+    lines = [ln for ln in message.splitlines() if ln.strip()]
+    # VTK's text starts "ERROR: In file.cxx, line N"; the news is the next line.
+    said = lines[1] if len(lines) > 1 and lines[0].startswith(("ERROR:", "Warning:")) else ""
+    _log.warning("VTK: %s", said or (lines[0] if lines else message))
+    _log.debug("%s", message)
+
+
 def is_shader_error(message: str) -> bool:
-    """Whether a VTK message reports a shader compile or link failure."""
+    """Whether a VTK message reports a shader compile or link failure.
+
+    A mapper that "could not set shader program" is the same failure seen
+    from the draw call.
+    """
+    if "Could not set shader program" in message:
+        return True
     return "vtkShaderProgram" in message and ("error" in message.lower())

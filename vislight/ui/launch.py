@@ -134,6 +134,8 @@ def run_app(
     if not shots:
         return app.exec()
     settle(app)
+    if win.startup_failed:  # the window shows it too; a script sees it here
+        print(f"vislight: error: {win.last_error}", file=sys.stderr)
     if difference:
         win.refresh_difference()
     if screenshot_views:

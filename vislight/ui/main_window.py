@@ -22,6 +22,7 @@ from vislight.models import default_registry
 from vislight.models.plugins import PluginFolders, load_plugins, user_plugin_dir
 from vislight.models.registry import UnknownModelError
 from vislight.models.schema import ParamValueError
+from vislight.render import vtkerrors
 from vislight.render.meshes import MeshError
 from vislight.render.offscreen import BESIDE_QT_ON_X, configure_vtk
 from vislight.render.shading import ShaderCompileError
@@ -44,6 +45,10 @@ USER_ERRORS = (
     MeshError, SessionError, ShaderCompileError, ParamValueError, UnknownModelError,
     FileNotFoundError, OSError, ValueError, KeyError,
 )  # fmt: skip
+
+
+def _raise(exc: BaseException) -> None:
+    raise exc
 
 
 class QtMainWindow(QtWidgets.QMainWindow):
@@ -108,6 +113,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
             request_render=lambda side: self.views[side].request_render(),
         )
         self.difference.renderer.registry = self.model.models
+        vtkerrors.install()  # again: creating the views put pyvista's output window in place
+        self._shown_once = False
         self.scene_panel = QtScenePanel()
         self.scene_dock = self._dock(
             "Scene", "scene_dock", self.scene_panel, QtCore.Qt.RightDockWidgetArea
@@ -189,7 +196,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
             fn(*args)
             return True
         except ShaderCompileError as exc:
-            self.report(str(exc).splitlines()[0], details="\n".join(exc.entries) + "\n\n" + exc.log)
+            first = f"{str(exc).splitlines()[0]} {'; '.join(exc.entries)}".strip()
+            self.report(first, details="\n".join(exc.entries) + "\n\n" + exc.log)
         except USER_ERRORS as exc:
             self.report(str(exc))
         except Exception as exc:  # noqa: BLE001 - never let a bug kill the window
@@ -219,8 +227,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
     def _on_event(self, event: Event) -> None:
         if event.kind in ("changed", "opened"):
             self.refresh(event.change.aspects)
+            self._autosave_timer.start(AUTOSAVE_DELAY_MS)  # what is shown is recoverable
             if event.kind == "changed":
-                self._autosave_timer.start(AUTOSAVE_DELAY_MS)
                 if event.change.touches("model:left", "model:right"):
                     side = "left" if event.change.touches("model:left") else "right"
                     label = self.views[side].model.label
@@ -373,6 +381,21 @@ class QtMainWindow(QtWidgets.QMainWindow):
                 self.guard(self.model.set_mesh, path)
             event.acceptProposedAction()
             return
+
+    def showEvent(self, event) -> None:  # noqa: N802 - Qt API
+        super().showEvent(event)
+        if not self._shown_once:  # only now do the views draw: check what was opened compiles
+            self._shown_once = True
+            QtCore.QTimer.singleShot(0, self._check_first_frames)
+
+    def _check_first_frames(self) -> None:
+        try:
+            for side in ("left", "right"):
+                self.model.render_checked(side)
+        except ShaderCompileError as exc:
+            self.guard(_raise, exc)  # reported as every GLSL error is
+            self.startup_failed = True
+            self.guard(self.model.open, Scene())
 
     def closeEvent(self, event) -> None:  # noqa: N802 - Qt API
         menus.save_settings(self)
