@@ -7,6 +7,7 @@ textures that belong to it (the planet's).
 
 from __future__ import annotations
 
+import collections
 import functools
 import math
 import os
@@ -84,14 +85,34 @@ def with_tangents(poly):
     return pv.wrap(f.GetOutput())
 
 
-def vertex_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """Area-weighted vertex normals; vertices of no usable face get (0, 0, 1)."""
-    tri = points[faces]
-    fn = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    vn = np.zeros_like(points)
-    for k in range(3):
-        np.add.at(vn, faces[:, k], fn)
-    length = np.linalg.norm(vn, axis=1, keepdims=True)
+def vertex_normals(points: np.ndarray, faces: np.ndarray, chunk: int = 1 << 19) -> np.ndarray:
+    """Area-weighted vertex normals; vertices of no usable face get (0, 0, 1).
+
+    The faces are summed onto their corners ``chunk`` at a time with ``np.bincount`` (no
+    per-corner triangle copy of the mesh, no ``np.add.at``): time and memory stay linear
+    and small on meshes of millions of triangles.
+    """
+    points = np.asarray(points, dtype=np.float64)
+    faces = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    n = len(points)
+    vn = np.zeros((3, n))
+    for s in range(0, len(faces), chunk):
+        f = faces[s : s + chunk]
+        p0 = points[f[:, 0]]
+        e1 = points[f[:, 1]] - p0
+        e2 = points[f[:, 2]] - p0
+        del p0
+        fn = (
+            e1[:, 1] * e2[:, 2] - e1[:, 2] * e2[:, 1],
+            e1[:, 2] * e2[:, 0] - e1[:, 0] * e2[:, 2],
+            e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0],
+        )
+        del e1, e2
+        corners = f.ravel()
+        for c in range(3):
+            vn[c] += np.bincount(corners, weights=np.repeat(fn[c], 3), minlength=n)
+    vn = vn.T
+    length = np.sqrt(np.einsum("ij,ij->i", vn, vn))[:, None]
     ok = np.isfinite(length) & (length > 1e-30)
     return np.where(ok, vn / np.where(ok, length, 1.0), np.array([0.0, 0.0, 1.0]))
 
@@ -257,15 +278,22 @@ def load_mesh(path: str | os.PathLike) -> MeshData:
         stored = g._cache.cache.get("vertex_normals") if hasattr(g, "_cache") else None
         pts = np.asarray(g.vertices, dtype=np.float64)
         faces = np.asarray(g.faces, dtype=np.int64)
-        pts = pts @ transform[:3, :3].T + transform[:3, 3]
-        computed = vertex_normals(pts, faces)
+        moved = not np.array_equal(transform, np.eye(4))
+        if moved:
+            pts = pts @ transform[:3, :3].T + transform[:3, 3]
+        if not np.all(np.isfinite(pts)):
+            raise MeshError(f"mesh {p.name!r} has non-finite vertex coordinates")
         if stored is not None and len(stored) == len(pts):
-            normals = np.asarray(stored, dtype=np.float64) @ np.linalg.inv(transform[:3, :3])
-            length = np.linalg.norm(normals, axis=1, keepdims=True)
+            normals = np.asarray(stored, dtype=np.float64)
+            if moved:
+                normals = normals @ np.linalg.inv(transform[:3, :3])
+            length = np.sqrt(np.einsum("ij,ij->i", normals, normals))[:, None]
             ok = np.isfinite(length) & (length > 1e-12)
-            normals = np.where(ok, normals / np.where(ok, length, 1.0), computed)
+            normals = normals / np.where(ok, length, 1.0)
+            if not ok.all():  # computed only where the file's normals are unusable
+                normals = np.where(ok, normals, vertex_normals(pts, faces))
         else:
-            normals = computed
+            normals = vertex_normals(pts, faces)
         uv = getattr(getattr(g, "visual", None), "uv", None)
         uv = (
             np.asarray(uv, dtype=np.float64)
@@ -273,20 +301,20 @@ def load_mesh(path: str | os.PathLike) -> MeshData:
             else spherical_uv(pts)
         )
         pts_all.append(pts)
-        faces_all.append(faces + offset)
+        faces_all.append(faces + offset if offset else faces)
         nrm_all.append(normals)
         uv_all.append(uv)
         offset += len(pts)
     if not faces_all:
         raise MeshError(f"mesh {p.name!r} has no triangles")
-    pts = np.concatenate(pts_all)
-    if not np.all(np.isfinite(pts)):
-        raise MeshError(f"mesh {p.name!r} has non-finite vertex coordinates")
+
+    def joined(parts):  # one geometry (the usual case): its arrays as they are, no copy
+        return parts[0] if len(parts) == 1 else np.concatenate(parts)
+
+    del scene
     return MeshData(
         p.stem,
-        from_arrays(
-            pts, np.concatenate(faces_all), np.concatenate(nrm_all), np.concatenate(uv_all)
-        ),
+        from_arrays(joined(pts_all), joined(faces_all), joined(nrm_all), joined(uv_all)),
     )
 
 
@@ -301,4 +329,29 @@ def get_mesh(name_or_path: str | os.PathLike | MeshData) -> MeshData:
         raise MeshError(
             f"unknown mesh {s!r}: not a built-in ({', '.join(BUILTIN_MESHES)}) and no such file"
         )
-    return load_mesh(s)
+    return _cached_file(s)
+
+
+#: The last mesh files read by :func:`get_mesh`, by (resolved path, size, modification time):
+#: the app's two views (and the window's check of the command line before them) read a file once.
+_FILES: collections.OrderedDict[tuple, MeshData] = collections.OrderedDict()
+FILE_CACHE_SIZE = 2
+
+
+def _cached_file(path: str) -> MeshData:
+    p = Path(path)
+    try:
+        st = p.stat()
+        key = (str(p.resolve()), st.st_size, st.st_mtime_ns)
+    except OSError:
+        return load_mesh(p)  # its one-line error
+    m = _FILES.get(key)
+    if m is None:
+        m = load_mesh(p)
+        _FILES[key] = m
+        while len(_FILES) > FILE_CACHE_SIZE:
+            _FILES.popitem(last=False)
+    else:
+        _FILES.move_to_end(key)
+    # A shallow copy: the arrays are shared (nothing in vislight writes to them), the object is not.
+    return MeshData(m.name, m.poly.copy(deep=False), dict(m.textures))
