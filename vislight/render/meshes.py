@@ -35,6 +35,9 @@ __all__ = [
     "with_tangents",
     "vertex_normals",
     "spherical_uv",
+    "LOD_ABOVE",
+    "LOD_TRIANGLES",
+    "interactive_lod",
 ]
 
 
@@ -83,6 +86,53 @@ def with_tangents(poly):
     f.SetInputData(poly)
     f.Update()
     return pv.wrap(f.GetOutput())
+
+
+#: Meshes of more triangles than this get a decimated stand-in while the camera is dragged.
+LOD_ABOVE = 150_000
+#: About how many triangles the stand-in has.
+LOD_TRIANGLES = 60_000
+
+
+def interactive_lod(poly, triangles: int | None = None, above: int | None = None):
+    """A decimated stand-in of ``poly`` for camera drags, or None for a mesh of at most
+    ``above`` triangles (default :data:`LOD_TRIANGLES`, :data:`LOD_ABOVE`).
+
+    On llvmpipe a frame of many small triangles costs per triangle, not per pixel (a
+    327,680-face sphere in a 550 x 650 view: 3x the frame of a 35k-face one); while the
+    camera moves the views draw this instead, and the mesh itself on the frame after.
+    ``vtkBinnedDecimation`` keeps one input vertex per occupied bin of a regular grid with its
+    own normal and texture coordinates (``ProducePointData``, no interpolation): the
+    shading inputs of the stand-in are the mesh's own, its silhouette within one bin.
+    """
+    import pyvista as pv
+    from vtkmodules.vtkFiltersCore import vtkBinnedDecimation
+
+    triangles = LOD_TRIANGLES if triangles is None else triangles
+    if poly.n_cells <= (LOD_ABOVE if above is None else above):
+        return None
+    n = max(8, int(math.sqrt(triangles / 6.0)))
+    out = None
+    for _ in range(4):
+        f = vtkBinnedDecimation()
+        f.SetInputData(poly)
+        f.SetNumberOfDivisions(n, n, n)
+        f.AutoAdjustNumberOfDivisionsOn()
+        f.SetPointGenerationModeToBinPoints()
+        f.ProducePointDataOn()
+        f.Update()
+        out = pv.wrap(f.GetOutput())
+        if out.n_cells <= 1.3 * triangles:
+            break
+        n = max(8, int(n * 0.9 * math.sqrt(triangles / out.n_cells)))
+    if out is None or out.n_cells == 0 or out.n_cells >= poly.n_cells:
+        return None
+    pd, src = out.GetPointData(), poly.GetPointData()
+    for get, set_ in (("GetNormals", "SetActiveNormals"), ("GetTCoords", "SetActiveTCoords")):
+        array = getattr(src, get)()
+        if array is not None and array.GetName():
+            getattr(pd, set_)(array.GetName())
+    return out
 
 
 def vertex_normals(points: np.ndarray, faces: np.ndarray, chunk: int = 1 << 19) -> np.ndarray:

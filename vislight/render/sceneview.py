@@ -31,7 +31,7 @@ from vislight.models import default_registry
 from vislight.models.base import LightingModel
 from vislight.render.camera import apply_camera, camera_for
 from vislight.render.markers import LightMarkers
-from vislight.render.meshes import MeshData, get_mesh
+from vislight.render.meshes import MeshData, get_mesh, interactive_lod
 from vislight.render.shading import ModelShader, load_texture
 from vislight.render.shadows import ShadowMaps
 from vislight.scene.document import TEXTURE_ROLES, Scene, SceneObject
@@ -117,9 +117,35 @@ class ObjectView:
         """The mesh as drawn."""
         return self.source
 
+    #: ``(poly, mapper or None)``: the decimated stand-in of ``poly`` (:func:`interactive_lod`)
+    lod: Any = None
+
     def update_input(self) -> None:
         if self.mapper.GetInput() is not self.source.poly:
             self.mapper.SetInputData(self.source.poly)
+            if self.actor.GetMapper() is not self.mapper:  # a stand-in of the old mesh
+                self.actor.SetMapper(self.mapper)
+
+    def set_interactive(self, on: bool) -> bool:
+        """Draw the mesh's decimated stand-in (``on``, meshes over
+        :data:`~vislight.render.meshes.LOD_ABOVE` triangles) or the mesh; True where that
+        changed what is drawn. The stand-in has its own mapper (its own vertex buffers) and
+        the actor's shader property: switching costs neither an upload nor a compile."""
+        target = self.mapper
+        if on:
+            poly = self.source.poly
+            if self.lod is None or self.lod[0] is not poly:
+                lod = interactive_lod(poly)
+                mapper = None
+                if lod is not None:
+                    _actor, mapper = _new_actor()
+                    mapper.SetInputData(lod)
+                self.lod = (poly, mapper)
+            target = self.lod[1] or self.mapper
+        if self.actor.GetMapper() is target:
+            return False
+        self.actor.SetMapper(target)
+        return True
 
     @property
     def effects(self):
@@ -362,6 +388,14 @@ class SceneView:
             self.mark_clipped = bool(mark_clipped)
         for sh in self.shaders:
             sh.set_display(self.exposure, self.mark_clipped)
+
+    def set_interactive(self, on: bool) -> bool:
+        """Draw big meshes' decimated stand-ins while the camera moves (``on``), or the meshes
+        (:meth:`ObjectView.set_interactive`); True where anything drawn changed."""
+        changed = False
+        for ov in self.objects:
+            changed |= ov.set_interactive(on)
+        return changed
 
     def set_markers(self, visible: bool) -> None:
         self.markers_visible = bool(visible)

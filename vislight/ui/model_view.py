@@ -72,6 +72,7 @@ class QtModelView(QtWidgets.QWidget):
     resetRequested = QtCore.Signal()
     resized = QtCore.Signal()
     probed = QtCore.Signal(int, tuple, tuple)
+    interacting = QtCore.Signal(bool)
 
     def __init__(self, side: str, registry, parent=None) -> None:
         from pyvistaqt import QtInteractor
@@ -141,6 +142,7 @@ class QtModelView(QtWidgets.QWidget):
         self.window.AddObserver("EndEvent", self._on_end)
         self.interactor.installEventFilter(self)
         self._drag: tuple[int, float] | None = None  # (light, marker depth) while dragged
+        self._camera_drag = False  # a mouse drag moving the camera (interacting emitted)
         self.probe_enabled = False
         self._probe_at: tuple[float, float] | None = None
         self._probe_timer = QtCore.QTimer(self)
@@ -252,6 +254,12 @@ class QtModelView(QtWidgets.QWidget):
             self._drag = None
             self.interactor.unsetCursor()
             return True
+        if kind == QtCore.QEvent.MouseMove and event.buttons() and not self._camera_drag:
+            self._camera_drag = True  # before VTK's frame of this move
+            self.interacting.emit(True)
+        if kind == QtCore.QEvent.MouseButtonRelease and self._camera_drag:
+            self._camera_drag = False  # before VTK's last frame of the drag
+            self.interacting.emit(False)
         if kind == QtCore.QEvent.MouseMove and not event.buttons():
             over = markers.hit(*self._display(event)) is not None
             if over:

@@ -1,0 +1,62 @@
+"""The app responsive (issue 16): a camera drag on a big mesh draws its decimated stand-in in
+both views while the mouse moves and the mesh itself from the frame after the release."""
+
+from __future__ import annotations
+
+import numpy as np
+from qt_helpers import send_mouse
+
+from vislight.render import meshes
+
+
+def _drawn(win):
+    """``[(side, triangles drawn)]`` of every frame from now on."""
+    frames = []
+    for side, v in win.views.items():
+        actor = v.scene_view.subject.actor
+
+        def start(*_, a=actor, s=side):
+            frames.append((s, a.GetMapper().GetInput().GetNumberOfCells()))
+
+        v.window.AddObserver("StartEvent", start)
+    return frames
+
+
+def test_a_camera_drag_draws_the_stand_in_then_the_mesh(make_main_window, qtbot, monkeypatch):
+    monkeypatch.setattr(meshes, "LOD_ABOVE", 10_000)  # the built-in sphere (65,536) is "big"
+    monkeypatch.setattr(meshes, "LOD_TRIANGLES", 4_000)
+    win = make_main_window()
+    win.model.set_mesh("sphere")
+    qtbot.wait(50)
+    full = win.left.scene_view.subject.mesh.n_triangles
+    assert full > 10_000
+    before = win.left.frame_pixels()
+    frames = _drawn(win)
+    widget = win.left.interactor
+    w, h = widget.width(), widget.height()
+    start = (w * 0.5, h * 0.5)
+    send_mouse(widget, "press", start)
+    for i in range(1, 4):
+        send_mouse(widget, "move", (start[0] + 15 * i, start[1] + 5 * i))
+        qtbot.wait(1)
+    during = list(frames)
+    assert {s for s, _ in during} == {"left", "right"}  # both views followed the camera
+    assert all(n < full / 4 for _, n in during), during  # ... drawing the stand-in
+    send_mouse(widget, "release", (start[0] + 45, start[1] + 15))
+    qtbot.waitUntil(lambda: {s for s, n in frames[len(during) :] if n == full} == {"left", "right"})
+    for v in win.views.values():  # the meshes again, not a stand-in
+        assert v.scene_view.subject.actor.GetMapper().GetInput().GetNumberOfCells() == full
+    assert np.any(win.left.frame_pixels() != before)  # the camera did move
+
+
+def test_a_click_or_a_small_mesh_keeps_the_mesh(make_main_window, qtbot):
+    win = make_main_window()  # the torus, under the default threshold: never a stand-in
+    frames = _drawn(win)
+    full = win.left.scene_view.subject.mesh.n_triangles
+    widget = win.left.interactor
+    w, h = widget.width(), widget.height()
+    send_mouse(widget, "press", (w * 0.5, h * 0.5))
+    send_mouse(widget, "move", (w * 0.5 + 30, h * 0.5))
+    send_mouse(widget, "release", (w * 0.5 + 30, h * 0.5))
+    qtbot.wait(20)
+    assert frames and all(n == full for _, n in frames)
