@@ -176,3 +176,15 @@ def test_import_linter_contracts_hold():
     exe = Path(sys.executable).parent / "lint-imports"
     proc = subprocess.run([str(exe), "--no-cache"], cwd=ROOT, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def test_test_modules_have_unique_names():
+    """pytest imports test modules by basename (no ``__init__.py`` in tests/): two files with
+    one name in different folders stop the whole run at collection."""
+    seen: dict[str, Path] = {}
+    clashes = []
+    for path in sorted((ROOT / "tests").rglob("test_*.py")):
+        if path.name in seen:
+            clashes.append(f"{seen[path.name].relative_to(ROOT)} and {path.relative_to(ROOT)}")
+        seen.setdefault(path.name, path)
+    assert not clashes, "test modules share a name: " + "; ".join(clashes)

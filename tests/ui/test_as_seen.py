@@ -143,6 +143,27 @@ def test_everything_is_framed_and_the_window_fits_the_screen(screen, tmp_path):
             assert edge == 0, f"{what} touches the {side} view's edge on {screen} ({edge} px)"
 
 
+def test_a_layout_saved_on_a_large_screen_opens_full_size_on_a_small_one(tmp_path):
+    """Qt squeezes a restored 1920x1080 geometry onto 1366x768 down to the minimum size;
+    vislight opens at the small screen's own default size instead."""
+    env = dict(os.environ, HOME=str(tmp_path), XDG_CONFIG_HOME=str(tmp_path),
+               XDG_STATE_HOME=str(tmp_path))  # fmt: skip
+    exe = os.path.join(os.path.dirname(sys.executable), "vislight")
+    sizes = []
+    for screen in ("1920x1080", "1366x768"):
+        shot = tmp_path / f"{screen}.png"
+        proc = subprocess.run(
+            ["xvfb-run", "-a", "-s", f"-screen 0 {screen}x24", exe, "--screenshot", str(shot)],
+            capture_output=True, text=True, timeout=300, env=env,
+        )  # fmt: skip
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        sizes.append(QtGui.QImage(str(shot)).size())
+    assert sizes[0].width() > 1366  # the large screen's window, saved on close
+    small = sizes[1]
+    assert small.width() <= 1366 and small.height() <= 768
+    assert small.width() >= 0.9 * 1366 and small.height() >= 0.9 * 768 - 40, small
+
+
 def test_views_screenshot_and_difference_from_the_command_line(tmp_path):
     env = dict(os.environ, HOME=str(tmp_path), XDG_CONFIG_HOME=str(tmp_path),
                XDG_STATE_HOME=str(tmp_path))  # fmt: skip
@@ -353,3 +374,15 @@ def test_f5_for_every_change_a_plugin_author_makes(make_main_window, qtbot, tmp_
     win.action_reload.trigger()
     assert win.last_error is None and win.right.model.name == "lambert"
     assert "models reloaded" in win.statusBar().currentMessage()
+
+
+def test_a_small_window_still_shows_frame_times_and_sliders(make_main_window, qtbot):
+    win = make_main_window(size=(500, 350))  # smaller than the window lets itself be
+    choose(win.left.chooser, qtbot, "phong")
+    qtbot.waitUntil(lambda: win.left.median_frame_ms() is not None, timeout=10000)
+    QtWidgets.QApplication.processEvents()
+    for view in (win.left, win.right):
+        text = f"{view.median_frame_ms() or 0:.1f} ms/frame"
+        assert view.status.width() >= view.status.fontMetrics().horizontalAdvance(text), text
+    slider = win.left.params.findChildren(QtWidgets.QSlider)[0]
+    assert slider.isVisible() and slider.width() >= 60

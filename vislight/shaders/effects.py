@@ -44,9 +44,9 @@ Effects (names as printed by ``vislight scene info``):
     of the cone's axis; the view warns). The renderer's VTK lights are the headlight
     (VTK light 0) and one per shadow-casting light, in order: light ``i``'s
     map is VTK's ``shadowMap<k - 1>``, ``k`` its rank plus one (VTK's own
-    ``factor<k>``, which the composed code replaces). Like the normal map
-    this is VTK's code, not switchable by a uniform: the uber-shader holds it
-    exactly when the scene calls for it.
+    ``factor<k>``, which the composed code replaces). It needs VTK's passes,
+    so like the normal map it is not switchable by a uniform: the uber-shader
+    holds it exactly when the scene calls for it.
 """
 
 from __future__ import annotations
@@ -151,7 +151,8 @@ class EffectSet:
     def key(self, all_effects: bool = False):
         """The program variant this set selects (:class:`ShaderKey`)."""
         if all_effects:
-            # VTK's normal-map code has no switch: it is in the uber-shader only with a normal map.
+            # The normal map (a sampler) and the shadows (VTK's passes) have no switch: they are
+            # in the uber-shader only where the object has them.
             vtk_own = tuple(
                 n for n in self.compiled if n in ("normal-map", "shadows") or n.endswith(":shadow")
             )

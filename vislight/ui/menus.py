@@ -300,12 +300,21 @@ def default_size(win) -> tuple[int, int]:
             min(DEFAULT_SIZE[1], int(avail.height() * 0.94)))  # fmt: skip
 
 
+def _screen_key(win) -> str:
+    """The available area of the window's screen, as the layout it was saved for."""
+    screen = win.screen() or QtWidgets.QApplication.primaryScreen()
+    if screen is None:
+        return ""
+    a = screen.availableGeometry()
+    return f"{a.width()}x{a.height()}"
+
+
 def restore_settings(win) -> None:
     s = win.settings
     geom = s.value("geometry")
-    if geom is not None:
+    if geom is not None and s.value("screen") == _screen_key(win):
         win.restoreGeometry(geom)
-    else:
+    else:  # first start, or another screen: Qt would squeeze the old geometry onto it
         win.resize(*default_size(win))
     fit_to_screen(win)
     state = s.value("window_state")
@@ -331,6 +340,7 @@ def restore_settings(win) -> None:
 def save_settings(win) -> None:
     s = win.settings
     s.setValue("geometry", win.saveGeometry())
+    s.setValue("screen", _screen_key(win))
     s.setValue("window_state", win.saveState())
     s.setValue("splitter", win.splitter.saveState())
     s.sync()

@@ -94,7 +94,9 @@ class QtModelView(QtWidgets.QWidget):
         self.status.setToolTip("model and median frame time of the last frames")
         # Changing text must not resize the view (the two views stay the same size).
         self.status.setSizePolicy(QtWidgets.QSizePolicy.Ignored, QtWidgets.QSizePolicy.Preferred)
-        self.status.setMinimumWidth(40)
+        # ... but the frame time always fits (the badges before it may be cut).
+        widest = self.status.fontMetrics().horizontalAdvance("8888.8 ms/frame")
+        self.status.setMinimumWidth(widest + 6)
         self.status.setAlignment(QtCore.Qt.AlignRight | QtCore.Qt.AlignVCenter)
         head.addWidget(self.status)
         head.setStretch(2, 1)
@@ -137,6 +139,7 @@ class QtModelView(QtWidgets.QWidget):
         #: Camera modification time of each recent frame: which camera state it showed.
         self.frame_cameras: collections.deque[int] = collections.deque(maxlen=200)
         self._t0 = 0.0
+        self._compiles_seen = -1  # shader compiles when the last frame ended
         self.window.AddObserver("StartEvent", self._on_start)
         self.window.AddObserver("EndEvent", self._on_end)
         self.interactor.installEventFilter(self)
@@ -365,7 +368,11 @@ class QtModelView(QtWidgets.QWidget):
         self._render_queued = False  # any frame answers a pending request
         self._count_timer.start(150)
         self.window.WaitForCompletion()
-        self.frame_ms.append((time.perf_counter() - self._t0) * 1000.0)
+        ms = (time.perf_counter() - self._t0) * 1000.0
+        compiles = self._compile_total()
+        if compiles == self._compiles_seen:  # a frame that compiled is not a frame's cost
+            self.frame_ms.append(ms)
+        self._compiles_seen = compiles
         self.render_count += 1
         self._update_status()
         self._update_effects()
@@ -404,6 +411,10 @@ class QtModelView(QtWidgets.QWidget):
             + ("\n\nother objects:\n" + "\n".join(others) if others else "")
         )
 
+    def _compile_total(self) -> int:
+        """Shader compiles of all objects in this view so far."""
+        return sum(o.shader.compile_count for o in self.scene_view.objects if o.shader is not None)
+
     def median_frame_ms(self) -> float | None:
         return statistics.median(self.frame_ms) if self.frame_ms else None
 
@@ -417,7 +428,7 @@ class QtModelView(QtWidgets.QWidget):
                     "infinite or negative&nbsp;</span>  " + text)  # fmt: skip
         self.status.setText(text)
         self.status.setToolTip(
-            "model and median frame time of the last frames"
+            "median frame time of the last frames (frames that compiled a shader not counted)"
             + ("; clipped: pixels over 1 on screen (View ▸ Mark clipped pixels, or lower "
                "the exposure)" if self.clipped >= 0.001 else "")
             + ("; NaN, infinite or negative: the model's value there is not a colour (shown "

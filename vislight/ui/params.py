@@ -82,6 +82,7 @@ class _NumberEditor(QtWidgets.QWidget):
         lay.setContentsMargins(0, 0, 0, 0)
         self.slider = QtWidgets.QSlider(QtCore.Qt.Horizontal)
         self.slider.setRange(0, _SLIDER_STEPS)
+        self.slider.setMinimumWidth(60)  # a slider squeezed to nothing looks like a checkbox
         if p.type == "int":
             self.spin: QtWidgets.QAbstractSpinBox = QtWidgets.QSpinBox()
             self.spin.setRange(int(p.min), int(p.max))
