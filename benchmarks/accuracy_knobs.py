@@ -32,9 +32,10 @@ import statistics
 import sys
 import time
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
+
+from vislight.files import atomic_write
 
 
 class PerVertex:
@@ -307,7 +308,8 @@ def main(argv=None) -> int:
                 f"{obj:<7} {'reference':<13} {str(h['spp']) + ' spp':<11} {'':>9} "
                 f"{1000 * h['seconds']:>9.0f} {100 * h['estimated_error']:>8.3f}%  (ms of Mitsuba, estimated)"
             )
-    Path(args.json).write_text(
+    atomic_write(
+        args.json,
         json.dumps(
             {
                 "device": device,
@@ -319,7 +321,7 @@ def main(argv=None) -> int:
                 "reference_spp": spp,
             },
             indent=1,
-        )
+        ),
     )
     print(f"wrote {args.json}", file=sys.stderr)
     return 0

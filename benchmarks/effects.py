@@ -47,6 +47,7 @@ os.environ.setdefault("MESA_SHADER_CACHE_DISABLE", "true")
 
 import numpy as np  # noqa: E402
 
+from vislight.files import atomic_write  # noqa: E402
 from vislight.render import vtkerrors  # noqa: E402
 from vislight.render.offscreen import OffscreenRenderer  # noqa: E402
 from vislight.render.shading import install_replacements, set_uniform  # noqa: E402
@@ -246,8 +247,7 @@ def main(argv=None) -> int:
             f"{ratio(s['shading_speedup_vs_all_effects']):>15}{ratio(s['shading_speedup_vs_thesis']):>9}"
             f"{c['specialised']:>14.0f} /{c['all-effects']:>6.0f} /{c['thesis']:>6.0f}"
         )
-    Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.json).write_text(json.dumps(out, indent=2) + "\n")
+    atomic_write(args.json, json.dumps(out, indent=2) + "\n")
     print(f"wrote {args.json}")
     return 0
 

@@ -40,6 +40,8 @@ from pathlib import Path
 
 import numpy as np
 
+from vislight.files import atomic_write
+
 # The GLSL of the models changed by the hardening, verbatim as it was before it
 # (git 55576ec). Lambert and Wrap-around did not change: their baseline is
 # their current snippet, which measures the noise of the set-up.
@@ -241,8 +243,9 @@ def main(argv=None) -> int:
         "unknown",
     )
     if args.labels_file:  # the child of --instructions: the counts are in callgrind's dumps
-        Path(args.labels_file).write_text(
-            json.dumps({"labels": labels, "device": device, "triangles": int(mesh.n_cells)})
+        atomic_write(
+            args.labels_file,
+            json.dumps({"labels": labels, "device": device, "triangles": int(mesh.n_cells)}),
         )
         for sh in shaders:
             sh.detach()
@@ -277,7 +280,8 @@ def main(argv=None) -> int:
         print(f"{m.name:<12} {b:>11.2f} {h:>11.2f} {paired:>11.3f} {shading:>13.3f}")
     worst = max(r["frame_ratio"] for r in rows)
     print(f"worst frame ratio {worst:.3f} ({'under' if worst < 1.05 else 'OVER'} the 5 % budget)")
-    Path(args.json).write_text(
+    atomic_write(
+        args.json,
         json.dumps(
             {
                 "device": device,
@@ -289,7 +293,7 @@ def main(argv=None) -> int:
                 "samples_ms": times,
             },
             indent=1,
-        )
+        ),
     )
     print(f"wrote {args.json}", file=sys.stderr)
     for sh in shaders:
@@ -390,7 +394,8 @@ def _instructions(args) -> int:
         f"worst frame ratio {worst:.4f} ({'under' if worst < 1.05 else 'OVER'} the 5 % budget); "
         f"largest frame-to-frame spread {max(r['spread'] for r in rows):.2e}"
     )
-    Path(args.json).write_text(
+    atomic_write(
+        args.json,
         json.dumps(
             {
                 "device": meta["device"],
@@ -402,7 +407,7 @@ def _instructions(args) -> int:
                 "samples": per,
             },
             indent=1,
-        )
+        ),
     )
     print(f"wrote {args.json}", file=sys.stderr)
     shutil.rmtree(tmp, ignore_errors=True)

@@ -19,6 +19,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from vislight.files import atomic_write  # noqa: E402
 from vislight.render.imageio import write_png  # noqa: E402
 
 
@@ -110,7 +111,7 @@ def make_rock(path: Path) -> None:
     lines += [f"vt {u:.5f} {v:.5f}" for u, v in uv]
     lines += [f"vn {x:.5f} {y:.5f} {z:.5f}" for x, y, z in normals]
     lines += [f"f {a}/{a}/{a} {b}/{b}/{b} {c}/{c}/{c}" for a, b, c in faces + 1]
-    path.write_text("\n".join(lines) + "\n")
+    atomic_write(path, "\n".join(lines) + "\n")
 
 
 def make_planet(albedo_path: Path, spec_path: Path, w: int = 1024, h: int = 512) -> None:

@@ -31,6 +31,7 @@ raised when it is set. The command (``vislight cost``) is :mod:`vislight.cli.cos
 from __future__ import annotations
 
 import dataclasses
+import io
 import math
 import statistics
 import time
@@ -43,6 +44,7 @@ from typing import Any
 import numpy as np
 
 from vislight.analysis.fit import BRDFTable, brdf_l2, fit_model, object_mask, rel_rmse
+from vislight.files import atomic_write
 from vislight.models import default_registry
 from vislight.models.base import LightingModel
 from vislight.reference import (
@@ -63,6 +65,7 @@ __all__ = [
     "StudyCancelled",
     "run_study",
     "write_plot",
+    "plot_png",
     "format_table",
     "FlatBaseline",
     "study_scene",
@@ -465,8 +468,14 @@ def pareto_front(points: Sequence[tuple[float, float]]) -> list[int]:
 
 
 def write_plot(result: StudyResult | dict, path: str | Path) -> Path:
-    """The Pareto plot: ms/frame against relative RMSE, log axes, one labelled point per model,
-    the reference's own error against its render time (spp doubling), and the Pareto front.
+    """Write :func:`plot_png` to ``path``, atomically (:func:`vislight.files.atomic_write`)."""
+    return atomic_write(path, plot_png(result))
+
+
+def plot_png(result: StudyResult | dict) -> bytes:
+    """The Pareto plot as a PNG file: ms/frame against relative RMSE, log axes, one labelled
+    point per model, the reference's own error against its render time (spp doubling), and
+    the Pareto front.
 
     ``result`` is a :class:`StudyResult` or its JSON report (:meth:`StudyResult.to_json`).
     """
@@ -556,7 +565,6 @@ def write_plot(result: StudyResult | dict, path: str | Path) -> Path:
             "ignore", UserWarning
         )  # labels far outside a tiny plot: keep the figure as it is
         fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    return path
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    return buf.getvalue()

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from vislight.files import atomic_write
 from vislight.reference.child import uses_builtin_integrator
 from vislight.reference.spec import (
     ReferenceCancelled,
@@ -84,8 +85,7 @@ def probe_variant(timeout: float = 120.0) -> str:
             ok = False
         _VARIANT = "llvm_ad_rgb" if ok else "scalar_rgb"
         try:
-            memo.parent.mkdir(parents=True, exist_ok=True)
-            memo.write_text(_VARIANT)
+            atomic_write(memo, _VARIANT)
         except OSError:
             pass
     return _VARIANT
@@ -266,10 +266,7 @@ def render_reference(
         res = _load_result(done, key, cached=False)
         if use_cache:
             try:
-                folder.mkdir(parents=True, exist_ok=True)
-                tmp = folder / f".{key}.{os.getpid()}.tmp.npz"
-                tmp.write_bytes(done.read_bytes())
-                tmp.replace(path)
+                atomic_write(path, done.read_bytes())
             except OSError:
                 pass
         if progress:

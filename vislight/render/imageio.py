@@ -8,7 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["write_png", "to_uint8"]
+from vislight.files import atomic_write
+
+__all__ = ["write_png", "png_bytes", "to_uint8"]
 
 
 def to_uint8(linear: np.ndarray) -> np.ndarray:
@@ -18,7 +20,13 @@ def to_uint8(linear: np.ndarray) -> np.ndarray:
 
 
 def write_png(path: str | Path, image: np.ndarray) -> Path:
-    """Write an ``H x W x 3`` (or ``x 4``, or ``H x W``) uint8 array, row 0 at the top."""
+    """Write an ``H x W x 3`` (or ``x 4``, or ``H x W``) uint8 array, row 0 at the top, as a
+    PNG file, atomically (:func:`vislight.files.atomic_write`)."""
+    return atomic_write(path, png_bytes(image))
+
+
+def png_bytes(image: np.ndarray) -> bytes:
+    """The PNG file of an ``H x W x 3`` (or ``x 4``, or ``H x W``) uint8 array."""
     img = np.asarray(image)
     if img.dtype != np.uint8:
         raise TypeError("write_png expects uint8 data; use to_uint8() for floats")
@@ -36,13 +44,9 @@ def write_png(path: str | Path, image: np.ndarray) -> Path:
             + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
         )
 
-    png = (
+    return (
         b"\x89PNG\r\n\x1a\n"
         + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, color_type, 0, 0, 0))
         + chunk(b"IDAT", zlib.compress(raw, 9))
         + chunk(b"IEND", b"")
     )
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_bytes(png)
-    return path
