@@ -103,9 +103,19 @@ class LegacySessionReader(TomlReader):
                     s.views.right = ViewState(v.model, v.params)
         if "camera" in data:
             s.camera = self.read_camera(self.sub(data, "camera", "")) or s.camera
+        self.check_values(s, _legacy_path)
         if self.errors:
             raise SessionError(source, self.errors)
         return s
+
+
+def _legacy_path(path: str) -> str:
+    """A scene file's key path as this format's (the object's material and the lights are in
+    ``[scene]``)."""
+    for new, old in (("objects.0.", "scene."), ("lights.", "scene.lights.")):
+        if path.startswith(new):
+            return old + path[len(new) :]
+    return path
 
 
 def read_legacy_session(text: str, data: dict, registry, base: Path | None, source: str) -> Scene:

@@ -27,6 +27,7 @@ from vislight.scene.document import (
     Views,
 )
 from vislight.scene.legacy import read_legacy_session
+from vislight.scene.limits import MAX_SCENE_FILE_BYTES
 from vislight.scene.material import MATERIAL_PARAMS
 from vislight.scene.validation import SessionError, TomlReader, parse_toml
 
@@ -95,6 +96,7 @@ class SceneReader(TomlReader):
             if isinstance(version, int) and version < 2:
                 self.error("views", "needs version = 2 in [vislight]")
             self.read_views(self.sub(data, "views", ""), s)
+        self.check_values(s)
         if self.errors:
             raise SessionError(source, self.errors)
         return s
@@ -208,8 +210,14 @@ def scene_from_toml(
 
     ``sessions`` also accepts the app's first session format.
     """
+    if sessions and not text.strip():
+        raise SessionError(source, ["the file is empty (not a vislight session or scene file)"])
     data = parse_toml(text, source)
     head = data.get("vislight")
+    if sessions and "vislight" not in data:
+        raise SessionError(
+            source, ["not a vislight session or scene file: it has no [vislight] table"]
+        )
     if sessions and not (isinstance(head, dict) and head.get("format") == "scene"):
         return read_legacy_session(text, data, registry, base, source)
     return SceneReader(text, registry, base).read_scene(data, source)
@@ -219,7 +227,23 @@ def load_scene(path: str | os.PathLike, registry=None, sessions: bool = False) -
     """Read a scene file (relative file names in it are relative to its folder)."""
     path = Path(path)
     try:
-        text = path.read_text()
+        if path.is_file() and path.stat().st_size > MAX_SCENE_FILE_BYTES:
+            raise SessionError(
+                str(path),
+                [
+                    f"the file is {path.stat().st_size} bytes; vislight reads scene files of "
+                    f"at most {MAX_SCENE_FILE_BYTES} bytes"
+                ],
+            )
+        raw = path.read_bytes()
     except OSError as exc:
         raise SessionError(str(path), [f"cannot read the file: {exc.strerror or exc}"]) from None
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise SessionError(
+            str(path),
+            [f"line {line}: byte 0x{raw[exc.start]:02x} is not UTF-8 (TOML files are UTF-8)"],
+        ) from None
     return scene_from_toml(text, registry, source=str(path), base=path.parent, sessions=sessions)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import math
 import tomllib
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
@@ -13,8 +13,9 @@ from vislight.models import default_registry
 from vislight.models.schema import ParamValueError
 from vislight.scene.document import ViewState
 from vislight.scene.lights import LIGHT_KINDS, Light, LightError
+from vislight.scene.limits import MAX_TOML_DEPTH, scene_value_problems
 
-__all__ = ["SessionError", "TomlReader", "parse_toml", "MAX_UNKNOWN_KEYS"]
+__all__ = ["SessionError", "TomlReader", "parse_toml", "toml_depth", "MAX_UNKNOWN_KEYS"]
 
 #: At most this many unknown keys of one table are listed (then a count).
 MAX_UNKNOWN_KEYS = 20
@@ -196,6 +197,16 @@ class TomlReader:
                 self.error(path, f"expected a model name, got {name!r}")
             return None
 
+    def check_values(self, scene, rename: Callable[[str], str] | None = None) -> None:
+        """Report the numbers of ``scene`` the GPU cannot render
+        (:func:`vislight.scene.limits.scene_value_problems`), at their key paths (``rename``
+        maps a scene file's key path to this format's); only when nothing else was wrong,
+        so that the document checked is the one the file describes."""
+        if self.errors:
+            return
+        for problem in scene_value_problems(scene):
+            self.error(rename(problem.path) if rename else problem.path, problem.message)
+
     # ------------------------------------------------------------------
     def read_lights(
         self, value: Any, where: str = "scene.lights", extra: Iterable[str] = ()
@@ -280,9 +291,31 @@ class TomlReader:
         return {k: cam[k] for k in keys if k in cam}
 
 
+def toml_depth(data: Any) -> int:
+    """How deeply arrays and tables nest in parsed TOML (a scalar is 0; iterative)."""
+    deepest = 0
+    stack = [(data, 1)]
+    while stack:
+        value, depth = stack.pop()
+        items = value.values() if isinstance(value, dict) else value
+        if isinstance(value, (dict, list)):
+            deepest = max(deepest, depth)
+            stack.extend((v, depth + 1) for v in items if isinstance(v, (dict, list)))
+    return deepest
+
+
 def parse_toml(text: str, source: str) -> dict:
-    """``tomllib.loads``; a syntax error is a :class:`SessionError` naming the source."""
+    """``tomllib.loads``; a syntax error is a :class:`SessionError` naming the source, as is
+    nesting deeper than :data:`~vislight.scene.limits.MAX_TOML_DEPTH` (tables and arrays)."""
+    too_deep = SessionError(
+        source, [f"arrays and tables nest deeper than {MAX_TOML_DEPTH} levels (the limit)"]
+    )
     try:
-        return tomllib.loads(text)
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SessionError(source, [f"not valid TOML: {exc}"]) from None
+    except RecursionError:  # tomllib parses nested arrays recursively
+        raise too_deep from None
+    if toml_depth(data) > MAX_TOML_DEPTH:
+        raise too_deep
+    return data
