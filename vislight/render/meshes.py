@@ -10,6 +10,7 @@ from __future__ import annotations
 import functools
 import math
 import os
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -225,6 +226,30 @@ def builtin_mesh(name: str) -> MeshData:
     return MeshData(m.name, m.poly.copy(), dict(m.textures))
 
 
+#: Messages of Python itself (not of trimesh's readers) that a malformed file can raise.
+_PYTHON_MESSAGE = re.compile(
+    r"unpack|invalid literal|could not convert|out of (range|bounds)|reshape|has no attribute|"
+    r"not subscriptable|codec can't decode"
+)
+#: An OBJ face line with a vertex index 0 (indices start at 1; negative ones count back).
+_OBJ_ZERO_INDEX = re.compile(rb"(?m)^[ \t]*f[ \t][^\n]*?(?<![^ \t])-?0+(?=[/ \t\r\n]|$)")
+
+
+def _check_obj_indices(path: Path) -> None:
+    """Refuse an OBJ file with a face index 0 (trimesh would quietly wrap it around)."""
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise MeshError(f"cannot read mesh {path.name!r}: {exc.strerror or exc}") from None
+    m = _OBJ_ZERO_INDEX.search(data)
+    if m:
+        line = data.count(b"\n", 0, m.start()) + 1
+        raise MeshError(
+            f"cannot read mesh {path.name!r}: line {line}: face index 0 (OBJ vertex indices "
+            "start at 1)"
+        )
+
+
 def load_mesh(path: str | os.PathLike) -> MeshData:
     """Read OBJ, PLY, STL, OFF, GLB or glTF through trimesh.
 
@@ -238,11 +263,17 @@ def load_mesh(path: str | os.PathLike) -> MeshData:
         raise MeshError(f"cannot read mesh {str(p)!r}: no such file")
     if p.stat().st_size == 0:
         raise MeshError(f"cannot read mesh {p.name!r}: the file is empty")
+    if p.suffix.lower() == ".obj":
+        _check_obj_indices(p)
     try:
         scene = trimesh.load(p, force="scene", process=False)
     except Exception as exc:  # noqa: BLE001 - trimesh raises many kinds
         text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
-        if isinstance(exc, (KeyError, IndexError, TypeError)) or len(text) < 8:
+        if (
+            isinstance(exc, (KeyError, IndexError, TypeError, AttributeError, UnicodeError))
+            or len(text) < 8
+            or _PYTHON_MESSAGE.search(text)
+        ):
             kind = p.suffix.lstrip(".").upper() or "mesh"
             text = f"malformed {kind} file ({type(exc).__name__}: {text})"
         raise MeshError(f"cannot read mesh {p.name!r}: {text}") from None

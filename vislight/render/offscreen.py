@@ -24,7 +24,15 @@ from vislight.render.sceneview import ObjectView, SceneView
 from vislight.render.shading import ModelShader
 from vislight.scene.document import Scene
 
-__all__ = ["configure_vtk", "RenderResult", "FloatWindow", "OffscreenRenderer", "render_scene"]
+__all__ = [
+    "configure_vtk",
+    "BadPixels",
+    "bad_pixel_mask",
+    "RenderResult",
+    "FloatWindow",
+    "OffscreenRenderer",
+    "render_scene",
+]
 
 
 def configure_vtk() -> None:
@@ -35,6 +43,52 @@ def configure_vtk() -> None:
     """
     os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
     vtkerrors.install()
+
+
+def bad_pixel_mask(linear: np.ndarray) -> np.ndarray:
+    """``H x W`` bool: pixels with a channel that is NaN, infinite or negative."""
+    a = np.asarray(linear)
+    with np.errstate(invalid="ignore"):
+        return ~np.isfinite(a).all(axis=-1) | (a < 0).any(axis=-1)
+
+
+@dataclass(frozen=True)
+class BadPixels:
+    """The pixels of one object whose model produced values that are not finite and
+    non-negative, in one frame (:attr:`RenderResult.bad_pixels`).
+
+    A pixel counts once: as NaN if a channel is NaN, else as Inf if one is
+    infinite, else as negative.
+    """
+
+    object: str
+    model: str
+    nan: int = 0
+    inf: int = 0
+    negative: int = 0
+
+    @property
+    def count(self) -> int:
+        return self.nan + self.inf + self.negative
+
+    @classmethod
+    def of(cls, obj: str, model: str, pixels: np.ndarray) -> BadPixels:
+        """Counts of ``pixels`` (N x 3, the bad pixels' values)."""
+        nan = np.isnan(pixels).any(axis=-1)
+        inf = np.isinf(pixels).any(axis=-1) & ~nan
+        n_nan, n_inf = int(nan.sum()), int(inf.sum())
+        return cls(obj, model, n_nan, n_inf, len(pixels) - n_nan - n_inf)
+
+    def __str__(self) -> str:
+        kinds = ", ".join(
+            f"{n} {what}"
+            for n, what in ((self.nan, "NaN"), (self.inf, "Inf"), (self.negative, "negative"))
+            if n
+        )
+        return (
+            f"model {self.model!r} (object {self.object!r}) produced {self.count} NaN, Inf or "
+            f"negative pixels ({kinds})"
+        )
 
 
 @dataclass
@@ -48,14 +102,28 @@ class RenderResult:
         at the top, background 0.
     coverage : ndarray, bool, H x W
         Pixels covered by geometry (the object and light markers).
+    bad_pixels : tuple of BadPixels
+        Per object (whose model produced them): pixels that are NaN, infinite
+        or negative; empty when every pixel is a finite non-negative value.
+        :meth:`bad_mask` gives where they are.
     """
 
     linear: np.ndarray
     coverage: np.ndarray
+    bad_pixels: tuple[BadPixels, ...] = ()
 
     def rgb8(self) -> np.ndarray:
         """8-bit image: linear values clamped to [0, 1] (no gamma, as the thesis)."""
         return to_uint8(self.linear)
+
+    def bad_mask(self) -> np.ndarray:
+        """``H x W`` bool: the pixels counted in :attr:`bad_pixels`."""
+        return bad_pixel_mask(self.linear)
+
+    @property
+    def bad_count(self) -> int:
+        """How many pixels are NaN, infinite or negative."""
+        return sum(b.count for b in self.bad_pixels)
 
 
 class _FloatTarget:
@@ -266,8 +334,45 @@ class OffscreenRenderer(FloatWindow):
                 shader.restore_last_good()
                 raise
         rgba = self.read_target()
+        rgb = np.ascontiguousarray(rgba[..., :3])
+        mask = bad_pixel_mask(rgb)
+        bad = self._attribute(rgb, mask) if mask.any() else ()
         self.release_context()
-        return RenderResult(np.ascontiguousarray(rgba[..., :3]), rgba[..., 3] > 0)
+        return RenderResult(rgb, rgba[..., 3] > 0, bad)
+
+    def _attribute(self, rgb: np.ndarray, mask: np.ndarray) -> tuple[BadPixels, ...]:
+        """Which object's model produced the bad pixels ``mask`` of the frame ``rgb``.
+
+        With several objects, each is rendered alone (only when a frame has bad
+        pixels): a bad pixel belongs to the object whose own frame has it bad too.
+        """
+        objects = self.view.objects
+
+        def name(ov) -> tuple[str, str]:
+            model = ov.obj.model if isinstance(ov.obj.model, str) else ov.obj.model.name
+            return ov.obj.name, model
+
+        if len(objects) == 1:
+            return (BadPixels.of(*name(objects[0]), rgb[mask]),)
+        visible = [ov.actor.GetVisibility() for ov in objects]
+        out, left = [], mask.copy()
+        try:
+            for k, ov in enumerate(objects):
+                if not visible[k]:
+                    continue
+                for j, other in enumerate(objects):
+                    other.actor.SetVisibility(visible[j] and j == k)
+                self.window.Render()
+                own = left & bad_pixel_mask(self.read_target()[..., :3])
+                if own.any():
+                    out.append(BadPixels.of(*name(ov), rgb[own]))
+                    left &= ~own
+        finally:
+            for ov, v in zip(objects, visible):
+                ov.actor.SetVisibility(v)
+        if left.any():  # only in the whole frame (shadows): the scene's, not one object's
+            out.append(BadPixels.of("(scene)", "(several)", rgb[left]))
+        return tuple(out)
 
     def time_frames(self, frames: int) -> dict[str, Any]:
         """Render ``frames`` frames (after one warm-up) and time each one."""

@@ -35,6 +35,7 @@ from vislight.render.shading import ModelShader, load_texture
 from vislight.render.shadows import MARKER_OPACITY, ShadowMaps
 from vislight.scene.document import TEXTURE_ROLES, Scene, SceneObject
 from vislight.scene.lights import Light
+from vislight.scene.limits import SceneValueError, check_scene_values, extent_problem
 from vislight.scene.material import resolve_material
 from vislight.scene.transform import check_transform
 
@@ -59,6 +60,10 @@ def resolve_texture(spec: Any, role: str, mesh: MeshData | None) -> Path | None:
 def world_points(poly, m: np.ndarray) -> np.ndarray:
     """The points of ``poly`` under the 4x4 matrix ``m``."""
     return np.asarray(poly.points) @ m[:3, :3].T + m[:3, 3]
+
+
+def _mesh_name(mesh: Any) -> str:
+    return mesh if isinstance(mesh, str) else getattr(mesh, "name", "built in code")
 
 
 def _mesh_key(mesh: Any) -> Any:
@@ -190,6 +195,7 @@ class SceneView:
     def _load(self, scene: Scene) -> list[_Loaded]:
         """Read and validate everything ``scene`` needs that is not shown yet (raises the
         user's error: unknown model, bad value, unreadable mesh or texture)."""
+        check_scene_values(scene)  # every number bound for the GPU, float32-safe
         loaded = []
         for i, obj in enumerate(scene.objects):
             old = self.objects[i] if i < len(self.objects) else None
@@ -201,13 +207,21 @@ class SceneView:
                 mesh = old.source
             else:
                 mesh = get_mesh(obj.mesh)
+            # Far-away geometry is refused (an object shown before as it is was checked then).
+            placed = old is not None and old.source is mesh and old.obj.transform == obj.transform
+            pts = np.zeros((0, 3)) if placed else world_points(mesh.poly, obj.matrix())
+            if len(pts):
+                where = f"objects.{i} (mesh {_mesh_name(obj.mesh)!r})"
+                problem = extent_problem(where, pts.min(axis=0), pts.max(axis=0))
+                if problem is not None:
+                    raise SceneValueError([problem])
             paths, textures = {}, {}
             for role in TEXTURE_ROLES:
                 path = resolve_texture(obj.textures.get(role), role, mesh)
                 paths[role] = path
                 same = old is not None and old.paths.get(role) == path and path is not None
                 textures[role] = (
-                    old.textures.get(role) if same else load_texture(path) if path else None
+                    old.textures.get(role) if same else load_texture(path, role) if path else None
                 )
             loaded.append(_Loaded(obj, model, params, material, mesh, paths, textures))
         return loaded

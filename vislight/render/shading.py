@@ -29,6 +29,7 @@ import numpy as np
 
 from vislight.models.base import LightingModel
 from vislight.render import vtkerrors
+from vislight.scene.assets import image_problem
 from vislight.scene.lights import Light
 from vislight.scene.material import resolve_material
 from vislight.shaders.compose import (
@@ -41,7 +42,7 @@ from vislight.shaders.compose import (
     uniform_values,
 )
 
-__all__ = ["ModelShader", "ShaderCompileError", "load_texture"]
+__all__ = ["ModelShader", "ShaderCompileError", "TextureError", "load_texture"]
 
 
 class ShaderCompileError(RuntimeError):
@@ -55,11 +56,27 @@ class ShaderCompileError(RuntimeError):
         super().__init__(f"GLSL of model {model!r} does not compile:\n  {detail}")
 
 
-def load_texture(path) -> Any:
-    """A ``vtkTexture`` from an image file (PNG, JPEG...), repeat-wrapped, mipmapped."""
+class TextureError(ValueError):
+    """An image file cannot be used as a texture."""
+
+
+def load_texture(path, role: str = "") -> Any:
+    """A ``vtkTexture`` from an image file (PNG, JPEG...), repeat-wrapped, mipmapped.
+
+    Raises :class:`TextureError` (one line: the role, the file and why) for a file
+    that is not an image VTK reads.
+    """
     import pyvista as pv
 
-    tex = pv.read_texture(str(path))
+    what = f"{role} texture" if role else "texture"
+    problem = image_problem(path)
+    if problem is None:
+        try:
+            tex = pv.read_texture(str(path))
+        except Exception as exc:  # noqa: BLE001 - VTK's and pyvista's readers raise many kinds
+            problem = f"cannot be read as an image ({type(exc).__name__})"
+    if problem is not None:
+        raise TextureError(f"cannot use {str(path)!r} as the {what}: {problem}")
     tex.SetInterpolate(True)
     tex.SetRepeat(True)
     tex.SetMipmap(True)
