@@ -20,7 +20,12 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from vislight.models.base import LightingModel
-from vislight.models.registry import DuplicateModelError, PluginError, Registry
+from vislight.models.registry import (
+    DuplicateModelError,
+    PluginError,
+    Registry,
+    describe_import_failure,
+)
 
 __all__ = ["user_plugin_dir", "PluginFolders", "load_plugins"]
 
@@ -78,13 +83,20 @@ class PluginFolders:
                 module = importlib.util.module_from_spec(spec)
                 sys.modules[mod_name] = module
                 spec.loader.exec_module(module)
-            except Exception as exc:  # noqa: BLE001 - a plugin may raise anything
+            except BaseException as exc:  # noqa: BLE001 - a plugin may raise anything, exits too
                 sys.modules.pop(mod_name, None)
                 tb = traceback.extract_tb(exc.__traceback__)
+                here = os.path.abspath(path)
                 where = next(
-                    (f" (line {f.lineno})" for f in reversed(tb) if f.filename == str(path)), ""
+                    (
+                        f" (line {f.lineno})"
+                        for f in reversed(tb)
+                        if os.path.abspath(f.filename) == here
+                    ),
+                    "",
                 )
-                errors.append(PluginError(path.stem, source, f"{type(exc).__name__}: {exc}{where}"))
+                reason = describe_import_failure(exc)
+                errors.append(PluginError(path.stem, source, f"{reason}{where}"))
                 continue
             names = []
             for obj in vars(module).values():

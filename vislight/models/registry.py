@@ -25,6 +25,7 @@ from .base import LightingModel
 __all__ = [
     "ENTRY_POINT_GROUP",
     "PluginError",
+    "describe_import_failure",
     "DuplicateModelError",
     "UnknownModelError",
     "Registry",
@@ -59,10 +60,21 @@ class UnknownModelError(KeyError):
         return str(self.args[0])
 
 
+def describe_import_failure(exc: BaseException) -> str:
+    """What a plugin's import raised, in one line (``SystemExit`` and ``KeyboardInterrupt``
+    included: a plugin that calls ``sys.exit()`` is a broken plugin, not an exit)."""
+    if isinstance(exc, SystemExit):
+        return f"called sys.exit({exc.code!r}) while being imported"
+    if isinstance(exc, KeyboardInterrupt):
+        return "raised KeyboardInterrupt while being imported"
+    text = " ".join(str(exc).split())
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+
+
 def _describe_exception(exc: BaseException) -> str:
     last = traceback.extract_tb(exc.__traceback__)[-1:] if exc.__traceback__ else []
     where = f" (at {last[0].filename}:{last[0].lineno})" if last else ""
-    return f"{type(exc).__name__}: {exc}{where}"
+    return f"{describe_import_failure(exc)}{where}"
 
 
 class Registry:
@@ -94,7 +106,7 @@ class Registry:
             source = f"entry point {ep.name} = {ep.value} in {dist}"
             try:
                 obj = ep.load()
-            except Exception as exc:  # noqa: BLE001 - a plugin may raise anything
+            except BaseException as exc:  # noqa: BLE001 - a plugin may raise anything, exits too
                 self.errors.append(PluginError(ep.name, source, _describe_exception(exc)))
                 continue
             models = obj if isinstance(obj, (list, tuple)) else [obj]
