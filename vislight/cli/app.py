@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from vislight.cli.common import CliError
+from vislight.cli.common import CliError, output_file
 
 __all__ = ["add_options", "run"]
 
@@ -32,6 +32,8 @@ def add_options(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Open the desktop app; returns its exit status."""
+    # Checked before the window opens: a bad --screenshot costs no start-up, leaves no file.
+    output_file(args.screenshot, "--screenshot")
     from vislight.ui.launch import NoDisplayError, run_app  # Qt: only when the app runs
 
     try:

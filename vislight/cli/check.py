@@ -11,7 +11,6 @@ import json
 import sys
 import time
 from dataclasses import asdict
-from pathlib import Path
 
 from vislight.analysis.check import (
     Row,
@@ -21,9 +20,17 @@ from vislight.analysis.check import (
     format_table,
 )
 from vislight.analysis.physics import energy_report, format_energy_report
-from vislight.cli.common import EXIT_ERROR, add_plugins_option, load_registry
+from vislight.cli.common import (
+    EXIT_ERROR,
+    add_plugins_option,
+    load_registry,
+    output_file,
+    positive_int,
+    write_file,
+)
 from vislight.render.gpu_eval import GPUEvaluator
 from vislight.render.offscreen import OffscreenRenderer
+from vislight.scene.limits import MAX_IMAGE_SIDE
 
 __all__ = ["add_parser", "run"]
 
@@ -71,6 +78,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> int:
     """Run ``vislight check``; returns the exit status."""
     reg = load_registry(args)
+    positive_int(args.size, "--size", MAX_IMAGE_SIDE)
+    json_path = output_file(args.json, "--json")
     models = [reg.get(n) for n in args.model] if args.model else list(reg)
     kinds = tuple(args.kind or ("direction", "parameter", "geometry", "light"))
     rows: list[Row] = []
@@ -103,11 +112,9 @@ def run(args: argparse.Namespace) -> int:
             "material with kd + ks <= 1 where both terms are <= 1:"
         )
         print(format_energy_report(energy_report(models)))
-    if args.json:
-        Path(args.json).write_text(
-            json.dumps(
-                {"device": device, "rows": [asdict(r) for r in rows]}, indent=1, default=float
-            )
-        )
-        print(f"wrote {args.json}", file=sys.stderr)
+    if json_path:
+        doc = {"device": device, "rows": [asdict(r) for r in rows]}
+        text = json.dumps(doc, indent=1, default=float)
+        write_file(json_path, text, "--json")
+        print(f"wrote {json_path}", file=sys.stderr)
     return EXIT_ERROR if failed else 0

@@ -16,12 +16,16 @@ from typing import Any
 
 import numpy as np
 
+from vislight.files import atomic_write, check_writable
 from vislight.models import Registry, default_registry
 from vislight.models.plugins import load_plugins
 from vislight.models.schema import parse_value
-from vislight.render.imageio import write_png
+from vislight.render.imageio import png_bytes
+from vislight.render.offscreen import RenderResult
+from vislight.scene.assets import image_problem
 from vislight.scene.document import PROJECTIONS, VIEWS, Scene
 from vislight.scene.lights import LIGHT_KINDS, Light
+from vislight.scene.limits import MAX_IMAGE_SIDE, scene_value_problems
 from vislight.scene.material import MATERIAL_PARAMS
 
 __all__ = [
@@ -37,7 +41,13 @@ __all__ = [
     "add_scene_options",
     "load_registry",
     "scene_from_args",
+    "option_for",
+    "positive_int",
+    "output_file",
+    "output_folder",
+    "write_file",
     "write_outputs",
+    "warn_bad_pixels",
 ]
 
 EXIT_ERROR = 1
@@ -71,15 +81,27 @@ def colour(text: str, what: str) -> tuple[float, float, float]:
 
 
 def size(text: str) -> tuple[int, int]:
-    """``--size W`` or ``WxH`` in pixels, each 1..8192."""
+    """``--size W`` or ``WxH`` in pixels, each 1..8192
+    (:data:`~vislight.scene.limits.MAX_IMAGE_SIDE`)."""
     m = re.fullmatch(r"(\d+)(?:[xX](\d+))?", text.strip())
     if not m:
         raise CliError(f"--size: expected W or WxH in pixels, got {text!r}")
     w = int(m.group(1))
     h = int(m.group(2) or w)
-    if not (1 <= w <= 8192 and 1 <= h <= 8192):
-        raise CliError(f"--size: {w}x{h} is outside 1..8192 pixels")
+    if not (1 <= w <= MAX_IMAGE_SIDE and 1 <= h <= MAX_IMAGE_SIDE):
+        raise CliError(f"--size: {w}x{h} is outside 1..{MAX_IMAGE_SIDE} pixels")
     return w, h
+
+
+def positive_int(value: int | None, option: str, most: int | None = None) -> int | None:
+    """``value`` of an integer option that must be at least 1 (and at most ``most``)."""
+    if value is None:
+        return None
+    if value < 1:
+        raise CliError(f"{option} must be at least 1, got {value}")
+    if most is not None and value > most:
+        raise CliError(f"{option} must be at most {most}, got {value}")
+    return value
 
 
 def split_sets(model, sets: Sequence[str]) -> tuple[dict[str, Any], dict[str, Any]]:
@@ -313,30 +335,115 @@ def scene_from_args(args: argparse.Namespace, model_name: str, reg: Registry) ->
     if min(ambient) < 0:
         raise CliError(f"--ambient must not be negative, got {args.ambient!r}")
 
-    def tex(v: str):
-        return None if v.lower() == "none" else v
+    def tex(v: str, option: str):
+        if v.lower() in ("none", "auto"):
+            return None if v.lower() == "none" else "auto"
+        problem = image_problem(v)
+        if problem:
+            raise CliError(f"{option}: cannot use {v!r}: {problem}")
+        return v
 
-    return Scene.single(
+    scene = Scene.single(
         mesh=args.mesh,
         model=model_name,
         params=params,
         material=material,
         lights=[Light(**kw)],
         ambient=ambient,
-        diffuse_texture=tex(args.diffuse_texture),
-        specular_texture=tex(args.specular_texture),
+        diffuse_texture=tex(args.diffuse_texture, "--diffuse-texture"),
+        specular_texture=tex(args.specular_texture, "--specular-texture"),
         view=args.view,
         projection=args.projection,
         name=Path(str(args.mesh)).stem or "object",
     )
+    problems = scene_value_problems(scene)
+    if problems:
+        raise CliError(f"{option_for(problems[0].path)}: {problems[0].message}")
+    return scene
 
 
-def write_outputs(result, out: str | None, raw: str | None) -> None:
-    """``--out`` (8-bit PNG) and ``--raw`` (float32 .npy) of a render, each reported on stderr."""
+#: The options of :func:`add_scene_options` by the key path of what they set.
+_OPTIONS = {
+    "scene.ambient": "--ambient",
+    "lights.0.intensity": "--light-intensity",
+    "lights.0.color": "--light-color",
+    "lights.0.specular_color": "--light-specular-color",
+    "lights.0.position": "--light-pos",
+    "lights.0.direction": "--light-dir",
+    "lights.0.attenuation": "--light-attenuation",
+    "lights.0.exponent": "--light-exponent",
+}
+
+
+def option_for(path: str) -> str:
+    """The option of :func:`add_scene_options` that sets the scene value at key ``path``
+    (``lights.0.intensity``: ``--light-intensity``; ``objects.0.material.kd``: ``--set kd``)."""
+    if path in _OPTIONS:
+        return _OPTIONS[path]
+    for table in ("objects.0.material.", "objects.0.params.", "views.left.params."):
+        if path.startswith(table):
+            return f"--set {path[len(table) :]}"
+    return path
+
+
+def _reason(exc: OSError) -> str:
+    return exc.strerror or str(exc)
+
+
+def output_file(path: str | None, option: str, suffix: str | None = None) -> Path | None:
+    """The file an output option names, checked before any work is done.
+
+    ``suffix`` is appended when the name lacks it (``--raw x`` writes ``x.npy``, as
+    NumPy always has). Raises :class:`CliError` naming the option, the file and the
+    problem: a folder, a missing or read-only folder above it.
+    """
+    if path is None:
+        return None
+    p = Path(path)
+    if p.is_dir():
+        raise CliError(f"{option}: {path} is a folder, not a file")
+    if suffix and p.suffix != suffix:
+        p = p.with_name(p.name + suffix)
+    try:
+        check_writable(p)
+    except OSError as exc:
+        raise CliError(f"{option}: cannot write {p}: {_reason(exc)}") from None
+    return p
+
+
+def output_folder(path: str, option: str) -> Path:
+    """The folder an output option names (created when written), checked before any work."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise CliError(f"{option}: {path} is a file, not a folder")
+    try:
+        check_writable(p / "probe")
+    except OSError as exc:
+        raise CliError(f"{option}: cannot write into {p}: {_reason(exc)}") from None
+    return p
+
+
+def write_file(path: str | Path, data, option: str) -> Path:
+    """:func:`vislight.files.atomic_write` with the error as one :class:`CliError` line."""
+    try:
+        return atomic_write(path, data)
+    except OSError as exc:
+        raise CliError(f"{option}: cannot write {path}: {_reason(exc)}") from None
+
+
+def write_outputs(result: RenderResult, out: Path | None, raw: Path | None) -> None:
+    """``--out`` (8-bit PNG) and ``--raw`` (float32 .npy) of a render (paths from
+    :func:`output_file`), each written atomically and reported on stderr."""
     if out:
-        write_png(out, result.rgb8())
-        print(f"wrote {out}", file=sys.stderr)
+        path = write_file(out, png_bytes(result.rgb8()), "--out")
+        print(f"wrote {path}", file=sys.stderr)
     if raw:
-        Path(raw).parent.mkdir(parents=True, exist_ok=True)
-        np.save(raw, result.linear.astype(np.float32))
-        print(f"wrote {raw}", file=sys.stderr)
+        linear = np.ascontiguousarray(result.linear, dtype=np.float32)
+        path = write_file(raw, lambda f: np.save(f, linear), "--raw")
+        print(f"wrote {path}", file=sys.stderr)
+
+
+def warn_bad_pixels(result: RenderResult) -> None:
+    """One ``vislight: warning:`` line per model that produced NaN, Inf or negative pixels."""
+    for bad in result.bad_pixels:
+        print(f"vislight: warning: {bad}", file=sys.stderr)

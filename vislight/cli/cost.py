@@ -8,17 +8,25 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
-from pathlib import Path
 
 from vislight.analysis.cost import (
     DEFAULT_PRESET,
     StudyConfig,
     format_table,
+    plot_png,
     run_study,
-    write_plot,
 )
-from vislight.cli.common import CliError, add_plugins_option, load_registry, size
+from vislight.cli.common import (
+    CliError,
+    add_plugins_option,
+    load_registry,
+    output_file,
+    positive_int,
+    size,
+    write_file,
+)
 from vislight.reference import PRESETS
 from vislight.scene.document import Scene
 from vislight.scene.reading import load_scene
@@ -138,6 +146,13 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if args.reference not in PRESETS:
         raise CliError(f"--reference: unknown preset {args.reference!r} (see --list-references)")
+    positive_int(args.frames, "--frames")
+    positive_int(args.spp, "--spp")
+    if not (math.isfinite(args.target_error) and args.target_error >= 0):
+        raise CliError(f"--target-error must be a number >= 0, got {args.target_error!r}")
+    wh = size(args.size)
+    json_path = output_file(args.json, "--json")
+    plot_path = output_file(args.plot, "--plot")
     reg = load_registry(args)
     if args.scene:
         scene = load_scene(args.scene, reg, sessions=True)
@@ -148,7 +163,7 @@ def run(args: argparse.Namespace) -> int:
         reg.get(n)
     config = StudyConfig(
         scene=scene,
-        size=size(args.size),
+        size=wh,
         preset=args.reference,
         models=models,
         frames=args.frames,
@@ -168,9 +183,8 @@ def run(args: argparse.Namespace) -> int:
     finally:
         bar.done()
     print(format_table(result))
-    if args.json:
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps(result.to_json(), indent=2) + "\n")
-    if args.plot:
-        write_plot(result, args.plot)
+    if json_path:
+        write_file(json_path, json.dumps(result.to_json(), indent=2) + "\n", "--json")
+    if plot_path:
+        write_file(plot_path, plot_png(result), "--plot")
     return 0

@@ -5,21 +5,24 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 
 import numpy as np
 
 from vislight.cli.common import (
-    CliError,
     add_scene_options,
     load_registry,
+    output_file,
+    output_folder,
+    positive_int,
     scene_from_args,
     size,
+    warn_bad_pixels,
+    write_file,
     write_outputs,
 )
-from vislight.render.imageio import write_png
+from vislight.render.imageio import png_bytes
 from vislight.render.offscreen import OffscreenRenderer
-from vislight.scene.writing import save_scene
+from vislight.scene.writing import scene_to_toml
 
 __all__ = ["add_parsers", "run_render", "run_compare"]
 
@@ -81,14 +84,19 @@ def run_render(args: argparse.Namespace) -> int:
     """Run ``vislight render``; returns the exit status."""
     reg = load_registry(args)
     wh = size(args.size)
+    positive_int(args.frames, "--frames")
     scene = scene_from_args(args, args.model, reg)
     out = args.out or (None if (args.raw or args.frames or args.save_scene) else "render.png")
+    # Every output is checked before the work: a bad one costs no render and leaves no file.
+    out_path = output_file(out, "--out")
+    raw_path = output_file(args.raw, "--raw", ".npy")
+    scene_path = output_file(args.save_scene, "--save-scene")
+    scene_text = scene_to_toml(scene) if scene_path else None
     with OffscreenRenderer(wh, reg) as r:
         r.load(scene, markers=not args.no_markers)
         result = r.render()
+        warn_bad_pixels(result)
         if args.frames is not None:
-            if args.frames < 1:
-                raise CliError(f"--frames must be at least 1, got {args.frames}")
             timing = r.time_frames(args.frames)
             timing.update(
                 {
@@ -99,9 +107,9 @@ def run_render(args: argparse.Namespace) -> int:
                 }
             )
             print(json.dumps(timing))
-    write_outputs(result, out, args.raw)
-    if args.save_scene:
-        path = save_scene(scene, args.save_scene)
+    write_outputs(result, out_path, raw_path)
+    if scene_path:
+        path = write_file(scene_path, scene_text, "--save-scene")
         print(f"wrote {path}", file=sys.stderr)
     return 0
 
@@ -110,17 +118,20 @@ def run_compare(args: argparse.Namespace) -> int:
     """Run ``vislight compare``; returns the exit status."""
     reg = load_registry(args)
     wh = size(args.size)
-    outdir = Path(args.out)
+    outdir = output_folder(args.out, "--out")
+    scenes = [scene_from_args(args, name, reg) for name in (args.left, args.right)]
     images = []
     with OffscreenRenderer(wh, reg) as r:
-        for name in (args.left, args.right):
-            scene = scene_from_args(args, name, reg)
+        for scene in scenes:
             r.load(scene, markers=not args.no_markers)
-            img = r.render().rgb8()
-            images.append(img)
-            path = write_png(outdir / f"{name}.png", img)
-            print(f"wrote {path}")
+            result = r.render()
+            warn_bad_pixels(result)
+            images.append(result.rgb8())
+    for name, img in zip((args.left, args.right), images):
+        path = write_file(outdir / f"{name}.png", png_bytes(img), "--out")
+        print(f"wrote {path}")
     gap = np.full((wh[1], 4, 3), 40, dtype=np.uint8)
-    both = write_png(outdir / "comparison.png", np.concatenate([images[0], gap, images[1]], axis=1))
-    print(f"wrote {both}  ({args.left} left, {args.right} right, mesh {args.mesh})")
+    both = np.concatenate([images[0], gap, images[1]], axis=1)
+    both_path = write_file(outdir / "comparison.png", png_bytes(both), "--out")
+    print(f"wrote {both_path}  ({args.left} left, {args.right} right, mesh {args.mesh})")
     return 0

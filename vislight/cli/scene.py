@@ -6,7 +6,16 @@ import argparse
 import json
 import sys
 
-from vislight.cli.common import CliError, add_plugins_option, load_registry, size, write_outputs
+from vislight.cli.common import (
+    CliError,
+    add_plugins_option,
+    load_registry,
+    output_file,
+    positive_int,
+    size,
+    warn_bad_pixels,
+    write_outputs,
+)
 from vislight.render.offscreen import OffscreenRenderer
 from vislight.scene.reading import load_scene
 from vislight.shaders.compose import compose_effects
@@ -137,11 +146,13 @@ def run(args: argparse.Namespace) -> int:
 
     wh = size(args.size)
     out = args.out or (None if (args.raw or args.frames) else "scene.png")
-    if args.frames is not None and args.frames < 1:
-        raise CliError(f"--frames must be at least 1, got {args.frames}")
+    positive_int(args.frames, "--frames")
+    out_path = output_file(out, "--out")
+    raw_path = output_file(args.raw, "--raw", ".npy")
     with OffscreenRenderer(wh, reg) as r:
         r.load(scene, all_effects=args.all_effects)
         result = r.render()
+        warn_bad_pixels(result)
         for message in r.view.shadow_warnings:
             print(f"warning: {message}", file=sys.stderr)
         if args.frames is not None:
@@ -156,5 +167,5 @@ def run(args: argparse.Namespace) -> int:
                 }
             )
             print(json.dumps(timing))
-    write_outputs(result, out, args.raw)
+    write_outputs(result, out_path, raw_path)
     return 0
