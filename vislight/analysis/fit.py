@@ -181,10 +181,17 @@ class _Axis:
         self.log = lo >= 0 and hi / max(lo, (p.step or 1e-3)) > 100
 
     def value(self, u: float) -> float:
+        """The parameter value at ``u``; exactly inside ``[min, max]`` (the log map's rounding
+        can overshoot a bound: ``lo + expm1(log1p(hi - lo))`` is not always ``hi``)."""
         u = min(max(u, 0.0), 1.0)
         if self.log:
-            return self.lo + math.expm1(u * math.log1p(self.hi - self.lo))
-        return self.lo + u * (self.hi - self.lo)
+            v = self.lo + math.expm1(u * math.log1p(self.hi - self.lo))
+        else:
+            v = self.lo + u * (self.hi - self.lo)
+        return self.clamp(v)
+
+    def clamp(self, v: float) -> float:
+        return min(max(float(v), self.lo), self.hi)
 
 
 def _nelder_mead(
@@ -294,6 +301,10 @@ def fit_model(
             best = (err, v, kd, ks)
     assert best is not None
     err, v, kd, ks = best
+    # Clamp after the optimiser: every fitted value within its parameter's range, exactly.
+    v = dict(v)
+    for a in axes:
+        v[a.p.name] = a.clamp(v[a.p.name])
     material = {"kd": tuple(float(x) for x in kd), "ks": tuple(float(x) for x in ks)}
     return FitResult(model.name, dict(model.resolve(v)), material, float(err), evals)
 
