@@ -22,8 +22,8 @@ from vislight.models.plugins import load_plugins
 from vislight.models.schema import parse_value
 from vislight.render.imageio import png_bytes
 from vislight.render.offscreen import RenderResult
-from vislight.scene.assets import image_problem
 from vislight.scene.document import PROJECTIONS, VIEWS, Scene
+from vislight.scene.images import image_problem
 from vislight.scene.lights import LIGHT_KINDS, Light
 from vislight.scene.limits import MAX_IMAGE_SIDE, scene_value_problems
 from vislight.scene.material import MATERIAL_PARAMS

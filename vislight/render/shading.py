@@ -29,7 +29,7 @@ import numpy as np
 
 from vislight.models.base import LightingModel
 from vislight.render import vtkerrors
-from vislight.scene.assets import image_problem
+from vislight.scene.images import image_problem
 from vislight.scene.lights import Light
 from vislight.scene.material import resolve_material
 from vislight.shaders.compose import (
@@ -67,16 +67,26 @@ def load_texture(path, role: str = "") -> Any:
     that is not an image VTK reads.
     """
     import pyvista as pv
+    from vtkmodules.vtkIOImage import vtkImageReader2Factory
 
     what = f"{role} texture" if role else "texture"
     problem = image_problem(path)
     if problem is None:
-        try:
-            tex = pv.read_texture(str(path))
-        except Exception as exc:  # noqa: BLE001 - VTK's and pyvista's readers raise many kinds
-            problem = f"cannot be read as an image ({type(exc).__name__})"
+        # VTK's reader itself (not pyvista's read_texture, which logs VTK's errors and warns):
+        # its errors come to vislight's output window, and a damaged file is refused.
+        reader = vtkImageReader2Factory.CreateImageReader2(str(path))
+        if reader is None:
+            problem = "VTK has no reader for it"
+        else:
+            reader.SetFileName(str(path))
+            with vtkerrors.collect() as messages:
+                reader.Update()
+            image = pv.wrap(reader.GetOutput())
+            if messages or image is None or image.n_points < 2:
+                problem = "VTK cannot read it (a damaged or truncated image?)"
     if problem is not None:
         raise TextureError(f"cannot use {str(path)!r} as the {what}: {problem}")
+    tex = pv.Texture(image)
     tex.SetInterpolate(True)
     tex.SetRepeat(True)
     tex.SetMipmap(True)

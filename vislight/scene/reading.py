@@ -26,6 +26,7 @@ from vislight.scene.document import (
     SceneObject,
     Views,
 )
+from vislight.scene.images import image_problem
 from vislight.scene.legacy import read_legacy_session
 from vislight.scene.limits import MAX_SCENE_FILE_BYTES
 from vislight.scene.material import MATERIAL_PARAMS
@@ -191,8 +192,11 @@ class SceneReader(TomlReader):
                 v = self.path_value(tex[role], f"{path}.textures.{role}", ("auto", "none"))
                 if v is None:
                     continue
-                if v not in ("auto", "none") and not Path(v).is_file():
+                problem = image_problem(v) if v not in ("auto", "none") else None
+                if problem == "no such file":
                     self.error(f"{path}.textures.{role}", f"no such image file: {tex[role]!r}")
+                elif problem:
+                    self.error(f"{path}.textures.{role}", f"{tex[role]!r}: {problem}")
                 if role == "normal" and v == "auto":
                     self.error(f"{path}.textures.normal", "expected 'none' or an image file")
                 obj.textures[role] = None if v == "none" else v

@@ -1,0 +1,55 @@
+"""The catalogue's marker (``bad_input``: one case each, so that ``-m bad_input`` counts them),
+its working folder and the way a case runs vislight."""
+
+from __future__ import annotations
+
+import subprocess
+
+import pytest
+
+from reliability.catalogue import child_env, in_process, make_workspace, run_cli
+from vislight.cli import main
+from vislight.models import default_registry
+
+
+def pytest_configure(config):
+    config.addinivalue_line(
+        "markers", "bad_input: one case of the bad-input catalogue (tests/reliability)"
+    )
+
+
+@pytest.fixture
+def ws(tmp_path):
+    """The folder a case runs in (:func:`reliability.catalogue.make_workspace`)."""
+    return make_workspace(tmp_path)
+
+
+@pytest.fixture
+def cli(ws, tmp_path, capfd, monkeypatch):
+    """``cli(argv)``: vislight run in ``ws`` as a user runs it; a ``CompletedProcess``.
+
+    Commands that load no plugins and open no window run in this process through
+    ``vislight.cli.main`` (what the console script calls; an exception escaping it fails
+    the test, as a traceback would), the others as a child process. Seconds instead of
+    minutes for the catalogue; the child runs are the same checks.
+    """
+    env = child_env(tmp_path)
+
+    def run(argv):
+        argv = [str(a) for a in argv]
+        if not in_process(argv):
+            return run_cli(argv, ws, env)
+        with monkeypatch.context() as m:
+            m.chdir(ws)
+            for key in ("VISLIGHT_PLUGINS", "VISLIGHT_CACHE", "VISLIGHT_AUTOSAVE"):
+                m.setenv(key, env[key])
+            m.setattr(default_registry(), "errors", [])  # other tests' broken plugins
+            capfd.readouterr()
+            try:
+                rc = main(argv)
+            except SystemExit as exc:  # argparse
+                rc = exc.code
+            out, err = capfd.readouterr()
+        return subprocess.CompletedProcess(argv, rc, out, err)
+
+    return run
