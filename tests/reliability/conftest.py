@@ -1,11 +1,12 @@
 """The catalogue's marker (``bad_input``: one case each, so that ``-m bad_input`` counts them),
-its working folder and the way a case runs vislight."""
+its working folder, the way a case runs vislight, and the app's fixtures (tests/qt_helpers.py)."""
 
 from __future__ import annotations
 
 import subprocess
 
 import pytest
+from qt_helpers import make_main_window  # noqa: F401 - the fixture
 
 from reliability.catalogue import child_env, in_process, make_workspace, run_cli
 from vislight.cli import main

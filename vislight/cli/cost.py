@@ -14,10 +14,9 @@ import sys
 from vislight.analysis.cost import (
     DEFAULT_PRESET,
     StudyConfig,
-    format_table,
-    plot_png,
     run_study,
 )
+from vislight.analysis.cost_report import format_table, write_plot
 from vislight.cli.common import (
     CliError,
     add_plugins_option,
@@ -186,5 +185,8 @@ def run(args: argparse.Namespace) -> int:
     if json_path:
         write_file(json_path, json.dumps(result.to_json(), indent=2) + "\n", "--json")
     if plot_path:
-        write_file(plot_path, plot_png(result), "--plot")
+        try:
+            write_plot(result, plot_path)  # atomically
+        except OSError as exc:
+            raise CliError(f"--plot: cannot write {plot_path}: {exc.strerror or exc}") from None
     return 0

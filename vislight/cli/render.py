@@ -8,7 +8,9 @@ import sys
 
 import numpy as np
 
+from vislight.app.difference import CHANNELS, SCALES, write_difference_png
 from vislight.cli.common import (
+    CliError,
     add_scene_options,
     load_registry,
     output_file,
@@ -74,10 +76,27 @@ def add_parsers(subparsers) -> None:
     add_scene_options(pc, model_option=False)
     pc.add_argument(
         "--out",
-        default="out",
-        metavar="DIR",
-        help="folder for LEFT.png, RIGHT.png and comparison.png (default: %(default)s)",
+        default=None,
+        metavar="DIR|FILE.png",
+        help="folder for LEFT.png, RIGHT.png and comparison.png (default: out); with "
+        "--difference the heat map with its scale (default: difference.png unless --raw)",
     )
+    dg = pc.add_argument_group("difference")
+    dg.add_argument(
+        "--difference",
+        action="store_true",
+        help="compare the two float renders pixel by pixel: |left - right| per channel",
+    )
+    dg.add_argument(
+        "--raw",
+        metavar="FILE.npy",
+        help="with --difference: float32 H x W x 3, per-channel |left - right| of the two float "
+        "renders at one camera",
+    )
+    dg.add_argument("--channel", choices=CHANNELS, default="max",
+                    help="what the heat map shows (default: %(default)s)")  # fmt: skip
+    dg.add_argument("--scale", choices=SCALES, default="linear",
+                    help="the heat map's scale (default: %(default)s)")  # fmt: skip
 
 
 def run_render(args: argparse.Namespace) -> int:
@@ -114,11 +133,48 @@ def run_render(args: argparse.Namespace) -> int:
     return 0
 
 
-def run_compare(args: argparse.Namespace) -> int:
-    """Run ``vislight compare``; returns the exit status."""
+def run_difference(args: argparse.Namespace) -> int:
+    """``vislight compare --difference``: |left - right| of the two float renders."""
     reg = load_registry(args)
     wh = size(args.size)
-    outdir = output_folder(args.out, "--out")
+    out = args.out or (None if args.raw else "difference.png")
+    out_path = output_file(out, "--out")
+    raw_path = output_file(args.raw, "--raw", ".npy")
+    scenes = [scene_from_args(args, name, reg) for name in (args.left, args.right)]
+    renders = []
+    with OffscreenRenderer(wh, reg) as r:
+        for scene in scenes:
+            r.load(scene)
+            result = r.render()
+            warn_bad_pixels(result)
+            renders.append(result.linear)
+    diff = np.abs(renders[0] - renders[1]).astype(np.float32)
+    if raw_path:
+        path = write_file(raw_path, lambda f: np.save(f, diff), "--raw")
+        print(f"wrote {path}", file=sys.stderr)
+    if out_path:
+        title = f"|{args.left} \u2212 {args.right}|"
+        try:
+            path = write_difference_png(diff, out_path, args.channel, args.scale, title=title)
+        except OSError as exc:
+            raise CliError(f"--out: cannot write {out_path}: {exc.strerror or exc}") from None
+        print(f"wrote {path}", file=sys.stderr)
+    finite = diff[np.isfinite(diff)]
+    print(json.dumps({"left": args.left, "right": args.right, "size": list(wh),
+                      "max": float(finite.max()) if finite.size else None,
+                      "mean": float(finite.mean()) if finite.size else None}))  # fmt: skip
+    return 0
+
+
+def run_compare(args: argparse.Namespace) -> int:
+    """Run ``vislight compare``; returns the exit status."""
+    if args.difference:
+        return run_difference(args)
+    if args.raw:
+        raise CliError("--raw needs --difference (compare writes PNGs)")
+    reg = load_registry(args)
+    wh = size(args.size)
+    outdir = output_folder(args.out or "out", "--out")
     scenes = [scene_from_args(args, name, reg) for name in (args.left, args.right)]
     images = []
     with OffscreenRenderer(wh, reg) as r:

@@ -10,7 +10,7 @@ import numpy as np
 
 from vislight.files import atomic_write
 
-__all__ = ["write_png", "png_bytes", "to_uint8"]
+__all__ = ["write_png", "png_bytes", "write_npy", "to_uint8"]
 
 
 def to_uint8(linear: np.ndarray) -> np.ndarray:
@@ -50,3 +50,10 @@ def png_bytes(image: np.ndarray) -> bytes:
         + chunk(b"IDAT", zlib.compress(raw, 9))
         + chunk(b"IEND", b"")
     )
+
+
+def write_npy(path: str | Path, array: np.ndarray) -> Path:
+    """Write a NumPy ``.npy`` file atomically (a kill mid-write leaves the old file whole),
+    streamed into the file (no second copy of the array in memory)."""
+    array = np.asarray(array)
+    return atomic_write(path, lambda f: np.save(f, array))

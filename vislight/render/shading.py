@@ -33,11 +33,13 @@ from vislight.scene.images import image_problem
 from vislight.scene.lights import Light
 from vislight.scene.material import resolve_material
 from vislight.shaders.compose import (
+    NORMAL_SAMPLER,
     SHADOW_GUARD,
     SHADOW_TAIL,
     ComposedShader,
     camera_uniform_values,
     compose,
+    display_stage,
     parse_compile_log,
     uniform_values,
 )
@@ -162,7 +164,7 @@ class ModelShader:
         Ambient light ``Ia``.
     textures : mapping, optional
         ``{"diffuse": vtkTexture, "specular": vtkTexture, "normal": vtkTexture}``;
-        any may be missing. A normal map needs point tangents on the mesh.
+        any may be missing. A normal map needs texture coordinates on the mesh.
     all_effects : bool
         Use the all-effects uber-shader instead of the shader specialised to
         the effect set (:mod:`vislight.effects`).
@@ -212,8 +214,13 @@ class ModelShader:
         textures: Mapping[str, Any] | None = None,
         all_effects: bool = False,
         shadow_lights: Sequence[int] = (),
+        display: bool = False,
     ):
         self.actor = actor
+        self.display = bool(display)
+        #: The display stage's exposure and whether clipped pixels are marked (``display``).
+        self.exposure = 1.0
+        self.mark_clipped = False
         self.renderer = renderer
         self.model = model
         self.params = model.resolve(params)
@@ -224,12 +231,10 @@ class ModelShader:
         self.all_effects = bool(all_effects)
         self.shadow_lights: tuple[int, ...] = tuple(shadow_lights)
         self.shader: ComposedShader | None = None
-        self._good: tuple | None = (
-            None  # (model, params, lights, textures) of the last variant that compiled
-        )
-        self._rendered: set = (
-            set()
-        )  # ShaderKeys rendered by this shader (compiled in VTK's shader cache)
+        # (model, params, lights, textures) of the last variant that compiled
+        self._good: tuple | None = None
+        # ShaderKeys rendered by this shader (compiled in VTK's shader cache)
+        self._rendered: set = set()
         self.compile_count = 0
         self.variant_count = 0
         self._observer = renderer.AddObserver("StartEvent", self._on_start)
@@ -257,9 +262,9 @@ class ModelShader:
         sp = self.actor.GetShaderProperty()
         sp.ClearAllFragmentShaderReplacements()
         sp.GetFragmentCustomUniforms().RemoveAllUniforms()
-        normal_map = "normal-map" in shader.key.effects
-        install_replacements(sp, shader.declarations, shader.implementation, shader.vtk_shadows)
-        if shader.samplers or normal_map:
+        impl = display_stage(shader.implementation) if self.display else shader.implementation
+        install_replacements(sp, shader.declarations, impl, shader.vtk_shadows)
+        if shader.samplers:
             # VTK multiplies the colour by the first texture itself; the model samples its own.
             sp.AddFragmentShaderReplacement("//VTK::TCoord::Impl", True, "", False)
         self.shader = shader
@@ -274,14 +279,12 @@ class ModelShader:
         """Bind the textures ``shader`` samples (the same variant may take other images)."""
         prop = self.actor.GetProperty()
         bound = {}
-        if "normal-map" in shader.key.effects:
-            # VTK perturbs normalVCVSOutput with it (the mesh needs point tangents).
-            bound["normalTex"] = self.textures["normal"]
-        # The uber-shader samples both; a missing texture is a white 1x1 one (switched off anyway).
-        for role, sampler in (("diffuse", "vl_tex_diffuse"), ("specular", "vl_tex_specular")):
+        # The uber-shader samples both maps; a missing one is a white 1x1 texture (switched off).
+        for role, sampler in (("diffuse", "vl_tex_diffuse"), ("specular", "vl_tex_specular"),
+                              ("normal", NORMAL_SAMPLER)):  # fmt: skip
             if sampler in shader.samplers:
                 bound[sampler] = self.textures.get(role) or _white_texture()
-        for name in ("vl_tex_diffuse", "vl_tex_specular", "normalTex"):
+        for name in ("vl_tex_diffuse", "vl_tex_specular", NORMAL_SAMPLER):
             if name not in bound:
                 prop.RemoveTexture(name)
             elif prop.GetTexture(name) is not bound[name]:
@@ -415,6 +418,18 @@ class ModelShader:
         ).items():
             set_uniform(u, name, value)
         self._push_camera()
+        if self.display:
+            u.SetUniformf("vl_exposure", float(self.exposure))
+            u.SetUniformi("vl_display_flags", 1 if self.mark_clipped else 0)
+
+    def set_display(self, exposure: float | None = None, mark_clipped: bool | None = None) -> None:
+        """The display stage's exposure (the colour shown is the colour times it) and whether
+        pixels clipped on screen are marked; values only (``display`` shaders)."""
+        if exposure is not None:
+            self.exposure = float(exposure)
+        if mark_clipped is not None:
+            self.mark_clipped = bool(mark_clipped)
+        self.push_values()
 
     def _push_camera(self) -> None:
         cam = self.renderer.GetActiveCamera()
