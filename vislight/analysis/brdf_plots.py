@@ -149,10 +149,10 @@ class Brdf:
             f = np.where(ok[..., None], f, 0.0)
         bad = ~np.isfinite(f).all(axis=-1)
         if bad.any():
+            lb, vb = np.broadcast_arrays(l, v)
             raise BrdfError(
                 f"model {self.model.name!r} gives non-finite BRDF values at {int(bad.sum())} of "
-                f"{bad.size} directions (first: l = {_fmt(np.broadcast_to(l, v.shape)[bad][0])}, "
-                f"v = {_fmt(np.broadcast_to(v, l.shape)[bad][0])})"
+                f"{bad.size} directions (first: l = {_fmt(lb[bad][0])}, v = {_fmt(vb[bad][0])})"
             )
         return f
 
