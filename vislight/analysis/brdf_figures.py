@@ -182,15 +182,15 @@ def figure(kind: str, results: Sequence, theta_in_deg: float = 45.0, which="lumi
 
 
 def _slices(fig, results: Sequence[Slice], which, log, times_cos) -> None:
-    """One image per BRDF on a shared scale (up to the 99th percentile: grazing peaks would
+    """One image per BRDF on a shared scale (up to the 95th percentile: grazing peaks would
     hide the rest), and the difference of two."""
     shown_ = [shown(s.values, which, log, s.cos_in if times_cos else None) for s in results]
-    top = max(float(np.percentile(x, 99)) for x in shown_) or 1.0
+    top = max(float(np.percentile(x, 95)) for x in shown_) or 1.0
     axes = np.atleast_1d(fig.subplots(1, len(results) + (len(results) == 2)))
     im = None
     for ax, s, x in zip(axes, results, shown_):
         im = draw_slice(ax, s, title=s.label, values=x, vmin=0, vmax=top)
-    label = value_label(which, log, times_cos) + " (to the 99th percentile)"
+    label = value_label(which, log, times_cos) + " (to the 95th percentile)"
     fig.colorbar(im, ax=list(axes[: len(results)]), shrink=0.8, label=label)
     if len(results) == 2:
         diff = shown_[1] - shown_[0]

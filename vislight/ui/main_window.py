@@ -28,7 +28,7 @@ from vislight.render.shading import ShaderCompileError
 from vislight.scene.assets import MESH_SUFFIXES
 from vislight.scene.document import Scene
 from vislight.scene.reading import SessionError, load_scene
-from vislight.ui import menus
+from vislight.ui import brdf_dock, menus
 from vislight.ui.cost_panel import QtCostPanel
 from vislight.ui.difference import QtDifferenceView
 from vislight.ui.model_view import QtModelView
@@ -113,6 +113,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.cost_dock = self._dock("Cost and accuracy", "cost_dock", self.cost_panel,
                                     QtCore.Qt.BottomDockWidgetArea, scroll=False)  # fmt: skip
         self.cost_dock.hide()
+        self.brdf_dock = brdf_dock.add_to(self)
         self.setAcceptDrops(True)
         self.statusBar()  # from the start, so that a first message does not shrink the views
         menus.build(self)

@@ -84,6 +84,10 @@ def build(win) -> None:
                                  checked=True)  # fmt: skip
     v.addSeparator()
     v.addAction(win.scene_dock.toggleViewAction())
+    win.action_brdf = win.brdf_dock.toggleViewAction()
+    win.action_brdf.setText("&BRDF plots")
+    win.action_brdf.setShortcut(QtGui.QKeySequence("Ctrl+B"))
+    v.addAction(win.action_brdf)
     refresh_recent(win)
 
 

@@ -1,0 +1,213 @@
+"""The BRDF dock (vislight.ui.brdf_dock) in the real window, driven through its widgets."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from conftest import choose
+from qtpy import QtCore, QtGui, QtWidgets
+
+from vislight.analysis.brdf_plots import VIEW_COLOURS, Brdf, polar, shown
+from vislight.models import default_registry
+from vislight.ui.brdf_dock import FULL_SAMPLES, LIVE_SAMPLES, TABS
+
+REG = default_registry()
+
+
+def send_mouse(widget, kind, pos, button=QtCore.Qt.LeftButton):
+    types = {"press": QtCore.QEvent.MouseButtonPress, "move": QtCore.QEvent.MouseMove,
+             "release": QtCore.QEvent.MouseButtonRelease}  # fmt: skip
+    p = QtCore.QPointF(*pos)
+    ev = QtGui.QMouseEvent(types[kind], p, widget.mapToGlobal(p),
+                           button if kind != "move" else QtCore.Qt.NoButton,
+                           QtCore.Qt.NoButton if kind == "release" else button,
+                           QtCore.Qt.NoModifier)  # fmt: skip
+    QtWidgets.QApplication.sendEvent(widget, ev)
+
+
+@pytest.fixture
+def dock(make_main_window, qtbot):
+    win = make_main_window(size=(1100, 900))
+    win.action_brdf.trigger()  # View > BRDF plots
+    panel = win.brdf_panel
+    assert win.brdf_dock.isVisible()
+    qtbot.waitUntil(lambda: panel.draws["polar"] >= 1)
+    return win, panel
+
+
+def polar_data(panel, k):
+    x, y = panel.polar.curves[k].getData()
+    return np.hypot(x, y)
+
+
+def expected_polar(win, side, theta_in):
+    view = win.model.scene.view(side)
+    b = Brdf.of(REG.get(view.model), view.params, win.model.scene.subject.material)
+    return shown(polar(b, theta_in).values)
+
+
+def colour_pixels(widget, hex_colour, tolerance=30):
+    img = widget.grab().toImage().convertToFormat(QtGui.QImage.Format_RGB888)
+    w, h = img.width(), img.height()
+    a = np.frombuffer(img.constBits(), np.uint8, count=img.bytesPerLine() * h)
+    a = a.reshape(h, img.bytesPerLine())[:, : 3 * w].reshape(h, w, 3).astype(int)
+    want = np.array([int(hex_colour[i : i + 2], 16) for i in (1, 3, 5)])
+    return int(np.sum(np.all(np.abs(a - want) < tolerance, axis=-1)))
+
+
+def test_both_views_models_are_drawn_in_their_colours(dock, qtbot):
+    win, panel = dock
+    for k, side in enumerate(("left", "right")):
+        np.testing.assert_allclose(polar_data(panel, k), expected_polar(win, side, 45.0), rtol=1e-9)
+        assert panel.polar.curves[k].opts["pen"].color().name() == VIEW_COLOURS[side]
+        assert panel.shown["polar"][k].label == REG.get(win.model.scene.view(side).model).label
+        assert VIEW_COLOURS[side] in panel.legend[side].text()
+    qtbot.wait(50)
+    assert colour_pixels(panel.polar, VIEW_COLOURS["left"]) > 100
+    assert colour_pixels(panel.polar, VIEW_COLOURS["right"]) > 100
+
+
+@pytest.mark.parametrize("tab", TABS[1:])
+def test_every_tab_draws_both_models(dock, qtbot, tab):
+    win, panel = dock
+    win.model.set_model("left", "phong")
+    panel.tabs.setCurrentIndex(TABS.index(tab))
+    qtbot.waitUntil(lambda: panel.draws[tab] >= 1 and tab not in panel._dirty)
+    left, right = panel.shown[tab]
+    assert (left.label, right.label) == ("Phong", "Oren-Nayar")
+    if tab == "lobe":
+        meshes = panel.lobe.meshes
+        assert len(meshes) == 2
+        for mesh, lb in zip(meshes, (left, right)):
+            r = np.linalg.norm(mesh.points, axis=1)
+            np.testing.assert_allclose(r, shown(lb.values), rtol=1e-6, atol=1e-9)
+        colours = [a.GetProperty().GetColor() for a in panel.lobe.actors]
+        assert colours[0] != colours[1]
+    elif tab == "slice":
+        np.testing.assert_allclose(panel.slice.images[0].image, shown(left.values))
+        np.testing.assert_allclose(panel.slice.images[1].image, shown(right.values))
+        np.testing.assert_allclose(
+            panel.slice.images[2].image, shown(right.values) - shown(left.values)
+        )
+    elif tab == "albedo":
+        for curve, a in zip(panel.albedo.curves, (left, right)):
+            x, y = curve.getData()
+            np.testing.assert_allclose(y, shown(a.albedo))
+            assert x[0] == 0 and x[-1] == 89
+        assert left.samples == FULL_SAMPLES
+    else:
+        for curve, c in zip(panel.theta_h.curves, (left, right)):
+            np.testing.assert_allclose(curve.getData()[1], shown(c.values))
+
+
+def test_redrawn_when_a_slider_moves(dock, qtbot):
+    win, panel = dock
+    before = polar_data(panel, 1).copy()
+    n = panel.draws["polar"]
+    editor = win.right.params.editors["sigma"]
+    editor.slider.setFocus()
+    qtbot.keyClick(editor.slider, QtCore.Qt.Key_Home)  # sigma -> 0: Oren-Nayar becomes Lambert
+    qtbot.waitUntil(lambda: panel.draws["polar"] > n)
+    qtbot.waitUntil(lambda: win.model.scene.view("right").params["sigma"] == 0.0)
+    qtbot.waitUntil(lambda: "polar" not in panel._dirty)
+    after = polar_data(panel, 1)
+    assert np.abs(after - before).max() > 0.01
+    np.testing.assert_allclose(after, 0.8 / math.pi, rtol=1e-9)  # Lambert with kd = 0.8
+    # The albedo while values change: a quick estimate, then the full one at rest.
+    panel.tabs.setCurrentIndex(TABS.index("albedo"))
+    qtbot.waitUntil(lambda: panel.draws["albedo"] >= 1)
+    n = panel.draws["albedo"]
+    win.model.set_params("right", sigma=0.5)
+    qtbot.waitUntil(lambda: panel.draws["albedo"] > n)
+    assert panel.shown["albedo"][1].samples == LIVE_SAMPLES
+    qtbot.waitUntil(lambda: panel.shown["albedo"][1].samples == FULL_SAMPLES, timeout=5000)
+
+
+def test_redrawn_when_a_views_model_changes(dock, qtbot):
+    win, panel = dock
+    n = panel.draws["polar"]
+    choose(win.left.chooser, qtbot, "blinn-phong")
+    qtbot.waitUntil(lambda: panel.draws["polar"] > n and "polar" not in panel._dirty)
+    np.testing.assert_allclose(polar_data(panel, 0), expected_polar(win, "left", 45.0), rtol=1e-9)
+    assert "Blinn-Phong" in panel.legend["left"].text()
+    r = polar_data(panel, 0)
+    assert abs(panel.shown["polar"][0].x_deg[np.argmax(r)] - 45.0) < 1e-9  # the highlight
+
+
+def test_the_light_at_a_picked_point_sets_the_incident_direction(dock, qtbot):
+    win, panel = dock
+    win.model.set_mesh("sphere")
+    win.model.set_view("front")
+    qtbot.wait(50)
+    view = win.left.interactor
+    w, h = view.width(), view.height()
+    send_mouse(view, "press", (w / 2, h / 2))  # a click, no drag: picks, does not turn
+    send_mouse(view, "release", (w / 2, h / 2))
+    qtbot.waitUntil(lambda: panel.point is not None)
+    p, n, _ = panel.point
+    assert n @ [0, 0, 1] > 0.95 and abs(np.linalg.norm(p) - 1) < 0.02  # the sphere's front
+    assert panel.light.currentData() == 0
+
+    def incident(light):
+        to = np.asarray(light.position) - p
+        return math.degrees(math.acos(to @ n / np.linalg.norm(to)))
+
+    light = win.left.scene_view.resolved_lights()[0]
+    assert panel.theta_in == pytest.approx(incident(light), abs=1e-6)
+    qtbot.waitUntil(lambda: "polar" not in panel._dirty)
+    before = polar_data(panel, 1).copy()  # Oren-Nayar's depends on the incident angle
+    n_draws = panel.draws["polar"]
+    # drag the light's marker, as a user does
+    ((_, marker),) = win.left.light_widgets
+    new = (0.3, 0.2, 3.0)
+    marker.SetCenter(*new)
+    marker.InvokeEvent("InteractionEvent")
+    qtbot.waitUntil(lambda: panel.draws["polar"] > n_draws and "polar" not in panel._dirty)
+    assert panel.theta_in == pytest.approx(incident(win.left.scene_view.resolved_lights()[0]))
+    assert panel.theta_in < 12.0  # the light now nearly in front of the point
+    after = polar_data(panel, 1)
+    assert np.abs(after - before).max() > 1e-3
+    np.testing.assert_allclose(after, expected_polar(win, "right", panel.theta_in), rtol=1e-9)
+
+
+def test_dragging_on_the_polar_plot_sets_the_angle_by_hand(dock, qtbot):
+    win, panel = dock
+    panel.set_surface_point((0, 0, 1), (0, 0, 1))
+    assert panel.light.currentData() == 0
+    box = panel.polar.box
+    vp = panel.polar.viewport()
+
+    def at(theta):  # the widget position of the direction theta on the light's side
+        r = 0.6 * box.viewRange()[1][1]
+        scene = box.mapViewToScene(QtCore.QPointF(-r * math.sin(math.radians(theta)),
+                                                  r * math.cos(math.radians(theta))))  # fmt: skip
+        pt = panel.polar.mapFromScene(scene)
+        return (pt.x(), pt.y())
+
+    start, end = at(45.0), at(20.0)
+    send_mouse(vp, "press", start)
+    for t in np.linspace(0, 1, 6)[1:]:
+        send_mouse(
+            vp, "move", (start[0] + (end[0] - start[0]) * t, start[1] + (end[1] - start[1]) * t)
+        )
+    send_mouse(vp, "release", end)
+    assert panel.theta_in == pytest.approx(20.0, abs=1.0)
+    assert panel.light.currentData() == -1  # by hand now
+    qtbot.waitUntil(lambda: "polar" not in panel._dirty)
+    np.testing.assert_allclose(
+        polar_data(panel, 0), expected_polar(win, "left", panel.theta_in), rtol=1e-9
+    )
+
+
+def test_log_cos_and_channel_options(dock, qtbot):
+    win, panel = dock
+    win.model.set_material("kd", (0.9, 0.1, 0.1))
+    panel.log.setChecked(True)
+    panel.times_cos.setChecked(True)
+    panel.channel.setCurrentText("g")
+    qtbot.waitUntil(lambda: "polar" not in panel._dirty)
+    c = panel.shown["polar"][0]
+    want = np.log10(c.values[:, 1] * math.cos(math.radians(45.0)) + 1)
+    np.testing.assert_allclose(polar_data(panel, 0), want, rtol=1e-9)

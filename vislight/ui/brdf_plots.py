@@ -1,0 +1,270 @@
+"""The BRDF dock's plots: pyqtgraph curves and images, a PyVista view of the 3D lobe.
+
+Each plot draws a list of results (:mod:`vislight.analysis.brdf_plots`, one per view, in
+the views' colours :data:`~vislight.analysis.brdf_plots.VIEW_COLOURS`) with
+``show(results, ...)``, replacing the data of items made once (``setData``, ``setImage``):
+nothing is rebuilt while a slider moves. pyqtgraph draws with Qt's raster painter, so an
+update costs about a millisecond beside the NumPy evaluation (docs/brdf-plots.md).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+
+import numpy as np
+import pyqtgraph as pg
+from qtpy import QtCore, QtWidgets
+
+from vislight.analysis.brdf_plots import VIEW_COLOURS, channel, lobe_points, shown
+
+__all__ = ["COLOURS", "PolarPlot", "AlbedoPlot", "ThetaHPlot", "SlicePlot", "LobeView"]
+
+COLOURS = (VIEW_COLOURS["left"], VIEW_COLOURS["right"])
+_GREY = (140, 140, 140)
+
+
+def _label(which: str, log: bool, times_cos: bool) -> str:
+    x = "f cos \u03b8\u1d62" if times_cos else "f"
+    return (f"log\u2081\u2080({x} + 1)" if log else f"{x} (1/sr)") + f", {which}"
+
+
+class _PolarBox(pg.ViewBox):
+    """A view box on which a left click or drag sets the incident angle (the direction from
+    the origin to the mouse); the wheel still zooms."""
+
+    def __init__(self, on_angle: Callable[[float], None]) -> None:
+        super().__init__(lockAspect=True, enableMenu=False)
+        self._on_angle = on_angle
+        self.setMouseEnabled(False, False)
+
+    def _angle_at(self, scene_pos) -> None:
+        p = self.mapSceneToView(scene_pos)
+        self._on_angle(min(89.0, math.degrees(math.atan2(abs(p.x()), max(p.y(), 1e-9)))))
+
+    def mouseDragEvent(self, ev, axis=None) -> None:  # noqa: N802 - pyqtgraph API
+        if ev.button() == QtCore.Qt.LeftButton:
+            ev.accept()
+            self._angle_at(ev.scenePos())
+        else:
+            super().mouseDragEvent(ev, axis)
+
+    def mouseClickEvent(self, ev) -> None:  # noqa: N802 - pyqtgraph API
+        if ev.button() == QtCore.Qt.LeftButton:
+            ev.accept()
+            self._angle_at(ev.scenePos())
+        else:
+            super().mouseClickEvent(ev)
+
+
+class PolarPlot(pg.PlotWidget):
+    """The BRDF in the plane of incidence: ``theta_o`` from the normal (up), the light on the
+    left (grey line), the mirror direction dashed. Dragging sets the incident angle
+    (``angleDragged``)."""
+
+    angleDragged = QtCore.Signal(float)
+
+    def __init__(self, parent=None) -> None:
+        self.box = _PolarBox(lambda a: self.angleDragged.emit(a))
+        super().__init__(parent, viewBox=self.box)
+        self.setBackground("w")
+        self.hideAxis("left")
+        self.hideAxis("bottom")
+        self.grid = [self.plot(pen=pg.mkPen(215, 215, 215)) for _ in range(5)]
+        self.spokes = self.plot(pen=pg.mkPen(225, 225, 225), connect="pairs")
+        self.light = self.plot(pen=pg.mkPen(_GREY, width=2))
+        self.mirror = self.plot(pen=pg.mkPen(_GREY, style=QtCore.Qt.DashLine))
+        self.curves = [self.plot(pen=pg.mkPen(c, width=2), name=n) for c, n in zip(COLOURS, "LR")]
+        self.scale_text = pg.TextItem(color=(110, 110, 110), anchor=(0, 1))
+        self.addItem(self.scale_text)
+
+    def show_results(self, curves: Sequence, theta_in: float, which="luminance", log=False,
+                     times_cos=False) -> None:  # fmt: skip
+        top = 0.0
+        for item, c in zip(self.curves, curves):
+            r = shown(c.values, which, log, c.cos_in if times_cos else None)
+            t = np.radians(c.x_deg)
+            item.setData(r * np.sin(t), r * np.cos(t))
+            top = max(top, float(np.max(r)))
+        for item in self.curves[len(curves) :]:
+            item.setData([], [])
+        top = top or 1.0
+        step = 10.0 ** math.floor(math.log10(top / 2))
+        step *= 5 if top / step > 10 else 2 if top / step > 4 else 1
+        a = np.linspace(-math.pi / 2, math.pi / 2, 91)
+        for k, item in enumerate(self.grid):
+            rr = (k + 1) * step
+            item.setData(rr * np.sin(a), rr * np.cos(a)) if rr <= top * 1.05 else item.setData(
+                [], []
+            )
+        s = np.radians(np.arange(-90, 91, 30))
+        self.spokes.setData(np.ravel(np.c_[0 * s, top * np.sin(s)]),
+                            np.ravel(np.c_[0 * s, top * np.cos(s)]))  # fmt: skip
+        t = math.radians(theta_in)
+        self.light.setData([0, -top * math.sin(t)], [0, top * math.cos(t)])
+        self.mirror.setData([0, top * math.sin(t)], [0, top * math.cos(t)])
+        self.scale_text.setText(f"rings: {step:g}  {_label(which, log, times_cos)}")
+        self.scale_text.setPos(-top, 0)
+        self.setXRange(-top, top, padding=0.04)
+        self.setYRange(0, top, padding=0.04)
+
+
+class AlbedoPlot(pg.PlotWidget):
+    """Albedo against the incident angle, 2-standard-error bars, 1 dotted."""
+
+    def __init__(self, parent=None) -> None:
+        super().__init__(parent)
+        self.setBackground("w")
+        self.setLabel("bottom", "\u03b8\u1d62 (degrees)")
+        self.setLabel("left", "albedo \u222b f cos \u03b8\u2092 d\u03c9")
+        self.getAxis("left").enableAutoSIPrefix(False)
+        self.addLine(y=1.0, pen=pg.mkPen(_GREY, style=QtCore.Qt.DotLine))
+        self.curves = [self.plot(pen=pg.mkPen(c, width=2), symbol="o", symbolSize=4,
+                                 symbolBrush=c, symbolPen=c) for c in COLOURS]  # fmt: skip
+        self.bars = [pg.ErrorBarItem(pen=pg.mkPen(c), beam=1.0) for c in COLOURS]
+        for b in self.bars:
+            self.addItem(b)
+        self.setXRange(0, 90, padding=0.02)
+
+    def show_results(self, results: Sequence, which="luminance") -> None:
+        for curve, bars, a in zip(self.curves, self.bars, results):
+            y = channel(a.albedo, which)
+            e = 2.0 * channel(a.stderr, which)
+            curve.setData(a.theta_in_deg, y)
+            bars.setData(x=a.theta_in_deg, y=y, height=2 * e)
+        for curve, bars in zip(self.curves[len(results) :], self.bars[len(results) :]):
+            curve.setData([], [])
+            bars.setData(x=np.zeros(0), y=np.zeros(0), height=np.zeros(0))
+
+
+class ThetaHPlot(pg.PlotWidget):
+    """The BRDF against ``theta_h`` at fixed ``theta_d`` (``phi_d = 90`` degrees)."""
+
+    def __init__(self, parent=None) -> None:
+        super().__init__(parent)
+        self.setBackground("w")
+        self.setLabel("bottom", "\u03b8\u2095 (degrees)")
+        self.getAxis("left").enableAutoSIPrefix(False)
+        self.curves = [self.plot(pen=pg.mkPen(c, width=2)) for c in COLOURS]
+        self.setXRange(0, 90, padding=0.02)
+
+    def show_results(self, curves: Sequence, theta_d: float, which="luminance", log=False,
+                     times_cos=False) -> None:  # fmt: skip
+        for item, c in zip(self.curves, curves):
+            item.setData(c.x_deg, shown(c.values, which, log, c.cos_in if times_cos else None))
+        for item in self.curves[len(curves) :]:
+            item.setData([], [])
+        self.setLabel("left", _label(which, log, times_cos))
+        self.setTitle(f"\u03b8d = {theta_d:.1f}\u00b0, \u03c6d = 90\u00b0", size="9pt")
+
+
+class SlicePlot(pg.GraphicsLayoutWidget):
+    """The theta_h/theta_d slices of both models (shared colour scale up to the 95th
+    percentile) and their difference, right minus left (diverging colours)."""
+
+    def __init__(self, parent=None) -> None:
+        super().__init__(parent)
+        self.setBackground("w")
+        self.plots, self.images = [], []
+        for k, cmap in enumerate(("magma", "magma", "CET-D1")):
+            p = self.addPlot(row=0, col=k)
+            p.setAspectLocked(True)
+            p.setLabel("bottom", "\u03b8\u2095")
+            p.setLabel("left", "\u03b8d")
+            img = pg.ImageItem(axisOrder="row-major")
+            img.setColorMap(pg.colormap.get(cmap))
+            img.setRect(QtCore.QRectF(0, 0, 90, 90))
+            p.addItem(img)
+            p.setRange(xRange=(0, 90), yRange=(0, 90), padding=0)
+            self.plots.append(p)
+            self.images.append(img)
+        self.values: list[np.ndarray] = []
+
+    def show_results(self, slices: Sequence, which="luminance", log=False, times_cos=False):
+        self.values = [shown(s.values, which, log, s.cos_in if times_cos else None) for s in slices]
+        top = max([float(np.percentile(x, 95)) for x in self.values] + [1e-12])
+        for k, (img, p) in enumerate(zip(self.images[:2], self.plots[:2])):
+            if k < len(slices):
+                img.setImage(self.values[k], levels=(0.0, top))
+                p.setTitle(f"<span style='color:{COLOURS[k]}'>{slices[k].label}</span>", size="9pt")
+            else:
+                img.clear()
+        if len(slices) == 2:
+            diff = self.values[1] - self.values[0]
+            lim = max(float(np.percentile(np.abs(diff), 99)), 1e-12)
+            self.images[2].setImage(diff, levels=(-lim, lim))
+            self.plots[2].setTitle(f"right \u2212 left (\u00b1{lim:.3g})", size="9pt")
+        else:
+            self.images[2].clear()
+
+
+class LobeView(QtWidgets.QWidget):
+    """The 3D lobes in a PyVista view: each view's model on a geodesic hemisphere, its
+    vertices moved outward by the BRDF, translucent, in its view's colour; the light's
+    direction a grey line. The render window is made when first shown."""
+
+    def __init__(self, parent=None) -> None:
+        super().__init__(parent)
+        self.layout_ = QtWidgets.QVBoxLayout(self)
+        self.layout_.setContentsMargins(0, 0, 0, 0)
+        self.plotter = None
+        self.meshes: list = []
+        self.actors: list = []
+        self.light_line = None
+
+    def ensure(self) -> None:
+        if self.plotter is not None:
+            return
+        import pyvista as pv
+        from pyvistaqt import QtInteractor
+
+        self.plotter = QtInteractor(self, auto_update=False, multi_samples=0)
+        self.plotter.set_background("white")
+        self.layout_.addWidget(self.plotter)
+        self._pv = pv
+        self.disc = pv.Disc(inner=0.0, outer=1.0, r_res=4, c_res=48)
+        self._disc_points = np.array(self.disc.points)
+        self.plotter.add_mesh(self.disc, color="lightgrey", style="wireframe", line_width=1,
+                              pickable=False)  # fmt: skip
+
+    def show_results(self, lobes: Sequence, which="luminance", log=False, times_cos=False):
+        self.ensure()
+        pv = self._pv
+        for k, lb in enumerate(lobes):
+            pts = lobe_points(lb, which, log, times_cos)
+            if k >= len(self.meshes) or self.meshes[k].n_points != len(pts):
+                faces = np.hstack([np.full((len(lb.triangles), 1), 3), lb.triangles]).ravel()
+                mesh = pv.PolyData(pts, faces)
+                if k < len(self.actors):
+                    self.plotter.remove_actor(self.actors[k])
+                    self.meshes[k], self.actors[k] = mesh, None
+                else:
+                    self.meshes.append(mesh)
+                    self.actors.append(None)
+                self.actors[k] = self.plotter.add_mesh(
+                    mesh, color=COLOURS[k], opacity=0.55, smooth_shading=True, pickable=False,
+                    reset_camera=False,
+                )  # fmt: skip
+            else:
+                self.meshes[k].points = pts
+            self.actors[k].SetVisibility(True)
+        for actor in self.actors[len(lobes) :]:
+            actor.SetVisibility(False)
+        top = max([float(np.max(np.linalg.norm(m.points, axis=1))) for m in self.meshes] + [1e-9])
+        self.disc.points = self._disc_points * top
+        if lobes:
+            line = pv.Line((0, 0, 0), tuple(lobes[0].l * top * 1.1))
+            if self.light_line is not None:
+                self.plotter.remove_actor(self.light_line)
+            self.light_line = self.plotter.add_mesh(line, color="dimgrey", line_width=3,
+                                                    pickable=False, reset_camera=False)  # fmt: skip
+        if not getattr(self, "_framed", False):
+            self.plotter.view_xz()
+            self.plotter.camera.elevation = 20
+            self._framed = True
+        self.plotter.reset_camera()
+        self.plotter.render()
+
+    def close_view(self) -> None:
+        if self.plotter is not None:
+            self.plotter.close()
