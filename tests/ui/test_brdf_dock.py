@@ -80,11 +80,22 @@ def test_every_tab_draws_both_models(dock, qtbot, tab):
     if tab == "lobe":
         meshes = panel.lobe.meshes
         assert len(meshes) == 2
-        for mesh, lb in zip(meshes, (left, right)):
-            r = np.linalg.norm(mesh.points, axis=1)
+        for actor, lb in zip(panel.lobe.actors, (left, right)):
+            drawn = actor.GetMapper().GetInput()  # what the view draws
+            pts = np.array([drawn.GetPoint(i) for i in range(drawn.GetNumberOfPoints())])
+            r = np.linalg.norm(pts, axis=1)
             np.testing.assert_allclose(r, shown(lb.values), rtol=1e-6, atol=1e-9)
         colours = [a.GetProperty().GetColor() for a in panel.lobe.actors]
         assert colours[0] != colours[1]
+        # a new value moves the drawn vertices (updated in place)
+        n = panel.draws["lobe"]
+        win.model.set_params("left", shininess=4.0)
+        qtbot.waitUntil(lambda: panel.draws["lobe"] > n)
+        drawn = panel.lobe.actors[0].GetMapper().GetInput()
+        pts = np.array([drawn.GetPoint(i) for i in range(drawn.GetNumberOfPoints())])
+        want = shown(panel.shown["lobe"][0].values)
+        np.testing.assert_allclose(np.linalg.norm(pts, axis=1), want, rtol=1e-6, atol=1e-9)
+        assert np.abs(want - shown(left.values)).max() > 0.01
     elif tab == "slice":
         np.testing.assert_allclose(panel.slice.images[0].image, shown(left.values))
         np.testing.assert_allclose(panel.slice.images[1].image, shown(right.values))

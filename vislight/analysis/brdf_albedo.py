@@ -157,7 +157,7 @@ def _half_pdf(l: np.ndarray, v: np.ndarray, alpha) -> np.ndarray:
 
 # ----------------------------------------------------------------------
 # Which techniques, with which exponents
-_DELTAS = np.geomspace(1e-5, 1.0, 26)  # radians from the ring centre (steps of 1.6)
+_DELTAS = np.geomspace(1e-5, 1.0, 21)  # radians from the ring centre (steps of 1.8)
 _RING = np.linspace(0.0, 2.0 * math.pi, 6, endpoint=False)
 _MEAN_POINTS = 64
 
@@ -186,21 +186,30 @@ def techniques(brdf, l: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     direction and the GGX roughness of the half-vector lobe (see the module docstring).
     """
     mirror = l * [-1.0, -1.0, 1.0]
-    scalar = brdf.scalar
-    # The integrand's mean over the hemisphere: (1/2) the mean of f over cosine samples.
-    cos_dirs = _cosine(_hammersley(_MEAN_POINTS))[:, None, :]  # (P, 1, 3)
-    mean = 0.5 * scalar(l, cos_dirs).mean(axis=0)  # (A,)
-    g0 = scalar(l, mirror) * np.clip(mirror[:, 2], 0.0, None)
-    # Rings about the mirror direction and (half vectors) about the normal.
+    n_a, n_d, n_r = len(l), len(_DELTAS), len(_RING)
+    # Rings about the mirror direction and (half vectors) about the normal, the mirror
+    # direction itself and cosine-weighted directions (the mean): one evaluation for all.
     a, b = _frames(mirror)
-    ring = np.cos(_RING)[:, None, None] * a + np.sin(_RING)[:, None, None] * b  # (6, A, 3)
+    ring = np.cos(_RING)[:, None, None] * a + np.sin(_RING)[:, None, None] * b  # (R, A, 3)
     cd, sd = np.cos(_DELTAS)[:, None, None, None], np.sin(_DELTAS)[:, None, None, None]
-    v_ring = cd * mirror + sd * ring  # (26, 6, A, 3)
-    g_v = scalar(l, v_ring) * np.clip(v_ring[..., 2], 0.0, None)  # (26, 6, A)
+    v_ring = cd * mirror + sd * ring  # (D, R, A, 3)
     ha, hb = _frames(np.broadcast_to(_Z, mirror.shape))
     h_ring = cd * _Z + sd * (np.cos(_RING)[:, None, None] * ha + np.sin(_RING)[:, None, None] * hb)
     v_h, ok = _reflect(l, h_ring)
-    g_h = np.where(ok, scalar(l, v_h), 0.0) * np.clip(v_h[..., 2], 0.0, None)
+    v_h = np.where(ok[..., None], v_h, -_Z)  # not a reflection: below the surface, 0
+    cos_dirs = np.broadcast_to(
+        _cosine(_hammersley(_MEAN_POINTS))[:, None, :], (_MEAN_POINTS, n_a, 3)
+    )
+    dirs = np.concatenate(
+        [v_ring.reshape(-1, n_a, 3), v_h.reshape(-1, n_a, 3), mirror[None], cos_dirs]
+    )
+    g = brdf.scalar(l, dirs)  # (P, A)
+    # The integrand's mean over the hemisphere: (1/2) the mean of f over cosine samples.
+    mean = 0.5 * g[-_MEAN_POINTS:].mean(axis=0)  # (A,)
+    g = g[:-_MEAN_POINTS] * np.clip(dirs[:-_MEAN_POINTS, :, 2], 0.0, None)
+    m = n_d * n_r
+    g_v, g_h = g[:m].reshape(n_d, n_r, n_a), g[m : 2 * m].reshape(n_d, n_r, n_a)
+    g0 = g[2 * m]
     # A highlight: the integrand peaks near the mirror direction (at grazing angles above
     # it) at PEAK times its mean or more; a Lambertian one never exceeds twice its mean.
     peak = np.maximum(g0, np.maximum(g_v.max(axis=(0, 1)), g_h.max(axis=(0, 1))))

@@ -9,8 +9,9 @@ The dock follows the Qt-free app model (:class:`vislight.app.model.AppModel`): i
 subscribes to its events and redraws when a change touches a view's model or values, the
 material or the lights -- once per turn of the event loop however many events came, and
 only the tab on show (the others when they are shown). While a slider moves the albedo
-uses :data:`LIVE_SAMPLES` directions per angle, then :data:`FULL_SAMPLES` once the
-document rests for :data:`REFINE_MS`.
+is a preview (:data:`LIVE_SAMPLES` directions at every 10 degrees), then the full estimate
+(:data:`FULL_SAMPLES` directions every 5 degrees) once the document rests for
+:data:`REFINE_MS`.
 
 The incident direction is set by hand (the spin boxes, or a click or drag on the polar
 plot) or taken from a light: click a point of the compared object in either view (a click
@@ -27,7 +28,7 @@ from collections.abc import Mapping
 import numpy as np
 from qtpy import QtCore, QtWidgets
 
-from vislight.analysis.brdf_albedo import albedo
+from vislight.analysis.brdf_albedo import ALBEDO_ANGLES, albedo
 from vislight.analysis.brdf_plots import (
     CHANNELS,
     VIEW_COLOURS,
@@ -47,7 +48,9 @@ __all__ = ["QtBrdfDock", "add_to", "TABS", "LIVE_SAMPLES", "FULL_SAMPLES", "REFI
 
 TABS = ("polar", "lobe", "slice", "albedo", "theta-h")
 TAB_TITLES = ("Polar", "3D lobe", "\u03b8h/\u03b8d slice", "Albedo", "\u03b8h")
-LIVE_SAMPLES = 1000
+#: The albedo while values change (a preview: every 10 degrees, fewer directions) and at rest.
+LIVE_SAMPLES = 600
+LIVE_ANGLES = (*range(0, 90, 10), 89)
 FULL_SAMPLES = 2500
 REFINE_MS = 300
 LOBE_FREQUENCY = 24
@@ -145,9 +148,9 @@ class QtBrdfDock(QtWidgets.QWidget):
         lay.addWidget(self.tabs, 1)
         self.theta.setValue(self.theta_in)
         self._fill_lights()
-        self.channel.currentTextChanged.connect(lambda _t: self.invalidate())
-        self.log.toggled.connect(lambda _on: self.invalidate())
-        self.times_cos.toggled.connect(lambda _on: self.invalidate())
+        self.channel.currentTextChanged.connect(lambda _t: self._rescale())
+        self.log.toggled.connect(lambda _on: self._rescale())
+        self.times_cos.toggled.connect(lambda _on: self._rescale())
         self.theta.valueChanged.connect(lambda v: self.set_incident(v, self.phi.value()))
         self.phi.valueChanged.connect(lambda v: self.set_incident(self.theta.value(), v))
         self.polar.angleDragged.connect(lambda a: self.set_incident(a, self.phi_in))
@@ -203,6 +206,10 @@ class QtBrdfDock(QtWidgets.QWidget):
         self._dirty = set(TABS)
         self.schedule()
 
+    def _rescale(self) -> None:
+        self.polar.reset_scale()
+        self.invalidate()
+
     def schedule(self) -> None:
         self._timer.start()
 
@@ -226,9 +233,9 @@ class QtBrdfDock(QtWidgets.QWidget):
         self._dirty.discard(tab)
         self.draws[tab] += 1
         for side, b in zip(SIDES, brdfs):
-            self.legend[side].setText(
-                f"<b style='color:{VIEW_COLOURS[side]}'>\u25a0 {side}: {b.label}</b>"
-            )
+            text = f"<b style='color:{VIEW_COLOURS[side]}'>\u25a0 {side}: {b.label}</b>"
+            if self.legend[side].text() != text:
+                self.legend[side].setText(text)
         self.redrawn.emit(tab)
 
     def _compute(self, tab: str, brdfs: list[Brdf], samples: int | None) -> list:
@@ -245,7 +252,8 @@ class QtBrdfDock(QtWidgets.QWidget):
             samples = LIVE_SAMPLES if self._live else FULL_SAMPLES
             if self._live:
                 self._refine.start()
-        return [albedo(b, samples=samples, phi_in_deg=p) for b in brdfs]
+        angles = LIVE_ANGLES if samples == LIVE_SAMPLES else ALBEDO_ANGLES
+        return [albedo(b, angles, samples=samples, phi_in_deg=p) for b in brdfs]
 
     def _draw(self, tab: str, results: list) -> None:
         args = (self.which, self.log.isChecked(), self.times_cos.isChecked())

@@ -60,7 +60,10 @@ class _PolarBox(pg.ViewBox):
 class PolarPlot(pg.PlotWidget):
     """The BRDF in the plane of incidence: ``theta_o`` from the normal (up), the light on the
     left (grey line), the mirror direction dashed. Dragging sets the incident angle
-    (``angleDragged``)."""
+    (``angleDragged``).
+
+    The scale (rings, range) changes only when the curves outgrow it or shrink below 60 % of
+    it, so that a slider step replaces just the curves' data."""
 
     angleDragged = QtCore.Signal(float)
 
@@ -70,43 +73,71 @@ class PolarPlot(pg.PlotWidget):
         self.setBackground("w")
         self.hideAxis("left")
         self.hideAxis("bottom")
-        self.grid = [self.plot(pen=pg.mkPen(215, 215, 215)) for _ in range(5)]
+        self.grid = self.plot(pen=pg.mkPen(215, 215, 215), connect="finite")
         self.spokes = self.plot(pen=pg.mkPen(225, 225, 225), connect="pairs")
         self.light = self.plot(pen=pg.mkPen(_GREY, width=2))
         self.mirror = self.plot(pen=pg.mkPen(_GREY, style=QtCore.Qt.DashLine))
-        self.curves = [self.plot(pen=pg.mkPen(c, width=2), name=n) for c, n in zip(COLOURS, "LR")]
+        self.curves = [self.plot(pen=pg.mkPen(c, width=2)) for c in COLOURS]
         self.scale_text = pg.TextItem(color=(110, 110, 110), anchor=(0, 1))
         self.addItem(self.scale_text)
+        self.top: float | None = None
+        self._theta: float | None = None
+        self._text = ""
 
-    def show_results(self, curves: Sequence, theta_in: float, which="luminance", log=False,
-                     times_cos=False) -> None:  # fmt: skip
-        top = 0.0
-        for item, c in zip(self.curves, curves):
-            r = shown(c.values, which, log, c.cos_in if times_cos else None)
-            t = np.radians(c.x_deg)
-            item.setData(r * np.sin(t), r * np.cos(t))
-            top = max(top, float(np.max(r)))
-        for item in self.curves[len(curves) :]:
-            item.setData([], [])
-        top = top or 1.0
+    def _set_scale(self, top: float) -> None:
+        self.top = top * 1.1
+        top = self.top
         step = 10.0 ** math.floor(math.log10(top / 2))
         step *= 5 if top / step > 10 else 2 if top / step > 4 else 1
-        a = np.linspace(-math.pi / 2, math.pi / 2, 91)
-        for k, item in enumerate(self.grid):
-            rr = (k + 1) * step
-            item.setData(rr * np.sin(a), rr * np.cos(a)) if rr <= top * 1.05 else item.setData(
-                [], []
-            )
+        a = np.append(np.linspace(-math.pi / 2, math.pi / 2, 91), np.nan)
+        rings = np.arange(1, int(top / step) + 1) * step
+        self.grid.setData(
+            np.ravel(rings[:, None] * np.sin(a)), np.ravel(rings[:, None] * np.cos(a))
+        )
         s = np.radians(np.arange(-90, 91, 30))
         self.spokes.setData(np.ravel(np.c_[0 * s, top * np.sin(s)]),
                             np.ravel(np.c_[0 * s, top * np.cos(s)]))  # fmt: skip
-        t = math.radians(theta_in)
-        self.light.setData([0, -top * math.sin(t)], [0, top * math.cos(t)])
-        self.mirror.setData([0, top * math.sin(t)], [0, top * math.cos(t)])
-        self.scale_text.setText(f"rings: {step:g}  {_label(which, log, times_cos)}")
-        self.scale_text.setPos(-top, 0)
+        self.step = step
         self.setXRange(-top, top, padding=0.04)
         self.setYRange(0, top, padding=0.04)
+        self.scale_text.setPos(-top, 0)
+        self._theta = None
+
+    def show_results(self, curves: Sequence, theta_in: float, which="luminance", log=False,
+                     times_cos=False) -> None:  # fmt: skip
+        rs = [shown(c.values, which, log, c.cos_in if times_cos else None) for c in curves]
+        top = max([float(np.max(r)) for r in rs] + [0.0]) or 1.0
+        if self.top is None or top > self.top or top < 0.6 * self.top:
+            self._set_scale(top)
+        for item, c, r in zip(self.curves, curves, rs):
+            t = np.radians(c.x_deg)
+            item.setData(r * np.sin(t), r * np.cos(t))
+        for item in self.curves[len(curves) :]:
+            item.setData([], [])
+        if theta_in != self._theta:
+            self._theta = theta_in
+            t, top = math.radians(theta_in), self.top
+            self.light.setData([0, -top * math.sin(t)], [0, top * math.cos(t)])
+            self.mirror.setData([0, top * math.sin(t)], [0, top * math.cos(t)])
+        text = f"rings: {self.step:g}  {_label(which, log, times_cos)}"
+        if text != self._text:
+            self._text = text
+            self.scale_text.setText(text)
+
+    def reset_scale(self) -> None:
+        """Fit the scale to the next curves (another channel, log, x cos)."""
+        self.top = None
+
+
+def _sticky_y(plot, lo: float, hi: float) -> None:
+    """Set ``plot``'s y range to hold [lo, hi], changing it only when the data leave it or
+    fill less than 60 % of it (no axis relayout while a slider moves)."""
+    cur = getattr(plot, "_y", None)
+    if cur is None or lo < cur[0] or hi > cur[1] or (hi - lo) < 0.6 * (cur[1] - cur[0]):
+        pad = 0.08 * ((hi - lo) or 1.0)
+        plot._y = (lo - pad, hi + pad)
+        plot.disableAutoRange(axis="y")
+        plot.setYRange(*plot._y, padding=0)
 
 
 class AlbedoPlot(pg.PlotWidget):
@@ -119,8 +150,7 @@ class AlbedoPlot(pg.PlotWidget):
         self.setLabel("left", "albedo \u222b f cos \u03b8\u2092 d\u03c9")
         self.getAxis("left").enableAutoSIPrefix(False)
         self.addLine(y=1.0, pen=pg.mkPen(_GREY, style=QtCore.Qt.DotLine))
-        self.curves = [self.plot(pen=pg.mkPen(c, width=2), symbol="o", symbolSize=4,
-                                 symbolBrush=c, symbolPen=c) for c in COLOURS]  # fmt: skip
+        self.curves = [self.plot(pen=pg.mkPen(c, width=2)) for c in COLOURS]
         self.bars = [pg.ErrorBarItem(pen=pg.mkPen(c), beam=1.0) for c in COLOURS]
         for b in self.bars:
             self.addItem(b)
@@ -135,6 +165,10 @@ class AlbedoPlot(pg.PlotWidget):
         for curve, bars in zip(self.curves[len(results) :], self.bars[len(results) :]):
             curve.setData([], [])
             bars.setData(x=np.zeros(0), y=np.zeros(0), height=np.zeros(0))
+        if results:
+            lo = min(float(np.min(channel(a.albedo - 2 * a.stderr, which))) for a in results)
+            hi = max(float(np.max(channel(a.albedo + 2 * a.stderr, which))) for a in results)
+            _sticky_y(self, min(lo, 0.0), max(hi, 1.0))
 
 
 class ThetaHPlot(pg.PlotWidget):
@@ -150,12 +184,18 @@ class ThetaHPlot(pg.PlotWidget):
 
     def show_results(self, curves: Sequence, theta_d: float, which="luminance", log=False,
                      times_cos=False) -> None:  # fmt: skip
-        for item, c in zip(self.curves, curves):
-            item.setData(c.x_deg, shown(c.values, which, log, c.cos_in if times_cos else None))
+        ys = [shown(c.values, which, log, c.cos_in if times_cos else None) for c in curves]
+        for item, c, y in zip(self.curves, curves, ys):
+            item.setData(c.x_deg, y)
         for item in self.curves[len(curves) :]:
             item.setData([], [])
-        self.setLabel("left", _label(which, log, times_cos))
-        self.setTitle(f"\u03b8d = {theta_d:.1f}\u00b0, \u03c6d = 90\u00b0", size="9pt")
+        if ys:
+            _sticky_y(self, 0.0, max(float(np.max(y)) for y in ys))
+        text = (_label(which, log, times_cos), f"\u03b8d = {theta_d:.1f}\u00b0, \u03c6d = 90\u00b0")
+        if text != getattr(self, "_text", None):
+            self._text = text
+            self.setLabel("left", text[0])
+            self.setTitle(text[1], size="9pt")
 
 
 class SlicePlot(pg.GraphicsLayoutWidget):
@@ -237,32 +277,37 @@ class LobeView(QtWidgets.QWidget):
                 mesh = pv.PolyData(pts, faces)
                 if k < len(self.actors):
                     self.plotter.remove_actor(self.actors[k])
-                    self.meshes[k], self.actors[k] = mesh, None
+                    self.meshes[k] = mesh
                 else:
                     self.meshes.append(mesh)
                     self.actors.append(None)
                 self.actors[k] = self.plotter.add_mesh(
-                    mesh, color=COLOURS[k], opacity=0.55, smooth_shading=True, pickable=False,
-                    reset_camera=False,
+                    mesh, color=COLOURS[k], opacity=0.55, pickable=False, reset_camera=False,
+                    show_edges=True, edge_color=COLOURS[k], line_width=0.5,
                 )  # fmt: skip
             else:
-                self.meshes[k].points = pts
+                self.meshes[k].points = pts  # the actor draws this very mesh: no copy
             self.actors[k].SetVisibility(True)
         for actor in self.actors[len(lobes) :]:
             actor.SetVisibility(False)
         top = max([float(np.max(np.linalg.norm(m.points, axis=1))) for m in self.meshes] + [1e-9])
         self.disc.points = self._disc_points * top
         if lobes:
-            line = pv.Line((0, 0, 0), tuple(lobes[0].l * top * 1.1))
-            if self.light_line is not None:
-                self.plotter.remove_actor(self.light_line)
-            self.light_line = self.plotter.add_mesh(line, color="dimgrey", line_width=3,
-                                                    pickable=False, reset_camera=False)  # fmt: skip
-        if not getattr(self, "_framed", False):
+            end = lobes[0].l * top * 1.1
+            if self.light_line is None:
+                self.light_mesh = pv.Line((0, 0, 0), tuple(end))
+                self.light_line = self.plotter.add_mesh(
+                    self.light_mesh, color="dimgrey", line_width=3, pickable=False,
+                    reset_camera=False,
+                )  # fmt: skip
+            else:
+                self.light_mesh.points = np.array([[0.0, 0.0, 0.0], end])
+        scale = getattr(self, "_scale", None)
+        if scale is None or top > scale or top < 0.6 * scale:
+            self._scale = top
             self.plotter.view_xz()
             self.plotter.camera.elevation = 20
-            self._framed = True
-        self.plotter.reset_camera()
+            self.plotter.reset_camera()
         self.plotter.render()
 
     def close_view(self) -> None:
