@@ -2,7 +2,7 @@
 
 Usage::
 
-    .venv/bin/python benchmarks/brdf_plots.py [--rounds 20] [--json out/brdf_plots.json]
+    .venv/bin/python benchmarks/brdf_plots.py [--rounds 20] [--json benchmarks/brdf_plots.json]
 
 Without a display the script runs itself under ``xvfb-run``. It opens the app's main window
 (1400 x 1000) with the BRDF dock shown, Phong in the left view and normalised Ward in the
@@ -53,7 +53,7 @@ def _percentile(xs, q):
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=20)
-    ap.add_argument("--json", default="out/brdf_plots.json")
+    ap.add_argument("--json", default=str(ROOT / "benchmarks" / "brdf_plots.json"))
     args = ap.parse_args()
     if not os.environ.get("DISPLAY") and not os.environ.get("BRDF_BENCH_CHILD"):
         xvfb = shutil.which("xvfb-run")

@@ -75,6 +75,10 @@ def draw_polar(ax, curves: Sequence[Curve], theta_in_deg: float, which="luminanc
     ax.annotate("light", (-t, top), color="0.35", fontsize=8, ha="center")
     ax.plot([t, t], [0, top], color="0.6", lw=0.8, ls="--")
     ax.set_ylim(0, top)
+    from matplotlib.ticker import MaxNLocator
+
+    ax.yaxis.set_major_locator(MaxNLocator(3))
+    ax.tick_params(axis="y", labelsize=7)
     ax.set_title(f"polar, \u03b8\u1d62 = {theta_in_deg:g}\u00b0", fontsize=10)
     ax.legend(loc="lower center", bbox_to_anchor=(0.5, -0.12), fontsize=8, frameon=False,
               ncol=2)  # fmt: skip
