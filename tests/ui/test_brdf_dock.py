@@ -6,25 +6,14 @@ import math
 
 import numpy as np
 import pytest
-from conftest import choose
-from qtpy import QtCore, QtGui, QtWidgets
+from conftest import choose, drag_mouse, send_mouse
+from qtpy import QtCore, QtGui
 
 from vislight.analysis.brdf_plots import VIEW_COLOURS, Brdf, polar, shown
 from vislight.models import default_registry
 from vislight.ui.brdf_dock import FULL_SAMPLES, LIVE_SAMPLES, TABS
 
 REG = default_registry()
-
-
-def send_mouse(widget, kind, pos, button=QtCore.Qt.LeftButton):
-    types = {"press": QtCore.QEvent.MouseButtonPress, "move": QtCore.QEvent.MouseMove,
-             "release": QtCore.QEvent.MouseButtonRelease}  # fmt: skip
-    p = QtCore.QPointF(*pos)
-    ev = QtGui.QMouseEvent(types[kind], p, widget.mapToGlobal(p),
-                           button if kind != "move" else QtCore.Qt.NoButton,
-                           QtCore.Qt.NoButton if kind == "release" else button,
-                           QtCore.Qt.NoModifier)  # fmt: skip
-    QtWidgets.QApplication.sendEvent(widget, ev)
 
 
 @pytest.fixture
@@ -170,14 +159,20 @@ def test_the_light_at_a_picked_point_sets_the_incident_direction(dock, qtbot):
     qtbot.waitUntil(lambda: "polar" not in panel._dirty)
     before = polar_data(panel, 1).copy()  # Oren-Nayar's depends on the incident angle
     n_draws = panel.draws["polar"]
-    # drag the light's marker, as a user does
-    ((_, marker),) = win.left.light_widgets
-    new = (0.3, 0.2, 3.0)
-    marker.SetCenter(*new)
-    marker.InvokeEvent("InteractionEvent")
+    # drag the light's marker with the mouse, as a user does
+    win.model.set_view(lights=True)  # frame all: the marker in the view
+    qtbot.wait(30)
+    markers = win.left.scene_view.markers
+    x, y, _ = markers.display_position(0)
+    r = view.devicePixelRatioF()
+    start = (x / r, view.height() - y / r)
+    theta = panel.theta_in
+    drag_mouse(view, start, (start[0] + 60, start[1] + 40))
     qtbot.waitUntil(lambda: panel.draws["polar"] > n_draws and "polar" not in panel._dirty)
-    assert panel.theta_in == pytest.approx(incident(win.left.scene_view.resolved_lights()[0]))
-    assert panel.theta_in < 12.0  # the light now nearly in front of the point
+    moved = win.left.scene_view.resolved_lights()[0]
+    assert moved.position != light.position and panel.point is not None
+    assert panel.theta_in == pytest.approx(incident(moved), abs=1e-6)
+    assert abs(panel.theta_in - theta) > 1.0
     after = polar_data(panel, 1)
     assert np.abs(after - before).max() > 1e-3
     np.testing.assert_allclose(after, expected_polar(win, "right", panel.theta_in), rtol=1e-9)
