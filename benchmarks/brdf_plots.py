@@ -21,8 +21,10 @@ configuration meets the machine's ups and downs alike):
     directions per angle; ``albedo`` itself is the live estimate, ``LIVE_SAMPLES``).
 
 The issue asks for a polar or albedo update within 50 ms on this 2-core machine. The table
-gives the median and the 10th-90th percentile spread in milliseconds; the JSON has every
-sample.
+gives the median and the 10th-90th percentile spread in milliseconds, wall clock and (``dock
+CPU``) the process's CPU time of the same span: the machine's cores are shared with other
+work, and the CPU time is what the update costs whatever else runs. The JSON has every
+sample and the load average.
 """
 
 from __future__ import annotations
@@ -101,16 +103,18 @@ def main() -> int:
         t0 = time.perf_counter()
         m.set_params("left", shininess=value)
         t1 = time.perf_counter()
+        c1 = time.process_time()
         panel.redraw(tab, samples)
         t2 = time.perf_counter()
         plot = panel.plots[tab]
         if tab != "lobe":  # the lobe's PyVista view renders in redraw
             plot.grab()  # paints the plot synchronously, into a pixmap
         t3 = time.perf_counter()
+        c3 = time.process_time()
         settle()
         return {"total": (t3 - t0) * 1e3, "document": (t1 - t0) * 1e3,
                 "compute+data": (t2 - t1) * 1e3, "paint": (t3 - t2) * 1e3,
-                "dock": (t3 - t1) * 1e3}  # fmt: skip
+                "dock": (t3 - t1) * 1e3, "dock CPU": (c3 - c1) * 1e3}  # fmt: skip
 
     configs = {
         "polar": lambda: update("polar"),
@@ -132,11 +136,9 @@ def main() -> int:
     app.processEvents()
 
     rows = []
-    parts = ("dock", "compute+data", "paint", "document", "total")
-    print(
-        "median (p10-p90) ms of one update; dock = compute+data + paint; document = "
-        "AppModel.set_params"
-    )
+    parts = ("dock", "dock CPU", "compute+data", "paint", "document", "total")
+    print("median (p10-p90) ms of one update; dock = compute+data + paint (wall clock); dock CPU: "
+          "the same span in this process's CPU time; document = AppModel.set_params")  # fmt: skip
     print(f"{'update':<17}" + "".join(f"{p:>20}" for p in parts) + "  samples/angle")
     n = {"albedo": brdf_dock.LIVE_SAMPLES, "albedo (at rest)": brdf_dock.FULL_SAMPLES}
     for name in names:
