@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import choose, drag_mouse, send_mouse
+from qt_helpers import choose, drag_mouse, send_mouse
 from qtpy import QtCore, QtGui
 
 from vislight.analysis.brdf_plots import VIEW_COLOURS, Brdf, polar, shown
