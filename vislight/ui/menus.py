@@ -94,6 +94,10 @@ def build(win) -> None:
     win.action_probe = _action(
         win, v, "Pixel &probe (hover)", lambda on: display.set_probe(win, on), "P", checkable=True
     )
+    win.action_brdf = win.brdf_dock.toggleViewAction()
+    win.action_brdf.setText("&BRDF plots")
+    win.action_brdf.setShortcut(QtGui.QKeySequence("Ctrl+B"))
+    v.addAction(win.action_brdf)
     v.addSeparator()
     docks = v.addMenu("&Panels")
     for dock in win.findChildren(QtWidgets.QDockWidget):
