@@ -10,6 +10,7 @@ import may defer, module sizes and private names.
 from __future__ import annotations
 
 import ast
+import re
 import shutil
 import subprocess
 import sys
@@ -188,3 +189,29 @@ def test_test_modules_have_unique_names():
             clashes.append(f"{seen[path.name].relative_to(ROOT)} and {path.relative_to(ROOT)}")
         seen.setdefault(path.name, path)
     assert not clashes, "test modules share a name: " + "; ".join(clashes)
+
+
+def test_every_module_is_on_the_architecture_page():
+    """docs/architecture.md lists every module (a built-in model file counts as
+    ``vislight.models.<name>``): a new module gets its line, a removed one loses it."""
+    page = (ROOT / "docs" / "architecture.md").read_text(encoding="utf-8")
+    listed = set(re.findall(r"`(vislight(?:\.[a-z_]+)*)`", page))
+    registry = {"base", "schema", "registry", "glsl", "plugins"}
+    missing = []
+    for name, path in modules().items():
+        if name.startswith("vislight.models.") and name.count(".") == 2:
+            if path.stem not in registry and path.stem != "__init__":
+                continue  # one built-in model per file: `vislight.models.<name>`
+        if name.endswith(".__main__"):
+            continue
+        if name not in listed:
+            missing.append(name)
+    assert not missing, "not on docs/architecture.md: " + ", ".join(missing)
+    gone = sorted(m for m in listed if m not in modules() and m.count(".") >= 1)
+    assert not gone, "docs/architecture.md lists modules that do not exist: " + ", ".join(gone)
+
+
+def test_the_main_window_is_a_view():
+    """The main window builds widgets and forwards to vislight.app: under 400 lines."""
+    lines = len((PACKAGE / "ui" / "main_window.py").read_text(encoding="utf-8").splitlines())
+    assert lines < 400, f"vislight/ui/main_window.py has {lines} lines"

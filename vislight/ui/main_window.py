@@ -19,14 +19,13 @@ from vislight import __version__
 from vislight.app.autosave import Autosave
 from vislight.app.model import AppModel, Event
 from vislight.models import default_registry
-from vislight.models.plugins import PluginFolders, load_plugins, user_plugin_dir
+from vislight.models.plugins import PluginFolders, load_plugins
 from vislight.models.registry import UnknownModelError
 from vislight.models.schema import ParamValueError
 from vislight.render import vtkerrors
 from vislight.render.meshes import MeshError
 from vislight.render.offscreen import BESIDE_QT_ON_X, configure_vtk
 from vislight.render.shading import ShaderCompileError
-from vislight.scene.assets import MESH_SUFFIXES
 from vislight.scene.document import Scene
 from vislight.scene.reading import SessionError, load_scene
 from vislight.ui import brdf_dock, display, menus
@@ -357,31 +356,13 @@ class QtMainWindow(QtWidgets.QMainWindow):
             self.report(f"autosave failed: {exc}", dialog=False)
             return None
 
-    def open_plugin_folder(self) -> None:
-        from qtpy import QtGui
-
-        folder = user_plugin_dir()
-        folder.mkdir(parents=True, exist_ok=True)
-        QtGui.QDesktopServices.openUrl(QtCore.QUrl.fromLocalFile(str(folder)))
-
     # ------------------------------------------------------------------
-    # Drag and drop of mesh and scene files
+    # Drag and drop of mesh and scene files (menus.drop), first frames, closing
     def dragEnterEvent(self, event) -> None:  # noqa: N802 - Qt API
-        urls = event.mimeData().urls() if event.mimeData().hasUrls() else []
-        if any(Path(u.toLocalFile()).suffix.lower() in MESH_SUFFIXES + (".toml",) for u in urls):
-            event.acceptProposedAction()
-        else:
-            event.ignore()
+        menus.drag_enter(self, event)
 
     def dropEvent(self, event) -> None:  # noqa: N802 - Qt API
-        for u in event.mimeData().urls():
-            path = u.toLocalFile()
-            if path.lower().endswith(".toml"):
-                self.guard(self.open_session, path)
-            else:
-                self.guard(self.model.set_mesh, path)
-            event.acceptProposedAction()
-            return
+        menus.drop(self, event)
 
     def showEvent(self, event) -> None:  # noqa: N802 - Qt API
         super().showEvent(event)

@@ -11,7 +11,9 @@ from qtpy import QT_VERSION, QtCore, QtGui, QtWidgets
 
 from vislight import __version__
 from vislight.app.autosave import crashed_sessions
+from vislight.models.plugins import user_plugin_dir
 from vislight.reference.spec import mitsuba_version
+from vislight.scene.assets import MESH_SUFFIXES
 from vislight.scene.reading import load_scene
 from vislight.ui import display, shots
 from vislight.ui.scene_panel import MESH_FILTER
@@ -65,7 +67,7 @@ def build(win) -> None:
 
     mm = mb.addMenu("&Models")
     win.action_reload = _action(win, mm, "&Reload models", win.reload_models, "F5")
-    _action(win, mm, "Open plugin &folder", win.open_plugin_folder)
+    _action(win, mm, "Open plugin &folder", open_plugin_folder)
     mm.addSeparator()
     win.action_cost = win.cost_dock.toggleViewAction()
     win.action_cost.setText("&Cost and accuracy\u2026")
@@ -348,3 +350,34 @@ def save_settings(win) -> None:
     s.setValue("window_state", win.saveState())
     s.setValue("splitter", win.splitter.saveState())
     s.sync()
+
+
+def open_plugin_folder() -> None:
+    """Models > Open plugin folder: the per-user plugin folder in the file manager."""
+    folder = user_plugin_dir()
+    folder.mkdir(parents=True, exist_ok=True)
+    QtGui.QDesktopServices.openUrl(QtCore.QUrl.fromLocalFile(str(folder)))
+
+
+def _dropped(event) -> list[Path]:
+    urls = event.mimeData().urls() if event.mimeData().hasUrls() else []
+    return [Path(u.toLocalFile()) for u in urls]
+
+
+def drag_enter(win, event) -> None:
+    """Accept a drag that holds a mesh or a scene file."""
+    if any(p.suffix.lower() in MESH_SUFFIXES + (".toml",) for p in _dropped(event)):
+        event.acceptProposedAction()
+    else:
+        event.ignore()
+
+
+def drop(win, event) -> None:
+    """Open the first dropped file: a ``.toml`` as a session, anything else as the mesh."""
+    for path in _dropped(event):
+        if path.suffix.lower() == ".toml":
+            win.guard(win.open_session, str(path))
+        else:
+            win.guard(win.model.set_mesh, str(path))
+        event.acceptProposedAction()
+        return
