@@ -25,14 +25,13 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import shutil
 import statistics
-import subprocess
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+from _display import rerun_under_xvfb
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -43,14 +42,9 @@ def main() -> int:
     ap.add_argument("--rounds", type=int, default=20)
     ap.add_argument("--json", default=str(ROOT / "benchmarks" / "brdf_plot_libraries.json"))
     args = ap.parse_args()
-    if not os.environ.get("DISPLAY") and not os.environ.get("BRDF_BENCH_CHILD"):
-        xvfb = shutil.which("xvfb-run")
-        if xvfb is None:
-            print("no display and no xvfb-run", file=sys.stderr)
-            return 1
-        env = dict(os.environ, BRDF_BENCH_CHILD="1")
-        return subprocess.call([xvfb, "-a", "-s", "-screen 0 1920x1200x24", sys.executable,
-                                *sys.argv], env=env)  # fmt: skip
+    rc = rerun_under_xvfb()
+    if rc is not None:
+        return rc
 
     from qtpy import QtWidgets
 

@@ -33,13 +33,13 @@ import argparse
 import json
 import os
 import platform
-import shutil
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from _display import rerun_under_xvfb
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -57,14 +57,9 @@ def main() -> int:
     ap.add_argument("--rounds", type=int, default=20)
     ap.add_argument("--json", default=str(ROOT / "benchmarks" / "brdf_plots.json"))
     args = ap.parse_args()
-    if not os.environ.get("DISPLAY") and not os.environ.get("BRDF_BENCH_CHILD"):
-        xvfb = shutil.which("xvfb-run")
-        if xvfb is None:
-            print("no display and no xvfb-run", file=sys.stderr)
-            return 1
-        env = dict(os.environ, BRDF_BENCH_CHILD="1")
-        cmd = [xvfb, "-a", "-s", "-screen 0 1920x1200x24", sys.executable, *sys.argv]
-        return subprocess.call(cmd, env=env)
+    rc = rerun_under_xvfb()
+    if rc is not None:
+        return rc
 
     from qtpy import QtCore, QtWidgets
 
