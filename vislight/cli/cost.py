@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
-from pathlib import Path
 
 from vislight.analysis.cost import (
     DEFAULT_PRESET,
@@ -17,7 +17,15 @@ from vislight.analysis.cost import (
     run_study,
 )
 from vislight.analysis.cost_report import format_table, write_plot
-from vislight.cli.common import CliError, add_plugins_option, load_registry, size
+from vislight.cli.common import (
+    CliError,
+    add_plugins_option,
+    load_registry,
+    output_file,
+    positive_int,
+    size,
+    write_file,
+)
 from vislight.reference import PRESETS
 from vislight.scene.document import Scene
 from vislight.scene.reading import load_scene
@@ -137,6 +145,13 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if args.reference not in PRESETS:
         raise CliError(f"--reference: unknown preset {args.reference!r} (see --list-references)")
+    positive_int(args.frames, "--frames")
+    positive_int(args.spp, "--spp")
+    if not (math.isfinite(args.target_error) and args.target_error >= 0):
+        raise CliError(f"--target-error must be a number >= 0, got {args.target_error!r}")
+    wh = size(args.size)
+    json_path = output_file(args.json, "--json")
+    plot_path = output_file(args.plot, "--plot")
     reg = load_registry(args)
     if args.scene:
         scene = load_scene(args.scene, reg, sessions=True)
@@ -147,7 +162,7 @@ def run(args: argparse.Namespace) -> int:
         reg.get(n)
     config = StudyConfig(
         scene=scene,
-        size=size(args.size),
+        size=wh,
         preset=args.reference,
         models=models,
         frames=args.frames,
@@ -167,9 +182,11 @@ def run(args: argparse.Namespace) -> int:
     finally:
         bar.done()
     print(format_table(result))
-    if args.json:
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps(result.to_json(), indent=2) + "\n")
-    if args.plot:
-        write_plot(result, args.plot)
+    if json_path:
+        write_file(json_path, json.dumps(result.to_json(), indent=2) + "\n", "--json")
+    if plot_path:
+        try:
+            write_plot(result, plot_path)  # atomically
+        except OSError as exc:
+            raise CliError(f"--plot: cannot write {plot_path}: {exc.strerror or exc}") from None
     return 0
