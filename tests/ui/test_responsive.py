@@ -1,5 +1,6 @@
 """The app responsive (issue 16): a camera drag on a big mesh draws its decimated stand-in in
-both views while the mouse moves and the mesh itself from the frame after the release."""
+both views while the mouse moves and the mesh itself from the frame after the release; framing
+the views renders each of them once."""
 
 from __future__ import annotations
 
@@ -60,3 +61,16 @@ def test_a_click_or_a_small_mesh_keeps_the_mesh(make_main_window, qtbot):
     send_mouse(widget, "release", (w * 0.5 + 30, h * 0.5))
     qtbot.wait(20)
     assert frames and all(n == full for _, n in frames)
+
+
+def test_framing_the_views_renders_each_view_once(make_main_window, qtbot):
+    win = make_main_window()
+    qtbot.wait(50)
+    frames = _drawn(win)
+    win.model.set_view("side")  # the first view renders, the camera link renders the second
+    assert sorted(s for s, _ in frames) == ["left", "right"]
+    frames.clear()
+    win.model.set_linked(False)
+    frames.clear()
+    win.model.set_view("front")  # unlinked: each view renders itself, once
+    assert sorted(s for s, _ in frames) == ["left", "right"]

@@ -152,7 +152,12 @@ class AppModel:
         return messages
 
     def render_all(self) -> None:
-        for side in SIDES:
+        """Render both views, each once: a view the camera link already rendered (the first
+        view's camera moved) is not rendered again."""
+        done = self.link.propagations
+        for i, side in enumerate(SIDES):
+            if i > 0 and self.link.propagations != done:
+                continue
             self.render_now(side)
 
     def render_checked(self, side: str) -> None:
