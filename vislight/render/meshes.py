@@ -413,7 +413,7 @@ def get_mesh(name_or_path: str | os.PathLike | MeshData) -> MeshData:
     return _cached_file(s)
 
 
-#: The last mesh files read by :func:`get_mesh`, by (resolved path, size, modification time):
+#: The last mesh files read by :func:`get_mesh`, by (resolved path, inode, size, mtime, ctime):
 #: the app's two views (and the window's check of the command line before them) read a file once.
 _FILES: collections.OrderedDict[tuple, MeshData] = collections.OrderedDict()
 FILE_CACHE_SIZE = 2
@@ -423,7 +423,7 @@ def _cached_file(path: str) -> MeshData:
     p = Path(path)
     try:
         st = p.stat()
-        key = (str(p.resolve()), st.st_size, st.st_mtime_ns)
+        key = (str(p.resolve()), st.st_ino, st.st_size, st.st_mtime_ns, st.st_ctime_ns)
     except OSError:
         return load_mesh(p)  # its one-line error
     m = _FILES.get(key)
