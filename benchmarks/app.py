@@ -22,8 +22,10 @@ median with a bootstrap 95 % interval and the goal of issue 16:
     ``vislight`` with no arguments, from the process start to the first frame of
     both views (phases: Python and the CLI imported, window built and shown);
 ``lights``
-    opening a session of 100 point lights against one of 1 light (the same
-    torus): from ``make_window(session=...)`` to both views' first checked frame;
+    opening a session of 100 point lights (``--lights``; at most
+    ``vislight.scene.limits.MAX_LIGHTS``, 16 since the reliability work) against one of
+    1 light (the same torus): from ``make_window(session=...)`` to both views' first
+    checked frame;
 ``ply``
     reading a 3,000,000-triangle binary PLY (``load_mesh``, as the app does): seconds
     and the process's peak RSS; and the app opening it (``vislight --mesh FILE``, to
@@ -53,6 +55,13 @@ sys.path.insert(1, str(ROOT / "benchmarks"))
 
 import numpy as np  # noqa: E402
 from _stats import fmt_ci, median_ci, mesa_version, paired_ratio  # noqa: E402
+
+from vislight.files import atomic_write  # noqa: E402
+
+try:  # the most lights a scene may have (vislight.scene.limits, since the reliability work)
+    from vislight.scene.limits import MAX_LIGHTS  # noqa: E402
+except ImportError:
+    MAX_LIGHTS = None
 
 ROWS = ("drag", "startup", "lights", "ply", "difference")
 WINDOW = (1500, 860)
@@ -463,6 +472,10 @@ def main(argv=None) -> int:
     for r in rows:
         if r not in ROWS:
             ap.error(f"--rows: unknown row {r!r} ({', '.join(ROWS)})")
+    if MAX_LIGHTS is not None and args.lights > MAX_LIGHTS and not args.child:
+        print(f"app.py: --lights {args.lights}: vislight opens at most {MAX_LIGHTS} lights "
+              f"(vislight.scene.limits.MAX_LIGHTS); measuring {MAX_LIGHTS}", file=sys.stderr)  # fmt: skip
+        args.lights = MAX_LIGHTS
     if args.against and not (Path(args.against) / "vislight" / "__init__.py").is_file():
         ap.error(f"--against: no vislight package in {args.against}")
     tmp = Path(tempfile.mkdtemp(prefix="vislight-app-bench-"))
@@ -499,7 +512,7 @@ def main(argv=None) -> int:
         print(f"\n== {k}: {sources[k]}")
         print_table({"device": results["device"],
                      "rows": {r: v[k] for r, v in results["rows"].items()}})  # fmt: skip
-    Path(args.json).write_text(json.dumps(results, indent=1) + "\n")
+    atomic_write(args.json, json.dumps(results, indent=1) + "\n")
     print(f"wrote {args.json}", file=sys.stderr)
     return 0
 

@@ -58,6 +58,8 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 import numpy as np  # noqa: E402
 from _stats import fmt_ci, icosphere, median_ci, mesa_version, paired_ratio, verdict  # noqa: E402
 
+from vislight.files import atomic_write  # noqa: E402
+
 #: (sphere subdivisions, label)
 SPHERES = ((6, "82k"), (8, "1.3M"))
 LIGHT_DIRECTION = (-0.5, 0.6, 0.65)  # towards the light, world coordinates
@@ -278,7 +280,7 @@ def _instructions(args) -> int:
           "rounds")  # fmt: skip
     doc = report({"device": meta["device"], "times": per}, "instructions", "M", 1e6, args)
     doc["metric"] = "instructions per frame (callgrind, LP_NUM_THREADS=0)"
-    Path(args.json).write_text(json.dumps(doc, indent=1) + "\n")
+    atomic_write(args.json, json.dumps(doc, indent=1) + "\n")
     print(f"wrote {args.json}", file=sys.stderr)
     shutil.rmtree(tmp, ignore_errors=True)
     return 0
@@ -322,8 +324,8 @@ def main(argv=None) -> int:
         return _instructions(args)
     out = run(args.size, args.rounds, chosen(args))
     if args.labels_file:  # the child of --instructions: the counts are in callgrind's dumps
-        Path(args.labels_file).write_text(
-            json.dumps({"labels": out["labels"], "device": out["device"]})
+        atomic_write(
+            args.labels_file, json.dumps({"labels": out["labels"], "device": out["device"]})
         )
         return 0
     med = {k: statistics.median(v) for k, v in out["times"].items()}
@@ -334,7 +336,7 @@ def main(argv=None) -> int:
     print("\nthe same frames, CPU time of the process (all llvmpipe threads), ms per frame")
     cpu = report(dict(out, times=out["cpu"]), "cpu_ms_per_frame", "CPU ms", 1.0, args)
     doc["cpu"] = {"rows": cpu["rows"], "samples": cpu["samples"]}
-    Path(args.json).write_text(json.dumps(doc, indent=1) + "\n")
+    atomic_write(args.json, json.dumps(doc, indent=1) + "\n")
     print(f"wrote {args.json}", file=sys.stderr)
     return 0
 
