@@ -162,13 +162,6 @@ class QtMainWindow(QtWidgets.QMainWindow):
         t.timeout.connect(slot)
         return t
 
-    def _interacting(self, on: bool) -> None:
-        """A camera drag in either view: both views draw big meshes' decimated stand-ins while
-        it lasts, and the meshes on the frame after (SceneView.set_interactive)."""
-        for v in self.views.values():
-            if v.scene_view.set_interactive(on) and not on:
-                v.request_render()
-
     def _connect(self) -> None:
         m = self.model
         for side, v in self.views.items():
@@ -178,7 +171,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
             v.resetRequested.connect(lambda: self.guard(m.set_view))
             v.resized.connect(lambda: self._resize_timer.start(0))
             v.probed.connect(lambda i, pos, nrm: self.guard(display.show_probe, self, i, pos, nrm))
-            v.interacting.connect(self._interacting)
+            v.interacting.connect(lambda on: [w.set_interactive(on) for w in self.views.values()])
             v.window.AddObserver("EndEvent", lambda *_: self._view_rendered())
         sp = self.scene_panel
         sp.meshRequested.connect(lambda path: self.guard(m.set_mesh, path))

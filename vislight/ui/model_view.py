@@ -227,6 +227,13 @@ class QtModelView(QtWidgets.QWidget):
         if self._render_queued:
             self.render_now()
 
+    def set_interactive(self, on: bool) -> None:
+        """A camera drag in either view (both views follow it): big meshes drawn as their
+        decimated stand-ins while it lasts, the meshes themselves on the frame after
+        (:meth:`~vislight.render.sceneview.SceneView.set_interactive`)."""
+        if self.scene_view.set_interactive(on) and not on:
+            self.request_render()
+
     # ------------------------------------------------------------------
     # Light markers: drag one to move its light (the view's LightMarkers find it)
     def _display(self, event) -> tuple[float, float]:
