@@ -32,8 +32,8 @@ def _fmt_params(m: ModelCost) -> str:
 def format_ns(m: ModelCost) -> str:
     """A model's shading cost per pixel with its 95 % interval, or "below noise"."""
     lo, hi = m.ns_per_pixel_ci
-    if m.below_noise:
-        return f"below noise (< {hi:.1f})"
+    if m.below_noise:  # the interval's top can be under 0 too: no negative time is shown
+        return f"below noise (< {hi:.1f})" if hi > 0 else "below noise"
     return f"{m.ns_per_pixel:.1f} [{lo:.1f}, {hi:.1f}]"
 
 
