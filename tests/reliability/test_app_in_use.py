@@ -15,6 +15,7 @@ import pytest
 from qt_helpers import choose
 from qtpy import QtWidgets
 
+from vislight.models.registry import Registry
 from vislight.scene import load_scene
 from vislight.shaders.compose import BAD_PIXEL_RGB
 from vislight.ui import menus
@@ -126,7 +127,8 @@ def test_a_startup_model_whose_glsl_fails_is_reported_in_the_window_and_the_exit
 def test_nan_and_negative_pixels_get_a_badge_and_the_warning_colour(make_main_window, qtbot,
                                                                    tmp_path):  # fmt: skip
     (tmp_path / "bad.py").write_text(NAN_MODEL)
-    win = make_main_window(plugin_dirs=[tmp_path])
+    # Its own registry: the process-wide one must not keep the plugin (later tests list it).
+    win = make_main_window(plugin_dirs=[tmp_path], registry=Registry().load_entry_points())
     choose(win.right.chooser, qtbot, "nan-model")
     qtbot.waitUntil(lambda: win.right.bad_pixels > 100, timeout=5000)
     assert "NaN" in win.right.status.text() and win.left.bad_pixels == 0
