@@ -23,7 +23,7 @@ median with a bootstrap 95 % interval and the goal of issue 16:
     both views (phases: Python and the CLI imported, window built and shown);
 ``lights``
     opening a session of 100 point lights (``--lights``; at most
-    ``vislight.scene.limits.MAX_LIGHTS``, 16 since the reliability work) against one of
+    ``vislight.scene.limits.MAX_LIGHTS``, 100) against one of
     1 light (the same torus): from ``make_window(session=...)`` to both views' first
     checked frame;
 ``ply``

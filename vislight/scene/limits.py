@@ -64,7 +64,7 @@ SCALE_RANGE = (1e-6, 1e6)
 MAX_VIEW_ANGLE = 179.0
 #: Any other number uploaded as a float uniform (model parameters, the spot exponent).
 FLOAT32_SAFE = 1e30
-MAX_LIGHTS = 16
+MAX_LIGHTS = 100
 MAX_OBJECTS = 64
 MAX_IMAGE_SIDE = 8192
 #: Nesting of arrays and tables in a scene file (vislight's own files use 4).
