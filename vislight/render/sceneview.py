@@ -30,6 +30,7 @@ import numpy as np
 from vislight.models import default_registry
 from vislight.models.base import LightingModel
 from vislight.render.camera import apply_camera, camera_for
+from vislight.render.envmap import EnvironmentMap, environment_map, environment_textures
 from vislight.render.markers import LightMarkers
 from vislight.render.meshes import MeshData, get_mesh
 from vislight.render.shading import ModelShader, load_texture
@@ -183,6 +184,9 @@ class SceneView:
         )
         self._world_points = np.zeros((0, 3))  # a sample of all objects' points (shadow cones)
         self._lights: list[Light] = []  # the scene's lights, resolved
+        self.env_map: EnvironmentMap | None = None  # the environment's map, as shown
+        self._env_textures: dict[str, Any] = {}
+        self._background = None  # the environment drawn behind the objects
         self.centre = np.zeros(3)
         self.radius = 1.0
         self.bounds = (-np.ones(3), np.ones(3))
@@ -233,7 +237,12 @@ class SceneView:
         if markers is not None:
             self.markers_visible = bool(markers)
         loaded = self._load(scene)
+        env = scene.environment
+        env_map = environment_map(env) if env is not None else None  # a bad file fails here
         # From here on nothing can fail on the input.
+        if env_map is not self.env_map:
+            self.env_map = env_map
+            self._env_textures = environment_textures(env_map) if env_map is not None else {}
         prev = self.scene
         moved = prev is None or len(prev.objects) != len(loaded)
         for ov in self.objects[len(loaded) :]:
@@ -274,18 +283,45 @@ class SceneView:
                 ov.shader = ModelShader(
                     ov.actor, self.renderer, ld.model, ld.params, ld.material, lights,
                     scene.ambient, ld.textures, self.all_effects, casting, self.display,
+                    env, self._env_textures,
                 )  # fmt: skip
                 if self.display:
                     ov.shader.set_display(self.exposure, self.mark_clipped)
             else:
                 ov.shader.update(
                     ld.model, ld.params, ld.material, lights, scene.ambient, ld.textures,
-                    self.all_effects, casting,
+                    self.all_effects, casting, env, self._env_textures,
                 )  # fmt: skip
         self.scene = scene.copy()
+        self._update_background(env)
         if relit or markers is not None:
             self._shadows.update(lights, casting, self._world_points, self.centre, self.radius)
             self._update_markers(lights)
+
+    def _update_background(self, env) -> None:
+        """The environment behind the objects (``background = true``), or the plain colour."""
+        from vislight.render.background import EnvironmentBackground
+
+        want = env is not None and env.background
+        if want and self._background is None:
+            self._background = EnvironmentBackground(self.renderer)
+        if self._background is not None:
+            self._background.show(env if want else None, self._env_textures)
+
+    @property
+    def env_sampled(self) -> bool:
+        """Whether some object's frames are Monte Carlo estimates of the environment."""
+        return any(sh.env_sampled for sh in self.shaders)
+
+    def set_env_samples(self, first: int, count: int) -> None:
+        """The environment samples every object's next frame takes (values only)."""
+        for sh in self.shaders:
+            sh.set_env_samples(first, count)
+
+    def set_accumulated(self, texture) -> None:
+        """Show a progressive render's image (display views), or the live frame (None)."""
+        for sh in self.shaders:
+            sh.set_accumulated(texture)
 
     @staticmethod
     def _casting(lights: Sequence[Light], n_objects: int) -> list[int]:
@@ -468,4 +504,7 @@ class SceneView:
         self.objects = []
         self.markers.close()
         self._shadows.close()
+        if self._background is not None:
+            self._background.close()
+            self._background = None
         self.scene = None

@@ -31,8 +31,10 @@ from vislight.models.base import LightingModel
 from vislight.render import vtkerrors
 from vislight.scene.lights import Light
 from vislight.scene.material import resolve_material
+from vislight.shaders import environment as envglsl
 from vislight.shaders.compose import (
     NORMAL_SAMPLER,
+    OUTPUT_LINE,
     SHADOW_GUARD,
     SHADOW_TAIL,
     ComposedShader,
@@ -107,6 +109,26 @@ def install_replacements(
         sp.AddFragmentShaderReplacement(SHADOW_GUARD[0], False, SHADOW_GUARD[1], False)
     else:
         sp.AddFragmentShaderReplacement("//VTK::Light::Impl", True, implementation, False)
+
+
+_ENV_DUMMY: dict[str, Any] = {}
+#: ``ModelShader.update(environment=_KEEP)``: leave the environment as it is.
+_KEEP: Any = object()
+
+
+def _env_dummy(sampler: str) -> Any:
+    """Black float textures bound where the uber-shader's environment samplers have no map."""
+    if not _ENV_DUMMY:
+        from vislight.render.envmap import float_texture
+
+        _ENV_DUMMY["vl_env_map"] = float_texture(np.zeros((2, 2, 4), np.float32))
+        _ENV_DUMMY["vl_env_cdf"] = float_texture(np.tile(np.linspace(0, 1, 3), (3, 1)))
+        _ENV_DUMMY["vl_env_irr"] = float_texture(np.zeros((2, 2, 3), np.float32))
+        _ENV_DUMMY["vl_env_accum"] = float_texture(np.zeros((1, 1, 4), np.float32))
+    return _ENV_DUMMY[sampler]
+
+
+_ENV_SAMPLERS = (*envglsl.ENV_SAMPLERS, envglsl.IRRADIANCE_SAMPLER, envglsl.ACCUM_SAMPLER)
 
 
 def _white_texture() -> Any:
@@ -188,8 +210,19 @@ class ModelShader:
         all_effects: bool = False,
         shadow_lights: Sequence[int] = (),
         display: bool = False,
+        environment=None,
+        env_textures: Mapping[str, Any] | None = None,
     ):
         self.actor = actor
+        #: The scene's environment (:class:`~vislight.scene.environment.Environment`) and its
+        #: textures (:func:`vislight.render.envmap.environment_textures`).
+        self.environment = environment
+        self.env_textures: dict[str, Any] = dict(env_textures or {})
+        #: The Monte Carlo samples of the next frame: first index and count per pixel.
+        self.env_first = 0
+        self.env_count = 1
+        #: A display shader's accumulated image (a float texture), shown instead of its frame.
+        self.accumulated = None
         self.display = bool(display)
         #: The display stage's exposure and whether clipped pixels are marked (``display``).
         self.exposure = 1.0
@@ -225,6 +258,7 @@ class ModelShader:
             self.all_effects,
             "normal" in self.textures,
             self.shadow_lights,
+            self.environment,
         )
         same = self.shader is not None and shader.key == self.shader.key
         self._bind_textures(shader)
@@ -235,7 +269,10 @@ class ModelShader:
         sp = self.actor.GetShaderProperty()
         sp.ClearAllFragmentShaderReplacements()
         sp.GetFragmentCustomUniforms().RemoveAllUniforms()
-        impl = display_stage(shader.implementation) if self.display else shader.implementation
+        impl = shader.implementation
+        if self.display and self.env_mode is not None:
+            impl = envglsl.accumulated_stage(impl, OUTPUT_LINE)
+        impl = display_stage(impl) if self.display else impl
         install_replacements(sp, shader.declarations, impl, shader.vtk_shadows)
         if shader.samplers:
             # VTK multiplies the colour by the first texture itself; the model samples its own.
@@ -257,11 +294,67 @@ class ModelShader:
                               ("normal", NORMAL_SAMPLER)):  # fmt: skip
             if sampler in shader.samplers:
                 bound[sampler] = self.textures.get(role) or _white_texture()
-        for name in ("vl_tex_diffuse", "vl_tex_specular", NORMAL_SAMPLER):
+        for sampler in _ENV_SAMPLERS:
+            wanted = sampler in shader.samplers or (
+                sampler == envglsl.ACCUM_SAMPLER and self.display and self._env_mode(shader)
+            )
+            if wanted:
+                own = self.accumulated if sampler == envglsl.ACCUM_SAMPLER else None
+                bound[sampler] = own or self.env_textures.get(sampler) or _env_dummy(sampler)
+        for name in ("vl_tex_diffuse", "vl_tex_specular", NORMAL_SAMPLER, *_ENV_SAMPLERS):
             if name not in bound:
                 prop.RemoveTexture(name)
             elif prop.GetTexture(name) is not bound[name]:
                 prop.SetTexture(name, bound[name])
+
+    @staticmethod
+    def _env_mode(shader: ComposedShader | None) -> str | None:
+        """The environment variant compiled in ``shader`` ("all" in an uber-shader)."""
+        if shader is None:
+            return None
+        if shader.key.all_effects:
+            return "all"
+        return envglsl.mode_of(shader.key.effects)
+
+    @property
+    def env_mode(self) -> str | None:
+        """The compiled environment variant: "monte-carlo", "irradiance", "all" or None."""
+        return self._env_mode(self.shader)
+
+    @property
+    def env_sampled(self) -> bool:
+        """Whether frames are Monte Carlo estimates of the environment (they then differ with
+        :attr:`env_first`, and averaging frames converges)."""
+        if self.environment is None:
+            return False
+        mode = self.env_mode
+        if mode == "all":
+            fx = self.shader.effects.compiled if self.shader.effects is not None else ()
+            return envglsl.mode_of(fx) == "monte-carlo"
+        return mode == "monte-carlo"
+
+    def set_environment(self, environment, env_textures: Mapping[str, Any] | None) -> None:
+        """A new environment (or None) with its textures; recompiles only if the variant
+        changes (an environment appears or goes, or its variant changes)."""
+        self.environment = environment
+        self.env_textures = dict(env_textures or {})
+        self._rebuild()
+
+    def set_env_samples(self, first: int, count: int) -> None:
+        """The Monte Carlo samples of the next frame (values only)."""
+        self.env_first, self.env_count = int(first), max(1, int(count))
+        if self.shader is not None and self.env_mode is not None:
+            u = self.actor.GetShaderProperty().GetFragmentCustomUniforms()
+            u.SetUniformi("vl_env_first", self.env_first)
+            u.SetUniformi("vl_env_count", self.env_count)
+
+    def set_accumulated(self, texture) -> None:
+        """Show ``texture`` (one texel per pixel: a progressive render's image) instead of this
+        shader's own frame (display shaders with an environment), or stop (None)."""
+        self.accumulated = texture
+        if self.shader is not None:
+            self._bind_textures(self.shader)
+            self.push_values()
 
     def update(
         self,
@@ -273,10 +366,13 @@ class ModelShader:
         textures: Mapping[str, Any] | None = None,
         all_effects: bool | None = None,
         shadow_lights: Sequence[int] | None = None,
+        environment: Any = _KEEP,
+        env_textures: Mapping[str, Any] | None = None,
     ) -> None:
         """Change any of these at once (None: unchanged). ``params`` replaces all parameter
         values (defaults fill the rest). The program is rebuilt only if the variant changes;
-        values alone only update uniforms."""
+        values alone only update uniforms. ``environment`` (with ``env_textures``) is the
+        scene's environment; :data:`_KEEP` (the default) leaves it, None removes it."""
         structural = False
         if model is not None and model is not self.model:
             self.model, structural = model, True
@@ -302,6 +398,13 @@ class ModelShader:
             self.all_effects, structural = bool(all_effects), True
         if shadow_lights is not None and tuple(shadow_lights) != self.shadow_lights:
             self.shadow_lights, structural = tuple(shadow_lights), True
+        if environment is not _KEEP:
+            new_env = dict(env_textures or {})
+            changed_tex = new_env.keys() != self.env_textures.keys() or any(
+                new_env[k] is not self.env_textures[k] for k in new_env
+            )
+            structural |= environment != self.environment or changed_tex
+            self.environment, self.env_textures = environment, new_env
         if structural:
             self._rebuild()
         else:
@@ -391,6 +494,19 @@ class ModelShader:
         ).items():
             set_uniform(u, name, value)
         self._push_camera()
+        mode = self.env_mode
+        if mode is not None:
+            env_on = None
+            if self.environment is not None:
+                fx = self.shader.effects.compiled if self.shader.effects is not None else ()
+                env_on = envglsl.mode_of(fx)
+            intensity = self.environment.intensity if self.environment is not None else 0.0
+            values = envglsl.environment_values(env_on, intensity, self.env_first, self.env_count)
+            for name, value in values.items():
+                if name in {n for n, _ in self.shader.uniforms}:
+                    set_uniform(u, name, value)
+            if self.display:
+                u.SetUniformi("vl_env_show", int(self.accumulated is not None))
         if self.display:
             u.SetUniformf("vl_exposure", float(self.exposure))
             u.SetUniformi("vl_display_flags", 1 if self.mark_clipped else 0)
@@ -422,6 +538,10 @@ class ModelShader:
         )
         for name, value in values.items():
             set_uniform(u, name, value)
+        if self.env_mode is not None:
+            rotate = self.environment.rotate if self.environment is not None else 0.0
+            for name, value in envglsl.view_to_map_rows(view[:3, :3], rotate).items():
+                set_uniform(u, name, value)
 
     def _on_start(self, *_: Any) -> None:
         if self.shader is not None:

@@ -44,6 +44,12 @@ file is this document as TOML (:mod:`vislight.scene.reading`,
     attenuation = false           # false (none), true (1, 0.09, 0.032) or [c, l, q]
     casts_shadows = false
 
+    [environment]                 # optional: light from every direction (scene/environment.py)
+    file = "studio.exr"           # a lat-long .hdr/.exr, or constant = [r, g, b], or sky = true
+    intensity = 1.0
+    rotate = 0.0                  # degrees about +y
+    background = false
+
     [views]                       # optional (version 2): the app's two views
     object = "planet"             # the object whose model the two views compare
     linked = true                 # one camera
@@ -69,6 +75,7 @@ from typing import Any
 import numpy as np
 
 from vislight.scene.assets import BUILTIN_MESHES, BUILTIN_TEXTURES
+from vislight.scene.environment import Environment
 from vislight.scene.lights import Light
 from vislight.scene.transform import IDENTITY, Transform, check_transform, transform_matrix
 
@@ -262,6 +269,8 @@ class Scene:
         ``parallel_scale``).
     views : Views or None
         The app's two views (``[views]``).
+    environment : Environment or None
+        Light from every direction (``[environment]``, :mod:`vislight.scene.environment`).
     """
 
     objects: list[SceneObject] = field(default_factory=_default_objects)
@@ -270,6 +279,7 @@ class Scene:
     background: tuple[float, float, float] = (0.0, 0.0, 0.0)
     camera: dict[str, Any] = field(default_factory=_default_camera)
     views: Views | None = None
+    environment: Environment | None = None
 
     @classmethod
     def single(
@@ -397,6 +407,7 @@ class Scene:
             background=tuple(self.background),
             camera=dict(self.camera),
             views=self.views.copy() if self.views is not None else None,
+            environment=self.environment,
         )
 
     # ------------------------------------------------------------------
@@ -418,6 +429,8 @@ class Scene:
             "objects": [o.to_dict() for o in self.objects],
             "lights": lights,
         }
+        if self.environment is not None:
+            out["environment"] = self.environment.to_dict()
         if self.views is not None:
             subject = self.subject
             out["views"] = {

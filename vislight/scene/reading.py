@@ -26,6 +26,7 @@ from vislight.scene.document import (
     SceneObject,
     Views,
 )
+from vislight.scene.environment import Environment, EnvironmentSpecError
 from vislight.scene.legacy import read_legacy_session
 from vislight.scene.material import MATERIAL_PARAMS
 from vislight.scene.validation import SessionError, TomlReader, parse_toml
@@ -37,7 +38,9 @@ class SceneReader(TomlReader):
     """Reads ``format = "scene"`` files (versions 1 and 2)."""
 
     def read_scene(self, data: dict, source: str) -> Scene:
-        self.table(data, "", ["vislight", "scene", "camera", "objects", "lights", "views"])
+        self.table(
+            data, "", ["vislight", "scene", "camera", "objects", "lights", "environment", "views"]
+        )
         head = self.sub(data, "vislight", "")
         self.table(head, "vislight", ["format", "version"])
         if head.get("format") != "scene":
@@ -91,6 +94,8 @@ class SceneReader(TomlReader):
             s.lights = self.read_lights(cleaned, "lights", extra=("casts_shadows",))
         else:
             self.read_lights(raw, "lights")
+        if "environment" in data:
+            s.environment = self.read_environment(self.sub(data, "environment", ""))
         if "views" in data:
             if isinstance(version, int) and version < 2:
                 self.error("views", "needs version = 2 in [vislight]")
@@ -124,6 +129,66 @@ class SceneReader(TomlReader):
             return
         subject.model, subject.params = left.model, left.params
         scene.views = Views(name, right, linked)
+
+    def read_environment(self, d: dict) -> Environment | None:
+        """The ``[environment]`` table: exactly one of ``file``, ``constant``, ``sky``."""
+        self.table(d, "environment", ["file", "constant", "sky", "intensity", "rotate",
+                                      "background"])  # fmt: skip
+        given = [k for k in ("file", "constant", "sky") if k in d]
+        if len(given) != 1:
+            self.error(
+                "environment",
+                'expected exactly one of file = "IMAGE.hdr|.exr", constant = [r, g, b] or '
+                f"sky = true, got {', '.join(given) if given else 'none'}",
+            )
+            return None
+        kw: dict[str, Any] = {}
+        ok = True
+        source = given[0]
+        if source == "file":
+            f = self.path_value(d["file"], "environment.file")
+            if f is None:
+                return None
+            if not Path(f).is_file():
+                self.error("environment.file", f"no such image file: {d['file']!r}")
+                ok = False
+            kw.update(source="file", file=f)
+        elif source == "constant":
+            v = self.vec(d["constant"], "environment.constant")
+            if v is None:
+                return None
+            if min(v) < 0:
+                self.error("environment.constant", "must not be negative")
+                ok = False
+            kw.update(source="constant", color=v)
+        else:
+            if d["sky"] is not True:
+                self.error("environment.sky", "expected true (the built-in sky)")
+                return None
+            kw["source"] = "sky"
+        for key in ("intensity", "rotate"):
+            if key in d:
+                v = self.number(d[key], f"environment.{key}")
+                if v is None:
+                    ok = False
+                elif key == "intensity" and v < 0:
+                    self.error("environment.intensity", f"must not be negative, got {v!r}")
+                    ok = False
+                else:
+                    kw[key] = v
+        if "background" in d:
+            if isinstance(d["background"], bool):
+                kw["background"] = d["background"]
+            else:
+                self.error("environment.background", "expected true or false")
+                ok = False
+        if not ok:
+            return None
+        try:
+            return Environment(**kw)
+        except EnvironmentSpecError as exc:
+            self.error(f"environment.{source}", str(exc))
+            return None
 
     def read_scene_camera(self, d: dict) -> dict[str, Any]:
         if "view" in d or "projection" in d or not d:

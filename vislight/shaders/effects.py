@@ -34,6 +34,13 @@ Effects (names as printed by ``vislight scene info``):
     texture coordinates (:data:`vislight.shaders.compose.NORMAL_MAP_CODE`).
     It is the object's, not switchable by a uniform: the uber-shader holds it
     exactly when the object has a normal map.
+``environment``, ``environment:monte-carlo`` | ``environment:irradiance``
+    The scene has an environment (:mod:`vislight.scene.environment`): light from every
+    direction, compiled only into objects of scenes that have one
+    (:mod:`vislight.shaders.environment`). ``irradiance`` where the compiled terms are Lambert's
+    diffuse term alone (an exact precomputed irradiance map, no sampling), ``monte-carlo`` for
+    any other model (environment and cosine samples, multiple importance sampling). The
+    uber-shader holds both behind its switch ``vl_env_on``.
 ``shadows``, ``light<i>:shadow``
     A light casts shadows and there is more than one object (one can shade
     another): VTK's shadow-map pass renders a map per such light, and light
@@ -60,6 +67,7 @@ from vislight.models import default_registry
 from vislight.models.base import LightingModel
 from vislight.scene.lights import Light
 from vislight.scene.material import resolve_material
+from vislight.shaders.environment import environment_mode
 
 __all__ = [
     "Effect",
@@ -250,6 +258,7 @@ def derive(
     shadow_lights: Iterable[int] = (),
     receivers: bool = False,
     normal_map: bool = False,
+    environment=None,
 ) -> EffectSet:
     """The effect set of one object.
 
@@ -270,6 +279,8 @@ def derive(
         self-shadowing one); shadows are called for only then.
     normal_map : bool
         Whether the object has a normal map (its mesh needs texture coordinates).
+    environment : Environment, optional
+        The scene's environment (:class:`vislight.scene.environment.Environment`), if any.
     """
     mat = resolve_material(material)
     terms = model.supplied_terms()
@@ -351,6 +362,31 @@ def derive(
                     f"light {i} attenuates with distance {list(light.attenuation)}",
                 )
             )
+    if environment is not None:
+        out.append(
+            Effect(
+                "environment",
+                f"the scene has an environment ({environment.label()}, intensity "
+                f"{environment.intensity:g}, rotated {environment.rotate:g} degrees): light from "
+                "every direction",
+            )
+        )
+        if environment_mode(model, specular) == "irradiance":
+            out.append(
+                Effect(
+                    "environment:irradiance",
+                    "the compiled terms are Lambert's diffuse term alone: the exact irradiance "
+                    "map (no sampling)",
+                )
+            )
+        else:
+            out.append(
+                Effect(
+                    "environment:monte-carlo",
+                    f"{model.name}'s terms are not Lambert's alone: Monte Carlo (environment "
+                    "samples by luminance x sin(theta) and cosine samples, MIS)",
+                )
+            )
     casting = sorted(set(int(i) for i in shadow_lights if 0 <= int(i) < len(lights)))
     if casting and receivers:
         mapped = [i for i in casting if lights[i].kind in SHADOW_KINDS]
@@ -403,4 +439,5 @@ def object_effects(scene, index: int, registry=None, textures: Mapping[str, bool
         shadow_lights=casting,
         receivers=len(scene.objects) > 1,
         normal_map=textures.get("normal", False),
+        environment=getattr(scene, "environment", None),
     )
