@@ -21,6 +21,7 @@ from vislight.models.plugins import load_plugins
 from vislight.models.schema import parse_value
 from vislight.render.imageio import write_png
 from vislight.scene.document import PROJECTIONS, VIEWS, Scene
+from vislight.scene.environment import Environment, parse_environment
 from vislight.scene.lights import LIGHT_KINDS, Light
 from vislight.scene.material import MATERIAL_PARAMS
 
@@ -35,6 +36,8 @@ __all__ = [
     "join_negative_values",
     "add_plugins_option",
     "add_scene_options",
+    "add_environment_options",
+    "environment_from_args",
     "load_registry",
     "scene_from_args",
     "write_outputs",
@@ -187,7 +190,10 @@ def add_scene_options(p: argparse.ArgumentParser, model_option: bool = True) -> 
     )
     lg = p.add_argument_group("light")
     lg.add_argument(
-        "--light", default="point", choices=LIGHT_KINDS, help="light kind (default: %(default)s)"
+        "--light",
+        default="point",
+        choices=(*LIGHT_KINDS, "none"),
+        help="light kind; none: no light (the environment alone) (default: %(default)s)",
     )
     lg.add_argument(
         "--light-pos",
@@ -248,6 +254,7 @@ def add_scene_options(p: argparse.ArgumentParser, model_option: bool = True) -> 
     lg.add_argument(
         "--no-markers", action="store_true", help="do not draw spheres at point and spot lights"
     )
+    add_environment_options(p)
     cg = p.add_argument_group("camera and output")
     cg.add_argument(
         "--view",
@@ -267,6 +274,74 @@ def add_scene_options(p: argparse.ArgumentParser, model_option: bool = True) -> 
         metavar="W[xH]",
         help="image size in pixels (default: %(default)s)",
     )
+
+
+def add_environment_options(p: argparse.ArgumentParser, samples: bool = True) -> None:
+    """``--environment`` and its intensity, rotation and background, and ``--samples``."""
+    eg = p.add_argument_group("environment")
+    eg.add_argument(
+        "--environment",
+        metavar="FILE|constant:R[,G,B]|sky",
+        help="light from every direction: a lat-long .hdr/.exr image (linear radiance), a "
+        "constant radiance or the built-in sky (orientation as Mitsuba's envmap, "
+        "see docs/environment.md); replaces the scene file's [environment]",
+    )
+    eg.add_argument(
+        "--environment-intensity",
+        type=float,
+        default=None,
+        metavar="F",
+        help="multiplies the environment's radiance (default: 1, or the file's)",
+    )
+    eg.add_argument(
+        "--environment-rotate",
+        type=float,
+        default=None,
+        metavar="DEG",
+        help="turns the environment about the up axis +y (default: 0, or the file's)",
+    )
+    eg.add_argument("--environment-background", action="store_true",
+                    help="draw the environment behind the objects")  # fmt: skip
+    if samples:
+        eg.add_argument(
+            "--samples",
+            type=int,
+            default=256,
+            metavar="N",
+            help="environment samples per pixel of a Monte Carlo object: the image is the "
+            "estimate of N samples (default: %(default)s)",
+        )
+
+
+def environment_from_args(
+    args: argparse.Namespace, current: Environment | None = None
+) -> Environment | None:
+    """The environment of ``--environment`` and its options (``current``, a scene file's, where
+    not given); a bad value is a :class:`CliError`."""
+    spec = getattr(args, "environment", None)
+    intensity = getattr(args, "environment_intensity", None)
+    rotate = getattr(args, "environment_rotate", None)
+    background = getattr(args, "environment_background", False)
+    if getattr(args, "samples", 1) is not None and getattr(args, "samples", 1) < 1:
+        raise CliError(f"--samples must be at least 1, got {args.samples}")
+    if spec is None and current is None:
+        if intensity is not None or rotate is not None or background:
+            raise CliError("--environment-intensity/-rotate/-background need --environment")
+        return None
+    try:
+        env = parse_environment(spec) if spec is not None else current
+        changes = {}
+        if intensity is not None:
+            changes["intensity"] = intensity
+        if rotate is not None:
+            changes["rotate"] = rotate
+        if background:
+            changes["background"] = True
+        if spec is not None and current is not None and not changes:
+            changes = {"intensity": current.intensity, "rotate": current.rotate}
+        return env.with_(**changes) if changes else env
+    except ValueError as exc:
+        raise CliError(f"--environment: {exc}") from None
 
 
 # ----------------------------------------------------------------------
@@ -293,8 +368,12 @@ def scene_from_args(args: argparse.Namespace, model_name: str, reg: Registry) ->
     model = reg.get(model_name)
     params, material = split_sets(model, args.set)
     model.resolve(params)
+    environment = environment_from_args(args)
+    if args.light == "none" and environment is None:
+        print("vislight: warning: --light none without --environment: only the ambient term "
+              "lights the object", file=sys.stderr)  # fmt: skip
     kw: dict[str, Any] = {
-        "kind": args.light,
+        "kind": "point" if args.light == "none" else args.light,
         "color": colour(args.light_color, "--light-color"),
         "intensity": args.light_intensity,
         "cutoff": args.light_cutoff,
@@ -316,12 +395,12 @@ def scene_from_args(args: argparse.Namespace, model_name: str, reg: Registry) ->
     def tex(v: str):
         return None if v.lower() == "none" else v
 
-    return Scene.single(
+    scene = Scene.single(
         mesh=args.mesh,
         model=model_name,
         params=params,
         material=material,
-        lights=[Light(**kw)],
+        lights=[] if args.light == "none" else [Light(**{**kw, "kind": args.light})],
         ambient=ambient,
         diffuse_texture=tex(args.diffuse_texture),
         specular_texture=tex(args.specular_texture),
@@ -329,6 +408,8 @@ def scene_from_args(args: argparse.Namespace, model_name: str, reg: Registry) ->
         projection=args.projection,
         name=Path(str(args.mesh)).stem or "object",
     )
+    scene.environment = environment
+    return scene
 
 
 def write_outputs(result, out: str | None, raw: str | None) -> None:

@@ -18,6 +18,7 @@ from vislight.cli.common import (
     size,
     write_outputs,
 )
+from vislight.render.accumulate import render_converged
 from vislight.render.imageio import write_npy, write_png
 from vislight.render.offscreen import OffscreenRenderer
 from vislight.scene.writing import save_scene
@@ -103,7 +104,7 @@ def run_render(args: argparse.Namespace) -> int:
     out = args.out or (None if (args.raw or args.frames or args.save_scene) else "render.png")
     with OffscreenRenderer(wh, reg) as r:
         r.load(scene, markers=not args.no_markers)
-        result = r.render()
+        result = render_converged(r, args.samples)
         if args.frames is not None:
             if args.frames < 1:
                 raise CliError(f"--frames must be at least 1, got {args.frames}")
@@ -133,7 +134,7 @@ def run_difference(args: argparse.Namespace) -> int:
     with OffscreenRenderer(wh, reg) as r:
         for name in (args.left, args.right):
             r.load(scene_from_args(args, name, reg))
-            renders.append(r.render().linear)
+            renders.append(render_converged(r, args.samples).linear)
     diff = np.abs(renders[0] - renders[1]).astype(np.float32)
     if args.raw:
         print(f"wrote {write_npy(args.raw, diff)}", file=sys.stderr)
@@ -162,7 +163,7 @@ def run_compare(args: argparse.Namespace) -> int:
         for name in (args.left, args.right):
             scene = scene_from_args(args, name, reg)
             r.load(scene, markers=not args.no_markers)
-            img = r.render().rgb8()
+            img = render_converged(r, args.samples).rgb8()
             images.append(img)
             path = write_png(outdir / f"{name}.png", img)
             print(f"wrote {path}")

@@ -6,7 +6,16 @@ import argparse
 import json
 import sys
 
-from vislight.cli.common import CliError, add_plugins_option, load_registry, size, write_outputs
+from vislight.cli.common import (
+    CliError,
+    add_environment_options,
+    add_plugins_option,
+    environment_from_args,
+    load_registry,
+    size,
+    write_outputs,
+)
+from vislight.render.accumulate import render_converged
 from vislight.render.offscreen import OffscreenRenderer
 from vislight.scene.reading import load_scene
 from vislight.shaders.compose import compose_effects
@@ -59,6 +68,7 @@ def add_parser(subparsers) -> None:
         metavar="N",
         help="render N frames and print one JSON line: ms_per_frame (median), frames, device",
     )
+    add_environment_options(pr)
     for q in (pi, pr):
         q.add_argument(
             "--side",
@@ -88,7 +98,11 @@ def scene_info(scene, registry, all_effects: bool = False) -> dict:
                 + [f"sampler2D {s}" for s in sh.samplers],
             }
         )
-    return {"objects": objects, "shadows": scene.casts_shadows, "views": views_info(scene)}
+    out = {"objects": objects, "shadows": scene.casts_shadows, "views": views_info(scene)}
+    env = scene.environment
+    if env is not None:  # added only where a scene has one: the JSON of others is unchanged
+        out["environment"] = {**env.to_dict(), "label": env.label()}
+    return out
 
 
 def views_info(scene) -> dict | None:
@@ -114,6 +128,8 @@ def run(args: argparse.Namespace) -> int:
                 f"--side {args.side}: {args.file} has no [views] table (it is not an app session)"
             )
         scene = scene.for_side(args.side)
+    if args.scene_command == "render":
+        scene.environment = environment_from_args(args, scene.environment)
     if args.scene_command == "info":
         info = scene_info(scene, reg, args.all_effects)
         info["views"] = views
@@ -130,6 +146,13 @@ def run(args: argparse.Namespace) -> int:
                 print(f"  {name:<22} {o['reasons'][name]}{flag}")
             print(f"  uniforms: {', '.join(o['uniforms'])}")
         print(f"shadows: {'yes' if info['shadows'] else 'no'}")
+        if info.get("environment"):
+            e = info["environment"]
+            shown = ", shown as the background" if e["background"] else ""
+            print(
+                f"environment: {e['label']}, intensity {e['intensity']:g}, rotated "
+                f"{e['rotate']:g} degrees{shown}"
+            )
         if info["views"]:
             v = info["views"]
             print(f"views: {v['left']} (left) and {v['right']} (right) on {v['object']!r}")
@@ -141,7 +164,7 @@ def run(args: argparse.Namespace) -> int:
         raise CliError(f"--frames must be at least 1, got {args.frames}")
     with OffscreenRenderer(wh, reg) as r:
         r.load(scene, all_effects=args.all_effects)
-        result = r.render()
+        result = render_converged(r, args.samples)
         for message in r.view.shadow_warnings:
             print(f"warning: {message}", file=sys.stderr)
         if args.frames is not None:

@@ -50,11 +50,35 @@ def _light_irradiance(mi, lt: Light, p) -> tuple[Any, Any, float]:
     return mi.Vector3f(*d), mi.Color3f(*(idiff * att)), dist
 
 
+def _environment(mi, scene, emitter, bsdf, ctx, si, sampler, shadows: bool):
+    """One MIS estimate (balance heuristic) of the environment's light reflected at ``si``:
+    a direction from the emitter's own importance sampling and one from the BSDF's."""
+    out = mi.Color3f(0.0)
+    ds, w_em = emitter.sample_direction(si, sampler.next_2d())
+    if ds.pdf > 0.0 and not (shadows and scene.ray_test(si.spawn_ray(ds.d))):
+        wo = si.to_local(ds.d)
+        pb = bsdf.pdf(ctx, si, wo)
+        out += bsdf.eval(ctx, si, wo) * w_em * (ds.pdf / (ds.pdf + pb))
+    bs, w_b = bsdf.sample(ctx, si, sampler.next_1d(), sampler.next_2d())
+    if bs.pdf > 0.0 and max(w_b[0], w_b[1], w_b[2]) > 0.0:
+        d = si.to_world(bs.wo)
+        if not (shadows and scene.ray_test(si.spawn_ray(d))):
+            far = mi.SurfaceInteraction3f()
+            far.wi = -d
+            dsb = mi.DirectionSample3f()
+            dsb.d = d
+            pe = emitter.pdf_direction(si, dsb)
+            out += w_b * emitter.eval(far) * (bs.pdf / (pe + bs.pdf))
+    return out
+
+
 def _make_integrator(mi, light_dicts: list[dict[str, Any]], max_depth: int, shadows: bool):
     lights = [_as_light(d) for d in light_dicts]
 
     class VislightIntegrator(mi.SamplingIntegrator):
-        """Lights as vislight defines them (irradiance pi Id a), Mitsuba's BSDFs and geometry."""
+        """Lights as vislight defines them (irradiance pi Id a), Mitsuba's BSDFs and geometry;
+        a scene's ``envmap`` emitter (the environment) by Mitsuba's own importance sampling of
+        it at every vertex (next-event estimation; escaping rays add nothing)."""
 
         def __init__(self, props):
             super().__init__(props)
@@ -83,6 +107,9 @@ def _make_integrator(mi, light_dicts: list[dict[str, Any]], max_depth: int, shad
                             continue
                     f = bsdf.eval(ctx, si, si.to_local(wl))
                     result += throughput * f * e
+                for emitter in scene.emitters():  # the environment (the only emitter)
+                    result += throughput * _environment(mi, scene, emitter, bsdf, ctx, si,
+                                                        sampler, shadows)  # fmt: skip
                 if depth + 1 >= max_depth:
                     break
                 bs, weight = bsdf.sample(ctx, si, sampler.next_1d(), sampler.next_2d())
@@ -126,6 +153,8 @@ def _write_ply(path: Path, pts: np.ndarray, nrm: np.ndarray, faces: np.ndarray) 
 
 
 def uses_builtin_integrator(spec_settings: Mapping[str, Any]) -> bool:
+    if spec_settings.get("environment") is not None:
+        return False
     return spec_settings["shadows"] and all(
         l["kind"] == "directional" for l in spec_settings["lights"]
     )
@@ -186,6 +215,18 @@ def _child(settings: dict[str, Any], mesh_path: str, out_path: str, variant: str
                 "bsdf": preset.bsdf_dict(settings["kd"]),
             },
         }
+        env = settings.get("environment")
+        env_path = Path(out_path).with_suffix(".env.exr")
+        if env is not None:  # Mitsuba's envmap emitter of the same radiance and orientation
+            mi.Bitmap(np.ascontiguousarray(mesh["env_radiance"], dtype=np.float32)).write(
+                str(env_path)
+            )
+            scene_d["environment"] = {
+                "type": "envmap",
+                "filename": str(env_path),
+                "scale": float(env["intensity"]),
+                "to_world": mi.ScalarTransform4f().rotate([0.0, 1.0, 0.0], float(env["rotate"])),
+            }
         if builtin:
             integrator = (
                 {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0}
@@ -210,6 +251,7 @@ def _child(settings: dict[str, Any], mesh_path: str, out_path: str, variant: str
         scene_d["integrator"] = integrator
         scene = mi.load_dict(scene_d)
         tmp.unlink(missing_ok=True)
+        env_path.unlink(missing_ok=True)
 
         t0 = time.perf_counter()
         s1 = np.zeros((h, w, 3))

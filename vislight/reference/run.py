@@ -176,7 +176,8 @@ def render_reference(
     variant = probe_variant() if uses_builtin_integrator(settings) else "scalar_rgb"
     with tempfile.TemporaryDirectory(prefix="vislight-ref-") as td:
         mesh_path = Path(td) / "mesh.npz"
-        np.savez(mesh_path, points=spec.points, normals=spec.normals, faces=spec.faces)
+        env = {} if spec.env_radiance is None else {"env_radiance": spec.env_radiance}
+        np.savez(mesh_path, points=spec.points, normals=spec.normals, faces=spec.faces, **env)
         settings_path = Path(td) / "settings.json"
         settings_path.write_text(json.dumps(settings, default=float))
         out = Path(td) / "result.npz"

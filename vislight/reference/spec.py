@@ -15,10 +15,13 @@ import numpy as np
 
 from vislight.reference.presets import PRESETS
 from vislight.render.camera import VIEW_ANGLE, camera_for
+from vislight.render.envmap import environment_map
 from vislight.render.meshes import get_mesh
 from vislight.scene.material import resolve_material
 
 CACHE_VERSION = 1
+#: How the child estimates an environment's light (in the key of every spec with one).
+ENV_ESTIMATOR = "envmap emitter + bsdf samples, balance heuristic"
 #: Largest polar angle of the BRDF table's directions (Ngan et al. leave out grazing angles).
 BRDF_MAX_THETA_DEG = 80.0
 
@@ -73,6 +76,13 @@ class ReferenceSpec:
     brdf_samples : int
         Size of the BRDF table (pairs of directions) evaluated with Mitsuba's
         ``bsdf.eval`` for fitting (0: none).
+    environment : dict or None
+        The scene's environment as Mitsuba's ``envmap`` emitter gets it: ``intensity``
+        (its ``scale``), ``rotate`` (degrees about +y, its ``to_world``), ``label`` and
+        ``digest`` (SHA-256 of ``env_radiance``); None: no environment (and the settings, so
+        the cache key, are those of a spec without the field).
+    env_radiance : ndarray (H, W, 3) float32 or None
+        The lat-long radiance before ``intensity`` (row 0 straight up).
     """
 
     points: np.ndarray
@@ -92,6 +102,8 @@ class ReferenceSpec:
     target_error: float = 0.002
     seed: int = 0
     brdf_samples: int = 4096
+    environment: dict[str, Any] | None = None
+    env_radiance: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if self.preset not in PRESETS:
@@ -114,7 +126,10 @@ class ReferenceSpec:
 
     def settings(self) -> dict[str, Any]:
         """The JSON-able settings (no mesh arrays)."""
-        d = {k: v for k, v in asdict(self).items() if k not in ("points", "normals", "faces")}
+        skip = ("points", "normals", "faces", "env_radiance")
+        d = {k: v for k, v in asdict(self).items() if k not in skip}
+        if d["environment"] is None:  # the settings (and keys) of specs before environments
+            del d["environment"]
         d["size"] = list(self.size)
         d["kd"] = [float(c) for c in self.kd]
         d["shadows"] = self.use_shadows
@@ -124,7 +139,10 @@ class ReferenceSpec:
         """SHA-256 of everything that affects the result."""
         h = hashlib.sha256()
         h.update(f"vislight-reference-{CACHE_VERSION}-mitsuba-{mitsuba_version()}".encode())
-        for a in (self.points, self.normals, self.faces):
+        arrays = [self.points, self.normals, self.faces]
+        if self.env_radiance is not None:
+            arrays.append(np.ascontiguousarray(self.env_radiance, dtype=np.float32))
+        for a in arrays:
             h.update(str(a.shape).encode())
             h.update(a.tobytes())
         h.update(json.dumps(self.settings(), sort_keys=True, default=float).encode())
@@ -156,8 +174,8 @@ def spec_from_scene(
     ----------
     scene : Scene
         The compared object (its mesh, untransformed, and its material ``kd``),
-        the lights and the camera preset (front where the camera is explicit)
-        are taken from it.
+        the lights, the environment and the camera preset (front where the camera is
+        explicit) are taken from it.
     size : (width, height)
     preset : str
     camera : dict, optional
@@ -188,6 +206,17 @@ def spec_from_scene(
             "parallel_scale": cam["parallel_scale"],
         }
     lights = [l.resolved(centre, radius, i).to_dict() for i, l in enumerate(scene.lights)]
+    env = getattr(scene, "environment", None)
+    if env is not None and "environment" not in options:
+        m = environment_map(env)
+        options["environment"] = {
+            "intensity": env.intensity,
+            "rotate": env.rotate,
+            "label": env.label(),
+            "digest": m.digest(),
+            "estimator": ENV_ESTIMATOR,
+        }
+        options["env_radiance"] = m.radiance
     kd = tuple(float(c) for c in resolve_material(obj.material)["kd"])
     return ReferenceSpec(
         points=pts,

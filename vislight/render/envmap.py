@@ -56,9 +56,9 @@ SKY_WIDTH = 512
 #: radiance; sky and ground colours.
 SKY_SUN = np.array([-0.5, 0.6, 0.65]) / np.linalg.norm([-0.5, 0.6, 0.65])
 SKY_SUN_RADIUS = 2.0
-SKY_SUN_RADIANCE = np.array([90.0, 84.0, 72.0])
-SKY_ZENITH = np.array([0.16, 0.32, 0.80])
-SKY_HORIZON = np.array([0.80, 0.86, 0.95])
+SKY_SUN_RADIANCE = np.array([800.0, 760.0, 680.0])
+SKY_ZENITH = np.array([0.10, 0.22, 0.60])
+SKY_HORIZON = np.array([0.55, 0.60, 0.70])
 SKY_GROUND = np.array([0.20, 0.17, 0.14])
 
 

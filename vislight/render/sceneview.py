@@ -29,6 +29,7 @@ import numpy as np
 
 from vislight.models import default_registry
 from vislight.models.base import LightingModel
+from vislight.render.background import EnvironmentBackground
 from vislight.render.camera import apply_camera, camera_for
 from vislight.render.envmap import EnvironmentMap, environment_map, environment_textures
 from vislight.render.markers import LightMarkers
@@ -300,13 +301,11 @@ class SceneView:
 
     def _update_background(self, env) -> None:
         """The environment behind the objects (``background = true``), or the plain colour."""
-        from vislight.render.background import EnvironmentBackground
-
         want = env is not None and env.background
         if want and self._background is None:
             self._background = EnvironmentBackground(self.renderer)
         if self._background is not None:
-            self._background.show(env if want else None, self._env_textures)
+            self._background.show(env if want else None, self.env_map)
 
     @property
     def env_sampled(self) -> bool:

@@ -186,7 +186,8 @@ def _mc_block(has_s: bool) -> list[str]:
         "      vec2 vl_q = vec2(vl_env_vdc(vl_idx), vl_env_sobol2(vl_idx));",
         "      // the environment's sample",
         "      float vl_pe_uv;",
-        "      vec2 vl_uv = vl_env_sample(vl_env_map, vl_env_cdf, fract(vl_q + vl_rot_e), vl_pe_uv);",
+        "      vec2 vl_uv = vl_env_sample(vl_env_map, vl_env_cdf, fract(vl_q + vl_rot_e),"
+        " vl_pe_uv);",
         "      vec3 vl_dm = vl_env_dir(vl_uv);",
         "      vec3 l = vl_env_x * vl_dm.x + vl_env_y * vl_dm.y + vl_env_z * vl_dm.z;",
         "      float vl_cl = dot(vl_n, l), vl_st = sin(vl_uv.y * VL_PI);",
@@ -199,8 +200,8 @@ def _mc_block(has_s: bool) -> list[str]:
         "      // the cosine-weighted sample",
         "      vec2 vl_xc = fract(vl_q + vl_rot_c);",
         "      float vl_r = sqrt(vl_xc.x), vl_ph = 2.0 * VL_PI * vl_xc.y;",
-        "      vec3 l2 = vl_safe_normalize(vl_e1 * (vl_r * cos(vl_ph)) + vl_e2 * (vl_r * sin(vl_ph))"
-        " + vl_n * sqrt(max(1.0 - vl_xc.x, 0.0)), vl_n);",
+        "      vec3 l2 = vl_safe_normalize(vl_e1 * (vl_r * cos(vl_ph))"
+        " + vl_e2 * (vl_r * sin(vl_ph)) + vl_n * sqrt(max(1.0 - vl_xc.x, 0.0)), vl_n);",
         "      float vl_cl2 = dot(vl_n, l2);",
         "      if (vl_cl2 > 0.0) {",
         "        vec3 vl_dm2 = vec3(dot(vl_env_x, l2), dot(vl_env_y, l2), dot(vl_env_z, l2));",
