@@ -12,7 +12,10 @@ from vislight.cli.common import (
     add_plugins_option,
     environment_from_args,
     load_registry,
+    output_file,
+    positive_int,
     size,
+    warn_bad_pixels,
     write_outputs,
 )
 from vislight.render.accumulate import render_converged
@@ -160,11 +163,13 @@ def run(args: argparse.Namespace) -> int:
 
     wh = size(args.size)
     out = args.out or (None if (args.raw or args.frames) else "scene.png")
-    if args.frames is not None and args.frames < 1:
-        raise CliError(f"--frames must be at least 1, got {args.frames}")
+    positive_int(args.frames, "--frames")
+    out_path = output_file(out, "--out")
+    raw_path = output_file(args.raw, "--raw", ".npy")
     with OffscreenRenderer(wh, reg) as r:
         r.load(scene, all_effects=args.all_effects)
         result = render_converged(r, args.samples)
+        warn_bad_pixels(result)
         for message in r.view.shadow_warnings:
             print(f"warning: {message}", file=sys.stderr)
         if args.frames is not None:
@@ -179,5 +184,5 @@ def run(args: argparse.Namespace) -> int:
                 }
             )
             print(json.dumps(timing))
-    write_outputs(result, out, args.raw)
+    write_outputs(result, out_path, raw_path)
     return 0
