@@ -22,14 +22,17 @@ quadrature over the map (the exact fast variant of a purely Lambertian object).
 
 from __future__ import annotations
 
+import hashlib
 import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import OpenEXR
 
 from vislight.scene.environment import Environment
+from vislight.scene.material import resolve_material
 
 __all__ = [
     "LUMINANCE",
@@ -42,6 +45,7 @@ __all__ = [
     "map_rotation",
     "directions",
     "float_texture",
+    "environment_shade",
 ]
 
 #: Rec. 709 luminance weights (what the sampling follows).
@@ -126,8 +130,6 @@ def read_radiance(path: str | Path) -> np.ndarray:
 
 
 def _read_exr(p: Path) -> np.ndarray:
-    import OpenEXR
-
     with OpenEXR.File(str(p), separate_channels=False) as f:
         channels = f.channels()
         if "RGBA" in channels:
@@ -277,8 +279,6 @@ class EnvironmentMap:
 
     def digest(self) -> str:
         """SHA-256 of the radiance (the reference's cache key)."""
-        import hashlib
-
         h = hashlib.sha256(str(self.radiance.shape).encode())
         h.update(self.radiance.tobytes())
         return h.hexdigest()
@@ -341,6 +341,39 @@ class EnvironmentMap:
     def eval_irradiance(self, n: np.ndarray) -> np.ndarray:
         """The irradiance map looked up at unit normals ``n`` (map frame), as the shader does."""
         return self._bilinear(self.irradiance(), *lat_long(n))
+
+
+def environment_shade(
+    model,
+    n: np.ndarray,
+    v: np.ndarray,
+    env_map: EnvironmentMap,
+    intensity: float = 1.0,
+    rotate: float = 0.0,
+    params: dict | None = None,
+    material: dict | None = None,
+    rows: int = 96,
+) -> np.ndarray:
+    """NumPy twin of the environment's light on ``model`` (what a converged Monte Carlo frame
+    holds): ``(1/pi) * sum of L(w) (kd D + ks S) dw`` by the midpoint rule over a lat-long grid
+    of ``rows`` x ``2 rows`` directions (world frame, unit ``n`` and ``v`` ``(P, 3)``), ``D`` and
+    ``S`` the model's own NumPy terms; RGB ``(P, 3)``."""
+    mat = resolve_material(material)
+    u = (np.arange(2 * rows) + 0.5) / (2 * rows)
+    vv = (np.arange(rows) + 0.5) / rows
+    dm = directions(u[None, :], vv[:, None]).reshape(-1, 3)
+    wt = np.broadcast_to(
+        (np.sin(vv * math.pi) * (math.pi / rows) * (math.pi / rows))[:, None], (rows, 2 * rows)
+    ).reshape(-1)
+    radiance = env_map.eval(dm) * (intensity * wt / math.pi)[:, None]
+    dw = dm @ map_rotation(rotate).T  # map to world
+    n = np.asarray(n, dtype=np.float64)
+    v = np.asarray(v, dtype=np.float64)
+    out = np.zeros((len(n), 3))
+    for k in range(len(n)):
+        d, sp = model.evaluate(n[k][None], dw, v[k][None], params)
+        out[k] = np.asarray(mat["kd"]) * (d @ radiance) + np.asarray(mat["ks"]) * (sp @ radiance)
+    return out
 
 
 _CACHE: dict[Any, EnvironmentMap] = {}

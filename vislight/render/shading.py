@@ -29,6 +29,7 @@ import numpy as np
 
 from vislight.models.base import LightingModel
 from vislight.render import vtkerrors
+from vislight.render.envmap import float_texture
 from vislight.scene.images import image_problem
 from vislight.scene.lights import Light
 from vislight.scene.material import resolve_material
@@ -146,8 +147,6 @@ _KEEP: Any = object()
 def _env_dummy(sampler: str) -> Any:
     """Black float textures bound where the uber-shader's environment samplers have no map."""
     if not _ENV_DUMMY:
-        from vislight.render.envmap import float_texture
-
         _ENV_DUMMY["vl_env_map"] = float_texture(np.zeros((2, 2, 4), np.float32))
         _ENV_DUMMY["vl_env_cdf"] = float_texture(np.tile(np.linspace(0, 1, 3), (3, 1)))
         _ENV_DUMMY["vl_env_irr"] = float_texture(np.zeros((2, 2, 3), np.float32))

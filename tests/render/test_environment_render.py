@@ -1,0 +1,211 @@
+"""Environment lighting on the GPU: white furnace, one-sided light, GPU against the NumPy twin,
+progressive accumulation, the background's orientation, compiled only where called for."""
+
+from __future__ import annotations
+
+import numpy as np
+import OpenEXR
+import pytest
+from helpers import sphere_pixels
+
+from vislight.models import default_registry
+from vislight.render.accumulate import Accumulation, render_converged
+from vislight.render.envmap import directions, environment_map, environment_shade, map_rotation
+from vislight.render.offscreen import OffscreenRenderer
+from vislight.scene.document import Scene
+from vislight.scene.environment import Environment
+from vislight.shaders.effects import object_effects
+
+SIZE = 48
+
+
+def write_exr(path, radiance) -> str:
+    OpenEXR.File(
+        {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage},
+        {"RGB": np.ascontiguousarray(radiance, dtype=np.float32)},
+    ).write(str(path))
+    return str(path)
+
+
+def map_of(fn, h: int = 64):
+    """A lat-long map whose radiance is ``fn(direction)`` at its texel centres (map frame)."""
+    u = (np.arange(2 * h) + 0.5) / (2 * h)
+    v = np.arange(h) / (h - 1)
+    return fn(directions(u[None, :], v[:, None]))
+
+
+def gradient(d):
+    """Smooth and non-constant: bright towards +x and up, never 0."""
+    return np.stack([1.2 + d[..., 0], 1.0 + 0.5 * d[..., 1], 0.8 + 0.3 * d[..., 2]], axis=-1)
+
+
+@pytest.fixture(scope="module")
+def small():
+    r = OffscreenRenderer((SIZE, SIZE), default_registry())
+    yield r
+    r.close()
+
+
+def sphere_scene(model="lambert", env=None, params=None, material=None):
+    s = Scene.single(
+        mesh="sphere",
+        model=model,
+        params=params or {},
+        material=material or {},
+        lights=[],
+        ambient=0.0,
+        projection="ortho",
+    )
+    s.environment = env
+    return s
+
+
+def render(r, scene, samples=256):
+    r.load(scene, markers=False)
+    img = render_converged(r, samples).linear.astype(np.float64)
+    scale = r.renderer.GetActiveCamera().GetParallelScale()
+    rows, cols, n = sphere_pixels(img.shape[0], scale, inner=0.95)
+    return img, rows, cols, n
+
+
+def test_white_furnace_lambert_is_kd_at_every_pixel(small):
+    """A constant environment of 1 and no light: Lambert kd = 0.8 is 0.8 within 1 %, both by the
+    irradiance map and by Monte Carlo (Oren-Nayar with sigma 0 is Lambert, sampled)."""
+    env = Environment("constant", color=(1.0, 1.0, 1.0))
+    for model, params in (("lambert", {}), ("oren-nayar", {"sigma": 0.0})):
+        img, rows, cols, _ = render(small, sphere_scene(model, env, params, {"kd": 0.8}))
+        got = img[rows, cols]
+        assert len(rows) > 0.5 * SIZE * SIZE
+        assert np.abs(got / 0.8 - 1).max() <= 0.01, (model, got.min(), got.max())
+    assert "environment:irradiance" in object_effects(sphere_scene("lambert", env), 0)
+    assert "environment:monte-carlo" in object_effects(sphere_scene("oren-nayar", env), 0)
+
+
+def test_white_furnace_oren_nayar_is_its_directional_albedo(small):
+    """Oren-Nayar (rough) in the furnace gives its directional albedo at each pixel's view
+    angle: the NumPy quadrature of its own terms."""
+    env = Environment("constant", color=(1.0, 1.0, 1.0))
+    scene = sphere_scene("oren-nayar", env, {"sigma": 1.0}, {"kd": 1.0})
+    img, rows, cols, n = render(small, scene)
+    pick = np.arange(0, len(rows), max(1, len(rows) // 60))
+    v = np.broadcast_to([0.0, 0.0, 1.0], n[pick].shape)
+    ref = environment_shade(
+        default_registry().get("oren-nayar"), n[pick], v, environment_map(env),
+        params={"sigma": 1.0}, material={"kd": 1.0, "ks": 0.0},
+    )  # fmt: skip
+    got = img[rows[pick], cols[pick]]
+    assert np.abs(got - ref).max() <= 0.015 * ref.max()
+    assert ref[:, 0].max() - ref[:, 0].min() > 0.05  # the albedo varies with the view angle
+
+
+def test_white_furnace_normalised_ward_stays_at_most_one(small):
+    env = Environment("constant", color=(1.0, 1.0, 1.0))
+    scene = sphere_scene("ward", env, {"form": "normalized", "alpha": 0.3}, {"kd": 0.0, "ks": 1.0})
+    img, rows, cols, _ = render(small, scene)
+    got = img[rows, cols]
+    assert np.isfinite(got).all() and got.max() <= 1.0 + 0.02
+    assert got.mean() > 0.3
+
+
+def test_one_sided_environment_lights_that_side_only(small, tmp_path):
+    """Bright for map +x only: the right of the sphere is lit, the left dark; turned by 180
+    degrees about +y (Mitsuba's rotate) the left is lit."""
+    path = write_exr(tmp_path / "half.exr", map_of(lambda d: np.repeat(
+        (d[..., :1] > 0).astype(float), 3, axis=-1)))  # fmt: skip
+    for rotate, lit in ((0.0, "right"), (180.0, "left")):
+        img, rows, cols, n = render(small, sphere_scene("lambert", Environment(
+            "file", file=path, rotate=rotate)))  # fmt: skip
+        got = img[rows, cols, 0]
+        right, left = got[n[:, 0] > 0.5].mean(), got[n[:, 0] < -0.5].mean()
+        bright, dark = (right, left) if lit == "right" else (left, right)
+        assert bright > 0.3 and dark < 0.35 * bright, (rotate, right, left)
+        far = got[n[:, 0] < -0.9] if lit == "right" else got[n[:, 0] > 0.9]
+        assert far.max() < 0.05
+
+
+@pytest.mark.parametrize(
+    "model, params, material, samples, tol",
+    [
+        ("lambert", {}, {"kd": (0.8, 0.6, 0.4)}, 1, 0.01),
+        ("phong", {"shininess": 8.0}, {"kd": 0.5, "ks": 0.4}, 256, 0.02),
+        ("oren-nayar", {"sigma": 0.6}, {"kd": 0.9}, 256, 0.02),
+    ],
+)
+def test_gpu_matches_numpy_twin(small, tmp_path, model, params, material, samples, tol):
+    """A smooth non-constant, rotated environment: the GPU image (irradiance map for Lambert,
+    Monte Carlo for the others) against the NumPy quadrature of the model's own terms."""
+    path = write_exr(tmp_path / "gradient.exr", map_of(gradient))
+    env = Environment("file", file=path, rotate=35.0, intensity=0.7)
+    img, rows, cols, n = render(small, sphere_scene(model, env, params, material), samples)
+    pick = np.arange(0, len(rows), max(1, len(rows) // 80))
+    v = np.broadcast_to([0.0, 0.0, 1.0], n[pick].shape)
+    ref = environment_shade(
+        default_registry().get(model), n[pick], v, environment_map(env), env.intensity,
+        env.rotate, params, material,
+    )  # fmt: skip
+    got = img[rows[pick], cols[pick]]
+    err = np.abs(got - ref).max() / ref.max()
+    assert err <= tol, f"{model}: max |GPU - NumPy| / max = {err:.4f}"
+    assert ref.max() - ref.min() > 0.1
+
+
+def test_accumulation_is_the_same_estimate_whatever_the_frames(small, tmp_path):
+    """k frames of m samples are the estimate of k * m samples (the per-pixel sequence goes on),
+    and the error against a converged image falls as samples grow."""
+    path = write_exr(tmp_path / "gradient.exr", map_of(gradient))
+    scene = sphere_scene("phong", Environment("file", file=path), material={"ks": 0.5})
+    small.load(scene, markers=False)
+    assert small.view.env_sampled
+    one = Accumulation(small, 32).run(32).linear
+    many = Accumulation(small, 4).run(32).linear
+    assert np.abs(one - many).max() <= 1e-4
+    truth = render_converged(small, 1024).linear
+    mask = truth.sum(-1) > 0
+    errors = [
+        float(np.sqrt(np.mean((render_converged(small, n).linear - truth)[mask] ** 2)))
+        for n in (1, 4, 16, 64)
+    ]
+    assert errors == sorted(errors, reverse=True) and errors[-1] < 0.25 * errors[0], errors
+
+
+def test_background_is_the_environment_in_mitsubas_orientation(small, tmp_path):
+    """Behind the objects, each pixel shows the radiance of its own direction (a map that
+    encodes directions), turned by ``rotate`` as the lighting is."""
+    path = write_exr(tmp_path / "dirs.exr", map_of(lambda d: d + 1.0, 128))
+    s = Scene.single(mesh="sphere", model="lambert", lights=[], ambient=0.0)
+    for rotate in (0.0, 90.0):
+        s.environment = Environment("file", file=path, background=True, rotate=rotate)
+        small.load(s, markers=False)
+        img = render_converged(small, 1).linear - 1.0
+        cam = small.renderer.GetActiveCamera()
+        assert cam.GetViewUp() == pytest.approx((0, 1, 0)) and cam.GetPosition()[2] > 0
+        ta = np.tan(np.radians(cam.GetViewAngle() / 2))
+        for y, x in ((1, 1), (1, SIZE - 2), (SIZE // 2, 1), (SIZE - 2, SIZE // 2)):
+            px, py = ((x + 0.5) / (SIZE / 2) - 1) * ta, (1 - (y + 0.5) / (SIZE / 2)) * ta
+            d = np.array([px, py, -1.0]) / np.linalg.norm([px, py, -1.0])
+            want = map_rotation(rotate).T @ d
+            assert np.abs(img[y, x] - want).max() < 0.03, (rotate, y, x, img[y, x], want)
+    s.environment = None
+    small.load(s, markers=False)
+    assert np.abs(small.render().linear[1, 1]).max() == 0.0
+
+
+def test_environment_compiled_only_where_a_scene_has_one(small):
+    """No environment: no environment code, and the image is what it was; the all-effects
+    shader holds it behind its switch (off)."""
+    plain = sphere_scene("phong")
+    plain.lights = Scene.single().lights
+    small.load(plain, markers=False)
+    src = small.view.shaders[0].shader.source()
+    assert "vl_env" not in src
+    before = small.render().linear
+    assert "environment" not in object_effects(plain, 0)
+    small.load(plain, all_effects=True, markers=False)
+    uber = small.view.shaders[0].shader.source()
+    assert "vl_env_on" in uber
+    assert np.abs(small.render().linear - before).max() <= 2e-3
+    lit = sphere_scene("phong", Environment("sky"))
+    lit.lights = plain.lights
+    small.load(lit, all_effects=False, markers=False)
+    assert "vl_env" in small.view.shaders[0].shader.source()
+    assert small.render().linear.sum() > before.sum()
