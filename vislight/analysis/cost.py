@@ -18,9 +18,16 @@ The study (:func:`run_study`) for one scene:
    ``frames``, multisampling off, ``Render()`` + ``WaitForCompletion()``. A
    flat baseline (the same glue and geometry with ``D = 1``, ``S = 0``) is
    timed in the same rounds and subtracted: ``ns_per_pixel = (ms - baseline)
-   / shaded pixels``, ``ratio_to_lambert`` the same difference over
-   Lambert's. Shader compile time: first frame in a fresh window minus a
+   / shaded pixels`` (the baseline never has an environment), ``ratio_to_lambert``
+   the same difference over Lambert's. Shader compile time: first frame in a fresh window minus a
    warm frame.
+
+Under an environment (the scene's ``[environment]`` or ``StudyConfig.environment``) the
+reference is lit by Mitsuba's ``envmap`` emitter of the same radiance, each model's image is the
+estimate of ``samples`` environment samples per pixel (timed as one frame of them), and each
+Monte Carlo model adds rows of samples per pixel (:data:`SPP_STEPS`: error and ms per frame of
+one frame of that many samples), shown beside the reference's own convergence. Without an
+environment nothing of this runs and the figures are those of a study before environments.
 
 The API is Qt-free and meant to run in a worker thread: ``progress(fraction,
 message)`` is called from that thread and ``cancel`` (a
@@ -49,8 +56,10 @@ from vislight.reference import (
     render_reference,
     spec_from_scene,
 )
+from vislight.render.accumulate import DEFAULT_SAMPLES, render_converged
 from vislight.render.offscreen import OffscreenRenderer
 from vislight.scene.document import Scene
+from vislight.scene.environment import Environment
 from vislight.scene.transform import IDENTITY
 
 __all__ = [
@@ -64,7 +73,11 @@ __all__ = [
     "median_interval",
     "shading_cost",
     "DEFAULT_PRESET",
+    "SPP_STEPS",
 ]
+
+#: The samples per pixel of the environment rows.
+SPP_STEPS = (1, 4, 16, 64, 256)
 
 #: The reference material of ``vislight cost`` when none is named.
 DEFAULT_PRESET = "roughplastic-ggx-0.2"
@@ -109,6 +122,12 @@ class StudyConfig:
         Also measure each model's shader compile time.
     use_cache : bool
         Use the reference cache.
+    environment : Environment or None
+        Light the study by this environment (None: the scene's own, if any).
+    samples : int
+        Environment samples per pixel of each Monte Carlo model's image and timed frame.
+    spp_steps : tuple of int
+        The samples per pixel of the environment rows.
     """
 
     scene: Scene = field(default_factory=Scene)
@@ -123,6 +142,9 @@ class StudyConfig:
     brdf_samples: int = 4096
     compile_times: bool = True
     use_cache: bool = True
+    environment: Environment | None = None
+    samples: int = DEFAULT_SAMPLES
+    spp_steps: tuple[int, ...] = SPP_STEPS
 
 
 @dataclass
@@ -180,11 +202,15 @@ class StudyResult:
     shaded_pixels: int
     size: tuple[int, int]
     mask: np.ndarray
+    #: The environment (its ``[environment]`` table and label) and samples per pixel, or None.
+    environment: dict[str, Any] | None = None
+    #: Rows ``{"model", "spp", "rel_rmse", "ms_per_frame"}`` of each Monte Carlo model.
+    samples: list[dict[str, Any]] = field(default_factory=list)
 
     def to_json(self) -> dict[str, Any]:
         """The report: ``device``, ``reference`` {preset, spp, ...}, ``models`` [...], ..."""
         ref = self.reference
-        return {
+        out = {
             "device": self.device,
             "reference": {
                 "preset": self.preset,
@@ -201,6 +227,10 @@ class StudyResult:
             "shaded_pixels": self.shaded_pixels,
             "size": list(self.size),
         }
+        if self.environment is not None:  # only where there is one: other reports unchanged
+            out["environment"] = self.environment
+            out["samples"] = self.samples
+        return out
 
     def model(self, name: str) -> ModelCost:
         for m in self.models:
@@ -252,7 +282,13 @@ def study_scene(scene: Scene) -> Scene:
     obj = scene.subject.with_transform(IDENTITY)
     camera = scene.camera if "view" in scene.camera else {"view": "front"}
     lights = [dataclasses.replace(light, casts_shadows=False) for light in scene.lights]
-    return Scene(objects=[obj], lights=lights, ambient=(0.0, 0.0, 0.0), camera=dict(camera))
+    return Scene(
+        objects=[obj],
+        lights=lights,
+        ambient=(0.0, 0.0, 0.0),
+        camera=dict(camera),
+        environment=scene.environment,
+    )
 
 
 def _setup(renderer, scene: Scene, model: type[LightingModel], params, material) -> None:
@@ -316,6 +352,10 @@ def run_study(
             f"unknown reference preset {config.preset!r} (presets: {', '.join(PRESETS)})"
         )
     scene = study_scene(config.scene)
+    if config.environment is not None:
+        scene.environment = config.environment
+    if int(config.samples) < 1:
+        raise ValueError(f"samples must be at least 1, got {config.samples!r}")
 
     # 1. reference
     if reference is None:
@@ -352,24 +392,33 @@ def run_study(
     ]
     configs += [(m.name, m, fits[m.name].params, fits[m.name].material) for m in models]
     times: dict[str, list[float]] = {c[0]: [] for c in configs}
+    bare = scene.copy()
+    bare.environment = None
     images: dict[str, np.ndarray] = {}
     with OffscreenRenderer(config.size) as r:
         mask = None
         for name, model, params, material in configs[1:]:
             _check_cancel(cancel)
             _setup(r, scene, model, params, material)
-            res = r.render()
+            res = render_converged(r, config.samples)
             images[name] = res.linear
             if mask is None:
                 mask = object_mask(res.coverage, reference.coverage)
                 shaded = int(res.coverage.sum())
         device = r.device  # known once a frame is rendered
+        spp_rows = (
+            _spp_rows(r, scene, configs[1:], reference, mask, config.spp_steps, cancel)
+            if scene.environment is not None
+            else []
+        )
         rounds = max(1, int(config.frames))
         for k in range(rounds):
             _check_cancel(cancel)
             report(0.7 + 0.25 * k / rounds, f"timing: round {k + 1} of {rounds}")
             for name, model, params, material in configs:
-                _setup(r, scene, model, params, material)
+                # the baseline is the glue alone: without the environment's integral
+                _setup(r, bare if model is FlatBaseline else scene, model, params, material)
+                r.view.set_env_samples(0, config.samples)  # (no environment: nothing)
                 r.render()  # untimed: switches the program
                 t0 = time.perf_counter()
                 r.window.Render()
@@ -426,4 +475,41 @@ def run_study(
         shaded_pixels=shaded,
         size=tuple(config.size),
         mask=mask,
+        environment=None
+        if scene.environment is None
+        else {
+            **scene.environment.to_dict(),
+            "label": scene.environment.label(),
+            "samples": int(config.samples),
+        },
+        samples=spp_rows,
     )
+
+
+def _spp_rows(r, scene, configs, reference, mask, steps, cancel) -> list[dict[str, Any]]:
+    """Each Monte Carlo model's error and ms per frame at each of ``steps`` samples per pixel
+    (one frame of that many; median of 3 timed frames)."""
+    rows = []
+    for name, model, params, material in configs:
+        _setup(r, scene, model, params, material)
+        if not r.view.env_sampled:
+            continue
+        for n in steps:
+            _check_cancel(cancel)
+            r.view.set_env_samples(0, int(n))
+            img = r.render().linear
+            ms = []
+            for _ in range(3):
+                t0 = time.perf_counter()
+                r.window.Render()
+                r.window.WaitForCompletion()
+                ms.append((time.perf_counter() - t0) * 1000.0)
+            rows.append(
+                {
+                    "model": name,
+                    "spp": int(n),
+                    "rel_rmse": rel_rmse(img, reference.image, mask),
+                    "ms_per_frame": statistics.median(ms),
+                }
+            )
+    return rows

@@ -80,7 +80,37 @@ def format_table(result: StudyResult) -> str:
         )
         if j == 0:
             lines.append("  ".join("-" * w for w in widths))
+    if result.environment is not None:
+        lines += _environment_lines(result)
     return "\n".join(lines)
+
+
+def _environment_lines(result: StudyResult) -> list[str]:
+    """The environment, each Monte Carlo model's samples-per-pixel rows and the reference's own
+    convergence (only in a study with an environment)."""
+    env = result.environment
+    lines = [
+        "",
+        f"environment: {env['label']}, intensity {env['intensity']:g}, rotated "
+        f"{env['rotate']:g} degrees; Monte Carlo models at {env['samples']} samples per pixel",
+    ]
+    if result.samples:
+        lines.append("samples per pixel (one frame of that many):")
+        lines.append(f"  {'model':<24} {'spp':>5} {'ms/frame':>10} {'image err':>10}")
+        for row in result.samples:
+            lines.append(
+                f"  {row['model']:<24} {row['spp']:>5} {row['ms_per_frame']:>10.2f} "
+                f"{row['rel_rmse']:>10.2%}"
+            )
+    history = result.reference.history
+    if history:
+        lines.append(
+            "reference convergence: "
+            + ", ".join(
+                f"{h['spp']} spp {h['estimated_error']:.2%} {h['seconds']:.1f} s" for h in history
+            )
+        )
+    return lines
 
 
 def pareto_front(points: Sequence[tuple[float, float]]) -> list[int]:

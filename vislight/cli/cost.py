@@ -19,7 +19,9 @@ from vislight.analysis.cost import (
 from vislight.analysis.cost_report import format_table, write_plot
 from vislight.cli.common import (
     CliError,
+    add_environment_options,
     add_plugins_option,
+    environment_from_args,
     load_registry,
     output_file,
     positive_int,
@@ -108,6 +110,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument(
         "--no-compile-times", action="store_true", help="skip measuring shader compile times"
     )
+    add_environment_options(p)
     add_plugins_option(p)
     return p
 
@@ -147,6 +150,7 @@ def run(args: argparse.Namespace) -> int:
         raise CliError(f"--reference: unknown preset {args.reference!r} (see --list-references)")
     positive_int(args.frames, "--frames")
     positive_int(args.spp, "--spp")
+    positive_int(args.samples, "--samples")
     if not (math.isfinite(args.target_error) and args.target_error >= 0):
         raise CliError(f"--target-error must be a number >= 0, got {args.target_error!r}")
     wh = size(args.size)
@@ -157,6 +161,7 @@ def run(args: argparse.Namespace) -> int:
         scene = load_scene(args.scene, reg, sessions=True)
     else:
         scene = Scene.single(mesh=args.mesh or "torus")
+    environment = environment_from_args(args, scene.environment)
     models = [s.strip() for s in args.models.split(",") if s.strip()] if args.models else None
     for n in models or []:
         reg.get(n)
@@ -171,6 +176,8 @@ def run(args: argparse.Namespace) -> int:
         target_error=args.target_error,
         use_cache=not args.no_cache,
         compile_times=not args.no_compile_times,
+        environment=environment,
+        samples=args.samples,
     )
     bar = _Bar()
     try:

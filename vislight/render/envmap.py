@@ -11,7 +11,8 @@ or VTK's ``vtkHDRReader`` (Radiance ``.hdr``), the built-in procedural sky
 does too (:mod:`vislight.shaders.environment`).
 
 Importance sampling: texel ``(i, j)`` (``u`` in ``[i/W, (i+1)/W]``, ``v`` in ``[j/H, (j+1)/H]``)
-is drawn with probability proportional to its luminance times ``sin(theta)`` through a marginal
+is drawn with probability proportional to the largest luminance of its 3 x 3 neighbourhood
+(what the bilinear lookup in that cell reads from) times ``sin(theta)`` through a marginal
 CDF over rows and one conditional CDF per row (:class:`SamplingTables`); the pdf over the
 ``(u, v)`` square is piecewise constant, over solid angle ``pdf_uv / (2 pi^2 sin(theta))``.
 
@@ -210,7 +211,22 @@ class SamplingTables:
     def of(cls, radiance: np.ndarray) -> SamplingTables:
         h, w, _ = radiance.shape
         sin_t = np.sin((np.arange(h) + 0.5) / h * math.pi)
-        weight = np.maximum(radiance.astype(np.float64) @ LUMINANCE, 0.0) * sin_t[:, None]
+        lum = np.maximum(radiance.astype(np.float64) @ LUMINANCE, 0.0)
+        # The radiance is looked up bilinearly (Mitsuba's), so a cell's values come from the
+        # texels around it: weigh each cell by the largest luminance of its 3 x 3 neighbours
+        # (columns wrap, rows clamp). Then the pdf never falls far below the radiance it is
+        # sampled for (no fireflies at a bright sun's edge); it is still the exact pdf.
+        pad = np.pad(lum, ((1, 1), (0, 0)), mode="edge")
+        pad = np.concatenate([pad[:, -1:], pad, pad[:, :1]], axis=1)
+        lum = np.max(
+            [
+                pad[1 + dj : 1 + dj + h, 1 + di : 1 + di + w]
+                for dj in (-1, 0, 1)
+                for di in (-1, 0, 1)
+            ],
+            axis=0,
+        )
+        weight = lum * sin_t[:, None]
         if not weight.sum() > 0:  # a black map: uniform in solid angle
             weight = np.broadcast_to(sin_t[:, None], (h, w)).copy()
         rows = weight.sum(axis=1)
