@@ -24,7 +24,8 @@ def aspects(before: Scene | None, after: Scene) -> frozenset[str]:
     ``mesh``, ``model:left``, ``params:left``, ``model:right``, ``params:right``,
     ``material``, ``textures``, ``transform`` (of the compared object),
     ``others`` (anything of another object), ``lights``, ``ambient``,
-    ``background``, ``linked``, ``camera``; everything for a first document.
+    ``background``, ``linked``, ``camera``, ``environment``; everything for a first
+    document.
     """
     if before is None:
         return frozenset(ALL)
@@ -60,7 +61,7 @@ def aspects(before: Scene | None, after: Scene) -> frozenset[str]:
         after.views.linked if after.views else True
     ):
         out.add("linked")
-    for name in ("lights", "ambient", "background", "camera"):
+    for name in ("lights", "ambient", "background", "camera", "environment"):
         if getattr(before, name) != getattr(after, name):
             out.add(name)
     return frozenset(out)
@@ -70,6 +71,7 @@ def aspects(before: Scene | None, after: Scene) -> frozenset[str]:
 ALL = (
     "objects", "mesh", "model:left", "params:left", "model:right", "params:right", "material",
     "textures", "transform", "others", "lights", "ambient", "background", "linked", "camera",
+    "environment",
 )  # fmt: skip
 
 

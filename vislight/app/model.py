@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from vislight.app.environment import EnvironmentActions
 from vislight.app.history import ALL, Change, History, aspects
 from vislight.models import default_registry
 from vislight.models.base import LightingModel
@@ -84,7 +85,7 @@ class _Models:
         return self.pinned.get(name) or self.registry.get(name)
 
 
-class AppModel:
+class AppModel(EnvironmentActions):
     """The app's document, its two views, the camera link and the plugin folders.
 
     Parameters

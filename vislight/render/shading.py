@@ -296,7 +296,7 @@ class ModelShader:
         sp.ClearAllFragmentShaderReplacements()
         sp.GetFragmentCustomUniforms().RemoveAllUniforms()
         impl = shader.implementation
-        if self.display and self.env_mode is not None:
+        if self.display and self._env_mode(shader) is not None:
             impl = envglsl.accumulated_stage(impl, OUTPUT_LINE)
         impl = display_stage(impl) if self.display else impl
         install_replacements(sp, shader.declarations, impl, shader.vtk_shadows)

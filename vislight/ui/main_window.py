@@ -29,7 +29,7 @@ from vislight.render.shading import ShaderCompileError
 from vislight.scene.assets import MESH_SUFFIXES
 from vislight.scene.document import Scene
 from vislight.scene.reading import SessionError, load_scene
-from vislight.ui import brdf_dock, display, menus
+from vislight.ui import brdf_dock, display, menus, progressive
 from vislight.ui.cost_panel import QtCostPanel
 from vislight.ui.difference import QtDifferenceView
 from vislight.ui.model_view import QtModelView
@@ -133,6 +133,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         display.build_bar(self)
         self._connect()
         self.model.subscribe(self._on_event)
+        self.progressive = progressive.attach(self)
         if not self.guard(self.model.open, scene or Scene()):
             self.startup_failed = True
             self.guard(self.model.open, Scene())
@@ -185,6 +186,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         sp.objectRemoveRequested.connect(lambda: self.guard(m.remove_object))
         sp.transformChanged.connect(lambda t: self.guard(m.set_transform, t))
         sp.backgroundChanged.connect(lambda rgb: self.guard(m.set_background, rgb))
+        sp.environmentChanged.connect(lambda env: self.guard(m.set_environment, env))
         sp.error.connect(lambda msg: self.report(msg, dialog=False))
         self.cost_panel.applyRequested.connect(lambda *a: self.guard(self.apply_fitted, *a))
 
@@ -409,6 +411,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
             self.cost_panel.wait(60000)
         self.autosave_file.close(clean=True)
         self.difference.close_renderers()
+        self.progressive.close()
         self.model.close()
         for v in self.views.values():
             v.close_view()

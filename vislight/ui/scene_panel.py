@@ -10,6 +10,7 @@ from vislight.models.schema import FloatParam
 from vislight.scene.assets import BUILTIN_MESHES, MESH_SUFFIXES
 from vislight.scene.document import Scene
 from vislight.scene.material import MATERIAL_PARAMS
+from vislight.ui.environment_panel import QtEnvironmentPanel
 from vislight.ui.lights_panel import QtLightsPanel, Vec3Editor
 from vislight.ui.params import QtColorButton, QtParamPanel
 
@@ -85,6 +86,7 @@ class QtScenePanel(QtWidgets.QWidget):
     ambientChanged = QtCore.Signal(float)
     texturesChanged = QtCore.Signal(object, object, object)
     lightsChanged = QtCore.Signal(list)
+    environmentChanged = QtCore.Signal(object)
     error = QtCore.Signal(str)
 
     def __init__(self, parent=None) -> None:
@@ -183,6 +185,8 @@ class QtScenePanel(QtWidgets.QWidget):
         bg.addWidget(self.background)
         bg.addStretch(1)
         ll.addLayout(bg)
+        self.environment = QtEnvironmentPanel()
+        ll.addWidget(self.environment)
         lay.addWidget(lights)
         lay.addStretch(1)
 
@@ -194,6 +198,7 @@ class QtScenePanel(QtWidgets.QWidget):
         self.specular_texture.chosen.connect(lambda _v: self._textures())
         self.normal_texture.chosen.connect(lambda _v: self._textures())
         self.lights.lightsChanged.connect(self.lightsChanged)
+        self.environment.environmentChanged.connect(self.environmentChanged)
         self.lights.shadowsChanged.connect(self.shadowsChanged)
         self.lights.error.connect(self.error)
         self.subject.activated.connect(
@@ -265,6 +270,7 @@ class QtScenePanel(QtWidgets.QWidget):
         self.remove_object.setEnabled(len(names) > 1)
         for w, v in zip((self.translate, self.rotate, self.scale), s.transform):
             w.set_value(v)
+        self.environment.set_environment(scene.environment)
         self.background.blockSignals(True)
         self.background.set_rgb(scene.background)
         self.background.blockSignals(False)

@@ -1,0 +1,200 @@
+"""The app's environment: the user action that sets it, and progressive accumulation (no Qt).
+
+:class:`EnvironmentActions` is part of :class:`vislight.app.model.AppModel`
+(``set_environment``: choose, change intensity or rotation live, show as the background, or
+remove; undoable, consecutive slider steps merged into one change).
+
+:class:`Progressive` is what the app's views show while a Monte Carlo environment is on screen
+and nothing changes: for each view, an off-screen float renderer of the view's size, document
+and camera accumulates frames of :attr:`Progressive.per_frame` samples per pixel
+(:class:`vislight.render.accumulate.Accumulation`, the command line's very estimate), and the
+view shows the running mean through its display stage (exposure and warnings as ever). Any
+change (the document, the camera, the view's size) restarts it from no samples; it stops at
+:attr:`Progressive.cap`. The Qt side (a timer and the sample count in the status bar) is
+:mod:`vislight.ui.progressive`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from vislight.app.history import Change
+from vislight.render.accumulate import Accumulation
+from vislight.render.envmap import float_texture
+from vislight.render.offscreen import OffscreenRenderer
+from vislight.render.sceneview import SceneView
+from vislight.scene.environment import Environment
+
+__all__ = ["EnvironmentActions", "Progressive", "PER_FRAME", "CAP"]
+
+#: Samples per pixel each frame of the app's accumulation takes.
+PER_FRAME = 4
+#: The accumulation stops here (samples per pixel).
+CAP = 1024
+
+
+class EnvironmentActions:
+    """The environment's user action (mixed into :class:`vislight.app.model.AppModel`)."""
+
+    def set_environment(self, environment: Environment | None) -> Change:
+        """The scene's environment (None: none). A change of intensity or rotation alone is
+        merged with the previous one of the same kind (a slider's steps)."""
+        if environment is not None and not isinstance(environment, Environment):
+            raise ValueError(f"expected an Environment or None, got {environment!r}")
+        before = self.scene.environment
+        merge = None
+        if before is not None and environment is not None:
+            changed = [k for k in ("intensity", "rotate", "background")
+                       if getattr(before, k) != getattr(environment, k)]  # fmt: skip
+            rest = ("intensity", "rotate", "background")
+            if (
+                len(changed) == 1
+                and changed[0] != "background"
+                and before.with_(**{k: getattr(environment, k) for k in rest}) == environment
+            ):
+                merge = f"environment:{changed[0]}"
+        text = "environment" if environment is not None else "no environment"
+        return self.edit(text, lambda s: setattr(s, "environment", environment), merge=merge)
+
+
+def _camera_state(renderer) -> tuple:
+    c = renderer.GetActiveCamera()
+    return (
+        c.GetPosition(),
+        c.GetFocalPoint(),
+        c.GetViewUp(),
+        c.GetViewAngle(),
+        c.GetParallelProjection(),
+        c.GetParallelScale(),
+        c.GetClippingRange(),
+    )
+
+
+class _Side:
+    """One view's accumulation."""
+
+    def __init__(self, view: SceneView) -> None:
+        self.view = view
+        self.renderer: OffscreenRenderer | None = None
+        self.acc: Accumulation | None = None
+        self.state: Any = None
+        self.texture = None
+
+    def close(self) -> None:
+        if self.renderer is not None:
+            self.renderer.close()
+        self.renderer = self.acc = self.state = None
+        if self.texture is not None:
+            self.view.set_accumulated(None)
+            self.texture = None
+
+
+class Progressive:
+    """Progressive accumulation of the app's views (see the module docstring).
+
+    Parameters
+    ----------
+    views : mapping of side -> SceneView
+        The app's on-screen views (display shaders).
+    registry : optional
+        Where the off-screen renderers look models up (the views' own by default).
+    per_frame, cap : int
+        Samples per pixel of each frame, and where accumulation stops.
+    """
+
+    def __init__(
+        self,
+        views: Mapping[str, SceneView],
+        registry=None,
+        per_frame: int = PER_FRAME,
+        cap: int = CAP,
+    ) -> None:
+        self.sides = {side: _Side(v) for side, v in views.items()}
+        self.registry = registry
+        self.per_frame = max(1, int(per_frame))
+        self.cap = max(self.per_frame, int(cap))
+
+    def samples(self, side: str) -> int:
+        """Samples per pixel shown now in ``side`` (0: not accumulating)."""
+        acc = self.sides[side].acc
+        return acc.samples if acc is not None else 0
+
+    @property
+    def active(self) -> bool:
+        """Whether some view shows a Monte Carlo environment."""
+        return any(s.view.env_sampled for s in self.sides.values())
+
+    def tick(self) -> list[str]:
+        """One more frame in every view that needs one; the sides whose image changed (render
+        them). A view whose document, camera or size changed starts again."""
+        changed = []
+        for side, s in self.sides.items():
+            if self._tick(s):
+                changed.append(side)
+        return changed
+
+    def _tick(self, s: _Side) -> bool:
+        view = s.view
+        scene = view.scene
+        if scene is None or not view.env_sampled:
+            if s.texture is not None or s.renderer is not None:
+                s.close()
+                return True
+            return False
+        state = self._state(s)
+        size = state[2]
+        if min(size) < 1:
+            return False
+        if state != s.state:
+            self._restart(s, scene, size)
+            s.state = (scene.copy(), state[1], size)
+        elif s.acc.samples >= self.cap:
+            return False
+        img = s.acc.step()
+        s.texture = float_texture(np.ascontiguousarray(img[::-1]))  # row 0 at the bottom
+        view.set_accumulated(s.texture)
+        return True
+
+    def _restart(self, s: _Side, scene, size) -> None:
+        if s.renderer is None or s.renderer.size != size:
+            if s.renderer is not None:
+                s.renderer.close()
+            s.renderer = OffscreenRenderer(size, self.registry or s.view.registry)
+        r = s.renderer
+        r.load(scene, markers=False)
+        cam = r.renderer.GetActiveCamera()
+        cam.DeepCopy(s.view.renderer.GetActiveCamera())
+        s.acc = Accumulation(r, self.per_frame)
+
+    def _state(self, s: _Side) -> tuple:
+        view = s.view
+        return (
+            view.scene,
+            _camera_state(view.renderer),
+            tuple(view.renderer.GetRenderWindow().GetSize()),
+        )
+
+    def stale(self, side: str) -> bool:
+        """Whether ``side`` shows an accumulated image of another document, camera or size."""
+        s = self.sides[side]
+        return s.texture is not None and s.state is not None and self._state(s) != s.state
+
+    def drop(self, side: str) -> None:
+        """Show ``side``'s live frame (the next tick starts again)."""
+        s = self.sides[side]
+        s.state = None
+        if s.texture is not None:
+            s.view.set_accumulated(None)
+            s.texture = None
+
+    def restart(self) -> None:
+        """Start every view again from no samples."""
+        for s in self.sides.values():
+            s.state = None
+
+    def close(self) -> None:
+        for s in self.sides.values():
+            s.close()

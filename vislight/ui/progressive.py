@@ -1,0 +1,70 @@
+"""The app's progressive accumulation on screen: a timer that renders one more frame of a Monte
+Carlo environment while nothing changes, and the sample count in the status bar
+(:class:`vislight.app.environment.Progressive` does the work)."""
+
+from __future__ import annotations
+
+from qtpy import QtCore, QtWidgets
+
+from vislight.app.environment import Progressive
+
+__all__ = ["ProgressiveDisplay", "attach"]
+
+#: Milliseconds between accumulation frames (the event loop runs in between).
+TICK_MS = 15
+
+
+class ProgressiveDisplay(QtCore.QObject):
+    """Drives a :class:`Progressive` for a main window's views."""
+
+    def __init__(self, window) -> None:
+        super().__init__(window)
+        self.window = window
+        self.progressive = Progressive({s: v.scene_view for s, v in window.views.items()})
+        self.label = QtWidgets.QLabel("")
+        self.label.setObjectName("environment_samples")
+        self.label.setToolTip(
+            "environment samples per pixel accumulated in each view (Monte Carlo models); "
+            "any change starts again"
+        )
+        window.statusBar().addPermanentWidget(self.label)
+        self.timer = QtCore.QTimer(self)
+        self.timer.setInterval(TICK_MS)
+        self.timer.timeout.connect(self.tick)
+        self.timer.start()
+        for side, v in window.views.items():
+            v.window.AddObserver("StartEvent", lambda *_, s=side: self._before_render(s))
+
+    def _before_render(self, side: str) -> None:
+        """A frame the accumulation did not ask for (the camera moved, the document changed):
+        show the live frame until it starts again."""
+        if self.progressive.stale(side):
+            self.progressive.drop(side)
+
+    def tick(self) -> None:
+        p = self.progressive
+        try:
+            changed = p.tick()
+        except Exception as exc:  # noqa: BLE001 - never let the timer kill the window
+            self.timer.stop()
+            self.window.report(f"environment accumulation stopped: {exc}", dialog=False)
+            p.close()
+            return
+        for side in changed:
+            self.window.views[side].render_now()
+        counts = {side: p.samples(side) for side in p.sides}
+        if any(counts.values()):
+            self.label.setText(
+                "environment: " + ", ".join(f"{s} {n} spp" for s, n in counts.items() if n)
+            )
+        else:
+            self.label.setText("")
+
+    def close(self) -> None:
+        self.timer.stop()
+        self.progressive.close()
+
+
+def attach(window) -> ProgressiveDisplay:
+    """Accumulate in ``window``'s views (see the module docstring)."""
+    return ProgressiveDisplay(window)
