@@ -172,8 +172,8 @@ def test_cli_scene_info_lists_the_environment(capsys):
     assert "environment:irradiance" in fx["ball"] and "environment:monte-carlo" in fx["torus"]
     assert main(["scene", "info", str(path)]) == 0
     out = capsys.readouterr().out
-    assert "environment: sky, intensity 1, rotated 0 degrees, shown as the background" in out
+    assert "environment: sky, intensity 1, rotated 0 degrees\n" in out
     plain = ROOT / "assets/scenes/glossy-torus.toml"
     assert main(["scene", "info", str(plain), "--json"]) == 0
     assert "environment" not in json.loads(capsys.readouterr().out)
-    assert load_scene(path).environment == Environment("sky", background=True)
+    assert load_scene(path).environment == Environment("sky")

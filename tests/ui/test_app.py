@@ -14,7 +14,7 @@ from qt_helpers import choose, image, others_shown
 from qt_helpers import drag_mouse as drag
 from qtpy import QtCore, QtGui, QtWidgets
 
-from vislight.models import default_registry
+from vislight.models import Registry, default_registry
 from vislight.scene import load_scene
 from vislight.ui import menus, shots
 
@@ -466,7 +466,8 @@ def test_bad_command_line_exits_with_one_line(tmp_path):
     assert proc.returncode == 1
     assert proc.stderr.strip().splitlines() == [
         "vislight: error: unknown model 'nope' (available: "
-        + ", ".join(default_registry().names())
+        # the models a fresh process has (other tests register plugins in this one)
+        + ", ".join(Registry().load_entry_points().names())
         + ")"
     ]
 

@@ -29,7 +29,7 @@ import numpy as np
 
 from vislight.models.base import LightingModel
 from vislight.render import vtkerrors
-from vislight.render.envmap import float_texture
+from vislight.render.envshading import ENV_TEXTURE_SAMPLERS, EnvironmentShading, env_dummy
 from vislight.scene.images import image_problem
 from vislight.scene.lights import Light
 from vislight.scene.material import resolve_material
@@ -41,7 +41,8 @@ from vislight.shaders.compose import (
     SHADOW_TAIL,
     ComposedShader,
     camera_uniform_values,
-    compose,
+    compose_effects,
+    derive,
     display_stage,
     parse_compile_log,
     uniform_values,
@@ -139,22 +140,8 @@ def install_replacements(
         sp.AddFragmentShaderReplacement("//VTK::Light::Impl", True, implementation, False)
 
 
-_ENV_DUMMY: dict[str, Any] = {}
 #: ``ModelShader.update(environment=_KEEP)``: leave the environment as it is.
 _KEEP: Any = object()
-
-
-def _env_dummy(sampler: str) -> Any:
-    """Black float textures bound where the uber-shader's environment samplers have no map."""
-    if not _ENV_DUMMY:
-        _ENV_DUMMY["vl_env_map"] = float_texture(np.zeros((2, 2, 4), np.float32))
-        _ENV_DUMMY["vl_env_cdf"] = float_texture(np.tile(np.linspace(0, 1, 3), (3, 1)))
-        _ENV_DUMMY["vl_env_irr"] = float_texture(np.zeros((2, 2, 3), np.float32))
-        _ENV_DUMMY["vl_env_accum"] = float_texture(np.zeros((1, 1, 4), np.float32))
-    return _ENV_DUMMY[sampler]
-
-
-_ENV_SAMPLERS = (*envglsl.ENV_SAMPLERS, envglsl.IRRADIANCE_SAMPLER, envglsl.ACCUM_SAMPLER)
 
 
 def _white_texture() -> Any:
@@ -166,7 +153,7 @@ def _white_texture() -> Any:
     return _WHITE[0]
 
 
-class ModelShader:
+class ModelShader(EnvironmentShading):
     """Shades one actor with one lighting model.
 
     Parameters
@@ -275,17 +262,13 @@ class ModelShader:
     # ------------------------------------------------------------------
     # Structure
     def _rebuild(self) -> None:
-        shader = compose(
-            self.model,
-            self.lights,
-            "diffuse" in self.textures,
-            "specular" in self.textures,
-            self.material,
+        casting = self.shadow_lights
+        shader = compose_effects(
+            derive(self.model, self.lights, self.material, "diffuse" in self.textures,
+                   "specular" in self.textures, shadow_lights=casting, receivers=bool(casting),
+                   normal_map="normal" in self.textures, environment=self.environment),
             self.all_effects,
-            "normal" in self.textures,
-            self.shadow_lights,
-            self.environment,
-        )
+        )  # fmt: skip
         same = self.shader is not None and shader.key == self.shader.key
         self._bind_textures(shader)
         if same:
@@ -320,67 +303,18 @@ class ModelShader:
                               ("normal", NORMAL_SAMPLER)):  # fmt: skip
             if sampler in shader.samplers:
                 bound[sampler] = self.textures.get(role) or _white_texture()
-        for sampler in _ENV_SAMPLERS:
+        for sampler in ENV_TEXTURE_SAMPLERS:
             wanted = sampler in shader.samplers or (
                 sampler == envglsl.ACCUM_SAMPLER and self.display and self._env_mode(shader)
             )
             if wanted:
                 own = self.accumulated if sampler == envglsl.ACCUM_SAMPLER else None
-                bound[sampler] = own or self.env_textures.get(sampler) or _env_dummy(sampler)
-        for name in ("vl_tex_diffuse", "vl_tex_specular", NORMAL_SAMPLER, *_ENV_SAMPLERS):
+                bound[sampler] = own or self.env_textures.get(sampler) or env_dummy(sampler)
+        for name in ("vl_tex_diffuse", "vl_tex_specular", NORMAL_SAMPLER, *ENV_TEXTURE_SAMPLERS):
             if name not in bound:
                 prop.RemoveTexture(name)
             elif prop.GetTexture(name) is not bound[name]:
                 prop.SetTexture(name, bound[name])
-
-    @staticmethod
-    def _env_mode(shader: ComposedShader | None) -> str | None:
-        """The environment variant compiled in ``shader`` ("all" in an uber-shader)."""
-        if shader is None:
-            return None
-        if shader.key.all_effects:
-            return "all"
-        return envglsl.mode_of(shader.key.effects)
-
-    @property
-    def env_mode(self) -> str | None:
-        """The compiled environment variant: "monte-carlo", "irradiance", "all" or None."""
-        return self._env_mode(self.shader)
-
-    @property
-    def env_sampled(self) -> bool:
-        """Whether frames are Monte Carlo estimates of the environment (they then differ with
-        :attr:`env_first`, and averaging frames converges)."""
-        if self.environment is None:
-            return False
-        mode = self.env_mode
-        if mode == "all":
-            fx = self.shader.effects.compiled if self.shader.effects is not None else ()
-            return envglsl.mode_of(fx) == "monte-carlo"
-        return mode == "monte-carlo"
-
-    def set_environment(self, environment, env_textures: Mapping[str, Any] | None) -> None:
-        """A new environment (or None) with its textures; recompiles only if the variant
-        changes (an environment appears or goes, or its variant changes)."""
-        self.environment = environment
-        self.env_textures = dict(env_textures or {})
-        self._rebuild()
-
-    def set_env_samples(self, first: int, count: int) -> None:
-        """The Monte Carlo samples of the next frame (values only)."""
-        self.env_first, self.env_count = int(first), max(1, int(count))
-        if self.shader is not None and self.env_mode is not None:
-            u = self.actor.GetShaderProperty().GetFragmentCustomUniforms()
-            u.SetUniformi("vl_env_first", self.env_first)
-            u.SetUniformi("vl_env_count", self.env_count)
-
-    def set_accumulated(self, texture) -> None:
-        """Show ``texture`` (one texel per pixel: a progressive render's image) instead of this
-        shader's own frame (display shaders with an environment), or stop (None)."""
-        self.accumulated = texture
-        if self.shader is not None:
-            self._bind_textures(self.shader)
-            self.push_values()
 
     def update(
         self,

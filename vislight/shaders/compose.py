@@ -203,7 +203,6 @@ def compose(
     all_effects: bool = False,
     normal_map: bool = False,
     shadow_lights: Sequence[int] = (),
-    environment=None,
 ) -> ComposedShader:
     """Compose the fragment code of ``model`` for these lights, textures and material.
 
@@ -222,7 +221,6 @@ def compose(
             shadow_lights=shadow_lights,
             receivers=bool(shadow_lights),
             normal_map=normal_map,
-            environment=environment,
         ),
         all_effects,
     )
@@ -283,12 +281,8 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
         blk, text = _snippet_block(owner, k, snippet)
         blocks.append(blk)
         dec.append(text)
-    env = environment_parts(effects.compiled, all_effects, has_s)
-    if env is not None:  # the environment's helpers (vislight.shaders.environment)
-        blk, text = _snippet_block("vislight environment", _GLUE_DEC_BLOCK - 1, env[0])
-        blocks.append(blk)
-        dec.append(text)
-    blk, text = _snippet_block("vislight", _GLUE_DEC_BLOCK, "// end of vislight declarations\n")
+    env = environment_parts(effects.compiled, all_effects, has_s)  # ends the declarations
+    blk, text = _snippet_block("vislight", _GLUE_DEC_BLOCK, env[0])
     blocks.append(blk)
     dec.append(text)
 
@@ -453,10 +447,7 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
             spec = f"vl_sum_s += att * {pre}specular * vl_specular(vl_n, l, vl_v);"
             impl.append(f"    if (vl_fx_specular != 0) {spec}" if all_effects else f"    {spec}")
         impl.append("  }")
-    if env is not None:
-        impl.append(env[1])
-        uniforms += env[2]
-        samplers += env[3]
+    impl, uniforms, samplers = impl + env[1], uniforms + env[2], samplers + env[3]
     colour = "vl_texd * (vl_ka * vl_ambient + vl_kd * vl_sum_d)"
     if has_s:
         colour += " + " + (

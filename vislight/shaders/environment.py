@@ -62,6 +62,8 @@ IRRADIANCE_SAMPLER = "vl_env_irr"
 #: A display shader's accumulated image (the app shows a progressive render through it).
 ACCUM_SAMPLER = "vl_env_accum"
 
+#: The last line of the composed declarations (vislight.shaders.compose).
+END_DECLARATIONS = "// end of vislight declarations\n"
 #: Helpers (declared after the models' snippets; they read only the environment's textures).
 ENV_DECLARATIONS = """\
 // vislight environment: hashing, low-discrepancy points, lat-long mapping, sampling
@@ -287,15 +289,16 @@ def environment_values(
 
 def compose_parts(
     compiled: Sequence[str], all_effects: bool, has_s: bool
-) -> tuple[str, str, list[tuple[str, str]], list[str]] | None:
-    """What the composed shader holds of the environment: ``(declarations, implementation,
-    uniforms, samplers)``, or None (no environment compiled). The uber-shader holds both variants
-    behind ``vl_env_on``."""
+) -> tuple[str, list[str], list[tuple[str, str]], list[str]]:
+    """What the composed shader holds of the environment: ``(declarations, implementation
+    lines, uniforms, samplers)``, empty where no environment is compiled. The declarations end
+    with the composed code's last declaration line (:data:`END_DECLARATIONS`). The uber-shader
+    holds both variants behind ``vl_env_on``."""
     mode = "all" if all_effects else mode_of(compiled)
     if mode is None:
-        return None
+        return END_DECLARATIONS, [], [], []
     dec, impl = environment_block(mode, has_s)
-    return dec, impl, environment_uniforms(mode), environment_samplers(mode)
+    return dec + END_DECLARATIONS, [impl], environment_uniforms(mode), environment_samplers(mode)
 
 
 def mode_of(effect_names: Sequence[str]) -> str | None:
