@@ -191,21 +191,24 @@ def test_background_is_the_environment_in_mitsubas_orientation(small, tmp_path):
 
 
 def test_environment_compiled_only_where_a_scene_has_one(small):
-    """No environment: no environment code, and the image is what it was; the all-effects
-    shader holds it behind its switch (off)."""
+    """No environment: no environment code, in the specialised and in the all-effects shader
+    (both as before: benchmarks/effects.py measures the same programs). With one, the
+    all-effects shader holds both variants behind its switch and renders what the specialised
+    shader renders."""
     plain = sphere_scene("phong")
     plain.lights = Scene.single().lights
-    small.load(plain, markers=False)
-    src = small.view.shaders[0].shader.source()
-    assert "vl_env" not in src
+    for all_effects in (False, True):
+        small.load(plain, all_effects=all_effects, markers=False)
+        assert "vl_env" not in small.view.shaders[0].shader.source()
     before = small.render().linear
     assert "environment" not in object_effects(plain, 0)
-    small.load(plain, all_effects=True, markers=False)
-    uber = small.view.shaders[0].shader.source()
-    assert "vl_env_on" in uber
-    assert np.abs(small.render().linear - before).max() <= 2e-3
     lit = sphere_scene("phong", Environment("sky"))
     lit.lights = plain.lights
-    small.load(lit, all_effects=False, markers=False)
-    assert "vl_env" in small.view.shaders[0].shader.source()
-    assert small.render().linear.sum() > before.sum()
+    images = []
+    for all_effects in (False, True):
+        small.load(lit, all_effects=all_effects, markers=False)
+        src = small.view.shaders[0].shader.source()
+        assert "vl_env" in src and (("vl_env_on" in src) == all_effects)
+        images.append(render_converged(small, 16).linear)
+    assert images[0].sum() > before.sum()
+    assert np.abs(images[0] - images[1]).max() <= 2e-3

@@ -160,10 +160,7 @@ def test_uber_shader_holds_every_effect():
     sh = compose(REG.get("lambert"), [DIRECTIONAL], all_effects=True)
     u = uniforms(sh)
     assert sh.key.all_effects and sh.key.slots == UBER_LIGHTS
-    # the environment behind its switch vl_env_on: both variants' samplers (issue 15)
-    assert {"vl_fx_texd", "vl_fx_view", "vl_ortho", "vl_env_on"} <= u and sh.samplers == (
-        "vl_tex_diffuse", "vl_env_map", "vl_env_cdf", "vl_env_irr",
-    )  # fmt: skip
+    assert {"vl_fx_texd", "vl_fx_view", "vl_ortho"} <= u and sh.samplers == ("vl_tex_diffuse",)
     for i in range(UBER_LIGHTS):
         assert {
             f"vl_light{i}_{x}"
@@ -180,8 +177,7 @@ def test_uber_shader_holds_every_effect():
     assert (vals["vl_light0_kind"], vals["vl_light1_kind"]) == (2, 1)
     assert (vals["vl_light0_fx_atten"], vals["vl_light1_fx_atten"]) == (0, 1)
     spec = compose(REG.get("ward"), [POINT], all_effects=True)
-    own = [x for x in spec.samplers if not x.startswith("vl_env")]  # (the environment's too)
-    assert {"vl_fx_specular", "vl_fx_texs", "vl_ks"} <= uniforms(spec) and len(own) == 2
+    assert {"vl_fx_specular", "vl_fx_texs", "vl_ks"} <= uniforms(spec) and len(spec.samplers) == 2
 
 
 # ----------------------------------------------------------------------

@@ -291,11 +291,13 @@ def compose_parts(
     compiled: Sequence[str], all_effects: bool, has_s: bool
 ) -> tuple[str, list[str], list[tuple[str, str]], list[str]]:
     """What the composed shader holds of the environment: ``(declarations, implementation
-    lines, uniforms, samplers)``, empty where no environment is compiled. The declarations end
-    with the composed code's last declaration line (:data:`END_DECLARATIONS`). The uber-shader
-    holds both variants behind ``vl_env_on``."""
-    mode = "all" if all_effects else mode_of(compiled)
-    if mode is None:
+    lines, uniforms, samplers)``, empty where the scene has no environment (the uber-shader's
+    too: its code for such scenes is what it was). The declarations end with the composed
+    code's last declaration line (:data:`END_DECLARATIONS`). The uber-shader of a scene with
+    an environment holds both variants behind ``vl_env_on``."""
+    mode = mode_of(compiled)
+    mode = "all" if all_effects and mode is not None else mode
+    if mode is None:  # (the uber-shader of a scene without one holds none either)
         return END_DECLARATIONS, [], [], []
     dec, impl = environment_block(mode, has_s)
     return dec + END_DECLARATIONS, [impl], environment_uniforms(mode), environment_samplers(mode)
