@@ -70,10 +70,10 @@ def render(r, scene, samples=256):
 
 def test_white_furnace_lambert_is_kd_at_every_pixel(small):
     """A constant environment of 1 and no light: Lambert kd = 0.8 is 0.8 within 1 %, both by the
-    irradiance map and by Monte Carlo (Oren-Nayar with sigma 0 is Lambert, sampled)."""
+    irradiance map and by Monte Carlo (Oren-Nayar with sigma 0 is Lambert, sampled: 1024 spp)."""
     env = Environment("constant", color=(1.0, 1.0, 1.0))
-    for model, params in (("lambert", {}), ("oren-nayar", {"sigma": 0.0})):
-        img, rows, cols, _ = render(small, sphere_scene(model, env, params, {"kd": 0.8}))
+    for model, params, spp in (("lambert", {}, 1), ("oren-nayar", {"sigma": 0.0}, 1024)):
+        img, rows, cols, _ = render(small, sphere_scene(model, env, params, {"kd": 0.8}), spp)
         got = img[rows, cols]
         assert len(rows) > 0.5 * SIZE * SIZE
         assert np.abs(got / 0.8 - 1).max() <= 0.01, (model, got.min(), got.max())

@@ -158,8 +158,8 @@ def test_cli_environment_options(tmp_path, capsys):
         (["--environment", str(tmp_path / "none.hdr")], "no such environment image"),
     ):
         assert main(["render", "--size", "16", "--out", str(tmp_path / "x.png"), *bad]) == 1
-        err = capsys.readouterr().err
-        assert err.startswith("vislight: error: ") and words in err, err
+        err = capsys.readouterr().err.strip().splitlines()  # (after other tests' plugin warnings)
+        assert err[-1].startswith("vislight: error: ") and words in err[-1], err
         assert "Traceback" not in err and not (tmp_path / "x.png").exists()
 
 

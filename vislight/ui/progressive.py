@@ -12,6 +12,8 @@ __all__ = ["ProgressiveDisplay", "attach"]
 
 #: Milliseconds between accumulation frames (the event loop runs in between).
 TICK_MS = 15
+#: ... and between looks while no view shows a Monte Carlo environment.
+IDLE_MS = 200
 
 
 class ProgressiveDisplay(QtCore.QObject):
@@ -52,6 +54,8 @@ class ProgressiveDisplay(QtCore.QObject):
             return
         for side in changed:
             self.window.views[side].render_now()
+        # idle (no Monte Carlo environment on screen): look again now and then only
+        self.timer.setInterval(TICK_MS if changed or p.active else IDLE_MS)
         counts = {side: p.samples(side) for side in p.sides}
         if any(counts.values()):
             self.label.setText(
