@@ -32,8 +32,8 @@ def _fmt_params(m: ModelCost) -> str:
 def format_ns(m: ModelCost) -> str:
     """A model's shading cost per pixel with its 95 % interval, or "below noise"."""
     lo, hi = m.ns_per_pixel_ci
-    if m.below_noise:
-        return f"below noise (< {hi:.1f})"
+    if m.below_noise:  # (under load the whole interval can fall below 0: a cost is never < 0)
+        return f"below noise (< {max(hi, 0.0):.1f})"
     return f"{m.ns_per_pixel:.1f} [{lo:.1f}, {hi:.1f}]"
 
 
