@@ -22,6 +22,7 @@ from vislight.cli.common import (
     write_file,
     write_outputs,
 )
+from vislight.render.accumulate import render_converged
 from vislight.render.imageio import png_bytes
 from vislight.render.offscreen import OffscreenRenderer
 from vislight.scene.writing import scene_to_toml
@@ -113,7 +114,7 @@ def run_render(args: argparse.Namespace) -> int:
     scene_text = scene_to_toml(scene) if scene_path else None
     with OffscreenRenderer(wh, reg) as r:
         r.load(scene, markers=not args.no_markers)
-        result = r.render()
+        result = render_converged(r, args.samples)
         warn_bad_pixels(result)
         if args.frames is not None:
             timing = r.time_frames(args.frames)
@@ -145,7 +146,7 @@ def run_difference(args: argparse.Namespace) -> int:
     with OffscreenRenderer(wh, reg) as r:
         for scene in scenes:
             r.load(scene)
-            result = r.render()
+            result = render_converged(r, args.samples)
             warn_bad_pixels(result)
             renders.append(result.linear)
     diff = np.abs(renders[0] - renders[1]).astype(np.float32)
@@ -180,7 +181,7 @@ def run_compare(args: argparse.Namespace) -> int:
     with OffscreenRenderer(wh, reg) as r:
         for scene in scenes:
             r.load(scene, markers=not args.no_markers)
-            result = r.render()
+            result = render_converged(r, args.samples)
             warn_bad_pixels(result)
             images.append(result.rgb8())
     for name, img in zip((args.left, args.right), images):

@@ -29,16 +29,20 @@ import numpy as np
 
 from vislight.models.base import LightingModel
 from vislight.render import vtkerrors
+from vislight.render.envshading import ENV_TEXTURE_SAMPLERS, EnvironmentShading, env_dummy
 from vislight.scene.images import image_problem
 from vislight.scene.lights import Light
 from vislight.scene.material import resolve_material
+from vislight.shaders import environment as envglsl
 from vislight.shaders.compose import (
     NORMAL_SAMPLER,
+    OUTPUT_LINE,
     SHADOW_GUARD,
     SHADOW_TAIL,
     ComposedShader,
     camera_uniform_values,
-    compose,
+    compose_effects,
+    derive,
     display_stage,
     parse_compile_log,
     uniform_values,
@@ -136,6 +140,10 @@ def install_replacements(
         sp.AddFragmentShaderReplacement("//VTK::Light::Impl", True, implementation, False)
 
 
+#: ``ModelShader.update(environment=_KEEP)``: leave the environment as it is.
+_KEEP: Any = object()
+
+
 def _white_texture() -> Any:
     """A 1x1 white ``vtkTexture`` (bound where the uber-shader's sampler has no texture)."""
     if not _WHITE:
@@ -145,7 +153,7 @@ def _white_texture() -> Any:
     return _WHITE[0]
 
 
-class ModelShader:
+class ModelShader(EnvironmentShading):
     """Shades one actor with one lighting model.
 
     Parameters
@@ -215,8 +223,19 @@ class ModelShader:
         all_effects: bool = False,
         shadow_lights: Sequence[int] = (),
         display: bool = False,
+        environment=None,
+        env_textures: Mapping[str, Any] | None = None,
     ):
         self.actor = actor
+        #: The scene's environment (:class:`~vislight.scene.environment.Environment`) and its
+        #: textures (:func:`vislight.render.envmap.environment_textures`).
+        self.environment = environment
+        self.env_textures: dict[str, Any] = dict(env_textures or {})
+        #: The Monte Carlo samples of the next frame: first index and count per pixel.
+        self.env_first = 0
+        self.env_count = 1
+        #: A display shader's accumulated image (a float texture), shown instead of its frame.
+        self.accumulated = None
         self.display = bool(display)
         #: The display stage's exposure and whether clipped pixels are marked (``display``).
         self.exposure = 1.0
@@ -243,16 +262,13 @@ class ModelShader:
     # ------------------------------------------------------------------
     # Structure
     def _rebuild(self) -> None:
-        shader = compose(
-            self.model,
-            self.lights,
-            "diffuse" in self.textures,
-            "specular" in self.textures,
-            self.material,
+        casting = self.shadow_lights
+        shader = compose_effects(
+            derive(self.model, self.lights, self.material, "diffuse" in self.textures,
+                   "specular" in self.textures, shadow_lights=casting, receivers=bool(casting),
+                   normal_map="normal" in self.textures, environment=self.environment),
             self.all_effects,
-            "normal" in self.textures,
-            self.shadow_lights,
-        )
+        )  # fmt: skip
         same = self.shader is not None and shader.key == self.shader.key
         self._bind_textures(shader)
         if same:
@@ -262,7 +278,10 @@ class ModelShader:
         sp = self.actor.GetShaderProperty()
         sp.ClearAllFragmentShaderReplacements()
         sp.GetFragmentCustomUniforms().RemoveAllUniforms()
-        impl = display_stage(shader.implementation) if self.display else shader.implementation
+        impl = shader.implementation
+        if self.display and self._env_mode(shader) is not None:
+            impl = envglsl.accumulated_stage(impl, OUTPUT_LINE)
+        impl = display_stage(impl) if self.display else impl
         install_replacements(sp, shader.declarations, impl, shader.vtk_shadows)
         if shader.samplers:
             # VTK multiplies the colour by the first texture itself; the model samples its own.
@@ -284,7 +303,14 @@ class ModelShader:
                               ("normal", NORMAL_SAMPLER)):  # fmt: skip
             if sampler in shader.samplers:
                 bound[sampler] = self.textures.get(role) or _white_texture()
-        for name in ("vl_tex_diffuse", "vl_tex_specular", NORMAL_SAMPLER):
+        for sampler in ENV_TEXTURE_SAMPLERS:
+            wanted = sampler in shader.samplers or (
+                sampler == envglsl.ACCUM_SAMPLER and self.display and self._env_mode(shader)
+            )
+            if wanted:
+                own = self.accumulated if sampler == envglsl.ACCUM_SAMPLER else None
+                bound[sampler] = own or self.env_textures.get(sampler) or env_dummy(sampler)
+        for name in ("vl_tex_diffuse", "vl_tex_specular", NORMAL_SAMPLER, *ENV_TEXTURE_SAMPLERS):
             if name not in bound:
                 prop.RemoveTexture(name)
             elif prop.GetTexture(name) is not bound[name]:
@@ -300,10 +326,13 @@ class ModelShader:
         textures: Mapping[str, Any] | None = None,
         all_effects: bool | None = None,
         shadow_lights: Sequence[int] | None = None,
+        environment: Any = _KEEP,
+        env_textures: Mapping[str, Any] | None = None,
     ) -> None:
         """Change any of these at once (None: unchanged). ``params`` replaces all parameter
         values (defaults fill the rest). The program is rebuilt only if the variant changes;
-        values alone only update uniforms."""
+        values alone only update uniforms. ``environment`` (with ``env_textures``) is the
+        scene's environment; :data:`_KEEP` (the default) leaves it, None removes it."""
         structural = False
         if model is not None and model is not self.model:
             self.model, structural = model, True
@@ -329,6 +358,13 @@ class ModelShader:
             self.all_effects, structural = bool(all_effects), True
         if shadow_lights is not None and tuple(shadow_lights) != self.shadow_lights:
             self.shadow_lights, structural = tuple(shadow_lights), True
+        if environment is not _KEEP:
+            new_env = dict(env_textures or {})
+            changed_tex = new_env.keys() != self.env_textures.keys() or any(
+                new_env[k] is not self.env_textures[k] for k in new_env
+            )
+            structural |= environment != self.environment or changed_tex
+            self.environment, self.env_textures = environment, new_env
         if structural:
             self._rebuild()
         else:
@@ -418,6 +454,19 @@ class ModelShader:
         ).items():
             set_uniform(u, name, value)
         self._push_camera()
+        mode = self.env_mode
+        if mode is not None:
+            env_on = None
+            if self.environment is not None:
+                fx = self.shader.effects.compiled if self.shader.effects is not None else ()
+                env_on = envglsl.mode_of(fx)
+            intensity = self.environment.intensity if self.environment is not None else 0.0
+            values = envglsl.environment_values(env_on, intensity, self.env_first, self.env_count)
+            for name, value in values.items():
+                if name in {n for n, _ in self.shader.uniforms}:
+                    set_uniform(u, name, value)
+            if self.display:
+                u.SetUniformi("vl_env_show", int(self.accumulated is not None))
         if self.display:
             u.SetUniformf("vl_exposure", float(self.exposure))
             u.SetUniformi("vl_display_flags", 1 if self.mark_clipped else 0)
@@ -449,6 +498,10 @@ class ModelShader:
         )
         for name, value in values.items():
             set_uniform(u, name, value)
+        if self.env_mode is not None:
+            rotate = self.environment.rotate if self.environment is not None else 0.0
+            for name, value in envglsl.view_to_map_rows(view[:3, :3], rotate).items():
+                set_uniform(u, name, value)
 
     def _on_start(self, *_: Any) -> None:
         if self.shader is not None:

@@ -16,7 +16,9 @@ The limits (also in ``docs/reliability.md``):
 
 =====================  ==========================================================
 :data:`MAX_RADIANCE`   every colour and intensity (``ka``, ``kd``, ``ks``, ambient,
-                       background, light colour x intensity), and each non-zero
+                       background, light colour x intensity, the environment's
+                       intensity and constant x intensity; an image's peak x
+                       intensity where it is loaded), and each non-zero
                        attenuation term (and at least its inverse): products of
                        a few of them stay far below float32's maximum
 :data:`MAX_COORDINATE` every position (object translation, light position,
@@ -221,6 +223,16 @@ def scene_value_problems(scene) -> list[ValueProblem]:
                         "(0 or a float32-safe factor: a smaller one makes the light overflow)",
                     )
                     break
+    env = getattr(scene, "environment", None)
+    if env is not None:
+        c.radiance("environment.intensity", env.intensity)
+        c.finite("environment.rotate", env.rotate)
+        if env.source == "constant":
+            c.radiance("environment.constant", env.color)
+            if math.isfinite(env.intensity) and abs(env.intensity) <= MAX_RADIANCE:
+                peak = max(abs(v) for v in env.color) * abs(env.intensity)
+                if all(math.isfinite(v) for v in env.color) and peak > MAX_RADIANCE:
+                    c.radiance("environment.constant", peak, "constant x intensity")
     _camera_problems(c, scene.camera)
     return c.problems
 

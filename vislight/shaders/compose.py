@@ -38,6 +38,7 @@ from vislight.models.glsl import PRELUDE
 from vislight.models.schema import glsl_choice_constants
 from vislight.scene.lights import Light
 from vislight.shaders.effects import EffectSet, LightSlot, ShaderKey, derive, shader_key  # noqa: F401
+from vislight.shaders.environment import compose_parts as environment_parts
 
 __all__ = [
     "BLOCK_BASE",
@@ -280,7 +281,8 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
         blk, text = _snippet_block(owner, k, snippet)
         blocks.append(blk)
         dec.append(text)
-    blk, text = _snippet_block("vislight", _GLUE_DEC_BLOCK, "// end of vislight declarations\n")
+    env = environment_parts(effects.compiled, all_effects, has_s)  # ends the declarations
+    blk, text = _snippet_block("vislight", _GLUE_DEC_BLOCK, env[0])
     blocks.append(blk)
     dec.append(text)
 
@@ -445,6 +447,7 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
             spec = f"vl_sum_s += att * {pre}specular * vl_specular(vl_n, l, vl_v);"
             impl.append(f"    if (vl_fx_specular != 0) {spec}" if all_effects else f"    {spec}")
         impl.append("  }")
+    impl, uniforms, samplers = impl + env[1], uniforms + env[2], samplers + env[3]
     colour = "vl_texd * (vl_ka * vl_ambient + vl_kd * vl_sum_d)"
     if has_s:
         colour += " + " + (
