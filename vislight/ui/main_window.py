@@ -46,10 +46,6 @@ USER_ERRORS = (
 )  # fmt: skip
 
 
-def _raise(exc: BaseException) -> None:
-    raise exc
-
-
 class QtMainWindow(QtWidgets.QMainWindow):
     """Two views side by side (one camera), each shading the scene with its own model.
 
@@ -374,11 +370,9 @@ class QtMainWindow(QtWidgets.QMainWindow):
             QtCore.QTimer.singleShot(0, self._check_first_frames)
 
     def _check_first_frames(self) -> None:
-        try:
-            for side in ("left", "right"):
-                self.model.render_checked(side)
-        except ShaderCompileError as exc:
-            self.guard(_raise, exc)  # reported as every GLSL error is
+        """The first frames of what was opened: an error (a GLSL one above all) is reported as
+        every error is, and the window falls back to the default scene."""
+        if not self.guard(lambda: [self.model.render_checked(s) for s in ("left", "right")]):
             self.startup_failed = True
             self.guard(self.model.open, Scene())
 
