@@ -47,6 +47,26 @@ a ``uniform``, reads ``vl_t`` or ``vl_b`` without ``"tangent-frame"`` in
 parameter (the third one, directly or by passing it to a helper) while its
 ``needs`` declares neither ``"view-vector"`` nor ``"half-vector"``, is refused.
 
+Extensions: colour terms and data arrays
+----------------------------------------
+Two optional class attributes serve models whose BRDF is data (measured
+materials, :mod:`vislight.models.measured`); models that do not set them are
+unaffected.
+
+``rgb_terms``
+    Terms whose value differs per colour channel, e.g. ``("diffuse",)``. For each,
+    the GLSL also defines ``vec3 vl_<term>_rgb(vec3 n, vec3 l, vec3 v)`` and the
+    class ``<term>_rgb(self, n, l, v, p)`` returning ``(..., 3)``. The shading glue
+    and :func:`vislight.shaders.equation.shade` use the colour (the light colour and
+    ``kd``/``ks`` multiply it channel by channel, :meth:`LightingModel.evaluate_rgb`);
+    the float ``vl_<term>`` and ``<term>`` stay required and are the mean of the three
+    channels: what the scalar analyses (hard cases, physics, fits of ``evaluate``) see.
+``data``
+    A tuple of :class:`~vislight.models.schema.DataArray`: the model's own uniform
+    arrays ``u_<name>`` (declared by vislight, as parameters are), whose values
+    the method ``data_values(self, p)`` returns for parameter values ``p``
+    (``{name: float32 array of the array's shape}``, :meth:`LightingModel.data_arrays`).
+
 Optional hooks: exact formulas
 ------------------------------
 A term that vislight evaluates in a *bounded formulation* (a textbook formula
@@ -81,7 +101,14 @@ from typing import Any, ClassVar
 import numpy as np
 
 from .glsl import HORIZON, dot, tangent
-from .schema import Param, SchemaError, check_schema, resolve_values
+from .schema import (
+    MAX_DATA_COMPONENTS,
+    DataArray,
+    Param,
+    SchemaError,
+    check_schema,
+    resolve_values,
+)
 
 __all__ = ["LightingModel", "TERMS", "NEEDS"]
 
@@ -99,6 +126,10 @@ _TERM_HEAD = re.compile(
     r"\s*vec3\s+(\w+)\s*\)\s*\{"
 )
 _TANGENT_FRAME = re.compile(r"\b(vl_t|vl_b)\b")
+_RGB_FUNC = {
+    t: re.compile(rf"\bvec3\s+vl_{t}_rgb\s*\(\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*\)")
+    for t in TERMS
+}
 _EXACT = {t: f"exact_{t}" for t in TERMS}
 
 
@@ -144,6 +175,53 @@ def _check_glsl_needs(name: str, glsl: str, needs: tuple[str, ...] | None) -> No
             )
 
 
+def _check_extensions(cls, name: str) -> None:
+    """Refuse bad ``rgb_terms`` and ``data`` declarations (see "Extensions")."""
+    rgb = cls.__dict__.get("rgb_terms", ())
+    if isinstance(rgb, str) or not all(t in cls.terms for t in rgb):
+        raise SchemaError(
+            f"model {name!r}: rgb_terms must be a tuple of its own terms {cls.terms!r}, got {rgb!r}"
+        )
+    cls.rgb_terms = tuple(rgb)
+    for t in cls.rgb_terms:
+        if not _RGB_FUNC[t].search(_strip_comments(cls.glsl)):
+            raise SchemaError(
+                f"model {name!r}: {t!r} is in rgb_terms, so the GLSL snippet must define "
+                f"'vec3 vl_{t}_rgb(vec3 n, vec3 l, vec3 v)'"
+            )
+        if getattr(cls, f"{t}_rgb", None) is None:
+            raise SchemaError(
+                f"model {name!r}: {t!r} is in rgb_terms but has no NumPy method '{t}_rgb'"
+            )
+    data = cls.__dict__.get("data", ())
+    if isinstance(data, DataArray):
+        data = (data,)
+    data = tuple(data)
+    params = {p.name for p in cls.all_params()}
+    seen: set[str] = set()
+    for a in data:
+        if not isinstance(a, DataArray):
+            raise SchemaError(f"model {name!r}: data entry {a!r} is not a vislight DataArray")
+        probs = a.problems()
+        if probs:
+            raise SchemaError(f"model {name!r}: data array {a.name!r}: {'; '.join(probs)}")
+        if a.name in params or a.name in seen:
+            raise SchemaError(
+                f"model {name!r}: data array {a.name!r} has the name of a parameter or of "
+                "another data array"
+            )
+        seen.add(a.name)
+    total = sum(a.components for a in data)
+    if total > MAX_DATA_COMPONENTS:
+        raise SchemaError(
+            f"model {name!r}: its data arrays hold {total} float components, more than "
+            f"{MAX_DATA_COMPONENTS}"
+        )
+    if data and cls.data_values is LightingModel.data_values:
+        raise SchemaError(f"model {name!r}: declares data arrays but no method 'data_values'")
+    cls.data = data
+
+
 def _frame_kw(m: type[LightingModel], n, shape, t) -> dict:
     """The ``t=`` keyword of model ``m``'s NumPy methods (only if it needs the tangent frame)."""
     if "tangent-frame" not in (m.needs or ()):
@@ -186,6 +264,12 @@ class LightingModel:
     #: declares the needs of its own term; those of the diffuse model are
     #: added by :mod:`vislight.effects`.
     needs: ClassVar[tuple[str, ...] | None] = None
+    #: Terms of the class's own whose value is a colour (see "Extensions" in the module
+    #: docstring): ``vec3 vl_<term>_rgb`` in the GLSL, ``<term>_rgb`` in NumPy.
+    rgb_terms: ClassVar[tuple[str, ...]] = ()
+    #: The model's own uniform arrays (:class:`~vislight.models.schema.DataArray`), their
+    #: values from ``data_values(self, p)`` (see "Extensions" in the module docstring).
+    data: ClassVar[tuple[DataArray, ...]] = ()
 
     def __init_subclass__(cls, abstract: bool = False, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
@@ -245,6 +329,7 @@ class LightingModel:
                 raise SchemaError(
                     f"model {name!r}: no NumPy implementation of its {t} term (method '{t}')"
                 )
+        _check_extensions(cls, name)
         for t in TERMS:
             if t not in terms and _EXACT[t] in cls.__dict__:
                 raise SchemaError(
@@ -332,6 +417,79 @@ class LightingModel:
         return np.broadcast_to(d, shape).astype(np.float64), np.broadcast_to(s, shape).astype(
             np.float64
         )
+
+    @classmethod
+    def evaluate_rgb(
+        cls, n, l, v, values: Mapping[str, Any] | None = None, t=None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(D, S)`` per colour channel, float64 arrays of shape ``(..., 3)``: a term in its
+        owner's :attr:`rgb_terms` from ``<term>_rgb``, any other the same in every channel
+        (:meth:`evaluate`'s value). What the renderers compute."""
+        n, l, v = (np.asarray(a, dtype=np.float64) for a in (n, l, v))
+        shape = np.broadcast_shapes(n.shape, l.shape, v.shape)[:-1]
+        p = cls.resolve(values)
+        if not cls.rgb_terms and not (cls.diffuse_model and cls.diffuse_model.rgb_terms):
+            d, s = cls.evaluate(n, l, v, p, t=t)
+            return (
+                np.repeat(d[..., None], 3, axis=-1),
+                np.repeat(s[..., None], 3, axis=-1),
+            )
+        out = []
+        for term in TERMS:
+            owner = cls if term in cls.terms else cls.diffuse_model
+            if owner is None or term not in cls.supplied_terms():
+                out.append(np.zeros(shape + (3,)))
+                continue
+            kw = _frame_kw(owner, n, shape, t)
+            if term in owner.rgb_terms:
+                value = getattr(owner(), f"{term}_rgb")(n, l, v, p, **kw)
+                out.append(np.broadcast_to(value, shape + (3,)).astype(np.float64))
+            else:
+                value = getattr(owner(), term)(n, l, v, p, **kw)
+                out.append(
+                    np.repeat(np.broadcast_to(value, shape)[..., None], 3, axis=-1).astype(
+                        np.float64
+                    )
+                )
+        return out[0], out[1]
+
+    # ------------------------------------------------------------------
+    # Extension: the model's own data arrays (see "Extensions" in the module docstring)
+    def data_values(self, p: Mapping[str, Any]) -> dict[str, np.ndarray]:
+        """The values of the model's :attr:`data` arrays for parameter values ``p`` (override
+        in a model that declares data): ``{name: array of the DataArray's shape}``."""
+        return {}
+
+    @classmethod
+    def all_data(cls) -> tuple[tuple[type[LightingModel], DataArray], ...]:
+        """``(owner, DataArray)`` of the whole model: the reused diffuse model's, then its own."""
+        reused = cls.diffuse_model.all_data() if cls.diffuse_model is not None else ()
+        return tuple(reused) + tuple((cls, a) for a in cls.data)
+
+    @classmethod
+    def data_arrays(
+        cls, values: Mapping[str, Any] | None = None, owners=None
+    ) -> dict[str, np.ndarray]:
+        """``{uniform name: float32 values}`` of every data array (of ``owners`` only, if given),
+        for parameter values ``values``, checked against the declared shapes."""
+        p = cls.resolve(values)
+        out: dict[str, np.ndarray] = {}
+        by_owner: dict[type, dict] = {}
+        for owner, a in cls.all_data():
+            if owners is not None and owner not in owners:
+                continue
+            if owner not in by_owner:
+                by_owner[owner] = owner().data_values(p)
+            got = by_owner[owner].get(a.name)
+            arr = np.asarray(got, dtype=np.float32) if got is not None else None
+            if arr is None or arr.shape != a.shape or not np.all(np.isfinite(arr)):
+                raise ValueError(
+                    f"model {owner.name!r}: data_values gave {a.name!r} as "
+                    f"{None if arr is None else arr.shape}, expected finite values of shape "
+                    f"{a.shape}"
+                )
+            out[a.uniform] = arr
+        return out
 
     # ------------------------------------------------------------------
     # Optional hooks: the exact formulas of bounded terms (see the module docstring)

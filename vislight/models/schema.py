@@ -14,6 +14,7 @@ model and the parameter (see :func:`check_schema`).
 
 from __future__ import annotations
 
+import difflib
 import math
 import re
 from collections.abc import Iterable, Mapping, Sequence
@@ -36,6 +37,10 @@ __all__ = [
     "uniform_name",
     "glsl_uniform_declarations",
     "glsl_choice_constants",
+    "choice_constant",
+    "DataArray",
+    "DATA_TYPES",
+    "MAX_DATA_COMPONENTS",
 ]
 
 #: Parameter types and the GLSL type of the uniform each becomes.
@@ -48,6 +53,10 @@ PARAM_TYPES = {
 }
 
 _IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+# A choice: an identifier, or identifier-like words joined by '-' (``alum-bronze``, ``cherry-235``).
+_CHOICE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(-[A-Za-z0-9_]+)*$")
+#: Choice lists longer than this name only the closest choices in an error.
+_LIST_CHOICES = 12
 # GLSL keywords and built-in names that cannot be used as identifiers.
 _GLSL_RESERVED = frozenset(
     """attribute const uniform varying layout centroid flat smooth noperspective
@@ -102,8 +111,10 @@ class Param:
     description : str
         One line, shown as a tooltip and by ``vislight models``.
     choices : tuple of str
-        Allowed values of a ``choice`` parameter; each must be an identifier.
-        In GLSL each becomes a constant ``<NAME>_<CHOICE>`` (upper case).
+        Allowed values of a ``choice`` parameter; each must be an identifier, or
+        identifier-like words joined by ``-`` (``alum-bronze``). In GLSL each becomes
+        a constant ``<NAME>_<CHOICE>`` (upper case, ``-`` written ``_``,
+        :func:`choice_constant`); two choices may not give the same constant.
     log : bool
         Hint for the UI: map the slider logarithmically (wide ranges such as a
         specular exponent); with ``min = 0`` the map is ``log(1 + x)``.
@@ -156,10 +167,12 @@ class Param:
             if not self.choices:
                 out.append("a choice parameter needs choices")
             for c in self.choices:
-                if not _is_identifier(c):
+                if not (isinstance(c, str) and _CHOICE.match(c)):
                     out.append(f"choice {c!r} is not a valid identifier")
             if len(set(self.choices)) != len(self.choices):
                 out.append("choices are not unique")
+            elif len({choice_constant(self.name, c) for c in self.choices}) != len(self.choices):
+                out.append("two choices give the same GLSL constant ('-' is written '_')")
         if self.step is not None and not (self.step > 0):
             out.append(f"step {self.step!r} must be positive")
         if self.log and (self.type != "float" or (self.min is not None and self.min < 0)):
@@ -247,6 +260,12 @@ def _coerce(p: Param, value: Any) -> Any:
         return tuple(out)
     if t == "choice":
         if value not in p.choices:
+            if len(p.choices) > _LIST_CHOICES:
+                close = difflib.get_close_matches(str(value), p.choices, n=5, cutoff=0.4)
+                hint = f"closest: {', '.join(close)}" if close else "none is close"
+                raise ParamValueError(
+                    f"{p.name}: {value!r} is not one of its {len(p.choices)} choices ({hint})"
+                )
             raise ParamValueError(f"{p.name}: {value!r} is not one of {', '.join(p.choices)}")
         return value
     raise ParamValueError(f"{p.name}: unknown type {t!r}")
@@ -352,16 +371,90 @@ def parse_value(p: Param, text: str) -> Any:
     raise ParamValueError(f"{p.name}: unknown type {p.type!r}")
 
 
+def choice_constant(param_name: str, choice: str) -> str:
+    """The GLSL constant of a choice option: ``FORM_THESIS``, ``MATERIAL_ALUM_BRONZE``."""
+    return f"{param_name.upper()}_{choice.upper().replace('-', '_')}"
+
+
 def glsl_choice_constants(params: Iterable[Param]) -> str:
     """``#define`` lines for every choice option: ``FORM_THESIS`` -> its index."""
     lines = []
     for p in params:
         if p.type == "choice":
             for i, c in enumerate(p.choices):
-                lines.append(f"#define {p.name.upper()}_{c.upper()} {i}")
+                lines.append(f"#define {choice_constant(p.name, c)} {i}")
     return "\n".join(lines)
 
 
 def glsl_uniform_declarations(params: Iterable[Param]) -> str:
     """The uniform declarations a schema generates (``uniform float u_sigma;``)."""
     return "\n".join(f"uniform {p.glsl_type} {p.uniform};" for p in params)
+
+
+# ----------------------------------------------------------------------
+# A model's own data (an extension of the schema: weights, tables)
+#: Types of a data array's elements, and their float components (VTK uploads float arrays).
+DATA_TYPES = {"float": 1}
+#: Most float components all data arrays of one model may hold: uniform arrays share the
+#: fragment stage's uniform storage (OpenGL 3.2 guarantees 1024 components in all).
+MAX_DATA_COMPONENTS = 768
+
+
+@dataclass(frozen=True)
+class DataArray:
+    """A model's own data, uploaded as the uniform array ``u_<name>`` (not a parameter).
+
+    For models whose formula needs more numbers than parameters would hold (the
+    weights of a network, a table): vislight declares ``uniform <type> u_<name>[<length>];``
+    and uploads the values the model's ``data_values(p)`` gives for the current
+    parameter values (:meth:`~vislight.models.base.LightingModel.data_arrays`). A
+    change of values is a uniform upload, never a recompile.
+
+    Parameters
+    ----------
+    name : str
+        GLSL identifier; the uniform is ``u_<name>`` (no parameter may have that name).
+    type : str
+        ``float`` (:data:`DATA_TYPES`); read four at a time with ``vec4(u_x[i], ...)``.
+    length : int
+        Number of elements, at least 2 (all of a model's arrays together at most
+        :data:`MAX_DATA_COMPONENTS` float components).
+    description : str
+        One line (``vislight models``).
+    """
+
+    name: str
+    type: str
+    length: int
+    description: str = ""
+
+    @property
+    def uniform(self) -> str:
+        return uniform_name(self.name)
+
+    @property
+    def components(self) -> int:
+        return DATA_TYPES.get(self.type, 0) * int(self.length)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """The shape of its values: ``(length,)``."""
+        return (self.length,)
+
+    def problems(self) -> list[str]:
+        out = []
+        if not _is_identifier(self.name):
+            out.append(f"name {self.name!r} is not a valid GLSL identifier")
+        if self.type not in DATA_TYPES:
+            out.append(f"unknown type {self.type!r} (expected one of {', '.join(DATA_TYPES)})")
+        if isinstance(self.length, bool) or not isinstance(self.length, int) or self.length < 2:
+            out.append(f"length {self.length!r} must be an integer >= 2 (one value: a parameter)")
+        return out
+
+    def to_dict(self) -> dict:
+        return {
+            "name": self.name,
+            "type": self.type,
+            "length": self.length,
+            "description": self.description,
+        }

@@ -209,6 +209,8 @@ class GPUEvaluator(FloatWindow):
         uniforms = actor.GetShaderProperty().GetFragmentCustomUniforms()
         for prm in model.all_params():
             set_uniform(uniforms, prm.uniform, prm.glsl_value(p[prm.name]))
+        for name, data in model.data_arrays(p).items():  # the model's own data arrays
+            set_uniform(uniforms, name, data)
         out = np.empty((total, len(exprs)))
         h = self.size[1]
         for start in range(0, max(total, 1), self.capacity):

@@ -72,7 +72,12 @@ def matrix_array(m) -> np.ndarray:
 
 
 def set_uniform(uniforms, name: str, value: Any) -> None:
-    if isinstance(value, tuple):
+    """Set one custom uniform: a float, an int (or bool), an ``(r, g, b)`` tuple, or a 1-D array
+    (a model's data array, ``float[N]``)."""
+    if isinstance(value, np.ndarray):
+        a = np.ascontiguousarray(value, dtype=np.float32).ravel()
+        uniforms.SetUniform1fv(name, int(a.size), a.tolist())
+    elif isinstance(value, tuple):
         uniforms.SetUniform3f(name, list(value))
     elif isinstance(value, (bool, int, np.integer)):
         uniforms.SetUniformi(name, int(value))

@@ -180,6 +180,13 @@ def _code_parts(model: type[LightingModel], specular: bool) -> tuple[list[tuple[
     return model.glsl_parts(), model.all_params()
 
 
+def _compiled_owners(model: type[LightingModel], specular: bool) -> tuple[type, ...]:
+    """The model classes whose snippets are compiled (:func:`_code_parts`)."""
+    if model.diffuse_model is not None and not specular:
+        return (model.diffuse_model,)
+    return tuple(m for m in (model.diffuse_model, model) if m is not None)
+
+
 def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedShader:
     """Compose the fragment code of an effect set.
 
@@ -229,6 +236,9 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
     dec.append(text)
 
     uniforms: list[tuple[str, str]] = [(p.uniform, p.glsl_type) for p in params]
+    # The compiled models' own data arrays (LightingModel.data): uniform arrays u_<name>.
+    owners = _compiled_owners(model, has_s)
+    uniforms += [(a.uniform, f"{a.type}[{a.length}]") for o, a in model.all_data() if o in owners]
     if view:
         uniforms.append(("vl_ortho", "int"))
     uniforms += [("vl_ka", "vec3"), ("vl_ambient", "vec3"), ("vl_kd", "vec3")]
@@ -283,6 +293,10 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
             + ";"
         )
     impl.append("  vec3 vl_sum_d = vec3(0.0);")
+    # A colour term (LightingModel.rgb_terms) is called as vl_<term>_rgb, a vec3.
+    d_owner = model.diffuse_model or model
+    d_call = "vl_diffuse{}(vl_n, l, vl_v)".format("_rgb" if "diffuse" in d_owner.rgb_terms else "")
+    s_call = "vl_specular{}(vl_n, l, vl_v)".format("_rgb" if "specular" in model.rgb_terms else "")
     if has_s:
         impl.append("  vec3 vl_sum_s = vec3(0.0);")
     n_slots = key.slots
@@ -380,9 +394,9 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
                 "    }",
                 "#endif",
             ]
-        impl.append(f"    vl_sum_d += att * {pre}diffuse * vl_diffuse(vl_n, l, vl_v);")
+        impl.append(f"    vl_sum_d += att * {pre}diffuse * {d_call};")
         if has_s:
-            spec = f"vl_sum_s += att * {pre}specular * vl_specular(vl_n, l, vl_v);"
+            spec = f"vl_sum_s += att * {pre}specular * {s_call};"
             impl.append(f"    if (vl_fx_specular != 0) {spec}" if all_effects else f"    {spec}")
         impl.append("  }")
     colour = "vl_texd * (vl_ka * vl_ambient + vl_kd * vl_sum_d)"
@@ -437,6 +451,11 @@ def uniform_values(
     for p in model.all_params():
         if p.uniform in names:
             out[p.uniform] = p.glsl_value(params[p.name])
+    if model.all_data():
+        # The model's own data arrays (LightingModel.data), for the current parameter values.
+        for name, values in model.data_arrays(params).items():
+            if name in names:
+                out[name] = values
     out["vl_ka"] = _rgb(material["ka"])
     out["vl_ambient"] = _rgb(ambient)
     out["vl_kd"] = _rgb(material["kd"])

@@ -96,7 +96,7 @@ def shade(
         t = tangent(n, tangent_axis)
     for light in lights:
         l, att = light_vectors(light, p, n)
-        d, s = model.evaluate(n, l, v, values, t=t)
-        sum_d += (att * d)[..., None] * light.diffuse_rgb
-        sum_s += (att * s)[..., None] * light.specular_rgb
+        d, s = model.evaluate_rgb(n, l, v, values, t=t)  # per channel (colour terms)
+        sum_d += att[..., None] * d * light.diffuse_rgb
+        sum_s += att[..., None] * s * light.specular_rgb
     return np.asarray(tex_d) * (ka * ia + kd * sum_d) + np.asarray(tex_s) * ks * sum_s

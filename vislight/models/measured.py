@@ -1,0 +1,167 @@
+"""The measured model: 159 measured materials, each a neural BRDF evaluated per fragment."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from . import nbrdf
+from .base import LightingModel
+from .glsl import dot
+from .schema import ChoiceParam, DataArray
+
+#: The material the model starts with.
+DEFAULT_MATERIAL = "gold-metallic-paint"
+MAX_EXPONENT = nbrdf.MAX_EXPONENT
+
+
+def _glsl() -> str:
+    """The snippet: the network unrolled (constant indices into ``u_nbrdf``, the layout of
+    :func:`vislight.models.nbrdf.pack_weights`), evaluated at ``d`` and ``d'`` at once."""
+
+    def w(i: int) -> str:  # vec4 i of the packed weights
+        return "vec4(" + ", ".join(f"u_nbrdf[{4 * i + c}]" for c in range(4)) + ")"
+
+    lines = [
+        "// The measured material's neural BRDF (vislight.models.nbrdf): 6 -> 21 -> 21 -> 3,",
+        "// weights in u_nbrdf, evaluated at d and at d' = (-dx, -dy, dz) and averaged.",
+        "vec3 measured_f(vec3 n, vec3 l, vec3 v) {",
+        "  vec3 h = vl_safe_normalize(l + v, n);",
+        "  float c = clamp(dot(n, h), -1.0, 1.0);",
+        "  vec3 alt = abs(h.x) < 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 0.0, 1.0);",
+        "  vec3 u = vl_safe_normalize(n - c * h, vl_safe_normalize(alt - dot(alt, h) * h, n));",
+        "  vec3 b = cross(h, u);",
+        "  vec4 p = vec4(sqrt(max(1.0 - c * c, 0.0)), c, dot(l, h), 1.0);",
+        "  vec2 q = vec2(-dot(l, u), -dot(l, b));",
+    ]
+    for j in range(21):
+        lines.append(
+            f"  float s{j} = dot({w(2 * j)}, p);\n"
+            f"  float t{j} = dot(vec2(u_nbrdf[{8 * j + 4}], u_nbrdf[{8 * j + 5}]), q);"
+        )
+    for sign, tag in (("+", "p"), ("-", "m")):
+        for k in range(5):
+            js = range(4 * k, 4 * k + 4)
+            comps = ", ".join(f"s{j} {sign} t{j}" for j in js)
+            lines.append(f"  vec4 a{tag}{k} = max(vec4({comps}), 0.0);")
+        lines.append(f"  vec4 a{tag}5 = vec4(max(s20 {sign} t20, 0.0), 1.0, 0.0, 0.0);")
+    for tag in ("p", "m"):
+        for j in range(21):
+            base = 42 + 6 * j
+            terms = " + ".join(f"dot(a{tag}{k}, {w(base + k)})" for k in range(6))
+            lines.append(f"  float z{tag}{j} = {terms};")
+        for k in range(5):
+            comps = ", ".join(f"z{tag}{j}" for j in range(4 * k, 4 * k + 4))
+            lines.append(f"  vec4 b{tag}{k} = max(vec4({comps}), 0.0);")
+        lines.append(f"  vec4 b{tag}5 = vec4(max(z{tag}20, 0.0), 1.0, 0.0, 0.0);")
+        outs = []
+        for o in range(3):
+            base = 42 + 126 + 6 * o
+            outs.append(" + ".join(f"dot(b{tag}{k}, {w(base + k)})" for k in range(6)))
+        lines.append(f"  vec3 y{tag} = vec3({', '.join(outs)});")
+        lines.append(f"  vec3 f{tag} = max(exp(min(y{tag}, {MAX_EXPONENT:.1f})) - 1.0, vec3(0.0));")
+    lines += [
+        "  return 0.5 * (fp + fm);",
+        "}",
+        "vec3 vl_diffuse_rgb(vec3 n, vec3 l, vec3 v) {",
+        "  float cl = dot(n, l);",
+        "  float cv = dot(n, v);",
+        "  if (cl <= 0.0 || cv <= 0.0) return vec3(0.0);",
+        "  return (VL_PI * cl * vl_horizon(cl) * vl_horizon(cv)) * measured_f(n, l, v);",
+        "}",
+        "float vl_diffuse(vec3 n, vec3 l, vec3 v) {",
+        "  vec3 c = vl_diffuse_rgb(n, l, v);",
+        "  return (c.r + c.g + c.b) * (1.0 / 3.0);",
+        "}",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+@lru_cache(maxsize=256)
+def _packed(name: str) -> np.ndarray:
+    return nbrdf.pack_weights(nbrdf.load().weights_of(name))
+
+
+def measured_rgb(name: str, n, l, v) -> np.ndarray:
+    """``D`` per channel, ``pi f(l, v) max(n.l, 0)`` (..., 3), of material ``name``: ``f`` the
+    symmetrised network with the horizon fades, :func:`vislight.models.nbrdf.brdf`."""
+    f = nbrdf.brdf(nbrdf.load().weights_of(name), n, l, v)
+    cl = dot(np.asarray(n, dtype=np.float64), np.asarray(l, dtype=np.float64))
+    return f * (np.pi * np.maximum(cl, 0.0))[..., None]
+
+
+def _names() -> tuple[str, ...]:
+    return tuple(m.name for m in nbrdf.materials())
+
+
+class Measured(LightingModel):
+    """A measured material (MERL, RGL, Nielsen): its neural BRDF, evaluated per fragment.
+
+    ``D = pi f(l, v) cos(theta_l) H(n.l) H(n.v)`` per colour channel, ``f`` the
+    material's BRDF (1/sr, linear RGB) as encoded by Sztrajman et al. 2021
+    (:mod:`vislight.models.nbrdf`): with ``ka = 0``, ``kd = 1`` and a directional
+    light of ``Id = 1`` the pixel is ``pi f(l, v) cos(theta_l)``, the units of
+    every model (Lambert's ``kd max(n.l, 0)``). ``kd`` scales the material (the
+    shared material's default 0.8 darkens it by that factor; the references and
+    the study use 1). The whole BRDF is the diffuse term (a colour term,
+    :attr:`~vislight.models.base.LightingModel.rgb_terms`); there is no
+    specular term, ``ks`` does nothing.
+
+    The network ``6 -> 21 (ReLU) -> 21 (ReLU) -> 3``, ``max(exp(x) - 1, 0)``, is
+    unrolled in the fragment shader; its 675 weights are the data array
+    ``u_nbrdf`` (744 floats, read as 186 vec4s; re-uploaded when ``material`` changes:
+    no recompile). It is evaluated at the Rusinkiewicz coordinates of ``(l, v)``
+    and of ``(v, l)`` and averaged: reciprocal, and continuous where the half
+    vector crosses the normal (the raw network is not, by a few per cent). The
+    output layer's pre-activation is clamped at 80 (``exp`` stays finite in float32).
+    ``H`` is the horizon fade (:func:`vislight.models.glsl.horizon`): ``D`` goes to 0
+    continuously where the light or the viewer reaches the horizon.
+
+    References
+    ----------
+    A. Sztrajman, G. Rainer, T. Ritschel, T. Weyrich, "Neural BRDF Representation and
+    Importance Sampling", Computer Graphics Forum 40(6), 2021. W. Matusik, H. Pfister,
+    M. Brand, L. McMillan, "A Data-Driven Reflectance Model", SIGGRAPH 2003. J. Dupuy,
+    W. Jakob, "An Adaptive Parameterization for Efficient Material Acquisition and
+    Rendering", SIGGRAPH Asia 2018. J. B. Nielsen, H. W. Jensen, R. Ramamoorthi, "On
+    Optimal, Minimal BRDF Sampling for Reflectance Acquisition", SIGGRAPH Asia 2015.
+    """
+
+    name = "measured"
+    label = "Measured (neural BRDF)"
+    order = 90
+    claims = {"reciprocal": {}}
+    terms = ("diffuse",)
+    rgb_terms = ("diffuse",)
+    needs = ("view-vector", "half-vector")
+    formula = (
+        "D = pi f(l, v) cos(theta_l) H(n.l) H(n.v) per channel, f the material's neural BRDF "
+        "(Sztrajman et al. 2021), symmetrised in l and v"
+    )
+    params = (
+        ChoiceParam(
+            "material",
+            DEFAULT_MATERIAL,
+            _names(),
+            description="the measured material (vislight materials lists them)",
+        ),
+    )
+    data = (
+        DataArray(
+            "nbrdf",
+            "float",
+            nbrdf.PACKED_FLOATS,
+            description="the material's network weights (vislight.models.nbrdf.pack_weights)",
+        ),
+    )
+    glsl = _glsl()
+
+    def data_values(self, p):
+        return {"nbrdf": _packed(p["material"])}
+
+    def diffuse_rgb(self, n, l, v, p):
+        return measured_rgb(p["material"], n, l, v)
+
+    def diffuse(self, n, l, v, p):
+        return np.mean(self.diffuse_rgb(n, l, v, p), axis=-1)
