@@ -10,6 +10,8 @@
     Open the desktop app (:mod:`vislight.cli.app`: Qt is imported only when it runs).
 ``vislight check``, ``vislight cost``, ``vislight scene info|render``
     The hard-case table, the cost study, scene files (see each ``--help``).
+``vislight materials``, ``vislight study``
+    The measured materials; the study of every model fitted to them (:mod:`vislight.cli.study`).
 
 Errors (unknown model, bad value, unreadable mesh, GLSL that does not
 compile) exit non-zero with one clear line on stderr.
@@ -27,7 +29,7 @@ import sys
 from collections.abc import Sequence
 
 from vislight import __version__
-from vislight.cli import app, check, cost, models, render, scene
+from vislight.cli import app, check, cost, materials, models, render, scene
 from vislight.cli.common import EXIT_ERROR, CliError, add_plugins_option, join_negative_values
 from vislight.models.registry import DuplicateModelError, UnknownModelError
 from vislight.models.schema import ParamValueError
@@ -58,6 +60,7 @@ COMMANDS = {
     "check": check.run,
     "cost": cost.run,
     "scene": scene.run,
+    "materials": materials.run,
     None: app.run,
 }
 
@@ -78,6 +81,7 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_parser(sub)
     cost.add_parser(sub)
     scene.add_parser(sub)
+    materials.add_parser(sub)
     return parser
 
 

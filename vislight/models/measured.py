@@ -26,17 +26,12 @@ def _glsl() -> str:
     lines = [
         "// The measured material's neural BRDF (vislight.models.nbrdf): 6 -> 21 -> 21 -> 3,",
         "// weights in u_nbrdf, evaluated at d and at d' = (-dx, -dy, dz) and averaged.",
-        "vec3 measured_f(vec3 n, vec3 l, vec3 v) {",
-        "  vec3 h = vl_safe_normalize(l + v, n);",
-        "  float c = clamp(dot(n, h), -1.0, 1.0);",
-        "  vec3 alt = abs(h.x) < 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 0.0, 1.0);",
-        "  vec3 u = vl_safe_normalize(n - c * h, vl_safe_normalize(alt - dot(alt, h) * h, n));",
-        "  vec3 b = cross(h, u);",
-        "  vec4 p = vec4(sqrt(max(1.0 - c * c, 0.0)), c, dot(l, h), 1.0);",
-        "  vec2 q = vec2(-dot(l, u), -dot(l, b));",
+        "// p = (sin theta_h, cos theta_h, dz, 1), q = (dx, dy).",
+        "vec3 measured_net(vec4 p, vec2 q) {",
     ]
+    body = []
     for j in range(21):
-        lines.append(
+        body.append(
             f"  float s{j} = dot({w(2 * j)}, p);\n"
             f"  float t{j} = dot(vec2(u_nbrdf[{8 * j + 4}], u_nbrdf[{8 * j + 5}]), q);"
         )
@@ -44,26 +39,50 @@ def _glsl() -> str:
         for k in range(5):
             js = range(4 * k, 4 * k + 4)
             comps = ", ".join(f"s{j} {sign} t{j}" for j in js)
-            lines.append(f"  vec4 a{tag}{k} = max(vec4({comps}), 0.0);")
-        lines.append(f"  vec4 a{tag}5 = vec4(max(s20 {sign} t20, 0.0), 1.0, 0.0, 0.0);")
+            body.append(f"  vec4 a{tag}{k} = max(vec4({comps}), 0.0);")
+        body.append(f"  vec4 a{tag}5 = vec4(max(s20 {sign} t20, 0.0), 1.0, 0.0, 0.0);")
     for tag in ("p", "m"):
         for j in range(21):
             base = 42 + 6 * j
             terms = " + ".join(f"dot(a{tag}{k}, {w(base + k)})" for k in range(6))
-            lines.append(f"  float z{tag}{j} = {terms};")
+            body.append(f"  float z{tag}{j} = {terms};")
         for k in range(5):
             comps = ", ".join(f"z{tag}{j}" for j in range(4 * k, 4 * k + 4))
-            lines.append(f"  vec4 b{tag}{k} = max(vec4({comps}), 0.0);")
-        lines.append(f"  vec4 b{tag}5 = vec4(max(z{tag}20, 0.0), 1.0, 0.0, 0.0);")
+            body.append(f"  vec4 b{tag}{k} = max(vec4({comps}), 0.0);")
+        body.append(f"  vec4 b{tag}5 = vec4(max(z{tag}20, 0.0), 1.0, 0.0, 0.0);")
         outs = []
         for o in range(3):
             base = 42 + 126 + 6 * o
             outs.append(" + ".join(f"dot(b{tag}{k}, {w(base + k)})" for k in range(6)))
-        lines.append(f"  vec3 y{tag} = vec3({', '.join(outs)});")
-        lines.append(f"  vec3 f{tag} = max(exp(min(y{tag}, {MAX_EXPONENT:.1f})) - 1.0, vec3(0.0));")
-    lines += [
-        "  return 0.5 * (fp + fm);",
+        body.append(f"  vec3 y{tag} = vec3({', '.join(outs)});")
+        body.append(f"  vec3 f{tag} = max(exp(min(y{tag}, {MAX_EXPONENT:.1f})) - 1.0, vec3(0.0));")
+    frame = [
+        "vec3 measured_f(vec3 n, vec3 l, vec3 v) {",
+        "  vec3 h = vl_safe_normalize(l + v, n);",
+        "  float nh = dot(n, h);",
+        "  float c = clamp(nh, -1.0, 1.0);",
+        "  vec3 alt = abs(h.x) < 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 0.0, 1.0);",
+        "  // unclamped nh: across is perpendicular to h even where rounding makes |n| > 1",
+        "  vec3 across = n - nh * h;",
+        "  across -= dot(across, h) * h; // once more: what float32 rounding left along h",
+        "  vec3 u = vl_safe_normalize(across, vl_safe_normalize(alt - dot(alt, h) * h, n));",
+        "  vec3 b = cross(h, u);",
+        "  // sin(theta_h) = |n - c h|: sqrt(1 - c * c) loses it in float32 near h = n",
+        "  float sh = min(length(across), 1.0);",
+        "  vec4 p = vec4(sh, c, dot(l, h), 1.0);",
+        "  vec2 q = vec2(-dot(l, u), -dot(l, b));",
+        "  vec3 f = measured_net(p, q);",
+        f"  if (sh < {nbrdf.MIRROR_BLEND!r}) {{",
+        "    // near the mirror direction the frame across h is rounding's choice: blend into",
+        "    // the frame that holds l (phi_d = pi), smoothly (vislight.models.nbrdf)",
+        f"    float t = sh * {1.0 / nbrdf.MIRROR_BLEND!r};",
+        "    f = mix(measured_net(p, vec2(-length(q), 0.0)), f, t * t * (3.0 - 2.0 * t));",
+        "  }",
+        "  return f;",
         "}",
+    ]
+    lines += body + ["  return 0.5 * (fp + fm);", "}"] + frame
+    lines += [
         "vec3 vl_diffuse_rgb(vec3 n, vec3 l, vec3 v) {",
         "  float cl = dot(n, l);",
         "  float cv = dot(n, v);",

@@ -22,7 +22,8 @@ The network's input is the Rusinkiewicz half/difference parametrisation with
 direction ``l`` rotated by ``-phi_h`` about the normal and then by ``-theta_h``
 about the binormal (``io_to_hd`` of the source). In closed form, with ``h =
 normalize(l + v)``, ``c = n.h`` and the unit vector ``u = (n - c h) / |n - c h|``
-(the normal's direction across ``h``)::
+(the normal's direction across ``h``), ``sin theta_h = |n - c h|`` (which, unlike
+``sqrt(1 - c^2)``, keeps its precision in float32 near ``h = n``)::
 
     d = (-(l.u), -(l.(h x u)), l.h)
 
@@ -40,6 +41,13 @@ crosses the normal. :func:`brdf` therefore evaluates ``(N(d) + N(d')) / 2`` with
 ``d' = (-d_x, -d_y, d_z)``: exactly reciprocal and continuous there, the mean of the
 two values the network gives for the same pair of directions (:func:`network` is
 the raw network, exactly as the source's evaluator computes it).
+
+At the mirror direction itself (``h = n``) the frame across ``h`` is undefined, and
+in float32 it is rounding's choice; the networks are not quite isotropic there
+(their values vary by up to a few per cent with ``phi_d``). Within ``sin theta_h <``
+:data:`MIRROR_BLEND` (0.06 degrees) :func:`brdf` therefore blends, with a smoothstep
+of ``sin theta_h``, into the network in the frame that holds ``l`` (``d_y = 0``,
+``d_x = -|d_xy|``): deterministic on the GPU and in NumPy, and continuous.
 """
 
 from __future__ import annotations
@@ -68,6 +76,7 @@ __all__ = [
     "MeasuredData",
     "data_path",
     "load",
+    "clear_cache",
     "materials",
     "material",
     "closest_names",
@@ -80,6 +89,7 @@ __all__ = [
     "PACKED_VEC4",
     "PACKED_FLOATS",
     "MAX_EXPONENT",
+    "MIRROR_BLEND",
 ]
 
 #: The archive of each source in ``shared/data/measured/``.
@@ -241,6 +251,11 @@ def load() -> MeasuredData:
     return _load(str(data_path()))
 
 
+def clear_cache() -> None:
+    """Forget the data file read by :func:`load` (the next call reads it again)."""
+    _load.cache_clear()
+
+
 def materials(source: str | None = None) -> list[Material]:
     """Every material (of ``source`` only, if given), in the file's order: by source, then name."""
     if source is not None and source not in SOURCES:
@@ -300,14 +315,27 @@ def hd_inputs(n, l, v) -> np.ndarray:
     shape = np.broadcast_shapes(n.shape, l.shape, v.shape)
     n, l, v = (np.broadcast_to(a, shape) for a in (n, l, v))
     h = safe_normalize(l + v, n)
-    c = np.clip(dot(n, h), -1.0, 1.0)
-    across = n - c[..., None] * h
+    nh = dot(n, h)
+    c = np.clip(nh, -1.0, 1.0)
+    across = n - nh[..., None] * h  # unclipped: perpendicular to h even where |n| > 1 (rounding)
+    across = across - dot(across, h)[..., None] * h  # once more: what rounding left along h
     alt = np.where((np.abs(h[..., 0]) < 0.9)[..., None], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0])
     alt = alt - dot(alt, h)[..., None] * h
     u = safe_normalize(across, safe_normalize(alt, n))
     b = np.cross(h, u)
-    sh = np.sqrt(np.maximum(1.0 - c * c, 0.0))
+    sh = np.minimum(np.sqrt(dot(across, across)), 1.0)  # sin(theta_h), exact near h = n
     return np.stack([sh, np.zeros_like(sh), c, -dot(l, u), -dot(l, b), dot(l, h)], axis=-1)
+
+
+#: ``sin theta_h`` below which :func:`brdf` blends into the frame that holds ``l`` (module
+#: docstring): 1e-3 rad, 0.06 degrees from the mirror direction.
+MIRROR_BLEND = 1e-3
+
+
+def _symmetric(weights: Mapping[str, np.ndarray], x: np.ndarray) -> np.ndarray:
+    """``(N(x) + N(x')) / 2``, ``x'`` with ``d_x``, ``d_y`` negated, the exponent clamped."""
+    xr = x * np.array([1.0, 1.0, 1.0, -1.0, -1.0, 1.0])
+    return 0.5 * (network(weights, x, MAX_EXPONENT) + network(weights, xr, MAX_EXPONENT))
 
 
 def brdf(weights: Mapping[str, np.ndarray], n, l, v) -> np.ndarray:
@@ -315,8 +343,17 @@ def brdf(weights: Mapping[str, np.ndarray], n, l, v) -> np.ndarray:
     fades ``H(n.l) H(n.v)`` (0 where either direction is below the surface); the exponent
     clamped at :data:`MAX_EXPONENT`."""
     x = hd_inputs(n, l, v)
-    xr = x * np.array([1.0, 1.0, 1.0, -1.0, -1.0, 1.0])
-    f = 0.5 * (network(weights, x, MAX_EXPONENT) + network(weights, xr, MAX_EXPONENT))
+    f = _symmetric(weights, x)
+    near = x[..., 0] < MIRROR_BLEND
+    if np.any(near):
+        # Near the mirror direction the frame across h is rounding's choice: blend into the
+        # frame that holds l, q = (-|q|, 0) (phi_d = pi), with a smoothstep of sin(theta_h).
+        xn = x[near].copy()
+        xn[:, 3] = -np.hypot(xn[:, 3], xn[:, 4])
+        xn[:, 4] = 0.0
+        t = xn[:, 0] / MIRROR_BLEND
+        s = (t * t * (3.0 - 2.0 * t))[:, None]
+        f[near] = s * f[near] + (1.0 - s) * _symmetric(weights, xn)
     n, l, v = (np.asarray(a, dtype=np.float64) for a in (n, l, v))
     w = horizon(dot(n, l)) * horizon(dot(n, v))
     return f * w[..., None]

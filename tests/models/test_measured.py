@@ -1,0 +1,159 @@
+"""The measured model: registered like the built-ins, its GLSL equals its NumPy twin (on exact
+inputs and on a lit sphere), in the units of every model."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from helpers import sphere_pixels
+
+from vislight.analysis import hardcases as hc
+from vislight.models import default_registry, nbrdf
+from vislight.models.measured import Measured
+from vislight.scene.document import Scene
+from vislight.scene.lights import Light
+from vislight.shaders.compose import compose, uniform_values
+from vislight.shaders.effects import shader_key
+from vislight.shaders.equation import shade
+
+MATERIALS = ("gold-metallic-paint", "white-diffuse-bball", "chrome", "paper_red_rgb", "notebook")
+RGB = tuple(f"vl_diffuse_rgb(n, l, v).{c}" for c in "rgb")
+
+
+def _hemisphere(rng, k):
+    x = rng.normal(size=(k, 3))
+    x[:, 2] = np.abs(x[:, 2])
+    return x / np.linalg.norm(x, axis=1, keepdims=True)
+
+
+def test_registered_through_the_entry_point_with_every_material():
+    reg = default_registry()
+    assert reg.get("measured") is Measured
+    assert reg.source("measured").startswith("entry point measured = vislight.models.measured")
+    (p,) = Measured.all_params()
+    assert p.name == "material" and p.type == "choice"
+    assert p.choices == tuple(m.name for m in nbrdf.materials())
+    assert len(p.choices) == 159
+    assert Measured.rgb_terms == ("diffuse",)
+    assert Measured.describe()["terms"] == ["diffuse"]
+
+
+def test_units_are_pi_f_cos_theta_l():
+    """ka = 0, kd = 1, a directional light of Id = 1: the pixel is pi f(l, v) cos(theta_l)."""
+    rng = np.random.default_rng(1)
+    n = np.array([0.0, 0.0, 1.0])
+    l, v = _hemisphere(rng, 300), _hemisphere(rng, 300)
+    for name in MATERIALS[:3]:
+        f = nbrdf.brdf(nbrdf.load().weights_of(name), n, l, v)
+        light = Light("directional", direction=tuple(l[0]))
+        px = shade(
+            Measured,
+            n,
+            np.zeros(3),
+            v[:1],
+            [light],
+            {"material": name},
+            {"ka": 0.0, "kd": 1.0, "ks": 0.5},
+            ambient=0.3,
+        )
+        np.testing.assert_allclose(px[0], np.pi * f[0] * l[0, 2], rtol=1e-12)
+        d, s = Measured.evaluate_rgb(n, l, v, {"material": name})
+        np.testing.assert_allclose(d, np.pi * f * l[:, 2:], rtol=1e-12)
+        assert not s.any()
+        np.testing.assert_allclose(Measured.evaluate(n, l, v, {"material": name})[0], d.mean(-1))
+    # kd scales the material channel by channel, as for every model
+    light = Light("directional", direction=(0.2, 0.1, 0.97))
+    one = shade(Measured, n, np.zeros(3), n, [light], {}, {"ka": 0.0, "kd": 1.0}, ambient=0.0)
+    tinted = shade(Measured, n, np.zeros(3), n, [light], {}, {"ka": 0.0, "kd": (0.5, 1, 2)}, 0.0)
+    np.testing.assert_allclose(tinted, one * [0.5, 1, 2])
+
+
+def test_material_is_a_value_not_a_variant():
+    a, b = ({"material": m} for m in MATERIALS[:2])
+    lights = [Light("directional")]
+    assert shader_key(Measured, lights) == shader_key(Measured, lights)
+    shader = compose(Measured, lights)
+    assert shader.reads("u_nbrdf")
+    ua = uniform_values(shader, Measured.resolve(a), {"ka": 0, "kd": 1, "ks": 0}, lights, 0.0)
+    ub = uniform_values(shader, Measured.resolve(b), {"ka": 0, "kd": 1, "ks": 0}, lights, 0.0)
+    assert ua["u_nbrdf"].shape == (nbrdf.PACKED_FLOATS,) and ua["u_nbrdf"].dtype == np.float32
+    assert not np.array_equal(ua["u_nbrdf"], ub["u_nbrdf"])
+    assert "vl_diffuse_rgb(vl_n, l, vl_v)" in shader.implementation
+
+
+def _sensitivity(n, l, v, p, ref, reps=2, rel=2.0**-21):
+    """As :func:`vislight.analysis.hardcases.perturbation_sensitivity`, per colour channel."""
+    rng = np.random.default_rng(0)
+    out = np.zeros_like(ref)
+    for _ in range(reps):
+        pert = [a * (1.0 + rel * rng.choice([-1.0, 1.0], size=a.shape)) for a in (n, l, v)]
+        out = np.maximum(out, np.abs(Measured.evaluate_rgb(*pert, p)[0] - ref))
+    return out
+
+
+def test_glsl_equals_numpy_on_exact_inputs():
+    from vislight.render.gpu_eval import GPUEvaluator
+
+    rng = np.random.default_rng(2)
+    k = 3000
+    n = rng.normal(size=(k, 3))
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    l, v = rng.normal(size=(k, 3)), rng.normal(size=(k, 3))
+    # mostly above the surface, some below, some mirror configurations (h = n)
+    l = l + 1.5 * n
+    v = v + 1.5 * n
+    l /= np.linalg.norm(l, axis=1, keepdims=True)
+    v /= np.linalg.norm(v, axis=1, keepdims=True)
+    mirror = slice(0, 200)
+    l[mirror] = 2 * np.sum(n[mirror] * v[mirror], 1, keepdims=True) * n[mirror] - v[mirror]
+    n32, l32, v32 = (a.astype(np.float32) for a in (n, l, v))
+    with GPUEvaluator((64, 64)) as gpu:
+        for name in MATERIALS:
+            p = {"material": name}
+            got = gpu.run(Measured, n32, l32, v32, p, RGB)
+            ref = Measured.evaluate_rgb(*(a.astype(np.float64) for a in (n32, l32, v32)), p)[0]
+            # The hard cases' tolerance: 1e-5 + RTOL |ref| + 4 x the change of a few float32
+            # ulps of the inputs (where h = n the frame across h is the rounding's choice).
+            allowed = hc.allowed_difference(ref, _sensitivity(n32, l32, v32, p, ref))
+            assert np.all(np.abs(got - ref) <= allowed), (name, np.max(np.abs(got - ref) / allowed))
+            assert ref.max() > 0.2 and (ref == 0).any()
+            d, _ = gpu.evaluate(Measured, n32, l32, v32, p)  # the float term: the channels' mean
+            np.testing.assert_allclose(d, ref.mean(-1), rtol=4e-3, atol=1e-5)
+
+
+@pytest.mark.parametrize("name", MATERIALS[:3])
+def test_lit_sphere_gpu_equals_numpy(renderer, name):
+    light = Light("directional", direction=(0.3, 0.4, 0.87), color=(1.0, 0.95, 0.9))
+    scene = Scene.single(
+        mesh="sphere",
+        model="measured",
+        params={"material": name},
+        material={"ka": 0.0, "kd": 1.0},
+        lights=[light],
+        ambient=0.0,
+        view="front",
+        projection="ortho",
+    )
+    renderer.load(scene)
+    img = renderer.render().linear
+    scale = renderer.renderer.GetActiveCamera().GetParallelScale()
+    rows, cols, n = sphere_pixels(img.shape[0], scale)
+    keep = np.abs(n @ light.unit_direction()) >= 0.02
+    rows, cols, n = rows[keep], cols[keep], n[keep]
+    ref = shade(
+        Measured,
+        n,
+        n,
+        np.broadcast_to([0.0, 0.0, 1.0], n.shape),
+        [light],
+        {"material": name},
+        {"ka": 0.0, "kd": 1.0},
+        0.0,
+    )
+    got = img[rows, cols].astype(np.float64)
+    # interpolated vertex normals are ~1e-4 off the analytic ones: relative tolerance on the
+    # peak (chrome's highlight is ~50 times its body)
+    tol = 0.01 * max(1.0, float(ref.max())) if name != "chrome" else 0.05 * float(ref.max())
+    assert np.isfinite(got).all()
+    assert np.abs(got - ref).max() <= tol, np.abs(got - ref).max()
+    assert ref.max() - ref.min() > 0.1
