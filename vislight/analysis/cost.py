@@ -5,9 +5,11 @@ The study (:func:`run_study`) for one scene:
 1. renders the physically based reference (:mod:`vislight.reference`,
    Mitsuba, ``direct`` by default, progressive, cached) with the preset
    material, together with a BRDF table of the material (Mitsuba's
-   ``bsdf.eval``);
+   ``bsdf.eval``); a measured material (``merl:NAME``...) under local lights is
+   exact instead, its network at every pixel (:mod:`vislight.analysis.references`);
 2. fits every model's parameters and ``kd``, ``ks`` to the table
-   (:func:`vislight.analysis.fit.fit_model`);
+   (:func:`vislight.analysis.fit.fit_model`), and/or to the object's pixels
+   (``fits``: one row per model and fit, ``fit`` ``"brdf"`` or ``"image"``);
 3. renders every fitted model off screen at the reference's size and
    camera (ambient 0: the ambient term is the same for every model and is not
    part of the reference) and measures the relative RMSE over the object's
@@ -43,15 +45,12 @@ from typing import Any
 import numpy as np
 
 from vislight.analysis.fit import BRDFTable, brdf_l2, fit_model, object_mask, rel_rmse
+from vislight.analysis.references import image_table, study_reference
 from vislight.models import default_registry
 from vislight.models.base import LightingModel
-from vislight.reference import (
-    PRESETS,
-    ReferenceCancelled,
-    ReferenceResult,
-    render_reference,
-    spec_from_scene,
-)
+from vislight.reference import ReferenceCancelled, ReferenceResult
+from vislight.reference.presets import check_reference, is_measured
+from vislight.render.gbuffer import surface_buffers
 from vislight.render.offscreen import OffscreenRenderer
 from vislight.scene.document import Scene
 from vislight.scene.transform import IDENTITY
@@ -68,8 +67,11 @@ __all__ = [
     "study_scene",
     "pareto_front",
     "DEFAULT_PRESET",
+    "FITS",
 ]
 
+#: Where a model can be fitted: Ngan's BRDF space, or the study's image.
+FITS = ("brdf", "image")
 #: The reference material of ``vislight cost`` when none is named.
 DEFAULT_PRESET = "roughplastic-ggx-0.2"
 
@@ -102,7 +104,8 @@ class StudyConfig:
         (:func:`study_scene`; the object's model and the ambient light are ignored).
     size : (width, height)
     preset : str
-        Reference material (:data:`vislight.reference.PRESETS`).
+        Reference material: a :data:`vislight.reference.PRESETS` name, or a measured
+        material ``merl:NAME``, ``rgl:NAME``, ``nielsen:NAME`` (``vislight materials``).
     models : list of str or None
         Model names (default: every registered model).
     frames : int
@@ -111,6 +114,10 @@ class StudyConfig:
         Passed to the reference (:class:`vislight.reference.ReferenceSpec`).
     compile_times : bool
         Also measure each model's shader compile time.
+    fits : tuple of str, optional
+        Where to fit every model, of :data:`FITS`: ``"brdf"`` (the BRDF table) and/or
+        ``"image"`` (the object's pixels); default both for a measured reference, BRDF space
+        for a Mitsuba preset. Each model has one row per fit.
     use_cache : bool
         Use the reference cache.
     """
@@ -127,6 +134,7 @@ class StudyConfig:
     brdf_samples: int = 4096
     compile_times: bool = True
     use_cache: bool = True
+    fits: tuple[str, ...] | None = None
 
 
 @dataclass
@@ -144,6 +152,9 @@ class ModelCost:
     brdf_l2: float
     compile_ms: float | None
     image: np.ndarray | None = None
+    #: Where the parameters were fitted: ``"brdf"`` (Ngan's BRDF-space L2) or ``"image"``
+    #: (least squares over the object's pixels in the study's scene).
+    fit: str = "brdf"
 
     def to_json(self) -> dict[str, Any]:
         values = dict(self.params)
@@ -158,6 +169,7 @@ class ModelCost:
             "rel_rmse": self.rel_rmse,
             "brdf_l2": self.brdf_l2,
             "compile_ms": self.compile_ms,
+            "fit": self.fit,
         }
 
 
@@ -195,9 +207,10 @@ class StudyResult:
             "size": list(self.size),
         }
 
-    def model(self, name: str) -> ModelCost:
+    def model(self, name: str, fit: str | None = None) -> ModelCost:
+        """The row of model ``name`` (of fit ``fit``; default: its first row)."""
         for m in self.models:
-            if m.name == name:
+            if m.name == name and (fit is None or m.fit == fit):
                 return m
         raise KeyError(name)
 
@@ -285,58 +298,58 @@ def run_study(
     reg = registry if registry is not None else default_registry()
     names = list(config.models) if config.models else [m.name for m in reg]
     models = [reg.get(n) for n in names]
-    if config.preset not in PRESETS:
-        raise ValueError(
-            f"unknown reference preset {config.preset!r} (presets: {', '.join(PRESETS)})"
-        )
+    check_reference(config.preset)
+    fits_wanted = tuple(config.fits or (FITS if is_measured(config.preset) else ("brdf",)))
+    for f in fits_wanted:
+        if f not in FITS:
+            raise ValueError(f"unknown fit {f!r} (fits: {', '.join(FITS)})")
     scene = study_scene(config.scene)
-
-    # 1. reference
-    if reference is None:
-        spec = spec_from_scene(
-            scene,
-            config.size,
-            config.preset,
-            integrator=config.integrator,
-            max_spp=config.max_spp,
-            min_spp=config.min_spp,
-            target_error=config.target_error,
-            brdf_samples=config.brdf_samples,
-        )
-        reference = render_reference(
-            spec,
-            progress=lambda f, m: report(0.6 * f, m),
-            cancel=cancel,
-            use_cache=config.use_cache,
-        )
-    if reference.brdf is None:
-        raise ValueError("the reference has no BRDF table (brdf_samples = 0): nothing to fit to")
-    table = BRDFTable.from_reference(reference.brdf)
-
-    # 2. fits
-    fits = {}
-    for i, m in enumerate(models):
-        _check_cancel(cancel)
-        report(0.6 + 0.1 * i / len(models), f"fitting {m.name}")
-        fits[m.name] = fit_model(m, table, cancel=cancel)
-
-    # 3. images and errors; 4. timing
-    configs: list[tuple[str, type[LightingModel], dict, dict]] = [
-        ("flat-baseline", FlatBaseline, {}, {})
-    ]
-    configs += [(m.name, m, fits[m.name].params, fits[m.name].material) for m in models]
-    times: dict[str, list[float]] = {c[0]: [] for c in configs}
-    images: dict[str, np.ndarray] = {}
     with OffscreenRenderer(config.size) as r:
-        mask = None
-        for name, model, params, material in configs[1:]:
+        # 1. reference (exact for a measured material under local lights; else Mitsuba)
+        _setup(r, scene, FlatBaseline, {}, {})
+        buffers = None
+        if reference is None:
+            reference, buffers = study_reference(
+                config, scene, r, report, cancel, need_buffers="image" in fits_wanted
+            )
+        elif "image" in fits_wanted:
+            buffers = surface_buffers(r)
+        if reference.brdf is None:
+            raise ValueError(
+                "the reference has no BRDF table (brdf_samples = 0): nothing to fit to"
+            )
+        table = BRDFTable.from_reference(reference.brdf)
+        tables = {"brdf": table}
+        if "image" in fits_wanted:
+            tables["image"] = image_table(buffers, reference, r.view.resolved_lights())
+
+        # 2. fits, in each space asked for
+        fits: dict[tuple[str, str], Any] = {}
+        jobs = [(f, m) for f in fits_wanted for m in models]
+        for i, (f, m) in enumerate(jobs):
             _check_cancel(cancel)
-            _setup(r, scene, model, params, material)
+            report(0.6 + 0.1 * i / len(jobs), f"fitting {m.name} ({f} space)")
+            fits[f, m.name] = fit_model(m, tables[f], cancel=cancel)
+
+        # 3. images and errors; 4. timing (the first fit's parameters)
+        images: dict[tuple[str, str], np.ndarray] = {}
+        mask = None
+        for f, m in jobs:
+            _check_cancel(cancel)
+            _setup(r, scene, m, fits[f, m.name].params, fits[f, m.name].material)
             res = r.render()
-            images[name] = res.linear
+            images[f, m.name] = res.linear
             if mask is None:
                 mask = object_mask(res.coverage, reference.coverage)
                 shaded = int(res.coverage.sum())
+        first = fits_wanted[0]
+        configs: list[tuple[str, type[LightingModel], dict, dict]] = [
+            ("flat-baseline", FlatBaseline, {}, {})
+        ]
+        configs += [
+            (m.name, m, fits[first, m.name].params, fits[first, m.name].material) for m in models
+        ]
+        times: dict[str, list[float]] = {c[0]: [] for c in configs}
         device = r.device  # known once a frame is rendered
         rounds = max(1, int(config.frames))
         for k in range(rounds):
@@ -361,22 +374,23 @@ def run_study(
     base = statistics.median(times["flat-baseline"])
     lam = statistics.median(times["lambert"]) - base if "lambert" in times else None
     rows = []
-    for m in models:
+    for f, m in jobs:
         ms = statistics.median(times[m.name])
-        f = fits[m.name]
+        fr = fits[f, m.name]
         rows.append(
             ModelCost(
                 name=m.name,
                 label=m.label,
-                params=f.params,
-                material=f.material,
+                params=fr.params,
+                material=fr.material,
                 ms_per_frame=ms,
                 ns_per_pixel=(ms - base) * 1e6 / max(shaded, 1),
                 ratio_to_lambert=((ms - base) / lam) if lam is not None and lam > 0 else None,
-                rel_rmse=rel_rmse(images[m.name], reference.image, mask),
-                brdf_l2=brdf_l2(m, f.params, f.material["kd"], f.material["ks"], table),
+                rel_rmse=rel_rmse(images[f, m.name], reference.image, mask),
+                brdf_l2=brdf_l2(m, fr.params, fr.material["kd"], fr.material["ks"], table),
                 compile_ms=compile_ms[m.name],
-                image=images[m.name],
+                image=images[f, m.name],
+                fit=f,
             )
         )
     report(1.0, "study done")
@@ -410,10 +424,14 @@ def _fmt_params(m: ModelCost) -> str:
 def format_table(result: StudyResult) -> str:
     """The study as a text table (the rows of ``vislight cost``)."""
     ref = result.reference
+    sampling = (
+        f"{ref.spp} spp, estimated error {ref.estimated_error:.2%}"
+        if ref.variant != "exact"
+        else "no sampling"
+    )
     lines = [
         f"device: {result.device}",
-        f"reference: {result.preset}, {ref.integrator}, {ref.variant}, {ref.spp} spp, "
-        f"estimated error {ref.estimated_error:.2%}"
+        f"reference: {result.preset}, {ref.integrator}, {ref.variant}, {sampling}"
         f"{' (cached)' if ref.cached else f', {ref.seconds:.1f} s'}",
         f"{result.size[0]}x{result.size[1]}, {result.shaded_pixels} shaded pixels, flat baseline "
         f"{result.baseline_ms:.2f} ms/frame",
@@ -428,11 +446,12 @@ def format_table(result: StudyResult) -> str:
         "image err",
         "BRDF err",
     )
+    both = any(m.fit != "brdf" for m in result.models)
     rows = [head]
     for m in result.models:
         rows.append(
             (
-                m.name,
+                f"{m.name} ({m.fit} fit)" if both else m.name,
                 _fmt_params(m),
                 f"{m.ms_per_frame:.2f}",
                 f"{m.ns_per_pixel:.1f}",

@@ -20,7 +20,9 @@ int int dw_i dw_o)``, in units of 1/sr.
 
 Fit
 ---
-:func:`fit_model` minimises ``E`` over the model's float parameters (within
+In BRDF space (a :class:`BRDFTable`, Ngan et al.'s fit) or in image space (an
+:class:`ImageTable`: the object's pixels in the user's scene, least squares over
+pixels and channels), :func:`fit_model` minimises ``E`` over the model's float parameters (within
 their schema ranges; every combination of its choice parameters is tried)
 and the material colours ``kd``, ``ks``. For given model parameters the
 image is linear in ``kd`` and ``ks``, so those are solved exactly per
@@ -41,9 +43,11 @@ import numpy as np
 
 from vislight.models.base import LightingModel
 from vislight.reference import ReferenceCancelled
+from vislight.shaders.equation import light_vectors
 
 __all__ = [
     "BRDFTable",
+    "ImageTable",
     "FitResult",
     "model_brdf_cos",
     "brdf_l2",
@@ -108,12 +112,50 @@ class FitResult:
         return out
 
 
-def _terms(
-    model: type[LightingModel], values: Mapping[str, Any], table: BRDFTable
-) -> tuple[np.ndarray, np.ndarray]:
+def _terms(model: type[LightingModel], values: Mapping[str, Any], table) -> tuple[np.ndarray, ...]:
+    """``(d, s)`` the model's terms at the table's samples, ``(N,)`` or ``(N, 3)`` per channel."""
+    if hasattr(table, "terms"):  # an ImageTable
+        return table.terms(model, values)
     n = np.broadcast_to([0.0, 0.0, 1.0], table.wi.shape)
-    d, s = model.evaluate(n, table.wo, table.wi, values)
+    if model.rgb_terms or (model.diffuse_model is not None and model.diffuse_model.rgb_terms):
+        d, s = model.evaluate_rgb(n, table.wo, table.wi, values)
+    else:
+        d, s = model.evaluate(n, table.wo, table.wi, values)
     return d / math.pi, s / math.pi
+
+
+@dataclass
+class ImageTable:
+    """The pixels of an image as a fitting table: least squares in image space.
+
+    Attributes
+    ----------
+    n, p, v : ndarray (P, 3)
+        Normal, position and view vector of each pixel (view coordinates,
+        :class:`vislight.render.gbuffer.SurfaceBuffers`).
+    lights : list of Light
+        The lights, resolved, in the same coordinates.
+    value : ndarray (P, 3)
+        The reference's pixels (ambient 0).
+    """
+
+    n: np.ndarray
+    p: np.ndarray
+    v: np.ndarray
+    lights: list
+    value: np.ndarray
+
+    def terms(self, model: type[LightingModel], values: Mapping[str, Any]):
+        """``(d, s)``, ``(P, 3)``: each term summed over the lights with their colours and
+        attenuation, so that the image is ``kd d + ks s`` channel by channel."""
+        d = np.zeros(self.n.shape)
+        s = np.zeros(self.n.shape)
+        for light in self.lights:
+            l, att = light_vectors(light, self.p, self.n)
+            dd, ss = model.evaluate_rgb(self.n, l, self.v, values)
+            d += att[:, None] * dd * light.diffuse_rgb
+            s += att[:, None] * ss * light.specular_rgb
+        return d, s
 
 
 def model_brdf_cos(
@@ -123,7 +165,9 @@ def model_brdf_cos(
     d, s = _terms(model, model.resolve(values), table)
     kd = np.broadcast_to(np.asarray(kd, float), (3,))
     ks = np.broadcast_to(np.asarray(ks, float), (3,))
-    return d[:, None] * kd + s[:, None] * ks
+    d = d if d.ndim == 2 else d[:, None]
+    s = s if s.ndim == 2 else s[:, None]
+    return d * kd + s * ks
 
 
 def brdf_l2(
@@ -135,16 +179,15 @@ def brdf_l2(
 
 
 def _solve_kd_ks(
-    d: np.ndarray, s: np.ndarray, y: np.ndarray, has_d: bool, has_s: bool
+    dd: float, ss: float, ds: float, dy: float, sy: float, yy: float, has_d: bool, has_s: bool
 ) -> tuple[float, float, float]:
-    """Non-negative least squares of ``kd d + ks s = y``: (kd, ks, residual sum of squares)."""
+    """Non-negative least squares of ``kd d + ks s = y`` from the sums of products ``d.d``,
+    ``s.s``, ``d.s``, ``d.y``, ``s.y``, ``y.y``: (kd, ks, residual sum of squares)."""
 
     def rss(a, b):
-        r = a * d + b * s - y
-        return float(r @ r)
+        return max(yy - 2 * a * dy - 2 * b * sy + a * a * dd + 2 * a * b * ds + b * b * ss, 0.0)
 
     cands = [(0.0, 0.0)]
-    dd, ss, ds, dy, sy = d @ d, s @ s, d @ s, d @ y, s @ y
     if has_d and dd > 0:
         cands.append((max(dy / dd, 0.0), 0.0))
     if has_s and ss > 0:
@@ -162,13 +205,30 @@ def _solve_kd_ks(
 def _linear_fit(model, values, table) -> tuple[np.ndarray, np.ndarray, float]:
     d, s = _terms(model, values, table)
     terms = model.supplied_terms()
+    y = table.value
+    if d.ndim == 1 and s.ndim == 1:  # the same terms in every channel: one Gram matrix
+        dd, ss, ds = (np.full(3, float(x @ z)) for x, z in ((d, d), (s, s), (d, s)))
+        dy, sy = d @ y, s @ y
+    else:
+        d = d if d.ndim == 2 else d[:, None] * np.ones(3)
+        s = s if s.ndim == 2 else s[:, None] * np.ones(3)
+        dd, ss, ds = (np.einsum("ij,ij->j", x, z) for x, z in ((d, d), (s, s), (d, s)))
+        dy, sy = np.einsum("ij,ij->j", d, y), np.einsum("ij,ij->j", s, y)
+    yy = np.einsum("ij,ij->j", y, y)
     kd, ks, total = np.zeros(3), np.zeros(3), 0.0
     for c in range(3):
         kd[c], ks[c], r = _solve_kd_ks(
-            d, s, table.value[:, c], "diffuse" in terms, "specular" in terms
+            float(dd[c]),
+            float(ss[c]),
+            float(ds[c]),
+            float(dy[c]),
+            float(sy[c]),
+            float(yy[c]),
+            "diffuse" in terms,
+            "specular" in terms,
         )
         total += r
-    return kd, ks, math.sqrt(total / table.value.size)
+    return kd, ks, math.sqrt(total / y.size)
 
 
 class _Axis:

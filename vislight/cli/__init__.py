@@ -29,7 +29,7 @@ import sys
 from collections.abc import Sequence
 
 from vislight import __version__
-from vislight.cli import app, check, cost, materials, models, render, scene
+from vislight.cli import app, check, cost, materials, models, render, scene, study
 from vislight.cli.common import EXIT_ERROR, CliError, add_plugins_option, join_negative_values
 from vislight.models.registry import DuplicateModelError, UnknownModelError
 from vislight.models.schema import ParamValueError
@@ -61,6 +61,7 @@ COMMANDS = {
     "cost": cost.run,
     "scene": scene.run,
     "materials": materials.run,
+    "study": study.run,
     None: app.run,
 }
 
@@ -82,6 +83,7 @@ def build_parser() -> argparse.ArgumentParser:
     cost.add_parser(sub)
     scene.add_parser(sub)
     materials.add_parser(sub)
+    study.add_parser(sub)
     return parser
 
 

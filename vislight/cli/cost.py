@@ -13,13 +13,16 @@ from pathlib import Path
 
 from vislight.analysis.cost import (
     DEFAULT_PRESET,
+    FITS,
     StudyConfig,
     format_table,
     run_study,
     write_plot,
 )
 from vislight.cli.common import CliError, add_plugins_option, load_registry, size
+from vislight.files import atomic_write
 from vislight.reference import PRESETS
+from vislight.reference.presets import is_measured, measured_reference
 from vislight.scene.document import Scene
 from vislight.scene.reading import load_scene
 
@@ -50,7 +53,16 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "--reference",
         default=DEFAULT_PRESET,
         metavar="PRESET",
-        help="reference material, see --list-references (default: %(default)s)",
+        help="reference material: a preset (see --list-references) or a measured material "
+        "merl:NAME, rgl:NAME, nielsen:NAME (see vislight materials; exact under point, "
+        "directional and spot lights) (default: %(default)s)",
+    )
+    p.add_argument(
+        "--fit",
+        choices=("brdf", "image", "both"),
+        help="fit every model in BRDF space (Ngan et al.'s cosine-weighted L2), in image space "
+        "(the object's pixels) or both, one row each (default: both for a measured reference, "
+        "brdf for a preset)",
     )
     p.add_argument(
         "--list-references",
@@ -137,7 +149,14 @@ def run(args: argparse.Namespace) -> int:
             print(f"{p.name:28s} {p.description}")
         return 0
     if args.reference not in PRESETS:
-        raise CliError(f"--reference: unknown preset {args.reference!r} (see --list-references)")
+        if not is_measured(args.reference):
+            raise CliError(
+                f"--reference: unknown preset {args.reference!r} (see --list-references)"
+            )
+        try:
+            measured_reference(args.reference)
+        except ValueError as exc:
+            raise CliError(f"--reference: {exc}") from None
     reg = load_registry(args)
     if args.scene:
         scene = load_scene(args.scene, reg, sessions=True)
@@ -157,6 +176,7 @@ def run(args: argparse.Namespace) -> int:
         target_error=args.target_error,
         use_cache=not args.no_cache,
         compile_times=not args.no_compile_times,
+        fits=None if args.fit is None else (FITS if args.fit == "both" else (args.fit,)),
     )
     bar = _Bar()
     try:
@@ -169,8 +189,7 @@ def run(args: argparse.Namespace) -> int:
         bar.done()
     print(format_table(result))
     if args.json:
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps(result.to_json(), indent=2) + "\n")
+        atomic_write(Path(args.json), json.dumps(result.to_json(), indent=2) + "\n")
     if args.plot:
         write_plot(result, args.plot)
     return 0

@@ -90,6 +90,7 @@ __all__ = [
     "PACKED_FLOATS",
     "MAX_EXPONENT",
     "MIRROR_BLEND",
+    "FRAME_FLOOR",
 ]
 
 #: The archive of each source in ``shared/data/measured/``.
@@ -307,6 +308,13 @@ def network(
         return np.maximum(np.expm1(y), 0.0)
 
 
+#: ``sin theta_h`` below which the frame across ``h`` is taken as undefined (rounding noise).
+FRAME_FLOOR = 1e-6
+#: ``sin theta_h`` below which :func:`brdf` blends into the frame that holds ``l`` (module
+#: docstring): 1e-3 rad, 0.06 degrees from the mirror direction.
+MIRROR_BLEND = 1e-3
+
+
 def hd_inputs(n, l, v) -> np.ndarray:
     """The network's inputs (..., 6) for unit ``n``, ``l`` (towards the light), ``v`` (see the
     module docstring); where ``h = n``, ``u`` is :func:`~vislight.models.glsl.tangent`'s
@@ -321,15 +329,16 @@ def hd_inputs(n, l, v) -> np.ndarray:
     across = across - dot(across, h)[..., None] * h  # once more: what rounding left along h
     alt = np.where((np.abs(h[..., 0]) < 0.9)[..., None], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0])
     alt = alt - dot(alt, h)[..., None] * h
-    u = safe_normalize(across, safe_normalize(alt, n))
-    b = np.cross(h, u)
     sh = np.minimum(np.sqrt(dot(across, across)), 1.0)  # sin(theta_h), exact near h = n
+    # Below FRAME_FLOOR across is rounding noise (it may even lie along h): the fallback frame.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = np.where(
+            (sh > FRAME_FLOOR)[..., None],
+            across / np.where(sh > FRAME_FLOOR, sh, 1.0)[..., None],
+            safe_normalize(alt, n),
+        )
+    b = np.cross(h, u)
     return np.stack([sh, np.zeros_like(sh), c, -dot(l, u), -dot(l, b), dot(l, h)], axis=-1)
-
-
-#: ``sin theta_h`` below which :func:`brdf` blends into the frame that holds ``l`` (module
-#: docstring): 1e-3 rad, 0.06 degrees from the mirror direction.
-MIRROR_BLEND = 1e-3
 
 
 def _symmetric(weights: Mapping[str, np.ndarray], x: np.ndarray) -> np.ndarray:
@@ -349,7 +358,13 @@ def brdf(weights: Mapping[str, np.ndarray], n, l, v) -> np.ndarray:
         # Near the mirror direction the frame across h is rounding's choice: blend into the
         # frame that holds l, q = (-|q|, 0) (phi_d = pi), with a smoothstep of sin(theta_h).
         xn = x[near].copy()
-        xn[:, 3] = -np.hypot(xn[:, 3], xn[:, 4])
+        ll, vv = (
+            np.broadcast_to(np.asarray(a, dtype=np.float64), x.shape[:-1] + (3,))[near]
+            for a in (l, v)
+        )
+        hh = safe_normalize(ll + vv, np.array([0.0, 0.0, 1.0]))
+        cr = np.cross(ll, hh)
+        xn[:, 3] = -np.sqrt(dot(cr, cr))  # -sin(theta_d) = -|l x h|
         xn[:, 4] = 0.0
         t = xn[:, 0] / MIRROR_BLEND
         s = (t * t * (3.0 - 2.0 * t))[:, None]

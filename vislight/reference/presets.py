@@ -6,6 +6,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from vislight.models.nbrdf import SOURCES, Material, UnknownMaterialError, material
+
 
 # ----------------------------------------------------------------------
 # Material presets
@@ -101,3 +103,43 @@ PRESETS: dict[str, Preset] = _presets()
 def list_presets() -> list[Preset]:
     """The presets in listing order."""
     return list(PRESETS.values())
+
+
+# ----------------------------------------------------------------------
+# Measured materials as references: ``merl:NAME``, ``rgl:NAME``, ``nielsen:NAME``
+def is_measured(name: str) -> bool:
+    """Whether ``name`` is written as a measured reference (``SOURCE:NAME``)."""
+    return isinstance(name, str) and name.partition(":")[0] in SOURCES and ":" in name
+
+
+def measured_reference(name: str) -> Material:
+    """The measured material of a reference ``SOURCE:NAME`` (``merl:blue-acrylic``).
+
+    Raises :class:`~vislight.models.nbrdf.UnknownMaterialError` (a ``ValueError``, one line,
+    the closest names listed) for an unknown name or a name of another source.
+    """
+    source, _, material_name = name.partition(":")
+    if source not in SOURCES:
+        raise ValueError(
+            f"unknown reference {name!r} (a preset, or {'|'.join(SOURCES)}:NAME; "
+            "see vislight materials)"
+        )
+    m = material(material_name)
+    if m.source != source:
+        raise UnknownMaterialError(
+            f"{material_name!r} is a {m.source} material, not {source}: use {m.source}:{m.name}"
+        )
+    return m
+
+
+def check_reference(name: str) -> None:
+    """Raise ``ValueError`` (one line) unless ``name`` is a preset or a measured material."""
+    if name in PRESETS:
+        return
+    if is_measured(name):
+        measured_reference(name)
+        return
+    raise ValueError(
+        f"unknown reference preset {name!r} (presets: {', '.join(PRESETS)}; or "
+        f"{'|'.join(SOURCES)}:NAME, see vislight materials)"
+    )

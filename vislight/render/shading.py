@@ -459,6 +459,12 @@ class ModelShader:
         self._rebuild()
         return True
 
+    def reinstall(self) -> None:
+        """Install the current variant's replacements and values again (after something else,
+        such as :func:`vislight.render.gbuffer.surface_buffers`, replaced them)."""
+        self.shader = None
+        self._rebuild()
+
     def detach(self) -> None:
         """Remove the replacements and the camera observer."""
         self.renderer.RemoveObserver(self._observer)

@@ -1,0 +1,72 @@
+"""A study's reference and its image-space fitting table (for :mod:`vislight.analysis.cost`).
+
+A reference is a Mitsuba preset (:data:`vislight.reference.PRESETS`) or a measured
+material ``merl:NAME``, ``rgl:NAME``, ``nielsen:NAME``. A measured material under
+point, directional and spot lights without shadows (the study's direct case) is
+exact: its network at every pixel (:func:`vislight.reference.exact.exact_reference`);
+anything that needs integration (the path integrator) renders with Mitsuba and a
+BSDF plugin evaluating the same network (:mod:`vislight.reference.child`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from vislight.analysis.fit import ImageTable, object_mask
+from vislight.reference import ReferenceResult, render_reference, spec_from_scene
+from vislight.reference.exact import exact_reference, light_in_view, needs_integration
+from vislight.reference.presets import is_measured, measured_reference
+from vislight.render.gbuffer import SurfaceBuffers, surface_buffers
+
+__all__ = ["study_reference", "image_table", "MAX_IMAGE_PIXELS"]
+
+#: Pixels of an image-space fit at most (a regular subsample of the object's interior).
+MAX_IMAGE_PIXELS = 8192
+
+
+def study_reference(
+    config, scene, renderer, progress, cancel, need_buffers: bool
+) -> tuple[ReferenceResult, SurfaceBuffers | None]:
+    """The reference of ``config`` for the study scene ``scene`` (loaded in ``renderer``), and
+    the renderer's surface buffers (when the reference is exact or ``need_buffers``)."""
+    if is_measured(config.preset):
+        m = measured_reference(config.preset)
+        if not needs_integration(scene.lights, config.integrator):
+            progress(0.0, f"reference: {config.preset}, exact (the network at every pixel)")
+            ref, buffers = exact_reference(renderer, m, config.brdf_samples)
+            progress(0.6, f"reference: exact, {ref.seconds:.1f} s")
+            return ref, buffers
+    spec = spec_from_scene(
+        scene,
+        config.size,
+        config.preset,
+        integrator=config.integrator,
+        max_spp=config.max_spp,
+        min_spp=config.min_spp,
+        target_error=config.target_error,
+        brdf_samples=config.brdf_samples,
+    )
+    ref = render_reference(
+        spec,
+        progress=lambda f, m: progress(0.6 * f, m),
+        cancel=cancel,
+        use_cache=config.use_cache,
+    )
+    return ref, surface_buffers(renderer) if need_buffers else None
+
+
+def image_table(
+    buffers: SurfaceBuffers, reference: ReferenceResult, lights, max_pixels: int = MAX_IMAGE_PIXELS
+) -> ImageTable:
+    """The object's interior pixels (:func:`~vislight.analysis.fit.object_mask`) as an image-space
+    fitting table, at most ``max_pixels`` of them (every k-th)."""
+    mask = object_mask(buffers.coverage, reference.coverage)
+    idx = np.flatnonzero(mask)
+    if idx.size > max_pixels:
+        idx = idx[np.linspace(0, idx.size - 1, max_pixels).astype(int)]
+    n = buffers.normal.reshape(-1, 3)[idx].astype(np.float64)
+    p = buffers.position.reshape(-1, 3)[idx].astype(np.float64)
+    v = buffers.view_vectors().reshape(-1, 3)[idx].astype(np.float64)
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    value = np.asarray(reference.image, np.float64).reshape(-1, 3)[idx]
+    return ImageTable(n, p, v, [light_in_view(l, buffers.view_matrix) for l in lights], value)

@@ -1,0 +1,189 @@
+"""``vislight study``: every model fitted to every measured material, against its time per frame.
+
+The study is :func:`vislight.analysis.study.run_materials_study`; this module parses the
+options, shows a progress bar on stderr, prints the summary and writes the JSON and plot.
+Ctrl-C cancels the jobs still running; those done are cached, so the same command resumes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from vislight.analysis.study import (
+    MaterialsStudyConfig,
+    default_models,
+    format_study_table,
+    run_materials_study,
+    select_materials,
+    write_study_plot,
+)
+from vislight.cli.common import CliError, add_plugins_option, load_registry, size
+from vislight.files import atomic_write
+from vislight.models.nbrdf import MeasuredDataError
+from vislight.scene.document import Scene
+from vislight.scene.reading import load_scene
+
+__all__ = ["add_parser", "run", "ProgressBar"]
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    """Add ``vislight study`` to the command line's subparsers."""
+    p = subparsers.add_parser(
+        "study",
+        help="fit every model to measured materials (as Ngan et al. 2005) against ms/frame",
+        description="Fit every model to every measured material (the MERL, RGL and Nielsen "
+        "neural BRDFs of vislight materials), in BRDF space (Ngan et al.'s cosine-weighted L2) "
+        "or in the image of your scene, and report each model's error distribution over the "
+        "materials against its render time. The fits run on a dask.distributed cluster (a "
+        "local one of --workers processes, or --scheduler); each result is cached as it "
+        "arrives, so an interrupted study (Ctrl-C) resumes.",
+    )
+    p.add_argument(
+        "--materials",
+        required=True,
+        metavar="merl|rgl|nielsen|all|NAME,NAME",
+        help="a source, all, or material names (see vislight materials)",
+    )
+    p.add_argument(
+        "--models",
+        metavar="M,M,...",
+        help="models to fit (default: every registered model but measured)",
+    )
+    p.add_argument(
+        "--fit",
+        choices=("brdf", "image"),
+        default="brdf",
+        help="fit in BRDF space or in the scene's image (default: %(default)s)",
+    )
+    src = p.add_mutually_exclusive_group()
+    src.add_argument(
+        "--mesh", metavar="NAME|PATH", help="a built-in object or a mesh file (default: sphere)"
+    )
+    src.add_argument(
+        "--scene",
+        metavar="FILE",
+        help="a vislight scene or session file: the compared object's mesh and the lights",
+    )
+    p.add_argument("--json", metavar="F.json", help="write the report as JSON")
+    p.add_argument(
+        "--plot", metavar="F.png", help="write each model's error distribution against ms/frame"
+    )
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=2,
+        metavar="N",
+        help="processes of the local dask cluster (default: %(default)s; 0: no cluster)",
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run the jobs on an existing dask cluster (tcp://host:8786) instead",
+    )
+    p.add_argument(
+        "--size", default="128x128", metavar="W[xH]", help="image size (default: %(default)s)"
+    )
+    p.add_argument(
+        "--frames",
+        type=int,
+        default=11,
+        metavar="N",
+        help="timed frames per model (default: %(default)s; 0: no timing)",
+    )
+    p.add_argument(
+        "--brdf-samples",
+        type=int,
+        default=4096,
+        metavar="N",
+        help="direction pairs of each material's BRDF table (default: %(default)s)",
+    )
+    p.add_argument("--no-cache", action="store_true", help="ignore and do not write the cache")
+    add_plugins_option(p)
+    return p
+
+
+class ProgressBar:
+    """A one-line terminal progress bar on stderr."""
+
+    def __init__(self, stream=None) -> None:
+        self.stream = stream if stream is not None else sys.stderr
+        self.last = ""
+
+    def __call__(self, fraction: float, message: str) -> None:
+        n = int(round(30 * max(0.0, min(1.0, fraction))))
+        line = f"\r[{'#' * n}{'.' * (30 - n)}] {fraction:4.0%} {message}"[:110]
+        self.stream.write(line + " " * max(0, len(self.last) - len(line)))
+        self.stream.flush()
+        self.last = line
+
+    def done(self) -> None:
+        if self.last:
+            self.stream.write("\n")
+            self.stream.flush()
+            self.last = ""
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``vislight study``; returns the exit status."""
+    reg = load_registry(args)
+    try:
+        mats = select_materials(args.materials)
+    except MeasuredDataError as exc:
+        raise CliError(str(exc)) from None
+    except ValueError as exc:
+        raise CliError(f"--materials: {exc}") from None
+    if args.models:
+        models = list(dict.fromkeys(s.strip() for s in args.models.split(",") if s.strip()))
+        for n in models:
+            reg.get(n)
+    else:
+        models = default_models(reg)
+    if not models:
+        raise CliError("--models: no model named")
+    if args.workers < 0:
+        raise CliError(f"--workers: {args.workers} is negative")
+    if args.scene:
+        scene = load_scene(args.scene, reg, sessions=True)
+    else:
+        scene = Scene.single(mesh=args.mesh or "sphere")
+    config = MaterialsStudyConfig(
+        materials=[m.name for m in mats],
+        models=models,
+        fit=args.fit,
+        scene=scene,
+        size=size(args.size),
+        frames=args.frames,
+        brdf_samples=max(16, args.brdf_samples),
+        workers=args.workers,
+        scheduler=args.scheduler,
+        use_cache=not args.no_cache,
+        plugins=tuple(str(Path(p).resolve()) for p in getattr(args, "plugins", []) or []),
+    )
+    bar = ProgressBar()
+    try:
+        study = run_materials_study(config, progress=bar, registry=reg)
+    except KeyboardInterrupt:
+        bar.done()
+        print(
+            "vislight: cancelled (the fits done so far are cached: the same command resumes)",
+            file=sys.stderr,
+        )
+        return 130
+    except OSError as exc:
+        bar.done()
+        raise CliError(f"--scheduler: cannot reach {args.scheduler}: {exc}") from None
+    finally:
+        bar.done()
+    print(format_study_table(study))
+    print(
+        f"\n{study.jobs} fits ({study.cached_jobs} from the cache) in {study.seconds:.1f} s, "
+        f"{len(models)} models x {len(mats)} materials, {args.fit} fits"
+    )
+    if args.json:
+        atomic_write(Path(args.json), json.dumps(study.to_json(), indent=2) + "\n")
+    if args.plot:
+        write_study_plot(study, args.plot)
+    return 0
