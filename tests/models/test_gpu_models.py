@@ -63,6 +63,11 @@ CASES = {
         {"params": {"shininess": 1.0}},
         {"params": {"shininess": 300.0}, "material": {"ks": 0.1}},
     ],
+    "measured": [
+        {},
+        {"params": {"material": "white-diffuse-bball"}, "material": {"kd": 1.0}},
+        {"params": {"material": "paper_red_rgb"}, "light": (-0.4, 0.3, 0.8)},
+    ],
 }
 
 
