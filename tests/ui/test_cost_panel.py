@@ -69,3 +69,22 @@ def test_unknown_model_is_reported_before_starting(make_main_window):
     win.cost_panel.models.setText("lambert,nope")
     win.cost_panel.start()
     assert win.cost_panel.worker is None and "nope" in win.cost_panel.status.text()
+
+
+def test_measured_materials_are_references_and_the_study_shows_both_fits(make_main_window, qtbot):
+    win = make_main_window()
+    win.action_cost.trigger()
+    panel = win.cost_panel
+    i = panel.preset.findData("merl:white-diffuse-bball")
+    assert i >= 0 and panel.preset.findData("nielsen:notebook") >= 0
+    panel.preset.setCurrentIndex(i)
+    _tiny(panel, "lambert")
+    qtbot.mouseClick(panel.run_button, QtCore.Qt.LeftButton)
+    qtbot.waitUntil(lambda: panel.result is not None, timeout=300000)
+    qtbot.waitUntil(lambda: panel.worker is None, timeout=10000)
+    assert panel.result.reference.variant == "exact"
+    assert panel.table.rowCount() == 2
+    assert [panel.table.item(r, 0).text() for r in range(2)] == [
+        "Lambert (brdf fit)",
+        "Lambert (image fit)",
+    ]

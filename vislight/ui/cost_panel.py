@@ -23,6 +23,7 @@ from vislight.analysis.cost import (
     run_study,
     write_plot,
 )
+from vislight.models.nbrdf import materials as measured_materials
 from vislight.reference import PRESETS
 from vislight.render.imageio import to_uint8
 
@@ -104,6 +105,15 @@ class QtCostPanel(QtWidgets.QWidget):
         for name, p in PRESETS.items():
             self.preset.addItem(name, name)
             self.preset.setItemData(self.preset.count() - 1, p.description, QtCore.Qt.ToolTipRole)
+        # The measured materials: exact references (their network at every pixel).
+        self.preset.insertSeparator(self.preset.count())
+        for m in measured_materials():
+            self.preset.addItem(f"{m.source}:{m.name}", f"{m.source}:{m.name}")
+            self.preset.setItemData(
+                self.preset.count() - 1,
+                f"measured material ({m.source}): exact reference, fitted in BRDF and image space",
+                QtCore.Qt.ToolTipRole,
+            )
         self.preset.setCurrentIndex(self.preset.findData(DEFAULT_PRESET))
         form.addRow("reference", self.preset)
         self.models = QtWidgets.QLineEdit()
@@ -267,8 +277,9 @@ class QtCostPanel(QtWidgets.QWidget):
         self.table.setRowCount(len(result.models))
         for r, m in enumerate(result.models):
             params = ", ".join(f"{k}={_fmt(v)}" for k, v in {**m.params, **m.material}.items())
+            both = any(x.fit != "brdf" for x in result.models)
             cells = (
-                m.label,
+                f"{m.label} ({m.fit} fit)" if both else m.label,
                 params,
                 f"{m.ms_per_frame:.2f}",
                 f"{m.ns_per_pixel:.1f}",

@@ -1,0 +1,86 @@
+"""The full MERL study: every built-in model fitted to the 100 MERL materials, wall time.
+
+Usage::
+
+    .venv/bin/python benchmarks/measured_study.py [--materials merl] [--workers 2]
+        [--fit brdf] [--json benchmarks/measured_study.json]
+
+Runs :func:`vislight.analysis.study.run_materials_study` exactly as ``vislight study
+--materials merl --models <the nine built-in models> --fit brdf --workers 2`` does
+(default mesh, size and BRDF table), with an empty cache of its own (every fit is
+computed), and prints the wall time of the whole study (start-up of the local dask
+cluster, the scene's pixels, the timing of every model and all the fits) and the
+summary table; ``--json`` writes both. The issue asks for the full MERL study of the
+nine built-in models with BRDF-space fits in at most 5 minutes on a 2-core machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from vislight.analysis.study import (  # noqa: E402
+    MaterialsStudyConfig,
+    default_models,
+    format_study_table,
+    run_materials_study,
+    select_materials,
+)
+from vislight.files import atomic_write  # noqa: E402
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--materials", default="merl")
+    ap.add_argument("--models", default=None, help="default: the nine built-in models")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--fit", default="brdf", choices=("brdf", "image"))
+    ap.add_argument("--json", default=None)
+    args = ap.parse_args()
+    mats = [m.name for m in select_materials(args.materials)]
+    models = args.models.split(",") if args.models else default_models()
+    with tempfile.TemporaryDirectory(prefix="vislight-study-bench-") as cache:
+        config = MaterialsStudyConfig(
+            materials=mats,
+            models=models,
+            fit=args.fit,
+            workers=args.workers,
+            cache=Path(cache),
+        )
+        t0 = time.perf_counter()
+        study = run_materials_study(config)
+        wall = time.perf_counter() - t0
+    jobs = len(mats) * len(models)
+    print(format_study_table(study))
+    print()
+    print("| materials | models | fits | workers | fit | wall time | per fit (x workers) |")
+    print("|---|---|---|---|---|---|---|")
+    print(
+        f"| {len(mats)} {args.materials} | {len(models)} | {jobs} | {args.workers} | {args.fit} "
+        f"| {wall:.1f} s | {wall * max(args.workers, 1) / jobs:.2f} s |"
+    )
+    if args.json:
+        doc = {
+            "command": " ".join(["benchmarks/measured_study.py", *sys.argv[1:]]),
+            "device": study.device,
+            "materials": len(mats),
+            "models": models,
+            "fits": jobs,
+            "workers": args.workers,
+            "fit": args.fit,
+            "wall_s": wall,
+            "summary": study.summary,
+        }
+        atomic_write(Path(args.json), json.dumps(doc, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
