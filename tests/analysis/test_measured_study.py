@@ -162,3 +162,30 @@ def test_cli_study(tmp_path, capsys):
     assert "median BRDF L2" in capsys.readouterr().out
     assert main(["study", "--materials", "merl", "--models", "lambrt"]) == 1
     assert "unknown model 'lambrt'" in capsys.readouterr().err
+
+
+def test_mitsuba_with_the_network_plugin_agrees_with_the_exact_reference():
+    """Where integration is needed the reference is Mitsuba with a BSDF plugin evaluating the
+    same network: with the direct integrator it reproduces the exact reference."""
+    pytest.importorskip("mitsuba")
+    from vislight.analysis.cost import study_scene
+    from vislight.analysis.fit import object_mask
+    from vislight.reference import render_reference, spec_from_scene
+    from vislight.reference.exact import exact_reference
+    from vislight.render.offscreen import OffscreenRenderer
+
+    scene = study_scene(Scene.single(mesh="sphere", model="lambert"))
+    m = nbrdf.material("white-diffuse-bball")
+    spec = spec_from_scene(
+        scene, (32, 32), "merl:white-diffuse-bball", max_spp=16, min_spp=16, brdf_samples=16
+    )
+    mitsuba = render_reference(spec, use_cache=False)
+    assert mitsuba.variant == "scalar_rgb" and mitsuba.spp == 16
+    with OffscreenRenderer((32, 32)) as r:
+        r.load(scene)
+        exact, _ = exact_reference(r, m, brdf_samples=16)
+    mask = object_mask(exact.coverage > 0, mitsuba.coverage)
+    a, b = mitsuba.image[mask], exact.image[mask]
+    assert mask.sum() > 300
+    assert np.sqrt(np.mean((a - b) ** 2)) / np.sqrt(np.mean(b**2)) < 0.03
+    np.testing.assert_allclose(mitsuba.brdf["value"], exact.brdf["value"][:16], rtol=1e-12)

@@ -14,7 +14,9 @@ from typing import Any
 
 import numpy as np
 
-from vislight.reference.presets import PRESETS
+from vislight.models.nbrdf import brdf, load
+from vislight.reference.exact import measured_brdf_table
+from vislight.reference.presets import PRESETS, measured_reference
 from vislight.reference.spec import brdf_directions
 from vislight.scene.lights import Light
 
@@ -125,6 +127,66 @@ def _write_ply(path: Path, pts: np.ndarray, nrm: np.ndarray, faces: np.ndarray) 
         fh.write(f.tobytes())
 
 
+def _measured_bsdf_class(mi):
+    """A Mitsuba BSDF evaluating a measured material's network (scalar_rgb; cosine-weighted
+    hemisphere sampling): ``f cos(theta_o)`` from :func:`vislight.models.nbrdf.brdf`."""
+
+    class MeasuredBSDF(mi.BSDF):
+        def __init__(self, props):
+            mi.BSDF.__init__(self, props)
+            self.weights = load().weights_of(props["material"])
+            self.m_flags = mi.BSDFFlags.GlossyReflection | mi.BSDFFlags.FrontSide
+            self.m_components = [self.m_flags]
+
+        def _f_cos(self, wi, wo):
+            if wi[2] <= 0.0 or wo[2] <= 0.0:
+                return mi.Color3f(0.0)
+            f = brdf(
+                self.weights, _Z, np.array([wo[0], wo[1], wo[2]]), np.array([wi[0], wi[1], wi[2]])
+            )
+            return mi.Color3f(*(f * float(wo[2])))
+
+        def eval(self, ctx, si, wo, active=True):
+            return self._f_cos(si.wi, wo)
+
+        def pdf(self, ctx, si, wo, active=True):
+            if si.wi[2] <= 0.0 or wo[2] <= 0.0:
+                return 0.0
+            return mi.warp.square_to_cosine_hemisphere_pdf(wo)
+
+        def eval_pdf(self, ctx, si, wo, active=True):
+            return self.eval(ctx, si, wo), self.pdf(ctx, si, wo)
+
+        def sample(self, ctx, si, sample1, sample2, active=True):
+            bs = mi.BSDFSample3f()
+            wo = mi.warp.square_to_cosine_hemisphere(sample2)
+            pdf = mi.warp.square_to_cosine_hemisphere_pdf(wo)
+            bs.wo, bs.pdf, bs.eta = wo, pdf, 1.0
+            bs.sampled_type = int(mi.BSDFFlags.GlossyReflection)
+            bs.sampled_component = 0
+            if si.wi[2] <= 0.0 or pdf <= 0.0:
+                return bs, mi.Color3f(0.0)
+            return bs, self._f_cos(si.wi, wo) / pdf
+
+        def to_string(self):
+            return "MeasuredBSDF[]"
+
+    return MeasuredBSDF
+
+
+_Z = np.array([0.0, 0.0, 1.0])
+
+
+def bsdf_dict(mi, settings: Mapping[str, Any]) -> dict[str, Any]:
+    """The Mitsuba BSDF of the settings' preset; a measured material (``merl:NAME``...)
+    registers and uses the network plugin ``vislight_measured``."""
+    if "measured" not in settings:
+        return PRESETS[settings["preset"]].bsdf_dict(settings["kd"])
+    cls = _measured_bsdf_class(mi)
+    mi.register_bsdf("vislight_measured", lambda props: cls(props))
+    return {"type": "vislight_measured", "material": measured_reference(settings["preset"]).name}
+
+
 def uses_builtin_integrator(spec_settings: Mapping[str, Any]) -> bool:
     return spec_settings["shadows"] and all(
         l["kind"] == "directional" for l in spec_settings["lights"]
@@ -149,13 +211,13 @@ def _child(settings: dict[str, Any], mesh_path: str, out_path: str, variant: str
         import mitsuba as mi
 
         builtin = uses_builtin_integrator(settings)
-        variant_used = variant if builtin else "scalar_rgb"
+        variant_used = variant if builtin and "measured" not in settings else "scalar_rgb"
         mi.set_variant(variant_used)
+        bsdf = bsdf_dict(mi, settings)
         mesh = np.load(mesh_path)
         w, h = settings["size"]
         tmp = Path(out_path).with_suffix(".ply")
         _write_ply(tmp, mesh["points"], mesh["normals"], mesh["faces"])
-        preset = PRESETS[settings["preset"]]
         cam = settings["camera"]
         film = {
             "type": "hdrfilm",
@@ -183,7 +245,7 @@ def _child(settings: dict[str, Any], mesh_path: str, out_path: str, variant: str
                 "type": "ply",
                 "filename": str(tmp),
                 "face_normals": False,
-                "bsdf": preset.bsdf_dict(settings["kd"]),
+                "bsdf": bsdf,
             },
         }
         if builtin:
@@ -254,9 +316,13 @@ def _child(settings: dict[str, Any], mesh_path: str, out_path: str, variant: str
 
         n = int(settings["brdf_samples"])
         brdf = {}
-        if n > 0:
+        if n > 0 and "measured" in settings:  # the network itself, as the exact reference
+            m = measured_reference(settings["preset"])
+            table = measured_brdf_table(m, n, settings["seed"])
+            brdf = {"brdf_wi": table["wi"], "brdf_wo": table["wo"], "brdf_value": table["value"]}
+        elif n > 0:
             wi, wo = brdf_directions(n, settings["seed"])
-            b = mi.load_dict(preset.bsdf_dict(settings["kd"]))
+            b = mi.load_dict(bsdf)
             ctx = mi.BSDFContext()
             si = mi.SurfaceInteraction3f()
             si.sh_frame = mi.Frame3f(mi.Vector3f(0.0, 0.0, 1.0))

@@ -173,7 +173,9 @@ def render_reference(
             "the reference needs Mitsuba 3: pip install 'vislight[reference]'"
         ) from None
     settings = spec.settings()
-    variant = probe_variant() if uses_builtin_integrator(settings) else "scalar_rgb"
+    # A measured material's BSDF is a Python plugin, written for scalar_rgb.
+    builtin = uses_builtin_integrator(settings) and "measured" not in settings
+    variant = probe_variant() if builtin else "scalar_rgb"
     with tempfile.TemporaryDirectory(prefix="vislight-ref-") as td:
         mesh_path = Path(td) / "mesh.npz"
         np.savez(mesh_path, points=spec.points, normals=spec.normals, faces=spec.faces)

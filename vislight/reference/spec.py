@@ -13,7 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from vislight.reference.presets import PRESETS
+from vislight.models.nbrdf import load, weights_digest
+from vislight.reference.presets import PRESETS, is_measured, measured_reference
 from vislight.render.camera import VIEW_ANGLE, camera_for
 from vislight.render.meshes import get_mesh
 from vislight.scene.material import resolve_material
@@ -95,9 +96,11 @@ class ReferenceSpec:
 
     def __post_init__(self) -> None:
         if self.preset not in PRESETS:
-            raise ValueError(
-                f"unknown reference preset {self.preset!r} (presets: {', '.join(PRESETS)})"
-            )
+            if not is_measured(self.preset):
+                raise ValueError(
+                    f"unknown reference preset {self.preset!r} (presets: {', '.join(PRESETS)})"
+                )
+            measured_reference(self.preset)  # a measured material: merl:NAME ...
         if self.integrator not in ("direct", "path"):
             raise ValueError(f"unknown integrator {self.integrator!r} (expected direct or path)")
         self.points = np.ascontiguousarray(self.points, dtype=np.float32)
@@ -118,6 +121,10 @@ class ReferenceSpec:
         d["size"] = list(self.size)
         d["kd"] = [float(c) for c in self.kd]
         d["shadows"] = self.use_shadows
+        if is_measured(self.preset):  # the network's weights (presets keep their keys)
+            m = measured_reference(self.preset)
+            w = load().weights_of(m.name)
+            d["measured"] = weights_digest({k: a[None] for k, a in w.items()})
         return d
 
     def key(self) -> str:
