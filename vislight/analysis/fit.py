@@ -242,9 +242,9 @@ class _Axis:
 
     def value(self, u: float) -> float:
         u = min(max(u, 0.0), 1.0)
-        if self.log:
-            return self.lo + math.expm1(u * math.log1p(self.hi - self.lo))
-        return self.lo + u * (self.hi - self.lo)
+        if self.log:  # clamped: expm1(log1p(x)) may round above x
+            return min(self.lo + math.expm1(u * math.log1p(self.hi - self.lo)), self.hi)
+        return min(self.lo + u * (self.hi - self.lo), self.hi)
 
 
 def _nelder_mead(

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import dataclasses
 import io
+import logging
 import math
 import os
 import statistics
@@ -215,7 +216,7 @@ def _start_client(config: MaterialsStudyConfig):
             threads_per_worker=1,
             processes=True,
             dashboard_address=None,
-            silence_logs=40,
+            silence_logs=logging.CRITICAL,
         )
     finally:
         for k, v in saved.items():
@@ -248,11 +249,20 @@ def _run_jobs(config, todo, geometry, done: Callable[[FitJob, dict], None]) -> N
         pending = [f for f in futures if not f.done()]
         if pending:
             client.cancel(pending, force=True)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            client.close(timeout=10)
-            if cluster is not None:
-                cluster.close(timeout=10)
+        # Closing logs the workers' connections going away: not news to the user.
+        quiet = [logging.getLogger(n) for n in ("distributed", "tornado", "asyncio")]
+        levels = [q.level for q in quiet]
+        for q in quiet:
+            q.setLevel(logging.CRITICAL + 1)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                client.close(timeout=10)
+                if cluster is not None:
+                    cluster.close(timeout=10)
+        finally:
+            for q, level in zip(quiet, levels):
+                q.setLevel(level)
 
 
 def run_materials_study(
