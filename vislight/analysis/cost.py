@@ -33,13 +33,10 @@ raised when it is set. The command (``vislight cost``) is :mod:`vislight.cli.cos
 from __future__ import annotations
 
 import dataclasses
-import math
 import statistics
 import time
-import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -61,11 +58,10 @@ __all__ = [
     "StudyResult",
     "StudyCancelled",
     "run_study",
-    "write_plot",
-    "format_table",
     "FlatBaseline",
     "study_scene",
-    "pareto_front",
+    "median_interval",
+    "shading_cost",
     "DEFAULT_PRESET",
     "FITS",
 ]
@@ -114,12 +110,12 @@ class StudyConfig:
         Passed to the reference (:class:`vislight.reference.ReferenceSpec`).
     compile_times : bool
         Also measure each model's shader compile time.
+    use_cache : bool
+        Use the reference cache.
     fits : tuple of str, optional
         Where to fit every model, of :data:`FITS`: ``"brdf"`` (the BRDF table) and/or
         ``"image"`` (the object's pixels); default both for a measured reference, BRDF space
         for a Mitsuba preset. Each model has one row per fit.
-    use_cache : bool
-        Use the reference cache.
     """
 
     scene: Scene = field(default_factory=Scene)
@@ -152,9 +148,17 @@ class ModelCost:
     brdf_l2: float
     compile_ms: float | None
     image: np.ndarray | None = None
+    #: 95 % intervals (bootstrap over the interleaved rounds) of ms/frame and ns/pixel.
+    ms_per_frame_ci: tuple[float, float] = (0.0, 0.0)
+    ns_per_pixel_ci: tuple[float, float] = (0.0, 0.0)
     #: Where the parameters were fitted: ``"brdf"`` (Ngan's BRDF-space L2) or ``"image"``
     #: (least squares over the object's pixels in the study's scene).
     fit: str = "brdf"
+
+    @property
+    def below_noise(self) -> bool:
+        """Whether the shading cost is below measurement noise (its interval reaches 0)."""
+        return self.ns_per_pixel_ci[0] <= 0.0
 
     def to_json(self) -> dict[str, Any]:
         values = dict(self.params)
@@ -165,6 +169,9 @@ class ModelCost:
             "params": _jsonable(values),
             "ms_per_frame": self.ms_per_frame,
             "ns_per_pixel": self.ns_per_pixel,
+            "ms_per_frame_ci": list(self.ms_per_frame_ci),
+            "ns_per_pixel_ci": list(self.ns_per_pixel_ci),
+            "below_noise": self.below_noise,
             "ratio_to_lambert": self.ratio_to_lambert,
             "rel_rmse": self.rel_rmse,
             "brdf_l2": self.brdf_l2,
@@ -230,6 +237,25 @@ def _jsonable(v: Any) -> Any:
 def _check_cancel(cancel) -> None:
     if cancel is not None and (cancel.is_set() if hasattr(cancel, "is_set") else cancel()):
         raise StudyCancelled("study cancelled")
+
+
+def median_interval(samples, level: float = 0.95, resamples: int = 2000, seed: int = 0):
+    """A ``level`` confidence interval of the median of ``samples`` (percentile bootstrap)."""
+    x = np.asarray(samples, dtype=float)
+    if x.size < 2:
+        v = float(x[0]) if x.size else 0.0
+        return (v, v)
+    rng = np.random.default_rng(seed)
+    medians = np.median(x[rng.integers(0, x.size, (resamples, x.size))], axis=1)
+    a = (1.0 - level) / 2.0
+    return (float(np.quantile(medians, a)), float(np.quantile(medians, 1.0 - a)))
+
+
+def shading_cost(times, baseline, level: float = 0.95):
+    """``(median, interval)`` of a model's ms per frame over the flat baseline's, from rounds
+    timed interleaved (round ``k`` of both in the same pass: paired differences)."""
+    d = np.asarray(times, dtype=float) - np.asarray(baseline, dtype=float)
+    return float(np.median(d)), median_interval(d, level)
 
 
 def study_scene(scene: Scene) -> Scene:
@@ -331,7 +357,7 @@ def run_study(
             report(0.6 + 0.1 * i / len(jobs), f"fitting {m.name} ({f} space)")
             fits[f, m.name] = fit_model(m, tables[f], cancel=cancel)
 
-        # 3. images and errors; 4. timing (the first fit's parameters)
+        # 3. images and errors; 4. timing (with the first fit's parameters)
         images: dict[tuple[str, str], np.ndarray] = {}
         mask = None
         for f, m in jobs:
@@ -372,25 +398,36 @@ def run_study(
         else:
             compile_ms[m.name] = None
     base = statistics.median(times["flat-baseline"])
-    lam = statistics.median(times["lambert"]) - base if "lambert" in times else None
+    per_pixel = 1e6 / max(shaded, 1)
+    costs = {n: shading_cost(times[n], times["flat-baseline"]) for n in times}
+    lam = costs.get("lambert")
     rows = []
-    for f, m in jobs:
+    for fit, m in jobs:
         ms = statistics.median(times[m.name])
-        fr = fits[f, m.name]
+        shading, shading_ci = costs[m.name]
+        f = fits[fit, m.name]
+        if m.name == "lambert":
+            ratio = 1.0
+        elif lam is not None and shading_ci[0] > 0 and lam[1][0] > 0:
+            ratio = shading / lam[0]
+        else:
+            ratio = None  # one of the two is below measurement noise
         rows.append(
             ModelCost(
                 name=m.name,
                 label=m.label,
-                params=fr.params,
-                material=fr.material,
+                params=f.params,
+                material=f.material,
                 ms_per_frame=ms,
-                ns_per_pixel=(ms - base) * 1e6 / max(shaded, 1),
-                ratio_to_lambert=((ms - base) / lam) if lam is not None and lam > 0 else None,
-                rel_rmse=rel_rmse(images[f, m.name], reference.image, mask),
-                brdf_l2=brdf_l2(m, fr.params, fr.material["kd"], fr.material["ks"], table),
+                ns_per_pixel=max(shading, 0.0) * per_pixel,
+                ratio_to_lambert=ratio,
+                rel_rmse=rel_rmse(images[fit, m.name], reference.image, mask),
+                brdf_l2=brdf_l2(m, f.params, f.material["kd"], f.material["ks"], table),
                 compile_ms=compile_ms[m.name],
-                image=images[f, m.name],
-                fit=f,
+                image=images[fit, m.name],
+                ms_per_frame_ci=median_interval(times[m.name]),
+                ns_per_pixel_ci=(max(shading_ci[0], 0.0) * per_pixel, shading_ci[1] * per_pixel),
+                fit=fit,
             )
         )
     report(1.0, "study done")
@@ -404,178 +441,3 @@ def run_study(
         size=tuple(config.size),
         mask=mask,
     )
-
-
-# ----------------------------------------------------------------------
-# Output
-def _fmt_params(m: ModelCost) -> str:
-    parts = []
-    for k, v in m.params.items():
-        parts.append(f"{k}={v:.3g}" if isinstance(v, float) else f"{k}={v}")
-    for k, v in m.material.items():
-        parts.append(
-            f"{k}={np.mean(v):.3g}"
-            if np.ptp(v) < 1e-3
-            else f"{k}=" + ",".join(f"{c:.3g}" for c in v)
-        )
-    return " ".join(parts)
-
-
-def format_table(result: StudyResult) -> str:
-    """The study as a text table (the rows of ``vislight cost``)."""
-    ref = result.reference
-    sampling = (
-        f"{ref.spp} spp, estimated error {ref.estimated_error:.2%}"
-        if ref.variant != "exact"
-        else "no sampling"
-    )
-    lines = [
-        f"device: {result.device}",
-        f"reference: {result.preset}, {ref.integrator}, {ref.variant}, {sampling}"
-        f"{' (cached)' if ref.cached else f', {ref.seconds:.1f} s'}",
-        f"{result.size[0]}x{result.size[1]}, {result.shaded_pixels} shaded pixels, flat baseline "
-        f"{result.baseline_ms:.2f} ms/frame",
-        "",
-    ]
-    head = (
-        "model",
-        "fitted parameters",
-        "ms/frame",
-        "ns/pixel",
-        "x Lambert",
-        "image err",
-        "BRDF err",
-    )
-    both = any(m.fit != "brdf" for m in result.models)
-    rows = [head]
-    for m in result.models:
-        rows.append(
-            (
-                f"{m.name} ({m.fit} fit)" if both else m.name,
-                _fmt_params(m),
-                f"{m.ms_per_frame:.2f}",
-                f"{m.ns_per_pixel:.1f}",
-                "-" if m.ratio_to_lambert is None else f"{m.ratio_to_lambert:.2f}",
-                f"{m.rel_rmse:.2%}",
-                f"{m.brdf_l2:.4f}",
-            )
-        )
-    widths = [max(len(r[i]) for r in rows) for i in range(len(head))]
-    for j, r in enumerate(rows):
-        lines.append(
-            "  ".join(
-                c.ljust(w) if i < 2 else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths))
-            )
-        )
-        if j == 0:
-            lines.append("  ".join("-" * w for w in widths))
-    return "\n".join(lines)
-
-
-def pareto_front(points: Sequence[tuple[float, float]]) -> list[int]:
-    """Indices of the points no other point beats in both time and error, by increasing time."""
-    order = sorted(range(len(points)), key=lambda i: (points[i][0], points[i][1]))
-    front, best = [], math.inf
-    for i in order:
-        if points[i][1] < best:
-            front.append(i)
-            best = points[i][1]
-    return front
-
-
-def write_plot(result: StudyResult | dict, path: str | Path) -> Path:
-    """The Pareto plot: ms/frame against relative RMSE, log axes, one labelled point per model,
-    the reference's own error against its render time (spp doubling), and the Pareto front.
-
-    ``result`` is a :class:`StudyResult` or its JSON report (:meth:`StudyResult.to_json`).
-    """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    from matplotlib.figure import Figure
-
-    doc = result.to_json() if isinstance(result, StudyResult) else result
-    models = doc["models"]
-    ref = doc["reference"]
-    fig = Figure(figsize=(8, 5.5), dpi=110)
-    ax = fig.add_subplot(1, 1, 1)
-    pts = [(m["ms_per_frame"], max(m["rel_rmse"], 1e-6)) for m in models]
-    ax.scatter(
-        [p[0] for p in pts],
-        [p[1] for p in pts],
-        color="tab:blue",
-        zorder=3,
-        label="local models (fitted)",
-    )
-    # Labels in a column to the right, spread in log(error) so that close points stay readable.
-    order = sorted(range(len(pts)), key=lambda i: pts[i][1])
-    ys, last = {}, None
-    for i in order:
-        y = pts[i][1] if last is None else max(pts[i][1], last * 1.22)
-        ys[i] = last = y
-    shift = (math.log(last) - math.log(pts[order[-1]][1])) / 2 if order else 0.0
-    xmax = max(p[0] for p in pts) if pts else 1.0
-    for i in order:
-        ax.annotate(
-            models[i]["name"],
-            pts[i],
-            xytext=(xmax * 2.2, ys[i] * math.exp(-shift)),
-            fontsize=8,
-            va="center",
-            arrowprops={"arrowstyle": "-", "color": "0.6", "lw": 0.6},
-        )
-    front = pareto_front(pts)
-    if front:
-        fx = [pts[i][0] for i in front]
-        fy = [pts[i][1] for i in front]
-        sx, sy = [fx[0]], [fy[0]]
-        for x, y in zip(fx[1:], fy[1:]):
-            sx += [x, x]
-            sy += [sy[-1], y]
-        ax.plot(sx, sy, color="tab:green", lw=1.5, ls="--", zorder=2, label="Pareto front")
-    hist = [h for h in ref.get("history", []) if h["estimated_error"] > 0 and h["seconds"] > 0]
-    if hist:
-        hx = [h["seconds"] * 1000.0 for h in hist]
-        hy = [h["estimated_error"] for h in hist]
-        ax.plot(
-            hx,
-            hy,
-            "o-",
-            color="tab:red",
-            ms=4,
-            zorder=3,
-            label=f"reference ({ref['preset']}, {ref.get('variant', 'mitsuba')}): "
-            "estimated error vs render time",
-        )
-        for h, x, y in zip(hist, hx, hy):
-            ax.annotate(
-                f"{h['spp']} spp",
-                (x, y),
-                textcoords="offset points",
-                xytext=(4, -10),
-                fontsize=7,
-                color="tab:red",
-            )
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    tops = [p[1] for p in pts] + [ys[i] * math.exp(-shift) for i in order] + (hy if hist else [])
-    if tops:
-        ax.set_ylim(top=max(tops) * 2.5)  # room for the label column below the title
-    ax.set_xlabel("time per frame [ms]")
-    ax.set_ylabel("relative RMSE vs converged reference")
-    size = doc.get("size", ["?", "?"])
-    ax.set_title(
-        f"What accuracy costs: {size[0]}x{size[1]}, reference {ref['preset']}, on {doc['device']}",
-        fontsize=9,
-    )
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, loc="lower left")
-    with warnings.catch_warnings():
-        warnings.simplefilter(
-            "ignore", UserWarning
-        )  # labels far outside a tiny plot: keep the figure as it is
-        fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    return path

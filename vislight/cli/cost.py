@@ -15,10 +15,9 @@ from vislight.analysis.cost import (
     DEFAULT_PRESET,
     FITS,
     StudyConfig,
-    format_table,
     run_study,
-    write_plot,
 )
+from vislight.analysis.cost_report import format_table, write_plot
 from vislight.cli.common import CliError, add_plugins_option, load_registry, size
 from vislight.files import atomic_write
 from vislight.reference import PRESETS
