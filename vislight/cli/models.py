@@ -67,6 +67,8 @@ def run(args: argparse.Namespace) -> int:
                 rng = ""
                 if p.type in ("float", "int"):
                     rng = f" [{p.min:g}, {p.max:g}]"
+                elif p.type == "choice" and len(p.choices) > 12:  # the measured materials
+                    rng = f" {{{', '.join(p.choices[:3])}, ... {len(p.choices)} choices}}"
                 elif p.type == "choice":
                     rng = f" {{{', '.join(p.choices)}}}"
                 unit = f" {p.unit}" if p.unit else ""
