@@ -12,6 +12,8 @@
     The hard-case table, the cost study, scene files (see each ``--help``).
 ``vislight materials``, ``vislight study``
     The measured materials; the study of every model fitted to them (:mod:`vislight.cli.study`).
+``vislight plot --model M --kind polar|albedo|lobe|slice|theta-h [options]``
+    BRDF plots of a model, as JSON and PNG (:mod:`vislight.cli.plot`).
 
 Errors (unknown model, bad value, unreadable mesh, GLSL that does not
 compile) exit non-zero with one clear line on stderr.
@@ -29,7 +31,7 @@ import sys
 from collections.abc import Sequence
 
 from vislight import __version__
-from vislight.cli import app, check, cost, materials, models, render, scene, study
+from vislight.cli import app, check, cost, materials, models, plot, render, scene, study
 from vislight.cli.common import EXIT_ERROR, CliError, add_plugins_option, join_negative_values
 from vislight.models.registry import DuplicateModelError, UnknownModelError
 from vislight.models.schema import ParamValueError
@@ -62,6 +64,7 @@ COMMANDS = {
     "scene": scene.run,
     "materials": materials.run,
     "study": study.run,
+    "plot": plot.run,
     None: app.run,
 }
 
@@ -84,6 +87,7 @@ def build_parser() -> argparse.ArgumentParser:
     scene.add_parser(sub)
     materials.add_parser(sub)
     study.add_parser(sub)
+    plot.add_parser(sub)
     return parser
 
 

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
-from pathlib import Path
 
 from vislight.analysis.cost import (
     DEFAULT_PRESET,
@@ -18,8 +18,15 @@ from vislight.analysis.cost import (
     run_study,
 )
 from vislight.analysis.cost_report import format_table, write_plot
-from vislight.cli.common import CliError, add_plugins_option, load_registry, size
-from vislight.files import atomic_write
+from vislight.cli.common import (
+    CliError,
+    add_plugins_option,
+    load_registry,
+    output_file,
+    positive_int,
+    size,
+    write_file,
+)
 from vislight.reference import PRESETS
 from vislight.reference.presets import is_measured, measured_reference
 from vislight.scene.document import Scene
@@ -156,6 +163,13 @@ def run(args: argparse.Namespace) -> int:
             measured_reference(args.reference)
         except ValueError as exc:
             raise CliError(f"--reference: {exc}") from None
+    positive_int(args.frames, "--frames")
+    positive_int(args.spp, "--spp")
+    if not (math.isfinite(args.target_error) and args.target_error >= 0):
+        raise CliError(f"--target-error must be a number >= 0, got {args.target_error!r}")
+    wh = size(args.size)
+    json_path = output_file(args.json, "--json")
+    plot_path = output_file(args.plot, "--plot")
     reg = load_registry(args)
     if args.scene:
         scene = load_scene(args.scene, reg, sessions=True)
@@ -166,7 +180,7 @@ def run(args: argparse.Namespace) -> int:
         reg.get(n)
     config = StudyConfig(
         scene=scene,
-        size=size(args.size),
+        size=wh,
         preset=args.reference,
         models=models,
         frames=args.frames,
@@ -187,8 +201,11 @@ def run(args: argparse.Namespace) -> int:
     finally:
         bar.done()
     print(format_table(result))
-    if args.json:
-        atomic_write(Path(args.json), json.dumps(result.to_json(), indent=2) + "\n")
-    if args.plot:
-        write_plot(result, args.plot)
+    if json_path:
+        write_file(json_path, json.dumps(result.to_json(), indent=2) + "\n", "--json")
+    if plot_path:
+        try:
+            write_plot(result, plot_path)  # atomically
+        except OSError as exc:
+            raise CliError(f"--plot: cannot write {plot_path}: {exc.strerror or exc}") from None
     return 0

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import io
 import struct
 import zlib
 from pathlib import Path
@@ -11,7 +10,7 @@ import numpy as np
 
 from vislight.files import atomic_write
 
-__all__ = ["write_png", "write_npy", "to_uint8"]
+__all__ = ["write_png", "png_bytes", "write_npy", "to_uint8"]
 
 
 def to_uint8(linear: np.ndarray) -> np.ndarray:
@@ -21,7 +20,13 @@ def to_uint8(linear: np.ndarray) -> np.ndarray:
 
 
 def write_png(path: str | Path, image: np.ndarray) -> Path:
-    """Write an ``H x W x 3`` (or ``x 4``, or ``H x W``) uint8 array, row 0 at the top."""
+    """Write an ``H x W x 3`` (or ``x 4``, or ``H x W``) uint8 array, row 0 at the top, as a
+    PNG file, atomically (:func:`vislight.files.atomic_write`)."""
+    return atomic_write(path, png_bytes(image))
+
+
+def png_bytes(image: np.ndarray) -> bytes:
+    """The PNG file of an ``H x W x 3`` (or ``x 4``, or ``H x W``) uint8 array."""
     img = np.asarray(image)
     if img.dtype != np.uint8:
         raise TypeError("write_png expects uint8 data; use to_uint8() for floats")
@@ -39,17 +44,16 @@ def write_png(path: str | Path, image: np.ndarray) -> Path:
             + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
         )
 
-    png = (
+    return (
         b"\x89PNG\r\n\x1a\n"
         + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, color_type, 0, 0, 0))
         + chunk(b"IDAT", zlib.compress(raw, 9))
         + chunk(b"IEND", b"")
     )
-    return atomic_write(path, png)
 
 
 def write_npy(path: str | Path, array: np.ndarray) -> Path:
-    """Write a NumPy ``.npy`` file atomically (a kill mid-write leaves the old file whole)."""
-    buf = io.BytesIO()
-    np.save(buf, array)
-    return atomic_write(path, buf.getvalue())
+    """Write a NumPy ``.npy`` file atomically (a kill mid-write leaves the old file whole),
+    streamed into the file (no second copy of the array in memory)."""
+    array = np.asarray(array)
+    return atomic_write(path, lambda f: np.save(f, array))

@@ -29,6 +29,7 @@ import numpy as np
 
 from vislight.models.base import LightingModel
 from vislight.render import vtkerrors
+from vislight.scene.images import image_problem
 from vislight.scene.lights import Light
 from vislight.scene.material import resolve_material
 from vislight.shaders.compose import (
@@ -43,7 +44,7 @@ from vislight.shaders.compose import (
     uniform_values,
 )
 
-__all__ = ["ModelShader", "ShaderCompileError", "load_texture"]
+__all__ = ["ModelShader", "ShaderCompileError", "TextureError", "load_texture"]
 
 
 class ShaderCompileError(RuntimeError):
@@ -57,11 +58,37 @@ class ShaderCompileError(RuntimeError):
         super().__init__(f"GLSL of model {model!r} does not compile:\n  {detail}")
 
 
-def load_texture(path) -> Any:
-    """A ``vtkTexture`` from an image file (PNG, JPEG...), repeat-wrapped, mipmapped."""
-    import pyvista as pv
+class TextureError(ValueError):
+    """An image file cannot be used as a texture."""
 
-    tex = pv.read_texture(str(path))
+
+def load_texture(path, role: str = "") -> Any:
+    """A ``vtkTexture`` from an image file (PNG, JPEG...), repeat-wrapped, mipmapped.
+
+    Raises :class:`TextureError` (one line: the role, the file and why) for a file
+    that is not an image VTK reads.
+    """
+    import pyvista as pv
+    from vtkmodules.vtkIOImage import vtkImageReader2Factory
+
+    what = f"{role} texture" if role else "texture"
+    problem = image_problem(path)
+    if problem is None:
+        # VTK's reader itself (not pyvista's read_texture, which logs VTK's errors and warns):
+        # its errors come to vislight's output window, and a damaged file is refused.
+        reader = vtkImageReader2Factory.CreateImageReader2(str(path))
+        if reader is None:
+            problem = "VTK has no reader for it"
+        else:
+            reader.SetFileName(str(path))
+            with vtkerrors.collect() as messages:
+                reader.Update()
+            image = pv.wrap(reader.GetOutput())
+            if messages or image is None or image.n_points < 2:
+                problem = "VTK cannot read it (a damaged or truncated image?)"
+    if problem is not None:
+        raise TextureError(f"cannot use {str(path)!r} as the {what}: {problem}")
+    tex = pv.Texture(image)
     tex.SetInterpolate(True)
     tex.SetRepeat(True)
     tex.SetMipmap(True)

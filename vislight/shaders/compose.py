@@ -38,6 +38,7 @@ from vislight.models.glsl import PRELUDE
 from vislight.models.schema import glsl_choice_constants
 from vislight.scene.lights import Light
 from vislight.shaders.effects import EffectSet, LightSlot, ShaderKey, derive, shader_key  # noqa: F401
+from vislight.shaders.model_data import data_uniforms, data_values, term_calls
 
 __all__ = [
     "BLOCK_BASE",
@@ -234,13 +235,6 @@ def _code_parts(model: type[LightingModel], specular: bool) -> tuple[list[tuple[
     return model.glsl_parts(), model.all_params()
 
 
-def _compiled_owners(model: type[LightingModel], specular: bool) -> tuple[type, ...]:
-    """The model classes whose snippets are compiled (:func:`_code_parts`)."""
-    if model.diffuse_model is not None and not specular:
-        return (model.diffuse_model,)
-    return tuple(m for m in (model.diffuse_model, model) if m is not None)
-
-
 def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedShader:
     """Compose the fragment code of an effect set.
 
@@ -292,9 +286,7 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
     dec.append(text)
 
     uniforms: list[tuple[str, str]] = [(p.uniform, p.glsl_type) for p in params]
-    # The compiled models' own data arrays (LightingModel.data): uniform arrays u_<name>.
-    owners = _compiled_owners(model, has_s)
-    uniforms += [(a.uniform, f"{a.type}[{a.length}]") for o, a in model.all_data() if o in owners]
+    uniforms += data_uniforms(model, has_s)  # LightingModel.data: u_<name> arrays
     if view:
         uniforms.append(("vl_ortho", "int"))
     uniforms += [("vl_ka", "vec3"), ("vl_ambient", "vec3"), ("vl_kd", "vec3")]
@@ -353,10 +345,7 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
             + ";"
         )
     impl.append("  vec3 vl_sum_d = vec3(0.0);")
-    # A colour term (LightingModel.rgb_terms) is called as vl_<term>_rgb, a vec3.
-    d_owner = model.diffuse_model or model
-    d_call = "vl_diffuse{}(vl_n, l, vl_v)".format("_rgb" if "diffuse" in d_owner.rgb_terms else "")
-    s_call = "vl_specular{}(vl_n, l, vl_v)".format("_rgb" if "specular" in model.rgb_terms else "")
+    d_call, s_call = term_calls(model)  # vl_<term>_rgb for colour terms
     if has_s:
         impl.append("  vec3 vl_sum_s = vec3(0.0);")
     n_slots = key.slots
@@ -511,11 +500,7 @@ def uniform_values(
     for p in model.all_params():
         if p.uniform in names:
             out[p.uniform] = p.glsl_value(params[p.name])
-    if model.all_data():
-        # The model's own data arrays (LightingModel.data), for the current parameter values.
-        for name, values in model.data_arrays(params).items():
-            if name in names:
-                out[name] = values
+    out.update(data_values(model, params, names))
     out["vl_ka"] = _rgb(material["ka"])
     out["vl_ambient"] = _rgb(ambient)
     out["vl_kd"] = _rgb(material["kd"])
