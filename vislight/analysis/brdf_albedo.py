@@ -258,7 +258,8 @@ def albedo(
     ----------
     brdf : Brdf
         Anything with ``brdf.terms(l, v) -> (D, S)``, ``brdf.scalar(l, v)``, ``kd``, ``ks``
-        (:class:`vislight.analysis.brdf_plots.Brdf`).
+        and, where ``brdf.rgb``, ``brdf.terms_rgb(l, v)`` (per channel;
+        :class:`vislight.analysis.brdf_plots.Brdf`).
     theta_in_deg : sequence of float
         Incident angles, each in [0, 90).
     samples : int
@@ -308,14 +309,17 @@ def albedo(
         c = np.sum(vr * mirror[rows, None, None, :], axis=-1)
         mix[rows] += counts[1] * _power_pdf(c, e[rows, 0, None, None])
         mix[rows] += counts[2] * _half_pdf(lr, vr, e[rows, 1, None, None])
-    d, s = brdf.terms(l[:, None, None, :], v)
-    up = (v[..., 2] > 0) & (mix > 0)
+    if getattr(brdf, "rgb", False):  # colour terms: D and S per channel, (A, R, N, 3)
+        d, s = brdf.terms_rgb(l[:, None, None, :], v)
+    else:
+        d, s = (t[..., None] for t in brdf.terms(l[:, None, None, :], v))
+    up = ((v[..., 2] > 0) & (mix > 0))[..., None]
     with np.errstate(all="ignore"):
-        w = np.where(up, v[..., 2] / (math.pi * l[:, None, None, 2] * mix), 0.0)
-        ed = np.sum(np.where(up, w * d, 0.0), axis=-1)  # (A, R)
-        es = np.sum(np.where(up, w * s, 0.0), axis=-1)
+        w = np.where(up, (v[..., 2] / (math.pi * l[:, None, None, 2] * mix))[..., None], 0.0)
+        ed = np.sum(np.where(up, w * d, 0.0), axis=-2)  # (A, R, 3)
+        es = np.sum(np.where(up, w * s, 0.0), axis=-2)
     kd, ks = np.asarray(brdf.kd, dtype=float), np.asarray(brdf.ks, dtype=float)
-    rep = ed[..., None] * kd + es[..., None] * ks  # (A, R, 3)
+    rep = ed * kd + es * ks  # (A, R, 3)
     bad = ~np.isfinite(rep).all(axis=(1, 2))
     if bad.any():
         raise BrdfError(

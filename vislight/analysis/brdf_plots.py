@@ -118,9 +118,15 @@ class Brdf:
         return self.model.label
 
     @property
+    def rgb(self) -> bool:
+        """Whether the model has colour terms (``rgb_terms``, e.g. a measured material)."""
+        dm = self.model.diffuse_model
+        return bool(self.model.rgb_terms or (dm is not None and dm.rgb_terms))
+
+    @property
     def grey(self) -> bool:
-        """Whether ``kd`` and ``ks`` are grey (the BRDF is the same in every channel)."""
-        return len(set(self.kd)) == 1 and len(set(self.ks)) == 1
+        """Whether the BRDF is the same in every channel (grey ``kd``, ``ks``, no colour term)."""
+        return len(set(self.kd)) == 1 and len(set(self.ks)) == 1 and not self.rgb
 
     def weights(self) -> tuple[float, float]:
         """Luminance of ``kd`` and ``ks``: how much each term counts (importance sampling)."""
@@ -129,6 +135,10 @@ class Brdf:
     def terms(self, l: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The model's ``(D, S)`` at unit ``l``, ``v`` (..., 3) about ``n = +z``."""
         return self.model.evaluate(_N, l, v, self.params)
+
+    def terms_rgb(self, l: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The model's ``(D, S)`` per channel, ``(..., 3)`` each (colour terms in colour)."""
+        return self.model.evaluate_rgb(_N, l, v, self.params)
 
     def scalar(self, l: np.ndarray, v: np.ndarray) -> np.ndarray:
         """``lum(kd) D + lum(ks) S``, 0 below the surface: the importance of a direction."""
@@ -140,12 +150,15 @@ class Brdf:
 
     def __call__(self, l: np.ndarray, v: np.ndarray) -> np.ndarray:
         l, v = np.asarray(l, dtype=np.float64), np.asarray(v, dtype=np.float64)
-        d, s = self.terms(l, v)
+        if self.rgb:
+            d, s = self.terms_rgb(l, v)
+        else:
+            d, s = (t[..., None] for t in self.terms(l, v))
         cl = l[..., 2]
         ok = (cl > 0) & (v[..., 2] >= 0)
         kd, ks = np.asarray(self.kd), np.asarray(self.ks)
         with np.errstate(all="ignore"):
-            f = (kd * d[..., None] + ks * s[..., None]) / (math.pi * cl[..., None])
+            f = (kd * d + ks * s) / (math.pi * cl[..., None])
             f = np.where(ok[..., None], f, 0.0)
         bad = ~np.isfinite(f).all(axis=-1)
         if bad.any():
