@@ -6,7 +6,8 @@ import pytest
 from qtpy import QtCore, QtWidgets
 
 from vislight.models import BoolParam, ChoiceParam, ColorParam, FloatParam, IntParam
-from vislight.ui.params import QtParamPanel
+from vislight.models.measured import Measured
+from vislight.ui.params import QtChoiceBox, QtParamPanel
 
 PARAMS = (
     FloatParam("shininess", 32.0, 0.0, 10000.0, 1.0, description="exponent", log=True),
@@ -73,3 +74,34 @@ def test_values_stay_in_range_and_reset(panel, qtbot):
     assert seen[-1] == ("bands", 7)
     panel.set_value("tint", (0.0, 1.0, 0.0), emit=False)
     assert panel.value("tint") == (0.0, 1.0, 0.0) and seen[-1] == ("bands", 7)
+
+
+def test_a_long_choice_list_filters_as_you_type(qtbot):
+    """The measured model's 159 materials: typing filters the list, a pick or Enter chooses,
+    text that names no choice is put back (never sent as a value)."""
+    panel = QtParamPanel(Measured.all_params(), {"material": "gold-metallic-paint"})
+    qtbot.addWidget(panel)
+    panel.show()
+    box = panel.editors["material"]
+    assert isinstance(box, QtChoiceBox) and box.count() == 159
+    assert panel.value("material") == "gold-metallic-paint"
+    seen = []
+    panel.valueChanged.connect(lambda n, v: seen.append((n, v)))
+    completer = box.completer()
+    completer.setCompletionPrefix("BBALL")  # anywhere in the name, any case
+    found = [
+        completer.completionModel().index(i, 0).data() for i in range(completer.completionCount())
+    ]
+    assert found == [n for n in Measured.all_params()[0].choices if "bball" in n]
+    assert "white-diffuse-bball" in found
+    box.lineEdit().setText("white-diffuse-bball")
+    qtbot.keyClick(box.lineEdit(), QtCore.Qt.Key_Return)
+    assert seen == [("material", "white-diffuse-bball")]
+    assert panel.value("material") == "white-diffuse-bball"
+    box.lineEdit().setText("no such materia")
+    box.lineEdit().editingFinished.emit()
+    assert box.lineEdit().text() == "white-diffuse-bball" and len(seen) == 1
+    panel.set_value("material", "chrome", emit=False)
+    assert panel.value("material") == "chrome" and box.currentText() == "chrome"
+    panel.reset("material")
+    assert seen[-1] == ("material", "gold-metallic-paint")

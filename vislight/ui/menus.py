@@ -13,7 +13,7 @@ from vislight import __version__
 from vislight.app.autosave import crashed_sessions
 from vislight.reference.spec import mitsuba_version
 from vislight.scene.reading import load_scene
-from vislight.ui import display, shots
+from vislight.ui import display, material_browser, shots
 from vislight.ui.scene_panel import MESH_FILTER
 
 __all__ = ["build", "refresh_edit", "add_recent", "recent_files", "restore_settings",
@@ -71,6 +71,9 @@ def build(win) -> None:
     win.action_cost.setText("&Cost and accuracy\u2026")
     win.action_cost.setShortcut(QtGui.QKeySequence("Ctrl+K"))
     mm.addAction(win.action_cost)
+    win.action_materials = _action(
+        win, mm, "Measured &materials\u2026", lambda: material_browser.open_for(win), "Ctrl+Shift+M"
+    )
 
     v = mb.addMenu("&View")
     for preset, key in (("front", "1"), ("side", "2"), ("top", "3"), ("iso", "4")):

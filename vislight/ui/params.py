@@ -2,8 +2,9 @@
 
 Numbers get a slider and a spin box (range, step and unit from the schema, the
 description as tooltip; logarithmic sliders for ``log`` parameters), colours a
-colour button, bools a check box, choices a combo box. Double-clicking a
-parameter's label or pressing its reset button restores the default.
+colour button, bools a check box, choices a combo box (one that filters as you type for
+a long list). Double-clicking a parameter's label or pressing its reset button restores
+the default.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from qtpy import QtCore, QtGui, QtWidgets
 
 from vislight.models.schema import Param
 
-__all__ = ["QtParamPanel", "QtColorButton"]
+__all__ = ["QtParamPanel", "QtColorButton", "QtChoiceBox", "LONG_CHOICES"]
 
 _SLIDER_STEPS = 1000
 
@@ -184,6 +185,55 @@ class _NumberEditor(QtWidgets.QWidget):
         self.valueChanged.emit(self._value)
 
 
+#: A choice list longer than this gets a combo box that filters as you type.
+LONG_CHOICES = 12
+
+
+class QtChoiceBox(QtWidgets.QComboBox):
+    """A combo box for a long choice list (the measured materials): type part of a name to
+    filter the list (case-insensitive, anywhere in the name), pick or press Enter to choose.
+
+    ``value()`` is always one of the choices (text typed that names none is put back);
+    ``chosen(str)`` is emitted when another choice becomes current.
+    """
+
+    chosen = QtCore.Signal(str)
+
+    def __init__(self, choices: Sequence[str], parent=None) -> None:
+        super().__init__(parent)
+        self.addItems(list(choices))
+        self.setEditable(True)
+        self.setInsertPolicy(QtWidgets.QComboBox.NoInsert)
+        self.setMaxVisibleItems(20)
+        completer = self.completer()
+        completer.setFilterMode(QtCore.Qt.MatchContains)
+        completer.setCaseSensitivity(QtCore.Qt.CaseInsensitive)
+        completer.setCompletionMode(QtWidgets.QCompleter.PopupCompletion)
+        self.currentIndexChanged.connect(self._changed)
+        self.lineEdit().editingFinished.connect(self._restore)
+        self.lineEdit().setPlaceholderText("type to filter")
+
+    def value(self) -> str:
+        return self.itemText(self.currentIndex())
+
+    def set_value(self, value: str) -> None:
+        i = self.findText(value, QtCore.Qt.MatchExactly)
+        if i >= 0:
+            self.setCurrentIndex(i)
+        self._restore()
+
+    def _changed(self, index: int) -> None:
+        if index >= 0:
+            self.chosen.emit(self.itemText(index))
+
+    def _restore(self) -> None:
+        i = self.findText(self.lineEdit().text(), QtCore.Qt.MatchExactly)
+        if i >= 0 and i != self.currentIndex():
+            self.setCurrentIndex(i)
+        elif self.lineEdit().text() != self.value():
+            self.lineEdit().setText(self.value())
+
+
 class QtParamPanel(QtWidgets.QWidget):
     """Editors for a list of :class:`~vislight.models.schema.Param`.
 
@@ -236,6 +286,10 @@ class QtParamPanel(QtWidgets.QWidget):
         elif p.type == "color":
             ed = QtColorButton(value)
             ed.colorChanged.connect(lambda v, n=p.name: self.valueChanged.emit(n, tuple(v)))
+        elif p.type == "choice" and len(p.choices) > LONG_CHOICES:
+            ed = QtChoiceBox(p.choices)
+            ed.set_value(value)
+            ed.chosen.connect(lambda v, n=p.name: self.valueChanged.emit(n, v))
         elif p.type == "choice":
             ed = QtWidgets.QComboBox()
             ed.addItems(list(p.choices))
@@ -267,6 +321,8 @@ class QtParamPanel(QtWidgets.QWidget):
             return ed.isChecked()
         if isinstance(ed, QtColorButton):
             return ed.rgb()
+        if isinstance(ed, QtChoiceBox):
+            return ed.value()
         return ed.currentText()
 
     def values(self) -> dict[str, Any]:
@@ -284,6 +340,8 @@ class QtParamPanel(QtWidgets.QWidget):
                 ed.setChecked(bool(value))
             elif isinstance(ed, QtColorButton):
                 ed.set_rgb(value)
+            elif isinstance(ed, QtChoiceBox):
+                ed.set_value(value)
             else:
                 ed.setCurrentText(value)
         finally:

@@ -1,0 +1,63 @@
+"""Small lit-sphere pictures of a model (the app's material browser), NumPy only.
+
+A unit sphere seen from +z (orthographic), lit by a key light from the upper left and
+a weak fill from the right, shaded by the model's NumPy twin
+(:func:`vislight.shaders.equation.shade`, tested equal to its GLSL): what the views
+would show for that model on a sphere, at thumbnail size.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from vislight.models.base import LightingModel
+from vislight.scene.lights import Light
+from vislight.shaders.equation import shade
+
+__all__ = ["LIGHTS", "lit_sphere", "srgb8"]
+
+#: The thumbnails' lights: a key light from the upper left-front and a fill from the right.
+LIGHTS = (
+    Light("directional", direction=(-0.45, 0.55, 0.70), color=(1.0, 1.0, 1.0), intensity=1.0),
+    Light("directional", direction=(0.8, -0.1, 0.6), color=(1.0, 1.0, 1.0), intensity=0.25),
+)
+
+
+def srgb8(linear: np.ndarray) -> np.ndarray:
+    """Linear RGB in [0, 1] (clipped; NaN as 0) as 8-bit sRGB."""
+    c = np.clip(np.nan_to_num(np.asarray(linear, dtype=np.float64), nan=0.0), 0.0, 1.0)
+    s = np.where(c <= 0.0031308, 12.92 * c, 1.055 * c ** (1 / 2.4) - 0.055)
+    return np.round(s * 255.0).astype(np.uint8)
+
+
+def lit_sphere(
+    model: type[LightingModel],
+    params: Mapping[str, Any] | None = None,
+    material: Mapping[str, Any] | None = None,
+    size: int = 48,
+    background: tuple[int, int, int] = (0, 0, 0),
+) -> np.ndarray:
+    """A ``size`` x ``size`` RGBA picture (uint8, row 0 at the top) of ``model`` on a sphere.
+
+    ``material`` defaults to ``ka = 0``, ``kd = 1``, ``ks = 0.5`` (a measured material as
+    measured); pixels outside the sphere are ``background`` with alpha 0.
+    """
+    size = int(size)
+    if size < 2:
+        raise ValueError(f"thumbnail size must be at least 2 pixels, got {size}")
+    c = (np.arange(size) + 0.5) / size * 2.0 - 1.0
+    x, y = np.meshgrid(c, -c)  # row 0 at the top: +y up
+    r2 = x * x + y * y
+    inside = r2 < 1.0
+    n = np.stack([x[inside], y[inside], np.sqrt(1.0 - r2[inside])], axis=-1)
+    v = np.broadcast_to([0.0, 0.0, 1.0], n.shape)
+    mat = {"ka": 0.0, "kd": 1.0, "ks": 0.5, **(material or {})}
+    rgb = shade(model, n, n, v, list(LIGHTS), params, mat, ambient=0.0)
+    out = np.zeros((size, size, 4), dtype=np.uint8)
+    out[..., :3] = background
+    out[inside, :3] = srgb8(rgb)
+    out[inside, 3] = 255
+    return out

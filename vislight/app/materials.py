@@ -1,0 +1,47 @@
+"""The measured materials in the app: shown in a view, offered with their thumbnails.
+
+Qt-free: the material browser (:mod:`vislight.ui.material_browser`) calls
+:func:`show_measured` and draws :func:`thumbnail`.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from vislight.analysis.thumbnails import lit_sphere
+from vislight.app.history import Change
+from vislight.app.model import AppModel, kept_values
+from vislight.models import nbrdf
+from vislight.models.measured import Measured
+from vislight.scene.document import Scene
+
+__all__ = ["MODEL", "show_measured", "thumbnail"]
+
+#: The model that shows a measured material.
+MODEL = Measured.name
+
+
+def show_measured(app: AppModel, side: str, material: str) -> Change:
+    """Show ``material`` in ``side``'s view: the ``measured`` model with that material, as one
+    change (one undo step; values of the view's parameters the model also has are kept).
+    ``ParamValueError`` names an unknown material."""
+    model = app.models.get(MODEL)
+    model.resolve({"material": material})
+
+    def fn(s: Scene) -> None:
+        view = s.view(side)
+        view.params = {**kept_values(model, view.params), "material": material}
+        view.model = model.name
+
+    return app.edit(f"{side} view: {material}", fn)
+
+
+@lru_cache(maxsize=512)
+def thumbnail(material: str, size: int = 48) -> np.ndarray:
+    """A lit sphere of ``material`` (``kd = 1``, as measured), RGBA uint8 (cached)."""
+    nbrdf.material(material)  # UnknownMaterialError names the closest ones
+    img = lit_sphere(Measured, {"material": material}, size=size)
+    img.setflags(write=False)
+    return img
