@@ -83,9 +83,15 @@ class StudyGeometry:
         return h.hexdigest()
 
     def reference(self, material: str) -> np.ndarray:
-        """The measured material's pixels (``kd = 1``), (P, 3)."""
-        d, _ = self.table().terms(Measured, {"material": material})
-        return d
+        """The measured material's pixels (``kd = 1``), (P, 3); kept for the material's next
+        jobs on this worker (the last few materials)."""
+        cache = self.__dict__.setdefault("_references", {})
+        if material not in cache:
+            d, _ = self.table().terms(Measured, {"material": material})
+            if len(cache) >= 4:
+                cache.pop(next(iter(cache)))
+            cache[material] = d
+        return cache[material]
 
 
 @dataclass(frozen=True)
@@ -129,6 +135,12 @@ def _registry(plugins: tuple[str, ...]) -> Registry:
     return reg
 
 
+@lru_cache(maxsize=4)
+def _material_table(material: str, samples: int) -> BRDFTable:
+    """The material's BRDF table, kept for its next jobs on this worker."""
+    return BRDFTable.from_reference(measured_brdf_table(nbrdf.material(material), samples))
+
+
 def _rel_rmse(image: np.ndarray, reference: np.ndarray) -> float:
     den = math.sqrt(float(np.mean(reference * reference)))
     return math.sqrt(float(np.mean((image - reference) ** 2))) / den if den > 0 else math.nan
@@ -138,9 +150,7 @@ def run_job(job: FitJob, geometry: StudyGeometry) -> dict[str, Any]:
     """Fit ``job.model`` to ``job.material``; returns ``{"name", "params", "brdf_l2",
     "rel_rmse"}`` (``params``: the fitted model parameters and ``kd``, ``ks``)."""
     model = _registry(tuple(job.plugins)).get(job.model)
-    table = BRDFTable.from_reference(
-        measured_brdf_table(nbrdf.material(job.material), job.brdf_samples)
-    )
+    table = _material_table(job.material, job.brdf_samples)
     ref = geometry.reference(job.material)
     target = table if job.fit == "brdf" else geometry.table(ref)
     fit = fit_model(model, target, grid=job.grid)
