@@ -10,14 +10,18 @@ Runs :func:`vislight.analysis.study.run_materials_study` exactly as ``vislight s
 (default mesh, size and BRDF table), with an empty cache of its own (every fit is
 computed), and prints the wall time of the whole study (start-up of the local dask
 cluster, the scene's pixels, the timing of every model and all the fits) and the
-summary table; ``--json`` writes both. The issue asks for the full MERL study of the
-nine built-in models with BRDF-space fits in at most 5 minutes on a 2-core machine.
+summary table, with the CPU time (this process and the cluster's workers) and the load
+average at the start and the end (the machine is shared); ``--json`` writes them all. The
+issue asks for the full MERL study of the nine built-in models with BRDF-space fits in at
+most 5 minutes on a 2-core machine.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import resource
 import sys
 import tempfile
 import time
@@ -34,6 +38,15 @@ from vislight.analysis.study import (  # noqa: E402
     select_materials,
 )
 from vislight.files import atomic_write  # noqa: E402
+
+
+def _cpu() -> float:
+    """CPU seconds of this process and its waited-for children (the dask workers)."""
+    t = 0.0
+    for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN):
+        r = resource.getrusage(who)
+        t += r.ru_utime + r.ru_stime
+    return t
 
 
 def main() -> int:
@@ -54,17 +67,25 @@ def main() -> int:
             workers=args.workers,
             cache=Path(cache),
         )
+        load0 = os.getloadavg()[0]
+        cpu0 = _cpu()
         t0 = time.perf_counter()
         study = run_materials_study(config)
         wall = time.perf_counter() - t0
+        cpu = _cpu() - cpu0  # this process and the cluster's (ended) worker processes
+        load1 = os.getloadavg()[0]
     jobs = len(mats) * len(models)
     print(format_study_table(study))
     print()
-    print("| materials | models | fits | workers | fit | wall time | per fit (x workers) |")
-    print("|---|---|---|---|---|---|---|")
+    print(
+        "| materials | models | fits | workers | fit | wall time | CPU time | per fit (x workers) "
+        "| load average (start, end) |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|")
     print(
         f"| {len(mats)} {args.materials} | {len(models)} | {jobs} | {args.workers} | {args.fit} "
-        f"| {wall:.1f} s | {wall * max(args.workers, 1) / jobs:.2f} s |"
+        f"| {wall:.1f} s | {cpu:.1f} s | {wall * max(args.workers, 1) / jobs:.2f} s "
+        f"| {load0:.1f}, {load1:.1f} |"
     )
     if args.json:
         doc = {
@@ -76,6 +97,8 @@ def main() -> int:
             "workers": args.workers,
             "fit": args.fit,
             "wall_s": wall,
+            "cpu_s": cpu,
+            "load_average": [load0, load1],
             "summary": study.summary,
         }
         atomic_write(Path(args.json), json.dumps(doc, indent=2) + "\n")
