@@ -49,9 +49,12 @@ def samples():
 
 
 def test_builtins_are_all_covered():
+    """Every built-in model is in BUILTINS, except the measured model: its 159 materials' hard
+    cases are in tests/models/test_measured.py (five of them; ``vislight check --model
+    measured`` runs all)."""
     assert sorted(
         m.name for m in default_registry() if m.__module__.startswith("vislight.")
-    ) == sorted(BUILTINS)
+    ) == sorted([*BUILTINS, "measured"])
 
 
 def test_catalogue_names_the_issue_cases():

@@ -68,6 +68,26 @@ def test_units_are_pi_f_cos_theta_l():
     np.testing.assert_allclose(tinted, one * [0.5, 1, 2])
 
 
+@pytest.fixture(scope="module")
+def direction_samples():
+    return hc.direction_samples()
+
+
+@pytest.mark.parametrize("case", [c.name for c in hc.DIRECTION_CASES])
+def test_numpy_finite_non_negative_continuous(direction_samples, case):
+    """The hard direction cases (as tests/analysis/test_hardcases.py for the analytic models):
+    finite, >= 0 in every channel, no jump on any sweep, float64 and float32 inputs."""
+    s = direction_samples[case]
+    f32 = [a.astype(np.float32).astype(np.float64) for a in (s.n, s.l, s.v)]
+    for name in MATERIALS:
+        values = {"material": name}
+        for inputs in ((s.n, s.l, s.v), f32):
+            d, sp = Measured.evaluate_rgb(*inputs, values)
+            assert np.isfinite(d).all() and (d >= 0).all() and not sp.any(), (name, case)
+        jd, js = hc.sweep_jumps(Measured, values, s)
+        assert jd == 0.0 and js == 0.0, f"{name}: jump D {jd:.3g}, S {js:.3g} in {case}"
+
+
 def test_material_is_a_value_not_a_variant():
     a, b = ({"material": m} for m in MATERIALS[:2])
     lights = [Light("directional")]

@@ -145,13 +145,22 @@ def test_symmetrised_brdf_is_reciprocal_and_continuous_through_the_normal():
     np.testing.assert_allclose(nbrdf.brdf(w, n, l, v), nbrdf.brdf(w, n, v, l), rtol=1e-12)
     # The half vector crossing the normal: v fixed, l through the mirror direction.
     v0 = np.array([0.5, 0.0, np.sqrt(0.75)])
-    eps = np.array([-1e-9, 1e-9])
-    l0 = np.stack([-v0[0] + eps, np.zeros(2), np.full(2, v0[2])], axis=-1)
-    l0 /= np.linalg.norm(l0, axis=1, keepdims=True)
-    f = nbrdf.brdf(w, n, l0, v0)
+
+    def through(e):
+        l0 = np.stack([-v0[0] + np.array([-e, e]), np.zeros(2), np.full(2, v0[2])], axis=-1)
+        return l0 / np.linalg.norm(l0, axis=1, keepdims=True)
+
+    f = nbrdf.brdf(w, n, through(1e-9), v0)
     assert np.abs(f[0] - f[1]).max() <= 1e-6 * np.abs(f).max()
+    # 3e-6 either side: sin(theta_h) = 1.3e-6, above FRAME_FLOOR, so the frame across h is
+    # the one along n - (n.h) h, which flips sign there: the raw network jumps by 2 %, the
+    # symmetrised and blended value moves only by its slope.
+    l0 = through(3e-6)
+    assert (nbrdf.hd_inputs(n, l0, v0)[:, 0] > nbrdf.FRAME_FLOOR).all()
+    f = nbrdf.brdf(w, n, l0, v0)
+    assert np.abs(f[0] - f[1]).max() <= 1e-5 * np.abs(f).max()
     raw = nbrdf.network(w, nbrdf.hd_inputs(n, l0, v0))
-    assert np.abs(raw[0] - raw[1]).max() > 1e-4 * np.abs(raw).max()  # the raw network jumps there
+    assert np.abs(raw[0] - raw[1]).max() > 1e-2 * np.abs(raw).max()  # the raw network jumps there
 
 
 def test_unknown_material_lists_the_closest_names():
