@@ -171,6 +171,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
             v.resetRequested.connect(lambda: self.guard(m.set_view))
             v.resized.connect(lambda: self._resize_timer.start(0))
             v.probed.connect(lambda i, pos, nrm: self.guard(display.show_probe, self, i, pos, nrm))
+            v.interacting.connect(lambda on: [w.set_interactive(on) for w in self.views.values()])
             v.window.AddObserver("EndEvent", lambda *_: self._view_rendered())
         sp = self.scene_panel
         sp.meshRequested.connect(lambda path: self.guard(m.set_mesh, path))

@@ -72,6 +72,7 @@ class QtModelView(QtWidgets.QWidget):
     resetRequested = QtCore.Signal()
     resized = QtCore.Signal()
     probed = QtCore.Signal(int, tuple, tuple)
+    interacting = QtCore.Signal(bool)
 
     def __init__(self, side: str, registry, parent=None) -> None:
         from pyvistaqt import QtInteractor
@@ -144,6 +145,7 @@ class QtModelView(QtWidgets.QWidget):
         self.window.AddObserver("EndEvent", self._on_end)
         self.interactor.installEventFilter(self)
         self._drag: tuple[int, float] | None = None  # (light, marker depth) while dragged
+        self._camera_drag = False  # a mouse drag moving the camera (interacting emitted)
         self.probe_enabled = False
         self._probe_at: tuple[float, float] | None = None
         self._probe_timer = QtCore.QTimer(self)
@@ -225,6 +227,13 @@ class QtModelView(QtWidgets.QWidget):
         if self._render_queued:
             self.render_now()
 
+    def set_interactive(self, on: bool) -> None:
+        """A camera drag in either view (both views follow it): big meshes drawn as their
+        decimated stand-ins while it lasts, the meshes themselves on the frame after
+        (:meth:`~vislight.render.sceneview.SceneView.set_interactive`)."""
+        if self.scene_view.set_interactive(on) and not on:
+            self.request_render()
+
     # ------------------------------------------------------------------
     # Light markers: drag one to move its light (the view's LightMarkers find it)
     def _display(self, event) -> tuple[float, float]:
@@ -255,6 +264,12 @@ class QtModelView(QtWidgets.QWidget):
             self._drag = None
             self.interactor.unsetCursor()
             return True
+        if kind == QtCore.QEvent.MouseMove and event.buttons() and not self._camera_drag:
+            self._camera_drag = True  # before VTK's frame of this move
+            self.interacting.emit(True)
+        if kind == QtCore.QEvent.MouseButtonRelease and self._camera_drag:
+            self._camera_drag = False  # before VTK's last frame of the drag
+            self.interacting.emit(False)
         if kind == QtCore.QEvent.MouseMove and not event.buttons():
             over = markers.hit(*self._display(event)) is not None
             if over:
