@@ -14,7 +14,7 @@ from qt_helpers import choose, image, others_shown
 from qt_helpers import drag_mouse as drag
 from qtpy import QtCore, QtGui, QtWidgets
 
-from vislight.models import Registry, default_registry
+from vislight.models import default_registry
 from vislight.scene import load_scene
 from vislight.ui import menus, shots
 
@@ -464,10 +464,10 @@ def test_bad_command_line_exits_with_one_line(tmp_path):
         timeout=120,
     )
     assert proc.returncode == 1
-    # The models a fresh process has (this process's registry may hold test plugins by now).
-    fresh = Registry().load_entry_points()
     assert proc.stderr.strip().splitlines() == [
-        "vislight: error: unknown model 'nope' (available: " + ", ".join(fresh.names()) + ")"
+        "vislight: error: unknown model 'nope' (available: "
+        + ", ".join(default_registry().names())
+        + ")"
     ]
 
 

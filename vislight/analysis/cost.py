@@ -426,11 +426,7 @@ def run_study(
                 compile_ms=compile_ms[m.name],
                 image=images[fit, m.name],
                 ms_per_frame_ci=median_interval(times[m.name]),
-                # Never negative, the interval's top included (all rounds below the baseline's).
-                ns_per_pixel_ci=(
-                    max(shading_ci[0], 0.0) * per_pixel,
-                    max(shading_ci[1], 0.0) * per_pixel,
-                ),
+                ns_per_pixel_ci=(max(shading_ci[0], 0.0) * per_pixel, shading_ci[1] * per_pixel),
                 fit=fit,
             )
         )
