@@ -5,9 +5,11 @@ The study (:func:`run_study`) for one scene:
 1. renders the physically based reference (:mod:`vislight.reference`,
    Mitsuba, ``direct`` by default, progressive, cached) with the preset
    material, together with a BRDF table of the material (Mitsuba's
-   ``bsdf.eval``);
+   ``bsdf.eval``); a measured material (``merl:NAME``...) under local lights is
+   exact instead, its network at every pixel (:mod:`vislight.analysis.references`);
 2. fits every model's parameters and ``kd``, ``ks`` to the table
-   (:func:`vislight.analysis.fit.fit_model`);
+   (:func:`vislight.analysis.fit.fit_model`), and/or to the object's pixels
+   (``fits``: one row per model and fit, ``fit`` ``"brdf"`` or ``"image"``);
 3. renders every fitted model off screen at the reference's size and
    camera (ambient 0: the ambient term is the same for every model and is not
    part of the reference) and measures the relative RMSE over the object's
@@ -47,16 +49,13 @@ from typing import Any
 import numpy as np
 
 from vislight.analysis.fit import BRDFTable, brdf_l2, fit_model, object_mask, rel_rmse
+from vislight.analysis.references import image_table, study_reference
 from vislight.models import default_registry
 from vislight.models.base import LightingModel
-from vislight.reference import (
-    PRESETS,
-    ReferenceCancelled,
-    ReferenceResult,
-    render_reference,
-    spec_from_scene,
-)
+from vislight.reference import ReferenceCancelled, ReferenceResult
+from vislight.reference.presets import check_reference, is_measured
 from vislight.render.accumulate import DEFAULT_SAMPLES, render_converged
+from vislight.render.gbuffer import surface_buffers
 from vislight.render.offscreen import OffscreenRenderer
 from vislight.scene.document import Scene
 from vislight.scene.environment import Environment
@@ -74,11 +73,13 @@ __all__ = [
     "shading_cost",
     "DEFAULT_PRESET",
     "SPP_STEPS",
+    "FITS",
 ]
 
 #: The samples per pixel of the environment rows.
 SPP_STEPS = (1, 4, 16, 64, 256)
-
+#: Where a model can be fitted: Ngan's BRDF space, or the study's image.
+FITS = ("brdf", "image")
 #: The reference material of ``vislight cost`` when none is named.
 DEFAULT_PRESET = "roughplastic-ggx-0.2"
 
@@ -111,7 +112,8 @@ class StudyConfig:
         (:func:`study_scene`; the object's model and the ambient light are ignored).
     size : (width, height)
     preset : str
-        Reference material (:data:`vislight.reference.PRESETS`).
+        Reference material: a :data:`vislight.reference.PRESETS` name, or a measured
+        material ``merl:NAME``, ``rgl:NAME``, ``nielsen:NAME`` (``vislight materials``).
     models : list of str or None
         Model names (default: every registered model).
     frames : int
@@ -128,6 +130,11 @@ class StudyConfig:
         Environment samples per pixel of each Monte Carlo model's image and timed frame.
     spp_steps : tuple of int
         The samples per pixel of the environment rows.
+    fits : tuple of str, optional
+        Where to fit every model, of :data:`FITS`: ``"brdf"`` (the BRDF table) and/or
+        ``"image"`` (the object's pixels); default both for a measured reference, BRDF space
+        for a Mitsuba preset and under an environment (the image of an environment is an integral,
+        not a sum over lights). Each model has one row per fit.
     """
 
     scene: Scene = field(default_factory=Scene)
@@ -145,6 +152,7 @@ class StudyConfig:
     environment: Environment | None = None
     samples: int = DEFAULT_SAMPLES
     spp_steps: tuple[int, ...] = SPP_STEPS
+    fits: tuple[str, ...] | None = None
 
 
 @dataclass
@@ -165,6 +173,9 @@ class ModelCost:
     #: 95 % intervals (bootstrap over the interleaved rounds) of ms/frame and ns/pixel.
     ms_per_frame_ci: tuple[float, float] = (0.0, 0.0)
     ns_per_pixel_ci: tuple[float, float] = (0.0, 0.0)
+    #: Where the parameters were fitted: ``"brdf"`` (Ngan's BRDF-space L2) or ``"image"``
+    #: (least squares over the object's pixels in the study's scene).
+    fit: str = "brdf"
 
     @property
     def below_noise(self) -> bool:
@@ -187,6 +198,7 @@ class ModelCost:
             "rel_rmse": self.rel_rmse,
             "brdf_l2": self.brdf_l2,
             "compile_ms": self.compile_ms,
+            "fit": self.fit,
         }
 
 
@@ -232,9 +244,10 @@ class StudyResult:
             out["samples"] = self.samples
         return out
 
-    def model(self, name: str) -> ModelCost:
+    def model(self, name: str, fit: str | None = None) -> ModelCost:
+        """The row of model ``name`` (of fit ``fit``; default: its first row)."""
         for m in self.models:
-            if m.name == name:
+            if m.name == name and (fit is None or m.fit == fit):
                 return m
         raise KeyError(name)
 
@@ -347,64 +360,68 @@ def run_study(
     reg = registry if registry is not None else default_registry()
     names = list(config.models) if config.models else [m.name for m in reg]
     models = [reg.get(n) for n in names]
-    if config.preset not in PRESETS:
-        raise ValueError(
-            f"unknown reference preset {config.preset!r} (presets: {', '.join(PRESETS)})"
-        )
+    check_reference(config.preset)
     scene = study_scene(config.scene)
     if config.environment is not None:
         scene.environment = config.environment
     if int(config.samples) < 1:
         raise ValueError(f"samples must be at least 1, got {config.samples!r}")
-
-    # 1. reference
-    if reference is None:
-        spec = spec_from_scene(
-            scene,
-            config.size,
-            config.preset,
-            integrator=config.integrator,
-            max_spp=config.max_spp,
-            min_spp=config.min_spp,
-            target_error=config.target_error,
-            brdf_samples=config.brdf_samples,
-        )
-        reference = render_reference(
-            spec,
-            progress=lambda f, m: report(0.6 * f, m),
-            cancel=cancel,
-            use_cache=config.use_cache,
-        )
-    if reference.brdf is None:
-        raise ValueError("the reference has no BRDF table (brdf_samples = 0): nothing to fit to")
-    table = BRDFTable.from_reference(reference.brdf)
-
-    # 2. fits
-    fits = {}
-    for i, m in enumerate(models):
-        _check_cancel(cancel)
-        report(0.6 + 0.1 * i / len(models), f"fitting {m.name}")
-        fits[m.name] = fit_model(m, table, cancel=cancel)
-
-    # 3. images and errors; 4. timing
-    configs: list[tuple[str, type[LightingModel], dict, dict]] = [
-        ("flat-baseline", FlatBaseline, {}, {})
-    ]
-    configs += [(m.name, m, fits[m.name].params, fits[m.name].material) for m in models]
-    times: dict[str, list[float]] = {c[0]: [] for c in configs}
+    lit = scene.environment is None  # lights alone: a pixel is a sum over them
+    fits_wanted = tuple(config.fits or (FITS if is_measured(config.preset) and lit else ("brdf",)))
+    for f in fits_wanted:
+        if f not in FITS:
+            raise ValueError(f"unknown fit {f!r} (fits: {', '.join(FITS)})")
+    if "image" in fits_wanted and not lit:
+        raise ValueError("an image-space fit needs a scene lit by its lights alone, not by an "
+                         "environment (fit in BRDF space)")  # fmt: skip
     bare = scene.copy()
     bare.environment = None
-    images: dict[str, np.ndarray] = {}
     with OffscreenRenderer(config.size) as r:
-        mask = None
-        for name, model, params, material in configs[1:]:
+        # 1. reference (exact for a measured material under local lights; else Mitsuba)
+        _setup(r, scene, FlatBaseline, {}, {})
+        buffers = None
+        if reference is None:
+            reference, buffers = study_reference(
+                config, scene, r, report, cancel, need_buffers="image" in fits_wanted
+            )
+        elif "image" in fits_wanted:
+            buffers = surface_buffers(r)
+        if reference.brdf is None:
+            raise ValueError(
+                "the reference has no BRDF table (brdf_samples = 0): nothing to fit to"
+            )
+        table = BRDFTable.from_reference(reference.brdf)
+        tables = {"brdf": table}
+        if "image" in fits_wanted:
+            tables["image"] = image_table(buffers, reference, r.view.resolved_lights())
+
+        # 2. fits, in each space asked for
+        fits: dict[tuple[str, str], Any] = {}
+        jobs = [(f, m) for f in fits_wanted for m in models]
+        for i, (f, m) in enumerate(jobs):
             _check_cancel(cancel)
-            _setup(r, scene, model, params, material)
+            report(0.6 + 0.1 * i / len(jobs), f"fitting {m.name} ({f} space)")
+            fits[f, m.name] = fit_model(m, tables[f], cancel=cancel)
+
+        # 3. images and errors (converged under an environment); 4. timing (first fit's values)
+        images: dict[tuple[str, str], np.ndarray] = {}
+        mask = None
+        for f, m in jobs:
+            _check_cancel(cancel)
+            _setup(r, scene, m, fits[f, m.name].params, fits[f, m.name].material)
             res = render_converged(r, config.samples)
-            images[name] = res.linear
+            images[f, m.name] = res.linear
             if mask is None:
                 mask = object_mask(res.coverage, reference.coverage)
                 shaded = int(res.coverage.sum())
+        first = fits_wanted[0]
+        configs: list[tuple[str, type[LightingModel], dict, dict]] = [
+            ("flat-baseline", FlatBaseline, {}, {})
+        ]
+        configs += [
+            (m.name, m, fits[first, m.name].params, fits[first, m.name].material) for m in models
+        ]
+        times: dict[str, list[float]] = {c[0]: [] for c in configs}
         device = r.device  # known once a frame is rendered
         spp_rows = (
             _spp_rows(r, scene, configs[1:], reference, mask, config.spp_steps, cancel)
@@ -438,10 +455,10 @@ def run_study(
     costs = {n: shading_cost(times[n], times["flat-baseline"]) for n in times}
     lam = costs.get("lambert")
     rows = []
-    for m in models:
+    for fit, m in jobs:
         ms = statistics.median(times[m.name])
         shading, shading_ci = costs[m.name]
-        f = fits[m.name]
+        f = fits[fit, m.name]
         if m.name == "lambert":
             ratio = 1.0
         elif lam is not None and shading_ci[0] > 0 and lam[1][0] > 0:
@@ -457,12 +474,13 @@ def run_study(
                 ms_per_frame=ms,
                 ns_per_pixel=max(shading, 0.0) * per_pixel,
                 ratio_to_lambert=ratio,
-                rel_rmse=rel_rmse(images[m.name], reference.image, mask),
+                rel_rmse=rel_rmse(images[fit, m.name], reference.image, mask),
                 brdf_l2=brdf_l2(m, f.params, f.material["kd"], f.material["ks"], table),
                 compile_ms=compile_ms[m.name],
-                image=images[m.name],
+                image=images[fit, m.name],
                 ms_per_frame_ci=median_interval(times[m.name]),
                 ns_per_pixel_ci=(max(shading_ci[0], 0.0) * per_pixel, shading_ci[1] * per_pixel),
+                fit=fit,
             )
         )
     report(1.0, "study done")

@@ -40,10 +40,14 @@ def format_ns(m: ModelCost) -> str:
 def format_table(result: StudyResult) -> str:
     """The study as a text table (the rows of ``vislight cost``)."""
     ref = result.reference
+    sampling = (
+        f"{ref.spp} spp, estimated error {ref.estimated_error:.2%}"
+        if ref.variant != "exact"
+        else "no sampling"
+    )
     lines = [
         f"device: {result.device}",
-        f"reference: {result.preset}, {ref.integrator}, {ref.variant}, {ref.spp} spp, "
-        f"estimated error {ref.estimated_error:.2%}"
+        f"reference: {result.preset}, {ref.integrator}, {ref.variant}, {sampling}"
         f"{' (cached)' if ref.cached else f', {ref.seconds:.1f} s'}",
         f"{result.size[0]}x{result.size[1]}, {result.shaded_pixels} shaded pixels, flat baseline "
         f"{result.baseline_ms:.2f} ms/frame",
@@ -58,11 +62,12 @@ def format_table(result: StudyResult) -> str:
         "image err",
         "BRDF err",
     )
+    both = any(m.fit != "brdf" for m in result.models)
     rows = [head]
     for m in result.models:
         rows.append(
             (
-                m.name,
+                f"{m.name} ({m.fit} fit)" if both else m.name,
                 _fmt_params(m),
                 f"{m.ms_per_frame:.2f}",
                 format_ns(m),

@@ -10,6 +10,8 @@
     Open the desktop app (:mod:`vislight.cli.app`: Qt is imported only when it runs).
 ``vislight check``, ``vislight cost``, ``vislight scene info|render``
     The hard-case table, the cost study, scene files (see each ``--help``).
+``vislight materials``, ``vislight study``
+    The measured materials; the study of every model fitted to them (:mod:`vislight.cli.study`).
 ``vislight plot --model M --kind polar|albedo|lobe|slice|theta-h [options]``
     BRDF plots of a model, as JSON and PNG (:mod:`vislight.cli.plot`).
 
@@ -29,7 +31,7 @@ import sys
 from collections.abc import Sequence
 
 from vislight import __version__
-from vislight.cli import app, check, cost, models, plot, render, scene
+from vislight.cli import app, check, cost, materials, models, plot, render, scene, study
 from vislight.cli.common import EXIT_ERROR, CliError, add_plugins_option, join_negative_values
 from vislight.models.registry import DuplicateModelError, UnknownModelError
 from vislight.models.schema import ParamValueError
@@ -60,6 +62,8 @@ COMMANDS = {
     "check": check.run,
     "cost": cost.run,
     "scene": scene.run,
+    "materials": materials.run,
+    "study": study.run,
     "plot": plot.run,
     None: app.run,
 }
@@ -81,6 +85,8 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_parser(sub)
     cost.add_parser(sub)
     scene.add_parser(sub)
+    materials.add_parser(sub)
+    study.add_parser(sub)
     plot.add_parser(sub)
     return parser
 

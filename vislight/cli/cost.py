@@ -13,6 +13,7 @@ import sys
 
 from vislight.analysis.cost import (
     DEFAULT_PRESET,
+    FITS,
     StudyConfig,
     run_study,
 )
@@ -29,6 +30,7 @@ from vislight.cli.common import (
     write_file,
 )
 from vislight.reference import PRESETS
+from vislight.reference.presets import is_measured, measured_reference
 from vislight.scene.document import Scene
 from vislight.scene.reading import load_scene
 
@@ -59,7 +61,16 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "--reference",
         default=DEFAULT_PRESET,
         metavar="PRESET",
-        help="reference material, see --list-references (default: %(default)s)",
+        help="reference material: a preset (see --list-references) or a measured material "
+        "merl:NAME, rgl:NAME, nielsen:NAME (see vislight materials; exact under point, "
+        "directional and spot lights) (default: %(default)s)",
+    )
+    p.add_argument(
+        "--fit",
+        choices=("brdf", "image", "both"),
+        help="fit every model in BRDF space (Ngan et al.'s cosine-weighted L2), in image space "
+        "(the object's pixels) or both, one row each (default: both for a measured reference, "
+        "brdf for a preset)",
     )
     p.add_argument(
         "--list-references",
@@ -147,7 +158,14 @@ def run(args: argparse.Namespace) -> int:
             print(f"{p.name:28s} {p.description}")
         return 0
     if args.reference not in PRESETS:
-        raise CliError(f"--reference: unknown preset {args.reference!r} (see --list-references)")
+        if not is_measured(args.reference):
+            raise CliError(
+                f"--reference: unknown preset {args.reference!r} (see --list-references)"
+            )
+        try:
+            measured_reference(args.reference)
+        except ValueError as exc:
+            raise CliError(f"--reference: {exc}") from None
     positive_int(args.frames, "--frames")
     positive_int(args.spp, "--spp")
     positive_int(args.samples, "--samples")
@@ -178,6 +196,7 @@ def run(args: argparse.Namespace) -> int:
         compile_times=not args.no_compile_times,
         environment=environment,
         samples=args.samples,
+        fits=None if args.fit is None else (FITS if args.fit == "both" else (args.fit,)),
     )
     bar = _Bar()
     try:

@@ -1,11 +1,9 @@
 """Shader composition: an effect set -> GLSL for VTK's fragment shader.
 
-The effect set of an object (:func:`vislight.effects.derive`: model, lights,
-textures, material) decides what is compiled; :func:`compose_effects` emits
-exactly that code, or (``all_effects``) the uber-shader with every effect
-compiled in and switched by uniforms, which renders the same image.
-
-Pure Python, no VTK: the output is text plus the list of uniforms it uses, so
+The effect set of an object (:func:`vislight.shaders.effects.derive`: model, lights, textures,
+material) decides what is compiled; :func:`compose_effects` emits exactly that code, or
+(``all_effects``) the uber-shader with every effect compiled in and switched by uniforms, which
+renders the same image. Pure Python, no VTK: the output is text plus the uniforms it uses, so
 the composition can be inspected and tested without a GL context.
 
 The composed code replaces two tags of VTK's polygonal fragment shader:
@@ -16,11 +14,10 @@ The composed code replaces two tags of VTK's polygonal fragment shader:
     (:data:`BLOCK_BASE`) so that compile errors map back to the snippet's own
     line numbers (:meth:`ComposedShader.map_line`).
 ``//VTK::Light::Impl``
-    the shading equation, one unrolled block per light, specialised for the
-    light's kind. Only the terms, textures and light code the scene uses are
-    emitted; values (parameters, colours, positions) are uniforms, so changing
-    one never recompiles, except ``ks`` moving between 0 and a positive
-    value, which switches the specular term (a different variant).
+    the shading equation, one unrolled block per light, specialised for the light's kind.
+    Only the terms, textures and light code the scene uses are emitted; values (parameters,
+    colours, positions) are uniforms, so changing one never recompiles, except ``ks`` moving
+    between 0 and a positive value, which switches the specular term (a different variant).
 """
 
 from __future__ import annotations
@@ -39,6 +36,7 @@ from vislight.models.schema import glsl_choice_constants
 from vislight.scene.lights import Light
 from vislight.shaders.effects import EffectSet, LightSlot, ShaderKey, derive, shader_key  # noqa: F401
 from vislight.shaders.environment import compose_parts as environment_parts
+from vislight.shaders.model_data import data_uniforms, data_values, term_calls, with_term_calls
 
 __all__ = [
     "BLOCK_BASE",
@@ -281,12 +279,13 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
         blk, text = _snippet_block(owner, k, snippet)
         blocks.append(blk)
         dec.append(text)
-    env = environment_parts(effects.compiled, all_effects, has_s)  # ends the declarations
+    env = with_term_calls(environment_parts(effects.compiled, all_effects, has_s), model)
     blk, text = _snippet_block("vislight", _GLUE_DEC_BLOCK, env[0])
     blocks.append(blk)
     dec.append(text)
 
     uniforms: list[tuple[str, str]] = [(p.uniform, p.glsl_type) for p in params]
+    uniforms += data_uniforms(model, has_s)  # LightingModel.data: u_<name> arrays
     if view:
         uniforms.append(("vl_ortho", "int"))
     uniforms += [("vl_ka", "vec3"), ("vl_ambient", "vec3"), ("vl_kd", "vec3")]
@@ -345,6 +344,7 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
             + ";"
         )
     impl.append("  vec3 vl_sum_d = vec3(0.0);")
+    d_call, s_call = term_calls(model)  # vl_<term>_rgb for colour terms
     if has_s:
         impl.append("  vec3 vl_sum_s = vec3(0.0);")
     n_slots = key.slots
@@ -442,9 +442,9 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
                 "    }",
                 "#endif",
             ]
-        impl.append(f"    vl_sum_d += att * {pre}diffuse * vl_diffuse(vl_n, l, vl_v);")
+        impl.append(f"    vl_sum_d += att * {pre}diffuse * {d_call};")
         if has_s:
-            spec = f"vl_sum_s += att * {pre}specular * vl_specular(vl_n, l, vl_v);"
+            spec = f"vl_sum_s += att * {pre}specular * {s_call};"
             impl.append(f"    if (vl_fx_specular != 0) {spec}" if all_effects else f"    {spec}")
         impl.append("  }")
     impl, uniforms, samplers = impl + env[1], uniforms + env[2], samplers + env[3]
@@ -500,6 +500,7 @@ def uniform_values(
     for p in model.all_params():
         if p.uniform in names:
             out[p.uniform] = p.glsl_value(params[p.name])
+    out.update(data_values(model, params, names))
     out["vl_ka"] = _rgb(material["ka"])
     out["vl_ambient"] = _rgb(ambient)
     out["vl_kd"] = _rgb(material["kd"])
