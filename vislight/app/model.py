@@ -5,16 +5,14 @@ with its :class:`~vislight.scene.document.Views` -- and the two
 :class:`~vislight.render.sceneview.SceneView` s that show it (the left view the
 document itself, the right view :meth:`Scene.for_side("right")
 <vislight.scene.document.Scene.for_side>`). Every user action is a method:
-it builds the changed document, shows it in both views (values only update
-uniforms; a new variant is rendered and checked for GLSL errors at once),
-and only then commits it, pushing a :class:`~vislight.app.history.Change` on
-the history and telling every listener. On any error -- a bad value, an
-unreadable mesh, GLSL that does not compile -- the document and both views
+it builds the changed document, shows it in both views (values only update uniforms; a new
+variant is rendered and checked for GLSL errors at once), and only then commits it, pushing a
+:class:`~vislight.app.history.Change` on the history and telling every listener. On any error
+-- a bad value, an unreadable mesh, GLSL that does not compile -- the document and both views
 stay as they were and the error is raised for the caller to report.
 
-The Qt window (:mod:`vislight.ui`) only builds widgets, forwards what the
-user does to these methods and redraws what a :class:`Event` says changed;
-the tests drive this class with off-screen views.
+The Qt window (:mod:`vislight.ui`) only builds widgets, forwards what the user does to these
+methods and redraws what a :class:`Event` says changed; tests drive it with off-screen views.
 """
 
 from __future__ import annotations
