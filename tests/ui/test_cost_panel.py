@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import gc
+import threading
+
 import pytest
 from qtpy import QtCore
 
@@ -15,6 +18,16 @@ def _tiny(panel, models="lambert,phong"):
     panel.frames.setValue(2)
 
 
+def _run_to_the_end(win, panel, qtbot, seen):
+    assert panel.worker is not None and not panel.run_button.isEnabled()
+    assert not gc.isenabled()  # (the GUI thread's timer collects meanwhile)
+    panel.worker.progressed.connect(lambda f, m: seen.append(f))
+    # The window stays responsive while the study runs: the views still render.
+    win.model.set_view("side")
+    qtbot.waitUntil(lambda: panel.result is not None, timeout=300000)
+    qtbot.waitUntil(lambda: panel.worker is None, timeout=10000)
+
+
 def test_study_runs_in_the_background_and_applies_fitted_values(make_main_window, qtbot):
     win = make_main_window()
     win.action_cost.trigger()
@@ -22,14 +35,19 @@ def test_study_runs_in_the_background_and_applies_fitted_values(make_main_window
     panel = win.cost_panel
     _tiny(panel)
     seen = []
-    panel.worker_started = False
-    qtbot.mouseClick(panel.run_button, QtCore.Qt.LeftButton)
-    assert panel.worker is not None and not panel.run_button.isEnabled()
-    panel.worker.progressed.connect(lambda f, m: seen.append(f))
-    # The window stays responsive while the study runs: the views still render.
-    win.model.set_view("side")
-    qtbot.waitUntil(lambda: panel.result is not None, timeout=300000)
-    qtbot.waitUntil(lambda: panel.worker is None, timeout=10000)
+    # Garbage is collected on the GUI thread only: a cycle of Qt objects collected in the
+    # worker deadlocked the suite (QObject's destructor waiting for the GIL, the GUI thread
+    # for Qt's lock).
+    collected_on = []
+    watch = lambda phase, info: collected_on.append(threading.get_ident())  # noqa: E731
+    gc.callbacks.append(watch)
+    try:
+        qtbot.mouseClick(panel.run_button, QtCore.Qt.LeftButton)
+        _run_to_the_end(win, panel, qtbot, seen)
+    finally:
+        gc.callbacks.remove(watch)
+    assert collected_on and set(collected_on) == {threading.get_ident()}
+    assert gc.isenabled()
     assert panel.progress.value() == 1000 and seen and max(seen) <= 1.0
     assert panel.table.rowCount() == 2
     names = [panel.table.item(r, 0).data(QtCore.Qt.UserRole) for r in range(2)]

@@ -8,6 +8,7 @@ into a view with one click.
 
 from __future__ import annotations
 
+import gc
 import tempfile
 import threading
 from pathlib import Path
@@ -80,6 +81,35 @@ class _Picture(QtWidgets.QLabel):
             )
 
 
+class MainThreadCollector:
+    """Python's cyclic garbage collected on the GUI thread only, while a worker thread runs.
+
+    The collector runs in whichever thread happens to allocate. Collected in the worker, a
+    cycle holding Qt objects (a closed window's widgets) is destroyed there: its QObject
+    destructor takes Qt's lock and then waits for the GIL, while the GUI thread holds the GIL
+    and waits for that lock -- the app hangs (seen in the test suite). So while a worker runs,
+    automatic collection is off and a timer collects on the GUI thread instead.
+    """
+
+    def __init__(self, parent: QtCore.QObject, interval_ms: int = 500) -> None:
+        self._timer = QtCore.QTimer(parent)
+        self._timer.setInterval(interval_ms)
+        self._timer.timeout.connect(gc.collect)
+        self._was_enabled = False
+
+    def start(self) -> None:
+        self._was_enabled = gc.isenabled()
+        gc.collect()  # what is garbage now goes here, on this thread
+        gc.disable()
+        self._timer.start()
+
+    def stop(self) -> None:
+        if self._timer.isActive():
+            self._timer.stop()
+            if self._was_enabled:
+                gc.enable()
+
+
 class StudyWorker(QtCore.QThread):
     """Runs one study off the GUI thread; ``cancel()`` stops it soon."""
 
@@ -131,6 +161,7 @@ class QtCostPanel(QtWidgets.QWidget):
         super().__init__(parent)
         self.window = window
         self.worker: StudyWorker | None = None
+        self._collector = MainThreadCollector(self)
         self.result = None
         lay = QtWidgets.QVBoxLayout(self)
         form = QtWidgets.QFormLayout()
@@ -270,6 +301,7 @@ class QtCostPanel(QtWidgets.QWidget):
         self.cancel_button.setEnabled(True)
         self.progress.setValue(0)
         self.status.setText("starting\u2026")
+        self._collector.start()
         self.worker.start()
 
     def cancel(self) -> None:
@@ -279,7 +311,12 @@ class QtCostPanel(QtWidgets.QWidget):
 
     def wait(self, ms: int = 600000) -> bool:
         """Block until the running study ends (for scripts and tests)."""
-        return self.worker.wait(ms) if self.worker is not None else True
+        if self.worker is None:
+            return True
+        done = self.worker.wait(ms)
+        if done:
+            self._collector.stop()  # (the finished signal may never be delivered now)
+        return done
 
     def _progress(self, fraction: float, message: str) -> None:
         self.progress.setValue(int(round(1000 * max(0.0, min(1.0, fraction)))))
@@ -290,6 +327,7 @@ class QtCostPanel(QtWidgets.QWidget):
 
     def _finished(self) -> None:
         self.worker = None
+        self._collector.stop()
         self.run_button.setEnabled(True)
         self.cancel_button.setEnabled(False)
 
