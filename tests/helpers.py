@@ -21,3 +21,12 @@ def sphere_pixels(size: int, scale: float, inner: float = 0.97):
     rows, cols = np.nonzero(inside)
     n = np.stack([xx[inside], yy[inside], np.sqrt(1.0 - r2[inside])], axis=-1)
     return rows, cols, n
+
+
+def rendered_sphere(renderer, scene, inner: float = 0.97):
+    """Load ``scene`` (the unit sphere, front, orthographic) and render it: ``(image, rows,
+    cols, normals)`` with :func:`sphere_pixels` of the renderer's own camera."""
+    renderer.load(scene)
+    img = renderer.render().linear
+    scale = renderer.renderer.GetActiveCamera().GetParallelScale()
+    return (img, *sphere_pixels(img.shape[0], scale, inner))

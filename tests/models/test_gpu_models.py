@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from helpers import sphere_pixels
+from helpers import rendered_sphere
 
 from vislight.models import default_registry
 from vislight.scene.document import Scene
@@ -103,11 +103,7 @@ def test_gpu_matches_numpy(renderer, model_name, case):
         view="front",
         projection="ortho",
     )
-    renderer.load(scene)
-    img = renderer.render().linear
-    size = img.shape[0]
-    scale = renderer.renderer.GetActiveCamera().GetParallelScale()
-    rows, cols, n = sphere_pixels(size, scale)
+    img, rows, cols, n = rendered_sphere(renderer, scene)
     keep = np.abs(n @ light.unit_direction()) >= TERMINATOR_BAND
     assert keep.mean() > 0.9
     rows, cols, n = rows[keep], cols[keep], n[keep]
@@ -124,7 +120,7 @@ def test_gpu_matches_numpy(renderer, model_name, case):
         f"{rows[worst[0]]},{cols[worst[0]]} (GPU {got[worst[0]]}, NumPy {ref[worst[0]]})"
     )
     # The comparison must not be vacuous: the lit region is large and varied.
-    assert len(rows) > 0.6 * size * size * 0.6
+    assert len(rows) > 0.6 * img.shape[0] ** 2 * 0.6
     assert ref.max() - ref.min() > 0.1
 
 
@@ -169,10 +165,7 @@ def test_positional_lights_match_numpy(renderer, kind):
         view="front",
         projection="ortho",
     )
-    renderer.load(scene)
-    img = renderer.render().linear
-    scale = renderer.renderer.GetActiveCamera().GetParallelScale()
-    rows, cols, n = sphere_pixels(img.shape[0], scale)
+    img, rows, cols, n = rendered_sphere(renderer, scene)
     ref = shade(
         model, n, n, np.broadcast_to([0.0, 0.0, 1.0], n.shape), [light], scene.subject.params
     )
@@ -210,11 +203,7 @@ def test_diffuse_texture_and_specular_map(renderer, tmp_path):
         diffuse_texture=tmp_path / "d.png",
         specular_texture=tmp_path / "s.png",
     )
-    renderer.load(scene)
-    img = renderer.render().linear
-    rows, cols, n = sphere_pixels(
-        img.shape[0], renderer.renderer.GetActiveCamera().GetParallelScale()
-    )
+    img, rows, cols, n = rendered_sphere(renderer, scene)
     ref = shade(
         model,
         n,

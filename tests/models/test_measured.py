@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from helpers import sphere_pixels
+from helpers import rendered_sphere
 
 from vislight.analysis import hardcases as hc
 from vislight.models import default_registry, nbrdf
@@ -154,10 +154,7 @@ def test_lit_sphere_gpu_equals_numpy(renderer, name):
         view="front",
         projection="ortho",
     )
-    renderer.load(scene)
-    img = renderer.render().linear
-    scale = renderer.renderer.GetActiveCamera().GetParallelScale()
-    rows, cols, n = sphere_pixels(img.shape[0], scale)
+    img, rows, cols, n = rendered_sphere(renderer, scene)
     keep = np.abs(n @ light.unit_direction()) >= 0.02
     rows, cols, n = rows[keep], cols[keep], n[keep]
     ref = shade(
