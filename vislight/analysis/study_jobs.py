@@ -109,21 +109,28 @@ class FitJob:
         """SHA-256 of everything the result depends on: the job, the scene's pixels, the
         material's weights, the model's code (GLSL and Python), vislight's version."""
         reg = registry if registry is not None else default_registry()
-        model = reg.get(self.model)
-        w = nbrdf.load().weights_of(self.material)
         h = hashlib.sha256()
         h.update(f"vislight-study-{JOB_VERSION}-{__version__}".encode())
         h.update(json.dumps(asdict(self), sort_keys=True).encode())
         h.update(geometry_digest.encode())
-        h.update(nbrdf.weights_digest({k: a[None] for k, a in w.items()}).encode())
-        for part in (model, model.diffuse_model):
-            if part is not None:
-                h.update("\0".join(t for _, t in part.glsl_parts()).encode())
-                try:
-                    h.update(inspect.getsource(part).encode())
-                except (OSError, TypeError):
-                    h.update(part.__qualname__.encode())
+        h.update(nbrdf.material_digest(self.material).encode())
+        h.update(_model_code(reg.get(self.model)))
         return h.hexdigest()
+
+
+@lru_cache(maxsize=64)
+def _model_code(model) -> bytes:
+    """A model's GLSL and Python source (and its reused diffuse model's), as a cache key hashes
+    them; read once per model class (``inspect.getsource`` walks the module)."""
+    out = b""
+    for part in (model, model.diffuse_model):
+        if part is not None:
+            out += "\0".join(t for _, t in part.glsl_parts()).encode()
+            try:
+                out += inspect.getsource(part).encode()
+            except (OSError, TypeError):
+                out += part.__qualname__.encode()
+    return out
 
 
 @lru_cache(maxsize=8)

@@ -58,7 +58,7 @@ import json
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache, lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -77,6 +77,7 @@ __all__ = [
     "data_path",
     "load",
     "clear_cache",
+    "material_digest",
     "materials",
     "material",
     "closest_names",
@@ -255,6 +256,19 @@ def load() -> MeasuredData:
 def clear_cache() -> None:
     """Forget the data file read by :func:`load` (the next call reads it again)."""
     _load.cache_clear()
+    _material_digest.cache_clear()
+
+
+@cache
+def _material_digest(path: str, name: str) -> str:
+    w = _load(path).weights_of(name)
+    return weights_digest({k: a[None] for k, a in w.items()})
+
+
+def material_digest(name: str) -> str:
+    """The :func:`weights_digest` of material ``name``'s network (what caches key on), computed
+    once per process."""
+    return _material_digest(str(data_path()), name)
 
 
 def materials(source: str | None = None) -> list[Material]:

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from vislight.models.nbrdf import load, weights_digest
+from vislight.models.nbrdf import material_digest
 from vislight.reference.presets import PRESETS, is_measured, measured_reference
 from vislight.render.camera import VIEW_ANGLE, camera_for
 from vislight.render.envmap import environment_map
@@ -137,9 +137,7 @@ class ReferenceSpec:
         d["kd"] = [float(c) for c in self.kd]
         d["shadows"] = self.use_shadows
         if is_measured(self.preset):  # the network's weights (presets keep their keys)
-            m = measured_reference(self.preset)
-            w = load().weights_of(m.name)
-            d["measured"] = weights_digest({k: a[None] for k, a in w.items()})
+            d["measured"] = material_digest(measured_reference(self.preset).name)
         return d
 
     def key(self) -> str:
