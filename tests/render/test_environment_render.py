@@ -212,3 +212,24 @@ def test_environment_compiled_only_where_a_scene_has_one(small):
         images.append(render_converged(small, 16).linear)
     assert images[0].sum() > before.sum()
     assert np.abs(images[0] - images[1]).max() <= 2e-3
+
+
+def test_all_effects_follows_an_environment_added_and_removed():
+    """The uber-shader's code depends on whether the scene has an environment (it holds the
+    environment only then), so adding or removing one changes the program: the frames equal a
+    fresh renderer's. (The two all-effects keys were equal: the environment came on black.)"""
+    plain = sphere_scene("phong")
+    plain.lights = Scene.single().lights
+    lit = sphere_scene("phong", Environment("sky"))
+    lit.lights = plain.lights
+
+    def fresh(scene):
+        with OffscreenRenderer((SIZE, SIZE), default_registry()) as r:
+            r.load(scene, all_effects=True, markers=False)
+            return render_converged(r, 16).linear
+
+    with OffscreenRenderer((SIZE, SIZE), default_registry()) as r:
+        for scene in (plain, lit, plain):
+            r.load(scene, all_effects=True, markers=False)
+            img = render_converged(r, 16).linear
+            assert np.abs(img - fresh(scene)).max() <= 2e-3, scene.environment

@@ -41,7 +41,7 @@ class EnvironmentShading:
         if shader is None:
             return None
         if shader.key.all_effects:
-            return "all"
+            return "all" if "environment" in shader.key.effects else None
         return envglsl.mode_of(shader.key.effects)
 
     @property

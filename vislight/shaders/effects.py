@@ -159,10 +159,13 @@ class EffectSet:
     def key(self, all_effects: bool = False):
         """The program variant this set selects (:class:`ShaderKey`)."""
         if all_effects:
-            # The normal map (a sampler) and the shadows (VTK's passes) have no switch: they are
-            # in the uber-shader only where the object has them.
+            # The normal map (a sampler), the shadows (VTK's passes) and the environment (its
+            # maps; both variants behind vl_env_on) have no switch of their own: they are in the
+            # uber-shader only where the object has them.
             vtk_own = tuple(
-                n for n in self.compiled if n in ("normal-map", "shadows") or n.endswith(":shadow")
+                n
+                for n in self.compiled
+                if n in ("normal-map", "shadows", "environment") or n.endswith(":shadow")
             )
             return ShaderKey(
                 self.model.name,
