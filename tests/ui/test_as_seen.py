@@ -17,6 +17,7 @@ from qtpy import QtCore, QtGui, QtWidgets
 from vislight.render.imageio import to_uint8
 from vislight.render.offscreen import OffscreenRenderer
 from vislight.shaders.compose import CLIPPED_PIXEL_RGB
+from vislight.ui.menus import versions
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -286,7 +287,9 @@ def test_help_shortcuts_about_and_every_dock_in_the_view_menu(make_main_window, 
     win.dialog.close()
     by["&About vislight"].trigger()
     text = win.dialog.text()
-    assert "VTK" in text and "Qt" in text and "llvmpipe" in text.lower() or "OpenGL" in text
+    assert "VTK" in text and "Qt" in text and "OpenGL renderer" in text
+    renderer = versions(win)["OpenGL renderer"]
+    assert renderer != "unknown" and renderer in text  # the renderer's own name, shown
     win.dialog.close()
 
 
@@ -324,7 +327,7 @@ def test_the_cost_plot_is_readable(make_main_window, qtbot):
     shown = panel.plot.pixmap().toImage()
     colours = {shown.pixelColor(x, y).name() for x in range(0, shown.width(), 3)
                for y in range(0, shown.height(), 3)}  # fmt: skip
-    assert "#1f77b4" in colours or len(colours) > 30  # the points (tab:blue) are drawn
+    assert "#1f77b4" in colours  # the points (tab:blue) are drawn
     for r in range(panel.table.rowCount()):  # every row and every column filled
         for c in range(panel.table.columnCount()):
             assert panel.table.item(r, c).text().strip()
