@@ -28,6 +28,7 @@ pytestmark = pytest.mark.gpu  # children of these tests may render
 R = ["render", "--size", "8"]
 CHECK = ["check", "--model", "lambert", "--kind", "light", "--size", "8"]
 COST = ["cost", "--models", "lambert", "--size", "8", "--frames", "1"]
+STUDY = ["study", "--materials", "notebook", "--models", "lambert", "--size", "8", "--workers", "0"]
 
 #: Outputs named wrongly in the working folder (``folder`` is a folder, ``afile`` a file).
 OUTPUT_CASES = [
@@ -68,6 +69,8 @@ OUTPUT_CASES = [
     Case("check-json-under-a-file", [*CHECK, "--json", "afile/r.json"], ["--json", "afile"]),
     Case("cost-json-folder", [*COST, "--json", "folder"], ["--json", "folder is a folder"]),
     Case("cost-plot-folder", [*COST, "--plot", "folder"], ["--plot", "folder is a folder"]),
+    Case("study-json-folder", [*STUDY, "--json", "folder"], ["--json", "folder is a folder"]),
+    Case("study-plot-folder", [*STUDY, "--plot", "folder"], ["--plot", "folder is a folder"]),
     Case("app-screenshot-folder", ["--screenshot", "folder"], ["--screenshot", "folder"]),
     Case("app-screenshot-under-a-file", ["--screenshot", "afile/w.png"], ["--screenshot"]),
 ]
@@ -102,6 +105,8 @@ READ_ONLY_CASES = [
     Case("check-json-read-only", [*CHECK, "--json", "ro/r.json"], ["--json", "ro/r.json"]),
     Case("cost-json-read-only", [*COST, "--json", "ro/c.json"], ["--json", "ro/c.json"]),
     Case("cost-plot-read-only", [*COST, "--plot", "ro/c.png"], ["--plot", "ro/c.png"]),
+    Case("study-json-read-only", [*STUDY, "--json", "ro/s.json"], ["--json", "ro/s.json"]),
+    Case("study-plot-read-only", [*STUDY, "--plot", "ro/s.png"], ["--plot", "ro/s.png"]),
     Case("app-screenshot-read-only", ["--screenshot", "ro/w.png"], ["--screenshot", "ro/w.png"]),
 ]
 

@@ -23,6 +23,7 @@ pytestmark = pytest.mark.gpu  # children of these tests may render
 
 # Every refused render would have written over old.png (and old.npy): they must stay.
 R = ["render", "--size", "16", "--out", "old.png", "--raw", "old.npy"]
+STUDY = ["study", "--materials", "notebook", "--models", "lambert", "--workers", "0"]
 TOO_LARGE = "is too large (the float32-safe maximum is 1e+09)"
 FAR = "is too far from the origin"
 
@@ -101,6 +102,12 @@ CLI_CASES = [
     Case("cost-size-zero", ["cost", "--size", "0"], ["--size", "outside 1..8192"]),
     Case("cost-unknown-model", ["cost", "--models", "lambert,nope"], ["unknown model 'nope'"]),
     Case("cost-unknown-reference", ["cost", "--reference", "gold"], ["--reference", "'gold'"]),
+    Case("study-frames-negative", [*STUDY, "--frames", "-1"], ["--frames must be at least 0"]),
+    Case(
+        "study-brdf-samples-zero", [*STUDY, "--brdf-samples", "0"], ["--brdf-samples", "at least 1"]
+    ),
+    Case("study-size-zero", [*STUDY, "--size", "0"], ["--size", "outside 1..8192"]),
+    Case("study-workers-negative", [*STUDY, "--workers", "-2"], ["--workers", "negative"]),
     Case("check-size-zero", ["check", "--size", "0"], ["--size must be at least 1"]),
     Case("check-size-huge", ["check", "--size", "100000"], ["--size must be at most 8192"]),
     Case("check-unknown-model", ["check", "--model", "nope"], ["unknown model 'nope'"]),

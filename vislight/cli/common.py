@@ -30,6 +30,7 @@ from vislight.scene.limits import MAX_IMAGE_SIDE, scene_value_problems
 from vislight.scene.material import MATERIAL_PARAMS
 
 __all__ = [
+    "ProgressBar",
     "EXIT_ERROR",
     "EXIT_USAGE",
     "CliError",
@@ -530,3 +531,29 @@ def warn_bad_pixels(result: RenderResult) -> None:
     """One ``vislight: warning:`` line per model that produced NaN, Inf or negative pixels."""
     for bad in result.bad_pixels:
         print(f"vislight: warning: {bad}", file=sys.stderr)
+
+
+class ProgressBar:
+    """A one-line terminal progress bar on stderr (``vislight cost`` and ``study``): called
+    with ``(fraction, message)``; :meth:`done` ends the line once, however often called."""
+
+    def __init__(self, stream=None) -> None:
+        self._stream = stream
+        self.last = ""
+
+    @property
+    def stream(self):
+        return self._stream if self._stream is not None else sys.stderr
+
+    def __call__(self, fraction: float, message: str) -> None:
+        n = int(round(30 * max(0.0, min(1.0, fraction))))
+        line = f"\r[{'#' * n}{'.' * (30 - n)}] {fraction:4.0%} {message}"[:110]
+        self.stream.write(line + " " * max(0, len(self.last) - len(line)))
+        self.stream.flush()
+        self.last = line
+
+    def done(self) -> None:
+        if self.last:
+            self.stream.write("\n")
+            self.stream.flush()
+            self.last = ""

@@ -20,6 +20,7 @@ from vislight.analysis.cost import (
 from vislight.analysis.cost_report import format_table, write_plot
 from vislight.cli.common import (
     CliError,
+    ProgressBar,
     add_environment_options,
     add_plugins_option,
     environment_from_args,
@@ -126,31 +127,6 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     return p
 
 
-class _Bar:
-    """A one-line terminal progress bar on stderr."""
-
-    def __init__(self, stream=None) -> None:
-        self._stream = stream
-        self.last = ""
-
-    @property
-    def stream(self):
-        return self._stream if self._stream is not None else sys.stderr
-
-    def __call__(self, fraction: float, message: str) -> None:
-        n = int(round(30 * max(0.0, min(1.0, fraction))))
-        line = f"\r[{'#' * n}{'.' * (30 - n)}] {fraction:4.0%} {message}"[:110]
-        pad = max(0, len(self.last) - len(line))
-        self.stream.write(line + " " * pad)
-        self.stream.flush()
-        self.last = line
-
-    def done(self) -> None:
-        if self.last:
-            self.stream.write("\n")
-            self.stream.flush()
-
-
 def run(args: argparse.Namespace) -> int:
     """Run ``vislight cost``; returns the exit status."""
     if args.list_references:
@@ -198,7 +174,7 @@ def run(args: argparse.Namespace) -> int:
         samples=args.samples,
         fits=None if args.fit is None else (FITS if args.fit == "both" else (args.fit,)),
     )
-    bar = _Bar()
+    bar = ProgressBar()
     try:
         result = run_study(config, progress=bar, registry=reg)
     except KeyboardInterrupt:

@@ -20,13 +20,21 @@ from vislight.analysis.study import (
     select_materials,
     write_study_plot,
 )
-from vislight.cli.common import CliError, add_plugins_option, load_registry, size
-from vislight.files import atomic_write
+from vislight.cli.common import (
+    CliError,
+    ProgressBar,
+    add_plugins_option,
+    load_registry,
+    output_file,
+    positive_int,
+    size,
+    write_file,
+)
 from vislight.models.nbrdf import MeasuredDataError
 from vislight.scene.document import Scene
 from vislight.scene.reading import load_scene
 
-__all__ = ["add_parser", "run", "ProgressBar"]
+__all__ = ["add_parser", "run"]
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -105,27 +113,6 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     return p
 
 
-class ProgressBar:
-    """A one-line terminal progress bar on stderr."""
-
-    def __init__(self, stream=None) -> None:
-        self.stream = stream if stream is not None else sys.stderr
-        self.last = ""
-
-    def __call__(self, fraction: float, message: str) -> None:
-        n = int(round(30 * max(0.0, min(1.0, fraction))))
-        line = f"\r[{'#' * n}{'.' * (30 - n)}] {fraction:4.0%} {message}"[:110]
-        self.stream.write(line + " " * max(0, len(self.last) - len(line)))
-        self.stream.flush()
-        self.last = line
-
-    def done(self) -> None:
-        if self.last:
-            self.stream.write("\n")
-            self.stream.flush()
-            self.last = ""
-
-
 def run(args: argparse.Namespace) -> int:
     """Run ``vislight study``; returns the exit status."""
     reg = load_registry(args)
@@ -145,6 +132,12 @@ def run(args: argparse.Namespace) -> int:
         raise CliError("--models: no model named")
     if args.workers < 0:
         raise CliError(f"--workers: {args.workers} is negative")
+    if args.frames < 0:
+        raise CliError(f"--frames must be at least 0, got {args.frames}")
+    positive_int(args.brdf_samples, "--brdf-samples")
+    wh = size(args.size)
+    json_path = output_file(args.json, "--json")
+    plot_path = output_file(args.plot, "--plot")
     if args.scene:
         scene = load_scene(args.scene, reg, sessions=True)
     else:
@@ -154,7 +147,7 @@ def run(args: argparse.Namespace) -> int:
         models=models,
         fit=args.fit,
         scene=scene,
-        size=size(args.size),
+        size=wh,
         frames=args.frames,
         brdf_samples=max(16, args.brdf_samples),
         workers=args.workers,
@@ -182,8 +175,11 @@ def run(args: argparse.Namespace) -> int:
         f"\n{study.jobs} fits ({study.cached_jobs} from the cache) in {study.seconds:.1f} s, "
         f"{len(models)} models x {len(mats)} materials, {args.fit} fits"
     )
-    if args.json:
-        atomic_write(Path(args.json), json.dumps(study.to_json(), indent=2) + "\n")
-    if args.plot:
-        write_study_plot(study, args.plot)
+    if json_path:
+        write_file(json_path, json.dumps(study.to_json(), indent=2) + "\n", "--json")
+    if plot_path:
+        try:
+            write_study_plot(study, plot_path)  # atomically
+        except OSError as exc:
+            raise CliError(f"--plot: cannot write {plot_path}: {exc.strerror or exc}") from None
     return 0
