@@ -177,3 +177,28 @@ def test_cli_scene_info_lists_the_environment(capsys):
     assert main(["scene", "info", str(plain), "--json"]) == 0
     assert "environment" not in json.loads(capsys.readouterr().out)
     assert load_scene(path).environment == Environment("sky")
+
+
+def test_cli_environment_options_override_a_scene_file_s_one_field_by_field():
+    import argparse
+
+    from vislight.cli.common import CliError, environment_from_args
+
+    def args(**kw):
+        base = {"environment": None, "environment_intensity": None, "environment_rotate": None,
+                "environment_background": False, "samples": None}  # fmt: skip
+        return argparse.Namespace(**{**base, **kw})
+
+    file_env = Environment("sky", intensity=2.0, rotate=90.0)
+    # a new map with one other option: the file's intensity and rotation are kept
+    env = environment_from_args(args(environment="constant:0.5", environment_background=True),
+                                file_env)  # fmt: skip
+    assert (env.source, env.color, env.background) == ("constant", (0.5, 0.5, 0.5), True)
+    assert (env.intensity, env.rotate) == (2.0, 90.0)
+    env = environment_from_args(args(environment_rotate=45.0), file_env)
+    assert (env.source, env.intensity, env.rotate) == ("sky", 2.0, 45.0)
+    assert environment_from_args(args(), file_env) == file_env
+    for bad, option in (({"environment_intensity": -1.0}, "--environment-intensity"),
+                        ({"environment_rotate": float("nan")}, "--environment-rotate")):  # fmt: skip
+        with pytest.raises(CliError, match=f"^{option}: environment"):
+            environment_from_args(args(**bad), file_env)

@@ -339,32 +339,36 @@ def add_environment_options(p: argparse.ArgumentParser, samples: bool = True) ->
 def environment_from_args(
     args: argparse.Namespace, current: Environment | None = None
 ) -> Environment | None:
-    """The environment of ``--environment`` and its options (``current``, a scene file's, where
-    not given); a bad value is a :class:`CliError`."""
+    """The environment of ``--environment`` and its options over ``current`` (a scene file's):
+    ``--environment`` alone replaces the map and keeps ``current``'s intensity, rotation and
+    background; each other option overrides its field. A bad value is a :class:`CliError`
+    naming its option."""
     spec = getattr(args, "environment", None)
-    intensity = getattr(args, "environment_intensity", None)
-    rotate = getattr(args, "environment_rotate", None)
-    background = getattr(args, "environment_background", False)
-    if getattr(args, "samples", 1) is not None and getattr(args, "samples", 1) < 1:
-        raise CliError(f"--samples must be at least 1, got {args.samples}")
+    changes = {
+        "intensity": (getattr(args, "environment_intensity", None), "--environment-intensity"),
+        "rotate": (getattr(args, "environment_rotate", None), "--environment-rotate"),
+        "background": (getattr(args, "environment_background", False) or None,
+                       "--environment-background"),
+    }  # fmt: skip
+    positive_int(getattr(args, "samples", None), "--samples")
     if spec is None and current is None:
-        if intensity is not None or rotate is not None or background:
+        if any(value is not None for value, _ in changes.values()):
             raise CliError("--environment-intensity/-rotate/-background need --environment")
         return None
     try:
         env = parse_environment(spec) if spec is not None else current
-        changes = {}
-        if intensity is not None:
-            changes["intensity"] = intensity
-        if rotate is not None:
-            changes["rotate"] = rotate
-        if background:
-            changes["background"] = True
-        if spec is not None and current is not None and not changes:
-            changes = {"intensity": current.intensity, "rotate": current.rotate}
-        return env.with_(**changes) if changes else env
+        if spec is not None and current is not None:
+            env = env.with_(intensity=current.intensity, rotate=current.rotate,
+                            background=current.background)  # fmt: skip
     except ValueError as exc:
         raise CliError(f"--environment: {exc}") from None
+    for name, (value, option) in changes.items():
+        if value is not None:
+            try:
+                env = env.with_(**{name: value})
+            except ValueError as exc:
+                raise CliError(f"{option}: {exc}") from None
+    return env
 
 
 # ----------------------------------------------------------------------
