@@ -8,6 +8,7 @@ import sys
 
 from vislight.cli.common import EXIT_ERROR, add_plugins_option, load_registry
 from vislight.models import Registry
+from vislight.models.schema import LONG_CHOICES
 from vislight.render.offscreen import OffscreenRenderer
 from vislight.render.shading import ShaderCompileError
 from vislight.scene.document import Scene
@@ -67,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
                 rng = ""
                 if p.type in ("float", "int"):
                     rng = f" [{p.min:g}, {p.max:g}]"
-                elif p.type == "choice" and len(p.choices) > 12:  # the measured materials
+                elif p.type == "choice" and len(p.choices) > LONG_CHOICES:  # the measured materials
                     rng = f" {{{', '.join(p.choices[:3])}, ... {len(p.choices)} choices}}"
                 elif p.type == "choice":
                     rng = f" {{{', '.join(p.choices)}}}"

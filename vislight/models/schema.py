@@ -23,6 +23,7 @@ from typing import Any
 
 __all__ = [
     "PARAM_TYPES",
+    "LONG_CHOICES",
     "Param",
     "FloatParam",
     "IntParam",
@@ -55,8 +56,9 @@ PARAM_TYPES = {
 _IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 # A choice: an identifier, or identifier-like words joined by '-' (``alum-bronze``, ``cherry-235``).
 _CHOICE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(-[A-Za-z0-9_]+)*$")
-#: Choice lists longer than this name only the closest choices in an error.
-_LIST_CHOICES = 12
+#: A choice list longer than this is "long": an error names only the closest choices, the
+#: panel's combo box filters as you type, ``vislight models`` counts instead of listing.
+LONG_CHOICES = 12
 # GLSL keywords and built-in names that cannot be used as identifiers.
 _GLSL_RESERVED = frozenset(
     """attribute const uniform varying layout centroid flat smooth noperspective
@@ -260,7 +262,7 @@ def _coerce(p: Param, value: Any) -> Any:
         return tuple(out)
     if t == "choice":
         if value not in p.choices:
-            if len(p.choices) > _LIST_CHOICES:
+            if len(p.choices) > LONG_CHOICES:
                 close = difflib.get_close_matches(str(value), p.choices, n=5, cutoff=0.4)
                 hint = f"closest: {', '.join(close)}" if close else "none is close"
                 raise ParamValueError(

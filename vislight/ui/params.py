@@ -15,9 +15,9 @@ from typing import Any
 
 from qtpy import QtCore, QtGui, QtWidgets
 
-from vislight.models.schema import Param
+from vislight.models.schema import LONG_CHOICES, Param
 
-__all__ = ["QtParamPanel", "QtColorButton", "QtChoiceBox", "LONG_CHOICES"]
+__all__ = ["QtParamPanel", "QtColorButton", "QtChoiceBox"]
 
 _SLIDER_STEPS = 1000
 
@@ -183,10 +183,6 @@ class _NumberEditor(QtWidgets.QWidget):
         self.slider.setValue(self.value_to_slider(self._value))
         self._block = False
         self.valueChanged.emit(self._value)
-
-
-#: A choice list longer than this gets a combo box that filters as you type.
-LONG_CHOICES = 12
 
 
 class QtChoiceBox(QtWidgets.QComboBox):
