@@ -86,6 +86,10 @@ def test_the_difference_view_is_the_difference_of_what_the_views_show(make_main_
                            QtCore.Qt.NoButton, QtCore.Qt.NoModifier)  # fmt: skip
     QtWidgets.QApplication.sendEvent(heat, ev)
     assert "R " in win.difference.readout.text()
+    shown = heat.image
+    QtWidgets.QApplication.sendEvent(heat, QtCore.QEvent(QtCore.QEvent.Leave))
+    assert win.difference.readout.text().startswith("max ")  # the summary again ...
+    assert heat.image is shown  # ... without the map recomputed for a mouse move
     win.difference.scale_choice.setCurrentText("log")
     assert win.difference.scale.scale == "log" and win.difference.bar.scale.bottom > 0
 

@@ -109,6 +109,7 @@ class QtDifferenceView(QtWidgets.QWidget):
         self.renderer = DifferenceRenderer(registry)
         self.diff: np.ndarray | None = None  # per channel, H x W x 3
         self.values: np.ndarray | None = None  # the channel shown, H x W
+        self._summary_text = ""
         self.scale = DifferenceScale()
         lay = QtWidgets.QVBoxLayout(self)
         lay.setContentsMargins(0, 0, 0, 0)
@@ -163,17 +164,22 @@ class QtDifferenceView(QtWidgets.QWidget):
         self.heat.image = _qimage(self.scale.colours(self.values))
         self.bar.scale = self.scale
         bad = int((~np.isfinite(self.values)).sum())
-        self.readout.setText(
-            f"max {tick_label(self.max_value)}" + (f"; {bad} pixels not finite" if bad else "")
+        self._summary_text = f"max {tick_label(self.max_value)}" + (
+            f"; {bad} pixels not finite" if bad else ""
         )
+        self._summary()
         self.heat.update()
         self.bar.update()
+
+    def _summary(self) -> None:
+        """The readout away from the image: the largest difference, the pixels not finite."""
+        self.readout.setText(self._summary_text)
 
     def _hover(self, col: int, row: int) -> None:
         if self.diff is None:
             return
-        if col < 0:
-            self._redraw()
+        if col < 0:  # off the image: the summary again (nothing to recompute)
+            self._summary()
             return
         r, g, b = (float(x) for x in self.diff[row, col])
         v = float(self.values[row, col])
