@@ -198,7 +198,10 @@ def test_cli_environment_options_override_a_scene_file_s_one_field_by_field():
     env = environment_from_args(args(environment_rotate=45.0), file_env)
     assert (env.source, env.intensity, env.rotate) == ("sky", 2.0, 45.0)
     assert environment_from_args(args(), file_env) == file_env
-    for bad, option in (({"environment_intensity": -1.0}, "--environment-intensity"),
-                        ({"environment_rotate": float("nan")}, "--environment-rotate")):  # fmt: skip
+    bad_values = (
+        ({"environment_intensity": -1.0}, "--environment-intensity"),
+        ({"environment_rotate": float("nan")}, "--environment-rotate"),
+    )
+    for bad, option in bad_values:
         with pytest.raises(CliError, match=f"^{option}: environment"):
             environment_from_args(args(**bad), file_env)
