@@ -18,7 +18,7 @@ import pytest
 
 #: Code that opens an OpenGL context, here or in a child process.
 GL_CODE = re.compile(
-    r"OffscreenRenderer|GPUEvaluator|FloatWindow|pv\.Plotter|QtInteractor|QtMainWindow|"
+    r"OffscreenRenderer|DifferenceRenderer|GPUEvaluator|FloatWindow|pv\.Plotter|QtInteractor|QtMainWindow|"
     r"make_window|render_scene|\bmain\(|subprocess|run_study|run_materials_study|check_model|qtbot|"
     r"\bvislight_(gpu|renderer|check_model)\b"
 )

@@ -310,3 +310,30 @@ def test_a_killed_instance_leaves_its_session_recoverable(tmp_path):
     child.wait()
     (found,) = crashed_sessions(tmp_path)
     assert load_scene(found.path, sessions=True).subject.mesh == "rock"
+
+
+def test_the_difference_is_computed_again_only_when_what_it_shows_changed():
+    from vtkmodules.vtkRenderingCore import vtkCamera
+
+    from vislight.app.difference import DifferenceRenderer
+    from vislight.render.camera import apply_camera, camera_for
+
+    scene = Scene.single(mesh="sphere", model="lambert").with_views(right="phong")
+    camera = vtkCamera()
+    apply_camera(camera, camera_for("front", "perspective", (0, 0, 0), 1.0))
+    d = DifferenceRenderer()
+    renders = []
+    try:
+        first = d.update(scene, camera, (48, 40))
+        for r in d.renderers.values():
+            r.window.AddObserver("StartEvent", lambda *_: renders.append(1))
+        assert d.update(scene, camera, (48, 40)) is first and not renders  # nothing new
+        assert first.max() > 0.01  # Lambert and Phong differ
+        camera.Azimuth(20)
+        moved = d.update(scene, camera, (48, 40))
+        assert moved is not first and len(renders) == 2 and np.any(moved != first)
+        scene.views.right.model = "lambert"
+        assert d.update(scene, camera, (48, 40)).max() < 1e-6  # the same model: no difference
+        assert d.update(scene, camera, (40, 48)).shape == (48, 40, 3)  # a new size
+    finally:
+        d.close()

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from vislight.files import atomic_write
+from vislight.render.camera import camera_state
 from vislight.render.offscreen import OffscreenRenderer
 from vislight.scene.document import SIDES, Scene
 
@@ -153,6 +154,7 @@ class DifferenceRenderer:
         #: The last renders (float H x W x 3) by side, and their per-channel difference.
         self.images: dict[str, np.ndarray] = {}
         self.diff: np.ndarray | None = None
+        self._key: tuple | None = None  # (size, camera) of the last difference
 
     def _renderer(self, side: str, size: tuple[int, int]) -> OffscreenRenderer:
         r = self.renderers.get(side)
@@ -168,17 +170,23 @@ class DifferenceRenderer:
 
     def update(self, scene: Scene, camera: Any, size: tuple[int, int]) -> np.ndarray:
         """Render ``scene`` as each view shows it, through ``camera`` (a ``vtkCamera``), at
-        ``size``; returns the per-channel ``|left - right|`` (float32 H x W x 3)."""
+        ``size``; returns the per-channel ``|left - right|`` (float32 H x W x 3): the same array
+        as last time where neither the scene, the camera nor the size changed (a view's
+        repaint renders nothing new here)."""
+        key = (tuple(size), camera_state(camera))
+        shown = {side: scene.for_side(side) for side in SIDES}
+        if self.diff is not None and key == self._key and shown == self._shown:
+            return self.diff
         for side in SIDES:
             r = self._renderer(side, size)
-            shown = scene.for_side(side)
-            if self._shown.get(side) != shown:
-                r.view.show(shown, markers=False)
-                self._shown[side] = shown.copy()
+            if self._shown.get(side) != shown[side]:
+                r.view.show(shown[side], markers=False)
+                self._shown[side] = shown[side].copy()
             r.renderer.GetActiveCamera().DeepCopy(camera)
             r.renderer.ResetCameraClippingRange()
             self.images[side] = r.render().linear
         self.diff = np.abs(self.images["left"] - self.images["right"]).astype(np.float32)
+        self._key = key
         return self.diff
 
     def close(self) -> None:
@@ -186,6 +194,7 @@ class DifferenceRenderer:
             r.close()
         self.renderers = {}
         self._shown = {}
+        self._key = None
 
 
 def write_difference_png(

@@ -151,8 +151,10 @@ class QtDifferenceView(QtWidgets.QWidget):
     def update_difference(self, scene, camera, size: tuple[int, int]) -> None:
         """Render both views' scenes through ``camera`` at ``size`` (the left view's framebuffer)
         and show the difference."""
-        self.diff = self.renderer.update(scene, camera, size)
-        self._redraw()
+        diff = self.renderer.update(scene, camera, size)
+        if diff is not self.diff:  # the same array: nothing changed, the map stays
+            self.diff = diff
+            self._redraw()
 
     def _redraw(self) -> None:
         if self.diff is None:
