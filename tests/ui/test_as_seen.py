@@ -329,9 +329,11 @@ def test_the_cost_plot_is_readable(make_main_window, qtbot):
     QtWidgets.QApplication.processEvents()
     assert panel.plot.height() >= 300
     shown = panel.plot.pixmap().toImage()
-    colours = {shown.pixelColor(x, y).name() for x in range(0, shown.width(), 3)
-               for y in range(0, shown.height(), 3)}  # fmt: skip
-    assert "#1f77b4" in colours  # the points (tab:blue) are drawn
+    img = shown.convertToFormat(QtGui.QImage.Format_RGB888)
+    rgb = np.array(img.constBits()).reshape(img.height(), img.bytesPerLine())
+    rgb = rgb[:, : 3 * img.width()].reshape(img.height(), img.width(), 3).astype(int)
+    near_blue = np.abs(rgb - (31, 119, 180)).max(axis=-1) <= 16  # tab:blue, antialiased
+    assert near_blue.sum() >= 30, near_blue.sum()  # the points drawn, not only the legend's
     for r in range(panel.table.rowCount()):  # every row and every column filled
         for c in range(panel.table.columnCount()):
             assert panel.table.item(r, c).text().strip()
