@@ -31,6 +31,12 @@ def cache(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
+def gradient_exr(tmp_path_factory):
+    """The gradient map, one file for the module: the two tests of it share one reference."""
+    return write_exr(tmp_path_factory.mktemp("maps") / "gradient.exr", map_of(gradient))
+
+
+@pytest.fixture(scope="module")
 def r32():
     r = OffscreenRenderer(SIZE, default_registry())
     yield r
@@ -58,8 +64,8 @@ def rel_rmse(a, b, mask):
     return float(np.sqrt(np.mean((a[mask] - b[mask]) ** 2)) / np.sqrt(np.mean(b[mask] ** 2)))
 
 
-def test_lambert_matches_mitsuba_diffuse_under_a_rotated_gradient(r32, cache, tmp_path):
-    path = write_exr(tmp_path / "gradient.exr", map_of(gradient))
+def test_lambert_matches_mitsuba_diffuse_under_a_rotated_gradient(r32, cache, gradient_exr):
+    path = gradient_exr
     scene = scene_of("lambert", Environment("file", file=path, rotate=35.0, intensity=0.7))
     ref = reference(scene, cache, 1024)
     r32.load(scene, markers=False)
@@ -95,11 +101,12 @@ def test_white_furnace_and_one_sided_light_in_mitsuba(r32, cache, tmp_path):
             assert dark < 0.35 * bright, (rotate, right, left)
 
 
-def test_monte_carlo_converges_to_mitsuba_with_samples(r32, cache, tmp_path):
+def test_monte_carlo_converges_to_mitsuba_with_samples(r32, cache, gradient_exr):
     """Oren-Nayar with sigma 0 is Lambert, but sampled: its error against Mitsuba's image falls
-    with the samples per pixel down to the reference's own noise."""
-    path = write_exr(tmp_path / "gradient.exr", map_of(gradient))
-    scene = scene_of("oren-nayar", Environment("file", file=path, rotate=35.0), {"sigma": 0.0})
+    with the samples per pixel down to the reference's own noise. (The scene of the test above
+    but for the model: Mitsuba's reference is the same diffuse one, from the cache.)"""
+    env = Environment("file", file=gradient_exr, rotate=35.0, intensity=0.7)
+    scene = scene_of("oren-nayar", env, {"sigma": 0.0})
     ref = reference(scene, cache, 1024)
     inside = ref.coverage > 0.999
     r32.load(scene, markers=False)
