@@ -131,13 +131,13 @@ def test_raw_says_exactly_what_it_wrote(ws):
 
 @pytest.mark.bad_input
 def test_kill_during_raw_write_keeps_the_good_file(ws, tmp_path):
-    """A child writing an 8192x8192 ``--raw`` over a good file, SIGKILLed while it writes: the
+    """A child writing a 4096x4096 ``--raw`` (200 MB) over a good file, SIGKILLed while it writes: the
     good file is still there and reads; no temporary file is left either."""
     good = ws / "f.npy"
     np.save(good, np.arange(12, dtype=np.float32).reshape(2, 2, 3))
     before = snapshot(ws)
     proc = subprocess.Popen(
-        [EXE, "render", "--size", "8192x8192", "--raw", "f.npy"],
+        [EXE, "render", "--size", "4096x4096", "--raw", "f.npy"],
         cwd=ws,
         env=child_env(tmp_path),
         stdout=subprocess.DEVNULL,
@@ -165,7 +165,7 @@ def test_kill_during_raw_write_keeps_the_good_file(ws, tmp_path):
             proc.kill()
         proc.wait()
     assert killed_at is not None, "the child finished or never wrote before it could be killed"
-    assert killed_at < 8192 * 8192 * 12, "killed after the write had finished"
+    assert killed_at < 4096 * 4096 * 12, "killed after the write had finished"
     a = np.load(good)
     assert np.array_equal(a, np.arange(12, dtype=np.float32).reshape(2, 2, 3))
     assert snapshot(ws) == before, sorted(set(snapshot(ws)) - set(before))
