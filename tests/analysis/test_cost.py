@@ -150,7 +150,7 @@ def test_cache_hit_and_key(tmp_path):
 def test_cancel_stops_the_child_and_caches_nothing(tmp_path):
     scene = Scene.single(mesh="torus", ambient=0.0)
     spec = spec_from_scene(
-        scene, (256, 256), "principled", min_spp=8, max_spp=1024, target_error=0.0, brdf_samples=0
+        scene, (128, 128), "principled", min_spp=8, max_spp=1024, target_error=0.0, brdf_samples=0
     )
     stop = threading.Event()
     started = []
