@@ -133,7 +133,25 @@ def interactive_lod(poly, triangles: int | None = None, above: int | None = None
         array = getattr(src, get)()
         if array is not None and array.GetName():
             getattr(pd, set_)(array.GetName())
+    _face_the_normals(out)
     return out
+
+
+def _face_the_normals(poly) -> None:
+    """Turn each triangle whose winding disagrees with its vertices' normals (clustering
+    reverses some): a two-sided shader shades the back of such a triangle with the normal
+    negated, a dark speck on the lit side and a lit one on the dark side."""
+    normals = poly.point_data.active_normals
+    if normals is None or poly.n_cells == 0 or not poly.is_all_triangles:
+        return
+    faces = np.asarray(poly.faces).reshape(-1, 4)[:, 1:]
+    p = np.asarray(poly.points, dtype=np.float64)[faces]
+    facing = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    flip = np.einsum("ij,ij->i", facing, np.asarray(normals, np.float64)[faces].sum(axis=1)) < 0
+    if flip.any():
+        faces = faces.copy()
+        faces[flip] = faces[flip][:, ::-1]
+        poly.faces = np.column_stack([np.full(len(faces), 3, faces.dtype), faces]).ravel()
 
 
 def vertex_normals(points: np.ndarray, faces: np.ndarray, chunk: int = 1 << 19) -> np.ndarray:
