@@ -4,6 +4,8 @@ the views renders each of them once."""
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from qt_helpers import send_mouse
 
@@ -74,3 +76,45 @@ def test_framing_the_views_renders_each_view_once(make_main_window, qtbot):
     frames.clear()
     win.model.set_view("front")  # unlinked: each view renders itself, once
     assert sorted(s for s, _ in frames) == ["left", "right"]
+
+
+def test_the_frame_time_in_the_header_follows_a_drag_without_a_repaint_per_frame(
+    make_main_window, qtbot, monkeypatch
+):
+    from qtpy import QtCore
+
+    from vislight.ui import model_view
+
+    period = 2000  # long, so that the count below does not depend on this machine's speed
+    monkeypatch.setattr(model_view, "STATUS_EVERY_MS", period)
+    win = make_main_window()
+    qtbot.wait(model_view.STATUS_EVERY_MS + 50)
+    label = win.left.status
+    texts = []
+
+    class Painted(QtCore.QObject):
+        def eventFilter(self, obj, event):  # noqa: N802 - Qt API
+            if obj is label and event.type() == QtCore.QEvent.Paint:
+                texts.append(label.text())
+            return False
+
+    spy = Painted()
+    label.installEventFilter(spy)
+    widget = win.left.interactor
+    w, h = widget.width(), widget.height()
+    send_mouse(widget, "press", (w * 0.3, h * 0.5))
+    frames0, t0 = win.left.render_count, time.perf_counter()
+    for i in range(1, 9):
+        send_mouse(widget, "move", (w * 0.3 + 6 * i, h * 0.5))
+        QtCore.QCoreApplication.processEvents()
+    elapsed_ms = (time.perf_counter() - t0) * 1000.0
+    send_mouse(widget, "release", (w * 0.3 + 48, h * 0.5))
+    assert win.left.render_count - frames0 >= 8
+    # at most one repaint per update period (and the first): not once per frame as before
+    assert len(texts) <= 2 + elapsed_ms / period, (texts, elapsed_ms)
+    # ... and the header ends on the median of the last frames, the drag's included
+    qtbot.waitUntil(
+        lambda: label.text() == f"{win.left.median_frame_ms():.1f} ms/frame",
+        timeout=2 * period + 1000,
+    )
+    label.removeEventFilter(spy)

@@ -89,10 +89,11 @@ def with_tangents(poly):
     return pv.wrap(f.GetOutput())
 
 
-#: Meshes of more triangles than this get a decimated stand-in while the camera is dragged.
-LOD_ABOVE = 150_000
+#: Meshes of more triangles than this get a decimated stand-in while the camera is dragged
+#: (the built-in meshes have fewer).
+LOD_ABOVE = 100_000
 #: About how many triangles the stand-in has.
-LOD_TRIANGLES = 60_000
+LOD_TRIANGLES = 5_000
 
 
 def interactive_lod(poly, triangles: int | None = None, above: int | None = None):
@@ -100,8 +101,10 @@ def interactive_lod(poly, triangles: int | None = None, above: int | None = None
     ``above`` triangles (default :data:`LOD_TRIANGLES`, :data:`LOD_ABOVE`).
 
     On llvmpipe a frame of many small triangles costs per triangle, not per pixel (a
-    327,680-face sphere in a 550 x 650 view: 3x the frame of a 35k-face one); while the
-    camera moves the views draw this instead, and the mesh itself on the frame after.
+    552 x 655 view of a sphere: 26 ms at 4k triangles, 36 ms at 16k, 54 ms at 40k, 106 ms at
+    82k); while the camera moves the views draw this instead, and the mesh itself on the
+    frame after. (Beside two such frames, Qt's composition of a 1500 x 860 window costs
+    ~33 ms: 5,000 triangles keep a drag's move under 100 ms.)
     ``vtkBinnedDecimation`` keeps one input vertex per occupied bin of a regular grid with its
     own normal and texture coordinates (``ProducePointData``, no interpolation): the
     shading inputs of the stand-in are the mesh's own, its silhouette within one bin.

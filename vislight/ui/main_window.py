@@ -268,11 +268,10 @@ class QtMainWindow(QtWidgets.QMainWindow):
         """Both parameter panels as tall as the taller one needs: the two render views stay the
         same size, so that they frame and show the scene alike."""
         scrolls = [v.params_scroll for v in self.views.values()]
+        need = max(s.sizeHint().height() for s in scrolls)  # (the hints ignore the minimum)
         for s in scrolls:
-            s.setMinimumHeight(0)
-        need = max(s.sizeHint().height() for s in scrolls)
-        for s in scrolls:
-            s.setMinimumHeight(need)
+            if s.minimumHeight() != need:  # a change only: each one lays the window out again
+                s.setMinimumHeight(need)
 
     def _update_title(self) -> None:
         name = self.model.path.name if self.model.path else "untitled"

@@ -22,6 +22,8 @@ from vislight.ui.params import QtParamPanel
 
 __all__ = ["QtModelView"]
 
+#: The header's frame time is updated at most this often (ms) while frames come.
+STATUS_EVERY_MS = 250
 #: Frames whose times make up the median shown in the status line.
 TIMING_WINDOW = 15
 
@@ -154,6 +156,12 @@ class QtModelView(QtWidgets.QWidget):
         self._count_timer = QtCore.QTimer(self)
         self._count_timer.setSingleShot(True)
         self._count_timer.timeout.connect(self.count_warnings)
+        # The frame time in the header: at most every STATUS_EVERY_MS while frames come (a label
+        # repainted per frame of a drag costs the window's composition), the last one after.
+        self._status_timer = QtCore.QTimer(self)
+        self._status_timer.setSingleShot(True)
+        self._status_timer.timeout.connect(self._status_due)
+        self._status_pending = False
         #: Pixels of the last frame a model made NaN, infinite or negative; share of the
         #: objects' pixels clipped on screen.
         self.bad_pixels = 0
@@ -389,8 +397,17 @@ class QtModelView(QtWidgets.QWidget):
             self.frame_ms.append(ms)
         self._compiles_seen = compiles
         self.render_count += 1
-        self._update_status()
+        if self._status_timer.isActive():
+            self._status_pending = True
+        else:
+            self._update_status()
+            self._status_timer.start(STATUS_EVERY_MS)
         self._update_effects()
+
+    def _status_due(self) -> None:
+        if self._status_pending:
+            self._status_pending = False
+            self._update_status()
 
     def effect_names(self) -> tuple[str, ...]:
         """The effects the view's shader simulates (compiled in)."""
