@@ -233,3 +233,20 @@ def test_all_effects_follows_an_environment_added_and_removed():
             r.load(scene, all_effects=True, markers=False)
             img = render_converged(r, 16).linear
             assert np.abs(img - fresh(scene)).max() <= 2e-3, scene.environment
+
+
+def test_a_map_too_bright_for_float32_is_refused_naming_the_product(small, tmp_path):
+    """Each factor under the limit, their product over it: one problem, the scene kept."""
+    from vislight.scene.limits import MAX_RADIANCE, SceneValueError
+
+    path = write_exr(tmp_path / "bright.exr", map_of(lambda d: np.full_like(d, 1e6)))
+    ok = sphere_scene("lambert", Environment("file", file=path, intensity=10.0))
+    small.load(ok, markers=False)
+    bad = sphere_scene("lambert", Environment("file", file=path, intensity=1e4))
+    assert 1e4 < MAX_RADIANCE and 1e6 < MAX_RADIANCE
+    with pytest.raises(SceneValueError) as exc:
+        small.load(bad, markers=False)
+    (problem,) = exc.value.problems
+    assert problem.path == "environment.intensity"
+    assert "peak radiance x intensity = 1e+10 is too large" in problem.message
+    assert small.scene is ok  # the shown scene kept

@@ -34,6 +34,7 @@ import OpenEXR
 
 from vislight.scene.environment import Environment
 from vislight.scene.material import resolve_material
+from vislight.scene.transform import rotation
 
 __all__ = [
     "LUMINANCE",
@@ -92,9 +93,7 @@ def lat_long(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def map_rotation(rotate_deg: float) -> np.ndarray:
     """The 3x3 map-to-world rotation of ``rotate`` degrees about +y (Mitsuba's
     ``ScalarTransform4f().rotate([0, 1, 0], rotate)``); world-to-map is its transpose."""
-    a = math.radians(rotate_deg)
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    return rotation(1, rotate_deg)
 
 
 # ----------------------------------------------------------------------
@@ -282,10 +281,18 @@ class EnvironmentMap:
         self.label = label
         self._tables: SamplingTables | None = None
         self._irradiance: np.ndarray | None = None
+        self._peak: float | None = None
 
     @property
     def shape(self) -> tuple[int, int]:
         return self.radiance.shape[:2]
+
+    @property
+    def peak(self) -> float:
+        """The largest radiance component (before intensity)."""
+        if self._peak is None:
+            self._peak = float(self.radiance.max()) if self.radiance.size else 0.0
+        return self._peak
 
     @property
     def tables(self) -> SamplingTables:

@@ -39,11 +39,10 @@ from vislight.render.shadows import ShadowMaps
 from vislight.scene.document import TEXTURE_ROLES, Scene, SceneObject
 from vislight.scene.lights import Light
 from vislight.scene.limits import (
-    MAX_RADIANCE,
     SceneValueError,
-    ValueProblem,
     check_scene_values,
     extent_problem,
+    radiance_problem,
 )
 from vislight.scene.material import resolve_material
 from vislight.scene.transform import check_transform
@@ -287,11 +286,10 @@ class SceneView:
         env = scene.environment
         env_map = environment_map(env) if env is not None else None  # a bad file fails here
         if env_map is not None:
-            peak = float(env_map.radiance.max()) * env.intensity
-            if peak > MAX_RADIANCE:
-                raise SceneValueError([ValueProblem("environment.intensity", (
-                    f"the image's peak radiance x intensity = {peak:g} is too large (the "
-                    f"float32-safe maximum is {MAX_RADIANCE:g})"))])  # fmt: skip
+            problem = radiance_problem("environment.intensity", env_map.peak * env.intensity,
+                                       "the image's peak radiance x intensity")  # fmt: skip
+            if problem is not None:
+                raise SceneValueError([problem])
         # From here on nothing can fail on the input.
         if env_map is not self.env_map:
             self.env_map = env_map

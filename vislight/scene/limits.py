@@ -58,6 +58,7 @@ __all__ = [
     "scene_value_problems",
     "check_scene_values",
     "extent_problem",
+    "radiance_problem",
 ]
 
 MAX_RADIANCE = 1e9
@@ -291,6 +292,14 @@ def check_scene_values(scene) -> None:
     problems = scene_value_problems(scene)
     if problems:
         raise SceneValueError(problems)
+
+
+def radiance_problem(path: str, value: Any, what: str = "") -> ValueProblem | None:
+    """The problem of a radiance (a colour, an intensity, a product of them named ``what``)
+    that is not finite or over :data:`MAX_RADIANCE`, or None."""
+    c = _Checker()
+    c.radiance(path, value, what)
+    return c.problems[0] if c.problems else None
 
 
 def extent_problem(path: str, lo: Sequence[float], hi: Sequence[float]) -> ValueProblem | None:

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["IDENTITY", "Transform", "check_transform", "transform_matrix"]
+__all__ = ["IDENTITY", "Transform", "check_transform", "rotation", "transform_matrix"]
 
 #: (translate, rotate in degrees, scale) of an untransformed object.
 IDENTITY = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (1.0, 1.0, 1.0))
@@ -41,7 +41,9 @@ def check_transform(t: Any) -> Transform:
     return out  # type: ignore[return-value]
 
 
-def _rotation(axis: int, degrees: float) -> np.ndarray:
+def rotation(axis: int, degrees: float) -> np.ndarray:
+    """The 3x3 rotation of ``degrees`` about axis ``axis`` (0, 1, 2: x, y, z), right-handed:
+    about y, ``[[c, 0, s], [0, 1, 0], [-s, 0, c]]`` (Mitsuba's ``rotate([0, 1, 0], degrees)``)."""
     a = math.radians(degrees)
     c, s = math.cos(a), math.sin(a)
     i, j = [(1, 2), (2, 0), (0, 1)][axis]
@@ -61,6 +63,6 @@ def transform_matrix(
         scale = (scale,) * 3
     rx, ry, rz = rotate
     m = np.eye(4)
-    m[:3, :3] = _rotation(2, rz) @ _rotation(1, ry) @ _rotation(0, rx) @ np.diag(scale)
+    m[:3, :3] = rotation(2, rz) @ rotation(1, ry) @ rotation(0, rx) @ np.diag(scale)
     m[:3, 3] = translate
     return m

@@ -36,7 +36,7 @@ from vislight.models.schema import glsl_choice_constants
 from vislight.scene.lights import Light
 from vislight.shaders.effects import EffectSet, LightSlot, ShaderKey, derive, shader_key  # noqa: F401
 from vislight.shaders.environment import compose_parts as environment_parts
-from vislight.shaders.model_data import data_uniforms, data_values, term_calls, with_term_calls
+from vislight.shaders.model_data import data_uniforms, data_values, term_calls, term_names
 
 __all__ = [
     "BLOCK_BASE",
@@ -279,7 +279,7 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
         blk, text = _snippet_block(owner, k, snippet)
         blocks.append(blk)
         dec.append(text)
-    env = with_term_calls(environment_parts(effects.compiled, all_effects, has_s), model)
+    env = environment_parts(effects.compiled, all_effects, has_s, term_names(model))
     blk, text = _snippet_block("vislight", _GLUE_DEC_BLOCK, env[0])
     blocks.append(blk)
     dec.append(text)

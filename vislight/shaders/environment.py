@@ -31,7 +31,6 @@ lookup is Mitsuba's (:mod:`vislight.scene.environment`): bilinear, column ``i`` 
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -39,6 +38,7 @@ import numpy as np
 
 from vislight.models.base import LightingModel
 from vislight.models.lambert import Lambert
+from vislight.scene.transform import rotation
 
 __all__ = [
     "ENV_MODES",
@@ -171,9 +171,14 @@ def environment_samplers(mode: str) -> list[str]:
     return [*ENV_SAMPLERS, IRRADIANCE_SAMPLER]
 
 
-def _mc_block(has_s: bool) -> list[str]:
-    spec = "        vl_es += L * vl_specular(vl_n, l, vl_v);" if has_s else None
-    spec2 = "        vl_es += L2 * vl_specular(vl_n, l2, vl_v);" if has_s else None
+#: The GLSL functions of the diffuse and specular terms (a colour term's: ``vl_<term>_rgb``).
+TERMS = ("vl_diffuse", "vl_specular")
+
+
+def _mc_block(has_s: bool, terms: tuple[str, str] = TERMS) -> list[str]:
+    d, sp = terms
+    spec = f"        vl_es += L * {sp}(vl_n, l, vl_v);" if has_s else None
+    spec2 = f"        vl_es += L2 * {sp}(vl_n, l2, vl_v);" if has_s else None
     lines = [
         "    vec3 vl_ed = vec3(0.0), vl_es = vec3(0.0);",
         "    uint vl_px = uint(gl_FragCoord.x) * 0x9e3779b9u ^ uint(gl_FragCoord.y) * 0x85ebca6bu;",
@@ -196,7 +201,7 @@ def _mc_block(has_s: bool) -> list[str]:
         "      if (vl_cl > 0.0 && vl_pe_uv > 0.0 && vl_st > 0.0) {",
         "        float vl_pe = vl_pe_uv / (2.0 * VL_PI * VL_PI * vl_st);",
         "        vec3 L = vl_env_lookup(vl_env_map, vl_dm) / (vl_pe + vl_cl / VL_PI);",
-        "        vl_ed += L * vl_diffuse(vl_n, l, vl_v);",
+        f"        vl_ed += L * {d}(vl_n, l, vl_v);",
         spec,
         "      }",
         "      // the cosine-weighted sample",
@@ -211,7 +216,7 @@ def _mc_block(has_s: bool) -> list[str]:
         "        float vl_pe2 = vl_st2 > 0.0 ? vl_env_pdf_uv(vl_env_map, vl_env_uv(vl_dm2)) / "
         "(2.0 * VL_PI * VL_PI * vl_st2) : 0.0;",
         "        vec3 L2 = vl_env_lookup(vl_env_map, vl_dm2) / (vl_pe2 + vl_cl2 / VL_PI);",
-        "        vl_ed += L2 * vl_diffuse(vl_n, l2, vl_v);",
+        f"        vl_ed += L2 * {d}(vl_n, l2, vl_v);",
         spec2,
         "      }",
         "    }",
@@ -229,21 +234,22 @@ def _irradiance_block() -> list[str]:
     ]
 
 
-def environment_block(mode: str, has_s: bool) -> tuple[str, str]:
+def environment_block(mode: str, has_s: bool, terms: tuple[str, str] = TERMS) -> tuple[str, str]:
     """``(declarations, implementation)`` of a variant: ``"monte-carlo"``, ``"irradiance"`` or
     ``"all"`` (the uber-shader: both, switched by ``vl_env_on`` = 0 off, 1 Monte Carlo,
-    2 irradiance map). The implementation goes after the lights, before the colour is formed."""
+    2 irradiance map). The implementation goes after the lights, before the colour is formed;
+    its samples call the model's ``terms`` (the diffuse and specular functions)."""
     dec = ENV_DECLARATIONS + (_MC_DECLARATIONS if mode != "irradiance" else "")
     if mode == "monte-carlo":
         body = ["  { // environment: Monte Carlo (environment and cosine samples, MIS)",
-                *_mc_block(has_s), "  }"]  # fmt: skip
+                *_mc_block(has_s, terms), "  }"]  # fmt: skip
     elif mode == "irradiance":
         body = ["  { // environment: the irradiance map of a Lambert term", *_irradiance_block(),
                 "  }"]  # fmt: skip
     else:
         body = [
             "  if (vl_env_on == 1) { // environment: Monte Carlo, switched",
-            *_mc_block(has_s),
+            *_mc_block(has_s, terms),
             "  } else if (vl_env_on == 2) { // environment: irradiance map, switched",
             *_irradiance_block(),
             "  }",
@@ -267,9 +273,7 @@ def accumulated_stage(implementation: str, output_line: str) -> str:
 def view_to_map_rows(view_rotation: np.ndarray, rotate_deg: float) -> dict[str, Any]:
     """``vl_env_x/y/z``: rows of the view-to-map rotation, from the camera's world-to-view
     rotation (3x3) and the environment's ``rotate`` (degrees about +y)."""
-    a = math.radians(rotate_deg)
-    c, s = math.cos(a), math.sin(a)
-    map_to_world = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    map_to_world = rotation(1, rotate_deg)
     # view -> world is view_rotation^T (orthonormal); world -> map is map_to_world^T
     m = map_to_world.T @ np.asarray(view_rotation, dtype=float).T
     return {f"vl_env_{axis}": tuple(float(x) for x in row) for axis, row in zip("xyz", m)}
@@ -288,7 +292,7 @@ def environment_values(
 
 
 def compose_parts(
-    compiled: Sequence[str], all_effects: bool, has_s: bool
+    compiled: Sequence[str], all_effects: bool, has_s: bool, terms: tuple[str, str] = TERMS
 ) -> tuple[str, list[str], list[tuple[str, str]], list[str]]:
     """What the composed shader holds of the environment: ``(declarations, implementation
     lines, uniforms, samplers)``, empty where the scene has no environment (the uber-shader's
@@ -299,7 +303,7 @@ def compose_parts(
     mode = "all" if all_effects and mode is not None else mode
     if mode is None:  # (the uber-shader of a scene without one holds none either)
         return END_DECLARATIONS, [], [], []
-    dec, impl = environment_block(mode, has_s)
+    dec, impl = environment_block(mode, has_s, terms)
     return dec + END_DECLARATIONS, [impl], environment_uniforms(mode), environment_samplers(mode)
 
 

@@ -12,7 +12,7 @@ from typing import Any
 
 from vislight.models.base import LightingModel
 
-__all__ = ["data_uniforms", "data_values", "term_calls"]
+__all__ = ["data_uniforms", "data_values", "term_calls", "term_names"]
 
 
 def _compiled_owners(model: type[LightingModel], specular: bool) -> tuple[type, ...]:
@@ -38,21 +38,16 @@ def data_values(
     return {n: v for n, v in model.data_arrays(params).items() if n in names}
 
 
-def term_calls(model: type[LightingModel]) -> tuple[str, str]:
-    """The GLSL calls of the diffuse and specular terms (``vl_<term>_rgb`` for colour terms)."""
+def term_names(model: type[LightingModel]) -> tuple[str, str]:
+    """The GLSL functions of the diffuse and specular terms (``vl_<term>_rgb`` for colour
+    terms)."""
     d_owner = model.diffuse_model or model
     d = "_rgb" if "diffuse" in d_owner.rgb_terms else ""
     s = "_rgb" if "specular" in model.rgb_terms else ""
-    return f"vl_diffuse{d}(vl_n, l, vl_v)", f"vl_specular{s}(vl_n, l, vl_v)"
+    return f"vl_diffuse{d}", f"vl_specular{s}"
 
 
-def with_term_calls(parts, model: type[LightingModel]):
-    """The environment's composed parts (:func:`vislight.shaders.environment.compose_parts`)
-    calling the model's own terms: ``vl_<term>_rgb`` for colour terms (:func:`term_calls`)."""
-    d, s = (call.split("(")[0] for call in term_calls(model))
-    dec, impl, uniforms, samplers = parts
-    impl = [
-        x if x is None else x.replace("vl_diffuse(", d + "(").replace("vl_specular(", s + "(")
-        for x in impl
-    ]
-    return dec, impl, uniforms, samplers
+def term_calls(model: type[LightingModel]) -> tuple[str, str]:
+    """The GLSL calls of the diffuse and specular terms (:func:`term_names`)."""
+    d, s = term_names(model)
+    return f"{d}(vl_n, l, vl_v)", f"{s}(vl_n, l, vl_v)"
