@@ -120,8 +120,7 @@ class Brdf:
     @property
     def rgb(self) -> bool:
         """Whether the model has colour terms (``rgb_terms``, e.g. a measured material)."""
-        dm = self.model.diffuse_model
-        return bool(self.model.rgb_terms or (dm is not None and dm.rgb_terms))
+        return self.model.has_rgb_terms()
 
     @property
     def grey(self) -> bool:

@@ -117,7 +117,7 @@ def _terms(model: type[LightingModel], values: Mapping[str, Any], table) -> tupl
     if hasattr(table, "terms"):  # an ImageTable
         return table.terms(model, values)
     n = np.broadcast_to([0.0, 0.0, 1.0], table.wi.shape)
-    if model.rgb_terms or (model.diffuse_model is not None and model.diffuse_model.rgb_terms):
+    if model.has_rgb_terms():
         d, s = model.evaluate_rgb(n, table.wo, table.wi, values)
     else:
         d, s = model.evaluate(n, table.wo, table.wi, values)
@@ -385,9 +385,12 @@ def object_mask(coverage: np.ndarray, ref_coverage: np.ndarray | None = None) ->
     return m
 
 
-def rel_rmse(image: np.ndarray, reference: np.ndarray, mask: np.ndarray) -> float:
-    """Relative RMSE ``rms(image - reference) / rms(reference)`` over ``mask`` (all channels)."""
-    a = np.asarray(image, np.float64)[mask]
-    b = np.asarray(reference, np.float64)[mask]
+def rel_rmse(image: np.ndarray, reference: np.ndarray, mask: np.ndarray | None = None) -> float:
+    """Relative RMSE ``rms(image - reference) / rms(reference)`` over ``mask`` (all channels;
+    no mask: every value)."""
+    a = np.asarray(image, np.float64)
+    b = np.asarray(reference, np.float64)
+    if mask is not None:
+        a, b = a[mask], b[mask]
     den = math.sqrt(float(np.mean(b * b))) if b.size else 0.0
     return math.sqrt(float(np.mean((a - b) ** 2))) / den if den > 0 else float("nan")

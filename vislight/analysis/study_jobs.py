@@ -23,8 +23,6 @@ from __future__ import annotations
 import hashlib
 import inspect
 import json
-import math
-import os
 from dataclasses import asdict, dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -33,12 +31,13 @@ from typing import Any
 import numpy as np
 
 from vislight import __version__
-from vislight.analysis.fit import BRDFTable, ImageTable, brdf_l2, fit_model
+from vislight.analysis.fit import BRDFTable, ImageTable, brdf_l2, fit_model, rel_rmse
 from vislight.files import atomic_write
 from vislight.models import Registry, default_registry, nbrdf
 from vislight.models.measured import Measured
 from vislight.models.plugins import load_plugins
 from vislight.reference.exact import measured_brdf_table
+from vislight.reference.run import cache_dir
 
 __all__ = [
     "JOB_VERSION",
@@ -148,11 +147,6 @@ def _material_table(material: str, samples: int) -> BRDFTable:
     return BRDFTable.from_reference(measured_brdf_table(nbrdf.material(material), samples))
 
 
-def _rel_rmse(image: np.ndarray, reference: np.ndarray) -> float:
-    den = math.sqrt(float(np.mean(reference * reference)))
-    return math.sqrt(float(np.mean((image - reference) ** 2))) / den if den > 0 else math.nan
-
-
 def run_job(job: FitJob, geometry: StudyGeometry) -> dict[str, Any]:
     """Fit ``job.model`` to ``job.material``; returns ``{"name", "params", "brdf_l2",
     "rel_rmse"}`` (``params``: the fitted model parameters and ``kd``, ``ks``)."""
@@ -170,7 +164,7 @@ def run_job(job: FitJob, geometry: StudyGeometry) -> dict[str, Any]:
         "name": model.name,
         "params": params,
         "brdf_l2": brdf_l2(model, fit.params, kd, ks, table),
-        "rel_rmse": _rel_rmse(image, ref),
+        "rel_rmse": rel_rmse(image, ref),
     }
 
 
@@ -179,11 +173,7 @@ def run_job(job: FitJob, geometry: StudyGeometry) -> dict[str, Any]:
 def study_cache_dir() -> Path:
     """Where job results are cached: ``$VISLIGHT_CACHE/study``, else
     ``$XDG_CACHE_HOME/vislight/study`` (``~/.cache/vislight/study``)."""
-    env = os.environ.get("VISLIGHT_CACHE")
-    if env:
-        return Path(env) / "study"
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "vislight" / "study"
+    return cache_dir("study")
 
 
 def read_cached(key: str, folder: Path | None = None) -> dict[str, Any] | None:

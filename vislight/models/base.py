@@ -419,6 +419,12 @@ class LightingModel:
         )
 
     @classmethod
+    def has_rgb_terms(cls) -> bool:
+        """Whether a term of the model, or of its :attr:`diffuse_model`, is a colour term."""
+        dm = cls.diffuse_model
+        return bool(cls.rgb_terms or (dm is not None and dm.rgb_terms))
+
+    @classmethod
     def evaluate_rgb(
         cls, n, l, v, values: Mapping[str, Any] | None = None, t=None
     ) -> tuple[np.ndarray, np.ndarray]:
@@ -428,7 +434,7 @@ class LightingModel:
         n, l, v = (np.asarray(a, dtype=np.float64) for a in (n, l, v))
         shape = np.broadcast_shapes(n.shape, l.shape, v.shape)[:-1]
         p = cls.resolve(values)
-        if not cls.rgb_terms and not (cls.diffuse_model and cls.diffuse_model.rgb_terms):
+        if not cls.has_rgb_terms():
             d, s = cls.evaluate(n, l, v, p, t=t)
             return (
                 np.repeat(d[..., None], 3, axis=-1),

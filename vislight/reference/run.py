@@ -31,13 +31,15 @@ from vislight.reference.spec import (
 
 # ----------------------------------------------------------------------
 # Cache and variant
-def cache_dir() -> Path:
-    """Where reference renders are cached (outside the repository)."""
+def cache_dir(kind: str = "reference") -> Path:
+    """Where vislight caches ``kind`` (reference renders; ``"study"``: study jobs), outside the
+    repository: ``$VISLIGHT_CACHE/<kind>``, else ``$XDG_CACHE_HOME/vislight/<kind>``
+    (``~/.cache/vislight/<kind>``)."""
     env = os.environ.get("VISLIGHT_CACHE")
     if env:
-        return Path(env) / "reference"
+        return Path(env) / kind
     base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "vislight" / "reference"
+    return Path(base) / "vislight" / kind
 
 
 _PROBE_CODE = """
