@@ -159,7 +159,7 @@ def test_accumulation_is_the_same_estimate_whatever_the_frames(small, tmp_path):
     one = Accumulation(small, 32).run(32).linear
     many = Accumulation(small, 4).run(32).linear
     assert np.abs(one - many).max() <= 1e-4
-    truth = render_converged(small, 1024).linear
+    truth = render_converged(small, 256).linear  # its own noise: half the 64-sample error
     mask = truth.sum(-1) > 0
     errors = [
         float(np.sqrt(np.mean((render_converged(small, n).linear - truth)[mask] ** 2)))
