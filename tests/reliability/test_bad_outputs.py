@@ -131,8 +131,8 @@ def test_raw_says_exactly_what_it_wrote(ws):
 
 @pytest.mark.bad_input
 def test_kill_during_raw_write_keeps_the_good_file(ws, tmp_path):
-    """A child writing a 4096x4096 ``--raw`` (200 MB) over a good file, SIGKILLed while it writes: the
-    good file is still there and reads; no temporary file is left either."""
+    """A child writing a 4096x4096 ``--raw`` (200 MB) over a good file, SIGKILLed while it
+    writes: the good file is still there and reads; no temporary file is left either."""
     good = ws / "f.npy"
     np.save(good, np.arange(12, dtype=np.float32).reshape(2, 2, 3))
     before = snapshot(ws)
