@@ -8,9 +8,10 @@ Every command module (:mod:`vislight.cli.models`, :mod:`~vislight.cli.render`,
 from __future__ import annotations
 
 import argparse
+import json
 import re
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -31,6 +32,7 @@ from vislight.scene.material import MATERIAL_PARAMS
 
 __all__ = [
     "ProgressBar",
+    "write_json_and_plot",
     "EXIT_ERROR",
     "EXIT_USAGE",
     "CliError",
@@ -517,6 +519,20 @@ def write_file(path: str | Path, data, option: str) -> Path:
         return atomic_write(path, data)
     except OSError as exc:
         raise CliError(f"{option}: cannot write {path}: {_reason(exc)}") from None
+
+
+def write_json_and_plot(
+    doc: dict, json_path: Path | None, plot_path: Path | None, plot: Callable[[Path], Any]
+) -> None:
+    """``--json`` (``doc``) and ``--plot`` (``plot(path)``, which writes atomically) of a study
+    (paths from :func:`output_file`); an error is one :class:`CliError` naming the option."""
+    if json_path:
+        write_file(json_path, json.dumps(doc, indent=2) + "\n", "--json")
+    if plot_path:
+        try:
+            plot(plot_path)
+        except OSError as exc:
+            raise CliError(f"--plot: cannot write {plot_path}: {exc.strerror or exc}") from None
 
 
 def write_outputs(result: RenderResult, out: Path | None, raw: Path | None) -> None:

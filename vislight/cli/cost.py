@@ -7,7 +7,6 @@ options, shows its progress on stderr and writes the table, JSON and plot.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 
@@ -28,7 +27,7 @@ from vislight.cli.common import (
     output_file,
     positive_int,
     size,
-    write_file,
+    write_json_and_plot,
 )
 from vislight.reference import PRESETS
 from vislight.reference.presets import is_measured, measured_reference
@@ -184,11 +183,5 @@ def run(args: argparse.Namespace) -> int:
     finally:
         bar.done()
     print(format_table(result))
-    if json_path:
-        write_file(json_path, json.dumps(result.to_json(), indent=2) + "\n", "--json")
-    if plot_path:
-        try:
-            write_plot(result, plot_path)  # atomically
-        except OSError as exc:
-            raise CliError(f"--plot: cannot write {plot_path}: {exc.strerror or exc}") from None
+    write_json_and_plot(result.to_json(), json_path, plot_path, lambda p: write_plot(result, p))
     return 0

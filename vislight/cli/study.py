@@ -8,7 +8,6 @@ Ctrl-C cancels the jobs still running; those done are cached, so the same comman
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -28,7 +27,7 @@ from vislight.cli.common import (
     output_file,
     positive_int,
     size,
-    write_file,
+    write_json_and_plot,
 )
 from vislight.models.nbrdf import MeasuredDataError
 from vislight.scene.document import Scene
@@ -175,11 +174,5 @@ def run(args: argparse.Namespace) -> int:
         f"\n{study.jobs} fits ({study.cached_jobs} from the cache) in {study.seconds:.1f} s, "
         f"{len(models)} models x {len(mats)} materials, {args.fit} fits"
     )
-    if json_path:
-        write_file(json_path, json.dumps(study.to_json(), indent=2) + "\n", "--json")
-    if plot_path:
-        try:
-            write_study_plot(study, plot_path)  # atomically
-        except OSError as exc:
-            raise CliError(f"--plot: cannot write {plot_path}: {exc.strerror or exc}") from None
+    write_json_and_plot(study.to_json(), json_path, plot_path, lambda p: write_study_plot(study, p))
     return 0
