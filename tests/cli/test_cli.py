@@ -293,3 +293,23 @@ def test_scene_commands_read_app_sessions_with_side(tmp_path, capsys):
         == 1
     )
     assert "has no [views] table" in capsys.readouterr().err
+
+
+def test_the_progress_bar_ends_its_line_once_however_the_work_ends():
+    import io
+
+    from vislight.cli.common import ProgressBar
+
+    for stop in (KeyboardInterrupt, OSError, None):
+        out = io.StringIO()
+        try:
+            with ProgressBar(out) as bar:
+                bar(0.25, "one")
+                bar(0.5, "two")
+                if stop is not None:
+                    raise stop()
+        except (KeyboardInterrupt, OSError):
+            pass
+        bar.done()  # and again: nothing more
+        text = out.getvalue()
+        assert text.endswith("]  50% two\n") and text.count("\n") == 1, (stop, text)

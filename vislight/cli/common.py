@@ -555,7 +555,8 @@ def warn_bad_pixels(result: RenderResult) -> None:
 
 class ProgressBar:
     """A one-line terminal progress bar on stderr (``vislight cost`` and ``study``): called
-    with ``(fraction, message)``; :meth:`done` ends the line once, however often called."""
+    with ``(fraction, message)``; :meth:`done` ends the line once, however often called, and
+    so does leaving a ``with ProgressBar() as bar:`` block, whatever ends it."""
 
     def __init__(self, stream=None) -> None:
         self._stream = stream
@@ -577,3 +578,9 @@ class ProgressBar:
             self.stream.write("\n")
             self.stream.flush()
             self.last = ""
+
+    def __enter__(self) -> ProgressBar:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.done()

@@ -173,15 +173,12 @@ def run(args: argparse.Namespace) -> int:
         samples=args.samples,
         fits=None if args.fit is None else (FITS if args.fit == "both" else (args.fit,)),
     )
-    bar = ProgressBar()
     try:
-        result = run_study(config, progress=bar, registry=reg)
+        with ProgressBar() as bar:
+            result = run_study(config, progress=bar, registry=reg)
     except KeyboardInterrupt:
-        bar.done()
         print("vislight: cancelled", file=sys.stderr)
         return 130
-    finally:
-        bar.done()
     print(format_table(result))
     write_json_and_plot(result.to_json(), json_path, plot_path, lambda p: write_plot(result, p))
     return 0

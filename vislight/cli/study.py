@@ -154,21 +154,17 @@ def run(args: argparse.Namespace) -> int:
         use_cache=not args.no_cache,
         plugins=tuple(str(Path(p).resolve()) for p in getattr(args, "plugins", []) or []),
     )
-    bar = ProgressBar()
     try:
-        study = run_materials_study(config, progress=bar, registry=reg)
+        with ProgressBar() as bar:
+            study = run_materials_study(config, progress=bar, registry=reg)
     except KeyboardInterrupt:
-        bar.done()
         print(
             "vislight: cancelled (the fits done so far are cached: the same command resumes)",
             file=sys.stderr,
         )
         return 130
     except OSError as exc:
-        bar.done()
         raise CliError(f"--scheduler: cannot reach {args.scheduler}: {exc}") from None
-    finally:
-        bar.done()
     print(format_study_table(study))
     print(
         f"\n{study.jobs} fits ({study.cached_jobs} from the cache) in {study.seconds:.1f} s, "
