@@ -105,9 +105,13 @@ def matrix_array(m) -> np.ndarray:
 
 
 def set_uniform(uniforms, name: str, value: Any) -> None:
-    """Set one custom uniform: a float, an int (or bool), an ``(r, g, b)`` tuple, or a 1-D array
-    (a model's data array, ``float[N]``)."""
-    if isinstance(value, np.ndarray):
+    """Set one custom uniform: a float, an int (or bool), an ``(r, g, b)`` tuple, a 1-D array
+    (``float[N]``: a model's data array) or an ``(N, 4, 4)`` one (``mat4[N]``, each matrix
+    column by column: a light loop's array)."""
+    if isinstance(value, np.ndarray) and value.ndim == 3:
+        a = np.ascontiguousarray(value, dtype=np.float32)
+        uniforms.SetUniformMatrix4x4v(name, int(a.shape[0]), a.ravel().tolist())
+    elif isinstance(value, np.ndarray):
         a = np.ascontiguousarray(value, dtype=np.float32).ravel()
         uniforms.SetUniform1fv(name, int(a.size), a.tolist())
     elif isinstance(value, tuple):

@@ -36,6 +36,7 @@ from vislight.models.schema import glsl_choice_constants
 from vislight.scene.lights import Light
 from vislight.shaders.effects import EffectSet, LightSlot, ShaderKey, derive, shader_key  # noqa: F401
 from vislight.shaders.environment import compose_parts as environment_parts
+from vislight.shaders.light_code import LightLoop, light_camera_values, light_code, light_values
 from vislight.shaders.model_data import data_uniforms, data_values, term_calls, term_names
 
 __all__ = [
@@ -144,6 +145,8 @@ class ComposedShader:
     #: The effect set the shader was built from (for the uber-shader: the
     #: scene's own set, which gives the values of the switch uniforms).
     effects: EffectSet | None = None
+    #: The loops over lights of one class (:mod:`vislight.shaders.light_code`).
+    loops: tuple[LightLoop, ...] = ()
 
     @property
     def terms(self) -> tuple[str, ...]:
@@ -347,106 +350,11 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
     d_call, s_call = term_calls(model)  # vl_<term>_rgb for colour terms
     if has_s:
         impl.append("  vec3 vl_sum_s = vec3(0.0);")
-    n_slots = key.slots
-    for i in range(n_slots):
-        pre = f"vl_light{i}_"
-        uniforms.append((pre + "diffuse", "vec3"))
-        if has_s:
-            uniforms.append((pre + "specular", "vec3"))
-        if all_effects:
-            uniforms += [
-                (pre + "on", "int"),
-                (pre + "kind", "int"),
-                (pre + "fx_atten", "int"),
-                (pre + "dir", "vec3"),
-                (pre + "pos", "vec3"),
-                (pre + "atten", "vec3"),
-                (pre + "cos_cutoff", "float"),
-                (pre + "exponent", "float"),
-            ]
-            impl += [
-                f"  if ({pre}on != 0) {{ // light slot {i}: every kind, switched",
-                "    vec3 l;",
-                "    float att = 1.0;",
-                f"    if ({pre}kind == 0) {{",
-                f"      l = {pre}dir;",
-                "    } else {",
-                f"      vec3 to_l = {pre}pos - vl_pos;",
-                "      l = vl_safe_normalize(to_l, vl_n);",
-                f"      if ({pre}fx_atten != 0) {{",
-                "        float dist = length(to_l);",
-                f"        att = 1.0 / max(dot({pre}atten, vec3(1.0, dist, dist * dist)), 1e-12);",
-                "      }",
-                f"      if ({pre}kind == 2) {{",
-                f"        float cs = dot(l, {pre}dir);",
-                f"        att *= cs >= {pre}cos_cutoff ? vl_pow(max(cs, 0.0), {pre}exponent) : "
-                "0.0;",
-                "      }",
-                "    }",
-            ]
-        else:
-            kind, attenuated = effects.light_kind(i), effects.light_attenuated(i)
-            impl.append(f"  {{ // light {i}: {kind}{' (attenuated)' if attenuated else ''}")
-            if kind == "directional":
-                uniforms.append((pre + "dir", "vec3"))
-                impl.append(f"    vec3 l = {pre}dir;")
-                impl.append("    float att = 1.0;")
-            else:
-                uniforms.append((pre + "pos", "vec3"))
-                impl.append(f"    vec3 to_l = {pre}pos - vl_pos;")
-                impl.append("    vec3 l = vl_safe_normalize(to_l, vl_n);")
-                impl.append("    float att = 1.0;")
-                if attenuated:
-                    uniforms.append((pre + "atten", "vec3"))
-                    impl.append("    float dist = length(to_l);")
-                    impl.append(
-                        f"    att = 1.0 / max(dot({pre}atten, vec3(1.0, dist, dist * dist)), "
-                        "1e-12);"
-                    )
-                if kind == "spot":
-                    uniforms += [
-                        (pre + "dir", "vec3"),
-                        (pre + "cos_cutoff", "float"),
-                        (pre + "exponent", "float"),
-                    ]
-                    impl.append(f"    float cs = dot(l, {pre}dir);")
-                    impl.append(
-                        f"    att *= cs >= {pre}cos_cutoff ? vl_pow(max(cs, 0.0), {pre}exponent) "
-                        ": 0.0;"
-                    )
-        k = effects.shadow_factor(i) if i < effects.n_lights else None
-        if k is not None:
-            # VTK's shadow map of this light (its k-th VTK light; VTK's light 0, the headlight,
-            # casts none, so
-            # map k - 1). VTK's own factor<k> is wrong in a viewport that is not square: the map is
-            # baked
-            # with the viewport's aspect ratio and looked up with 1. The lookup here scales x back
-            # (the
-            # projections differ only in x / aspect); outside the map nothing is shadowed (VTK's
-            # calcShadow gives 8 there). Not declared in the baking pass (VL_SHADOWS). The view
-            # widens
-            # the baked frustum so that the map still covers the scene (vislight.render.shadows).
-            if ("vl_shadow_aspect", "float") not in uniforms:
-                uniforms.append(("vl_shadow_aspect", "float"))
-            j = k - 1
-            impl += [
-                "#ifdef VL_SHADOWS",
-                "    {",
-                f"      mat4 vl_st = shadowTransform{j};",
-                "      for (int c = 0; c < 4; ++c)",
-                "        vl_st[c][0] = (vl_st[c][0] - 0.5 * vl_st[c][3]) / vl_shadow_aspect + 0.5 "
-                "* vl_st[c][3];",
-                f"      att *= min(calcShadow(vertexVC, shadowMap{j}, vl_st, shadowAttenuation{j},",
-                f"                            shadowParallel{j}, shadowNearZ{j}, "
-                f"shadowFarZ{j}).r, 1.0);",
-                "    }",
-                "#endif",
-            ]
-        impl.append(f"    vl_sum_d += att * {pre}diffuse * {d_call};")
-        if has_s:
-            spec = f"vl_sum_s += att * {pre}specular * {s_call};"
-            impl.append(f"    if (vl_fx_specular != 0) {spec}" if all_effects else f"    {spec}")
-        impl.append("  }")
+    lines, used, loops = light_code(
+        effects, all_effects, key.slots, (d_call, s_call if has_s else None)
+    )
+    impl += lines
+    uniforms += used
     impl, uniforms, samplers = impl + env[1], uniforms + env[2], samplers + env[3]
     colour = "vl_texd * (vl_ka * vl_ambient + vl_kd * vl_sum_d)"
     if has_s:
@@ -468,6 +376,7 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
         samplers=tuple(samplers),
         blocks=tuple(blocks),
         effects=effects,
+        loops=loops,
     )
 
 
@@ -476,9 +385,6 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
 def _rgb(value: Any) -> tuple[float, float, float]:
     a = np.broadcast_to(np.asarray(value, dtype=float), (3,))
     return (float(a[0]), float(a[1]), float(a[2]))
-
-
-_KIND_CODE = {"directional": 0, "point": 1, "spot": 2}
 
 
 def uniform_values(
@@ -516,23 +422,7 @@ def uniform_values(
         ):
             if name in names:
                 out[name] = int(effect in fx)
-    for i in range(max(shader.key.slots, len(lights))):
-        pre = f"vl_light{i}_"
-        if pre + "diffuse" not in names:
-            continue
-        light = lights[i] if i < len(lights) else None
-        if shader.key.all_effects:
-            out[pre + "on"] = int(light is not None)
-            out[pre + "kind"] = _KIND_CODE[light.kind] if light is not None else 0
-            out[pre + "fx_atten"] = int(light is not None and f"light{i}:attenuation" in fx)
-        out[pre + "diffuse"] = _rgb(light.diffuse_rgb if light is not None else 0.0)
-        if pre + "specular" in names:
-            out[pre + "specular"] = _rgb(light.specular_rgb if light is not None else 0.0)
-        if pre + "cos_cutoff" in names:
-            out[pre + "cos_cutoff"] = light.cos_cutoff if light is not None else 2.0
-            out[pre + "exponent"] = float(light.exponent) if light is not None else 1.0
-        if pre + "atten" in names:
-            out[pre + "atten"] = _rgb(light.attenuation if light is not None else (1.0, 0.0, 0.0))
+    out.update(light_values(names, shader.key.slots, lights, shader.key.all_effects, fx))
     return out
 
 
@@ -564,19 +454,7 @@ def camera_uniform_values(
         out["vl_tangent_axis"] = _rgb(axis / max(np.linalg.norm(axis), 1e-30))
     if "vl_shadow_aspect" in names:
         out["vl_shadow_aspect"] = float(aspect) if aspect > 0 and math.isfinite(aspect) else 1.0
-    for i in range(max(shader.key.slots, len(lights))):
-        pre = f"vl_light{i}_"
-        light = lights[i] if i < len(lights) else None
-        if pre + "pos" in names:
-            pos = (
-                light.position
-                if light is not None and light.position is not None
-                else (0.0, 0.0, 0.0)
-            )
-            out[pre + "pos"] = _rgb((m @ np.append(np.asarray(pos, dtype=float), 1.0))[:3])
-        if pre + "dir" in names:
-            d = rot @ (light.unit_direction() if light is not None else np.array([0.0, 0.0, 1.0]))
-            out[pre + "dir"] = _rgb(d / max(np.linalg.norm(d), 1e-30))
+    out.update(light_camera_values(names, shader.loops, shader.key.slots, lights, m))
     return out
 
 
