@@ -31,7 +31,7 @@ def camera_moves(view, count_before):
     return len(states)
 
 
-def test_default_window_shows_the_default_comparison(make_main_window):
+def test_default_window_shows_the_default_comparison(make_main_window, qtbot):
     win = make_main_window()
     assert win.left.model.name == "lambert" and win.right.model.name == "oren-nayar"
     assert win.model.scene.subject.mesh == "torus"
@@ -39,7 +39,10 @@ def test_default_window_shows_the_default_comparison(make_main_window):
     assert (a.max(axis=2) > 0.05).mean() > 0.1 and (b.max(axis=2) > 0.05).mean() > 0.1
     h, w = min(a.shape[0], b.shape[0]), min(a.shape[1], b.shape[1])
     assert np.abs(a[:h, :w] - b[:h, :w]).mean() > 0.02  # two different models
-    assert "ms/frame" in win.left.status.text() and win.left.chooser.currentText() == "Lambert"
+    # The header's frame time (repainted at most every STATUS_EVERY_MS) of a frame that did not
+    # compile a shader.
+    qtbot.waitUntil(lambda: "ms/frame" in win.left.status.text(), timeout=2000)
+    assert win.left.chooser.currentText() == "Lambert"
     assert win.left.median_frame_ms() > 0
 
 

@@ -118,3 +118,31 @@ def test_the_frame_time_in_the_header_follows_a_drag_without_a_repaint_per_frame
         timeout=2 * period + 1000,
     )
     label.removeEventFilter(spy)
+
+
+def test_opening_the_window_draws_each_view_at_its_final_size_twice_at_most(qtbot, tmp_path):
+    """The views' first paint comes after the layout is final (the window's layouts activated
+    before it is shown), and the first frames' GLSL check and the resize of the showing are one
+    frame per view: a paint and a checked frame, each at the size the view keeps."""
+    from qtpy import QtCore
+
+    from vislight.ui.main_window import QtMainWindow
+
+    settings = QtCore.QSettings(str(tmp_path / "s.ini"), QtCore.QSettings.IniFormat)
+    win = QtMainWindow(settings=settings, autosave_dir=tmp_path / "autosave", user_plugins=False)
+    qtbot.addWidget(win)
+    sizes = []
+    for side, v in win.views.items():
+        v.window.AddObserver("StartEvent", lambda w, _e, s=side: sizes.append((s, w.GetSize())))
+    try:
+        win.resize(1100, 640)
+        win.show()
+        qtbot.waitUntil(lambda: all(v.render_count > 0 for v in win.views.values()))
+        qtbot.wait(300)  # the zero timers after the show (first frames' check, resize)
+        final = {side: tuple(v.window.GetSize()) for side, v in win.views.items()}
+        for side in final:
+            mine = [tuple(size) for s, size in sizes if s == side]
+            assert 1 <= len(mine) <= 2, f"{side}: {len(mine)} frames to open ({mine})"
+            assert set(mine) == {final[side]}, f"{side}: frames at {mine}, shown at {final[side]}"
+    finally:
+        win.close()

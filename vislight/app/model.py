@@ -25,12 +25,13 @@ from typing import Any
 import numpy as np
 
 from vislight.app.environment import EnvironmentActions
+from vislight.app.framing import CameraActions
 from vislight.app.history import ALL, Change, History, aspects
 from vislight.models import default_registry
 from vislight.models.base import LightingModel
 from vislight.models.plugins import PluginFolders
 from vislight.render import vtkerrors
-from vislight.render.camera import CameraLink, apply_camera, camera_state
+from vislight.render.camera import CameraLink
 from vislight.render.sceneview import SceneView
 from vislight.render.shading import ShaderCompileError
 from vislight.scene.document import SIDES, Scene
@@ -83,7 +84,7 @@ class _Models:
         return self.pinned.get(name) or self.registry.get(name)
 
 
-class AppModel(EnvironmentActions):
+class AppModel(CameraActions, EnvironmentActions):
     """The app's document, its two views, the camera link and the plugin folders.
 
     Parameters
@@ -478,75 +479,6 @@ class AppModel(EnvironmentActions):
             sv.set_display(self.exposure, self.mark_clipped)
         self.render_all()
         self.emit("display")
-
-    # ------------------------------------------------------------------
-    # Camera
-    def _cameras(self):
-        sides = SIDES if not self.link.linked else ("left",)
-        return [self.views[s] for s in sides]
-
-    def set_view(
-        self, preset: str | None = None, projection: str | None = None, lights: bool = False
-    ) -> None:
-        """Frame every object (and, with ``lights``, every point and spot light) from a preset
-        (``front``, ``side``, ``top``, ``iso``), by the rule ``vislight render`` frames with.
-
-        The views stay framed: while the camera is not moved, a view that changes shape
-        (:meth:`viewports_resized`) is framed again for its new shape."""
-        self.preset = preset or self.preset
-        self.projection = projection or self.projection
-        self._frame_lights = bool(lights)
-        for sv in self.views.values():
-            sv.set_view(self.preset, self.projection, lights=self._frame_lights)
-        self._framed = {side: self._camera_of(side) for side in SIDES}
-        self.render_all()
-        self.emit("camera")
-
-    def _camera_of(self, side: str) -> dict[str, Any]:
-        return camera_state(self.views[side].renderer.GetActiveCamera())
-
-    @property
-    def framed(self) -> bool:
-        """Whether the cameras are as the last preset framed them (not moved since)."""
-        if self._framed is None:
-            return False
-        for side in SIDES:
-            now, then = self._camera_of(side), self._framed[side]
-            if any(
-                not np.allclose(np.ravel(now[k]), np.ravel(then[k]), rtol=1e-9, atol=1e-12)
-                for k in ("position", "focal_point", "view_up", "view_angle", "parallel_scale")
-            ):
-                return False
-        return True
-
-    def viewports_resized(self) -> None:
-        """The views changed shape: frame them again if the camera was not moved since the
-        last preset (what is framed stays whole on any screen and after any resize)."""
-        if self.framed:
-            self.set_view(lights=self._frame_lights)
-        else:
-            self.render_all()
-
-    def set_camera(self, state: Mapping[str, Any]) -> None:
-        """An explicit camera (as saved in scene files)."""
-        for sv in self._cameras():
-            apply_camera(sv.renderer.GetActiveCamera(), state)
-            sv.renderer.ResetCameraClippingRange()
-        self._framed = None
-        self.projection = "ortho" if state.get("parallel") else "perspective"
-        self.render_all()
-        self.emit("camera")
-
-    def camera_state(self) -> dict[str, Any]:
-        return camera_state(self.views["left"].renderer.GetActiveCamera())
-
-    def apply_document_camera(self) -> None:
-        """The document's camera: explicit, or its preset framing every object."""
-        cam = self.scene.camera
-        if "position" in cam:
-            self.set_camera(cam)
-        else:
-            self.set_view(cam.get("view", "front"), cam.get("projection", "perspective"))
 
     # ------------------------------------------------------------------
     # Plugins

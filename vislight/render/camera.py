@@ -10,8 +10,9 @@ camera moves, with no ping-pong and no idle timer.
 
 from __future__ import annotations
 
+import contextlib
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -121,14 +122,21 @@ class CameraLink:
             self.renderers[0].GetActiveCamera().DeepCopy(self.renderers[index].GetActiveCamera())
         self.set_linked(True)
 
-    def render_all(self) -> None:
+    @contextlib.contextmanager
+    def held(self) -> Iterator[None]:
+        """Frames drawn inside the block are not passed on to the other views: the caller draws
+        each view itself."""
         self._busy = True
         try:
-            for w in self.windows:
-                w.Render()
+            yield
         finally:
             self._busy = False
-        self._camera_mtime = self.camera.GetMTime()
+            self._camera_mtime = self.camera.GetMTime()
+
+    def render_all(self) -> None:
+        with self.held():
+            for w in self.windows:
+                w.Render()
 
     def _on_end(self, window, _event) -> None:
         if self._busy or not self.linked:

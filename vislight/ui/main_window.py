@@ -146,10 +146,9 @@ class QtMainWindow(QtWidgets.QMainWindow):
         least = widget.minimumSizeHint().width() + box.verticalScrollBar().sizeHint().width() + 4
         box.setMinimumWidth(max(SCENE_DOCK_MIN_WIDTH, least) if min_width is None else min_width)
         box.setHorizontalScrollBarPolicy(QtCore.Qt.ScrollBarAlwaysOff)
-        widget = box
         dock = QtWidgets.QDockWidget(title, self)
         dock.setObjectName(name)
-        dock.setWidget(widget)
+        dock.setWidget(box)
         self.addDockWidget(area, dock)
         return dock
 
@@ -163,7 +162,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         m = self.model
         for side, v in self.views.items():
             v.modelChosen.connect(lambda name, s=side: self.guard(m.set_model, s, name))
-            v.paramChanged.connect(lambda n, val, s=side: self._param(s, n, val))
+            v.paramChanged.connect(lambda n, x, s=side: self.guard(m.set_params, s, **{n: x}))
             v.lightMoved.connect(lambda i, pos: self.guard(m.move_light, i, pos))
             v.resetRequested.connect(lambda: self.guard(m.set_view))
             v.resized.connect(lambda: self._resize_timer.start(0))
@@ -188,11 +187,11 @@ class QtMainWindow(QtWidgets.QMainWindow):
 
     # ------------------------------------------------------------------
     # Errors
-    def guard(self, fn: Callable, *args: Any) -> bool:
+    def guard(self, fn: Callable, *args: Any, **kwargs: Any) -> bool:
         """Run a user action; report an error instead of raising (the window keeps running).
         True if it succeeded."""
         try:
-            fn(*args)
+            fn(*args, **kwargs)
             return True
         except ShaderCompileError as exc:
             first = f"{str(exc).splitlines()[0]} {'; '.join(exc.entries)}".strip()
@@ -252,12 +251,11 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.even_views()
         if every or not aspects <= {"params:left", "params:right", "model:left", "model:right"}:
             self.scene_panel.set_scene(m.scene, self.left.scene_view.resolved_lights())
-        self.action_link.blockSignals(True)
-        self.action_link.setChecked(m.scene.views.linked)
-        self.action_link.blockSignals(False)
-        self.action_ortho.blockSignals(True)
-        self.action_ortho.setChecked(m.projection == "ortho")
-        self.action_ortho.blockSignals(False)
+        for action, on in ((self.action_link, m.scene.views.linked),
+                           (self.action_ortho, m.projection == "ortho")):  # fmt: skip
+            action.blockSignals(True)
+            action.setChecked(on)
+            action.blockSignals(False)
         menus.refresh_edit(self)
 
     def _resized(self) -> None:
@@ -275,12 +273,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
 
     def _update_title(self) -> None:
         name = self.model.path.name if self.model.path else "untitled"
-        self.setWindowTitle(
-            f"{name}{' *' if self.model.modified else ''} \u2014 vislight {__version__}"
-        )
-
-    def _param(self, side: str, name: str, value: Any) -> None:
-        self.guard(lambda: self.model.set_params(side, **{name: value}))
+        star = " *" if self.model.modified else ""
+        self.setWindowTitle(f"{name}{star} \u2014 vislight {__version__}")
 
     def apply_fitted(self, side: str, model: str, params: dict, material: dict) -> None:
         """Put a model's fitted values into a view (and, if given, the fitted kd, ks)."""
@@ -362,6 +356,13 @@ class QtMainWindow(QtWidgets.QMainWindow):
     def dropEvent(self, event) -> None:  # noqa: N802 - Qt API
         menus.drop(self, event)
 
+    def setVisible(self, visible: bool) -> None:  # noqa: N802 - Qt API
+        if visible and not self._shown_once:  # the views' first paint at their final size
+            for w in reversed([self, *self.findChildren(QtWidgets.QWidget)]):
+                if w.layout() is not None:
+                    w.layout().activate()
+        super().setVisible(visible)
+
     def showEvent(self, event) -> None:  # noqa: N802 - Qt API
         super().showEvent(event)
         if not self._shown_once:  # only now do the views draw: check what was opened compiles
@@ -369,9 +370,12 @@ class QtMainWindow(QtWidgets.QMainWindow):
             QtCore.QTimer.singleShot(0, self._check_first_frames)
 
     def _check_first_frames(self) -> None:
-        """The first frames of what was opened: an error (a GLSL one above all) is reported as
-        every error is, and the window falls back to the default scene."""
-        if not self.guard(lambda: [self.model.render_checked(s) for s in ("left", "right")]):
+        """The first frames of what was opened, each view drawn once for its shape (the resize of
+        the showing with them): an error (GLSL above all) is reported as every error is, and the
+        window falls back to the default scene."""
+        self._resize_timer.stop()
+        self.even_views()
+        if not self.guard(self.model.first_frames):
             self.startup_failed = True
             self.guard(self.model.open, Scene())
 
