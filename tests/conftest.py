@@ -111,6 +111,22 @@ def _check_marked(item, before: int, when: str) -> None:
         )
 
 
+@pytest.fixture(autouse=True)
+def _default_registry_as_it_was():
+    """Each test leaves the process-wide registry as it found it: a window that reloads plugin
+    folders adds their models and errors to it, and a later test would list them."""
+    from vislight.models.registry import default_registry
+
+    reg = default_registry()
+    models, sources, errors = dict(reg._models), dict(reg._sources), list(reg.errors)
+    yield
+    reg._models.clear()
+    reg._models.update(models)
+    reg._sources.clear()
+    reg._sources.update(sources)
+    reg.errors[:] = errors
+
+
 @pytest.fixture(scope="session")
 def renderer():
     """A 160x160 off-screen renderer reused by the GPU tests."""
