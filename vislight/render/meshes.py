@@ -211,16 +211,13 @@ def uv_sphere(radius: float = 1.0, n_lon: int = 256, n_lat: int = 128):
         -1, 3
     )
     uv = np.stack([(ph + math.pi) / (2 * math.pi), 1.0 - th / math.pi], axis=-1).reshape(-1, 2)
-    faces = []
-    w = n_lon + 1
-    for a in range(n_lat):
-        for b in range(n_lon):
-            p0, p1, p2, p3 = a * w + b, a * w + b + 1, (a + 1) * w + b, (a + 1) * w + b + 1
-            if a != 0:
-                faces.append((p0, p2, p1))
-            if a != n_lat - 1:
-                faces.append((p1, p2, p3))
-    return from_arrays(n * radius, faces, n, uv)
+    a, b = np.meshgrid(np.arange(n_lat), np.arange(n_lon), indexing="ij")
+    p0 = a * (n_lon + 1) + b
+    p1, p2 = p0 + 1, p0 + n_lon + 1
+    p3 = p2 + 1  # per quad (a, b): (p0, p2, p1) but at the top, (p1, p2, p3) but at the bottom
+    both = np.stack([np.stack([p0, p2, p1], -1), np.stack([p1, p2, p3], -1)], axis=2)
+    keep = np.stack([a != 0, a != n_lat - 1], axis=2)
+    return from_arrays(n * radius, both[keep], n, uv)
 
 
 def torus(major: float = 1.0, minor: float = 0.4, n_major: int = 192, n_minor: int = 96):
@@ -232,12 +229,11 @@ def torus(major: float = 1.0, minor: float = 0.4, n_major: int = 192, n_minor: i
     centre = np.stack([major * np.cos(uu), major * np.sin(uu), np.zeros_like(uu)], axis=-1)
     pts = (centre + minor * nrm).reshape(-1, 3)
     uv = np.stack([uu / (2 * math.pi), vv / (2 * math.pi)], axis=-1).reshape(-1, 2)
-    w = n_minor + 1
-    faces = []
-    for a in range(n_major):
-        for b in range(n_minor):
-            p0, p1, p2, p3 = a * w + b, a * w + b + 1, (a + 1) * w + b, (a + 1) * w + b + 1
-            faces += [(p0, p2, p1), (p1, p2, p3)]
+    a, b = np.meshgrid(np.arange(n_major), np.arange(n_minor), indexing="ij")
+    p0 = (a * (n_minor + 1) + b).ravel()
+    p1, p2 = p0 + 1, p0 + n_minor + 1
+    p3 = p2 + 1  # per quad (a, b): (p0, p2, p1), (p1, p2, p3), quads in order
+    faces = np.stack([p0, p2, p1, p1, p2, p3], axis=-1).reshape(-1, 3)
     return from_arrays(pts, faces, nrm.reshape(-1, 3), uv)
 
 
