@@ -23,6 +23,7 @@ def dock(make_main_window, qtbot):
     panel = win.brdf_panel
     assert win.brdf_dock.isVisible()
     qtbot.waitUntil(lambda: panel.draws["polar"] >= 1)
+    qtbot.wait(100)  # the layout of the panel, built as the dock opened, settles
     return win, panel
 
 
@@ -217,3 +218,29 @@ def test_log_cos_and_channel_options(dock, qtbot):
     c = panel.shown["polar"][0]
     want = np.log10(c.values[:, 1] * math.cos(math.radians(45.0)) + 1)
     np.testing.assert_allclose(polar_data(panel, 0), want, rtol=1e-9)
+
+
+def test_the_dock_is_built_when_opened_at_its_height_or_the_saved_one(make_main_window, qtbot,
+                                                                      tmp_path):  # fmt: skip
+    """No plots nor lobe view at start-up (half a second); opened, the dock is as tall as its
+    panel asks (it was laid out empty), and a dock the saved layout shows keeps its height."""
+    from qtpy import QtCore
+
+    path = str(tmp_path / "keep.ini")
+
+    def settings():
+        return QtCore.QSettings(path, QtCore.QSettings.IniFormat)
+
+    win = make_main_window(size=(1100, 900), settings=settings())
+    assert win.brdf_panel is None and win.brdf_dock.widget() is None
+    win.action_brdf.trigger()
+    qtbot.waitUntil(lambda: win.brdf_panel is not None and win.brdf_panel.draws["polar"] >= 1)
+    assert win.brdf_panel.polar.height() > 200  # the plots have room (70 px laid out empty)
+    win.resizeDocks([win.brdf_dock], [300], QtCore.Qt.Vertical)
+    qtbot.wait(50)
+    saved = win.brdf_dock.height()
+    win.close()
+    again = make_main_window(size=(1100, 900), settings=settings())
+    qtbot.waitUntil(lambda: again.brdf_panel is not None)
+    qtbot.wait(50)
+    assert again.brdf_dock.isVisible() and abs(again.brdf_dock.height() - saved) <= 2

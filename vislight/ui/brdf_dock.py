@@ -42,7 +42,6 @@ from vislight.analysis.brdf_plots import (
 from vislight.models.glsl import tangent
 from vislight.scene.document import SIDES
 from vislight.shaders.equation import light_vectors
-from vislight.ui.brdf_plots import AlbedoPlot, LobeView, PolarPlot, SlicePlot, ThetaHPlot
 
 __all__ = ["QtBrdfDock", "add_to", "TABS", "LIVE_SAMPLES", "FULL_SAMPLES", "REFINE_MS"]
 
@@ -137,6 +136,9 @@ class QtBrdfDock(QtWidgets.QWidget):
         self.status.setSizePolicy(QtWidgets.QSizePolicy.Ignored, QtWidgets.QSizePolicy.Preferred)
         lay.addWidget(self.status)
         self.tabs = QtWidgets.QTabWidget()
+        # pyqtgraph (a quarter of a second to import) only once the dock is opened.
+        from vislight.ui.brdf_plots import AlbedoPlot, LobeView, PolarPlot, SlicePlot, ThetaHPlot
+
         self.polar = PolarPlot()
         self.lobe = LobeView()
         self.slice = SlicePlot()
@@ -406,14 +408,23 @@ class _CloseWatcher(QtCore.QObject):
 
 def add_to(win) -> QtWidgets.QDockWidget:
     """Add the BRDF dock (hidden, at the bottom) to a main window with ``model`` and
-    ``views``; it stops following the app when the window closes. Returns the dock
-    (``win.brdf_panel`` is its widget)."""
-    panel = QtBrdfDock(win.model, win.views)
+    ``views``. Its panel (``win.brdf_panel``, None until then) is built the first time the dock
+    is shown -- its plots and 3-D lobe view cost the start-up half a second otherwise -- and
+    stops following the app when the window closes. Returns the dock."""
     dock = QtWidgets.QDockWidget("BRDF", win)
     dock.setObjectName("brdf_dock")
-    dock.setWidget(panel)
     win.addDockWidget(QtCore.Qt.BottomDockWidgetArea, dock)
     dock.hide()
-    win.brdf_panel = panel
-    win.installEventFilter(_CloseWatcher(panel, win))
+    win.brdf_panel = None
+
+    def build(visible: bool) -> None:
+        if visible and win.brdf_panel is None:
+            win.brdf_panel = QtBrdfDock(win.model, win.views)
+            dock.setWidget(win.brdf_panel)
+            win.installEventFilter(_CloseWatcher(win.brdf_panel, win))
+            if win._shown_once:  # opened now (not shown by the saved layout, with its height):
+                # the dock was laid out empty; as tall as the panel asks, as if it always held it
+                win.resizeDocks([dock], [dock.sizeHint().height()], QtCore.Qt.Vertical)
+
+    dock.visibilityChanged.connect(build)
     return dock
