@@ -11,7 +11,7 @@ interleaved round by round; every figure is a median with its bootstrap 95 % int
 loop's time over the unrolled one's is a paired ratio. The two images are checked to be the same
 before any time is kept. Prints a table and writes JSON::
 
-    python benchmarks/lights.py [--lights 1,4,8,16,32,100] [--rounds 3] [--size 512x512]
+    python benchmarks/lights.py [--lights 1,4,8,16,24,32,64,100] [--rounds 3] [--size 512x512]
         [--json FILE]
 """
 
@@ -81,7 +81,7 @@ def measure(n: int, mode: str, size: tuple[int, int], frames: int) -> dict:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--lights", default="1,4,8,16,32,100")
+    ap.add_argument("--lights", default="1,4,8,16,24,32,64,100")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--frames", type=int, default=5)
     ap.add_argument("--size", default="512x512")
@@ -107,15 +107,18 @@ def main(argv=None) -> int:
     rows = []
     print(f"device: {device}; {w}x{h}, Blinn-Phong torus, point lights; loop from {LOOP_FROM}")
     head = f"{'lights':>6}  {'mode':<9}{'first frame (ms)':>26}{'next frames (ms)':>24}"
-    print(head + f"{'loop / unrolled, first':>28}")
+    print(head + f"{'loop / unrolled: first':>26}{'next':>22}")
     for n in ns:
         ratio = paired_ratio(first[n, "loop"], first[n, "unrolled"])
+        ratio_next = paired_ratio(after[n, "loop"], after[n, "unrolled"])
         for mode in MODES:
             fc, ac = median_ci(first[n, mode]), median_ci(after[n, mode])
-            tail = fmt_ci(ratio, 2, "x") if mode == "loop" else ""
-            print(f"{n:>6}  {mode:<9}{fmt_ci(fc, 1):>26}{fmt_ci(ac, 1):>24}{tail:>28}")
+            tail = f"{fmt_ci(ratio, 2, 'x'):>26}{fmt_ci(ratio_next, 2, 'x'):>22}"
+            print(f"{n:>6}  {mode:<9}{fmt_ci(fc, 1):>26}{fmt_ci(ac, 1):>24}"
+                  + (tail if mode == "loop" else ""))  # fmt: skip
             rows.append({"lights": n, "mode": mode, "first_ms": fc, "next_ms": ac,
-                         "loop_over_unrolled_first": ratio if mode == "loop" else None})  # fmt: skip
+                         "loop_over_unrolled_first": ratio if mode == "loop" else None,
+                         "loop_over_unrolled_next": ratio_next if mode == "loop" else None})  # fmt: skip
     doc = {"device": device, "size": [w, h], "loop_from": LOOP_FROM, "rounds": args.rounds,
            "rows": rows}  # fmt: skip
     atomic_write(args.json, json.dumps(doc, indent=2) + "\n")

@@ -1,9 +1,9 @@
 """Many lights of one class are shaded by one loop over a mat4 array, with the unrolled image.
 
-The sphere of :func:`helpers.rendered_sphere` under 8 directional, 9 attenuated spot and 8 plain
-point lights (each class looped) and one attenuated point light (unrolled), compared pixel by
-pixel with the NumPy shading equation; then the same scene seen after a camera turn (the loop's
-positions follow the camera).
+With loops from 4 lights on: the sphere of :func:`helpers.rendered_sphere` under 4 directional, 5
+attenuated spot and 4 plain point lights (each class looped) and one attenuated point light
+(unrolled), compared pixel by pixel with the NumPy shading equation; then the same scene seen
+after a camera turn (the loop's positions follow the camera).
 """
 
 from __future__ import annotations
@@ -14,14 +14,23 @@ import numpy as np
 import pytest
 from helpers import rendered_sphere
 
+import vislight.shaders.light_code as light_code
 from vislight.models import default_registry
 from vislight.scene.document import Scene
 from vislight.scene.lights import Light
 from vislight.shaders.compose import compose
 from vislight.shaders.equation import shade
-from vislight.shaders.light_code import LOOP_FROM
 
 pytestmark = pytest.mark.gpu
+
+#: The loops' threshold in these tests (vislight's own is larger; the code is the same).
+LOOP_FROM = 4
+
+
+@pytest.fixture(autouse=True)
+def _loops_from_four(monkeypatch):
+    monkeypatch.setattr(light_code, "LOOP_FROM", LOOP_FROM)
+
 
 TOL = 0.01
 
@@ -89,8 +98,6 @@ def test_looped_lights_match_numpy(renderer, model_name):
 
 def test_looped_lights_follow_the_camera_as_unrolled_ones(renderer, monkeypatch):
     """Seen from a turned camera, the looped lights' image is the unrolled lights' image."""
-    import vislight.shaders.light_code as light_code
-
     scene = Scene.single(mesh="sphere", model="blinn-phong", lights=_lights(), view="front",
                          projection="perspective")  # fmt: skip
     images = []

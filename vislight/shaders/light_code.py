@@ -5,8 +5,8 @@ A light's code is specialised to its kind (directional, point, spot) and to whet
 values in uniforms of their own (``vl_light<i>_pos``, ``vl_light<i>_diffuse``, ...). Lights of one
 class that number :data:`LOOP_FROM` or more, none of them casting a shadow, are shaded instead by
 one loop over a uniform array of one ``mat4`` per light (:class:`LightLoop`): unrolled, the model's
-terms are compiled once per light, and a scene of 100 point lights took llvmpipe 3.3 s per view to
-compile; the loop compiles the terms once.
+terms are compiled once per light, and the first frame of 100 point lights took llvmpipe 8.6 s;
+the loop compiles the terms once (0.9 s).
 
 A loop's ``mat4`` holds, column by column (``[j][c]`` in GLSL, ``[j, c, :]`` in NumPy):
 
@@ -48,7 +48,10 @@ __all__ = [
 ]
 
 #: Lights of one class (kind, attenuation; no shadow) from this many on are shaded in one loop.
-LOOP_FROM = 8
+#: Measured by ``benchmarks/lights.py`` (llvmpipe, Blinn-Phong, 512 x 512): the loop's first frame
+#: is 0.38x the unrolled one's at 16 lights, 0.35x at 24, 0.11x at 100; its next frames are 1.10x
+#: at 16 lights, 1.04-1.07x at 24-32 and under 1 from 64 on.
+LOOP_FROM = 24
 
 _KIND_CODE = {"directional": 0, "point": 1, "spot": 2}
 
