@@ -20,7 +20,8 @@ median with a bootstrap 95 % interval and the goal of issue 16:
     end (the event, the left frame, the linked right frame, queued work);
 ``startup``
     ``vislight`` with no arguments, from the process start to the first frame of
-    both views (phases: Python and the CLI imported, window built and shown);
+    both views (phases: Python and the CLI imported, window built and shown; the process's CPU
+    time to the first frame, its threads included: steadier than wall time on a shared machine);
 ``lights``
     opening a session of 100 point lights (``--lights``; at most
     ``vislight.scene.limits.MAX_LIGHTS``, 100) against one of
@@ -293,6 +294,7 @@ def _exec(self):
         time.sleep(0.001)
     self.processEvents()
     T["frame"] = time.time()
+    T["cpu"] = time.process_time()  # the process's CPU time to the first frame, threads too
     print("VISLIGHT-BENCH " + json.dumps(T), flush=True)
     win.close()
     return 0
@@ -312,7 +314,7 @@ def run_startup(env) -> dict:
         raise RuntimeError(f"start-up child failed:\n{p.stderr[-2000:]}")
     t = json.loads(line.split(" ", 1)[1])
     return {"s": t["frame"] - t0, "python_s": t["python"] - t0, "cli_s": t["cli"] - t0,
-            "shown_s": t["shown"] - t0}  # fmt: skip
+            "shown_s": t["shown"] - t0, "cpu_s": t.get("cpu", float("nan"))}  # fmt: skip
 
 
 def run_child(row: str, env, **opts) -> dict:
@@ -381,7 +383,8 @@ def summarise(row: str, runs: list[dict], args) -> dict:
                 "view_sizes": runs[0]["view_sizes"], "device": runs[0]["device"],
                 "samples": ms}  # fmt: skip
     if row == "startup":
-        out = {k: median_ci([r[k] for r in runs]) for k in ("s", "python_s", "cli_s", "shown_s")}
+        keys = ("s", "python_s", "cli_s", "shown_s", "cpu_s")
+        out = {k: median_ci([r[k] for r in runs]) for k in keys}
         return dict(out, goal_s=GOALS["startup_s"], samples=runs)
     if row == "lights":
         a, b = [r["one"] for r in runs], [r["many"] for r in runs]
@@ -425,7 +428,7 @@ def print_table(results: dict) -> None:
         r = rows["startup"]
         line("start to first frame (s)", r["s"], r["goal_s"], " s")
         for k, what in (("python_s", "Python up"), ("cli_s", "CLI imported"),
-                        ("shown_s", "window built")):  # fmt: skip
+                        ("shown_s", "window built"), ("cpu_s", "CPU time to it")):  # fmt: skip
             print(f"{'  ' + what:<44}{fmt_ci(r[k], 2, ' s'):>34}")
     if "lights" in rows:
         r = rows["lights"]
