@@ -121,7 +121,6 @@ class AppModel(CameraActions, EnvironmentActions):
         self.path: Path | None = None
         self.preset = "front"
         self.projection = "perspective"
-        self._framed: dict[str, dict] | None = None  # the cameras as the last preset framed them
         self.exposure = 1.0
         self.mark_clipped = False
         self._frame_lights = False
