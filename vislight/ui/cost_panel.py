@@ -14,7 +14,6 @@ import threading
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 from qtpy import QtCore, QtGui, QtWidgets
 
 from vislight.analysis.cost import (
@@ -27,6 +26,7 @@ from vislight.analysis.cost_report import format_ns, write_plot
 from vislight.models.nbrdf import materials as measured_materials
 from vislight.reference import PRESETS
 from vislight.render.imageio import to_uint8
+from vislight.ui.shots import qimage
 
 __all__ = ["QtCostPanel", "StudyWorker"]
 
@@ -39,12 +39,6 @@ COLUMNS = (
     "image rel. RMSE",
     "BRDF L2",
 )
-
-
-def _qimage(rgb8: np.ndarray) -> QtGui.QImage:
-    rgb8 = np.ascontiguousarray(rgb8[..., :3])
-    h, w, _ = rgb8.shape
-    return QtGui.QImage(rgb8.data, w, h, 3 * w, QtGui.QImage.Format_RGB888).copy()
 
 
 #: The least height of the plot and the table, so that every point and label is readable.
@@ -342,7 +336,7 @@ class QtCostPanel(QtWidgets.QWidget):
         with tempfile.TemporaryDirectory() as tmp:
             path = write_plot(result, Path(tmp) / "pareto.png")
             self.plot.set_pixmap(QtGui.QPixmap(str(path)))
-        self.reference.set_pixmap(QtGui.QPixmap.fromImage(_qimage(to_uint8(ref.image))))
+        self.reference.set_pixmap(QtGui.QPixmap.fromImage(qimage(to_uint8(ref.image))))
         self.table.setRowCount(len(result.models))
         for r, m in enumerate(result.models):
             params = ", ".join(f"{k}={_fmt(v)}" for k, v in {**m.params, **m.material}.items())

@@ -21,14 +21,9 @@ from vislight.app.difference import (
     heat_map,
     tick_label,
 )
+from vislight.ui.shots import qimage
 
 __all__ = ["QtDifferenceView"]
-
-
-def _qimage(rgb: np.ndarray) -> QtGui.QImage:
-    rgb = np.ascontiguousarray(rgb)
-    h, w, _ = rgb.shape
-    return QtGui.QImage(rgb.data, w, h, 3 * w, QtGui.QImage.Format_RGB888).copy()
 
 
 class _HeatMap(QtWidgets.QWidget):
@@ -80,7 +75,7 @@ class _ColourBar(QtWidgets.QWidget):
         self.setObjectName("difference_colour_bar")
         self.setFixedWidth(86)
         self.scale = DifferenceScale()
-        self._ramp = _qimage(heat_map(np.linspace(1.0, 0.0, 256)[:, None].repeat(4, 1)))
+        self._ramp = qimage(heat_map(np.linspace(1.0, 0.0, 256)[:, None].repeat(4, 1)))
 
     def bar_rect(self) -> QtCore.QRect:
         m = max(12, self.fontMetrics().height())
@@ -163,7 +158,7 @@ class QtDifferenceView(QtWidgets.QWidget):
         self.scale = DifferenceScale.of(
             self.values, self.channel.currentText(), self.scale_choice.currentText()
         )
-        self.heat.image = _qimage(self.scale.colours(self.values))
+        self.heat.image = qimage(self.scale.colours(self.values))
         self.bar.scale = self.scale
         bad = int((~np.isfinite(self.values)).sum())
         self._summary_text = f"max {tick_label(self.max_value)}" + (

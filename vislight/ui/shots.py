@@ -1,4 +1,4 @@
-"""Screenshots of the main window and its views, as a person sees them."""
+"""Screenshots of the main window and its views, as a person sees them; images to Qt's."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ from vislight.files import atomic_write
 from vislight.render.imageio import write_png
 
 __all__ = [
+    "qimage",
     "view_image",
     "view_as_shown",
     "window_image",
@@ -18,6 +19,13 @@ __all__ = [
     "save_view_image",
     "export_screenshot",
 ]
+
+
+def qimage(rgb8: np.ndarray) -> QtGui.QImage:
+    """An H x W x 3 (or 4: alpha dropped) uint8 image as a QImage of its own (a copy)."""
+    rgb8 = np.ascontiguousarray(rgb8[..., :3])
+    h, w, _ = rgb8.shape
+    return QtGui.QImage(rgb8.data, w, h, 3 * w, QtGui.QImage.Format_RGB888).copy()
 
 
 def view_image(win, which: str) -> np.ndarray:
