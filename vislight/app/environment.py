@@ -190,11 +190,6 @@ class Progressive:
             s.view.set_accumulated(None)
             s.texture = None
 
-    def restart(self) -> None:
-        """Start every view again from no samples."""
-        for s in self.sides.values():
-            s.state = None
-
     def close(self) -> None:
         for s in self.sides.values():
             s.close()

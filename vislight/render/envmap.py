@@ -361,10 +361,6 @@ class EnvironmentMap:
             self._irradiance = out.reshape(rows, 2 * rows, 3).astype(np.float32)
         return self._irradiance
 
-    def eval_irradiance(self, n: np.ndarray) -> np.ndarray:
-        """The irradiance map looked up at unit normals ``n`` (map frame), as the shader does."""
-        return self._bilinear(self.irradiance(), *lat_long(n))
-
 
 def environment_shade(
     model,

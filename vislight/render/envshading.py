@@ -4,7 +4,6 @@ of the frame (:mod:`vislight.shaders.environment` holds the GLSL)."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -60,13 +59,6 @@ class EnvironmentShading:
             fx = self.shader.effects.compiled if self.shader.effects is not None else ()
             return envglsl.mode_of(fx) == "monte-carlo"
         return mode == "monte-carlo"
-
-    def set_environment(self, environment, env_textures: Mapping[str, Any] | None) -> None:
-        """A new environment (or None) with its textures; recompiles only if the variant
-        changes (an environment appears or goes, or its variant changes)."""
-        self.environment = environment
-        self.env_textures = dict(env_textures or {})
-        self._rebuild()
 
     def set_env_samples(self, first: int, count: int) -> None:
         """The Monte Carlo samples of the next frame (values only)."""
