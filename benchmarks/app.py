@@ -221,6 +221,17 @@ def win_triangles(path) -> int | None:
     return get_mesh(path).n_triangles if path else None
 
 
+def child_device(args) -> dict:
+    """The OpenGL renderer string of a window (glxinfo may not be installed)."""
+    from vislight.render.offscreen import OffscreenRenderer
+    from vislight.scene.document import Scene
+
+    with OffscreenRenderer((32, 32)) as r:
+        r.load(Scene())
+        r.render()
+        return {"device": mesa_version(r.window)}
+
+
 def child_lights(args) -> dict:
     import vislight.ui.launch  # noqa: F401 - imports are not part of opening a session
 
@@ -462,12 +473,12 @@ def main(argv=None) -> int:
     ap.add_argument("--against", metavar="SOURCE",
                     help="also run every row with the vislight package of another source tree "
                          "(e.g. an export of main), rounds interleaved: before and after")  # fmt: skip
-    ap.add_argument("--child", choices=ROWS + ("ply-app",), help=argparse.SUPPRESS)
+    ap.add_argument("--child", choices=ROWS + ("ply-app", "device"), help=argparse.SUPPRESS)
     ap.add_argument("--mesh", help=argparse.SUPPRESS)
     ap.add_argument("--session", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
-        fn = {"drag": child_drag, "lights": child_lights, "ply": child_ply,
+        fn = {"drag": child_drag, "lights": child_lights, "ply": child_ply, "device": child_device,
               "ply-app": child_ply_app, "difference": child_difference}[args.child]  # fmt: skip
         print("VISLIGHT-BENCH " + json.dumps(fn(args)), flush=True)
         os._exit(0)  # skip VTK's and Qt's teardown (not what is measured)
@@ -490,6 +501,8 @@ def main(argv=None) -> int:
     results: dict = {"rows": {}, "window": list(WINDOW), "sources": sources}
     try:
         results["device"] = mesa_version()
+        if results["device"] == "unknown":  # no glxinfo: a window's own renderer string
+            results["device"] = run_child("device", envs["after"])["device"]
         inputs = {"ico": icosphere_ply(tmp / "icosphere-327680.ply")}
         if "lights" in rows:
             inputs["one"] = lights_session(tmp / "lights-1.toml", 1)
