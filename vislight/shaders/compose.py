@@ -36,7 +36,13 @@ from vislight.models.schema import glsl_choice_constants
 from vislight.scene.lights import Light
 from vislight.shaders.effects import EffectSet, LightSlot, ShaderKey, derive, shader_key  # noqa: F401
 from vislight.shaders.environment import compose_parts as environment_parts
-from vislight.shaders.light_code import LightLoop, light_camera_values, light_code, light_values
+from vislight.shaders.light_code import (
+    LightLoop,
+    as_rgb,
+    light_camera_values,
+    light_code,
+    light_values,
+)
 from vislight.shaders.model_data import data_uniforms, data_values, term_calls, term_names
 
 __all__ = [
@@ -382,11 +388,6 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
 
 # ----------------------------------------------------------------------
 # Uniform values
-def _rgb(value: Any) -> tuple[float, float, float]:
-    a = np.broadcast_to(np.asarray(value, dtype=float), (3,))
-    return (float(a[0]), float(a[1]), float(a[2]))
-
-
 def uniform_values(
     shader: ComposedShader,
     params: Mapping[str, Any],
@@ -407,11 +408,11 @@ def uniform_values(
         if p.uniform in names:
             out[p.uniform] = p.glsl_value(params[p.name])
     out.update(data_values(model, params, names))
-    out["vl_ka"] = _rgb(material["ka"])
-    out["vl_ambient"] = _rgb(ambient)
-    out["vl_kd"] = _rgb(material["kd"])
+    out["vl_ka"] = as_rgb(material["ka"])
+    out["vl_ambient"] = as_rgb(ambient)
+    out["vl_kd"] = as_rgb(material["kd"])
     if "vl_ks" in names:
-        out["vl_ks"] = _rgb(material["ks"])
+        out["vl_ks"] = as_rgb(material["ks"])
     fx = set(shader.effects.compiled) if shader.effects is not None else set()
     if shader.key.all_effects:
         for name, effect in (
@@ -451,7 +452,7 @@ def camera_uniform_values(
     if "vl_tangent_axis" in names:
         mm = np.eye(4) if model_matrix is None else np.asarray(model_matrix, dtype=float)
         axis = rot @ (mm[:3, :3] @ np.array([0.0, 1.0, 0.0]))
-        out["vl_tangent_axis"] = _rgb(axis / max(np.linalg.norm(axis), 1e-30))
+        out["vl_tangent_axis"] = as_rgb(axis / max(np.linalg.norm(axis), 1e-30))
     if "vl_shadow_aspect" in names:
         out["vl_shadow_aspect"] = float(aspect) if aspect > 0 and math.isfinite(aspect) else 1.0
     out.update(light_camera_values(names, shader.loops, shader.key.slots, lights, m))

@@ -43,6 +43,7 @@ __all__ = [
     "light_code",
     "light_values",
     "light_camera_values",
+    "as_rgb",
     "view_position",
     "view_direction",
 ]
@@ -247,7 +248,8 @@ def light_code(
     return lines, uniforms, loops
 
 
-def _rgb(value: Any) -> tuple[float, float, float]:
+def as_rgb(value: Any) -> tuple[float, float, float]:
+    """A float or an (r, g, b) sequence as an (r, g, b) tuple of floats (a ``vec3`` uniform)."""
     a = np.broadcast_to(np.asarray(value, dtype=float), (3,))
     return (float(a[0]), float(a[1]), float(a[2]))
 
@@ -255,13 +257,13 @@ def _rgb(value: Any) -> tuple[float, float, float]:
 def view_position(light: Light | None, view: np.ndarray) -> tuple[float, float, float]:
     """A resolved light's position in view coordinates (the origin for none)."""
     pos = light.position if light is not None and light.position is not None else (0.0, 0.0, 0.0)
-    return _rgb((view @ np.append(np.asarray(pos, dtype=float), 1.0))[:3])
+    return as_rgb((view @ np.append(np.asarray(pos, dtype=float), 1.0))[:3])
 
 
 def view_direction(light: Light | None, view: np.ndarray) -> tuple[float, float, float]:
     """A light's unit towards-the-light (spot: axis) direction in view coordinates."""
     d = view[:3, :3] @ (light.unit_direction() if light is not None else np.array([0.0, 0.0, 1.0]))
-    return _rgb(d / max(np.linalg.norm(d), 1e-30))
+    return as_rgb(d / max(np.linalg.norm(d), 1e-30))
 
 
 def light_values(
@@ -279,14 +281,14 @@ def light_values(
             out[pre + "on"] = int(light is not None)
             out[pre + "kind"] = _KIND_CODE[light.kind] if light is not None else 0
             out[pre + "fx_atten"] = int(light is not None and f"light{i}:attenuation" in compiled)
-        out[pre + "diffuse"] = _rgb(light.diffuse_rgb if light is not None else 0.0)
+        out[pre + "diffuse"] = as_rgb(light.diffuse_rgb if light is not None else 0.0)
         if pre + "specular" in names:
-            out[pre + "specular"] = _rgb(light.specular_rgb if light is not None else 0.0)
+            out[pre + "specular"] = as_rgb(light.specular_rgb if light is not None else 0.0)
         if pre + "cos_cutoff" in names:
             out[pre + "cos_cutoff"] = light.cos_cutoff if light is not None else 2.0
             out[pre + "exponent"] = float(light.exponent) if light is not None else 1.0
         if pre + "atten" in names:
-            out[pre + "atten"] = _rgb(light.attenuation if light is not None else (1.0, 0.0, 0.0))
+            out[pre + "atten"] = as_rgb(light.attenuation if light is not None else (1.0, 0.0, 0.0))
     return out
 
 
@@ -305,10 +307,8 @@ def _loop_values(loop: LightLoop, lights: Sequence[Light], view: np.ndarray) -> 
     if loop.kind == "spot":
         m[:, 0, 3] = [light.cos_cutoff for light in chosen]
         m[:, 1, 3] = [float(light.exponent) for light in chosen]
-    intensity = np.array([[light.intensity] for light in chosen], dtype=float)
-    m[:, 2, :3] = np.array([light.color for light in chosen], dtype=float) * intensity
-    specular = [light.specular_color or light.color for light in chosen]  # Light.specular_rgb
-    m[:, 3, :3] = np.array(specular, dtype=float) * intensity
+    m[:, 2, :3] = [light.diffuse_rgb for light in chosen]
+    m[:, 3, :3] = [light.specular_rgb for light in chosen]
     atten = np.array([light.attenuation for light in chosen], dtype=float)
     m[:, 2, 3], m[:, 3, 3] = atten[:, 0], atten[:, 1]
     out: dict[str, Any] = {loop.uniform: m.astype(np.float32)}
