@@ -5,8 +5,8 @@ A light's code is specialised to its kind (directional, point, spot) and to whet
 values in uniforms of their own (``vl_light<i>_pos``, ``vl_light<i>_diffuse``, ...). Lights of one
 class that number :data:`LOOP_FROM` or more, none of them casting a shadow, are shaded instead by
 one loop over a uniform array of one ``mat4`` per light (:class:`LightLoop`): unrolled, the model's
-terms are compiled once per light, and the first frame of 100 point lights took llvmpipe 8.6 s;
-the loop compiles the terms once (0.9 s).
+terms are compiled once per light, and the first frame of 100 point lights took llvmpipe 9.4 s;
+the loop compiles the terms once (0.93 s; ``benchmarks/lights.json``).
 
 A loop's ``mat4`` holds, column by column (``[j][c]`` in GLSL, ``[j, c, :]`` in NumPy):
 
