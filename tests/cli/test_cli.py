@@ -298,7 +298,7 @@ def test_scene_commands_read_app_sessions_with_side(tmp_path, capsys):
 def test_the_progress_bar_ends_its_line_once_however_the_work_ends():
     import io
 
-    from vislight.cli.common import ProgressBar
+    from vislight.cli.outputs import ProgressBar
 
     for stop in (KeyboardInterrupt, OSError, None):
         out = io.StringIO()

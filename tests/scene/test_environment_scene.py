@@ -182,7 +182,8 @@ def test_cli_scene_info_lists_the_environment(capsys):
 def test_cli_environment_options_override_a_scene_file_s_one_field_by_field():
     import argparse
 
-    from vislight.cli.common import CliError, environment_from_args
+    from vislight.cli.errors import CliError
+    from vislight.cli.options import environment_from_args
 
     def args(**kw):
         base = {"environment": None, "environment_intensity": None, "environment_rotate": None,

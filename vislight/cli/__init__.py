@@ -20,8 +20,10 @@ compile) exit non-zero with one clear line on stderr.
 
 One module per command (:mod:`vislight.cli.models`, :mod:`~vislight.cli.render`
 (``render``, ``compare``), :mod:`~vislight.cli.check`, :mod:`~vislight.cli.cost`,
-:mod:`~vislight.cli.scene`, :mod:`~vislight.cli.app`) and what they share,
-:mod:`vislight.cli.common`; this module builds the parser and dispatches.
+:mod:`~vislight.cli.scene`, :mod:`~vislight.cli.app`) and what they share: errors and exit
+statuses (:mod:`vislight.cli.errors`), value parsing (:mod:`~vislight.cli.values`), option
+groups (:mod:`~vislight.cli.options`) and outputs (:mod:`~vislight.cli.outputs`); this module
+builds the parser and dispatches.
 """
 
 from __future__ import annotations
@@ -32,7 +34,9 @@ from collections.abc import Sequence
 
 from vislight import __version__
 from vislight.cli import app, check, cost, materials, models, plot, render, scene, study
-from vislight.cli.common import EXIT_ERROR, CliError, add_plugins_option, join_negative_values
+from vislight.cli.errors import EXIT_ERROR, CliError
+from vislight.cli.options import add_plugins_option
+from vislight.cli.values import join_negative_values
 from vislight.models.registry import DuplicateModelError, UnknownModelError
 from vislight.models.schema import ParamValueError
 from vislight.render.meshes import MeshError

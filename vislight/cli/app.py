@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from vislight.cli.common import CliError, output_file
+from vislight.cli.errors import CliError
+from vislight.cli.outputs import output_file
 
 __all__ = ["add_options", "run"]
 

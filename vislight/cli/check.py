@@ -20,14 +20,10 @@ from vislight.analysis.check import (
     format_table,
 )
 from vislight.analysis.physics import energy_report, format_energy_report
-from vislight.cli.common import (
-    EXIT_ERROR,
-    add_plugins_option,
-    load_registry,
-    output_file,
-    positive_int,
-    write_file,
-)
+from vislight.cli.errors import EXIT_ERROR
+from vislight.cli.options import add_plugins_option, load_registry
+from vislight.cli.outputs import output_file, write_file
+from vislight.cli.values import positive_int
 from vislight.render.gpu_eval import GPUEvaluator
 from vislight.render.offscreen import OffscreenRenderer
 from vislight.scene.limits import MAX_IMAGE_SIDE

@@ -17,18 +17,15 @@ from vislight.analysis.cost import (
     run_study,
 )
 from vislight.analysis.cost_report import format_table, write_plot
-from vislight.cli.common import (
-    CliError,
-    ProgressBar,
+from vislight.cli.errors import CliError
+from vislight.cli.options import (
     add_environment_options,
     add_plugins_option,
     environment_from_args,
     load_registry,
-    output_file,
-    positive_int,
-    size,
-    write_json_and_plot,
 )
+from vislight.cli.outputs import ProgressBar, output_file, write_json_and_plot
+from vislight.cli.values import positive_int, size
 from vislight.reference import PRESETS
 from vislight.reference.presets import is_measured, measured_reference
 from vislight.scene.document import Scene

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from vislight.cli.common import CliError
+from vislight.cli.errors import CliError
 from vislight.models.nbrdf import SOURCES, MeasuredDataError, load, materials
 
 __all__ = ["add_parser", "run"]

@@ -6,7 +6,8 @@ import argparse
 import json
 import sys
 
-from vislight.cli.common import EXIT_ERROR, add_plugins_option, load_registry
+from vislight.cli.errors import EXIT_ERROR
+from vislight.cli.options import add_plugins_option, load_registry
 from vislight.models import Registry
 from vislight.models.schema import LONG_CHOICES
 from vislight.render.offscreen import OffscreenRenderer

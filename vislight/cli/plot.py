@@ -51,7 +51,9 @@ from vislight.analysis.brdf_plots import (
     slice_grid,
     theta_h_curve,
 )
-from vislight.cli.common import CliError, add_plugins_option, load_registry, split_sets
+from vislight.cli.errors import CliError
+from vislight.cli.options import add_plugins_option, load_registry
+from vislight.cli.values import split_sets
 from vislight.files import atomic_write
 
 __all__ = ["KINDS", "add_parser", "run", "plot_document"]

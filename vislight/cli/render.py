@@ -9,19 +9,16 @@ import sys
 import numpy as np
 
 from vislight.app.difference import CHANNELS, SCALES, write_difference_png
-from vislight.cli.common import (
-    CliError,
-    add_scene_options,
-    load_registry,
+from vislight.cli.errors import CliError
+from vislight.cli.options import add_scene_options, load_registry, scene_from_args
+from vislight.cli.outputs import (
     output_file,
     output_folder,
-    positive_int,
-    scene_from_args,
-    size,
     warn_bad_pixels,
     write_file,
     write_outputs,
 )
+from vislight.cli.values import positive_int, size
 from vislight.render.accumulate import render_converged
 from vislight.render.imageio import png_bytes
 from vislight.render.offscreen import OffscreenRenderer

@@ -6,18 +6,15 @@ import argparse
 import json
 import sys
 
-from vislight.cli.common import (
-    CliError,
+from vislight.cli.errors import CliError
+from vislight.cli.options import (
     add_environment_options,
     add_plugins_option,
     environment_from_args,
     load_registry,
-    output_file,
-    positive_int,
-    size,
-    warn_bad_pixels,
-    write_outputs,
 )
+from vislight.cli.outputs import output_file, warn_bad_pixels, write_outputs
+from vislight.cli.values import positive_int, size
 from vislight.render.accumulate import render_converged
 from vislight.render.offscreen import OffscreenRenderer
 from vislight.scene.reading import load_scene

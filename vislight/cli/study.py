@@ -19,16 +19,10 @@ from vislight.analysis.study import (
     select_materials,
     write_study_plot,
 )
-from vislight.cli.common import (
-    CliError,
-    ProgressBar,
-    add_plugins_option,
-    load_registry,
-    output_file,
-    positive_int,
-    size,
-    write_json_and_plot,
-)
+from vislight.cli.errors import CliError
+from vislight.cli.options import add_plugins_option, load_registry
+from vislight.cli.outputs import ProgressBar, output_file, write_json_and_plot
+from vislight.cli.values import positive_int, size
 from vislight.models.nbrdf import MeasuredDataError
 from vislight.scene.document import Scene
 from vislight.scene.reading import load_scene

@@ -1,165 +1,40 @@
-"""What the commands share: errors and exit codes, value parsing, option groups, outputs.
+"""The option groups the commands share, and what each one's values make: ``--plugins``
+(the registry), the scene, light and camera options of ``render`` and ``compare`` (the scene)
+and the environment options (the environment).
 
-Every command module (:mod:`vislight.cli.models`, :mod:`~vislight.cli.render`,
-:mod:`~vislight.cli.check`, :mod:`~vislight.cli.cost`, :mod:`~vislight.cli.scene`,
-:mod:`~vislight.cli.app`) builds its parser and runs its command with these.
+An option group is added to a parser by its ``add_*`` function and read back by its
+``*_from_args`` function (:func:`load_registry` for ``--plugins``); a bad value is a
+:class:`~vislight.cli.errors.CliError` naming its option.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
-import re
 import sys
-from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from vislight.files import atomic_write, check_writable
+from vislight.cli.errors import CliError
+from vislight.cli.values import colour, floats, positive_int, split_sets
 from vislight.models import Registry, default_registry
 from vislight.models.plugins import load_plugins
-from vislight.models.schema import parse_value
-from vislight.render.imageio import png_bytes
-from vislight.render.offscreen import RenderResult
 from vislight.scene.document import PROJECTIONS, VIEWS, Scene
 from vislight.scene.environment import Environment, parse_environment
 from vislight.scene.images import image_problem
 from vislight.scene.lights import LIGHT_KINDS, Light
-from vislight.scene.limits import MAX_IMAGE_SIDE, scene_value_problems
-from vislight.scene.material import MATERIAL_PARAMS
+from vislight.scene.limits import scene_value_problems
 
 __all__ = [
-    "ProgressBar",
-    "write_json_and_plot",
-    "EXIT_ERROR",
-    "EXIT_USAGE",
-    "CliError",
-    "floats",
-    "colour",
-    "size",
-    "split_sets",
-    "join_negative_values",
     "add_plugins_option",
     "add_scene_options",
     "add_environment_options",
-    "environment_from_args",
     "load_registry",
     "scene_from_args",
+    "environment_from_args",
     "option_for",
-    "positive_int",
-    "output_file",
-    "output_folder",
-    "write_file",
-    "write_outputs",
-    "warn_bad_pixels",
 ]
 
-EXIT_ERROR = 1
-EXIT_USAGE = 2
 
-
-class CliError(Exception):
-    """A user error: printed as one line, exit status 1."""
-
-
-# ----------------------------------------------------------------------
-# Value parsing
-def floats(text: str, n: int, what: str) -> tuple[float, ...]:
-    """``n`` comma-separated numbers; ``what`` (the option) names them in the error."""
-    try:
-        parts = tuple(float(s) for s in text.split(","))
-    except ValueError:
-        raise CliError(f"{what}: expected {n} comma-separated numbers, got {text!r}") from None
-    if len(parts) != n:
-        raise CliError(f"{what}: expected {n} comma-separated numbers, got {text!r}")
-    return parts
-
-
-def colour(text: str, what: str) -> tuple[float, float, float]:
-    """A colour: one grey value or ``R,G,B``."""
-    parts = text.split(",")
-    if len(parts) == 1:
-        (g,) = floats(text, 1, what)
-        return (g, g, g)
-    return floats(text, 3, what)  # type: ignore[return-value]
-
-
-def size(text: str) -> tuple[int, int]:
-    """``--size W`` or ``WxH`` in pixels, each 1..8192
-    (:data:`~vislight.scene.limits.MAX_IMAGE_SIDE`)."""
-    m = re.fullmatch(r"(\d+)(?:[xX](\d+))?", text.strip())
-    if not m:
-        raise CliError(f"--size: expected W or WxH in pixels, got {text!r}")
-    w = int(m.group(1))
-    h = int(m.group(2) or w)
-    if not (1 <= w <= MAX_IMAGE_SIDE and 1 <= h <= MAX_IMAGE_SIDE):
-        raise CliError(f"--size: {w}x{h} is outside 1..{MAX_IMAGE_SIDE} pixels")
-    return w, h
-
-
-def positive_int(value: int | None, option: str, most: int | None = None) -> int | None:
-    """``value`` of an integer option that must be at least 1 (and at most ``most``)."""
-    if value is None:
-        return None
-    if value < 1:
-        raise CliError(f"{option} must be at least 1, got {value}")
-    if most is not None and value > most:
-        raise CliError(f"{option} must be at most {most}, got {value}")
-    return value
-
-
-def split_sets(model, sets: Sequence[str]) -> tuple[dict[str, Any], dict[str, Any]]:
-    """``--set NAME=VALUE`` into model parameters and material colours."""
-    mparams = {p.name: p for p in model.all_params()}
-    matparams = {p.name: p for p in MATERIAL_PARAMS}
-    params: dict[str, Any] = {}
-    material: dict[str, Any] = {}
-    for item in sets:
-        name, sep, value = item.partition("=")
-        name = name.strip()
-        if not sep or not name:
-            raise CliError(f"--set: expected PARAM=VALUE, got {item!r}")
-        if name in mparams:
-            params[name] = parse_value(mparams[name], value)
-        elif name in matparams:
-            material[name] = parse_value(matparams[name], value)
-        else:
-            known = ", ".join(list(mparams) + list(matparams))
-            raise CliError(
-                f"--set: model {model.name!r} has no parameter {name!r} (parameters: {known})"
-            )
-    return params, material
-
-
-def join_negative_values(argv: Sequence[str], parser: argparse.ArgumentParser) -> list[str]:
-    """Let ``--light-dir -0.6,0.1,0.55`` work: argparse would take the value for an option."""
-    takes_value = set()
-    for action in parser._actions:  # noqa: SLF001 - argparse offers no public API for this
-        if action.option_strings and action.nargs != 0:
-            takes_value.update(action.option_strings)
-    for sub in parser._subparsers._group_actions if parser._subparsers else []:  # noqa: SLF001
-        for p in sub.choices.values():
-            for action in p._actions:  # noqa: SLF001
-                if action.option_strings and action.nargs != 0:
-                    takes_value.update(action.option_strings)
-    out: list[str] = []
-    i = 0
-    argv = list(argv)
-    while i < len(argv):
-        tok = argv[i]
-        if tok in takes_value and i + 1 < len(argv) and re.match(r"^-(\d|\.\d)", argv[i + 1]):
-            out.append(f"{tok}={argv[i + 1]}")
-            i += 2
-            continue
-        out.append(tok)
-        i += 1
-    return out
-
-
-# ----------------------------------------------------------------------
-# Option groups
 def add_plugins_option(p: argparse.ArgumentParser, default: Any = argparse.SUPPRESS) -> None:
     """``--plugins DIR`` (repeatable).
 
@@ -178,6 +53,14 @@ def add_plugins_option(p: argparse.ArgumentParser, default: Any = argparse.SUPPR
 def add_scene_options(p: argparse.ArgumentParser, model_option: bool = True) -> None:
     """``--plugins`` and the scene, light and camera options of ``render`` and ``compare``."""
     add_plugins_option(p)
+    _add_object_options(p, model_option)
+    _add_light_options(p)
+    add_environment_options(p)
+    _add_camera_options(p)
+
+
+def _add_object_options(p: argparse.ArgumentParser, model_option: bool) -> None:
+    """The ``scene`` group: the mesh, its model (``model_option``), ``--set`` and textures."""
     g = p.add_argument_group("scene")
     g.add_argument(
         "--mesh",
@@ -213,6 +96,10 @@ def add_scene_options(p: argparse.ArgumentParser, model_option: bool = True) -> 
         metavar="FILE|auto|none",
         help="specular map image; 'auto' uses the mesh's own (planet) (default: %(default)s)",
     )
+
+
+def _add_light_options(p: argparse.ArgumentParser) -> None:
+    """The ``light`` group: the one light's kind, placement, colour, fall-off; ambient."""
     lg = p.add_argument_group("light")
     lg.add_argument(
         "--light",
@@ -279,7 +166,10 @@ def add_scene_options(p: argparse.ArgumentParser, model_option: bool = True) -> 
     lg.add_argument(
         "--no-markers", action="store_true", help="do not draw spheres at point and spot lights"
     )
-    add_environment_options(p)
+
+
+def _add_camera_options(p: argparse.ArgumentParser) -> None:
+    """The ``camera and output`` group: the camera preset, projection and image size."""
     cg = p.add_argument_group("camera and output")
     cg.add_argument(
         "--view",
@@ -373,8 +263,6 @@ def environment_from_args(
     return env
 
 
-# ----------------------------------------------------------------------
-# Set-up and outputs
 def load_registry(args: argparse.Namespace | None = None) -> Registry:
     """The process-wide registry with the ``--plugins`` folders of ``args`` loaded.
 
@@ -474,113 +362,3 @@ def option_for(path: str) -> str:
         if path.startswith(table):
             return f"--set {path[len(table) :]}"
     return path
-
-
-def _reason(exc: OSError) -> str:
-    return exc.strerror or str(exc)
-
-
-def output_file(path: str | None, option: str, suffix: str | None = None) -> Path | None:
-    """The file an output option names, checked before any work is done.
-
-    ``suffix`` is appended when the name lacks it (``--raw x`` writes ``x.npy``, as
-    NumPy always has). Raises :class:`CliError` naming the option, the file and the
-    problem: a folder, a missing or read-only folder above it.
-    """
-    if path is None:
-        return None
-    p = Path(path)
-    if p.is_dir():
-        raise CliError(f"{option}: {path} is a folder, not a file")
-    if suffix and p.suffix != suffix:
-        p = p.with_name(p.name + suffix)
-    try:
-        check_writable(p)
-    except OSError as exc:
-        raise CliError(f"{option}: cannot write {p}: {_reason(exc)}") from None
-    return p
-
-
-def output_folder(path: str, option: str) -> Path:
-    """The folder an output option names (created when written), checked before any work."""
-    p = Path(path)
-    if p.exists() and not p.is_dir():
-        raise CliError(f"{option}: {path} is a file, not a folder")
-    try:
-        check_writable(p / "probe")
-    except OSError as exc:
-        raise CliError(f"{option}: cannot write into {p}: {_reason(exc)}") from None
-    return p
-
-
-def write_file(path: str | Path, data, option: str) -> Path:
-    """:func:`vislight.files.atomic_write` with the error as one :class:`CliError` line."""
-    try:
-        return atomic_write(path, data)
-    except OSError as exc:
-        raise CliError(f"{option}: cannot write {path}: {_reason(exc)}") from None
-
-
-def write_json_and_plot(
-    doc: dict, json_path: Path | None, plot_path: Path | None, plot: Callable[[Path], Any]
-) -> None:
-    """``--json`` (``doc``) and ``--plot`` (``plot(path)``, which writes atomically) of a study
-    (paths from :func:`output_file`); an error is one :class:`CliError` naming the option."""
-    if json_path:
-        write_file(json_path, json.dumps(doc, indent=2) + "\n", "--json")
-    if plot_path:
-        try:
-            plot(plot_path)
-        except OSError as exc:
-            raise CliError(f"--plot: cannot write {plot_path}: {exc.strerror or exc}") from None
-
-
-def write_outputs(result: RenderResult, out: Path | None, raw: Path | None) -> None:
-    """``--out`` (8-bit PNG) and ``--raw`` (float32 .npy) of a render (paths from
-    :func:`output_file`), each written atomically and reported on stderr."""
-    if out:
-        path = write_file(out, png_bytes(result.rgb8()), "--out")
-        print(f"wrote {path}", file=sys.stderr)
-    if raw:
-        linear = np.ascontiguousarray(result.linear, dtype=np.float32)
-        path = write_file(raw, lambda f: np.save(f, linear), "--raw")
-        print(f"wrote {path}", file=sys.stderr)
-
-
-def warn_bad_pixels(result: RenderResult) -> None:
-    """One ``vislight: warning:`` line per model that produced NaN, Inf or negative pixels."""
-    for bad in result.bad_pixels:
-        print(f"vislight: warning: {bad}", file=sys.stderr)
-
-
-class ProgressBar:
-    """A one-line terminal progress bar on stderr (``vislight cost`` and ``study``): called
-    with ``(fraction, message)``; :meth:`done` ends the line once, however often called, and
-    so does leaving a ``with ProgressBar() as bar:`` block, whatever ends it."""
-
-    def __init__(self, stream=None) -> None:
-        self._stream = stream
-        self.last = ""
-
-    @property
-    def stream(self):
-        return self._stream if self._stream is not None else sys.stderr
-
-    def __call__(self, fraction: float, message: str) -> None:
-        n = int(round(30 * max(0.0, min(1.0, fraction))))
-        line = f"\r[{'#' * n}{'.' * (30 - n)}] {fraction:4.0%} {message}"[:110]
-        self.stream.write(line + " " * max(0, len(self.last) - len(line)))
-        self.stream.flush()
-        self.last = line
-
-    def done(self) -> None:
-        if self.last:
-            self.stream.write("\n")
-            self.stream.flush()
-            self.last = ""
-
-    def __enter__(self) -> ProgressBar:
-        return self
-
-    def __exit__(self, *exc: Any) -> None:
-        self.done()
