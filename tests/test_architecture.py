@@ -1,10 +1,10 @@
-"""The package's shape: layers, no import cycles, lazy imports only for heavy packages, small
-modules, no private names across modules, Qt only in the UI.
+"""The package's shape: layers, no import cycles, lazy imports only for heavy packages, modules
+and functions of one concept's size, no private names across modules, Qt only in the UI.
 
 The layers themselves are an import-linter contract (``[tool.importlinter]`` in
 pyproject.toml, run by ``make test``); this test runs it too and checks what import-linter
 does not: cycles between modules counting function-level imports, what a function-level
-import may defer, module sizes and private names.
+import may defer, module and function sizes and private names.
 """
 
 from __future__ import annotations
@@ -26,7 +26,14 @@ HEAVY = {"qtpy", "PySide6", "pyvistaqt", "pyvista", "vtk", "vtkmodules", "mitsub
          "matplotlib", "trimesh", "h5py", "dask", "distributed", "imageio", "pyqtgraph",
          }  # fmt: skip
 QT = {"qtpy", "PySide6", "pyvistaqt"}
-MAX_LINES = 600
+#: A module over this many lines is more than one concept (split it where a concept ends).
+MAX_MODULE_LINES = 800
+#: A function or method over this many lines (``def`` to its last line) is more than one
+#: step (break it into named steps).
+MAX_FUNCTION_LINES = 100
+#: What may be longer, each with the reason it is one concept that long: a module by its
+#: name, a function as ``module:qualname``. Keep it short: a split is the default answer.
+LONG_ALLOWED: dict[str, str] = {}
 
 
 def module_name(path: Path) -> str:
@@ -140,9 +147,68 @@ def test_function_level_imports_only_defer_heavy_packages():
     assert not bad, "\n".join(bad)
 
 
-def test_no_module_is_over_600_lines():
-    big = {m: n for m, p in modules().items() if (n := len(p.read_text().splitlines())) > MAX_LINES}
-    assert not big, big
+def functions(tree: ast.AST, prefix: str = ""):
+    """``(qualname, lines)`` of every function and method in ``tree``, nested ones too."""
+    for node in ast.iter_child_nodes(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            name = f"{prefix}{node.name}"
+            if not isinstance(node, ast.ClassDef):
+                yield name, node.end_lineno - node.lineno + 1
+            yield from functions(node, f"{name}.")
+        else:
+            yield from functions(node, prefix)
+
+
+def sizes(known: dict[str, Path]) -> dict[str, int]:
+    """The lines of every module (by name) over :data:`MAX_MODULE_LINES` and of every function
+    (``module:qualname``) over :data:`MAX_FUNCTION_LINES`."""
+    out = {}
+    for m, path in known.items():
+        text = path.read_text(encoding="utf-8")
+        if (n := len(text.splitlines())) > MAX_MODULE_LINES:
+            out[m] = n
+        for name, n in functions(ast.parse(text)):
+            if n > MAX_FUNCTION_LINES:
+                out[f"{m}:{name}"] = n
+    return out
+
+
+def test_no_module_or_function_is_too_long():
+    """A module over 800 lines or a function over 100 is more than one concept, unless
+    :data:`LONG_ALLOWED` says why it is one; an entry there that is no longer long goes."""
+    big = sizes(modules())
+    bad = [f"{name}: {n} lines" for name, n in big.items() if name not in LONG_ALLOWED]
+    assert not bad, "too long (split it, or say in LONG_ALLOWED why it is one concept):\n" + (
+        "\n".join(bad)
+    )
+    stale = sorted(set(LONG_ALLOWED) - set(big))
+    assert not stale, f"LONG_ALLOWED names what is no longer too long: {stale}"
+
+
+def test_the_size_rule_counts_functions_methods_and_modules(tmp_path):
+    """Functions, methods and nested functions from ``def`` to their last line; modules by
+    their lines; exactly at the limit is allowed."""
+
+    def block(indent: int, n: int) -> str:
+        return "".join(f"{' ' * indent}x{i} = {i}\n" for i in range(n))
+
+    limit = MAX_FUNCTION_LINES
+    small = tmp_path / "small.py"
+    small.write_text(
+        f"def at_limit():\n{block(4, limit - 1)}\n"
+        f"class C:\n    def long(self):\n{block(8, limit)}\n"
+        f"def outer():\n    def inner():\n{block(8, limit)}    return inner\n"
+    )
+    big = tmp_path / "big.py"
+    big.write_text("x = 0\n" * (MAX_MODULE_LINES + 1))
+    exact = tmp_path / "exact.py"
+    exact.write_text("x = 0\n" * MAX_MODULE_LINES)
+    assert sizes({"pkg.small": small, "pkg.big": big, "pkg.exact": exact}) == {
+        "pkg.small:C.long": limit + 1,
+        "pkg.small:outer.inner": limit + 1,
+        "pkg.small:outer": limit + 3,
+        "pkg.big": MAX_MODULE_LINES + 1,
+    }
 
 
 def test_no_private_name_is_imported_across_modules():
