@@ -6,7 +6,7 @@ The study (:func:`run_study`) for one scene:
    Mitsuba, ``direct`` by default, progressive, cached) with the preset
    material, together with a BRDF table of the material (Mitsuba's
    ``bsdf.eval``); a measured material (``merl:NAME``...) under local lights is
-   exact instead, its network at every pixel (:mod:`vislight.analysis.references`);
+   exact instead, its network at every pixel (:mod:`vislight.analysis.cost_reference`);
 2. fits every model's parameters and ``kd``, ``ks`` to the table
    (:func:`vislight.analysis.fit.fit_model`), and/or to the object's pixels
    (``fits``: one row per model and fit, ``fit`` ``"brdf"`` or ``"image"``);
@@ -48,8 +48,8 @@ from typing import Any
 
 import numpy as np
 
+from vislight.analysis.cost_reference import image_table, study_reference
 from vislight.analysis.fit import BRDFTable, brdf_l2, fit_model, object_mask, rel_rmse
-from vislight.analysis.references import image_table, study_reference
 from vislight.models import default_registry
 from vislight.models.base import LightingModel
 from vislight.reference import ReferenceCancelled, ReferenceResult

@@ -42,8 +42,8 @@ from typing import Any
 import numpy as np
 
 from vislight.analysis.cost import study_scene
+from vislight.analysis.cost_reference import MAX_IMAGE_PIXELS
 from vislight.analysis.fit import object_mask
-from vislight.analysis.references import MAX_IMAGE_PIXELS
 from vislight.analysis.study_jobs import (
     FitJob,
     StudyGeometry,

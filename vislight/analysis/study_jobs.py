@@ -13,7 +13,7 @@ What one job computes, for material ``M`` and model ``X``:
   cosine-weighted L2) or in image space (least squares over the study scene's pixels);
 * ``brdf_l2``: the fit's cosine-weighted BRDF-space error (1/sr);
 * ``rel_rmse``: its image error in the study scene, ``rms(X - M) / rms(M)`` over the
-  object's interior pixels (every k-th, at most :data:`~vislight.analysis.references.
+  object's interior pixels (every k-th, at most :data:`~vislight.analysis.cost_reference.
   MAX_IMAGE_PIXELS`), both evaluated by the NumPy twins at the renderer's own per-pixel
   normals and positions (the GPU equals them within the hard-case tolerances).
 """

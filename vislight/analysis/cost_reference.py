@@ -1,4 +1,4 @@
-"""A study's reference and its image-space fitting table (for :mod:`vislight.analysis.cost`).
+"""The cost study's reference and its image-space fitting table (for :mod:`vislight.analysis.cost`).
 
 A reference is a Mitsuba preset (:data:`vislight.reference.PRESETS`) or a measured
 material ``merl:NAME``, ``rgl:NAME``, ``nielsen:NAME``. A measured material under
