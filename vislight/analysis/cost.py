@@ -360,6 +360,58 @@ def run_study(
     reg = registry if registry is not None else default_registry()
     names = list(config.models) if config.models else [m.name for m in reg]
     models = [reg.get(n) for n in names]
+    scene, fits_wanted = _checked_scene_and_fits(config)
+    jobs = [(f, m) for f in fits_wanted for m in models]
+    with OffscreenRenderer(config.size) as r:
+        # 1. reference (exact for a measured material under local lights; else Mitsuba)
+        reference, tables = _reference_and_tables(
+            config, scene, r, report, cancel, reference, fits_wanted
+        )
+        # 2. fits, in each space asked for
+        fits = _fit_all(jobs, tables, report, cancel)
+        # 3. images and errors (converged under an environment); 4. timing (first fit's values)
+        images, mask, shaded = _fitted_images(r, scene, jobs, fits, reference, config, cancel)
+        configs = _timing_configs(models, fits, fits_wanted[0])
+        device = r.device  # known once a frame is rendered
+        spp_rows = (
+            _spp_rows(r, scene, configs[1:], reference, mask, config.spp_steps, cancel)
+            if scene.environment is not None
+            else []
+        )
+        times = _timed_rounds(r, scene, configs, config, report, cancel)
+    assert mask is not None
+    compile_ms = _compile_times(models, scene, config, report, cancel)
+    rows = [
+        _model_row(m, fit, fits[fit, m.name], times, images[fit, m.name], shaded, compile_ms,
+                   reference, mask, tables["brdf"])
+        for fit, m in jobs
+    ]  # fmt: skip
+    report(1.0, "study done")
+    return StudyResult(
+        device=device,
+        preset=config.preset,
+        reference=reference,
+        models=rows,
+        baseline_ms=statistics.median(times["flat-baseline"]),
+        shaded_pixels=shaded,
+        size=tuple(config.size),
+        mask=mask,
+        environment=None if scene.environment is None else _environment_doc(scene, config),
+        samples=spp_rows,
+    )
+
+
+def _environment_doc(scene: Scene, config: StudyConfig) -> dict[str, Any]:
+    """The report's environment: its ``[environment]`` table, label and samples per pixel."""
+    return {
+        **scene.environment.to_dict(),
+        "label": scene.environment.label(),
+        "samples": int(config.samples),
+    }
+
+
+def _checked_scene_and_fits(config: StudyConfig) -> tuple[Scene, tuple[str, ...]]:
+    """The study scene of ``config`` and the fits it asks for, checked (ValueError)."""
     check_reference(config.preset)
     scene = study_scene(config.scene)
     if config.environment is not None:
@@ -374,74 +426,91 @@ def run_study(
     if "image" in fits_wanted and not lit:
         raise ValueError("an image-space fit needs a scene lit by its lights alone, not by an "
                          "environment (fit in BRDF space)")  # fmt: skip
+    return scene, fits_wanted
+
+
+def _reference_and_tables(
+    config: StudyConfig, scene: Scene, r, report, cancel, reference, fits_wanted
+) -> tuple[ReferenceResult, dict[str, Any]]:
+    """Step 1: the reference (``reference`` if given) and the fitting table of each fit."""
+    _setup(r, scene, FlatBaseline, {}, {})
+    buffers = None
+    if reference is None:
+        reference, buffers = study_reference(
+            config, scene, r, report, cancel, need_buffers="image" in fits_wanted
+        )
+    elif "image" in fits_wanted:
+        buffers = surface_buffers(r)
+    if reference.brdf is None:
+        raise ValueError("the reference has no BRDF table (brdf_samples = 0): nothing to fit to")
+    tables: dict[str, Any] = {"brdf": BRDFTable.from_reference(reference.brdf)}
+    if "image" in fits_wanted:
+        tables["image"] = image_table(buffers, reference, r.view.resolved_lights())
+    return reference, tables
+
+
+def _fit_all(jobs, tables, report, cancel) -> dict[tuple[str, str], Any]:
+    """Step 2: every ``(fit, model)`` job fitted to its table."""
+    fits: dict[tuple[str, str], Any] = {}
+    for i, (f, m) in enumerate(jobs):
+        _check_cancel(cancel)
+        report(0.6 + 0.1 * i / len(jobs), f"fitting {m.name} ({f} space)")
+        fits[f, m.name] = fit_model(m, tables[f], cancel=cancel)
+    return fits
+
+
+def _fitted_images(r, scene, jobs, fits, reference, config, cancel):
+    """Step 3: each job's image with its fitted values (``samples`` per pixel under an
+    environment), the object's interior mask and its shaded pixels."""
+    images: dict[tuple[str, str], np.ndarray] = {}
+    mask, shaded = None, 0
+    for f, m in jobs:
+        _check_cancel(cancel)
+        _setup(r, scene, m, fits[f, m.name].params, fits[f, m.name].material)
+        res = render_converged(r, config.samples)
+        images[f, m.name] = res.linear
+        if mask is None:
+            mask = object_mask(res.coverage, reference.coverage)
+            shaded = int(res.coverage.sum())
+    return images, mask, shaded
+
+
+def _timing_configs(models, fits, first: str) -> list[tuple[str, type[LightingModel], dict, dict]]:
+    """``(name, model, params, material)`` of the timed frames: the flat baseline, then each
+    model with the values of its ``first`` fit."""
+    configs: list[tuple[str, type[LightingModel], dict, dict]] = [
+        ("flat-baseline", FlatBaseline, {}, {})
+    ]
+    configs += [
+        (m.name, m, fits[first, m.name].params, fits[first, m.name].material) for m in models
+    ]
+    return configs
+
+
+def _timed_rounds(r, scene, configs, config, report, cancel) -> dict[str, list[float]]:
+    """Step 4: ms of each model's frame in ``config.frames`` interleaved rounds, the flat
+    baseline's among them (without the environment)."""
     bare = scene.copy()
     bare.environment = None
-    with OffscreenRenderer(config.size) as r:
-        # 1. reference (exact for a measured material under local lights; else Mitsuba)
-        _setup(r, scene, FlatBaseline, {}, {})
-        buffers = None
-        if reference is None:
-            reference, buffers = study_reference(
-                config, scene, r, report, cancel, need_buffers="image" in fits_wanted
-            )
-        elif "image" in fits_wanted:
-            buffers = surface_buffers(r)
-        if reference.brdf is None:
-            raise ValueError(
-                "the reference has no BRDF table (brdf_samples = 0): nothing to fit to"
-            )
-        table = BRDFTable.from_reference(reference.brdf)
-        tables = {"brdf": table}
-        if "image" in fits_wanted:
-            tables["image"] = image_table(buffers, reference, r.view.resolved_lights())
+    times: dict[str, list[float]] = {c[0]: [] for c in configs}
+    rounds = max(1, int(config.frames))
+    for k in range(rounds):
+        _check_cancel(cancel)
+        report(0.7 + 0.25 * k / rounds, f"timing: round {k + 1} of {rounds}")
+        for name, model, params, material in configs:
+            # the baseline is the glue alone: without the environment's integral
+            _setup(r, bare if model is FlatBaseline else scene, model, params, material)
+            r.view.set_env_samples(0, config.samples)  # (no environment: nothing)
+            r.render()  # untimed: switches the program
+            t0 = time.perf_counter()
+            r.window.Render()
+            r.window.WaitForCompletion()
+            times[name].append((time.perf_counter() - t0) * 1000.0)
+    return times
 
-        # 2. fits, in each space asked for
-        fits: dict[tuple[str, str], Any] = {}
-        jobs = [(f, m) for f in fits_wanted for m in models]
-        for i, (f, m) in enumerate(jobs):
-            _check_cancel(cancel)
-            report(0.6 + 0.1 * i / len(jobs), f"fitting {m.name} ({f} space)")
-            fits[f, m.name] = fit_model(m, tables[f], cancel=cancel)
 
-        # 3. images and errors (converged under an environment); 4. timing (first fit's values)
-        images: dict[tuple[str, str], np.ndarray] = {}
-        mask = None
-        for f, m in jobs:
-            _check_cancel(cancel)
-            _setup(r, scene, m, fits[f, m.name].params, fits[f, m.name].material)
-            res = render_converged(r, config.samples)
-            images[f, m.name] = res.linear
-            if mask is None:
-                mask = object_mask(res.coverage, reference.coverage)
-                shaded = int(res.coverage.sum())
-        first = fits_wanted[0]
-        configs: list[tuple[str, type[LightingModel], dict, dict]] = [
-            ("flat-baseline", FlatBaseline, {}, {})
-        ]
-        configs += [
-            (m.name, m, fits[first, m.name].params, fits[first, m.name].material) for m in models
-        ]
-        times: dict[str, list[float]] = {c[0]: [] for c in configs}
-        device = r.device  # known once a frame is rendered
-        spp_rows = (
-            _spp_rows(r, scene, configs[1:], reference, mask, config.spp_steps, cancel)
-            if scene.environment is not None
-            else []
-        )
-        rounds = max(1, int(config.frames))
-        for k in range(rounds):
-            _check_cancel(cancel)
-            report(0.7 + 0.25 * k / rounds, f"timing: round {k + 1} of {rounds}")
-            for name, model, params, material in configs:
-                # the baseline is the glue alone: without the environment's integral
-                _setup(r, bare if model is FlatBaseline else scene, model, params, material)
-                r.view.set_env_samples(0, config.samples)  # (no environment: nothing)
-                r.render()  # untimed: switches the program
-                t0 = time.perf_counter()
-                r.window.Render()
-                r.window.WaitForCompletion()
-                times[name].append((time.perf_counter() - t0) * 1000.0)
-    assert mask is not None
+def _compile_times(models, scene, config, report, cancel) -> dict[str, float | None]:
+    """Each model's shader compile time (None without ``config.compile_times``)."""
     compile_ms: dict[str, float | None] = {}
     for i, m in enumerate(models):
         _check_cancel(cancel)
@@ -450,57 +519,37 @@ def run_study(
             compile_ms[m.name] = _compile_ms(m, scene)
         else:
             compile_ms[m.name] = None
-    base = statistics.median(times["flat-baseline"])
+    return compile_ms
+
+
+def _model_row(m, fit, f, times, image, shaded, compile_ms, reference, mask, table) -> ModelCost:
+    """The row of model ``m`` fitted in ``fit`` space (values ``f``): its costs over the flat
+    baseline's, its ratio to Lambert's, its errors."""
     per_pixel = 1e6 / max(shaded, 1)
-    costs = {n: shading_cost(times[n], times["flat-baseline"]) for n in times}
-    lam = costs.get("lambert")
-    rows = []
-    for fit, m in jobs:
-        ms = statistics.median(times[m.name])
-        shading, shading_ci = costs[m.name]
-        f = fits[fit, m.name]
-        if m.name == "lambert":
-            ratio = 1.0
-        elif lam is not None and shading_ci[0] > 0 and lam[1][0] > 0:
-            ratio = shading / lam[0]
-        else:
-            ratio = None  # one of the two is below measurement noise
-        rows.append(
-            ModelCost(
-                name=m.name,
-                label=m.label,
-                params=f.params,
-                material=f.material,
-                ms_per_frame=ms,
-                ns_per_pixel=max(shading, 0.0) * per_pixel,
-                ratio_to_lambert=ratio,
-                rel_rmse=rel_rmse(images[fit, m.name], reference.image, mask),
-                brdf_l2=brdf_l2(m, f.params, f.material["kd"], f.material["ks"], table),
-                compile_ms=compile_ms[m.name],
-                image=images[fit, m.name],
-                ms_per_frame_ci=median_interval(times[m.name]),
-                ns_per_pixel_ci=(max(shading_ci[0], 0.0) * per_pixel, shading_ci[1] * per_pixel),
-                fit=fit,
-            )
-        )
-    report(1.0, "study done")
-    return StudyResult(
-        device=device,
-        preset=config.preset,
-        reference=reference,
-        models=rows,
-        baseline_ms=base,
-        shaded_pixels=shaded,
-        size=tuple(config.size),
-        mask=mask,
-        environment=None
-        if scene.environment is None
-        else {
-            **scene.environment.to_dict(),
-            "label": scene.environment.label(),
-            "samples": int(config.samples),
-        },
-        samples=spp_rows,
+    shading, shading_ci = shading_cost(times[m.name], times["flat-baseline"])
+    if m.name == "lambert":
+        ratio = 1.0
+    elif "lambert" in times:
+        lam = shading_cost(times["lambert"], times["flat-baseline"])
+        # None: one of the two is below measurement noise
+        ratio = shading / lam[0] if shading_ci[0] > 0 and lam[1][0] > 0 else None
+    else:
+        ratio = None
+    return ModelCost(
+        name=m.name,
+        label=m.label,
+        params=f.params,
+        material=f.material,
+        ms_per_frame=statistics.median(times[m.name]),
+        ns_per_pixel=max(shading, 0.0) * per_pixel,
+        ratio_to_lambert=ratio,
+        rel_rmse=rel_rmse(image, reference.image, mask),
+        brdf_l2=brdf_l2(m, f.params, f.material["kd"], f.material["ks"], table),
+        compile_ms=compile_ms[m.name],
+        image=image,
+        ms_per_frame_ci=median_interval(times[m.name]),
+        ns_per_pixel_ci=(max(shading_ci[0], 0.0) * per_pixel, shading_ci[1] * per_pixel),
+        fit=fit,
     )
 
 
