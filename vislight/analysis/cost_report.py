@@ -146,74 +146,13 @@ def write_plot(result: StudyResult | dict, path: str | Path) -> Path:
     fig = Figure(figsize=(8, 5.5), dpi=110)
     ax = fig.add_subplot(1, 1, 1)
     pts = [(m["ms_per_frame"], max(m["rel_rmse"], 1e-6)) for m in models]
-    ax.scatter(
-        [p[0] for p in pts],
-        [p[1] for p in pts],
-        color="tab:blue",
-        zorder=3,
-        label="local models (fitted)",
-    )
-    ci = [m.get("ms_per_frame_ci") for m in models]
-    if all(c for c in ci):  # the 95 % interval of each time
-        ax.errorbar(
-            [p[0] for p in pts],
-            [p[1] for p in pts],
-            xerr=[[max(p[0] - c[0], 0.0) for p, c in zip(pts, ci)],
-                  [max(c[1] - p[0], 0.0) for p, c in zip(pts, ci)]],
-            fmt="none", ecolor="tab:blue", elinewidth=1, capsize=2, alpha=0.7, zorder=3,
-        )  # fmt: skip
-    # Labels in a column to the right, spread in log(error) so that close points stay readable.
-    order = sorted(range(len(pts)), key=lambda i: pts[i][1])
-    ys, last = {}, None
-    for i in order:
-        y = pts[i][1] if last is None else max(pts[i][1], last * 1.22)
-        ys[i] = last = y
-    shift = (math.log(last) - math.log(pts[order[-1]][1])) / 2 if order else 0.0
-    xmax = max(p[0] for p in pts) if pts else 1.0
-    for i in order:
-        ax.annotate(
-            models[i]["name"],
-            pts[i],
-            xytext=(xmax * 2.2, ys[i] * math.exp(-shift)),
-            fontsize=8,
-            va="center",
-            arrowprops={"arrowstyle": "-", "color": "0.6", "lw": 0.6},
-        )
-    front = pareto_front(pts)
-    if front:
-        fx = [pts[i][0] for i in front]
-        fy = [pts[i][1] for i in front]
-        sx, sy = [fx[0]], [fy[0]]
-        for x, y in zip(fx[1:], fy[1:]):
-            sx += [x, x]
-            sy += [sy[-1], y]
-        ax.plot(sx, sy, color="tab:green", lw=1.5, ls="--", zorder=2, label="Pareto front")
-    hist = [h for h in ref.get("history", []) if h["estimated_error"] > 0 and h["seconds"] > 0]
-    if hist:
-        hx = [h["seconds"] * 1000.0 for h in hist]
-        hy = [h["estimated_error"] for h in hist]
-        ax.plot(
-            hx,
-            hy,
-            "o-",
-            color="tab:red",
-            ms=4,
-            zorder=3,
-            label=f"reference ({ref['preset']}, {ref.get('variant', 'mitsuba')}): "
-            "estimated error vs render time",
-        )
-        for h, x, y in zip(hist, hx, hy):
-            ax.annotate(
-                f"{h['spp']} spp",
-                (x, y),
-                textcoords="offset points",
-                xytext=(4, -10),
-                fontsize=7,
-                color="tab:red",
-            )
+    _plot_models(ax, models, pts)
+    label_ys = _label_models(ax, models, pts)
+    _plot_front(ax, pts)
+    hy = _plot_reference(ax, ref)
     ax.set_xscale("log")
     ax.set_yscale("log")
-    tops = [p[1] for p in pts] + [ys[i] * math.exp(-shift) for i in order] + (hy if hist else [])
+    tops = [p[1] for p in pts] + label_ys + hy
     if tops:
         ax.set_ylim(top=max(tops) * 2.5)  # room for the label column below the title
     ax.set_xlabel("time per frame [ms]")
@@ -233,3 +172,88 @@ def write_plot(result: StudyResult | dict, path: str | Path) -> Path:
     buf = io.BytesIO()
     fig.savefig(buf, format="png")
     return atomic_write(path, buf.getvalue())
+
+
+def _plot_models(ax, models: list[dict], pts: list[tuple[float, float]]) -> None:
+    """One point per model at ``pts`` (ms/frame, error), with its time's 95 % interval."""
+    ax.scatter(
+        [p[0] for p in pts],
+        [p[1] for p in pts],
+        color="tab:blue",
+        zorder=3,
+        label="local models (fitted)",
+    )
+    ci = [m.get("ms_per_frame_ci") for m in models]
+    if all(c for c in ci):  # the 95 % interval of each time
+        ax.errorbar(
+            [p[0] for p in pts],
+            [p[1] for p in pts],
+            xerr=[[max(p[0] - c[0], 0.0) for p, c in zip(pts, ci)],
+                  [max(c[1] - p[0], 0.0) for p, c in zip(pts, ci)]],
+            fmt="none", ecolor="tab:blue", elinewidth=1, capsize=2, alpha=0.7, zorder=3,
+        )  # fmt: skip
+
+
+def _label_models(ax, models: list[dict], pts: list[tuple[float, float]]) -> list[float]:
+    """Each model's name in a column to the right of the points; the labels' heights."""
+    # Spread in log(error) so that close points stay readable.
+    order = sorted(range(len(pts)), key=lambda i: pts[i][1])
+    ys, last = {}, None
+    for i in order:
+        y = pts[i][1] if last is None else max(pts[i][1], last * 1.22)
+        ys[i] = last = y
+    shift = (math.log(last) - math.log(pts[order[-1]][1])) / 2 if order else 0.0
+    xmax = max(p[0] for p in pts) if pts else 1.0
+    for i in order:
+        ax.annotate(
+            models[i]["name"],
+            pts[i],
+            xytext=(xmax * 2.2, ys[i] * math.exp(-shift)),
+            fontsize=8,
+            va="center",
+            arrowprops={"arrowstyle": "-", "color": "0.6", "lw": 0.6},
+        )
+    return [ys[i] * math.exp(-shift) for i in order]
+
+
+def _plot_front(ax, pts: list[tuple[float, float]]) -> None:
+    """The Pareto front of ``pts`` as a staircase."""
+    front = pareto_front(pts)
+    if front:
+        fx = [pts[i][0] for i in front]
+        fy = [pts[i][1] for i in front]
+        sx, sy = [fx[0]], [fy[0]]
+        for x, y in zip(fx[1:], fy[1:]):
+            sx += [x, x]
+            sy += [sy[-1], y]
+        ax.plot(sx, sy, color="tab:green", lw=1.5, ls="--", zorder=2, label="Pareto front")
+
+
+def _plot_reference(ax, ref: dict) -> list[float]:
+    """The reference's estimated error against its render time, one point per spp doubling;
+    the points' errors (none for a reference without history)."""
+    hist = [h for h in ref.get("history", []) if h["estimated_error"] > 0 and h["seconds"] > 0]
+    if not hist:
+        return []
+    hx = [h["seconds"] * 1000.0 for h in hist]
+    hy = [h["estimated_error"] for h in hist]
+    ax.plot(
+        hx,
+        hy,
+        "o-",
+        color="tab:red",
+        ms=4,
+        zorder=3,
+        label=f"reference ({ref['preset']}, {ref.get('variant', 'mitsuba')}): "
+        "estimated error vs render time",
+    )
+    for h, x, y in zip(hist, hx, hy):
+        ax.annotate(
+            f"{h['spp']} spp",
+            (x, y),
+            textcoords="offset points",
+            xytext=(4, -10),
+            fontsize=7,
+            color="tab:red",
+        )
+    return hy
