@@ -157,17 +157,9 @@ def render_reference(
     folder = Path(cache) if cache is not None else cache_dir()
     path = folder / f"{key}.npz"
     if use_cache and path.is_file():
-        try:
-            res = _load_result(path, key, cached=True)
-            if progress:
-                progress(
-                    1.0,
-                    f"reference from cache: {res.spp} spp, estimated error "
-                    f"{res.estimated_error:.2%}",
-                )
+        res = _from_cache(path, key, progress)
+        if res is not None:
             return res
-        except Exception:  # noqa: BLE001 - a damaged entry is re-rendered
-            path.unlink(missing_ok=True)
     try:
         import mitsuba  # noqa: F401 - fail here, clearly, not in the child
     except ImportError:
@@ -179,95 +171,17 @@ def render_reference(
     builtin = uses_builtin_integrator(settings) and "measured" not in settings
     variant = probe_variant() if builtin else "scalar_rgb"
     with tempfile.TemporaryDirectory(prefix="vislight-ref-") as td:
-        mesh_path = Path(td) / "mesh.npz"
-        env = {} if spec.env_radiance is None else {"env_radiance": spec.env_radiance}
-        np.savez(mesh_path, points=spec.points, normals=spec.normals, faces=spec.faces, **env)
-        settings_path = Path(td) / "settings.json"
-        settings_path.write_text(json.dumps(settings, default=float))
-        out = Path(td) / "result.npz"
-        t0 = time.monotonic()
-        proc = subprocess.Popen(
-            [
-                sys.executable,
-                "-m",
-                "vislight.reference.child",
-                str(settings_path),
-                str(mesh_path),
-                str(out),
-                variant,
-            ],
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-        )
-        q: queue_mod.Queue = queue_mod.Queue()
-
-        def pump(stream, tag):
-            for line in stream:
-                q.put((tag, line))
-            q.put((tag, None))
-
-        threads = [
-            threading.Thread(target=pump, args=(proc.stdout, "out"), daemon=True),
-            threading.Thread(target=pump, args=(proc.stderr, "err"), daemon=True),
-        ]
-        for t in threads:
-            t.start()
+        proc, t0 = _start_child(spec, settings, Path(td), variant)
+        q = _pump(proc)
         if progress:
             progress(
                 0.0, f"reference: {spec.preset}, {spec.integrator}, {spec.size[0]}x{spec.size[1]}"
             )
         done = None
-        stderr: list[str] = []
-        closed = 0
         try:
-            while done is None:
-                if _is_cancelled(cancel):
-                    raise ReferenceCancelled("reference render cancelled")
-                if timeout is not None and time.monotonic() - t0 > timeout:
-                    raise ReferenceError(f"reference render took longer than {timeout:g} s")
-                try:
-                    tag, line = q.get(timeout=0.05)
-                except queue_mod.Empty:
-                    continue
-                if line is None:
-                    closed += 1
-                    if closed == 2:
-                        proc.wait()
-                        tail = "".join(stderr[-20:]).strip()
-                        raise ReferenceError(
-                            f"the reference process died (exit status {proc.returncode})"
-                            + (f":\n{tail}" if tail else "")
-                        )
-                    continue
-                if tag == "err":
-                    stderr.append(line)
-                    continue
-                try:
-                    msg = json.loads(line)
-                except ValueError:
-                    continue
-                if msg[0] == "progress":
-                    _, spp, total, err = msg
-                    if progress:
-                        e = (
-                            ""
-                            if not (err is not None and math.isfinite(err))
-                            else f", estimated error {err:.2%}"
-                        )
-                        progress(min(spp / total, 1.0), f"reference: {spp} spp{e}")
-                elif msg[0] == "done":
-                    done = Path(msg[1])
-                else:
-                    raise ReferenceError("the reference render failed:\n" + msg[1])
+            done = _wait_for_child(proc, q, progress, cancel, timeout, t0)
         finally:
-            if proc.poll() is None and done is None:
-                proc.terminate()
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait()
+            _end_child(proc, terminate=done is None)
         res = _load_result(done, key, cached=False)
         if use_cache:
             try:
@@ -281,3 +195,124 @@ def render_reference(
                 f"{res.seconds:.1f} s",
             )
         return res
+
+
+def _from_cache(path: Path, key: str, progress) -> ReferenceResult | None:
+    """The cached render at ``path``; None (and the entry removed) where it is damaged."""
+    try:
+        res = _load_result(path, key, cached=True)
+        if progress:
+            progress(
+                1.0,
+                f"reference from cache: {res.spp} spp, estimated error {res.estimated_error:.2%}",
+            )
+        return res
+    except Exception:  # noqa: BLE001 - a damaged entry is re-rendered
+        path.unlink(missing_ok=True)
+        return None
+
+
+def _start_child(
+    spec: ReferenceSpec, settings: dict[str, Any], folder: Path, variant: str
+) -> tuple[subprocess.Popen, float]:
+    """The child process rendering ``spec``, its mesh and settings written into ``folder``,
+    and its start (:func:`time.monotonic`)."""
+    mesh_path = folder / "mesh.npz"
+    env = {} if spec.env_radiance is None else {"env_radiance": spec.env_radiance}
+    np.savez(mesh_path, points=spec.points, normals=spec.normals, faces=spec.faces, **env)
+    settings_path = folder / "settings.json"
+    settings_path.write_text(json.dumps(settings, default=float))
+    out = folder / "result.npz"
+    t0 = time.monotonic()
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "vislight.reference.child",
+            str(settings_path),
+            str(mesh_path),
+            str(out),
+            variant,
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    return proc, t0
+
+
+def _pump(proc: subprocess.Popen) -> queue_mod.Queue:
+    """The child's stdout and stderr lines on one queue as ``(tag, line)``, ``None`` at the end
+    of each (``tag``: ``"out"`` or ``"err"``)."""
+    q: queue_mod.Queue = queue_mod.Queue()
+
+    def pump(stream, tag):
+        for line in stream:
+            q.put((tag, line))
+        q.put((tag, None))
+
+    threads = [
+        threading.Thread(target=pump, args=(proc.stdout, "out"), daemon=True),
+        threading.Thread(target=pump, args=(proc.stderr, "err"), daemon=True),
+    ]
+    for t in threads:
+        t.start()
+    return q
+
+
+def _wait_for_child(proc, q, progress, cancel, timeout, t0: float) -> Path:
+    """The result file the child reports done, its progress forwarded; raises
+    :class:`ReferenceCancelled`, or :class:`ReferenceError` when it fails, dies or times out."""
+    stderr: list[str] = []
+    closed = 0
+    while True:
+        if _is_cancelled(cancel):
+            raise ReferenceCancelled("reference render cancelled")
+        if timeout is not None and time.monotonic() - t0 > timeout:
+            raise ReferenceError(f"reference render took longer than {timeout:g} s")
+        try:
+            tag, line = q.get(timeout=0.05)
+        except queue_mod.Empty:
+            continue
+        if line is None:
+            closed += 1
+            if closed == 2:
+                proc.wait()
+                tail = "".join(stderr[-20:]).strip()
+                raise ReferenceError(
+                    f"the reference process died (exit status {proc.returncode})"
+                    + (f":\n{tail}" if tail else "")
+                )
+            continue
+        if tag == "err":
+            stderr.append(line)
+            continue
+        try:
+            msg = json.loads(line)
+        except ValueError:
+            continue
+        if msg[0] == "progress":
+            _, spp, total, err = msg
+            if progress:
+                e = (
+                    ""
+                    if not (err is not None and math.isfinite(err))
+                    else f", estimated error {err:.2%}"
+                )
+                progress(min(spp / total, 1.0), f"reference: {spp} spp{e}")
+        elif msg[0] == "done":
+            return Path(msg[1])
+        else:
+            raise ReferenceError("the reference render failed:\n" + msg[1])
+
+
+def _end_child(proc: subprocess.Popen, terminate: bool) -> None:
+    """The child waited for (killed after 10 s); first terminated if ``terminate`` and it
+    still runs."""
+    if terminate and proc.poll() is None:
+        proc.terminate()
+    try:
+        proc.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
