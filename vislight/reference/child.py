@@ -244,32 +244,12 @@ def _child(settings: dict[str, Any], mesh_path: str, out_path: str, variant: str
         mi.set_variant(variant_used)
         bsdf = bsdf_dict(mi, settings)
         mesh = np.load(mesh_path)
-        w, h = settings["size"]
         tmp = Path(out_path).with_suffix(".ply")
         _write_ply(tmp, mesh["points"], mesh["normals"], mesh["faces"])
-        cam = settings["camera"]
-        film = {
-            "type": "hdrfilm",
-            "width": w,
-            "height": h,
-            "rfilter": {"type": "box"},
-            "pixel_format": "rgba",
-        }
-        if cam.get("parallel"):
-            sensor = {"type": "orthographic", "to_world": _look_at(mi, cam, w / h), "film": film}
-        else:
-            sensor = {
-                "type": "perspective",
-                "fov": float(cam["view_angle"]),
-                "fov_axis": "y",
-                "to_world": _look_at(mi, cam, w / h),
-                "film": film,
-            }
-        sensor["sampler"] = {"type": "multijitter", "sample_count": settings["chunk_spp"]}
         depth = 1 if settings["integrator"] == "direct" else int(settings["max_depth"])
         scene_d: dict[str, Any] = {
             "type": "scene",
-            "sensor": sensor,
+            "sensor": _sensor(mi, settings),
             "object": {
                 "type": "ply",
                 "filename": str(tmp),
@@ -279,117 +259,166 @@ def _child(settings: dict[str, Any], mesh_path: str, out_path: str, variant: str
         }
         env = settings.get("environment")
         env_path = Path(out_path).with_suffix(".env.exr")
-        if env is not None:  # Mitsuba's envmap emitter of the same radiance and orientation
-            mi.Bitmap(np.ascontiguousarray(mesh["env_radiance"], dtype=np.float32)).write(
-                str(env_path)
-            )
-            scene_d["environment"] = {
-                "type": "envmap",
-                "filename": str(env_path),
-                "scale": float(env["intensity"]),
-                "to_world": mi.ScalarTransform4f().rotate([0.0, 1.0, 0.0], float(env["rotate"])),
-            }
-        if builtin:
-            integrator = (
-                {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0}
-                if settings["integrator"] == "direct"
-                else {"type": "path", "max_depth": depth + 1}
-            )
-            for i, l in enumerate(settings["lights"]):
-                lt = _as_light(l)
-                scene_d[f"light{i}"] = {
-                    "type": "directional",
-                    "direction": list(-lt.unit_direction()),
-                    "irradiance": {"type": "rgb", "value": list(lt.diffuse_rgb * math.pi)},
-                }
-            integrator_name = integrator["type"]
-        else:
-            cls = _make_integrator(mi, settings["lights"], depth, settings["shadows"])
-            mi.register_integrator("vislight_direct", lambda props: cls(props))
-            integrator = {"type": "vislight_direct"}
-            integrator_name = (
-                f"vislight_direct (depth {depth}, shadows {'on' if settings['shadows'] else 'off'})"
-            )
-        scene_d["integrator"] = integrator
+        if env is not None:
+            scene_d["environment"] = _envmap(mi, env, mesh["env_radiance"], env_path)
+        integrator_name = _add_integrator(mi, scene_d, settings, builtin, depth)
         scene = mi.load_dict(scene_d)
         tmp.unlink(missing_ok=True)
         env_path.unlink(missing_ok=True)
-
-        t0 = time.perf_counter()
-        s1 = np.zeros((h, w, 3))
-        s2 = np.zeros((h, w, 3))
-        alpha = np.zeros((h, w))
-        k = 0
-        chunk = settings["chunk_spp"]
-        checkpoint = settings["min_spp"]
-        history = []
-        err = float("nan")
-        while True:
-            img = np.array(
-                mi.render(scene, seed=settings["seed"] * 100003 + k, spp=chunk), dtype=np.float64
-            )
-            k += 1
-            s1 += img[..., :3]
-            s2 += img[..., :3] ** 2
-            alpha += img[..., 3]
-            spp = k * chunk
-            if spp >= checkpoint or spp >= settings["max_spp"]:
-                mean = s1 / k
-                var_mean = (
-                    np.maximum(s2 / k - mean**2, 0.0) * k / (k - 1) / k
-                    if k > 1
-                    else np.zeros_like(mean)
-                )
-                inside = (alpha / k) > 0.999
-                if inside.any():
-                    rms = math.sqrt(float(np.mean(mean[inside] ** 2)))
-                    err = math.sqrt(float(np.mean(var_mean[inside]))) / rms if rms > 0 else 0.0
-                else:
-                    err = 0.0
-                history.append(
-                    {"spp": spp, "estimated_error": err, "seconds": time.perf_counter() - t0}
-                )
-                checkpoint *= 2
-                if err <= settings["target_error"] or spp >= settings["max_spp"]:
-                    q.put(("progress", spp, spp, err))
-                    break
-            q.put(("progress", spp, settings["max_spp"], err))
-        seconds = time.perf_counter() - t0
-
-        n = int(settings["brdf_samples"])
-        brdf = {}
-        if n > 0 and "measured" in settings:  # the network itself, as the exact reference
-            m = measured_reference(settings["preset"])
-            table = measured_brdf_table(m, n, settings["seed"])
-            brdf = {"brdf_wi": table["wi"], "brdf_wo": table["wo"], "brdf_value": table["value"]}
-        elif n > 0:
-            wi, wo = brdf_directions(n, settings["seed"])
-            b = mi.load_dict(bsdf)
-            ctx = mi.BSDFContext()
-            si = mi.SurfaceInteraction3f()
-            si.sh_frame = mi.Frame3f(mi.Vector3f(0.0, 0.0, 1.0))
-            si.n = mi.Normal3f(0.0, 0.0, 1.0)
-            vals = np.empty((n, 3))
-            for i in range(n):
-                si.wi = mi.Vector3f(*wi[i])
-                v = b.eval(ctx, si, mi.Vector3f(*wo[i]))
-                vals[i] = (v[0], v[1], v[2])
-            brdf = {"brdf_wi": wi, "brdf_wo": wo, "brdf_value": vals}
+        rendered = _render_progressively(mi, scene, settings, q)
         np.savez(
             out_path,
-            image=(s1 / k).astype(np.float32),
-            coverage=(alpha / k).astype(np.float32),
-            spp=k * chunk,
-            estimated_error=err,
-            seconds=seconds,
-            history=json.dumps(history),
+            **rendered,
             variant=variant_used,
             integrator=integrator_name,
-            **brdf,
+            **_brdf_table(mi, settings, bsdf),
         )
         q.put(("done", out_path))
     except BaseException:  # noqa: BLE001 - everything goes back to the parent
         q.put(("error", traceback.format_exc()))
+
+
+def _sensor(mi, settings: Mapping[str, Any]) -> dict[str, Any]:
+    """The Mitsuba sensor of the settings' camera and size: its film and sampler."""
+    w, h = settings["size"]
+    cam = settings["camera"]
+    film = {
+        "type": "hdrfilm",
+        "width": w,
+        "height": h,
+        "rfilter": {"type": "box"},
+        "pixel_format": "rgba",
+    }
+    if cam.get("parallel"):
+        sensor = {"type": "orthographic", "to_world": _look_at(mi, cam, w / h), "film": film}
+    else:
+        sensor = {
+            "type": "perspective",
+            "fov": float(cam["view_angle"]),
+            "fov_axis": "y",
+            "to_world": _look_at(mi, cam, w / h),
+            "film": film,
+        }
+    sensor["sampler"] = {"type": "multijitter", "sample_count": settings["chunk_spp"]}
+    return sensor
+
+
+def _envmap(mi, env: Mapping[str, Any], radiance, path: Path) -> dict[str, Any]:
+    """Mitsuba's envmap emitter of the same radiance (written to ``path``) and orientation."""
+    mi.Bitmap(np.ascontiguousarray(radiance, dtype=np.float32)).write(str(path))
+    return {
+        "type": "envmap",
+        "filename": str(path),
+        "scale": float(env["intensity"]),
+        "to_world": mi.ScalarTransform4f().rotate([0.0, 1.0, 0.0], float(env["rotate"])),
+    }
+
+
+def _add_integrator(mi, scene_d: dict[str, Any], settings, builtin: bool, depth: int) -> str:
+    """The integrator into ``scene_d`` (Mitsuba's own with its directional lights where
+    ``builtin``, else vislight's); its name for the report."""
+    if builtin:
+        integrator = (
+            {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0}
+            if settings["integrator"] == "direct"
+            else {"type": "path", "max_depth": depth + 1}
+        )
+        for i, l in enumerate(settings["lights"]):
+            lt = _as_light(l)
+            scene_d[f"light{i}"] = {
+                "type": "directional",
+                "direction": list(-lt.unit_direction()),
+                "irradiance": {"type": "rgb", "value": list(lt.diffuse_rgb * math.pi)},
+            }
+        integrator_name = integrator["type"]
+    else:
+        cls = _make_integrator(mi, settings["lights"], depth, settings["shadows"])
+        mi.register_integrator("vislight_direct", lambda props: cls(props))
+        integrator = {"type": "vislight_direct"}
+        integrator_name = (
+            f"vislight_direct (depth {depth}, shadows {'on' if settings['shadows'] else 'off'})"
+        )
+    scene_d["integrator"] = integrator
+    return integrator_name
+
+
+def _render_progressively(mi, scene, settings: Mapping[str, Any], q) -> dict[str, Any]:
+    """Chunks of ``chunk_spp`` until the estimated error reaches ``target_error`` (checked at
+    ``min_spp`` and each doubling) or ``max_spp``, progress on ``q``; the result's arrays."""
+    w, h = settings["size"]
+    t0 = time.perf_counter()
+    s1 = np.zeros((h, w, 3))
+    s2 = np.zeros((h, w, 3))
+    alpha = np.zeros((h, w))
+    k = 0
+    chunk = settings["chunk_spp"]
+    checkpoint = settings["min_spp"]
+    history = []
+    err = float("nan")
+    while True:
+        img = np.array(
+            mi.render(scene, seed=settings["seed"] * 100003 + k, spp=chunk), dtype=np.float64
+        )
+        k += 1
+        s1 += img[..., :3]
+        s2 += img[..., :3] ** 2
+        alpha += img[..., 3]
+        spp = k * chunk
+        if spp >= checkpoint or spp >= settings["max_spp"]:
+            err = _estimated_error(s1, s2, alpha, k)
+            history.append(
+                {"spp": spp, "estimated_error": err, "seconds": time.perf_counter() - t0}
+            )
+            checkpoint *= 2
+            if err <= settings["target_error"] or spp >= settings["max_spp"]:
+                q.put(("progress", spp, spp, err))
+                break
+        q.put(("progress", spp, settings["max_spp"], err))
+    seconds = time.perf_counter() - t0
+    return {
+        "image": (s1 / k).astype(np.float32),
+        "coverage": (alpha / k).astype(np.float32),
+        "spp": k * chunk,
+        "estimated_error": err,
+        "seconds": seconds,
+        "history": json.dumps(history),
+    }
+
+
+def _estimated_error(s1, s2, alpha, k: int) -> float:
+    """The mean's relative RMS standard error over the object's pixels after ``k`` chunks
+    (sums ``s1`` of the chunks, ``s2`` of their squares, ``alpha`` of their coverage)."""
+    mean = s1 / k
+    var_mean = np.maximum(s2 / k - mean**2, 0.0) * k / (k - 1) / k if k > 1 else np.zeros_like(mean)
+    inside = (alpha / k) > 0.999
+    if not inside.any():
+        return 0.0
+    rms = math.sqrt(float(np.mean(mean[inside] ** 2)))
+    return math.sqrt(float(np.mean(var_mean[inside]))) / rms if rms > 0 else 0.0
+
+
+def _brdf_table(mi, settings: Mapping[str, Any], bsdf: dict[str, Any]) -> dict[str, Any]:
+    """The material's BRDF at ``brdf_samples`` direction pairs (a measured material's network
+    itself; else Mitsuba's ``bsdf.eval``), as the result's ``brdf_*`` arrays."""
+    n = int(settings["brdf_samples"])
+    if n <= 0:
+        return {}
+    if "measured" in settings:  # the network itself, as the exact reference
+        m = measured_reference(settings["preset"])
+        table = measured_brdf_table(m, n, settings["seed"])
+        return {"brdf_wi": table["wi"], "brdf_wo": table["wo"], "brdf_value": table["value"]}
+    wi, wo = brdf_directions(n, settings["seed"])
+    b = mi.load_dict(bsdf)
+    ctx = mi.BSDFContext()
+    si = mi.SurfaceInteraction3f()
+    si.sh_frame = mi.Frame3f(mi.Vector3f(0.0, 0.0, 1.0))
+    si.n = mi.Normal3f(0.0, 0.0, 1.0)
+    vals = np.empty((n, 3))
+    for i in range(n):
+        si.wi = mi.Vector3f(*wi[i])
+        v = b.eval(ctx, si, mi.Vector3f(*wo[i]))
+        vals[i] = (v[0], v[1], v[2])
+    return {"brdf_wi": wi, "brdf_wo": wo, "brdf_value": vals}
 
 
 def _child_main(argv: Sequence[str]) -> int:
