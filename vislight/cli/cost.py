@@ -44,6 +44,15 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "error (relative RMSE over the object's interior pixels) and BRDF-space error "
         "(Ngan et al. 2005).",
     )
+    _add_subject_options(p)
+    _add_measurement_options(p)
+    add_environment_options(p)
+    add_plugins_option(p)
+    return p
+
+
+def _add_subject_options(p: argparse.ArgumentParser) -> None:
+    """What is studied: the scene or mesh, the reference material, the fits, the models."""
     src = p.add_mutually_exclusive_group()
     src.add_argument(
         "--scene",
@@ -77,6 +86,11 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument(
         "--models", metavar="A,B,...", help="models to study (default: every registered model)"
     )
+
+
+def _add_measurement_options(p: argparse.ArgumentParser) -> None:
+    """How it is measured and written: outputs, image size, timed frames, the reference's
+    sampling and cache, compile times."""
     p.add_argument("--json", metavar="FILE", help="write the report as JSON")
     p.add_argument(
         "--plot", metavar="FILE.png", help="write the Pareto plot (time against error) as PNG"
@@ -118,9 +132,6 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument(
         "--no-compile-times", action="store_true", help="skip measuring shader compile times"
     )
-    add_environment_options(p)
-    add_plugins_option(p)
-    return p
 
 
 def run(args: argparse.Namespace) -> int:
