@@ -297,12 +297,7 @@ def run_materials_study(
         for model in models
     ]
     keys = {job: job.key(digest, reg) for job in jobs}
-    results: dict[FitJob, dict] = {}
-    if config.use_cache:
-        for job in jobs:
-            hit = read_cached(keys[job], config.cache)
-            if hit is not None:
-                results[job] = hit
+    results = _cached_results(config, jobs, keys)
     cached = len(results)
     todo = [j for j in jobs if j not in results]
 
@@ -315,7 +310,26 @@ def run_materials_study(
 
     report(0.05, f"{cached}/{len(jobs)} fits cached, {len(todo)} to run")
     _run_jobs(config, todo, geometry, done)
-    materials = [
+    materials = _material_rows(config, mats, models, results)
+    summary = _summary(models, materials, ms)
+    report(1.0, "study done")
+    return MaterialsStudy(device, materials, summary, time.perf_counter() - t0, cached, len(jobs))
+
+
+def _cached_results(config: MaterialsStudyConfig, jobs, keys) -> dict[FitJob, dict]:
+    """The jobs' results already in the cache (none without ``config.use_cache``)."""
+    results: dict[FitJob, dict] = {}
+    if config.use_cache:
+        for job in jobs:
+            hit = read_cached(keys[job], config.cache)
+            if hit is not None:
+                results[job] = hit
+    return results
+
+
+def _material_rows(config: MaterialsStudyConfig, mats, models, results) -> list[dict[str, Any]]:
+    """The report's ``materials``: each material with its models' results, in order."""
+    return [
         {
             "name": m.name,
             "source": m.source,
@@ -335,6 +349,11 @@ def run_materials_study(
         }
         for m in mats
     ]
+
+
+def _summary(models, materials, ms) -> list[dict[str, Any]]:
+    """The report's ``summary``: per model, its errors' median and 90th percentile over the
+    materials and its ms per frame."""
     summary = []
     for i, x in enumerate(models):
         l2 = [row["models"][i]["brdf_l2"] for row in materials]
@@ -348,8 +367,7 @@ def run_materials_study(
                 "ms_per_frame": ms[x],
             }
         )
-    report(1.0, "study done")
-    return MaterialsStudy(device, materials, summary, time.perf_counter() - t0, cached, len(jobs))
+    return summary
 
 
 # ----------------------------------------------------------------------
