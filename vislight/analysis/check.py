@@ -129,7 +129,7 @@ def check_directions(
     model : LightingModel subclass
     gpu : GPUEvaluator
     settings : list of (name, values), optional
-        Default: :func:`~vislight.hardcases.parameter_settings` of the model.
+        Default: :func:`~vislight.analysis.hardcases.parameter_settings` of the model.
     cases : sequence of str, optional
         Direction case names (default: all).
     discontinuous : bool

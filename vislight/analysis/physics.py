@@ -190,7 +190,7 @@ def energy_report(
     """Directional albedo of every model's terms at its parameter extremes.
 
     ``settings(model)`` gives ``[(name, values)]``; the default is
-    :func:`vislight.hardcases.parameter_settings`.
+    :func:`vislight.analysis.hardcases.parameter_settings`.
     """
     settings = settings or parameter_settings
     rows = []

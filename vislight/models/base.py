@@ -250,7 +250,7 @@ class LightingModel:
     #: needs (``{}``: always): ``"reciprocal"`` (Helmholtz reciprocity of the
     #: BRDF ``(D + S) / (pi n.l)``) and ``"energy-conserving"`` (directional
     #: albedo of each term <= 1). Checked by the tests and ``vislight check
-    #: --physics`` (:mod:`vislight.physics`). Example: ``{"reciprocal": {"form": "law"}}``.
+    #: --physics`` (:mod:`vislight.analysis.physics`). Example: ``{"reciprocal": {"form": "law"}}``.
     claims: ClassVar[dict[str, dict[str, Any]]] = {}
     #: Inputs the model's own GLSL needs from the shading glue, from
     #: :data:`NEEDS`: ``"view-vector"`` (``v`` is used; without it ``v`` is the
@@ -262,7 +262,7 @@ class LightingModel:
     #: keyword ``t``). ``None`` (the default, for models that do not say)
     #: is taken as ``("view-vector",)``. A model reusing a ``diffuse_model``
     #: declares the needs of its own term; those of the diffuse model are
-    #: added by :mod:`vislight.effects`.
+    #: added by :mod:`vislight.shaders.effects`.
     needs: ClassVar[tuple[str, ...] | None] = None
     #: Terms of the class's own whose value is a colour (see "Extensions" in the module
     #: docstring): ``vec3 vl_<term>_rgb`` in the GLSL, ``<term>_rgb`` in NumPy.

@@ -59,7 +59,7 @@ class ReferenceSpec:
         degrees), ``parallel`` (bool), ``parallel_scale`` (half the view
         height, orthographic).
     lights : list of dict
-        Resolved :class:`~vislight.lights.Light` s as ``Light.to_dict()``.
+        Resolved :class:`~vislight.scene.lights.Light` s as ``Light.to_dict()``.
     kd : (r, g, b)
         Diffuse colour given to the preset.
     preset : str
@@ -285,7 +285,7 @@ def brdf_directions(count: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     Returns two ``(count, 3)`` float64 arrays of unit vectors in the local
     frame (z = normal). Uniform in solid angle, so a mean over the table is
     an estimate of the integral over both hemispheres (the BRDF-space error
-    of :func:`vislight.fit.brdf_l2`).
+    of :func:`vislight.analysis.fit.brdf_l2`).
     """
     rng = np.random.default_rng(seed)
     cmin = math.cos(math.radians(BRDF_MAX_THETA_DEG))

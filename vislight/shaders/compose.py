@@ -213,7 +213,7 @@ def compose(
 ) -> ComposedShader:
     """Compose the fragment code of ``model`` for these lights, textures and material.
 
-    The effect set is derived by :func:`vislight.effects.derive` (no material
+    The effect set is derived by :func:`vislight.shaders.effects.derive` (no material
     means the default one, whose ``ks`` is positive); see :func:`compose_effects`.
     ``shadow_lights`` are the indices of the lights whose shadows the scene
     renders (given only when an object can shade another).
@@ -247,7 +247,7 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
 
     Specialised (the default), the code holds exactly the compiled effects of
     ``effects``. With ``all_effects`` it is the uber-shader: every effect the
-    model can have compiled in, for :data:`~vislight.effects.UBER_LIGHTS` light
+    model can have compiled in, for :data:`~vislight.shaders.effects.UBER_LIGHTS` light
     slots (or more), each effect switched by an ``int`` uniform
     (``vl_fx_specular``, ``vl_fx_texd``, ``vl_fx_texs``, ``vl_fx_view``,
     ``vl_light<i>_on``, ``vl_light<i>_kind`` 0/1/2 for directional/point/spot,

@@ -1,6 +1,6 @@
 """The "Cost and accuracy" panel: each model's render time against its error versus Mitsuba.
 
-Runs :func:`vislight.cost.run_study` for the current scene in a background
+Runs :func:`vislight.analysis.cost.run_study` for the current scene in a background
 thread with a progress bar and a Cancel button, then shows the Pareto plot,
 the table, and the reference image, and puts any model's fitted parameters
 into a view with one click.

@@ -26,10 +26,10 @@ class SceneCase:
     """A mesh and lights rendered through VTK, with the reference per pixel.
 
     ``build()`` returns ``(mesh, lights, expect)``: a
-    :class:`~vislight.meshes.MeshData`, resolved lights, and a function
+    :class:`~vislight.render.meshes.MeshData`, resolved lights, and a function
     ``expect(x, y) -> (mask, n, p)`` giving, for world pixel-centre
     coordinates of the orthographic front view, the pixels to compare and
-    their surface normals and positions (for :func:`vislight.evaluate.shade`,
+    their surface normals and positions (for :func:`vislight.shaders.equation.shade`,
     with ``v = +z``).
     """
 
