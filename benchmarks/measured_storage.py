@@ -33,7 +33,7 @@ sys.path.insert(0, str(ROOT))
 
 from vislight.analysis.cost import FlatBaseline  # noqa: E402
 from vislight.files import atomic_write  # noqa: E402
-from vislight.models import Registry, nbrdf  # noqa: E402
+from vislight.models import Registry, measured_data  # noqa: E402
 from vislight.models.measured import Measured  # noqa: E402
 from vislight.render.offscreen import OffscreenRenderer  # noqa: E402
 from vislight.scene.document import Scene  # noqa: E402
@@ -93,7 +93,7 @@ def main() -> int:
     reg = Registry().load_entry_points()
     reg.register(MeasuredTexture)
     light = Light("directional", direction=(0.3, 0.4, 0.87))
-    packed = nbrdf.pack_weights(nbrdf.load().weights_of(args.material))
+    packed = measured_data.pack_weights(measured_data.load().weights_of(args.material))
     tex = _texture(packed)
     variants = {"flat": FlatBaseline, "uniforms": Measured, "texture": MeasuredTexture}
     times = {k: [] for k in variants}

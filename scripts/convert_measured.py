@@ -15,7 +15,7 @@ output is followed by ``max(exp(x) - 1, 0)``. Writes
 * ``assets/measured/README.md``: what the file is and where it comes from.
 
 h5py is needed here only (``pip install h5py``); at run time NumPy alone reads the
-``.npz`` (:mod:`vislight.models.nbrdf`). Deterministic: the same archives give the
+``.npz`` (:mod:`vislight.models.measured_data`). Deterministic: the same archives give the
 same file. Run ``python scripts/convert_measured.py [DATA_DIR]``; the outputs are committed.
 """
 
@@ -34,7 +34,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from vislight.models.nbrdf import (  # noqa: E402
+from vislight.models.measured_data import (  # noqa: E402
     ARCHIVES,
     SOURCE_COMMIT,
     albedo,

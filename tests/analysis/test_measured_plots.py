@@ -7,7 +7,7 @@ import pytest
 
 from vislight.analysis.brdf_albedo import albedo
 from vislight.analysis.brdf_plots import Brdf, incident, plane_direction, polar
-from vislight.models import nbrdf
+from vislight.models import measured_data
 from vislight.models.measured import Measured
 
 WHITE = {"kd": (1.0, 1.0, 1.0), "ks": (0.5, 0.5, 0.5)}
@@ -19,7 +19,9 @@ def test_the_plotted_brdf_is_the_network_per_channel():
     l = incident(30.0)
     v = plane_direction(np.linspace(-80.0, 80.0, 33))
     f = brdf(np.broadcast_to(l, v.shape), v)
-    want = nbrdf.brdf(nbrdf.load().weights_of("gold-metallic-paint"), np.array([0, 0, 1.0]), l, v)
+    want = measured_data.brdf(
+        measured_data.load().weights_of("gold-metallic-paint"), np.array([0, 0, 1.0]), l, v
+    )
     np.testing.assert_allclose(f, want, rtol=1e-9, atol=1e-12)
     # Gold: red above blue at the mirror direction, so the channels are not the mean.
     peak = polar(brdf, 30.0).values
@@ -32,7 +34,7 @@ def test_the_albedo_at_normal_incidence_is_the_material_colour(name):
     """The dock's albedo (randomised QMC over v) at theta_in = 0 is the listed colour's albedo
     (a midpoint rule over l at v = n; the same by reciprocity), per channel."""
     a = albedo(Brdf.of(Measured, {"material": name}, WHITE), [0.0], samples=20000)
-    want = np.asarray(nbrdf.material(name).albedo)
+    want = np.asarray(measured_data.material(name).albedo)
     tol = 5 * a.stderr[0] + 0.02 * want.max()
     assert np.all(np.abs(a.albedo[0] - want) <= tol), (a.albedo[0], want, a.stderr[0])
     if name == "blue-acrylic":

@@ -12,13 +12,13 @@ from vislight.analysis.cost import StudyConfig, run_study
 from vislight.analysis.fit import BRDFTable, fit_model
 from vislight.analysis.study import MaterialsStudyConfig, run_materials_study, select_materials
 from vislight.cli import main
-from vislight.models import default_registry, nbrdf
+from vislight.models import default_registry, measured_data
 from vislight.reference.exact import measured_brdf_table
 from vislight.scene.document import Scene
 
 
 def _table(name: str) -> BRDFTable:
-    return BRDFTable.from_reference(measured_brdf_table(nbrdf.material(name), 4096))
+    return BRDFTable.from_reference(measured_brdf_table(measured_data.material(name), 4096))
 
 
 def test_lambert_fits_the_diffuse_ball_and_cook_torrance_a_glossy_paint():
@@ -27,7 +27,7 @@ def test_lambert_fits_the_diffuse_ball_and_cook_torrance_a_glossy_paint():
     lam = fit_model(reg.get("lambert"), ball)
     # Lambert's kd is its albedo: it comes back as the measured ball's, and the fit is close
     np.testing.assert_allclose(
-        lam.material["kd"], nbrdf.material("white-diffuse-bball").albedo, rtol=0.06
+        lam.material["kd"], measured_data.material("white-diffuse-bball").albedo, rtol=0.06
     )
     assert lam.brdf_l2 < 0.25 * np.sqrt(np.mean(ball.value**2)) * np.pi
     paint = _table("gold-metallic-paint")
@@ -175,7 +175,7 @@ def test_mitsuba_with_the_network_plugin_agrees_with_the_exact_reference():
     from vislight.render.offscreen import OffscreenRenderer
 
     scene = study_scene(Scene.single(mesh="sphere", model="lambert"))
-    m = nbrdf.material("white-diffuse-bball")
+    m = measured_data.material("white-diffuse-bball")
     spec = spec_from_scene(
         scene, (32, 32), "merl:white-diffuse-bball", max_spp=16, min_spp=16, brdf_samples=16
     )

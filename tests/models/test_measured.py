@@ -8,7 +8,7 @@ import pytest
 from helpers import rendered_sphere
 
 from vislight.analysis import hardcases as hc
-from vislight.models import default_registry, nbrdf
+from vislight.models import default_registry, measured_data
 from vislight.models.measured import Measured
 from vislight.scene.document import Scene
 from vislight.scene.lights import Light
@@ -32,7 +32,7 @@ def test_registered_through_the_entry_point_with_every_material():
     assert reg.source("measured").startswith("entry point measured = vislight.models.measured")
     (p,) = Measured.all_params()
     assert p.name == "material" and p.type == "choice"
-    assert p.choices == tuple(m.name for m in nbrdf.materials())
+    assert p.choices == tuple(m.name for m in measured_data.materials())
     assert len(p.choices) == 159
     assert Measured.rgb_terms == ("diffuse",)
     assert Measured.describe()["terms"] == ["diffuse"]
@@ -44,7 +44,7 @@ def test_units_are_pi_f_cos_theta_l():
     n = np.array([0.0, 0.0, 1.0])
     l, v = _hemisphere(rng, 300), _hemisphere(rng, 300)
     for name in MATERIALS[:3]:
-        f = nbrdf.brdf(nbrdf.load().weights_of(name), n, l, v)
+        f = measured_data.brdf(measured_data.load().weights_of(name), n, l, v)
         light = Light("directional", direction=tuple(l[0]))
         px = shade(
             Measured,
@@ -96,7 +96,9 @@ def test_material_is_a_value_not_a_variant():
     assert shader.reads("u_nbrdf")
     ua = uniform_values(shader, Measured.resolve(a), {"ka": 0, "kd": 1, "ks": 0}, lights, 0.0)
     ub = uniform_values(shader, Measured.resolve(b), {"ka": 0, "kd": 1, "ks": 0}, lights, 0.0)
-    assert ua["u_nbrdf"].shape == (nbrdf.PACKED_FLOATS,) and ua["u_nbrdf"].dtype == np.float32
+    assert (
+        ua["u_nbrdf"].shape == (measured_data.PACKED_FLOATS,) and ua["u_nbrdf"].dtype == np.float32
+    )
     assert not np.array_equal(ua["u_nbrdf"], ub["u_nbrdf"])
     assert "vl_diffuse_rgb(vl_n, l, vl_v)" in shader.implementation
 

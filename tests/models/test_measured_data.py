@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vislight.models import nbrdf
+from vislight.models import measured_data
 
 ROOT = Path(__file__).resolve().parents[2]
 #: ../shared/data/measured of the repository (or of the repository beside this worktree).
@@ -30,7 +30,7 @@ def _h5_networks():
     h5py = pytest.importorskip("h5py")
     if DATA is None:
         pytest.skip("../shared/data/measured is not here")
-    for source, archive in nbrdf.ARCHIVES.items():
+    for source, archive in measured_data.ARCHIVES.items():
         with zipfile.ZipFile(DATA / archive) as z:
             for member in sorted(z.namelist()):
                 if not member.endswith(".h5") or "/npy/" in member:
@@ -53,7 +53,7 @@ def _keras_forward(w, x):
 
 
 def test_converted_weights_reproduce_the_h5_networks():
-    data = nbrdf.load()
+    data = measured_data.load()
     seen = []
     rng = np.random.default_rng(0)
     theta = rng.uniform(0, np.pi / 2, (512, 3))
@@ -69,17 +69,17 @@ def test_converted_weights_reproduce_the_h5_networks():
         axis=-1,
     )
     for source, name, w in _h5_networks():
-        m = nbrdf.material(name)
+        m = measured_data.material(name)
         assert m.source == source
         ours = data.weights_of(name)
-        for k in nbrdf.WEIGHT_KEYS:
+        for k in measured_data.WEIGHT_KEYS:
             assert ours[k].dtype == np.float32
             np.testing.assert_array_equal(ours[k], w[k], err_msg=f"{name} {k}")
         keras = np.maximum(_keras_forward(w, x), 0)
-        np.testing.assert_allclose(nbrdf.network(ours, x), keras, rtol=1e-4, atol=1e-6)
+        np.testing.assert_allclose(measured_data.network(ours, x), keras, rtol=1e-4, atol=1e-6)
         seen.append(name)
-    assert len(seen) == 159 == len(nbrdf.materials())
-    assert {s: len(nbrdf.materials(s)) for s in nbrdf.SOURCES} == {
+    assert len(seen) == 159 == len(measured_data.materials())
+    assert {s: len(measured_data.materials(s)) for s in measured_data.SOURCES} == {
         "merl": 100,
         "rgl": 51,
         "nielsen": 8,
@@ -87,22 +87,22 @@ def test_converted_weights_reproduce_the_h5_networks():
 
 
 def test_the_file_records_its_provenance():
-    prov = nbrdf.load().provenance
+    prov = measured_data.load().provenance
     assert prov["repository"] == "asztr/Neural-BRDF"
-    assert prov["commit"] == nbrdf.SOURCE_COMMIT
-    assert set(prov["archives"]) == set(nbrdf.SOURCES)
+    assert prov["commit"] == measured_data.SOURCE_COMMIT
+    assert set(prov["archives"]) == set(measured_data.SOURCES)
     assert (ROOT / "assets" / "measured" / "LICENSE").read_text().startswith("MIT License")
 
 
 def test_representative_colour_is_the_albedo_of_the_weights():
-    data = nbrdf.load()
+    data = measured_data.load()
     for name in ("white-diffuse-bball", "blue-acrylic", "paper_red_rgb"):
-        m = nbrdf.material(name)
-        np.testing.assert_allclose(m.albedo, nbrdf.albedo(data.weights_of(name)), rtol=1e-5)
-    assert nbrdf.material("spectralon_rgb").albedo[0] > 0.9  # a white reference target
-    red = nbrdf.material("paper_red_rgb").albedo
+        m = measured_data.material(name)
+        np.testing.assert_allclose(m.albedo, measured_data.albedo(data.weights_of(name)), rtol=1e-5)
+    assert measured_data.material("spectralon_rgb").albedo[0] > 0.9  # a white reference target
+    red = measured_data.material("paper_red_rgb").albedo
     assert red[0] > 3 * red[2]
-    assert nbrdf.material("blue-acrylic").colour.startswith("#")
+    assert measured_data.material("blue-acrylic").colour.startswith("#")
 
 
 def _rotate(x, axis, angle):
@@ -121,28 +121,30 @@ def test_inputs_are_the_rusinkiewicz_rotations_of_the_light_direction():
     h = (l + v) / np.linalg.norm(l + v, axis=1, keepdims=True)
     theta_h, phi_h = np.arccos(h[:, 2]), np.arctan2(h[:, 1], h[:, 0])
     d = _rotate(_rotate(l, [0.0, 0.0, 1.0], -phi_h), [0.0, 1.0, 0.0], -theta_h)
-    x = nbrdf.hd_inputs([0.0, 0.0, 1.0], l, v)
+    x = measured_data.hd_inputs([0.0, 0.0, 1.0], l, v)
     np.testing.assert_allclose(x[:, 0], np.sin(theta_h), atol=1e-12)
     np.testing.assert_allclose(x[:, 2], np.cos(theta_h), atol=1e-12)
     np.testing.assert_allclose(x[:, 3:], d, atol=1e-12)
     # Any frame: the same inputs for a rotated normal and directions.
     q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
-    np.testing.assert_allclose(nbrdf.hd_inputs(q[:, 2], l @ q.T, v @ q.T), x, atol=1e-10)
+    np.testing.assert_allclose(measured_data.hd_inputs(q[:, 2], l @ q.T, v @ q.T), x, atol=1e-10)
     # Exchanging l and v is phi_d -> phi_d + pi.
     np.testing.assert_allclose(
-        nbrdf.hd_inputs([0, 0, 1.0], v, l), x * [1, 1, 1, -1, -1, 1], atol=1e-12
+        measured_data.hd_inputs([0, 0, 1.0], v, l), x * [1, 1, 1, -1, -1, 1], atol=1e-12
     )
 
 
 def test_symmetrised_brdf_is_reciprocal_and_continuous_through_the_normal():
-    w = nbrdf.load().weights_of("gold-metallic-paint")
+    w = measured_data.load().weights_of("gold-metallic-paint")
     rng = np.random.default_rng(5)
     l, v = (rng.normal(size=(500, 3)) for _ in range(2))
     l[:, 2], v[:, 2] = np.abs(l[:, 2]), np.abs(v[:, 2])
     l /= np.linalg.norm(l, axis=1, keepdims=True)
     v /= np.linalg.norm(v, axis=1, keepdims=True)
     n = [0.0, 0.0, 1.0]
-    np.testing.assert_allclose(nbrdf.brdf(w, n, l, v), nbrdf.brdf(w, n, v, l), rtol=1e-12)
+    np.testing.assert_allclose(
+        measured_data.brdf(w, n, l, v), measured_data.brdf(w, n, v, l), rtol=1e-12
+    )
     # The half vector crossing the normal: v fixed, l through the mirror direction.
     v0 = np.array([0.5, 0.0, np.sqrt(0.75)])
 
@@ -150,34 +152,34 @@ def test_symmetrised_brdf_is_reciprocal_and_continuous_through_the_normal():
         l0 = np.stack([-v0[0] + np.array([-e, e]), np.zeros(2), np.full(2, v0[2])], axis=-1)
         return l0 / np.linalg.norm(l0, axis=1, keepdims=True)
 
-    f = nbrdf.brdf(w, n, through(1e-9), v0)
+    f = measured_data.brdf(w, n, through(1e-9), v0)
     assert np.abs(f[0] - f[1]).max() <= 1e-6 * np.abs(f).max()
     # 3e-6 either side: sin(theta_h) = 1.3e-6, above FRAME_FLOOR, so the frame across h is
     # the one along n - (n.h) h, which flips sign there: the raw network jumps by 2 %, the
     # symmetrised and blended value moves only by its slope.
     l0 = through(3e-6)
-    assert (nbrdf.hd_inputs(n, l0, v0)[:, 0] > nbrdf.FRAME_FLOOR).all()
-    f = nbrdf.brdf(w, n, l0, v0)
+    assert (measured_data.hd_inputs(n, l0, v0)[:, 0] > measured_data.FRAME_FLOOR).all()
+    f = measured_data.brdf(w, n, l0, v0)
     assert np.abs(f[0] - f[1]).max() <= 1e-5 * np.abs(f).max()
-    raw = nbrdf.network(w, nbrdf.hd_inputs(n, l0, v0))
+    raw = measured_data.network(w, measured_data.hd_inputs(n, l0, v0))
     assert np.abs(raw[0] - raw[1]).max() > 1e-2 * np.abs(raw).max()  # the raw network jumps there
 
 
 def test_unknown_material_lists_the_closest_names():
-    with pytest.raises(nbrdf.UnknownMaterialError) as err:
-        nbrdf.material("white-difuse-bball")
+    with pytest.raises(measured_data.UnknownMaterialError) as err:
+        measured_data.material("white-difuse-bball")
     msg = str(err.value)
     assert "\n" not in msg
     assert "white-diffuse-bball" in msg and "closest" in msg
     with pytest.raises(ValueError, match="unknown source"):
-        nbrdf.materials("cornell")
+        measured_data.materials("cornell")
 
 
 @pytest.mark.parametrize("damage", ["truncated", "tampered", "missing"])
 def test_a_damaged_data_file_gets_a_clear_message(tmp_path, monkeypatch, damage):
     (tmp_path / "measured").mkdir()
     target = tmp_path / "measured" / "nbrdf.npz"
-    source = nbrdf.data_path()
+    source = measured_data.data_path()
     if damage == "truncated":
         target.write_bytes(source.read_bytes()[:5000])
     elif damage == "tampered":
@@ -188,15 +190,23 @@ def test_a_damaged_data_file_gets_a_clear_message(tmp_path, monkeypatch, damage)
     else:
         shutil.rmtree(tmp_path / "measured")
     monkeypatch.setenv("VISLIGHT_ASSETS", str(tmp_path))
-    nbrdf.clear_cache()
+    measured_data.clear_cache()
     try:
-        with pytest.raises(nbrdf.MeasuredDataError) as err:
-            nbrdf.load()
+        with pytest.raises(measured_data.MeasuredDataError) as err:
+            measured_data.load()
     finally:
         monkeypatch.undo()
-        nbrdf.clear_cache()
+        measured_data.clear_cache()
     msg = str(err.value)
     assert str(target) in msg and "\n" not in msg
     assert ("no data file" if damage == "missing" else "is damaged") in msg
     if damage == "tampered":
         assert "SHA-256" in msg
+
+
+def test_the_former_module_name_still_imports_every_public_name():
+    from vislight.models import nbrdf
+
+    assert nbrdf.__all__ == measured_data.__all__
+    for name in measured_data.__all__:
+        assert getattr(nbrdf, name) is getattr(measured_data, name), name

@@ -7,7 +7,7 @@ import pytest
 from qtpy import QtCore
 
 from vislight.app.materials import show_measured, thumbnail
-from vislight.models import nbrdf
+from vislight.models import measured_data
 from vislight.models.schema import ParamValueError
 from vislight.ui.material_browser import ICON
 
@@ -27,11 +27,11 @@ def test_filter_thumbnails_views_and_reference(make_main_window, qtbot):
     assert b.isVisible() and b.list.count() == 159
     assert b.count.text() == "159 of 159 materials"
     b.filter.setText("BBALL")
-    assert b.visible_names() == [m.name for m in nbrdf.materials() if "bball" in m.name]
+    assert b.visible_names() == [m.name for m in measured_data.materials() if "bball" in m.name]
     b.filter.setText("paper")
     b.source.setCurrentText("rgl")
     names = b.visible_names()
-    assert names and all(nbrdf.material(n).source == "rgl" and "paper" in n for n in names)
+    assert names and all(measured_data.material(n).source == "rgl" and "paper" in n for n in names)
     b.source.setCurrentText("all")
     b.filter.setText("white-diffuse-bball")
     assert b.visible_names() == ["white-diffuse-bball"]

@@ -52,7 +52,7 @@ from vislight.analysis.study_jobs import (
     write_cached,
 )
 from vislight.files import atomic_write
-from vislight.models import default_registry, nbrdf
+from vislight.models import default_registry, measured_data
 from vislight.reference.exact import light_in_view
 from vislight.render.gbuffer import surface_buffers
 from vislight.render.offscreen import OffscreenRenderer
@@ -75,18 +75,19 @@ __all__ = [
 WORKER_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
-def select_materials(spec: str) -> list[nbrdf.Material]:
+def select_materials(spec: str) -> list[measured_data.Material]:
     """``merl``, ``rgl``, ``nielsen``, ``all`` or ``NAME,NAME,...`` as materials (unknown
-    names raise :class:`~vislight.models.nbrdf.UnknownMaterialError`, closest names listed)."""
+    names raise :class:`~vislight.models.measured_data.UnknownMaterialError`, closest names
+    listed)."""
     spec = spec.strip()
     if spec == "all":
-        return nbrdf.materials()
-    if spec in nbrdf.SOURCES:
-        return nbrdf.materials(spec)
+        return measured_data.materials()
+    if spec in measured_data.SOURCES:
+        return measured_data.materials(spec)
     names = [s.strip() for s in spec.split(",") if s.strip()]
     if not names:
         raise ValueError("--materials: no material named")
-    return [nbrdf.material(n) for n in dict.fromkeys(names)]
+    return [measured_data.material(n) for n in dict.fromkeys(names)]
 
 
 def default_models(registry=None) -> list[str]:
@@ -276,7 +277,7 @@ def run_materials_study(
     reg = registry if registry is not None else default_registry()
     if config.fit not in ("brdf", "image"):
         raise ValueError(f"--fit: {config.fit!r} is not brdf or image")
-    mats = [nbrdf.material(n) for n in config.materials]
+    mats = [measured_data.material(n) for n in config.materials]
     models = [reg.get(n).name for n in config.models]
     t0 = time.perf_counter()
     scene = study_scene(config.scene)

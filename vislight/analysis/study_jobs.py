@@ -33,7 +33,7 @@ import numpy as np
 from vislight import __version__
 from vislight.analysis.fit import BRDFTable, ImageTable, brdf_l2, fit_model, rel_rmse
 from vislight.files import atomic_write
-from vislight.models import Registry, default_registry, nbrdf
+from vislight.models import Registry, default_registry, measured_data
 from vislight.models.measured import Measured
 from vislight.models.plugins import load_plugins
 from vislight.reference.exact import measured_brdf_table
@@ -112,7 +112,7 @@ class FitJob:
         h.update(f"vislight-study-{JOB_VERSION}-{__version__}".encode())
         h.update(json.dumps(asdict(self), sort_keys=True).encode())
         h.update(geometry_digest.encode())
-        h.update(nbrdf.material_digest(self.material).encode())
+        h.update(measured_data.material_digest(self.material).encode())
         h.update(_model_code(reg.get(self.model)))
         return h.hexdigest()
 
@@ -144,7 +144,7 @@ def _registry(plugins: tuple[str, ...]) -> Registry:
 @lru_cache(maxsize=4)
 def _material_table(material: str, samples: int) -> BRDFTable:
     """The material's BRDF table, kept for its next jobs on this worker."""
-    return BRDFTable.from_reference(measured_brdf_table(nbrdf.material(material), samples))
+    return BRDFTable.from_reference(measured_brdf_table(measured_data.material(material), samples))
 
 
 def run_job(job: FitJob, geometry: StudyGeometry) -> dict[str, Any]:

@@ -13,7 +13,7 @@ import numpy as np
 from vislight.analysis.thumbnails import lit_sphere
 from vislight.app.history import Change
 from vislight.app.model import AppModel, kept_values
-from vislight.models import nbrdf
+from vislight.models import measured_data
 from vislight.models.measured import Measured
 from vislight.scene.document import Scene
 
@@ -41,7 +41,7 @@ def show_measured(app: AppModel, side: str, material: str) -> Change:
 @lru_cache(maxsize=512)
 def thumbnail(material: str, size: int = 48) -> np.ndarray:
     """A lit sphere of ``material`` (``kd = 1``, as measured), RGBA uint8 (cached)."""
-    nbrdf.material(material)  # UnknownMaterialError names the closest ones
+    measured_data.material(material)  # UnknownMaterialError names the closest ones
     img = lit_sphere(Measured, {"material": material}, size=size)
     img.setflags(write=False)
     return img

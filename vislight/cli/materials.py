@@ -6,7 +6,7 @@ import argparse
 import json
 
 from vislight.cli.common import CliError
-from vislight.models.nbrdf import SOURCES, MeasuredDataError, load, materials
+from vislight.models.measured_data import SOURCES, MeasuredDataError, load, materials
 
 __all__ = ["add_parser", "run"]
 

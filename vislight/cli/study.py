@@ -29,7 +29,7 @@ from vislight.cli.common import (
     size,
     write_json_and_plot,
 )
-from vislight.models.nbrdf import MeasuredDataError
+from vislight.models.measured_data import MeasuredDataError
 from vislight.scene.document import Scene
 from vislight.scene.reading import load_scene
 

@@ -6,19 +6,19 @@ from functools import lru_cache
 
 import numpy as np
 
-from . import nbrdf
+from . import measured_data
 from .base import LightingModel
 from .glsl import dot
 from .schema import ChoiceParam, DataArray
 
 #: The material the model starts with.
 DEFAULT_MATERIAL = "gold-metallic-paint"
-MAX_EXPONENT = nbrdf.MAX_EXPONENT
+MAX_EXPONENT = measured_data.MAX_EXPONENT
 
 
 def _glsl() -> str:
     """The snippet: the network unrolled (constant indices into ``u_nbrdf``, the layout of
-    :func:`vislight.models.nbrdf.pack_weights`), evaluated at ``d`` and ``d'`` at once."""
+    :func:`vislight.models.measured_data.pack_weights`), evaluated at ``d`` and ``d'`` at once."""
 
     def w(i: int) -> str:  # vec4 i of the packed weights
         return "vec4(" + ", ".join(f"u_nbrdf[{4 * i + c}]" for c in range(4)) + ")"
@@ -68,16 +68,16 @@ def _glsl() -> str:
         "  // sin(theta_h) = |n - c h|: sqrt(1 - c * c) loses it in float32 near h = n",
         "  float sh = min(length(across), 1.0);",
         "  // below the floor across is rounding noise (it may lie along h): the fallback frame",
-        f"  vec3 u = sh > {nbrdf.FRAME_FLOOR!r} ? across / sh : "
+        f"  vec3 u = sh > {measured_data.FRAME_FLOOR!r} ? across / sh : "
         "vl_safe_normalize(alt - dot(alt, h) * h, n);",
         "  vec3 b = cross(h, u);",
         "  vec4 p = vec4(sh, c, dot(l, h), 1.0);",
         "  vec2 q = vec2(-dot(l, u), -dot(l, b));",
         "  vec3 f = measured_net(p, q);",
-        f"  if (sh < {nbrdf.MIRROR_BLEND!r}) {{",
+        f"  if (sh < {measured_data.MIRROR_BLEND!r}) {{",
         "    // near the mirror direction the frame across h is rounding's choice: blend into",
         "    // the frame that holds l (phi_d = pi), smoothly (vislight.models.nbrdf)",
-        f"    float t = sh * {1.0 / nbrdf.MIRROR_BLEND!r};",
+        f"    float t = sh * {1.0 / measured_data.MIRROR_BLEND!r};",
         "    float sd = length(cross(l, h)); // sin(theta_d)",
         "    f = mix(measured_net(p, vec2(-sd, 0.0)), f, t * t * (3.0 - 2.0 * t));",
         "  }",
@@ -102,19 +102,19 @@ def _glsl() -> str:
 
 @lru_cache(maxsize=256)
 def _packed(name: str) -> np.ndarray:
-    return nbrdf.pack_weights(nbrdf.load().weights_of(name))
+    return measured_data.pack_weights(measured_data.load().weights_of(name))
 
 
 def measured_rgb(name: str, n, l, v) -> np.ndarray:
     """``D`` per channel, ``pi f(l, v) max(n.l, 0)`` (..., 3), of material ``name``: ``f`` the
-    symmetrised network with the horizon fades, :func:`vislight.models.nbrdf.brdf`."""
-    f = nbrdf.brdf(nbrdf.load().weights_of(name), n, l, v)
+    symmetrised network with the horizon fades, :func:`vislight.models.measured_data.brdf`."""
+    f = measured_data.brdf(measured_data.load().weights_of(name), n, l, v)
     cl = dot(np.asarray(n, dtype=np.float64), np.asarray(l, dtype=np.float64))
     return f * (np.pi * np.maximum(cl, 0.0))[..., None]
 
 
 def _names() -> tuple[str, ...]:
-    return tuple(m.name for m in nbrdf.materials())
+    return tuple(m.name for m in measured_data.materials())
 
 
 class Measured(LightingModel):
@@ -122,7 +122,7 @@ class Measured(LightingModel):
 
     ``D = pi f(l, v) cos(theta_l) H(n.l) H(n.v)`` per colour channel, ``f`` the
     material's BRDF (1/sr, linear RGB) as encoded by Sztrajman et al. 2021
-    (:mod:`vislight.models.nbrdf`): with ``ka = 0``, ``kd = 1`` and a directional
+    (:mod:`vislight.models.measured_data`): with ``ka = 0``, ``kd = 1`` and a directional
     light of ``Id = 1`` the pixel is ``pi f(l, v) cos(theta_l)``, the units of
     every model (Lambert's ``kd max(n.l, 0)``). ``kd`` scales the material (the
     shared material's default 0.8 darkens it by that factor; the references and
@@ -173,8 +173,10 @@ class Measured(LightingModel):
         DataArray(
             "nbrdf",
             "float",
-            nbrdf.PACKED_FLOATS,
-            description="the material's network weights (vislight.models.nbrdf.pack_weights)",
+            measured_data.PACKED_FLOATS,
+            description=(
+                "the material's network weights (vislight.models.measured_data.pack_weights)"
+            ),
         ),
     )
     glsl = _glsl()

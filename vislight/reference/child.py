@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from vislight.models.nbrdf import brdf, load
+from vislight.models.measured_data import brdf, load
 from vislight.reference.exact import measured_brdf_table
 from vislight.reference.presets import PRESETS, measured_reference
 from vislight.reference.spec import brdf_directions
@@ -156,7 +156,7 @@ def _write_ply(path: Path, pts: np.ndarray, nrm: np.ndarray, faces: np.ndarray) 
 
 def _measured_bsdf_class(mi):
     """A Mitsuba BSDF evaluating a measured material's network (scalar_rgb; cosine-weighted
-    hemisphere sampling): ``f cos(theta_o)`` from :func:`vislight.models.nbrdf.brdf`."""
+    hemisphere sampling): ``f cos(theta_o)`` from :func:`vislight.models.measured_data.brdf`."""
 
     class MeasuredBSDF(mi.BSDF):
         def __init__(self, props):

@@ -3,7 +3,7 @@
 For point, directional and spot lights without shadows the reference needs no
 Monte Carlo: the image is ``sum_i Id_i a_i pi f(l_i, v) cos(theta_i)`` at every
 pixel (vislight's units, ``kd = 1``, no ambient), ``f`` the material's BRDF
-(:func:`vislight.models.nbrdf.brdf`, the measured model's NumPy twin). The normals
+(:func:`vislight.models.measured_data.brdf`, the measured model's NumPy twin). The normals
 and positions come from the very renderer that renders the models
 (:func:`vislight.render.gbuffer.surface_buffers`), so the pixels line up exactly;
 the BRDF table for fitting is the same network at the study's direction pairs
@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 from vislight.models.measured import Measured
-from vislight.models.nbrdf import Material, brdf, load
+from vislight.models.measured_data import Material, brdf, load
 from vislight.reference.spec import ReferenceResult, brdf_directions
 from vislight.render.gbuffer import SurfaceBuffers, surface_buffers
 from vislight.scene.lights import Light

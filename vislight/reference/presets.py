@@ -6,7 +6,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from vislight.models.nbrdf import SOURCES, Material, UnknownMaterialError, material
+from vislight.models.measured_data import SOURCES, Material, UnknownMaterialError, material
 
 
 # ----------------------------------------------------------------------
@@ -115,7 +115,7 @@ def is_measured(name: str) -> bool:
 def measured_reference(name: str) -> Material:
     """The measured material of a reference ``SOURCE:NAME`` (``merl:blue-acrylic``).
 
-    Raises :class:`~vislight.models.nbrdf.UnknownMaterialError` (a ``ValueError``, one line,
+    Raises :class:`~vislight.models.measured_data.UnknownMaterialError` (a ``ValueError``, one line,
     the closest names listed) for an unknown name or a name of another source.
     """
     source, _, material_name = name.partition(":")

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from vislight.models.nbrdf import material_digest
+from vislight.models.measured_data import material_digest
 from vislight.reference.presets import PRESETS, is_measured, measured_reference
 from vislight.render.camera import VIEW_ANGLE, camera_for
 from vislight.render.envmap import environment_map

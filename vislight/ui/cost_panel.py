@@ -23,7 +23,7 @@ from vislight.analysis.cost import (
     run_study,
 )
 from vislight.analysis.cost_report import format_ns, write_plot
-from vislight.models.nbrdf import materials as measured_materials
+from vislight.models.measured_data import materials as measured_materials
 from vislight.reference import PRESETS
 from vislight.render.imageio import to_uint8
 from vislight.ui.shots import qimage

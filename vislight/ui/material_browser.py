@@ -12,7 +12,7 @@ from __future__ import annotations
 from qtpy import QtCore, QtGui, QtWidgets
 
 from vislight.app.materials import show_measured, thumbnail
-from vislight.models import nbrdf
+from vislight.models import measured_data
 
 __all__ = ["QtMaterialBrowser", "open_for", "ICON", "PER_TICK"]
 
@@ -20,7 +20,7 @@ __all__ = ["QtMaterialBrowser", "open_for", "ICON", "PER_TICK"]
 ICON = 48
 #: Thumbnails drawn per timer tick (about 50 ms each on llvmpipe's CPU).
 PER_TICK = 2
-SOURCES = ("all", *nbrdf.SOURCES)
+SOURCES = ("all", *measured_data.SOURCES)
 
 
 def _disc(colour: str) -> QtGui.QIcon:
@@ -74,7 +74,7 @@ class QtMaterialBrowser(QtWidgets.QDialog):
         self.list.setTextElideMode(QtCore.Qt.ElideMiddle)
         self.items: dict[str, QtWidgets.QListWidgetItem] = {}
         self.sources: dict[str, str] = {}
-        for m in nbrdf.materials():
+        for m in measured_data.materials():
             # Breakable after '-' and '_' (a zero-width space): long names wrap, not cut.
             label = m.name.replace("-", "-\u200b").replace("_", "_\u200b")
             item = QtWidgets.QListWidgetItem(_disc(m.colour), label)

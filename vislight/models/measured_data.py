@@ -1,0 +1,435 @@
+"""Measured materials as neural BRDFs: the data file, the network and its coordinates (NumPy only).
+
+159 measured isotropic materials (100 MERL, Matusik et al. 2003; 51 of the RGL
+material database, Dupuy and Jakob 2018; 8 of Nielsen et al. 2015), each encoded by
+Sztrajman, Rainer, Ritschel and Weyrich ("Neural BRDF Representation and Importance
+Sampling", CGF 2021; public repository asztr/Neural-BRDF, MIT licence) as a fully
+connected network ``6 -> 21 (ReLU) -> 21 (ReLU) -> 3`` (675 weights) followed by
+``max(exp(x) - 1, 0)``: the BRDF ``f`` in linear RGB, 1/sr.
+
+The data file
+-------------
+``assets/measured/nbrdf.npz`` (``$VISLIGHT_ASSETS/measured/nbrdf.npz``), made once by
+``scripts/convert_measured.py`` from the archives (h5py at build time only): names,
+sources, float32 weights, each material's representative colour (:func:`albedo`), a
+SHA-256 of the weights checked on load (:class:`MeasuredDataError` names the file and
+what is wrong) and the provenance.
+
+Coordinates
+-----------
+The network's input is the Rusinkiewicz half/difference parametrisation with
+``phi_h = 0``: ``(sin theta_h, 0, cos theta_h, d_x, d_y, d_z)``, ``d`` the light
+direction ``l`` rotated by ``-phi_h`` about the normal and then by ``-theta_h``
+about the binormal (``io_to_hd`` of the source). In closed form, with ``h =
+normalize(l + v)``, ``c = n.h`` and the unit vector ``u = (n - c h) / |n - c h|``
+(the normal's direction across ``h``), ``sin theta_h = |n - c h|`` (which, unlike
+``sqrt(1 - c^2)``, keeps its precision in float32 near ``h = n``)::
+
+    d = (-(l.u), -(l.(h x u)), l.h)
+
+(:func:`hd_inputs`; equal to the two rotations, see the tests). Where ``h = n``
+(``theta_h = 0``) ``u`` is any unit vector across ``h`` (the source sets
+``phi_h = 0`` there).
+
+Symmetrised evaluation
+----------------------
+Exchanging ``l`` and ``v`` maps ``d`` to ``(-d_x, -d_y, d_z)`` (``phi_d -> phi_d + pi``),
+and so does ``u`` changing sign where ``h`` crosses the normal. The measured data are
+reciprocal (MERL tabulates ``phi_d`` over ``[0, pi)`` only), the networks only nearly so,
+and a network evaluated at one of the two is discontinuous where the half vector
+crosses the normal. :func:`brdf` therefore evaluates ``(N(d) + N(d')) / 2`` with
+``d' = (-d_x, -d_y, d_z)``: exactly reciprocal and continuous there, the mean of the
+two values the network gives for the same pair of directions (:func:`network` is
+the raw network, exactly as the source's evaluator computes it).
+
+At the mirror direction itself (``h = n``) the frame across ``h`` is undefined, and
+in float32 it is rounding's choice; the networks are not quite isotropic there
+(their values vary by up to a few per cent with ``phi_d``). Within ``sin theta_h <``
+:data:`MIRROR_BLEND` (0.06 degrees) :func:`brdf` therefore blends, with a smoothstep
+of ``sin theta_h``, into the network in the frame that holds ``l`` (``d_y = 0``,
+``d_x = -|d_xy|``): deterministic on the GPU and in NumPy, and continuous.
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import json
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass
+from functools import cache, lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from .glsl import dot, horizon, safe_normalize
+
+__all__ = [
+    "ARCHIVES",
+    "SOURCES",
+    "SOURCE_COMMIT",
+    "WEIGHT_KEYS",
+    "MeasuredDataError",
+    "UnknownMaterialError",
+    "Material",
+    "MeasuredData",
+    "data_path",
+    "load",
+    "clear_cache",
+    "material_digest",
+    "materials",
+    "material",
+    "closest_names",
+    "network",
+    "hd_inputs",
+    "brdf",
+    "albedo",
+    "weights_digest",
+    "pack_weights",
+    "PACKED_VEC4",
+    "PACKED_FLOATS",
+    "MAX_EXPONENT",
+    "MIRROR_BLEND",
+    "FRAME_FLOOR",
+]
+
+#: The archive of each source in ``shared/data/measured/``.
+ARCHIVES = {
+    "merl": "merl_nbrdf.zip",
+    "rgl": "rgl-isotropic_nbrdf.zip",
+    "nielsen": "nielsen_nbrdf.zip",
+}
+#: The sources, in listing order.
+SOURCES = tuple(ARCHIVES)
+#: The commit of asztr/Neural-BRDF the archives come from (its folder ``data/``, unchanged).
+SOURCE_COMMIT = "e229dda3308c78f05e57dbc9455326884f766301"
+#: The weight arrays of one network, in order.
+WEIGHT_KEYS = ("w1", "b1", "w2", "b2", "w3", "b3")
+_SHAPES = {"w1": (6, 21), "b1": (21,), "w2": (21, 21), "b2": (21,), "w3": (21, 3), "b3": (3,)}
+
+
+class MeasuredDataError(RuntimeError):
+    """The measured-material data file is missing or damaged (the message names it)."""
+
+
+class UnknownMaterialError(ValueError):
+    """No measured material of that name (the message lists the closest names)."""
+
+
+@dataclass(frozen=True)
+class Material:
+    """One measured material.
+
+    Attributes
+    ----------
+    name : str
+        Its name in the source (``alum-bronze``, ``paper_white_rgb``, ``cardboard``).
+    source : str
+        ``merl``, ``rgl`` or ``nielsen``.
+    index : int
+        Its row in the data file.
+    albedo : (r, g, b)
+        Directional albedo seen from the normal (:func:`albedo`): the representative colour.
+    """
+
+    name: str
+    source: str
+    index: int
+    albedo: tuple[float, float, float]
+
+    @property
+    def colour(self) -> str:
+        """The representative colour as ``#rrggbb`` (albedo clipped to [0, 1], sRGB-encoded)."""
+        c = np.clip(np.asarray(self.albedo, dtype=float), 0.0, 1.0)
+        s = np.where(c <= 0.0031308, 12.92 * c, 1.055 * c ** (1 / 2.4) - 0.055)
+        return "#" + "".join(f"{int(round(x * 255)):02x}" for x in s)
+
+    def to_dict(self) -> dict:
+        return {
+            "name": self.name,
+            "source": self.source,
+            "colour": self.colour,
+            "albedo": [round(float(x), 6) for x in self.albedo],
+        }
+
+
+@dataclass(frozen=True)
+class MeasuredData:
+    """The whole data file, validated (see :func:`load`)."""
+
+    path: Path
+    materials: tuple[Material, ...]
+    weights: Mapping[str, np.ndarray]  # key -> (M, ...) float32
+    provenance: Mapping[str, object]
+
+    def weights_of(self, name: str) -> dict[str, np.ndarray]:
+        i = material(name).index
+        return {k: self.weights[k][i] for k in WEIGHT_KEYS}
+
+
+def data_path() -> Path:
+    """``$VISLIGHT_ASSETS/measured/nbrdf.npz``, else the repository's ``assets/measured/``."""
+    env = os.environ.get("VISLIGHT_ASSETS")
+    base = Path(env) if env else Path(__file__).resolve().parents[2] / "assets"
+    return base / "measured" / "nbrdf.npz"
+
+
+def weights_digest(weights: Mapping[str, np.ndarray]) -> str:
+    """SHA-256 of the stacked float32 weight arrays (shapes included), in :data:`WEIGHT_KEYS`
+    order."""
+    h = hashlib.sha256()
+    for k in WEIGHT_KEYS:
+        a = np.ascontiguousarray(weights[k], dtype=np.float32)
+        h.update(f"{k}{a.shape}".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def _damaged(path: Path, why: str) -> MeasuredDataError:
+    return MeasuredDataError(
+        f"measured materials: {path} is damaged ({why}); restore it from the repository "
+        "or run scripts/convert_measured.py"
+    )
+
+
+def _read(path: Path) -> MeasuredData:
+    if not path.is_file():
+        return _missing(path)
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+    except Exception as exc:  # noqa: BLE001 - any failure to read is a damaged file
+        raise _damaged(path, f"{type(exc).__name__}: {exc}") from None
+    needed = ("names", "sources", "albedo", "digest", "provenance", *WEIGHT_KEYS)
+    missing = [k for k in needed if k not in arrays]
+    if missing:
+        raise _damaged(path, f"no array {missing[0]!r}")
+    names = [str(x) for x in arrays["names"]]
+    sources = [str(x) for x in arrays["sources"]]
+    m = len(names)
+    if len(sources) != m or m == 0:
+        raise _damaged(path, f"{m} names but {len(sources)} sources")
+    for k in WEIGHT_KEYS:
+        if arrays[k].shape != (m, *_SHAPES[k]) or arrays[k].dtype != np.float32:
+            raise _damaged(
+                path,
+                f"{k} is {arrays[k].dtype} {arrays[k].shape}, expected float32 {(m, *_SHAPES[k])}",
+            )
+    if weights_digest(arrays) != str(arrays["digest"]):
+        raise _damaged(path, "the weights do not match their SHA-256")
+    if any(s not in SOURCES for s in sources) or len(set(names)) != m:
+        raise _damaged(path, "unknown source or repeated name")
+    rho = np.asarray(arrays["albedo"], dtype=np.float64).reshape(m, 3)
+    mats = tuple(
+        Material(n, s, i, tuple(float(x) for x in rho[i]))
+        for i, (n, s) in enumerate(zip(names, sources))
+    )
+    try:
+        provenance = json.loads(str(arrays["provenance"]))
+    except ValueError:
+        raise _damaged(path, "unreadable provenance") from None
+    weights = {k: arrays[k] for k in WEIGHT_KEYS}
+    for a in weights.values():
+        a.setflags(write=False)
+    return MeasuredData(path, mats, weights, provenance)
+
+
+def _missing(path: Path):
+    raise MeasuredDataError(
+        f"measured materials: no data file {path}; restore it from the repository "
+        "or run scripts/convert_measured.py"
+    )
+
+
+@lru_cache(maxsize=4)
+def _load(path: str) -> MeasuredData:
+    return _read(Path(path))
+
+
+def load() -> MeasuredData:
+    """The data file, read and validated once per process (:class:`MeasuredDataError` if it is
+    missing or damaged)."""
+    return _load(str(data_path()))
+
+
+def clear_cache() -> None:
+    """Forget the data file read by :func:`load` (the next call reads it again)."""
+    _load.cache_clear()
+    _material_digest.cache_clear()
+
+
+@cache
+def _material_digest(path: str, name: str) -> str:
+    w = _load(path).weights_of(name)
+    return weights_digest({k: a[None] for k, a in w.items()})
+
+
+def material_digest(name: str) -> str:
+    """The :func:`weights_digest` of material ``name``'s network (what caches key on), computed
+    once per process."""
+    return _material_digest(str(data_path()), name)
+
+
+def materials(source: str | None = None) -> list[Material]:
+    """Every material (of ``source`` only, if given), in the file's order: by source, then name."""
+    if source is not None and source not in SOURCES:
+        raise ValueError(f"unknown source {source!r} (sources: {', '.join(SOURCES)})")
+    return [m for m in load().materials if source is None or m.source == source]
+
+
+def closest_names(name: str, count: int = 5) -> list[str]:
+    """The material names closest to ``name`` (by spelling), best first."""
+    names = [m.name for m in load().materials]
+    close = difflib.get_close_matches(name, names, n=count, cutoff=0.4)
+    if len(close) < count:
+        low = name.lower()
+        close += [n for n in names if low and low in n and n not in close][: count - len(close)]
+    return close
+
+
+def material(name: str) -> Material:
+    """The material called ``name`` (:class:`UnknownMaterialError` lists the closest names)."""
+    for m in load().materials:
+        if m.name == name:
+            return m
+    close = closest_names(name)
+    hint = f"closest: {', '.join(close)}" if close else "see vislight materials"
+    raise UnknownMaterialError(f"unknown measured material {name!r} ({hint})")
+
+
+# ----------------------------------------------------------------------
+# The network
+#: Largest pre-activation of the output layer before ``exp`` in :func:`brdf` (and the GLSL):
+#: float32 stays finite.
+MAX_EXPONENT = 80.0
+
+
+def network(
+    weights: Mapping[str, np.ndarray], x: np.ndarray, max_exponent: float | None = None
+) -> np.ndarray:
+    """The raw network at inputs ``x`` (..., 6): ``max(exp(W3 r(W2 r(W1 x + b1) + b2) + b3) - 1,
+    0)`` in float64, ``r`` the ReLU; shape (..., 3). ``max_exponent`` clamps the output
+    layer's pre-activation (None: as the source, unclamped)."""
+    x = np.asarray(x, dtype=np.float64)
+    w = {k: np.asarray(weights[k], dtype=np.float64) for k in WEIGHT_KEYS}
+    a = np.maximum(x @ w["w1"] + w["b1"], 0.0)
+    a = np.maximum(a @ w["w2"] + w["b2"], 0.0)
+    y = a @ w["w3"] + w["b3"]
+    if max_exponent is not None:
+        y = np.minimum(y, max_exponent)
+    with np.errstate(over="ignore"):
+        return np.maximum(np.expm1(y), 0.0)
+
+
+#: ``sin theta_h`` below which the frame across ``h`` is taken as undefined (rounding noise).
+FRAME_FLOOR = 1e-6
+#: ``sin theta_h`` below which :func:`brdf` blends into the frame that holds ``l`` (module
+#: docstring): 1e-3 rad, 0.06 degrees from the mirror direction.
+MIRROR_BLEND = 1e-3
+
+
+def hd_inputs(n, l, v) -> np.ndarray:
+    """The network's inputs (..., 6) for unit ``n``, ``l`` (towards the light), ``v`` (see the
+    module docstring); where ``h = n``, ``u`` is :func:`~vislight.models.glsl.tangent`'s
+    construction along x."""
+    n, l, v = (np.asarray(a, dtype=np.float64) for a in (n, l, v))
+    shape = np.broadcast_shapes(n.shape, l.shape, v.shape)
+    n, l, v = (np.broadcast_to(a, shape) for a in (n, l, v))
+    h = safe_normalize(l + v, n)
+    nh = dot(n, h)
+    c = np.clip(nh, -1.0, 1.0)
+    across = n - nh[..., None] * h  # unclipped: perpendicular to h even where |n| > 1 (rounding)
+    across = across - dot(across, h)[..., None] * h  # once more: what rounding left along h
+    alt = np.where((np.abs(h[..., 0]) < 0.9)[..., None], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0])
+    alt = alt - dot(alt, h)[..., None] * h
+    sh = np.minimum(np.sqrt(dot(across, across)), 1.0)  # sin(theta_h), exact near h = n
+    # Below FRAME_FLOOR across is rounding noise (it may even lie along h): the fallback frame.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = np.where(
+            (sh > FRAME_FLOOR)[..., None],
+            across / np.where(sh > FRAME_FLOOR, sh, 1.0)[..., None],
+            safe_normalize(alt, n),
+        )
+    b = np.cross(h, u)
+    return np.stack([sh, np.zeros_like(sh), c, -dot(l, u), -dot(l, b), dot(l, h)], axis=-1)
+
+
+def _symmetric(weights: Mapping[str, np.ndarray], x: np.ndarray) -> np.ndarray:
+    """``(N(x) + N(x')) / 2``, ``x'`` with ``d_x``, ``d_y`` negated, the exponent clamped."""
+    xr = x * np.array([1.0, 1.0, 1.0, -1.0, -1.0, 1.0])
+    return 0.5 * (network(weights, x, MAX_EXPONENT) + network(weights, xr, MAX_EXPONENT))
+
+
+def brdf(weights: Mapping[str, np.ndarray], n, l, v) -> np.ndarray:
+    """The material's BRDF ``f`` (..., 3), 1/sr, symmetrised (module docstring), times the horizon
+    fades ``H(n.l) H(n.v)`` (0 where either direction is below the surface); the exponent
+    clamped at :data:`MAX_EXPONENT`."""
+    x = hd_inputs(n, l, v)
+    f = _symmetric(weights, x)
+    near = x[..., 0] < MIRROR_BLEND
+    if np.any(near):
+        # Near the mirror direction the frame across h is rounding's choice: blend into the
+        # frame that holds l, q = (-|q|, 0) (phi_d = pi), with a smoothstep of sin(theta_h).
+        xn = x[near].copy()
+        ll, vv = (
+            np.broadcast_to(np.asarray(a, dtype=np.float64), x.shape[:-1] + (3,))[near]
+            for a in (l, v)
+        )
+        hh = safe_normalize(ll + vv, np.array([0.0, 0.0, 1.0]))
+        cr = np.cross(ll, hh)
+        xn[:, 3] = -np.sqrt(dot(cr, cr))  # -sin(theta_d) = -|l x h|
+        xn[:, 4] = 0.0
+        t = xn[:, 0] / MIRROR_BLEND
+        s = (t * t * (3.0 - 2.0 * t))[:, None]
+        f[near] = s * f[near] + (1.0 - s) * _symmetric(weights, xn)
+    n, l, v = (np.asarray(a, dtype=np.float64) for a in (n, l, v))
+    w = horizon(dot(n, l)) * horizon(dot(n, v))
+    return f * w[..., None]
+
+
+def albedo(weights: Mapping[str, np.ndarray], steps: int = 128) -> np.ndarray:
+    """Directional albedo seen from the normal, ``int f(l, n) cos theta_l dl`` (RGB): the
+    representative colour. Midpoint rule on ``steps`` polar angles (dense near the normal,
+    where a mirror-like material's peak is) x ``steps / 2`` azimuths."""
+    theta = (np.arange(steps) + 0.5) * (0.5 * np.pi / steps)
+    phi = (np.arange(steps // 2) + 0.5) * (2.0 * np.pi / (steps // 2))
+    t, p = np.meshgrid(theta, phi, indexing="ij")
+    l = np.stack([np.sin(t) * np.cos(p), np.sin(t) * np.sin(p), np.cos(t)], axis=-1)
+    z3 = np.array([0.0, 0.0, 1.0])
+    f = brdf(weights, z3, l.reshape(-1, 3), z3).reshape(t.shape + (3,))
+    weight = (np.sin(t) * np.cos(t))[..., None] * (0.5 * np.pi / steps) * (2.0 * np.pi / len(phi))
+    return np.sum(f * weight, axis=(0, 1))
+
+
+# ----------------------------------------------------------------------
+# The network as GLSL uniforms
+#: vec4s of :func:`pack_weights`: layer 1 (21 x 2), layer 2 (21 x 6), layer 3 (3 x 6).
+PACKED_VEC4 = 21 * 2 + 21 * 6 + 3 * 6
+#: Floats of :func:`pack_weights` (``4 PACKED_VEC4``).
+PACKED_FLOATS = 4 * PACKED_VEC4
+
+
+def pack_weights(weights: Mapping[str, np.ndarray]) -> np.ndarray:
+    """One network as :data:`PACKED_VEC4` vec4s, flat (float32, ``(PACKED_FLOATS,)``), the layout
+    the measured model's GLSL reads.
+
+    Layer 1, neuron ``j``: ``(w[hx], w[hz], w[dz], b)`` and ``(w[dx], w[dy], 0, 0)`` (``hy`` is 0);
+    layers 2 and 3, neuron ``j``: its 21 input weights and its bias in 6 vec4s (the bias at
+    input 21, where the previous layer holds a constant 1).
+    """
+    w1, b1 = np.asarray(weights["w1"], np.float64), np.asarray(weights["b1"], np.float64)
+    out = []
+    for j in range(21):
+        out.append([w1[0, j], w1[2, j], w1[5, j], b1[j]])
+        out.append([w1[3, j], w1[4, j], 0.0, 0.0])
+    for wk, bk, units in (("w2", "b2", 21), ("w3", "b3", 3)):
+        w, b = np.asarray(weights[wk], np.float64), np.asarray(weights[bk], np.float64)
+        for j in range(units):
+            col = np.zeros(24)
+            col[:21] = w[:, j]
+            col[21] = b[j]
+            out += list(col.reshape(6, 4))
+    packed = np.asarray(out, dtype=np.float32)
+    assert packed.shape == (PACKED_VEC4, 4)
+    return packed.ravel()
