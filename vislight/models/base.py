@@ -112,7 +112,9 @@ from .schema import (
 
 __all__ = ["LightingModel", "TERMS", "NEEDS"]
 
+#: The terms of the shading equation a model may implement: ``D`` and ``S``.
 TERMS = ("diffuse", "specular")
+#: What a model's GLSL may need from the shading glue (:attr:`LightingModel.needs`).
 NEEDS = ("view-vector", "half-vector", "tangent-frame")
 _NAME = re.compile(r"^[a-z][a-z0-9]*(-[a-z0-9]+)*$")
 _FUNC = {
@@ -234,7 +236,40 @@ def _frame_kw(m: type[LightingModel], n, shape, t) -> dict:
 
 
 class LightingModel:
-    """Base class of every lighting model; see the module docstring."""
+    """Base class of every lighting model, built-in or third-party.
+
+    A subclass declares the class attributes below and implements its terms in NumPy
+    (:meth:`diffuse`, :meth:`specular`); the declarations are checked when the class is
+    defined (the module docstring says what each must be). ``class M(LightingModel,
+    abstract=True)`` skips the checks, for a base class of several models.
+
+    Attributes
+    ----------
+    name, label, terms, diffuse_model, params, glsl
+        The declarations (the module docstring): identifier, display name, own terms
+        (from :data:`TERMS`), the model reused for ``D``, the schema and the GLSL snippet.
+    formula, order, claims, needs, rgb_terms, data
+        Optional declarations, each documented where it is declared below.
+
+    Examples
+    --------
+    A diffuse model in a few lines (``p`` holds the parameter values by name):
+
+    >>> import numpy as np
+    >>> from vislight.models import FloatParam, LightingModel
+    >>> from vislight.models.glsl import dot
+    >>> class Wrapped(LightingModel):
+    ...     name = "wrapped-example"
+    ...     terms, needs = ("diffuse",), ()
+    ...     params = (FloatParam("wrap", 0.5, 0.0, 1.0),)
+    ...     glsl = ("float vl_diffuse(vec3 n, vec3 l, vec3 v) {"
+    ...             " return max((dot(n, l) + u_wrap) / (1.0 + u_wrap), 0.0); }")
+    ...     def diffuse(self, n, l, v, p):
+    ...         return np.maximum((dot(n, l) + p["wrap"]) / (1.0 + p["wrap"]), 0.0)
+    >>> d, s = Wrapped.evaluate([0, 0, 1.0], [0, 0.6, 0.8], [0, 0, 1.0], {"wrap": 1})
+    >>> float(d), float(s)
+    (0.9, 0.0)
+    """
 
     name: ClassVar[str]
     label: ClassVar[str] = ""
@@ -340,13 +375,30 @@ class LightingModel:
     # Introspection
     @classmethod
     def all_params(cls) -> tuple[Param, ...]:
-        """Parameters of the whole model: the reused diffuse model's, then its own."""
+        """Parameters of the whole model: the reused diffuse model's, then its own.
+
+        Returns
+        -------
+        tuple of Param
+        """
         reused = cls.diffuse_model.all_params() if cls.diffuse_model is not None else ()
         return tuple(reused) + tuple(cls.params)
 
     @classmethod
     def supplied_terms(cls) -> tuple[str, ...]:
-        """Every term the model renders, reused ones included."""
+        """Every term the model renders, reused ones included.
+
+        Returns
+        -------
+        tuple of str
+            In the order of :data:`TERMS`.
+
+        Examples
+        --------
+        >>> from vislight.models.phong import Phong
+        >>> Phong.terms, Phong.supplied_terms()
+        (('specular',), ('diffuse', 'specular'))
+        """
         out = list(cls.terms)
         if cls.diffuse_model is not None:
             out.insert(0, "diffuse")
@@ -354,18 +406,54 @@ class LightingModel:
 
     @classmethod
     def glsl_parts(cls) -> list[tuple[str, str]]:
-        """``(owner name, snippet)`` in composition order (reused diffuse first)."""
+        """The GLSL snippets of the whole model.
+
+        Returns
+        -------
+        list of (str, str)
+            ``(owner name, snippet)`` in composition order (the reused diffuse model's first).
+        """
         parts = cls.diffuse_model.glsl_parts() if cls.diffuse_model is not None else []
         return parts + [(cls.name, cls.glsl)]
 
     @classmethod
     def resolve(cls, values: Mapping[str, Any] | None = None) -> dict[str, Any]:
-        """All parameter values: defaults overlaid with ``values``, validated."""
+        """All parameter values: defaults overlaid with ``values``, validated.
+
+        Parameters
+        ----------
+        values : mapping, optional
+            ``{name: value}`` of some of :meth:`all_params`.
+
+        Returns
+        -------
+        dict
+            ``{name: value}`` of every parameter; what the NumPy methods get as ``p``.
+
+        Raises
+        ------
+        ParamValueError
+            An unknown parameter or a bad value (:func:`~vislight.models.schema.resolve_values`).
+
+        Examples
+        --------
+        >>> from vislight.models.phong import Phong
+        >>> Phong.resolve({"shininess": 8})
+        {'shininess': 8.0}
+        """
         return resolve_values(cls.all_params(), values, owner=cls.name)
 
     @classmethod
     def describe(cls) -> dict:
-        """A JSON-ready description (``vislight models --json``)."""
+        """A JSON-ready description (``vislight models --json``).
+
+        Returns
+        -------
+        dict
+            ``name``, ``label``, ``terms`` (supplied), ``diffuse_from`` (the model giving
+            ``D``, or ``None``), ``formula`` and ``params`` (:meth:`Param.to_dict
+            <vislight.models.schema.Param.to_dict>` of each).
+        """
         return {
             "name": cls.name,
             "label": cls.label,
@@ -382,13 +470,35 @@ class LightingModel:
     def diffuse(
         self, n: np.ndarray, l: np.ndarray, v: np.ndarray, p: Mapping[str, Any]
     ) -> np.ndarray:
-        """Diffuse term ``D`` (override for models whose terms include 'diffuse')."""
+        """The diffuse term ``D`` in NumPy: override in a model whose terms include it.
+
+        ``D`` is in the units of the shading equation, ``pi * BRDF * cos(theta_l)``
+        (Lambert's is ``max(n.l, 0)``).
+
+        Parameters
+        ----------
+        n, l, v : ndarray (..., 3)
+            float64 unit vectors: the normal, towards the light, towards the viewer
+            (broadcastable against each other).
+        p : mapping
+            The parameter values by name, resolved (:meth:`resolve`).
+        t : ndarray (..., 3), keyword
+            The unit tangent: passed only to a model that needs ``"tangent-frame"``.
+
+        Returns
+        -------
+        ndarray (...)
+            The term's value, float64.
+        """
         raise NotImplementedError
 
     def specular(
         self, n: np.ndarray, l: np.ndarray, v: np.ndarray, p: Mapping[str, Any]
     ) -> np.ndarray:
-        """Specular term ``S`` (override for models whose terms include 'specular')."""
+        """The specular term ``S`` in NumPy: override in a model whose terms include it.
+
+        Same parameters, units and result as :meth:`diffuse`.
+        """
         raise NotImplementedError
 
     @classmethod
@@ -397,8 +507,32 @@ class LightingModel:
     ) -> tuple[np.ndarray, np.ndarray]:
         """``(D, S)`` of the whole model in float64, zeros for a missing term.
 
-        ``t`` is the unit tangent, for models that need ``"tangent-frame"``
-        (default: along the y axis of ``n``'s frame, :func:`vislight.models.glsl.tangent`).
+        Parameters
+        ----------
+        n, l, v : array_like (..., 3)
+            Unit vectors (normal, towards the light, towards the viewer), broadcast together.
+        values : mapping, optional
+            Parameter values (defaults fill the rest, :meth:`resolve`).
+        t : array_like (..., 3), optional
+            The unit tangent, for models that need ``"tangent-frame"`` (default: along the
+            y axis of ``n``'s frame, :func:`vislight.models.glsl.tangent`).
+
+        Returns
+        -------
+        D, S : ndarray (...)
+            float64; a colour term (:attr:`rgb_terms`) gives its mean over the channels.
+
+        Raises
+        ------
+        ParamValueError
+            A bad parameter value.
+
+        Examples
+        --------
+        >>> from vislight.models.lambert import Lambert
+        >>> d, s = Lambert.evaluate([0, 0, 1.0], [0, 0.6, 0.8], [0, 0, 1.0])
+        >>> float(d), float(s)
+        (0.8, 0.0)
         """
         n, l, v = (np.asarray(a, dtype=np.float64) for a in (n, l, v))
         shape = np.broadcast_shapes(n.shape, l.shape, v.shape)[:-1]
@@ -420,7 +554,12 @@ class LightingModel:
 
     @classmethod
     def has_rgb_terms(cls) -> bool:
-        """Whether a term of the model, or of its :attr:`diffuse_model`, is a colour term."""
+        """Whether a term of the model, or of its :attr:`diffuse_model`, is a colour term.
+
+        Returns
+        -------
+        bool
+        """
         dm = cls.diffuse_model
         return bool(cls.rgb_terms or (dm is not None and dm.rgb_terms))
 
@@ -428,9 +567,21 @@ class LightingModel:
     def evaluate_rgb(
         cls, n, l, v, values: Mapping[str, Any] | None = None, t=None
     ) -> tuple[np.ndarray, np.ndarray]:
-        """``(D, S)`` per colour channel, float64 arrays of shape ``(..., 3)``: a term in its
-        owner's :attr:`rgb_terms` from ``<term>_rgb``, any other the same in every channel
-        (:meth:`evaluate`'s value). What the renderers compute."""
+        """``(D, S)`` per colour channel: what the renderers compute.
+
+        A term in its owner's :attr:`rgb_terms` comes from ``<term>_rgb``, any other is the
+        same in every channel (:meth:`evaluate`'s value).
+
+        Parameters
+        ----------
+        n, l, v, values, t
+            As for :meth:`evaluate`.
+
+        Returns
+        -------
+        D, S : ndarray (..., 3)
+            float64.
+        """
         n, l, v = (np.asarray(a, dtype=np.float64) for a in (n, l, v))
         shape = np.broadcast_shapes(n.shape, l.shape, v.shape)[:-1]
         p = cls.resolve(values)
@@ -462,13 +613,29 @@ class LightingModel:
     # ------------------------------------------------------------------
     # Extension: the model's own data arrays (see "Extensions" in the module docstring)
     def data_values(self, p: Mapping[str, Any]) -> dict[str, np.ndarray]:
-        """The values of the model's :attr:`data` arrays for parameter values ``p`` (override
-        in a model that declares data): ``{name: array of the DataArray's shape}``."""
+        """The values of the model's :attr:`data` arrays: override in a model that declares data.
+
+        Parameters
+        ----------
+        p : mapping
+            The parameter values by name, resolved.
+
+        Returns
+        -------
+        dict
+            ``{data array name: array of the DataArray's shape}`` (the base class: ``{}``).
+        """
         return {}
 
     @classmethod
     def all_data(cls) -> tuple[tuple[type[LightingModel], DataArray], ...]:
-        """``(owner, DataArray)`` of the whole model: the reused diffuse model's, then its own."""
+        """The data arrays of the whole model: the reused diffuse model's, then its own.
+
+        Returns
+        -------
+        tuple of (type, DataArray)
+            ``(owner model class, declaration)`` pairs.
+        """
         reused = cls.diffuse_model.all_data() if cls.diffuse_model is not None else ()
         return tuple(reused) + tuple((cls, a) for a in cls.data)
 
@@ -476,8 +643,25 @@ class LightingModel:
     def data_arrays(
         cls, values: Mapping[str, Any] | None = None, owners=None
     ) -> dict[str, np.ndarray]:
-        """``{uniform name: float32 values}`` of every data array (of ``owners`` only, if given),
-        for parameter values ``values``, checked against the declared shapes."""
+        """The values to upload for every data array, checked against the declared shapes.
+
+        Parameters
+        ----------
+        values : mapping, optional
+            Parameter values (defaults fill the rest).
+        owners : collection of type, optional
+            Only the arrays of these model classes (default: all, :meth:`all_data`).
+
+        Returns
+        -------
+        dict
+            ``{uniform name: float32 array}``.
+
+        Raises
+        ------
+        ValueError
+            ``data_values`` gave an array missing, of another shape or not finite.
+        """
         p = cls.resolve(values)
         out: dict[str, np.ndarray] = {}
         by_owner: dict[type, dict] = {}
@@ -549,8 +733,15 @@ class LightingModel:
 
     @classmethod
     def exact_terms(cls) -> tuple[str, ...]:
-        """The supplied terms whose model (this one, or the reused ``diffuse_model``)
-        defines its exact formula (:meth:`exact_diffuse`, :meth:`exact_specular`)."""
+        """The supplied terms whose model defines its exact formula.
+
+        The model is this one, or the reused ``diffuse_model`` for ``D``; the formulas
+        are :meth:`exact_diffuse` and :meth:`exact_specular`.
+
+        Returns
+        -------
+        tuple of str
+        """
         out = []
         for term in cls.supplied_terms():
             owner = cls if term in cls.terms else cls.diffuse_model

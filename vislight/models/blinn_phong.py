@@ -59,16 +59,20 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
 """
 
     def specular(self, n, l, v, p):
+        """Blinn-Phong's ``S`` in NumPy, the formula of the class docstring."""
         _, _, w, h = half(n, l, v)
         return w * lobe(dot(n, h), p["shininess"])
 
     def exact_specular(self, n, l, v, p):
+        """The classic ``S``, ``max(n.h, 0)^shininess`` where ``n.l > 0`` (0 elsewhere)."""
         with np.errstate(all="ignore"):
             h = (l + v) / np.linalg.norm(l + v, axis=-1, keepdims=True)
             s = np.maximum(dot(n, h), 0.0) ** p["shininess"]
         return np.where(dot(n, l) > 0, s, 0.0)
 
     def exact_region(self, n, l, v, p):
+        """Where ``S`` is the classic formula: ``n.l``, ``n.v`` (and, for
+        ``shininess < 1``, ``n.h``) at least :data:`~vislight.models.glsl.HORIZON`."""
         with np.errstate(all="ignore"):
             h = (l + v) / np.linalg.norm(l + v, axis=-1, keepdims=True)
         lobe_ok = (dot(n, h) >= HORIZON) | (p["shininess"] >= 1)

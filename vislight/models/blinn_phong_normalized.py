@@ -59,11 +59,14 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
 """
 
     def specular(self, n, l, v, p):
+        """The normalised Blinn-Phong ``S`` in NumPy, the formula of the class docstring."""
         cl, _, w, h = half(n, l, v)
         s = float(p["shininess"])
         return w * (s + 8.0) * 0.125 * lobe(dot(n, h), s) * cl
 
     def exact_specular(self, n, l, v, p):
+        """The normalised lobe without the fades: ``(s + 8) / 8 max(n.h, 0)^s n.l`` where
+        ``n.l > 0`` (0 elsewhere)."""
         cl, s = dot(n, l), float(p["shininess"])
         with np.errstate(all="ignore"):
             h = (l + v) / np.linalg.norm(l + v, axis=-1, keepdims=True)

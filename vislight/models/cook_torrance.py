@@ -170,6 +170,7 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
 """
 
     def specular(self, n, l, v, p):
+        """Cook-Torrance's ``S`` in NumPy, the bounded formula of the class docstring."""
         cl, cv, w, h = half(n, l, v)
         c = dot(n, h)
         a = float(p["alpha"])
@@ -186,6 +187,8 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
         return np.where((cl > 0) & (cv > 0), w * np.pi * d * f * g * 0.25, 0.0)
 
     def exact_specular(self, n, l, v, p):
+        """The microfacet ``S`` without the fades (``G1(n.v) / n.v`` divided out as written),
+        0 where ``n.l``, ``n.v`` or ``n.h`` is ``<= 0``."""
         cl, cv = dot(n, l), dot(n, v)
         a = float(p["alpha"])
         a2 = a * a

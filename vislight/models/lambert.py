@@ -35,4 +35,5 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
 """
 
     def diffuse(self, n, l, v, p):
+        """Lambert's ``D = max(n.l, 0)`` in NumPy."""
         return np.maximum(dot(n, l), 0.0)

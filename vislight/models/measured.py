@@ -13,6 +13,8 @@ from .schema import ChoiceParam, DataArray
 
 #: The material the model starts with.
 DEFAULT_MATERIAL = "gold-metallic-paint"
+#: The clamp of the network's output pre-activation
+#: (:data:`~vislight.models.measured_data.MAX_EXPONENT`).
 MAX_EXPONENT = measured_data.MAX_EXPONENT
 
 
@@ -106,8 +108,21 @@ def _packed(name: str) -> np.ndarray:
 
 
 def measured_rgb(name: str, n, l, v) -> np.ndarray:
-    """``D`` per channel, ``pi f(l, v) max(n.l, 0)`` (..., 3), of material ``name``: ``f`` the
-    symmetrised network with the horizon fades, :func:`vislight.models.measured_data.brdf`."""
+    """``D`` per channel of a measured material, ``pi f(l, v) max(n.l, 0)``.
+
+    Parameters
+    ----------
+    name : str
+        The material.
+    n, l, v : array_like (..., 3)
+        Unit normal, direction towards the light, towards the viewer.
+
+    Returns
+    -------
+    ndarray (..., 3)
+        float64; ``f`` the symmetrised network with the horizon fades,
+        :func:`vislight.models.measured_data.brdf`.
+    """
     f = measured_data.brdf(measured_data.load().weights_of(name), n, l, v)
     cl = dot(np.asarray(n, dtype=np.float64), np.asarray(l, dtype=np.float64))
     return f * (np.pi * np.maximum(cl, 0.0))[..., None]
@@ -182,10 +197,13 @@ class Measured(LightingModel):
     glsl = _glsl()
 
     def data_values(self, p):
+        """The material's packed network weights, ``{"nbrdf": 744 float32}``."""
         return {"nbrdf": _packed(p["material"])}
 
     def diffuse_rgb(self, n, l, v, p):
+        """``D`` per channel, ``pi f(l, v) max(n.l, 0)`` (:func:`measured_rgb`)."""
         return measured_rgb(p["material"], n, l, v)
 
     def diffuse(self, n, l, v, p):
+        """``D``: the mean of :meth:`diffuse_rgb` over the three channels."""
         return np.mean(self.diffuse_rgb(n, l, v, p), axis=-1)

@@ -131,6 +131,12 @@ class Material:
         Its row in the data file.
     albedo : (r, g, b)
         Directional albedo seen from the normal (:func:`albedo`): the representative colour.
+
+    Examples
+    --------
+    >>> m = material("alum-bronze")
+    >>> m.source, m.colour.startswith("#")
+    ('merl', True)
     """
 
     name: str
@@ -146,6 +152,13 @@ class Material:
         return "#" + "".join(f"{int(round(x * 255)):02x}" for x in s)
 
     def to_dict(self) -> dict:
+        """The material as JSON-ready values (``vislight materials --json``).
+
+        Returns
+        -------
+        dict
+            ``name``, ``source``, ``colour`` (:attr:`colour`) and ``albedo`` (6 decimals).
+        """
         return {
             "name": self.name,
             "source": self.source,
@@ -156,7 +169,20 @@ class Material:
 
 @dataclass(frozen=True)
 class MeasuredData:
-    """The whole data file, validated (see :func:`load`)."""
+    """The whole data file, validated (see :func:`load`).
+
+    Attributes
+    ----------
+    path : Path
+        The file read.
+    materials : tuple of Material
+        Every material, in the file's order (by source, then name).
+    weights : mapping
+        ``{key: (materials, ...) float32 array}`` for each of :data:`WEIGHT_KEYS`.
+    provenance : mapping
+        Where the networks come from: the source repository's commit and each archive's
+        SHA-256.
+    """
 
     path: Path
     materials: tuple[Material, ...]
@@ -164,20 +190,55 @@ class MeasuredData:
     provenance: Mapping[str, object]
 
     def weights_of(self, name: str) -> dict[str, np.ndarray]:
+        """One material's network.
+
+        Parameters
+        ----------
+        name : str
+            The material's name.
+
+        Returns
+        -------
+        dict
+            ``{key: float32 array}`` for each of :data:`WEIGHT_KEYS`: what :func:`network`,
+            :func:`brdf` and :func:`pack_weights` take.
+
+        Raises
+        ------
+        UnknownMaterialError
+            No material of that name.
+        """
         i = material(name).index
         return {k: self.weights[k][i] for k in WEIGHT_KEYS}
 
 
 def data_path() -> Path:
-    """``$VISLIGHT_ASSETS/measured/nbrdf.npz``, else the repository's ``assets/measured/``."""
+    """Where the data file is.
+
+    Returns
+    -------
+    Path
+        ``$VISLIGHT_ASSETS/measured/nbrdf.npz``, else the repository's
+        ``assets/measured/nbrdf.npz``.
+    """
     env = os.environ.get("VISLIGHT_ASSETS")
     base = Path(env) if env else Path(__file__).resolve().parents[2] / "assets"
     return base / "measured" / "nbrdf.npz"
 
 
 def weights_digest(weights: Mapping[str, np.ndarray]) -> str:
-    """SHA-256 of the stacked float32 weight arrays (shapes included), in :data:`WEIGHT_KEYS`
-    order."""
+    """SHA-256 of the stacked float32 weight arrays (shapes included).
+
+    Parameters
+    ----------
+    weights : mapping
+        ``{key: array}`` for each of :data:`WEIGHT_KEYS`, hashed in that order.
+
+    Returns
+    -------
+    str
+        The hex digest.
+    """
     h = hashlib.sha256()
     for k in WEIGHT_KEYS:
         a = np.ascontiguousarray(weights[k], dtype=np.float32)
@@ -248,8 +309,18 @@ def _load(path: str) -> MeasuredData:
 
 
 def load() -> MeasuredData:
-    """The data file, read and validated once per process (:class:`MeasuredDataError` if it is
-    missing or damaged)."""
+    """The data file, read and validated once per process.
+
+    Returns
+    -------
+    MeasuredData
+
+    Raises
+    ------
+    MeasuredDataError
+        The file is missing or damaged (truncated, weights that do not match their SHA-256);
+        the message names the file and what to do.
+    """
     return _load(str(data_path()))
 
 
@@ -266,20 +337,68 @@ def _material_digest(path: str, name: str) -> str:
 
 
 def material_digest(name: str) -> str:
-    """The :func:`weights_digest` of material ``name``'s network (what caches key on), computed
-    once per process."""
+    """The :func:`weights_digest` of one material's network (what caches key on).
+
+    Parameters
+    ----------
+    name : str
+        The material's name.
+
+    Returns
+    -------
+    str
+        The hex digest, computed once per process.
+    """
     return _material_digest(str(data_path()), name)
 
 
 def materials(source: str | None = None) -> list[Material]:
-    """Every material (of ``source`` only, if given), in the file's order: by source, then name."""
+    """Every material, in the file's order: by source, then name.
+
+    Parameters
+    ----------
+    source : str, optional
+        Only the materials of one of :data:`SOURCES`.
+
+    Returns
+    -------
+    list of Material
+
+    Raises
+    ------
+    ValueError
+        An unknown source.
+
+    Examples
+    --------
+    >>> len(materials()), len(materials("nielsen"))
+    (159, 8)
+    """
     if source is not None and source not in SOURCES:
         raise ValueError(f"unknown source {source!r} (sources: {', '.join(SOURCES)})")
     return [m for m in load().materials if source is None or m.source == source]
 
 
 def closest_names(name: str, count: int = 5) -> list[str]:
-    """The material names closest to ``name`` (by spelling), best first."""
+    """The material names closest to ``name`` (by spelling), best first.
+
+    Parameters
+    ----------
+    name : str
+        A name, perhaps misspelt.
+    count : int
+        At most this many names.
+
+    Returns
+    -------
+    list of str
+        Close spellings, then names that contain ``name``.
+
+    Examples
+    --------
+    >>> closest_names("alum-bronz", 1)
+    ['alum-bronze']
+    """
     names = [m.name for m in load().materials]
     close = difflib.get_close_matches(name, names, n=count, cutoff=0.4)
     if len(close) < count:
@@ -289,7 +408,22 @@ def closest_names(name: str, count: int = 5) -> list[str]:
 
 
 def material(name: str) -> Material:
-    """The material called ``name`` (:class:`UnknownMaterialError` lists the closest names)."""
+    """The material called ``name``.
+
+    Parameters
+    ----------
+    name : str
+        Its name (``vislight materials`` lists them).
+
+    Returns
+    -------
+    Material
+
+    Raises
+    ------
+    UnknownMaterialError
+        No such material; the message lists the closest names.
+    """
     for m in load().materials:
         if m.name == name:
             return m
@@ -308,9 +442,24 @@ MAX_EXPONENT = 80.0
 def network(
     weights: Mapping[str, np.ndarray], x: np.ndarray, max_exponent: float | None = None
 ) -> np.ndarray:
-    """The raw network at inputs ``x`` (..., 6): ``max(exp(W3 r(W2 r(W1 x + b1) + b2) + b3) - 1,
-    0)`` in float64, ``r`` the ReLU; shape (..., 3). ``max_exponent`` clamps the output
-    layer's pre-activation (None: as the source, unclamped)."""
+    """The raw network, exactly as the source's evaluator computes it.
+
+    ``max(exp(W3 r(W2 r(W1 x + b1) + b2) + b3) - 1, 0)`` in float64, ``r`` the ReLU.
+
+    Parameters
+    ----------
+    weights : mapping
+        One material's network (:meth:`MeasuredData.weights_of`).
+    x : ndarray (..., 6)
+        Inputs (:func:`hd_inputs`).
+    max_exponent : float, optional
+        Clamp of the output layer's pre-activation (``None``: unclamped, as the source).
+
+    Returns
+    -------
+    ndarray (..., 3)
+        The BRDF in linear RGB, 1/sr.
+    """
     x = np.asarray(x, dtype=np.float64)
     w = {k: np.asarray(weights[k], dtype=np.float64) for k in WEIGHT_KEYS}
     a = np.maximum(x @ w["w1"] + w["b1"], 0.0)
@@ -330,9 +479,19 @@ MIRROR_BLEND = 1e-3
 
 
 def hd_inputs(n, l, v) -> np.ndarray:
-    """The network's inputs (..., 6) for unit ``n``, ``l`` (towards the light), ``v`` (see the
-    module docstring); where ``h = n``, ``u`` is :func:`~vislight.models.glsl.tangent`'s
-    construction along x."""
+    """The network's inputs for a pair of directions (see "Coordinates" in the module docstring).
+
+    Parameters
+    ----------
+    n, l, v : array_like (..., 3)
+        Unit normal, direction towards the light, towards the viewer (broadcast together).
+
+    Returns
+    -------
+    ndarray (..., 6)
+        ``(sin theta_h, 0, cos theta_h, d_x, d_y, d_z)``, float64; where ``h = n``, ``u`` is
+        :func:`~vislight.models.glsl.tangent`'s construction along x.
+    """
     n, l, v = (np.asarray(a, dtype=np.float64) for a in (n, l, v))
     shape = np.broadcast_shapes(n.shape, l.shape, v.shape)
     n, l, v = (np.broadcast_to(a, shape) for a in (n, l, v))
@@ -362,9 +521,33 @@ def _symmetric(weights: Mapping[str, np.ndarray], x: np.ndarray) -> np.ndarray:
 
 
 def brdf(weights: Mapping[str, np.ndarray], n, l, v) -> np.ndarray:
-    """The material's BRDF ``f`` (..., 3), 1/sr, symmetrised (module docstring), times the horizon
+    """The material's BRDF ``f``: the measured model's NumPy twin.
+
+    Symmetrised and blended near the mirror direction (module docstring), times the horizon
     fades ``H(n.l) H(n.v)`` (0 where either direction is below the surface); the exponent
-    clamped at :data:`MAX_EXPONENT`."""
+    clamped at :data:`MAX_EXPONENT`.
+
+    Parameters
+    ----------
+    weights : mapping
+        One material's network (:meth:`MeasuredData.weights_of`).
+    n, l, v : array_like (..., 3)
+        Unit normal, direction towards the light, towards the viewer.
+
+    Returns
+    -------
+    ndarray (..., 3)
+        ``f`` in linear RGB, 1/sr, float64.
+
+    Examples
+    --------
+    Reciprocal (to rounding):
+
+    >>> w = load().weights_of("gold-metallic-paint")
+    >>> n, l, v = [0, 0, 1.0], [0, 0.6, 0.8], [0.6, 0, 0.8]
+    >>> bool(np.allclose(brdf(w, n, l, v), brdf(w, n, v, l), rtol=1e-12, atol=0))
+    True
+    """
     x = hd_inputs(n, l, v)
     f = _symmetric(weights, x)
     near = x[..., 0] < MIRROR_BLEND
@@ -389,9 +572,22 @@ def brdf(weights: Mapping[str, np.ndarray], n, l, v) -> np.ndarray:
 
 
 def albedo(weights: Mapping[str, np.ndarray], steps: int = 128) -> np.ndarray:
-    """Directional albedo seen from the normal, ``int f(l, n) cos theta_l dl`` (RGB): the
-    representative colour. Midpoint rule on ``steps`` polar angles (dense near the normal,
-    where a mirror-like material's peak is) x ``steps / 2`` azimuths."""
+    """Directional albedo seen from the normal, ``int f(l, n) cos theta_l dl``: the
+    representative colour.
+
+    Parameters
+    ----------
+    weights : mapping
+        One material's network.
+    steps : int
+        Midpoint rule on ``steps`` polar angles (dense near the normal, where a mirror-like
+        material's peak is) times ``steps / 2`` azimuths.
+
+    Returns
+    -------
+    ndarray (3,)
+        RGB.
+    """
     theta = (np.arange(steps) + 0.5) * (0.5 * np.pi / steps)
     phi = (np.arange(steps // 2) + 0.5) * (2.0 * np.pi / (steps // 2))
     t, p = np.meshgrid(theta, phi, indexing="ij")
@@ -411,12 +607,21 @@ PACKED_FLOATS = 4 * PACKED_VEC4
 
 
 def pack_weights(weights: Mapping[str, np.ndarray]) -> np.ndarray:
-    """One network as :data:`PACKED_VEC4` vec4s, flat (float32, ``(PACKED_FLOATS,)``), the layout
-    the measured model's GLSL reads.
+    """One network as :data:`PACKED_VEC4` vec4s, flat: the layout the measured model's GLSL reads.
 
     Layer 1, neuron ``j``: ``(w[hx], w[hz], w[dz], b)`` and ``(w[dx], w[dy], 0, 0)`` (``hy`` is 0);
     layers 2 and 3, neuron ``j``: its 21 input weights and its bias in 6 vec4s (the bias at
     input 21, where the previous layer holds a constant 1).
+
+    Parameters
+    ----------
+    weights : mapping
+        One material's network.
+
+    Returns
+    -------
+    ndarray (PACKED_FLOATS,)
+        float32, the uniform array ``u_nbrdf``.
     """
     w1, b1 = np.asarray(weights["w1"], np.float64), np.asarray(weights["b1"], np.float64)
     out = []

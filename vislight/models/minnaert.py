@@ -105,6 +105,7 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
 """
 
     def diffuse(self, n, l, v, p):
+        """Minnaert's ``D`` in NumPy (``form = law`` or ``thesis``), the bounded formulation."""
         k = p["k"]
         cl = np.clip(dot(n, l), 0.0, 1.0)
         cv = np.clip(dot(n, v), 0.0, 1.0)
@@ -122,6 +123,7 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
         )
 
     def exact_diffuse(self, n, l, v, p):
+        """The exact law (or the thesis's formula) without the bounds, 0 where ``n.l <= 0``."""
         k = p["k"]
         cl, cv = dot(n, l), dot(n, v)
         with np.errstate(all="ignore"):
@@ -132,6 +134,8 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
         return np.where(cl > 0, d, 0.0)
 
     def exact_region(self, n, l, v, p):
+        """Where ``D`` is the exact formula: the default region for the law; for the thesis's
+        form, ``n.l > 0`` and ``1 - n.v >= HORIZON``."""
         if p["form"] == "thesis":
             return (dot(n, l) > 0) & (1.0 - dot(n, v) >= HORIZON)
         return super().exact_region(n, l, v, p)

@@ -89,6 +89,7 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
 """
 
     def diffuse(self, n, l, v, p):
+        """Oren-Nayar's ``D`` in NumPy, ``cos(beta)`` bounded below by :attr:`DELTA`."""
         s2 = p["sigma"] ** 2
         a = 1.0 - 0.5 * s2 / (s2 + 0.33)
         b = 0.45 * s2 / (s2 + 0.09)
@@ -98,6 +99,7 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
         return cl * (a + b * g)
 
     def exact_diffuse(self, n, l, v, p):
+        """The qualitative model with ``cos(beta)`` itself (unbounded where both graze)."""
         s2 = p["sigma"] ** 2
         a = 1.0 - 0.5 * s2 / (s2 + 0.33)
         b = 0.45 * s2 / (s2 + 0.09)
@@ -107,4 +109,5 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
         return np.maximum(cl, 0.0) * (a + b * g)
 
     def exact_region(self, n, l, v, p):
+        """Where ``D`` is the exact formula: ``max(n.l, n.v) >= DELTA``."""
         return np.maximum(dot(n, l), dot(n, v)) >= self.DELTA

@@ -73,14 +73,18 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
 """
 
     def specular(self, n, l, v, p):
+        """Phong's ``S`` in NumPy, the formula of the class docstring."""
         r = reflect(-l, n)
         return horizon(dot(n, l)) * lobe(dot(v, r), p["shininess"])
 
     def exact_specular(self, n, l, v, p):
+        """The classic ``S``, ``max(v.r, 0)^shininess`` where ``n.l > 0`` (0 elsewhere)."""
         with np.errstate(all="ignore"):
             s = np.maximum(dot(v, reflect(-l, n)), 0.0) ** p["shininess"]
         return np.where(dot(n, l) > 0, s, 0.0)
 
     def exact_region(self, n, l, v, p):
+        """Where ``S`` is the classic formula: the default region and, for
+        ``shininess < 1``, ``v.r >= HORIZON``."""
         lobe_ok = (dot(v, reflect(-l, n)) >= HORIZON) | (p["shininess"] >= 1)
         return super().exact_region(n, l, v, p) & lobe_ok

@@ -31,7 +31,14 @@ __all__ = ["user_plugin_dir", "PluginFolders", "load_plugins"]
 
 
 def user_plugin_dir() -> Path:
-    """``$VISLIGHT_PLUGINS`` or ``$XDG_DATA_HOME/vislight/plugins`` (``~/.local/share/...``)."""
+    """The per-user plugin folder (it need not exist).
+
+    Returns
+    -------
+    Path
+        ``$VISLIGHT_PLUGINS`` if set, else ``$XDG_DATA_HOME/vislight/plugins``
+        (``~/.local/share/vislight/plugins`` without ``XDG_DATA_HOME``).
+    """
     env = os.environ.get("VISLIGHT_PLUGINS")
     if env:
         return Path(env)
@@ -42,7 +49,44 @@ def user_plugin_dir() -> Path:
 
 
 class PluginFolders:
-    """The plugin folders of one registry, loadable and reloadable."""
+    r"""The plugin folders of one registry, loadable and reloadable.
+
+    Every ``*.py`` file of a folder (not ``_*.py``) is imported as a module of its own;
+    each :class:`~vislight.models.LightingModel` subclass the file defines (with a
+    ``name`` of its own) is registered, with no ``register()`` call.
+
+    Parameters
+    ----------
+    registry : Registry
+        Where the files' models are registered.
+    folders : iterable of path
+        The folders, in loading order.
+
+    Attributes
+    ----------
+    registry : Registry
+        The registry.
+    folders : list of Path
+        The folders.
+    warnings : list of str
+        Problems with the folders themselves.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (folder / "flat.py").write_text(
+    ...     "from vislight.models import LightingModel\n"
+    ...     "class Flat(LightingModel):\n"
+    ...     "    name, terms, needs = 'flat', ('diffuse',), ()\n"
+    ...     "    glsl = 'float vl_diffuse(vec3 n, vec3 l, vec3 v) { return 1.0; }'\n"
+    ...     "    def diffuse(self, n, l, v, p):\n"
+    ...     "        return 1.0 + 0.0 * n[..., 0]\n"
+    ... )
+    >>> plugins = PluginFolders(Registry(), [folder])
+    >>> plugins.load(), plugins.names()
+    ([], ['flat'])
+    """
 
     def __init__(self, registry: Registry, folders: Iterable[str | os.PathLike] = ()) -> None:
         self.registry = registry
@@ -53,11 +97,25 @@ class PluginFolders:
         self.warnings: list[str] = []
 
     def add(self, folder: str | os.PathLike) -> None:
+        """Add a folder (once), loaded by the next :meth:`load`.
+
+        Parameters
+        ----------
+        folder : path
+            The folder.
+        """
         folder = Path(folder)
         if folder not in self.folders:
             self.folders.append(folder)
 
     def files(self) -> list[Path]:
+        """The plugin files, folder by folder, sorted by name.
+
+        Returns
+        -------
+        list of Path
+            Every ``*.py`` not starting with ``_`` of the folders that exist.
+        """
         out = []
         for folder in self.folders:
             if folder.is_dir():
@@ -65,7 +123,17 @@ class PluginFolders:
         return out
 
     def load(self) -> list[PluginError]:
-        """(Re-)import every plugin file; returns the errors of this pass."""
+        """(Re-)import every plugin file (also called :meth:`reload`).
+
+        The models the previous pass registered are unregistered first, and its errors
+        removed from the registry's ``errors``; an edited file's model is picked up.
+
+        Returns
+        -------
+        list of PluginError
+            The errors of this pass (also added to the registry's ``errors``): a file
+            that fails to import (with the line), a taken name, a file without a model.
+        """
         for names in self._loaded.values():
             for name in names:
                 self.registry.unregister(name)
@@ -120,6 +188,12 @@ class PluginFolders:
     reload = load
 
     def names(self) -> list[str]:
+        """The names of the models the last :meth:`load` registered.
+
+        Returns
+        -------
+        list of str
+        """
         return [n for names in self._loaded.values() for n in names]
 
 

@@ -34,12 +34,24 @@ __all__ = [
     "get_model",
 ]
 
+#: The entry-point group every model comes in through, built-in or third-party.
 ENTRY_POINT_GROUP = "vislight.models"
 
 
 @dataclass(frozen=True)
 class PluginError:
-    """A model plugin that could not be used, and why."""
+    """A model plugin that could not be used, and why.
+
+    Attributes
+    ----------
+    name : str
+        The entry point's, the file's or the model's name.
+    source : str
+        Where it came from (``entry point toon = vislight_toon:Toon in vislight-toon 0.1``,
+        ``plugin file /path/toon.py``).
+    reason : str
+        What went wrong, in one line.
+    """
 
     name: str
     source: str
@@ -61,8 +73,28 @@ class UnknownModelError(KeyError):
 
 
 def describe_import_failure(exc: BaseException) -> str:
-    """What a plugin's import raised, in one line (``SystemExit`` and ``KeyboardInterrupt``
-    included: a plugin that calls ``sys.exit()`` is a broken plugin, not an exit)."""
+    r"""What a plugin's import raised, in one line.
+
+    ``SystemExit`` and ``KeyboardInterrupt`` included: a plugin that calls ``sys.exit()``
+    is a broken plugin, not an exit.
+
+    Parameters
+    ----------
+    exc : BaseException
+        What the import raised.
+
+    Returns
+    -------
+    str
+        ``TypeName: message`` on one line (whitespace collapsed).
+
+    Examples
+    --------
+    >>> describe_import_failure(ValueError("bad\n  value"))
+    'ValueError: bad value'
+    >>> describe_import_failure(SystemExit(2))
+    'called sys.exit(2) while being imported'
+    """
     if isinstance(exc, SystemExit):
         return f"called sys.exit({exc.code!r}) while being imported"
     if isinstance(exc, KeyboardInterrupt):
@@ -78,7 +110,26 @@ def _describe_exception(exc: BaseException) -> str:
 
 
 class Registry:
-    """Lighting models by name, with the source each came from."""
+    """Lighting models by name, with the source each came from.
+
+    Attributes
+    ----------
+    errors : list of PluginError
+        The plugins that could not be used (failed imports, bad declarations, taken names).
+
+    Examples
+    --------
+    >>> from vislight.models.lambert import Lambert
+    >>> r = Registry()
+    >>> r.register(Lambert) is Lambert
+    True
+    >>> r.names(), "lambert" in r, len(r)
+    (['lambert'], True, 1)
+    >>> r.get("lambrt")
+    Traceback (most recent call last):
+    ...
+    vislight.models.registry.UnknownModelError: unknown model 'lambrt' (available: lambert)
+    """
 
     def __init__(self) -> None:
         self._models: dict[str, type[LightingModel]] = {}
@@ -87,7 +138,21 @@ class Registry:
 
     # ------------------------------------------------------------------
     def load_entry_points(self, group: str = ENTRY_POINT_GROUP) -> Registry:
-        """Load every model of the entry-point ``group``; failures go to :attr:`errors`."""
+        """Load every model of an entry-point group; failures go to :attr:`errors`.
+
+        The built-ins come first, so that a third party cannot shadow them; then the
+        others by distribution. An entry point names a model class or a list of them.
+
+        Parameters
+        ----------
+        group : str
+            The entry-point group (:data:`ENTRY_POINT_GROUP`).
+
+        Returns
+        -------
+        Registry
+            This registry.
+        """
         # Built-ins first (in their declared order) so that a third party
         # cannot shadow them; then the others by distribution, in file order.
         eps = list(metadata.entry_points(group=group))
@@ -125,8 +190,28 @@ class Registry:
     def register(
         self, model: type[LightingModel], source: str | None = None
     ) -> type[LightingModel]:
-        """Add ``model``; usable as a class decorator. A taken name raises
-        :class:`DuplicateModelError` naming both sources."""
+        """Add a model; usable as a class decorator.
+
+        Parameters
+        ----------
+        model : type of LightingModel
+            The model class (registering the same class again is a no-op).
+        source : str, optional
+            Where it comes from, for listings and errors (default: ``register() of
+            <module>.<class>``).
+
+        Returns
+        -------
+        type of LightingModel
+            ``model``.
+
+        Raises
+        ------
+        TypeError
+            ``model`` is not a :class:`LightingModel` subclass.
+        DuplicateModelError
+            Another class has its name; the message names both sources.
+        """
         if not (isinstance(model, type) and issubclass(model, LightingModel)):
             raise TypeError(f"{model!r} is not a LightingModel subclass")
         source = source or f"register() of {model.__module__}.{model.__qualname__}"
@@ -140,11 +225,35 @@ class Registry:
         return model
 
     def unregister(self, name: str) -> None:
+        """Remove the model called ``name`` (nothing happens if there is none).
+
+        Parameters
+        ----------
+        name : str
+            The model's name.
+        """
         self._models.pop(name, None)
         self._sources.pop(name, None)
 
     # ------------------------------------------------------------------
     def get(self, name: str) -> type[LightingModel]:
+        """The model called ``name``.
+
+        Parameters
+        ----------
+        name : str
+            The model's name.
+
+        Returns
+        -------
+        type of LightingModel
+
+        Raises
+        ------
+        UnknownModelError
+            No such model: the message lists the available ones, or says why a plugin of
+            that name is not available (its :class:`PluginError`).
+        """
         try:
             return self._models[name]
         except KeyError:
@@ -156,6 +265,18 @@ class Registry:
             ) from None
 
     def source(self, name: str) -> str:
+        """Where the model called ``name`` came from (``KeyError`` if it is not registered).
+
+        Parameters
+        ----------
+        name : str
+            The model's name.
+
+        Returns
+        -------
+        str
+            The entry point, the plugin file or ``register() of <module>.<class>``.
+        """
         return self._sources[name]
 
     def names(self) -> list[str]:
@@ -180,7 +301,13 @@ _default: Registry | None = None
 
 
 def default_registry() -> Registry:
-    """The process-wide registry, loaded from entry points on first use."""
+    """The process-wide registry, loaded from entry points on first use.
+
+    Returns
+    -------
+    Registry
+        The same registry at every call.
+    """
     global _default
     if _default is None:
         _default = Registry().load_entry_points()
@@ -188,10 +315,51 @@ def default_registry() -> Registry:
 
 
 def register(model: type[LightingModel], source: str | None = None) -> type[LightingModel]:
-    """Register ``model`` in the default registry (also a class decorator)."""
+    """Register a model in the default registry (also a class decorator).
+
+    A package's model needs no call: its entry point registers it. Call it (or decorate
+    the class with it) for a model defined at run time, e.g. in a test.
+
+    Parameters
+    ----------
+    model : type of LightingModel
+        The model class.
+    source : str, optional
+        Where it comes from (:meth:`Registry.register`).
+
+    Returns
+    -------
+    type of LightingModel
+        ``model``.
+
+    Raises
+    ------
+    DuplicateModelError
+        Its name is taken by another class.
+    """
     return default_registry().register(model, source)
 
 
 def get_model(name: str) -> type[LightingModel]:
-    """The registered model called ``name``."""
+    """The registered model called ``name`` (in the default registry).
+
+    Parameters
+    ----------
+    name : str
+        The model's name (``vislight models`` lists them).
+
+    Returns
+    -------
+    type of LightingModel
+
+    Raises
+    ------
+    UnknownModelError
+        No such model (the message lists the available ones).
+
+    Examples
+    --------
+    >>> get_model("blinn-phong").label
+    'Blinn-Phong'
+    """
     return default_registry().get(name)

@@ -120,6 +120,23 @@ class Param:
     log : bool
         Hint for the UI: map the slider logarithmically (wide ranges such as a
         specular exponent); with ``min = 0`` the map is ``log(1 + x)``.
+
+    Attributes
+    ----------
+    name, type, default, min, max, step, unit, description, choices, log
+        The parameters above, as given (the declaration is immutable).
+
+    See Also
+    --------
+    FloatParam, IntParam, BoolParam, ColorParam, ChoiceParam : the usual ways to make one.
+
+    Examples
+    --------
+    >>> p = Param("sigma", "float", 0.3, 0.0, 1.0, unit="rad")
+    >>> p.uniform, p.glsl_type
+    ('u_sigma', 'float')
+    >>> p.problems()
+    []
     """
 
     name: str
@@ -136,14 +153,28 @@ class Param:
     # ------------------------------------------------------------------
     @property
     def glsl_type(self) -> str:
+        """The GLSL type of its uniform (:data:`PARAM_TYPES`): ``float``, ``int`` or ``vec3``."""
         return PARAM_TYPES[self.type]
 
     @property
     def uniform(self) -> str:
+        """The name of its GLSL uniform, ``u_<name>`` (:func:`uniform_name`)."""
         return uniform_name(self.name)
 
     def problems(self) -> list[str]:
-        """Everything wrong with this declaration (empty when valid)."""
+        """Everything wrong with this declaration.
+
+        Returns
+        -------
+        list of str
+            One line per problem (an invalid name, an unknown type, a default out of range,
+            a missing range, bad choices, a bad step or log hint); empty when valid.
+
+        Examples
+        --------
+        >>> Param("x", "float", 2.0, 0.0, 1.0).problems()
+        ['default 2.0 is outside [0.0, 1.0]']
+        """
         out: list[str] = []
         if not _is_identifier(self.name):
             out.append(f"name {self.name!r} is not a valid GLSL identifier")
@@ -187,7 +218,33 @@ class Param:
         return self.min, self.max
 
     def coerce(self, value: Any) -> Any:
-        """Validate and convert ``value``; raises :class:`ParamValueError`."""
+        """Validate a value of this parameter and convert it to the type's Python value.
+
+        Parameters
+        ----------
+        value : Any
+            A number (``float``, ``int``), a bool or 0/1 (``bool``), a grey value or
+            ``(r, g, b)`` (``color``) or one of :attr:`choices` (``choice``).
+
+        Returns
+        -------
+        float, int, bool, tuple of 3 float or str
+            The value: ``float`` for a float parameter, an ``(r, g, b)`` tuple for a colour.
+
+        Raises
+        ------
+        ParamValueError
+            The value is of the wrong type, not finite, out of range or not a choice.
+
+        Examples
+        --------
+        >>> ColorParam("tint", 1.0).coerce(0.5)
+        (0.5, 0.5, 0.5)
+        >>> FloatParam("sigma", 0.3, 0.0, 1.0).coerce(2)
+        Traceback (most recent call last):
+        ...
+        vislight.models.schema.ParamValueError: sigma=2 is above its maximum 1
+        """
         v = _coerce(self, value)
         lo, hi = self._range()
         comps = v if self.type == "color" else (v,) if self.type in ("float", "int") else ()
@@ -199,7 +256,23 @@ class Param:
         return v
 
     def glsl_value(self, value: Any) -> Any:
-        """The uniform value for a (coerced) parameter value."""
+        """The uniform value for a (coerced) parameter value.
+
+        Parameters
+        ----------
+        value : Any
+            A value as :meth:`coerce` returns it.
+
+        Returns
+        -------
+        Any
+            The choice's index for a ``choice``, 0 or 1 for a ``bool``, else ``value``.
+
+        Examples
+        --------
+        >>> ChoiceParam("form", "law", ("thesis", "law")).glsl_value("law")
+        1
+        """
         if self.type == "choice":
             return self.choices.index(value)
         if self.type == "bool":
@@ -207,6 +280,14 @@ class Param:
         return value
 
     def to_dict(self) -> dict:
+        """The declaration as JSON-ready values (``vislight models --json``).
+
+        Returns
+        -------
+        dict
+            ``name``, ``type``, ``default`` (a list for a colour), ``min``, ``max``,
+            ``step``, ``unit``, ``description``; ``choices`` and ``log`` where they apply.
+        """
         d = {
             "name": self.name,
             "type": self.type,
@@ -274,22 +355,100 @@ def _coerce(p: Param, value: Any) -> Any:
 
 
 def FloatParam(name, default, min, max, step=None, unit="", description="", log=False) -> Param:
-    """A ``float`` parameter."""
+    """A ``float`` parameter (a ``float`` uniform).
+
+    Parameters
+    ----------
+    name : str
+        GLSL identifier; the uniform is ``u_<name>``.
+    default, min, max : float
+        The default value and the inclusive range (both bounds are required).
+    step : float, optional
+        Slider step for the UI.
+    unit : str
+        Unit shown next to the value.
+    description : str
+        One line, shown as a tooltip and by ``vislight models``.
+    log : bool
+        Map the UI's slider logarithmically (needs ``min >= 0``).
+
+    Returns
+    -------
+    Param
+
+    Examples
+    --------
+    >>> FloatParam("shininess", 32.0, 1.0, 1000.0, log=True).uniform
+    'u_shininess'
+    """
     return Param(name, "float", default, min, max, step, unit, description, log=log)
 
 
 def IntParam(name, default, min, max, step=1, unit="", description="") -> Param:
-    """An ``int`` parameter."""
+    """An ``int`` parameter (an ``int`` uniform).
+
+    Parameters
+    ----------
+    name : str
+        GLSL identifier; the uniform is ``u_<name>``.
+    default, min, max : int
+        The default value and the inclusive range.
+    step : int
+        Slider step for the UI.
+    unit, description : str
+        As for :func:`FloatParam`.
+
+    Returns
+    -------
+    Param
+    """
     return Param(name, "int", default, min, max, step, unit, description)
 
 
 def BoolParam(name, default, description="") -> Param:
-    """A ``bool`` parameter (an ``int`` uniform, 0 or 1)."""
+    """A ``bool`` parameter (an ``int`` uniform, 0 or 1).
+
+    Parameters
+    ----------
+    name : str
+        GLSL identifier; the uniform is ``u_<name>``.
+    default : bool
+        The default value.
+    description : str
+        One line, shown as a tooltip and by ``vislight models``.
+
+    Returns
+    -------
+    Param
+    """
     return Param(name, "bool", default, description=description)
 
 
 def ColorParam(name, default, description="", max=None, step=0.01) -> Param:
-    """A linear RGB ``color`` parameter (a ``vec3`` uniform), channels >= 0."""
+    """A linear RGB ``color`` parameter (a ``vec3`` uniform), channels >= 0.
+
+    Parameters
+    ----------
+    name : str
+        GLSL identifier; the uniform is ``u_<name>``.
+    default : float or (r, g, b)
+        The default colour; a number is a grey.
+    description : str
+        One line, shown as a tooltip and by ``vislight models``.
+    max : float, optional
+        The largest value of a channel (none by default).
+    step : float
+        Slider step for the UI.
+
+    Returns
+    -------
+    Param
+
+    Examples
+    --------
+    >>> ColorParam("tint", 0.5).default
+    (0.5, 0.5, 0.5)
+    """
     if isinstance(default, (int, float)) and not isinstance(default, bool):
         default = (float(default),) * 3
     elif isinstance(default, list):
@@ -298,17 +457,76 @@ def ColorParam(name, default, description="", max=None, step=0.01) -> Param:
 
 
 def ChoiceParam(name, default, choices: Sequence[str], description="") -> Param:
-    """A ``choice`` parameter (an ``int`` uniform: the index into ``choices``)."""
+    """A ``choice`` parameter (an ``int`` uniform: the index into ``choices``).
+
+    Parameters
+    ----------
+    name : str
+        GLSL identifier; the uniform is ``u_<name>``.
+    default : str
+        The default choice, one of ``choices``.
+    choices : sequence of str
+        The options; in GLSL each is the constant ``<NAME>_<CHOICE>``
+        (:func:`choice_constant`).
+    description : str
+        One line, shown as a tooltip and by ``vislight models``.
+
+    Returns
+    -------
+    Param
+
+    Examples
+    --------
+    >>> form = ChoiceParam("form", "thesis", ("thesis", "law"))
+    >>> print(glsl_choice_constants([form]))
+    #define FORM_THESIS 0
+    #define FORM_LAW 1
+    """
     return Param(name, "choice", default, choices=tuple(choices), description=description)
 
 
 def uniform_name(param_name: str) -> str:
-    """The GLSL uniform holding parameter ``param_name``."""
+    """The GLSL uniform holding parameter ``param_name``.
+
+    Parameters
+    ----------
+    param_name : str
+        A parameter's (or data array's) name.
+
+    Returns
+    -------
+    str
+        ``u_<param_name>``.
+
+    Examples
+    --------
+    >>> uniform_name("sigma")
+    'u_sigma'
+    """
     return f"u_{param_name}"
 
 
 def check_schema(owner: str, params: Iterable[Param]) -> tuple[Param, ...]:
-    """Validate a whole schema; raise :class:`SchemaError` naming ``owner``."""
+    """Validate a whole schema (what a model class's definition does with its ``params``).
+
+    Parameters
+    ----------
+    owner : str
+        The model's name, for the error.
+    params : iterable of Param
+        The declarations.
+
+    Returns
+    -------
+    tuple of Param
+        ``params`` as a tuple.
+
+    Raises
+    ------
+    SchemaError
+        An entry is not a :class:`Param`, has :meth:`~Param.problems` or repeats a name;
+        the message names ``owner`` and the parameter.
+    """
     params = tuple(params)
     seen: set[str] = set()
     for p in params:
@@ -328,7 +546,30 @@ def resolve_values(
 ) -> dict[str, Any]:
     """Defaults overlaid with ``values``, every value validated.
 
-    Raises :class:`ParamValueError` for an unknown name or a bad value.
+    Parameters
+    ----------
+    params : sequence of Param
+        The schema.
+    values : mapping or None
+        ``{name: value}`` of some parameters (the others take their defaults).
+    owner : str
+        The model's name, for the error message.
+
+    Returns
+    -------
+    dict
+        ``{name: value}`` of every parameter, each value :meth:`Param.coerce`'d.
+
+    Raises
+    ------
+    ParamValueError
+        An unknown name (the message lists the known ones) or a bad value.
+
+    Examples
+    --------
+    >>> schema = (FloatParam("sigma", 0.3, 0.0, 1.0), BoolParam("rough", False))
+    >>> resolve_values(schema, {"rough": 1})
+    {'sigma': 0.3, 'rough': True}
     """
     by_name = {p.name: p for p in params}
     out = {p.name: p.coerce(p.default) for p in params}
@@ -342,7 +583,33 @@ def resolve_values(
 
 
 def parse_value(p: Param, text: str) -> Any:
-    """Parse a command-line value (``0.5``, ``1,0,0``, ``true``, ``thesis``)."""
+    """Parse a command-line value (``0.5``, ``1,0,0``, ``true``, ``thesis``).
+
+    Parameters
+    ----------
+    p : Param
+        The parameter the text is a value of.
+    text : str
+        The text: a number, ``R,G,B`` or a grey value, ``true``/``false``
+        (``1``/``0``, ``yes``/``no``, ``on``/``off``) or a choice's name.
+
+    Returns
+    -------
+    Any
+        The value, not yet range-checked (:meth:`Param.coerce` does that).
+
+    Raises
+    ------
+    ParamValueError
+        The text cannot be read as the parameter's type.
+
+    Examples
+    --------
+    >>> parse_value(ColorParam("tint", 1.0), "1,0,0")
+    (1.0, 0.0, 0.0)
+    >>> parse_value(BoolParam("rough", False), "on")
+    True
+    """
     text = text.strip()
     try:
         if p.type == "float":
@@ -374,12 +641,41 @@ def parse_value(p: Param, text: str) -> Any:
 
 
 def choice_constant(param_name: str, choice: str) -> str:
-    """The GLSL constant of a choice option: ``FORM_THESIS``, ``MATERIAL_ALUM_BRONZE``."""
+    """The GLSL constant of a choice option: ``FORM_THESIS``, ``MATERIAL_ALUM_BRONZE``.
+
+    Parameters
+    ----------
+    param_name : str
+        The choice parameter's name.
+    choice : str
+        One of its choices.
+
+    Returns
+    -------
+    str
+        Both upper case, joined by ``_``, a ``-`` written ``_``.
+
+    Examples
+    --------
+    >>> choice_constant("material", "alum-bronze")
+    'MATERIAL_ALUM_BRONZE'
+    """
     return f"{param_name.upper()}_{choice.upper().replace('-', '_')}"
 
 
 def glsl_choice_constants(params: Iterable[Param]) -> str:
-    """``#define`` lines for every choice option: ``FORM_THESIS`` -> its index."""
+    """``#define`` lines for every choice option: ``FORM_THESIS`` -> its index.
+
+    Parameters
+    ----------
+    params : iterable of Param
+        A schema (parameters that are not choices give nothing).
+
+    Returns
+    -------
+    str
+        One ``#define <CONSTANT> <index>`` line per option, joined by newlines.
+    """
     lines = []
     for p in params:
         if p.type == "choice":
@@ -389,7 +685,23 @@ def glsl_choice_constants(params: Iterable[Param]) -> str:
 
 
 def glsl_uniform_declarations(params: Iterable[Param]) -> str:
-    """The uniform declarations a schema generates (``uniform float u_sigma;``)."""
+    """The uniform declarations a schema generates (``uniform float u_sigma;``).
+
+    Parameters
+    ----------
+    params : iterable of Param
+        A schema.
+
+    Returns
+    -------
+    str
+        One declaration per parameter, joined by newlines.
+
+    Examples
+    --------
+    >>> print(glsl_uniform_declarations([FloatParam("sigma", 0.3, 0.0, 1.0)]))
+    uniform float u_sigma;
+    """
     return "\n".join(f"uniform {p.glsl_type} {p.uniform};" for p in params)
 
 
@@ -423,6 +735,17 @@ class DataArray:
         :data:`MAX_DATA_COMPONENTS` float components).
     description : str
         One line (``vislight models``).
+
+    Attributes
+    ----------
+    name, type, length, description
+        The parameters above, as given.
+
+    Examples
+    --------
+    >>> a = DataArray("weights", "float", 744)
+    >>> a.uniform, a.shape, a.problems()
+    ('u_weights', (744,), [])
     """
 
     name: str
@@ -432,10 +755,12 @@ class DataArray:
 
     @property
     def uniform(self) -> str:
+        """The name of its GLSL uniform array, ``u_<name>``."""
         return uniform_name(self.name)
 
     @property
     def components(self) -> int:
+        """How many float components it holds (``length`` times the type's; 0 if unknown)."""
         return DATA_TYPES.get(self.type, 0) * int(self.length)
 
     @property
@@ -444,6 +769,14 @@ class DataArray:
         return (self.length,)
 
     def problems(self) -> list[str]:
+        """Everything wrong with this declaration.
+
+        Returns
+        -------
+        list of str
+            One line per problem (an invalid name, an unknown type, a length that is not
+            an integer >= 2); empty when valid.
+        """
         out = []
         if not _is_identifier(self.name):
             out.append(f"name {self.name!r} is not a valid GLSL identifier")
@@ -454,6 +787,7 @@ class DataArray:
         return out
 
     def to_dict(self) -> dict:
+        """The declaration as JSON-ready values: ``name``, ``type``, ``length``, ``description``."""
         return {
             "name": self.name,
             "type": self.type,

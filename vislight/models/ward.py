@@ -99,6 +99,7 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
 """
 
     def specular(self, n, l, v, p):
+        """Ward's ``S`` in NumPy (``form = thesis`` or ``normalized``), with the fades."""
         cl, cv, w, h = half(n, l, v)
         c = dot(n, h)
         x = np.cross(np.broadcast_to(n, h.shape), h)
@@ -110,6 +111,7 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
         return w * s
 
     def exact_specular(self, n, l, v, p):
+        """Either form without the fades, 0 where ``n.l <= 0``."""
         cl, cv = dot(n, l), dot(n, v)
         a2 = p["alpha"] ** 2
         with np.errstate(all="ignore"):

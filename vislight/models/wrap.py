@@ -47,5 +47,6 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
 """
 
     def diffuse(self, n, l, v, p):
+        """``D = max(n.l + wrap, 0) / (1 + wrap)`` in NumPy."""
         f = p["wrap"]
         return np.maximum(dot(n, l) + f, 0.0) / (1.0 + f)
