@@ -16,6 +16,12 @@ BUILTIN_TEXTURES = {"planet": {"diffuse": "planet.png", "specular": "planet_spec
 
 
 def assets_dir() -> Path:
-    """The folder of built-in asset files (``$VISLIGHT_ASSETS`` overrides)."""
+    """The folder of built-in asset files.
+
+    Returns
+    -------
+    Path
+        ``$VISLIGHT_ASSETS`` if set, else the repository's ``assets/``.
+    """
     env = os.environ.get("VISLIGHT_ASSETS")
     return Path(env) if env else Path(__file__).resolve().parents[2] / "assets"

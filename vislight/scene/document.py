@@ -157,7 +157,27 @@ class SceneObject:
         return (tuple(self.translate), tuple(self.rotate), tuple(self.scale))
 
     def with_transform(self, transform: Any) -> SceneObject:
-        """A copy placed by ``transform`` (validated: ValueError naming the problem)."""
+        """A copy placed by ``transform``.
+
+        Parameters
+        ----------
+        transform : (translate, rotate, scale)
+            As :attr:`transform` gives it; ``scale`` may be one number.
+
+        Returns
+        -------
+        SceneObject
+
+        Raises
+        ------
+        ValueError
+            A bad transform (the message names the problem).
+
+        Examples
+        --------
+        >>> SceneObject().with_transform(((0, 1, 0), (0, 90, 0), 2.0)).scale
+        (2.0, 2.0, 2.0)
+        """
         t, r, s = check_transform(transform)
         return dataclasses.replace(self.copy(), translate=t, rotate=r, scale=s)
 
@@ -171,7 +191,18 @@ class SceneObject:
         return self.transform != IDENTITY
 
     def has_texture(self, role: str) -> bool:
-        """Whether the texture of ``role`` resolves to an image (``"auto"``: the built-in's own)."""
+        """Whether the texture of ``role`` resolves to an image.
+
+        Parameters
+        ----------
+        role : str
+            One of :data:`TEXTURE_ROLES`.
+
+        Returns
+        -------
+        bool
+            ``"auto"`` is the built-in object's own texture, if it has one.
+        """
         spec = self.textures.get(role)
         if spec is None or spec == "none":
             return False
@@ -209,31 +240,52 @@ class SceneObject:
 
     @property
     def builtin(self) -> bool:
+        """Whether the mesh is a built-in object (:data:`~vislight.scene.assets.BUILTIN_MESHES`)."""
         return isinstance(self.mesh, str) and self.mesh in BUILTIN_MESHES
 
 
 @dataclass
 class ViewState:
     """A model and its parameter values (the right view's; the left view's are the compared
-    object's own)."""
+    object's own).
+
+    Parameters
+    ----------
+    model : str
+        A registered model name.
+    params : dict
+        Its parameter values (defaults fill the rest).
+    """
 
     model: str
     params: dict[str, Any] = field(default_factory=dict)
 
     def copy(self) -> ViewState:
+        """A copy whose ``params`` can be changed freely."""
         return ViewState(self.model, dict(self.params))
 
 
 @dataclass
 class Views:
     """The app's two views of a scene: the object they compare, the right view's model, whether
-    their cameras are linked. The left view shows the compared object with its own model."""
+    their cameras are linked. The left view shows the compared object with its own model.
+
+    Parameters
+    ----------
+    object : str
+        The name of the compared object.
+    right : ViewState
+        The right view's model and values (default: :data:`DEFAULT_RIGHT_MODEL`).
+    linked : bool
+        One camera for both views.
+    """
 
     object: str
     right: ViewState = field(default_factory=lambda: ViewState(DEFAULT_RIGHT_MODEL))
     linked: bool = True
 
     def copy(self) -> Views:
+        """A copy whose parts can be changed freely."""
         return Views(self.object, self.right.copy(), self.linked)
 
 
@@ -299,8 +351,33 @@ class Scene:
     ) -> Scene:
         """A scene of one untransformed object (what ``vislight render`` draws).
 
-        ``ambient`` is one grey value or ``(r, g, b)``; ``view`` and ``projection``
-        name the camera preset.
+        Parameters
+        ----------
+        mesh, model, params, material, name
+            The object's (:class:`SceneObject`).
+        lights : list of Light, optional
+            Default: one point light, placed automatically.
+        ambient : float or (r, g, b)
+            Ambient light ``Ia``; one number is a grey.
+        diffuse_texture, specular_texture, normal_texture : str or None
+            The object's textures: an image path, ``"auto"`` or None.
+        view, projection : str
+            The camera preset (:data:`VIEWS`, :data:`PROJECTIONS`).
+
+        Returns
+        -------
+        Scene
+
+        Raises
+        ------
+        ValueError
+            An unknown view or projection.
+
+        Examples
+        --------
+        >>> scene = Scene.single("sphere", "oren-nayar", {"sigma": 0.5}, ambient=0.2)
+        >>> scene.subject.model, scene.ambient, scene.camera["view"]
+        ('oren-nayar', (0.2, 0.2, 0.2), 'front')
         """
         if view not in VIEWS:
             raise ValueError(f"unknown view {view!r} (expected {', '.join(VIEWS)})")
@@ -344,8 +421,24 @@ class Scene:
         return self.objects[self.subject_index()]
 
     def view(self, side: str) -> SceneObject | ViewState:
-        """What ``side`` shows on the compared object: ``.model`` and ``.params`` of the compared
-        object itself (left) or of the right view. Raises ValueError without views."""
+        """What ``side`` shows on the compared object.
+
+        Parameters
+        ----------
+        side : str
+            ``"left"`` or ``"right"`` (:data:`SIDES`).
+
+        Returns
+        -------
+        SceneObject or ViewState
+            Its ``.model`` and ``.params``: the compared object itself (left) or the right
+            view's.
+
+        Raises
+        ------
+        ValueError
+            An unknown side, or the right side of a scene without views.
+        """
         if side not in SIDES:
             raise ValueError(f"unknown view {side!r} (expected left or right)")
         if side == "left":
@@ -355,8 +448,25 @@ class Scene:
         return self.views.right
 
     def for_side(self, side: str) -> Scene:
-        """The scene as the app's ``side`` view shows it: the compared object with that view's
-        model and values (the scene itself for the left view or a scene without views)."""
+        """The scene as the app's ``side`` view shows it.
+
+        Parameters
+        ----------
+        side : str
+            ``"left"`` or ``"right"``.
+
+        Returns
+        -------
+        Scene
+            A copy whose compared object has that view's model and values; the scene itself
+            for the left view or a scene without views.
+
+        Examples
+        --------
+        >>> scene = Scene.single(model="phong").with_views(right="ward")
+        >>> scene.subject.model, scene.for_side("right").subject.model
+        ('phong', 'ward')
+        """
         if side == "left" or self.views is None:
             return self
         out = self.copy()
@@ -368,8 +478,21 @@ class Scene:
         return out
 
     def with_views(self, right: str = DEFAULT_RIGHT_MODEL, linked: bool = True) -> Scene:
-        """This scene with views, if it has none: the views compare the first object, its own
-        model on the left and ``right`` on the right."""
+        """This scene with views, if it has none.
+
+        Parameters
+        ----------
+        right : str
+            The right view's model.
+        linked : bool
+            One camera for both views.
+
+        Returns
+        -------
+        Scene
+            The scene itself if it has views, else a copy whose views compare the first object,
+            its own model on the left and ``right`` on the right.
+        """
         if self.views is not None:
             return self
         out = self.copy()
@@ -377,14 +500,35 @@ class Scene:
         return out
 
     def object_index(self, name: str) -> int:
-        """Index of the object called ``name`` (ValueError if there is none)."""
+        """Index of the object called ``name``.
+
+        Parameters
+        ----------
+        name : str
+            An object's name.
+
+        Returns
+        -------
+        int
+
+        Raises
+        ------
+        ValueError
+            No object has that name.
+        """
         for i, o in enumerate(self.objects):
             if o.name == name:
                 return i
         raise ValueError(f"no object named {name!r} in this scene")
 
     def unique_name(self, base: str) -> str:
-        """``base``, or ``base2``, ``base3``... whichever no object has."""
+        """``base``, or ``base2``, ``base3``... whichever no object has.
+
+        Examples
+        --------
+        >>> Scene().unique_name("object"), Scene().unique_name("planet")
+        ('object2', 'planet')
+        """
         names = {o.name for o in self.objects}
         if base not in names:
             return base

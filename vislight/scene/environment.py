@@ -117,6 +117,7 @@ class Environment:
 
     @property
     def is_constant(self) -> bool:
+        """Whether the radiance is the same from every direction (a ``constant`` environment)."""
         return self.source == "constant"
 
     def with_(self, **changes: Any) -> Environment:
@@ -162,8 +163,31 @@ class Environment:
 
 
 def parse_environment(text: str, **values: Any) -> Environment:
-    """``FILE``, ``constant:R[,G,B]`` (or ``constant`` alone: 1) or ``sky``, as the command
-    line's ``--environment``; ``values`` are further fields (``intensity``, ``rotate``...)."""
+    """An environment from the command line's ``--environment`` text.
+
+    Parameters
+    ----------
+    text : str
+        ``FILE`` (an existing image), ``constant:R[,G,B]`` (``constant`` alone: 1) or ``sky``.
+    **values
+        Further fields of :class:`Environment` (``intensity``, ``rotate``, ``background``).
+
+    Returns
+    -------
+    Environment
+
+    Raises
+    ------
+    EnvironmentSpecError
+        Text of none of those forms, a missing file or a bad value.
+
+    Examples
+    --------
+    >>> parse_environment("constant:0.5", intensity=2.0).label()
+    'constant 0.5'
+    >>> parse_environment("sky").spec()
+    'sky'
+    """
     t = text.strip()
     if t == "sky":
         return Environment("sky", **values)

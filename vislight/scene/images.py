@@ -74,8 +74,24 @@ def _png_problem(data: bytes) -> str | None:
 
 
 def image_problem(path: str | os.PathLike) -> str | None:
-    """Why ``path`` cannot be a texture image (missing, not an image, an image of another
-    kind than its suffix says, a damaged PNG), or None."""
+    """Why ``path`` cannot be a texture image, or None.
+
+    Parameters
+    ----------
+    path : path
+        The file.
+
+    Returns
+    -------
+    str or None
+        One line: missing, too large, unreadable, not an image, an image of another kind
+        than its suffix says, a damaged PNG; None for a readable image.
+
+    Examples
+    --------
+    >>> image_problem("no-such-file.png")
+    'no such file'
+    """
     p = Path(path)
     if not p.is_file():
         return "no such file"

@@ -43,6 +43,13 @@ class LegacySessionReader(TomlReader):
     """Reads the first session format."""
 
     def read(self, data: dict, source: str) -> Scene:
+        """The scene of a parsed file of the first session format, with its views.
+
+        Raises
+        ------
+        SessionError
+            Listing every problem found.
+        """
         self.table(data, "", ["vislight", "scene", "views", "camera"])
         head = self.sub(data, "vislight", "")
         self.table(head, "vislight", ["format", "version"])

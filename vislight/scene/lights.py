@@ -10,6 +10,7 @@ import numpy as np
 
 __all__ = ["LIGHT_KINDS", "Light", "LightError"]
 
+#: The kinds of light.
 LIGHT_KINDS = ("point", "directional", "spot")
 #: Direction (from the scene centre) of an automatically placed light.
 AUTO_POSITION = np.array([-0.5, 0.6, 0.65])
@@ -71,6 +72,23 @@ class Light:
     casts_shadows : bool
         Whether the light casts shadows (rendered where one object can shade
         another).
+
+    Raises
+    ------
+    LightError
+        An unknown kind, a directional light without a direction, a value that is not
+        finite, a negative colour, intensity or exponent, a cut-off outside [0, 90],
+        all-zero attenuation.
+
+    Examples
+    --------
+    >>> spot = Light("spot", position=(0, 3, 0), cutoff=20, intensity=2.0)
+    >>> spot.diffuse_rgb
+    array([2., 2., 2.])
+    >>> Light("spot", cutoff=120)
+    Traceback (most recent call last):
+    ...
+    vislight.scene.lights.LightError: spot cut-off must be between 0 and 90 degrees, got 120.0
     """
 
     kind: str = "directional"
@@ -132,6 +150,7 @@ class Light:
 
     @property
     def positional(self) -> bool:
+        """Whether the light has a position (point and spot lights)."""
         return self.kind in ("point", "spot")
 
     @property
@@ -146,17 +165,40 @@ class Light:
 
     @property
     def diffuse_rgb(self) -> np.ndarray:
+        """The diffuse colour ``Id = color * intensity``, an array (3,)."""
         return np.asarray(self.color) * self.intensity
 
     @property
     def specular_rgb(self) -> np.ndarray:
+        """The specular colour ``Is = (specular_color or color) * intensity``, an array (3,)."""
         return np.asarray(self.specular_color or self.color) * self.intensity
 
     def resolved(
         self, centre: Sequence[float] = (0.0, 0.0, 0.0), radius: float = 1.0, index: int = 0
     ) -> Light:
-        """This light with an automatic position and spot direction filled in: the scene's
-        ``index``-th light at three radii along ``AUTO_DIRECTIONS[index]`` (cycling)."""
+        """This light with an automatic position and spot direction filled in.
+
+        Parameters
+        ----------
+        centre : (x, y, z)
+            The scene's centre.
+        radius : float
+            The scene's radius.
+        index : int
+            The light's index in the scene: a light without a position is placed at three
+            radii from the centre along ``AUTO_DIRECTIONS[index]`` (cycling).
+
+        Returns
+        -------
+        Light
+            This light if it has a position and a direction; a spot without a direction is
+            aimed at the centre.
+
+        Examples
+        --------
+        >>> [round(c, 2) for c in Light("point").resolved().position]
+        [-1.48, 1.77, 1.92]
+        """
         light = self
         if light.position is None:
             d = AUTO_DIRECTIONS[index % len(AUTO_DIRECTIONS)]
@@ -176,7 +218,22 @@ class Light:
         return d / n if n > 0 and np.isfinite(n) else np.array([0.0, 0.0, 1.0])
 
     def with_(self, **changes) -> Light:
-        """A copy with some fields changed."""
+        """A copy with some fields changed (validated as a new light).
+
+        Parameters
+        ----------
+        **changes
+            Field values by name.
+
+        Returns
+        -------
+        Light
+
+        Examples
+        --------
+        >>> Light("point").with_(intensity=0.5).intensity
+        0.5
+        """
         return replace(self, **changes)
 
     def to_dict(self) -> dict:

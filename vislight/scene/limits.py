@@ -81,7 +81,15 @@ _WHY_FAR = f"vislight renders within {MAX_COORDINATE:g} of the origin, where flo
 
 @dataclass(frozen=True)
 class ValueProblem:
-    """One refused number: where it is (a scene file's key path) and why."""
+    """One refused number: where it is (a scene file's key path) and why.
+
+    Parameters
+    ----------
+    path : str
+        The scene file's key path (``lights.1.color``).
+    message : str
+        Why it is refused.
+    """
 
     path: str
     message: str
@@ -91,7 +99,18 @@ class ValueProblem:
 
 
 class SceneValueError(ValueError):
-    """A document holds numbers the GPU cannot render; ``problems`` lists every one."""
+    """A document holds numbers the GPU cannot render; ``problems`` lists every one.
+
+    Parameters
+    ----------
+    problems : sequence of ValueProblem
+        Every refused number.
+
+    Attributes
+    ----------
+    problems : list of ValueProblem
+        As given; the message joins them with ``; ``.
+    """
 
     def __init__(self, problems: Sequence[ValueProblem]) -> None:
         self.problems = list(problems)
@@ -288,7 +307,18 @@ def _norm(v: Sequence[float]) -> float:
 
 
 def check_scene_values(scene) -> None:
-    """Raise :class:`SceneValueError` listing :func:`scene_value_problems`, if there are any."""
+    """Refuse a document with numbers the GPU cannot render.
+
+    Parameters
+    ----------
+    scene : Scene
+        The document.
+
+    Raises
+    ------
+    SceneValueError
+        Listing :func:`scene_value_problems`, if there are any.
+    """
     problems = scene_value_problems(scene)
     if problems:
         raise SceneValueError(problems)

@@ -40,6 +40,24 @@ class SceneReader(TomlReader):
     """Reads ``format = "scene"`` files (versions 1 and 2)."""
 
     def read_scene(self, data: dict, source: str) -> Scene:
+        """The scene of a parsed scene file.
+
+        Parameters
+        ----------
+        data : dict
+            The parsed TOML.
+        source : str
+            The file's name, for the error.
+
+        Returns
+        -------
+        Scene
+
+        Raises
+        ------
+        SessionError
+            Listing every problem found, each with its key path and line.
+        """
         self.table(
             data, "", ["vislight", "scene", "camera", "objects", "lights", "environment", "views"]
         )
@@ -194,6 +212,7 @@ class SceneReader(TomlReader):
             return None
 
     def read_scene_camera(self, d: dict) -> dict[str, Any]:
+        """The ``[camera]`` table: a preset (``view``, ``projection``) or an explicit camera."""
         if "view" in d or "projection" in d or not d:
             self.table(d, "camera", ["view", "projection"])
             view, proj = d.get("view", "front"), d.get("projection", "perspective")
@@ -208,6 +227,8 @@ class SceneReader(TomlReader):
         return self.read_camera(d) or {}
 
     def read_object(self, d: dict, path: str, index: int) -> SceneObject | None:
+        """The ``[[objects]]`` table at key path ``path``, or None where it has problems
+        (reported)."""
         keys = ["name", "mesh", "model", "params", "material", "transform", "textures"]
         self.table(d, path, keys)
         n_before = len(self.errors)
@@ -275,9 +296,42 @@ def scene_from_toml(
     base: Path | None = None,
     sessions: bool = False,
 ) -> Scene:
-    """Parse and validate a scene file; raises :class:`SessionError` listing every problem.
+    """Parse and validate a scene file's text.
 
-    ``sessions`` also accepts the app's first session format.
+    Parameters
+    ----------
+    text : str
+        The TOML text.
+    registry : Registry, optional
+        Where model names are looked up (default: the default registry).
+    source : str
+        The file's name, for the error.
+    base : Path, optional
+        The folder that file names in it are relative to.
+    sessions : bool
+        Also accept the app's first session format.
+
+    Returns
+    -------
+    Scene
+
+    Raises
+    ------
+    SessionError
+        Listing every problem (with its key path and line), not only the first.
+
+    Examples
+    --------
+    >>> scene = scene_from_toml('''
+    ... [vislight]
+    ... format = "scene"
+    ... version = 1
+    ... [[objects]]
+    ... mesh = "sphere"
+    ... model = "phong"
+    ... ''')
+    >>> scene.objects[0].model, len(scene.lights)
+    ('phong', 0)
     """
     if sessions and not text.strip():
         raise SessionError(source, ["the file is empty (not a vislight session or scene file)"])
@@ -293,7 +347,26 @@ def scene_from_toml(
 
 
 def load_scene(path: str | os.PathLike, registry=None, sessions: bool = False) -> Scene:
-    """Read a scene file (relative file names in it are relative to its folder)."""
+    """Read a scene file (relative file names in it are relative to its folder).
+
+    Parameters
+    ----------
+    path : path
+        The file (UTF-8 TOML).
+    registry : Registry, optional
+        Where model names are looked up (default: the default registry).
+    sessions : bool
+        Also accept the app's first session format.
+
+    Returns
+    -------
+    Scene
+
+    Raises
+    ------
+    SessionError
+        The file cannot be read, is too large or not UTF-8, or has problems (each listed).
+    """
     path = Path(path)
     try:
         if path.is_file() and path.stat().st_size > MAX_SCENE_FILE_BYTES:

@@ -22,7 +22,20 @@ MAX_UNKNOWN_KEYS = 20
 
 
 class SessionError(ValueError):
-    """A scene or session file is malformed; ``errors`` lists every problem found."""
+    """A scene or session file is malformed; ``errors`` lists every problem found.
+
+    Parameters
+    ----------
+    source : str
+        The file's name.
+    errors : list of str
+        Every problem, one line each (``objects.0.model (line 7): unknown model 'x' ...``).
+
+    Attributes
+    ----------
+    source, errors
+        As given; the message joins them on one line.
+    """
 
     def __init__(self, source: str, errors: list[str]) -> None:
         self.source = source
@@ -53,6 +66,17 @@ class TomlReader:
         Where model names are looked up (default: the process-wide registry).
     base : Path, optional
         Folder that relative file names are relative to.
+
+    Attributes
+    ----------
+    lines : list of str
+        The source's lines.
+    registry : Registry
+        The registry model names are looked up in.
+    base : Path or None
+        As given.
+    errors : list of str
+        The problems reported so far, each with its key path and line.
     """
 
     def __init__(self, text: str, registry=None, base: Path | None = None) -> None:
@@ -98,6 +122,7 @@ class TomlReader:
         return self._lines_by_path.get(path)
 
     def error(self, path: str, message: str) -> None:
+        """Report a problem at key path ``path`` (with its line, where one is found)."""
         line = self.line_of(path)
         where = f"{path} (line {line})" if line else path
         self.errors.append(f"{where}: {message}")
@@ -149,6 +174,7 @@ class TomlReader:
         return out
 
     def sub(self, data: dict, key: str, path: str) -> dict:
+        """The sub-table ``key`` of ``data`` (``{}`` if absent; reported if not a table)."""
         value = data.get(key, {})
         if not isinstance(value, dict):
             self.error(f"{path}.{key}" if path else key, "must be a table")
@@ -156,6 +182,7 @@ class TomlReader:
         return value
 
     def vec(self, value: Any, path: str, n: int = 3) -> tuple[float, ...] | None:
+        """``n`` finite numbers as floats (one number is three of it), or None (reported)."""
         if _is_number(value) and n == 3:
             value = [value] * 3
         if (
@@ -169,6 +196,7 @@ class TomlReader:
         return tuple(float(c) for c in value)
 
     def number(self, value: Any, path: str, positive: bool = False) -> float | None:
+        """A finite (``positive``: and > 0) number as a float, or None (reported)."""
         if not _is_number(value) or not math.isfinite(value) or (positive and value <= 0):
             what = "positive " if positive else ""
             self.error(path, f"expected a {what}finite number, got {value!r}")
@@ -176,6 +204,8 @@ class TomlReader:
         return float(value)
 
     def path_value(self, value: Any, path: str, allow_special: Iterable[str] = ()) -> str | None:
+        """A name or a file path, made relative to :attr:`base` where that file exists; one of
+        ``allow_special`` as it is; None (reported) for anything else."""
         if not isinstance(value, str) or not value:
             self.error(path, "expected a name or a file path")
             return None
@@ -261,6 +291,7 @@ class TomlReader:
         return lights
 
     def read_view(self, d: dict, path: str, default_model: str) -> ViewState | None:
+        """A view's table (``model``, ``params``) as a :class:`ViewState`, or None (reported)."""
         self.table(d, path, ["model", "params"])
         name = d.get("model", default_model)
         model = self.model(name, f"{path}.model")
@@ -272,6 +303,8 @@ class TomlReader:
         return ViewState(name, params)
 
     def read_camera(self, d: dict) -> dict[str, Any] | None:
+        """An explicit ``[camera]`` table (``position``, ``focal_point``, ``view_up``,
+        ``view_angle``, ``parallel``, ``parallel_scale``) as a dict; problems reported."""
         keys = ("position", "focal_point", "view_up", "view_angle", "parallel", "parallel_scale")
         self.table(d, "camera", keys)
         cam: dict[str, Any] = {}
@@ -292,7 +325,13 @@ class TomlReader:
 
 
 def toml_depth(data: Any) -> int:
-    """How deeply arrays and tables nest in parsed TOML (a scalar is 0; iterative)."""
+    """How deeply arrays and tables nest in parsed TOML (a scalar is 0; iterative).
+
+    Examples
+    --------
+    >>> toml_depth(1), toml_depth({"a": [1, [2]]})
+    (0, 3)
+    """
     deepest = 0
     stack = [(data, 1)]
     while stack:
@@ -305,8 +344,25 @@ def toml_depth(data: Any) -> int:
 
 
 def parse_toml(text: str, source: str) -> dict:
-    """``tomllib.loads``; a syntax error is a :class:`SessionError` naming the source, as is
-    nesting deeper than :data:`~vislight.scene.limits.MAX_TOML_DEPTH` (tables and arrays)."""
+    """``tomllib.loads``, with its errors as :class:`SessionError`.
+
+    Parameters
+    ----------
+    text : str
+        TOML text.
+    source : str
+        The file's name, for the error.
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    SessionError
+        A syntax error, or tables and arrays nested deeper than
+        :data:`~vislight.scene.limits.MAX_TOML_DEPTH`.
+    """
     too_deep = SessionError(
         source, [f"arrays and tables nest deeper than {MAX_TOML_DEPTH} levels (the limit)"]
     )

@@ -41,7 +41,30 @@ def _is_table_array(v: Any) -> bool:
 
 
 def write_toml(data: dict[str, Any], prefix: str = "") -> str:
-    """Serialise nested dicts (tables), lists of dicts (arrays of tables) and scalars."""
+    """Serialise nested dicts (tables), lists of dicts (arrays of tables) and scalars.
+
+    Parameters
+    ----------
+    data : dict
+        The tables.
+    prefix : str
+        The key path of ``data`` itself (for nested tables).
+
+    Returns
+    -------
+    str
+        TOML text.
+
+    Examples
+    --------
+    >>> print(write_toml({"scene": {"ambient": [0.1, 0.1, 0.1]}, "lights": [{"kind": "point"}]}))
+    [scene]
+    ambient = [0.1, 0.1, 0.1]
+    <BLANKLINE>
+    [[lights]]
+    kind = "point"
+    <BLANKLINE>
+    """
     lines: list[str] = []
     for k, v in data.items():
         if not isinstance(v, dict) and not _is_table_array(v):
@@ -59,7 +82,25 @@ def write_toml(data: dict[str, Any], prefix: str = "") -> str:
 
 
 def scene_to_toml(scene: Scene) -> str:
-    """The scene file's text (with the app's ``[views]`` table where the scene has views)."""
+    """The scene file's text (with the app's ``[views]`` table where the scene has views).
+
+    Parameters
+    ----------
+    scene : Scene
+        A scene whose meshes and models are named (not built in code).
+
+    Returns
+    -------
+    str
+        TOML that :func:`~vislight.scene.reading.scene_from_toml` reads back as ``scene``.
+
+    Examples
+    --------
+    >>> from vislight.scene import Scene, scene_from_toml
+    >>> scene = Scene.single("sphere", "ward", {"alpha": 0.2})
+    >>> scene_from_toml(scene_to_toml(scene)) == scene
+    True
+    """
     head = (
         "# vislight session: a scene file with the app's two views ([views])\n"
         if scene.views is not None
@@ -69,5 +110,23 @@ def scene_to_toml(scene: Scene) -> str:
 
 
 def save_scene(scene: Scene, path: str | os.PathLike) -> Path:
-    """Write the scene file atomically (a crash never leaves half a file)."""
+    """Write the scene file atomically (a crash never leaves half a file).
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene (:func:`scene_to_toml`).
+    path : path
+        The file to write.
+
+    Returns
+    -------
+    Path
+        The file written.
+
+    Raises
+    ------
+    OSError
+        The file cannot be written (:func:`vislight.files.atomic_write`).
+    """
     return atomic_write(path, scene_to_toml(scene))
