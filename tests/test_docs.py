@@ -1,16 +1,20 @@
-"""The docs are true: every ``vislight.x.y`` they name exists.
+"""The docs are true: every ``vislight.x.y`` they name exists, and the plugin-facing API is
+documented.
 
 * Every dotted reference starting with ``vislight.`` in a docstring, comment or string of
   ``vislight/``, in ``docs/*.md`` and in ``README.md`` resolves: to an importable module, or
   to an attribute chain on one (a class, function, method, property, constant, a dataclass
   field or an attribute a class sets on ``self``). Every path ``vislight/...`` names an
   existing file or folder. Command-line words (``vislight render``) are neither.
+* Every public name of the plugin-facing packages (:data:`PLUGIN_API`) has a docstring.
+* Their docstrings' examples run (``doctest``).
 """
 
 from __future__ import annotations
 
 import ast
 import dataclasses
+import doctest
 import importlib
 import importlib.util
 import inspect
@@ -19,6 +23,8 @@ import re
 import tokenize
 from functools import cache
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "vislight"
@@ -30,6 +36,8 @@ PATH = re.compile(r"(?<![\w./$~-])vislight/[\w./-]*")
 #: Dotted names in vislight's strings that are not Python: the ``[vislight]`` table's keys of a
 #: scene file (the key paths of reading errors) and the logger of VTK's messages.
 NOT_PYTHON = {"vislight.format", "vislight.version", "vislight.vtk"}
+#: The packages a plugin author imports: every public name in them has a docstring.
+PLUGIN_API = ("vislight.models", "vislight.scene", "vislight.testing")
 
 
 def python_texts(path: Path):
@@ -169,3 +177,84 @@ def test_every_vislight_reference_in_the_docs_resolves():
     assert not stale, "references to nothing:\n" + "\n".join(
         f"  {ref}  ({', '.join(where)})" for ref, where in stale.items()
     )
+
+
+def public_modules():
+    """Every public module of :data:`PLUGIN_API`, as ``(name, path)``."""
+    for package in PLUGIN_API:
+        folder = ROOT / package.replace(".", "/")
+        for path in sorted(folder.rglob("*.py")):
+            rel = path.relative_to(ROOT).with_suffix("")
+            parts = list(rel.parts[:-1] if rel.name == "__init__" else rel.parts)
+            if not any(p.startswith("_") for p in parts):
+                yield ".".join(parts), path
+
+
+def undocumented(tree: ast.Module, module: str) -> list[str]:
+    """The public definitions of one module's source without a docstring.
+
+    Modules, classes, functions, methods and properties: what ``ast`` sees defined
+    (imported names are documented where they are defined). A dataclass's fields are
+    documented in its class docstring, not one by one.
+    """
+    missing = [] if ast.get_docstring(tree) else [module]
+
+    def walk(body, prefix):
+        for node in body:
+            if not isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
+                continue
+            if node.name.startswith("_"):
+                continue
+            decorators = {ast.unparse(d) for d in getattr(node, "decorator_list", [])}
+            if any(d.endswith(".setter") or d.endswith(".deleter") for d in decorators):
+                continue  # documented on its getter
+            if "overload" in decorators or "typing.overload" in decorators:
+                continue
+            name = f"{prefix}.{node.name}"
+            if not ast.get_docstring(node):
+                missing.append(name)
+            if isinstance(node, ast.ClassDef):
+                walk(node.body, name)
+
+    walk(tree.body, module)
+    return missing
+
+
+def test_undocumented_finds_what_has_no_docstring():
+    tree = ast.parse(
+        '"""A module."""\n'
+        "def f(): pass\n"
+        "def _g(): pass\n"
+        "class C:\n"
+        '    """A class."""\n'
+        "    def m(self): pass\n"
+        "    @property\n"
+        "    def p(self):\n"
+        '        """A property."""\n'
+        "    @p.setter\n"
+        "    def p(self, v): pass\n"
+    )
+    assert undocumented(tree, "x") == ["x.f", "x.C.m"]
+    assert undocumented(ast.parse("class D: pass"), "y") == ["y", "y.D"]
+
+
+def test_every_public_name_of_the_plugin_api_has_a_docstring():
+    missing = []
+    for module, path in public_modules():
+        missing += undocumented(ast.parse(path.read_text()), module)
+    assert not missing, f"{len(missing)} public names without a docstring:\n  " + "\n  ".join(
+        missing
+    )
+
+
+@pytest.mark.parametrize("module", [m for m, _p in public_modules()])
+def test_the_plugin_api_examples_run(module):
+    mod = importlib.import_module(module)
+    finder = doctest.DocTestFinder(exclude_empty=True)
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    out = io.StringIO()
+    for test in finder.find(mod, module):  # each in a copy of its module's globals
+        if test.examples:
+            runner.run(test, out=out.write)
+    result = runner.summarize(verbose=False)
+    assert result.failed == 0, out.getvalue()
