@@ -126,10 +126,6 @@ class Param:
     name, type, default, min, max, step, unit, description, choices, log
         The parameters above, as given (the declaration is immutable).
 
-    See Also
-    --------
-    FloatParam, IntParam, BoolParam, ColorParam, ChoiceParam : the usual ways to make one.
-
     Examples
     --------
     >>> p = Param("sigma", "float", 0.3, 0.0, 1.0, unit="rad")
@@ -385,18 +381,7 @@ def FloatParam(name, default, min, max, step=None, unit="", description="", log=
 
 
 def IntParam(name, default, min, max, step=1, unit="", description="") -> Param:
-    """An ``int`` parameter (an ``int`` uniform).
-
-    Parameters
-    ----------
-    name : str
-        GLSL identifier; the uniform is ``u_<name>``.
-    default, min, max : int
-        The default value and the inclusive range.
-    step : int
-        Slider step for the UI.
-    unit, description : str
-        As for :func:`FloatParam`.
+    """An ``int`` parameter (an ``int`` uniform); the arguments as for :func:`FloatParam`.
 
     Returns
     -------
@@ -406,16 +391,8 @@ def IntParam(name, default, min, max, step=1, unit="", description="") -> Param:
 
 
 def BoolParam(name, default, description="") -> Param:
-    """A ``bool`` parameter (an ``int`` uniform, 0 or 1).
-
-    Parameters
-    ----------
-    name : str
-        GLSL identifier; the uniform is ``u_<name>``.
-    default : bool
-        The default value.
-    description : str
-        One line, shown as a tooltip and by ``vislight models``.
+    """A ``bool`` parameter (an ``int`` uniform, 0 or 1); the arguments as for
+    :func:`FloatParam`.
 
     Returns
     -------
@@ -664,17 +641,12 @@ def choice_constant(param_name: str, choice: str) -> str:
 
 
 def glsl_choice_constants(params: Iterable[Param]) -> str:
-    """``#define`` lines for every choice option: ``FORM_THESIS`` -> its index.
-
-    Parameters
-    ----------
-    params : iterable of Param
-        A schema (parameters that are not choices give nothing).
+    """``#define`` lines for every choice option of ``params``: ``FORM_THESIS`` -> its index.
 
     Returns
     -------
     str
-        One ``#define <CONSTANT> <index>`` line per option, joined by newlines.
+        One ``#define <CONSTANT> <index>`` line per option (see :func:`ChoiceParam`).
     """
     lines = []
     for p in params:
@@ -685,17 +657,7 @@ def glsl_choice_constants(params: Iterable[Param]) -> str:
 
 
 def glsl_uniform_declarations(params: Iterable[Param]) -> str:
-    """The uniform declarations a schema generates (``uniform float u_sigma;``).
-
-    Parameters
-    ----------
-    params : iterable of Param
-        A schema.
-
-    Returns
-    -------
-    str
-        One declaration per parameter, joined by newlines.
+    """The uniform declarations a schema generates, one line per parameter.
 
     Examples
     --------

@@ -40,18 +40,7 @@ class SceneReader(TomlReader):
     """Reads ``format = "scene"`` files (versions 1 and 2)."""
 
     def read_scene(self, data: dict, source: str) -> Scene:
-        """The scene of a parsed scene file.
-
-        Parameters
-        ----------
-        data : dict
-            The parsed TOML.
-        source : str
-            The file's name, for the error.
-
-        Returns
-        -------
-        Scene
+        """The scene of a parsed scene file (``data``; ``source`` names it in the error).
 
         Raises
         ------
