@@ -2,6 +2,15 @@
 
 :class:`Scene` is the one document of a scene: what the command line renders,
 what a scene file holds and, with its :class:`Views`, the app's session.
+
+Examples
+--------
+>>> from vislight.scene import Light, Scene, scene_to_toml
+>>> scene = Scene.single("sphere", "lambert", lights=[Light("directional", direction=(0, 0, 1))])
+>>> print(scene_to_toml(scene).splitlines()[0])
+# vislight scene
+>>> scene.lights[0].unit_direction()
+array([0., 0., 1.])
 """
 
 from vislight.scene.document import (
