@@ -12,7 +12,25 @@ from .schema import ChoiceParam, FloatParam
 
 def ggx_d(c: np.ndarray, alpha: float) -> np.ndarray:
     """GGX (Trowbridge-Reitz) normal distribution ``a^2 / (pi (c^2 (a^2 - 1) + 1)^2)``,
-    0 for ``c <= 0``."""
+    0 for ``c <= 0``.
+
+    Parameters
+    ----------
+    c : ndarray
+        ``n.h``.
+    alpha : float
+        The roughness ``a`` (Mitsuba 3's ``alpha``).
+
+    Returns
+    -------
+    ndarray
+        ``D(h)``, 1/sr, the shape of ``c``.
+
+    Examples
+    --------
+    >>> float(ggx_d(np.array(1.0), 1.0)) == 1 / np.pi  # alpha = 1: uniform, 1/pi
+    True
+    """
     a2 = alpha * alpha
     t = c * c * (a2 - 1.0) + 1.0
     return np.where(c > 0.0, a2 / (np.pi * t * t), 0.0)
@@ -20,7 +38,22 @@ def ggx_d(c: np.ndarray, alpha: float) -> np.ndarray:
 
 def beckmann_d(c: np.ndarray, x2: np.ndarray, alpha: float) -> np.ndarray:
     """Beckmann distribution ``exp(-tan^2 / a^2) / (pi a^2 c^4)`` with ``tan^2 = x2 / c^2``,
-    0 for ``c <= 0``."""
+    0 for ``c <= 0``.
+
+    Parameters
+    ----------
+    c : ndarray
+        ``n.h``.
+    x2 : ndarray
+        ``|n x h|^2`` (``sin^2 theta_h`` without the cancellation of ``1 - c^2``).
+    alpha : float
+        The roughness ``a``.
+
+    Returns
+    -------
+    ndarray
+        ``D(h)``, 1/sr.
+    """
     a2 = alpha * alpha
     c2 = np.maximum(c * c, 1e-12)
     with np.errstate(under="ignore"):
@@ -29,7 +62,20 @@ def beckmann_d(c: np.ndarray, x2: np.ndarray, alpha: float) -> np.ndarray:
 
 def ggx_g1_over_cos(c: np.ndarray, alpha: float) -> np.ndarray:
     """Smith's GGX masking divided by the cosine:
-    ``G1(c) / c = 2 / (c + sqrt(a^2 + (1 - a^2) c^2))``."""
+    ``G1(c) / c = 2 / (c + sqrt(a^2 + (1 - a^2) c^2))``.
+
+    Parameters
+    ----------
+    c : ndarray
+        ``n.l`` or ``n.v`` (clamped at 0).
+    alpha : float
+        The roughness ``a``.
+
+    Returns
+    -------
+    ndarray
+        ``G1(c) / c``, finite at ``c = 0`` (``2 / a``).
+    """
     c = np.maximum(c, 0.0)
     a2 = alpha * alpha
     return 2.0 / (c + np.sqrt(a2 + (1.0 - a2) * c * c))
@@ -41,6 +87,18 @@ def beckmann_g1_over_cos(c: np.ndarray, alpha: float) -> np.ndarray:
     With ``a = c / (alpha sqrt(1 - c^2))``:
     ``G1 = (3.535 a + 2.181 a^2) / (1 + 2.276 a + 2.577 a^2)`` for ``a < 1.6``, else 1.
     ``G1 / c`` is written so that ``c -> 0`` stays finite (``-> 3.535 / alpha``).
+
+    Parameters
+    ----------
+    c : ndarray
+        ``n.l`` or ``n.v`` (clamped to [0, 1]).
+    alpha : float
+        The roughness.
+
+    Returns
+    -------
+    ndarray
+        ``G1(c) / c``.
     """
     c = np.clip(c, 0.0, 1.0)
     s = np.sqrt(np.maximum(1.0 - c * c, 0.0))

@@ -126,5 +126,28 @@ def _legacy_path(path: str) -> str:
 
 
 def read_legacy_session(text: str, data: dict, registry, base: Path | None, source: str) -> Scene:
-    """A file of the first session format (already parsed into ``data``) as a scene with views."""
+    """A file of the first session format as a scene with views.
+
+    Parameters
+    ----------
+    text : str
+        The file's text (for line numbers).
+    data : dict
+        The text, parsed.
+    registry : Registry or None
+        Where model names are looked up.
+    base : Path or None
+        The folder relative file names are relative to.
+    source : str
+        The file's name, for the error.
+
+    Returns
+    -------
+    Scene
+
+    Raises
+    ------
+    SessionError
+        Listing every problem found.
+    """
     return LegacySessionReader(text, registry, base).read(data, source)

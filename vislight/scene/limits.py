@@ -189,6 +189,11 @@ def scene_value_problems(scene) -> list[ValueProblem]:
     ``views.right.params.sigma``, ``camera.view_up``); the command line maps them
     to its options. Values are not coerced: what is not a number is left to the
     document's own validation.
+
+    Returns
+    -------
+    list of ValueProblem
+        Empty for a document the GPU can render.
     """
     c = _Checker()
     if len(scene.objects) > MAX_OBJECTS:
@@ -325,15 +330,41 @@ def check_scene_values(scene) -> None:
 
 
 def radiance_problem(path: str, value: Any, what: str = "") -> ValueProblem | None:
-    """The problem of a radiance (a colour, an intensity, a product of them named ``what``)
-    that is not finite or over :data:`MAX_RADIANCE`, or None."""
+    """The problem of a radiance that is not finite or over :data:`MAX_RADIANCE`, or None.
+
+    Parameters
+    ----------
+    path : str
+        Its key path.
+    value : float or (r, g, b)
+        A colour, an intensity or a product of them.
+    what : str
+        What the value is, when it is a product (for the message).
+
+    Returns
+    -------
+    ValueProblem or None
+    """
     c = _Checker()
     c.radiance(path, value, what)
     return c.problems[0] if c.problems else None
 
 
 def extent_problem(path: str, lo: Sequence[float], hi: Sequence[float]) -> ValueProblem | None:
-    """The problem of an object whose world bounding box ``lo..hi`` is out of reach, or None."""
+    """The problem of an object whose world bounding box is out of reach, or None.
+
+    Parameters
+    ----------
+    path : str
+        The object's key path.
+    lo, hi : (x, y, z)
+        Its world bounding box.
+
+    Returns
+    -------
+    ValueProblem or None
+        Where a coordinate is not finite or over :data:`MAX_COORDINATE`.
+    """
     comps = [float(x) for x in (*lo, *hi)]
     if not all(math.isfinite(x) for x in comps):
         return ValueProblem(path, "the object's world coordinates are not finite")
