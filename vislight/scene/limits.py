@@ -81,7 +81,15 @@ _WHY_FAR = f"vislight renders within {MAX_COORDINATE:g} of the origin, where flo
 
 @dataclass(frozen=True)
 class ValueProblem:
-    """One refused number: where it is (a scene file's key path) and why."""
+    """One refused number: where it is (a scene file's key path) and why.
+
+    Parameters
+    ----------
+    path : str
+        The scene file's key path (``lights.1.color``).
+    message : str
+        Why it is refused.
+    """
 
     path: str
     message: str
@@ -91,7 +99,18 @@ class ValueProblem:
 
 
 class SceneValueError(ValueError):
-    """A document holds numbers the GPU cannot render; ``problems`` lists every one."""
+    """A document holds numbers the GPU cannot render; ``problems`` lists every one.
+
+    Parameters
+    ----------
+    problems : sequence of ValueProblem
+        Every refused number.
+
+    Attributes
+    ----------
+    problems : list of ValueProblem
+        As given; the message joins them with ``; ``.
+    """
 
     def __init__(self, problems: Sequence[ValueProblem]) -> None:
         self.problems = list(problems)
@@ -170,6 +189,11 @@ def scene_value_problems(scene) -> list[ValueProblem]:
     ``views.right.params.sigma``, ``camera.view_up``); the command line maps them
     to its options. Values are not coerced: what is not a number is left to the
     document's own validation.
+
+    Returns
+    -------
+    list of ValueProblem
+        Empty for a document the GPU can render.
     """
     c = _Checker()
     if len(scene.objects) > MAX_OBJECTS:
@@ -288,22 +312,59 @@ def _norm(v: Sequence[float]) -> float:
 
 
 def check_scene_values(scene) -> None:
-    """Raise :class:`SceneValueError` listing :func:`scene_value_problems`, if there are any."""
+    """Refuse a document with numbers the GPU cannot render.
+
+    Parameters
+    ----------
+    scene : Scene
+        The document.
+
+    Raises
+    ------
+    SceneValueError
+        Listing :func:`scene_value_problems`, if there are any.
+    """
     problems = scene_value_problems(scene)
     if problems:
         raise SceneValueError(problems)
 
 
 def radiance_problem(path: str, value: Any, what: str = "") -> ValueProblem | None:
-    """The problem of a radiance (a colour, an intensity, a product of them named ``what``)
-    that is not finite or over :data:`MAX_RADIANCE`, or None."""
+    """The problem of a radiance that is not finite or over :data:`MAX_RADIANCE`, or None.
+
+    Parameters
+    ----------
+    path : str
+        Its key path.
+    value : float or (r, g, b)
+        A colour, an intensity or a product of them.
+    what : str
+        What the value is, when it is a product (for the message).
+
+    Returns
+    -------
+    ValueProblem or None
+    """
     c = _Checker()
     c.radiance(path, value, what)
     return c.problems[0] if c.problems else None
 
 
 def extent_problem(path: str, lo: Sequence[float], hi: Sequence[float]) -> ValueProblem | None:
-    """The problem of an object whose world bounding box ``lo..hi`` is out of reach, or None."""
+    """The problem of an object whose world bounding box is out of reach, or None.
+
+    Parameters
+    ----------
+    path : str
+        The object's key path.
+    lo, hi : (x, y, z)
+        Its world bounding box.
+
+    Returns
+    -------
+    ValueProblem or None
+        Where a coordinate is not finite or over :data:`MAX_COORDINATE`.
+    """
     comps = [float(x) for x in (*lo, *hi)]
     if not all(math.isfinite(x) for x in comps):
         return ValueProblem(path, "the object's world coordinates are not finite")

@@ -1,6 +1,6 @@
 """The "Cost and accuracy" panel: each model's render time against its error versus Mitsuba.
 
-Runs :func:`vislight.cost.run_study` for the current scene in a background
+Runs :func:`vislight.analysis.cost.run_study` for the current scene in a background
 thread with a progress bar and a Cancel button, then shows the Pareto plot,
 the table, and the reference image, and puts any model's fitted parameters
 into a view with one click.
@@ -23,7 +23,7 @@ from vislight.analysis.cost import (
     run_study,
 )
 from vislight.analysis.cost_report import format_ns, write_plot
-from vislight.models.nbrdf import materials as measured_materials
+from vislight.models.measured_data import materials as measured_materials
 from vislight.reference import PRESETS
 from vislight.render.imageio import to_uint8
 from vislight.ui.shots import qimage
