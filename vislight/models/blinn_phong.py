@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .base import LightingModel
-from .glsl import HORIZON, dot, half, lobe
+from .glsl import HORIZON, dot, vl_half, vl_lobe
 from .lambert import Lambert
 from .phong import SHININESS
 
@@ -59,8 +59,8 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
 """
 
     def specular(self, n, l, v, p):
-        _, _, w, h = half(n, l, v)
-        return w * lobe(dot(n, h), p["shininess"])
+        _, _, w, h = vl_half(n, l, v)
+        return w * vl_lobe(dot(n, h), p["shininess"])
 
     def exact_specular(self, n, l, v, p):
         with np.errstate(all="ignore"):

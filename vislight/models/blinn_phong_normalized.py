@@ -6,7 +6,7 @@ import numpy as np
 
 from .base import LightingModel
 from .blinn_phong import BlinnPhong
-from .glsl import dot, half, lobe
+from .glsl import dot, vl_half, vl_lobe
 from .lambert import Lambert
 from .phong import SHININESS
 
@@ -59,9 +59,9 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
 """
 
     def specular(self, n, l, v, p):
-        cl, _, w, h = half(n, l, v)
+        cl, _, w, h = vl_half(n, l, v)
         s = float(p["shininess"])
-        return w * (s + 8.0) * 0.125 * lobe(dot(n, h), s) * cl
+        return w * (s + 8.0) * 0.125 * vl_lobe(dot(n, h), s) * cl
 
     def exact_specular(self, n, l, v, p):
         cl, s = dot(n, l), float(p["shininess"])

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .base import LightingModel
-from .glsl import dot, half
+from .glsl import dot, vl_half
 from .lambert import Lambert
 from .schema import ChoiceParam, FloatParam
 
@@ -170,7 +170,7 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
 """
 
     def specular(self, n, l, v, p):
-        cl, cv, w, h = half(n, l, v)
+        cl, cv, w, h = vl_half(n, l, v)
         c = dot(n, h)
         a = float(p["alpha"])
         if p["distribution"] == "ggx":

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .base import LightingModel
-from .glsl import HORIZON, dot, horizon, lobe, vl_pow
+from .glsl import HORIZON, dot, vl_horizon, vl_lobe, vl_pow
 from .schema import ChoiceParam, FloatParam
 
 #: Lower bound of a base raised to a negative exponent (``n.v``, ``n.l``, ``1 - n.v``).
@@ -111,13 +111,13 @@ float vl_diffuse(vec3 n, vec3 l, vec3 v) {
         if p["form"] == "thesis":
             b = np.minimum(0.5 * dot(n - v, n - v), 1.0)
             return vl_pow(cl, 1.0 + k) * (
-                vl_pow(np.maximum(b, MINNAERT_EPS), 1.0 - k) if k > 1.0 else lobe(b, 1.0 - k)
+                vl_pow(np.maximum(b, MINNAERT_EPS), 1.0 - k) if k > 1.0 else vl_lobe(b, 1.0 - k)
             )
         # b(cl) b(cv) with the two powers folded into one, as in the GLSL
         return (
             cl
-            * horizon(cl)
-            * horizon(cv)
+            * vl_horizon(cl)
+            * vl_horizon(cv)
             * np.power(np.maximum(cl, MINNAERT_EPS) * np.maximum(cv, MINNAERT_EPS), k - 1.0)
         )
 

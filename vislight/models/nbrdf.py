@@ -63,7 +63,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .glsl import dot, horizon, safe_normalize
+from .glsl import dot, vl_horizon, vl_safe_normalize
 
 __all__ = [
     "ARCHIVES",
@@ -336,7 +336,7 @@ def hd_inputs(n, l, v) -> np.ndarray:
     n, l, v = (np.asarray(a, dtype=np.float64) for a in (n, l, v))
     shape = np.broadcast_shapes(n.shape, l.shape, v.shape)
     n, l, v = (np.broadcast_to(a, shape) for a in (n, l, v))
-    h = safe_normalize(l + v, n)
+    h = vl_safe_normalize(l + v, n)
     nh = dot(n, h)
     c = np.clip(nh, -1.0, 1.0)
     across = n - nh[..., None] * h  # unclipped: perpendicular to h even where |n| > 1 (rounding)
@@ -349,7 +349,7 @@ def hd_inputs(n, l, v) -> np.ndarray:
         u = np.where(
             (sh > FRAME_FLOOR)[..., None],
             across / np.where(sh > FRAME_FLOOR, sh, 1.0)[..., None],
-            safe_normalize(alt, n),
+            vl_safe_normalize(alt, n),
         )
     b = np.cross(h, u)
     return np.stack([sh, np.zeros_like(sh), c, -dot(l, u), -dot(l, b), dot(l, h)], axis=-1)
@@ -376,7 +376,7 @@ def brdf(weights: Mapping[str, np.ndarray], n, l, v) -> np.ndarray:
             np.broadcast_to(np.asarray(a, dtype=np.float64), x.shape[:-1] + (3,))[near]
             for a in (l, v)
         )
-        hh = safe_normalize(ll + vv, np.array([0.0, 0.0, 1.0]))
+        hh = vl_safe_normalize(ll + vv, np.array([0.0, 0.0, 1.0]))
         cr = np.cross(ll, hh)
         xn[:, 3] = -np.sqrt(dot(cr, cr))  # -sin(theta_d) = -|l x h|
         xn[:, 4] = 0.0
@@ -384,7 +384,7 @@ def brdf(weights: Mapping[str, np.ndarray], n, l, v) -> np.ndarray:
         s = (t * t * (3.0 - 2.0 * t))[:, None]
         f[near] = s * f[near] + (1.0 - s) * _symmetric(weights, xn)
     n, l, v = (np.asarray(a, dtype=np.float64) for a in (n, l, v))
-    w = horizon(dot(n, l)) * horizon(dot(n, v))
+    w = vl_horizon(dot(n, l)) * vl_horizon(dot(n, v))
     return f * w[..., None]
 
 

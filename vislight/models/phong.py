@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .base import LightingModel
-from .glsl import HORIZON, dot, horizon, lobe, reflect
+from .glsl import HORIZON, dot, reflect, vl_horizon, vl_lobe
 from .lambert import Lambert
 from .schema import FloatParam
 
@@ -74,7 +74,7 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
 
     def specular(self, n, l, v, p):
         r = reflect(-l, n)
-        return horizon(dot(n, l)) * lobe(dot(v, r), p["shininess"])
+        return vl_horizon(dot(n, l)) * vl_lobe(dot(v, r), p["shininess"])
 
     def exact_specular(self, n, l, v, p):
         with np.errstate(all="ignore"):
