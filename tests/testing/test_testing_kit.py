@@ -199,7 +199,7 @@ def test_check_model_refuses_unknown_kinds():
 
 def test_the_pytest_plugin_is_registered():
     eps = {e.name: e.value for e in metadata.entry_points(group="pytest11")}
-    assert eps.get("vislight") == "vislight.testing.plugin"
+    assert eps.get("vislight") == "vislight.testing.fixtures"
 
 
 @pytest.mark.gpu

@@ -15,11 +15,13 @@ with a table of what failed::
 
 A model that is discontinuous by design (cel shading) passes
 ``discontinuous=True``. vislight ships a pytest plugin (entry-point group
-``pytest11``, :mod:`vislight.testing.plugin`) with the fixtures
+``pytest11``, :mod:`vislight.testing.fixtures`) with the fixtures
 ``vislight_check_model`` (``check_model`` on OpenGL contexts shared by the
-session), ``vislight_gpu`` (a :class:`~vislight.render.gpu_eval.GPUEvaluator`)
-and ``vislight_renderer`` (an :class:`~vislight.render.offscreen.OffscreenRenderer`).
-``examples/vislight-toon/tests/test_toon.py`` uses them.
+session), ``vislight_gpu`` (a :class:`~vislight.render.gpu_eval.GPUEvaluator`),
+``vislight_renderer`` (an :class:`~vislight.render.offscreen.OffscreenRenderer`
+with the test's models registered for the test) and ``vislight_scene_renderer``
+(``check_model``'s small scene renderer). ``examples/vislight-toon/tests/test_toon.py``
+and ``examples/vislight-schlick/tests/test_schlick.py`` use them.
 
 Layering: ``vislight.testing`` is a top layer, beside ``cli`` and ``ui``.
 """
