@@ -70,3 +70,61 @@ def test_the_schlick_examples_own_tests_pass(schlick_install, tmp_path):
     summary = proc.stdout.strip().splitlines()[-1]
     assert "passed" in summary and "failed" not in summary and "skipped" not in summary, summary
     assert int(summary.split()[0]) >= 11
+
+
+FOLDER_MODEL = """
+import numpy as np
+from vislight.models import LightingModel
+from vislight.models.glsl import dot
+
+
+class HalfLambert(LightingModel):
+    name = "half-lambert-folder"
+    terms = ("diffuse",)
+    needs = ()
+    glsl = "float vl_diffuse(vec3 n, vec3 l, vec3 v) { return 0.5 * max(dot(n, l), 0.0); }"
+
+    def diffuse(self, n, l, v, p):
+        return 0.5 * np.maximum(dot(n, l), 0.0)
+"""
+
+FOLDER_TEST = """
+from half_lambert import HalfLambert
+from vislight.scene import Light, Scene
+
+
+def test_checks(vislight_check_model):
+    vislight_check_model(HalfLambert, kinds=("numpy", "direction"))
+
+
+def test_renders(vislight_renderer):
+    vislight_renderer.load(Scene.single(mesh="sphere", model="half-lambert-folder",
+                                        lights=[Light("directional")]))
+    assert 0.3 < vislight_renderer.render().linear.max() < 0.5
+"""
+
+
+@pytest.mark.gpu
+def test_a_plugin_folder_file_tested_as_docs_plugins_md_says(tmp_path):
+    """docs/plugins.md's recipe: the file, ``pytest.ini`` with ``pythonpath = .``, the tests in
+    a subfolder; the folder still holds exactly one plugin (no register() in the file)."""
+    from vislight.models import Registry
+    from vislight.models.plugins import load_plugins
+
+    folder = tmp_path / "my-plugins"
+    (folder / "tests").mkdir(parents=True)
+    (folder / "half_lambert.py").write_text(FOLDER_MODEL)
+    (folder / "pytest.ini").write_text("[pytest]\npythonpath = .\n")
+    (folder / "tests" / "test_half_lambert.py").write_text(FOLDER_TEST)
+    reg = Registry()
+    load_plugins(reg, [folder], user=False)
+    assert reg.names() == ["half-lambert-folder"] and not reg.errors
+    proc = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "no:xvfb"],
+        capture_output=True,
+        text=True,
+        cwd=folder,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-2000:]
+    assert "2 passed" in proc.stdout.strip().splitlines()[-1]
