@@ -34,8 +34,8 @@ class Schlick(LightingModel):
     weight ``w``): the textbook formula stays non-zero as ``c_v`` goes to 0 and would jump to
     0 at the view horizon; with ``H`` it goes there continuously. The two agree wherever
     both cosines are at least 0.01 (the default ``exact_region``); ``exact_specular`` is the
-    textbook formula. The diffuse term is Lambert's (``diffuse_model``), as in Schlick's
-    paper for a non-metal without its multiple-scattering term.
+    textbook formula. The diffuse term is Lambert's (``diffuse_model``); the paper's
+    anisotropy factor and its multiple-scattering term are left out.
 
     Reciprocal (the BRDF is symmetric in ``l`` and ``v``; ``u = h.v = h.l``). Not claimed
     energy-conserving: ``G`` exceeds Smith's exact shadowing at grazing angles for small
