@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .base import LightingModel
-from .glsl import HORIZON, dot, half, lobe
+from .glsl import HORIZON, dot, vl_half, vl_lobe
 from .lambert import Lambert
 from .phong import SHININESS
 
@@ -60,8 +60,8 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
 
     def specular(self, n, l, v, p):
         """Blinn-Phong's ``S`` in NumPy, the formula of the class docstring."""
-        _, _, w, h = half(n, l, v)
-        return w * lobe(dot(n, h), p["shininess"])
+        _, _, w, h = vl_half(n, l, v)
+        return w * vl_lobe(dot(n, h), p["shininess"])
 
     def exact_specular(self, n, l, v, p):
         """The classic ``S``, ``max(n.h, 0)^shininess`` where ``n.l > 0`` (0 elsewhere)."""

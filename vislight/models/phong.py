@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .base import LightingModel
-from .glsl import HORIZON, dot, horizon, lobe, reflect
+from .glsl import HORIZON, dot, reflect, vl_horizon, vl_lobe
 from .lambert import Lambert
 from .schema import FloatParam
 
@@ -75,7 +75,7 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
     def specular(self, n, l, v, p):
         """Phong's ``S`` in NumPy, the formula of the class docstring."""
         r = reflect(-l, n)
-        return horizon(dot(n, l)) * lobe(dot(v, r), p["shininess"])
+        return vl_horizon(dot(n, l)) * vl_lobe(dot(v, r), p["shininess"])
 
     def exact_specular(self, n, l, v, p):
         """The classic ``S``, ``max(v.r, 0)^shininess`` where ``n.l > 0`` (0 elsewhere)."""
