@@ -1,6 +1,6 @@
 """The app's environment: the user action that sets it, and progressive accumulation (no Qt).
 
-:class:`EnvironmentActions` is part of :class:`vislight.app.model.AppModel`
+:class:`EnvironmentActions` is part of :class:`vislight.app.state.AppModel`
 (``set_environment``: choose, change intensity or rotation live, show as the background, or
 remove; undoable, consecutive slider steps merged into one change).
 
@@ -37,7 +37,7 @@ CAP = 1024
 
 
 class EnvironmentActions:
-    """The environment's user action (mixed into :class:`vislight.app.model.AppModel`)."""
+    """The environment's user action (mixed into :class:`vislight.app.state.AppModel`)."""
 
     def set_environment(self, environment: Environment | None) -> Change:
         """The scene's environment (None: none). A change of intensity or rotation alone is

@@ -1,7 +1,7 @@
 """The app's camera: presets that frame the scene, explicit cameras, and framing kept through
 resizes (no Qt).
 
-:class:`CameraActions` is part of :class:`vislight.app.model.AppModel`: the presets
+:class:`CameraActions` is part of :class:`vislight.app.state.AppModel`: the presets
 (``set_view``), a camera from a scene file (``set_camera``), and the rule that keeps a framed
 view framed when the window changes shape (``viewports_resized``; ``first_frames`` for the
 first frames of what was opened, each view drawn once).
@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from vislight.app.events import EventKind
 from vislight.render.camera import apply_camera, camera_state
 from vislight.scene.document import SIDES
 
@@ -21,7 +22,7 @@ __all__ = ["CameraActions"]
 
 
 class CameraActions:
-    """The camera's user actions (mixed into :class:`vislight.app.model.AppModel`, which has
+    """The camera's user actions (mixed into :class:`vislight.app.state.AppModel`, which has
     the views, the camera link and ``render_all``)."""
 
     #: The cameras as the last preset framed them (None: moved or set since).
@@ -54,7 +55,7 @@ class CameraActions:
         self._framed = {side: self._camera_of(side) for side in SIDES}
         if render:
             self.render_all()
-        self.emit("camera")
+        self.emit(EventKind.CAMERA)
 
     def _camera_of(self, side: str) -> dict[str, Any]:
         return camera_state(self.views[side].renderer.GetActiveCamera())
@@ -110,7 +111,7 @@ class CameraActions:
         self._framed = None
         self.projection = "ortho" if state.get("parallel") else "perspective"
         self.render_all()
-        self.emit("camera")
+        self.emit(EventKind.CAMERA)
 
     def camera_state(self) -> dict[str, Any]:
         return camera_state(self.views["left"].renderer.GetActiveCamera())

@@ -12,7 +12,7 @@ import numpy as np
 
 from vislight.analysis.thumbnails import lit_sphere
 from vislight.app.history import Change
-from vislight.app.model import AppModel, kept_values
+from vislight.app.state import AppModel, kept_values
 from vislight.models import nbrdf
 from vislight.models.measured import Measured
 from vislight.scene.document import Scene

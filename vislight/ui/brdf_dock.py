@@ -5,7 +5,7 @@ models and their difference), albedo (against the incident angle), theta_h (cart
 Each view's model is drawn with its current values and the compared object's material,
 in its view's colour (:data:`vislight.analysis.brdf_plots.VIEW_COLOURS`).
 
-The dock follows the Qt-free app model (:class:`vislight.app.model.AppModel`): it
+The dock follows the Qt-free app model (:class:`vislight.app.state.AppModel`): it
 subscribes to its events and redraws when a change touches a view's model or values, the
 material or the lights -- once per turn of the event loop however many events came, and
 only the tab on show (the others when they are shown). While a slider moves the albedo
@@ -63,7 +63,7 @@ CLICK_PX = 4
 
 
 class QtBrdfDock(QtWidgets.QWidget):
-    """The dock's widget. ``app`` is the window's :class:`~vislight.app.model.AppModel`,
+    """The dock's widget. ``app`` is the window's :class:`~vislight.app.state.AppModel`,
     ``views`` its ``{"left": QtModelView, "right": QtModelView}``.
 
     Signals

@@ -1,8 +1,8 @@
 """The vislight main window: two linked views, the scene panel, menus, files.
 
 The window holds widgets only. What the user does goes to the
-:class:`~vislight.app.model.AppModel` (``self.model``); what the model says
-changed (:class:`~vislight.app.model.Event`) is redrawn here. Errors are
+:class:`~vislight.app.state.AppModel` (``self.model``); what the model says
+changed (:class:`~vislight.app.state.Event`) is redrawn here. Errors are
 reported in the status bar and a dialog and never close the window.
 """
 
@@ -17,7 +17,8 @@ from qtpy import QtCore, QtGui, QtWidgets
 
 from vislight import __version__
 from vislight.app.autosave import Autosave
-from vislight.app.model import AppModel, Event
+from vislight.app.events import EventKind
+from vislight.app.state import AppModel, Event
 from vislight.models import default_registry
 from vislight.models.plugins import PluginFolders, load_plugins
 from vislight.models.registry import UnknownModelError

@@ -13,7 +13,7 @@ import pytest
 
 from vislight.app.autosave import Autosave, crashed_sessions
 from vislight.app.history import History
-from vislight.app.model import AppModel
+from vislight.app.state import AppModel
 from vislight.models import Registry
 from vislight.models.plugins import load_plugins
 from vislight.models.schema import ParamValueError
