@@ -151,7 +151,7 @@ def _wait_first_frames(app, win, timeout: float = 600.0) -> None:
     t_end = time.time() + timeout
     while time.time() < t_end:
         app.processEvents()
-        if win._shown_once and all(v.render_count > 0 for v in win.views.values()):
+        if win.shown_once and all(v.render_count > 0 for v in win.views.values()):
             app.processEvents()  # the first frames' check (a zero timer after the show)
             return
         time.sleep(0.001)
@@ -300,7 +300,7 @@ from qtpy import QtWidgets
 def _exec(self):
     win = next(w for w in QtWidgets.QApplication.topLevelWidgets() if hasattr(w, "views"))
     T["shown"] = time.time()
-    while not (win._shown_once and all(v.render_count > 0 for v in win.views.values())):
+    while not (win.shown_once and all(v.render_count > 0 for v in win.views.values())):
         self.processEvents()
         time.sleep(0.001)
     self.processEvents()

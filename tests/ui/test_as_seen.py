@@ -322,7 +322,7 @@ def test_the_cost_plot_is_readable(make_main_window, qtbot):
     panel.spp.setValue(4)
     panel.frames.setValue(3)
     panel.start()
-    qtbot.waitUntil(lambda: panel.worker is None, timeout=300000)
+    qtbot.waitUntil(lambda: panel.job is None, timeout=300000)
     assert panel.result is not None
     assert win.height() <= 740  # opening the dock did not grow the window
     panel.results.setCurrentWidget(panel.plot)

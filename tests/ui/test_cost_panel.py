@@ -1,4 +1,4 @@
-"""The Cost and accuracy panel: the study in the background, its results, one-click apply."""
+"""The Cost and accuracy panel: the study as the app's job, its results, one-click apply."""
 
 from __future__ import annotations
 
@@ -7,6 +7,8 @@ import threading
 
 import pytest
 from qtpy import QtCore
+
+from vislight.app.events import EventKind
 
 pytest.importorskip("mitsuba")
 
@@ -19,13 +21,22 @@ def _tiny(panel, models="lambert,phong"):
 
 
 def _run_to_the_end(win, panel, qtbot, seen):
-    assert panel.worker is not None and not panel.run_button.isEnabled()
+    assert panel.job is not None and not panel.run_button.isEnabled()
+    assert win.model.jobs == [panel.job]  # the study runs as the app's job
     assert not gc.isenabled()  # (the GUI thread's timer collects meanwhile)
-    panel.worker.progressed.connect(lambda f, m: seen.append(f))
+    on_gui_thread = threading.get_ident()
+
+    def progressed(event):
+        if event.kind is EventKind.JOB_PROGRESS and event.job is panel.job:
+            assert threading.get_ident() == on_gui_thread  # the relay's queued delivery
+            seen.append(event.fraction)
+
+    win.model.subscribe(progressed)
     # The window stays responsive while the study runs: the views still render.
     win.model.set_view("side")
     qtbot.waitUntil(lambda: panel.result is not None, timeout=300000)
-    qtbot.waitUntil(lambda: panel.worker is None, timeout=10000)
+    qtbot.waitUntil(lambda: panel.job is None, timeout=10000)
+    assert win.model.jobs == []
 
 
 def test_study_runs_in_the_background_and_applies_fitted_values(make_main_window, qtbot):
@@ -77,8 +88,10 @@ def test_study_can_be_cancelled(make_main_window, qtbot):
         timeout=60000,
     )
     qtbot.mouseClick(panel.cancel_button, QtCore.Qt.LeftButton)
-    qtbot.waitUntil(lambda: panel.worker is None, timeout=60000)
+    job = panel.job
+    qtbot.waitUntil(lambda: panel.job is None, timeout=60000)
     assert panel.result is None and "cancelled" in panel.status.text()
+    assert job.state == "cancelled" and job.result is None
     assert panel.run_button.isEnabled()
 
 
@@ -86,7 +99,8 @@ def test_unknown_model_is_reported_before_starting(make_main_window):
     win = make_main_window()
     win.cost_panel.models.setText("lambert,nope")
     win.cost_panel.start()
-    assert win.cost_panel.worker is None and "nope" in win.cost_panel.status.text()
+    assert win.cost_panel.job is None and "nope" in win.cost_panel.status.text()
+    assert win.model.jobs == []
 
 
 def test_measured_materials_are_references_and_the_study_shows_both_fits(make_main_window, qtbot):
@@ -99,7 +113,7 @@ def test_measured_materials_are_references_and_the_study_shows_both_fits(make_ma
     _tiny(panel, "lambert")
     qtbot.mouseClick(panel.run_button, QtCore.Qt.LeftButton)
     qtbot.waitUntil(lambda: panel.result is not None, timeout=300000)
-    qtbot.waitUntil(lambda: panel.worker is None, timeout=10000)
+    qtbot.waitUntil(lambda: panel.job is None, timeout=10000)
     assert panel.result.reference.variant == "exact"
     assert panel.table.rowCount() == 2
     assert [panel.table.item(r, 0).text() for r in range(2)] == [

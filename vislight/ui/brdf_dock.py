@@ -422,7 +422,7 @@ def add_to(win) -> QtWidgets.QDockWidget:
             win.brdf_panel = QtBrdfDock(win.model, win.views)
             dock.setWidget(win.brdf_panel)
             win.installEventFilter(_CloseWatcher(win.brdf_panel, win))
-            if win._shown_once:  # opened now (not shown by the saved layout, with its height):
+            if win.shown_once:  # opened now (not shown by the saved layout, with its height):
                 # the dock was laid out empty; as tall as the panel asks, as if it always held it
                 win.resizeDocks([dock], [dock.sizeHint().height()], QtCore.Qt.Vertical)
 

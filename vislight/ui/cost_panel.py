@@ -1,34 +1,26 @@
 """The "Cost and accuracy" panel: each model's render time against its error versus Mitsuba.
 
-Runs :func:`vislight.cost.run_study` for the current scene in a background
-thread with a progress bar and a Cancel button, then shows the Pareto plot,
-the table, and the reference image, and puts any model's fitted parameters
-into a view with one click.
+Starts the app's cost study (:meth:`vislight.app.state.AppModel.start_cost_study`, a job
+off the GUI thread) for the current scene with a progress bar and a Cancel button, follows
+its events, then shows the Pareto plot, the table, and the reference image, and puts any
+model's fitted parameters into a view with one click.
 """
 
 from __future__ import annotations
 
-import gc
 import tempfile
-import threading
 from pathlib import Path
 from typing import Any
 
 from qtpy import QtCore, QtGui, QtWidgets
 
-from vislight.analysis.cost import (
-    DEFAULT_PRESET,
-    StudyCancelled,
-    StudyConfig,
-    run_study,
-)
-from vislight.analysis.cost_report import format_ns, write_plot
+from vislight.app.cost import DEFAULT_PRESET, PRESETS, format_ns, to_uint8, write_plot
+from vislight.app.events import EventKind
 from vislight.models.nbrdf import materials as measured_materials
-from vislight.reference import PRESETS
-from vislight.render.imageio import to_uint8
+from vislight.ui.jobs import MainThreadCollector
 from vislight.ui.shots import qimage
 
-__all__ = ["QtCostPanel", "StudyWorker"]
+__all__ = ["MainThreadCollector", "QtCostPanel"]
 
 COLUMNS = (
     "model",
@@ -75,72 +67,6 @@ class _Picture(QtWidgets.QLabel):
             )
 
 
-class MainThreadCollector:
-    """Python's cyclic garbage collected on the GUI thread only, while a worker thread runs.
-
-    The collector runs in whichever thread happens to allocate. Collected in the worker, a
-    cycle holding Qt objects (a closed window's widgets) is destroyed there: its QObject
-    destructor takes Qt's lock and then waits for the GIL, while the GUI thread holds the GIL
-    and waits for that lock -- the app hangs (seen in the test suite). So while a worker runs,
-    automatic collection is off and a timer collects on the GUI thread instead.
-    """
-
-    def __init__(self, parent: QtCore.QObject, interval_ms: int = 500) -> None:
-        self._timer = QtCore.QTimer(parent)
-        self._timer.setInterval(interval_ms)
-        self._timer.timeout.connect(gc.collect)
-        self._was_enabled = False
-
-    def start(self) -> None:
-        self._was_enabled = gc.isenabled()
-        gc.collect()  # what is garbage now goes here, on this thread
-        gc.disable()
-        self._timer.start()
-
-    def stop(self) -> None:
-        if self._timer.isActive():
-            self._timer.stop()
-            if self._was_enabled:
-                gc.enable()
-
-
-class StudyWorker(QtCore.QThread):
-    """Runs one study off the GUI thread; ``cancel()`` stops it soon."""
-
-    progressed = QtCore.Signal(float, str)
-    succeeded = QtCore.Signal(object)
-    failed = QtCore.Signal(str)
-
-    def __init__(self, config, registry, parent=None) -> None:
-        super().__init__(parent)
-        self.config = config
-        self.registry = registry
-        self._cancel = threading.Event()
-        self.result = None
-
-    def cancel(self) -> None:
-        self._cancel.set()
-
-    @property
-    def cancelled(self) -> bool:
-        return self._cancel.is_set()
-
-    def run(self) -> None:  # noqa: D401 - QThread API
-        try:
-            self.result = run_study(
-                self.config,
-                progress=lambda f, m: self.progressed.emit(float(f), str(m)),
-                cancel=self._cancel,
-                registry=self.registry,
-            )
-        except StudyCancelled:
-            self.failed.emit("study cancelled")
-        except Exception as exc:  # noqa: BLE001 - reported in the panel, never fatal
-            self.failed.emit(f"{type(exc).__name__}: {exc}")
-        else:
-            self.succeeded.emit(self.result)
-
-
 class QtCostPanel(QtWidgets.QWidget):
     """Run the cost/accuracy study for the main window's scene and show it.
 
@@ -154,10 +80,31 @@ class QtCostPanel(QtWidgets.QWidget):
     def __init__(self, window, parent=None) -> None:
         super().__init__(parent)
         self.window = window
-        self.worker: StudyWorker | None = None
-        self._collector = MainThreadCollector(self)
+        #: The running study's job (:class:`vislight.app.jobs.Job`), None when none runs.
+        self.job = None
         self.result = None
         lay = QtWidgets.QVBoxLayout(self)
+        lay.addLayout(self._settings())
+        lay.addLayout(self._run_row())
+        self.progress = QtWidgets.QProgressBar()
+        self.progress.setRange(0, 1000)
+        self.status = QtWidgets.QLabel("")
+        self.status.setWordWrap(True)
+        lay.addWidget(self.progress)
+        lay.addWidget(self.status)
+        lay.addWidget(self._results(), 1)
+        lay.addLayout(self._apply_row())
+        self.run_button.clicked.connect(self.start)
+        self.cancel_button.clicked.connect(self.cancel)
+        self.apply_left.clicked.connect(lambda: self._apply("left"))
+        self.apply_right.clicked.connect(lambda: self._apply("right"))
+        self.table.itemSelectionChanged.connect(self._selection_changed)
+        self._unsubscribe = window.model.subscribe(self._on_event)
+
+    # ------------------------------------------------------------------
+    # Building
+    def _settings(self) -> QtWidgets.QFormLayout:
+        """The study's settings: reference, models, image size, samples, frames, integrator."""
         form = QtWidgets.QFormLayout()
         self.preset = QtWidgets.QComboBox()
         self.preset.setObjectName("cost_preset")
@@ -180,26 +127,21 @@ class QtCostPanel(QtWidgets.QWidget):
         self.models.setPlaceholderText("all registered models")
         self.models.setToolTip("comma-separated model names; empty: every registered model")
         form.addRow("models", self.models)
-        self.size = QtWidgets.QSpinBox()
-        self.size.setRange(32, 1024)
-        self.size.setValue(128)
-        self.size.setSuffix(" px")
+        self.size = _spin(32, 1024, 128, " px")
         form.addRow("image size", self.size)
-        self.spp = QtWidgets.QSpinBox()
-        self.spp.setRange(1, 4096)
-        self.spp.setValue(64)
+        self.spp = _spin(1, 4096, 64)
         self.spp.setToolTip(
             "most samples per pixel of the reference (it stops earlier once converged)"
         )
         form.addRow("reference spp", self.spp)
-        self.frames = QtWidgets.QSpinBox()
-        self.frames.setRange(1, 200)
-        self.frames.setValue(11)
+        self.frames = _spin(1, 200, 11)
         form.addRow("timed frames", self.frames)
         self.integrator = QtWidgets.QComboBox()
         self.integrator.addItems(["direct", "path"])
         form.addRow("integrator", self.integrator)
-        lay.addLayout(form)
+        return form
+
+    def _run_row(self) -> QtWidgets.QHBoxLayout:
         row = QtWidgets.QHBoxLayout()
         self.run_button = QtWidgets.QPushButton("Run study")
         self.run_button.setObjectName("cost_run")
@@ -208,14 +150,10 @@ class QtCostPanel(QtWidgets.QWidget):
         self.cancel_button.setEnabled(False)
         row.addWidget(self.run_button)
         row.addWidget(self.cancel_button)
-        lay.addLayout(row)
-        self.progress = QtWidgets.QProgressBar()
-        self.progress.setRange(0, 1000)
-        self.status = QtWidgets.QLabel("")
-        self.status.setWordWrap(True)
-        lay.addWidget(self.progress)
-        lay.addWidget(self.status)
+        return row
 
+    def _results(self) -> QtWidgets.QTabWidget:
+        """The tabs of the results: the table, the plot, the reference picture."""
         self.results = QtWidgets.QTabWidget()
         self.results.setObjectName("cost_results")
         self.plot = _Picture("the study's plot: each model's time against its error")
@@ -234,8 +172,10 @@ class QtCostPanel(QtWidgets.QWidget):
         self.results.addTab(self.table, "Table")
         self.results.addTab(self.plot, "Plot")
         self.results.addTab(self.reference, "Reference")
-        lay.addWidget(self.results, 1)
-        apply_row = QtWidgets.QHBoxLayout()
+        return self.results
+
+    def _apply_row(self) -> QtWidgets.QHBoxLayout:
+        row = QtWidgets.QHBoxLayout()
         self.apply_material = QtWidgets.QCheckBox("also the fitted kd, ks (both views)")
         self.apply_material.setChecked(True)
         self.apply_left = QtWidgets.QPushButton("Apply to left")
@@ -244,73 +184,65 @@ class QtCostPanel(QtWidgets.QWidget):
         self.apply_right.setObjectName("cost_apply_right")
         for b in (self.apply_left, self.apply_right):
             b.setEnabled(False)
-        apply_row.addWidget(self.apply_material)
-        apply_row.addStretch(1)
-        apply_row.addWidget(self.apply_left)
-        apply_row.addWidget(self.apply_right)
-        lay.addLayout(apply_row)
-
-        self.run_button.clicked.connect(self.start)
-        self.cancel_button.clicked.connect(self.cancel)
-        self.apply_left.clicked.connect(lambda: self._apply("left"))
-        self.apply_right.clicked.connect(lambda: self._apply("right"))
-        self.table.itemSelectionChanged.connect(self._selection_changed)
+        row.addWidget(self.apply_material)
+        row.addStretch(1)
+        row.addWidget(self.apply_left)
+        row.addWidget(self.apply_right)
+        return row
 
     # ------------------------------------------------------------------
+    # The study
     def config(self):
-        """The study of the main window's current scene with the panel's settings."""
-        model = self.window.model
-        scene = model.scene.copy()  # the compared object, from the views' camera preset
-        scene.camera = {"view": model.preset, "projection": model.projection}
+        """The study of the main window's current scene with the panel's settings
+        (:meth:`vislight.app.state.AppModel.cost_config`)."""
         text = self.models.text().strip()
-        models = [m.strip() for m in text.split(",") if m.strip()] or None
-        for m in models or []:
-            self.window.registry.get(m)  # a clear error before the thread starts
-        n = self.size.value()
-        return StudyConfig(
-            scene=scene,
-            size=(n, n),
+        return self.window.model.cost_config(
             preset=self.preset.currentData(),
-            models=models,
+            models=[m.strip() for m in text.split(",") if m.strip()] or None,
+            size=self.size.value(),
             frames=self.frames.value(),
             integrator=self.integrator.currentText(),
             max_spp=self.spp.value(),
-            min_spp=min(8, self.spp.value()),
         )
 
     def start(self) -> None:
-        if self.worker is not None:
+        """Start the study through the app (nothing if one runs); a bad setting is shown."""
+        if self.job is not None:
             return
         try:
             config = self.config()
         except (KeyError, ValueError) as exc:
             self.status.setText(str(exc))
             return
-        self.worker = StudyWorker(config, self.window.registry, self)
-        self.worker.progressed.connect(self._progress)
-        self.worker.succeeded.connect(self._done)
-        self.worker.failed.connect(self._failed)
-        self.worker.finished.connect(self._finished)
         self.run_button.setEnabled(False)
         self.cancel_button.setEnabled(True)
         self.progress.setValue(0)
         self.status.setText("starting\u2026")
-        self._collector.start()
-        self.worker.start()
+        self.job = self.window.model.start_cost_study(config)
 
     def cancel(self) -> None:
-        if self.worker is not None:
-            self.worker.cancel()
+        """Cancel the running study (it ends soon, with no result)."""
+        if self.job is not None:
+            self.job.cancel()
             self.status.setText("cancelling\u2026")
 
     def wait(self, ms: int = 600000) -> bool:
-        """Block until the running study ends (for scripts and tests)."""
-        if self.worker is None:
-            return True
-        done = self.worker.wait(ms)
-        if done:
-            self._collector.stop()  # (the finished signal may never be delivered now)
-        return done
+        """Block until the running study's work ends (for scripts and tests); its end event
+        then comes with the GUI thread's next events."""
+        return self.job is None or self.job.wait(ms / 1000)
+
+    def _on_event(self, event) -> None:
+        if event.job is None or event.job is not self.job:
+            return
+        if event.kind is EventKind.JOB_PROGRESS:
+            self._progress(event.fraction, event.message)
+        elif event.kind is EventKind.JOB_DONE:
+            self._done(event.result)
+        elif event.kind in (EventKind.JOB_FAILED, EventKind.JOB_CANCELLED):
+            self._failed("study cancelled" if event.kind is EventKind.JOB_CANCELLED
+                         else event.message)  # fmt: skip
+        if not self.job.running:
+            self._finished()
 
     def _progress(self, fraction: float, message: str) -> None:
         self.progress.setValue(int(round(1000 * max(0.0, min(1.0, fraction)))))
@@ -320,8 +252,7 @@ class QtCostPanel(QtWidgets.QWidget):
         self.status.setText(message)
 
     def _finished(self) -> None:
-        self.worker = None
-        self._collector.stop()
+        self.job = None
         self.run_button.setEnabled(True)
         self.cancel_button.setEnabled(False)
 
@@ -383,3 +314,12 @@ def _fmt(v: Any) -> str:
     if isinstance(v, float):
         return f"{v:.4g}"
     return str(v)
+
+
+def _spin(lo: int, hi: int, value: int, suffix: str = "") -> QtWidgets.QSpinBox:
+    s = QtWidgets.QSpinBox()
+    s.setRange(lo, hi)
+    s.setValue(value)
+    if suffix:
+        s.setSuffix(suffix)
+    return s

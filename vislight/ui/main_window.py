@@ -29,7 +29,7 @@ from vislight.render.offscreen import BESIDE_QT_ON_X, configure_vtk
 from vislight.render.shading import ShaderCompileError
 from vislight.scene.document import Scene
 from vislight.scene.reading import SessionError, load_scene
-from vislight.ui import brdf_dock, display, menus, progressive
+from vislight.ui import brdf_dock, display, jobs, menus, progressive
 from vislight.ui.cost_panel import QtCostPanel
 from vislight.ui.difference import QtDifferenceView
 from vislight.ui.model_view import QtModelView
@@ -102,12 +102,15 @@ class QtMainWindow(QtWidgets.QMainWindow):
             v.interactor.setAcceptDrops(False)  # drops go to the window (see dropEvent)
         self.splitter.setChildrenCollapsible(False)
         self.setCentralWidget(self.splitter)
+        self.relay = jobs.EventRelay(self)  # the app's jobs' events, on this thread
         self.model = AppModel(
             {s: v.scene_view for s, v in self.views.items()},
             self.registry,
             plugin_folders,
             request_render=lambda side: self.views[side].request_render(),
+            post=self.relay.post,
         )
+        self.relay.watch(self.model)
         self.difference.renderer.registry = self.model.models
         vtkerrors.install()  # again: creating the views put pyvista's output window in place
         self._shown_once = False
@@ -224,19 +227,19 @@ class QtMainWindow(QtWidgets.QMainWindow):
     # ------------------------------------------------------------------
     # The document -> the widgets
     def _on_event(self, event: Event) -> None:
-        if event.kind in ("changed", "opened"):
+        if event.kind in (EventKind.CHANGED, EventKind.OPENED):
             self.refresh(event.change.aspects)
             self._autosave_timer.start(AUTOSAVE_DELAY_MS)  # what is shown is recoverable
-            if event.kind == "changed":
+            if event.kind is EventKind.CHANGED:
                 if event.change.touches("model:left", "model:right"):
                     side = "left" if event.change.touches("model:left") else "right"
                     label = self.views[side].model.label
                     self.statusBar().showMessage(f"{side} view: {label}", 4000)
-        elif event.kind == "warning":
+        elif event.kind is EventKind.WARNING:
             self.report(event.message, dialog=False)
-        elif event.kind in ("status", "saved"):
+        elif event.kind in (EventKind.STATUS, EventKind.SAVED):
             self.statusBar().showMessage(event.message, 6000)
-        if event.kind == "camera":
+        if event.kind is EventKind.CAMERA:
             self._view_rendered()
         self._update_title()
 
@@ -357,6 +360,12 @@ class QtMainWindow(QtWidgets.QMainWindow):
     def dropEvent(self, event) -> None:  # noqa: N802 - Qt API
         menus.drop(self, event)
 
+    @property
+    def shown_once(self) -> bool:
+        """Whether the window has been shown (its views then draw); False until its first
+        ``showEvent``."""
+        return self._shown_once
+
     def setVisible(self, visible: bool) -> None:  # noqa: N802 - Qt API
         if visible and not self._shown_once:  # the views' first paint at their final size
             for w in reversed([self, *self.findChildren(QtWidgets.QWidget)]):
@@ -386,9 +395,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self._difference_timer.stop()
         if self._error_box is not None:
             self._error_box.close()
-        if self.cost_panel.worker is not None:
-            self.cost_panel.cancel()
-            self.cost_panel.wait(60000)
+        self.model.cancel_jobs(wait=60.0)
+        self.relay.collector.stop()  # (the jobs' end events may never be delivered now)
         self.autosave_file.close(clean=True)
         self.difference.close_renderers()
         self.progressive.close()

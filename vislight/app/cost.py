@@ -1,0 +1,93 @@
+"""The cost study in the app: what accuracy costs, for the document's compared object.
+
+:class:`CostActions` (part of :class:`vislight.app.state.AppModel`) builds a
+:class:`~vislight.analysis.cost.StudyConfig` of the current document and runs
+:func:`vislight.analysis.cost.run_study` as a job (:mod:`vislight.app.jobs`): its progress,
+its result (a :class:`~vislight.analysis.cost.StudyResult`) or its error come to the app's
+listeners as events. The names the cost panel shows are re-exported here, so that the UI
+needs nothing below the app: the reference presets, the default one, the table's ns/pixel
+cell, the Pareto plot and the reference image's 8-bit conversion.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from vislight.analysis.cost import DEFAULT_PRESET, StudyConfig, run_study
+from vislight.analysis.cost_report import format_ns, write_plot
+from vislight.app.jobs import Job
+from vislight.reference import PRESETS
+from vislight.reference.spec import mitsuba_version
+from vislight.render.imageio import to_uint8
+
+__all__ = [
+    "DEFAULT_PRESET",
+    "PRESETS",
+    "CostActions",
+    "StudyConfig",
+    "format_ns",
+    "mitsuba_version",
+    "to_uint8",
+    "write_plot",
+]
+
+
+class CostActions:
+    """The cost study's actions (mixed into :class:`vislight.app.state.AppModel`, which has
+    ``scene``, ``preset``, ``projection``, ``registry`` and ``start_job``)."""
+
+    def cost_config(
+        self,
+        *,
+        preset: str = DEFAULT_PRESET,
+        models: Sequence[str] | None = None,
+        size: int = 128,
+        frames: int = 11,
+        integrator: str = "direct",
+        max_spp: int = 64,
+    ) -> StudyConfig:
+        """The study of the current document, seen from the views' camera preset.
+
+        Parameters
+        ----------
+        preset : str
+            The reference: a :data:`PRESETS` name or a measured material (``merl:NAME``).
+        models : sequence of str, optional
+            The models studied (default: every registered one); an unknown name raises
+            :class:`~vislight.models.registry.UnknownModelError` here, before any job starts.
+        size : int
+            Width and height of the images, pixels.
+        frames : int
+            Timed frames per model.
+        integrator : str
+            ``"direct"`` or ``"path"`` (the reference's).
+        max_spp : int
+            Most samples per pixel of the reference (it stops earlier once converged; at
+            least ``min(8, max_spp)``).
+        """
+        scene = self.scene.copy()  # the compared object, from the views' camera preset
+        scene.camera = {"view": self.preset, "projection": self.projection}
+        models = list(models) if models else None
+        for m in models or []:
+            self.registry.get(m)
+        return StudyConfig(
+            scene=scene,
+            size=(size, size),
+            preset=preset,
+            models=models,
+            frames=frames,
+            integrator=integrator,
+            max_spp=max_spp,
+            min_spp=min(8, max_spp),
+        )
+
+    def start_cost_study(self, config: StudyConfig) -> Job:
+        """Run the study as a job; its ``JOB_DONE`` event's ``result`` is the
+        :class:`~vislight.analysis.cost.StudyResult`, a cancel stops it soon."""
+        registry = self.registry
+        return self.start_job(
+            "cost study",
+            lambda progress, cancel: run_study(
+                config, progress=progress, cancel=cancel, registry=registry
+            ),
+        )

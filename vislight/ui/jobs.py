@@ -1,0 +1,89 @@
+"""The app's jobs in the Qt window: their events on the GUI thread, garbage collected there.
+
+:class:`EventRelay` is the window's ``post`` for :class:`vislight.app.state.AppModel`: a job's
+worker thread hands it the delivery of an event and a queued signal runs it on the GUI thread,
+so that every listener (the widgets) sees every event there (:mod:`vislight.app.jobs`).
+:class:`MainThreadCollector` keeps Python's cyclic garbage collection on the GUI thread while
+any job runs.
+"""
+
+from __future__ import annotations
+
+import gc
+from collections.abc import Callable
+
+from qtpy import QtCore
+
+from vislight.app.events import JOB_ENDS, EventKind
+
+__all__ = ["EventRelay", "MainThreadCollector"]
+
+
+class EventRelay(QtCore.QObject):
+    """Runs functions posted from any thread on this object's (the GUI) thread, in order.
+
+    ``post(fn)`` is the ``post`` of :class:`~vislight.app.state.AppModel`; with ``app``
+    given (:meth:`watch`), it also collects garbage on the GUI thread while any of the app's
+    jobs runs.
+    """
+
+    posted = QtCore.Signal(object)
+
+    def __init__(self, parent: QtCore.QObject | None = None) -> None:
+        super().__init__(parent)
+        self.posted.connect(self._run, QtCore.Qt.QueuedConnection)
+        self.collector = MainThreadCollector(self)
+        self._app = None
+
+    def post(self, fn: Callable[[], None]) -> None:
+        """Run ``fn()`` on the GUI thread soon (callable from any thread)."""
+        self.posted.emit(fn)
+
+    @staticmethod
+    def _run(fn: Callable[[], None]) -> None:
+        fn()
+
+    def watch(self, app) -> Callable[[], None]:
+        """Collect garbage on the GUI thread only while ``app`` runs a job; returns the
+        function that stops watching."""
+        self._app = app
+        return app.subscribe(self._on_event)
+
+    def _on_event(self, event) -> None:
+        if event.kind is EventKind.JOB_STARTED:
+            self.collector.start()
+        elif event.kind in JOB_ENDS and not self._app.jobs:
+            self.collector.stop()
+
+
+class MainThreadCollector:
+    """Python's cyclic garbage collected on the GUI thread only, while a worker thread runs.
+
+    The collector runs in whichever thread happens to allocate. Collected in the worker, a
+    cycle holding Qt objects (a closed window's widgets) is destroyed there: its QObject
+    destructor takes Qt's lock and then waits for the GIL, while the GUI thread holds the GIL
+    and waits for that lock -- the app hangs (seen in the test suite). So while a worker runs,
+    automatic collection is off and a timer collects on the GUI thread instead.
+    """
+
+    def __init__(self, parent: QtCore.QObject, interval_ms: int = 500) -> None:
+        self._timer = QtCore.QTimer(parent)
+        self._timer.setInterval(interval_ms)
+        self._timer.timeout.connect(gc.collect)
+        self._was_enabled = False
+
+    def start(self) -> None:
+        """Collection off, and on the GUI thread's timer (again: no effect)."""
+        if self._timer.isActive():
+            return
+        self._was_enabled = gc.isenabled()
+        gc.collect()  # what is garbage now goes here, on this thread
+        gc.disable()
+        self._timer.start()
+
+    def stop(self) -> None:
+        """Automatic collection back as it was."""
+        if self._timer.isActive():
+            self._timer.stop()
+            if self._was_enabled:
+                gc.enable()
