@@ -9,7 +9,9 @@ import pytest
 from qt_helpers import choose, drag_mouse, send_mouse
 from qtpy import QtCore, QtGui
 
+from vislight.analysis.brdf_albedo import ALBEDO_ANGLES, albedo
 from vislight.analysis.brdf_plots import VIEW_COLOURS, Brdf, polar, shown
+from vislight.app.events import EventKind
 from vislight.models import default_registry
 from vislight.ui.brdf_dock import FULL_SAMPLES, LIVE_SAMPLES, TABS
 
@@ -244,3 +246,33 @@ def test_the_dock_is_built_when_opened_at_its_height_or_the_saved_one(make_main_
     qtbot.waitUntil(lambda: again.brdf_panel is not None)
     qtbot.wait(50)
     assert again.brdf_dock.isVisible() and abs(again.brdf_dock.height() - saved) <= 2
+
+
+def test_the_albedo_at_rest_is_the_apps_job_and_a_change_cancels_it(dock, qtbot):
+    """The full albedo (a third of a second for a measured material) is computed off the GUI
+    thread as the app's job; a change while it runs cancels it and draws the new one."""
+    win, panel = dock
+    started = []
+    win.model.subscribe(
+        lambda e: started.append(e.job) if e.kind is EventKind.JOB_STARTED else None
+    )
+    win.model.set_model("left", "measured")
+    panel.tabs.setCurrentIndex(TABS.index("albedo"))
+    qtbot.waitUntil(lambda: len(started) > 0)
+    first = started[0]
+    assert first.name == "BRDF albedo" and panel._albedo_job is first
+    win.model.set_material("kd", (0.5, 0.5, 0.5))  # while it runs
+    qtbot.waitUntil(lambda: not first.running, timeout=20000)
+    assert first.state == "cancelled" and first.result is None
+    assert panel.shown["albedo"][0].samples == LIVE_SAMPLES  # the preview, drawn at once
+
+    def at_rest():
+        return panel._albedo_job is None and panel.shown["albedo"][0].samples == FULL_SAMPLES
+
+    qtbot.waitUntil(at_rest, timeout=20000)
+    last = started[-1]
+    assert last is not first and last.state == "done"
+    assert panel.shown["albedo"] is last.result
+    assert [a.samples for a in last.result] == [FULL_SAMPLES, FULL_SAMPLES]
+    want = albedo(win.model.brdfs()[0], ALBEDO_ANGLES, samples=FULL_SAMPLES)
+    np.testing.assert_allclose(panel.shown["albedo"][0].albedo, want.albedo, rtol=1e-12)

@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from vislight.app.brdf import BrdfActions
 from vislight.app.cost import CostActions
 from vislight.app.environment import EnvironmentActions
 from vislight.app.events import Event, EventKind
@@ -71,7 +72,7 @@ class _Models:
         return self.pinned.get(name) or self.registry.get(name)
 
 
-class AppModel(CameraActions, EnvironmentActions, JobActions, CostActions):
+class AppModel(CameraActions, EnvironmentActions, JobActions, CostActions, BrdfActions):
     """The app's document, its two views, the camera link and the plugin folders.
 
     Parameters

@@ -3,15 +3,17 @@
 Tabs: polar (in the plane of incidence), 3D lobe (PyVista), theta_h/theta_d slice (both
 models and their difference), albedo (against the incident angle), theta_h (cartesian).
 Each view's model is drawn with its current values and the compared object's material,
-in its view's colour (:data:`vislight.analysis.brdf_plots.VIEW_COLOURS`).
+in its view's colour (:data:`vislight.app.brdf.VIEW_COLOURS`).
 
-The dock follows the Qt-free app model (:class:`vislight.app.state.AppModel`): it
-subscribes to its events and redraws when a change touches a view's model or values, the
-material or the lights -- once per turn of the event loop however many events came, and
-only the tab on show (the others when they are shown). While a slider moves the albedo
+The dock follows the Qt-free app model (:class:`vislight.app.state.AppModel`), which
+computes what it draws (:mod:`vislight.app.brdf`): it subscribes to its events and redraws
+when a change touches a view's model or values, the material or the lights -- once per
+turn of the event loop however many events came, and only the tab on show (the others when
+they are shown). While a slider moves the albedo
 is a preview (:data:`LIVE_SAMPLES` directions at every 10 degrees), then the full estimate
 (:data:`FULL_SAMPLES` directions every 5 degrees) once the document rests for
-:data:`REFINE_MS`.
+:data:`REFINE_MS` -- a job of the app, off the GUI thread (a measured material's takes
+a third of a second), drawn when its result comes.
 
 The incident direction is set by hand (the spin boxes, or a click or drag on the polar
 plot) or taken from a light: click a point of the compared object in either view (a click
@@ -22,38 +24,24 @@ the frame of the surface's normal and tangent there, follows the light as it mov
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 
 import numpy as np
 from qtpy import QtCore, QtWidgets
 
-from vislight.analysis.brdf_albedo import ALBEDO_ANGLES, albedo
-from vislight.analysis.brdf_plots import (
-    CHANNELS,
-    VIEW_COLOURS,
-    Brdf,
-    BrdfError,
-    lobe,
-    polar,
-    slice_grid,
-    theta_h_curve,
-)
-from vislight.models.glsl import tangent
+from vislight.app.brdf import ALBEDO_ANGLES, BRDF_TABS, CHANNELS, VIEW_COLOURS, Brdf, BrdfError
+from vislight.app.events import EventKind
 from vislight.scene.document import SIDES
-from vislight.shaders.equation import light_vectors
 
 __all__ = ["QtBrdfDock", "add_to", "TABS", "LIVE_SAMPLES", "FULL_SAMPLES", "REFINE_MS"]
 
-TABS = ("polar", "lobe", "slice", "albedo", "theta-h")
+TABS = BRDF_TABS
 TAB_TITLES = ("Polar", "3D lobe", "\u03b8h/\u03b8d slice", "Albedo", "\u03b8h")
 #: The albedo while values change (a preview: every 10 degrees, fewer directions) and at rest.
 LIVE_SAMPLES = 600
 LIVE_ANGLES = (*range(0, 90, 10), 89)
 FULL_SAMPLES = 2500
 REFINE_MS = 300
-LOBE_FREQUENCY = 24
-SLICE_RESOLUTION = 90
 #: Changes that redraw the plots, and those that move the picked point off the surface.
 REDRAW = {"model:left", "model:right", "params:left", "params:right", "material", "lights",
           "objects", "mesh", "transform"}  # fmt: skip
@@ -85,6 +73,8 @@ class QtBrdfDock(QtWidgets.QWidget):
         self.shown: dict[str, list] = {}
         self._dirty = set(TABS)
         self._live = False
+        self._albedo_job = None  # the albedo at rest being computed (the app's job)
+        self._albedo_brdfs: list[Brdf] = []
         self._build()
         self._timer = self._single_shot(0, self._scheduled)
         self._refine = self._single_shot(REFINE_MS, self._refine_albedo)
@@ -193,20 +183,21 @@ class QtBrdfDock(QtWidgets.QWidget):
         return self.channel.currentText()
 
     def brdfs(self) -> list[Brdf]:
-        """Both views' models with their current values and the compared object's material."""
-        scene = self.app.scene
-        material = scene.subject.material
-        out = []
-        for side in SIDES:
-            view = scene.view(side)
-            model = view.model if isinstance(view.model, type) else self.app.models.get(view.model)
-            out.append(Brdf.of(model, view.params, material))
-        return out
+        """Both views' models with their current values and the compared object's material
+        (:meth:`vislight.app.state.AppModel.brdfs`)."""
+        return self.app.brdfs()
 
     def invalidate(self) -> None:
-        """Every tab needs drawing again; draw the one on show soon."""
+        """Every tab needs drawing again; draw the one on show soon (an albedo being
+        computed is out of date: cancelled)."""
         self._dirty = set(TABS)
+        self._cancel_albedo()
         self.schedule()
+
+    def _cancel_albedo(self) -> None:
+        if self._albedo_job is not None:
+            self._albedo_job.cancel()
+            self._albedo_job = None
 
     def _rescale(self) -> None:
         self.polar.reset_scale()
@@ -217,19 +208,34 @@ class QtBrdfDock(QtWidgets.QWidget):
 
     def _scheduled(self) -> None:
         if self.isVisible() and self.current in self._dirty:
+            if self.current == "albedo" and self._albedo_job is not None:
+                return  # on its way
             self.redraw()
 
     def redraw(self, tab: str | None = None, samples: int | None = None) -> None:
-        """Draw ``tab`` (default: the one on show) now."""
+        """Draw ``tab`` (default: the one on show) now; the albedo at rest (``samples``
+        None, values not changing) is started as the app's job and drawn when it ends."""
         tab = tab or self.current
         if self.app.scene is None:
             return
         try:
             brdfs = self.brdfs()
+            if tab == "albedo" and samples is None and not self._live:
+                self._cancel_albedo()
+                self._albedo_job = self.app.start_brdf_albedo(self.phi_in, FULL_SAMPLES,
+                                                              ALBEDO_ANGLES, brdfs)  # fmt: skip
+                self._albedo_brdfs = brdfs
+                return
             results = self._compute(tab, brdfs, samples)
         except (BrdfError, ValueError) as exc:
-            self.status.setText(f"<span style='color:#b00'>{exc}</span>")
+            self._error(exc)
             return
+        self._show_results(tab, brdfs, results)
+
+    def _error(self, exc: BaseException) -> None:
+        self.status.setText(f"<span style='color:#b00'>{exc}</span>")
+
+    def _show_results(self, tab: str, brdfs: list[Brdf], results: list) -> None:
         self._draw(tab, results)
         self.shown[tab] = results
         self._dirty.discard(tab)
@@ -241,21 +247,22 @@ class QtBrdfDock(QtWidgets.QWidget):
         self.redrawn.emit(tab)
 
     def _compute(self, tab: str, brdfs: list[Brdf], samples: int | None) -> list:
-        t, p = self.theta_in, self.phi_in
-        if tab == "polar":
-            return [polar(b, t, p) for b in brdfs]
-        if tab == "lobe":
-            return [lobe(b, t, p, LOBE_FREQUENCY) for b in brdfs]
-        if tab == "slice":
-            return [slice_grid(b, SLICE_RESOLUTION, 90.0, p) for b in brdfs]
-        if tab == "theta-h":
-            return [theta_h_curve(b, t, 90.0, p) for b in brdfs]
-        if samples is None:
-            samples = LIVE_SAMPLES if self._live else FULL_SAMPLES
-            if self._live:
+        if tab == "albedo":
+            if samples is None:
+                samples = LIVE_SAMPLES  # (at rest: a job, see redraw)
                 self._refine.start()
-        angles = LIVE_ANGLES if samples == LIVE_SAMPLES else ALBEDO_ANGLES
-        return [albedo(b, angles, samples=samples, phi_in_deg=p) for b in brdfs]
+            angles = LIVE_ANGLES if samples == LIVE_SAMPLES else ALBEDO_ANGLES
+            return self.app.brdf_plot(tab, self.theta_in, self.phi_in, samples, angles, brdfs)
+        return self.app.brdf_plot(tab, self.theta_in, self.phi_in, brdfs=brdfs)
+
+    def _albedo_ended(self, event) -> None:
+        if event.job is not self._albedo_job:
+            return  # a cancelled one
+        self._albedo_job = None
+        if event.kind is EventKind.JOB_DONE:
+            self._show_results("albedo", self._albedo_brdfs, event.result)
+        elif event.kind is EventKind.JOB_FAILED:
+            self._error(event.error)
 
     def _draw(self, tab: str, results: list) -> None:
         args = (self.which, self.log.isChecked(), self.times_cos.isChecked())
@@ -278,18 +285,21 @@ class QtBrdfDock(QtWidgets.QWidget):
     # ------------------------------------------------------------------
     # Following the app
     def _on_event(self, event) -> None:
-        if event.kind not in ("changed", "opened") or event.change is None:
+        if event.kind in (EventKind.JOB_DONE, EventKind.JOB_FAILED, EventKind.JOB_CANCELLED):
+            self._albedo_ended(event)
+            return
+        if event.kind not in (EventKind.CHANGED, EventKind.OPENED) or event.change is None:
             return
         aspects = event.change.aspects
         if not REDRAW & aspects:
             return
-        if "lights" in aspects or event.kind == "opened":
+        if "lights" in aspects or event.kind is EventKind.OPENED:
             self._fill_lights()
-        if event.kind == "opened" or REPICK & aspects:
+        if event.kind is EventKind.OPENED or REPICK & aspects:
             self.point = None
         # values changing one after another (a slider): the albedo live, refined at rest
-        self._live = event.kind == "changed" and not (aspects - {"params:left", "params:right",
-                                                                 "material"})  # fmt: skip
+        values = {"params:left", "params:right", "material"}
+        self._live = event.kind is EventKind.CHANGED and not (aspects - values)
         self._follow_light()
         self.invalidate()
 
@@ -333,16 +343,11 @@ class QtBrdfDock(QtWidgets.QWidget):
             self.status.setText("click a point of the object in a view: the incident direction "
                                 "is then the light's there")  # fmt: skip
             return
-        lights = self.views["left"].scene_view.resolved_lights()
-        if index >= len(lights):
-            return
         p, n, axis = self.point
-        l = light_vectors(lights[index], p[None, :], n[None, :])[0][0]
-        t = tangent(n, axis)
-        x = np.cross(t, n)
-        cos_i = float(np.clip(l @ n, -1.0, 1.0))
-        theta = math.degrees(math.acos(cos_i))
-        phi = math.degrees(math.atan2(float(l @ t), float(l @ x))) - 180.0
+        found = self.app.incident_from_light(index, p, n, axis)
+        if found is None:
+            return
+        theta, phi = found
         where = ", ".join(f"{c:.3g}" for c in p)
         if theta > 89.0:
             self.status.setText(f"light {index + 1} is below the surface's horizon at ({where}): "
@@ -388,6 +393,7 @@ class QtBrdfDock(QtWidgets.QWidget):
         """Stop following the app (the window closes)."""
         self._timer.stop()
         self._refine.stop()
+        self._cancel_albedo()
         self._unsubscribe()
         for iren, tag in self._observers:
             iren.RemoveObserver(tag)

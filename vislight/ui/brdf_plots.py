@@ -16,7 +16,7 @@ import numpy as np
 import pyqtgraph as pg
 from qtpy import QtCore, QtWidgets
 
-from vislight.analysis.brdf_plots import VIEW_COLOURS, channel, lobe_points, shown
+from vislight.app.brdf import VIEW_COLOURS, channel, lobe_points, shown
 
 __all__ = ["COLOURS", "PolarPlot", "AlbedoPlot", "ThetaHPlot", "SlicePlot", "LobeView"]
 
