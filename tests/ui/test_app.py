@@ -365,6 +365,26 @@ def test_session_round_trip_gives_the_same_images(make_main_window, qtbot, tmp_p
         assert np.abs(a - b).max() <= 2 / 255
 
 
+def test_a_session_reopens_with_its_display_and_undo_brings_the_widgets_back(
+    make_main_window, qtbot, tmp_path
+):
+    win = make_main_window()
+    win.exposure.setValue(-2.0)  # a quarter
+    win.action_mark_clipped.trigger()
+    assert (win.model.exposure, win.model.mark_clipped) == (0.25, True)
+    path = win.save_session(tmp_path / "display.toml")
+    images = [image(win.left), image(win.right)]
+    fresh = make_main_window()
+    fresh.open_session(path)
+    assert fresh.exposure.value() == -2.0 and fresh.action_mark_clipped.isChecked()
+    for a, b in zip(images, [image(fresh.left), image(fresh.right)]):
+        assert np.abs(a - b).max() <= 2 / 255
+    fresh.model.set_display(exposure=4.0)
+    assert fresh.exposure.value() == 2.0  # the widget follows the document
+    fresh.action_undo.trigger()
+    assert fresh.exposure.value() == -2.0 and fresh.model.exposure == 0.25
+
+
 def test_invalid_session_is_reported_and_the_scene_kept(make_main_window, tmp_path):
     win = make_main_window()
     bad = tmp_path / "bad.toml"

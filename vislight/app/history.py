@@ -24,8 +24,8 @@ def aspects(before: Scene | None, after: Scene) -> frozenset[str]:
     ``mesh``, ``model:left``, ``params:left``, ``model:right``, ``params:right``,
     ``material``, ``textures``, ``transform`` (of the compared object),
     ``others`` (anything of another object), ``lights``, ``ambient``,
-    ``background``, ``linked``, ``camera``, ``environment``; everything for a first
-    document.
+    ``background``, ``linked``, ``display`` (the views' exposure and clipped-pixel marks),
+    ``camera``, ``environment``; everything for a first document.
     """
     if before is None:
         return frozenset(ALL)
@@ -61,17 +61,24 @@ def aspects(before: Scene | None, after: Scene) -> frozenset[str]:
         after.views.linked if after.views else True
     ):
         out.add("linked")
+    if _display(before) != _display(after):
+        out.add("display")
     for name in ("lights", "ambient", "background", "camera", "environment"):
         if getattr(before, name) != getattr(after, name):
             out.add(name)
     return frozenset(out)
 
 
+def _display(scene: Scene) -> tuple[float, bool]:
+    v = scene.views
+    return (v.exposure, v.mark_clipped) if v is not None else (1.0, False)
+
+
 #: Every aspect (a new document touches them all).
 ALL = (
     "objects", "mesh", "model:left", "params:left", "model:right", "params:right", "material",
-    "textures", "transform", "others", "lights", "ambient", "background", "linked", "camera",
-    "environment",
+    "textures", "transform", "others", "lights", "ambient", "background", "linked", "display",
+    "camera", "environment",
 )  # fmt: skip
 
 

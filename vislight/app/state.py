@@ -26,6 +26,7 @@ import numpy as np
 
 from vislight.app.brdf import BrdfActions
 from vislight.app.cost import CostActions
+from vislight.app.display import DisplayActions
 from vislight.app.environment import EnvironmentActions
 from vislight.app.events import Event, EventKind
 from vislight.app.framing import CameraActions
@@ -72,7 +73,9 @@ class _Models:
         return self.pinned.get(name) or self.registry.get(name)
 
 
-class AppModel(CameraActions, EnvironmentActions, JobActions, CostActions, BrdfActions):
+class AppModel(
+    CameraActions, EnvironmentActions, DisplayActions, JobActions, CostActions, BrdfActions
+):
     """The app's document, its two views, the camera link and the plugin folders.
 
     Parameters
@@ -114,8 +117,6 @@ class AppModel(CameraActions, EnvironmentActions, JobActions, CostActions, BrdfA
         self.path: Path | None = None
         self.preset = "front"
         self.projection = "perspective"
-        self.exposure = 1.0
-        self.mark_clipped = False
         self._frame_lights = False
         self.link = CameraLink([self.views[s].renderer for s in SIDES])
         self._listeners: list[Callable[[Event], None]] = []
@@ -177,6 +178,7 @@ class AppModel(CameraActions, EnvironmentActions, JobActions, CostActions, BrdfA
         try:
             for side, sv in self.views.items():
                 sv.show(scene.for_side(side))
+                self._show_display(sv, scene)
             structural = check or self._keys() != keys
             for side in SIDES:
                 if structural:
@@ -187,6 +189,7 @@ class AppModel(CameraActions, EnvironmentActions, JobActions, CostActions, BrdfA
             if old is not None:
                 for side, sv in self.views.items():
                     sv.show(old.for_side(side))
+                    self._show_display(sv, old)
                     self.render_now(side)
             raise
 
@@ -461,22 +464,6 @@ class AppModel(CameraActions, EnvironmentActions, JobActions, CostActions, BrdfA
                         obj.material, self.scene.ambient, tangent_axis=axis)[0]  # fmt: skip
             out[side] = tuple(float(c) for c in rgb)
         return out
-
-    # ------------------------------------------------------------------
-    # Display (how the views show their pictures; not part of the document)
-    def set_display(self, exposure: float | None = None, mark_clipped: bool | None = None) -> None:
-        """The views' exposure (the colour shown is the colour times it) and whether pixels
-        clipped on screen are marked. Values only: what is measured or saved never changes."""
-        if exposure is not None:
-            if not (exposure > 0 and np.isfinite(exposure)):
-                raise ValueError(f"exposure must be a positive number, got {exposure!r}")
-            self.exposure = float(exposure)
-        if mark_clipped is not None:
-            self.mark_clipped = bool(mark_clipped)
-        for sv in self.views.values():
-            sv.set_display(self.exposure, self.mark_clipped)
-        self.render_all()
-        self.emit(EventKind.DISPLAY)
 
     # ------------------------------------------------------------------
     # Plugins

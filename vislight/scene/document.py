@@ -53,6 +53,8 @@ file is this document as TOML (:mod:`vislight.scene.reading`,
     [views]                       # optional (version 2): the app's two views
     object = "planet"             # the object whose model the two views compare
     linked = true                 # one camera
+    exposure = 1.0                # the views' display: the colour shown is the colour times it
+    mark_clipped = false          # mark pixels clipped on screen (both: only where not default)
     [views.left]                  # the left view: the compared object's own model and values
     model = "minnaert"
     [views.left.params]
@@ -227,14 +229,20 @@ class ViewState:
 @dataclass
 class Views:
     """The app's two views of a scene: the object they compare, the right view's model, whether
-    their cameras are linked. The left view shows the compared object with its own model."""
+    their cameras are linked, and how they display their pictures (``exposure``, the colour
+    shown being the colour times it, and ``mark_clipped``, whether pixels clipped on screen
+    are marked; neither changes what is measured or written to image files). The left view
+    shows the compared object with its own model."""
 
     object: str
     right: ViewState = field(default_factory=lambda: ViewState(DEFAULT_RIGHT_MODEL))
     linked: bool = True
+    exposure: float = 1.0
+    mark_clipped: bool = False
 
     def copy(self) -> Views:
-        return Views(self.object, self.right.copy(), self.linked)
+        return Views(self.object, self.right.copy(), self.linked, self.exposure,
+                     self.mark_clipped)  # fmt: skip
 
 
 def _default_objects() -> list[SceneObject]:
@@ -445,4 +453,9 @@ class Scene:
                     "params": {k: _plain(v) for k, v in self.views.right.params.items()},
                 },
             }
+            # The display where it is not the default (sessions without it read unchanged).
+            if self.views.exposure != 1.0:
+                out["views"]["exposure"] = float(self.views.exposure)
+            if self.views.mark_clipped:
+                out["views"]["mark_clipped"] = True
         return out

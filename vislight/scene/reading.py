@@ -29,7 +29,7 @@ from vislight.scene.document import (
 from vislight.scene.environment import Environment, EnvironmentSpecError
 from vislight.scene.images import image_problem
 from vislight.scene.legacy import read_legacy_session
-from vislight.scene.limits import MAX_SCENE_FILE_BYTES
+from vislight.scene.limits import FLOAT32_SAFE, MAX_SCENE_FILE_BYTES
 from vislight.scene.material import MATERIAL_PARAMS
 from vislight.scene.validation import SessionError, TomlReader, parse_toml
 
@@ -110,7 +110,7 @@ class SceneReader(TomlReader):
     def read_views(self, d: dict, scene: Scene) -> None:
         """The ``[views]`` table into ``scene``: the left view's model and values become the
         compared object's own."""
-        self.table(d, "views", ["object", "linked", "left", "right"])
+        self.table(d, "views", ["object", "linked", "exposure", "mark_clipped", "left", "right"])
         objects = scene.objects
         names = [o.name for o in objects]
         name = d.get("object", names[0] if names else "")
@@ -124,6 +124,15 @@ class SceneReader(TomlReader):
         if not isinstance(linked, bool):
             self.error("views.linked", "expected true or false")
             linked = True
+        exposure = self.number(d.get("exposure", 1.0), "views.exposure", positive=True)
+        if exposure is not None and not 1 / FLOAT32_SAFE <= exposure <= FLOAT32_SAFE:
+            self.error("views.exposure", f"expected a number within the float32-safe "
+                       f"[{1 / FLOAT32_SAFE:g}, {FLOAT32_SAFE:g}], got {exposure:g}")  # fmt: skip
+            exposure = None
+        mark_clipped = d.get("mark_clipped", False)
+        if not isinstance(mark_clipped, bool):
+            self.error("views.mark_clipped", "expected true or false")
+            mark_clipped = False
         subject = next((o for o in objects if o.name == name), None)
         left_default = subject.model if subject else "lambert"
         left = self.read_view(self.sub(d, "left", "views"), "views.left", left_default)
@@ -131,7 +140,7 @@ class SceneReader(TomlReader):
         if bad_name or left is None or right is None or subject is None:
             return
         subject.model, subject.params = left.model, left.params
-        scene.views = Views(name, right, linked)
+        scene.views = Views(name, right, linked, exposure or 1.0, mark_clipped)
 
     def read_environment(self, d: dict) -> Environment | None:
         """The ``[environment]`` table: exactly one of ``file``, ``constant``, ``sky``."""

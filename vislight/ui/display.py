@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import math
+
 from qtpy import QtWidgets
 
-__all__ = ["build_bar", "set_mark_clipped", "set_probe", "show_probe"]
+__all__ = ["build_bar", "refresh", "set_mark_clipped", "set_probe", "show_probe"]
 
 
 def build_bar(win) -> None:
@@ -20,7 +22,7 @@ def build_bar(win) -> None:
     win.exposure.setSuffix(" EV")
     win.exposure.setToolTip(
         "display exposure in stops: the colour shown is the colour x 2^EV "
-        "(never what is measured or saved)"
+        "(saved with the session; never what is measured or written to image files)"
     )
     win.exposure.valueChanged.connect(
         lambda ev: win.guard(lambda: win.model.set_display(exposure=2.0**ev))
@@ -32,6 +34,20 @@ def build_bar(win) -> None:
 
 def set_mark_clipped(win, on: bool) -> None:
     win.model.set_display(mark_clipped=on)
+
+
+def refresh(win) -> None:
+    """The exposure and the clipped-pixel marks as the document has them (opened, undone)."""
+    ev = math.log2(win.model.exposure)
+    if abs(win.exposure.value() - ev) > 1e-9:
+        win.exposure.blockSignals(True)
+        win.exposure.setValue(ev)
+        win.exposure.blockSignals(False)
+    action = win.action_mark_clipped
+    if action.isChecked() != win.model.mark_clipped:
+        action.blockSignals(True)
+        action.setChecked(win.model.mark_clipped)
+        action.blockSignals(False)
 
 
 def set_probe(win, on: bool) -> None:

@@ -253,6 +253,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
             if every or {f"model:{side}", f"params:{side}", "objects"} & aspects:
                 v.show_view()
         self.even_views()
+        if every or "display" in aspects:
+            display.refresh(self)
         if every or not aspects <= {"params:left", "params:right", "model:left", "model:right"}:
             self.scene_panel.set_scene(m.scene, self.left.scene_view.resolved_lights())
         for action, on in ((self.action_link, m.scene.views.linked),
