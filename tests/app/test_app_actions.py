@@ -93,3 +93,13 @@ def test_the_incident_direction_of_a_light_at_a_point(make_app):
     to = np.asarray(light.position) - p
     assert theta == pytest.approx(math.degrees(math.acos(to @ n / np.linalg.norm(to))))
     assert app.incident_from_light(len(app.scene.lights), p, n) is None
+
+
+def test_fitted_values_go_into_a_view_and_the_material(make_app):
+    app = make_app()
+    events = _record(app)
+    app.apply_fitted("right", "phong", {"shininess": 42.0}, {"kd": [0.3, 0.2, 0.1]})
+    assert app.scene.view("right").model == "phong"
+    assert app.scene.view("right").params["shininess"] == 42.0
+    assert app.scene.subject.material["kd"] == (0.3, 0.2, 0.1)
+    assert events[-1].kind is EventKind.STATUS and "fitted phong" in events[-1].message

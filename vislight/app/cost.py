@@ -15,6 +15,7 @@ from collections.abc import Sequence
 
 from vislight.analysis.cost import DEFAULT_PRESET, StudyConfig, run_study
 from vislight.analysis.cost_report import format_ns, write_plot
+from vislight.app.events import EventKind
 from vislight.app.jobs import Job
 from vislight.reference import PRESETS
 from vislight.reference.spec import mitsuba_version
@@ -91,3 +92,14 @@ class CostActions:
                 config, progress=progress, cancel=cancel, registry=registry
             ),
         )
+
+    def apply_fitted(self, side: str, model: str, params: dict, material: dict) -> None:
+        """Put a model's fitted values into ``side``'s view (its model first, if another)
+        and, if given, the fitted ``kd``, ``ks`` into the compared object's material."""
+        if self.scene.view(side).model != model:
+            self.set_model(side, model)
+        if params:
+            self.set_params(side, **params)
+        for name, value in material.items():
+            self.set_material(name, tuple(value))
+        self.emit(EventKind.STATUS, message=f"{side} view: fitted {model} applied")

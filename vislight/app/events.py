@@ -10,11 +10,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import StrEnum
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
-if TYPE_CHECKING:
-    from vislight.app.history import Change
-    from vislight.app.jobs import Job
+from vislight.app.history import Change
 
 __all__ = ["JOB_ENDS", "Event", "EventKind"]
 
@@ -94,7 +92,7 @@ class Event:
     kind: EventKind
     change: Change | None = None
     message: str = ""
-    job: Job | None = None
+    job: Any = None  # a vislight.app.jobs.Job (which imports this module)
     fraction: float | None = None
     result: Any = None
     error: BaseException | None = None

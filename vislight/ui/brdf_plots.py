@@ -1,7 +1,7 @@
 """The BRDF dock's plots: pyqtgraph curves and images, a PyVista view of the 3D lobe.
 
-Each plot draws a list of results (:mod:`vislight.analysis.brdf_plots`, one per view, in
-the views' colours :data:`~vislight.analysis.brdf_plots.VIEW_COLOURS`) with
+Each plot draws a list of results (:mod:`vislight.app.brdf`, one per view, in
+the views' colours :data:`~vislight.app.brdf.VIEW_COLOURS`) with
 ``show(results, ...)``, replacing the data of items made once (``setData``, ``setImage``):
 nothing is rebuilt while a slider moves. pyqtgraph draws with Qt's raster painter, so an
 update costs about a millisecond beside the NumPy evaluation (docs/brdf-plots.md).

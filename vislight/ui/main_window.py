@@ -187,7 +187,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         sp.backgroundChanged.connect(lambda rgb: self.guard(m.set_background, rgb))
         sp.environmentChanged.connect(lambda env: self.guard(m.set_environment, env))
         sp.error.connect(lambda msg: self.report(msg, dialog=False))
-        self.cost_panel.applyRequested.connect(lambda *a: self.guard(self.apply_fitted, *a))
+        self.cost_panel.applyRequested.connect(lambda *a: self.guard(m.apply_fitted, *a))
 
     # ------------------------------------------------------------------
     # Errors
@@ -281,16 +281,6 @@ class QtMainWindow(QtWidgets.QMainWindow):
         name = self.model.path.name if self.model.path else "untitled"
         star = " *" if self.model.modified else ""
         self.setWindowTitle(f"{name}{star} \u2014 vislight {__version__}")
-
-    def apply_fitted(self, side: str, model: str, params: dict, material: dict) -> None:
-        """Put a model's fitted values into a view (and, if given, the fitted kd, ks)."""
-        if self.model.scene.view(side).model != model:
-            self.model.set_model(side, model)
-        if params:
-            self.model.set_params(side, **params)
-        for name, value in material.items():
-            self.model.set_material(name, tuple(value))
-        self.statusBar().showMessage(f"{side} view: fitted {model} applied", 5000)
 
     # ------------------------------------------------------------------
     # Difference mode

@@ -11,8 +11,8 @@ from qtpy import QT_VERSION, QtCore, QtGui, QtWidgets
 
 from vislight import __version__
 from vislight.app.autosave import crashed_sessions
+from vislight.app.cost import mitsuba_version
 from vislight.models.plugins import user_plugin_dir
-from vislight.reference.spec import mitsuba_version
 from vislight.scene.assets import MESH_SUFFIXES
 from vislight.scene.reading import load_scene
 from vislight.ui import display, material_browser, shots

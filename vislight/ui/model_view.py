@@ -15,9 +15,9 @@ from typing import Any
 import numpy as np
 from qtpy import QtCore, QtGui, QtWidgets
 
+from vislight.app.display import BAD_PIXEL_RGB, CLIPPED_PIXEL_RGB
 from vislight.render import vtkerrors
 from vislight.render.sceneview import SceneView
-from vislight.shaders.compose import BAD_PIXEL_RGB, CLIPPED_PIXEL_RGB
 from vislight.ui.params import QtParamPanel
 
 __all__ = ["QtModelView"]
