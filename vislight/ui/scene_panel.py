@@ -92,6 +92,17 @@ class QtScenePanel(QtWidgets.QWidget):
     def __init__(self, parent=None) -> None:
         super().__init__(parent)
         lay = QtWidgets.QVBoxLayout(self)
+        lay.addWidget(self._object_box())
+        lay.addWidget(self._material_box())
+        lay.addWidget(self._lights_box())
+        lay.addStretch(1)
+        self._mesh_value = "torus"
+        self._connect()
+
+    # ------------------------------------------------------------------
+    # Building
+    def _object_box(self) -> QtWidgets.QGroupBox:
+        """Which object the views compare, its mesh, adding and removing objects, placement."""
         obj = QtWidgets.QGroupBox("Object")
         ol = QtWidgets.QVBoxLayout(obj)
         self.mesh = QtWidgets.QComboBox()
@@ -115,6 +126,12 @@ class QtScenePanel(QtWidgets.QWidget):
         ol.addWidget(self.subject_row)
         self.subject_row.setVisible(False)
         ol.addWidget(self.mesh)
+        ol.addLayout(self._object_buttons())
+        ol.addLayout(self._placement())
+        return obj
+
+    def _object_buttons(self) -> QtWidgets.QHBoxLayout:
+        """Add object (a built-in or a mesh file) and Remove object."""
         buttons = QtWidgets.QHBoxLayout()
         self.add_object = QtWidgets.QToolButton()
         self.add_object.setText("Add object")
@@ -136,7 +153,10 @@ class QtScenePanel(QtWidgets.QWidget):
         buttons.addWidget(self.add_object)
         buttons.addWidget(self.remove_object)
         buttons.addStretch(1)
-        ol.addLayout(buttons)
+        return buttons
+
+    def _placement(self) -> QtWidgets.QFormLayout:
+        """Translate, rotate and scale of the compared object."""
         place = QtWidgets.QFormLayout()
         self.translate = Vec3Editor(step=0.1)
         self.rotate = Vec3Editor(-3600.0, 3600.0, 5.0)
@@ -150,9 +170,10 @@ class QtScenePanel(QtWidgets.QWidget):
             place.addRow(name, w)
         self.rotate.setToolTip("degrees about x, then y, then z")
         self.scale.set_value((1.0, 1.0, 1.0))
-        ol.addLayout(place)
-        lay.addWidget(obj)
+        return place
 
+    def _material_box(self) -> QtWidgets.QGroupBox:
+        """The material's colours and the textures."""
         mat = QtWidgets.QGroupBox("Material")
         ml = QtWidgets.QVBoxLayout(mat)
         self.material = QtParamPanel(MATERIAL_PARAMS)
@@ -169,8 +190,10 @@ class QtScenePanel(QtWidgets.QWidget):
         tex.addRow("specular map", self.specular_texture)
         tex.addRow("normal map", self.normal_texture)
         ml.addLayout(tex)
-        lay.addWidget(mat)
+        return mat
 
+    def _lights_box(self) -> QtWidgets.QGroupBox:
+        """Ambient light, the lights, the background and the environment."""
         lights = QtWidgets.QGroupBox("Lights")
         ll = QtWidgets.QVBoxLayout(lights)
         self.ambient = QtParamPanel([AMBIENT])
@@ -187,10 +210,10 @@ class QtScenePanel(QtWidgets.QWidget):
         ll.addLayout(bg)
         self.environment = QtEnvironmentPanel()
         ll.addWidget(self.environment)
-        lay.addWidget(lights)
-        lay.addStretch(1)
+        return lights
 
-        self._mesh_value = "torus"
+    def _connect(self) -> None:
+        """The widgets' edits to the panel's signals."""
         self.mesh.activated.connect(self._mesh_activated)
         self.material.valueChanged.connect(self.materialChanged)
         self.ambient.valueChanged.connect(lambda _n, v: self.ambientChanged.emit(float(v)))
