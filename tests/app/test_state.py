@@ -334,3 +334,24 @@ def test_the_display_is_the_documents_saved_and_undone(make_app, tmp_path):
         app.set_display(exposure=0.0)
     with pytest.raises(ValueError, match="exposure"):
         app.set_display(exposure=float("nan"))
+
+
+def test_every_action_tells_its_listeners_with_a_declared_kind(make_app, tmp_path):
+    from vislight.app.events import EventKind
+
+    app = make_app()
+    events = []
+    app.subscribe(events.append)
+
+    def kinds(action):
+        events.clear()
+        action()
+        return [e.kind for e in events]
+
+    assert kinds(lambda: app.open(Scene())) == [EventKind.CAMERA, EventKind.OPENED]
+    assert kinds(lambda: app.set_params("right", sigma=0.2)) == [EventKind.CHANGED]
+    assert kinds(lambda: app.set_view("side")) == [EventKind.CAMERA]
+    assert kinds(lambda: app.save(tmp_path / "k.toml"))[-1] is EventKind.SAVED
+    assert kinds(lambda: app.set_mesh("sphere"))[0] is EventKind.CHANGED
+    assert EventKind.STATUS in kinds(lambda: app.set_mesh("torus"))
+    assert all(isinstance(e.kind, EventKind) for e in events)

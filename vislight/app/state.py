@@ -510,7 +510,9 @@ class AppModel(
         yield scene.views.right, "the right view"
 
     def close(self) -> None:
-        """Release the views' shaders and the camera link."""
+        """Cancel the running jobs (without waiting), release the views' shaders and the
+        camera link."""
+        self.cancel_jobs()
         self.link.close()
         for sv in self.views.values():
             sv.close()
