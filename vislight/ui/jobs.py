@@ -39,8 +39,7 @@ class EventRelay(QtCore.QObject):
         """Run ``fn()`` on the GUI thread soon (callable from any thread)."""
         self.posted.emit(fn)
 
-    @staticmethod
-    def _run(fn: Callable[[], None]) -> None:
+    def _run(self, fn: Callable[[], None]) -> None:  # a method: runs on this object's thread
         fn()
 
     def watch(self, app) -> Callable[[], None]:
