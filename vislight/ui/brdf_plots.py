@@ -1,7 +1,7 @@
 """The BRDF dock's plots: pyqtgraph curves and images, a PyVista view of the 3D lobe.
 
-Each plot draws a list of results (:mod:`vislight.analysis.brdf_plots`, one per view, in
-the views' colours :data:`~vislight.analysis.brdf_plots.VIEW_COLOURS`) with
+Each plot draws a list of results (:mod:`vislight.app.brdf`, one per view, in
+the views' colours :data:`~vislight.app.brdf.VIEW_COLOURS`) with
 ``show(results, ...)``, replacing the data of items made once (``setData``, ``setImage``):
 nothing is rebuilt while a slider moves. pyqtgraph draws with Qt's raster painter, so an
 update costs about a millisecond beside the NumPy evaluation (docs/brdf-plots.md).
@@ -16,7 +16,7 @@ import numpy as np
 import pyqtgraph as pg
 from qtpy import QtCore, QtWidgets
 
-from vislight.analysis.brdf_plots import VIEW_COLOURS, channel, lobe_points, shown
+from vislight.app.brdf import VIEW_COLOURS, channel, lobe_points, shown
 
 __all__ = ["COLOURS", "PolarPlot", "AlbedoPlot", "ThetaHPlot", "SlicePlot", "LobeView"]
 

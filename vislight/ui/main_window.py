@@ -1,8 +1,8 @@
 """The vislight main window: two linked views, the scene panel, menus, files.
 
 The window holds widgets only. What the user does goes to the
-:class:`~vislight.app.model.AppModel` (``self.model``); what the model says
-changed (:class:`~vislight.app.model.Event`) is redrawn here. Errors are
+:class:`~vislight.app.state.AppModel` (``self.model``); what the model says
+changed (:class:`~vislight.app.state.Event`) is redrawn here. Errors are
 reported in the status bar and a dialog and never close the window.
 """
 
@@ -17,7 +17,8 @@ from qtpy import QtCore, QtGui, QtWidgets
 
 from vislight import __version__
 from vislight.app.autosave import Autosave
-from vislight.app.model import AppModel, Event
+from vislight.app.events import EventKind
+from vislight.app.state import AppModel, Event
 from vislight.models import default_registry
 from vislight.models.plugins import PluginFolders, load_plugins
 from vislight.models.registry import UnknownModelError
@@ -28,7 +29,7 @@ from vislight.render.offscreen import BESIDE_QT_ON_X, configure_vtk
 from vislight.render.shading import ShaderCompileError
 from vislight.scene.document import Scene
 from vislight.scene.reading import SessionError, load_scene
-from vislight.ui import brdf_dock, display, menus, progressive
+from vislight.ui import brdf_dock, display, jobs, menus, progressive
 from vislight.ui.cost_panel import QtCostPanel
 from vislight.ui.difference import QtDifferenceView
 from vislight.ui.model_view import QtModelView
@@ -101,12 +102,15 @@ class QtMainWindow(QtWidgets.QMainWindow):
             v.interactor.setAcceptDrops(False)  # drops go to the window (see dropEvent)
         self.splitter.setChildrenCollapsible(False)
         self.setCentralWidget(self.splitter)
+        self.relay = jobs.EventRelay(self)  # the app's jobs' events, on this thread
         self.model = AppModel(
             {s: v.scene_view for s, v in self.views.items()},
             self.registry,
             plugin_folders,
             request_render=lambda side: self.views[side].request_render(),
+            post=self.relay.post,
         )
+        self.relay.watch(self.model)
         self.difference.renderer.registry = self.model.models
         vtkerrors.install()  # again: creating the views put pyvista's output window in place
         self._shown_once = False
@@ -183,7 +187,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         sp.backgroundChanged.connect(lambda rgb: self.guard(m.set_background, rgb))
         sp.environmentChanged.connect(lambda env: self.guard(m.set_environment, env))
         sp.error.connect(lambda msg: self.report(msg, dialog=False))
-        self.cost_panel.applyRequested.connect(lambda *a: self.guard(self.apply_fitted, *a))
+        self.cost_panel.applyRequested.connect(lambda *a: self.guard(m.apply_fitted, *a))
 
     # ------------------------------------------------------------------
     # Errors
@@ -223,19 +227,19 @@ class QtMainWindow(QtWidgets.QMainWindow):
     # ------------------------------------------------------------------
     # The document -> the widgets
     def _on_event(self, event: Event) -> None:
-        if event.kind in ("changed", "opened"):
+        if event.kind in (EventKind.CHANGED, EventKind.OPENED):
             self.refresh(event.change.aspects)
             self._autosave_timer.start(AUTOSAVE_DELAY_MS)  # what is shown is recoverable
-            if event.kind == "changed":
+            if event.kind is EventKind.CHANGED:
                 if event.change.touches("model:left", "model:right"):
                     side = "left" if event.change.touches("model:left") else "right"
                     label = self.views[side].model.label
                     self.statusBar().showMessage(f"{side} view: {label}", 4000)
-        elif event.kind == "warning":
+        elif event.kind is EventKind.WARNING:
             self.report(event.message, dialog=False)
-        elif event.kind in ("status", "saved"):
+        elif event.kind in (EventKind.STATUS, EventKind.SAVED):
             self.statusBar().showMessage(event.message, 6000)
-        if event.kind == "camera":
+        if event.kind is EventKind.CAMERA:
             self._view_rendered()
         self._update_title()
 
@@ -249,6 +253,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
             if every or {f"model:{side}", f"params:{side}", "objects"} & aspects:
                 v.show_view()
         self.even_views()
+        if every or "display" in aspects:
+            display.refresh(self)
         if every or not aspects <= {"params:left", "params:right", "model:left", "model:right"}:
             self.scene_panel.set_scene(m.scene, self.left.scene_view.resolved_lights())
         for action, on in ((self.action_link, m.scene.views.linked),
@@ -275,16 +281,6 @@ class QtMainWindow(QtWidgets.QMainWindow):
         name = self.model.path.name if self.model.path else "untitled"
         star = " *" if self.model.modified else ""
         self.setWindowTitle(f"{name}{star} \u2014 vislight {__version__}")
-
-    def apply_fitted(self, side: str, model: str, params: dict, material: dict) -> None:
-        """Put a model's fitted values into a view (and, if given, the fitted kd, ks)."""
-        if self.model.scene.view(side).model != model:
-            self.model.set_model(side, model)
-        if params:
-            self.model.set_params(side, **params)
-        for name, value in material.items():
-            self.model.set_material(name, tuple(value))
-        self.statusBar().showMessage(f"{side} view: fitted {model} applied", 5000)
 
     # ------------------------------------------------------------------
     # Difference mode
@@ -356,6 +352,12 @@ class QtMainWindow(QtWidgets.QMainWindow):
     def dropEvent(self, event) -> None:  # noqa: N802 - Qt API
         menus.drop(self, event)
 
+    @property
+    def shown_once(self) -> bool:
+        """Whether the window has been shown (its views then draw); False until its first
+        ``showEvent``."""
+        return self._shown_once
+
     def setVisible(self, visible: bool) -> None:  # noqa: N802 - Qt API
         if visible and not self._shown_once:  # the views' first paint at their final size
             for w in reversed([self, *self.findChildren(QtWidgets.QWidget)]):
@@ -385,9 +387,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self._difference_timer.stop()
         if self._error_box is not None:
             self._error_box.close()
-        if self.cost_panel.worker is not None:
-            self.cost_panel.cancel()
-            self.cost_panel.wait(60000)
+        self.model.cancel_jobs(wait=60.0)
+        self.relay.collector.stop()  # (the jobs' end events may never be delivered now)
         self.autosave_file.close(clean=True)
         self.difference.close_renderers()
         self.progressive.close()

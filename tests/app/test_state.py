@@ -13,9 +13,6 @@ import pytest
 
 from vislight.app.autosave import Autosave, crashed_sessions
 from vislight.app.history import History
-from vislight.app.model import AppModel
-from vislight.models import Registry
-from vislight.models.plugins import load_plugins
 from vislight.models.schema import ParamValueError
 from vislight.render.meshes import MeshError
 from vislight.render.shading import ShaderCompileError
@@ -39,37 +36,6 @@ def _window_image(window):
     out = f.GetOutput()
     w, h, _ = out.GetDimensions()
     return vtk_to_numpy(out.GetPointData().GetScalars()).reshape(h, w, -1)[::-1, :, :3]
-
-
-@pytest.fixture
-def make_app(tmp_path):
-    """AppModels on off-screen plotters (each view its own window), closed afterwards."""
-    import pyvista as pv
-
-    from vislight.render.offscreen import configure_vtk
-    from vislight.render.sceneview import SceneView
-
-    configure_vtk()
-    made = []
-
-    def make(scene=None, registry=None, plugins=()):
-        plotters = [pv.Plotter(off_screen=True, window_size=[96, 96]) for _ in range(2)]
-        for p in plotters:
-            p.render_window.SetMultiSamples(0)
-        reg = registry if registry is not None else Registry().load_entry_points()
-        folders = load_plugins(reg, plugins, user=False)
-        app = AppModel(
-            {"left": SceneView(plotters[0]), "right": SceneView(plotters[1])}, reg, folders
-        )
-        app.open(scene or Scene())
-        made.append((app, plotters))
-        return app
-
-    yield make
-    for app, plotters in made:
-        app.close()
-        for p in plotters:
-            p.close()
 
 
 def counts(app):
@@ -337,3 +303,55 @@ def test_the_difference_is_computed_again_only_when_what_it_shows_changed():
         assert d.update(scene, camera, (40, 48)).shape == (48, 40, 3)  # a new size
     finally:
         d.close()
+
+
+def test_the_display_is_the_documents_saved_and_undone(make_app, tmp_path):
+    from vislight.app.events import EventKind
+
+    app = make_app()
+    events = []
+    app.subscribe(events.append)
+    app.set_display(exposure=0.25)
+    app.set_display(exposure=0.125)  # a slider: one undo step
+    app.set_display(mark_clipped=True)
+    assert (app.scene.views.exposure, app.scene.views.mark_clipped) == (0.125, True)
+    assert (app.exposure, app.mark_clipped) == (0.125, True)
+    for sv in app.views.values():
+        assert (sv.exposure, sv.mark_clipped) == (0.125, True)
+    kinds = [e.kind for e in events]
+    assert kinds == [EventKind.CHANGED, EventKind.DISPLAY] * 3
+    assert all(e.change.aspects == {"display"} for e in events if e.kind is EventKind.CHANGED)
+    assert app.modified
+    path = app.save(tmp_path / "shown.toml")
+    other = make_app(load_scene(path, sessions=True))
+    assert (other.exposure, other.mark_clipped) == (0.125, True)
+    assert (other.views["right"].exposure, other.views["right"].mark_clipped) == (0.125, True)
+    app.undo()
+    assert (app.exposure, app.mark_clipped) == (0.125, False)
+    app.undo()
+    assert app.exposure == 1.0 and app.views["left"].exposure == 1.0
+    with pytest.raises(ValueError, match="exposure"):
+        app.set_display(exposure=0.0)
+    with pytest.raises(ValueError, match="exposure"):
+        app.set_display(exposure=float("nan"))
+
+
+def test_every_action_tells_its_listeners_with_a_declared_kind(make_app, tmp_path):
+    from vislight.app.events import EventKind
+
+    app = make_app()
+    events = []
+    app.subscribe(events.append)
+
+    def kinds(action):
+        events.clear()
+        action()
+        return [e.kind for e in events]
+
+    assert kinds(lambda: app.open(Scene())) == [EventKind.CAMERA, EventKind.OPENED]
+    assert kinds(lambda: app.set_params("right", sigma=0.2)) == [EventKind.CHANGED]
+    assert kinds(lambda: app.set_view("side")) == [EventKind.CAMERA]
+    assert kinds(lambda: app.save(tmp_path / "k.toml"))[-1] is EventKind.SAVED
+    assert kinds(lambda: app.set_mesh("sphere"))[0] is EventKind.CHANGED
+    assert EventKind.STATUS in kinds(lambda: app.set_mesh("torus"))
+    assert all(isinstance(e.kind, EventKind) for e in events)
