@@ -6,18 +6,23 @@ compared per pixel and per channel (:class:`DifferenceRenderer`). A
 :class:`DifferenceScale` maps one channel (or the maximum over RGB, or the
 luminance) to colours, linearly or logarithmically, with the ticks of its
 colour bar; non-finite values are counted and shown in a warning colour.
+:func:`difference_metrics` gives the numbers of the two images, over the object's
+pixels and over the whole image (:class:`ImageMetrics`: mean absolute error, RMSE,
+relative RMSE as the cost study defines it, max, PSNR); ``vislight compare
+--difference --json`` writes them.
 """
 
 from __future__ import annotations
 
 import io
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from vislight.analysis.fit import rel_rmse
 from vislight.files import atomic_write
 from vislight.render.camera import camera_state
 from vislight.render.offscreen import OffscreenRenderer
@@ -29,6 +34,11 @@ __all__ = [
     "WARNING_RGB",
     "DifferenceRenderer",
     "DifferenceScale",
+    "ImageMetrics",
+    "METRICS",
+    "PSNR_PEAK",
+    "difference_metrics",
+    "image_metrics",
     "heat_map",
     "channel_of",
     "write_difference_png",
@@ -139,6 +149,134 @@ def tick_label(value: float) -> str:
     return "0" if value == 0 else f"{value:.3g}"
 
 
+#: The peak of :func:`image_metrics`' PSNR: linear 1.0, the value an 8-bit PNG and the
+#: screen show as full white. A fixed peak keeps one pair's PSNR comparable with another's
+#: and the object's with the whole image's; a peak taken from the reference (its maximum over
+#: the region) would move with a highlight or the exposure of the left image, and a linear
+#: render has no other natural white (an HDR error above 1 gives a PSNR below 0 dB).
+PSNR_PEAK = 1.0
+#: The metrics of :class:`ImageMetrics`, in the order of its fields.
+METRICS = ("mae", "rmse", "rel_rmse", "max", "psnr")
+
+
+@dataclass(frozen=True)
+class ImageMetrics:
+    """The error of the right image against the left (the reference) over one region.
+
+    Every metric runs over the R, G and B values of the region's pixels that are finite in
+    both images; a pixel with a NaN or infinite channel in either image is counted in
+    :attr:`non_finite` and left out. A metric that is undefined is ``None``, never NaN, with
+    its reason in :attr:`undefined`: every metric where no pixel is left (an empty object
+    mask), the relative RMSE where the left image is 0 over the region, the PSNR where the
+    error is 0 (identical images: the PSNR is infinite).
+
+    Attributes
+    ----------
+    pixels : int
+        Pixels in the region.
+    compared : int
+        Of these, the pixels finite in both images: the metrics' pixels.
+    non_finite : int
+        ``pixels - compared``: pixels with a non-finite channel in either image.
+    mae : float or None
+        Mean absolute error, ``mean(|right - left|)`` over the compared values.
+    rmse : float or None
+        Root mean square error, ``sqrt(mean((right - left)**2))``.
+    rel_rmse : float or None
+        Relative RMSE, ``rms(right - left) / rms(left)``: the cost study's
+        (:func:`vislight.analysis.fit.rel_rmse`), the left image as the reference.
+    max : float or None
+        The largest ``|right - left|``.
+    psnr : float or None
+        ``10 log10(PSNR_PEAK**2 / rmse**2)`` in dB, with :data:`PSNR_PEAK` = 1.
+    undefined : dict of str to str
+        For each metric that is ``None``: why.
+    """
+
+    pixels: int
+    compared: int
+    non_finite: int
+    mae: float | None
+    rmse: float | None
+    rel_rmse: float | None
+    max: float | None
+    psnr: float | None
+    undefined: dict[str, str] = field(default_factory=dict)
+
+    def to_json(self) -> dict[str, Any]:
+        """The metrics as a JSON object (``None`` is ``null``; ``undefined`` only where one is)."""
+        doc: dict[str, Any] = {
+            "pixels": self.pixels,
+            "compared": self.compared,
+            "non_finite": self.non_finite,
+        }
+        doc.update({name: getattr(self, name) for name in METRICS})
+        if self.undefined:
+            doc["undefined"] = dict(self.undefined)
+        return doc
+
+
+def image_metrics(
+    left: np.ndarray, right: np.ndarray, mask: np.ndarray | None = None
+) -> ImageMetrics:
+    """:class:`ImageMetrics` of ``right`` against ``left`` (linear, H x W x 3) over ``mask``.
+
+    Parameters
+    ----------
+    left, right : ndarray, H x W x 3
+        Linear images; ``left`` is the reference of the relative RMSE.
+    mask : ndarray of bool, H x W, optional
+        The region (e.g. the object's pixels); every pixel where not given.
+
+    Returns
+    -------
+    ImageMetrics
+        Non-finite pixels counted and left out; ``None`` with a reason where a metric is
+        undefined, never NaN.
+    """
+    a = np.asarray(left, np.float64)
+    b = np.asarray(right, np.float64)
+    if a.shape != b.shape or a.ndim != 3:
+        raise ValueError(f"two H x W x C images of one shape needed, got {a.shape} and {b.shape}")
+    region = np.ones(a.shape[:2], bool) if mask is None else np.asarray(mask, bool)
+    if region.shape != a.shape[:2]:
+        raise ValueError(f"the mask is {region.shape}, the images {a.shape[:2]}")
+    use = region & np.isfinite(a).all(axis=-1) & np.isfinite(b).all(axis=-1)
+    pixels, compared = int(region.sum()), int(use.sum())
+    if compared == 0:
+        why = "no pixel in the region" if pixels == 0 else "no pixel finite in both images"
+        return ImageMetrics(pixels, 0, pixels, *([None] * len(METRICS)),
+                            undefined=dict.fromkeys(METRICS, why))  # fmt: skip
+    d = b[use] - a[use]
+    mse = float(np.mean(d * d))
+    values = {
+        "mae": float(np.mean(np.abs(d))),
+        "rmse": math.sqrt(mse),
+        "rel_rmse": rel_rmse(b, a, use),
+        "max": float(np.max(np.abs(d))),
+        "psnr": 10.0 * math.log10(PSNR_PEAK**2 / mse) if mse > 0 else math.inf,
+    }
+    undefined = {}
+    if math.isnan(values["rel_rmse"]):
+        undefined["rel_rmse"] = "the left image is 0 over the region: no scale to be relative to"
+    if values["psnr"] == math.inf:
+        undefined["psnr"] = "the images are identical over the region: zero error, PSNR infinite"
+    for name, v in values.items():
+        if name not in undefined and not math.isfinite(v):
+            undefined[name] = "too large for a float (overflow)"
+    values.update(dict.fromkeys(undefined))
+    return ImageMetrics(pixels, compared, pixels - compared, undefined=undefined, **values)
+
+
+def difference_metrics(
+    left: np.ndarray, right: np.ndarray, coverage: np.ndarray
+) -> dict[str, ImageMetrics]:
+    """:func:`image_metrics` of two renders over the object's pixels (``coverage``, H x W
+    bool: the pixels the renderer covered) and over the whole image: ``{"object": ...,
+    "image": ...}``."""
+    return {"object": image_metrics(left, right, coverage), "image": image_metrics(left, right)}
+
+
 class DifferenceRenderer:
     """Renders both views' scenes off screen at one size and camera and compares them.
 
@@ -154,6 +292,8 @@ class DifferenceRenderer:
         #: The last renders (float H x W x 3) by side, and their per-channel difference.
         self.images: dict[str, np.ndarray] = {}
         self.diff: np.ndarray | None = None
+        #: The object's pixels of the last renders: covered in either view (H x W bool).
+        self.coverage: np.ndarray | None = None
         self._key: tuple | None = None  # (size, camera) of the last difference
 
     def _renderer(self, side: str, size: tuple[int, int]) -> OffscreenRenderer:
@@ -177,6 +317,7 @@ class DifferenceRenderer:
         shown = {side: scene.for_side(side) for side in SIDES}
         if self.diff is not None and key == self._key and shown == self._shown:
             return self.diff
+        covered = {}
         for side in SIDES:
             r = self._renderer(side, size)
             if self._shown.get(side) != shown[side]:
@@ -184,10 +325,19 @@ class DifferenceRenderer:
                 self._shown[side] = shown[side].copy()
             r.renderer.GetActiveCamera().DeepCopy(camera)
             r.renderer.ResetCameraClippingRange()
-            self.images[side] = r.render().linear
+            result = r.render()
+            self.images[side] = result.linear
+            covered[side] = result.coverage
+        self.coverage = covered["left"] | covered["right"]
         self.diff = np.abs(self.images["left"] - self.images["right"]).astype(np.float32)
         self._key = key
         return self.diff
+
+    def metrics(self) -> dict[str, ImageMetrics]:
+        """:func:`difference_metrics` of the last renders (after :meth:`update`)."""
+        if self.coverage is None:
+            raise RuntimeError("no difference yet: call update() first")
+        return difference_metrics(self.images["left"], self.images["right"], self.coverage)
 
     def close(self) -> None:
         for r in self.renderers.values():
