@@ -8,7 +8,13 @@ import sys
 
 import numpy as np
 
-from vislight.app.difference import CHANNELS, SCALES, write_difference_png
+from vislight.app.difference import (
+    CHANNELS,
+    PSNR_PEAK,
+    SCALES,
+    difference_metrics,
+    write_difference_png,
+)
 from vislight.cli.errors import CliError
 from vislight.cli.options import add_scene_options, load_registry, scene_from_args
 from vislight.cli.outputs import (
@@ -77,7 +83,7 @@ def add_parsers(subparsers) -> None:
         default=None,
         metavar="DIR|FILE.png",
         help="folder for LEFT.png, RIGHT.png and comparison.png (default: out); with "
-        "--difference the heat map with its scale (default: difference.png unless --raw)",
+        "--difference the heat map with its scale (default: difference.png unless --raw or --json)",
     )
     dg = pc.add_argument_group("difference")
     dg.add_argument(
@@ -90,6 +96,15 @@ def add_parsers(subparsers) -> None:
         metavar="FILE.npy",
         help="with --difference: float32 H x W x 3, per-channel |left - right| of the two float "
         "renders at one camera",
+    )
+    dg.add_argument(
+        "--json",
+        metavar="FILE.json",
+        help="with --difference: the image metrics of the two float renders, over the object's "
+        'pixels and over the whole image: {"left": M, "right": M, "pixels": N, '
+        '"object": {...}, "image": {...}}, each with mae, rmse, rel_rmse (against the '
+        "left render), max and psnr (peak 1.0, dB); non-finite pixels are counted and left "
+        "out, an undefined metric is null with its reason (docs/cli.md)",
     )
     dg.add_argument("--channel", choices=CHANNELS, default="max",
                     help="what the heat map shows (default: %(default)s)")  # fmt: skip
@@ -135,20 +150,26 @@ def run_difference(args: argparse.Namespace) -> int:
     """``vislight compare --difference``: |left - right| of the two float renders."""
     reg = load_registry(args)
     wh = size(args.size)
-    out = args.out or (None if args.raw else "difference.png")
+    out = args.out or (None if (args.raw or args.json) else "difference.png")
     out_path = output_file(out, "--out")
     raw_path = output_file(args.raw, "--raw", ".npy")
+    json_path = output_file(args.json, "--json")
     scenes = [scene_from_args(args, name, reg) for name in (args.left, args.right)]
-    renders = []
+    renders, coverage = [], np.zeros((wh[1], wh[0]), bool)
     with OffscreenRenderer(wh, reg) as r:
         for scene in scenes:
             r.load(scene)
             result = render_converged(r, args.samples)
             warn_bad_pixels(result)
             renders.append(result.linear)
+            coverage |= result.coverage
     diff = np.abs(renders[0] - renders[1]).astype(np.float32)
     if raw_path:
         path = write_file(raw_path, lambda f: np.save(f, diff), "--raw")
+        print(f"wrote {path}", file=sys.stderr)
+    if json_path:
+        doc = metrics_document(args, wh, renders, coverage)
+        path = write_file(json_path, json.dumps(doc, indent=2) + "\n", "--json")
         print(f"wrote {path}", file=sys.stderr)
     if out_path:
         title = f"|{args.left} \u2212 {args.right}|"
@@ -164,12 +185,33 @@ def run_difference(args: argparse.Namespace) -> int:
     return 0
 
 
+def metrics_document(args: argparse.Namespace, wh, renders, coverage: np.ndarray) -> dict:
+    """``compare --difference --json``: the two renders' :func:`difference_metrics` with what
+    was compared (models, size, pixel counts, mesh and camera)."""
+    metrics = difference_metrics(renders[0], renders[1], coverage)
+    return {
+        "left": args.left,
+        "right": args.right,
+        "pixels": int(wh[0] * wh[1]),
+        "object_pixels": int(coverage.sum()),
+        "size": list(wh),
+        "mesh": str(args.mesh),
+        "view": args.view,
+        "projection": args.projection,
+        "psnr_peak": PSNR_PEAK,
+        "object": metrics["object"].to_json(),
+        "image": metrics["image"].to_json(),
+    }
+
+
 def run_compare(args: argparse.Namespace) -> int:
     """Run ``vislight compare``; returns the exit status."""
     if args.difference:
         return run_difference(args)
     if args.raw:
         raise CliError("--raw needs --difference (compare writes PNGs)")
+    if args.json:
+        raise CliError("--json needs --difference (the metrics are of the difference)")
     reg = load_registry(args)
     wh = size(args.size)
     outdir = output_folder(args.out or "out", "--out")
