@@ -18,6 +18,12 @@ The composed code replaces two tags of VTK's polygonal fragment shader:
     Only the terms, textures and light code the scene uses are emitted; values (parameters,
     colours, positions) are uniforms, so changing one never recompiles, except ``ks`` moving
     between 0 and a positive value, which switches the specular term (a different variant).
+
+The model's part: its snippets and parameters (a reused diffuse model's alone when the specular
+term is off), its own uniform arrays ``u_<name>`` (:attr:`LightingModel.data`, declared for the
+compiled snippets and set from ``data_arrays(params)``: :func:`data_uniforms`,
+:func:`data_values`) and its colour terms (:attr:`LightingModel.rgb_terms`, called as
+``vl_<term>_rgb``, a ``vec3``: :func:`term_names`).
 """
 
 from __future__ import annotations
@@ -43,7 +49,6 @@ from vislight.shaders.light_code import (
     light_code,
     light_values,
 )
-from vislight.shaders.model_data import data_uniforms, data_values, term_calls, term_names
 
 __all__ = [
     "BLOCK_BASE",
@@ -65,6 +70,10 @@ __all__ = [
     "display_stage",
     "NORMAL_SAMPLER",
     "NORMAL_MAP_CODE",
+    "data_uniforms",
+    "data_values",
+    "term_names",
+    "term_calls",
 ]
 
 #: Replacement that defines ``VL_SHADOWS`` where VTK's shadow-map pass declares its
@@ -233,13 +242,53 @@ def compose(
     )
 
 
-def _code_parts(model: type[LightingModel], specular: bool) -> tuple[list[tuple[str, str]], tuple]:
-    """Snippets and parameters compiled in: a reused diffuse model alone when the specular term is
-    off."""
+# ----------------------------------------------------------------------
+# The model's code: its snippets and parameters, its data arrays, its colour terms
+def _compiled_model(model: type[LightingModel], specular: bool) -> type[LightingModel]:
+    """The model whose snippets are compiled: a reused diffuse model alone when the specular
+    term is off, else ``model`` (whose snippets include its diffuse model's)."""
     if model.diffuse_model is not None and not specular:
-        dm = model.diffuse_model
-        return dm.glsl_parts(), dm.all_params()
-    return model.glsl_parts(), model.all_params()
+        return model.diffuse_model
+    return model
+
+
+def _code_parts(model: type[LightingModel], specular: bool) -> tuple[list[tuple[str, str]], tuple]:
+    """Snippets and parameters compiled in (:func:`_compiled_model`)."""
+    compiled = _compiled_model(model, specular)
+    return compiled.glsl_parts(), compiled.all_params()
+
+
+def data_uniforms(model: type[LightingModel], specular: bool) -> list[tuple[str, str]]:
+    """``(uniform, GLSL type)`` of the compiled models' data arrays: a model's own uniform
+    arrays ``u_<name>`` (:attr:`LightingModel.data`), declared for its compiled snippets."""
+    compiled = _compiled_model(model, specular)
+    owners = (compiled,) if compiled is not model else (model.diffuse_model or model, model)
+    return [(a.uniform, f"{a.type}[{a.length}]") for o, a in model.all_data() if o in owners]
+
+
+def data_values(
+    model: type[LightingModel], params: Mapping[str, Any], names: set[str]
+) -> dict[str, Any]:
+    """The data arrays' values for ``params`` (``model.data_arrays(params)``), of the uniforms
+    in ``names`` only."""
+    if not model.all_data():
+        return {}
+    return {n: v for n, v in model.data_arrays(params).items() if n in names}
+
+
+def term_names(model: type[LightingModel]) -> tuple[str, str]:
+    """The GLSL functions of the diffuse and specular terms: ``vl_<term>``, or ``vl_<term>_rgb``
+    (a ``vec3``) for a colour term (:attr:`LightingModel.rgb_terms`)."""
+    d_owner = model.diffuse_model or model
+    d = "_rgb" if "diffuse" in d_owner.rgb_terms else ""
+    s = "_rgb" if "specular" in model.rgb_terms else ""
+    return f"vl_diffuse{d}", f"vl_specular{s}"
+
+
+def term_calls(model: type[LightingModel]) -> tuple[str, str]:
+    """The GLSL calls of the diffuse and specular terms (:func:`term_names`)."""
+    d, s = term_names(model)
+    return f"{d}(vl_n, l, vl_v)", f"{s}(vl_n, l, vl_v)"
 
 
 def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedShader:
