@@ -44,8 +44,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from vislight.models import default_registry  # noqa: E402
-from vislight.render.background import background_radiance  # noqa: E402
-from vislight.render.envmap import environment_map, environment_textures  # noqa: E402
+from vislight.render.environment import background_radiance, environment_textures  # noqa: E402
+from vislight.render.environment_map import environment_map  # noqa: E402
 from vislight.render.shading import ModelShader  # noqa: E402
 from vislight.scene.environment import Environment  # noqa: E402
 from vislight.scene.lights import Light  # noqa: E402

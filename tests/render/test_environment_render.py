@@ -10,7 +10,12 @@ from helpers import sphere_pixels
 
 from vislight.models import default_registry
 from vislight.render.accumulate import Accumulation, render_converged
-from vislight.render.envmap import directions, environment_map, environment_shade, map_rotation
+from vislight.render.environment_map import (
+    directions,
+    environment_map,
+    environment_shade,
+    map_rotation,
+)
 from vislight.render.offscreen import OffscreenRenderer
 from vislight.scene.document import Scene
 from vislight.scene.environment import Environment

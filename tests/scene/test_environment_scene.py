@@ -12,7 +12,7 @@ import pytest
 
 from vislight.cli import main
 from vislight.models import default_registry
-from vislight.render.envmap import (
+from vislight.render.environment_map import (
     EnvironmentReadError,
     SamplingTables,
     environment_map,

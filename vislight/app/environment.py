@@ -23,7 +23,7 @@ import numpy as np
 
 from vislight.app.history import Change
 from vislight.render.accumulate import Accumulation
-from vislight.render.envmap import float_texture
+from vislight.render.environment import float_texture
 from vislight.render.offscreen import OffscreenRenderer
 from vislight.render.sceneview import SceneView
 from vislight.scene.environment import Environment

@@ -16,7 +16,7 @@ import numpy as np
 from vislight.models.nbrdf import material_digest
 from vislight.reference.presets import PRESETS, is_measured, measured_reference
 from vislight.render.camera import VIEW_ANGLE, camera_for
-from vislight.render.envmap import environment_map
+from vislight.render.environment_map import environment_map
 from vislight.render.meshes import get_mesh
 from vislight.scene.material import resolve_material
 

@@ -29,9 +29,9 @@ import numpy as np
 
 from vislight.models import default_registry
 from vislight.models.base import LightingModel
-from vislight.render.background import EnvironmentBackground
 from vislight.render.camera import apply_camera, camera_for
-from vislight.render.envmap import EnvironmentMap, environment_map, environment_textures
+from vislight.render.environment import EnvironmentBackground, environment_textures
+from vislight.render.environment_map import EnvironmentMap, environment_map
 from vislight.render.markers import LightMarkers
 from vislight.render.meshes import MeshData, get_mesh, interactive_lod
 from vislight.render.shading import ModelShader, load_texture

@@ -29,7 +29,7 @@ import numpy as np
 
 from vislight.models.base import LightingModel
 from vislight.render import vtkerrors
-from vislight.render.envshading import ENV_TEXTURE_SAMPLERS, EnvironmentShading, env_dummy
+from vislight.render.environment import ENV_TEXTURE_SAMPLERS, EnvironmentShading, env_dummy
 from vislight.scene.images import image_problem
 from vislight.scene.lights import Light
 from vislight.scene.material import resolve_material
@@ -237,7 +237,7 @@ class ModelShader(EnvironmentShading):
     ):
         self.actor = actor
         #: The scene's environment (:class:`~vislight.scene.environment.Environment`) and its
-        #: textures (:func:`vislight.render.envmap.environment_textures`).
+        #: textures (:func:`vislight.render.environment.environment_textures`).
         self.environment = environment
         self.env_textures: dict[str, Any] = dict(env_textures or {})
         #: The Monte Carlo samples of the next frame: first index and count per pixel.

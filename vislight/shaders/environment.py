@@ -20,7 +20,8 @@ Monte Carlo (``environment:monte-carlo``)
 ``environment:irradiance``
     The compiled terms are Lambert's alone: the irradiance ``(1/pi) * integral of L max(n.w, 0)
     dw`` is looked up in a precomputed map of normals (``vl_env_irr``), exact up to its
-    quadrature and interpolation (:meth:`vislight.render.envmap.EnvironmentMap.irradiance`).
+    quadrature and interpolation
+    (:meth:`vislight.render.environment_map.EnvironmentMap.irradiance`).
 
 Directions: the code works in view coordinates; ``vl_env_x``, ``vl_env_y``, ``vl_env_z`` are the
 rows of the view-to-map rotation (the camera's and the environment's ``rotate``), so a map

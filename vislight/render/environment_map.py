@@ -1,5 +1,7 @@
-"""Environment maps: radiance images, their sampling tables and irradiance, as NumPy and as VTK
-textures.
+"""Environment maps: radiance images, their sampling tables and irradiance, and the NumPy twin
+of their light on a model (what a converged frame holds). NumPy only, except Radiance ``.hdr``
+files, read by VTK's reader; the maps' textures and their use in VTK's shaders and skybox are
+:mod:`vislight.render.environment`'s.
 
 :func:`environment_map` turns a :class:`~vislight.scene.environment.Environment` into an
 :class:`EnvironmentMap` (cached per file and modification time): the lat-long radiance
@@ -46,7 +48,6 @@ __all__ = [
     "sky_radiance",
     "map_rotation",
     "directions",
-    "float_texture",
     "environment_shade",
 ]
 
@@ -426,40 +427,3 @@ def environment_map(env: Environment) -> EnvironmentMap:
             _CACHE.clear()
         _CACHE[key] = m
     return _CACHE[key]
-
-
-# ----------------------------------------------------------------------
-# VTK textures
-def float_texture(array: np.ndarray, interpolate: bool = False) -> Any:
-    """A ``vtkTexture`` of a float array (H x W x C, row 0 first: texel row 0 is array row 0),
-    uploaded as is (32-bit float, no colour mapping, no mipmaps), repeat-wrapped."""
-    from vtkmodules.util.numpy_support import numpy_to_vtk
-    from vtkmodules.vtkCommonDataModel import vtkImageData
-    from vtkmodules.vtkRenderingCore import vtkTexture
-
-    a = np.asarray(array, dtype=np.float32)
-    if a.ndim == 2:
-        a = a[..., None]
-    h, w, c = a.shape
-    img = vtkImageData()
-    img.SetDimensions(w, h, 1)
-    img.GetPointData().SetScalars(numpy_to_vtk(np.ascontiguousarray(a.reshape(-1, c)), deep=True))
-    tex = vtkTexture()
-    tex.SetInputData(img)
-    tex.SetColorModeToDirectScalars()
-    tex.SetInterpolate(bool(interpolate))
-    tex.SetRepeat(True)
-    tex.SetMipmap(False)
-    return tex
-
-
-def environment_textures(m: EnvironmentMap) -> dict[str, Any]:
-    """The shader's textures of a map: ``vl_env_map`` (radiance and, in alpha, the sampling pdf),
-    ``vl_env_cdf`` (both CDFs) and ``vl_env_irr`` (the irradiance map)."""
-    t = m.tables
-    rgba = np.concatenate([m.radiance, t.pdf_uv[..., None]], axis=-1)
-    return {
-        "vl_env_map": float_texture(rgba, interpolate=True),
-        "vl_env_cdf": float_texture(t.packed_cdf()),
-        "vl_env_irr": float_texture(m.irradiance(), interpolate=True),
-    }

@@ -1,0 +1,219 @@
+"""The environment in a VTK renderer: its maps as float textures, its part of every object's
+shader, and the environment drawn behind the objects.
+
+The map itself (reading, the sky, sampling tables, irradiance, the NumPy twin) is
+:mod:`vislight.render.environment_map`'s, the GLSL :mod:`vislight.shaders.environment`'s and the
+document's part :mod:`vislight.scene.environment`'s; progressive accumulation of Monte Carlo
+frames is :mod:`vislight.render.accumulate`'s.
+
+Textures
+    :func:`environment_textures`: ``vl_env_map`` (radiance and, in alpha, the sampling pdf),
+    ``vl_env_cdf`` (both CDFs) and ``vl_env_irr`` (the irradiance map), each a
+    :func:`float_texture` (32-bit float, uploaded as is).
+The objects' shaders
+    :class:`EnvironmentShading`, :class:`~vislight.render.shading.ModelShader`'s part: which
+    variant is compiled, the Monte Carlo samples of a frame, and a progressive render's image
+    shown instead of the frame.
+The background
+    :class:`EnvironmentBackground`: VTK's skybox with a texture laid out for it. A ``vtkSkybox``
+    in sphere projection draws at infinity behind everything. Its fragment code is VTK's own
+    (built inside the skybox, out of reach of shader replacements): for a world direction ``d``
+    VTK 9.x reads texture coordinates ``s = atan(d.z, d.x) / 2 pi + 1/2`` and
+    ``t = elevation / pi + 1/2`` (``t = 1`` straight up). So vislight gives it a texture
+    resampled for that lookup rather than the map itself (:func:`background_radiance`): texel
+    ``(c, r)`` holds the environment's radiance in the world direction of its centre, turned
+    into the map's frame by ``rotate`` and looked up as Mitsuba does
+    (:meth:`~vislight.render.environment_map.EnvironmentMap.eval`), times ``intensity``. Between
+    texel centres VTK interpolates bilinearly, so the background is the radiance the objects are
+    lit by up to that resampling (at most :data:`BACKGROUND_WIDTH` columns); a test pins the
+    orientation (``tests/render/test_environment_render.py``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from vislight.render.environment_map import EnvironmentMap, map_rotation
+from vislight.shaders import environment as envglsl
+from vislight.shaders.compose import ComposedShader
+
+__all__ = [
+    "float_texture",
+    "environment_textures",
+    "ENV_TEXTURE_SAMPLERS",
+    "env_dummy",
+    "EnvironmentShading",
+    "BACKGROUND_WIDTH",
+    "background_radiance",
+    "EnvironmentBackground",
+]
+
+
+# ----------------------------------------------------------------------
+# Textures
+def float_texture(array: np.ndarray, interpolate: bool = False) -> Any:
+    """A ``vtkTexture`` of a float array (H x W x C, row 0 first: texel row 0 is array row 0),
+    uploaded as is (32-bit float, no colour mapping, no mipmaps), repeat-wrapped."""
+    from vtkmodules.util.numpy_support import numpy_to_vtk
+    from vtkmodules.vtkCommonDataModel import vtkImageData
+    from vtkmodules.vtkRenderingCore import vtkTexture
+
+    a = np.asarray(array, dtype=np.float32)
+    if a.ndim == 2:
+        a = a[..., None]
+    h, w, c = a.shape
+    img = vtkImageData()
+    img.SetDimensions(w, h, 1)
+    img.GetPointData().SetScalars(numpy_to_vtk(np.ascontiguousarray(a.reshape(-1, c)), deep=True))
+    tex = vtkTexture()
+    tex.SetInputData(img)
+    tex.SetColorModeToDirectScalars()
+    tex.SetInterpolate(bool(interpolate))
+    tex.SetRepeat(True)
+    tex.SetMipmap(False)
+    return tex
+
+
+def environment_textures(m: EnvironmentMap) -> dict[str, Any]:
+    """The shader's textures of a map: ``vl_env_map`` (radiance and, in alpha, the sampling pdf),
+    ``vl_env_cdf`` (both CDFs) and ``vl_env_irr`` (the irradiance map)."""
+    t = m.tables
+    rgba = np.concatenate([m.radiance, t.pdf_uv[..., None]], axis=-1)
+    return {
+        "vl_env_map": float_texture(rgba, interpolate=True),
+        "vl_env_cdf": float_texture(t.packed_cdf()),
+        "vl_env_irr": float_texture(m.irradiance(), interpolate=True),
+    }
+
+
+# ----------------------------------------------------------------------
+# The objects' shaders
+_DUMMY: dict[str, Any] = {}
+
+
+def env_dummy(sampler: str) -> Any:
+    """Black float textures bound where the uber-shader's environment samplers have no map."""
+    if not _DUMMY:
+        _DUMMY["vl_env_map"] = float_texture(np.zeros((2, 2, 4), np.float32))
+        _DUMMY["vl_env_cdf"] = float_texture(np.tile(np.linspace(0, 1, 3), (3, 1)))
+        _DUMMY["vl_env_irr"] = float_texture(np.zeros((2, 2, 3), np.float32))
+        _DUMMY["vl_env_accum"] = float_texture(np.zeros((1, 1, 4), np.float32))
+    return _DUMMY[sampler]
+
+
+ENV_TEXTURE_SAMPLERS = (*envglsl.ENV_SAMPLERS, envglsl.IRRADIANCE_SAMPLER, envglsl.ACCUM_SAMPLER)
+
+
+class EnvironmentShading:
+    """Mixed into :class:`~vislight.render.shading.ModelShader` (which sets ``environment``,
+    ``env_textures``, ``env_first``, ``env_count``, ``accumulated`` and ``shader``)."""
+
+    @staticmethod
+    def _env_mode(shader: ComposedShader | None) -> str | None:
+        """The environment variant compiled in ``shader`` ("all" in an uber-shader)."""
+        if shader is None:
+            return None
+        if shader.key.all_effects:
+            return "all" if "environment" in shader.key.effects else None
+        return envglsl.mode_of(shader.key.effects)
+
+    @property
+    def env_mode(self) -> str | None:
+        """The compiled environment variant: "monte-carlo", "irradiance", "all" or None."""
+        return self._env_mode(self.shader)
+
+    @property
+    def env_sampled(self) -> bool:
+        """Whether frames are Monte Carlo estimates of the environment (they then differ with
+        :attr:`env_first`, and averaging frames converges)."""
+        if self.environment is None:
+            return False
+        mode = self.env_mode
+        if mode == "all":
+            fx = self.shader.effects.compiled if self.shader.effects is not None else ()
+            return envglsl.mode_of(fx) == "monte-carlo"
+        return mode == "monte-carlo"
+
+    def set_env_samples(self, first: int, count: int) -> None:
+        """The Monte Carlo samples of the next frame (values only)."""
+        self.env_first, self.env_count = int(first), max(1, int(count))
+        if self.shader is not None and self.env_mode is not None:
+            u = self.actor.GetShaderProperty().GetFragmentCustomUniforms()
+            u.SetUniformi("vl_env_first", self.env_first)
+            u.SetUniformi("vl_env_count", self.env_count)
+
+    def set_accumulated(self, texture) -> None:
+        """Show ``texture`` (one texel per pixel: a progressive render's image) instead of this
+        shader's own frame (display shaders with an environment), or stop (None)."""
+        self.accumulated = texture
+        if self.shader is not None:
+            self._bind_textures(self.shader)
+            self.push_values()
+
+
+# ----------------------------------------------------------------------
+# The background
+#: Columns of the background texture (at most; half as many rows).
+BACKGROUND_WIDTH = 1024
+
+
+def background_radiance(env_map: EnvironmentMap, rotate: float = 0.0) -> np.ndarray:
+    """The skybox texture of a map turned by ``rotate`` degrees about +y (``H x W x 3`` float32,
+    row 0 straight down, before ``intensity``): the radiance in the world direction of each
+    texel centre of VTK's lookup (see the module docstring)."""
+    h, w = env_map.shape
+    w = min(max(w, 16), BACKGROUND_WIDTH)
+    h = max(w // 2, 8)
+    phi = ((np.arange(w) + 0.5) / w - 0.5) * 2 * math.pi  # atan(d.z, d.x)
+    el = ((np.arange(h) + 0.5) / h - 0.5) * math.pi
+    ce = np.cos(el)[:, None]
+    d = np.stack(
+        np.broadcast_arrays(
+            ce * np.cos(phi)[None, :], np.sin(el)[:, None], ce * np.sin(phi)[None, :]
+        ),
+        axis=-1,
+    )
+    return env_map.eval(d @ map_rotation(rotate)).astype(np.float32)  # rows: R^T d
+
+
+class EnvironmentBackground:
+    """The environment behind the objects of one renderer (see the module docstring)."""
+
+    def __init__(self, renderer) -> None:
+        from vtkmodules.vtkRenderingCore import vtkSkybox
+
+        self.renderer = renderer
+        self.actor = vtkSkybox()
+        self.actor.SetProjectionToSphere()
+        self.actor.SetVisibility(False)
+        self.actor.SetPickable(False)
+        renderer.AddActor(self.actor)
+        self._map: EnvironmentMap | None = None
+        self._key: tuple | None = None
+        self._radiance: np.ndarray | None = None
+        self._intensity: float | None = None
+
+    def show(self, environment, env_map: EnvironmentMap | None) -> None:
+        """Draw ``environment`` (None: nothing) from its loaded map."""
+        if environment is None or env_map is None:
+            self.actor.SetVisibility(False)
+            return
+        key = (id(env_map), float(environment.rotate))
+        if env_map is not self._map or key != self._key:
+            self._map, self._key, self._intensity = env_map, key, None
+            self._radiance = background_radiance(env_map, environment.rotate)
+        intensity = float(environment.intensity)
+        if intensity != self._intensity:
+            self.actor.SetTexture(float_texture(self._radiance * intensity, interpolate=True))
+            self._intensity = intensity
+        self.actor.SetVisibility(True)
+
+    @property
+    def visible(self) -> bool:
+        return bool(self.actor.GetVisibility())
+
+    def close(self) -> None:
+        self.renderer.RemoveActor(self.actor)
