@@ -286,41 +286,58 @@ def derive(
     environment : Environment, optional
         The scene's environment (:class:`vislight.scene.environment.Environment`), if any.
     """
-    mat = resolve_material(material)
-    terms = model.supplied_terms()
-    out: list[Effect] = []
+    specular, out = _term_effects(model, resolve_material(material))
+    out += _texture_effects(diffuse_texture, specular_texture and specular, normal_map)
+    out += _input_effects(model, specular)
+    out += _light_effects(lights)
+    if environment is not None:
+        out += _environment_effects(model, specular, environment)
+    casting = sorted(set(int(i) for i in shadow_lights if 0 <= int(i) < len(lights)))
+    if casting and receivers:
+        out += _shadow_effects(lights, casting)
+    return EffectSet(model, tuple(out), len(lights))
+
+
+def _term_effects(model: type[LightingModel], mat: Mapping[str, Any]) -> tuple[bool, list[Effect]]:
+    """``diffuse`` (own or reused) and ``specular`` (a specular term and ``ks > 0``), and whether
+    the specular term is compiled."""
     dm = model.diffuse_model
-    out.append(
+    out = [
         Effect(
             "diffuse",
             f"{model.name} has a diffuse term"
             if dm is None
             else f"{model.name} reuses the diffuse term of {dm.name}",
         )
-    )
-    specular = False
-    if "specular" in terms:
-        if _positive(mat["ks"]):
-            specular = True
-            out.append(
-                Effect(
-                    "specular", f"{model.name} has a specular term and ks = {list(mat['ks'])} > 0"
-                )
-            )
-    if diffuse_texture:
-        out.append(Effect("diffuse-texture", "the object has a diffuse texture"))
-    if specular_texture and specular:
-        out.append(Effect("specular-map", "the object has a specular map and a specular term"))
+    ]
+    specular = "specular" in model.supplied_terms() and _positive(mat["ks"])
+    if specular:
+        out.append(
+            Effect("specular", f"{model.name} has a specular term and ks = {list(mat['ks'])} > 0")
+        )
+    return specular, out
 
+
+def _texture_effects(diffuse: bool, specular: bool, normal_map: bool) -> list[Effect]:
+    """The sampled textures: ``diffuse-texture``, ``specular-map`` (``specular``: a map and a
+    compiled specular term), ``normal-map``."""
+    out = []
+    if diffuse:
+        out.append(Effect("diffuse-texture", "the object has a diffuse texture"))
+    if specular:
+        out.append(Effect("specular-map", "the object has a specular map and a specular term"))
     if normal_map:
         out.append(
-            Effect(
-                "normal-map",
-                "the object has a normal map (in its texture tangent frame)",
-            )
+            Effect("normal-map", "the object has a normal map (in its texture tangent frame)")
         )
+    return out
 
-    # Needs of the compiled terms: the diffuse model's, and the model's own if its term is compiled.
+
+def _input_effects(model: type[LightingModel], specular: bool) -> list[Effect]:
+    """``view-vector``, ``half-vector`` and ``tangent-frame``: what the compiled terms' models
+    declare they need (:attr:`LightingModel.needs`; the diffuse model's, and the model's own if
+    its term is compiled; a model that declares nothing is assumed to need ``v``)."""
+    dm = model.diffuse_model
     needs: dict[str, str] = {}
     parts = [(dm, "diffuse")] if dm is not None else []
     if dm is None or specular:
@@ -336,6 +353,7 @@ def derive(
             needs.setdefault(n, why)
     if "half-vector" in needs and "view-vector" not in needs:
         needs["view-vector"] = "the half vector needs it"
+    out = []
     if "view-vector" in needs:
         out.append(Effect("view-vector", needs["view-vector"]))
     if "half-vector" in needs:
@@ -350,7 +368,12 @@ def derive(
                 "tangent plane, b = n x t)",
             )
         )
+    return out
 
+
+def _light_effects(lights: Sequence[Light]) -> list[Effect]:
+    """``light<i>:<kind>`` and ``light<i>:attenuation`` of every light, in order."""
+    out = []
     for i, light in enumerate(lights):
         why = {
             "directional": "a directional light: one direction, no position math",
@@ -366,61 +389,70 @@ def derive(
                     f"light {i} attenuates with distance {list(light.attenuation)}",
                 )
             )
-    if environment is not None:
+    return out
+
+
+def _environment_effects(model: type[LightingModel], specular: bool, environment) -> list[Effect]:
+    """``environment`` and its variant: ``environment:irradiance`` for Lambert's term alone,
+    ``environment:monte-carlo`` for any other."""
+    out = [
+        Effect(
+            "environment",
+            f"the scene has an environment ({environment.label()}, intensity "
+            f"{environment.intensity:g}, rotated {environment.rotate:g} degrees): light from "
+            "every direction",
+        )
+    ]
+    if environment_mode(model, specular) == "irradiance":
         out.append(
             Effect(
-                "environment",
-                f"the scene has an environment ({environment.label()}, intensity "
-                f"{environment.intensity:g}, rotated {environment.rotate:g} degrees): light from "
-                "every direction",
+                "environment:irradiance",
+                "the compiled terms are Lambert's diffuse term alone: the exact irradiance "
+                "map (no sampling)",
             )
         )
-        if environment_mode(model, specular) == "irradiance":
-            out.append(
-                Effect(
-                    "environment:irradiance",
-                    "the compiled terms are Lambert's diffuse term alone: the exact irradiance "
-                    "map (no sampling)",
-                )
-            )
-        else:
-            out.append(
-                Effect(
-                    "environment:monte-carlo",
-                    f"{model.name}'s terms are not Lambert's alone: Monte Carlo (environment "
-                    "samples by luminance x sin(theta) and cosine samples, MIS)",
-                )
-            )
-    casting = sorted(set(int(i) for i in shadow_lights if 0 <= int(i) < len(lights)))
-    if casting and receivers:
-        mapped = [i for i in casting if lights[i].kind in SHADOW_KINDS]
+    else:
         out.append(
             Effect(
-                "shadows",
-                f"light(s) {', '.join(map(str, casting))} cast shadows and an object can "
-                "shade another (VTK's shadow-map pass)",
-                compiled=bool(mapped),
+                "environment:monte-carlo",
+                f"{model.name}'s terms are not Lambert's alone: Monte Carlo (environment "
+                "samples by luminance x sin(theta) and cosine samples, MIS)",
             )
         )
-        for i in casting:
-            if i in mapped:
-                out.append(
-                    Effect(
-                        f"light{i}:shadow",
-                        f"light {i} casts shadows: its shadow-map factor "
-                        f"(VTK light {1 + mapped.index(i)})",
-                    )
+    return out
+
+
+def _shadow_effects(lights: Sequence[Light], casting: Sequence[int]) -> list[Effect]:
+    """``shadows`` and ``light<i>:shadow`` of the ``casting`` lights (indices, sorted), where an
+    object can shade another; compiled for the kinds VTK's shadow maps take."""
+    mapped = [i for i in casting if lights[i].kind in SHADOW_KINDS]
+    out = [
+        Effect(
+            "shadows",
+            f"light(s) {', '.join(map(str, casting))} cast shadows and an object can "
+            "shade another (VTK's shadow-map pass)",
+            compiled=bool(mapped),
+        )
+    ]
+    for i in casting:
+        if i in mapped:
+            out.append(
+                Effect(
+                    f"light{i}:shadow",
+                    f"light {i} casts shadows: its shadow-map factor "
+                    f"(VTK light {1 + mapped.index(i)})",
                 )
-            else:  # no kind is left out today; a future kind without maps would be reported here
-                out.append(
-                    Effect(
-                        f"light{i}:shadow",
-                        f"light {i} casts shadows, but VTK's shadow maps do not "
-                        f"take {lights[i].kind} lights",
-                        compiled=False,
-                    )
+            )
+        else:  # no kind is left out today; a future kind without maps would be reported here
+            out.append(
+                Effect(
+                    f"light{i}:shadow",
+                    f"light {i} casts shadows, but VTK's shadow maps do not "
+                    f"take {lights[i].kind} lights",
+                    compiled=False,
                 )
-    return EffectSet(model, tuple(out), len(lights))
+            )
+    return out
 
 
 def object_effects(scene, index: int, registry=None, textures: Mapping[str, bool] | None = None):
