@@ -135,7 +135,7 @@ def display_stage(implementation: str) -> str:
 
 #: ``#line`` base of block k is ``k * BLOCK_BASE`` (Mesa numbers the next line base + 1).
 BLOCK_BASE = 10000
-_GLUE_DEC_BLOCK = 8
+_VISLIGHT_DEC_BLOCK = 8
 _IMPL_BLOCK = 9
 
 
@@ -296,70 +296,139 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
 
     Specialised (the default), the code holds exactly the compiled effects of
     ``effects``. With ``all_effects`` it is the uber-shader: every effect the
-    model can have compiled in, for :data:`~vislight.effects.UBER_LIGHTS` light
+    model can have compiled in, for :data:`~vislight.shaders.effects.UBER_LIGHTS` light
     slots (or more), each effect switched by an ``int`` uniform
     (``vl_fx_specular``, ``vl_fx_texd``, ``vl_fx_texs``, ``vl_fx_view``,
     ``vl_light<i>_on``, ``vl_light<i>_kind`` 0/1/2 for directional/point/spot,
     ``vl_light<i>_fx_atten``) whose values :func:`uniform_values` takes from
     ``effects``; it renders the same image as the specialised shader.
+
+    The steps: what is compiled (:func:`_features`), the declarations (prelude, the model's
+    snippets, the environment's helpers), the surface (position, view vector, normal, textures),
+    the lights (:func:`vislight.shaders.light_code.light_code`), the environment
+    (:func:`vislight.shaders.environment.compose_parts`) and the colour.
     """
     model = effects.model
     key = effects.key(all_effects)
+    f = _features(effects, all_effects)
+    parts, params = _code_parts(model, f.specular)
+    env_dec, env_impl, env_uniforms, env_samplers = environment_parts(
+        effects.compiled, all_effects, f.specular, term_names(model)
+    )
+    blocks, dec = _declaration_blocks(params, parts, env_dec)
+    d_call, s_call = term_calls(model)  # vl_<term>_rgb for colour terms
+    light_lines, light_uniforms, loops = light_code(
+        effects, all_effects, key.slots, (d_call, s_call if f.specular else None)
+    )
+    impl = _surface_lines(f, all_effects) + light_lines + env_impl
+    impl += _colour_lines(f.specular, all_effects)
+    impl_text = "\n".join(impl) + "\n"
+    blocks.append(Block("vislight", _IMPL_BLOCK * BLOCK_BASE, impl_text))
+    return ComposedShader(
+        key=key,
+        model=model,
+        declarations="\n".join(dec),
+        implementation=f"#line {_IMPL_BLOCK * BLOCK_BASE}\n{impl_text}",
+        uniforms=tuple(_uniforms(model, params, f, all_effects) + light_uniforms + env_uniforms),
+        samplers=tuple(_samplers(f) + env_samplers),
+        blocks=tuple(blocks),
+        effects=effects,
+        loops=loops,
+    )
+
+
+@dataclass(frozen=True)
+class _Features:
+    """What of the surface a composed shader computes (:func:`_features`)."""
+
+    specular: bool  # the specular term
+    diffuse_texture: bool
+    specular_map: bool
+    view: bool  # the view vector
+    tangent: bool  # the tangent frame
+    normal_map: bool
+
+
+def _features(effects: EffectSet, all_effects: bool) -> _Features:
+    """What is compiled: the effect set's own features, or the uber-shader's (every one the
+    model can have, switched by uniforms; the normal map only where the object has one)."""
+    model = effects.model
     fx = set(effects.compiled)
-    model_has_s = "specular" in model.supplied_terms()
+    # The normal map is the object's, not a switch: in the uber-shader only with a map too.
+    normal_map = "normal-map" in fx
     if all_effects:
-        has_s, texd, texs, view = model_has_s, True, model_has_s, True
+        model_has_s = "specular" in model.supplied_terms()
         # The model's own input, not the scene's: computed whenever a term of the model reads it.
         tangent = any(
             "tangent-frame" in (m.needs or ())
             for m in (model, model.diffuse_model)
             if m is not None
         )
-    else:
-        has_s, texd, texs, view = (
-            "specular" in fx,
-            "diffuse-texture" in fx,
-            "specular-map" in fx,
-            "view-vector" in fx,
-        )
-        tangent = "tangent-frame" in fx
-    # The normal map is the object's, not a switch: in the uber-shader only with a map too.
-    normal_map = "normal-map" in fx
-    parts, params = _code_parts(model, has_s)
+        return _Features(model_has_s, True, model_has_s, True, tangent, normal_map)
+    return _Features(
+        "specular" in fx,
+        "diffuse-texture" in fx,
+        "specular-map" in fx,
+        "view-vector" in fx,
+        "tangent-frame" in fx,
+        normal_map,
+    )
 
+
+def _declaration_blocks(params: tuple, parts: Sequence[tuple[str, str]], env_dec: str):
+    """``(blocks, declaration lines)``: the prelude with the choice constants of ``params``, each
+    of the model's snippets, then vislight's own (the environment's helpers), each a block with
+    its own ``#line`` base."""
     blocks: list[Block] = []
     dec: list[str] = ["//VTK::Light::Dec"]
     consts = glsl_choice_constants(params)
-    blk, text = _snippet_block("vislight prelude", 1, PRELUDE + (consts + "\n" if consts else ""))
-    blocks.append(blk)
-    dec.append(text)
-    for k, (owner, snippet) in enumerate(parts, start=2):
-        blk, text = _snippet_block(owner, k, snippet)
+    texts = [("vislight prelude", 1, PRELUDE + (consts + "\n" if consts else ""))]
+    texts += [(owner, k, snippet) for k, (owner, snippet) in enumerate(parts, start=2)]
+    texts.append(("vislight", _VISLIGHT_DEC_BLOCK, env_dec))
+    for owner, k, text in texts:
+        blk, line = _snippet_block(owner, k, text)
         blocks.append(blk)
-        dec.append(text)
-    env = environment_parts(effects.compiled, all_effects, has_s, term_names(model))
-    blk, text = _snippet_block("vislight", _GLUE_DEC_BLOCK, env[0])
-    blocks.append(blk)
-    dec.append(text)
+        dec.append(line)
+    return blocks, dec
 
+
+def _uniforms(
+    model: type[LightingModel], params: tuple, f: _Features, all_effects: bool
+) -> list[tuple[str, str]]:
+    """``(name, GLSL type)`` of the uniforms before the lights': the model's parameters and data
+    arrays, the projection, the material and ambient light, the uber-shader's switches, the
+    tangent frame's axis."""
     uniforms: list[tuple[str, str]] = [(p.uniform, p.glsl_type) for p in params]
-    uniforms += data_uniforms(model, has_s)  # LightingModel.data: u_<name> arrays
-    if view:
+    uniforms += data_uniforms(model, f.specular)  # LightingModel.data: u_<name> arrays
+    if f.view:
         uniforms.append(("vl_ortho", "int"))
     uniforms += [("vl_ka", "vec3"), ("vl_ambient", "vec3"), ("vl_kd", "vec3")]
-    if has_s:
+    if f.specular:
         uniforms.append(("vl_ks", "vec3"))
     if all_effects:
         uniforms += [("vl_fx_texd", "int"), ("vl_fx_view", "int")]
-        if has_s:
+        if f.specular:
             uniforms += [("vl_fx_specular", "int"), ("vl_fx_texs", "int")]
+    if f.tangent:  # the object's y axis in view coordinates, per frame (camera_uniform_values)
+        uniforms.append(("vl_tangent_axis", "vec3"))
+    return uniforms
+
+
+def _samplers(f: _Features) -> list[str]:
+    """The object's texture samplers the code reads (the environment's come after)."""
     samplers = []
-    if texd:
+    if f.diffuse_texture:
         samplers.append("vl_tex_diffuse")
-    if texs:
+    if f.specular_map:
         samplers.append("vl_tex_specular")
-    if normal_map:
+    if f.normal_map:
         samplers.append(NORMAL_SAMPLER)
+    return samplers
+
+
+def _surface_lines(f: _Features, all_effects: bool) -> list[str]:
+    """The shading equation's first lines: position, view vector, normal (and its normal map),
+    tangent frame, texture colours, and the light sums set to zero."""
 
     def switched(flag: str, on: str, off: str) -> str:
         return f"{flag} != 0 ? {on} : {off}" if all_effects else on
@@ -368,7 +437,7 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
     impl = ["  vec3 vl_pos = vertexVC.xyz;"]
     if all_effects:
         impl.append(f"  vec3 vl_v = vl_fx_view != 0 ? ({v_code}) : vec3(0.0, 0.0, 1.0);")
-    elif view:
+    elif f.view:
         impl.append(f"  vec3 vl_v = {v_code};")
     else:
         # No compiled term uses v (their models declare so): a constant, nothing computed.
@@ -382,57 +451,40 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
         "  vec3 vl_n = dot(normalVCVSOutput, normalVCVSOutput) > 0.5 ? normalVCVSOutput : "
         "vec3(0.0, 0.0, 1.0);"
     )
-    if normal_map:
+    if f.normal_map:
         impl.append(NORMAL_MAP_CODE)
-    if tangent:  # the object's y axis in view coordinates, per frame (camera_uniform_values)
-        uniforms.append(("vl_tangent_axis", "vec3"))
+    if f.tangent:
         impl.append("  vl_t = vl_tangent(vl_n, vl_tangent_axis);")
         impl.append("  vl_b = cross(vl_n, vl_t);")
     tex_d = "texture(vl_tex_diffuse, tcoordVCVSOutput).rgb"
     impl.append(
         "  vec3 vl_texd = "
-        + (switched("vl_fx_texd", tex_d, "vec3(1.0)") if texd else "vec3(1.0)")
+        + (switched("vl_fx_texd", tex_d, "vec3(1.0)") if f.diffuse_texture else "vec3(1.0)")
         + ";"
     )
-    if has_s:
+    if f.specular:
         tex_s = "texture(vl_tex_specular, tcoordVCVSOutput).rgb"
         impl.append(
             "  vec3 vl_texs = "
-            + (switched("vl_fx_texs", tex_s, "vec3(1.0)") if texs else "vec3(1.0)")
+            + (switched("vl_fx_texs", tex_s, "vec3(1.0)") if f.specular_map else "vec3(1.0)")
             + ";"
         )
     impl.append("  vec3 vl_sum_d = vec3(0.0);")
-    d_call, s_call = term_calls(model)  # vl_<term>_rgb for colour terms
-    if has_s:
+    if f.specular:
         impl.append("  vec3 vl_sum_s = vec3(0.0);")
-    lines, used, loops = light_code(
-        effects, all_effects, key.slots, (d_call, s_call if has_s else None)
-    )
-    impl += lines
-    uniforms += used
-    impl, uniforms, samplers = impl + env[1], uniforms + env[2], samplers + env[3]
+    return impl
+
+
+def _colour_lines(specular: bool, all_effects: bool) -> list[str]:
+    """The shading equation's last lines: the colour from the sums, and the output."""
     colour = "vl_texd * (vl_ka * vl_ambient + vl_kd * vl_sum_d)"
-    if has_s:
+    if specular:
         colour += " + " + (
             "(vl_fx_specular != 0 ? vl_texs * vl_ks * vl_sum_s : vec3(0.0))"
             if all_effects
             else "vl_texs * vl_ks * vl_sum_s"
         )
-    impl.append(f"  vec3 vl_color = {colour};")
-    impl.append(OUTPUT_LINE)
-    impl_text = "\n".join(impl) + "\n"
-    blocks.append(Block("vislight", _IMPL_BLOCK * BLOCK_BASE, impl_text))
-    return ComposedShader(
-        key=key,
-        model=model,
-        declarations="\n".join(dec),
-        implementation=f"#line {_IMPL_BLOCK * BLOCK_BASE}\n{impl_text}",
-        uniforms=tuple(uniforms),
-        samplers=tuple(samplers),
-        blocks=tuple(blocks),
-        effects=effects,
-        loops=loops,
-    )
+    return [f"  vec3 vl_color = {colour};", OUTPUT_LINE]
 
 
 # ----------------------------------------------------------------------
