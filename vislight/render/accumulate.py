@@ -6,8 +6,8 @@ pixel's own low-discrepancy sequence. :class:`Accumulation` renders frame after 
 with the next indices, and keeps their running mean in a float64 buffer: after ``k`` frames the
 buffer is exactly the estimate of ``k * count`` samples per pixel (the same image whatever the
 samples per frame, up to float rounding). :func:`render_converged` is what the command line
-renders (``--samples``); the app (:mod:`vislight.app.progressive`) runs the same accumulation
-while nothing changes and restarts it on any change.
+renders (``--samples``); the app (:class:`vislight.app.environment.Progressive`) runs the same
+accumulation while nothing changes and restarts it on any change.
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 Rendering a mesh only reaches the directions its geometry and camera happen to
 produce, through interpolated normals. :class:`GPUEvaluator` instead feeds the
 model's composed ``vl_diffuse`` / ``vl_specular`` (the same prelude and
-snippets :func:`vislight.compose.compose` gives VTK's fragment shader) the
+snippets :func:`vislight.shaders.compose.compose` gives VTK's fragment shader) the
 float32 vectors you choose, one per pixel, and reads the results back from a
 float32 framebuffer:
 

@@ -330,7 +330,7 @@ class OffscreenRenderer(FloatWindow):
     # ------------------------------------------------------------------
     def render(self) -> RenderResult:
         """Render one frame and read it back. Raises
-        :class:`~vislight.shading.ShaderCompileError` if the model's GLSL fails."""
+        :class:`~vislight.render.shading.ShaderCompileError` if the model's GLSL fails."""
         if self.shader is None:
             raise RuntimeError("nothing to render: call load(scene) first")
         if self._to_window:

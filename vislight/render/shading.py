@@ -3,13 +3,13 @@
 :class:`ModelShader` owns the replacements and the custom uniforms of one
 actor. Values (model parameters, material, light colours and positions) are
 uploaded as uniforms and never recompile; the program changes only when the
-variant (the object's effect set, :mod:`vislight.effects`) changes: model,
+variant (the object's effect set, :mod:`vislight.shaders.effects`) changes: model,
 number or kind of lights, attenuation, presence of a texture, and ``ks``
 moving between 0 and a positive value.
 Camera-dependent uniforms are refreshed from the renderer's ``StartEvent``,
 so they are right for every render, interactive or not.
 
-A GLSL error does not raise inside VTK; :func:`vislight.vtkerrors.collect`
+A GLSL error does not raise inside VTK; :func:`vislight.render.vtkerrors.collect`
 captures the log and :meth:`ModelShader.check_compile` turns it into a
 :class:`ShaderCompileError` mapped to the snippet's own lines, after which the
 last good variant is restored.
@@ -133,8 +133,8 @@ def install_replacements(
     With ``vtk_shadows`` the program also runs in VTK's shadow-map passes:
     the baking pass writes depth after VTK's own light code, so that code
     stays behind vislight's, compiled only where the shadow lookup is absent
-    (:data:`~vislight.compose.SHADOW_TAIL`); in the shadow pass
-    (:data:`~vislight.compose.SHADOW_GUARD` defines ``VL_SHADOWS``) VTK's
+    (:data:`~vislight.shaders.compose.SHADOW_TAIL`); in the shadow pass
+    (:data:`~vislight.shaders.compose.SHADOW_GUARD` defines ``VL_SHADOWS``) VTK's
     light code and shadow factors are compiled out and vislight looks the
     maps up itself.
     """
@@ -184,11 +184,11 @@ class ModelShader(EnvironmentShading):
         any may be missing. A normal map needs texture coordinates on the mesh.
     all_effects : bool
         Use the all-effects uber-shader instead of the shader specialised to
-        the effect set (:mod:`vislight.effects`).
+        the effect set (:mod:`vislight.shaders.effects`).
     shadow_lights : sequence of int
         Lights whose shadows are rendered (the renderer must run VTK's
         shadow-map pass with matching VTK lights, see
-        :class:`vislight.scenerender.SceneRenderer`).
+        :class:`vislight.render.sceneview.SceneView`).
 
     Attributes
     ----------
@@ -197,7 +197,7 @@ class ModelShader(EnvironmentShading):
     variant_count : int
         How many times the variant changed (construction included): every
         switch of the fragment-shader replacements to a different
-        :class:`~vislight.compose.ShaderKey`, and every
+        :class:`~vislight.shaders.effects.ShaderKey`, and every
         :meth:`restore_last_good`.
     compile_count : int
         How many of those switches compile a program: the switches to a
@@ -391,7 +391,7 @@ class ModelShader(EnvironmentShading):
 
     @property
     def effects(self):
-        """The :class:`~vislight.effects.EffectSet` of the current variant."""
+        """The :class:`~vislight.shaders.effects.EffectSet` of the current variant."""
         return self.shader.effects if self.shader is not None else None
 
     def set_model(

@@ -222,7 +222,7 @@ def compose(
 ) -> ComposedShader:
     """Compose the fragment code of ``model`` for these lights, textures and material.
 
-    The effect set is derived by :func:`vislight.effects.derive` (no material
+    The effect set is derived by :func:`vislight.shaders.effects.derive` (no material
     means the default one, whose ``ks`` is positive); see :func:`compose_effects`.
     ``shadow_lights`` are the indices of the lights whose shadows the scene
     renders (given only when an object can shade another).

@@ -1,7 +1,7 @@
 """Effect sets: what one object of a scene calls for, each effect with its reason.
 
 The effect set of an object is derived from the scene by one function,
-:func:`derive`; :func:`vislight.compose.compose_effects` builds the shader
+:func:`derive`; :func:`vislight.shaders.compose.compose_effects` builds the shader
 from it, holding exactly the code of those effects. Pure Python, no VTK.
 
 Effects (names as printed by ``vislight scene info``):
@@ -205,7 +205,7 @@ class LightSlot:
 class ShaderKey:
     """Everything that selects a program variant (values excluded).
 
-    Derived from an :class:`~vislight.effects.EffectSet` by its ``key()``:
+    Derived from an :class:`~vislight.shaders.effects.EffectSet` by its ``key()``:
     ``effects`` are the names of the compiled effects; ``lights``,
     ``diffuse_texture`` and ``specular_texture`` restate the light slots and
     textures among them. The all-effects uber-shader has ``all_effects`` True,

@@ -1,6 +1,6 @@
 """The whole shading equation in NumPy: the reference the GPU path is tested against.
 
-Mirrors the composed GLSL of :mod:`vislight.compose` term by term::
+Mirrors the composed GLSL of :mod:`vislight.shaders.compose` term by term::
 
     colour = tex_d * (ka * Ia + kd * sum_i att_i Id_i D) + tex_s * ks * sum_i att_i Is_i S
 """
