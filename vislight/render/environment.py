@@ -32,13 +32,14 @@ The background
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
 from vislight.render.environment_map import EnvironmentMap, map_rotation
 from vislight.shaders import environment as envglsl
-from vislight.shaders.compose import ComposedShader
+from vislight.shaders.compose import OUTPUT_LINE, ComposedShader
 
 __all__ = [
     "float_texture",
@@ -108,8 +109,77 @@ ENV_TEXTURE_SAMPLERS = (*envglsl.ENV_SAMPLERS, envglsl.IRRADIANCE_SAMPLER, envgl
 
 
 class EnvironmentShading:
-    """Mixed into :class:`~vislight.render.shading.ModelShader` (which sets ``environment``,
-    ``env_textures``, ``env_first``, ``env_count``, ``accumulated`` and ``shader``)."""
+    """The environment's part of :class:`~vislight.render.shading.ModelShader`, mixed into it:
+    the environment's state, its stage, textures and uniform values (``ModelShader`` sets
+    ``shader``, ``display`` and ``actor`` and calls these where it builds and uploads its own)."""
+
+    def _init_environment(self, environment, env_textures: Mapping[str, Any] | None) -> None:
+        #: The scene's environment (:class:`~vislight.scene.environment.Environment`) and its
+        #: textures (:func:`environment_textures`).
+        self.environment = environment
+        self.env_textures: dict[str, Any] = dict(env_textures or {})
+        #: The Monte Carlo samples of the next frame: first index and count per pixel.
+        self.env_first = 0
+        self.env_count = 1
+        #: A display shader's accumulated image (a float texture), shown instead of its frame.
+        self.accumulated = None
+
+    def _environment_changed(self, environment, env_textures: Mapping[str, Any] | None) -> bool:
+        """Take the scene's environment and its textures; whether that is a new variant."""
+        new_env = dict(env_textures or {})
+        changed_tex = new_env.keys() != self.env_textures.keys() or any(
+            new_env[k] is not self.env_textures[k] for k in new_env
+        )
+        structural = environment != self.environment or changed_tex
+        self.environment, self.env_textures = environment, new_env
+        return structural
+
+    def _accumulated_stage(self, shader: ComposedShader, implementation: str) -> str:
+        """``implementation`` of a display shader with an environment made to show the
+        accumulated image when there is one
+        (:func:`vislight.shaders.environment.accumulated_stage`); any other unchanged."""
+        if self.display and self._env_mode(shader) is not None:
+            return envglsl.accumulated_stage(implementation, OUTPUT_LINE)
+        return implementation
+
+    def _environment_bound(self, shader: ComposedShader) -> dict[str, Any]:
+        """``{sampler: texture}`` of the environment's samplers ``shader`` reads: the maps (a
+        black dummy where the uber-shader has none), a display shader's accumulated image."""
+        bound = {}
+        for sampler in ENV_TEXTURE_SAMPLERS:
+            wanted = sampler in shader.samplers or (
+                sampler == envglsl.ACCUM_SAMPLER and self.display and self._env_mode(shader)
+            )
+            if wanted:
+                own = self.accumulated if sampler == envglsl.ACCUM_SAMPLER else None
+                bound[sampler] = own or self.env_textures.get(sampler) or env_dummy(sampler)
+        return bound
+
+    def _environment_values(self) -> dict[str, Any]:
+        """The environment's uniform values that do not depend on the camera (none without
+        environment code): its variant's switch, intensity, the frame's samples and, in a display
+        shader, whether the accumulated image is shown."""
+        if self.env_mode is None:
+            return {}
+        env_on = None
+        if self.environment is not None:
+            fx = self.shader.effects.compiled if self.shader.effects is not None else ()
+            env_on = envglsl.mode_of(fx)
+        intensity = self.environment.intensity if self.environment is not None else 0.0
+        values = envglsl.environment_values(env_on, intensity, self.env_first, self.env_count)
+        names = {n for n, _ in self.shader.uniforms}
+        out = {name: value for name, value in values.items() if name in names}
+        if self.display:
+            out["vl_env_show"] = int(self.accumulated is not None)
+        return out
+
+    def _environment_camera_values(self, view_rotation: np.ndarray) -> dict[str, Any]:
+        """The view-to-map rotation's rows (the camera's and the environment's ``rotate``;
+        none without environment code)."""
+        if self.env_mode is None:
+            return {}
+        rotate = self.environment.rotate if self.environment is not None else 0.0
+        return envglsl.view_to_map_rows(view_rotation, rotate)
 
     @staticmethod
     def _env_mode(shader: ComposedShader | None) -> str | None:

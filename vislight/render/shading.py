@@ -29,14 +29,12 @@ import numpy as np
 
 from vislight.models.base import LightingModel
 from vislight.render import vtkerrors
-from vislight.render.environment import ENV_TEXTURE_SAMPLERS, EnvironmentShading, env_dummy
+from vislight.render.environment import ENV_TEXTURE_SAMPLERS, EnvironmentShading
 from vislight.scene.images import image_problem
 from vislight.scene.lights import Light
 from vislight.scene.material import resolve_material
-from vislight.shaders import environment as envglsl
 from vislight.shaders.compose import (
     NORMAL_SAMPLER,
-    OUTPUT_LINE,
     SHADOW_GUARD,
     SHADOW_TAIL,
     ComposedShader,
@@ -236,15 +234,7 @@ class ModelShader(EnvironmentShading):
         env_textures: Mapping[str, Any] | None = None,
     ):
         self.actor = actor
-        #: The scene's environment (:class:`~vislight.scene.environment.Environment`) and its
-        #: textures (:func:`vislight.render.environment.environment_textures`).
-        self.environment = environment
-        self.env_textures: dict[str, Any] = dict(env_textures or {})
-        #: The Monte Carlo samples of the next frame: first index and count per pixel.
-        self.env_first = 0
-        self.env_count = 1
-        #: A display shader's accumulated image (a float texture), shown instead of its frame.
-        self.accumulated = None
+        self._init_environment(environment, env_textures)
         self.display = bool(display)
         #: The display stage's exposure and whether clipped pixels are marked (``display``).
         self.exposure = 1.0
@@ -287,9 +277,7 @@ class ModelShader(EnvironmentShading):
         sp = self.actor.GetShaderProperty()
         sp.ClearAllFragmentShaderReplacements()
         sp.GetFragmentCustomUniforms().RemoveAllUniforms()
-        impl = shader.implementation
-        if self.display and self._env_mode(shader) is not None:
-            impl = envglsl.accumulated_stage(impl, OUTPUT_LINE)
+        impl = self._accumulated_stage(shader, shader.implementation)
         impl = display_stage(impl) if self.display else impl
         install_replacements(sp, shader.declarations, impl, shader.vtk_shadows)
         if shader.samplers:
@@ -312,13 +300,7 @@ class ModelShader(EnvironmentShading):
                               ("normal", NORMAL_SAMPLER)):  # fmt: skip
             if sampler in shader.samplers:
                 bound[sampler] = self.textures.get(role) or _white_texture()
-        for sampler in ENV_TEXTURE_SAMPLERS:
-            wanted = sampler in shader.samplers or (
-                sampler == envglsl.ACCUM_SAMPLER and self.display and self._env_mode(shader)
-            )
-            if wanted:
-                own = self.accumulated if sampler == envglsl.ACCUM_SAMPLER else None
-                bound[sampler] = own or self.env_textures.get(sampler) or env_dummy(sampler)
+        bound.update(self._environment_bound(shader))
         for name in ("vl_tex_diffuse", "vl_tex_specular", NORMAL_SAMPLER, *ENV_TEXTURE_SAMPLERS):
             if name not in bound:
                 prop.RemoveTexture(name)
@@ -368,12 +350,7 @@ class ModelShader(EnvironmentShading):
         if shadow_lights is not None and tuple(shadow_lights) != self.shadow_lights:
             self.shadow_lights, structural = tuple(shadow_lights), True
         if environment is not _KEEP:
-            new_env = dict(env_textures or {})
-            changed_tex = new_env.keys() != self.env_textures.keys() or any(
-                new_env[k] is not self.env_textures[k] for k in new_env
-            )
-            structural |= environment != self.environment or changed_tex
-            self.environment, self.env_textures = environment, new_env
+            structural |= self._environment_changed(environment, env_textures)
         if structural:
             self._rebuild()
         else:
@@ -463,19 +440,8 @@ class ModelShader(EnvironmentShading):
         ).items():
             set_uniform(u, name, value)
         self._push_camera()
-        mode = self.env_mode
-        if mode is not None:
-            env_on = None
-            if self.environment is not None:
-                fx = self.shader.effects.compiled if self.shader.effects is not None else ()
-                env_on = envglsl.mode_of(fx)
-            intensity = self.environment.intensity if self.environment is not None else 0.0
-            values = envglsl.environment_values(env_on, intensity, self.env_first, self.env_count)
-            for name, value in values.items():
-                if name in {n for n, _ in self.shader.uniforms}:
-                    set_uniform(u, name, value)
-            if self.display:
-                u.SetUniformi("vl_env_show", int(self.accumulated is not None))
+        for name, value in self._environment_values().items():
+            set_uniform(u, name, value)
         if self.display:
             u.SetUniformf("vl_exposure", float(self.exposure))
             u.SetUniformi("vl_display_flags", 1 if self.mark_clipped else 0)
@@ -505,12 +471,9 @@ class ModelShader(EnvironmentShading):
             self.renderer.GetTiledAspectRatio(),
             model,
         )
+        values.update(self._environment_camera_values(view[:3, :3]))
         for name, value in values.items():
             set_uniform(u, name, value)
-        if self.env_mode is not None:
-            rotate = self.environment.rotate if self.environment is not None else 0.0
-            for name, value in envglsl.view_to_map_rows(view[:3, :3], rotate).items():
-                set_uniform(u, name, value)
 
     def _on_start(self, *_: Any) -> None:
         if self.shader is not None:
