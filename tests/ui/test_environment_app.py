@@ -35,7 +35,7 @@ def test_choose_environment_live_values_undo(make_main_window, qtbot):
     assert win.model.scene.environment == Environment("sky", intensity=2.5, rotate=45.0)
     qtbot.mouseClick(panel.background, QtCore.Qt.LeftButton, pos=QtCore.QPoint(8, 8))
     assert win.model.scene.environment.background
-    assert win.left.scene_view._background.visible
+    assert win.left.scene_view.environment_view.background_visible
     # the slider's steps are one change each: background, rotation, intensity
     for _ in range(3):
         win.model.undo()

@@ -37,7 +37,8 @@ from typing import Any
 
 import numpy as np
 
-from vislight.render.environment_map import EnvironmentMap, map_rotation
+from vislight.render.environment_map import EnvironmentMap, environment_map, map_rotation
+from vislight.scene.limits import SceneValueError, radiance_problem
 from vislight.shaders import environment as envglsl
 from vislight.shaders.compose import OUTPUT_LINE, ComposedShader
 
@@ -50,6 +51,7 @@ __all__ = [
     "BACKGROUND_WIDTH",
     "background_radiance",
     "EnvironmentBackground",
+    "EnvironmentView",
 ]
 
 
@@ -287,3 +289,65 @@ class EnvironmentBackground:
 
     def close(self) -> None:
         self.renderer.RemoveActor(self.actor)
+
+
+# ----------------------------------------------------------------------
+# One renderer's environment
+class EnvironmentView:
+    """The environment of the scene one renderer shows
+    (:class:`~vislight.render.sceneview.SceneView`): its map as loaded, the maps' textures
+    every object's shader binds, and the background.
+
+    Attributes
+    ----------
+    map : EnvironmentMap or None
+        The map shown (None: no environment).
+    textures : dict
+        Its textures (:func:`environment_textures`; empty without a map).
+    """
+
+    def __init__(self, renderer) -> None:
+        self.renderer = renderer
+        self.map: EnvironmentMap | None = None
+        self.textures: dict[str, Any] = {}
+        self._background: EnvironmentBackground | None = None  # made when first wanted
+
+    @staticmethod
+    def load(environment) -> EnvironmentMap | None:
+        """The map of ``environment`` (None: none), changing nothing: raises
+        :class:`~vislight.render.environment_map.EnvironmentReadError` for a file that cannot
+        be read and :class:`~vislight.scene.limits.SceneValueError` for a map too bright for
+        the GPU at its intensity."""
+        if environment is None:
+            return None
+        env_map = environment_map(environment)
+        problem = radiance_problem("environment.intensity", env_map.peak * environment.intensity,
+                                   "the image's peak radiance x intensity")  # fmt: skip
+        if problem is not None:
+            raise SceneValueError([problem])
+        return env_map
+
+    def use(self, env_map: EnvironmentMap | None) -> None:
+        """Show ``env_map`` (from :meth:`load`): its textures, made again only for a new map."""
+        if env_map is not self.map:
+            self.map = env_map
+            self.textures = environment_textures(env_map) if env_map is not None else {}
+
+    def show_background(self, environment) -> None:
+        """The environment behind the objects (``background = true``), or the plain colour."""
+        want = environment is not None and environment.background
+        if want and self._background is None:
+            self._background = EnvironmentBackground(self.renderer)
+        if self._background is not None:
+            self._background.show(environment if want else None, self.map)
+
+    @property
+    def background_visible(self) -> bool:
+        """Whether the environment is drawn behind the objects."""
+        return self._background is not None and self._background.visible
+
+    def close(self) -> None:
+        """Remove the background from the renderer."""
+        if self._background is not None:
+            self._background.close()
+            self._background = None

@@ -1,14 +1,14 @@
 """A scene document shaded in one VTK renderer (no Qt).
 
-:class:`SceneView` is shared by the off-screen renderers and each of the
-app's views: it shows a :class:`~vislight.scene.document.Scene` -- one actor
-and one :class:`~vislight.render.shading.ModelShader` per object, the light
-markers, the shadow maps -- and :meth:`SceneView.show` changes only what
-differs from what it shows: values update uniforms, a new model, light kind,
-texture or shadow recompiles the affected objects' variants only (VTK's
-shader cache keeps the programs it compiled), a new mesh is read only when
-its name changes. It works on any PyVista plotter (an off-screen
-:class:`pyvista.Plotter` or a ``pyvistaqt.QtInteractor``).
+:class:`SceneView` is shared by the off-screen renderers and each of the app's views: it shows
+a :class:`~vislight.scene.document.Scene` -- one actor and one
+:class:`~vislight.render.shading.ModelShader` per object, the light markers, the shadow maps,
+the environment (:class:`~vislight.render.environment.EnvironmentView`) -- and
+:meth:`SceneView.show` changes only what differs from what it shows: values update uniforms, a
+new model, light kind, texture or shadow recompiles the affected objects' variants only (VTK's
+shader cache keeps the programs it compiled), a new mesh is read only when its name changes. It
+works on any PyVista plotter (an off-screen :class:`pyvista.Plotter` or a
+``pyvistaqt.QtInteractor``).
 
 Each object's transform is its actor's user matrix; VTK derives the normal
 matrix from it, so normals stay right under rotation and non-uniform scale.
@@ -30,8 +30,8 @@ import numpy as np
 from vislight.models import default_registry
 from vislight.models.base import LightingModel
 from vislight.render.camera import apply_camera, camera_for
-from vislight.render.environment import EnvironmentBackground, environment_textures
-from vislight.render.environment_map import EnvironmentMap, environment_map
+from vislight.render.environment import EnvironmentView
+from vislight.render.environment_map import EnvironmentMap
 from vislight.render.markers import LightMarkers
 from vislight.render.meshes import MeshData, get_mesh, interactive_lod
 from vislight.render.shading import ModelShader, load_texture
@@ -42,7 +42,6 @@ from vislight.scene.limits import (
     SceneValueError,
     check_scene_values,
     extent_problem,
-    radiance_problem,
 )
 from vislight.scene.material import resolve_material
 from vislight.scene.transform import check_transform
@@ -221,9 +220,8 @@ class SceneView:
         )
         self._world_points = np.zeros((0, 3))  # a sample of all objects' points (shadow cones)
         self._lights: list[Light] = []  # the scene's lights, resolved
-        self.env_map: EnvironmentMap | None = None  # the environment's map, as shown
-        self._env_textures: dict[str, Any] = {}
-        self._background = None  # the environment drawn behind the objects
+        #: The environment's map, textures and background, as shown.
+        self.environment_view = EnvironmentView(self.renderer)
         self.centre = np.zeros(3)
         self.radius = 1.0
         self.bounds = (-np.ones(3), np.ones(3))
@@ -284,16 +282,10 @@ class SceneView:
             self.markers_visible = bool(markers)
         loaded = self._load(scene)
         env = scene.environment
-        env_map = environment_map(env) if env is not None else None  # a bad file fails here
-        if env_map is not None:
-            problem = radiance_problem("environment.intensity", env_map.peak * env.intensity,
-                                       "the image's peak radiance x intensity")  # fmt: skip
-            if problem is not None:
-                raise SceneValueError([problem])
+        env_map = self.environment_view.load(env)  # a bad file or too bright a map fails here
         # From here on nothing can fail on the input.
-        if env_map is not self.env_map:
-            self.env_map = env_map
-            self._env_textures = environment_textures(env_map) if env_map is not None else {}
+        self.environment_view.use(env_map)
+        env_textures = self.environment_view.textures
         prev = self.scene
         moved = prev is None or len(prev.objects) != len(loaded)
         for ov in self.objects[len(loaded) :]:
@@ -334,28 +326,25 @@ class SceneView:
                 ov.shader = ModelShader(
                     ov.actor, self.renderer, ld.model, ld.params, ld.material, lights,
                     scene.ambient, ld.textures, self.all_effects, casting, self.display,
-                    env, self._env_textures,
+                    env, env_textures,
                 )  # fmt: skip
                 if self.display:
                     ov.shader.set_display(self.exposure, self.mark_clipped)
             else:
                 ov.shader.update(
                     ld.model, ld.params, ld.material, lights, scene.ambient, ld.textures,
-                    self.all_effects, casting, env, self._env_textures,
+                    self.all_effects, casting, env, env_textures,
                 )  # fmt: skip
         self.scene = scene.copy()
-        self._update_background(env)
+        self.environment_view.show_background(env)
         if relit or markers is not None:
             self._shadows.update(lights, casting, self._world_points, self.centre, self.radius)
             self._update_markers(lights)
 
-    def _update_background(self, env) -> None:
-        """The environment behind the objects (``background = true``), or the plain colour."""
-        want = env is not None and env.background
-        if want and self._background is None:
-            self._background = EnvironmentBackground(self.renderer)
-        if self._background is not None:
-            self._background.show(env if want else None, self.env_map)
+    @property
+    def env_map(self) -> EnvironmentMap | None:
+        """The environment's map, as shown (None: no environment)."""
+        return self.environment_view.map
 
     @property
     def env_sampled(self) -> bool:
@@ -561,7 +550,5 @@ class SceneView:
         self.objects = []
         self.markers.close()
         self._shadows.close()
-        if self._background is not None:
-            self._background.close()
-            self._background = None
+        self.environment_view.close()
         self.scene = None
