@@ -244,3 +244,89 @@ def test_the_dock_is_built_when_opened_at_its_height_or_the_saved_one(make_main_
     qtbot.waitUntil(lambda: again.brdf_panel is not None)
     qtbot.wait(50)
     assert again.brdf_dock.isVisible() and abs(again.brdf_dock.height() - saved) <= 2
+
+
+def cli_slices(win, tmp_path):
+    """``vislight plot --kind slice`` of the two views' models and values, as H x W arrays
+    indexed [theta_d cell, theta_h cell] (a grey material: one number per sample)."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    def sets(values):
+        out = []
+        for k, v in values.items():
+            out += ["--set", f"{k}={','.join(map(str, v)) if isinstance(v, tuple | list) else v}"]
+        return out
+
+    left, right = win.model.scene.view("left"), win.model.scene.view("right")
+    material = dict(win.model.scene.subject.material)
+    out = tmp_path / "slice.json"
+    exe = os.path.join(os.path.dirname(sys.executable), "vislight")
+    proc = subprocess.run(
+        [exe, "plot", "--kind", "slice", "--model", left.model, *sets({**material, **left.params}),
+         "--compare", right.model, *sets(right.params), "--json", str(out)],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(out.read_text())
+    arrays = []
+    for samples in (doc["samples"], doc["compare"]["samples"]):
+        a = np.full((90, 90), np.nan)
+        for s in samples:
+            a[int(s["theta_d_deg"]), int(s["theta_h_deg"])] = s["brdf"]
+        assert np.isfinite(a).all()
+        arrays.append(a)
+    return arrays
+
+
+def test_the_slice_panels_show_the_clis_values_over_0_to_90_degrees_with_colour_bars(
+    dock, qtbot, tmp_path
+):
+    """On the screen: each panel's plot area is its image from 0 to 90 degrees on both axes,
+    coloured as the CLI's values on the shared (models) or symmetric (difference) scale, and
+    each panel has its colour bar, low colours at the bottom."""
+    import pyqtgraph as pg
+
+    # The CLI's colour maps (matplotlib's magma is pyqtgraph's own), not the panel's.
+    cmaps = [pg.colormap.get("magma")] * 2 + [pg.colormap.getFromMatplotlib("RdBu_r")]
+    win, panel = dock
+    win.model.set_model("left", "phong")
+    panel.tabs.setCurrentIndex(TABS.index("slice"))
+    qtbot.waitUntil(lambda: panel.draws["slice"] >= 1 and "slice" not in panel._dirty)
+    qtbot.wait(100)
+    grab = panel.slice.grab()
+    grab.save(str(tmp_path / "slice.png"))
+    img = grab.toImage().convertToFormat(QtGui.QImage.Format_RGB888)
+    w, h = img.width(), img.height()
+    px = np.frombuffer(img.constBits(), np.uint8, count=img.bytesPerLine() * h)
+    px = px.reshape(h, img.bytesPerLine())[:, : 3 * w].reshape(h, w, 3).astype(int)
+    ratio = grab.devicePixelRatio()
+
+    def screen(scene_point):  # a scene point to the grab's pixel (row, column)
+        p = panel.slice.mapFromScene(scene_point)
+        return int(p.y() * ratio), int(p.x() * ratio)
+
+    left, right = cli_slices(win, tmp_path)
+    top = max(np.percentile(left, 95), np.percentile(right, 95)) or 1.0
+    lim = np.percentile(np.abs(right - left), 99) or 1.0
+    shown_values = [(left, 0.0, top), (right, 0.0, top), (right - left, -lim, lim)]
+    # Three points inside, and the four corner cells: the image fills 0-90 on both axes.
+    cells = [(10, 80), (45, 45), (85, 20), (0, 0), (89, 0), (0, 89), (89, 89)]
+    for k, (values, lo, hi) in enumerate(shown_values):
+        cmap = cmaps[k]
+        box = panel.slice.plots[k].vb
+        for th, td in cells:
+            want = cmap.map(np.clip((values[td, th] - lo) / (hi - lo), 0, 1), mode="byte")[:3]
+            at = box.mapViewToScene(QtCore.QPointF(th + 0.5, td + 0.5))
+            got = px[screen(at)]
+            assert np.abs(got - want).max() <= 8, (k, (th, td), got, want)
+        # The colour bar beside the panel: its colour map from low (bottom) to high (top).
+        bar = panel.slice.bars[k]
+        assert bar.levels() == pytest.approx((lo, hi), rel=1e-9)
+        rect = bar.bar.sceneBoundingRect()
+        for t in (0.1, 0.5, 0.9):
+            r, c = screen(QtCore.QPointF(rect.center().x(), rect.bottom() - t * rect.height()))
+            want = cmap.map(t, mode="byte")[:3]
+            assert np.abs(px[r, c] - want).max() <= 12, (k, t, px[r, c], want)

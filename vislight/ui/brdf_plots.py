@@ -198,41 +198,81 @@ class ThetaHPlot(pg.PlotWidget):
             self.setTitle(text[1], size="9pt")
 
 
+#: The slice's extent: theta_h on x, theta_d on y, 0-90 degrees each.
+SLICE_RECT = (0.0, 0.0, 90.0, 90.0)
+#: The slice panels' colour maps: both models on one scale, their difference diverging
+#: (those of ``vislight plot --kind slice``: magma, and matplotlib's RdBu_r).
+SLICE_CMAPS = ("magma", "magma", "RdBu_r")
+
+
+def slice_colormap(k: int) -> pg.ColorMap:
+    """The colour map of slice panel ``k`` (0, 1: the models; 2: their difference)."""
+    name = SLICE_CMAPS[k]
+    return pg.colormap.get(name) if name == "magma" else pg.colormap.getFromMatplotlib(name)
+
+
+def slice_levels(values: Sequence[np.ndarray]) -> tuple[float, float | None]:
+    """The slice panels' scales, as ``vislight plot --kind slice`` draws them: the models' from
+    0 to the larger 95th percentile (grazing peaks would hide the rest), the difference of two
+    symmetric about 0 to the 99th percentile of its magnitude (``None`` for one model); a
+    scale that would be 0 is 1."""
+    top = max([float(np.percentile(x, 95)) for x in values] + [0.0]) or 1.0
+    if len(values) != 2:
+        return top, None
+    return top, float(np.percentile(np.abs(values[1] - values[0]), 99)) or 1.0
+
+
 class SlicePlot(pg.GraphicsLayoutWidget):
-    """The theta_h/theta_d slices of both models (shared colour scale up to the 95th
-    percentile) and their difference, right minus left (diverging colours)."""
+    """The theta_h/theta_d slices of both models and their difference, right minus left.
+
+    Each panel shows its image at its true extent, theta_h and theta_d from 0 to 90 degrees
+    (the view held to it: zoom in, never out), with a colour bar: the two models on one
+    scale, the difference on a symmetric one (:func:`slice_levels`); the same values and
+    colour maps as ``vislight plot --kind slice``."""
 
     def __init__(self, parent=None) -> None:
         super().__init__(parent)
         self.setBackground("w")
-        self.plots, self.images = [], []
-        for k, cmap in enumerate(("magma", "magma", "CET-D1")):
+        self.plots, self.images, self.bars = [], [], []
+        rect = QtCore.QRectF(*SLICE_RECT)
+        for k in range(3):
             p = self.addPlot(row=0, col=k)
-            p.setAspectLocked(True)
-            p.setLabel("bottom", "\u03b8\u2095")
-            p.setLabel("left", "\u03b8d")
+            p.setLabel("bottom", "\u03b8\u2095 (degrees)")
+            p.setLabel("left", "\u03b8d (degrees)")
             img = pg.ImageItem(axisOrder="row-major")
-            img.setColorMap(pg.colormap.get(cmap))
-            img.setRect(QtCore.QRectF(0, 0, 90, 90))
+            img.setImage(np.zeros((2, 2)), autoLevels=False, levels=(0.0, 1.0), rect=rect)
             p.addItem(img)
-            p.setRange(xRange=(0, 90), yRange=(0, 90), padding=0)
+            p.vb.setLimits(xMin=0.0, xMax=90.0, yMin=0.0, yMax=90.0)
+            p.setRange(xRange=(0.0, 90.0), yRange=(0.0, 90.0), padding=0)
+            bar = pg.ColorBarItem(values=(-1.0, 1.0) if k == 2 else (0.0, 1.0), width=14,
+                                  colorMap=slice_colormap(k), interactive=False,
+                                  colorMapMenu=False, pen=_GREY)  # fmt: skip
+            bar.setImageItem(img, insert_in=p)
+            if k == 2:
+                bar.setLabel("right", "right \u2212 left")
             self.plots.append(p)
             self.images.append(img)
+            self.bars.append(bar)
         self.values: list[np.ndarray] = []
 
     def show_results(self, slices: Sequence, which="luminance", log=False, times_cos=False):
         self.values = [shown(s.values, which, log, s.cos_in if times_cos else None) for s in slices]
-        top = max([float(np.percentile(x, 95)) for x in self.values] + [1e-12])
+        top, lim = slice_levels(self.values)
+        rect = QtCore.QRectF(*SLICE_RECT)
         for k, (img, p) in enumerate(zip(self.images[:2], self.plots[:2])):
             if k < len(slices):
-                img.setImage(self.values[k], levels=(0.0, top))
+                img.setImage(self.values[k], autoLevels=False, rect=rect)
                 p.setTitle(f"<span style='color:{COLOURS[k]}'>{slices[k].label}</span>", size="9pt")
             else:
                 img.clear()
-        if len(slices) == 2:
-            diff = self.values[1] - self.values[0]
-            lim = max(float(np.percentile(np.abs(diff), 99)), 1e-12)
-            self.images[2].setImage(diff, levels=(-lim, lim))
+            self.bars[k].setLevels((0.0, top))
+        label = _label(which, log, times_cos)
+        if label != getattr(self, "_label", None):  # beside the two models' shared scale
+            self._label = label
+            self.bars[1].setLabel("right", label)
+        if lim is not None:
+            self.images[2].setImage(self.values[1] - self.values[0], autoLevels=False, rect=rect)
+            self.bars[2].setLevels((-lim, lim))
             self.plots[2].setTitle(f"right \u2212 left (\u00b1{lim:.3g})", size="9pt")
         else:
             self.images[2].clear()
