@@ -25,6 +25,7 @@ from vislight.analysis.brdf_plots import (
     channel,
     lobe_points,
     shown,
+    slice_levels,
 )
 from vislight.files import atomic_write
 
@@ -189,7 +190,7 @@ def _slices(fig, results: Sequence[Slice], which, log, times_cos) -> None:
     """One image per BRDF on a shared scale (up to the 95th percentile: grazing peaks would
     hide the rest), and the difference of two."""
     shown_ = [shown(s.values, which, log, s.cos_in if times_cos else None) for s in results]
-    top = max(float(np.percentile(x, 95)) for x in shown_) or 1.0
+    top, lim = slice_levels(shown_)
     axes = np.atleast_1d(fig.subplots(1, len(results) + (len(results) == 2)))
     im = None
     for ax, s, x in zip(axes, results, shown_):
@@ -198,7 +199,6 @@ def _slices(fig, results: Sequence[Slice], which, log, times_cos) -> None:
     fig.colorbar(im, ax=list(axes[: len(results)]), shrink=0.8, label=label)
     if len(results) == 2:
         diff = shown_[1] - shown_[0]
-        lim = float(np.percentile(np.abs(diff), 99)) or 1.0
         title = f"{results[1].label} \u2212 {results[0].label}"
         im = draw_slice(axes[2], results[0], values=diff, cmap="RdBu_r", vmin=-lim, vmax=lim,
                         title=title)  # fmt: skip

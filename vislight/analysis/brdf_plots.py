@@ -35,7 +35,7 @@ Each plot function takes anything with the :class:`Brdf` call signature
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -46,6 +46,7 @@ from vislight.scene.material import resolve_material
 
 __all__ = [
     "VIEW_COLOURS",
+    "slice_levels",
     "CHANNELS",
     "LUMINANCE",
     "check_theta_in",
@@ -385,3 +386,27 @@ def shown(values, which: str = "luminance", log: bool = False, cos_in=None) -> n
     if cos_in is not None:
         x = x * np.asarray(cos_in)
     return np.log10(np.maximum(x, 0.0) + 1.0) if log else x
+
+
+def slice_levels(values: Sequence[np.ndarray]) -> tuple[float, float | None]:
+    """The θh/θd slices' colour scales (one rule for ``vislight plot --kind slice`` and the
+    BRDF dock).
+
+    Parameters
+    ----------
+    values : sequence of ndarray
+        The values shown of each model's slice (one or two).
+
+    Returns
+    -------
+    top : float
+        The models' shared scale, 0 to the larger 95th percentile (grazing peaks would hide
+        the rest).
+    lim : float or None
+        The difference of two (right minus left), symmetric about 0 to the 99th percentile
+        of its magnitude; ``None`` for one model. A scale that would be 0 is 1.
+    """
+    top = max([float(np.percentile(x, 95)) for x in values] + [0.0]) or 1.0
+    if len(values) != 2:
+        return top, None
+    return top, float(np.percentile(np.abs(values[1] - values[0]), 99)) or 1.0

@@ -33,6 +33,7 @@ from vislight.analysis.brdf_plots import (
     polar,
     shown,
     slice_grid,
+    slice_levels,
     theta_h_curve,
 )
 from vislight.app.jobs import Job
@@ -51,6 +52,7 @@ __all__ = [
     "channel",
     "lobe_points",
     "shown",
+    "slice_levels",
 ]
 
 #: The plots, by name: ``polar``, the 3-D ``lobe``, the theta_h/theta_d ``slice``, the
