@@ -8,6 +8,7 @@ point metadata.
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 import tomllib
@@ -239,3 +240,43 @@ def test_the_toon_examples_own_tests_pass(tmp_path):
     summary = proc.stdout.strip().splitlines()[-1]
     assert "passed" in summary and "failed" not in summary and "skipped" not in summary, summary
     assert int(summary.split()[0]) >= 6
+
+
+class WrongTwice(LightingModel):
+    """The GLSL of the diffuse term is half its NumPy twin; the NumPy specular is NaN at n.l = 0;
+    the diffuse term's exact formula (Lambert) says the GPU is the side that is off."""
+
+    name = "wrong-twice-test"
+    terms = ("diffuse", "specular")
+    needs = ()
+    glsl = (
+        "float vl_diffuse(vec3 n, vec3 l, vec3 v) { return 0.5 * max(dot(n, l), 0.0); }\n"
+        "float vl_specular(vec3 n, vec3 l, vec3 v) { return max(dot(n, l), 0.0); }\n"
+    )
+
+    def diffuse(self, n, l, v, p):
+        return np.maximum(dot(n, l), 0.0)
+
+    def specular(self, n, l, v, p):
+        c = dot(n, l)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.maximum(c, 0.0) * (c / c)
+
+    def exact_diffuse(self, n, l, v, p):
+        return np.maximum(dot(n, l), 0.0)
+
+
+@pytest.mark.gpu
+def test_check_models_table_names_term_side_and_worst_input(vislight_check_model):
+    with pytest.raises(AssertionError) as info:
+        vislight_check_model(WrongTwice, kinds=("numpy", "direction"), cases=["normal-incidence"])
+    failed = _failed(info)
+    numpy_row = failed[("numpy", "defaults")]
+    assert "specular: non-finite or negative values" in numpy_row
+    assert numpy_row.endswith("| specular: numpy")  # the contract checks the NumPy twin alone
+    line = failed[("direction", "normal-incidence")]
+    assert "specular: NumPy non-finite or negative (defaults, normal-incidence) at n=(" in line
+    assert "diffuse: GPU off the exact formula (defaults, normal-incidence) at n=(" in line
+    got = re.search(r"GPU off the .* \[\]: GPU ([\d.]+), NumPy ([\d.]+), exact ([\d.]+)", line)
+    gpu, numpy_, exact = (float(x) for x in got.groups())
+    assert numpy_ == exact == pytest.approx(1.0, abs=1e-5) and gpu == pytest.approx(0.5, abs=1e-5)

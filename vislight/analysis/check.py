@@ -17,18 +17,36 @@ For every model (built-in or third-party) and every case of
 * reciprocity and energy rows (:func:`check_physics`, ``--physics``) for what
   each model claims (:attr:`~vislight.models.base.LightingModel.claims`).
 
+A failing row says what went wrong (:class:`~vislight.analysis.check_rows.Row`,
+defined exactly in docs/hard-cases.md): the model's ``term`` (``diffuse`` or ``specular``), the
+``side`` that went wrong (``gpu``, ``numpy``, ``both``, or ``disagree``: the
+two differ beyond the tolerance and no exact formula says which one is off),
+and the ``worst`` input (``n``, ``l``, ``v``, the parameter values, both sides'
+values there and the exact formula's), with one entry per failing term in
+``failures``.
+
 The command itself is :mod:`vislight.cli.check`.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from vislight.analysis import hardcases as hc
+from vislight.analysis.check_rows import (
+    PROBLEMS,
+    SHADING,
+    SIDES,
+    Row,
+    as_json,
+    describe_failure,
+    format_table,
+)
 from vislight.analysis.physics import (
     ENERGY_TOLERANCE,
     VIEW_COSINES,
@@ -37,13 +55,15 @@ from vislight.analysis.physics import (
     reciprocity_error,
 )
 from vislight.scene.document import Scene
-from vislight.shaders.equation import shade
+from vislight.shaders.equation import light_vectors, shade
 
 __all__ = [
     "Row",
+    "SIDES",
     "check_directions",
     "check_scenes",
     "check_physics",
+    "describe_failure",
     "format_table",
 ]
 
@@ -55,34 +75,6 @@ TERMINATOR_BAND = 0.02
 #: Input perturbation (relative) and repetitions of the sensitivity of models that are
 #: discontinuous by design: a sample this close to a step may land on either side on the GPU.
 DISCONTINUOUS_PERTURBATION = (2.0**-16, 16)
-
-
-@dataclass
-class Row:
-    """One line of the table."""
-
-    model: str
-    kind: str
-    case: str
-    worst_value: float = 0.0
-    worst_diff: float = 0.0
-    diff_ratio: float = 0.0  # worst diff / allowed diff (<= 1 passes)
-    jump: float = 0.0
-    bad_values: int = 0  # non-finite or negative
-    samples: int = 0
-    ok: bool = True
-    note: str = ""
-
-    def merge(self, other: Row) -> None:
-        self.worst_value = max(self.worst_value, other.worst_value)
-        self.worst_diff = max(self.worst_diff, other.worst_diff)
-        self.diff_ratio = max(self.diff_ratio, other.diff_ratio)
-        self.jump = max(self.jump, other.jump)
-        self.bad_values += other.bad_values
-        self.samples += other.samples
-        self.ok = self.ok and other.ok
-        if other.note and other.note not in self.note:
-            self.note = (self.note + "; " if self.note else "") + other.note
 
 
 def _f32(a: np.ndarray) -> np.ndarray:
@@ -109,14 +101,147 @@ def _stats(
             fin = x[np.isfinite(x)]
             if fin.size:
                 worst = max(worst, float(np.max(np.abs(fin))))
-        with np.errstate(invalid="ignore"):
-            d = np.abs(g - r)
-        d = np.where(np.isfinite(d), d, np.inf)
+        d = _abs_diff(g, r)
         if d.size:
             diff = max(diff, float(np.max(d)))
             ratio = max(ratio, float(np.max(d / a)))
     ok = bad == 0 and ratio <= 1.0 and (jump == 0.0 or allow_jump)
     return Row(model, kind, case, worst, diff, ratio, jump, bad, int(ref[0].size), ok)
+
+
+def _abs_diff(g: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """``|g - r|``, ``inf`` where either is not finite."""
+    with np.errstate(invalid="ignore"):
+        d = np.abs(g - r)
+    return np.where(np.isfinite(d), d, np.inf)
+
+
+def _bad(x: np.ndarray) -> np.ndarray:
+    """Where values are non-finite or negative."""
+    with np.errstate(invalid="ignore"):
+        return ~np.isfinite(x) | (x < 0)
+
+
+@dataclass
+class _Case:
+    """One direction case under one parameter setting: the inputs and both sides' terms."""
+
+    model: Any
+    setting: str
+    direction_case: str
+    p: Mapping[str, Any]
+    inputs: tuple[np.ndarray, np.ndarray, np.ndarray]  # float32 values, as float64
+    samples: Any  # hc.Samples of the case (its sweeps)
+    f64: tuple[np.ndarray, np.ndarray]  # NumPy on the unrounded inputs (the sweeps' values)
+    ref: tuple[np.ndarray, np.ndarray]  # NumPy on the float32 inputs
+    gpu: tuple[np.ndarray, np.ndarray]
+    allowed: tuple[np.ndarray, np.ndarray]
+    jumps: tuple[float, float]
+
+
+def _exact_at(c: _Case, term: str, i: int) -> float | None:
+    """The exact formula of ``term`` at sample ``i``, where the model has one and the input
+    is in its exact region (where the bounded term equals it); else None."""
+    if term not in c.model.exact_terms():
+        return None
+    n, l, v = (x[i] for x in c.inputs)
+    try:
+        value, region = c.model.evaluate_exact(n, l, v, c.p)[term]
+    except Exception:  # noqa: BLE001 - a plugin's hook may raise anything
+        return None
+    e = float(value)
+    return e if bool(region) and math.isfinite(e) else None
+
+
+def _entry(c: _Case, which: int, i: int) -> dict[str, Any]:
+    """The input of sample ``i`` with both sides' values of term ``which`` there."""
+    term = ("diffuse", "specular")[which]
+    return {
+        "setting": c.setting,
+        "direction_case": c.direction_case,
+        "n": as_json(c.inputs[0][i]),
+        "l": as_json(c.inputs[1][i]),
+        "v": as_json(c.inputs[2][i]),
+        "params": as_json(dict(c.p)),
+        "gpu": float(c.gpu[which][i]),
+        "numpy": float(c.ref[which][i]),
+        "exact": _exact_at(c, term, i),
+        "allowed": float(c.allowed[which][i]),
+        "ratio": float(_abs_diff(c.gpu[which][i], c.ref[which][i]) / c.allowed[which][i]),
+    }
+
+
+def _side_off_exact(entry: dict[str, Any]) -> str:
+    """Which side is off the exact formula (``disagree`` where there is none)."""
+    e = entry["exact"]
+    if e is None:
+        return "disagree"
+    gpu_off = abs(entry["gpu"] - e) > entry["allowed"]
+    numpy_off = abs(entry["numpy"] - e) > entry["allowed"]
+    return {(True, True): "both", (True, False): "gpu", (False, True): "numpy"}.get(
+        (gpu_off, numpy_off), "disagree"
+    )
+
+
+def _jump_at(c: _Case, which: int) -> int:
+    """The sample before the largest step of term ``which`` on the case's sweeps."""
+    f = c.f64[which]
+    best, at = -1.0, 0
+    for a, b in c.samples.sweeps:
+        if b - a < 2:
+            continue
+        steps = np.abs(np.diff(f[a:b]))
+        steps = np.where(np.isfinite(steps), steps, np.inf)
+        k = int(np.argmax(steps))
+        if steps[k] > best:
+            best, at = float(steps[k]), a + k
+    return at
+
+
+def _term_failures(c: _Case, which: int, allow_jump: bool) -> list[dict[str, Any]]:
+    """What went wrong with one term on one case: a bad value, a difference, a jump."""
+    term = ("diffuse", "specular")[which]
+    g, r = c.gpu[which], c.ref[which]
+    bad_g, bad_r = _bad(g), _bad(r)
+    out = []
+    if bad_g.any() or bad_r.any():
+        side = "both" if bad_g.any() and bad_r.any() else "gpu" if bad_g.any() else "numpy"
+        both = bad_g & bad_r
+        i = int(np.argmax(both if both.any() else bad_g | bad_r))
+        out.append({"term": term, "side": side, "problem": PROBLEMS[0], **_entry(c, which, i)})
+    else:
+        ratio = _abs_diff(g, r) / c.allowed[which]
+        i = int(np.argmax(ratio)) if ratio.size else 0
+        if ratio.size and ratio[i] > 1.0:
+            e = _entry(c, which, i)
+            out.append({"term": term, "side": _side_off_exact(e), "problem": "difference", **e})
+    if c.jumps[which] > 0.0 and not allow_jump:
+        e = _entry(c, which, _jump_at(c, which))
+        out.append({"term": term, "side": "numpy", "problem": "jump", **e})
+    return out
+
+
+def _case_row(c: _Case, discontinuous: bool) -> Row:
+    """The direction row of one case under one setting, with what went wrong."""
+    row = _stats(
+        c.model.name,
+        "direction",
+        c.direction_case,
+        c.ref,
+        c.gpu,
+        c.allowed,
+        max(c.jumps),
+        discontinuous,
+    )
+    for which in range(2):
+        row.failures += _term_failures(c, which, discontinuous)
+    row.set_failures(row.failures)
+    if not row.failures and c.ref[0].size:
+        ratios = [float(np.max(_abs_diff(g, r) / a)) for g, r, a in zip(c.gpu, c.ref, c.allowed)]
+        which = int(np.argmax(ratios))
+        i = int(np.argmax(_abs_diff(c.gpu[which], c.ref[which]) / c.allowed[which]))
+        row.term, row.worst = ("diffuse", "specular")[which], _entry(c, which, i)
+    return row
 
 
 def check_directions(
@@ -129,7 +254,7 @@ def check_directions(
     model : LightingModel subclass
     gpu : GPUEvaluator
     settings : list of (name, values), optional
-        Default: :func:`~vislight.hardcases.parameter_settings` of the model.
+        Default: :func:`~vislight.analysis.hardcases.parameter_settings` of the model.
     cases : sequence of str, optional
         Direction case names (default: all).
     discontinuous : bool
@@ -137,6 +262,13 @@ def check_directions(
         are reported but do not fail, and the sensitivity that widens the allowed
         difference uses :data:`DISCONTINUOUS_PERTURBATION`, so that a sample next
         to a step may take the value on its other side.
+
+    Returns
+    -------
+    (list of Row, list of Row)
+        One row per direction case (every setting) and one per parameter
+        setting (every case); a failing row names its term, side and worst
+        input (:class:`Row`).
     """
     samples = hc.direction_samples(cases)
     names = list(samples)
@@ -157,17 +289,20 @@ def check_directions(
         prow = Row(model.name, "parameter", pname)
         for i, c in enumerate(names):
             sl = slice(offsets[i], offsets[i + 1])
-            jd, js = hc.sweep_jumps(model, p, samples[c], (d64[sl], s64[sl]))
-            row = _stats(
-                model.name,
-                "direction",
+            case = _Case(
+                model,
+                pname,
                 c,
+                p,
+                (n32[sl], l32[sl], v32[sl]),
+                samples[c],
+                (d64[sl], s64[sl]),
                 (dref[sl], sref[sl]),
                 (dg[sl], sg[sl]),
                 (hc.allowed_difference(dref[sl], sd[sl]), hc.allowed_difference(sref[sl], ss[sl])),
-                max(jd, js),
-                discontinuous,
+                hc.sweep_jumps(model, p, samples[c], (d64[sl], s64[sl])),
             )
+            row = _case_row(case, discontinuous)
             if not row.ok:
                 row.note = f"fails at {pname}"
             by_case[c].merge(row)
@@ -187,6 +322,67 @@ def _pixel_world(renderer, size) -> tuple[np.ndarray, np.ndarray]:
     cx = ((np.arange(w) + 0.5) / w * 2.0 - 1.0) * scale * (w / h)
     cy = -((np.arange(h) + 0.5) / h * 2.0 - 1.0) * scale
     return np.broadcast_arrays(fx + cx[None, :], fy + cy[:, None])
+
+
+@dataclass
+class _Pixels:
+    """A rendered scene case: the image, the compared pixels and their NumPy reference."""
+
+    img: np.ndarray  # (h, w, 3), the GPU's
+    mask: np.ndarray  # (h, w) compared pixels
+    nrm: np.ndarray  # (h, w, 3) analytic normals
+    pos: np.ndarray  # (h, w, 3) surface points
+    ref: np.ndarray  # (mask.sum(), 3), NumPy's shading of the compared pixels
+    allowed: float
+    lights: list
+    model: Any
+
+    def entry(self, rc: tuple[int, int]) -> dict[str, Any]:
+        """The input and both sides' RGB values at pixel ``rc`` (row, column)."""
+        y, x = rc
+        k = int(np.sum(self.mask[:y]) + np.sum(self.mask[y, :x])) if self.mask[y, x] else None
+        n, p = self.nrm[y, x], self.pos[y, x]
+        l = light_vectors(self.lights[0], p[None], n[None])[0][0] if self.lights else None
+        got, ref = self.img[y, x], self.ref[k] if k is not None else None
+        d = float(np.max(_abs_diff(got, ref))) if ref is not None else math.inf
+        return {
+            "pixel": [int(y), int(x)],
+            "n": as_json(n),
+            "l": as_json(l),
+            "v": [0.0, 0.0, 1.0],
+            "position": as_json(p),
+            "params": as_json(dict(self.model.resolve({}))),
+            "gpu": as_json(got),
+            "numpy": as_json(ref),
+            "exact": None,
+            "allowed": self.allowed,
+            "ratio": d / self.allowed,
+        }
+
+
+def _describe_scene_row(row: Row, px: _Pixels, discontinuous: bool) -> None:
+    """Set a rendered row's term (``shading``), side and worst pixel."""
+    row.term = SHADING
+    bad_img = np.any(_bad(px.img), axis=-1)
+    bad_ref = np.zeros_like(px.mask)
+    bad_ref[px.mask] = np.any(_bad(px.ref), axis=-1)
+    failure = None
+    if bad_img.any() or bad_ref.any():
+        both = bad_img & bad_ref
+        side = "both" if bad_img.any() and bad_ref.any() else "gpu" if bad_img.any() else "numpy"
+        where = both if both.any() else bad_img | bad_ref
+        rc = np.unravel_index(int(np.argmax(where)), where.shape)
+        failure = {"term": SHADING, "side": side, "problem": PROBLEMS[0], **px.entry(rc)}
+    elif px.mask.any():
+        d = np.zeros(px.mask.shape)
+        d[px.mask] = np.max(_abs_diff(px.img[px.mask], px.ref), axis=-1)
+        rc = np.unravel_index(int(np.argmax(d)), d.shape)
+        entry = px.entry(rc)
+        if not discontinuous and row.diff_ratio > 1.0:
+            failure = {"term": SHADING, "side": "disagree", "problem": "difference", **entry}
+        row.worst = entry
+    if failure is not None:
+        row.set_failures([failure])
 
 
 def check_scenes(
@@ -235,7 +431,7 @@ def check_scenes(
             0.1,
         )
         scale = max(1.0, float(np.max(np.abs(ref))) if ref.size else 1.0)
-        diff = np.abs(got - ref)
+        diff = _abs_diff(got, ref)
         worst_diff = float(np.max(diff)) if diff.size else 0.0
         fin = img[np.isfinite(img)]
         row = Row(
@@ -252,6 +448,8 @@ def check_scenes(
         row.ok = bad == 0 and (discontinuous or row.diff_ratio <= 1.0) and mask.sum() > 0
         if mask.sum() == 0:
             row.note = "no pixel to compare"
+        pixels = _Pixels(img, mask, nrm, pos, ref, SCENE_TOL * scale, resolved, model)
+        _describe_scene_row(row, pixels, discontinuous)
         rows.append(row)
     return rows
 
@@ -275,6 +473,7 @@ def check_physics(model) -> list[Row]:
                     0,
                     err <= 1e-9,
                     "relative BRDF asymmetry",
+                    side="" if err <= 1e-9 else "numpy",
                 )
             )
         if claim_applies(model, "energy-conserving", values):
@@ -292,27 +491,7 @@ def check_physics(model) -> list[Row]:
                     0,
                     rho <= 1.0 + ENERGY_TOLERANCE,
                     "largest directional albedo of a term",
+                    side="" if rho <= 1.0 + ENERGY_TOLERANCE else "numpy",
                 )
             )
     return rows
-
-
-def format_table(rows: Iterable[Row]) -> str:
-    """The rows as a text table."""
-    head = (
-        f"{'model':<12} {'kind':<11} {'case':<40} {'worst value':>11} {'|GPU-NumPy|':>11} "
-        f"{'/allowed':>8} {'jump':>8}  result"
-    )
-    lines = [head, "-" * len(head)]
-    for r in rows:
-        res = "ok" if r.ok else "FAIL"
-        if r.bad_values:
-            res += f" ({r.bad_values} non-finite or negative)"
-        if r.note and not r.ok:
-            res += f" [{r.note}]"
-        lines.append(
-            f"{r.model:<12} {r.kind:<11} {r.case[:40]:<40} "
-            f"{r.worst_value:>11.4g} {r.worst_diff:>11.3g} "
-            f"{r.diff_ratio:>8.3f} {r.jump:>8.3g}  {res}"
-        )
-    return "\n".join(lines)

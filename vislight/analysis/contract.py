@@ -120,22 +120,29 @@ def check_numpy(
     for pname, values in settings or parameter_settings(model):
         row = Row(model.name, "numpy", pname, samples=len(n))
         problems: list[str] = []
+        bad_terms: list[str] = []
         try:
             p = model.resolve(values)
             for term in model.terms:
                 problems += _term_problems(model, term, n, l, v, p)
             if not problems:
-                for x in model.evaluate(n, l, v, p):
-                    row.bad_values += int(np.sum(~np.isfinite(x)) + np.sum(x < 0))
+                for term, x in zip(("diffuse", "specular"), model.evaluate(n, l, v, p)):
+                    bad = int(np.sum(~np.isfinite(x)) + np.sum(x < 0))
+                    if bad:
+                        bad_terms.append(term)
+                    row.bad_values += bad
                     fin = x[np.isfinite(x)]
                     if fin.size:
                         row.worst_value = max(row.worst_value, float(np.max(np.abs(fin))))
         except Exception as exc:  # noqa: BLE001 - a plugin may raise anything
             problems.append(f"raises {type(exc).__name__}: {exc}")
         if row.bad_values:
-            problems.append("non-finite or negative values")
+            problems.append(f"{' and '.join(bad_terms)}: non-finite or negative values")
         row.ok = not problems
         row.note = "; ".join(problems)
+        if problems:  # the NumPy twin alone is checked here
+            row.side = "numpy"
+            row.term = next((t for t in ("diffuse", "specular") if problems[0].startswith(t)), "")
         rows.append(row)
     return rows
 

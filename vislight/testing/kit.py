@@ -67,6 +67,7 @@ def _renderer(renderer, model) -> Iterator[Any]:
 
 
 def _error_row(model, kind: str, exc: BaseException) -> Row:
+    """A failing row for a check that raised (the model's code, its GLSL)."""
     text = " ".join(str(exc).split())
     return Row(model.name, kind, "(raised)", ok=False, note=f"{type(exc).__name__}: {text}")
 
@@ -127,22 +128,43 @@ def check_model(
     Returns
     -------
     list of Row
-        Every row, when all of them pass.
+        Every row, when all of them pass (each with its ``term`` and ``worst``
+        input: the one closest to failing).
 
     Raises
     ------
     AssertionError
-        If any row fails: the message is the table of the failing rows.
+        If any row fails: the message is the table of the failing rows, each
+        ending with what went wrong: the term (``diffuse``, ``specular``), the
+        side (the GPU, the NumPy twin, both, or the two disagreeing), the worst
+        input (``n``, ``l``, ``v``, the parameter values) and both sides'
+        values there (:class:`~vislight.analysis.check.Row`,
+        docs/hard-cases.md).
     ValueError
         For an unknown kind.
     """
     __tracebackhide__ = True  # pytest: show the table, not this function
     if isinstance(model, str):
         model = default_registry().get(model)
+    kinds = _known_kinds(kinds)
+    rows = _numpy_rows(model, kinds, settings, cases)
+    rows += _gpu_rows(model, kinds, settings, cases, discontinuous, gpu)
+    rows += _scene_rows(model, kinds, discontinuous, renderer)
+    _assert_all_pass(model, rows)
+    return rows
+
+
+def _known_kinds(kinds: Iterable[str]) -> tuple[str, ...]:
+    """``kinds`` as a tuple; ``ValueError`` for one not in :data:`KINDS`."""
     kinds = tuple(kinds)
     unknown = [k for k in kinds if k not in KINDS]
     if unknown:
         raise ValueError(f"unknown kind {unknown[0]!r} (expected some of {', '.join(KINDS)})")
+    return kinds
+
+
+def _numpy_rows(model, kinds, settings, cases) -> list[Row]:
+    """The ``numpy`` and ``claims`` rows: no GPU needed."""
     rows: list[Row] = []
     if "numpy" in kinds:
         rows += check_numpy(model, settings, cases)
@@ -151,28 +173,41 @@ def check_model(
             rows += check_claims(model)
         except Exception as exc:  # noqa: BLE001 - a plugin may raise anything
             rows.append(_error_row(model, "claims", exc))
-    if "direction" in kinds or "parameter" in kinds:
-        try:
-            with _gpu(gpu) as g:
-                by_case, by_param = check_directions(
-                    model, g, settings, cases, discontinuous=discontinuous
-                )
-            rows += (by_case if "direction" in kinds else []) + (
-                by_param if "parameter" in kinds else []
+    return rows
+
+
+def _gpu_rows(model, kinds, settings, cases, discontinuous, gpu) -> list[Row]:
+    """The ``direction`` and ``parameter`` rows: the composed GLSL on exact inputs."""
+    if "direction" not in kinds and "parameter" not in kinds:
+        return []
+    try:
+        with _gpu(gpu) as g:
+            by_case, by_param = check_directions(
+                model, g, settings, cases, discontinuous=discontinuous
             )
-        except Exception as exc:  # noqa: BLE001 - GLSL that does not compile, a raising term...
-            rows.append(_error_row(model, "direction", exc))
+    except Exception as exc:  # noqa: BLE001 - GLSL that does not compile, a raising term...
+        return [_error_row(model, "direction", exc)]
+    return (by_case if "direction" in kinds else []) + (by_param if "parameter" in kinds else [])
+
+
+def _scene_rows(model, kinds, discontinuous, renderer) -> list[Row]:
+    """The ``geometry`` and ``light`` rows: degenerate meshes and odd lights through VTK."""
     scene_kinds = tuple(k for k in kinds if k in ("geometry", "light"))
-    if scene_kinds:
-        try:
-            with _renderer(renderer, model) as r:
-                rows += check_scenes(model, r, kinds=scene_kinds, discontinuous=discontinuous)
-        except Exception as exc:  # noqa: BLE001
-            rows.append(_error_row(model, scene_kinds[0], exc))
+    if not scene_kinds:
+        return []
+    try:
+        with _renderer(renderer, model) as r:
+            return check_scenes(model, r, kinds=scene_kinds, discontinuous=discontinuous)
+    except Exception as exc:  # noqa: BLE001
+        return [_error_row(model, scene_kinds[0], exc)]
+
+
+def _assert_all_pass(model, rows: Sequence[Row]) -> None:
+    """Raise ``AssertionError`` with the table of the failing rows, if any."""
+    __tracebackhide__ = True
     failed = [r for r in rows if not r.ok]
     if failed:
         raise AssertionError(
             f"check_model({model.name}): {len(failed)} of {len(rows)} checks failed\n"
             + format_table(failed)
         )
-    return rows
