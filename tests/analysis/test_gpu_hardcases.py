@@ -6,6 +6,10 @@
 * Geometry and light cases are rendered through VTK and compared per pixel.
 * Hypothesis draws random unit vectors (mixed with the singular
   configurations) and parameter values from each model's schema.
+
+Each built-in model's whole catalogue on the GPU (every direction case x every
+parameter setting, the geometry and light cases) runs through
+``vislight.testing.check_model`` in its own module, tests/models/test_<model>.py.
 """
 
 from __future__ import annotations
@@ -16,7 +20,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from vislight.analysis import hardcases as hc
-from vislight.analysis.check import check_directions, check_scenes
+from vislight.analysis.check import check_directions
 from vislight.models import FloatParam, LightingModel, default_registry
 from vislight.models.glsl import dot, reflect, vl_pow
 from vislight.models.lambert import Lambert
@@ -45,15 +49,6 @@ def gpu():
     g.close()
 
 
-@pytest.fixture(scope="module")
-def small_renderer():
-    from vislight.render.offscreen import OffscreenRenderer
-
-    r = OffscreenRenderer((48, 48))
-    yield r
-    r.close()
-
-
 def test_inputs_reach_the_shader_exactly(gpu):
     rng = np.random.default_rng(0)
     n, l, v = (rng.normal(size=(20000, 3)).astype(np.float32) for _ in range(3))
@@ -77,28 +72,6 @@ def test_compile_errors_are_reported(gpu):
     with pytest.raises(ShaderCompileError) as err:
         gpu.evaluate(Broken, [0, 0, 1], [0, 0, 1], [0, 0, 1])
     assert any("broken-gpu-eval-test line 2" in e for e in err.value.entries)
-
-
-@pytest.mark.parametrize("name", BUILTINS)
-def test_catalogue_on_the_gpu(gpu, name):
-    """Every parameter setting x every direction case: finite, >= 0, continuous, GPU = NumPy."""
-    model = default_registry().get(name)
-    by_case, by_param = check_directions(model, gpu)
-    assert {r.case for r in by_case} == {c.name for c in hc.DIRECTION_CASES}
-    assert len(by_param) == len(hc.parameter_settings(model))
-    for r in by_case + by_param:
-        assert r.ok, r
-        assert r.samples > 0
-
-
-@pytest.mark.parametrize("name", BUILTINS)
-def test_geometry_and_light_cases_render(small_renderer, name):
-    """Degenerate meshes and odd lights through VTK: finite, >= 0 and equal to the NumPy shading."""
-    model = default_registry().get(name)
-    rows = check_scenes(model, small_renderer)
-    assert {r.case for r in rows} == {c.name for c in hc.GEOMETRY_CASES + hc.LIGHT_CASES}
-    for r in rows:
-        assert r.ok, r
 
 
 class CutOffPhong(LightingModel):

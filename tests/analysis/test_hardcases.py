@@ -1,6 +1,7 @@
 """The hard-case catalogue in NumPy: every built-in model x every case, physics, bounded forms.
 
-The GPU side of the same catalogue is in test_gpu_hardcases.py.
+The GPU side of the same catalogue is in test_gpu_hardcases.py and, for each built-in model,
+through check_model in tests/models/test_<model>.py.
 """
 
 from __future__ import annotations

@@ -15,6 +15,7 @@ from vislight.scene.lights import Light
 from vislight.shaders.compose import compose, uniform_values
 from vislight.shaders.effects import shader_key
 from vislight.shaders.equation import shade
+from vislight.testing import KINDS
 
 MATERIALS = ("gold-metallic-paint", "white-diffuse-bball", "chrome", "paper_red_rgb", "notebook")
 RGB = tuple(f"vl_diffuse_rgb(n, l, v).{c}" for c in "rgb")
@@ -174,3 +175,17 @@ def test_lit_sphere_gpu_equals_numpy(renderer, name):
     assert np.isfinite(got).all()
     assert np.abs(got - ref).max() <= tol, np.abs(got - ref).max()
     assert ref.max() - ref.min() > 0.1
+
+
+def test_passes_check_model_for_some_materials(vislight_check_model):
+    """check_model as a plugin author runs it, on a diffuse and a mirror-like material
+    (``vislight check --model measured`` runs all 159; 2.5 s each here): NumPy contract, GPU
+    hard cases, rendered scenes. Not the claims: those check every one of the 159 materials
+    (80 s; test_symmetrised_brdf_is_reciprocal_and_continuous_through_the_normal in
+    tests/models/test_measured_data.py measures the reciprocity)."""
+    settings = [(f"material={m}", {"material": m}) for m in ("white-diffuse-bball", "chrome")]
+    kinds = [k for k in KINDS if k != "claims"]
+    rows = vislight_check_model(Measured, settings=settings, kinds=kinds)
+    assert [r.case for r in rows if r.kind == "parameter"] == [s for s, _ in settings]
+    assert {r.case for r in rows if r.kind == "direction"} == {c.name for c in hc.DIRECTION_CASES}
+    assert {r.kind for r in rows} == {"numpy", "direction", "parameter", "geometry", "light"}
