@@ -167,3 +167,27 @@ def test_physics_rows_blame_the_numpy_twin():
     (row,) = check_physics(Doubled)
     assert row.kind == "energy" and not row.ok and row.side == "numpy"
     assert row.worst_value == pytest.approx(2.0, rel=1e-2)
+
+
+def test_rows_merge_keep_the_worst_failure_of_each_term():
+    from vislight.analysis.check_rows import PROBLEMS, as_json
+
+    def failure(term, problem, ratio, side="gpu"):
+        return {"term": term, "side": side, "problem": problem, "ratio": ratio, "n": [0, 0, 1]}
+
+    a = Row("m", "parameter", "defaults", ok=False)
+    a.set_failures([failure("diffuse", "difference", 3.0)])
+    b = Row("m", "parameter", "defaults", ok=False)
+    b.set_failures(
+        [failure("diffuse", "difference", 7.0), failure("specular", PROBLEMS[0], 1.0, "numpy")]
+    )
+    a.merge(b)
+    by = {(f["term"], f["problem"]): f["ratio"] for f in a.failures}
+    assert by == {("diffuse", "difference"): 7.0, ("specular", "non-finite or negative"): 1.0}
+    # a bad value counts before a larger difference
+    assert (a.term, a.side) == ("specular", "numpy") and a.worst == {"ratio": 1.0, "n": [0, 0, 1]}
+    assert as_json({"v": np.float32(0.5), "t": (1, np.int64(2)), "ok": np.bool_(True)}) == {
+        "v": 0.5,
+        "t": [1, 2],
+        "ok": True,
+    }

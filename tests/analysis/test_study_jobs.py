@@ -1,0 +1,67 @@
+"""vislight.analysis.study_jobs: a study job's cache key and the per-job cache."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from vislight.analysis.study_jobs import (
+    FitJob,
+    StudyGeometry,
+    read_cached,
+    study_cache_dir,
+    write_cached,
+)
+from vislight.models import Registry, default_registry
+from vislight.models.glsl import dot
+from vislight.scene.lights import Light
+
+
+def _geometry(shift=0.0):
+    n = np.tile([0.0, 0.0, 1.0], (4, 1))
+    p = np.arange(12, dtype=float).reshape(4, 3) + shift
+    return StudyGeometry(n, p, np.tile([0.0, 0.0, 1.0], (4, 1)), [Light("directional")])
+
+
+def test_geometry_digest_follows_the_pixels_and_lights():
+    g = _geometry()
+    assert g.digest() == _geometry().digest()
+    assert g.digest() != _geometry(1e-9).digest()
+    other = replace(g, lights=[Light("directional", intensity=2.0)])
+    assert other.digest() != g.digest()
+    assert g.table().n.shape == (4, 3)
+
+
+def test_job_key_follows_the_job_the_geometry_and_the_models_code():
+    job = FitJob("alum-bronze", "lambert")
+    digest = _geometry().digest()
+    key = job.key(digest)
+    assert key == FitJob("alum-bronze", "lambert").key(digest) and len(key) == 64
+    assert FitJob("alum-bronze", "lambert", grid=8).key(digest) != key
+    assert FitJob("chrome", "lambert").key(digest) != key
+    assert job.key(_geometry(1.0).digest()) != key
+
+    class Edited(default_registry().get("lambert")):
+        """Lambert under the same name, its NumPy code changed: the cached fit is stale."""
+
+        name = "lambert"
+
+        def diffuse(self, n, l, v, p):
+            return np.maximum(dot(n, l), 0.0) * 0.5
+
+    reg = Registry()
+    reg.register(Edited)
+    assert job.key(digest, reg) != key
+
+
+def test_cache_round_trip_and_unreadable_entries(tmp_path, monkeypatch):
+    write_cached("k1", {"error": 0.25, "params": {"sigma": 0.3}}, tmp_path)
+    assert read_cached("k1", tmp_path) == {"error": 0.25, "params": {"sigma": 0.3}}
+    assert read_cached("absent", tmp_path) is None
+    (tmp_path / "bad.json").write_text("{not json")
+    assert read_cached("bad", tmp_path) is None
+    monkeypatch.setenv("VISLIGHT_CACHE", str(tmp_path / "c"))
+    assert study_cache_dir() == tmp_path / "c" / "study"
+    write_cached("k2", {"error": 1.0})
+    assert read_cached("k2") == {"error": 1.0}
