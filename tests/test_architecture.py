@@ -215,3 +215,59 @@ def test_the_main_window_is_a_view():
     """The main window builds widgets and forwards to vislight.app: under 400 lines."""
     lines = len((PACKAGE / "ui" / "main_window.py").read_text(encoding="utf-8").splitlines())
     assert lines < 400, f"vislight/ui/main_window.py has {lines} lines"
+
+
+# ----------------------------------------------------------------------
+# tests/ mirrors the package: a folder per subpackage, a test module importing every module
+#: Non-UI modules no test module has to import, each with why. Keep it short and honest.
+UNTESTED_ALONE = {
+    # `python -m vislight.cli`: importing it runs the command line; tests/models/test_registry.py
+    # runs it as a child process.
+    "vislight.cli.__main__": "runs the CLI when imported",
+    # Renamed or folded into other modules by other parts of issue 21 while this test was
+    # written (the merge replaces each by its new module, which this test then checks):
+    "vislight.analysis.references": "renamed in issue 21 (part A2)",
+    "vislight.render.envshading": "folded into the render environment module (issue 21, A1)",
+    "vislight.render.background": "may move into the render environment module (issue 21, A1)",
+    "vislight.shaders.model_data": "folded back into the shaders (issue 21, part A1)",
+    "vislight.testing.plugin": "renamed to vislight.testing.fixtures (issue 21, part D1)",
+}
+
+
+def _imported_by_tests() -> set[str]:
+    """Every ``vislight`` module a file in tests/ imports directly (``import a.b``,
+    ``from a.b import c`` where ``c`` may itself be a module), at any depth of the file."""
+    out: set[str] = set()
+    for path in (ROOT / "tests").rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Import):
+                out.update(a.name for a in node.names)
+            elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
+                out.add(node.module)
+                out.update(f"{node.module}.{a.name}" for a in node.names)
+    return out
+
+
+def test_tests_mirror_every_package_and_import_every_module():
+    """Each subpackage ``vislight/<x>/`` has its ``tests/<x>/``, and each module outside
+    ``vislight.ui`` (whose widgets are tested through the window) is imported by some test
+    module, so that it has tests of its own: a package counts as imported with any of its
+    modules (importing one runs the package), :data:`UNTESTED_ALONE` lists the exceptions."""
+    folders = [
+        p.name
+        for p in sorted(PACKAGE.iterdir())
+        if (p / "__init__.py").is_file() and not (ROOT / "tests" / p.name).is_dir()
+    ]
+    assert not folders, "subpackages without a tests/ folder: " + ", ".join(folders)
+    imported = _imported_by_tests()
+    missing = [
+        name
+        for name in modules()
+        if name != "vislight.ui"
+        and not name.startswith("vislight.ui.")
+        and name not in UNTESTED_ALONE
+        and not any(m == name or m.startswith(name + ".") for m in imported)
+    ]
+    assert not missing, "modules no test imports (give each tests of its own): " + ", ".join(
+        missing
+    )
