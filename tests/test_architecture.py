@@ -271,3 +271,20 @@ def test_tests_mirror_every_package_and_import_every_module():
     assert not missing, "modules no test imports (give each tests of its own): " + ", ".join(
         missing
     )
+
+
+def test_every_builtin_model_has_its_own_test_module_through_check_model():
+    """As a plugin of Mitsuba 3 has its test file: ``tests/models/test_<module>.py`` for each
+    built-in model, running it through the plugin author's ``check_model`` kit."""
+    from vislight.models import default_registry
+
+    missing = []
+    for model in default_registry():
+        if not model.__module__.startswith("vislight.models."):
+            continue
+        stem = model.__module__.rsplit(".", 1)[1]
+        path = ROOT / "tests" / "models" / f"test_{stem}.py"
+        text = path.read_text(encoding="utf-8") if path.is_file() else ""
+        if not re.search(r"\bvislight_check_model\(|\bcheck_model\(", text):
+            missing.append(f"{model.name} ({path.relative_to(ROOT)})")
+    assert not missing, "built-in models without a check_model test module: " + ", ".join(missing)
