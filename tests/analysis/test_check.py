@@ -3,6 +3,8 @@ input, in the rows, the table and ``vislight check --json``."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -191,3 +193,34 @@ def test_rows_merge_keep_the_worst_failure_of_each_term():
         "t": [1, 2],
         "ok": True,
     }
+
+
+class NaNOnGPU(LightingModel):
+    """Lambert in NumPy; its GLSL is 0/0 (NaN) everywhere."""
+
+    name = "nan-on-gpu-test"
+    terms = ("diffuse",)
+    needs = ()
+    glsl = (
+        "float vl_diffuse(vec3 n, vec3 l, vec3 v) {\n"
+        "  float z = dot(n, l) - dot(n, l);\n"
+        "  return z / z;\n"
+        "}\n"
+    )
+
+    def diffuse(self, n, l, v, p):
+        return np.maximum(dot(n, l), 0.0)
+
+
+def test_a_rendered_row_names_the_gpu_and_the_pixel(vislight_scene_renderer):
+    from vislight.analysis.check import SHADING, check_scenes
+    from vislight.testing.kit import registered
+
+    with registered(vislight_scene_renderer.registry, NaNOnGPU):
+        (row,) = check_scenes(NaNOnGPU, vislight_scene_renderer, cases=["directional-zero-length"])
+    assert not row.ok and (row.term, row.side) == (SHADING, "gpu")
+    (f,) = row.failures
+    assert f["problem"] == "non-finite or negative" and len(f["pixel"]) == 2
+    assert any(math.isnan(c) for c in f["gpu"]) and all(math.isfinite(c) for c in f["numpy"])
+    assert np.linalg.norm(f["n"]) == pytest.approx(1.0) and f["v"] == [0.0, 0.0, 1.0]
+    assert "shading: GPU non-finite or negative at pixel=(" in format_table([row])

@@ -371,6 +371,8 @@ def _describe_scene_row(row: Row, px: _Pixels, discontinuous: bool) -> None:
         both = bad_img & bad_ref
         side = "both" if bad_img.any() and bad_ref.any() else "gpu" if bad_img.any() else "numpy"
         where = both if both.any() else bad_img | bad_ref
+        if (where & px.mask).any():  # a compared pixel: both sides' values are known there
+            where = where & px.mask
         rc = np.unravel_index(int(np.argmax(where)), where.shape)
         failure = {"term": SHADING, "side": side, "problem": PROBLEMS[0], **px.entry(rc)}
     elif px.mask.any():
