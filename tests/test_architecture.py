@@ -281,3 +281,69 @@ def test_the_main_window_is_a_view():
     """The main window builds widgets and forwards to vislight.app: under 400 lines."""
     lines = len((PACKAGE / "ui" / "main_window.py").read_text(encoding="utf-8").splitlines())
     assert lines < 400, f"vislight/ui/main_window.py has {lines} lines"
+
+
+# ----------------------------------------------------------------------
+# tests/ mirrors the package: a folder per subpackage, a test module importing every module
+#: Non-UI modules no test module has to import, each with why. Keep it short and honest.
+UNTESTED_ALONE = {
+    # `python -m vislight.cli`: importing it runs the command line; tests/models/test_registry.py
+    # runs it as a child process.
+    "vislight.cli.__main__": "runs the CLI when imported",
+}
+
+
+def _imported_by_tests() -> set[str]:
+    """Every ``vislight`` module a file in tests/ imports directly (``import a.b``,
+    ``from a.b import c`` where ``c`` may itself be a module), at any depth of the file."""
+    out: set[str] = set()
+    for path in (ROOT / "tests").rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Import):
+                out.update(a.name for a in node.names)
+            elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
+                out.add(node.module)
+                out.update(f"{node.module}.{a.name}" for a in node.names)
+    return out
+
+
+def test_tests_mirror_every_package_and_import_every_module():
+    """Each subpackage ``vislight/<x>/`` has its ``tests/<x>/``, and each module outside
+    ``vislight.ui`` (whose widgets are tested through the window) is imported by some test
+    module, so that it has tests of its own: a package counts as imported with any of its
+    modules (importing one runs the package), :data:`UNTESTED_ALONE` lists the exceptions."""
+    folders = [
+        p.name
+        for p in sorted(PACKAGE.iterdir())
+        if (p / "__init__.py").is_file() and not (ROOT / "tests" / p.name).is_dir()
+    ]
+    assert not folders, "subpackages without a tests/ folder: " + ", ".join(folders)
+    imported = _imported_by_tests()
+    missing = [
+        name
+        for name in modules()
+        if name != "vislight.ui"
+        and not name.startswith("vislight.ui.")
+        and name not in UNTESTED_ALONE
+        and not any(m == name or m.startswith(name + ".") for m in imported)
+    ]
+    assert not missing, "modules no test imports (give each tests of its own): " + ", ".join(
+        missing
+    )
+
+
+def test_every_builtin_model_has_its_own_test_module_through_check_model():
+    """As a plugin of Mitsuba 3 has its test file: ``tests/models/test_<module>.py`` for each
+    built-in model, running it through the plugin author's ``check_model`` kit."""
+    from vislight.models import default_registry
+
+    missing = []
+    for model in default_registry():
+        if not model.__module__.startswith("vislight.models."):
+            continue
+        stem = model.__module__.rsplit(".", 1)[1]
+        path = ROOT / "tests" / "models" / f"test_{stem}.py"
+        text = path.read_text(encoding="utf-8") if path.is_file() else ""
+        if not re.search(r"\bvislight_check_model\(|\bcheck_model\(", text):
+            missing.append(f"{model.name} ({path.relative_to(ROOT)})")
+    assert not missing, "built-in models without a check_model test module: " + ", ".join(missing)
