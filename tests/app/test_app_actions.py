@@ -1,15 +1,12 @@
-"""The app's cost study and BRDF plots without Qt (vislight.app.cost, vislight.app.brdf)."""
+"""The app's cost study and fitted values without Qt (vislight.app.cost; the BRDF plots are
+tests/app/test_brdf.py's)."""
 
 from __future__ import annotations
 
-import math
 import threading
 
-import numpy as np
 import pytest
 
-from vislight.analysis.brdf_albedo import albedo
-from vislight.analysis.brdf_plots import Brdf, polar
 from vislight.app import cost
 from vislight.app.events import EventKind
 from vislight.models.registry import UnknownModelError
@@ -54,45 +51,6 @@ def test_the_cost_study_runs_as_a_job_with_the_apps_registry(make_app, monkeypat
     assert kinds == [EventKind.JOB_STARTED, EventKind.JOB_PROGRESS, EventKind.JOB_DONE]
     assert events[1].fraction == 0.5 and events[1].message == "reference"
     assert events[-1].result == "result" and job.result == "result"
-
-
-def test_brdf_plots_are_both_views_models_with_their_values(make_app):
-    app = make_app()
-    app.set_model("left", "phong")
-    app.set_params("left", shininess=20.0)
-    left, right = app.brdfs()
-    assert (left.label, right.label) == ("Phong", "Oren-Nayar")
-    material = app.scene.subject.material
-    want = polar(Brdf.of(app.models.get("phong"), {"shininess": 20.0}, material), 30.0)
-    got = app.brdf_plot("polar", 30.0)
-    np.testing.assert_allclose(got[0].values, want.values)
-    assert len(got) == 2
-    with pytest.raises(ValueError, match="no BRDF plot 'nope'"):
-        app.brdf_plot("nope", 30.0)
-
-
-def test_the_albedo_job_is_the_albedo_of_the_brdfs_taken_at_its_start(make_app):
-    app = make_app()
-    events = _record(app)
-    job = app.start_brdf_albedo(samples=300, angles=(0.0, 45.0))
-    brdfs = app.brdfs()  # the same document as at the start
-    app.set_model("left", "phong")  # after the start: not what the job computes
-    assert job.wait(20)
-    events = [e for e in events if e.job is job]
-    assert events[-1].kind is EventKind.JOB_DONE and events[-1].result is job.result
-    assert [e.kind for e in events].count(EventKind.JOB_PROGRESS) == 2
-    for got, b in zip(job.result, brdfs):
-        np.testing.assert_allclose(got.albedo, albedo(b, (0.0, 45.0), samples=300).albedo)
-
-
-def test_the_incident_direction_of_a_light_at_a_point(make_app):
-    app = make_app()
-    light = app.views["left"].resolved_lights()[0]
-    p, n = np.zeros(3), np.array([0.0, 0.0, 1.0])
-    theta, _ = app.incident_from_light(0, p, n)
-    to = np.asarray(light.position) - p
-    assert theta == pytest.approx(math.degrees(math.acos(to @ n / np.linalg.norm(to))))
-    assert app.incident_from_light(len(app.scene.lights), p, n) is None
 
 
 def test_fitted_values_go_into_a_view_and_the_material(make_app):
