@@ -8,20 +8,42 @@ SIGKILL, leaves nothing behind), gives it a unique temporary name once it is
 complete and on disk, and renames that over the target. Where the file system
 has no ``O_TMPFILE`` it writes a named temporary file (``.NAME.XXXX.tmp``)
 instead, removed on any failure that lets Python run.
+
+An output respects what it replaces (:func:`output_target`): a symlink is written
+through, to its target (the rename happens in the target's folder, the link stays a
+link); a device, a FIFO, a socket or a folder is refused (:class:`NotAFileError`,
+:class:`IsADirectoryError`), never renamed over; a file replaced keeps its permission
+bits.
+
 :func:`check_writable` answers, before any work is done, whether a file can be
-written there.
+written there. :func:`stage_write` writes a file without showing it (its
+:meth:`~StagedFile.commit` renames it into place), and inside :func:`all_or_none`
+every :func:`atomic_write` is staged and the renames happen only when the block ends
+without an error: several outputs of one command are written all or none (short of a
+crash between two renames).
 """
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import errno
 import os
+import stat
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import BinaryIO
 
-__all__ = ["atomic_write", "check_writable"]
+__all__ = [
+    "NotAFileError",
+    "StagedFile",
+    "all_or_none",
+    "atomic_write",
+    "check_writable",
+    "output_target",
+    "stage_write",
+]
 
 # The process's umask, read once at import (reading it means setting it): new files get the
 # permissions a plain open() would give them, not mkstemp's 0600.
@@ -36,6 +58,58 @@ _O_TMPFILE = getattr(os, "O_TMPFILE", 0) if os.path.isdir("/proc/self/fd") else 
 Writer = Callable[[BinaryIO], object]
 
 
+class NotAFileError(OSError):
+    """An output path that is a character or block device, a FIFO or a socket: vislight never
+    writes one (writing would block, or go elsewhere) nor renames a file over it (as root,
+    that would replace ``/dev/null``)."""
+
+
+_SPECIAL = (
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+    (stat.S_ISFIFO, "a FIFO"),
+    (stat.S_ISSOCK, "a socket"),
+)
+
+
+def output_target(path: str | os.PathLike) -> Path:
+    """The file that writing ``path`` changes: ``path`` with its symlinks followed.
+
+    Parameters
+    ----------
+    path : path
+        An output file, existing or not.
+
+    Returns
+    -------
+    Path
+        The symlink's target (``os.path.realpath``) where ``path`` is one, else ``path``.
+
+    Raises
+    ------
+    IsADirectoryError
+        ``path`` is a folder (or a link to one).
+    NotAFileError
+        ``path`` is a device, a FIFO or a socket (or a link to one).
+    OSError
+        Its links cannot be followed (a loop: ``ELOOP``).
+    """
+    path = Path(path)
+    target = Path(os.path.realpath(path)) if os.path.islink(path) else path
+    try:
+        st = os.stat(target)
+    except (FileNotFoundError, NotADirectoryError):  # not there yet (or under a file)
+        return target
+    if stat.S_ISDIR(st.st_mode):
+        raise IsADirectoryError(errno.EISDIR, "is a folder, not a file", str(path))
+    for test, kind in _SPECIAL:
+        if test(st.st_mode):
+            raise NotAFileError(
+                errno.EINVAL, f"is {kind}, not a regular file (never replaced)", str(path)
+            )
+    return target
+
+
 def _nearest_folder(path: Path) -> Path:
     """The closest existing ancestor of ``path`` (what :func:`atomic_write` creates below)."""
     folder = path.parent
@@ -47,22 +121,29 @@ def _nearest_folder(path: Path) -> Path:
 def check_writable(path: str | os.PathLike) -> Path:
     """Raise the :class:`OSError` that writing ``path`` would raise, without writing it.
 
-    ``path`` must not be a folder; its nearest existing ancestor must be a folder in
-    which a file can be created (tried for real, so read-only mounts and immutable
-    folders are found too, also for root). Nothing is left behind.
+    ``path`` must not be a folder, a device, a FIFO or a socket (:func:`output_target`;
+    a symlink is checked as its target); the nearest existing ancestor of that target
+    must be a folder in which a file can be created (tried for real, so read-only mounts
+    and immutable folders are found too, also for root). Nothing is left behind.
 
     Raises
     ------
-    IsADirectoryError, NotADirectoryError, PermissionError, OSError
+    IsADirectoryError, NotAFileError, NotADirectoryError, PermissionError, OSError
         With ``filename`` set and ``strerror`` saying what is wrong.
     """
     path = Path(path)
-    if path.is_dir():
-        raise IsADirectoryError(errno.EISDIR, "is a folder, not a file", str(path))
-    folder = _nearest_folder(path)
+    target = output_target(path)
+    folder = _nearest_folder(target)
     if not folder.is_dir():
         raise NotADirectoryError(errno.ENOTDIR, f"{folder} is not a folder", str(path))
-    fd, tmp = _open_temp(folder, path.name)
+    try:
+        fd, tmp = _open_temp(folder, target.name)
+    except OSError as exc:  # name the folder, not a temporary file in it
+        reason = exc.strerror or type(exc).__name__
+        if exc.errno == errno.ENOENT:  # /proc, /sys: the folder is there but takes no files
+            reason = "it takes no new files"
+        message = f"no file can be created in {folder} ({reason})"
+        raise OSError(exc.errno, message, str(path)) from None
     os.close(fd)
     if tmp is not None:
         os.unlink(tmp)
@@ -121,6 +202,132 @@ def _write_all(f: BinaryIO, data: bytes | memoryview) -> None:
         f.write(view[start : start + _CHUNK])
 
 
+class StagedFile:
+    """A file written and on disk but not yet in place (:func:`stage_write`).
+
+    :meth:`commit` renames it over its target; :meth:`discard` forgets it, leaving the
+    target as it was. Either may be called once; a process killed before :meth:`commit`
+    leaves no file (``O_TMPFILE``) or the named temporary file only.
+    """
+
+    def __init__(self, path: Path, target: Path, fd: int, tmp: str | None) -> None:
+        #: The path written as given, and the file it changes (a symlink's target).
+        self.path, self.target = path, target
+        self._fd: int | None = fd
+        self._tmp = tmp
+
+    def commit(self) -> Path:
+        """Rename the staged file over its target (the folder synced); returns ``path``."""
+        if self._fd is None:
+            raise ValueError(f"{self.path}: already committed or discarded")
+        try:
+            if self._tmp is None:  # give the anonymous file a name, then the target's
+                self._tmp = _name_anonymous(self._fd, self.target)
+            os.replace(self._tmp, self.target)
+            self._tmp = None
+            _sync_folder(self.target.parent)
+        finally:
+            self.discard()
+        return self.path
+
+    def discard(self) -> None:
+        """Forget the staged file (its temporary name removed); the target stays as it was."""
+        if self._tmp is not None:
+            try:
+                os.unlink(self._tmp)
+            except OSError:
+                pass
+            self._tmp = None
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
+
+
+def _keep_mode(fd: int, target: Path) -> None:
+    """The permission bits of the file ``target`` on the new file (a replaced file keeps them)."""
+    try:
+        mode = stat.S_IMODE(os.stat(target).st_mode)
+    except OSError:
+        return
+    try:
+        os.fchmod(fd, mode)
+    except OSError:
+        pass
+
+
+def stage_write(
+    path: str | os.PathLike, data: bytes | str | Writer, encoding: str = "utf-8"
+) -> StagedFile:
+    """Write ``data`` for ``path`` into a file of the target's folder, flushed to disk, not yet
+    in place; see :func:`atomic_write` (which is this and :meth:`StagedFile.commit`).
+
+    Raises
+    ------
+    IsADirectoryError, NotAFileError, OSError
+        As :func:`atomic_write`; nothing is left behind.
+    """
+    path = Path(path)
+    target = output_target(path)
+    if isinstance(data, str):
+        data = data.encode(encoding)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = _open_temp(target.parent, target.name)
+    staged = StagedFile(path, target, fd, tmp)
+    try:
+        _keep_mode(fd, target)
+        with os.fdopen(fd, "wb", closefd=False) as f:
+            if callable(data):
+                data(f)
+            else:
+                _write_all(f, data)
+            f.flush()
+            os.fsync(fd)
+    except BaseException:
+        staged.discard()
+        raise
+    return staged
+
+
+#: The files staged by :func:`atomic_write` inside :func:`all_or_none` (None outside one).
+_STAGED: contextvars.ContextVar[list[StagedFile] | None] = contextvars.ContextVar(
+    "vislight_staged", default=None
+)
+
+
+@contextlib.contextmanager
+def all_or_none() -> Iterator[list[StagedFile]]:
+    """A block whose :func:`atomic_write` calls are written all or none.
+
+    Inside it each :func:`atomic_write` is staged (:func:`stage_write`: written and on
+    disk, nothing replaced); when the block ends without an error they are renamed into
+    place, in order; on an error (``KeyboardInterrupt`` included) all are discarded and
+    every target is left as it was. The promise covers failures of writing (a full disk,
+    a plot that cannot be drawn); a crash *between* two of the final renames leaves the
+    first ones renamed (each file still whole: the old one or the new).
+
+    Yields
+    ------
+    list of StagedFile
+        The files staged so far (the block may look, not change it).
+    """
+    staged: list[StagedFile] = []
+    token = _STAGED.set(staged)
+    try:
+        yield staged
+    except BaseException:
+        _STAGED.reset(token)
+        for f in staged:
+            f.discard()
+        raise
+    _STAGED.reset(token)
+    try:
+        for f in staged:
+            f.commit()
+    finally:
+        for f in staged:
+            f.discard()
+
+
 def atomic_write(
     path: str | os.PathLike, data: bytes | str | Writer, encoding: str = "utf-8"
 ) -> Path:
@@ -131,7 +338,9 @@ def atomic_write(
     one, never a part; two writers never share a temporary file. On any
     failure (including KeyboardInterrupt) ``path`` is left as it was and no
     temporary file is left; a process killed while writing leaves none either
-    (``O_TMPFILE``; see the module docstring).
+    (``O_TMPFILE``; see the module docstring). A symlink is written through (its
+    target replaced in the target's folder, the link kept); a file replaced keeps its
+    permission bits. Inside :func:`all_or_none` the rename waits for the block's end.
 
     Parameters
     ----------
@@ -143,40 +352,23 @@ def atomic_write(
     encoding : str
         For ``str`` data.
 
+    Returns
+    -------
+    Path
+        ``path`` as given.
+
     Raises
     ------
     IsADirectoryError
         ``path`` is a folder.
+    NotAFileError
+        ``path`` is a device, a FIFO or a socket (:func:`output_target`).
     OSError
         The folder cannot be created or written.
     """
-    path = Path(path)
-    if path.is_dir():
-        raise IsADirectoryError(errno.EISDIR, "is a folder, not a file", str(path))
-    if isinstance(data, str):
-        data = data.encode(encoding)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = _open_temp(path.parent, path.name)
-    try:
-        with os.fdopen(fd, "wb", closefd=False) as f:
-            if callable(data):
-                data(f)
-            else:
-                _write_all(f, data)
-            f.flush()
-            os.fsync(fd)
-        if tmp is None:  # give the anonymous file a name, then the name of the target
-            tmp = _name_anonymous(fd, path)
-        os.replace(tmp, path)
-        tmp = None
-        _sync_folder(path.parent)
-    except BaseException:
-        if tmp is not None:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
-        raise
-    finally:
-        os.close(fd)
-    return path
+    staged = stage_write(path, data, encoding)
+    pending = _STAGED.get()
+    if pending is not None:
+        pending.append(staged)
+        return staged.path
+    return staged.commit()
