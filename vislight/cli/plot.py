@@ -33,9 +33,7 @@ Every kind also has ``material`` (``kd``, ``ks``) and ``phi_in_deg``; with ``--c
 from __future__ import annotations
 
 import argparse
-import json
 import math
-import sys
 from typing import Any
 
 import numpy as np
@@ -53,8 +51,8 @@ from vislight.analysis.brdf_plots import (
 )
 from vislight.cli.errors import CliError
 from vislight.cli.options import add_plugins_option, load_registry
+from vislight.cli.outputs import PendingOutputs, json_text, output_file
 from vislight.cli.values import split_sets
-from vislight.files import atomic_write
 
 __all__ = ["KINDS", "add_parser", "run", "plot_document"]
 
@@ -233,6 +231,9 @@ def run(args: argparse.Namespace) -> int:
         raise CliError(f"--theta-in must be in [0, 90) degrees, got {args.theta_in:g}") from None
     if not math.isfinite(args.phi_in):
         raise CliError(f"--phi-in must be a finite number of degrees, got {args.phi_in}")
+    # Both outputs checked before any work, written both or neither once it is done.
+    json_path = output_file(args.json, "--json")
+    out_path = output_file(args.out, "--out")
     reg = load_registry(args)
     model = reg.get(args.model)
     params, material = split_sets(model, args.set)
@@ -242,17 +243,35 @@ def run(args: argparse.Namespace) -> int:
         p2, m2 = split_sets(other, args.compare_set)
         brdfs.append(Brdf.of(other, p2, {**material, **m2}))
     results = [compute(args.kind, b, theta_in, args.phi_in, samples) for b in brdfs]
-    if args.json:
+    outputs = PendingOutputs()
+    if json_path:
         doc = plot_document(args.kind, brdfs[0], results[0], theta_in, args.phi_in)
         if len(brdfs) == 2:
             second = plot_document(args.kind, brdfs[1], results[1], theta_in, args.phi_in)
             doc["compare"] = {k: second[k] for k in ("model", "params", "material", "samples")}
+        _refuse_non_finite(doc, brdfs)
         big = len(doc["samples"]) > 2000  # lobe, slice: one line
-        text = json.dumps(doc, separators=(",", ":")) if big else json.dumps(doc, indent=1)
-        atomic_write(args.json, text + "\n")
-        print(f"wrote {args.json}", file=sys.stderr)
-    if args.out:
+        fmt: dict[str, Any] = {"separators": (",", ":")} if big else {"indent": 1}
+        outputs.add(json_path, json_text(doc, "--json", **fmt) + "\n", "--json")
+    if out_path:
         fig = figure(args.kind, results, theta_in, args.channel, args.log, args.times_cos)
-        write_figure(fig, args.out)
-        print(f"wrote {args.out}", file=sys.stderr)
+        outputs.add_call(out_path, lambda p: write_figure(fig, p), "--out")
+    outputs.commit()
     return 0
+
+
+def _refuse_non_finite(doc: dict, brdfs: list[Brdf]) -> None:
+    """A :class:`CliError` naming the model whose samples hold NaN or infinity (its NumPy
+    twin's values: JSON has no NaN)."""
+    docs = [doc] + ([doc["compare"]] if "compare" in doc else [])
+    for d, b in zip(docs, brdfs):
+        values = np.asarray(
+            [np.ravel(v) for s in d["samples"] for k, v in s.items() if not k.endswith("_deg")],
+            float,
+        ).ravel()
+        bad = int(np.count_nonzero(~np.isfinite(values)))
+        if bad:
+            raise CliError(
+                f"model {b.model.name!r}: its NumPy twin gave {bad} NaN or infinite values of "
+                f"{values.size} (nothing written)"
+            )

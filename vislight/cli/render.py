@@ -12,10 +12,10 @@ from vislight.app.difference import CHANNELS, SCALES, write_difference_png
 from vislight.cli.errors import CliError
 from vislight.cli.options import add_scene_options, load_registry, scene_from_args
 from vislight.cli.outputs import (
+    PendingOutputs,
     output_file,
     output_folder,
     warn_bad_pixels,
-    write_file,
     write_outputs,
 )
 from vislight.cli.values import positive_int, size
@@ -124,10 +124,12 @@ def run_render(args: argparse.Namespace) -> int:
                 }
             )
             print(json.dumps(timing))
-    write_outputs(result, out_path, raw_path)
+    # All or none: a --save-scene that cannot be written leaves no --out PNG either.
+    outputs = PendingOutputs()
+    write_outputs(result, out_path, raw_path, outputs)
     if scene_path:
-        path = write_file(scene_path, scene_text, "--save-scene")
-        print(f"wrote {path}", file=sys.stderr)
+        outputs.add(scene_path, scene_text, "--save-scene")
+    outputs.commit()
     return 0
 
 
@@ -147,16 +149,17 @@ def run_difference(args: argparse.Namespace) -> int:
             warn_bad_pixels(result)
             renders.append(result.linear)
     diff = np.abs(renders[0] - renders[1]).astype(np.float32)
+    outputs = PendingOutputs()  # both or neither
     if raw_path:
-        path = write_file(raw_path, lambda f: np.save(f, diff), "--raw")
-        print(f"wrote {path}", file=sys.stderr)
+        outputs.add(raw_path, lambda f: np.save(f, diff), "--raw")
     if out_path:
         title = f"|{args.left} \u2212 {args.right}|"
-        try:
-            path = write_difference_png(diff, out_path, args.channel, args.scale, title=title)
-        except OSError as exc:
-            raise CliError(f"--out: cannot write {out_path}: {exc.strerror or exc}") from None
-        print(f"wrote {path}", file=sys.stderr)
+        outputs.add_call(
+            out_path,
+            lambda p: write_difference_png(diff, p, args.channel, args.scale, title=title),
+            "--out",
+        )
+    outputs.commit()
     finite = diff[np.isfinite(diff)]
     print(json.dumps({"left": args.left, "right": args.right, "size": list(wh),
                       "max": float(finite.max()) if finite.size else None,
@@ -173,6 +176,9 @@ def run_compare(args: argparse.Namespace) -> int:
     reg = load_registry(args)
     wh = size(args.size)
     outdir = output_folder(args.out or "out", "--out")
+    names = (f"{args.left}.png", f"{args.right}.png", "comparison.png")
+    for name in names:  # each of the three files, before any work
+        output_file(str(outdir / name), "--out")
     scenes = [scene_from_args(args, name, reg) for name in (args.left, args.right)]
     images = []
     with OffscreenRenderer(wh, reg) as r:
@@ -181,11 +187,12 @@ def run_compare(args: argparse.Namespace) -> int:
             result = render_converged(r, args.samples)
             warn_bad_pixels(result)
             images.append(result.rgb8())
-    for name, img in zip((args.left, args.right), images):
-        path = write_file(outdir / f"{name}.png", png_bytes(img), "--out")
-        print(f"wrote {path}")
     gap = np.full((wh[1], 4, 3), 40, dtype=np.uint8)
-    both = np.concatenate([images[0], gap, images[1]], axis=1)
-    both_path = write_file(outdir / "comparison.png", png_bytes(both), "--out")
-    print(f"wrote {both_path}  ({args.left} left, {args.right} right, mesh {args.mesh})")
+    images.append(np.concatenate([images[0], gap, images[1]], axis=1))
+    outputs = PendingOutputs()  # the three images all or none
+    about = ("", "", f"  ({args.left} left, {args.right} right, mesh {args.mesh})")
+    for name, img, more in zip(names, images, about):
+        path = outdir / name
+        outputs.add(path, png_bytes(img), "--out", f"wrote {path}{more}", sys.stdout)
+    outputs.commit()
     return 0
