@@ -210,11 +210,15 @@ class StagedFile:
     leaves no file (``O_TMPFILE``) or the named temporary file only.
     """
 
-    def __init__(self, path: Path, target: Path, fd: int, tmp: str | None) -> None:
+    def __init__(
+        self, path: Path, target: Path, fd: int, tmp: str | None, made: tuple[Path, ...] = ()
+    ) -> None:
         #: The path written as given, and the file it changes (a symlink's target).
         self.path, self.target = path, target
         self._fd: int | None = fd
         self._tmp = tmp
+        #: The folders created for it, deepest first (removed again when it is discarded).
+        self._made = made
 
     def commit(self) -> Path:
         """Rename the staged file over its target (the folder synced); returns ``path``."""
@@ -225,6 +229,7 @@ class StagedFile:
                 self._tmp = _name_anonymous(self._fd, self.target)
             os.replace(self._tmp, self.target)
             self._tmp = None
+            self._made = ()
             _sync_folder(self.target.parent)
         finally:
             self.discard()
@@ -241,6 +246,26 @@ class StagedFile:
         if self._fd is not None:
             os.close(self._fd)
             self._fd = None
+        self._remove_folders()
+
+    def _remove_folders(self) -> None:
+        for folder in self._made:  # only if still empty (another staged file may be there)
+            try:
+                folder.rmdir()
+            except OSError:
+                break
+        self._made = ()
+
+
+def _make_folders(folder: Path) -> tuple[Path, ...]:
+    """Create ``folder`` and the missing ones above it; returns those created, deepest first."""
+    missing = []
+    f = folder
+    while not f.exists() and f != f.parent:
+        missing.append(f)
+        f = f.parent
+    folder.mkdir(parents=True, exist_ok=True)
+    return tuple(missing)
 
 
 def _keep_mode(fd: int, target: Path) -> None:
@@ -270,9 +295,13 @@ def stage_write(
     target = output_target(path)
     if isinstance(data, str):
         data = data.encode(encoding)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = _open_temp(target.parent, target.name)
-    staged = StagedFile(path, target, fd, tmp)
+    made = _make_folders(target.parent)
+    try:
+        fd, tmp = _open_temp(target.parent, target.name)
+    except BaseException:
+        StagedFile(path, target, -1, None, made)._remove_folders()
+        raise
+    staged = StagedFile(path, target, fd, tmp, made)
     try:
         _keep_mode(fd, target)
         with os.fdopen(fd, "wb", closefd=False) as f:
@@ -316,7 +345,7 @@ def all_or_none() -> Iterator[list[StagedFile]]:
         yield staged
     except BaseException:
         _STAGED.reset(token)
-        for f in staged:
+        for f in reversed(staged):  # the last first: the folders the first ones made empty
             f.discard()
         raise
     _STAGED.reset(token)
@@ -324,7 +353,7 @@ def all_or_none() -> Iterator[list[StagedFile]]:
         for f in staged:
             f.commit()
     finally:
-        for f in staged:
+        for f in reversed(staged):
             f.discard()
 
 

@@ -5,15 +5,21 @@ from __future__ import annotations
 
 import os
 import signal
+import socket
+import stat
 import subprocess
 import time
+from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 import pytest
+from PIL import Image
 
 from reliability.catalogue import (
     EXE,
     Case,
+    assert_refused,
     check_case,
     child_env,
     params,
@@ -199,3 +205,134 @@ def test_check_writable_names_the_problem(tmp_path):
     assert not (tmp_path / "new").exists() and os.listdir(tmp_path) == ["f"]
     with read_only(tmp_path / "ro"), pytest.raises(PermissionError):
         check_writable(tmp_path / "ro" / "x.png")
+
+
+# ----------------------------------------------------------------------
+# Outputs that respect what they replace: devices, FIFOs, sockets refused; symlinks followed
+PLOT = ["plot", "--model", "lambert", "--kind", "polar"]
+SCENE_RENDER = ["scene", "render", "old.toml", "--size", "8"]
+
+#: Each command's output options: ``(id, argv before the path, the option)``.
+OUTPUT_OPTIONS = [
+    ("render-out", [*R], "--out"),
+    ("render-raw", [*R], "--raw"),
+    ("render-save-scene", [*R, "--out", "new.png"], "--save-scene"),
+    ("scene-render-out", SCENE_RENDER, "--out"),
+    ("compare-difference-out", ["compare", "--difference", "--size", "8"], "--out"),
+    ("check-json", CHECK, "--json"),
+    ("cost-json", COST, "--json"),
+    ("cost-plot", COST, "--plot"),
+    ("study-json", STUDY, "--json"),
+    ("study-plot", STUDY, "--plot"),
+    ("plot-json", PLOT, "--json"),
+    ("plot-out", PLOT, "--out"),
+    ("app-screenshot", [], "--screenshot"),
+]
+
+
+def _special(kind: str, folder: Path) -> tuple[Path, Callable[[os.stat_result], bool], str]:
+    """A ``kind`` of file that is not a regular file, outside the working folder (named
+    ``.npy``: ``--raw`` adds the suffix to a name without it)."""
+    folder.mkdir(exist_ok=True)
+    if kind == "fifo":
+        path = folder / "fifo.npy"
+        os.mkfifo(path)
+        return path, lambda st: stat.S_ISFIFO(st.st_mode), "is a FIFO, not a regular file"
+    if kind == "socket":
+        path = folder / "sock.npy"
+        sock = socket.socket(socket.AF_UNIX)
+        sock.bind(str(path))
+        sock.close()  # the socket file stays
+        return path, lambda st: stat.S_ISSOCK(st.st_mode), "is a socket, not a regular file"
+    if kind == "link-to-fifo":
+        os.mkfifo(folder / "fifo.npy")
+        (folder / "link.npy").symlink_to(folder / "fifo.npy")
+        return folder / "link.npy", lambda st: stat.S_ISFIFO(st.st_mode), "is a FIFO"
+    # the machine's /dev/null, only looked at: the command must refuse before writing
+    return (
+        Path(os.devnull),
+        lambda st: stat.S_ISCHR(st.st_mode),
+        "is a character device, not a regular file",
+    )
+
+
+#: Every output option with each kind of file that is not a regular one (not ``--raw`` with
+#: ``/dev/null``: it would name ``/dev/null.npy``).
+SPECIAL_CASES = [
+    pytest.param(argv, option, kind, id=f"{id}-{kind}")
+    for id, argv, option in OUTPUT_OPTIONS
+    for kind in ("fifo", "socket", "link-to-fifo", "char-device")
+    if not (option == "--raw" and kind == "char-device")
+]
+
+
+@pytest.mark.bad_input
+@pytest.mark.parametrize(("argv", "option", "kind"), SPECIAL_CASES)
+def test_an_output_that_is_not_a_regular_file_is_refused(argv, option, kind, ws, tmp_path, cli):
+    """A FIFO, a socket, a symlink to a FIFO or a character device (``/dev/null``, not written:
+    refused before any work) named as any output: one line naming the option and what the
+    file is, the working folder as before, the file still what it was (as root, renaming over
+    ``/dev/null`` used to replace it; a FIFO blocked or was replaced)."""
+    if kind == "char-device" and (
+        option == "--raw" or not stat.S_ISCHR(os.stat(os.devnull).st_mode)
+    ):
+        pytest.skip("--raw would name /dev/null.npy; or no character device at os.devnull")
+    path, still, says = _special(kind, tmp_path / "special")
+    before = snapshot(ws)
+    proc = cli([*argv, option, str(path)])
+    assert_refused(proc, [option, str(path), says], ws, before)
+    assert still(os.stat(path)), f"{path} was replaced"
+    if kind == "link-to-fifo":
+        assert path.is_symlink()
+
+
+LOOP_OPTIONS = [o for o in OUTPUT_OPTIONS if o[0] in ("render-out", "cost-json", "plot-out")]
+
+
+@pytest.mark.bad_input
+@pytest.mark.parametrize(("id", "argv", "option"), LOOP_OPTIONS, ids=[o[0] for o in LOOP_OPTIONS])
+def test_a_symlink_loop_as_output_is_one_line(id, argv, option, ws, cli):
+    (ws / "loop").symlink_to("loop")
+    before = snapshot_links(ws)
+    proc = cli([*argv, option, "loop"])
+    everything = proc.stdout + proc.stderr
+    assert "Traceback" not in everything and proc.returncode == 1, everything[-3000:]
+    assert proc.stderr.strip().splitlines() == [
+        f"vislight: error: {option}: cannot write loop: Too many levels of symbolic links"
+    ]
+    assert snapshot_links(ws) == before
+
+
+def snapshot_links(folder: Path) -> dict[str, object]:
+    """:func:`snapshot` with each symlink as its target (a loop cannot be read)."""
+    out: dict[str, object] = {}
+    for p in sorted(folder.rglob("*")):
+        rel = str(p.relative_to(folder))
+        if p.is_symlink():
+            out[rel] = ("link", os.readlink(p))
+        elif p.is_dir():
+            out[rel + "/"] = None
+        else:
+            out[rel] = p.read_bytes()
+    return out
+
+
+def test_a_symlinked_output_is_written_through_to_its_target(ws, cli):
+    """``--out link.png`` where link.png -> real/target.png: the target gets the new image
+    (renamed in its own folder), the link stays a link; a dangling link creates its target;
+    ``wrote`` names the path given."""
+    (ws / "real").mkdir()
+    target = ws / "real" / "target.png"
+    target.write_bytes((ws / "old.png").read_bytes())
+    os.chmod(target, 0o640)
+    (ws / "link.png").symlink_to("real/target.png")
+    (ws / "dangling.npy").symlink_to("real/new.npy")
+    proc = cli([*R, "--out", "link.png", "--raw", "dangling.npy"])
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr.strip().splitlines() == ["wrote link.png", "wrote dangling.npy"]
+    assert (ws / "link.png").is_symlink() and os.readlink(ws / "link.png") == "real/target.png"
+    assert (ws / "dangling.npy").is_symlink()
+    assert Image.open(target).size == (8, 8)
+    assert stat.S_IMODE(os.stat(target).st_mode) == 0o640, "the replaced file's mode is kept"
+    assert np.load(ws / "real" / "new.npy").shape == (8, 8, 3)
+    assert sorted(os.listdir(ws / "real")) == ["new.npy", "target.png"]  # no temporary file
