@@ -16,7 +16,11 @@
     BRDF plots of a model, as JSON and PNG (:mod:`vislight.cli.plot`).
 
 Errors (unknown model, bad value, unreadable mesh, GLSL that does not
-compile) exit non-zero with one clear line on stderr.
+compile) exit non-zero with one clear line on stderr; a bad option gives argparse's error
+line after a one-line usage (exit status 2). A standard output that is closed or whose
+reader went away (``vislight materials --json | head -1``) ends nothing: what is printed
+after that is dropped, the command's files are still written, and it exits as it would
+have, without a traceback.
 
 One module per command (:mod:`vislight.cli.models`, :mod:`~vislight.cli.render`
 (``render``, ``compare``), :mod:`~vislight.cli.check`, :mod:`~vislight.cli.cost`,
@@ -29,12 +33,16 @@ builds the parser and dispatches.
 from __future__ import annotations
 
 import argparse
+import errno
+import io
+import os
 import sys
 from collections.abc import Sequence
+from typing import Any, NoReturn
 
 from vislight import __version__
 from vislight.cli import app, check, cost, materials, models, plot, render, scene, study
-from vislight.cli.errors import EXIT_ERROR, CliError
+from vislight.cli.errors import EXIT_ERROR, EXIT_USAGE, CliError
 from vislight.cli.options import add_plugins_option
 from vislight.cli.values import join_negative_values
 from vislight.models.registry import DuplicateModelError, UnknownModelError
@@ -73,9 +81,76 @@ COMMANDS = {
 }
 
 
+class Parser(argparse.ArgumentParser):
+    """argparse's parser whose error shows a one-line usage, not every option (7 to 19
+    lines for most commands); ``--help`` is as argparse writes it. Its sub-parsers are of
+    this class too."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(
+            EXIT_USAGE,
+            f"usage: {self.prog} [options] (see {self.prog} --help)\n"
+            f"{self.prog}: error: {message}\n",
+        )
+
+
+#: What a write to a standard output that is gone raises: its reader closed it (EPIPE), or
+#: it is not open for writing (EBADF).
+_GONE = (errno.EPIPE, errno.EBADF)
+
+
+class QuietStdout(io.TextIOBase):
+    """Standard output that drops what it cannot write once its reader is gone (EPIPE) or it
+    was never writable (EBADF), instead of raising in the middle of a command."""
+
+    def __init__(self, stream: Any) -> None:
+        self.stream = stream
+        #: Whether the output went away (and everything since was dropped).
+        self.gone = False
+
+    def _lose(self) -> None:
+        self.gone = True
+        try:  # what the stream still buffers goes nowhere, quietly, at exit too
+            null = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(null, self.stream.fileno())
+            os.close(null)
+        except (OSError, ValueError, AttributeError):
+            pass
+
+    def _do(self, call, default):
+        if self.gone:
+            return default
+        try:
+            return call()
+        except OSError as exc:
+            if exc.errno not in _GONE:
+                raise
+            self._lose()
+            return default
+
+    def write(self, text: str) -> int:
+        return self._do(lambda: self.stream.write(text), len(text))
+
+    def flush(self) -> None:
+        self._do(self.stream.flush, None)
+
+    def writable(self) -> bool:
+        return True
+
+    def isatty(self) -> bool:
+        return self._do(self.stream.isatty, False)
+
+    def fileno(self) -> int:
+        return self.stream.fileno()
+
+    @property
+    def encoding(self) -> str:  # type: ignore[override]
+        return getattr(self.stream, "encoding", "utf-8")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``vislight`` parser with every command."""
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="vislight",
         description="Analyse meshes under local lighting models and compare the models "
         "side by side.",
@@ -97,6 +172,20 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``vislight`` with ``argv`` (default: ``sys.argv[1:]``); returns the exit status."""
+    stdout = sys.stdout
+    if stdout is None:  # closed before we started: print() writes nothing, as it should
+        return _main(argv)
+    quiet = QuietStdout(stdout)
+    sys.stdout = quiet
+    try:
+        status = _main(argv)
+        quiet.flush()
+        return status
+    finally:
+        sys.stdout = stdout
+
+
+def _main(argv: Sequence[str] | None) -> int:
     parser = build_parser()
     argv = join_negative_values(sys.argv[1:] if argv is None else argv, parser)
     args = parser.parse_args(argv)

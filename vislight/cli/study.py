@@ -8,6 +8,7 @@ Ctrl-C cancels the jobs still running; those done are cached, so the same comman
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from pathlib import Path
 
@@ -28,6 +29,11 @@ from vislight.scene.document import Scene
 from vislight.scene.reading import load_scene
 
 __all__ = ["add_parser", "run"]
+
+#: A dask scheduler's address: ``[PROTOCOL://]HOST:PORT`` (dask needs the port).
+SCHEDULER_ADDRESS = re.compile(
+    r"(?:[a-z][a-z0-9+.-]*://)?(?:\[[0-9a-fA-F:.]+\]|[^\s/:\[\]]+):\d{1,5}"
+)
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -114,7 +120,10 @@ def run(args: argparse.Namespace) -> int:
     except MeasuredDataError as exc:
         raise CliError(str(exc)) from None
     except ValueError as exc:
-        raise CliError(f"--materials: {exc}") from None
+        message = str(exc)  # some already name the option
+        raise CliError(
+            message if message.startswith("--materials") else f"--materials: {message}"
+        ) from None
     if args.models:
         models = list(dict.fromkeys(s.strip() for s in args.models.split(",") if s.strip()))
         for n in models:
@@ -123,6 +132,11 @@ def run(args: argparse.Namespace) -> int:
         models = default_models(reg)
     if not models:
         raise CliError("--models: no model named")
+    if args.scheduler is not None and not SCHEDULER_ADDRESS.fullmatch(args.scheduler):
+        raise CliError(
+            f"--scheduler: expected a dask scheduler's address like tcp://host:8786, "
+            f"got {args.scheduler!r}"
+        )
     if args.workers < 0:
         raise CliError(f"--workers: {args.workers} is negative")
     if args.frames < 0:
