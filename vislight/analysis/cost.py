@@ -40,6 +40,7 @@ raised when it is set. The command (``vislight cost``) is :mod:`vislight.cli.cos
 from __future__ import annotations
 
 import dataclasses
+import math
 import statistics
 import time
 from collections.abc import Callable
@@ -182,10 +183,26 @@ class ModelCost:
         """Whether the shading cost is below measurement noise (its interval reaches 0)."""
         return self.ns_per_pixel_ci[0] <= 0.0
 
+    def undefined(self) -> dict[str, str]:
+        """The errors this row cannot state (NaN or infinite), each with the reason."""
+        out = {}
+        if not math.isfinite(self.rel_rmse):
+            out["rel_rmse"] = (
+                "the model's image has NaN or infinite pixels on the object"
+                if self.image is not None and not np.isfinite(self.image).all()
+                else "the reference is black on the object's pixels (no light reaches them)"
+            )
+        if not math.isfinite(self.brdf_l2):
+            out["brdf_l2"] = "the model's NumPy twin returns NaN or infinity"
+        return out
+
     def to_json(self) -> dict[str, Any]:
+        """The row as JSON; an error that is undefined is ``null``, its reason in
+        ``"undefined"`` (JSON has no NaN)."""
         values = dict(self.params)
         values.update({k: [round(float(c), 6) for c in v] for k, v in self.material.items()})
-        return {
+        undefined = self.undefined()
+        row = {
             "name": self.name,
             "label": self.label,
             "params": _jsonable(values),
@@ -195,11 +212,14 @@ class ModelCost:
             "ns_per_pixel_ci": list(self.ns_per_pixel_ci),
             "below_noise": self.below_noise,
             "ratio_to_lambert": self.ratio_to_lambert,
-            "rel_rmse": self.rel_rmse,
-            "brdf_l2": self.brdf_l2,
+            "rel_rmse": None if "rel_rmse" in undefined else self.rel_rmse,
+            "brdf_l2": None if "brdf_l2" in undefined else self.brdf_l2,
             "compile_ms": self.compile_ms,
             "fit": self.fit,
         }
+        if undefined:  # only where there is one: other reports unchanged
+            row["undefined"] = undefined
+        return row
 
 
 @dataclass
@@ -262,6 +282,11 @@ def _jsonable(v: Any) -> Any:
     if isinstance(v, (np.integer,)):
         return int(v)
     return v
+
+
+def _finite_or_none(x: float) -> float | None:
+    """``x``, or None where it is NaN or infinite (JSON has no NaN)."""
+    return x if math.isfinite(x) else None
 
 
 def _check_cancel(cancel) -> None:
@@ -418,6 +443,9 @@ def _checked_scene_and_fits(config: StudyConfig) -> tuple[Scene, tuple[str, ...]
         scene.environment = config.environment
     if int(config.samples) < 1:
         raise ValueError(f"samples must be at least 1, got {config.samples!r}")
+    if not scene.lights and scene.environment is None:
+        raise ValueError("the scene has no light on the compared object (no lights and no "
+                         "environment): every error would be undefined")  # fmt: skip
     lit = scene.environment is None  # lights alone: a pixel is a sum over them
     fits_wanted = tuple(config.fits or (FITS if is_measured(config.preset) and lit else ("brdf",)))
     for f in fits_wanted:
@@ -429,11 +457,23 @@ def _checked_scene_and_fits(config: StudyConfig) -> tuple[Scene, tuple[str, ...]
     return scene, fits_wanted
 
 
+def check_covers_pixels(coverage: np.ndarray, size) -> None:
+    """Raise ValueError where the compared object covers no interior pixel of the image
+    (:func:`~vislight.analysis.fit.object_mask`): its errors would be undefined (NaN)."""
+    if not object_mask(coverage).any():
+        w, h = size
+        raise ValueError(
+            f"the compared object covers no pixel of the {w}x{h} image (a zero-area, "
+            "collinear or tiny mesh, or one out of view): nothing to compare"
+        )
+
+
 def _reference_and_tables(
     config: StudyConfig, scene: Scene, r, report, cancel, reference, fits_wanted
 ) -> tuple[ReferenceResult, dict[str, Any]]:
     """Step 1: the reference (``reference`` if given) and the fitting table of each fit."""
     _setup(r, scene, FlatBaseline, {}, {})
+    check_covers_pixels(r.render().coverage, config.size)
     buffers = None
     if reference is None:
         reference, buffers = study_reference(
@@ -575,7 +615,7 @@ def _spp_rows(r, scene, configs, reference, mask, steps, cancel) -> list[dict[st
                 {
                     "model": name,
                     "spp": int(n),
-                    "rel_rmse": rel_rmse(img, reference.image, mask),
+                    "rel_rmse": _finite_or_none(rel_rmse(img, reference.image, mask)),
                     "ms_per_frame": statistics.median(ms),
                 }
             )

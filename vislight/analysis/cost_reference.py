@@ -62,6 +62,9 @@ def image_table(
     fitting table, at most ``max_pixels`` of them (every k-th)."""
     mask = object_mask(buffers.coverage, reference.coverage)
     idx = np.flatnonzero(mask)
+    if idx.size == 0:
+        raise ValueError("the compared object covers no interior pixel in both the render and "
+                         "the reference: nothing to fit to in image space")  # fmt: skip
     if idx.size > max_pixels:
         idx = idx[np.linspace(0, idx.size - 1, max_pixels).astype(int)]
     n = buffers.normal.reshape(-1, 3)[idx].astype(np.float64)

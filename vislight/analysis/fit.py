@@ -203,9 +203,11 @@ def _solve_kd_ks(
 
 
 def _linear_fit(model, values, table) -> tuple[np.ndarray, np.ndarray, float]:
+    y = table.value
+    if y.size == 0:  # an image table of an object that covers no pixel
+        raise ValueError("nothing to fit to: the table has no samples (no pixel of the object)")
     d, s = _terms(model, values, table)
     terms = model.supplied_terms()
-    y = table.value
     if d.ndim == 1 and s.ndim == 1:  # the same terms in every channel: one Gram matrix
         dd, ss, ds = (np.full(3, float(x @ z)) for x, z in ((d, d), (s, s), (d, s)))
         dy, sy = d @ y, s @ y

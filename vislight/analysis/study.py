@@ -48,6 +48,7 @@ from vislight.analysis.study_jobs import (
     FitJob,
     StudyGeometry,
     read_cached,
+    result_problem,
     run_job,
     write_cached,
 )
@@ -153,6 +154,8 @@ class MaterialsStudy:
     seconds: float = 0.0
     cached_jobs: int = 0
     jobs: int = 0
+    #: What the study could not use and did again (cache entries of the wrong shape).
+    warnings: list[str] = field(default_factory=list)
 
     def to_json(self) -> dict[str, Any]:
         """Exactly ``{"device", "materials", "summary"}`` (module docstring)."""
@@ -281,11 +284,19 @@ def run_materials_study(
     models = [reg.get(n).name for n in config.models]
     t0 = time.perf_counter()
     scene = study_scene(config.scene)
+    if not scene.lights:
+        raise ValueError("the scene has no light on the compared object: every image error "
+                         "would be undefined")  # fmt: skip
     report(0.0, "study scene: rendering its pixels")
     with OffscreenRenderer(config.size, reg) as r:
         _show(r, scene, "lambert")
         r.render()
         geometry = study_geometry(r)
+        if geometry.n.shape[0] == 0:
+            w, h = config.size
+            raise ValueError(f"the compared object covers no pixel of the {w}x{h} image (a "
+                             "zero-area, collinear or tiny mesh, or one out of view): nothing "
+                             "to compare")  # fmt: skip
         ms: dict[str, float | None] = {m: None for m in models}
         if config.frames > 0:
             report(0.02, f"timing {len(models)} models")
@@ -298,11 +309,17 @@ def run_materials_study(
         for model in models
     ]
     keys = {job: job.key(digest, reg) for job in jobs}
-    results = _cached_results(config, jobs, keys)
+    damaged: list[str] = []  # cache entries of the wrong shape
+    results = _cached_results(config, jobs, keys, damaged)
     cached = len(results)
     todo = [j for j in jobs if j not in results]
 
     def done(job: FitJob, result: dict) -> None:
+        problem = result_problem(result)
+        if problem is not None:  # a NaN reaches neither the cache nor the report
+            raise ValueError(f"model {job.model!r} fitted to {job.material}: {problem} (its "
+                             "NumPy twin gives NaN or infinity, or no light reaches the "
+                             "object)")  # fmt: skip
         results[job] = result
         if config.use_cache:
             write_cached(keys[job], result, config.cache)
@@ -314,15 +331,18 @@ def run_materials_study(
     materials = _material_rows(config, mats, models, results)
     summary = _summary(models, materials, ms)
     report(1.0, "study done")
-    return MaterialsStudy(device, materials, summary, time.perf_counter() - t0, cached, len(jobs))
+    return MaterialsStudy(
+        device, materials, summary, time.perf_counter() - t0, cached, len(jobs), damaged
+    )
 
 
-def _cached_results(config: MaterialsStudyConfig, jobs, keys) -> dict[FitJob, dict]:
-    """The jobs' results already in the cache (none without ``config.use_cache``)."""
+def _cached_results(config: MaterialsStudyConfig, jobs, keys, damaged) -> dict[FitJob, dict]:
+    """The jobs' results already in the cache (none without ``config.use_cache``); entries of
+    the wrong shape are left out, each a line in ``damaged``."""
     results: dict[FitJob, dict] = {}
     if config.use_cache:
         for job in jobs:
-            hit = read_cached(keys[job], config.cache)
+            hit = read_cached(keys[job], config.cache, damaged)
             if hit is not None:
                 results[job] = hit
     return results

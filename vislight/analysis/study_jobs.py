@@ -23,6 +23,8 @@ from __future__ import annotations
 import hashlib
 import inspect
 import json
+import math
+import sys
 from dataclasses import asdict, dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -47,6 +49,7 @@ __all__ = [
     "study_cache_dir",
     "read_cached",
     "write_cached",
+    "result_problem",
 ]
 
 #: Changes whenever what a job computes changes (part of every cache key).
@@ -176,18 +179,56 @@ def study_cache_dir() -> Path:
     return cache_dir("study")
 
 
-def read_cached(key: str, folder: Path | None = None) -> dict[str, Any] | None:
-    """The cached result of the job with ``key``, or None (absent or unreadable)."""
+def result_problem(result: Any) -> str | None:
+    """What is wrong with a job's result (:func:`run_job`'s shape: ``{"name": str, "params":
+    {...}, "brdf_l2": number >= 0, "rel_rmse": number >= 0}``, both finite), or None."""
+    if not isinstance(result, dict):
+        return f"a JSON {type(result).__name__}, not an object"
+    if not isinstance(result.get("name"), str):
+        return "no model name"
+    if not isinstance(result.get("params"), dict):
+        return "no params object"
+    for key in ("brdf_l2", "rel_rmse"):
+        v = result.get(key)
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            return f"{key} is {json.dumps(v) if v is None else type(v).__name__}, not a number"
+        if not (math.isfinite(v) and v >= 0):
+            return f"{key} is {v}"
+    return None
+
+
+def read_cached(
+    key: str, folder: Path | None = None, warnings: list[str] | None = None
+) -> dict[str, Any] | None:
+    """The cached result of the job with ``key``, or None (absent or unreadable, or of the
+    wrong shape: :func:`result_problem`; the job is then run again and its entry rewritten).
+
+    An entry of the wrong shape is one warning, appended to ``warnings`` (default: printed
+    as a ``vislight: warning:`` line on stderr)."""
     path = (folder or study_cache_dir()) / f"{key}.json"
     try:
-        return json.loads(path.read_text())
-    except (OSError, ValueError):
+        text = path.read_text()
+    except OSError:
         return None
+    try:
+        result = json.loads(text)
+    except ValueError as exc:
+        problem: str | None = f"not JSON ({exc})"
+    else:
+        problem = result_problem(result)
+    if problem is None:
+        return result
+    message = f"study cache entry {path}: {problem}; fitted again"
+    if warnings is None:
+        print(f"vislight: warning: {message}", file=sys.stderr)
+    else:
+        warnings.append(message)
+    return None
 
 
 def write_cached(key: str, result: dict[str, Any], folder: Path | None = None) -> None:
     """Cache ``result`` under ``key`` (atomically; a failure to write is ignored)."""
     try:
         atomic_write((folder or study_cache_dir()) / f"{key}.json", json.dumps(result))
-    except OSError:
+    except (OSError, ValueError):  # ValueError: not JSON (a NaN is refused before)
         pass

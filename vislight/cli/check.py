@@ -7,7 +7,8 @@ row fails.
 from __future__ import annotations
 
 import argparse
-import json
+import math
+import numbers
 import sys
 import time
 from dataclasses import asdict
@@ -22,7 +23,7 @@ from vislight.analysis.check import (
 from vislight.analysis.physics import energy_report, format_energy_report
 from vislight.cli.errors import EXIT_ERROR
 from vislight.cli.options import add_plugins_option, load_registry
-from vislight.cli.outputs import output_file, write_file
+from vislight.cli.outputs import json_text, output_file, write_file
 from vislight.cli.values import positive_int
 from vislight.render.gpu_eval import GPUEvaluator
 from vislight.render.offscreen import OffscreenRenderer
@@ -71,6 +72,13 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     return p
 
 
+def _finite_or_null(row: dict) -> dict:
+    return {
+        k: None if isinstance(v, numbers.Real) and not math.isfinite(v) else v
+        for k, v in row.items()
+    }
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``vislight check``; returns the exit status."""
     reg = load_registry(args)
@@ -109,8 +117,10 @@ def run(args: argparse.Namespace) -> int:
         )
         print(format_energy_report(energy_report(models)))
     if json_path:
-        doc = {"device": device, "rows": [asdict(r) for r in rows]}
-        text = json.dumps(doc, indent=1, default=float)
+        # A NaN or infinite worst value is null (JSON has no NaN): its row fails and its
+        # bad_values counts them.
+        doc = {"device": device, "rows": [_finite_or_null(asdict(r)) for r in rows]}
+        text = json_text(doc, "--json", indent=1, default=float)
         write_file(json_path, text, "--json")
         print(f"wrote {json_path}", file=sys.stderr)
     return EXIT_ERROR if failed else 0

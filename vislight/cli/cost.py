@@ -188,5 +188,9 @@ def run(args: argparse.Namespace) -> int:
         print("vislight: cancelled", file=sys.stderr)
         return 130
     print(format_table(result))
+    for m in result.models:
+        for key, why in m.undefined().items():
+            print(f"vislight: warning: {m.name} ({m.fit} fit): {key} is undefined: {why} "
+                  "(null in --json)", file=sys.stderr)  # fmt: skip
     write_json_and_plot(result.to_json(), json_path, plot_path, lambda p: write_plot(result, p))
     return 0

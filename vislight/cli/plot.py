@@ -249,7 +249,6 @@ def run(args: argparse.Namespace) -> int:
         if len(brdfs) == 2:
             second = plot_document(args.kind, brdfs[1], results[1], theta_in, args.phi_in)
             doc["compare"] = {k: second[k] for k in ("model", "params", "material", "samples")}
-        _refuse_non_finite(doc, brdfs)
         big = len(doc["samples"]) > 2000  # lobe, slice: one line
         fmt: dict[str, Any] = {"separators": (",", ":")} if big else {"indent": 1}
         outputs.add(json_path, json_text(doc, "--json", **fmt) + "\n", "--json")
@@ -258,20 +257,3 @@ def run(args: argparse.Namespace) -> int:
         outputs.add_call(out_path, lambda p: write_figure(fig, p), "--out")
     outputs.commit()
     return 0
-
-
-def _refuse_non_finite(doc: dict, brdfs: list[Brdf]) -> None:
-    """A :class:`CliError` naming the model whose samples hold NaN or infinity (its NumPy
-    twin's values: JSON has no NaN)."""
-    docs = [doc] + ([doc["compare"]] if "compare" in doc else [])
-    for d, b in zip(docs, brdfs):
-        values = np.asarray(
-            [np.ravel(v) for s in d["samples"] for k, v in s.items() if not k.endswith("_deg")],
-            float,
-        ).ravel()
-        bad = int(np.count_nonzero(~np.isfinite(values)))
-        if bad:
-            raise CliError(
-                f"model {b.model.name!r}: its NumPy twin gave {bad} NaN or infinite values of "
-                f"{values.size} (nothing written)"
-            )

@@ -173,6 +173,8 @@ def run(args: argparse.Namespace) -> int:
         return 130
     except OSError as exc:
         raise CliError(f"--scheduler: cannot reach {args.scheduler}: {exc}") from None
+    for message in study.warnings:  # after the progress bar's line
+        print(f"vislight: warning: {message}", file=sys.stderr)
     print(format_study_table(study))
     print(
         f"\n{study.jobs} fits ({study.cached_jobs} from the cache) in {study.seconds:.1f} s, "
