@@ -147,6 +147,9 @@ class QuietStdout(io.TextIOBase):
     def encoding(self) -> str:  # type: ignore[override]
         return getattr(self.stream, "encoding", "utf-8")
 
+    def __getattr__(self, name: str) -> Any:  # buffer, errors, ... of the stream
+        return getattr(self.stream, name)
+
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``vislight`` parser with every command."""
