@@ -10,10 +10,12 @@ import os
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from reliability.catalogue import EXE, assert_refused, child_env, snapshot
 from reliability.in_process import run_main
+from vislight.render.imageio import write_png
 
 pytestmark = pytest.mark.gpu  # some render
 
@@ -122,3 +124,28 @@ def test_a_message_says_what_is_wrong(argv, says, not_says, ws, tmp_path, monkey
     line = assert_refused(proc, says, ws, before)
     for s in not_says:
         assert s not in line, line
+
+
+@pytest.mark.bad_input
+@pytest.mark.parametrize("kind", ["fifo", "char-device"])
+def test_a_mesh_that_is_not_a_regular_file_is_not_called_missing(kind, ws, tmp_path, cli):
+    """``--mesh FIFO`` and ``--mesh /dev/zero`` said "no such file" (neither is opened)."""
+    path = Path(os.devnull.replace("null", "zero"))
+    if kind == "fifo":
+        path = tmp_path / "mesh.obj"
+        os.mkfifo(path)
+    elif not path.exists():
+        pytest.skip("no /dev/zero")
+    before = snapshot(ws)
+    proc = cli(["render", "--size", "8", "--out", "old.png", "--mesh", str(path)])
+    line = assert_refused(proc, [str(path), "not a regular file"], ws, before)
+    assert "no such file" not in line
+
+
+@pytest.mark.bad_input
+def test_a_valid_one_pixel_png_is_a_texture(ws, cli):
+    """A valid 1 x 1 PNG was refused as "a damaged or truncated image"."""
+    write_png(ws / "one.png", np.full((1, 1, 3), 200, np.uint8))
+    proc = cli(["render", "--size", "8", "--out", "t.png", "--diffuse-texture", "one.png"])
+    assert proc.returncode == 0 and proc.stderr.strip() == "wrote t.png", proc.stderr
+    assert (ws / "t.png").stat().st_size > 0

@@ -347,8 +347,9 @@ def load_mesh(path: str | os.PathLike) -> MeshData:
     import trimesh
 
     p = Path(path)
-    if not p.is_file():
-        raise MeshError(f"cannot read mesh {str(p)!r}: no such file")
+    if not p.is_file():  # a FIFO or a device exists: "no such file" misled
+        what = "not a regular file" if p.exists() else "no such file"
+        raise MeshError(f"cannot read mesh {str(p)!r}: {what}")
     if p.stat().st_size == 0:
         raise MeshError(f"cannot read mesh {p.name!r}: the file is empty")
     if p.suffix.lower() == ".obj":

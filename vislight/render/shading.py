@@ -88,7 +88,7 @@ def load_texture(path, role: str = "") -> Any:
             with vtkerrors.collect() as messages:
                 reader.Update()
             image = pv.wrap(reader.GetOutput())
-            if messages or image is None or image.n_points < 2:
+            if messages or image is None or image.n_points < 1:
                 problem = "VTK cannot read it (a damaged or truncated image?)"
     if problem is not None:
         raise TextureError(f"cannot use {str(path)!r} as the {what}: {problem}")
