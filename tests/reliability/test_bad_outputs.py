@@ -114,6 +114,16 @@ READ_ONLY_CASES = [
     Case("study-json-read-only", [*STUDY, "--json", "ro/s.json"], ["--json", "ro/s.json"]),
     Case("study-plot-read-only", [*STUDY, "--plot", "ro/s.png"], ["--plot", "ro/s.png"]),
     Case("app-screenshot-read-only", ["--screenshot", "ro/w.png"], ["--screenshot", "ro/w.png"]),
+    Case(
+        "plot-json-read-only",
+        ["plot", "--model", "lambert", "--kind", "polar", "--json", "ro/p.json"],
+        ["--json", "cannot write ro/p.json"],
+    ),
+    Case(
+        "plot-out-over-a-file-in-a-read-only-folder",
+        ["plot", "--model", "lambert", "--kind", "polar", "--out", "ro/keep.npy"],
+        ["--out", "cannot write ro/keep.npy"],
+    ),
 ]
 
 
