@@ -110,6 +110,24 @@ def output_target(path: str | os.PathLike) -> Path:
     return target
 
 
+def _check_replaceable(path: Path, target: Path) -> None:
+    """Raise PermissionError where the existing file ``target`` is immutable or append-only
+    (``chattr +i``, ``+a``: no rename replaces it, also for root). Opening it for writing,
+    without truncating or writing, tells; a file that is merely read-only (``EACCES``) can
+    still be replaced, as before."""
+    try:
+        fd = os.open(target, os.O_WRONLY | os.O_CLOEXEC | getattr(os, "O_NONBLOCK", 0))
+    except FileNotFoundError:
+        return
+    except OSError as exc:
+        if exc.errno == errno.EPERM:
+            raise PermissionError(
+                errno.EPERM, "the file is immutable or append-only (chattr)", str(path)
+            ) from None
+        return
+    os.close(fd)
+
+
 def _nearest_folder(path: Path) -> Path:
     """The closest existing ancestor of ``path`` (what :func:`atomic_write` creates below)."""
     folder = path.parent
@@ -122,9 +140,10 @@ def check_writable(path: str | os.PathLike) -> Path:
     """Raise the :class:`OSError` that writing ``path`` would raise, without writing it.
 
     ``path`` must not be a folder, a device, a FIFO or a socket (:func:`output_target`;
-    a symlink is checked as its target); the nearest existing ancestor of that target
-    must be a folder in which a file can be created (tried for real, so read-only mounts
-    and immutable folders are found too, also for root). Nothing is left behind.
+    a symlink is checked as its target), nor an immutable or append-only file; the nearest
+    existing ancestor of that target must be a folder in which a file can be created
+    (tried for real, so read-only mounts and immutable folders are found too, also for
+    root). Nothing is left behind.
 
     Raises
     ------
@@ -133,6 +152,7 @@ def check_writable(path: str | os.PathLike) -> Path:
     """
     path = Path(path)
     target = output_target(path)
+    _check_replaceable(path, target)
     folder = _nearest_folder(target)
     if not folder.is_dir():
         raise NotADirectoryError(errno.ENOTDIR, f"{folder} is not a folder", str(path))

@@ -4,6 +4,7 @@ writes (a kill while writing ``--raw`` keeps the good file); ``--raw`` says what
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import socket
 import stat
@@ -346,3 +347,26 @@ def test_a_symlinked_output_is_written_through_to_its_target(ws, cli):
     assert stat.S_IMODE(os.stat(target).st_mode) == 0o640, "the replaced file's mode is kept"
     assert np.load(ws / "real" / "new.npy").shape == (8, 8, 3)
     assert sorted(os.listdir(ws / "real")) == ["new.npy", "target.png"]  # no temporary file
+
+
+IMMUTABLE_OPTIONS = [
+    o for o in OUTPUT_OPTIONS if o[0] in ("render-out", "check-json", "cost-plot", "plot-json")
+]
+
+
+@pytest.mark.bad_input
+@pytest.mark.parametrize(
+    ("id", "argv", "option"), IMMUTABLE_OPTIONS, ids=[o[0] for o in IMMUTABLE_OPTIONS]
+)
+def test_an_immutable_output_file_is_refused_before_any_work(id, argv, option, ws, cli):
+    """``chattr +i old.png``: no rename replaces it, also for root; it was found only after
+    the work (a traceback for ``plot``)."""
+    path = ws / "old.png"
+    if shutil.which("chattr") is None or subprocess.run(["chattr", "+i", str(path)]).returncode:
+        pytest.skip("cannot make a file immutable here")
+    try:
+        before = snapshot(ws)
+        proc = cli([*argv, option, "old.png"])
+        assert_refused(proc, [option, "old.png", "immutable"], ws, before)
+    finally:
+        subprocess.run(["chattr", "-i", str(path)])
