@@ -291,7 +291,7 @@ def _make_folders(folder: Path) -> tuple[Path, ...]:
 def _keep_mode(fd: int, target: Path) -> None:
     """The permission bits of the file ``target`` on the new file (a replaced file keeps them)."""
     try:
-        mode = stat.S_IMODE(os.stat(target).st_mode)
+        mode = stat.S_IMODE(os.stat(target).st_mode) & 0o777  # not set-uid, set-gid, sticky
     except OSError:
         return
     try:
