@@ -182,10 +182,12 @@ class History:
         """Whether the document is as last saved (or opened)."""
         return self._clean == len(self._undo)
 
-    def clear(self) -> None:
+    def clear(self, saved: bool = True) -> None:
+        """Forget every change; ``saved=False``: the document shown is in no file (a recovered
+        autosave), so it counts as modified until saved."""
         self._undo.clear()
         self._redo.clear()
-        self._clean = 0
+        self._clean = 0 if saved else None
 
     def __iter__(self) -> Iterable[Change]:
         return iter(self._undo)

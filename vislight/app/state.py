@@ -211,17 +211,19 @@ class AppModel(
         fn(after)
         return self.commit(text, after, merge)
 
-    def open(self, scene: Scene, path: str | Path | None = None) -> None:
+    def open(self, scene: Scene, path: str | Path | None = None, saved: bool = True) -> None:
         """Show a whole new document (the first one, a session file, a recovered autosave).
 
         A document without views gets them (its first object compared, its own model on the
         left, Oren-Nayar on the right). Its camera is applied; the history starts afresh.
+        ``saved=False`` (a recovered autosave: its work is in no file of the user's) makes the
+        document :attr:`modified` until it is saved, even after undoing every later change.
         """
         scene = scene.with_views()
         self._show(scene, check=True)
         before, self.scene = self.scene, scene
         self.path = Path(path) if path is not None else None
-        self.history.clear()
+        self.history.clear(saved=saved)
         self.link.set_linked(scene.views.linked)
         self.apply_document_camera()
         self.emit(EventKind.OPENED, Change("open", before or scene, scene, frozenset(ALL)))
