@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
+import atexit
 import os
 import shutil
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Sequence
 from pathlib import Path
 
 from qtpy import QtWidgets
 
+from vislight.app.autosave import unwritable
 from vislight.models import default_registry
 from vislight.models.plugins import load_plugins
 from vislight.render.meshes import get_mesh
@@ -43,6 +46,21 @@ def _application():
     return app
 
 
+def _matplotlib_folder() -> None:
+    """Where matplotlib's config or cache folder cannot be written (HOME a file, read-only),
+    give it a temporary one, as matplotlib itself would, but without its two-line message: the
+    window says once which of HOME's folders it cannot write."""
+    if os.environ.get("MPLCONFIGDIR"):
+        return
+    home = os.path.expanduser("~")
+    config = os.environ.get("XDG_CONFIG_HOME") or os.path.join(home, ".config")
+    cache = os.environ.get("XDG_CACHE_HOME") or os.path.join(home, ".cache")
+    if unwritable(Path(config) / "matplotlib") or unwritable(Path(cache) / "matplotlib"):
+        folder = tempfile.mkdtemp(prefix="vislight-matplotlib-")
+        atexit.register(shutil.rmtree, folder, ignore_errors=True)
+        os.environ["MPLCONFIGDIR"] = folder
+
+
 def make_window(
     left: str | None = None,
     right: str | None = None,
@@ -57,6 +75,7 @@ def make_window(
     Every choice is validated (models, mesh, session file) before any window
     exists; a bad one raises the user error.
     """
+    _matplotlib_folder()
     registry = registry if registry is not None else default_registry()
     plugin_folders = load_plugins(registry, plugins, user=kwargs.pop("user_plugins", True))
     for warning in plugin_folders.warnings:
@@ -114,7 +133,11 @@ def run_app(
     ``PREFIX-left.png`` and ``PREFIX-right.png``) save PNGs and exit.
 
     Without a display, a screenshot runs itself under Xvfb when ``xvfb-run`` is installed
-    (a 1920 x 1080 screen); otherwise :class:`NoDisplayError` is raised.
+    (a 1920 x 1080 screen); otherwise :class:`NoDisplayError` is raised. A screenshot run
+    closes without asking about unsaved changes (there are none unless a plugin made some):
+    they would stay in the autosave, said on standard error. An autosave folder or settings
+    file that cannot be written (HOME read-only, a file where a folder should be) is said
+    once on standard error and in the status bar; the window opens all the same.
     """
     shots = screenshot or screenshot_views
     if not has_display():
@@ -146,5 +169,6 @@ def run_app(
         out = save_window_image(win, screenshot)
         print(f"wrote {out}")
     failed = win.last_error is not None and win.startup_failed
+    win.ask_on_close = False  # nobody to ask: unsaved changes stay in the autosave (said)
     win.close()
     return 1 if failed else 0

@@ -29,7 +29,7 @@ from vislight.render.offscreen import BESIDE_QT_ON_X, configure_vtk
 from vislight.render.shading import ShaderCompileError
 from vislight.scene.document import Scene
 from vislight.scene.reading import SessionError, load_scene
-from vislight.ui import brdf_dock, display, jobs, menus, progressive
+from vislight.ui import brdf_dock, closing, display, jobs, menus, progressive
 from vislight.ui.cost_panel import QtCostPanel
 from vislight.ui.difference import QtDifferenceView
 from vislight.ui.model_view import QtModelView
@@ -84,7 +84,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.settings = (
             settings if settings is not None else QtCore.QSettings("vislight", "vislight")
         )
-        self.autosave_file = Autosave(autosave_dir)
+        self.autosave_file = Autosave(autosave_dir)  # unavailable, never raising, if unwritable
+        self.ask_on_close, self.close_decision = None, None  # see vislight.ui.closing
         self.last_error: str | None = None
         self.errors: list[str] = []
         self._error_box: QtWidgets.QMessageBox | None = None
@@ -139,6 +140,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         menus.restore_settings(self)
         for e in self.registry.errors:
             self.report(str(e), dialog=False)
+        closing.say_storage_problems(self)  # once: an autosave or settings it cannot write
 
     # ------------------------------------------------------------------
     # Building
@@ -337,12 +339,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
         return out
 
     def autosave(self) -> Path | None:
-        """Write this instance's autosave (atomically); a failure is shown, never swallowed."""
-        try:
-            return self.autosave_file.write(self.model.current_scene())
-        except (OSError, ValueError, TypeError) as exc:
-            self.report(f"autosave failed: {exc}", dialog=False)
-            return None
+        """Write this instance's autosave (:func:`vislight.ui.closing.autosave`)."""
+        return closing.autosave(self)
 
     # ------------------------------------------------------------------
     # Drag and drop of mesh and scene files (menus.drop), first frames, closing
@@ -382,6 +380,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
             self.guard(self.model.open, Scene())
 
     def closeEvent(self, event) -> None:  # noqa: N802 - Qt API
+        if not (decision := closing.decide(self)).proceed:  # asks where a user can answer
+            return event.ignore()  # Cancel: the window, its document and its autosave as they were
         menus.save_settings(self)
         self._autosave_timer.stop()
         self._difference_timer.stop()
@@ -389,7 +389,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
             self._error_box.close()
         self.model.cancel_jobs(wait=60.0)
         self.relay.collector.stop()  # (the jobs' end events may never be delivered now)
-        self.autosave_file.close(clean=True)
+        closing.finish(self, decision)  # the autosave kept or removed, as decided
         self.difference.close_renderers()
         self.progressive.close()
         self.model.close()

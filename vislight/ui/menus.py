@@ -245,9 +245,10 @@ def recover(win, index: int | None = None) -> None:
             return
         index = items.index(text)
     crashed = found[index]
-    win.model.open(load_scene(crashed.path, win.registry, sessions=True))
-    crashed.discard()  # now the running instance's own autosave holds it
-    win.autosave()
+    # Unsaved until saved (the title shows *; closing asks): its work is in no file of the user's.
+    win.model.open(load_scene(crashed.path, win.registry, sessions=True), saved=False)
+    if win.autosave() is not None:
+        crashed.discard()  # now the running instance's own autosave holds it
     win.statusBar().showMessage(f"recovered the session autosaved {crashed.summary()}", 8000)
 
 
