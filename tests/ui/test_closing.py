@@ -120,7 +120,10 @@ def test_a_close_nobody_can_answer_keeps_the_autosave_and_says_so(make_main_wind
     capfd.readouterr()
     assert win.close()
     err = capfd.readouterr().err
-    assert f"vislight: unsaved changes kept in the autosave in {win.autosave_file.path}" in err
+    assert (
+        f"vislight: warning: unsaved changes kept in the autosave in {win.autosave_file.path}"
+        in err
+    )
     kept = load_scene(win.autosave_file.path, sessions=True)
     assert kept.view("right").params["sigma"] == 0.45  # written as it was at the close
 

@@ -140,5 +140,5 @@ def finish(win, decision: Closing) -> None:
     if decision.keep_autosave and win.autosave() is None:
         note = f"unsaved changes lost: {win.last_error}"
     if note:
-        print(f"vislight: {note}", file=sys.stderr)
+        print(f"vislight: warning: {note}", file=sys.stderr)
     win.autosave_file.close(clean=not decision.keep_autosave)
