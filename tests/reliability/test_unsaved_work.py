@@ -89,3 +89,20 @@ def test_app_with_settings_it_cannot_write_starts_and_closes(make_main_window, t
     win.save_session(tmp_path / "a.toml")  # a recent file: kept in memory for this run
     assert win.close()
     assert "Traceback" not in capfd.readouterr().err
+
+
+@pytest.mark.bad_input
+def test_app_whose_settings_fail_when_it_closes_says_so_once(make_main_window, tmp_path, capfd):
+    folder = tmp_path / "config"
+    win = make_main_window(
+        settings=QtCore.QSettings(str(folder / "vislight.ini"), QtCore.QSettings.IniFormat)
+    )
+    assert win.storage_problems == []  # writable at start
+    folder.rmdir()
+    folder.write_text("now a file\n")  # meanwhile, a file where the folder was
+    capfd.readouterr()
+    assert win.close()
+    err = capfd.readouterr().err.splitlines()
+    said = [line for line in err if "window layout and recent files are not kept" in line]
+    assert len(said) == 1 and said[0].startswith("vislight: warning: ")
+    assert str(folder / "vislight.ini") in said[0] and "Traceback" not in "\n".join(err)
