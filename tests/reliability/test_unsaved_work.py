@@ -8,7 +8,7 @@ from __future__ import annotations
 import pytest
 from qtpy import QtCore
 
-from reliability.catalogue import assert_warned, child_env, run_cli
+from reliability.catalogue import assert_warned, child_env, read_only, run_cli
 
 
 def _blocker(tmp_path):
@@ -37,6 +37,20 @@ def test_app_starts_with_home_a_file(ws, tmp_path):
     _one_warning(proc, ["window layout and recent files are not kept", str(home)])
     assert (ws / "w.png").is_file()  # the window opened
     assert home.read_text() == "not a folder\n"
+
+
+@pytest.mark.bad_input
+def test_app_starts_with_home_read_only(ws, tmp_path):
+    env = child_env(tmp_path)
+    for key in ("VISLIGHT_AUTOSAVE", "XDG_STATE_HOME", "XDG_CONFIG_HOME"):
+        env.pop(key, None)
+    with read_only(tmp_path / "home") as home:  # immutable: read-only also for root
+        env["HOME"] = str(home)
+        proc = run_cli(["--screenshot", ws / "w.png"], ws, env)
+        assert list(home.iterdir()) == []
+    _one_warning(proc, ["autosave off", str(home / ".local")])
+    _one_warning(proc, ["window layout and recent files are not kept", str(home / ".config")])
+    assert (ws / "w.png").is_file()
 
 
 @pytest.mark.bad_input
