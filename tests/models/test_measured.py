@@ -30,8 +30,10 @@ def test_registered_through_the_entry_point_with_every_material():
     reg = default_registry()
     assert reg.get("measured") is Measured
     assert reg.source("measured").startswith("entry point measured = vislight.models.measured")
-    (p,) = Measured.all_params()
+    p, tint, scale = Measured.all_params()
     assert p.name == "material" and p.type == "choice"
+    assert (tint.name, tint.type, tint.default) == ("tint", "color", (1.0, 1.0, 1.0))
+    assert (scale.name, scale.type, scale.default) == ("scale", "float", 1.0)
     assert p.choices == tuple(m.name for m in measured_data.materials())
     assert len(p.choices) == 159
     assert Measured.rgb_terms == ("diffuse",)
@@ -61,11 +63,26 @@ def test_units_are_pi_f_cos_theta_l():
         np.testing.assert_allclose(d, np.pi * f * l[:, 2:], rtol=1e-12)
         assert not s.any()
         np.testing.assert_allclose(Measured.evaluate(n, l, v, {"material": name})[0], d.mean(-1))
-    # kd scales the material channel by channel, as for every model
-    light = Light("directional", direction=(0.2, 0.1, 0.97))
-    one = shade(Measured, n, np.zeros(3), n, [light], {}, {"ka": 0.0, "kd": 1.0}, ambient=0.0)
-    tinted = shade(Measured, n, np.zeros(3), n, [light], {}, {"ka": 0.0, "kd": (0.5, 1, 2)}, 0.0)
-    np.testing.assert_allclose(tinted, one * [0.5, 1, 2])
+
+
+def test_the_material_renders_as_measured_and_tint_and_scale_scale_it():
+    """kd, ks, ka x Ia and the textures do not scale a measured material (uses_material is
+    empty); the model's own tint and scale do, channel by channel."""
+    rng = np.random.default_rng(3)
+    n = _hemisphere(rng, 50)
+    v = (n + _hemisphere(rng, 50)) / 2
+    v /= np.linalg.norm(v, axis=1, keepdims=True)
+    lights = [Light("directional", direction=(0.2, 0.1, 0.97)), Light("point", position=(1, 2, 3))]
+    p = np.zeros((50, 3))
+    plain = shade(Measured, n, p, v, lights, {}, {"ka": 0.0, "kd": 1.0, "ks": 0.0}, ambient=0.0)
+    assert plain.max() > 0.05
+    tex = rng.uniform(0.0, 1.0, (50, 3))
+    material = {"ka": 0.8, "kd": (0.5, 0.3, 0.2), "ks": 0.9}
+    other = shade(Measured, n, p, v, lights, {}, material, ambient=0.3, tex_d=tex, tex_s=tex)
+    np.testing.assert_array_equal(other, plain)
+    tinted = shade(Measured, n, p, v, lights, {"tint": (0.5, 1, 2), "scale": 0.5}, material, 0.3)
+    np.testing.assert_allclose(tinted, plain * [0.25, 0.5, 1.0], rtol=1e-12)
+    assert Measured.uses_material == ()
 
 
 @pytest.fixture(scope="module")
@@ -176,3 +193,68 @@ def test_lit_sphere_gpu_equals_numpy(renderer, name):
     assert np.isfinite(got).all()
     assert np.abs(got - ref).max() <= tol, np.abs(got - ref).max()
     assert ref.max() - ref.min() > 0.1
+
+
+def _planet(material=None, ambient=0.0, textures="auto", params=None):
+    lights = [
+        Light("directional", direction=(0.3, 0.4, 0.87), color=(1.0, 0.95, 0.9)),
+        Light("point", position=(-1.5, 1.0, 2.5), intensity=0.6),
+    ]
+    return Scene.single(
+        mesh="planet",
+        model="measured",
+        params={"material": "gold-metallic-paint", **(params or {})},
+        material=material,
+        lights=lights,
+        ambient=ambient,
+        diffuse_texture=textures,
+        specular_texture=textures,
+        view="front",
+        projection="ortho",
+    )
+
+
+def test_on_the_textured_planet_kd_ka_and_textures_do_nothing_and_gpu_equals_numpy(renderer):
+    """The planet's textures, kd != 1, ka and the ambient light do not change a measured
+    material's pixels (specialised and all-effects shaders): they equal the untextured planet's
+    and the NumPy shading equation's at the renderer's own normals (the G-buffer)."""
+    from vislight.reference.exact import light_in_view
+    from vislight.render.gbuffer import surface_buffers
+
+    textured = _planet({"ka": 0.8, "kd": (0.3, 0.6, 0.9), "ks": 0.5}, ambient=0.2)
+    assert textured.objects[0].has_texture("diffuse")
+    renderer.load(textured)
+    shader = renderer.shader.shader
+    img = renderer.render().linear.astype(np.float64)
+    buffers = surface_buffers(renderer)
+    renderer.load(textured, all_effects=True)
+    uber = renderer.render().linear.astype(np.float64)
+    renderer.load(_planet({"ka": 0.0, "kd": 1.0, "ks": 0.0}, textures=None))
+    plain = renderer.render().linear.astype(np.float64)
+    cov = buffers.coverage
+    assert cov.mean() > 0.2 and plain[cov].max() > 0.3
+    assert np.abs(img - plain).max() <= 1e-6, np.abs(img - plain).max()
+    assert np.abs(uber - plain).max() <= 1e-5, np.abs(uber - plain).max()
+    ref = shade(
+        Measured,
+        buffers.normal[cov].astype(np.float64),
+        buffers.position[cov].astype(np.float64),
+        buffers.view_vectors()[cov],
+        [light_in_view(light, buffers.view_matrix) for light in textured.lights],
+        textured.objects[0].params,
+        textured.objects[0].material,
+        ambient=0.2,
+        tex_d=np.random.default_rng(0).uniform(0.0, 1.0, (int(cov.sum()), 3)),
+        fallback_normal=np.array([0.0, 0.0, 1.0]),
+    )
+    assert np.abs(img[cov] - ref).max() <= 2e-3 * max(1.0, float(ref.max()))
+    # ... and nothing of the material is compiled: no texture lookup, no kd
+    assert "vl_tex_diffuse" not in shader.samplers and not shader.reads("vl_kd")
+
+
+def test_tint_and_scale_on_the_gpu_are_the_numpy_twins(renderer):
+    renderer.load(_planet(textures=None))
+    plain = renderer.render().linear.astype(np.float64)
+    renderer.load(_planet(textures=None, params={"tint": (0.5, 1.0, 2.0), "scale": 0.5}))
+    tinted = renderer.render().linear.astype(np.float64)
+    np.testing.assert_allclose(tinted, plain * [0.25, 0.5, 1.0], rtol=1e-5, atol=1e-6)

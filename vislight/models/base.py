@@ -67,6 +67,14 @@ unaffected.
     the method ``data_values(self, p)`` returns for parameter values ``p``
     (``{name: float32 array of the array's shape}``, :meth:`LightingModel.data_arrays`).
 
+What of the material a model uses
+---------------------------------
+``uses_material``
+    The factors of the shading equation that apply to the model: some of ``"ka"``, ``"kd"``,
+    ``"ks"``, ``"diffuse-texture"``, ``"specular-map"`` (default all). One left out is 1, not
+    compiled (``"ka"``: no ambient term); the measured model uses none
+    (:mod:`vislight.models.material_use`).
+
 Optional hooks: exact formulas
 ------------------------------
 A term that vislight evaluates in a *bounded formulation* (a textbook formula
@@ -101,6 +109,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from .glsl import HORIZON, dot, tangent
+from .material_use import MATERIAL_INPUTS, check_uses_material
 from .schema import (
     MAX_DATA_COMPONENTS,
     DataArray,
@@ -248,7 +257,7 @@ class LightingModel:
     name, label, terms, diffuse_model, params, glsl
         The declarations (the module docstring): identifier, display name, own terms
         (from :data:`TERMS`), the model reused for ``D``, the schema and the GLSL snippet.
-    formula, order, claims, needs, rgb_terms, data
+    formula, order, claims, needs, rgb_terms, data, uses_material
         Optional declarations, each documented where it is declared below.
 
     Examples
@@ -305,6 +314,8 @@ class LightingModel:
     #: The model's own uniform arrays (:class:`~vislight.models.schema.DataArray`), their
     #: values from ``data_values(self, p)`` (see "Extensions" in the module docstring).
     data: ClassVar[tuple[DataArray, ...]] = ()
+    #: What of the object's material applies (the module docstring); ``()``: a measured BRDF.
+    uses_material: ClassVar[tuple[str, ...]] = MATERIAL_INPUTS
 
     def __init_subclass__(cls, abstract: bool = False, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
@@ -365,6 +376,7 @@ class LightingModel:
                     f"model {name!r}: no NumPy implementation of its {t} term (method '{t}')"
                 )
         _check_extensions(cls, name)
+        cls.uses_material = check_uses_material(name, cls.uses_material)
         for t in TERMS:
             if t not in terms and _EXACT[t] in cls.__dict__:
                 raise SchemaError(

@@ -9,7 +9,7 @@ import numpy as np
 from . import measured_data
 from .base import LightingModel
 from .glsl import dot
-from .schema import ChoiceParam, DataArray
+from .schema import ChoiceParam, ColorParam, DataArray, FloatParam
 
 #: The material the model starts with.
 DEFAULT_MATERIAL = "gold-metallic-paint"
@@ -92,7 +92,8 @@ def _glsl() -> str:
         "  float cl = dot(n, l);",
         "  float cv = dot(n, v);",
         "  if (cl <= 0.0 || cv <= 0.0) return vec3(0.0);",
-        "  return (VL_PI * cl * vl_horizon(cl) * vl_horizon(cv)) * measured_f(n, l, v);",
+        "  return (u_scale * VL_PI * cl * vl_horizon(cl) * vl_horizon(cv)) * u_tint"
+        " * measured_f(n, l, v);",
         "}",
         "float vl_diffuse(vec3 n, vec3 l, vec3 v) {",
         "  vec3 c = vl_diffuse_rgb(n, l, v);",
@@ -107,8 +108,8 @@ def _packed(name: str) -> np.ndarray:
     return measured_data.pack_weights(measured_data.load().weights_of(name))
 
 
-def measured_rgb(name: str, n, l, v) -> np.ndarray:
-    """``D`` per channel of a measured material, ``pi f(l, v) max(n.l, 0)``.
+def measured_rgb(name: str, n, l, v, tint=(1.0, 1.0, 1.0), scale: float = 1.0) -> np.ndarray:
+    """``D`` per channel of a measured material, ``scale tint pi f(l, v) max(n.l, 0)``.
 
     Parameters
     ----------
@@ -116,6 +117,10 @@ def measured_rgb(name: str, n, l, v) -> np.ndarray:
         The material.
     n, l, v : array_like (..., 3)
         Unit normal, direction towards the light, towards the viewer.
+    tint : (3,) float, optional
+        The model's ``tint`` (default white: as measured).
+    scale : float, optional
+        The model's ``scale`` (default 1).
 
     Returns
     -------
@@ -125,7 +130,8 @@ def measured_rgb(name: str, n, l, v) -> np.ndarray:
     """
     f = measured_data.brdf(measured_data.load().weights_of(name), n, l, v)
     cl = dot(np.asarray(n, dtype=np.float64), np.asarray(l, dtype=np.float64))
-    return f * (np.pi * np.maximum(cl, 0.0))[..., None]
+    factor = float(scale) * np.asarray(tint, dtype=np.float64)
+    return f * (np.pi * np.maximum(cl, 0.0))[..., None] * factor
 
 
 def _names() -> tuple[str, ...]:
@@ -135,15 +141,17 @@ def _names() -> tuple[str, ...]:
 class Measured(LightingModel):
     """A measured material (MERL, RGL, Nielsen): its neural BRDF, evaluated per fragment.
 
-    ``D = pi f(l, v) cos(theta_l) H(n.l) H(n.v)`` per colour channel, ``f`` the
+    ``D = scale tint pi f(l, v) cos(theta_l) H(n.l) H(n.v)`` per colour channel, ``f`` the
     material's BRDF (1/sr, linear RGB) as encoded by Sztrajman et al. 2021
-    (:mod:`vislight.models.measured_data`): with ``ka = 0``, ``kd = 1`` and a directional
-    light of ``Id = 1`` the pixel is ``pi f(l, v) cos(theta_l)``, the units of
-    every model (Lambert's ``kd max(n.l, 0)``). ``kd`` scales the material (the
-    shared material's default 0.8 darkens it by that factor; the references and
-    the study use 1). The whole BRDF is the diffuse term (a colour term,
-    :attr:`~vislight.models.base.LightingModel.rgb_terms`); there is no
-    specular term, ``ks`` does nothing.
+    (:mod:`vislight.models.measured_data`), ``tint`` (colour, default white) and ``scale``
+    (default 1) the user's own factors: a directional light of ``Id = 1`` makes the pixel
+    ``pi f(l, v) cos(theta_l)``, the units of every model (Lambert's ``kd max(n.l, 0)``).
+    The material renders as measured: the object's ``ka``, ``kd``, ``ks`` and textures do
+    not apply (:attr:`~vislight.models.base.LightingModel.uses_material` is ``()``; no
+    ambient term ``ka Ia`` either: the lights and the environment light it, as they light
+    the references), so the view, the thumbnail, the references and the study agree. The
+    whole BRDF is the diffuse term (a colour term,
+    :attr:`~vislight.models.base.LightingModel.rgb_terms`); there is no specular term.
 
     The network ``6 -> 21 (ReLU) -> 21 (ReLU) -> 3``, ``max(exp(x) - 1, 0)``, is
     unrolled in the fragment shader; its 675 weights are the data array
@@ -172,16 +180,34 @@ class Measured(LightingModel):
     terms = ("diffuse",)
     rgb_terms = ("diffuse",)
     needs = ("view-vector", "half-vector")
+    uses_material = ()  # as measured: kd, ks, ka and the textures do not scale it
     formula = (
-        "D = pi f(l, v) cos(theta_l) H(n.l) H(n.v) per channel, f the material's neural BRDF "
-        "(Sztrajman et al. 2021), symmetrised in l and v"
+        "D = scale tint pi f(l, v) cos(theta_l) H(n.l) H(n.v) per channel, f the material's "
+        "neural BRDF (Sztrajman et al. 2021), symmetrised in l and v; not scaled by kd, ks "
+        "or the textures, no ambient term"
     )
     params = (
         ChoiceParam(
             "material",
             DEFAULT_MATERIAL,
             _names(),
-            description="the measured material (vislight materials lists them)",
+            description=(
+                "the measured material (vislight materials lists them); it renders as "
+                "measured: the object's kd, ks, ka and textures do not scale it"
+            ),
+        ),
+        ColorParam(
+            "tint",
+            (1.0, 1.0, 1.0),
+            "a colour the measured reflectance is multiplied by (white: as measured)",
+        ),
+        FloatParam(
+            "scale",
+            1.0,
+            0.0,
+            4.0,
+            0.01,
+            description="a factor of the measured reflectance (1: as measured)",
         ),
     )
     data = (
@@ -201,8 +227,8 @@ class Measured(LightingModel):
         return {"nbrdf": _packed(p["material"])}
 
     def diffuse_rgb(self, n, l, v, p):
-        """``D`` per channel, ``pi f(l, v) max(n.l, 0)`` (:func:`measured_rgb`)."""
-        return measured_rgb(p["material"], n, l, v)
+        """``D`` per channel, ``scale tint pi f(l, v) max(n.l, 0)`` (:func:`measured_rgb`)."""
+        return measured_rgb(p["material"], n, l, v, p["tint"], p["scale"])
 
     def diffuse(self, n, l, v, p):
         """``D``: the mean of :meth:`diffuse_rgb` over the three channels."""

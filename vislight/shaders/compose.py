@@ -38,6 +38,7 @@ import numpy as np
 
 from vislight.models.base import LightingModel
 from vislight.models.glsl import PRELUDE
+from vislight.models.material_use import MATERIAL_INPUTS
 from vislight.models.schema import glsl_choice_constants
 from vislight.scene.lights import Light
 from vislight.shaders.effects import EffectSet, LightSlot, ShaderKey, derive, shader_key  # noqa: F401
@@ -321,7 +322,7 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
         effects, all_effects, key.slots, (d_call, s_call if f.specular else None)
     )
     impl = _surface_lines(f, all_effects) + light_lines + env_impl
-    impl += _colour_lines(f.specular, all_effects)
+    impl += _colour_lines(f, all_effects)
     impl_text = "\n".join(impl) + "\n"
     blocks.append(Block("vislight", _IMPL_BLOCK * BLOCK_BASE, impl_text))
     return ComposedShader(
@@ -347,6 +348,8 @@ class _Features:
     view: bool  # the view vector
     tangent: bool  # the tangent frame
     normal_map: bool
+    #: What of the material the model uses (:attr:`LightingModel.uses_material`).
+    material: tuple[str, ...] = MATERIAL_INPUTS
 
 
 def _features(effects: EffectSet, all_effects: bool) -> _Features:
@@ -364,7 +367,16 @@ def _features(effects: EffectSet, all_effects: bool) -> _Features:
             for m in (model, model.diffuse_model)
             if m is not None
         )
-        return _Features(model_has_s, True, model_has_s, True, tangent, normal_map)
+        uses = model.uses_material
+        return _Features(
+            model_has_s,
+            "diffuse-texture" in uses,
+            model_has_s and "specular-map" in uses,
+            True,
+            tangent,
+            normal_map,
+            uses,
+        )
     return _Features(
         "specular" in fx,
         "diffuse-texture" in fx,
@@ -372,6 +384,7 @@ def _features(effects: EffectSet, all_effects: bool) -> _Features:
         "view-vector" in fx,
         "tangent-frame" in fx,
         normal_map,
+        model.uses_material,
     )
 
 
@@ -402,13 +415,21 @@ def _uniforms(
     uniforms += data_uniforms(model, f.specular)  # LightingModel.data: u_<name> arrays
     if f.view:
         uniforms.append(("vl_ortho", "int"))
-    uniforms += [("vl_ka", "vec3"), ("vl_ambient", "vec3"), ("vl_kd", "vec3")]
-    if f.specular:
+    # the material's factors the model uses (LightingModel.uses_material)
+    if "ka" in f.material:
+        uniforms += [("vl_ka", "vec3"), ("vl_ambient", "vec3")]
+    if "kd" in f.material:
+        uniforms.append(("vl_kd", "vec3"))
+    if f.specular and "ks" in f.material:
         uniforms.append(("vl_ks", "vec3"))
     if all_effects:
-        uniforms += [("vl_fx_texd", "int"), ("vl_fx_view", "int")]
+        if f.diffuse_texture:
+            uniforms.append(("vl_fx_texd", "int"))
+        uniforms.append(("vl_fx_view", "int"))
         if f.specular:
-            uniforms += [("vl_fx_specular", "int"), ("vl_fx_texs", "int")]
+            uniforms.append(("vl_fx_specular", "int"))
+        if f.specular_map:
+            uniforms.append(("vl_fx_texs", "int"))
     if f.tangent:  # the object's y axis in view coordinates, per frame (camera_uniform_values)
         uniforms.append(("vl_tangent_axis", "vec3"))
     return uniforms
@@ -457,12 +478,13 @@ def _surface_lines(f: _Features, all_effects: bool) -> list[str]:
         impl.append("  vl_t = vl_tangent(vl_n, vl_tangent_axis);")
         impl.append("  vl_b = cross(vl_n, vl_t);")
     tex_d = "texture(vl_tex_diffuse, tcoordVCVSOutput).rgb"
-    impl.append(
-        "  vec3 vl_texd = "
-        + (switched("vl_fx_texd", tex_d, "vec3(1.0)") if f.diffuse_texture else "vec3(1.0)")
-        + ";"
-    )
-    if f.specular:
+    if "diffuse-texture" in f.material:  # else no tex_d at all (LightingModel.uses_material)
+        impl.append(
+            "  vec3 vl_texd = "
+            + (switched("vl_fx_texd", tex_d, "vec3(1.0)") if f.diffuse_texture else "vec3(1.0)")
+            + ";"
+        )
+    if f.specular and "specular-map" in f.material:
         tex_s = "texture(vl_tex_specular, tcoordVCVSOutput).rgb"
         impl.append(
             "  vec3 vl_texs = "
@@ -475,15 +497,22 @@ def _surface_lines(f: _Features, all_effects: bool) -> list[str]:
     return impl
 
 
-def _colour_lines(specular: bool, all_effects: bool) -> list[str]:
-    """The shading equation's last lines: the colour from the sums, and the output."""
-    colour = "vl_texd * (vl_ka * vl_ambient + vl_kd * vl_sum_d)"
-    if specular:
-        colour += " + " + (
-            "(vl_fx_specular != 0 ? vl_texs * vl_ks * vl_sum_s : vec3(0.0))"
-            if all_effects
-            else "vl_texs * vl_ks * vl_sum_s"
-        )
+def _colour_lines(f: _Features, all_effects: bool) -> list[str]:
+    """The shading equation's last lines: the colour from the sums, and the output. Only the
+    material's factors the model uses are there (:attr:`LightingModel.uses_material`): with
+    all of them ``vl_texd * (vl_ka * vl_ambient + vl_kd * vl_sum_d) + vl_texs * vl_ks *
+    vl_sum_s``, with none ``vl_sum_d + vl_sum_s``."""
+    uses = f.material
+    colour = "vl_kd * vl_sum_d" if "kd" in uses else "vl_sum_d"
+    if "ka" in uses:
+        colour = f"vl_ka * vl_ambient + {colour}"
+    if "diffuse-texture" in uses:
+        colour = f"vl_texd * ({colour})"
+    if f.specular:
+        s = "vl_ks * vl_sum_s" if "ks" in uses else "vl_sum_s"
+        if "specular-map" in uses:
+            s = f"vl_texs * {s}"
+        colour += " + " + (f"(vl_fx_specular != 0 ? {s} : vec3(0.0))" if all_effects else s)
     return [f"  vec3 vl_color = {colour};", OUTPUT_LINE]
 
 
@@ -509,9 +538,12 @@ def uniform_values(
         if p.uniform in names:
             out[p.uniform] = p.glsl_value(params[p.name])
     out.update(data_values(model, params, names))
-    out["vl_ka"] = as_rgb(material["ka"])
-    out["vl_ambient"] = as_rgb(ambient)
-    out["vl_kd"] = as_rgb(material["kd"])
+    # only the material's factors the model uses (LightingModel.uses_material)
+    if "vl_ka" in names:
+        out["vl_ka"] = as_rgb(material["ka"])
+        out["vl_ambient"] = as_rgb(ambient)
+    if "vl_kd" in names:
+        out["vl_kd"] = as_rgb(material["kd"])
     if "vl_ks" in names:
         out["vl_ks"] = as_rgb(material["ks"])
     fx = set(shader.effects.compiled) if shader.effects is not None else set()

@@ -10,11 +10,15 @@ Effects (names as printed by ``vislight scene info``):
     The model's diffuse term (every model has one, own or reused).
 ``specular``
     The specular term: only if the model has one *and* ``ks > 0`` in some
-    channel. Skipping it is a variant change: moving ``ks`` from 0 to a
-    positive value recompiles (once; the variant is cached by VTK).
+    channel (or the model is not scaled by ``ks``,
+    :attr:`~vislight.models.base.LightingModel.uses_material`). Skipping it is a
+    variant change: moving ``ks`` from 0 to a positive value recompiles (once; the
+    variant is cached by VTK).
 ``diffuse-texture``, ``specular-map``
     Sampling the diffuse texture; sampling the specular map (only with the
-    specular term).
+    specular term). Only for a model that uses them
+    (:attr:`~vislight.models.base.LightingModel.uses_material`): an object's texture
+    that its model ignores (the measured model's) is listed, not compiled.
 ``view-vector``
     Computing ``v`` (towards the viewer) per fragment; only if a compiled
     term's model declares it needs it (:attr:`LightingModel.needs`).
@@ -287,7 +291,7 @@ def derive(
         The scene's environment (:class:`vislight.scene.environment.Environment`), if any.
     """
     specular, out = _term_effects(model, resolve_material(material))
-    out += _texture_effects(diffuse_texture, specular_texture and specular, normal_map)
+    out += _texture_effects(model, diffuse_texture, specular_texture and specular, normal_map)
     out += _input_effects(model, specular)
     out += _light_effects(lights)
     if environment is not None:
@@ -310,22 +314,32 @@ def _term_effects(model: type[LightingModel], mat: Mapping[str, Any]) -> tuple[b
             else f"{model.name} reuses the diffuse term of {dm.name}",
         )
     ]
-    specular = "specular" in model.supplied_terms() and _positive(mat["ks"])
+    scaled = "ks" in model.uses_material
+    specular = "specular" in model.supplied_terms() and (not scaled or _positive(mat["ks"]))
     if specular:
-        out.append(
-            Effect("specular", f"{model.name} has a specular term and ks = {list(mat['ks'])} > 0")
-        )
+        why = f"and ks = {list(mat['ks'])} > 0" if scaled else "(ks does not scale it)"
+        out.append(Effect("specular", f"{model.name} has a specular term {why}"))
     return specular, out
 
 
-def _texture_effects(diffuse: bool, specular: bool, normal_map: bool) -> list[Effect]:
+def _texture_effects(
+    model: type[LightingModel], diffuse: bool, specular: bool, normal_map: bool
+) -> list[Effect]:
     """The sampled textures: ``diffuse-texture``, ``specular-map`` (``specular``: a map and a
-    compiled specular term), ``normal-map``."""
+    compiled specular term), ``normal-map``; a texture the model does not use
+    (:attr:`LightingModel.uses_material`) is listed, not compiled."""
     out = []
+    uses = model.uses_material
     if diffuse:
-        out.append(Effect("diffuse-texture", "the object has a diffuse texture"))
+        used = "diffuse-texture" in uses
+        why = "" if used else f", but {model.name} is not scaled by it (uses_material)"
+        out.append(Effect("diffuse-texture", "the object has a diffuse texture" + why, used))
     if specular:
-        out.append(Effect("specular-map", "the object has a specular map and a specular term"))
+        used = "specular-map" in uses
+        why = "" if used else f", but {model.name} is not scaled by it (uses_material)"
+        out.append(
+            Effect("specular-map", "the object has a specular map and a specular term" + why, used)
+        )
     if normal_map:
         out.append(
             Effect("normal-map", "the object has a normal map (in its texture tangent frame)")

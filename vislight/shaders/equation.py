@@ -3,6 +3,10 @@
 Mirrors the composed GLSL of :mod:`vislight.shaders.compose` term by term::
 
     colour = tex_d * (ka * Ia + kd * sum_i att_i Id_i D) + tex_s * ks * sum_i att_i Is_i S
+
+with only the factors the model uses (:attr:`LightingModel.uses_material
+<vislight.models.base.LightingModel.uses_material>`): one it leaves out is 1 (``ka``: no ambient
+term), as in the GLSL.
 """
 
 from __future__ import annotations
@@ -14,6 +18,7 @@ import numpy as np
 
 from vislight.models.base import LightingModel
 from vislight.models.glsl import dot, safe_normalize, tangent, vl_pow
+from vislight.models.material_use import material_factors
 from vislight.scene.lights import Light
 from vislight.scene.material import resolve_material
 
@@ -65,7 +70,9 @@ def shade(
         Normals are normalised; a zero-length or NaN one is replaced by
         ``fallback_normal``.
     tex_d, tex_s : float or ndarray (..., 3)
-        Diffuse texture and specular map values.
+        Diffuse texture and specular map values. ``material``'s factors, ``ambient`` and
+        these apply only where the model uses them (:attr:`LightingModel.uses_material
+        <vislight.models.base.LightingModel.uses_material>`; the measured model: none).
     tangent_axis : (3,)
         The object's y axis in this frame: the tangent frame's axis (models
         that need ``"tangent-frame"``).
@@ -85,8 +92,9 @@ def shade(
     n = safe_normalize(np.broadcast_to(n, shape), np.broadcast_to(fb, shape))
     mat = resolve_material(material)
     values = model.resolve(params)
-    ka, kd, ks = (np.asarray(mat[k]) for k in ("ka", "kd", "ks"))
-    ia = np.broadcast_to(np.asarray(ambient, dtype=float), (3,))
+    ka, ia, kd, ks, tex_d, tex_s = material_factors(model.uses_material, mat, ambient, tex_d, tex_s)
+    ka, kd, ks = (np.asarray(x, dtype=float) for x in (ka, kd, ks))
+    ia = np.broadcast_to(np.asarray(ia, dtype=float), (3,))
     sum_d = np.zeros(n.shape)
     sum_s = np.zeros(n.shape)
     t = None
