@@ -14,6 +14,7 @@ from vislight.scene.lights import Light
 from vislight.scene.material import resolve_material
 from vislight.shaders.compose import compose, compose_effects, uniform_values
 from vislight.shaders.effects import UBER_LIGHTS, derive
+from vislight.shaders.equation import shade
 
 REG = default_registry()
 DIRECTIONAL = Light("directional", direction=(0.3, 0.4, 1.0))
@@ -269,3 +270,83 @@ def test_ks_from_zero_recompiles_once(small):
     sh.set_material(ks=(0.9, 0.1, 0.1))
     assert sh.compile_count == n + 1  # a value change: uniforms only
     assert small.render().linear.max() > 0.1
+
+
+class _KdOnly(LightingModel):
+    """A Blinn-style test model scaled by kd and ks but by no texture and no ambient term."""
+
+    name = "kd-only-test"
+    terms = ("diffuse", "specular")
+    needs = ("half-vector",)
+    uses_material = ("ks", "kd")
+    glsl = (
+        "float vl_diffuse(vec3 n, vec3 l, vec3 v) { return max(dot(n, l), 0.0); }\n"
+        "float vl_specular(vec3 n, vec3 l, vec3 v) "
+        "{ return max(dot(n, l), 0.0) * pow(max(dot(n, normalize(l + v)), 0.0), 8.0); }\n"
+    )
+
+    def diffuse(self, n, l, v, p):
+        return np.maximum((n * l).sum(-1), 0.0)
+
+    def specular(self, n, l, v, p):
+        h = (l + v) / np.linalg.norm(l + v, axis=-1, keepdims=True)
+        return np.maximum((n * l).sum(-1), 0.0) * np.maximum((n * h).sum(-1), 0.0) ** 8
+
+
+def test_a_model_uses_only_the_material_it_declares():
+    """uses_material: the factors left out are not compiled (no uniform, no texture lookup, no
+    ambient term; a texture it ignores is listed, not compiled) and are 1 in NumPy."""
+    assert _KdOnly.uses_material == ("kd", "ks")  # in the equation's order
+    mat = {"ka": 0.5, "kd": 0.7, "ks": 0.4}
+    fx = derive(_KdOnly, [POINT], mat, diffuse_texture=True, specular_texture=True)
+    assert "diffuse-texture" in fx.names and "diffuse-texture" not in fx.compiled
+    assert "not scaled by it" in fx.reason("diffuse-texture")
+    assert "specular-map" not in fx.compiled
+    for all_effects in (False, True):
+        sh = compose_effects(fx, all_effects)
+        assert not sh.samplers, all_effects
+        assert {"vl_ka", "vl_ambient", "vl_fx_texd", "vl_fx_texs"}.isdisjoint(uniforms(sh))
+        assert {"vl_kd", "vl_ks"} <= uniforms(sh)
+        assert "vl_texd" not in sh.implementation and "vl_texs" not in sh.implementation
+        values = uniform_values(sh, {}, resolve_material(mat), [POINT], 0.3)
+        assert "vl_ka" not in values and "vl_ambient" not in values
+    colour = [x for x in compose_effects(fx).implementation.splitlines() if "vl_color =" in x]
+    assert colour == ["  vec3 vl_color = vl_kd * vl_sum_d + vl_ks * vl_sum_s;"]
+    # every analytic model uses the whole material: its colour line is the thesis's
+    full = compose(REG.get("phong"), [POINT], diffuse_texture=True, specular_texture=True)
+    assert "vec3 vl_color = vl_texd * (vl_ka * vl_ambient + vl_kd * vl_sum_d) + vl_texs * " in (
+        full.implementation
+    )
+    # NumPy: the textures and ka x Ia leave the colour as it is; kd and ks scale it
+    rng = np.random.default_rng(5)
+    n = rng.normal(size=(40, 3)) + (0, 0, 2)
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    v = np.broadcast_to([0.0, 0.0, 1.0], n.shape)
+    p = np.zeros((40, 3))
+    base = shade(_KdOnly, n, p, v, [POINT], {}, {"ka": 0.0, "kd": 1.0, "ks": 0.0}, 0.0)
+    tex = rng.uniform(0.1, 1.0, (40, 3))
+    got = shade(_KdOnly, n, p, v, [POINT], {}, mat, 0.3, tex_d=tex, tex_s=tex)
+    spec = shade(_KdOnly, n, p, v, [POINT], {}, {"ka": 0.0, "kd": 0.0, "ks": 1.0}, 0.0)
+    np.testing.assert_allclose(got, 0.7 * base + 0.4 * spec, rtol=1e-12)
+    assert spec.max() > 0.1
+
+
+def test_uses_material_is_checked():
+    for bad in ("kd", ("kd", "albedo")):
+        with pytest.raises(SchemaError, match="uses_material"):
+
+            class Bad(_KdOnly):
+                name = "bad-material-test"
+                uses_material = bad
+
+
+def test_a_model_not_scaled_by_ks_keeps_its_specular_term_at_ks_0():
+    class NoKs(_KdOnly):
+        name = "no-ks-test"
+        uses_material = ("kd",)
+
+    fx = derive(NoKs, [POINT], {"ks": 0.0})
+    assert "specular" in fx.compiled and "ks does not scale it" in fx.reason("specular")
+    sh = compose_effects(fx)
+    assert "vl_ks" not in uniforms(sh)
+    assert "vl_color = vl_kd * vl_sum_d + vl_sum_s;" in sh.implementation

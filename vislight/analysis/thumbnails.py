@@ -2,8 +2,12 @@
 
 A unit sphere seen from +z (orthographic), lit by a key light from the upper left and
 a weak fill from the right, shaded by the model's NumPy twin
-(:func:`vislight.shaders.equation.shade`, tested equal to its GLSL): what the views
-would show for that model on a sphere, at thumbnail size.
+(:func:`vislight.shaders.equation.shade`, tested equal to its GLSL) and shown through the
+sRGB display transform: what a view shows of :func:`thumbnail_scene` (the same sphere,
+lights, camera and material) at thumbnail size, pixel for pixel within the display's rounding.
+A measured material is the same whatever an object's ``kd``, ``ks``, ambient light and
+textures (:attr:`~vislight.models.base.LightingModel.uses_material`): its thumbnail is what
+the view shows of it on any object, under these lights.
 """
 
 from __future__ import annotations
@@ -14,16 +18,27 @@ from typing import Any
 import numpy as np
 
 from vislight.models.base import LightingModel
+from vislight.scene.document import Scene
 from vislight.scene.lights import Light
 from vislight.shaders.equation import shade
 
-__all__ = ["LIGHTS", "lit_sphere", "srgb8"]
+__all__ = ["LIGHTS", "MATERIAL", "CAMERA", "lit_sphere", "srgb8", "thumbnail_scene"]
 
 #: The thumbnails' lights: a key light from the upper left-front and a fill from the right.
 LIGHTS = (
     Light("directional", direction=(-0.45, 0.55, 0.70), color=(1.0, 1.0, 1.0), intensity=1.0),
     Light("directional", direction=(0.8, -0.1, 0.6), color=(1.0, 1.0, 1.0), intensity=0.25),
 )
+#: The thumbnails' material (no ambient light): a measured material uses none of it.
+MATERIAL = {"ka": 0.0, "kd": 1.0, "ks": 0.5}
+#: The thumbnails' camera: orthographic from +z, the unit sphere filling the picture.
+CAMERA = {
+    "position": (0.0, 0.0, 5.0),
+    "focal_point": (0.0, 0.0, 0.0),
+    "view_up": (0.0, 1.0, 0.0),
+    "parallel": True,
+    "parallel_scale": 1.0,
+}
 
 
 def srgb8(linear: np.ndarray) -> np.ndarray:
@@ -42,8 +57,10 @@ def lit_sphere(
 ) -> np.ndarray:
     """A ``size`` x ``size`` RGBA picture (uint8, row 0 at the top) of ``model`` on a sphere.
 
-    ``material`` defaults to ``ka = 0``, ``kd = 1``, ``ks = 0.5`` (a measured material as
-    measured); pixels outside the sphere are ``background`` with alpha 0.
+    ``material`` defaults to :data:`MATERIAL` (``ka = 0``, ``kd = 1``, ``ks = 0.5``), the
+    ambient light is 0; pixels outside the sphere are ``background`` with alpha 0. The
+    picture is what a view shows of :func:`thumbnail_scene` at ``size`` x ``size`` pixels,
+    through the sRGB display transform.
     """
     size = int(size)
     if size < 2:
@@ -54,10 +71,47 @@ def lit_sphere(
     inside = r2 < 1.0
     n = np.stack([x[inside], y[inside], np.sqrt(1.0 - r2[inside])], axis=-1)
     v = np.broadcast_to([0.0, 0.0, 1.0], n.shape)
-    mat = {"ka": 0.0, "kd": 1.0, "ks": 0.5, **(material or {})}
+    mat = {**MATERIAL, **(material or {})}
     rgb = shade(model, n, n, v, list(LIGHTS), params, mat, ambient=0.0)
     out = np.zeros((size, size, 4), dtype=np.uint8)
     out[..., :3] = background
     out[inside, :3] = srgb8(rgb)
     out[inside, 3] = 255
     return out
+
+
+def thumbnail_scene(
+    model: str, params: Mapping[str, Any] | None = None, material: Mapping[str, Any] | None = None
+) -> Scene:
+    """The scene a thumbnail pictures: the unit sphere, :data:`LIGHTS`, no ambient light,
+    :data:`MATERIAL` (or ``material``) and :data:`CAMERA`, a square view of it.
+
+    Parameters
+    ----------
+    model : str
+        The model's registered name.
+    params : mapping, optional
+        Its parameter values.
+    material : mapping, optional
+        The object's material (default :data:`MATERIAL`).
+
+    Returns
+    -------
+    Scene
+        Rendered at ``size`` x ``size`` and shown through the sRGB transform, it is
+        :func:`lit_sphere` of the same model and values within the display's rounding.
+    """
+    scene = Scene.single(
+        mesh="sphere",
+        model=model,
+        params=dict(params or {}),
+        material={**MATERIAL, **(material or {})},
+        lights=list(LIGHTS),
+        ambient=0.0,
+        diffuse_texture=None,
+        specular_texture=None,
+        projection="ortho",
+    )
+    scene.camera = dict(CAMERA)
+    scene.background = (0.0, 0.0, 0.0)
+    return scene
