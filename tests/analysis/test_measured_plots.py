@@ -27,6 +27,12 @@ def test_the_plotted_brdf_is_the_network_per_channel():
     peak = polar(brdf, 30.0).values
     i = int(np.argmax(peak[:, 0]))
     assert peak[i, 0] > 1.5 * peak[i, 2]
+    # The object's kd does not scale it, as it does not scale the picture (uses_material); the
+    # model's tint does.
+    dark = Brdf.of(Measured, {"material": "gold-metallic-paint"}, {"kd": (0.2, 0.4, 0.8)})
+    np.testing.assert_array_equal(dark(np.broadcast_to(l, v.shape), v), f)
+    tinted = Brdf.of(Measured, {"material": "gold-metallic-paint", "tint": (0.5, 1, 1)}, WHITE)
+    np.testing.assert_allclose(tinted(np.broadcast_to(l, v.shape), v), f * [0.5, 1, 1])
 
 
 @pytest.mark.parametrize("name", ["white-diffuse-bball", "gold-metallic-paint", "blue-acrylic"])

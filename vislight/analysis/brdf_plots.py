@@ -109,9 +109,13 @@ class Brdf:
         material: Mapping[str, Any] | None = None,
     ) -> Brdf:
         """``model`` with ``params`` (defaults fill the rest) and the material's ``kd``, ``ks``
-        (validated: :class:`~vislight.models.schema.ParamValueError` names a bad value)."""
+        (validated: :class:`~vislight.models.schema.ParamValueError` names a bad value); 1 for
+        a factor the model does not use, as its picture (``uses_material``: the measured
+        model's BRDF is the material's as measured, whatever the object's ``kd``)."""
         mat = resolve_material(material)
-        return cls(model, model.resolve(params), tuple(mat["kd"]), tuple(mat["ks"]))
+        uses = model.uses_material
+        kd, ks = (tuple(mat[k]) if k in uses else (1.0, 1.0, 1.0) for k in ("kd", "ks"))
+        return cls(model, model.resolve(params), kd, ks)
 
     @property
     def label(self) -> str:

@@ -16,6 +16,7 @@ import numpy as np
 from qtpy import QtCore, QtGui, QtWidgets
 
 from vislight.app.display import BAD_PIXEL_RGB, CLIPPED_PIXEL_RGB
+from vislight.models.material_use import material_note
 from vislight.render import vtkerrors
 from vislight.render.sceneview import SceneView
 from vislight.ui.params import QtParamPanel
@@ -208,7 +209,7 @@ class QtModelView(QtWidgets.QWidget):
         self.chooser.blockSignals(False)
         values = self.shader.params
         if force or m is not self._shown_model:
-            self.params.set_params(m.all_params(), values)
+            self.params.set_params(m.all_params(), values, note=material_note(m))
             self._shown_model = m
             self.params_scroll.updateGeometry()
         else:

@@ -250,15 +250,25 @@ class QtParamPanel(QtWidgets.QWidget):
         self._form.setFieldGrowthPolicy(QtWidgets.QFormLayout.AllNonFixedFieldsGrow)
         self.editors: dict[str, QtWidgets.QWidget] = {}
         self.params: tuple[Param, ...] = ()
+        self.note: QtWidgets.QLabel | None = None
         self.set_params(params, values)
 
-    def set_params(self, params: Sequence[Param], values: dict | None = None) -> None:
-        """Rebuild the editors for another schema."""
+    def set_params(
+        self, params: Sequence[Param], values: dict | None = None, note: str = ""
+    ) -> None:
+        """Rebuild the editors for another schema; ``note`` (if any) is a line above them (what
+        of the material the model ignores, :func:`vislight.models.material_use.material_note`)."""
         while self._form.rowCount():
             self._form.removeRow(0)
         self.editors = {}
         self.params = tuple(params)
         values = values or {}
+        self.note = None
+        if note:
+            self.note = QtWidgets.QLabel(note)
+            self.note.setObjectName("params_note")
+            self.note.setWordWrap(True)
+            self._form.addRow(self.note)
         if not self.params:
             self._form.addRow(QtWidgets.QLabel("<i>no parameters</i>"))
         for p in self.params:
