@@ -195,13 +195,13 @@ def test_lit_sphere_gpu_equals_numpy(renderer, name):
     assert ref.max() - ref.min() > 0.1
 
 
-def _planet(material=None, ambient=0.0, textures="auto", params=None):
+def _planet(material=None, ambient=0.0, textures="auto", params=None, mesh="planet"):
     lights = [
         Light("directional", direction=(0.3, 0.4, 0.87), color=(1.0, 0.95, 0.9)),
         Light("point", position=(-1.5, 1.0, 2.5), intensity=0.6),
     ]
     return Scene.single(
-        mesh="planet",
+        mesh=mesh,
         model="measured",
         params={"material": "gold-metallic-paint", **(params or {})},
         material=material,
@@ -216,8 +216,9 @@ def _planet(material=None, ambient=0.0, textures="auto", params=None):
 
 def test_on_the_textured_planet_kd_ka_and_textures_do_nothing_and_gpu_equals_numpy(renderer):
     """The planet's textures, kd != 1, ka and the ambient light do not change a measured
-    material's pixels (specialised and all-effects shaders): they equal the untextured planet's
-    and the NumPy shading equation's at the renderer's own normals (the G-buffer)."""
+    material's pixels (specialised and all-effects shaders): they equal the untextured planet's,
+    the untextured sphere's at the same pixel normals, and the NumPy shading equation's at the
+    renderer's own normals (the G-buffer)."""
     from vislight.reference.exact import light_in_view
     from vislight.render.gbuffer import surface_buffers
 
@@ -231,6 +232,10 @@ def test_on_the_textured_planet_kd_ka_and_textures_do_nothing_and_gpu_equals_num
     uber = renderer.render().linear.astype(np.float64)
     renderer.load(_planet({"ka": 0.0, "kd": 1.0, "ks": 0.0}, textures=None))
     plain = renderer.render().linear.astype(np.float64)
+    # the untextured sphere (the planet's geometry, normals and camera) shows the same pixels
+    renderer.load(_planet({"ka": 0.0, "kd": 1.0, "ks": 0.0}, textures=None, mesh="sphere"))
+    sphere = renderer.render().linear.astype(np.float64)
+    assert np.abs(sphere - img).max() <= 1e-6, np.abs(sphere - img).max()
     cov = buffers.coverage
     assert cov.mean() > 0.2 and plain[cov].max() > 0.3
     assert np.abs(img - plain).max() <= 1e-6, np.abs(img - plain).max()

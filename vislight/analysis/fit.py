@@ -161,10 +161,11 @@ class ImageTable:
 def model_brdf_cos(
     model: type[LightingModel], values: Mapping[str, Any] | None, kd, ks, table: BRDFTable
 ) -> np.ndarray:
-    """The model's ``f * cos(theta_l)`` (RGB, ``(N, 3)``) at the table's directions."""
+    """The model's ``f * cos(theta_l)`` (RGB, ``(N, 3)``) at the table's directions (``kd``,
+    ``ks``: 1 where the model does not use them, ``uses_material``)."""
     d, s = _terms(model, model.resolve(values), table)
-    kd = np.broadcast_to(np.asarray(kd, float), (3,))
-    ks = np.broadcast_to(np.asarray(ks, float), (3,))
+    kd = np.broadcast_to(np.asarray(kd if "kd" in model.uses_material else 1.0, float), (3,))
+    ks = np.broadcast_to(np.asarray(ks if "ks" in model.uses_material else 1.0, float), (3,))
     d = d if d.ndim == 2 else d[:, None]
     s = s if s.ndim == 2 else s[:, None]
     return d * kd + s * ks
@@ -215,6 +216,12 @@ def _linear_fit(model, values, table) -> tuple[np.ndarray, np.ndarray, float]:
         dd, ss, ds = (np.einsum("ij,ij->j", x, z) for x, z in ((d, d), (s, s), (d, s)))
         dy, sy = np.einsum("ij,ij->j", d, y), np.einsum("ij,ij->j", s, y)
     yy = np.einsum("ij,ij->j", y, y)
+    # A factor the model does not use (uses_material: the measured model's kd) stays 1, as it
+    # renders: fitted is what is left of y after that term.
+    a0 = 1.0 if "diffuse" in terms and "kd" not in model.uses_material else 0.0
+    b0 = 1.0 if "specular" in terms and "ks" not in model.uses_material else 0.0
+    yy = yy - 2 * a0 * dy - 2 * b0 * sy + a0 * a0 * dd + 2 * a0 * b0 * ds + b0 * b0 * ss
+    dy, sy = dy - a0 * dd - b0 * ds, sy - a0 * ds - b0 * ss
     kd, ks, total = np.zeros(3), np.zeros(3), 0.0
     for c in range(3):
         kd[c], ks[c], r = _solve_kd_ks(
@@ -224,11 +231,11 @@ def _linear_fit(model, values, table) -> tuple[np.ndarray, np.ndarray, float]:
             float(dy[c]),
             float(sy[c]),
             float(yy[c]),
-            "diffuse" in terms,
-            "specular" in terms,
+            "diffuse" in terms and not a0,
+            "specular" in terms and not b0,
         )
         total += r
-    return kd, ks, math.sqrt(total / y.size)
+    return kd + a0, ks + b0, math.sqrt(total / y.size)
 
 
 class _Axis:

@@ -5,7 +5,8 @@ The environment adds ``(1/pi) * integral of L(w) (kd D + ks S) dw`` over the hem
 the surface, ``D`` and ``S`` the model's own ``vl_diffuse``/``vl_specular`` in vislight's units
 (``pi * BRDF * cos``): the block below adds it to ``vl_sum_d`` and ``vl_sum_s``, which the shading
 equation multiplies by ``kd`` (and the diffuse texture) and ``ks`` (and the specular map) as it
-does a light's colour.
+does a light's colour, where the model uses them (``LightingModel.uses_material``: a measured
+material is lit by the environment as measured).
 
 Monte Carlo (``environment:monte-carlo``)
     Per sample two directions: one drawn from the environment (texel probability proportional
