@@ -76,9 +76,10 @@ def test_the_difference_view_is_the_difference_of_what_the_views_show(make_main_
     qtbot.waitUntil(lambda: win.right.model.name == "ward")
     diff = check_aligned(win, qtbot)
     assert win.difference.heat.image.width() == diff.shape[1]
-    # The scale is its own area beside the map, labelled with ticks; hovering reads a value.
+    # The scale overlays the map (which fills the view), labelled with ticks; hovering reads a
+    # value.
     bar, heat = win.difference.bar, win.difference.heat
-    assert bar.geometry().left() >= heat.geometry().right()
+    assert heat.geometry() == win.difference.rect() and heat.geometry().contains(bar.geometry())
     assert len(bar.scale.ticks()) >= 3 and bar.scale.top == pytest.approx(diff.max(), rel=1e-6)
     target = heat.target()
     pos = QtCore.QPointF(target.center())

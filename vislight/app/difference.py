@@ -16,13 +16,14 @@ from __future__ import annotations
 
 import io
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from vislight.analysis.fit import rel_rmse
+from vislight.app.events import EventKind
 from vislight.files import atomic_write
 from vislight.render.camera import camera_state
 from vislight.render.offscreen import OffscreenRenderer
@@ -30,7 +31,10 @@ from vislight.scene.document import SIDES, Scene
 
 __all__ = [
     "CHANNELS",
+    "COMPARE_MODES",
     "SCALES",
+    "Comparison",
+    "CompareActions",
     "WARNING_RGB",
     "DifferenceRenderer",
     "DifferenceScale",
@@ -44,6 +48,11 @@ __all__ = [
     "write_difference_png",
 ]
 
+#: What the right view shows: its own model (``views``), the heat map of the difference, a
+#: wipe (left | right at a divider) or a flicker (left and right in turn).
+COMPARE_MODES = ("views", "difference", "wipe", "flicker")
+#: A wipe's divider or a flicker's rate beyond these is refused.
+FLICKER_HZ = (0.25, 20.0)
 #: What a pixel's value is: the largest of R, G, B, one channel, or the luminance (Rec. 709).
 CHANNELS = ("max", "r", "g", "b", "luminance")
 SCALES = ("linear", "log")
@@ -378,3 +387,73 @@ def write_difference_png(
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi, facecolor="black")
     return atomic_write(path, buf.getvalue())
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """How the right view compares the two models (the running app's, never saved).
+
+    Parameters
+    ----------
+    mode : str
+        One of :data:`COMPARE_MODES`.
+    overlay : bool
+        Whether the difference view's overlays (colour bar, channel and scale, readout,
+        metrics) are shown.
+    channel, scale : str
+        The difference's channel (:data:`CHANNELS`) and scale (:data:`SCALES`).
+    wipe : float
+        The wipe's divider, as a fraction of the view's width from its left edge (0 to 1):
+        the left view's pixels left of it, the right view's right of it.
+    flicker_hz : float
+        How often a flicker changes sides, per second (within :data:`FLICKER_HZ`).
+    """
+
+    mode: str = "views"
+    overlay: bool = True
+    channel: str = "max"
+    scale: str = "linear"
+    wipe: float = 0.5
+    flicker_hz: float = 2.0
+
+    def __post_init__(self) -> None:
+        for name, allowed in (("mode", COMPARE_MODES), ("channel", CHANNELS),
+                              ("scale", SCALES)):  # fmt: skip
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"{name} must be one of {', '.join(allowed)}, got "
+                                 f"{getattr(self, name)!r}")  # fmt: skip
+        if not (isinstance(self.wipe, (int, float)) and 0.0 <= self.wipe <= 1.0):
+            raise ValueError(f"the wipe's divider must be within 0 and 1, got {self.wipe!r}")
+        lo, hi = FLICKER_HZ
+        if not (isinstance(self.flicker_hz, (int, float)) and lo <= self.flicker_hz <= hi):
+            raise ValueError(f"the flicker's rate must be {lo} to {hi} Hz, got "
+                             f"{self.flicker_hz!r}")  # fmt: skip
+
+    @property
+    def same_camera(self) -> bool:
+        """Whether the mode shows both models through one camera (wipe, flicker)."""
+        return self.mode in ("wipe", "flicker")
+
+
+class CompareActions:
+    """What the right view shows, as a user action (mixed into
+    :class:`vislight.app.state.AppModel`, which has ``emit``, ``scene`` and ``set_linked``).
+
+    The comparison is the running app's, like the camera link's state is: it changes no
+    document, is no undo step and is not saved.
+    """
+
+    #: The current comparison (immutable; replaced by :meth:`set_comparison`).
+    comparison: Comparison = Comparison()
+
+    def set_comparison(self, **changes: Any) -> Comparison:
+        """Change the fields of :attr:`comparison` named (see :class:`Comparison`; a bad value
+        is a ``ValueError`` and nothing changes); emits ``COMPARE`` where it changed. A wipe or
+        a flicker shows both models through one camera: the cameras are linked first."""
+        new = replace(self.comparison, **changes)
+        if new.same_camera and self.scene is not None and not self.scene.views.linked:
+            self.set_linked(True)
+        if new != self.comparison:
+            self.comparison = new
+            self.emit(EventKind.COMPARE)
+        return new

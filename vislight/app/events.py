@@ -32,6 +32,9 @@ class EventKind(StrEnum):
         A camera preset or camera was applied.
     DISPLAY
         How the views show their pictures changed (exposure, clipped-pixel marks).
+    COMPARE
+        What the right view shows changed (``AppModel.comparison``: difference, wipe,
+        flicker, the difference's overlays).
     STATUS
         A message for the status bar (``event.message``).
     WARNING
@@ -53,6 +56,7 @@ class EventKind(StrEnum):
     SAVED = "saved"
     CAMERA = "camera"
     DISPLAY = "display"
+    COMPARE = "compare"
     STATUS = "status"
     WARNING = "warning"
     JOB_STARTED = "job_started"

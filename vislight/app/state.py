@@ -26,6 +26,7 @@ import numpy as np
 
 from vislight.app.brdf import BrdfActions
 from vislight.app.cost import CostActions
+from vislight.app.difference import CompareActions
 from vislight.app.display import DisplayActions
 from vislight.app.environment import EnvironmentActions
 from vislight.app.events import Event, EventKind
@@ -74,7 +75,13 @@ class _Models:
 
 
 class AppModel(
-    CameraActions, EnvironmentActions, DisplayActions, JobActions, CostActions, BrdfActions
+    CameraActions,
+    EnvironmentActions,
+    DisplayActions,
+    JobActions,
+    CostActions,
+    BrdfActions,
+    CompareActions,
 ):
     """The app's document, its two views, the camera link and the plugin folders.
 

@@ -2,9 +2,12 @@
 
 The heat map is computed at the left view's size, through its camera, from
 both views' documents (:class:`~vislight.app.difference.DifferenceRenderer`):
-pixel for pixel the difference of what the two views show. It is drawn in its
-own area, scaled to fit; the colour bar with labelled ticks stands beside it;
-hovering shows the value under the cursor.
+pixel for pixel the difference of what the two views show. It is drawn on the
+left view's pixels: the whole view, 1:1 in device pixels, at the same place in
+the right view as the left view's image in the left view, so the object does not
+move or shrink when D is pressed. The colour bar, the channel and scale choices
+and the readout overlay its corners, semi-transparent (View \u25b8 Difference
+overlay, O, hides them); hovering shows the value under the cursor.
 """
 
 from __future__ import annotations
@@ -23,34 +26,41 @@ from vislight.app.difference import (
 )
 from vislight.ui.shots import qimage
 
-__all__ = ["QtDifferenceView"]
+__all__ = ["QtDifferenceView", "attach", "refresh", "show_comparison"]
+
+
+#: The overlays' background: black at this opacity (0-255), the map seen through it.
+OVERLAY_ALPHA = 170
+#: Space between an overlay and the view's edge (logical pixels).
+OVERLAY_MARGIN = 4
+#: The corners each overlay may take, in the order tried (top/bottom, left/right).
+CORNER_ORDER = {"controls": ("tl", "tr", "bl", "br"), "bar": ("br", "bl", "tr", "tl")}
 
 
 class _HeatMap(QtWidgets.QWidget):
-    """The heat map, scaled to fit (aspect kept); tells which image pixel is under the mouse."""
+    """The heat map at 1:1 device pixels from the top left, as the left view draws its image;
+    tells which image pixel is under the mouse."""
 
     hovered = QtCore.Signal(int, int)  # column, row of the image; -1, -1 outside
 
-    def __init__(self) -> None:
-        super().__init__()
+    def __init__(self, parent=None) -> None:
+        super().__init__(parent)
         self.setObjectName("difference_image")
         self.setMouseTracking(True)
-        self.setMinimumSize(100, 100)
         self.image: QtGui.QImage | None = None
 
     def target(self) -> QtCore.QRectF:
-        """Where the image is drawn in this widget."""
+        """Where the image is drawn in this widget (logical pixels): its device pixels 1:1."""
         if self.image is None:
             return QtCore.QRectF()
-        w, h = self.image.width(), self.image.height()
-        s = min(self.width() / w, self.height() / h)
-        return QtCore.QRectF((self.width() - w * s) / 2, (self.height() - h * s) / 2, w * s, h * s)
+        r = self.image.devicePixelRatio() or 1.0
+        return QtCore.QRectF(0.0, 0.0, self.image.width() / r, self.image.height() / r)
 
     def paintEvent(self, _event) -> None:  # noqa: N802 - Qt API
         p = QtGui.QPainter(self)
         p.fillRect(self.rect(), QtCore.Qt.black)
         if self.image is not None:
-            p.drawImage(self.target(), self.image)
+            p.drawImage(QtCore.QPointF(0.0, 0.0), self.image)
         p.end()
 
     def mouseMoveEvent(self, event) -> None:  # noqa: N802 - Qt API
@@ -59,58 +69,102 @@ class _HeatMap(QtWidgets.QWidget):
         if self.image is None or not r.contains(pos):
             self.hovered.emit(-1, -1)
             return
-        col = int((pos.x() - r.x()) / r.width() * self.image.width())
-        row = int((pos.y() - r.y()) / r.height() * self.image.height())
+        ratio = self.image.devicePixelRatio() or 1.0
+        col, row = int(pos.x() * ratio), int(pos.y() * ratio)
         self.hovered.emit(min(col, self.image.width() - 1), min(row, self.image.height() - 1))
 
     def leaveEvent(self, _event) -> None:  # noqa: N802 - Qt API
         self.hovered.emit(-1, -1)
 
 
-class _ColourBar(QtWidgets.QWidget):
-    """The colour ramp with labelled ticks, bottom = the scale's bottom, top = its top."""
+def _overlay_frame(widget: QtWidgets.QWidget) -> None:
+    """``widget`` drawn over the map: semi-transparent black, white text."""
+    widget.setAttribute(QtCore.Qt.WA_StyledBackground, True)
+    widget.setStyleSheet(
+        f"#{widget.objectName()} {{ background: rgba(0, 0, 0, {OVERLAY_ALPHA}); "
+        "border-radius: 3px; } QLabel { color: white; background: transparent; }"
+    )
 
-    def __init__(self) -> None:
-        super().__init__()
+
+class _ColourBar(QtWidgets.QWidget):
+    """The colour ramp, left = the scale's bottom, right = its top, with labelled ticks under it
+    (across, not upright: short, it fits in a corner the object leaves free)."""
+
+    def __init__(self, parent=None) -> None:
+        super().__init__(parent)
         self.setObjectName("difference_colour_bar")
-        self.setFixedWidth(86)
+        self.setAttribute(QtCore.Qt.WA_TranslucentBackground, True)
+        self.setFixedSize(150, 16 + self.fontMetrics().height())
         self.scale = DifferenceScale()
-        self._ramp = qimage(heat_map(np.linspace(1.0, 0.0, 256)[:, None].repeat(4, 1)))
+        self._ramp = qimage(heat_map(np.linspace(0.0, 1.0, 256)[None, :].repeat(4, 0)))
 
     def bar_rect(self) -> QtCore.QRect:
-        m = max(12, self.fontMetrics().height())
-        return QtCore.QRect(8, m, 16, self.height() - 2 * m)
+        """Where the ramp is drawn (room at both ends for the end labels)."""
+        m = max(14, self.fontMetrics().horizontalAdvance("0.00") // 2 + 2)
+        return QtCore.QRect(m, 4, self.width() - 2 * m, 8)
 
     def paintEvent(self, _event) -> None:  # noqa: N802 - Qt API
         p = QtGui.QPainter(self)
-        p.fillRect(self.rect(), QtCore.Qt.black)
+        p.setRenderHint(QtGui.QPainter.Antialiasing, True)
+        p.setPen(QtCore.Qt.NoPen)
+        p.setBrush(QtGui.QColor(0, 0, 0, OVERLAY_ALPHA))
+        p.drawRoundedRect(QtCore.QRectF(self.rect()), 3, 3)
+        p.setRenderHint(QtGui.QPainter.Antialiasing, False)
         r = self.bar_rect()
         p.drawImage(r, self._ramp)
         p.setPen(QtCore.Qt.white)
         fm = self.fontMetrics()
         for t, value in self.scale.ticks():
-            y = int(r.bottom() - t * r.height())
-            p.drawLine(r.right() + 1, y, r.right() + 5, y)
-            p.drawText(r.right() + 8, y + fm.ascent() // 2 - 1, tick_label(value))
+            x = int(r.left() + t * r.width())
+            p.drawLine(x, r.bottom() + 1, x, r.bottom() + 3)
+            text = tick_label(value)
+            p.drawText(x - fm.horizontalAdvance(text) // 2, r.bottom() + 4 + fm.ascent(), text)
         p.end()
 
 
 class QtDifferenceView(QtWidgets.QWidget):
-    """Difference mode's view: the heat map, its colour bar, channel and scale, a readout."""
+    """Difference mode's view: the heat map on the left view's pixels; over its corners the
+    channel and scale, a readout and the colour bar (:meth:`overlays`).
+
+    Signals
+    -------
+    comparisonChanged(dict)
+        The user chose another channel or scale: the changes of the app's comparison
+        (:meth:`vislight.app.difference.CompareActions.set_comparison`); the view shows them
+        when the app says so (:meth:`show_comparison`).
+    """
+
+    comparisonChanged = QtCore.Signal(dict)
 
     def __init__(self, registry=None, parent=None) -> None:
         super().__init__(parent)
         self.setObjectName("difference_view")
+        self.setMinimumSize(100, 100)
         self.renderer = DifferenceRenderer(registry)
         self.diff: np.ndarray | None = None  # per channel, H x W x 3
         self.values: np.ndarray | None = None  # the channel shown, H x W
+        self.ratio = 1.0  # device pixels per logical pixel of the left view
         self._summary_text = ""
         self.scale = DifferenceScale()
-        lay = QtWidgets.QVBoxLayout(self)
-        lay.setContentsMargins(0, 0, 0, 0)
-        lay.setSpacing(2)
+        self._corners: dict[str, str] = {}  # the corner of each overlay
+        self.heat = _HeatMap(self)
+        self.controls = self._controls()
+        self.bar = _ColourBar(self)
+        self.heat.hovered.connect(self._hover)
+
+    def _controls(self) -> QtWidgets.QWidget:
+        """The top left overlay: the channel and scale choices and the readout below them."""
+        box = QtWidgets.QWidget(self)
+        box.setObjectName("difference_controls")
+        _overlay_frame(box)
+        lay = QtWidgets.QVBoxLayout(box)
+        lay.setContentsMargins(4, 2, 4, 2)
+        lay.setSpacing(1)
         row = QtWidgets.QHBoxLayout()
-        row.addWidget(QtWidgets.QLabel("<b>|left \u2212 right|</b>"))
+        row.setSpacing(3)
+        title = QtWidgets.QLabel("<b>|L\u2212R|</b>")
+        title.setToolTip("|left \u2212 right| of the two views' linear images, per pixel")
+        row.addWidget(title)
         self.channel = QtWidgets.QComboBox()
         self.channel.setObjectName("difference_channel")
         self.channel.addItems(list(CHANNELS))
@@ -118,22 +172,90 @@ class QtDifferenceView(QtWidgets.QWidget):
         self.scale_choice = QtWidgets.QComboBox()
         self.scale_choice.setObjectName("difference_scale")
         self.scale_choice.addItems(list(SCALES))
-        for w in (self.channel, self.scale_choice):
-            w.currentTextChanged.connect(lambda _t: self._redraw())
+        for name, w in (("channel", self.channel), ("scale", self.scale_choice)):
+            w.currentTextChanged.connect(lambda t, n=name: self.comparisonChanged.emit({n: t}))
             row.addWidget(w)
+        row.addStretch(1)
+        lay.addLayout(row)
         self.readout = QtWidgets.QLabel("")
         self.readout.setObjectName("difference_readout")
-        self.readout.setSizePolicy(QtWidgets.QSizePolicy.Ignored, QtWidgets.QSizePolicy.Preferred)
-        row.addWidget(self.readout, 1)
-        lay.addLayout(row)
-        body = QtWidgets.QHBoxLayout()
-        body.setSpacing(0)
-        self.heat = _HeatMap()
-        self.bar = _ColourBar()
-        body.addWidget(self.heat, 1)
-        body.addWidget(self.bar)
-        lay.addLayout(body, 1)
-        self.heat.hovered.connect(self._hover)
+        lay.addWidget(self.readout)
+        return box
+
+    def show_comparison(self, comparison) -> None:
+        """Show the app's :class:`~vislight.app.difference.Comparison`: the channel, the scale
+        and whether the overlays are shown."""
+        for combo, value in ((self.channel, comparison.channel),
+                             (self.scale_choice, comparison.scale)):  # fmt: skip
+            if combo.currentText() != value:
+                combo.blockSignals(True)
+                combo.setCurrentText(value)
+                combo.blockSignals(False)
+        self.set_overlays_visible(comparison.overlay)
+        if (comparison.channel, comparison.scale) != (self.scale.channel, self.scale.scale):
+            self._redraw()
+
+    def overlays(self) -> list[QtWidgets.QWidget]:
+        """The widgets drawn over the map (shown or not): the controls and the colour bar."""
+        return [self.controls, self.bar]
+
+    def set_overlays_visible(self, on: bool) -> None:
+        """Show or hide every overlay (the map stays where it is)."""
+        for w in self.overlays():
+            w.setVisible(bool(on))
+
+    def resizeEvent(self, event) -> None:  # noqa: N802 - Qt API
+        super().resizeEvent(event)
+        self._place_overlays(choose=True)
+
+    def _place_overlays(self, choose: bool = False) -> None:
+        """The map over the whole view; each overlay in a corner, as small as its content.
+        ``choose``: the corners again, each the first of its order (the controls from the top
+        left, the bar from the bottom right) that leaves the object's pixels (the renders'
+        coverage) free, else the one covering the fewest; otherwise they keep their corners
+        (a readout changing under the mouse does not move them)."""
+        self.heat.setGeometry(self.rect())
+        self.controls.adjustSize()
+        hint = self.controls.sizeHint()
+        sizes = {
+            "controls": QtCore.QSize(min(hint.width(), self.width()), hint.height()),
+            "bar": self.bar.size(),
+        }
+        taken: list[QtCore.QRect] = []
+        for name, widget in (("controls", self.controls), ("bar", self.bar)):
+            if choose or name not in self._corners:
+                self._corners[name] = self._free_corner(sizes[name], CORNER_ORDER[name], taken)
+            rect = self._corner_rect(self._corners[name], sizes[name])
+            widget.setGeometry(rect)
+            taken.append(rect)
+
+    def _corner_rect(self, corner: str, size: QtCore.QSize) -> QtCore.QRect:
+        """A rectangle of ``size`` in ``corner`` ("tl", "tr", "bl", "br") of this view."""
+        m = OVERLAY_MARGIN
+        x = m if corner[1] == "l" else self.width() - size.width() - m
+        y = m if corner[0] == "t" else self.height() - size.height() - m
+        return QtCore.QRect(QtCore.QPoint(x, y), size)
+
+    def _free_corner(self, size: QtCore.QSize, order: tuple[str, ...], taken) -> str:
+        """The first corner of ``order`` where ``size`` covers none of the object's pixels and
+        no rectangle of ``taken``; else the one covering the fewest object pixels."""
+        cover = self.renderer.coverage
+        best, least = order[0], None
+        for corner in order:
+            rect = self._corner_rect(corner, size)
+            if any(rect.intersects(t) for t in taken):
+                continue
+            n = 0
+            if cover is not None:
+                r = self.ratio
+                rows = slice(int(rect.top() * r), int((rect.bottom() + 1) * r))
+                cols = slice(int(rect.left() * r), int((rect.right() + 1) * r))
+                n = int(cover[rows, cols].sum())
+            if n == 0:
+                return corner
+            if least is None or n < least:
+                best, least = corner, n
+        return best
 
     @property
     def max_value(self) -> float:
@@ -143,12 +265,13 @@ class QtDifferenceView(QtWidgets.QWidget):
         finite = self.values[np.isfinite(self.values)]
         return float(finite.max()) if finite.size else 0.0
 
-    def update_difference(self, scene, camera, size: tuple[int, int]) -> None:
-        """Render both views' scenes through ``camera`` at ``size`` (the left view's framebuffer)
-        and show the difference."""
+    def update_difference(self, scene, camera, size: tuple[int, int], ratio: float = 1.0) -> None:
+        """Render both views' scenes through ``camera`` at ``size`` (the left view's framebuffer,
+        device pixels; ``ratio`` device pixels per logical pixel) and show the difference."""
         diff = self.renderer.update(scene, camera, size)
-        if diff is not self.diff:  # the same array: nothing changed, the map stays
+        if diff is not self.diff or ratio != self.ratio:  # the same: the map stays
             self.diff = diff
+            self.ratio = float(ratio)
             self._redraw()
 
     def _redraw(self) -> None:
@@ -158,19 +281,27 @@ class QtDifferenceView(QtWidgets.QWidget):
         self.scale = DifferenceScale.of(
             self.values, self.channel.currentText(), self.scale_choice.currentText()
         )
-        self.heat.image = qimage(self.scale.colours(self.values))
+        image = qimage(self.scale.colours(self.values))
+        image.setDevicePixelRatio(self.ratio)
+        self.heat.image = image
         self.bar.scale = self.scale
         bad = int((~np.isfinite(self.values)).sum())
         self._summary_text = f"max {tick_label(self.max_value)}" + (
             f"; {bad} pixels not finite" if bad else ""
         )
         self._summary()
+        self._place_overlays(choose=True)
         self.heat.update()
         self.bar.update()
 
     def _summary(self) -> None:
         """The readout away from the image: the largest difference, the pixels not finite."""
-        self.readout.setText(self._summary_text)
+        self._readout(self._summary_text)
+
+    def _readout(self, text: str) -> None:
+        if text != self.readout.text():
+            self.readout.setText(text)
+            self._place_overlays()  # the controls as wide as their text
 
     def _hover(self, col: int, row: int) -> None:
         if self.diff is None:
@@ -180,7 +311,42 @@ class QtDifferenceView(QtWidgets.QWidget):
             return
         r, g, b = (float(x) for x in self.diff[row, col])
         v = float(self.values[row, col])
-        self.readout.setText(f"({col}, {row}): {tick_label(v)}  (R {r:.3g}, G {g:.3g}, B {b:.3g})")
+        self._readout(f"({col}, {row}): {tick_label(v)}  (R {r:.3g}, G {g:.3g}, B {b:.3g})")
 
     def close_renderers(self) -> None:
         self.renderer.close()
+
+
+def attach(win) -> QtDifferenceView:
+    """The difference view of the main window ``win``: a page of the right view's stack (the
+    same area as the left view's render), its choices forwarded to the app."""
+    view = QtDifferenceView(win.model.models)
+    win.right.stack.addWidget(view)
+    view.comparisonChanged.connect(lambda changes: win.guard(win.model.set_comparison, **changes))
+    return view
+
+
+def show_comparison(win) -> None:
+    """Show the app's comparison in ``win``: the right view's page, the menu's checks, the
+    difference's overlays and choices (and the difference, where it is shown)."""
+    c = win.model.comparison
+    win.right.stack.setCurrentIndex(1 if c.mode == "difference" else 0)
+    for action, on in ((win.action_difference, c.mode == "difference"),
+                       (win.action_overlay, c.overlay)):  # fmt: skip
+        if action.isChecked() != on:
+            action.blockSignals(True)
+            action.setChecked(on)
+            action.blockSignals(False)
+    win.difference.show_comparison(c)
+    if c.mode == "difference":
+        win.refresh_difference()
+
+
+def refresh(win) -> None:
+    """The difference of ``win``'s views as they show it now: through the left view's camera,
+    at its size in device pixels, drawn 1:1 on its pixels."""
+    left = win.left
+    camera = left.renderer.GetActiveCamera()
+    size = tuple(left.window.GetSize())
+    ratio = left.interactor.devicePixelRatioF()
+    win.difference.update_difference(win.model.scene, camera, size, ratio)

@@ -29,9 +29,8 @@ from vislight.render.offscreen import BESIDE_QT_ON_X, configure_vtk
 from vislight.render.shading import ShaderCompileError
 from vislight.scene.document import Scene
 from vislight.scene.reading import SessionError, load_scene
-from vislight.ui import brdf_dock, display, jobs, menus, progressive
+from vislight.ui import brdf_dock, difference, display, jobs, menus, progressive
 from vislight.ui.cost_panel import QtCostPanel
-from vislight.ui.difference import QtDifferenceView
 from vislight.ui.model_view import QtModelView
 from vislight.ui.scene_panel import QtScenePanel
 
@@ -93,8 +92,6 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.left = QtModelView("left", self.registry)
         self.right = QtModelView("right", self.registry)
         self.views = {"left": self.left, "right": self.right}
-        self.difference = QtDifferenceView()
-        self.right.stack.addWidget(self.difference)
         self.splitter = QtWidgets.QSplitter(QtCore.Qt.Horizontal)
         self.splitter.setObjectName("views_splitter")
         for v in self.views.values():
@@ -111,7 +108,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
             post=self.relay.post,
         )
         self.relay.watch(self.model)
-        self.difference.renderer.registry = self.model.models
+        self.difference = difference.attach(self)
         vtkerrors.install()  # again: creating the views put pyvista's output window in place
         self._shown_once = False
         self.scene_panel = QtScenePanel()
@@ -241,6 +238,8 @@ class QtMainWindow(QtWidgets.QMainWindow):
             self.statusBar().showMessage(event.message, 6000)
         if event.kind is EventKind.CAMERA:
             self._view_rendered()
+        if event.kind is EventKind.COMPARE:
+            difference.show_comparison(self)
         self._update_title()
 
     def refresh(self, aspects: frozenset[str] | None = None) -> None:
@@ -285,24 +284,21 @@ class QtMainWindow(QtWidgets.QMainWindow):
     # ------------------------------------------------------------------
     # Difference mode
     def set_difference_mode(self, on: bool) -> None:
-        self.right.stack.setCurrentIndex(1 if on else 0)
-        if on:
-            self.refresh_difference()
+        """The right view shows the difference (D) or its own model."""
+        self.model.set_comparison(mode="difference" if on else "views")
 
     @property
     def difference_mode(self) -> bool:
-        return self.right.stack.currentIndex() == 1
+        return self.model.comparison.mode == "difference"
 
     def _view_rendered(self) -> None:
         if self.difference_mode and not self._difference_timer.isActive():
             self._difference_timer.start(30)  # at most every 30 ms, and always after the last
 
     def refresh_difference(self) -> None:
-        """Compute the difference as the views show it now: the left view's camera and size."""
+        """Compute the difference as the views show it now (on the left view's pixels)."""
         if self.difference_mode:
-            camera = self.left.renderer.GetActiveCamera()
-            size = tuple(self.left.window.GetSize())
-            self.guard(self.difference.update_difference, self.model.scene, camera, size)
+            self.guard(difference.refresh, self)
 
     def set_markers(self, on: bool) -> None:
         for v in self.views.values():

@@ -89,6 +89,9 @@ def build(win) -> None:
                               checked=True)  # fmt: skip
     win.action_difference = _action(win, v, "&Difference mode (right view)",
                                     win.set_difference_mode, "D", checkable=True)  # fmt: skip
+    win.action_overlay = _action(win, v, "Difference &overlay (scale, readout)",
+                                 lambda on: m.set_comparison(overlay=on), "O", checkable=True,
+                                 checked=True)  # fmt: skip
     win.action_markers = _action(win, v, "Light &markers", win.set_markers, checkable=True,
                                  checked=True)  # fmt: skip
     _action(win, v, "&Frame all (objects and lights)", lambda: m.set_view(lights=True), "F")

@@ -325,8 +325,8 @@ class QtModelView(QtWidgets.QWidget):
     def count_warnings(self) -> None:
         """Count the warning-coloured (NaN, infinite, negative) and the clipped pixels of the
         last frame and show them in the header."""
-        if not self.isVisible() or self.shader is None:
-            return
+        if not self.interactor.isVisible() or self.shader is None:
+            return  # (a hidden view's window has no pixels to read: difference mode's right)
         img = self.frame_pixels().astype(np.int16)
         bg = np.round(np.asarray(self.renderer.GetBackground()) * 255).astype(np.int16)
         drawn = np.any(img != bg, axis=-1)
