@@ -3,12 +3,17 @@ the arrays), its overlay beside the object."""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
+import pytest
 from qt_helpers import drag_mouse
 from qtpy import QtCore, QtGui, QtWidgets
+from test_as_seen import float_renders
 
-from vislight.app.difference import heat_map
+from vislight.app.difference import difference_metrics, heat_map
 from vislight.scene.lights import Light
+from vislight.ui.difference import METRIC_COLUMNS, metric_text
 from vislight.ui.shots import window_image
 
 #: The views' background: a colour no grey object pixel has.
@@ -142,3 +147,69 @@ def test_the_difference_is_drawn_on_the_left_views_pixels(make_main_window, qtbo
     left, right, covered = silhouettes(win, qtbot)
     assert not covered.any() and not (right & ~dilate(left)).any()
     assert not (left & ~dilate(right)).any()
+
+
+def shown_metrics(win) -> dict[str, list[str]]:
+    """The overlay's metrics table as text: a row of cells per region."""
+    out = {}
+    for region, cells in re.findall(r"<th[^>]*>(object|image)</th>(.*?)</tr>",
+                                    win.difference.metrics_box.text()):  # fmt: skip
+        texts = re.findall(r"<td[^>]*>(.*?)</td>", cells)
+        out[region] = " ".join(t.replace("&nbsp;", " ") for t in texts).split()
+    return out
+
+
+def expected_metrics(win) -> dict[str, list[str]]:
+    """The metrics of the two views' float renders (through the left view's camera, at its
+    size), as the overlay writes them."""
+    left, right = float_renders(win)
+    cover = win.difference.renderer.coverage
+    m = difference_metrics(left, right, cover)
+    return {region: " ".join(metric_text(n, getattr(m[region], n))
+                             for n, _, _ in METRIC_COLUMNS).split()
+            for region in ("object", "image")}  # fmt: skip
+
+
+def test_the_metrics_are_shown_with_the_difference_and_in_the_probe(make_main_window, qtbot):
+    win = make_main_window(size=(1366, 740))
+    lit_everywhere_differently(win)
+    win.action_difference.trigger()
+    silhouettes(win, qtbot)
+    before = shown_metrics(win)
+    assert before == expected_metrics(win)
+    assert win.difference.metrics_box.isVisible()
+    assert float(before["object"][0]) > float(before["image"][0]) > 0  # MAE: the object's larger
+    win.model.set_params("right", wrap=0.3)  # a new difference: new metrics, never the old ones
+    silhouettes(win, qtbot)
+    after = shown_metrics(win)
+    assert after == expected_metrics(win) and after != before
+    # The probe: both values, their difference and the object's metrics.
+    win.action_difference.trigger()  # back to the two views: the probe still has them
+    win.action_probe.trigger()
+    w, h = win.left.interactor.width(), win.left.interactor.height()
+    pos = QtCore.QPointF(w * 0.5, h * 0.45)
+    where = win.left.interactor.mapToGlobal(pos)
+    ev = QtGui.QMouseEvent(QtCore.QEvent.MouseMove, pos, where, QtCore.Qt.NoButton,
+                           QtCore.Qt.NoButton, QtCore.Qt.NoModifier)  # fmt: skip
+    QtWidgets.QApplication.sendEvent(win.left.interactor, ev)
+    qtbot.waitUntil(lambda: "left" in win.statusBar().currentMessage(), timeout=3000)
+    text = win.statusBar().currentMessage()
+    left = [float(x) for x in text.split("left ")[1].split("|")[0].split()]
+    right = [float(x) for x in text.split("right ")[1].split("|")[0].split()]
+    diff = [float(x) for x in text.split("|L\u2212R| ")[1].split("|")[0].split()]
+    assert diff == pytest.approx([abs(a - b) for a, b in zip(left, right)], abs=2e-3)
+    assert max(diff) > 0.01
+    assert text.split("object ")[-1].split() == [
+        cell for (_, head, _), value in zip(METRIC_COLUMNS, _pairs(after["object"]))
+        for cell in (head, *value)
+    ]  # fmt: skip
+
+
+def _pairs(cells: list[str]) -> list[list[str]]:
+    """The overlay's cells per metric (PSNR is two: value and dB)."""
+    out, i = [], 0
+    for name, _, _ in METRIC_COLUMNS:
+        n = 2 if name == "psnr" and i + 1 < len(cells) and cells[i + 1] == "dB" else 1
+        out.append(cells[i : i + n])
+        i += n
+    return out

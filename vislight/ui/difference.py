@@ -26,7 +26,16 @@ from vislight.app.difference import (
 )
 from vislight.ui.shots import qimage
 
-__all__ = ["QtDifferenceView", "attach", "refresh", "show_comparison"]
+__all__ = [
+    "METRIC_COLUMNS",
+    "QtDifferenceView",
+    "attach",
+    "current_metrics",
+    "metric_text",
+    "metrics_html",
+    "refresh",
+    "show_comparison",
+]
 
 
 #: The overlays' background: black at this opacity (0-255), the map seen through it.
@@ -34,7 +43,41 @@ OVERLAY_ALPHA = 170
 #: Space between an overlay and the view's edge (logical pixels).
 OVERLAY_MARGIN = 4
 #: The corners each overlay may take, in the order tried (top/bottom, left/right).
-CORNER_ORDER = {"controls": ("tl", "tr", "bl", "br"), "bar": ("br", "bl", "tr", "tl")}
+CORNER_ORDER = {
+    "controls": ("tl", "tr", "bl", "br"),
+    "bar": ("br", "bl", "tr", "tl"),
+    "metrics": ("bl", "br", "tl", "tr"),
+}
+#: The metrics' columns: (field of ImageMetrics, heading, tooltip).
+METRIC_COLUMNS = (
+    ("mae", "MAE", "mean absolute error, mean |right \u2212 left| over R, G, B"),
+    ("rmse", "RMSE", "root mean square error"),
+    ("rel_rmse", "rel", "relative RMSE: rms(right \u2212 left) / rms(left), as the cost study"),
+    ("max", "max", "the largest |right \u2212 left|"),
+    ("psnr", "PSNR", "10 log10(1 / RMSE\u00b2) in dB, peak 1.0 (linear white)"),
+)
+
+
+def metric_text(name: str, value: float | None) -> str:
+    """One metric as the overlay and the probe show it (``None``: an en dash)."""
+    if value is None:
+        return "\u2013"
+    return f"{value:.1f} dB" if name == "psnr" else f"{value:.3g}"
+
+
+def metrics_html(metrics: dict) -> str:
+    """The object's and the whole image's metrics (:func:`~vislight.app.difference.
+    difference_metrics`) as a small table: a row per region, a column per metric."""
+    head = "".join(f"<th align='right'>&nbsp;{h}</th>" for _, h, _ in METRIC_COLUMNS)
+    rows = [f"<tr><th></th>{head}</tr>"]
+    for region in ("object", "image"):
+        m = metrics[region]
+        cells = "".join(
+            f"<td align='right'>&nbsp;{metric_text(n, getattr(m, n))}</td>"
+            for n, _, _ in METRIC_COLUMNS
+        )
+        rows.append(f"<tr><th align='left'>{region}</th>{cells}</tr>")
+    return "<table cellspacing='0' cellpadding='0'>" + "".join(rows) + "</table>"
 
 
 class _HeatMap(QtWidgets.QWidget):
@@ -150,6 +193,19 @@ class QtDifferenceView(QtWidgets.QWidget):
         self.heat = _HeatMap(self)
         self.controls = self._controls()
         self.bar = _ColourBar(self)
+        self.metrics: dict | None = None  # difference_metrics of the renders shown
+        self.metrics_box = QtWidgets.QLabel(self)
+        self.metrics_box.setObjectName("difference_metrics")
+        _overlay_frame(self.metrics_box)
+        self.metrics_box.setContentsMargins(4, 2, 4, 2)
+        font = self.metrics_box.font()
+        font.setPointSizeF(max(6.0, font.pointSizeF() * 0.85))
+        self.metrics_box.setFont(font)
+        self.metrics_box.setToolTip(
+            "the two views' linear images compared, over the object's pixels and the whole "
+            "image (non-finite pixels left out):\n"
+            + "\n".join(f"{h}: {tip}" for _, h, tip in METRIC_COLUMNS)
+        )
         self.heat.hovered.connect(self._hover)
 
     def _controls(self) -> QtWidgets.QWidget:
@@ -197,7 +253,7 @@ class QtDifferenceView(QtWidgets.QWidget):
 
     def overlays(self) -> list[QtWidgets.QWidget]:
         """The widgets drawn over the map (shown or not): the controls and the colour bar."""
-        return [self.controls, self.bar]
+        return [self.controls, self.bar, self.metrics_box]
 
     def set_overlays_visible(self, on: bool) -> None:
         """Show or hide every overlay (the map stays where it is)."""
@@ -217,12 +273,15 @@ class QtDifferenceView(QtWidgets.QWidget):
         self.heat.setGeometry(self.rect())
         self.controls.adjustSize()
         hint = self.controls.sizeHint()
+        self.metrics_box.adjustSize()
         sizes = {
             "controls": QtCore.QSize(min(hint.width(), self.width()), hint.height()),
             "bar": self.bar.size(),
+            "metrics": self.metrics_box.sizeHint(),
         }
         taken: list[QtCore.QRect] = []
-        for name, widget in (("controls", self.controls), ("bar", self.bar)):
+        for name, widget in (("controls", self.controls), ("bar", self.bar),
+                             ("metrics", self.metrics_box)):  # fmt: skip
             if choose or name not in self._corners:
                 self._corners[name] = self._free_corner(sizes[name], CORNER_ORDER[name], taken)
             rect = self._corner_rect(self._corners[name], sizes[name])
@@ -271,6 +330,7 @@ class QtDifferenceView(QtWidgets.QWidget):
         diff = self.renderer.update(scene, camera, size)
         if diff is not self.diff or ratio != self.ratio:  # the same: the map stays
             self.diff = diff
+            self.metrics = self.renderer.metrics()  # of these renders: never a previous one's
             self.ratio = float(ratio)
             self._redraw()
 
@@ -290,6 +350,8 @@ class QtDifferenceView(QtWidgets.QWidget):
             f"; {bad} pixels not finite" if bad else ""
         )
         self._summary()
+        if self.metrics is not None:
+            self.metrics_box.setText(metrics_html(self.metrics))
         self._place_overlays(choose=True)
         self.heat.update()
         self.bar.update()
@@ -350,3 +412,10 @@ def refresh(win) -> None:
     size = tuple(left.window.GetSize())
     ratio = left.interactor.devicePixelRatioF()
     win.difference.update_difference(win.model.scene, camera, size, ratio)
+
+
+def current_metrics(win) -> dict:
+    """The metrics of what ``win``'s views show now (:func:`refresh` first: rendered again only
+    where the scene, the camera or the size changed), in or out of difference mode."""
+    refresh(win)
+    return win.difference.metrics

@@ -6,6 +6,8 @@ import math
 
 from qtpy import QtWidgets
 
+from vislight.ui.difference import METRIC_COLUMNS, current_metrics, metric_text
+
 __all__ = ["build_bar", "refresh", "set_mark_clipped", "set_probe", "show_probe"]
 
 
@@ -58,15 +60,20 @@ def set_probe(win, on: bool) -> None:
 
 
 def show_probe(win, index: int, position: tuple, normal: tuple) -> None:
-    """The probe's readout in the status bar: both models' values there, n.l, n.v."""
+    """The probe's readout in the status bar: both models' values there, their difference,
+    n.l, n.v, and the object's metrics of the two views' images."""
     r = win.model.probe(position, normal, index)
+    m = current_metrics(win)["object"]
 
     def rgb(c) -> str:
         return " ".join(f"{x:.3f}" for x in c)
 
     nl = ", ".join(f"{x:.3f}" for x in r["n_dot_l"])
+    diff = [abs(a - b) for a, b in zip(r["left"], r["right"])]
+    metrics = "  ".join(f"{h} {metric_text(n, getattr(m, n))}" for n, h, _ in METRIC_COLUMNS)
     win.probe_text = (
         f"{r['object']}: left {rgb(r['left'])} | right {rgb(r['right'])} | "
-        f"n\u00b7l {nl}  n\u00b7v {r['n_dot_v']:.3f}"
+        f"|L\u2212R| {rgb(diff)} | n\u00b7l {nl}  n\u00b7v {r['n_dot_v']:.3f} | "
+        f"object {metrics}"
     )
     win.statusBar().showMessage(win.probe_text)
