@@ -213,3 +213,85 @@ def _pairs(cells: list[str]) -> list[list[str]]:
         out.append(cells[i : i + n])
         i += n
     return out
+
+
+def right_render(win) -> np.ndarray:
+    """The right view's render as the window's grab shows it (H x W x 3 int)."""
+    img = rgb(window_image(win))
+    part, _ = region(win, win.right.interactor, img)
+    return part
+
+
+def settle(win, qtbot) -> None:
+    """Wait until the views' sizes hold still (the parameter panels even out after a change)."""
+    sizes = None
+    for _ in range(30):
+        qtbot.wait(200)
+        now = (win.left.window.GetSize(), win.right.window.GetSize())
+        if now == sizes:
+            return
+        sizes = now
+    raise AssertionError("the views did not settle")
+
+
+def test_wipe_shows_the_two_views_pixels_either_side_of_its_divider(make_main_window, qtbot):
+    win = make_main_window(size=(1366, 740))
+    lit_everywhere_differently(win)
+    win.model.set_linked(False)
+    win.action_wipe.trigger()  # W
+    assert win.model.comparison.mode == "wipe" and win.model.scene.views.linked  # one camera
+    win.action_wipe.trigger()  # off, for the two views' own pixels
+    settle(win, qtbot)
+    left = win.left.frame_pixels().astype(int)
+    right = right_render(win)
+    h, w = min(left.shape[0], right.shape[0]), min(left.shape[1], right.shape[1])
+    assert np.abs(left[:h, :w] - right[:h, :w]).max(-1).mean() > 0.05  # they differ
+    win.action_wipe.trigger()  # W again
+    settle(win, qtbot)
+
+    def check(place: float) -> None:
+        shown = right_render(win)
+        split = round(place * win.right.interactor.width())
+        assert np.array_equal(shown[:h, : split - 1], left[:h, : split - 1])  # the left's
+        assert np.array_equal(shown[:h, split + 2 : w], right[:h, split + 2 : w])  # its own
+        assert (shown[:h, split] == 255).all()  # the divider
+
+    check(0.5)
+    # Drag the divider: the wipe moves, the camera does not.
+    cam = win.left.renderer.GetActiveCamera().GetPosition()
+    x0 = 0.5 * win.right.interactor.width()
+    drag_mouse(win.right.interactor, (x0, 200), (x0 - 80, 210))
+    qtbot.wait(300)
+    assert win.model.comparison.wipe == pytest.approx((x0 - 80) / win.right.interactor.width())
+    assert win.left.renderer.GetActiveCamera().GetPosition() == cam
+    check(win.model.comparison.wipe)
+    win.action_wipe.trigger()  # off: the right view's own pixels again
+    qtbot.wait(300)
+    assert np.array_equal(right_render(win)[:h, :w], right[:h, :w])
+
+
+def test_flicker_alternates_the_two_views(make_main_window, qtbot):
+    win = make_main_window(size=(1366, 740))
+    lit_everywhere_differently(win)
+    settle(win, qtbot)
+    right = win.right.frame_pixels().astype(int)
+    h, w = right.shape[:2]  # (the right view may be a column narrower than the left)
+    left = win.left.frame_pixels().astype(int)[:h, :w]
+    win.model.set_comparison(flicker_hz=4.0)
+    win.action_flicker.trigger()  # K
+    seen = []
+    for _ in range(16):  # 1.6 s: about six changes of side
+        qtbot.wait(100)
+        shown = win.right.frame_pixels().astype(int)[:h, :w]
+        if np.array_equal(shown, left):
+            seen.append("left")
+        elif np.array_equal(shown, right):
+            seen.append("right")
+        else:
+            seen.append("other")
+    assert "other" not in seen, seen
+    changes = sum(a != b for a, b in zip(seen, seen[1:]))
+    assert seen.count("left") >= 3 and seen.count("right") >= 3 and changes >= 3, seen
+    win.action_flicker.trigger()
+    qtbot.wait(300)
+    assert np.array_equal(win.right.frame_pixels().astype(int), right)

@@ -9,7 +9,9 @@ colour bar; non-finite values are counted and shown in a warning colour.
 :func:`difference_metrics` gives the numbers of the two images, over the object's
 pixels and over the whole image (:class:`ImageMetrics`: mean absolute error, RMSE,
 relative RMSE as the cost study defines it, max, PSNR); ``vislight compare
---difference --json`` writes them.
+--difference --json`` writes them. :class:`Comparison` is what the app's right view shows
+(its own model, the difference, a wipe or a flicker), set by
+:meth:`CompareActions.set_comparison`.
 """
 
 from __future__ import annotations

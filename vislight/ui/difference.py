@@ -393,13 +393,20 @@ def show_comparison(win) -> None:
     difference's overlays and choices (and the difference, where it is shown)."""
     c = win.model.comparison
     win.right.stack.setCurrentIndex(1 if c.mode == "difference" else 0)
-    for action, on in ((win.action_difference, c.mode == "difference"),
-                       (win.action_overlay, c.overlay)):  # fmt: skip
+    checks = [
+        (win.action_difference, c.mode == "difference"),
+        (win.action_overlay, c.overlay),
+        (win.action_wipe, c.mode == "wipe"),
+        (win.action_flicker, c.mode == "flicker"),
+    ]
+    checks += [(a, a.data() == c.flicker_hz) for a in win.flicker_rates.actions()]
+    for action, on in checks:
         if action.isChecked() != on:
             action.blockSignals(True)
             action.setChecked(on)
             action.blockSignals(False)
     win.difference.show_comparison(c)
+    win.wipe.show_comparison()
     if c.mode == "difference":
         win.refresh_difference()
 

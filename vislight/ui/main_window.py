@@ -29,7 +29,7 @@ from vislight.render.offscreen import BESIDE_QT_ON_X, configure_vtk
 from vislight.render.shading import ShaderCompileError
 from vislight.scene.document import Scene
 from vislight.scene.reading import SessionError, load_scene
-from vislight.ui import brdf_dock, difference, display, jobs, menus, progressive
+from vislight.ui import brdf_dock, difference, display, jobs, menus, progressive, wipe
 from vislight.ui.cost_panel import QtCostPanel
 from vislight.ui.model_view import QtModelView
 from vislight.ui.scene_panel import QtScenePanel
@@ -109,6 +109,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         )
         self.relay.watch(self.model)
         self.difference = difference.attach(self)
+        self.wipe = wipe.attach(self)
         vtkerrors.install()  # again: creating the views put pyvista's output window in place
         self._shown_once = False
         self.scene_panel = QtScenePanel()
@@ -387,6 +388,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         self.relay.collector.stop()  # (the jobs' end events may never be delivered now)
         self.autosave_file.close(clean=True)
         self.difference.close_renderers()
+        self.wipe.close()
         self.progressive.close()
         self.model.close()
         for v in self.views.values():

@@ -15,7 +15,7 @@ from vislight.app.cost import mitsuba_version
 from vislight.models.plugins import user_plugin_dir
 from vislight.scene.assets import MESH_SUFFIXES
 from vislight.scene.reading import load_scene
-from vislight.ui import display, material_browser, shots
+from vislight.ui import display, material_browser, shots, wipe
 from vislight.ui.scene_panel import MESH_FILTER
 
 __all__ = ["build", "refresh_edit", "add_recent", "recent_files", "restore_settings",
@@ -89,9 +89,16 @@ def build(win) -> None:
                               checked=True)  # fmt: skip
     win.action_difference = _action(win, v, "&Difference mode (right view)",
                                     win.set_difference_mode, "D", checkable=True)  # fmt: skip
-    win.action_overlay = _action(win, v, "Difference &overlay (scale, readout)",
+    win.action_overlay = _action(win, v, "Difference &overlay (scale, readout, metrics)",
                                  lambda on: m.set_comparison(overlay=on), "O", checkable=True,
                                  checked=True)  # fmt: skip
+    win.action_wipe = _action(win, v, "&Wipe (left | right, drag the divider)",
+                              lambda on: m.set_comparison(mode="wipe" if on else "views"), "W",
+                              checkable=True)  # fmt: skip
+    win.action_flicker = _action(win, v, "Flic&ker (left and right in turn)",
+                                 lambda on: m.set_comparison(mode="flicker" if on else "views"),
+                                 "K", checkable=True)  # fmt: skip
+    win.flicker_rates = _flicker_rates(win, v.addMenu("Flicker &rate"))
     win.action_markers = _action(win, v, "Light &markers", win.set_markers, checkable=True,
                                  checked=True)  # fmt: skip
     _action(win, v, "&Frame all (objects and lights)", lambda: m.set_view(lights=True), "F")
@@ -118,12 +125,25 @@ def build(win) -> None:
     refresh_recent(win)
 
 
+def _flicker_rates(win, menu) -> QtWidgets.QActionGroup:
+    """The flicker's rates, one checkable entry each (the app's ``flicker_hz``)."""
+    group = QtWidgets.QActionGroup(win)
+    for hz in wipe.FLICKER_RATES:
+        a = _action(win, menu, f"{hz:g} per second",
+                    lambda on, r=hz: on and win.model.set_comparison(flicker_hz=r),
+                    checkable=True, checked=hz == win.model.comparison.flicker_hz)  # fmt: skip
+        a.setData(hz)
+        group.addAction(a)
+    return group
+
+
 #: The shortcuts the Help menu lists (menu shortcuts are listed from the menus themselves).
 VIEW_KEYS = (
     ("left drag", "rotate"),
     ("right drag, wheel, Up/Down", "zoom"),
     ("middle drag, Left/Right", "pan"),
     ("drag a light's marker", "move the light"),
+    ("drag the wipe's divider", "move it (Wipe, W)"),
 )
 
 
