@@ -94,6 +94,8 @@ class Wipe(QtCore.QObject):
         self.left_shown = not self.left_shown
         self.overlay.set_visible(self.left_shown)
         self.win.right.render_now()
+        side = "left" if self.left_shown else "right"
+        self.win.statusBar().showMessage(f"flicker: the right view shows the {side} view's pixels")
 
     # ------------------------------------------------------------------
     # Dragging the divider
