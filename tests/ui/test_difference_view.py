@@ -295,3 +295,9 @@ def test_flicker_alternates_the_two_views(make_main_window, qtbot):
     win.action_flicker.trigger()
     qtbot.wait(300)
     assert np.array_equal(win.right.frame_pixels().astype(int), right)
+    # By hand: while Space is held, the right view shows the left view's pixels.
+    for kind in (QtCore.QEvent.KeyPress, QtCore.QEvent.KeyRelease):
+        key = QtGui.QKeyEvent(kind, QtCore.Qt.Key_Space, QtCore.Qt.NoModifier, " ")
+        QtWidgets.QApplication.sendEvent(win.right.interactor, key)
+        shown = win.right.frame_pixels().astype(int)[:h, :w]
+        assert np.array_equal(shown, left if kind == QtCore.QEvent.KeyPress else right)

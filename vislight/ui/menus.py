@@ -144,6 +144,7 @@ VIEW_KEYS = (
     ("middle drag, Left/Right", "pan"),
     ("drag a light's marker", "move the light"),
     ("drag the wipe's divider", "move it (Wipe, W)"),
+    ("hold Space", "the right view shows the left view's pixels (a flicker by hand)"),
 )
 
 

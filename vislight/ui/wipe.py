@@ -3,7 +3,9 @@ camera.
 
 *Wipe* (W): left of a divider the right view draws the left view's last frame, right of it
 its own; drag the divider with the mouse. *Flicker* (K): the right view shows the left view's
-frame and its own in turn, at the app's rate (View ▸ Flicker rate). Both are modes of the
+frame and its own in turn, at the app's rate (View ▸ Flicker rate); or by hand: while Space is
+held in either view, the right view shows the left view's frame (a momentary look, like a
+drag: no state of the app's). Both are modes of the
 app's :class:`~vislight.app.difference.Comparison` (``wipe``, ``flicker``; the divider's place
 and the rate too): this module only draws what it says, with a
 :class:`~vislight.render.wipe.ImageOverlay` on the right view's window, and forwards the
@@ -22,6 +24,8 @@ __all__ = ["FLICKER_RATES", "Wipe", "attach"]
 FLICKER_RATES = (1.0, 2.0, 4.0, 8.0)
 #: How near the divider (logical pixels) a press grabs it.
 GRAB_PX = 6
+#: Held in either view: the right view shows the left view's pixels.
+HOLD_KEY = QtCore.Qt.Key_Space
 
 
 class Wipe(QtCore.QObject):
@@ -35,9 +39,11 @@ class Wipe(QtCore.QObject):
         self.timer.timeout.connect(self._beat)
         self.left_shown = False  # the flicker's side: the left view's frame shown
         self._dragging = False
+        self.held = False  # the hold key is down: the left view's pixels shown
         self._due = False
         win.left.window.AddObserver("EndEvent", lambda *_: self._left_rendered())
-        win.right.interactor.installEventFilter(self)  # (before the view's own filter)
+        for view in (win.left, win.right):
+            view.interactor.installEventFilter(self)  # (before the view's own filter)
 
     @property
     def mode(self) -> str:
@@ -67,11 +73,13 @@ class Wipe(QtCore.QObject):
         """The left view's last frame over the right view's, as the mode says; one frame of
         the right view."""
         c = self.win.model.comparison
-        if c.mode not in ("wipe", "flicker"):
+        if c.mode not in ("wipe", "flicker") and not self.held:
             return
         image = self.win.left.frame_pixels()
         w = image.shape[1]
-        if c.mode == "wipe":
+        if self.held:
+            self.overlay.show(image, w)
+        elif c.mode == "wipe":
             ratio = self.win.right.interactor.devicePixelRatioF()
             self.overlay.show(image, round(self.divider_x() * ratio), divider=True)
         else:
@@ -82,7 +90,7 @@ class Wipe(QtCore.QObject):
     def _left_rendered(self) -> None:
         """A new left frame: shown over the right view once it is on screen (read after this
         event, as the views' warning counts are)."""
-        if self.mode in ("wipe", "flicker") and not self._due:
+        if (self.held or self.mode in ("wipe", "flicker")) and not self._due:
             self._due = True
             QtCore.QTimer.singleShot(0, self._update_due)
 
@@ -100,9 +108,11 @@ class Wipe(QtCore.QObject):
     # ------------------------------------------------------------------
     # Dragging the divider
     def eventFilter(self, obj, event) -> bool:  # noqa: N802 - Qt API
+        kind = event.type()
+        if kind in (QtCore.QEvent.KeyPress, QtCore.QEvent.KeyRelease):
+            return self._hold_key(event)
         if self.mode != "wipe" or obj is not self.win.right.interactor:
             return False
-        kind = event.type()
         pos = event.position() if hasattr(event, "position") else None
         if kind == QtCore.QEvent.MouseButtonPress and event.button() == QtCore.Qt.LeftButton:
             if abs(pos.x() - self.divider_x()) <= GRAB_PX:
@@ -121,6 +131,22 @@ class Wipe(QtCore.QObject):
             shape = QtCore.Qt.SplitHCursor if near else QtCore.Qt.ArrowCursor
             self.win.right.interactor.setCursor(shape)
         return False
+
+    def _hold_key(self, event) -> bool:
+        """Space down: the left view's pixels in the right view; up: as the mode says."""
+        if event.key() != HOLD_KEY or self.win.right.stack.currentIndex() != 0:
+            return False
+        if event.isAutoRepeat():
+            return True
+        self.held = event.type() == QtCore.QEvent.KeyPress
+        if self.held:
+            self.update()
+        else:
+            self.show_comparison()
+            if self.mode == "views":
+                self.overlay.set_visible(False)
+        self.win.right.render_now()
+        return True
 
     def close(self) -> None:
         self.timer.stop()
