@@ -3,7 +3,12 @@ the arrays), its overlay beside the object."""
 
 from __future__ import annotations
 
+import json
+import os
 import re
+import subprocess
+import sys
+import textwrap
 
 import numpy as np
 import pytest
@@ -69,8 +74,14 @@ def overlay_rects(win) -> list[QtCore.QRect]:
 
 def masks(win) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The object's mask in the left view and in the difference view, each in its view's own
-    coordinates (from the window's grab), and the mask of what the overlays cover."""
+    coordinates (from the window's grab, device pixels), and the mask of what the overlays
+    cover."""
     img = rgb(window_image(win))
+    k = img.shape[1] / win.width()  # device pixels per logical pixel
+
+    def box(mask: np.ndarray, x: int, y: int, w: int, h: int) -> None:
+        mask[round(y * k) : round((y + h) * k), round(x * k) : round((x + w) * k)] = True
+
     left, _ = region(win, win.left, img)
     right, _ = region(win, win.right, img)
     hh, ww = min(left.shape[0], right.shape[0]), min(left.shape[1], right.shape[1])
@@ -80,13 +91,13 @@ def masks(win) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         view = win.views[side]
         at = view.stack.mapTo(view, QtCore.QPoint(0, 0))
         area[side] = np.zeros((hh, ww), bool)
-        area[side][at.y() : at.y() + view.stack.height(), at.x() : at.x() + view.stack.width()] = 1
+        box(area[side], at.x(), at.y(), view.stack.width(), view.stack.height())
     bg = np.round(np.array(BACKGROUND) * 255).astype(int)
     object_left = (np.abs(left - bg).max(-1) > 8) & area["left"]
     object_right = (np.abs(right - ZERO).max(-1) > 8) & area["right"]
     covered = np.zeros((hh, ww), bool)
     for r in overlay_rects(win):
-        covered[r.top() : r.bottom() + 1, r.left() : r.right() + 1] = True
+        box(covered, r.left(), r.top(), r.width(), r.height())
     return object_left, object_right, covered
 
 
@@ -301,3 +312,56 @@ def test_flicker_alternates_the_two_views(make_main_window, qtbot):
         QtWidgets.QApplication.sendEvent(win.right.interactor, key)
         shown = win.right.frame_pixels().astype(int)[:h, :w]
         assert np.array_equal(shown, left if kind == QtCore.QEvent.KeyPress else right)
+
+
+HIDPI = textwrap.dedent("""
+    import json, sys, time
+    sys.path[:0] = [sys.argv[1], sys.argv[2]]
+    from vislight.ui.launch import make_window, _application, settle
+    import test_difference_view as t
+
+    class Bot:  # what silhouettes() needs of qtbot, without pytest
+        def wait(self, ms):
+            end = time.time() + ms / 1000
+            while time.time() < end:
+                app.processEvents()
+                time.sleep(0.005)
+
+        def waitUntil(self, fn, timeout=5000):
+            end = time.time() + timeout / 1000
+            while not fn():
+                assert time.time() < end, "timed out"
+                self.wait(10)
+
+    app = _application()
+    win = make_window(user_plugins=False)
+    win.resize(1366, 740)
+    win.show()
+    settle(app)
+    t.lit_everywhere_differently(win)
+    win.action_difference.trigger()
+    left, right, covered = t.silhouettes(win, Bot())
+    right &= ~covered
+    out = {"ratio": win.left.interactor.devicePixelRatioF(), "left": int(left.sum()),
+           "outside": int((right & ~t.dilate(left)).sum()),
+           "missing": int((left & ~covered & ~t.dilate(right)).sum())}
+    win.close()
+    print(json.dumps(out))
+""")
+
+
+def test_the_difference_is_on_the_left_views_pixels_at_a_device_pixel_ratio_of_2(tmp_path):
+    """At 2 device pixels per logical pixel the map is drawn 1:1 in device pixels (not twice
+    as large): its silhouette within 1 device pixel of the left view's."""
+    env = dict(os.environ, HOME=str(tmp_path), XDG_CONFIG_HOME=str(tmp_path),
+               XDG_STATE_HOME=str(tmp_path), QT_SCALE_FACTOR="2")  # fmt: skip
+    here = os.path.dirname(os.path.abspath(__file__))
+    proc = subprocess.run(
+        ["xvfb-run", "-a", "-s", "-screen 0 2732x1536x24", sys.executable, "-c", HIDPI, here,
+         os.path.dirname(here)],
+        capture_output=True, text=True, timeout=300, env=env,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert out["ratio"] == 2.0 and out["left"] > 8000, out
+    assert out["outside"] == 0 and out["missing"] == 0, out
