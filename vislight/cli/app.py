@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from vislight.cli.errors import CliError
 from vislight.cli.outputs import output_file
@@ -41,12 +42,27 @@ def add_options(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="start in difference mode (the right view shows |left - right|)",
     )
+    app.add_argument(
+        "--script",
+        metavar="FILE.py",
+        help="run a Python file once the window has drawn, with window, app (the AppModel), "
+        "wait(seconds), shot(path) and quit() in its namespace; the app exits when it ends "
+        "(status 1 and its traceback on an error; with --screenshot: the window as it left it)",
+    )
+    app.add_argument(
+        "--script-args",
+        nargs=argparse.REMAINDER,
+        default=[],
+        metavar="ARG",
+        help="the rest of the command line goes to the script's sys.argv (after FILE.py)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
     """Open the desktop app; returns its exit status."""
     # Checked before the window opens: a bad --screenshot costs no start-up, leaves no file.
     output_file(args.screenshot, "--screenshot")
+    _check_script(args)
     from vislight.ui.launch import NoDisplayError, run_app  # Qt: only when the app runs
 
     try:
@@ -60,6 +76,23 @@ def run(args: argparse.Namespace) -> int:
             argv=args.argv,
             screenshot_views=args.screenshot_views,
             difference=args.difference,
+            script=args.script,
+            script_args=args.script_args,
         )
     except NoDisplayError as exc:
         raise CliError(str(exc)) from None
+
+
+def _check_script(args: argparse.Namespace) -> None:
+    """``--script`` names a readable file; ``--script-args`` come with a ``--script``."""
+    if args.script_args and not args.script:
+        raise CliError("--script-args: no --script to pass them to")
+    if args.script is None:
+        return
+    path = Path(args.script)
+    if not path.is_file():
+        raise CliError(f"--script {args.script}: no such file")
+    try:
+        path.open("rb").close()
+    except OSError as exc:
+        raise CliError(f"--script {args.script}: cannot be read ({exc.strerror})") from None

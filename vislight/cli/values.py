@@ -88,10 +88,16 @@ def split_sets(model, sets: Sequence[str]) -> tuple[dict[str, Any], dict[str, An
 
 
 def join_negative_values(argv: Sequence[str], parser: argparse.ArgumentParser) -> list[str]:
-    """Let ``--light-dir -0.6,0.1,0.55`` work: argparse would take the value for an option."""
+    """Let ``--light-dir -0.6,0.1,0.55`` work: argparse would take the value for an option.
+
+    What follows an option that takes the rest of the line (``--script-args``) is left as it is.
+    """
     takes_value = set()
+    takes_rest = set()
     for action in parser._actions:  # noqa: SLF001 - argparse offers no public API for this
-        if action.option_strings and action.nargs != 0:
+        if action.option_strings and action.nargs == argparse.REMAINDER:
+            takes_rest.update(action.option_strings)
+        elif action.option_strings and action.nargs != 0:
             takes_value.update(action.option_strings)
     for sub in parser._subparsers._group_actions if parser._subparsers else []:  # noqa: SLF001
         for p in sub.choices.values():
@@ -103,6 +109,8 @@ def join_negative_values(argv: Sequence[str], parser: argparse.ArgumentParser) -
     argv = list(argv)
     while i < len(argv):
         tok = argv[i]
+        if tok in takes_rest:
+            return out + argv[i:]
         if tok in takes_value and i + 1 < len(argv) and re.match(r"^-(\d|\.\d)", argv[i + 1]):
             out.append(f"{tok}={argv[i + 1]}")
             i += 2

@@ -7,6 +7,7 @@ import shutil
 import subprocess
 import sys
 import time
+import traceback
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -17,6 +18,7 @@ from vislight.models.plugins import load_plugins
 from vislight.render.meshes import get_mesh
 from vislight.scene import Scene, load_scene
 from vislight.ui.main_window import QtMainWindow
+from vislight.ui.scripting import load_script, run_script
 from vislight.ui.shots import save_view_image, save_window_image
 
 __all__ = ["run_app", "make_window", "NoDisplayError"]
@@ -109,16 +111,30 @@ def run_app(
     argv: Sequence[str] | None = None,
     screenshot_views: str | None = None,
     difference: bool = False,
+    script: str | None = None,
+    script_args: Sequence[str] = (),
 ) -> int:
     """Open the window; with ``screenshot`` (the window) and/or ``screenshot_views`` (each view,
     ``PREFIX-left.png`` and ``PREFIX-right.png``) save PNGs and exit.
 
-    Without a display, a screenshot runs itself under Xvfb when ``xvfb-run`` is installed
-    (a 1920 x 1080 screen); otherwise :class:`NoDisplayError` is raised.
+    With ``script``, run that Python file once the window has drawn
+    (:mod:`vislight.ui.scripting`; ``sys.argv`` is ``[script, *script_args]``), then take the
+    screenshots, if any, of the window as the script left it and exit with the script's
+    status (an error in the script: its traceback on stderr, status 1, no screenshot).
+
+    Without a display, a screenshot or a script runs itself under Xvfb when ``xvfb-run`` is
+    installed (a 1920 x 1080 screen); otherwise :class:`NoDisplayError` is raised.
     """
     shots = screenshot or screenshot_views
+    code = None
+    if script is not None:
+        try:  # before the window opens: a script that cannot run costs no start-up
+            code = load_script(script)
+        except SyntaxError as exc:
+            traceback.print_exception(type(exc), exc, None, file=sys.stderr)
+            return 1
     if not has_display():
-        if shots and shutil.which("xvfb-run") and argv is not None:
+        if (shots or script) and shutil.which("xvfb-run") and argv is not None:
             return _rerun_under_xvfb(argv)
         hint = (
             " (install xvfb, or run 'make run')"
@@ -131,11 +147,16 @@ def run_app(
     win.show()
     if difference:
         win.action_difference.setChecked(True)
-    if not shots:
+    if not shots and code is None:
         return app.exec()
     settle(app)
     if win.startup_failed:  # the window shows it too; a script sees it here
         print(f"vislight: error: {win.last_error}", file=sys.stderr)
+    if code is not None:
+        status = run_script(win, code, script, script_args)
+        if status != 0:
+            win.close()
+            return status
     if difference:
         win.refresh_difference()
     if screenshot_views:
