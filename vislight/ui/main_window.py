@@ -175,7 +175,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
             v.interacting.connect(lambda on: [w.set_interactive(on) for w in self.views.values()])
             v.window.AddObserver("EndEvent", lambda *_: self._view_rendered())
         sp = self.scene_panel
-        sp.meshRequested.connect(lambda path: self.guard(m.set_mesh, path))
+        sp.meshRequested.connect(lambda path: self.guard(menus.open_mesh, self, path))
         sp.materialChanged.connect(lambda n, val: self.guard(m.set_material, n, val))
         sp.ambientChanged.connect(lambda a: self.guard(m.set_ambient, a))
         sp.texturesChanged.connect(lambda d, s, n: self.guard(m.set_textures, d, s, n))

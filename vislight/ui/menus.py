@@ -13,13 +13,13 @@ from vislight import __version__
 from vislight.app.autosave import crashed_sessions
 from vislight.app.cost import mitsuba_version
 from vislight.models.plugins import user_plugin_dir
-from vislight.scene.assets import MESH_SUFFIXES
+from vislight.scene.assets import BUILTIN_MESHES, MESH_SUFFIXES
 from vislight.scene.reading import load_scene
 from vislight.ui import display, material_browser, shots
 from vislight.ui.scene_panel import MESH_FILTER
 
 __all__ = ["build", "refresh_edit", "add_recent", "recent_files", "restore_settings",
-           "save_settings"]  # fmt: skip
+           "save_settings", "open_mesh", "shortcut_rows"]  # fmt: skip
 
 SESSION_FILTER = "vislight sessions and scene files (*.toml);;All files (*)"
 PNG_FILTER = "PNG images (*.png)"
@@ -124,15 +124,23 @@ VIEW_KEYS = (
 )
 
 
-def shortcuts(win) -> None:
-    """A dialog of every keyboard shortcut (from the menus) and the mouse controls."""
-    rows = []
+def shortcut_rows(win) -> list[tuple[str, str]]:
+    """(key, what it does) of every menu shortcut, each once (an action in two menus, as the
+    docks' in View \u25b8 Panels, is one row), then the mouse controls."""
+    rows, seen = [], set()
     for menu in win.menuBar().findChildren(QtWidgets.QMenu):
         for a in menu.actions():
             key = a.shortcut().toString(QtGui.QKeySequence.NativeText)
-            if key:
-                rows.append((key, a.text().replace("&", "").rstrip("\u2026")))
-    rows += list(VIEW_KEYS)
+            row = (key, a.text().replace("&", "").rstrip("\u2026"))
+            if key and a not in seen and row not in rows:
+                seen.add(a)
+                rows.append(row)
+    return rows + list(VIEW_KEYS)
+
+
+def shortcuts(win) -> None:
+    """A dialog of every keyboard shortcut (from the menus) and the mouse controls."""
+    rows = shortcut_rows(win)
     html = "<table>" + "".join(f"<tr><td><b>{k}</b></td><td>&nbsp;&nbsp;{v}</td></tr>"
                                for k, v in rows) + "</table>"  # fmt: skip
     box = QtWidgets.QMessageBox(QtWidgets.QMessageBox.NoIcon, "Keyboard shortcuts", html,
@@ -197,7 +205,15 @@ def refresh_edit(win) -> None:
 def _open_mesh(win) -> None:
     path, _ = QtWidgets.QFileDialog.getOpenFileName(win, "Open mesh", "", MESH_FILTER)
     if path:
-        win.model.set_mesh(path)
+        open_mesh(win, path)
+
+
+def open_mesh(win, mesh: str | Path) -> None:
+    """Show ``mesh`` (a built-in name or a mesh file) as the compared object; a file goes to
+    File \u25b8 Open recent, as an opened session does."""
+    win.model.set_mesh(mesh)
+    if str(mesh) not in BUILTIN_MESHES and Path(mesh).is_file():
+        add_recent(win, mesh)
 
 
 def _open_session(win) -> None:
@@ -246,12 +262,14 @@ def recover(win, index: int | None = None) -> None:
         index = items.index(text)
     crashed = found[index]
     win.model.open(load_scene(crashed.path, win.registry, sessions=True))
+    summary = crashed.summary(win.registry)  # before the file goes
     crashed.discard()  # now the running instance's own autosave holds it
     win.autosave()
-    win.statusBar().showMessage(f"recovered the session autosaved {crashed.summary()}", 8000)
+    win.statusBar().showMessage(f"recovered the session autosaved {summary}", 8000)
 
 
 def recent_files(win) -> list[str]:
+    """The sessions and mesh files opened last, newest first (kept in the window's settings)."""
     value = win.settings.value("recent_sessions", [])
     if isinstance(value, str):
         value = [value]
@@ -271,7 +289,10 @@ def refresh_recent(win) -> None:
     for path in files:
         a = win.recent_menu.addAction(Path(path).name)
         a.setToolTip(path)
-        a.triggered.connect(lambda _=False, p=path: win.guard(win.open_session, p))
+        if Path(path).suffix.lower() == ".toml":
+            a.triggered.connect(lambda _=False, p=path: win.guard(win.open_session, p))
+        else:  # a mesh file
+            a.triggered.connect(lambda _=False, p=path: win.guard(open_mesh, win, p))
     win.recent_menu.setEnabled(bool(files))
 
 
@@ -381,6 +402,6 @@ def drop(win, event) -> None:
         if path.suffix.lower() == ".toml":
             win.guard(win.open_session, str(path))
         else:
-            win.guard(win.model.set_mesh, str(path))
+            win.guard(open_mesh, win, str(path))
         event.acceptProposedAction()
         return

@@ -48,6 +48,13 @@ class FitScrollArea(QtWidgets.QScrollArea):
     def minimumSizeHint(self) -> QtCore.QSize:  # noqa: N802 - Qt API
         return QtCore.QSize(0, max(self.minimumHeight(), min(self.sizeHint().height(), 80)))
 
+    def eventFilter(self, obj, event) -> bool:  # noqa: N802 - Qt API
+        # The content laid out anew (another model's rows): this area's size hint follows it,
+        # the box grows instead of showing a scroll bar.
+        if obj is self.widget() and event.type() == QtCore.QEvent.LayoutRequest:
+            self.updateGeometry()
+        return super().eventFilter(obj, event)
+
 
 class QtModelView(QtWidgets.QWidget):
     """A model chooser, a render view, its frame time and its parameter panel.
@@ -109,10 +116,13 @@ class QtModelView(QtWidgets.QWidget):
         # One line whatever its text (the tooltip has it all): the view's size never changes.
         self.effects.setWordWrap(False)
         self.effects.setSizePolicy(QtWidgets.QSizePolicy.Ignored, QtWidgets.QSizePolicy.Fixed)
-        font = self.effects.font()
-        font.setPointSizeF(max(6.0, font.pointSizeF() * 0.85))
+        font = self.effects.font()  # 0.85 of the window's (no <small> on top: 6 px letters)
+        if font.pointSizeF() > 0:
+            font.setPointSizeF(max(7.0, font.pointSizeF() * 0.85))
+        else:  # a font sized in pixels
+            font.setPixelSize(max(9, round(font.pixelSize() * 0.85)))
         self.effects.setFont(font)
-        self.effects.setFixedHeight(QtGui.QFontMetrics(font).height() + 2)
+        self.effects.setFixedHeight(QtGui.QFontMetrics(font).lineSpacing() + 2)
         lay.addWidget(self.effects)
         self._effects_key = None
 
@@ -429,7 +439,7 @@ class QtModelView(QtWidgets.QWidget):
             )
             tips.append(f"{e.name}: {e.reason}" + ("" if compiled else " (not compiled)"))
         kind = "all-effects uber-shader" if sh.key.all_effects else "specialised shader"
-        self.effects.setText("<small>simulating: " + ", ".join(items) + "</small>")
+        self.effects.setText("simulating: " + ", ".join(items))
         subject = self.scene_view.subject
         others = [
             f"{o.obj.name} ({o.shader.model.name}): {', '.join(o.shader.shader.key.effects)}"
