@@ -21,8 +21,10 @@ def make_main_window(qtbot, tmp_path):
     from qtpy import QtCore, QtWidgets
 
     from vislight.render import vtkerrors
+    from vislight.ui import inputs
     from vislight.ui.main_window import QtMainWindow
 
+    inputs.install()  # as vislight's own start does (vislight.ui.launch)
     vtkerrors.install()
     vtkerrors.drain()
     windows = []

@@ -1,8 +1,9 @@
 """How the app's inputs take the keyboard and the wheel: one policy for every widget.
 
-:func:`install` puts :class:`InputPolicy` on the application (the main window does, before it
-makes a widget), so every spin box, combo box and slider of vislight follows it, those of
-panels built later (a model's parameters, the BRDF dock) included:
+:func:`install` puts :class:`InputPolicy` on the application (``vislight`` does, where it makes
+the application: :mod:`vislight.ui.launch`; a program that builds the main window itself calls
+it), so every spin box, combo box and slider follows it, those of panels built later (a model's
+parameters, the BRDF dock) included:
 
 * **A number box keeps what is typed.** Every spin box commits when editing finishes
   (Enter, leaving the box, an arrow or step), never on each key: its ``valueChanged`` is not

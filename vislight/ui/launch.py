@@ -17,6 +17,7 @@ from vislight.models import default_registry
 from vislight.models.plugins import load_plugins
 from vislight.render.meshes import get_mesh
 from vislight.scene import Scene, load_scene
+from vislight.ui import inputs
 from vislight.ui.main_window import QtMainWindow
 from vislight.ui.scripting import load_script, run_script
 from vislight.ui.shots import save_view_image, save_window_image
@@ -42,6 +43,7 @@ def _application():
         app = QtWidgets.QApplication(sys.argv[:1])
         app.setApplicationName("vislight")
         app.setOrganizationName("vislight")
+    inputs.install(app)  # number boxes commit when editing ends; the wheel, only the focused
     return app
 
 

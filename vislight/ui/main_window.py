@@ -29,7 +29,7 @@ from vislight.render.offscreen import BESIDE_QT_ON_X, configure_vtk
 from vislight.render.shading import ShaderCompileError
 from vislight.scene.document import Scene
 from vislight.scene.reading import SessionError, load_scene
-from vislight.ui import brdf_dock, display, inputs, jobs, menus, progressive
+from vislight.ui import brdf_dock, display, jobs, menus, progressive
 from vislight.ui.cost_panel import QtCostPanel
 from vislight.ui.difference import QtDifferenceView
 from vislight.ui.model_view import QtModelView
@@ -77,7 +77,6 @@ class QtMainWindow(QtWidgets.QMainWindow):
     ) -> None:
         on_x = QtGui.QGuiApplication.platformName() == "xcb"
         configure_vtk(BESIDE_QT_ON_X if on_x else None)
-        inputs.install()  # number boxes commit when editing ends; the wheel, only the focused
         super().__init__(parent)
         self.registry = registry if registry is not None else default_registry()
         if plugin_folders is None:
@@ -185,6 +184,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         sp.objectAddRequested.connect(lambda mesh: self.guard(m.add_object, mesh))
         sp.objectRemoveRequested.connect(lambda: self.guard(m.remove_object))
         sp.transformChanged.connect(lambda t: self.guard(m.set_transform, t))
+        sp.smoothNormalsChanged.connect(lambda v: self.guard(m.set_smooth_normals, v))
         sp.backgroundChanged.connect(lambda rgb: self.guard(m.set_background, rgb))
         sp.environmentChanged.connect(lambda env: self.guard(m.set_environment, env))
         sp.error.connect(lambda msg: self.report(msg, dialog=False))
