@@ -51,7 +51,7 @@ def test_a_file_is_read_once_until_it_changes(tmp_path, monkeypatch):
     _write_ply(path, pts, faces)
     reads = []
     real = meshes.load_mesh
-    monkeypatch.setattr(meshes, "load_mesh", lambda p: reads.append(p) or real(p))
+    monkeypatch.setattr(meshes, "load_mesh", lambda p, *a: reads.append(p) or real(p, *a))
     a, b = meshes.get_mesh(str(path)), meshes.get_mesh(str(path))
     assert len(reads) == 1
     assert a.poly is not b.poly  # each caller its own object ...

@@ -100,3 +100,27 @@ def test_the_simulating_line_is_as_tall_as_its_text(make_main_window, qtbot):
     shown, reference = ink_rows(label.grab().toImage()), ink_rows(alone.grab().toImage())
     assert reference >= 0.6 * metrics.height()
     assert shown >= reference, (shown, reference)
+
+
+def test_an_stl_file_opens_smooth_and_the_scene_panel_turns_it_faceted(
+    make_main_window, qtbot, tmp_path
+):
+    path = tmp_path / "ball.stl"
+    trimesh.creation.icosphere(subdivisions=3).export(path)
+    win = make_main_window()
+    panel = win.scene_panel
+    assert not panel.normals_row.isEnabled()  # a built-in object: its own exact normals
+    win.model.set_mesh(str(path))
+    assert panel.normals_row.isEnabled() and panel.smooth.isChecked()
+    assert panel.crease.value() == 30.0
+    assert win.left.scene_view.mesh.poly.n_points == 642  # welded, smooth
+    panel.smooth.click()  # off: the file's facets
+    assert win.model.scene.subject.smooth_normals is False
+    assert win.left.scene_view.mesh.poly.n_points == 3 * 1280
+    assert win.right.scene_view.mesh.poly.n_points == 3 * 1280
+    assert not panel.crease.isEnabled()
+    win.save_session(tmp_path / "s.toml")
+    assert "smooth_normals = false" in (tmp_path / "s.toml").read_text()
+    win.model.undo()
+    assert win.model.scene.subject.smooth_normals is None and panel.smooth.isChecked()
+    assert win.left.scene_view.mesh.poly.n_points == 642

@@ -21,7 +21,8 @@ def aspects(before: Scene | None, after: Scene) -> frozenset[str]:
     """What differs between two documents.
 
     ``objects`` (objects added, removed or renamed, or another object compared),
-    ``mesh``, ``model:left``, ``params:left``, ``model:right``, ``params:right``,
+    ``mesh`` (or its normals' crease angle), ``model:left``, ``params:left``,
+    ``model:right``, ``params:right``,
     ``material``, ``textures``, ``transform`` (of the compared object),
     ``others`` (anything of another object), ``lights``, ``ambient``,
     ``background``, ``linked``, ``display`` (the views' exposure and clipped-pixel marks),
@@ -38,7 +39,7 @@ def aspects(before: Scene | None, after: Scene) -> frozenset[str]:
         i = after.subject_index()
         a, b = before.objects[i], after.objects[i]
         for name, x, y in (
-            ("mesh", a.mesh, b.mesh),
+            ("mesh", (a.mesh, a.crease_angle), (b.mesh, b.crease_angle)),
             ("model:left", a.model, b.model),
             ("params:left", a.params, b.params),
             ("material", a.material, b.material),

@@ -39,7 +39,7 @@ from vislight.render import vtkerrors
 from vislight.render.camera import CameraLink
 from vislight.render.sceneview import SceneView
 from vislight.render.shading import ShaderCompileError
-from vislight.scene.document import SIDES, Scene
+from vislight.scene.document import SIDES, Scene, check_smooth_normals
 from vislight.scene.lights import Light
 from vislight.scene.material import resolve_material
 from vislight.scene.writing import save_scene
@@ -370,6 +370,17 @@ class AppModel(
         m = self.views["left"].mesh
         self.emit(EventKind.STATUS, message=f"{m.name}: {m.n_triangles} triangles")
         return change
+
+    def set_smooth_normals(self, value: float | bool | None) -> Change:
+        """How the compared object's mesh file gets the normals it lacks
+        (:attr:`vislight.scene.document.SceneObject.smooth_normals`): a crease angle in
+        degrees, True (30), False (its faces' own) or None (its format's choice)."""
+        value = check_smooth_normals(value)
+        return self.edit(
+            "smooth normals",
+            lambda s: setattr(s.subject, "smooth_normals", value),
+            merge="smooth_normals",
+        )
 
     def set_transform(self, transform: Any) -> Change:
         """Place the compared object: (translate, rotate about x, y, z in degrees, scale)."""

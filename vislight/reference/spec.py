@@ -190,7 +190,7 @@ def spec_from_scene(
         Other :class:`ReferenceSpec` fields (``integrator``, ``max_spp``...).
     """
     obj = scene.subject
-    mesh = get_mesh(obj.mesh)
+    mesh = get_mesh(obj.mesh, crease_angle=obj.crease_angle)  # the normals the views have
     pts = np.asarray(mesh.poly.points, dtype=np.float64)
     faces = np.asarray(mesh.poly.regular_faces)
     normals = np.asarray(mesh.poly.point_data["Normals"], dtype=np.float64)

@@ -35,6 +35,7 @@ __all__ = [
     "from_arrays",
     "with_tangents",
     "vertex_normals",
+    "crease_normals",
     "spherical_uv",
     "LOD_ABOVE",
     "LOD_TRIANGLES",
@@ -189,6 +190,69 @@ def vertex_normals(points: np.ndarray, faces: np.ndarray, chunk: int = 1 << 19) 
     return np.where(ok, vn / np.where(ok, length, 1.0), np.array([0.0, 0.0, 1.0]))
 
 
+def crease_normals(
+    points: np.ndarray, faces: np.ndarray, angle: float, seams: bool = True
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Smooth normals of a triangle soup, kept sharp across edges whose faces meet at more than
+    ``angle`` degrees (``vtkPolyDataNormals``: feature angle, splitting).
+
+    The vertices are welded by position first (an STL file repeats each vertex for every face
+    it is in), so faces that share a corner position share its normal unless a crease parts
+    them. With ``seams`` a vertex of the input stays apart from another at the same position
+    (a texture seam: their texture coordinates differ); without, one vertex is left per
+    position and smoothing group. A vertex on a crease is split in two.
+
+    Parameters
+    ----------
+    points : (N, 3) array
+    faces : (F, 3) int array
+    angle : float
+        The crease angle, degrees.
+    seams : bool
+        Keep the input's vertices apart (True) or weld them (False: for a mesh whose only
+        per-vertex data is its positions).
+
+    Returns
+    -------
+    source : (M,) int array
+        For each output vertex, the input vertex it copies (its position, texture coordinates).
+    normals : (M, 3) float array
+        Unit normals of the output vertices.
+    faces : (F, 3) int array
+        The faces, in the input's order, over the output vertices.
+    """
+    import pyvista as pv
+    from vtkmodules.vtkFiltersCore import vtkPolyDataNormals
+
+    points = np.asarray(points, dtype=np.float64)
+    faces = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    welded, weld = np.unique(points, axis=0, return_inverse=True)
+    f = vtkPolyDataNormals()
+    f.SetInputData(pv.PolyData.from_regular_faces(welded, weld.reshape(-1)[faces]))
+    f.SetFeatureAngle(float(angle))
+    f.SplittingOn()
+    f.ConsistencyOff()  # the faces' windings (and corner order) as they are
+    f.AutoOrientNormalsOff()
+    f.ComputeCellNormalsOff()
+    f.Update()
+    out = pv.wrap(f.GetOutput())
+    out_faces = np.asarray(out.regular_faces, dtype=np.int64) if out.n_cells else faces[:0]
+    normals = np.asarray(out.point_data["Normals"], dtype=np.float64)
+    if out_faces.shape != faces.shape or not np.array_equal(
+        np.asarray(out.points)[out_faces], welded[weld.reshape(-1)[faces]]
+    ):  # not the faces put in: the faces' own normals, averaged
+        return np.arange(len(points)), vertex_normals(points, faces), faces
+    if not seams:  # one vertex per output point, a copy of any input vertex at its position
+        unique, corner = np.unique(out_faces.ravel(), return_inverse=True)
+        source = np.empty(len(unique), np.int64)
+        source[corner] = faces.ravel()
+        return source, normals[unique], corner.reshape(-1, 3)
+    # One output vertex per (input vertex, smoothing group) met at a corner.
+    key = faces.ravel() * len(normals) + out_faces.ravel()
+    unique, corner = np.unique(key, return_inverse=True)
+    return unique // len(normals), normals[unique % len(normals)], corner.reshape(-1, 3)
+
+
 def spherical_uv(points: np.ndarray) -> np.ndarray:
     c = points - points.mean(axis=0) if len(points) else points
     r = np.linalg.norm(c, axis=1)
@@ -338,8 +402,14 @@ def _check_obj_indices(path: Path) -> None:
         )
 
 
-def load_mesh(path: str | os.PathLike) -> MeshData:
+def load_mesh(path: str | os.PathLike, crease_angle: float | None = None) -> MeshData:
     """Read OBJ, PLY, STL, OFF, GLB or glTF through trimesh.
+
+    A geometry with normals of its own keeps them. One without gets smooth normals at
+    ``crease_angle`` degrees (:func:`crease_normals`), or with None the area-weighted mean of
+    its faces' normals at each vertex (an STL file, whose faces share no vertex, shows its
+    facets; :attr:`vislight.scene.document.SceneObject.crease_angle` says which an object asks
+    for).
 
     Raises :class:`MeshError` with one clear line when the file is missing,
     unreadable, empty or has no triangles.
@@ -390,14 +460,14 @@ def load_mesh(path: str | os.PathLike) -> MeshData:
             normals = normals / np.where(ok, length, 1.0)
             if not ok.all():  # computed only where the file's normals are unusable
                 normals = np.where(ok, normals, vertex_normals(pts, faces))
-        else:
+        elif crease_angle is None:
             normals = vertex_normals(pts, faces)
         uv = getattr(getattr(g, "visual", None), "uv", None)
-        uv = (
-            np.asarray(uv, dtype=np.float64)
-            if uv is not None and len(uv) == len(pts)
-            else spherical_uv(pts)
-        )
+        own_uv = uv is not None and len(uv) == len(pts)
+        if crease_angle is not None and (stored is None or len(stored) != len(pts)):
+            source, normals, faces = crease_normals(pts, faces, crease_angle, seams=own_uv)
+            pts, uv = pts[source], np.asarray(uv)[source] if own_uv else None
+        uv = np.asarray(uv, dtype=np.float64) if own_uv else spherical_uv(pts)
         pts_all.append(pts)
         faces_all.append(faces + offset if offset else faces)
         nrm_all.append(normals)
@@ -416,8 +486,11 @@ def load_mesh(path: str | os.PathLike) -> MeshData:
     )
 
 
-def get_mesh(name_or_path: str | os.PathLike | MeshData) -> MeshData:
-    """A built-in object by name, or a mesh file by path (a :class:`MeshData` as it is)."""
+def get_mesh(
+    name_or_path: str | os.PathLike | MeshData, crease_angle: float | None = None
+) -> MeshData:
+    """A built-in object by name, or a mesh file by path (a :class:`MeshData` as it is); a
+    file without normals gets smooth ones at ``crease_angle`` (see :func:`load_mesh`)."""
     if isinstance(name_or_path, MeshData):
         return name_or_path
     s = str(name_or_path)
@@ -427,25 +500,27 @@ def get_mesh(name_or_path: str | os.PathLike | MeshData) -> MeshData:
         raise MeshError(
             f"unknown mesh {s!r}: not a built-in ({', '.join(BUILTIN_MESHES)}) and no such file"
         )
-    return _cached_file(s)
+    return _cached_file(s, crease_angle)
 
 
-#: The last mesh files read by :func:`get_mesh`, by (resolved path, inode, size, mtime, ctime):
+#: The last mesh files read by :func:`get_mesh`, by (resolved path, inode, size, mtime, ctime,
+#: crease angle):
 #: the app's two views (and the window's check of the command line before them) read a file once.
 _FILES: collections.OrderedDict[tuple, MeshData] = collections.OrderedDict()
 FILE_CACHE_SIZE = 2
 
 
-def _cached_file(path: str) -> MeshData:
+def _cached_file(path: str, crease_angle: float | None = None) -> MeshData:
     p = Path(path)
     try:
         st = p.stat()
         key = (str(p.resolve()), st.st_ino, st.st_size, st.st_mtime_ns, st.st_ctime_ns)
     except OSError:
-        return load_mesh(p)  # its one-line error
+        return load_mesh(p, crease_angle)  # its one-line error
+    key += (crease_angle,)
     m = _FILES.get(key)
     if m is None:
-        m = load_mesh(p)
+        m = load_mesh(p, crease_angle)
         _FILES[key] = m
         while len(_FILES) > FILE_CACHE_SIZE:
             _FILES.popitem(last=False)

@@ -73,8 +73,11 @@ def _mesh_name(mesh: Any) -> str:
     return mesh if isinstance(mesh, str) else getattr(mesh, "name", "built in code")
 
 
-def _mesh_key(mesh: Any) -> Any:
-    return mesh if isinstance(mesh, str) else id(mesh)
+def _mesh_key(obj: SceneObject) -> Any:
+    """What an object's mesh is read from: the file (and its normals' crease angle) or the
+    mesh built in code."""
+    mesh = obj.mesh
+    return (mesh, obj.crease_angle) if isinstance(mesh, str) else id(mesh)
 
 
 def _new_actor():
@@ -239,10 +242,10 @@ class SceneView:
             params = model.resolve(obj.params)
             material = resolve_material(obj.material)
             check_transform(obj.transform)
-            if old is not None and _mesh_key(old.obj.mesh) == _mesh_key(obj.mesh):
+            if old is not None and _mesh_key(old.obj) == _mesh_key(obj):
                 mesh = old.source
             else:
-                mesh = get_mesh(obj.mesh)
+                mesh = get_mesh(obj.mesh, crease_angle=obj.crease_angle)
             # Far-away geometry is refused (an object shown before as it is was checked then).
             placed = old is not None and old.source is mesh and old.obj.transform == obj.transform
             pts = np.zeros((0, 3)) if placed else world_points(mesh.poly, obj.matrix())

@@ -20,6 +20,7 @@ file is this document as TOML (:mod:`vislight.scene.reading`,
     [[objects]]
     name = "planet"
     mesh = "planet"               # a built-in name or a mesh file (relative to the scene file)
+    smooth_normals = 30.0         # optional, a mesh file without normals: crease angle or false
     model = "minnaert"
     [objects.params]
     k = 0.8
@@ -89,6 +90,9 @@ __all__ = [
     "SCENE_VERSION",
     "DEFAULT_ATTENUATION",
     "DEFAULT_RIGHT_MODEL",
+    "CREASE_ANGLE",
+    "SMOOTH_BY_DEFAULT",
+    "check_smooth_normals",
     "SceneObject",
     "ViewState",
     "Views",
@@ -108,6 +112,47 @@ SCENE_VERSION = 2
 DEFAULT_ATTENUATION = (1.0, 0.09, 0.032)
 #: The right view's model where a document has no views yet (the app's default comparison).
 DEFAULT_RIGHT_MODEL = "oren-nayar"
+#: The crease angle (degrees) of smooth normals where none is given: edges whose faces meet at
+#: more than this stay sharp.
+CREASE_ANGLE = 30.0
+#: Mesh files smoothed unless an object says otherwise (``smooth_normals`` absent): formats that
+#: hold one normal per face and no shared vertices, so their own normals show every facet.
+SMOOTH_BY_DEFAULT = (".stl",)
+
+
+def check_smooth_normals(value: Any) -> float | bool | None:
+    """An object's ``smooth_normals`` as the document holds it.
+
+    Parameters
+    ----------
+    value : None, bool or number
+        None: the file format's default (:data:`SMOOTH_BY_DEFAULT`); False: off; True: on at
+        :data:`CREASE_ANGLE`; a number: on at that crease angle, in degrees (0 < angle <= 180).
+
+    Returns
+    -------
+    float, False or None
+
+    Raises
+    ------
+    ValueError
+        Anything else.
+
+    Examples
+    --------
+    >>> check_smooth_normals(True), check_smooth_normals(45), check_smooth_normals(False)
+    (30.0, 45.0, False)
+    """
+    if value is None or value is False:
+        return value
+    if value is True:
+        return CREASE_ANGLE
+    if isinstance(value, (int, float, np.integer, np.floating)) and 0.0 < float(value) <= 180.0:
+        return float(value)
+    raise ValueError(
+        f"smooth_normals: expected false, true or a crease angle in degrees (0 < angle <= 180), "
+        f"got {value!r}"
+    )
 
 
 def _default_textures() -> dict[str, Any]:
@@ -141,6 +186,12 @@ class SceneObject:
     textures : dict
         By role (``diffuse``, ``specular``, ``normal``): an image path,
         ``"auto"`` (the built-in object's own) or None.
+    smooth_normals : None, False or float
+        For a mesh file without vertex normals: the crease angle in degrees of the normals
+        computed for it (smooth across edges whose faces meet at less than it), False for the
+        faces' own normals averaged at shared vertices, None (the default) for the format's
+        choice: smooth at :data:`CREASE_ANGLE` for STL (:data:`SMOOTH_BY_DEFAULT`), off for the
+        rest. A file's own normals and the built-in objects' are always used as they are.
     """
 
     name: str = "object"
@@ -152,6 +203,25 @@ class SceneObject:
     rotate: tuple[float, float, float] = (0.0, 0.0, 0.0)
     scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
     textures: dict[str, Any] = field(default_factory=_default_textures)
+    smooth_normals: float | bool | None = None
+
+    @property
+    def crease_angle(self) -> float | None:
+        """The crease angle its mesh file's missing normals are computed with, or None (off,
+        or a built-in object: exact normals of its own).
+
+        Examples
+        --------
+        >>> SceneObject(mesh="part.stl").crease_angle, SceneObject(mesh="part.obj").crease_angle
+        (30.0, None)
+        >>> SceneObject(mesh="part.obj", smooth_normals=60.0).crease_angle
+        60.0
+        """
+        if not isinstance(self.mesh, str) or self.mesh in BUILTIN_MESHES:
+            return None
+        if self.smooth_normals is None:
+            return CREASE_ANGLE if self.mesh.lower().endswith(SMOOTH_BY_DEFAULT) else None
+        return None if self.smooth_normals is False else float(self.smooth_normals)
 
     @property
     def transform(self) -> Transform:
@@ -222,10 +292,12 @@ class SceneObject:
         )
 
     def to_dict(self) -> dict[str, Any]:
-        """The ``[[objects]]`` table."""
+        """The ``[[objects]]`` table (``smooth_normals`` only where it is set)."""
+        smooth = {} if self.smooth_normals is None else {"smooth_normals": self.smooth_normals}
         return {
             "name": self.name,
             "mesh": str(self.mesh) if not isinstance(self.mesh, str) else self.mesh,
+            **smooth,
             "model": self.model if isinstance(self.model, str) else self.model.name,
             "params": {k: _plain(v) for k, v in self.params.items()},
             "material": {k: _plain(v) for k, v in self.material.items()},

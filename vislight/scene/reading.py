@@ -25,6 +25,7 @@ from vislight.scene.document import (
     Scene,
     SceneObject,
     Views,
+    check_smooth_normals,
 )
 from vislight.scene.environment import Environment, EnvironmentSpecError
 from vislight.scene.images import image_problem
@@ -227,7 +228,8 @@ class SceneReader(TomlReader):
     def read_object(self, d: dict, path: str, index: int) -> SceneObject | None:
         """The ``[[objects]]`` table at key path ``path``, or None where it has problems
         (reported)."""
-        keys = ["name", "mesh", "model", "params", "material", "transform", "textures"]
+        keys = ["name", "mesh", "smooth_normals", "model", "params", "material", "transform",
+                "textures"]  # fmt: skip
         self.table(d, path, keys)
         n_before = len(self.errors)
         name = d.get("name", f"object{index}")
@@ -245,6 +247,11 @@ class SceneReader(TomlReader):
                         f"nor a readable file: {d['mesh']!r}",
                     )
                 obj.mesh = mesh
+        if "smooth_normals" in d:
+            try:
+                obj.smooth_normals = check_smooth_normals(d["smooth_normals"])
+            except ValueError as exc:
+                self.error(f"{path}.smooth_normals", str(exc).split(": ", 1)[1])
         model_name = d.get("model", obj.model)
         model = self.model(model_name, f"{path}.model")
         if model is not None:

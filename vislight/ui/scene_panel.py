@@ -8,7 +8,7 @@ from qtpy import QtCore, QtWidgets
 
 from vislight.models.schema import FloatParam
 from vislight.scene.assets import BUILTIN_MESHES, MESH_SUFFIXES
-from vislight.scene.document import Scene
+from vislight.scene.document import CREASE_ANGLE, Scene
 from vislight.scene.material import MATERIAL_PARAMS
 from vislight.ui.environment_panel import QtEnvironmentPanel
 from vislight.ui.lights_panel import QtLightsPanel, Vec3Editor
@@ -80,6 +80,7 @@ class QtScenePanel(QtWidgets.QWidget):
     objectAddRequested = QtCore.Signal(str)
     objectRemoveRequested = QtCore.Signal()
     transformChanged = QtCore.Signal(tuple)
+    smoothNormalsChanged = QtCore.Signal(object)
     backgroundChanged = QtCore.Signal(tuple)
     shadowsChanged = QtCore.Signal(list)
     materialChanged = QtCore.Signal(str, object)
@@ -126,9 +127,40 @@ class QtScenePanel(QtWidgets.QWidget):
         ol.addWidget(self.subject_row)
         self.subject_row.setVisible(False)
         ol.addWidget(self.mesh)
+        ol.addWidget(self._normals_row())
         ol.addLayout(self._object_buttons())
         ol.addLayout(self._placement())
         return obj
+
+    def _normals_row(self) -> QtWidgets.QWidget:
+        """Smooth normals (and their crease angle) for a mesh file without normals."""
+        self.normals_row = QtWidgets.QWidget()
+        row = QtWidgets.QHBoxLayout(self.normals_row)
+        row.setContentsMargins(0, 0, 0, 0)
+        self.smooth = QtWidgets.QCheckBox("smooth normals")
+        self.smooth.setObjectName("smooth_normals")
+        self.crease = QtWidgets.QDoubleSpinBox()
+        self.crease.setObjectName("crease_angle")
+        self.crease.setRange(1.0, 180.0)
+        self.crease.setDecimals(0)
+        self.crease.setSingleStep(5.0)
+        self.crease.setSuffix("\N{DEGREE SIGN} crease")
+        self.crease.setValue(CREASE_ANGLE)
+        tip = (
+            "a mesh file without normals of its own: smooth normals, kept sharp where faces meet "
+            "at more than the crease angle (on for STL files unless turned off; off: each face's "
+            "own normal, averaged where faces share a vertex); saved with the session"
+        )
+        for w in (self.normals_row, self.smooth, self.crease):
+            w.setToolTip(tip)
+        row.addWidget(self.smooth)
+        row.addWidget(self.crease)
+        row.addStretch(1)
+        return self.normals_row
+
+    def _smooth_edited(self) -> None:
+        self.crease.setEnabled(self.smooth.isChecked())
+        self.smoothNormalsChanged.emit(self.crease.value() if self.smooth.isChecked() else False)
 
     def _object_buttons(self) -> QtWidgets.QHBoxLayout:
         """Add object (a built-in or a mesh file) and Remove object."""
@@ -215,6 +247,8 @@ class QtScenePanel(QtWidgets.QWidget):
     def _connect(self) -> None:
         """The widgets' edits to the panel's signals."""
         self.mesh.activated.connect(self._mesh_activated)
+        self.smooth.toggled.connect(lambda _on: self._smooth_edited())
+        self.crease.valueChanged.connect(lambda _v: self._smooth_edited())
         self.material.valueChanged.connect(self.materialChanged)
         self.ambient.valueChanged.connect(lambda _n, v: self.ambientChanged.emit(float(v)))
         self.diffuse_texture.chosen.connect(lambda _v: self._textures())
@@ -272,10 +306,23 @@ class QtScenePanel(QtWidgets.QWidget):
             self.mesh.setCurrentIndex(i)
         self.mesh.blockSignals(False)
 
+    def _show_normals(self, obj) -> None:
+        """The object's smooth normals (no signal): for mesh files only."""
+        angle = obj.crease_angle
+        for w in (self.smooth, self.crease):
+            w.blockSignals(True)
+        self.smooth.setChecked(angle is not None)
+        self.crease.setValue(angle if angle is not None else CREASE_ANGLE)
+        for w in (self.smooth, self.crease):
+            w.blockSignals(False)
+        self.normals_row.setEnabled(not obj.builtin and isinstance(obj.mesh, str))
+        self.crease.setEnabled(angle is not None)
+
     def set_scene(self, scene: Scene, resolved: list | None = None) -> None:
         """Show a document (no signals); ``resolved`` are its lights with automatic positions."""
         s = scene.subject
         self.set_mesh(str(s.mesh))
+        self._show_normals(s)
         for p in MATERIAL_PARAMS:
             self.material.set_value(p.name, s.material.get(p.name, p.default), emit=False)
         self.ambient.set_value("ambient", float(max(scene.ambient)), emit=False)
