@@ -18,10 +18,13 @@ ROOT = Path(__file__).resolve().parents[2]
 EXE = os.path.join(os.path.dirname(sys.executable), "vislight")
 
 
-def vislight(tmp_path, *args, timeout=240, display=True):
-    """Run ``vislight ARGS`` (under ``xvfb-run`` with ``display``) as a fresh user."""
+def vislight(tmp_path, *args, timeout=240, display=True, unset=()):
+    """Run ``vislight ARGS`` (under ``xvfb-run`` with ``display``) as a fresh user, without the
+    environment variables ``unset``."""
     env = dict(os.environ, HOME=str(tmp_path), XDG_CONFIG_HOME=str(tmp_path),
                XDG_STATE_HOME=str(tmp_path), VISLIGHT_PLUGINS=str(tmp_path))  # fmt: skip
+    for name in unset:
+        env.pop(name, None)
     cmd = ["xvfb-run", "-a", "-s", "-screen 0 1366x768x24", EXE] if display else [EXE]
     return subprocess.run([*cmd, *args], capture_output=True, text=True, timeout=timeout, env=env)
 
@@ -90,6 +93,18 @@ def test_a_script_ending_without_quit_closes_the_app_and_screenshot_shows_its_en
     proc = vislight(tmp_path, "--script", str(script), "--screenshot", str(out))
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert red_share(out) > 0.2  # --screenshot: the window as the script left it
+
+
+def test_without_a_display_a_script_runs_under_xvfb(tmp_path):
+    out = tmp_path / "argv.json"
+    script = write(tmp_path, "argv.py", """
+        import json, sys
+        json.dump(sys.argv[1:] + [bool(window.isVisible())], open(sys.argv[1], "w"))
+    """)  # fmt: skip
+    proc = vislight(tmp_path, "--script", str(script), "--script-args", str(out), display=False,
+                    unset=("DISPLAY", "WAYLAND_DISPLAY", "QT_QPA_PLATFORM"))  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert json.loads(out.read_text()) == [str(out), True]
 
 
 def test_quit_and_sys_exit_give_their_status(tmp_path):
