@@ -7,7 +7,8 @@
 ``vislight compare --left MODEL --right MODEL [options]``
     Render the same scene with two models, side by side.
 ``vislight [--left MODEL] [--right MODEL] [--mesh NAME|PATH] [--session FILE] [--screenshot PNG]``
-    Open the desktop app (:mod:`vislight.cli.app`: Qt is imported only when it runs).
+    Open the desktop app (:mod:`vislight.cli.app`: Qt is imported only when it runs);
+    ``--script FILE.py`` runs a Python file in its window (:mod:`vislight.ui.scripting`).
 ``vislight check``, ``vislight cost``, ``vislight scene info|render``
     The hard-case table, the cost study, scene files (see each ``--help``).
 ``vislight materials``, ``vislight study``
