@@ -174,7 +174,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
             v.interacting.connect(lambda on: [w.set_interactive(on) for w in self.views.values()])
             v.window.AddObserver("EndEvent", lambda *_: self._view_rendered())
         sp = self.scene_panel
-        sp.meshRequested.connect(lambda path: self.guard(m.set_mesh, path))
+        sp.meshRequested.connect(lambda path: self.guard(menus.open_mesh, self, path))
         sp.materialChanged.connect(lambda n, val: self.guard(m.set_material, n, val))
         sp.ambientChanged.connect(lambda a: self.guard(m.set_ambient, a))
         sp.texturesChanged.connect(lambda d, s, n: self.guard(m.set_textures, d, s, n))
@@ -184,6 +184,7 @@ class QtMainWindow(QtWidgets.QMainWindow):
         sp.objectAddRequested.connect(lambda mesh: self.guard(m.add_object, mesh))
         sp.objectRemoveRequested.connect(lambda: self.guard(m.remove_object))
         sp.transformChanged.connect(lambda t: self.guard(m.set_transform, t))
+        sp.smoothNormalsChanged.connect(lambda v: self.guard(m.set_smooth_normals, v))
         sp.backgroundChanged.connect(lambda rgb: self.guard(m.set_background, rgb))
         sp.environmentChanged.connect(lambda env: self.guard(m.set_environment, env))
         sp.error.connect(lambda msg: self.report(msg, dialog=False))
