@@ -32,7 +32,9 @@ from typing import Any
 import numpy as np
 import OpenEXR
 
+from vislight.render import vtkerrors
 from vislight.scene.environment import Environment
+from vislight.scene.headers import environment_file_problem, fit_environment_width
 from vislight.scene.material import resolve_material
 from vislight.scene.transform import rotation
 
@@ -105,6 +107,8 @@ def read_radiance(path: str | Path) -> np.ndarray:
     p = Path(path)
     if not p.is_file():
         raise EnvironmentReadError(f"cannot read environment {str(p)!r}: no such file")
+    if problem := environment_file_problem(p):  # the header's size, before any reader
+        raise EnvironmentReadError(f"cannot read environment {str(p)!r}: {problem}")
     suffix = p.suffix.lower()
     try:
         if suffix == ".exr":
@@ -123,7 +127,7 @@ def read_radiance(path: str | Path) -> np.ndarray:
         raise EnvironmentReadError(
             f"cannot read environment {str(p)!r}: not an image of at least 2 x 2 pixels"
         )
-    img = np.ascontiguousarray(img[..., :3], dtype=np.float32)
+    img = fit_environment_width(np.ascontiguousarray(img[..., :3], dtype=np.float32), p.name)
     if not np.isfinite(img).all() or img.min() < 0:
         raise EnvironmentReadError(f"environment {str(p)!r} has negative, NaN or infinite radiance")
     return img
@@ -155,7 +159,10 @@ def _read_hdr(p: Path) -> np.ndarray:
     if not r.CanReadFile(str(p)):
         raise EnvironmentReadError(f"cannot read environment {str(p)!r}: not a Radiance HDR file")
     r.SetFileName(str(p))
-    r.Update()
+    with vtkerrors.collect() as errors:
+        r.Update()
+    if errors:  # VTK's own words, their news line
+        raise EnvironmentReadError(f"cannot read environment {str(p)!r}: {_vtk_news(errors[0])}")
     out = r.GetOutput()
     w, h, _ = out.GetDimensions()
     scalars = out.GetPointData().GetScalars()
@@ -163,6 +170,12 @@ def _read_hdr(p: Path) -> np.ndarray:
         raise EnvironmentReadError(f"cannot read environment {str(p)!r}: no pixels")
     a = vtk_to_numpy(scalars).reshape(h, w, -1)
     return np.ascontiguousarray(a[::-1], dtype=np.float32)  # VTK's rows run bottom-up
+
+
+def _vtk_news(message: str) -> str:
+    """The line of a VTK error message that says what went wrong."""
+    lines = [ln.strip() for ln in message.splitlines() if ln.strip()]
+    return lines[1] if len(lines) > 1 and lines[0].startswith(("ERROR:", "Warning:")) else lines[0]
 
 
 def sky_radiance(width: int = SKY_WIDTH) -> np.ndarray:

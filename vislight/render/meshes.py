@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from vislight.scene.assets import BUILTIN_MESHES, BUILTIN_TEXTURES, MESH_SUFFIXES, assets_dir
+from vislight.scene.headers import mesh_file_problem
 
 __all__ = [
     "BUILTIN_MESHES",
@@ -351,6 +352,8 @@ def load_mesh(path: str | os.PathLike) -> MeshData:
         raise MeshError(f"cannot read mesh {str(p)!r}: no such file")
     if p.stat().st_size == 0:
         raise MeshError(f"cannot read mesh {p.name!r}: the file is empty")
+    if problem := mesh_file_problem(p):  # sizes and counts before anything is allocated
+        raise MeshError(f"cannot read mesh {p.name!r}: {problem}")
     if p.suffix.lower() == ".obj":
         _check_obj_indices(p)
     try:

@@ -206,6 +206,8 @@ def parse_environment(text: str, **values: Any) -> Environment:
         )
     if not t:
         raise EnvironmentSpecError("expected FILE, constant:R[,G,B] or sky, got an empty string")
+    if Path(t).exists() and not Path(t).is_file():
+        raise EnvironmentSpecError(f"environment image {t!r} is not a regular file")
     if not Path(t).is_file():
         raise EnvironmentSpecError(
             f"no such environment image {t!r} (expected FILE, constant:R[,G,B] or sky)"

@@ -15,7 +15,9 @@ import struct
 import zlib
 from pathlib import Path
 
-__all__ = ["IMAGE_SUFFIXES", "MAX_IMAGE_BYTES", "image_problem"]
+from vislight.scene.headers import MAX_TEXTURE_PIXELS, texture_size_problem
+
+__all__ = ["IMAGE_SUFFIXES", "MAX_IMAGE_BYTES", "MAX_TEXTURE_PIXELS", "image_problem"]
 
 #: Texture images VTK reads (by suffix).
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pnm", ".ppm", ".pgm")
@@ -84,8 +86,9 @@ def image_problem(path: str | os.PathLike) -> str | None:
     Returns
     -------
     str or None
-        One line: missing, too large, unreadable, not an image, an image of another kind
-        than its suffix says, a damaged PNG; None for a readable image.
+        One line: missing, too large (the file, or the pixels its header claims:
+        :func:`vislight.scene.headers.texture_size_problem`), unreadable, not an image, an
+        image of another kind than its suffix says, a damaged PNG; None for a readable image.
 
     Examples
     --------
@@ -109,4 +112,10 @@ def image_problem(path: str | os.PathLike) -> str | None:
         return f"cannot read it: {exc.strerror or exc}"
     if not data.startswith(magic):
         return f"not a {kind} image (its content is not one)"
+    try:
+        problem = texture_size_problem(p, kind)  # before anything is decompressed
+    except OSError as exc:
+        return f"cannot read it: {exc.strerror or exc}"
+    if problem:
+        return problem
     return _png_problem(data) if suffix == ".png" else None
