@@ -3,11 +3,24 @@ problem (with the key path and line where there is one), exit 1, nothing written
 
 from __future__ import annotations
 
+import os
+
 import pytest
 
-from reliability.catalogue import GOOD_SCENE, SCENE_HEAD, Case, check_case, params, scene
+from reliability.catalogue import (
+    GOOD_SCENE,
+    SCENE_HEAD,
+    Case,
+    assert_refused,
+    check_case,
+    child_env,
+    params,
+    run_cli,
+    scene,
+    snapshot,
+)
 from vislight.scene.limits import MAX_SCENE_FILE_BYTES, MAX_TOML_DEPTH
-from vislight.scene.reading import SessionError, load_scene, scene_from_toml
+from vislight.scene.reading import SessionError, load_scene, read_bounded, scene_from_toml
 from vislight.scene.validation import MAX_UNKNOWN_KEYS
 
 pytestmark = pytest.mark.gpu  # children of these tests may render
@@ -195,3 +208,31 @@ def test_load_scene_names_the_file_and_the_line(tmp_path):
         load_scene(p, sessions=True)
     p.write_bytes(b"\xef\xbb\xbf" + GOOD_SCENE.encode())  # a UTF-8 byte-order mark is fine
     assert load_scene(p).objects[0].mesh == "sphere"
+
+
+@pytest.mark.bad_input
+@pytest.mark.parametrize(
+    "kind,says",
+    [("fifo", "not a regular file (a FIFO)"), ("dev-zero", "(a character device)")],
+)
+def test_scene_file_that_is_not_a_regular_file(kind, says, ws, tmp_path):
+    """A FIFO must not hang the command and a link to ``/dev/zero`` must not be read without
+    end (the file is beside the working folder: its snapshot reads every file)."""
+    path = tmp_path / "s.toml"
+    if kind == "fifo":
+        os.mkfifo(path)
+    else:
+        path.symlink_to("/dev/zero")
+    before = snapshot(ws)
+    proc = run_cli(["scene", "info", str(path)], ws, child_env(tmp_path), timeout=120)
+    assert_refused(proc, ["s.toml", "cannot read the file", says], ws, before)
+
+
+def test_read_bounded_reads_at_most_its_limit(tmp_path):
+    p = tmp_path / "f"
+    p.write_bytes(b"x" * 10)
+    assert read_bounded(p, 10) == b"x" * 10
+    with pytest.raises(OSError, match="the file is 10 bytes; vislight reads files of at most 9"):
+        read_bounded(p, 9)
+    with pytest.raises(ValueError, match="cannot read the file: No such file"):
+        read_bounded(tmp_path / "gone", 9, ValueError)

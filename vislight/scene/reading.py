@@ -12,6 +12,8 @@ object, ``[scene]`` with ``[views.left]``/``[views.right]``,
 from __future__ import annotations
 
 import os
+import stat
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -33,7 +35,7 @@ from vislight.scene.limits import MAX_SCENE_FILE_BYTES
 from vislight.scene.material import MATERIAL_PARAMS
 from vislight.scene.validation import SessionError, TomlReader, parse_toml
 
-__all__ = ["SessionError", "SceneReader", "scene_from_toml", "load_scene"]
+__all__ = ["SessionError", "SceneReader", "scene_from_toml", "load_scene", "read_bounded"]
 
 
 class SceneReader(TomlReader):
@@ -335,6 +337,85 @@ def scene_from_toml(
     return SceneReader(text, registry, base).read_scene(data, source)
 
 
+_KINDS = {
+    stat.S_IFDIR: "a folder",
+    stat.S_IFIFO: "a FIFO",
+    stat.S_IFCHR: "a character device",
+    stat.S_IFBLK: "a block device",
+    stat.S_IFSOCK: "a socket",
+}
+
+
+def read_bounded(
+    path: str | os.PathLike, limit: int, error: Callable[[str], Exception] = OSError
+) -> bytes:
+    """The bytes of a regular file of at most ``limit`` bytes, read without blocking.
+
+    The file is opened with ``O_NONBLOCK`` (a FIFO does not hang the open), checked to be a
+    regular file on the open descriptor (``fstat``: a symlink to ``/dev/zero`` is a
+    character device), and at most ``limit + 1`` bytes are read (a file that grows while
+    read is still bounded).
+
+    Parameters
+    ----------
+    path : path
+        The file.
+    limit : int
+        The most bytes accepted.
+    error : callable, optional
+        Makes the exception raised from one line (default :class:`OSError`).
+
+    Returns
+    -------
+    bytes
+
+    Raises
+    ------
+    Exception
+        ``error(line)``: no such file, not a regular file (a folder, a FIFO, a device),
+        larger than ``limit``, or unreadable.
+
+    Examples
+    --------
+    >>> read_bounded("/dev/zero", 10)
+    Traceback (most recent call last):
+    ...
+    OSError: cannot read the file: not a regular file (a character device)
+    """
+    why = _read_problem(path, limit)
+    if isinstance(why, str):
+        raise error(why)
+    return why
+
+
+def _read_problem(path: str | os.PathLike, limit: int) -> bytes | str:
+    """:func:`read_bounded`'s bytes, or why not."""
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    except OSError as exc:
+        return f"cannot read the file: {exc.strerror or exc}"
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            kind = _KINDS.get(stat.S_IFMT(st.st_mode), "not a file")
+            return f"cannot read the file: not a regular file ({kind})"
+        too_large = f"; vislight reads files of at most {limit} bytes"
+        if st.st_size > limit:
+            return f"the file is {st.st_size} bytes{too_large}"
+        chunks, n = [], 0
+        while n <= limit:
+            chunk = os.read(fd, min(1 << 20, limit + 1 - n))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            n += len(chunk)
+        return f"the file is over {limit} bytes{too_large}" if n > limit else b"".join(chunks)
+    except OSError as exc:
+        return f"cannot read the file: {exc.strerror or exc}"
+    finally:
+        os.close(fd)
+
+
 def load_scene(path: str | os.PathLike, registry=None, sessions: bool = False) -> Scene:
     """Read a scene file (relative file names in it are relative to its folder).
 
@@ -357,18 +438,7 @@ def load_scene(path: str | os.PathLike, registry=None, sessions: bool = False) -
         The file cannot be read, is too large or not UTF-8, or has problems (each listed).
     """
     path = Path(path)
-    try:
-        if path.is_file() and path.stat().st_size > MAX_SCENE_FILE_BYTES:
-            raise SessionError(
-                str(path),
-                [
-                    f"the file is {path.stat().st_size} bytes; vislight reads scene files of "
-                    f"at most {MAX_SCENE_FILE_BYTES} bytes"
-                ],
-            )
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise SessionError(str(path), [f"cannot read the file: {exc.strerror or exc}"]) from None
+    raw = read_bounded(path, MAX_SCENE_FILE_BYTES, lambda why: SessionError(str(path), [why]))
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
