@@ -37,6 +37,7 @@ from vislight.cli import app, check, cost, materials, models, plot, render, scen
 from vislight.cli.errors import EXIT_ERROR, CliError
 from vislight.cli.options import add_plugins_option
 from vislight.cli.values import join_negative_values
+from vislight.models.guard import PluginCallError, exit_now
 from vislight.models.registry import DuplicateModelError, UnknownModelError
 from vislight.models.schema import ParamValueError
 from vislight.render.meshes import MeshError
@@ -57,6 +58,7 @@ USER_ERRORS = (
     SessionError,
     FileNotFoundError,
     ValueError,
+    PluginCallError,
 )
 
 COMMANDS = {
@@ -96,7 +98,17 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run ``vislight`` with ``argv`` (default: ``sys.argv[1:]``); returns the exit status."""
+    """Run ``vislight`` with ``argv`` (default: ``sys.argv[1:]``); returns the exit status.
+
+    As the console script (no ``argv``), a process that ran plugin code ends with
+    :func:`vislight.models.guard.exit_now` once the command is done: a plugin's thread or
+    ``atexit`` handler cannot keep it alive.
+    """
+    rc = _main(argv)
+    return exit_now(rc) if argv is None else rc
+
+
+def _main(argv: Sequence[str] | None) -> int:
     parser = build_parser()
     argv = join_negative_values(sys.argv[1:] if argv is None else argv, parser)
     args = parser.parse_args(argv)

@@ -17,6 +17,7 @@ from typing import Any
 from vislight.cli.errors import CliError
 from vislight.cli.values import colour, floats, positive_int, split_sets
 from vislight.models import Registry, default_registry
+from vislight.models.guard import CALL_TIMEOUT, IMPORT_TIMEOUT, TIMEOUT_ENV, set_timeout
 from vislight.models.plugins import load_plugins
 from vislight.scene.document import PROJECTIONS, VIEWS, Scene
 from vislight.scene.environment import Environment, parse_environment
@@ -36,7 +37,7 @@ __all__ = [
 
 
 def add_plugins_option(p: argparse.ArgumentParser, default: Any = argparse.SUPPRESS) -> None:
-    """``--plugins DIR`` (repeatable).
+    """``--plugins DIR`` (repeatable) and ``--plugin-timeout SECONDS``.
 
     A command's default is :data:`argparse.SUPPRESS`, so that ``vislight --plugins DIR
     COMMAND`` (the top-level option, default ``[]``) keeps its value.
@@ -48,6 +49,25 @@ def add_plugins_option(p: argparse.ArgumentParser, default: Any = argparse.SUPPR
         metavar="DIR",
         help="also load model plugins from the .py files in DIR (repeatable)",
     )
+    p.add_argument(
+        "--plugin-timeout",
+        type=plugin_seconds,
+        default=None if default is not argparse.SUPPRESS else default,
+        metavar="SECONDS",
+        help=f"time budget of a plugin's import and of each call of its NumPy twin (default "
+        f"{IMPORT_TIMEOUT:g} s and {CALL_TIMEOUT:g} s, ${TIMEOUT_ENV}; 0: none)",
+    )
+
+
+def plugin_seconds(text: str) -> float:
+    """``--plugin-timeout``'s value: 0 or more seconds, at most a day."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not 0 <= value <= 86400:
+        raise argparse.ArgumentTypeError(f"expected 0 to 86400 seconds, got {text!r}")
+    return value
 
 
 def add_scene_options(p: argparse.ArgumentParser, model_option: bool = True) -> None:
@@ -270,6 +290,7 @@ def load_registry(args: argparse.Namespace | None = None) -> Registry:
     not exist and per model plugin that could not be used. The per-user plugin folder
     is the app's, not the command line's.
     """
+    set_timeout(getattr(args, "plugin_timeout", None))  # before any plugin is imported
     reg = default_registry()
     folders = getattr(args, "plugins", None)
     if folders:

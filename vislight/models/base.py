@@ -101,6 +101,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from .glsl import HORIZON, dot, tangent
+from .guard import MAX_GLSL_BYTES, plugin_call
 from .schema import (
     MAX_DATA_COMPONENTS,
     DataArray,
@@ -353,6 +354,11 @@ class LightingModel:
             )
         if not isinstance(cls.glsl, str) or not cls.glsl.strip():
             raise SchemaError(f"model {name!r}: no GLSL snippet (class attribute 'glsl')")
+        if len(cls.glsl.encode("utf-8", "replace")) > MAX_GLSL_BYTES:  # a 1 MB one crashed
+            raise SchemaError(
+                f"model {name!r}: its GLSL snippet is {len(cls.glsl.encode('utf-8', 'replace'))} "
+                f"bytes; vislight compiles snippets of at most {MAX_GLSL_BYTES} bytes"
+            )
         _check_glsl_needs(name, cls.glsl, cls.needs)
         for t in terms:
             if not _FUNC[t].search(cls.glsl):
@@ -541,13 +547,14 @@ class LightingModel:
         def kw(m) -> dict:
             return _frame_kw(m, n, shape, t)
 
-        if "diffuse" in cls.terms:
-            d = cls().diffuse(n, l, v, p, **kw(cls))
-        elif cls.diffuse_model is not None:
-            d = cls.diffuse_model().diffuse(n, l, v, p, **kw(cls.diffuse_model))
-        else:
-            d = np.zeros(shape)
-        s = cls().specular(n, l, v, p, **kw(cls)) if "specular" in cls.terms else np.zeros(shape)
+        dm = cls if "diffuse" in cls.terms else cls.diffuse_model
+        with plugin_call(cls, f"{cls.__name__}.evaluate()"):  # the twin under its budget
+            d = dm().diffuse(n, l, v, p, **kw(dm)) if dm is not None else np.zeros(shape)
+            s = (
+                cls().specular(n, l, v, p, **kw(cls))
+                if "specular" in cls.terms
+                else np.zeros(shape)
+            )
         return np.broadcast_to(d, shape).astype(np.float64), np.broadcast_to(s, shape).astype(
             np.float64
         )
@@ -599,10 +606,12 @@ class LightingModel:
                 continue
             kw = _frame_kw(owner, n, shape, t)
             if term in owner.rgb_terms:
-                value = getattr(owner(), f"{term}_rgb")(n, l, v, p, **kw)
+                with plugin_call(owner, f"{owner.__name__}.{term}_rgb()"):
+                    value = getattr(owner(), f"{term}_rgb")(n, l, v, p, **kw)
                 out.append(np.broadcast_to(value, shape + (3,)).astype(np.float64))
             else:
-                value = getattr(owner(), term)(n, l, v, p, **kw)
+                with plugin_call(owner, f"{owner.__name__}.{term}()"):
+                    value = getattr(owner(), term)(n, l, v, p, **kw)
                 out.append(
                     np.repeat(np.broadcast_to(value, shape)[..., None], 3, axis=-1).astype(
                         np.float64
@@ -777,10 +786,11 @@ class LightingModel:
         out = {}
         for term in cls.exact_terms():
             owner = cls if term in cls.terms else cls.diffuse_model
-            model, kw = owner(), _frame_kw(owner, n, shape, t)
-            with np.errstate(all="ignore"):
-                value = getattr(model, _EXACT[term])(n, l, v, p, **kw)
-            region = model.exact_region(n, l, v, p)
+            with plugin_call(owner, f"{owner.__name__}.{_EXACT[term]}()"):
+                model, kw = owner(), _frame_kw(owner, n, shape, t)
+                with np.errstate(all="ignore"):
+                    value = getattr(model, _EXACT[term])(n, l, v, p, **kw)
+                region = model.exact_region(n, l, v, p)
             out[term] = (
                 np.broadcast_to(value, shape).astype(np.float64),
                 np.broadcast_to(region, shape).astype(bool),

@@ -14,12 +14,14 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import stat
 import sys
 import traceback
 from collections.abc import Iterable
 from pathlib import Path
 
 from vislight.models.base import LightingModel
+from vislight.models.guard import import_timeout, plugin_code
 from vislight.models.registry import (
     DuplicateModelError,
     PluginError,
@@ -145,12 +147,18 @@ class PluginFolders:
         errors: list[PluginError] = []
         for path in files:
             source = f"plugin file {path}"
-            mod_name = f"vislight_plugin_{abs(hash(str(path.resolve())))}"
+            mod_name = f"vislight_plugin_{abs(hash(os.path.abspath(path)))}"
+            problem = _file_problem(path)
+            if problem:
+                errors.append(PluginError(path.stem, source, problem))
+                continue
             try:
                 spec = importlib.util.spec_from_file_location(mod_name, path)
                 module = importlib.util.module_from_spec(spec)
                 sys.modules[mod_name] = module
-                spec.loader.exec_module(module)
+                # Under a time budget, its prints on stderr.
+                with plugin_code(import_timeout(), f"model plugin {path.stem!r} ({source})"):
+                    spec.loader.exec_module(module)
             except BaseException as exc:  # noqa: BLE001 - a plugin may raise anything, exits too
                 sys.modules.pop(mod_name, None)
                 tb = traceback.extract_tb(exc.__traceback__)
@@ -195,6 +203,18 @@ class PluginFolders:
         list of str
         """
         return [n for names in self._loaded.values() for n in names]
+
+
+def _file_problem(path: Path) -> str | None:
+    """Why a plugin file cannot be imported before it is opened: a symlink loop, a FIFO
+    (whose open would block), a device or a folder named ``*.py``."""
+    try:
+        st = os.stat(path)
+    except OSError as exc:
+        return f"cannot read it: {exc.strerror or exc}"
+    if not stat.S_ISREG(st.st_mode):
+        return "not a regular file"
+    return None
 
 
 def load_plugins(

@@ -17,10 +17,12 @@ from __future__ import annotations
 
 import traceback
 from collections.abc import Iterator
+from contextlib import nullcontext
 from dataclasses import dataclass
 from importlib import metadata
 
 from .base import LightingModel
+from .guard import PluginExit, PluginTimeout, import_timeout, plugin_code
 
 __all__ = [
     "ENTRY_POINT_GROUP",
@@ -95,6 +97,8 @@ def describe_import_failure(exc: BaseException) -> str:
     >>> describe_import_failure(SystemExit(2))
     'called sys.exit(2) while being imported'
     """
+    if isinstance(exc, (PluginTimeout, PluginExit)):
+        return f"{exc} while being imported"
     if isinstance(exc, SystemExit):
         return f"called sys.exit({exc.code!r}) while being imported"
     if isinstance(exc, KeyboardInterrupt):
@@ -169,8 +173,12 @@ class Registry:
             seen.add(key)
             dist = f"{ep.dist.name} {ep.dist.version}" if ep.dist else "unknown distribution"
             source = f"entry point {ep.name} = {ep.value} in {dist}"
+            builtin = ep.value.startswith("vislight.")
             try:
-                obj = ep.load()
+                # A third party's import: under its time budget, its prints on stderr.
+                guard = plugin_code(import_timeout(), f"model plugin {ep.name!r} ({source})")
+                with nullcontext() if builtin else guard:
+                    obj = ep.load()
             except BaseException as exc:  # noqa: BLE001 - a plugin may raise anything, exits too
                 self.errors.append(PluginError(ep.name, source, _describe_exception(exc)))
                 continue
