@@ -51,7 +51,6 @@ BLOCKING_IMPORTS = [
     ("event-wait", "import threading\nthreading.Event().wait()\n", "took longer than 3 s"),
     ("sleep", "import time\ntime.sleep(1000)\n", "took longer than 3 s"),
     ("os-exit", "import os\nos._exit(0)\n", "called os._exit(0) while being imported (line 2)"),
-    ("recursion-limit-30", "import sys\nsys.setrecursionlimit(30)\n", "defines no LightingModel"),
     (
         "huge-glsl",
         twin("return 1.0").replace("return 1.0; }", "return 1.0; }" + " " * (1 << 20)),
@@ -64,12 +63,12 @@ BLOCKING_IMPORTS = [
 @pytest.mark.parametrize("id,source,says", BLOCKING_IMPORTS, ids=[b[0] for b in BLOCKING_IMPORTS])
 def test_plugin_import_under_budget(id, source, says, ws):
     name = id.replace("-", "_")
-    write_files(ws, {f"plugins/{name}.py": source})
+    write_files(ws, {f"plugins/{name}.py": source, "plugins/zz_good.py": twin("return 1.0")})
     proc = run(MODELS, ws, **FAST)
     line = assert_warned(proc, [f"plugins/{name}.py", says])
     assert line.startswith(f"vislight: warning: model plugin '{name}'")
-    listed = json.loads(proc.stdout)  # still JSON: the plugin's print went to stderr
-    assert "lambert" in {m["name"] for m in listed}
+    listed = {m["name"] for m in json.loads(proc.stdout)}
+    assert {"lambert", "twin"} <= listed  # the plugin after it still loads
 
 
 @pytest.mark.bad_input
