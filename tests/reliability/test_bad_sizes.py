@@ -247,3 +247,53 @@ def test_mesh_file_problem_passes_ordinary_files(tmp_path):
     p = tmp_path / "m.stl"
     p.write_bytes(b"\0" * 80 + struct.pack("<I", 1) + b"\0" * 50)
     assert mesh_file_problem(p) is None
+
+
+# ----------------------------------------------------------------------
+# Counts: each option bounded where it is parsed, before any work
+STUDY = ["study", "--materials", "notebook", "--models", "lambert"]
+ENV = ["--environment", "sky"]
+COUNT_CASES = [
+    Case(
+        "render-samples-1e9",
+        [*R, *ENV, "--samples", "1000000000"],
+        ["--samples must be at most 65536"],
+    ),
+    Case("render-frames-1e9", [*R, "--frames", "1000000000"], ["--frames must be at most 10000"]),
+    Case(
+        "scene-render-frames-1e9",
+        ["scene", "render", "old.toml", "--frames", "1000000000", "--out", "old.png"],
+        ["--frames must be at most 10000"],
+    ),
+    Case(
+        "scene-render-samples-1e9",
+        ["scene", "render", "old.toml", *ENV, "--samples", "1000000000", "--out", "old.png"],
+        ["--samples must be at most 65536"],
+    ),
+    Case("cost-frames-1e9", ["cost", "--frames", "1000000000"], ["--frames must be at most 10000"]),
+    Case("cost-spp-1e9", ["cost", "--spp", "1000000000"], ["--spp must be at most 65536"]),
+    Case(
+        "cost-samples-1e9", ["cost", "--samples", "1000000000"], ["--samples must be at most 65536"]
+    ),
+    Case(
+        "study-frames-1e8",
+        [*STUDY, "--workers", "0", "--frames", "100000000"],
+        ["--frames must be at most 10000"],
+    ),
+    Case(
+        "study-brdf-samples-1e8",
+        [*STUDY, "--workers", "0", "--brdf-samples", "100000000"],
+        ["--brdf-samples must be at most 1048576"],
+    ),
+    Case(
+        "study-workers-1000",
+        [*STUDY, "--workers", "1000"],
+        ["--workers must be at most", "processors"],
+    ),
+]
+
+
+@pytest.mark.bad_input
+@pytest.mark.parametrize("case", params(COUNT_CASES))
+def test_count_beyond_its_limit(case, ws, cli):
+    check_case(case, ws, cli)

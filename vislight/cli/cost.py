@@ -25,7 +25,7 @@ from vislight.cli.options import (
     load_registry,
 )
 from vislight.cli.outputs import ProgressBar, output_file, write_json_and_plot
-from vislight.cli.values import positive_int, size
+from vislight.cli.values import MAX_FRAMES, MAX_SAMPLES, MAX_SPP, positive_int, size
 from vislight.reference import PRESETS
 from vislight.reference.presets import is_measured, measured_reference
 from vislight.scene.document import Scene
@@ -149,9 +149,9 @@ def run(args: argparse.Namespace) -> int:
             measured_reference(args.reference)
         except ValueError as exc:
             raise CliError(f"--reference: {exc}") from None
-    positive_int(args.frames, "--frames")
-    positive_int(args.spp, "--spp")
-    positive_int(args.samples, "--samples")
+    positive_int(args.frames, "--frames", MAX_FRAMES)
+    positive_int(args.spp, "--spp", MAX_SPP)
+    positive_int(args.samples, "--samples", MAX_SAMPLES)
     if not (math.isfinite(args.target_error) and args.target_error >= 0):
         raise CliError(f"--target-error must be a number >= 0, got {args.target_error!r}")
     wh = size(args.size)

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from vislight.cli.errors import CliError
-from vislight.cli.values import colour, floats, positive_int, split_sets
+from vislight.cli.values import MAX_SAMPLES, colour, floats, positive_int, split_sets
 from vislight.models import Registry, default_registry
 from vislight.models.guard import CALL_TIMEOUT, IMPORT_TIMEOUT, TIMEOUT_ENV, set_timeout
 from vislight.models.plugins import load_plugins
@@ -262,7 +262,7 @@ def environment_from_args(
         "background": (getattr(args, "environment_background", False) or None,
                        "--environment-background"),
     }  # fmt: skip
-    positive_int(getattr(args, "samples", None), "--samples")
+    positive_int(getattr(args, "samples", None), "--samples", MAX_SAMPLES)
     if spec is None and current is None:
         if any(value is not None for value, _ in changes.values()):
             raise CliError("--environment-intensity/-rotate/-background need --environment")

@@ -18,7 +18,7 @@ from vislight.cli.outputs import (
     write_file,
     write_outputs,
 )
-from vislight.cli.values import positive_int, size
+from vislight.cli.values import MAX_FRAMES, positive_int, size
 from vislight.render.accumulate import render_converged
 from vislight.render.imageio import png_bytes
 from vislight.render.offscreen import OffscreenRenderer
@@ -101,7 +101,7 @@ def run_render(args: argparse.Namespace) -> int:
     """Run ``vislight render``; returns the exit status."""
     reg = load_registry(args)
     wh = size(args.size)
-    positive_int(args.frames, "--frames")
+    positive_int(args.frames, "--frames", MAX_FRAMES)
     scene = scene_from_args(args, args.model, reg)
     out = args.out or (None if (args.raw or args.frames or args.save_scene) else "render.png")
     # Every output is checked before the work: a bad one costs no render and leaves no file.

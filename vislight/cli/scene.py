@@ -14,7 +14,7 @@ from vislight.cli.options import (
     load_registry,
 )
 from vislight.cli.outputs import output_file, warn_bad_pixels, write_outputs
-from vislight.cli.values import positive_int, size
+from vislight.cli.values import MAX_FRAMES, positive_int, size
 from vislight.render.accumulate import render_converged
 from vislight.render.offscreen import OffscreenRenderer
 from vislight.scene.reading import load_scene
@@ -160,7 +160,7 @@ def run(args: argparse.Namespace) -> int:
 
     wh = size(args.size)
     out = args.out or (None if (args.raw or args.frames) else "scene.png")
-    positive_int(args.frames, "--frames")
+    positive_int(args.frames, "--frames", MAX_FRAMES)
     out_path = output_file(out, "--out")
     raw_path = output_file(args.raw, "--raw", ".npy")
     with OffscreenRenderer(wh, reg) as r:

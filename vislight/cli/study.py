@@ -22,7 +22,7 @@ from vislight.analysis.study import (
 from vislight.cli.errors import CliError
 from vislight.cli.options import add_plugins_option, load_registry
 from vislight.cli.outputs import ProgressBar, output_file, write_json_and_plot
-from vislight.cli.values import positive_int, size
+from vislight.cli.values import MAX_BRDF_SAMPLES, MAX_FRAMES, max_workers, positive_int, size
 from vislight.models.measured_data import MeasuredDataError
 from vislight.scene.document import Scene
 from vislight.scene.reading import load_scene
@@ -125,9 +125,14 @@ def run(args: argparse.Namespace) -> int:
         raise CliError("--models: no model named")
     if args.workers < 0:
         raise CliError(f"--workers: {args.workers} is negative")
+    if not args.scheduler and args.workers > max_workers():
+        raise CliError(
+            f"--workers must be at most {max_workers()} (the processors), got {args.workers}"
+        )
     if args.frames < 0:
         raise CliError(f"--frames must be at least 0, got {args.frames}")
-    positive_int(args.brdf_samples, "--brdf-samples")
+    positive_int(args.frames or None, "--frames", MAX_FRAMES)
+    positive_int(args.brdf_samples, "--brdf-samples", MAX_BRDF_SAMPLES)
     wh = size(args.size)
     json_path = output_file(args.json, "--json")
     plot_path = output_file(args.plot, "--plot")

@@ -8,6 +8,7 @@ it cannot read.
 from __future__ import annotations
 
 import argparse
+import os
 import re
 from collections.abc import Sequence
 from typing import Any
@@ -51,6 +52,25 @@ def size(text: str) -> tuple[int, int]:
     if not (1 <= w <= MAX_IMAGE_SIDE and 1 <= h <= MAX_IMAGE_SIDE):
         raise CliError(f"--size: {w}x{h} is outside 1..{MAX_IMAGE_SIDE} pixels")
     return w, h
+
+
+#: Monte Carlo environment samples per pixel (``--samples`` of render, compare, scene render,
+#: cost): 65536 frames of one sample each take minutes at 8 x 8 pixels already.
+MAX_SAMPLES = 1 << 16
+#: Timed frames (``--frames`` of render, scene render, cost, study).
+MAX_FRAMES = 10_000
+#: Samples per pixel of a Mitsuba reference (``cost --spp``).
+MAX_SPP = 1 << 16
+#: Direction pairs of a study's BRDF tables (``study --brdf-samples``: about 220 bytes each;
+#: 100 million were killed by the kernel at 22 GB).
+MAX_BRDF_SAMPLES = 1 << 20
+
+
+def max_workers() -> int:
+    """The most ``study --workers`` without ``--scheduler``: the processors this process may
+    use (at least 2, the default)."""
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return max(cores or 1, 2)
 
 
 def positive_int(value: int | None, option: str, most: int | None = None) -> int | None:
