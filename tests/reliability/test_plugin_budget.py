@@ -227,3 +227,27 @@ def test_glsl_larger_than_the_limit_is_a_schema_error():
 
             def diffuse(self, n, l, v, p):
                 return 1.0
+
+
+def test_the_contract_check_of_a_blocking_twin_is_a_failing_row(monkeypatch):
+    import threading
+
+    from vislight.analysis.contract import check_numpy
+
+    class Blocking(LightingModel):
+        name = "test-blocking-twin"
+        terms = ("diffuse",)
+        glsl = "float vl_diffuse(vec3 n, vec3 l, vec3 v) { return 1.0; }"
+
+        def diffuse(self, n, l, v, p):
+            threading.Event().wait()
+
+    guard.set_timeout(0.5)
+    try:
+        start = time.monotonic()
+        rows = check_numpy(Blocking)
+    finally:
+        guard.set_timeout(None)
+    assert time.monotonic() - start < 30
+    assert rows and not rows[0].ok
+    assert "Blocking.diffuse() took longer than 0.5 s" in rows[0].note

@@ -35,6 +35,7 @@ from vislight.analysis.hardcases import direction_samples, parameter_settings
 from vislight.analysis.physics import claim_applies
 from vislight.models.base import LightingModel
 from vislight.models.glsl import tangent
+from vislight.models.guard import plugin_call
 
 __all__ = ["CLAIMS", "check_numpy", "check_claims"]
 
@@ -50,7 +51,9 @@ def _call(model: type[LightingModel], term: str, n, l, v, p) -> np.ndarray:
     if "tangent-frame" in (model.needs or ()):
         shape = np.broadcast_shapes(np.shape(n), np.shape(l), np.shape(v))
         kw["t"] = tangent(np.broadcast_to(n, shape), (0.0, 1.0, 0.0))
-    return getattr(model(), term)(n, l, v, p, **kw)
+    # A plugin's: under its time budget (its own exceptions reported as they are).
+    with plugin_call(model, f"{model.__name__}.{term}()", exceptions=False):
+        return getattr(model(), term)(n, l, v, p, **kw)
 
 
 def _term_problems(model, term, n, l, v, p) -> list[str]:

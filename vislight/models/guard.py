@@ -287,7 +287,7 @@ def describe(exc: BaseException) -> str:
 
 
 @contextlib.contextmanager
-def plugin_call(cls: type, call: str) -> Iterator[None]:
+def plugin_call(cls: type, call: str, exceptions: bool = True) -> Iterator[None]:
     """A call of a model's NumPy twin; for a plugin's model (:func:`is_plugin`) under
     :func:`plugin_code` with :func:`call_timeout`, anything it raises a
     :class:`PluginCallError` naming the model, its file and ``call``.
@@ -298,6 +298,10 @@ def plugin_call(cls: type, call: str) -> Iterator[None]:
         The model class.
     call : str
         What is called (``"Toon.diffuse()"``).
+    exceptions : bool
+        Also turn the plugin's ordinary exceptions (``Exception``) into a
+        :class:`PluginCallError`; False: only exits, interrupts and the budget (for a caller
+        that reports what the plugin raised itself).
 
     Raises
     ------
@@ -315,8 +319,8 @@ def plugin_call(cls: type, call: str) -> Iterator[None]:
     except PluginCallError:
         raise
     except BaseException as exc:  # noqa: BLE001 - a plugin may raise anything
-        if _depth:
-            raise  # an inner call: the outermost one names it
+        if _depth or (not exceptions and isinstance(exc, Exception)):
+            raise  # an inner call (the outermost one names it), or the caller's to report
         raise PluginCallError(
             f"model plugin {name!r}{_where(cls)}: {call} {describe(exc)}"
         ) from None
