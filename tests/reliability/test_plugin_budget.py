@@ -251,3 +251,20 @@ def test_the_contract_check_of_a_blocking_twin_is_a_failing_row(monkeypatch):
     assert time.monotonic() - start < 30
     assert rows and not rows[0].ok
     assert "Blocking.diffuse() took longer than 0.5 s" in rows[0].note
+
+
+def test_plugin_code_puts_back_an_alarm_set_before_it():
+    import signal
+
+    fired = []
+    old = signal.signal(signal.SIGALRM, lambda *_: fired.append(1))
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.6)
+        with plugin_code(5):
+            time.sleep(0.1)
+        assert signal.getitimer(signal.ITIMER_REAL)[0] > 0.2
+        time.sleep(1.0)
+        assert fired == [1]
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)

@@ -38,6 +38,7 @@ import os
 import signal
 import sys
 import threading
+import time
 from collections.abc import Iterator
 
 __all__ = [
@@ -209,7 +210,7 @@ def plugin_code(budget: float, label: str = "a model plugin") -> Iterator[None]:
         and threading.current_thread() is threading.main_thread()
     )
     old_exit, old_limit, old_stdout = os._exit, sys.getrecursionlimit(), sys.stdout
-    old_handler = None
+    old_handler, old_timer, started = None, (0.0, 0.0), 0.0
     _depth = 1
     _ran = True
     try:
@@ -219,13 +220,17 @@ def plugin_code(budget: float, label: str = "a model plugin") -> Iterator[None]:
         if timed:
             old_handler = signal.signal(signal.SIGALRM, _on_alarm)
             _budget, _fired, _label, _armed = budget, 0, label, True
-            signal.setitimer(signal.ITIMER_REAL, budget, 0.5)
+            started = time.monotonic()
+            old_timer = signal.setitimer(signal.ITIMER_REAL, budget, 0.5)
         yield
     finally:
         _armed = False
         if timed:
             signal.setitimer(signal.ITIMER_REAL, 0)
             signal.signal(signal.SIGALRM, old_handler or signal.SIG_DFL)
+            if old_timer[0] > 0:  # someone else's alarm (a test runner's timeout): put back
+                left = max(old_timer[0] - (time.monotonic() - started), 0.001)
+                signal.setitimer(signal.ITIMER_REAL, left, old_timer[1])
         _depth = 0
         os._exit = old_exit
         if sys.stdout is sys.stderr:
