@@ -233,8 +233,7 @@ def plugin_code(budget: float, label: str = "a model plugin") -> Iterator[None]:
                 signal.setitimer(signal.ITIMER_REAL, left, old_timer[1])
         _depth = 0
         os._exit = old_exit
-        if sys.stdout is sys.stderr:
-            sys.stdout = old_stdout
+        sys.stdout = old_stdout  # also where the plugin replaced it
         sys.setrecursionlimit(max(old_limit, 100))
 
 
