@@ -268,3 +268,23 @@ def test_plugin_code_puts_back_an_alarm_set_before_it():
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, old)
+
+
+@pytest.mark.bad_input
+def test_f5_with_a_plugin_that_blocks_keeps_the_window(make_main_window, tmp_path):
+    from qtpy import QtWidgets
+
+    plugins = tmp_path / "plugins"
+    plugins.mkdir()
+    win = make_main_window(plugin_dirs=[plugins])
+    (plugins / "blocks.py").write_text("import threading\nthreading.Event().wait()\n")
+    guard.set_timeout(1)
+    try:
+        start = time.monotonic()
+        win.action_reload.trigger()
+        QtWidgets.QApplication.processEvents()
+    finally:
+        guard.set_timeout(None)
+    assert time.monotonic() - start < 30
+    assert win.isVisible() and "blocks.py" in win.last_error
+    assert "took longer than 1 s" in win.statusBar().currentMessage()

@@ -6,6 +6,7 @@ import argparse
 
 from vislight.cli.errors import CliError
 from vislight.cli.outputs import output_file
+from vislight.models.guard import set_timeout
 
 __all__ = ["add_options", "run"]
 
@@ -48,6 +49,8 @@ def run(args: argparse.Namespace) -> int:
     # Checked before the window opens: a bad --screenshot costs no start-up, leaves no file.
     output_file(args.screenshot, "--screenshot")
     from vislight.ui.launch import NoDisplayError, run_app  # Qt: only when the app runs
+
+    set_timeout(args.plugin_timeout)  # --plugin-timeout, before the app imports plugins
 
     try:
         return run_app(
