@@ -297,3 +297,16 @@ COUNT_CASES = [
 @pytest.mark.parametrize("case", params(COUNT_CASES))
 def test_count_beyond_its_limit(case, ws, cli):
     check_case(case, ws, cli)
+
+
+@pytest.mark.bad_input
+def test_an_error_of_vtks_hdr_reader_fails_the_load_with_its_line(ws, cli):
+    """A flat (not run-length encoded) map narrower than 8 pixels: VTK's reader says "Unable
+    to read as expected" and used to return garbage (called negative, NaN or infinite)."""
+    case = env_case(
+        "hdr-vtk-cannot-read",
+        "narrow.hdr",
+        hdr(7, 5, b"\x80\x80\x80\x81" * 35),
+        "VTK's HDR reader: Unable to read as expected",
+    )
+    check_case(case, ws, cli)

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -175,7 +176,8 @@ def _read_hdr(p: Path) -> np.ndarray:
 def _vtk_news(message: str) -> str:
     """The line of a VTK error message that says what went wrong."""
     lines = [ln.strip() for ln in message.splitlines() if ln.strip()]
-    return lines[1] if len(lines) > 1 and lines[0].startswith(("ERROR:", "Warning:")) else lines[0]
+    line = lines[1] if len(lines) > 1 and lines[0].startswith(("ERROR:", "Warning:")) else lines[0]
+    return re.sub(r"^vtkHDRReader \(0x[0-9a-fA-F]+\): ", "VTK's HDR reader: ", line)
 
 
 def sky_radiance(width: int = SKY_WIDTH) -> np.ndarray:
