@@ -33,7 +33,11 @@ MAX_MODULE_LINES = 800
 MAX_FUNCTION_LINES = 100
 #: What may be longer, each with the reason it is one concept that long: a module by its
 #: name, a function as ``module:qualname``. Keep it short: a split is the default answer.
-LONG_ALLOWED: dict[str, str] = {}
+LONG_ALLOWED: dict[str, str] = {
+    # One concept, the plugin base class: its module docstring is the plugin reference (about
+    # 110 lines) and each declaration has its numpydoc section; the code is under 500 lines.
+    "vislight.models.base": "the plugin base class and its reference documentation",
+}
 
 
 def module_name(path: Path) -> str:

@@ -46,6 +46,7 @@ from vislight.cli import app, check, cost, materials, models, plot, render, scen
 from vislight.cli.errors import EXIT_ERROR, EXIT_USAGE, CliError
 from vislight.cli.options import add_plugins_option
 from vislight.cli.values import join_negative_values
+from vislight.models.guard import PluginCallError, exit_now
 from vislight.models.registry import DuplicateModelError, UnknownModelError
 from vislight.models.schema import ParamValueError
 from vislight.render.meshes import MeshError
@@ -66,6 +67,7 @@ USER_ERRORS = (
     SessionError,
     FileNotFoundError,
     ValueError,
+    PluginCallError,
 )
 
 COMMANDS = {
@@ -175,18 +177,24 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run ``vislight`` with ``argv`` (default: ``sys.argv[1:]``); returns the exit status."""
+    """Run ``vislight`` with ``argv`` (default: ``sys.argv[1:]``); returns the exit status.
+
+    As the console script (no ``argv``), a process that ran plugin code ends with
+    :func:`vislight.models.guard.exit_now` once the command is done: a plugin's thread or
+    ``atexit`` handler cannot keep it alive.
+    """
     stdout = sys.stdout
     if stdout is None:  # closed before we started: print() writes nothing, as it should
-        return _main(argv)
-    quiet = QuietStdout(stdout)
-    sys.stdout = quiet
-    try:
-        status = _main(argv)
-        quiet.flush()
-        return status
-    finally:
-        sys.stdout = stdout
+        rc = _main(argv)
+    else:
+        quiet = QuietStdout(stdout)
+        sys.stdout = quiet
+        try:
+            rc = _main(argv)
+            quiet.flush()
+        finally:
+            sys.stdout = stdout
+    return exit_now(rc) if argv is None else rc
 
 
 def _main(argv: Sequence[str] | None) -> int:

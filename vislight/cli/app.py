@@ -7,6 +7,7 @@ from pathlib import Path
 
 from vislight.cli.errors import CliError
 from vislight.cli.outputs import output_file
+from vislight.models.guard import set_timeout
 
 __all__ = ["add_options", "run"]
 
@@ -64,6 +65,8 @@ def run(args: argparse.Namespace) -> int:
     output_file(args.screenshot, "--screenshot")
     _check_script(args)
     from vislight.ui.launch import NoDisplayError, run_app  # Qt: only when the app runs
+
+    set_timeout(args.plugin_timeout)  # --plugin-timeout, before the app imports plugins
 
     try:
         return run_app(
