@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from reliability.catalogue import child_env, run_cli
@@ -55,3 +56,50 @@ def test_the_cost_study_of_the_issue_runs(ws, tmp_path):
     for m, model in zip(doc["models"], models.split(",")):
         params = {k: v for k, v in m["params"].items() if k not in ("kd", "ks")}
         default_registry().get(model).resolve(params)  # every fitted value within range
+
+
+def _many(n_floats: int, n_choices: int):
+    """A model of ``n_floats`` float and ``n_choices`` two-way choice parameters (Lambert's
+    diffuse term, whatever the values: every fit is cheap per evaluation)."""
+    from vislight.models import ChoiceParam, FloatParam, LightingModel
+    from vislight.models.glsl import dot
+
+    params = tuple(FloatParam(f"a{i}", 0.5, 0.0, 1.0, 0.01) for i in range(n_floats)) + tuple(
+        ChoiceParam(f"c{i}", "x", ("x", "y")) for i in range(n_choices)
+    )
+
+    class Many(LightingModel, abstract=True):
+        name = "many"
+        label = "Many parameters"
+        terms = ("diffuse",)
+        glsl = "float vl_diffuse(vec3 n, vec3 l, vec3 v) { return max(dot(n, l), 0.0); }"
+
+        def diffuse(self, n, l, v, p):
+            return np.maximum(dot(n, l), 0.0)
+
+    Many.params = params
+    return Many
+
+
+@pytest.mark.bad_input
+def test_a_model_with_many_float_parameters_fits_in_bounded_evaluations():
+    """20 float parameters: the grid of two ticks per axis would be 2**20 start points (the fit
+    ran for ever); a fixed sample of 400 is taken instead, the same each time."""
+    model = _many(20, 0)
+    wi, wo = brdf_directions(64, seed=1)
+    table = BRDFTable(wi, wo, None)
+    table.value = model_brdf_cos(model, {}, 0.6, 0.0, table)
+    fit = fit_model(model, table)
+    assert fit.evaluations < 400 + 200 * 22, fit.evaluations
+    assert fit.brdf_l2 < 1e-6
+    assert fit_model(model, table).params == fit.params
+
+
+@pytest.mark.bad_input
+def test_a_model_with_too_many_choice_combinations_is_refused_in_one_line():
+    model = _many(1, 11)  # 2048 combinations, each a fit of its own
+    wi, wo = brdf_directions(64, seed=1)
+    table = BRDFTable(wi, wo, None)
+    table.value = model_brdf_cos(model, {}, 0.6, 0.0, table)
+    with pytest.raises(ValueError, match=r"model 'many': its choices make 2048 combinations"):
+        fit_model(model, table)

@@ -307,6 +307,29 @@ def _nelder_mead(
     return pts[i], vals[i], evals
 
 
+#: Start points of a fit before Nelder-Mead: a grid of at most this many points...
+MAX_GRID_POINTS = 1024
+#: ... else (many parameters) a fixed sample of this many.
+SAMPLED_START_POINTS = 400
+#: Combinations of a model's choice parameters a fit tries, at most (each a fit of its own).
+MAX_CHOICE_COMBINATIONS = 1024
+
+
+def _start_points(k: int, grid: int) -> tuple[list[np.ndarray], int]:
+    """The fit's start points in the unit cube of ``k`` parameters: the centres of a grid of
+    ``per`` ticks per axis (``per`` = 400 ** (1 / k) rounded, at least 2, at most ``grid``)
+    while that grid has at most :data:`MAX_GRID_POINTS` points (``k <= 10``); for more
+    parameters a fixed sample of :data:`SAMPLED_START_POINTS` points (seeded: the same fit
+    every time), so that a model with many parameters costs a bounded number of evaluations
+    instead of ``2 ** k``. Returns the points and ``per`` (Nelder-Mead's first step is half a
+    tick)."""
+    per = max(2, min(grid, int(round(400 ** (1.0 / k)))))
+    if per**k <= MAX_GRID_POINTS:
+        ticks = (np.arange(per) + 0.5) / per
+        return [np.array(c) for c in itertools.product(ticks, repeat=k)], per
+    return list(np.random.default_rng(0).random((SAMPLED_START_POINTS, k))), per
+
+
 def fit_model(
     model: type[LightingModel],
     table: BRDFTable,
@@ -323,8 +346,9 @@ def fit_model(
     start : dict, optional
         Values of the parameters that are not fitted (int, bool; defaults otherwise).
     grid : int
-        Grid points per fitted parameter before Nelder-Mead (``grid ** k``
-        for ``k`` parameters, capped at 400 points).
+        Grid points per fitted parameter before Nelder-Mead (about 400 start points in
+        all; :func:`_start_points`). A model whose choice parameters make more than
+        :data:`MAX_CHOICE_COMBINATIONS` combinations is refused (``ValueError``).
     cancel : threading.Event or callable, optional
         Checked between choice combinations.
 
@@ -335,6 +359,12 @@ def fit_model(
     base = model.resolve(start)
     floats = [p for p in model.all_params() if p.type == "float"]
     choices = [p for p in model.all_params() if p.type == "choice"]
+    combos = math.prod(len(p.choices) for p in choices)
+    if combos > MAX_CHOICE_COMBINATIONS:
+        raise ValueError(
+            f"model {model.name!r}: its choices make {combos} combinations to fit, more than "
+            f"{MAX_CHOICE_COMBINATIONS} (each is a fit of its own); fit fewer choices"
+        )
     axes = [_Axis(p) for p in floats]
     best: tuple[float, dict, np.ndarray, np.ndarray] | None = None
     evals = 0
@@ -353,9 +383,7 @@ def fit_model(
             return _linear_fit(model, at(u), table)[2]
 
         if axes:
-            per = max(2, min(grid, int(round(400 ** (1.0 / len(axes))))))
-            ticks = (np.arange(per) + 0.5) / per
-            cands = [np.array(c) for c in itertools.product(ticks, repeat=len(axes))]
+            cands, per = _start_points(len(axes), grid)
             scores = [objective(c) for c in cands]
             evals += len(cands)
             u0 = cands[int(np.argmin(scores))]
