@@ -20,6 +20,7 @@ from vislight.app.autosave import Autosave
 from vislight.app.events import EventKind
 from vislight.app.state import AppModel, Event
 from vislight.models import default_registry
+from vislight.models.guard import PluginCallError
 from vislight.models.plugins import PluginFolders, load_plugins
 from vislight.models.registry import UnknownModelError
 from vislight.models.schema import ParamValueError
@@ -42,7 +43,7 @@ SCENE_DOCK_MIN_WIDTH = 300
 #: Errors a user's input can cause; reported, never fatal.
 USER_ERRORS = (
     MeshError, SessionError, ShaderCompileError, ParamValueError, UnknownModelError,
-    FileNotFoundError, OSError, ValueError, KeyError,
+    FileNotFoundError, OSError, ValueError, KeyError, PluginCallError,
 )  # fmt: skip
 
 
