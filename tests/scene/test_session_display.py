@@ -1,4 +1,5 @@
-"""The views' display in a session: exposure and clipped-pixel marks, read, checked, written."""
+"""The views' display in a session: exposure, clipped-pixel marks and the display transform,
+read, checked, written."""
 
 from __future__ import annotations
 
@@ -31,6 +32,16 @@ def test_a_session_without_it_reads_with_the_default_and_writes_as_before():
     assert "exposure" not in text and "mark_clipped" not in text  # as written before
     s = scene_from_toml(text, sessions=True)
     assert (s.views.exposure, s.views.mark_clipped) == (1.0, False)
+    assert "display" not in text and s.views.display == "srgb"
+
+
+@pytest.mark.parametrize("name", ["linear", "filmic"])
+def test_the_display_transform_round_trips(name):
+    text = _session(display=name)
+    assert f'display = "{name}"' in text
+    s = scene_from_toml(text, sessions=True)
+    assert s.views.display == name and s.copy().views.display == name
+    assert scene_to_toml(s) == text
 
 
 @pytest.mark.parametrize(
@@ -41,6 +52,8 @@ def test_a_session_without_it_reads_with_the_default_and_writes_as_before():
         ('exposure = "bright"', "views.exposure"),
         ("exposure = 1e300", "float32-safe"),
         ("mark_clipped = 1", "views.mark_clipped (line"),
+        ('display = "gamma"', "views.display (line"),
+        ("display = 2", "srgb, linear, filmic"),
     ],
 )
 def test_bad_display_values_are_errors_with_their_key_path(line, message):

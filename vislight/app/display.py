@@ -1,12 +1,15 @@
-"""How the views display their pictures: exposure and clipped-pixel marks, in the document.
+"""How the views display their pictures: exposure, clipped-pixel marks and the display
+transform, in the document.
 
-The display is part of the session (``exposure`` and ``mark_clipped`` of
+The display is part of the session (``exposure``, ``mark_clipped`` and ``display`` of
 :class:`~vislight.scene.document.Views`, written to ``[views]`` where not the default): a
 saved session reopens as it was shown, as tev's and Blender's view settings do. A display
 change is a change of the document like any other (one undo step per slider drag, the
 modified mark), but it only changes what is shown on screen: never what is measured, the
-pixel probe, nor the image files written. The colours the views mark pixels with are
-re-exported here for the UI's legend.
+pixel probe, the clipped counts (over 1 after exposure, before the transform) nor the image
+files written. The display transforms (:mod:`vislight.shaders.display`: sRGB, linear, ACES
+filmic), their titles and the colours the views mark pixels with are re-exported here for the
+UI's menus, header and legend.
 """
 
 from __future__ import annotations
@@ -18,8 +21,23 @@ from vislight.app.history import Change
 from vislight.scene.document import Scene
 from vislight.scene.limits import FLOAT32_SAFE
 from vislight.shaders.compose import BAD_PIXEL_RGB, CLIPPED_PIXEL_RGB
+from vislight.shaders.display import (
+    DEFAULT_DISPLAY,
+    DISPLAY_TITLES,
+    DISPLAY_TRANSFORMS,
+    display_code,
+    display_encode,
+)
 
-__all__ = ["BAD_PIXEL_RGB", "CLIPPED_PIXEL_RGB", "DisplayActions"]
+__all__ = [
+    "BAD_PIXEL_RGB",
+    "CLIPPED_PIXEL_RGB",
+    "DEFAULT_DISPLAY",
+    "DISPLAY_TITLES",
+    "DISPLAY_TRANSFORMS",
+    "DisplayActions",
+    "display_encode",
+]
 
 
 class DisplayActions:
@@ -36,12 +54,23 @@ class DisplayActions:
         """Whether the views mark the pixels clipped on screen."""
         return bool(self.scene and self.scene.views and self.scene.views.mark_clipped)
 
+    @property
+    def display_transform(self) -> str:
+        """The views' display transform (one of :data:`DISPLAY_TRANSFORMS`)."""
+        return self.scene.views.display if self.scene and self.scene.views else DEFAULT_DISPLAY
+
     def set_display(
-        self, exposure: float | None = None, mark_clipped: bool | None = None
+        self,
+        exposure: float | None = None,
+        mark_clipped: bool | None = None,
+        transform: str | None = None,
     ) -> Change:
-        """The views' exposure (positive, float32-safe) and whether pixels clipped on screen
-        are marked: a change of the document's views (consecutive exposures are one undo
-        step), emitting ``CHANGED`` (aspect ``display``) and then ``DISPLAY``."""
+        """The views' exposure (positive, float32-safe), whether pixels clipped (over 1 after
+        exposure) are marked and the display transform (one of :data:`DISPLAY_TRANSFORMS`): a
+        change of the document's views (consecutive exposures are one undo step), emitting
+        ``CHANGED`` (aspect ``display``) and then ``DISPLAY``."""
+        if transform is not None:
+            display_code(transform)  # a ValueError naming the choices
         if exposure is not None:
             ok = isinstance(exposure, (int, float)) and np.isfinite(exposure)
             if not (ok and 1 / FLOAT32_SAFE <= exposure <= FLOAT32_SAFE):
@@ -52,9 +81,13 @@ class DisplayActions:
                 s.views.exposure = float(exposure)
             if mark_clipped is not None:
                 s.views.mark_clipped = bool(mark_clipped)
+            if transform is not None:
+                s.views.display = transform
 
-        text = "exposure" if mark_clipped is None else "clipped-pixel marks"
-        change = self.edit(text, fn, merge="display:exposure" if mark_clipped is None else None)
+        only_exposure = mark_clipped is None and transform is None
+        text = ("exposure" if only_exposure else
+                "clipped-pixel marks" if transform is None else "display transform")  # fmt: skip
+        change = self.edit(text, fn, merge="display:exposure" if only_exposure else None)
         self.emit(EventKind.DISPLAY)
         return change
 
@@ -62,6 +95,7 @@ class DisplayActions:
     def _show_display(scene_view, scene: Scene) -> None:
         """The document's display in one view (values only)."""
         v = scene.views
-        exposure, marks = (v.exposure, v.mark_clipped) if v is not None else (1.0, False)
-        if (scene_view.exposure, scene_view.mark_clipped) != (exposure, marks):
-            scene_view.set_display(exposure, marks)
+        want = (v.exposure, v.mark_clipped, v.display) if v is not None else (
+            1.0, False, DEFAULT_DISPLAY)  # fmt: skip
+        if (scene_view.exposure, scene_view.mark_clipped, scene_view.transform) != want:
+            scene_view.set_display(*want)

@@ -31,7 +31,8 @@ class EventKind(StrEnum):
     CAMERA
         A camera preset or camera was applied.
     DISPLAY
-        How the views show their pictures changed (exposure, clipped-pixel marks).
+        How the views show their pictures changed (exposure, clipped-pixel marks, the display
+        transform).
     STATUS
         A message for the status bar (``event.message``).
     WARNING

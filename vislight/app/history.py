@@ -24,8 +24,8 @@ def aspects(before: Scene | None, after: Scene) -> frozenset[str]:
     ``mesh``, ``model:left``, ``params:left``, ``model:right``, ``params:right``,
     ``material``, ``textures``, ``transform`` (of the compared object),
     ``others`` (anything of another object), ``lights``, ``ambient``,
-    ``background``, ``linked``, ``display`` (the views' exposure and clipped-pixel marks),
-    ``camera``, ``environment``; everything for a first document.
+    ``background``, ``linked``, ``display`` (the views' exposure, clipped-pixel marks and
+    display transform), ``camera``, ``environment``; everything for a first document.
     """
     if before is None:
         return frozenset(ALL)
@@ -69,9 +69,9 @@ def aspects(before: Scene | None, after: Scene) -> frozenset[str]:
     return frozenset(out)
 
 
-def _display(scene: Scene) -> tuple[float, bool]:
+def _display(scene: Scene) -> tuple[float, bool, str]:
     v = scene.views
-    return (v.exposure, v.mark_clipped) if v is not None else (1.0, False)
+    return (v.exposure, v.mark_clipped, v.display) if v is not None else (1.0, False, "srgb")
 
 
 #: Every aspect (a new document touches them all).

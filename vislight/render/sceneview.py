@@ -45,6 +45,7 @@ from vislight.scene.limits import (
 )
 from vislight.scene.material import resolve_material
 from vislight.scene.transform import check_transform
+from vislight.shaders.display import DEFAULT_DISPLAY, display_code, display_encode
 
 __all__ = ["SceneView", "ObjectView", "resolve_texture", "world_points"]
 
@@ -180,8 +181,9 @@ class SceneView:
         Where model names are looked up (default: the process-wide registry).
     display : bool
         Shade for a person to look at: the shaders end in the display stage
-        (:data:`vislight.shaders.compose.DISPLAY_STAGE`: exposure, and NaN, infinite or negative
-        pixels in a warning colour). Off for renders that are measured or saved.
+        (:data:`vislight.shaders.compose.DISPLAY_STAGE`: exposure, the display transform, and
+        NaN, infinite or negative pixels in a warning colour; the background colour through the
+        same transform). Off for renders that are measured or saved.
 
     Attributes
     ----------
@@ -213,6 +215,7 @@ class SceneView:
         self.display = bool(display)
         self.exposure = 1.0
         self.mark_clipped = False
+        self.transform = DEFAULT_DISPLAY
         self.markers_visible = True
         self.markers = LightMarkers(self.renderer)
         self._shadows = ShadowMaps(
@@ -309,7 +312,7 @@ class SceneView:
                 _set_matrix(ov.actor, ld.obj.matrix())
                 moved = True
         if prev is None or prev.background != scene.background:
-            self.renderer.SetBackground(*scene.background)
+            self._show_background(scene.background)
         if moved:
             self._update_bounds()
         if moved or prev.lights != scene.lights:
@@ -329,7 +332,7 @@ class SceneView:
                     env, env_textures,
                 )  # fmt: skip
                 if self.display:
-                    ov.shader.set_display(self.exposure, self.mark_clipped)
+                    ov.shader.set_display(self.exposure, self.mark_clipped, self.transform)
             else:
                 ov.shader.update(
                     ld.model, ld.params, ld.material, lights, scene.ambient, ld.textures,
@@ -428,14 +431,32 @@ class SceneView:
         for sh in self.shaders:
             sh.set_all_effects(on)
 
-    def set_display(self, exposure: float | None = None, mark_clipped: bool | None = None) -> None:
-        """Exposure and clipped-pixel marks of every object (``display`` views; values only)."""
+    def set_display(
+        self,
+        exposure: float | None = None,
+        mark_clipped: bool | None = None,
+        transform: str | None = None,
+    ) -> None:
+        """Exposure, clipped-pixel marks and the display transform (one of
+        :data:`vislight.shaders.display.DISPLAY_TRANSFORMS`) of every object and of the
+        background colour (``display`` views; values only)."""
+        if transform is not None:
+            display_code(transform)  # a ValueError for an unknown name
+            self.transform = transform
         if exposure is not None:
             self.exposure = float(exposure)
         if mark_clipped is not None:
             self.mark_clipped = bool(mark_clipped)
         for sh in self.shaders:
-            sh.set_display(self.exposure, self.mark_clipped)
+            sh.set_display(self.exposure, self.mark_clipped, self.transform)
+        if self.scene is not None:
+            self._show_background(self.scene.background)
+
+    def _show_background(self, colour) -> None:
+        """The background colour, through the display transform in ``display`` views (without
+        the exposure, which is the objects': a PNG file's background is the colour encoded)."""
+        shown = display_encode(np.asarray(colour), self.transform) if self.display else colour
+        self.renderer.SetBackground(*(float(c) for c in shown))
 
     def set_interactive(self, on: bool) -> bool:
         """Draw big meshes' decimated stand-ins while the camera moves (``on``), or the meshes

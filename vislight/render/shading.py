@@ -45,6 +45,7 @@ from vislight.shaders.compose import (
     parse_compile_log,
     uniform_values,
 )
+from vislight.shaders.display import DEFAULT_DISPLAY, display_code
 
 __all__ = ["ModelShader", "ShaderCompileError", "TextureError", "load_texture"]
 
@@ -236,9 +237,11 @@ class ModelShader(EnvironmentShading):
         self.actor = actor
         self._init_environment(environment, env_textures)
         self.display = bool(display)
-        #: The display stage's exposure and whether clipped pixels are marked (``display``).
+        #: The display stage's exposure, whether clipped pixels are marked and the display
+        #: transform (``display``; one of :data:`vislight.shaders.display.DISPLAY_TRANSFORMS`).
         self.exposure = 1.0
         self.mark_clipped = False
+        self.transform = DEFAULT_DISPLAY
         self.renderer = renderer
         self.model = model
         self.params = model.resolve(params)
@@ -445,10 +448,21 @@ class ModelShader(EnvironmentShading):
         if self.display:
             u.SetUniformf("vl_exposure", float(self.exposure))
             u.SetUniformi("vl_display_flags", 1 if self.mark_clipped else 0)
+            u.SetUniformi("vl_display_transform", display_code(self.transform))
 
-    def set_display(self, exposure: float | None = None, mark_clipped: bool | None = None) -> None:
-        """The display stage's exposure (the colour shown is the colour times it) and whether
-        pixels clipped on screen are marked; values only (``display`` shaders)."""
+    def set_display(
+        self,
+        exposure: float | None = None,
+        mark_clipped: bool | None = None,
+        transform: str | None = None,
+    ) -> None:
+        """The display stage's exposure (the colour shown is the colour times it), whether
+        pixels clipped (over 1 after exposure) are marked and the display transform (one of
+        :data:`vislight.shaders.display.DISPLAY_TRANSFORMS`); values only (``display``
+        shaders)."""
+        if transform is not None:
+            display_code(transform)  # a ValueError for an unknown name
+            self.transform = transform
         if exposure is not None:
             self.exposure = float(exposure)
         if mark_clipped is not None:

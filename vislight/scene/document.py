@@ -54,7 +54,9 @@ file is this document as TOML (:mod:`vislight.scene.reading`,
     object = "planet"             # the object whose model the two views compare
     linked = true                 # one camera
     exposure = 1.0                # the views' display: the colour shown is the colour times it
-    mark_clipped = false          # mark pixels clipped on screen (both: only where not default)
+    mark_clipped = false          # mark pixels clipped on screen
+    display = "srgb"              # the display transform: srgb, linear or filmic (the three
+                                  # written only where not the default)
     [views.left]                  # the left view: the compared object's own model and values
     model = "minnaert"
     [views.left.params]
@@ -89,6 +91,8 @@ __all__ = [
     "SCENE_VERSION",
     "DEFAULT_ATTENUATION",
     "DEFAULT_RIGHT_MODEL",
+    "DISPLAY_TRANSFORMS",
+    "DEFAULT_DISPLAY",
     "SceneObject",
     "ViewState",
     "Views",
@@ -108,6 +112,10 @@ SCENE_VERSION = 2
 DEFAULT_ATTENUATION = (1.0, 0.09, 0.032)
 #: The right view's model where a document has no views yet (the app's default comparison).
 DEFAULT_RIGHT_MODEL = "oren-nayar"
+#: The views' display transforms (:mod:`vislight.shaders.display`: sRGB, linear, ACES filmic).
+DISPLAY_TRANSFORMS = ("srgb", "linear", "filmic")
+#: The display transform of a view, a session and a PNG file unless told otherwise.
+DEFAULT_DISPLAY = "srgb"
 
 
 def _default_textures() -> dict[str, Any]:
@@ -286,6 +294,9 @@ class Views:
         ``mark_clipped`` changes what is measured or written to image files).
     mark_clipped : bool
         Whether pixels clipped on screen are marked.
+    display : str
+        The display transform the views show the colour through after the exposure (one of
+        :data:`DISPLAY_TRANSFORMS`; :mod:`vislight.shaders.display`).
     """
 
     object: str
@@ -293,11 +304,12 @@ class Views:
     linked: bool = True
     exposure: float = 1.0
     mark_clipped: bool = False
+    display: str = DEFAULT_DISPLAY
 
     def copy(self) -> Views:
         """A copy whose parts can be changed freely."""
         return Views(self.object, self.right.copy(), self.linked, self.exposure,
-                     self.mark_clipped)  # fmt: skip
+                     self.mark_clipped, self.display)  # fmt: skip
 
 
 def _default_objects() -> list[SceneObject]:
@@ -605,4 +617,6 @@ class Scene:
                 out["views"]["exposure"] = float(self.views.exposure)
             if self.views.mark_clipped:
                 out["views"]["mark_clipped"] = True
+            if self.views.display != DEFAULT_DISPLAY:
+                out["views"]["display"] = self.views.display
         return out

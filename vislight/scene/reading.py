@@ -18,6 +18,8 @@ from typing import Any
 from vislight.scene.assets import BUILTIN_MESHES
 from vislight.scene.document import (
     DEFAULT_ATTENUATION,
+    DEFAULT_DISPLAY,
+    DISPLAY_TRANSFORMS,
     PROJECTIONS,
     SCENE_VERSION,
     TEXTURE_ROLES,
@@ -117,7 +119,8 @@ class SceneReader(TomlReader):
     def read_views(self, d: dict, scene: Scene) -> None:
         """The ``[views]`` table into ``scene``: the left view's model and values become the
         compared object's own."""
-        self.table(d, "views", ["object", "linked", "exposure", "mark_clipped", "left", "right"])
+        self.table(d, "views", ["object", "linked", "exposure", "mark_clipped", "display",
+                                  "left", "right"])  # fmt: skip
         objects = scene.objects
         names = [o.name for o in objects]
         name = d.get("object", names[0] if names else "")
@@ -140,6 +143,11 @@ class SceneReader(TomlReader):
         if not isinstance(mark_clipped, bool):
             self.error("views.mark_clipped", "expected true or false")
             mark_clipped = False
+        display = d.get("display", DEFAULT_DISPLAY)
+        if display not in DISPLAY_TRANSFORMS:
+            self.error("views.display", f"expected one of {', '.join(DISPLAY_TRANSFORMS)}, "
+                       f"got {display!r}")  # fmt: skip
+            display = DEFAULT_DISPLAY
         subject = next((o for o in objects if o.name == name), None)
         left_default = subject.model if subject else "lambert"
         left = self.read_view(self.sub(d, "left", "views"), "views.left", left_default)
@@ -147,7 +155,7 @@ class SceneReader(TomlReader):
         if bad_name or left is None or right is None or subject is None:
             return
         subject.model, subject.params = left.model, left.params
-        scene.views = Views(name, right, linked, exposure or 1.0, mark_clipped)
+        scene.views = Views(name, right, linked, exposure or 1.0, mark_clipped, display)
 
     def read_environment(self, d: dict) -> Environment | None:
         """The ``[environment]`` table: exactly one of ``file``, ``constant``, ``sky``."""

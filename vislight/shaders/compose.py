@@ -40,6 +40,7 @@ from vislight.models.base import LightingModel
 from vislight.models.glsl import PRELUDE
 from vislight.models.schema import glsl_choice_constants
 from vislight.scene.lights import Light
+from vislight.shaders.display import TRANSFORM_GLSL
 from vislight.shaders.effects import EffectSet, LightSlot, ShaderKey, derive, shader_key  # noqa: F401
 from vislight.shaders.environment import compose_parts as environment_parts
 from vislight.shaders.light_code import (
@@ -110,24 +111,34 @@ NORMAL_MAP_CODE = """  {
 #: The composed code's last line: the linear colour out.
 OUTPUT_LINE = "  gl_FragData[0] = vec4(vl_color, 1.0);"
 #: What the app's views show instead (:func:`display_stage`): the colour times the display
-#: exposure; a pixel a model made NaN, infinite or negative in the warning colour (green); with
-#: ``vl_display_flags`` 1, pixels over 1 after exposure (clipped on screen) in magenta.
-DISPLAY_STAGE = """  vec3 vl_shown = vl_color * vl_exposure;
-  if (any(isnan(vl_color)) || any(isinf(vl_color)) || any(lessThan(vl_color, vec3(0.0))))
+#: exposure through the display transform (``vl_display_transform``:
+#: :data:`vislight.shaders.display.TRANSFORM_GLSL`, sRGB, linear or filmic); a pixel a model
+#: made NaN, infinite or negative in the warning colour (green); with ``vl_display_flags`` 1,
+#: pixels over 1 after exposure and before the transform (clipped) in magenta.
+DISPLAY_STAGE = f"""  vec3 vl_shown = vl_color * vl_exposure;
+  bool vl_bad = any(isnan(vl_color)) || any(isinf(vl_color)) || any(lessThan(vl_color, vec3(0.0)));
+  bool vl_clipped = vl_display_flags == 1 && any(greaterThan(vl_shown, vec3(1.0)));
+{TRANSFORM_GLSL}
+  if (vl_bad)
     vl_shown = vec3(0.0, 1.0, 0.0);
-  else if (vl_display_flags == 1 && any(greaterThan(vl_shown, vec3(1.0))))
+  else if (vl_clipped)
     vl_shown = vec3(1.0, 0.0, 1.0);
   gl_FragData[0] = vec4(vl_shown, 1.0);"""
 #: The warning colours of :data:`DISPLAY_STAGE`, 8-bit.
 BAD_PIXEL_RGB = (0, 255, 0)
 CLIPPED_PIXEL_RGB = (255, 0, 255)
 #: Uniforms of the display stage (declared by VTK from the values set).
-DISPLAY_UNIFORMS = (("vl_exposure", "float"), ("vl_display_flags", "int"))
+DISPLAY_UNIFORMS = (
+    ("vl_exposure", "float"),
+    ("vl_display_flags", "int"),
+    ("vl_display_transform", "int"),
+)
 
 
 def display_stage(implementation: str) -> str:
     """``implementation`` ending in :data:`DISPLAY_STAGE` instead of the plain output: what a
-    person sees on screen (exposure, warnings), never what is measured or saved."""
+    person sees on screen (exposure, the display transform, warnings), never what is
+    measured or saved."""
     if OUTPUT_LINE not in implementation:
         raise ValueError("the composed code has no output line to put the display stage on")
     return implementation.replace(OUTPUT_LINE, DISPLAY_STAGE)
