@@ -336,6 +336,32 @@ def test_the_display_is_the_documents_saved_and_undone(make_app, tmp_path):
         app.set_display(exposure=float("nan"))
 
 
+def test_the_display_transform_is_a_document_change_shown_in_both_views(make_app, tmp_path):
+    from vislight.app.events import EventKind
+
+    app = make_app()
+    events = []
+    app.subscribe(events.append)
+    assert app.display_transform == "srgb"
+    assert all(sv.transform == "srgb" for sv in app.views.values())
+    app.set_display(exposure=0.5)
+    app.set_display(transform="filmic")  # its own undo step, not merged with the exposure
+    assert app.scene.views.display == "filmic" and app.exposure == 0.5
+    for sv in app.views.values():
+        assert sv.transform == "filmic"
+        assert all(sh.transform == "filmic" for sh in sv.shaders)
+    assert [e.kind for e in events][-2:] == [EventKind.CHANGED, EventKind.DISPLAY]
+    assert events[-2].change.aspects == {"display"}
+    other = make_app(load_scene(app.save(tmp_path / "filmic.toml"), sessions=True))
+    assert other.display_transform == "filmic" and other.views["left"].transform == "filmic"
+    app.undo()
+    assert app.display_transform == "srgb" and app.views["right"].transform == "srgb"
+    assert app.exposure == 0.5
+    with pytest.raises(ValueError, match="srgb, linear, filmic"):
+        app.set_display(transform="gamma")
+    assert app.display_transform == "srgb"
+
+
 def test_every_action_tells_its_listeners_with_a_declared_kind(make_app, tmp_path):
     from vislight.app.events import EventKind
 

@@ -140,7 +140,7 @@ def test_drawing_into_the_window_gives_the_float_targets_picture():
 
     with OffscreenRenderer((160, 120)) as r:
         r.load(load_scene(ROCK_ON_PLANE))
-        float_img = r.render().rgb8()
+        float_img = r.render().rgb8("linear")  # the window has no display stage
         r.draw_to_window(True)
         with pytest.raises(RuntimeError, match="draw_to_window"):
             r.render()
@@ -153,7 +153,7 @@ def test_drawing_into_the_window_gives_the_float_targets_picture():
             ::-1, :, :3
         ]
         r.draw_to_window(False)
-        again = r.render().rgb8()
+        again = r.render().rgb8("linear")
     assert np.array_equal(again, float_img)
     assert (float_img.sum(-1) > 60).mean() > 0.05  # something lit to compare
     assert np.abs(shown.astype(int) - float_img).max() <= 1  # shadows and all, 8-bit rounding apart

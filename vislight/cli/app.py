@@ -6,6 +6,7 @@ import argparse
 
 from vislight.cli.errors import CliError
 from vislight.cli.outputs import output_file
+from vislight.scene.document import DISPLAY_TRANSFORMS
 
 __all__ = ["add_options", "run"]
 
@@ -28,13 +29,20 @@ def add_options(parser: argparse.ArgumentParser) -> None:
         "--screenshot",
         metavar="FILE.png",
         help="save the window as PNG, at the size it opens with on this screen, and exit "
-        "(for scripts and documentation)",
+        "(for scripts and documentation); the views as they show it, through --display",
     )
     app.add_argument(
         "--screenshot-views",
         metavar="PREFIX",
         help="save PREFIX-left.png and PREFIX-right.png, each view exactly as shown on screen at "
         "its on-screen size, and exit (with --screenshot: both)",
+    )
+    app.add_argument(
+        "--display",
+        choices=DISPLAY_TRANSFORMS,
+        default=None,
+        help="the views' display transform (View > Display): srgb (the sRGB curve), linear "
+        "(clamped only) or filmic (ACES, then sRGB); default: the session's, else srgb",
     )
     app.add_argument(
         "--difference",
@@ -60,6 +68,7 @@ def run(args: argparse.Namespace) -> int:
             argv=args.argv,
             screenshot_views=args.screenshot_views,
             difference=args.difference,
+            display=args.display,
         )
     except NoDisplayError as exc:
         raise CliError(str(exc)) from None

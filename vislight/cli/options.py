@@ -18,7 +18,7 @@ from vislight.cli.errors import CliError
 from vislight.cli.values import colour, floats, positive_int, split_sets
 from vislight.models import Registry, default_registry
 from vislight.models.plugins import load_plugins
-from vislight.scene.document import PROJECTIONS, VIEWS, Scene
+from vislight.scene.document import DISPLAY_TRANSFORMS, PROJECTIONS, VIEWS, Scene
 from vislight.scene.environment import Environment, parse_environment
 from vislight.scene.images import image_problem
 from vislight.scene.lights import LIGHT_KINDS, Light
@@ -28,6 +28,7 @@ __all__ = [
     "add_plugins_option",
     "add_scene_options",
     "add_environment_options",
+    "add_display_option",
     "load_registry",
     "scene_from_args",
     "environment_from_args",
@@ -57,6 +58,24 @@ def add_scene_options(p: argparse.ArgumentParser, model_option: bool = True) -> 
     _add_light_options(p)
     add_environment_options(p)
     _add_camera_options(p)
+
+
+#: What ``--display`` says of each transform.
+DISPLAY_HELP = (
+    "the display transform of the PNG files: srgb, the sRGB curve (IEC 61966-2-1), as image "
+    "viewers show a linear render; linear, the values clamped to [0, 1] (the thesis's "
+    "pictures); filmic, the ACES filmic curve (Narkowicz's fit) then sRGB, highlights rolled "
+    "off. --raw and every figure stay linear"
+)
+
+
+def add_display_option(
+    p: argparse.ArgumentParser, default: str | None = "srgb", help: str | None = None
+) -> None:
+    """``--display srgb|linear|filmic``: the display transform of the PNGs written (default:
+    ``default``; :mod:`vislight.shaders.display`)."""
+    text = help or f"{DISPLAY_HELP} (default: %(default)s: a PNG written without it is sRGB)"
+    p.add_argument("--display", choices=DISPLAY_TRANSFORMS, default=default, help=text)
 
 
 def _add_object_options(p: argparse.ArgumentParser, model_option: bool) -> None:

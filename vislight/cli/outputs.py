@@ -88,11 +88,14 @@ def write_json_and_plot(
             raise CliError(f"--plot: cannot write {plot_path}: {exc.strerror or exc}") from None
 
 
-def write_outputs(result: RenderResult, out: Path | None, raw: Path | None) -> None:
-    """``--out`` (8-bit PNG) and ``--raw`` (float32 .npy) of a render (paths from
-    :func:`output_file`), each written atomically and reported on stderr."""
+def write_outputs(
+    result: RenderResult, out: Path | None, raw: Path | None, display: str = "srgb"
+) -> None:
+    """``--out`` (8-bit PNG through the display transform ``display``, sRGB by default) and
+    ``--raw`` (float32 .npy, linear) of a render (paths from :func:`output_file`), each
+    written atomically and reported on stderr."""
     if out:
-        path = write_file(out, png_bytes(result.rgb8()), "--out")
+        path = write_file(out, png_bytes(result.rgb8(display)), "--out")
         print(f"wrote {path}", file=sys.stderr)
     if raw:
         linear = np.ascontiguousarray(result.linear, dtype=np.float32)

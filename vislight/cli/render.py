@@ -16,7 +16,12 @@ from vislight.app.difference import (
     write_difference_png,
 )
 from vislight.cli.errors import CliError
-from vislight.cli.options import add_scene_options, load_registry, scene_from_args
+from vislight.cli.options import (
+    add_display_option,
+    add_scene_options,
+    load_registry,
+    scene_from_args,
+)
 from vislight.cli.outputs import (
     output_file,
     output_folder,
@@ -44,9 +49,10 @@ def add_parsers(subparsers) -> None:
     pr.add_argument(
         "--out",
         metavar="FILE.png",
-        help="write the image as PNG (linear values clamped to [0, 1]) "
+        help="write the image as PNG, through --display (sRGB unless told otherwise) "
         "(default: render.png unless --raw or --frames is given)",
     )
+    add_display_option(pr)
     pr.add_argument(
         "--raw",
         metavar="FILE.npy",
@@ -82,9 +88,11 @@ def add_parsers(subparsers) -> None:
         "--out",
         default=None,
         metavar="DIR|FILE.png",
-        help="folder for LEFT.png, RIGHT.png and comparison.png (default: out); with "
-        "--difference the heat map with its scale (default: difference.png unless --raw or --json)",
+        help="folder for LEFT.png, RIGHT.png and comparison.png, through --display (sRGB "
+        "unless told otherwise) (default: out); with --difference the heat map with its scale "
+        "(default: difference.png unless --raw or --json)",
     )
+    add_display_option(pc)
     dg = pc.add_argument_group("difference")
     dg.add_argument(
         "--difference",
@@ -139,7 +147,7 @@ def run_render(args: argparse.Namespace) -> int:
                 }
             )
             print(json.dumps(timing))
-    write_outputs(result, out_path, raw_path)
+    write_outputs(result, out_path, raw_path, args.display)
     if scene_path:
         path = write_file(scene_path, scene_text, "--save-scene")
         print(f"wrote {path}", file=sys.stderr)
@@ -222,7 +230,7 @@ def run_compare(args: argparse.Namespace) -> int:
             r.load(scene, markers=not args.no_markers)
             result = render_converged(r, args.samples)
             warn_bad_pixels(result)
-            images.append(result.rgb8())
+            images.append(result.rgb8(args.display))
     for name, img in zip((args.left, args.right), images):
         path = write_file(outdir / f"{name}.png", png_bytes(img), "--out")
         print(f"wrote {path}")

@@ -8,6 +8,7 @@ import sys
 
 from vislight.cli.errors import CliError
 from vislight.cli.options import (
+    add_display_option,
     add_environment_options,
     add_plugins_option,
     environment_from_args,
@@ -49,8 +50,10 @@ def add_parser(subparsers) -> None:
     pr.add_argument(
         "--out",
         metavar="FILE.png",
-        help="write the image as PNG (default: scene.png unless --raw or --frames)",
+        help="write the image as PNG, through --display (sRGB unless told otherwise) "
+        "(default: scene.png unless --raw or --frames)",
     )
+    add_display_option(pr)
     pr.add_argument(
         "--raw", metavar="FILE.npy", help="write float32 H x W x 3 linear values, unclamped"
     )
@@ -181,5 +184,5 @@ def run(args: argparse.Namespace) -> int:
                 }
             )
             print(json.dumps(timing))
-    write_outputs(result, out_path, raw_path)
+    write_outputs(result, out_path, raw_path, args.display)
     return 0

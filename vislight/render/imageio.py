@@ -1,4 +1,8 @@
-"""Minimal PNG writing (no imaging library needed) and float image helpers."""
+"""Minimal PNG writing (no imaging library needed) and float image helpers.
+
+A linear float image becomes 8 bits through a display transform (:func:`to_uint8`; the NumPy
+twin of the views' display stage, :mod:`vislight.shaders.display`): sRGB unless told
+otherwise, as a PNG file is viewed."""
 
 from __future__ import annotations
 
@@ -9,14 +13,17 @@ from pathlib import Path
 import numpy as np
 
 from vislight.files import atomic_write
+from vislight.shaders.display import DEFAULT_DISPLAY, display_encode
 
 __all__ = ["write_png", "png_bytes", "write_npy", "to_uint8"]
 
 
-def to_uint8(linear: np.ndarray) -> np.ndarray:
-    """Clamp linear values to [0, 1] and quantise to 8 bits (no gamma, as the thesis)."""
-    a = np.nan_to_num(np.asarray(linear, dtype=np.float32), nan=0.0, posinf=1.0, neginf=0.0)
-    return np.round(np.clip(a, 0.0, 1.0) * 255.0).astype(np.uint8)
+def to_uint8(linear: np.ndarray, display: str = DEFAULT_DISPLAY) -> np.ndarray:
+    """Linear values through the display transform ``display`` (``srgb``: the sRGB curve,
+    the default; ``linear``: clamped to [0, 1] only, as the thesis; ``filmic``: ACES, then
+    sRGB; :func:`vislight.shaders.display.display_encode`), quantised to 8 bits. NaN reads
+    0 and +infinity 1."""
+    return np.round(display_encode(linear, display) * 255.0).astype(np.uint8)
 
 
 def write_png(path: str | Path, image: np.ndarray) -> Path:

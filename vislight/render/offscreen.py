@@ -23,6 +23,7 @@ from vislight.render.meshes import MeshData
 from vislight.render.sceneview import ObjectView, SceneView
 from vislight.render.shading import ModelShader
 from vislight.scene.document import Scene
+from vislight.shaders.display import DEFAULT_DISPLAY
 
 __all__ = [
     "BESIDE_QT_ON_X",
@@ -124,9 +125,10 @@ class RenderResult:
     coverage: np.ndarray
     bad_pixels: tuple[BadPixels, ...] = ()
 
-    def rgb8(self) -> np.ndarray:
-        """8-bit image: linear values clamped to [0, 1] (no gamma, as the thesis)."""
-        return to_uint8(self.linear)
+    def rgb8(self, display: str = DEFAULT_DISPLAY) -> np.ndarray:
+        """8-bit image of :attr:`linear` through the display transform ``display`` (sRGB by
+        default; ``linear``: clamped to [0, 1], as the thesis): :func:`to_uint8`."""
+        return to_uint8(self.linear, display)
 
     def bad_mask(self) -> np.ndarray:
         """``H x W`` bool: the pixels counted in :attr:`bad_pixels`."""

@@ -50,9 +50,11 @@ def make_window(
     session: str | None = None,
     plugins: Sequence[str] = (),
     registry=None,
+    display: str | None = None,
     **kwargs,
 ):
-    """Create the main window with the command line's choices applied.
+    """Create the main window with the command line's choices applied (``display``: the
+    views' display transform, else the session's).
 
     Every choice is validated (models, mesh, session file) before any window
     exists; a bad one raises the user error.
@@ -66,6 +68,8 @@ def make_window(
         scene.subject.model, scene.subject.params = registry.get(left).name, {}
     if right:
         scene.views.right.model, scene.views.right.params = registry.get(right).name, {}
+    if display:
+        scene.views.display = display
     if mesh:
         get_mesh(mesh)
         scene.subject.mesh = mesh
@@ -109,6 +113,7 @@ def run_app(
     argv: Sequence[str] | None = None,
     screenshot_views: str | None = None,
     difference: bool = False,
+    display: str | None = None,
 ) -> int:
     """Open the window; with ``screenshot`` (the window) and/or ``screenshot_views`` (each view,
     ``PREFIX-left.png`` and ``PREFIX-right.png``) save PNGs and exit.
@@ -126,7 +131,7 @@ def run_app(
             else " (run it under Xvfb: xvfb-run -a vislight ...)"
         )
         raise NoDisplayError(f"no display to open the window on: DISPLAY is not set{hint}")
-    win = make_window(left, right, mesh, session, plugins)
+    win = make_window(left, right, mesh, session, plugins, display=display)
     app = _application()
     win.show()
     if difference:
