@@ -17,6 +17,7 @@ from qtpy import QtCore, QtGui, QtWidgets
 from vislight.render.imageio import to_uint8
 from vislight.render.offscreen import OffscreenRenderer
 from vislight.shaders.compose import CLIPPED_PIXEL_RGB
+from vislight.shaders.display import display_encode
 from vislight.ui.menus import versions
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -54,9 +55,10 @@ def check_aligned(win, qtbot):
     left, right = float_renders(win)
     assert diff.shape == left.shape
     assert np.abs(diff - np.abs(left - right)).max() <= 1e-3  # the views' difference, pixel aligned
-    # ... and the left render is what the left view shows on screen, pixel for pixel.
+    # ... and the left render is what the left view shows on screen, pixel for pixel (through
+    # the view's display transform).
     shown = win.left.frame_pixels().astype(int)
-    off = np.abs(shown - to_uint8(left).astype(int)).max(-1) > 2
+    off = np.abs(shown - to_uint8(left, win.model.display_transform).astype(int)).max(-1) > 2
     assert off.mean() < 0.002, f"{off.mean():.4f} of the left view's pixels differ"
     return diff
 
@@ -104,7 +106,8 @@ SHOTS = textwrap.dedent("""
     def lit_edges(img):
         rows = np.array(img.constBits()).reshape(img.height(), img.bytesPerLine())
         a = rows[:, : 3 * img.width()]
-        a = a.reshape(img.height(), img.width(), 3).max(-1) > 12
+        # lit: over 12/255 linear, i.e. 61/255 through the views' default sRGB transform
+        a = a.reshape(img.height(), img.width(), 3).max(-1) > 61
         edge = np.zeros_like(a)
         edge[:2], edge[-2:], edge[:, :2], edge[:, -2:] = True, True, True, True
         return int((a & edge).sum()), int(a.sum())
@@ -268,7 +271,10 @@ def test_the_probe_reads_both_models_where_the_mouse_rests(make_main_window, qtb
     img = win.left.frame_pixels()
     r = win.left.interactor.devicePixelRatioF()
     pixel = img[int(pos.y() * r), int(pos.x() * r), 0] / 255.0
-    assert abs(value - pixel) < 0.02  # the probe says what the view shows there
+    # the probe says what the view shows there, before the display transform (linear)
+    encoded = float(display_encode(np.float32(value), win.model.display_transform))
+    assert abs(encoded - pixel) < 0.03
+    assert abs(value - pixel) > 0.05  # ... and not the shown value itself
 
 
 def test_help_shortcuts_about_and_every_dock_in_the_view_menu(make_main_window, qtbot):

@@ -1,4 +1,5 @@
-"""The main window's display controls: exposure, clipped-pixel marks, the pixel probe."""
+"""The main window's display controls: exposure, the display transform, clipped-pixel marks,
+the pixel probe."""
 
 from __future__ import annotations
 
@@ -6,11 +7,29 @@ import math
 
 from qtpy import QtWidgets
 
-__all__ = ["build_bar", "refresh", "set_mark_clipped", "set_probe", "show_probe"]
+from vislight.app.display import DISPLAY_TITLES, DISPLAY_TRANSFORMS
+
+__all__ = [
+    "build_bar",
+    "build_menu",
+    "refresh",
+    "set_mark_clipped",
+    "set_probe",
+    "set_transform",
+    "show_probe",
+]
+
+#: What each display transform is, for the tooltips.
+TRANSFORM_TIPS = {
+    "srgb": "the sRGB curve (IEC 61966-2-1), as image viewers show linear renders",
+    "linear": "the linear values clamped to [0, 1], as they are (mid-tones dark)",
+    "filmic": "the ACES filmic curve (Narkowicz's fit), then sRGB: highlights roll off",
+}
 
 
 def build_bar(win) -> None:
-    """The Display toolbar: exposure in stops, marks of clipped pixels, the probe."""
+    """The Display toolbar: exposure in stops, the display transform, marks of clipped
+    pixels, the probe."""
     bar = win.addToolBar("Display")
     bar.setObjectName("display_toolbar")
     bar.addWidget(QtWidgets.QLabel(" exposure "))
@@ -28,8 +47,43 @@ def build_bar(win) -> None:
         lambda ev: win.guard(lambda: win.model.set_display(exposure=2.0**ev))
     )
     bar.addWidget(win.exposure)
+    win.display_transform = QtWidgets.QComboBox()
+    win.display_transform.setObjectName("display_transform")
+    for name in DISPLAY_TRANSFORMS:
+        win.display_transform.addItem(DISPLAY_TITLES[name], name)
+    win.display_transform.setToolTip(
+        "display transform after the exposure: "
+        + "; ".join(f"{DISPLAY_TITLES[n]}: {TRANSFORM_TIPS[n]}" for n in DISPLAY_TRANSFORMS)
+        + " (saved with the session; what is measured, probed and saved as --raw stays linear)"
+    )
+    win.display_transform.activated.connect(
+        lambda i: win.guard(set_transform, win, win.display_transform.itemData(i))
+    )
+    bar.addWidget(win.display_transform)
     bar.addAction(win.action_mark_clipped)
     bar.addAction(win.action_probe)
+
+
+def build_menu(win, menu) -> None:
+    """View > Display: one checkable entry per display transform (``win.display_actions``)."""
+    sub = menu.addMenu("Displa&y")
+    group = QtWidgets.QActionGroup(win)
+    group.setExclusive(True)
+    win.display_actions = {}
+    for name in DISPLAY_TRANSFORMS:
+        a = QtWidgets.QAction(DISPLAY_TITLES[name], win)
+        a.setCheckable(True)
+        a.setChecked(name == win.model.display_transform)
+        a.setToolTip(TRANSFORM_TIPS[name])
+        a.triggered.connect(lambda _=False, n=name: win.guard(set_transform, win, n))
+        group.addAction(a)
+        sub.addAction(a)
+        win.display_actions[name] = a
+
+
+def set_transform(win, name: str) -> None:
+    if name != win.model.display_transform:
+        win.model.set_display(transform=name)
 
 
 def set_mark_clipped(win, on: bool) -> None:
@@ -37,7 +91,8 @@ def set_mark_clipped(win, on: bool) -> None:
 
 
 def refresh(win) -> None:
-    """The exposure and the clipped-pixel marks as the document has them (opened, undone)."""
+    """The exposure, the display transform and the clipped-pixel marks as the document has
+    them (opened, undone)."""
     ev = math.log2(win.model.exposure)
     if abs(win.exposure.value() - ev) > 1e-9:
         win.exposure.blockSignals(True)
@@ -48,6 +103,17 @@ def refresh(win) -> None:
         action.blockSignals(True)
         action.setChecked(win.model.mark_clipped)
         action.blockSignals(False)
+    name = win.model.display_transform
+    combo = win.display_transform
+    if combo.currentData() != name:
+        combo.blockSignals(True)
+        combo.setCurrentIndex(combo.findData(name))
+        combo.blockSignals(False)
+    for n, a in getattr(win, "display_actions", {}).items():
+        if a.isChecked() != (n == name):
+            a.blockSignals(True)
+            a.setChecked(n == name)
+            a.blockSignals(False)
 
 
 def set_probe(win, on: bool) -> None:

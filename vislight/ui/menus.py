@@ -96,6 +96,7 @@ def build(win) -> None:
     win.action_mark_clipped = _action(win, v, "Mark &clipped pixels",
                                       lambda on: display.set_mark_clipped(win, on), "C",
                                       checkable=True)  # fmt: skip
+    display.build_menu(win, v)
     win.action_probe = _action(
         win, v, "Pixel &probe (hover)", lambda on: display.set_probe(win, on), "P", checkable=True
     )

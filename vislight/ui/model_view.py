@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from qtpy import QtCore, QtGui, QtWidgets
 
-from vislight.app.display import BAD_PIXEL_RGB, CLIPPED_PIXEL_RGB
+from vislight.app.display import BAD_PIXEL_RGB, CLIPPED_PIXEL_RGB, DISPLAY_TITLES, display_encode
 from vislight.render import vtkerrors
 from vislight.render.sceneview import SceneView
 from vislight.ui.params import QtParamPanel
@@ -92,6 +92,14 @@ class QtModelView(QtWidgets.QWidget):
         self.chooser.setSizeAdjustPolicy(QtWidgets.QComboBox.AdjustToMinimumContentsLengthWithIcon)
         self.chooser.setMinimumContentsLength(14)
         head.addWidget(self.chooser)
+        #: The display transform the view shows its linear image through (View > Display).
+        self.display_label = QtWidgets.QLabel("")
+        self.display_label.setObjectName(f"{side}_display")
+        self.display_label.setToolTip(
+            "the display transform: the linear image, times the exposure, as shown on screen "
+            "(View \u25b8 Display; what is measured stays linear)"
+        )
+        head.addWidget(self.display_label)
         self.status = QtWidgets.QLabel("")
         self.status.setObjectName(f"{side}_status")
         self.status.setToolTip("model and median frame time of the last frames")
@@ -102,7 +110,7 @@ class QtModelView(QtWidgets.QWidget):
         self.status.setMinimumWidth(widest + 6)
         self.status.setAlignment(QtCore.Qt.AlignRight | QtCore.Qt.AlignVCenter)
         head.addWidget(self.status)
-        head.setStretch(2, 1)
+        head.setStretch(3, 1)
         lay.addLayout(head)
         self.effects = QtWidgets.QLabel("")
         self.effects.setObjectName(f"{side}_effects")
@@ -156,6 +164,9 @@ class QtModelView(QtWidgets.QWidget):
         self._count_timer = QtCore.QTimer(self)
         self._count_timer.setSingleShot(True)
         self._count_timer.timeout.connect(self.count_warnings)
+        self._interactive = False  # a camera drag in either view: counts wait for its end
+        self._timed_key = None  # what the frame times in frame_ms are of (the variants)
+        self._retimed = None  # the variants a frame was asked for to time them
         # The frame time in the header: at most every STATUS_EVERY_MS while frames come (a label
         # repainted per frame of a drag costs the window's composition), the last one after.
         self._status_timer = QtCore.QTimer(self)
@@ -239,8 +250,11 @@ class QtModelView(QtWidgets.QWidget):
         """A camera drag in either view (both views follow it): big meshes drawn as their
         decimated stand-ins while it lasts, the meshes themselves on the frame after
         (:meth:`~vislight.render.sceneview.SceneView.set_interactive`)."""
+        self._interactive = bool(on)
         if self.scene_view.set_interactive(on) and not on:
-            self.request_render()
+            self.request_render()  # its frame is counted
+        elif not on:
+            self.count_warnings()  # the drag's last frame
 
     # ------------------------------------------------------------------
     # Light markers: drag one to move its light (the view's LightMarkers find it)
@@ -322,11 +336,17 @@ class QtModelView(QtWidgets.QWidget):
         arr = vtk_to_numpy(img.GetPointData().GetScalars()).reshape(h, w, -1)[::-1, :, :3]
         return np.ascontiguousarray(arr)
 
-    def count_warnings(self) -> None:
+    def count_warnings(self, show: bool = True) -> bool:
         """Count the warning-coloured (NaN, infinite, negative) and the clipped pixels of the
-        last frame and show them in the header."""
+        last frame (``show``: and show them in the header); True where a figure changed.
+
+        Clipped is over 1 after the exposure, before the display transform: the marked pixels
+        where they are marked, otherwise the pixels whose shown value is at least the
+        transform's of 1 (255 for sRGB and linear; filmic rolls 1 off to 232), as a share of
+        the pixels drawn over the background."""
         if not self.isVisible() or self.shader is None:
-            return
+            return False
+        before = (self.bad_pixels, self.clipped)
         img = self.frame_pixels().astype(np.int16)
         bg = np.round(np.asarray(self.renderer.GetBackground()) * 255).astype(np.int16)
         drawn = np.any(img != bg, axis=-1)
@@ -334,9 +354,12 @@ class QtModelView(QtWidgets.QWidget):
         if self.scene_view.mark_clipped:
             clipped = np.all(img == CLIPPED_PIXEL_RGB, axis=-1)
         else:
-            clipped = np.any(img >= 255, axis=-1) & drawn
+            one = float(display_encode(np.float32(1.0), self.scene_view.transform))
+            clipped = np.any(img >= round(255 * one), axis=-1) & drawn
         self.clipped = float(clipped.sum()) / max(int(drawn.sum()), 1)
-        self._update_status()
+        if show:
+            self._update_status()
+        return (self.bad_pixels, self.clipped) != before
 
     # ------------------------------------------------------------------
     # Keyboard
@@ -388,21 +411,45 @@ class QtModelView(QtWidgets.QWidget):
         self.frame_cameras.append(self.renderer.GetActiveCamera().GetMTime())
 
     def _on_end(self, *_: Any) -> None:
+        """A frame ended: its time, and the header's figures of this very frame (the warning
+        counts, the frame time of this variant); only during a camera drag are the counts left
+        to a timer (and the drag's end)."""
         self._render_queued = False  # any frame answers a pending request
-        self._count_timer.start(150)
         self.window.WaitForCompletion()
         ms = (time.perf_counter() - self._t0) * 1000.0
         compiles = self._compile_total()
+        key = self._variant_key()
+        fresh = key != self._timed_key  # another variant: the old frame times are not its
+        if fresh:
+            self.frame_ms.clear()
+            self._timed_key = key
         if compiles == self._compiles_seen:  # a frame that compiled is not a frame's cost
             self.frame_ms.append(ms)
+        elif not self.frame_ms and self._retimed != key:
+            self._retimed = key
+            self.request_render()  # one frame more, that did not compile: this variant's cost
         self._compiles_seen = compiles
         self.render_count += 1
-        if self._status_timer.isActive():
-            self._status_pending = True
+        if self._interactive:
+            if not self._count_timer.isActive():  # not postponed by every frame of the drag
+                self._count_timer.start(150)
         else:
+            fresh |= self.count_warnings(show=False)
+        if fresh or not self._status_timer.isActive():
+            self._status_pending = False
             self._update_status()
             self._status_timer.start(STATUS_EVERY_MS)
+        else:
+            self._status_pending = True
         self._update_effects()
+
+    def _variant_key(self) -> tuple:
+        """The shader variants of every object (what a frame's time is the cost of)."""
+        return tuple(
+            (o.shader.model.name, o.shader.shader.key if o.shader.shader is not None else None)
+            for o in self.scene_view.objects
+            if o.shader is not None
+        )
 
     def _status_due(self) -> None:
         if self._status_pending:
@@ -451,6 +498,9 @@ class QtModelView(QtWidgets.QWidget):
         return statistics.median(self.frame_ms) if self.frame_ms else None
 
     def _update_status(self) -> None:
+        title = DISPLAY_TITLES.get(self.scene_view.transform, self.scene_view.transform)
+        if self.display_label.text() != title:
+            self.display_label.setText(title)
         ms = self.median_frame_ms()
         text = f"{ms:.1f} ms/frame" if ms is not None else ""  # the chooser names the model
         if self.clipped >= 0.001:
@@ -461,8 +511,9 @@ class QtModelView(QtWidgets.QWidget):
         self.status.setText(text)
         self.status.setToolTip(
             "median frame time of the last frames (frames that compiled a shader not counted)"
-            + ("; clipped: pixels over 1 on screen (View ▸ Mark clipped pixels, or lower "
-               "the exposure)" if self.clipped >= 0.001 else "")
+            + ("; clipped: pixels over 1 after the exposure, before the display transform "
+               "(View ▸ Mark clipped pixels, or lower the exposure)"
+               if self.clipped >= 0.001 else "")
             + ("; NaN, infinite or negative: the model's value there is not a colour (shown "
                "in green)" if self.bad_pixels else "")
         )  # fmt: skip
