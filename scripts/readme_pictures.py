@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Render the README pictures into docs/ (run: .venv/bin/python scripts/readme_pictures.py)."""
+"""Render the README pictures into docs/, sRGB-encoded (run: .venv/bin/python
+scripts/readme_pictures.py)."""
 
 from __future__ import annotations
 
@@ -39,7 +40,7 @@ def main() -> None:
                     lights=[Light("point", color=(1.0, 0.97, 0.92))],
                 )
             )
-            tiles.append(r.render().rgb8())
+            tiles.append(r.render().rgb8("srgb"))  # as a PNG is viewed
     gap = np.full((320, 4, 3), 30, np.uint8)
     row1 = np.concatenate([tiles[0], gap, tiles[1], gap, tiles[2]], axis=1)
     row2 = np.concatenate([tiles[3], gap, tiles[4], gap, tiles[5]], axis=1)
