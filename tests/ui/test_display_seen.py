@@ -9,6 +9,7 @@ from qt_helpers import choose
 from qtpy import QtGui, QtWidgets
 
 from vislight.scene import Light, Scene
+from vislight.scene.environment import Environment
 from vislight.shaders.compose import CLIPPED_PIXEL_RGB
 from vislight.shaders.display import display_encode
 
@@ -30,8 +31,9 @@ def grab_view(win, view) -> np.ndarray:
     QtWidgets.QApplication.processEvents()
     img = win.grab().toImage().convertToFormat(QtGui.QImage.Format_RGB888)
     w, h = img.width(), img.height()
+    # a copy: the array must not outlive the QImage's memory
     rows = np.frombuffer(img.constBits(), np.uint8, img.bytesPerLine() * h).reshape(h, -1)
-    a = rows[:, : w * 3].reshape(h, w, 3)
+    a = rows[:, : w * 3].reshape(h, w, 3).copy()
     r = win.devicePixelRatioF()
     top_left = view.interactor.mapTo(win, view.interactor.rect().topLeft())
     x0, y0 = round(top_left.x() * r), round(top_left.y() * r)
@@ -133,3 +135,32 @@ def test_the_clipped_badge_is_of_the_picture_shown_after_every_change(make_main_
     win.model.set_lights([Light("directional", direction=(0, 0, 1), intensity=40.0)])
     shown(qtbot, win, view, n)
     assert view.clipped > 0.5 and abs(view.clipped - clipped_on_screen(win, view)) < 0.005
+
+
+def corner(win, view) -> np.ndarray:
+    """The grab's pixel near the top left corner of ``view`` (the background there)."""
+    return grab_view(win, view)[8, 8].astype(int)
+
+
+def test_the_background_colour_and_the_environment_behind_go_through_the_transform(
+    make_main_window, qtbot
+):
+    win = make_main_window()
+    scene = grey_plane()
+    scene.background = (GREY, GREY, GREY)
+    win.model.open(scene)
+    qtbot.wait(100)
+    assert np.abs(corner(win, win.left) - 118).max() <= 1  # sRGB, as the PNG has it
+    n = win.left.render_count
+    win.model.set_display(transform="linear")
+    shown(qtbot, win, win.left, n)
+    assert np.abs(corner(win, win.left) - 46).max() <= 1
+    n = win.left.render_count
+    win.model.set_environment(Environment(color=(GREY, GREY, GREY), background=True))
+    shown(qtbot, win, win.left, n)
+    assert win.left.scene_view.environment_view.background_visible
+    assert np.abs(corner(win, win.left) - 46).max() <= 1
+    n = win.left.render_count
+    win.model.set_display(transform="srgb")
+    shown(qtbot, win, win.left, n)
+    assert np.abs(corner(win, win.left) - 118).max() <= 1

@@ -11,6 +11,7 @@ from qtpy import QtCore
 from vislight.render.accumulate import render_converged
 from vislight.render.offscreen import OffscreenRenderer
 from vislight.scene.environment import Environment
+from vislight.shaders.display import display_encode
 
 
 def wait_samples(win, qtbot, side, n, timeout=60000):
@@ -72,10 +73,10 @@ def test_accumulation_restarts_on_change_and_converges_to_the_cli_image(make_mai
     lit = cli.sum(-1) > 0
     assert lit.mean() > 0.05
     assert np.abs(acc - cli)[lit].max() < 2e-3
-    # and the view shows it (the display stage at exposure 1, 8 bits)
+    # and the view shows it (the display stage at exposure 1, its transform, 8 bits)
     view.render_now()
     shot = view.screenshot().astype(int)
-    want = np.clip(np.round(acc * 255), 0, 255).astype(int)
+    want = np.round(display_encode(acc, m.display_transform) * 255).astype(int)
     assert (np.abs(shot - want).max(-1)[lit] > 3).mean() < 0.01
     # a model without sampling (Lambert: the irradiance map) needs no accumulation
     win.progressive.timer.start()

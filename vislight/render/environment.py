@@ -41,6 +41,7 @@ from vislight.render.environment_map import EnvironmentMap, environment_map, map
 from vislight.scene.limits import SceneValueError, radiance_problem
 from vislight.shaders import environment as envglsl
 from vislight.shaders.compose import OUTPUT_LINE, ComposedShader
+from vislight.shaders.display import display_encode
 
 __all__ = [
     "float_texture",
@@ -266,10 +267,12 @@ class EnvironmentBackground:
         self._map: EnvironmentMap | None = None
         self._key: tuple | None = None
         self._radiance: np.ndarray | None = None
-        self._intensity: float | None = None
+        self._intensity: tuple | None = None
 
-    def show(self, environment, env_map: EnvironmentMap | None) -> None:
-        """Draw ``environment`` (None: nothing) from its loaded map."""
+    def show(self, environment, env_map: EnvironmentMap | None, display: str | None = None) -> None:
+        """Draw ``environment`` (None: nothing) from its loaded map; ``display``: through that
+        display transform (:func:`vislight.shaders.display.display_encode`, the app's views),
+        None: the radiance as it is."""
         if environment is None or env_map is None:
             self.actor.SetVisibility(False)
             return
@@ -277,9 +280,12 @@ class EnvironmentBackground:
         if env_map is not self._map or key != self._key:
             self._map, self._key, self._intensity = env_map, key, None
             self._radiance = background_radiance(env_map, environment.rotate)
-        intensity = float(environment.intensity)
+        intensity = (float(environment.intensity), display)
         if intensity != self._intensity:
-            self.actor.SetTexture(float_texture(self._radiance * intensity, interpolate=True))
+            texels = self._radiance * intensity[0]
+            if display is not None:
+                texels = display_encode(texels, display)
+            self.actor.SetTexture(float_texture(texels, interpolate=True))
             self._intensity = intensity
         self.actor.SetVisibility(True)
 
@@ -333,13 +339,14 @@ class EnvironmentView:
             self.map = env_map
             self.textures = environment_textures(env_map) if env_map is not None else {}
 
-    def show_background(self, environment) -> None:
-        """The environment behind the objects (``background = true``), or the plain colour."""
+    def show_background(self, environment, display: str | None = None) -> None:
+        """The environment behind the objects (``background = true``), or the plain colour;
+        ``display``: through that display transform (None: as it is)."""
         want = environment is not None and environment.background
         if want and self._background is None:
             self._background = EnvironmentBackground(self.renderer)
         if self._background is not None:
-            self._background.show(environment if want else None, self.map)
+            self._background.show(environment if want else None, self.map, display)
 
     @property
     def background_visible(self) -> bool:

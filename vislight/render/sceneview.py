@@ -339,7 +339,7 @@ class SceneView:
                     self.all_effects, casting, env, env_textures,
                 )  # fmt: skip
         self.scene = scene.copy()
-        self.environment_view.show_background(env)
+        self.environment_view.show_background(env, self.transform if self.display else None)
         if relit or markers is not None:
             self._shadows.update(lights, casting, self._world_points, self.centre, self.radius)
             self._update_markers(lights)
@@ -451,6 +451,9 @@ class SceneView:
             sh.set_display(self.exposure, self.mark_clipped, self.transform)
         if self.scene is not None:
             self._show_background(self.scene.background)
+            self.environment_view.show_background(
+                self.scene.environment, self.transform if self.display else None
+            )
 
     def _show_background(self, colour) -> None:
         """The background colour, through the display transform in ``display`` views (without
