@@ -16,6 +16,7 @@ from qtpy import QtCore, QtGui, QtWidgets
 
 from vislight.models import Registry, default_registry
 from vislight.scene import load_scene
+from vislight.shaders.display import display_encode
 from vislight.ui import menus, shots
 
 
@@ -330,9 +331,9 @@ def test_reload_models_keeps_values(make_main_window, qtbot, tmp_path):
         second = image(win.right)
         assert np.abs(second - first).max() > 0.1
         lit = second[second.max(axis=2) > 0.15]
-        assert np.allclose(
-            lit, 0.8 * 0.25 * 0.8 + 0.08, atol=3 / 255
-        )  # flat: kd * gain * 0.25 + ka * Ia
+        flat = np.float32(0.8 * 0.25 * 0.8 + 0.08)  # kd * gain * 0.25 + ka * Ia, linear
+        shown = float(display_encode(flat, win.model.display_transform))  # as on screen
+        assert np.allclose(lit, shown, atol=3 / 255)
     finally:
         default_registry().unregister("gain-test")
 

@@ -254,6 +254,8 @@ class ModelShader(EnvironmentShading):
         self.shader: ComposedShader | None = None
         # (model, params, lights, textures) of the last variant that compiled
         self._good: tuple | None = None
+        #: The key of the last variant :meth:`check_compile` found compiled (None: none yet).
+        self.good_key = None
         # ShaderKeys rendered by this shader (compiled in VTK's shader cache)
         self._rendered: set = set()
         self.compile_count = 0
@@ -511,6 +513,7 @@ class ModelShader(EnvironmentShading):
                 dict(self.textures),
                 dict(self.material),
             )
+            self.good_key = self.shader.key if self.shader is not None else None
             return
         self._rendered.discard(self.shader.key)  # not a cached good program: a retry compiles again
         entries = parse_compile_log(log, self.shader)

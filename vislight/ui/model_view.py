@@ -426,8 +426,7 @@ class QtModelView(QtWidgets.QWidget):
         if compiles == self._compiles_seen:  # a frame that compiled is not a frame's cost
             self.frame_ms.append(ms)
         elif not self.frame_ms and self._retimed != key:
-            self._retimed = key
-            self.request_render()  # one frame more, that did not compile: this variant's cost
+            QtCore.QTimer.singleShot(0, self._retime)  # once the app has checked the frame
         self._compiles_seen = compiles
         self.render_count += 1
         if self._interactive:
@@ -442,6 +441,17 @@ class QtModelView(QtWidgets.QWidget):
         else:
             self._status_pending = True
         self._update_effects()
+
+    def _retime(self) -> None:
+        """One frame more after a frame that compiled a checked, good variant: its time is
+        this variant's cost (a variant that failed is not rendered again here)."""
+        key = self._variant_key()
+        shaders = [o.shader for o in self.scene_view.objects if o.shader is not None]
+        good = all(sh.shader is not None and sh.good_key == sh.shader.key for sh in shaders)
+        if self.frame_ms or key == self._retimed or not good:
+            return
+        self._retimed = key
+        self.request_render()
 
     def _variant_key(self) -> tuple:
         """The shader variants of every object (what a frame's time is the cost of)."""
