@@ -84,34 +84,7 @@ class QtModelView(QtWidgets.QWidget):
         self.registry = registry
         lay = QtWidgets.QVBoxLayout(self)
         lay.setContentsMargins(2, 2, 2, 2)
-        head = QtWidgets.QHBoxLayout()
-        head.addWidget(QtWidgets.QLabel(f"<b>{side.capitalize()}</b>"))
-        self.chooser = QtWidgets.QComboBox()
-        self.chooser.setObjectName(f"{side}_model")
-        self.chooser.setToolTip("lighting model of this view")
-        self.chooser.setSizeAdjustPolicy(QtWidgets.QComboBox.AdjustToMinimumContentsLengthWithIcon)
-        self.chooser.setMinimumContentsLength(14)
-        head.addWidget(self.chooser)
-        #: The display transform the view shows its linear image through (View > Display).
-        self.display_label = QtWidgets.QLabel("")
-        self.display_label.setObjectName(f"{side}_display")
-        self.display_label.setToolTip(
-            "the display transform: the linear image, times the exposure, as shown on screen "
-            "(View \u25b8 Display; what is measured stays linear)"
-        )
-        head.addWidget(self.display_label)
-        self.status = QtWidgets.QLabel("")
-        self.status.setObjectName(f"{side}_status")
-        self.status.setToolTip("model and median frame time of the last frames")
-        # Changing text must not resize the view (the two views stay the same size).
-        self.status.setSizePolicy(QtWidgets.QSizePolicy.Ignored, QtWidgets.QSizePolicy.Preferred)
-        # ... but the frame time always fits (the badges before it may be cut).
-        widest = self.status.fontMetrics().horizontalAdvance("8888.8 ms/frame")
-        self.status.setMinimumWidth(widest + 6)
-        self.status.setAlignment(QtCore.Qt.AlignRight | QtCore.Qt.AlignVCenter)
-        head.addWidget(self.status)
-        head.setStretch(3, 1)
-        lay.addLayout(head)
+        lay.addLayout(self._build_header(side))
         self.effects = QtWidgets.QLabel("")
         self.effects.setObjectName(f"{side}_effects")
         # One line whatever its text (the tooltip has it all): the view's size never changes.
@@ -183,6 +156,38 @@ class QtModelView(QtWidgets.QWidget):
         self.refresh_models()
         self.chooser.activated.connect(lambda i: self.modelChosen.emit(self.chooser.itemData(i)))
         self.params.valueChanged.connect(self.paramChanged)
+
+    def _build_header(self, side: str) -> QtWidgets.QHBoxLayout:
+        """The header: the side, the model chooser, the display transform's name, the badges
+        and the frame time."""
+        head = QtWidgets.QHBoxLayout()
+        head.addWidget(QtWidgets.QLabel(f"<b>{side.capitalize()}</b>"))
+        self.chooser = QtWidgets.QComboBox()
+        self.chooser.setObjectName(f"{side}_model")
+        self.chooser.setToolTip("lighting model of this view")
+        self.chooser.setSizeAdjustPolicy(QtWidgets.QComboBox.AdjustToMinimumContentsLengthWithIcon)
+        self.chooser.setMinimumContentsLength(14)
+        head.addWidget(self.chooser)
+        #: The display transform the view shows its linear image through (View > Display).
+        self.display_label = QtWidgets.QLabel("")
+        self.display_label.setObjectName(f"{side}_display")
+        self.display_label.setToolTip(
+            "the display transform: the linear image, times the exposure, as shown on screen "
+            "(View \u25b8 Display; what is measured stays linear)"
+        )
+        head.addWidget(self.display_label)
+        self.status = QtWidgets.QLabel("")
+        self.status.setObjectName(f"{side}_status")
+        self.status.setToolTip("model and median frame time of the last frames")
+        # Changing text must not resize the view (the two views stay the same size).
+        self.status.setSizePolicy(QtWidgets.QSizePolicy.Ignored, QtWidgets.QSizePolicy.Preferred)
+        # ... but the frame time always fits (the badges before it may be cut).
+        widest = self.status.fontMetrics().horizontalAdvance("8888.8 ms/frame")
+        self.status.setMinimumWidth(widest + 6)
+        self.status.setAlignment(QtCore.Qt.AlignRight | QtCore.Qt.AlignVCenter)
+        head.addWidget(self.status)
+        head.setStretch(3, 1)
+        return head
 
     # ------------------------------------------------------------------
     @property
