@@ -164,3 +164,39 @@ def test_the_background_colour_and_the_environment_behind_go_through_the_transfo
     win.model.set_display(transform="srgb")
     shown(qtbot, win, win.left, n)
     assert np.abs(corner(win, win.left) - 118).max() <= 1
+
+
+def test_the_app_takes_display_on_the_command_line(tmp_path):
+    """``vislight --display linear --screenshot-views``: the views through that transform,
+    the default sRGB; the two pictures' pixels related by the twin across the tones."""
+    import os
+    import subprocess
+    import sys
+
+    def read_png(path) -> np.ndarray:
+        img = QtGui.QImage(str(path)).convertToFormat(QtGui.QImage.Format_RGB888)
+        w, h = img.width(), img.height()
+        rows = np.frombuffer(img.constBits(), np.uint8, img.bytesPerLine() * h).reshape(h, -1)
+        return rows[:, : w * 3].reshape(h, w, 3).copy()
+
+    env = dict(os.environ, HOME=str(tmp_path), XDG_CONFIG_HOME=str(tmp_path),
+               XDG_STATE_HOME=str(tmp_path))  # fmt: skip
+    exe = os.path.join(os.path.dirname(sys.executable), "vislight")
+    shots = {}
+    for display in ("srgb", "linear"):
+        prefix = tmp_path / display
+        extra = [] if display == "srgb" else ["--display", display]
+        proc = subprocess.run(
+            ["xvfb-run", "-a", "-s", "-screen 0 1366x768x24", exe, "--mesh", "sphere",
+             "--screenshot-views", str(prefix), *extra],
+            capture_output=True, text=True, timeout=300, env=env,
+        )  # fmt: skip
+        assert proc.returncode == 0, proc.stderr
+        shots[display] = read_png(tmp_path / f"{display}-left.png").astype(int)
+    srgb, linear = shots["srgb"], shots["linear"]
+    assert srgb.shape == linear.shape
+    tones = (linear > 20) & (linear < 240)
+    assert tones.sum() > 2000
+    want = np.round(display_encode(linear[tones] / 255.0, "srgb") * 255)
+    assert np.abs(srgb[tones] - want).max() <= 4  # 8-bit linear input: a step is up to ~3
+    assert (srgb[tones] - linear[tones]).min() > 0  # mid-tones lifted
