@@ -8,6 +8,7 @@ from pathlib import Path
 from vislight.cli.errors import CliError
 from vislight.cli.outputs import output_file
 from vislight.models.guard import set_timeout
+from vislight.scene.document import DISPLAY_TRANSFORMS
 
 __all__ = ["add_options", "run"]
 
@@ -30,13 +31,20 @@ def add_options(parser: argparse.ArgumentParser) -> None:
         "--screenshot",
         metavar="FILE.png",
         help="save the window as PNG, at the size it opens with on this screen, and exit "
-        "(for scripts and documentation)",
+        "(for scripts and documentation); the views as they show it, through --display",
     )
     app.add_argument(
         "--screenshot-views",
         metavar="PREFIX",
         help="save PREFIX-left.png and PREFIX-right.png, each view exactly as shown on screen at "
         "its on-screen size, and exit (with --screenshot: both)",
+    )
+    app.add_argument(
+        "--display",
+        choices=DISPLAY_TRANSFORMS,
+        default=None,
+        help="the views' display transform (View > Display): srgb (the sRGB curve), linear "
+        "(clamped only) or filmic (ACES, then sRGB); default: the session's, else srgb",
     )
     app.add_argument(
         "--difference",
@@ -81,6 +89,7 @@ def run(args: argparse.Namespace) -> int:
             difference=args.difference,
             script=args.script,
             script_args=args.script_args,
+            display=args.display,
         )
     except NoDisplayError as exc:
         raise CliError(str(exc)) from None

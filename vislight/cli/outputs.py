@@ -186,13 +186,15 @@ def write_outputs(
     out: Path | None,
     raw: Path | None,
     pending: PendingOutputs | None = None,
+    display: str = "srgb",
 ) -> None:
-    """``--out`` (8-bit PNG) and ``--raw`` (float32 .npy) of a render (paths from
-    :func:`output_file`), each written atomically, both or neither, and reported on stderr.
-    With ``pending`` they join it (the caller commits)."""
+    """``--out`` (8-bit PNG through the display transform ``display``, sRGB by default) and
+    ``--raw`` (float32 .npy, linear) of a render (paths from :func:`output_file`), each
+    written atomically, both or neither, and reported on stderr. With ``pending`` they join
+    it (the caller commits)."""
     outputs = PendingOutputs() if pending is None else pending
     if out:
-        outputs.add(out, png_bytes(result.rgb8()), "--out")
+        outputs.add(out, png_bytes(result.rgb8(display)), "--out")
     if raw:
         linear = np.ascontiguousarray(result.linear, dtype=np.float32)
         outputs.add(raw, lambda f: np.save(f, linear), "--raw")

@@ -16,7 +16,12 @@ from vislight.app.difference import (
     write_difference_png,
 )
 from vislight.cli.errors import CliError
-from vislight.cli.options import add_scene_options, load_registry, scene_from_args
+from vislight.cli.options import (
+    add_display_option,
+    add_scene_options,
+    load_registry,
+    scene_from_args,
+)
 from vislight.cli.outputs import (
     PendingOutputs,
     json_text,
@@ -45,9 +50,10 @@ def add_parsers(subparsers) -> None:
     pr.add_argument(
         "--out",
         metavar="FILE.png",
-        help="write the image as PNG (linear values clamped to [0, 1]) "
+        help="write the image as PNG, through --display (sRGB unless told otherwise) "
         "(default: render.png unless --raw or --frames is given)",
     )
+    add_display_option(pr)
     pr.add_argument(
         "--raw",
         metavar="FILE.npy",
@@ -83,9 +89,11 @@ def add_parsers(subparsers) -> None:
         "--out",
         default=None,
         metavar="DIR|FILE.png",
-        help="folder for LEFT.png, RIGHT.png and comparison.png (default: out); with "
-        "--difference the heat map with its scale (default: difference.png unless --raw or --json)",
+        help="folder for LEFT.png, RIGHT.png and comparison.png, through --display (sRGB "
+        "unless told otherwise) (default: out); with --difference the heat map with its scale "
+        "(default: difference.png unless --raw or --json)",
     )
+    add_display_option(pc)
     dg = pc.add_argument_group("difference")
     dg.add_argument(
         "--difference",
@@ -142,7 +150,7 @@ def run_render(args: argparse.Namespace) -> int:
             print(json.dumps(timing))
     # All or none: a --save-scene that cannot be written leaves no --out PNG either.
     outputs = PendingOutputs()
-    write_outputs(result, out_path, raw_path, outputs)
+    write_outputs(result, out_path, raw_path, outputs, display=args.display)
     if scene_path:
         outputs.add(scene_path, scene_text, "--save-scene")
     outputs.commit()
@@ -228,7 +236,7 @@ def run_compare(args: argparse.Namespace) -> int:
             r.load(scene, markers=not args.no_markers)
             result = render_converged(r, args.samples)
             warn_bad_pixels(result)
-            images.append(result.rgb8())
+            images.append(result.rgb8(args.display))
     gap = np.full((wh[1], 4, 3), 40, dtype=np.uint8)
     images.append(np.concatenate([images[0], gap, images[1]], axis=1))
     outputs = PendingOutputs()  # the three images all or none

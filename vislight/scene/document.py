@@ -55,7 +55,9 @@ file is this document as TOML (:mod:`vislight.scene.reading`,
     object = "planet"             # the object whose model the two views compare
     linked = true                 # one camera
     exposure = 1.0                # the views' display: the colour shown is the colour times it
-    mark_clipped = false          # mark pixels clipped on screen (both: only where not default)
+    mark_clipped = false          # mark pixels clipped on screen
+    display = "srgb"              # the display transform: srgb, linear or filmic (the three
+                                  # written only where not the default)
     [views.left]                  # the left view: the compared object's own model and values
     model = "minnaert"
     [views.left.params]
@@ -93,6 +95,8 @@ __all__ = [
     "CREASE_ANGLE",
     "SMOOTH_BY_DEFAULT",
     "check_smooth_normals",
+    "DISPLAY_TRANSFORMS",
+    "DEFAULT_DISPLAY",
     "SceneObject",
     "ViewState",
     "Views",
@@ -153,6 +157,12 @@ def check_smooth_normals(value: Any) -> float | bool | None:
         f"smooth_normals: expected false, true or a crease angle in degrees (0 < angle <= 180), "
         f"got {value!r}"
     )
+
+
+#: The views' display transforms (:mod:`vislight.shaders.display`: sRGB, linear, ACES filmic).
+DISPLAY_TRANSFORMS = ("srgb", "linear", "filmic")
+#: The display transform of a view, a session and a PNG file unless told otherwise.
+DEFAULT_DISPLAY = "srgb"
 
 
 def _default_textures() -> dict[str, Any]:
@@ -358,6 +368,9 @@ class Views:
         ``mark_clipped`` changes what is measured or written to image files).
     mark_clipped : bool
         Whether pixels clipped on screen are marked.
+    display : str
+        The display transform the views show the colour through after the exposure (one of
+        :data:`DISPLAY_TRANSFORMS`; :mod:`vislight.shaders.display`).
     """
 
     object: str
@@ -365,11 +378,12 @@ class Views:
     linked: bool = True
     exposure: float = 1.0
     mark_clipped: bool = False
+    display: str = DEFAULT_DISPLAY
 
     def copy(self) -> Views:
         """A copy whose parts can be changed freely."""
         return Views(self.object, self.right.copy(), self.linked, self.exposure,
-                     self.mark_clipped)  # fmt: skip
+                     self.mark_clipped, self.display)  # fmt: skip
 
 
 def _default_objects() -> list[SceneObject]:
@@ -677,4 +691,6 @@ class Scene:
                 out["views"]["exposure"] = float(self.views.exposure)
             if self.views.mark_clipped:
                 out["views"]["mark_clipped"] = True
+            if self.views.display != DEFAULT_DISPLAY:
+                out["views"]["display"] = self.views.display
         return out
