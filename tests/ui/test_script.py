@@ -21,8 +21,10 @@ EXE = os.path.join(os.path.dirname(sys.executable), "vislight")
 def vislight(tmp_path, *args, timeout=240, display=True, unset=()):
     """Run ``vislight ARGS`` (under ``xvfb-run`` with ``display``) as a fresh user, without the
     environment variables ``unset``."""
+    plugins = tmp_path / "plugins"  # empty: the scripts beside it are not plugin files
+    plugins.mkdir(exist_ok=True)
     env = dict(os.environ, HOME=str(tmp_path), XDG_CONFIG_HOME=str(tmp_path),
-               XDG_STATE_HOME=str(tmp_path), VISLIGHT_PLUGINS=str(tmp_path))  # fmt: skip
+               XDG_STATE_HOME=str(tmp_path), VISLIGHT_PLUGINS=str(plugins))  # fmt: skip
     for name in unset:
         env.pop(name, None)
     cmd = ["xvfb-run", "-a", "-s", "-screen 0 1366x768x24", EXE] if display else [EXE]

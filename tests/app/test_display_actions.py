@@ -110,8 +110,8 @@ def test_the_extreme_float32_safe_exposures_are_accepted():
 
 def test_a_view_is_told_the_display_only_when_it_differs():
     calls = []
-    view = SimpleNamespace(exposure=1.0, mark_clipped=False)
-    view.set_display = lambda e, m: calls.append((e, m))
+    view = SimpleNamespace(exposure=1.0, mark_clipped=False, transform="srgb")
+    view.set_display = lambda e, m, t: calls.append((e, m, t))
     s = _scene()
     DisplayActions._show_display(view, s)  # the same: nothing
     s.views.exposure, s.views.mark_clipped = 4.0, True
@@ -119,9 +119,18 @@ def test_a_view_is_told_the_display_only_when_it_differs():
     view.exposure = 4.0
     DisplayActions._show_display(view, s)  # the marks differ
     view.mark_clipped = True
+    DisplayActions._show_display(view, s)  # the same again: nothing
+    s.views.display = "filmic"
+    DisplayActions._show_display(view, s)  # the transform differs
+    view.transform = "filmic"
     DisplayActions._show_display(view, s)
     DisplayActions._show_display(view, Scene())  # no views: the default display
-    assert calls == [(4.0, True), (4.0, True), (1.0, False)]
+    assert calls == [
+        (4.0, True, "srgb"),
+        (4.0, True, "srgb"),
+        (4.0, True, "filmic"),
+        (1.0, False, "srgb"),
+    ]
 
 
 def test_the_legends_colours_are_the_shaders():
