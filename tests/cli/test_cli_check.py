@@ -57,7 +57,8 @@ def test_cli_json_names_term_side_and_worst_input(tmp_path, capsys):
     for r in (r for r in rows.values() if not r["ok"]):
         assert (r["term"], r["side"]) == ("specular", "numpy"), r["case"]
         assert {"n", "l", "v", "params", "gpu", "numpy", "exact"} <= set(r["worst"])
-        assert math.isnan(r["worst"]["numpy"]) and math.isfinite(r["worst"]["gpu"])
+        # NaN is null in JSON (JSON has no NaN): the NumPy side gave NaN, the GPU a number
+        assert r["worst"]["numpy"] is None and math.isfinite(r["worst"]["gpu"])
         failures = {f["term"]: f for f in r["failures"]}
         assert failures["specular"]["side"] == "numpy"
         d = failures["diffuse"]

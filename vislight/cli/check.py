@@ -12,6 +12,7 @@ import numbers
 import sys
 import time
 from dataclasses import asdict
+from typing import Any
 
 from vislight.analysis.check import (
     Row,
@@ -72,11 +73,18 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     return p
 
 
-def _finite_or_null(row: dict) -> dict:
-    return {
-        k: None if isinstance(v, numbers.Real) and not math.isfinite(v) else v
-        for k, v in row.items()
-    }
+def _finite_or_null(value: Any) -> Any:
+    """``value`` with every NaN or infinite number in it null, at any depth (a row's ``worst``
+    input and its ``failures`` hold the two sides' values: JSON has no NaN)."""
+    if isinstance(value, dict):
+        return {k: _finite_or_null(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite_or_null(v) for v in value]
+    if hasattr(value, "tolist") and not isinstance(value, numbers.Real):  # NumPy arrays
+        return _finite_or_null(value.tolist())
+    if isinstance(value, numbers.Real) and not isinstance(value, bool):
+        return value if math.isfinite(value) else None
+    return value
 
 
 def run(args: argparse.Namespace) -> int:
