@@ -56,12 +56,18 @@ def test_job_key_follows_the_job_the_geometry_and_the_models_code():
 
 
 def test_cache_round_trip_and_unreadable_entries(tmp_path, monkeypatch):
-    write_cached("k1", {"error": 0.25, "params": {"sigma": 0.3}}, tmp_path)
-    assert read_cached("k1", tmp_path) == {"error": 0.25, "params": {"sigma": 0.3}}
+    entry = {"name": "oren-nayar", "params": {"sigma": 0.3}, "brdf_l2": 0.25, "rel_rmse": 0.1}
+    write_cached("k1", entry, tmp_path)
+    assert read_cached("k1", tmp_path) == entry
     assert read_cached("absent", tmp_path) is None
     (tmp_path / "bad.json").write_text("{not json")
-    assert read_cached("bad", tmp_path) is None
+    warnings: list[str] = []
+    assert read_cached("bad", tmp_path, warnings) is None
+    write_cached("short", {"error": 0.25}, tmp_path)  # not a job's result: fitted again
+    assert read_cached("short", tmp_path, warnings) is None
+    assert len(warnings) == 2
+    assert "not JSON" in warnings[0] and "no model name" in warnings[1]
     monkeypatch.setenv("VISLIGHT_CACHE", str(tmp_path / "c"))
     assert study_cache_dir() == tmp_path / "c" / "study"
-    write_cached("k2", {"error": 1.0})
-    assert read_cached("k2") == {"error": 1.0}
+    write_cached("k2", entry)
+    assert read_cached("k2") == entry

@@ -217,7 +217,7 @@ def test_exr_size_reads_a_real_file(tmp_path):
 
 
 def test_a_map_wider_than_the_gpu_holds_is_downsampled_with_a_warning(tmp_path, caplog):
-    from vislight.render.envmap import read_radiance
+    from vislight.render.environment_map import read_radiance
 
     width = headers.MAX_ENVIRONMENT_WIDTH + 1
     path = tmp_path / "wide.hdr"

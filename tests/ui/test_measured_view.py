@@ -11,14 +11,20 @@ from vislight.app.materials import show_measured
 
 
 def _grab(win, qtbot, side: str = "left") -> np.ndarray:
-    """The window's grab (``QWidget.grab()``) where ``side``'s view is, RGB uint8."""
-    qtbot.wait(200)
+    """The window's grab (``QWidget.grab()``) where ``side``'s view is, RGB uint8, once the
+    window's layout has settled (a parameter panel grows to its new model's rows a few event
+    loop turns after the model changes, and the views give it the room)."""
+    view = win.views[side].interactor
+    for _ in range(30):
+        size = view.size()
+        qtbot.wait(150)
+        if view.size() == size:
+            break
     win.views[side].render_now()
     img = win.grab().toImage().convertToFormat(QtGui.QImage.Format_RGB888)
     w, h = img.width(), img.height()
     rows = np.frombuffer(img.constBits(), np.uint8, count=img.bytesPerLine() * h)
     g = rows.reshape(h, img.bytesPerLine())[:, : 3 * w].reshape(h, w, 3)
-    view = win.views[side].interactor
     top_left = view.mapTo(win, QtCore.QPoint(0, 0))
     x, y = top_left.x(), top_left.y()
     return g[y : y + view.height(), x : x + view.width()].astype(int)
