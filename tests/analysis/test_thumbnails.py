@@ -71,3 +71,21 @@ def test_an_analytic_models_thumbnail_is_its_view_too(square):
     inside = thumb[..., 3] == 255
     diff = np.abs(shown[inside].astype(int) - thumb[inside, :3].astype(int))
     assert diff.max() <= 1, diff.max()
+
+
+@pytest.mark.parametrize("display", ["linear", "filmic"])
+def test_the_thumbnail_follows_the_views_display_transform(square, display):
+    """Through another transform the thumbnail is the view's picture through it too (the view's
+    PNG through the same NumPy twin of the display stage), and not the sRGB one."""
+    from vislight.render.imageio import to_uint8
+
+    name = "gold-metallic-paint"
+    square.load(thumbnail_scene(Measured.name, {"material": name}))
+    linear = square.render().linear
+    shown = to_uint8(linear, display)[..., :3]
+    thumb = thumbnail(name, SIZE, display)
+    inside = thumb[..., 3] == 255
+    diff = np.abs(shown[inside].astype(int) - thumb[inside, :3].astype(int))
+    assert diff.max() <= 1, f"{display}: {diff.max()} levels apart"
+    srgb = thumbnail(name, SIZE)
+    assert np.abs(srgb[inside, :3].astype(int) - thumb[inside, :3].astype(int)).max() > 20

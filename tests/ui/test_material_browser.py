@@ -74,3 +74,19 @@ def test_thumbnails_are_the_material_lit():
     assert g[0] > 1.3 * g[2]  # gold is warm
     # The white basketball (albedo 0.34, 0.30, 0.20) is brighter and less warm than gold.
     assert w.mean() > g.mean() and w[0] / w[2] < g[0] / g[2]
+
+
+def test_the_thumbnails_are_drawn_again_through_a_new_display_transform(make_main_window, qtbot):
+    win = make_main_window()
+    win.action_materials.trigger()
+    b = win.material_browser
+    b.filter.setText("gold-metallic-paint")
+    qtbot.waitUntil(lambda: "gold-metallic-paint" not in b.pending, timeout=60000)
+    srgb = _icon_pixels(b.items["gold-metallic-paint"])
+    np.testing.assert_array_equal(srgb, thumbnail("gold-metallic-paint", ICON).astype(int))
+    win.model.set_display(transform="linear")
+    qtbot.waitUntil(lambda: "gold-metallic-paint" not in b.pending, timeout=60000)
+    shown = _icon_pixels(b.items["gold-metallic-paint"])
+    want = thumbnail("gold-metallic-paint", ICON, "linear").astype(int)
+    np.testing.assert_array_equal(shown, want)
+    assert np.abs(shown - srgb).max() > 20  # linear is darker in the mid-tones

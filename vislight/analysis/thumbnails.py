@@ -20,6 +20,7 @@ import numpy as np
 from vislight.models.base import LightingModel
 from vislight.scene.document import Scene
 from vislight.scene.lights import Light
+from vislight.shaders.display import display_encode
 from vislight.shaders.equation import shade
 
 __all__ = ["LIGHTS", "MATERIAL", "CAMERA", "lit_sphere", "srgb8", "thumbnail_scene"]
@@ -54,13 +55,15 @@ def lit_sphere(
     material: Mapping[str, Any] | None = None,
     size: int = 48,
     background: tuple[int, int, int] = (0, 0, 0),
+    display: str = "srgb",
 ) -> np.ndarray:
     """A ``size`` x ``size`` RGBA picture (uint8, row 0 at the top) of ``model`` on a sphere.
 
     ``material`` defaults to :data:`MATERIAL` (``ka = 0``, ``kd = 1``, ``ks = 0.5``), the
     ambient light is 0; pixels outside the sphere are ``background`` with alpha 0. The
     picture is what a view shows of :func:`thumbnail_scene` at ``size`` x ``size`` pixels,
-    through the sRGB display transform.
+    through the display transform ``display`` (:func:`vislight.shaders.display.display_encode`;
+    sRGB by default, as the views).
     """
     size = int(size)
     if size < 2:
@@ -75,7 +78,7 @@ def lit_sphere(
     rgb = shade(model, n, n, v, list(LIGHTS), params, mat, ambient=0.0)
     out = np.zeros((size, size, 4), dtype=np.uint8)
     out[..., :3] = background
-    out[inside, :3] = srgb8(rgb)
+    out[inside, :3] = np.round(display_encode(np.nan_to_num(rgb, nan=0.0), display) * 255.0)
     out[inside, 3] = 255
     return out
 

@@ -39,11 +39,12 @@ def show_measured(app: AppModel, side: str, material: str) -> Change:
 
 
 @lru_cache(maxsize=512)
-def thumbnail(material: str, size: int = 48) -> np.ndarray:
+def thumbnail(material: str, size: int = 48, display: str = "srgb") -> np.ndarray:
     """A lit sphere of ``material``, RGBA uint8 (cached): what a view shows of it under the
-    thumbnails' lights and camera (:func:`vislight.analysis.thumbnails.thumbnail_scene`), on
-    any object (a measured material is not scaled by the object's material or textures)."""
+    thumbnails' lights and camera (:func:`vislight.analysis.thumbnails.thumbnail_scene`)
+    through the display transform ``display``, on any object (a measured material is not
+    scaled by the object's material or textures)."""
     measured_data.material(material)  # UnknownMaterialError names the closest ones
-    img = lit_sphere(Measured, {"material": material}, size=size)
+    img = lit_sphere(Measured, {"material": material}, size=size, display=display)
     img.setflags(write=False)
     return img

@@ -100,6 +100,8 @@ class QtMaterialBrowser(QtWidgets.QDialog):
             buttons.addWidget(b)
         lay.addLayout(buttons)
         self.pending = list(self.items)  # materials whose thumbnail is not drawn yet
+        self.display = win.model.display_transform  # the views' transform, as they show it
+        self._unsubscribe = win.model.subscribe(self._on_event)
         self.timer = QtCore.QTimer(self)
         self.timer.setInterval(0)
         self.timer.timeout.connect(self.draw_some)
@@ -112,8 +114,19 @@ class QtMaterialBrowser(QtWidgets.QDialog):
         self.resize(720, 520)
         win.installEventFilter(self)  # closed with the window
 
+    def _on_event(self, event) -> None:
+        """The views' display transform changed: every thumbnail is drawn again through it."""
+        if event.kind == "display" and self.win.model.display_transform != self.display:
+            self.display = self.win.model.display_transform
+            self.pending = self.visible_names() + [
+                n for n in self.items if n not in set(self.visible_names())
+            ]
+            if self.isVisible():
+                self.timer.start()
+
     def eventFilter(self, obj, event) -> bool:  # noqa: N802 - Qt API
         if obj is self.win and event.type() == QtCore.QEvent.Close:
+            self._unsubscribe()
             self.close()
         return False
 
@@ -160,7 +173,7 @@ class QtMaterialBrowser(QtWidgets.QDialog):
                 self.timer.stop()
                 return
             name = self.pending.pop(0)
-            self.items[name].setIcon(_icon(thumbnail(name, ICON)))
+            self.items[name].setIcon(_icon(thumbnail(name, ICON, self.display)))
         if not self.pending:
             self.timer.stop()
 
