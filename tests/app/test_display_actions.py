@@ -137,3 +137,27 @@ def test_the_legends_colours_are_the_shaders():
     assert display.BAD_PIXEL_RGB is compose.BAD_PIXEL_RGB
     assert display.CLIPPED_PIXEL_RGB is compose.CLIPPED_PIXEL_RGB
     assert display.BAD_PIXEL_RGB != display.CLIPPED_PIXEL_RGB
+
+
+def test_the_display_transform_is_a_document_change_shown_in_both_views(make_app, tmp_path):
+    app = make_app()
+    events = []
+    app.subscribe(events.append)
+    assert app.display_transform == "srgb"
+    assert all(sv.transform == "srgb" for sv in app.views.values())
+    app.set_display(exposure=0.5)
+    app.set_display(transform="filmic")  # its own undo step, not merged with the exposure
+    assert app.scene.views.display == "filmic" and app.exposure == 0.5
+    for sv in app.views.values():
+        assert sv.transform == "filmic"
+        assert all(sh.transform == "filmic" for sh in sv.shaders)
+    assert [e.kind for e in events][-2:] == [EventKind.CHANGED, EventKind.DISPLAY]
+    assert events[-2].change.aspects == {"display"}
+    other = make_app(load_scene(app.save(tmp_path / "filmic.toml"), sessions=True))
+    assert other.display_transform == "filmic" and other.views["left"].transform == "filmic"
+    app.undo()
+    assert app.display_transform == "srgb" and app.views["right"].transform == "srgb"
+    assert app.exposure == 0.5
+    with pytest.raises(ValueError, match="srgb, linear, filmic"):
+        app.set_display(transform="gamma")
+    assert app.display_transform == "srgb"

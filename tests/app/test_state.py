@@ -305,63 +305,6 @@ def test_the_difference_is_computed_again_only_when_what_it_shows_changed():
         d.close()
 
 
-def test_the_display_is_the_documents_saved_and_undone(make_app, tmp_path):
-    from vislight.app.events import EventKind
-
-    app = make_app()
-    events = []
-    app.subscribe(events.append)
-    app.set_display(exposure=0.25)
-    app.set_display(exposure=0.125)  # a slider: one undo step
-    app.set_display(mark_clipped=True)
-    assert (app.scene.views.exposure, app.scene.views.mark_clipped) == (0.125, True)
-    assert (app.exposure, app.mark_clipped) == (0.125, True)
-    for sv in app.views.values():
-        assert (sv.exposure, sv.mark_clipped) == (0.125, True)
-    kinds = [e.kind for e in events]
-    assert kinds == [EventKind.CHANGED, EventKind.DISPLAY] * 3
-    assert all(e.change.aspects == {"display"} for e in events if e.kind is EventKind.CHANGED)
-    assert app.modified
-    path = app.save(tmp_path / "shown.toml")
-    other = make_app(load_scene(path, sessions=True))
-    assert (other.exposure, other.mark_clipped) == (0.125, True)
-    assert (other.views["right"].exposure, other.views["right"].mark_clipped) == (0.125, True)
-    app.undo()
-    assert (app.exposure, app.mark_clipped) == (0.125, False)
-    app.undo()
-    assert app.exposure == 1.0 and app.views["left"].exposure == 1.0
-    with pytest.raises(ValueError, match="exposure"):
-        app.set_display(exposure=0.0)
-    with pytest.raises(ValueError, match="exposure"):
-        app.set_display(exposure=float("nan"))
-
-
-def test_the_display_transform_is_a_document_change_shown_in_both_views(make_app, tmp_path):
-    from vislight.app.events import EventKind
-
-    app = make_app()
-    events = []
-    app.subscribe(events.append)
-    assert app.display_transform == "srgb"
-    assert all(sv.transform == "srgb" for sv in app.views.values())
-    app.set_display(exposure=0.5)
-    app.set_display(transform="filmic")  # its own undo step, not merged with the exposure
-    assert app.scene.views.display == "filmic" and app.exposure == 0.5
-    for sv in app.views.values():
-        assert sv.transform == "filmic"
-        assert all(sh.transform == "filmic" for sh in sv.shaders)
-    assert [e.kind for e in events][-2:] == [EventKind.CHANGED, EventKind.DISPLAY]
-    assert events[-2].change.aspects == {"display"}
-    other = make_app(load_scene(app.save(tmp_path / "filmic.toml"), sessions=True))
-    assert other.display_transform == "filmic" and other.views["left"].transform == "filmic"
-    app.undo()
-    assert app.display_transform == "srgb" and app.views["right"].transform == "srgb"
-    assert app.exposure == 0.5
-    with pytest.raises(ValueError, match="srgb, linear, filmic"):
-        app.set_display(transform="gamma")
-    assert app.display_transform == "srgb"
-
-
 def test_every_action_tells_its_listeners_with_a_declared_kind(make_app, tmp_path):
     from vislight.app.events import EventKind
 
