@@ -14,6 +14,18 @@ from vislight.scene import Light, Scene
 pytestmark = pytest.mark.gpu
 
 
+@pytest.fixture(scope="module")
+def renderer():
+    """A renderer of this module's own: its tests take the view apart (the surface buffers'
+    shaders, markers moved by hand, shadow passes), so the session's shared renderer is not
+    theirs to change (in a whole run, tests after these drew wrong with it)."""
+    from vislight.render.offscreen import OffscreenRenderer
+
+    r = OffscreenRenderer((160, 160))
+    yield r
+    r.close()
+
+
 def test_surface_buffers_of_a_sphere_are_its_normals(renderer):
     renderer.load(Scene.single(mesh="sphere", model="lambert", view="front", projection="ortho"))
     before = renderer.render().linear
