@@ -313,8 +313,20 @@ def cli_slices(win, tmp_path):
     return arrays
 
 
+@pytest.fixture
+def wide_dock(make_main_window, qtbot):
+    """The dock in a window wide enough that one degree of a slice panel is several pixels (a
+    cell of two or three pixels is blended with its neighbours where the image is scaled)."""
+    win = make_main_window(size=(1800, 1000))
+    win.action_brdf.trigger()
+    panel = win.brdf_panel
+    qtbot.waitUntil(lambda: panel.draws["polar"] >= 1)
+    qtbot.wait(100)
+    return win, panel
+
+
 def test_the_slice_panels_show_the_clis_values_over_0_to_90_degrees_with_colour_bars(
-    dock, qtbot, tmp_path
+    wide_dock, qtbot, tmp_path
 ):
     """On the screen: each panel's plot area is its image from 0 to 90 degrees on both axes,
     coloured as the CLI's values on the shared (models) or symmetric (difference) scale, and
@@ -323,7 +335,7 @@ def test_the_slice_panels_show_the_clis_values_over_0_to_90_degrees_with_colour_
 
     # The CLI's colour maps (matplotlib's magma is pyqtgraph's own), not the panel's.
     cmaps = [pg.colormap.get("magma")] * 2 + [pg.colormap.getFromMatplotlib("RdBu_r")]
-    win, panel = dock
+    win, panel = wide_dock
     win.model.set_model("left", "phong")
     panel.tabs.setCurrentIndex(TABS.index("slice"))
     qtbot.waitUntil(lambda: panel.draws["slice"] >= 1 and "slice" not in panel._dirty)

@@ -73,8 +73,11 @@ def test_the_screen_shows_linear_grey_through_srgb_linear_and_filmic(make_main_w
     want = round(255 * float(display_encode(np.float32(GREY), "filmic")))
     assert abs(centre(win) - want) <= 1
     assert win.display_transform.currentData() == "filmic"
-    for view in win.views.values():  # the header names the transform
-        assert view.display_label.text() == "filmic (ACES)"
+    # the header names the transform (each view's at its own next frame's end)
+    qtbot.waitUntil(
+        lambda: all(v.display_label.text() == "filmic (ACES)" for v in win.views.values()),
+        timeout=5000,
+    )
     # the probe, what is measured, stays linear
     assert win.model.probe((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 0)["left"] == pytest.approx(
         (GREY,) * 3, abs=1e-4
