@@ -3,14 +3,11 @@ its working folder, the way a case runs vislight, and the app's fixtures (tests/
 
 from __future__ import annotations
 
-import subprocess
-
 import pytest
 from qt_helpers import make_main_window  # noqa: F401 - the fixture
 
 from reliability.catalogue import child_env, in_process, make_workspace, run_cli
-from vislight.cli import main
-from vislight.models import default_registry
+from reliability.in_process import run_main
 
 
 def pytest_configure(config):
@@ -40,17 +37,6 @@ def cli(ws, tmp_path, capfd, monkeypatch):
         argv = [str(a) for a in argv]
         if not in_process(argv):
             return run_cli(argv, ws, env)
-        with monkeypatch.context() as m:
-            m.chdir(ws)
-            for key in ("VISLIGHT_PLUGINS", "VISLIGHT_CACHE", "VISLIGHT_AUTOSAVE"):
-                m.setenv(key, env[key])
-            m.setattr(default_registry(), "errors", [])  # other tests' broken plugins
-            capfd.readouterr()
-            try:
-                rc = main(argv)
-            except SystemExit as exc:  # argparse
-                rc = exc.code
-            out, err = capfd.readouterr()
-        return subprocess.CompletedProcess(argv, rc, out, err)
+        return run_main(argv, ws, tmp_path, monkeypatch, capfd)
 
     return run
