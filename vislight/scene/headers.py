@@ -232,6 +232,13 @@ def texture_size_problem(path: str | os.PathLike, kind: str) -> str | None:
 _RESOLUTION = re.compile(rb"([-+])([XY]) +(-?\d+) +([-+])([XY]) +(-?\d+)")
 
 
+def _check_map_bytes(path: str | os.PathLike) -> None:
+    """:class:`HeaderError` where an environment map file is over the size limit."""
+    size = os.path.getsize(path)
+    if size > MAX_ENVIRONMENT_BYTES:
+        raise HeaderError(f"{size} bytes; vislight reads maps of at most {MAX_ENVIRONMENT_BYTES}")
+
+
 def radiance_size(path: str | os.PathLike) -> tuple[int, int]:
     """The width and height of a Radiance RGBE (``.hdr``) file, its data checked complete.
 
@@ -254,9 +261,7 @@ def radiance_size(path: str | os.PathLike) -> tuple[int, int]:
     HeaderError
         Not a Radiance file, a damaged header, a refused size, or truncated data.
     """
-    size = os.path.getsize(path)
-    if size > MAX_ENVIRONMENT_BYTES:
-        raise HeaderError(f"{size} bytes; vislight reads maps of at most {MAX_ENVIRONMENT_BYTES}")
+    _check_map_bytes(path)
     with open(path, "rb") as f:
         head = f.read(_HEADER_BYTES)
         if not head.startswith(b"#?"):
@@ -334,9 +339,7 @@ def exr_size(path: str | os.PathLike) -> tuple[int, int]:
     HeaderError
         Not an OpenEXR file, no ``dataWindow``, or a refused size.
     """
-    size = os.path.getsize(path)
-    if size > MAX_ENVIRONMENT_BYTES:
-        raise HeaderError(f"{size} bytes; vislight reads maps of at most {MAX_ENVIRONMENT_BYTES}")
+    _check_map_bytes(path)
     with open(path, "rb") as f:
         head = f.read(_HEADER_BYTES)
     if head[:4] != b"\x76\x2f\x31\x01":
