@@ -7,7 +7,8 @@ set -eu
 
 PKGS="xvfb xauth libxcb-icccm4 libxcb-keysyms1 libxcb-image0 libxcb-render-util0 libxcb-shape0
 libxcb-xkb1 libxcb-cursor0 libxcb-randr0 libxcb-xfixes0 libxcb-sync1 libxcb-xinerama0 libxkbcommon0
-libxkbcommon-x11-0 libfontconfig1 libdbus-1-3 libegl1 libgl1 libegl-mesa0 libglx-mesa0 libgl1-mesa-dri"
+libxkbcommon-x11-0 libfontconfig1 libdbus-1-3 libegl1 libgl1 libegl-mesa0 libglx-mesa0 libgl1-mesa-dri
+glslang-tools spirv-tools"
 
 if ! command -v dpkg-query >/dev/null 2>&1; then
     echo "sysdeps: not a Debian system; make sure Xvfb, Qt's xcb libraries and Mesa EGL are installed" >&2

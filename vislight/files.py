@@ -21,6 +21,9 @@ written there. :func:`stage_write` writes a file without showing it (its
 every :func:`atomic_write` is staged and the renames happen only when the block ends
 without an error: several outputs of one command are written all or none (short of a
 crash between two renames).
+
+:func:`cache_dir` is where vislight keeps what it can compute again (reference renders, study
+jobs, instruction counts), outside the repository.
 """
 
 from __future__ import annotations
@@ -40,6 +43,7 @@ __all__ = [
     "StagedFile",
     "all_or_none",
     "atomic_write",
+    "cache_dir",
     "check_writable",
     "output_target",
     "stage_write",
@@ -421,3 +425,14 @@ def atomic_write(
         pending.append(staged)
         return staged.path
     return staged.commit()
+
+
+def cache_dir(kind: str = "reference") -> Path:
+    """Where vislight caches ``kind`` (reference renders; ``"study"``: study jobs; ``"ops"``:
+    instruction counts), outside the repository: ``$VISLIGHT_CACHE/<kind>``, else
+    ``$XDG_CACHE_HOME/vislight/<kind>`` (``~/.cache/vislight/<kind>``)."""
+    env = os.environ.get("VISLIGHT_CACHE")
+    if env:
+        return Path(env) / kind
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "vislight" / kind

@@ -49,12 +49,15 @@ from typing import Any
 
 import numpy as np
 
-from vislight.analysis.cost_reference import image_table, study_reference
+from vislight.analysis.cost_reference import image_table, refine_study_reference, study_reference
 from vislight.analysis.fit import BRDFTable, brdf_l2, fit_model, object_mask, rel_rmse
+from vislight.analysis.noise import net_error, reference_noise
+from vislight.analysis.ops import renderer_ops
 from vislight.models import default_registry
 from vislight.models.base import LightingModel
 from vislight.reference import ReferenceCancelled, ReferenceResult
 from vislight.reference.presets import check_reference, is_measured
+from vislight.reference.refine import DEFAULT_BUDGET
 from vislight.render.accumulate import DEFAULT_SAMPLES, render_converged
 from vislight.render.gbuffer import surface_buffers
 from vislight.render.offscreen import OffscreenRenderer
@@ -131,6 +134,10 @@ class StudyConfig:
         Environment samples per pixel of each Monte Carlo model's image and timed frame.
     spp_steps : tuple of int
         The samples per pixel of the environment rows.
+    reference_budget : float
+        Seconds of rendering the Mitsuba reference may take in all: it is refined (samples
+        doubled) until its noise is below a quarter of the smallest model error net of it, or
+        this budget is spent (0: no refinement, it stops at ``max_spp`` or ``target_error``).
     fits : tuple of str, optional
         Where to fit every model, of :data:`FITS`: ``"brdf"`` (the BRDF table) and/or
         ``"image"`` (the object's pixels); default both for a measured reference, BRDF space
@@ -154,6 +161,7 @@ class StudyConfig:
     samples: int = DEFAULT_SAMPLES
     spp_steps: tuple[int, ...] = SPP_STEPS
     fits: tuple[str, ...] | None = None
+    reference_budget: float = DEFAULT_BUDGET
 
 
 @dataclass
@@ -177,6 +185,14 @@ class ModelCost:
     #: Where the parameters were fitted: ``"brdf"`` (Ngan's BRDF-space L2) or ``"image"``
     #: (least squares over the object's pixels in the study's scene).
     fit: str = "brdf"
+    #: The instruction counts of the program the row's image was rendered with
+    #: (:mod:`vislight.shaders.spirv`); None without the tools.
+    ops: dict[str, float] | None = None
+    #: The reference's own relative noise over the object's pixels, and ``rel_rmse`` net of it
+    #: with its 95 % interval (:mod:`vislight.analysis.noise`).
+    reference_noise: float = 0.0
+    rel_rmse_net: float = math.nan
+    rel_rmse_net_ci: tuple[float, float] = (math.nan, math.nan)
 
     @property
     def below_noise(self) -> bool:
@@ -213,9 +229,15 @@ class ModelCost:
             "below_noise": self.below_noise,
             "ratio_to_lambert": self.ratio_to_lambert,
             "rel_rmse": None if "rel_rmse" in undefined else self.rel_rmse,
+            "reference_noise": _finite_or_none(self.reference_noise),
+            "rel_rmse_net": None if "rel_rmse" in undefined else _finite_or_none(self.rel_rmse_net),
+            "rel_rmse_net_ci": None
+            if "rel_rmse" in undefined or not all(map(math.isfinite, self.rel_rmse_net_ci))
+            else list(self.rel_rmse_net_ci),
             "brdf_l2": None if "brdf_l2" in undefined else self.brdf_l2,
             "compile_ms": self.compile_ms,
             "fit": self.fit,
+            "ops": self.ops,
         }
         if undefined:  # only where there is one: other reports unchanged
             row["undefined"] = undefined
@@ -253,6 +275,8 @@ class StudyResult:
                 "seconds": ref.seconds,
                 "cached": ref.cached,
                 "history": ref.history,
+                "ended_by": ref.ended_by,
+                "noise": _finite_or_none(self.reference_noise()),
             },
             "models": [m.to_json() for m in self.models],
             "baseline_ms_per_frame": self.baseline_ms,
@@ -263,6 +287,10 @@ class StudyResult:
             out["environment"] = self.environment
             out["samples"] = self.samples
         return out
+
+    def reference_noise(self) -> float:
+        """The reference's relative noise over the object's interior pixels (0: exact)."""
+        return reference_noise(self.reference.image, self.reference.variance, self.mask)
 
     def model(self, name: str, fit: str | None = None) -> ModelCost:
         """The row of model ``name`` (of fit ``fit``; default: its first row)."""
@@ -395,7 +423,11 @@ def run_study(
         # 2. fits, in each space asked for
         fits = _fit_all(jobs, tables, report, cancel)
         # 3. images and errors (converged under an environment); 4. timing (first fit's values)
-        images, mask, shaded = _fitted_images(r, scene, jobs, fits, reference, config, cancel)
+        images, mask, shaded, ops = _fitted_images(r, scene, jobs, fits, reference, config, cancel)
+        # 3b. the reference refined until its noise is below the models' errors (or its budget)
+        reference = refine_study_reference(
+            config, scene, reference, images.values(), mask, report, cancel
+        )
         configs = _timing_configs(models, fits, fits_wanted[0])
         device = r.device  # known once a frame is rendered
         spp_rows = (
@@ -408,7 +440,7 @@ def run_study(
     compile_ms = _compile_times(models, scene, config, report, cancel)
     rows = [
         _model_row(m, fit, fits[fit, m.name], times, images[fit, m.name], shaded, compile_ms,
-                   reference, mask, tables["brdf"])
+                   reference, mask, tables["brdf"], ops[fit, m.name])
         for fit, m in jobs
     ]  # fmt: skip
     report(1.0, "study done")
@@ -501,18 +533,21 @@ def _fit_all(jobs, tables, report, cancel) -> dict[tuple[str, str], Any]:
 
 def _fitted_images(r, scene, jobs, fits, reference, config, cancel):
     """Step 3: each job's image with its fitted values (``samples`` per pixel under an
-    environment), the object's interior mask and its shaded pixels."""
+    environment), the object's interior mask, its shaded pixels and each job's instruction
+    counts (of the program the image was rendered with)."""
     images: dict[tuple[str, str], np.ndarray] = {}
+    ops: dict[tuple[str, str], dict[str, float] | None] = {}
     mask, shaded = None, 0
     for f, m in jobs:
         _check_cancel(cancel)
         _setup(r, scene, m, fits[f, m.name].params, fits[f, m.name].material)
         res = render_converged(r, config.samples)
         images[f, m.name] = res.linear
+        ops[f, m.name] = renderer_ops(r)
         if mask is None:
             mask = object_mask(res.coverage, reference.coverage)
             shaded = int(res.coverage.sum())
-    return images, mask, shaded
+    return images, mask, shaded, ops
 
 
 def _timing_configs(models, fits, first: str) -> list[tuple[str, type[LightingModel], dict, dict]]:
@@ -562,7 +597,9 @@ def _compile_times(models, scene, config, report, cancel) -> dict[str, float | N
     return compile_ms
 
 
-def _model_row(m, fit, f, times, image, shaded, compile_ms, reference, mask, table) -> ModelCost:
+def _model_row(
+    m, fit, f, times, image, shaded, compile_ms, reference, mask, table, ops
+) -> ModelCost:
     """The row of model ``m`` fitted in ``fit`` space (values ``f``): its costs over the flat
     baseline's, its ratio to Lambert's, its errors."""
     per_pixel = 1e6 / max(shaded, 1)
@@ -575,6 +612,7 @@ def _model_row(m, fit, f, times, image, shaded, compile_ms, reference, mask, tab
         ratio = shading / lam[0] if shading_ci[0] > 0 and lam[1][0] > 0 else None
     else:
         ratio = None
+    err = net_error(image, reference.image, reference.variance, mask, reference.chunks)
     return ModelCost(
         name=m.name,
         label=m.label,
@@ -590,6 +628,10 @@ def _model_row(m, fit, f, times, image, shaded, compile_ms, reference, mask, tab
         ms_per_frame_ci=median_interval(times[m.name]),
         ns_per_pixel_ci=(max(shading_ci[0], 0.0) * per_pixel, shading_ci[1] * per_pixel),
         fit=fit,
+        ops=ops,
+        reference_noise=err.noise,
+        rel_rmse_net=err.net,
+        rel_rmse_net_ci=err.net_ci,
     )
 
 
@@ -605,6 +647,7 @@ def _spp_rows(r, scene, configs, reference, mask, steps, cancel) -> list[dict[st
             _check_cancel(cancel)
             r.view.set_env_samples(0, int(n))
             img = r.render().linear
+            err = net_error(img, reference.image, reference.variance, mask, reference.chunks)
             ms = []
             for _ in range(3):
                 t0 = time.perf_counter()
@@ -616,6 +659,7 @@ def _spp_rows(r, scene, configs, reference, mask, steps, cancel) -> list[dict[st
                     "model": name,
                     "spp": int(n),
                     "rel_rmse": _finite_or_none(rel_rmse(img, reference.image, mask)),
+                    "rel_rmse_net": _finite_or_none(err.net),
                     "ms_per_frame": statistics.median(ms),
                 }
             )

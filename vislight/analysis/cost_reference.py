@@ -6,19 +6,34 @@ point, directional and spot lights without shadows (the study's direct case) is
 exact: its network at every pixel (:func:`vislight.reference.exact.exact_reference`);
 anything that needs integration (the path integrator) renders with Mitsuba and a
 BSDF plugin evaluating the same network (:mod:`vislight.reference.child`).
+
+A Mitsuba reference is then refined (:func:`refine_study_reference`) until its noise is below a
+quarter of the smallest model error, net of that noise (:mod:`vislight.analysis.noise`), or its
+time budget (``StudyConfig.reference_budget``) is spent.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import math
+
 import numpy as np
 
 from vislight.analysis.fit import ImageTable, object_mask
-from vislight.reference import ReferenceResult, render_reference, spec_from_scene
+from vislight.analysis.noise import net_error, reference_noise
+from vislight.reference import ReferenceResult, ReferenceSpec, render_reference, spec_from_scene
 from vislight.reference.exact import exact_reference, light_in_view, needs_integration
 from vislight.reference.presets import is_measured, measured_reference
+from vislight.reference.refine import refine_reference
 from vislight.render.gbuffer import SurfaceBuffers, surface_buffers
 
-__all__ = ["study_reference", "image_table", "MAX_IMAGE_PIXELS"]
+__all__ = [
+    "study_reference",
+    "refine_study_reference",
+    "smallest_error",
+    "image_table",
+    "MAX_IMAGE_PIXELS",
+]
 
 #: Pixels of an image-space fit at most (a regular subsample of the object's interior).
 MAX_IMAGE_PIXELS = 8192
@@ -36,7 +51,18 @@ def study_reference(
             ref, buffers = exact_reference(renderer, m, config.brdf_samples)
             progress(0.6, f"reference: exact, {ref.seconds:.1f} s")
             return ref, buffers
-    spec = spec_from_scene(
+    ref = render_reference(
+        _spec(config, scene),
+        progress=lambda f, m: progress(0.6 * f, m),
+        cancel=cancel,
+        use_cache=config.use_cache,
+    )
+    return ref, surface_buffers(renderer) if need_buffers else None
+
+
+def _spec(config, scene) -> ReferenceSpec:
+    """The Mitsuba reference of ``config`` for the study scene ``scene``."""
+    return spec_from_scene(
         scene,
         config.size,
         config.preset,
@@ -46,13 +72,47 @@ def study_reference(
         target_error=config.target_error,
         brdf_samples=config.brdf_samples,
     )
-    ref = render_reference(
-        spec,
-        progress=lambda f, m: progress(0.6 * f, m),
+
+
+def smallest_error(reference: ReferenceResult, images, mask) -> float:
+    """The smallest error net of ``reference``'s noise of ``images`` (NaN where none is
+    finite)."""
+    errors = [
+        net_error(img, reference.image, reference.variance, mask, reference.chunks).net
+        for img in images
+    ]
+    errors = [e for e in errors if math.isfinite(e)]
+    return min(errors) if errors else float("nan")
+
+
+def refine_study_reference(
+    config, scene, reference: ReferenceResult, images, mask, progress, cancel
+) -> ReferenceResult:
+    """``reference`` refined until its noise is below a quarter of the smallest model error
+    (net of the noise) of ``images`` or after ``config.reference_budget`` seconds of rendering
+    (:func:`vislight.reference.refine.refine_reference`); as it is where the budget is 0 or
+    the reference is exact (``ended_by`` says which)."""
+    if reference.variance is None:
+        return dataclasses.replace(reference, ended_by="exact")
+    budget = float(config.reference_budget or 0.0)
+    if budget <= 0:
+        return reference
+    images = list(images)
+
+    def enough(ref: ReferenceResult) -> bool:
+        smallest = smallest_error(ref, images, mask)
+        noise = reference_noise(ref.image, ref.variance, mask)
+        return math.isfinite(smallest) and noise < smallest / 4.0
+
+    return refine_reference(
+        _spec(config, scene),
+        reference,
+        enough,
+        budget,
+        progress=lambda f, m: progress(0.7, m),
         cancel=cancel,
         use_cache=config.use_cache,
     )
-    return ref, surface_buffers(renderer) if need_buffers else None
 
 
 def image_table(

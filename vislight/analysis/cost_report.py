@@ -13,7 +13,27 @@ import numpy as np
 from vislight.analysis.cost import ModelCost, StudyResult
 from vislight.files import atomic_write
 
-__all__ = ["format_table", "format_ns", "pareto_front", "write_plot"]
+__all__ = [
+    "format_table",
+    "format_ns",
+    "format_net",
+    "format_ops",
+    "ended_by_line",
+    "pareto_front",
+    "write_plot",
+    "COSTS",
+]
+
+#: The plot's x-axes: ms per frame, or the weighted instruction count.
+COSTS = ("time", "ops")
+#: What ended the reference's sampling, in words (:attr:`ReferenceResult.ended_by`).
+ENDED_BY = {
+    "noise": "its noise fell below a quarter of the smallest model error",
+    "budget": "the time budget (--reference-budget) was spent",
+    "target": "its estimated error reached --target-error",
+    "spp": "it reached --spp (no refinement)",
+    "exact": "it is exact (no noise)",
+}
 
 
 def _fmt_params(m: ModelCost) -> str:
@@ -37,6 +57,31 @@ def format_ns(m: ModelCost) -> str:
     return f"{m.ns_per_pixel:.1f} [{lo:.1f}, {hi:.1f}]"
 
 
+def format_net(m: ModelCost) -> str:
+    """A model's error net of the reference's noise with its 95 % interval."""
+    lo, hi = m.rel_rmse_net_ci
+    if not math.isfinite(m.rel_rmse_net):
+        return "-"
+    if lo == hi:
+        return f"{m.rel_rmse_net:.2%}"
+    return f"{m.rel_rmse_net:.2%} [{lo:.2%}, {hi:.2%}]"
+
+
+def format_ops(ops: dict | None) -> str:
+    """The weighted instruction count (FMA equivalents), or "-" without the tools."""
+    return "-" if not ops else f"{ops['weighted']:.0f}"
+
+
+def ended_by_line(result: StudyResult) -> str:
+    """The line saying the reference's noise and what ended its sampling."""
+    ref = result.reference
+    why = ENDED_BY.get(ref.ended_by, ref.ended_by)
+    return (
+        f"reference noise over the object {result.reference_noise():.2%} at {ref.spp} spp; "
+        f"sampling ended: {why}"
+    )
+
+
 def format_table(result: StudyResult) -> str:
     """The study as a text table (the rows of ``vislight cost``)."""
     ref = result.reference
@@ -49,6 +94,7 @@ def format_table(result: StudyResult) -> str:
         f"device: {result.device}",
         f"reference: {result.preset}, {ref.integrator}, {ref.variant}, {sampling}"
         f"{' (cached)' if ref.cached else f', {ref.seconds:.1f} s'}",
+        ended_by_line(result),
         f"{result.size[0]}x{result.size[1]}, {result.shaded_pixels} shaded pixels, flat baseline "
         f"{result.baseline_ms:.2f} ms/frame",
         "",
@@ -59,7 +105,9 @@ def format_table(result: StudyResult) -> str:
         "ms/frame",
         "ns/pixel [95 %]",
         "x Lambert",
+        "ops",
         "image err",
+        "net of ref noise [95 %]",
         "BRDF err",
     )
     both = any(m.fit != "brdf" for m in result.models)
@@ -72,7 +120,9 @@ def format_table(result: StudyResult) -> str:
                 f"{m.ms_per_frame:.2f}",
                 format_ns(m),
                 "-" if m.ratio_to_lambert is None else f"{m.ratio_to_lambert:.2f}",
+                format_ops(m.ops),
                 f"{m.rel_rmse:.2%}",
+                format_net(m),
                 f"{m.brdf_l2:.4f}",
             )
         )
@@ -101,11 +151,14 @@ def _environment_lines(result: StudyResult) -> list[str]:
     ]
     if result.samples:
         lines.append("samples per pixel (one frame of that many):")
-        lines.append(f"  {'model':<24} {'spp':>5} {'ms/frame':>10} {'image err':>10}")
+        lines.append(
+            f"  {'model':<24} {'spp':>5} {'ms/frame':>10} {'image err':>10} {'net err':>10}"
+        )
         for row in result.samples:
+            net = row.get("rel_rmse_net")
             lines.append(
                 f"  {row['model']:<24} {row['spp']:>5} {row['ms_per_frame']:>10.2f} "
-                f"{row['rel_rmse']:>10.2%}"
+                f"{row['rel_rmse']:>10.2%} {'-' if net is None else f'{net:.2%}':>10}"
             )
     history = result.reference.history
     if history:
@@ -129,12 +182,17 @@ def pareto_front(points: Sequence[tuple[float, float]]) -> list[int]:
     return front
 
 
-def write_plot(result: StudyResult | dict, path: str | Path) -> Path:
-    """The Pareto plot: ms/frame against relative RMSE, log axes, one labelled point per model,
-    the reference's own error against its render time (spp doubling), and the Pareto front.
+def write_plot(result: StudyResult | dict, path: str | Path, cost: str = "time") -> Path:
+    """The Pareto plot: ms/frame (``cost="ops"``: the weighted instruction count) against
+    relative RMSE, log axes, one labelled point per model, the reference's own error against its
+    render time (spp doubling; on the time axis only), its noise floor and the Pareto front.
 
-    ``result`` is a :class:`StudyResult` or its JSON report (:meth:`StudyResult.to_json`).
+    ``result`` is a :class:`StudyResult` or its JSON report (:meth:`StudyResult.to_json`). On
+    the ops axis a model without counts (the tools missing) is left out; with none at all the
+    plot is by time.
     """
+    if cost not in COSTS:
+        raise ValueError(f"unknown cost {cost!r} (costs: {', '.join(COSTS)})")
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -143,19 +201,28 @@ def write_plot(result: StudyResult | dict, path: str | Path) -> Path:
     doc = result.to_json() if isinstance(result, StudyResult) else result
     models = doc["models"]
     ref = doc["reference"]
+    if cost == "ops":
+        models = [m for m in models if m.get("ops")]
+        if not models:  # no counts (the tools are missing): by time
+            cost, models = "time", doc["models"]
     fig = Figure(figsize=(8, 5.5), dpi=110)
     ax = fig.add_subplot(1, 1, 1)
-    pts = [(m["ms_per_frame"], max(m["rel_rmse"], 1e-6)) for m in models]
-    _plot_models(ax, models, pts)
+    pts = [(_cost_of(m, cost), max(m["rel_rmse"] or 0.0, 1e-6)) for m in models]
+    _plot_models(ax, models, pts, with_ci=cost == "time")
     label_ys = _label_models(ax, models, pts)
     _plot_front(ax, pts)
-    hy = _plot_reference(ax, ref)
+    hy = _plot_reference(ax, ref) if cost == "time" else []
+    hy += _plot_noise_floor(ax, ref)
     ax.set_xscale("log")
     ax.set_yscale("log")
     tops = [p[1] for p in pts] + label_ys + hy
     if tops:
         ax.set_ylim(top=max(tops) * 2.5)  # room for the label column below the title
-    ax.set_xlabel("time per frame [ms]")
+    ax.set_xlabel(
+        "time per frame [ms]"
+        if cost == "time"
+        else "weighted instructions of the fragment shader [FMA equivalents]"
+    )
     ax.set_ylabel("relative RMSE vs converged reference")
     size = doc.get("size", ["?", "?"])
     ax.set_title(
@@ -174,8 +241,31 @@ def write_plot(result: StudyResult | dict, path: str | Path) -> Path:
     return atomic_write(path, buf.getvalue())
 
 
-def _plot_models(ax, models: list[dict], pts: list[tuple[float, float]]) -> None:
-    """One point per model at ``pts`` (ms/frame, error), with its time's 95 % interval."""
+def _cost_of(m: dict, cost: str) -> float:
+    """A model's x: its ms per frame or its weighted instruction count."""
+    return m["ms_per_frame"] if cost == "time" else max(float(m["ops"]["weighted"]), 1.0)
+
+
+def _plot_noise_floor(ax, ref: dict) -> list[float]:
+    """The reference's noise over the object as a horizontal line (none when exact)."""
+    noise = ref.get("noise")
+    if not noise:
+        return []
+    ax.axhline(
+        noise,
+        color="tab:red",
+        ls=":",
+        lw=1.2,
+        zorder=1,
+        label=f"reference noise floor ({noise:.2%}, {ref.get('spp', '?')} spp)",
+    )
+    return [noise]
+
+
+def _plot_models(
+    ax, models: list[dict], pts: list[tuple[float, float]], with_ci: bool = True
+) -> None:
+    """One point per model at ``pts`` (cost, error), with its time's 95 % interval."""
     ax.scatter(
         [p[0] for p in pts],
         [p[1] for p in pts],
@@ -184,7 +274,7 @@ def _plot_models(ax, models: list[dict], pts: list[tuple[float, float]]) -> None
         label="local models (fitted)",
     )
     ci = [m.get("ms_per_frame_ci") for m in models]
-    if all(c for c in ci):  # the 95 % interval of each time
+    if with_ci and all(c for c in ci):  # the 95 % interval of each time
         ax.errorbar(
             [p[0] for p in pts],
             [p[1] for p in pts],

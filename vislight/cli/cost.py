@@ -17,6 +17,7 @@ from vislight.analysis.cost import (
     run_study,
 )
 from vislight.analysis.cost_report import format_table, write_plot
+from vislight.analysis.ops import missing_tools_message
 from vislight.cli.errors import CliError
 from vislight.cli.options import (
     add_environment_options,
@@ -28,6 +29,7 @@ from vislight.cli.outputs import ProgressBar, output_file, write_json_and_plot
 from vislight.cli.values import MAX_FRAMES, MAX_SAMPLES, MAX_SPP, positive_int, size
 from vislight.reference import PRESETS
 from vislight.reference.presets import is_measured, measured_reference
+from vislight.reference.refine import DEFAULT_BUDGET
 from vislight.scene.document import Scene
 from vislight.scene.reading import load_scene
 
@@ -127,6 +129,22 @@ def _add_measurement_options(p: argparse.ArgumentParser) -> None:
         "(default: %(default)s)",
     )
     p.add_argument(
+        "--reference-budget",
+        type=float,
+        default=DEFAULT_BUDGET,
+        metavar="S",
+        help="refine the reference (doubling its samples) until its noise is below a quarter of "
+        "the smallest model error or after S seconds of rendering in all; 0: no refinement, "
+        "it stops at --spp or --target-error (default: %(default)s)",
+    )
+    p.add_argument(
+        "--cost",
+        choices=("time", "ops"),
+        default="time",
+        help="the plot's x-axis: ms per frame, or the weighted instruction count of each "
+        "model's composed fragment shader (FMA equivalents) (default: %(default)s)",
+    )
+    p.add_argument(
         "--no-cache", action="store_true", help="render the reference again, ignoring the cache"
     )
     p.add_argument(
@@ -154,6 +172,13 @@ def run(args: argparse.Namespace) -> int:
     positive_int(args.samples, "--samples", MAX_SAMPLES)
     if not (math.isfinite(args.target_error) and args.target_error >= 0):
         raise CliError(f"--target-error must be a number >= 0, got {args.target_error!r}")
+    if not (math.isfinite(args.reference_budget) and args.reference_budget >= 0):
+        raise CliError(
+            f"--reference-budget must be a number of seconds >= 0, got {args.reference_budget!r}"
+        )
+    ops_message = missing_tools_message()
+    if ops_message is not None:
+        print(f"vislight: warning: {ops_message}", file=sys.stderr)
     wh = size(args.size)
     json_path = output_file(args.json, "--json")
     plot_path = output_file(args.plot, "--plot")
@@ -180,6 +205,7 @@ def run(args: argparse.Namespace) -> int:
         environment=environment,
         samples=args.samples,
         fits=None if args.fit is None else (FITS if args.fit == "both" else (args.fit,)),
+        reference_budget=args.reference_budget,
     )
     try:
         with ProgressBar() as bar:
@@ -192,5 +218,7 @@ def run(args: argparse.Namespace) -> int:
         for key, why in m.undefined().items():
             print(f"vislight: warning: {m.name} ({m.fit} fit): {key} is undefined: {why} "
                   "(null in --json)", file=sys.stderr)  # fmt: skip
-    write_json_and_plot(result.to_json(), json_path, plot_path, lambda p: write_plot(result, p))
+    write_json_and_plot(
+        result.to_json(), json_path, plot_path, lambda p: write_plot(result, p, cost=args.cost)
+    )
     return 0

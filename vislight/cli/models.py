@@ -6,6 +6,7 @@ import argparse
 import json
 import sys
 
+from vislight.analysis.ops import all_model_ops, missing_tools_message
 from vislight.cli.errors import EXIT_ERROR
 from vislight.cli.options import add_plugins_option, load_registry
 from vislight.models import Registry
@@ -30,7 +31,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "--json",
         action="store_true",
         help="print a JSON list of "
-        "{name, label, terms, params: [{name, type, default, min, max, ...}]}",
+        "{name, label, terms, params: [{name, type, default, min, max, ...}], ops: {arithmetic, "
+        "transcendental, texture, control, weighted}} (ops: the instruction counts of the "
+        "model's composed fragment shader at its default values; null without glslangValidator "
+        "and spirv-tools)",
     )
     add_plugins_option(p)
     p.add_argument(
@@ -49,10 +53,12 @@ def run(args: argparse.Namespace) -> int:
         failures = check_models(reg)
     if args.json:
         out = []
+        ops = _model_ops(reg, failures)
         for m in reg:
             d = m.describe()
             if args.check:
                 d["compiles"] = m.name not in failures
+            d["ops"] = ops.get(m.name)
             out.append(d)
         print(json.dumps(out, indent=2))
     else:
@@ -85,6 +91,21 @@ def run(args: argparse.Namespace) -> int:
     for _name, reason in failures.items():
         print(f"vislight: error: {reason}", file=sys.stderr)
     return EXIT_ERROR if failures else 0
+
+
+def _model_ops(reg: Registry, failures: dict[str, str]) -> dict[str, dict | None]:
+    """Each model's instruction counts at its default values (None where the tools are missing,
+    with one line saying so on stderr, or where its GLSL fails)."""
+    message = missing_tools_message()
+    if message is not None:
+        print(f"vislight: warning: {message}", file=sys.stderr)
+        return {}
+    names = [m.name for m in reg if m.name not in failures]
+    try:
+        return all_model_ops(names, reg)
+    except ShaderCompileError as exc:
+        print(f"vislight: warning: instruction counts left out: {exc}", file=sys.stderr)
+        return {}
 
 
 def check_models(reg: Registry) -> dict[str, str]:

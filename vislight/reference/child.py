@@ -351,13 +351,16 @@ def _render_progressively(mi, scene, settings: Mapping[str, Any], q) -> dict[str
     s2 = np.zeros((h, w, 3))
     alpha = np.zeros((h, w))
     k = 0
+    first = int(settings.get("first_chunk", 0))  # a refinement batch: chunks after another's
     chunk = settings["chunk_spp"]
     checkpoint = settings["min_spp"]
     history = []
     err = float("nan")
+    ended_by = "spp"
     while True:
         img = np.array(
-            mi.render(scene, seed=settings["seed"] * 100003 + k, spp=chunk), dtype=np.float64
+            mi.render(scene, seed=settings["seed"] * 100003 + first + k, spp=chunk),
+            dtype=np.float64,
         )
         k += 1
         s1 += img[..., :3]
@@ -371,6 +374,7 @@ def _render_progressively(mi, scene, settings: Mapping[str, Any], q) -> dict[str
             )
             checkpoint *= 2
             if err <= settings["target_error"] or spp >= settings["max_spp"]:
+                ended_by = "target" if err <= settings["target_error"] else "spp"
                 q.put(("progress", spp, spp, err))
                 break
         q.put(("progress", spp, settings["max_spp"], err))
@@ -379,17 +383,29 @@ def _render_progressively(mi, scene, settings: Mapping[str, Any], q) -> dict[str
         "image": (s1 / k).astype(np.float32),
         "coverage": (alpha / k).astype(np.float32),
         "spp": k * chunk,
+        "chunks": k,
+        "ended_by": ended_by,
+        "variance": _variance_of_mean(s1, s2, k).astype(np.float32),
         "estimated_error": err,
         "seconds": seconds,
         "history": json.dumps(history),
     }
 
 
+def _variance_of_mean(s1, s2, k: int) -> np.ndarray:
+    """Each pixel's estimated variance of the mean of ``k`` chunks (sums ``s1`` of the chunks,
+    ``s2`` of their squares): the chunks' sample variance over ``k``."""
+    mean = s1 / k
+    if k < 2:
+        return np.zeros_like(mean)
+    return np.maximum(s2 / k - mean**2, 0.0) * k / (k - 1) / k
+
+
 def _estimated_error(s1, s2, alpha, k: int) -> float:
     """The mean's relative RMS standard error over the object's pixels after ``k`` chunks
     (sums ``s1`` of the chunks, ``s2`` of their squares, ``alpha`` of their coverage)."""
     mean = s1 / k
-    var_mean = np.maximum(s2 / k - mean**2, 0.0) * k / (k - 1) / k if k > 1 else np.zeros_like(mean)
+    var_mean = _variance_of_mean(s1, s2, k)
     inside = (alpha / k) > 0.999
     if not inside.any():
         return 0.0

@@ -103,6 +103,7 @@ def exact_reference(
             history=[],
             seconds=time.perf_counter() - t0,
             variant="exact",
+            ended_by="exact",
             integrator="exact: the network at every pixel (NumPy)",
             brdf=measured_brdf_table(m, brdf_samples, seed) if brdf_samples > 0 else None,
             key=key,

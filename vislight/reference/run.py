@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from vislight.files import atomic_write
+from vislight.files import atomic_write, cache_dir
 from vislight.reference.child import uses_builtin_integrator
 from vislight.reference.spec import (
     ReferenceCancelled,
@@ -28,20 +28,8 @@ from vislight.reference.spec import (
     mitsuba_version,
 )
 
-
 # ----------------------------------------------------------------------
 # Cache and variant
-def cache_dir(kind: str = "reference") -> Path:
-    """Where vislight caches ``kind`` (reference renders; ``"study"``: study jobs), outside the
-    repository: ``$VISLIGHT_CACHE/<kind>``, else ``$XDG_CACHE_HOME/vislight/<kind>``
-    (``~/.cache/vislight/<kind>``)."""
-    env = os.environ.get("VISLIGHT_CACHE")
-    if env:
-        return Path(env) / kind
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "vislight" / kind
-
-
 _PROBE_CODE = """
 import mitsuba as mi
 mi.set_variant('llvm_ad_rgb')
@@ -100,7 +88,12 @@ def _load_result(path: Path, key: str, cached: bool) -> ReferenceResult:
             if "brdf_value" in z.files
             else None
         )
+        if "variance" not in z.files:
+            raise ValueError("an entry of a cache before reference variances")
         return ReferenceResult(
+            variance=z["variance"],
+            chunks=int(z["chunks"]),
+            ended_by=str(z["ended_by"]) if "ended_by" in z.files else "spp",
             image=z["image"],
             coverage=z["coverage"],
             spp=int(z["spp"]),

@@ -20,7 +20,7 @@ from vislight.render.environment_map import environment_map
 from vislight.render.meshes import get_mesh
 from vislight.scene.material import resolve_material
 
-CACHE_VERSION = 1
+CACHE_VERSION = 2  # 2: results keep their per-pixel variance and chunks
 #: How the child estimates an environment's light (in the key of every spec with one).
 ENV_ESTIMATOR = "envmap emitter + bsdf samples, balance heuristic"
 #: Largest polar angle of the BRDF table's directions (Ngan et al. leave out grazing angles).
@@ -74,6 +74,10 @@ class ReferenceSpec:
     target_error : float
         Stop once the estimated relative RMSE is below this.
     seed : int
+    first_chunk : int
+        The first chunk's index (its seed): a refinement batch continuing a render of this many
+        chunks (:func:`vislight.reference.refine.refine_reference`); 0, a render of its own, is
+        not part of the settings (the keys of renders before refinement).
     brdf_samples : int
         Size of the BRDF table (pairs of directions) evaluated with Mitsuba's
         ``bsdf.eval`` for fitting (0: none).
@@ -102,6 +106,7 @@ class ReferenceSpec:
     chunk_spp: int = 4
     target_error: float = 0.002
     seed: int = 0
+    first_chunk: int = 0
     brdf_samples: int = 4096
     environment: dict[str, Any] | None = None
     env_radiance: np.ndarray | None = None
@@ -133,6 +138,8 @@ class ReferenceSpec:
         d = {k: v for k, v in asdict(self).items() if k not in skip}
         if d["environment"] is None:  # the settings (and keys) of specs before environments
             del d["environment"]
+        if not d["first_chunk"]:  # the settings (and keys) of renders before refinement
+            del d["first_chunk"]
         d["size"] = list(self.size)
         d["kd"] = [float(c) for c in self.kd]
         d["shadows"] = self.use_shadows
@@ -262,6 +269,15 @@ class ReferenceResult:
         (``f * cos(theta_l)``, RGB).
     cached : bool
         Whether it came from the cache.
+    variance : ndarray (H, W, 3) float32 or None
+        Each pixel's estimated variance of ``image`` (its chunks' sample variance over their
+        number); None: exact (no noise).
+    chunks : int
+        How many chunks of samples ``image`` is the mean of (0: exact).
+    ended_by : str
+        What ended its sampling: ``"target"`` (``target_error`` reached), ``"spp"``
+        (``max_spp``), ``"noise"`` (below a quarter of the smallest model error), ``"budget"``
+        (the time budget) or ``"exact"`` (no sampling).
     """
 
     image: np.ndarray
@@ -275,6 +291,9 @@ class ReferenceResult:
     brdf: dict[str, np.ndarray] | None
     key: str
     cached: bool = False
+    variance: np.ndarray | None = None
+    chunks: int = 0
+    ended_by: str = "spp"
 
 
 # ----------------------------------------------------------------------
