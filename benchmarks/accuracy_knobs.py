@@ -128,6 +128,7 @@ def _fitted_study(scene, size, preset, model, spp, frames):
         min_spp=min(8, spp),
         target_error=0.0,
         compile_times=False,
+        reference_budget=0.0,  # the reference at exactly ``spp``
     )
     return run_study(cfg, progress=_bar)
 

@@ -223,6 +223,7 @@ def study(cache):
         brdf_samples=2048,
         compile_times=True,
         use_cache=False,
+        reference_budget=0.0,  # stops at max_spp (refinement: test_cost_noise.py)
     )
     seen = []
     result = run_study(config, progress=lambda f, m: seen.append(f))
@@ -295,6 +296,8 @@ def test_cli_cost(tmp_path, monkeypatch, capsys):
             "2",
             "--spp",
             "8",
+            "--reference-budget",
+            "0",
             "--no-compile-times",
             "--json",
             str(tmp_path / "c.json"),

@@ -115,7 +115,7 @@ def test_a_two_worker_cluster_gives_the_numbers_of_one_worker():
     assert [list(m) for m in row["models"]] == [["name", "params", "brdf_l2", "rel_rmse"]] * 2
     assert "shininess" in row["models"][1]["params"] and "kd" in row["models"][1]["params"]
     assert [list(s) for s in doc["summary"]] == [
-        ["model", "median_brdf_l2", "p90_brdf_l2", "median_rel_rmse", "ms_per_frame"]
+        ["model", "median_brdf_l2", "p90_brdf_l2", "median_rel_rmse", "ms_per_frame", "ops"]
     ] * 2
     lam, bp = doc["summary"]
     assert bp["median_brdf_l2"] < lam["median_brdf_l2"]

@@ -19,7 +19,18 @@ from vislight.files import all_or_none, atomic_write
 pytestmark = pytest.mark.gpu  # these render
 
 R = ["render", "--size", "8"]
-COST = ["cost", "--models", "lambert", "--size", "8", "--frames", "1", "--no-compile-times"]
+COST = [
+    "cost",
+    "--models",
+    "lambert",
+    "--size",
+    "8",
+    "--frames",
+    "1",
+    "--no-compile-times",
+    "--reference-budget",
+    "0",
+]
 STUDY = ["study", "--materials", "notebook", "--models", "lambert", "--size", "8"]
 STUDY += ["--workers", "0", "--frames", "1"]
 PLOT = ["plot", "--model", "lambert", "--kind", "polar"]

@@ -34,7 +34,7 @@ pytestmark = pytest.mark.gpu  # children of these tests may render
 
 R = ["render", "--size", "8"]
 CHECK = ["check", "--model", "lambert", "--kind", "light", "--size", "8"]
-COST = ["cost", "--models", "lambert", "--size", "8", "--frames", "1"]
+COST = ["cost", "--models", "lambert", "--size", "8", "--frames", "1", "--reference-budget", "0"]
 STUDY = ["study", "--materials", "notebook", "--models", "lambert", "--size", "8", "--workers", "0"]
 
 #: Outputs named wrongly in the working folder (``folder`` is a folder, ``afile`` a file).

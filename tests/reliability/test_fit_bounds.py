@@ -49,6 +49,7 @@ def test_the_cost_study_of_the_issue_runs(ws, tmp_path):
     models = "lambert,wrap,oren-nayar,blinn-phong"
     argv = ["cost", "--mesh", "sphere", "--reference", "diffuse", "--models", models]
     argv += ["--size", "48", "--frames", "2", "--spp", "8", "--no-compile-times"]
+    argv += ["--reference-budget", "0"]
     proc = run_cli([*argv, "--json", "c.json"], ws, child_env(tmp_path))
     assert proc.returncode == 0, proc.stderr[-2000:]
     doc = json.loads((ws / "c.json").read_text())

@@ -22,7 +22,18 @@ from vislight.models.lambert import Lambert
 
 pytestmark = pytest.mark.gpu  # these render
 
-COST = ["cost", "--models", "lambert", "--size", "16", "--frames", "1", "--no-compile-times"]
+COST = [
+    "cost",
+    "--models",
+    "lambert",
+    "--size",
+    "16",
+    "--frames",
+    "1",
+    "--no-compile-times",
+    "--reference-budget",
+    "0",
+]
 COST_OUT = ["--json", "old.json", "--plot", "old.png"]
 STUDY = ["study", "--materials", "notebook", "--models", "lambert", "--size", "16"]
 STUDY += ["--workers", "0", "--frames", "0"]

@@ -17,6 +17,7 @@ def _tiny(panel, models="lambert,phong"):
     panel.models.setText(models)
     panel.size.setValue(48)
     panel.spp.setValue(4)
+    panel.budget.setValue(0)
     panel.frames.setValue(2)
 
 
@@ -65,6 +66,14 @@ def test_study_runs_in_the_background_and_applies_fitted_values(make_main_window
     assert names == ["lambert", "phong"]
     assert not panel.plot.pixmap().isNull() and not panel.reference.pixmap().isNull()
     assert panel.result.device in panel.status.text()
+    assert "sampling ended: it reached its samples-per-pixel cap" in panel.status.text()
+    # the instruction counts (a column), Lambert's fewer than Phong's, and the net error
+    heads = [panel.table.horizontalHeaderItem(c).text() for c in range(panel.table.columnCount())]
+    ops = heads.index("ops (FMA equiv.)")
+    counts = [float(panel.table.item(r, ops).text()) for r in range(2)]
+    assert 0 < counts[0] < counts[1]
+    net = panel.table.item(0, heads.index("net of ref. noise [95 %]")).text()
+    assert "%" in net and "[" in net
     phong = panel.result.model("phong")
     panel.table.selectRow(1)
     qtbot.mouseClick(panel.apply_right, QtCore.Qt.LeftButton)

@@ -31,7 +31,7 @@ ENDED_BY = {
     "noise": "its noise fell below a quarter of the smallest model error",
     "budget": "the time budget (--reference-budget) was spent",
     "target": "its estimated error reached --target-error",
-    "spp": "it reached --spp (no refinement)",
+    "spp": "it reached its samples-per-pixel cap (--spp; no refinement)",
     "exact": "it is exact (no noise)",
 }
 
@@ -218,6 +218,7 @@ def write_plot(result: StudyResult | dict, path: str | Path, cost: str = "time")
     tops = [p[1] for p in pts] + label_ys + hy
     if tops:
         ax.set_ylim(top=max(tops) * 2.5)  # room for the label column below the title
+        ax.set_ylim(bottom=min([p[1] for p in pts] + hy) / 2.0)  # points and floor off the edge
     ax.set_xlabel(
         "time per frame [ms]"
         if cost == "time"

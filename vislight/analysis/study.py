@@ -17,11 +17,12 @@ beside it:
    (:meth:`~vislight.analysis.study_jobs.FitJob.key`) as soon as it arrives, so an
    interrupted study resumes where it stopped;
 4. the summary per model: median and 90th percentile of ``brdf_l2``, median ``rel_rmse``,
-   ``ms_per_frame``.
+   ``ms_per_frame`` and ``ops``, the instruction counts of its composed fragment shader in the
+   study scene (:mod:`vislight.shaders.spirv`; null without the tools).
 
 The report (:meth:`MaterialsStudy.to_json`) is exactly ``{"device", "materials": [{"name",
 "source", "models": [{"name", "params", "brdf_l2", "rel_rmse"}]}], "summary": [{"model",
-"median_brdf_l2", "p90_brdf_l2", "median_rel_rmse", "ms_per_frame"}]}``.
+"median_brdf_l2", "p90_brdf_l2", "median_rel_rmse", "ms_per_frame", "ops"}]}``.
 """
 
 from __future__ import annotations
@@ -43,7 +44,9 @@ import numpy as np
 
 from vislight.analysis.cost import study_scene
 from vislight.analysis.cost_reference import MAX_IMAGE_PIXELS
+from vislight.analysis.cost_report import format_ops
 from vislight.analysis.fit import object_mask
+from vislight.analysis.ops import renderer_ops
 from vislight.analysis.study_jobs import (
     FitJob,
     StudyGeometry,
@@ -297,6 +300,7 @@ def run_materials_study(
             raise ValueError(f"the compared object covers no pixel of the {w}x{h} image (a "
                              "zero-area, collinear or tiny mesh, or one out of view): nothing "
                              "to compare")  # fmt: skip
+        ops = _model_ops(r, scene, models)
         ms: dict[str, float | None] = {m: None for m in models}
         if config.frames > 0:
             report(0.02, f"timing {len(models)} models")
@@ -329,7 +333,7 @@ def run_materials_study(
     report(0.05, f"{cached}/{len(jobs)} fits cached, {len(todo)} to run")
     _run_jobs(config, todo, geometry, done)
     materials = _material_rows(config, mats, models, results)
-    summary = _summary(models, materials, ms)
+    summary = _summary(models, materials, ms, ops)
     report(1.0, "study done")
     return MaterialsStudy(
         device, materials, summary, time.perf_counter() - t0, cached, len(jobs), damaged
@@ -372,9 +376,18 @@ def _material_rows(config: MaterialsStudyConfig, mats, models, results) -> list[
     ]
 
 
-def _summary(models, materials, ms) -> list[dict[str, Any]]:
+def _model_ops(renderer, scene: Scene, models: Sequence[str]) -> dict[str, dict | None]:
+    """Each model's instruction counts at its default values in ``scene``."""
+    out: dict[str, dict | None] = {}
+    for m in models:
+        _show(renderer, scene, m)
+        out[m] = renderer_ops(renderer)
+    return out
+
+
+def _summary(models, materials, ms, ops) -> list[dict[str, Any]]:
     """The report's ``summary``: per model, its errors' median and 90th percentile over the
-    materials and its ms per frame."""
+    materials, its ms per frame and its instruction counts."""
     summary = []
     for i, x in enumerate(models):
         l2 = [row["models"][i]["brdf_l2"] for row in materials]
@@ -386,6 +399,7 @@ def _summary(models, materials, ms) -> list[dict[str, Any]]:
                 "p90_brdf_l2": _percentile(l2, 90),
                 "median_rel_rmse": _percentile(rr, 50),
                 "ms_per_frame": ms[x],
+                "ops": ops.get(x),
             }
         )
     return summary
@@ -397,7 +411,7 @@ def format_study_table(study: MaterialsStudy | dict) -> str:
     """The summary as a text table, by median BRDF error."""
     doc = study.to_json() if isinstance(study, MaterialsStudy) else study
     rows = sorted(doc["summary"], key=lambda s: s["median_brdf_l2"])
-    head = ("model", "median BRDF L2", "p90 BRDF L2", "median image err", "ms/frame")
+    head = ("model", "median BRDF L2", "p90 BRDF L2", "median image err", "ms/frame", "ops")
     out = [head] + [
         (
             s["model"],
@@ -405,6 +419,7 @@ def format_study_table(study: MaterialsStudy | dict) -> str:
             f"{s['p90_brdf_l2']:.4f}",
             f"{s['median_rel_rmse']:.2%}",
             "-" if s["ms_per_frame"] is None else f"{s['ms_per_frame']:.2f}",
+            format_ops(s.get("ops")),
         )
         for s in rows
     ]

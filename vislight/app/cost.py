@@ -5,8 +5,9 @@
 :func:`vislight.analysis.cost.run_study` as a job (:mod:`vislight.app.jobs`): its progress,
 its result (a :class:`~vislight.analysis.cost.StudyResult`) or its error come to the app's
 listeners as events. The names the cost panel shows are re-exported here, so that the UI
-needs nothing below the app: the reference presets, the default one, the table's ns/pixel
-cell, the Pareto plot and the reference image's 8-bit conversion.
+needs nothing below the app: the reference presets, the default one, the table's ns/pixel,
+instruction-count and net-error cells, the reference's noise line, the Pareto plot and the
+reference image's 8-bit conversion.
 """
 
 from __future__ import annotations
@@ -14,10 +15,17 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from vislight.analysis.cost import DEFAULT_PRESET, StudyConfig, run_study
-from vislight.analysis.cost_report import format_ns, write_plot
+from vislight.analysis.cost_report import (
+    ended_by_line,
+    format_net,
+    format_ns,
+    format_ops,
+    write_plot,
+)
 from vislight.app.events import EventKind
 from vislight.app.jobs import Job
 from vislight.reference import PRESETS
+from vislight.reference.refine import DEFAULT_BUDGET
 from vislight.reference.spec import mitsuba_version
 from vislight.render.imageio import to_uint8
 
@@ -26,7 +34,10 @@ __all__ = [
     "PRESETS",
     "CostActions",
     "StudyConfig",
+    "ended_by_line",
+    "format_net",
     "format_ns",
+    "format_ops",
     "mitsuba_version",
     "to_uint8",
     "write_plot",
@@ -46,6 +57,7 @@ class CostActions:
         frames: int = 11,
         integrator: str = "direct",
         max_spp: int = 64,
+        reference_budget: float = DEFAULT_BUDGET,
     ) -> StudyConfig:
         """The study of the current document, seen from the views' camera preset.
 
@@ -65,6 +77,9 @@ class CostActions:
         max_spp : int
             Most samples per pixel of the reference (it stops earlier once converged; at
             least ``min(8, max_spp)``).
+        reference_budget : float
+            Seconds of rendering the reference may take while it is refined towards a quarter
+            of the smallest model error (0: no refinement).
         """
         scene = self.scene.copy()  # the compared object, from the views' camera preset
         scene.camera = {"view": self.preset, "projection": self.projection}
@@ -80,6 +95,7 @@ class CostActions:
             integrator=integrator,
             max_spp=max_spp,
             min_spp=min(8, max_spp),
+            reference_budget=reference_budget,
         )
 
     def start_cost_study(self, config: StudyConfig) -> Job:

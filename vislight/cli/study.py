@@ -12,6 +12,7 @@ import re
 import sys
 from pathlib import Path
 
+from vislight.analysis.ops import missing_tools_message
 from vislight.analysis.study import (
     MaterialsStudyConfig,
     default_models,
@@ -115,6 +116,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> int:
     """Run ``vislight study``; returns the exit status."""
     reg = load_registry(args)
+    ops_message = missing_tools_message()
+    if ops_message is not None:
+        print(f"vislight: warning: {ops_message}", file=sys.stderr)
     try:
         mats = select_materials(args.materials)
     except MeasuredDataError as exc:

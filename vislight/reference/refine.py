@@ -5,8 +5,9 @@ seeds: :attr:`ReferenceSpec.first_chunk`), rendered and cached as a reference of
 merged (:func:`merge`: the mean and the per-pixel variance of all chunks, exactly those of one
 render of them all). Each batch doubles the samples. :func:`refine_reference` stops before a
 batch when ``enough(result)`` is true (``ended_by = "noise"``) or when the batch, predicted to
-take as long as the samples so far, would end past ``budget`` seconds of rendering
-(``"budget"``).
+take as long as the samples so far took to render, would end past ``budget`` seconds
+(``"budget"``): the first render's seconds plus the wall-clock time of the refinement so far
+(each batch's child process included).
 """
 
 from __future__ import annotations
@@ -112,11 +113,12 @@ def refine_reference(
         return dataclasses.replace(result, ended_by="exact")
     report = progress or (lambda f, m: None)
     t0 = time.perf_counter()
+    first_seconds = render_seconds(result)
     while True:
         if enough(result):
             return dataclasses.replace(result, ended_by="noise")
-        spent = render_seconds(result)
-        if spent * 2.0 > budget:  # the next batch takes about as long as all samples so far
+        spent = first_seconds + (time.perf_counter() - t0)
+        if spent + render_seconds(result) > budget:  # the batch: as long as all samples so far
             return dataclasses.replace(result, ended_by="budget")
         n = result.spp
         batch = dataclasses.replace(

@@ -14,7 +14,16 @@ from typing import Any
 
 from qtpy import QtCore, QtGui, QtWidgets
 
-from vislight.app.cost import DEFAULT_PRESET, PRESETS, format_ns, to_uint8, write_plot
+from vislight.app.cost import (
+    DEFAULT_PRESET,
+    PRESETS,
+    ended_by_line,
+    format_net,
+    format_ns,
+    format_ops,
+    to_uint8,
+    write_plot,
+)
 from vislight.app.events import EventKind
 from vislight.models.measured_data import materials as measured_materials
 from vislight.ui.jobs import MainThreadCollector
@@ -28,7 +37,9 @@ COLUMNS = (
     "ms/frame [95 %]",
     "ns/pixel [95 %]",
     "ratio to Lambert",
+    "ops (FMA equiv.)",
     "image rel. RMSE",
+    "net of ref. noise [95 %]",
     "BRDF L2",
 )
 
@@ -134,6 +145,13 @@ class QtCostPanel(QtWidgets.QWidget):
             "most samples per pixel of the reference (it stops earlier once converged)"
         )
         form.addRow("reference spp", self.spp)
+        self.budget = _spin(0, 3600, 60, " s")
+        self.budget.setObjectName("cost_reference_budget")
+        self.budget.setToolTip(
+            "refine the reference until its noise is below a quarter of the smallest model "
+            "error, or for this many seconds of rendering in all (0: stop at the spp above)"
+        )
+        form.addRow("reference budget", self.budget)
         self.frames = _spin(1, 200, 11)
         form.addRow("timed frames", self.frames)
         self.integrator = QtWidgets.QComboBox()
@@ -203,6 +221,7 @@ class QtCostPanel(QtWidgets.QWidget):
             frames=self.frames.value(),
             integrator=self.integrator.currentText(),
             max_spp=self.spp.value(),
+            reference_budget=float(self.budget.value()),
         )
 
     def start(self) -> None:
@@ -262,7 +281,7 @@ class QtCostPanel(QtWidgets.QWidget):
         ref = result.reference
         self.status.setText(
             f"{result.device}; reference {result.preset}, {ref.spp} spp, "
-            f"estimated error {ref.estimated_error:.2g}"
+            f"estimated error {ref.estimated_error:.2g}; {ended_by_line(result)}"
         )
         with tempfile.TemporaryDirectory() as tmp:
             path = write_plot(result, Path(tmp) / "pareto.png")
@@ -278,7 +297,9 @@ class QtCostPanel(QtWidgets.QWidget):
                 f"{m.ms_per_frame:.2f} [{m.ms_per_frame_ci[0]:.2f}, {m.ms_per_frame_ci[1]:.2f}]",
                 format_ns(m),
                 "below noise" if m.ratio_to_lambert is None else f"{m.ratio_to_lambert:.2f}",
+                format_ops(m.ops),
                 f"{m.rel_rmse:.4f}",
+                format_net(m),
                 f"{m.brdf_l2:.4f}",
             )
             for c, text in enumerate(cells):
