@@ -53,6 +53,8 @@ def test_a_cached_result_is_read_without_rendering(tmp_path, monkeypatch):
         tmp_path / f"{spec.key()}.npz",
         image=image,
         coverage=np.ones((3, 4), np.float32),
+        variance=np.full((3, 4, 3), 1e-4, np.float32),
+        chunks=np.int64(8),
         spp=np.int64(32),
         estimated_error=np.float64(0.0015),
         history=np.array(json.dumps([{"spp": 32, "estimated_error": 0.0015, "seconds": 1.0}])),
@@ -66,6 +68,7 @@ def test_a_cached_result_is_read_without_rendering(tmp_path, monkeypatch):
     assert res.cached and res.seconds == 0.0 and res.spp == 32 and res.key == spec.key()
     np.testing.assert_array_equal(res.image, image)
     assert res.brdf is None and res.history[0]["spp"] == 32
+    assert res.chunks == 8 and res.variance.shape == (3, 4, 3)
     assert told == [(1.0, "reference from cache: 32 spp, estimated error 0.15%")]
 
 
