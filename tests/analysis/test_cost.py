@@ -30,6 +30,7 @@ from vislight.reference import (
 )
 from vislight.scene.document import Scene  # noqa: E402
 from vislight.scene.lights import Light  # noqa: E402
+from vislight.shaders import spirv  # noqa: E402
 
 pytestmark = pytest.mark.gpu
 
@@ -250,6 +251,15 @@ def test_study_json_schema(study):
     assert by["cook-torrance"]["brdf_l2"] < by["lambert"]["brdf_l2"]
     assert by["cook-torrance"]["rel_rmse"] < by["lambert"]["rel_rmse"]
     assert seen == sorted(seen) and seen[-1] == 1.0
+    # issue 25: the instruction counts of each row's program, the error net of the noise
+    if not spirv.missing_tools():
+        w = [by[n]["ops"]["weighted"] for n in ("lambert", "phong", "cook-torrance")]
+        assert w == sorted(w) and len(set(w)) == 3
+    assert doc["reference"]["ended_by"] in ("spp", "target") and doc["reference"]["noise"] > 0
+    for m in doc["models"]:
+        lo, hi = m["rel_rmse_net_ci"]
+        assert 0 <= lo <= m["rel_rmse_net"] <= hi and m["rel_rmse_net"] <= m["rel_rmse"]
+        assert m["reference_noise"] == pytest.approx(doc["reference"]["noise"])
     text = format_table(result)
     assert "cook-torrance" in text and "alpha=" in text and "ns/pixel" in text
 

@@ -51,6 +51,9 @@ def test_an_exact_model_is_off_by_the_references_noise_and_zero_net_of_it(run):
     lo, hi = lam["rel_rmse_net_ci"]
     assert lo == 0.0 <= lam["rel_rmse_net"] <= hi < noise
     assert lam["rel_rmse_net"] < 0.3 * noise
+    assert lam["ops"] is None or list(lam["ops"]) == [
+        "arithmetic", "transcendental", "texture", "control", "weighted"
+    ]  # fmt: skip
 
 
 def test_the_reference_is_refined_until_its_budget_and_says_so(run, capsys):
