@@ -34,8 +34,9 @@ DOTTED = re.compile(r"(?<![\w./$-])vislight(?:\.[A-Za-z_]\w*)+")
 #: A path inside the package, ``vislight/render/shading.py`` or ``vislight/ui/``.
 PATH = re.compile(r"(?<![\w./$~-])vislight/[\w./-]*")
 #: Dotted names in vislight's strings that are not Python: the ``[vislight]`` table's keys of a
-#: scene file (the key paths of reading errors) and the logger of VTK's messages.
-NOT_PYTHON = {"vislight.format", "vislight.version", "vislight.vtk"}
+#: scene file (the key paths of reading errors), the logger of VTK's messages and the
+#: entry-point group of the microfacet model's term plugins (vislight.models.terms).
+NOT_PYTHON = {"vislight.format", "vislight.version", "vislight.vtk", "vislight.terms"}
 #: The packages a plugin author imports: every public name in them has a docstring.
 PLUGIN_API = ("vislight.models", "vislight.scene", "vislight.testing")
 

@@ -45,12 +45,17 @@ VIEW_COSINES = (1.0, 0.7, 0.3, 0.1, 0.03, 0.01, 0.003)
 def claim_applies(
     model: type[LightingModel], claim: str, values: Mapping[str, Any] | None = None
 ) -> bool:
-    """Whether ``model`` claims ``claim`` (``"reciprocal"``, ``"energy-conserving"``) there."""
+    """Whether ``model`` claims ``claim`` (``"reciprocal"``, ``"energy-conserving"``) there.
+
+    A condition's value is the parameter's value, or a tuple of the values it may have
+    (``{"g": ("smith-ggx", "smith-ggx-correlated")}``)."""
     cond = dict(getattr(model, "claims", {}) or {}).get(claim)
     if cond is None:
         return False
     p = model.resolve(values)
-    return all(p.get(k) == v for k, v in dict(cond).items())
+    return all(
+        p.get(k) in v if isinstance(v, tuple) else p.get(k) == v for k, v in dict(cond).items()
+    )
 
 
 def _unit(a):

@@ -75,6 +75,16 @@ What of the material a model uses
     compiled (``"ka"``: no ambient term); the measured model uses none
     (:mod:`vislight.models.material_use`).
 
+Specialised choices
+-------------------
+``variant_params``
+    Choice parameters that select *code* rather than a branch: a composed model (the
+    ``microfacet`` model's ``d``, ``g`` and ``f`` terms, :mod:`vislight.models.microfacet`)
+    compiles only the chosen code. The classmethod ``specialise(values)`` returns the class
+    compiled for the values (the base class: the model itself); these parameters have no
+    uniform, and a change of one is a new shader variant (as a change of model), never a
+    uniform upload. The NumPy twin reads them from ``p`` like any parameter.
+
 Optional hooks: exact formulas
 ------------------------------
 A term that vislight evaluates in a *bounded formulation* (a textbook formula
@@ -317,6 +327,12 @@ class LightingModel:
     data: ClassVar[tuple[DataArray, ...]] = ()
     #: What of the object's material applies (the module docstring); ``()``: a measured BRDF.
     uses_material: ClassVar[tuple[str, ...]] = MATERIAL_INPUTS
+    #: Choice parameters whose value selects the compiled code ("Specialised choices" in the
+    #: module docstring): no uniform, a new shader variant per value (:meth:`specialise`).
+    variant_params: ClassVar[tuple[str, ...]] = ()
+    #: Broken plugins of the model's own (a composed model's term plugins), as
+    #: :class:`~vislight.models.registry.PluginError`; the registry reports them.
+    plugin_errors: ClassVar[tuple] = ()
 
     def __init_subclass__(cls, abstract: bool = False, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
@@ -382,6 +398,13 @@ class LightingModel:
                     f"model {name!r}: no NumPy implementation of its {t} term (method '{t}')"
                 )
         _check_extensions(cls, name)
+        choices = {p.name for p in cls.all_params() if p.type == "choice"}
+        if isinstance(cls.variant_params, str) or not set(cls.variant_params) <= choices:
+            raise SchemaError(
+                f"model {name!r}: variant_params must name choice parameters, got "
+                f"{cls.variant_params!r}"
+            )
+        cls.variant_params = tuple(cls.variant_params)
         cls.uses_material = check_uses_material(name, cls.uses_material)
         for t in TERMS:
             if t not in terms and _EXACT[t] in cls.__dict__:
@@ -433,6 +456,24 @@ class LightingModel:
         """
         parts = cls.diffuse_model.glsl_parts() if cls.diffuse_model is not None else []
         return parts + [(cls.name, cls.glsl)]
+
+    @classmethod
+    def specialise(cls, values: Mapping[str, Any] | None = None) -> type[LightingModel]:
+        """The class whose GLSL is compiled for these parameter values.
+
+        Parameters
+        ----------
+        values : mapping, optional
+            Parameter values (defaults fill the rest).
+
+        Returns
+        -------
+        type of LightingModel
+            ``cls`` itself, unless the model has :attr:`variant_params`: then the class of the
+            variant their values select (same name, parameters and NumPy twin; only the
+            chosen code in its GLSL), the same class for the same values.
+        """
+        return cls
 
     @classmethod
     def resolve(cls, values: Mapping[str, Any] | None = None) -> dict[str, Any]:

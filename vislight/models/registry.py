@@ -10,7 +10,9 @@ own ``pyproject.toml``::
 An entry point may name a model class or a list/tuple of model classes.
 :func:`register` adds a model at run time. A plugin that fails to import or
 declares a bad schema is recorded in :attr:`Registry.errors` with its name and
-the reason; every other model keeps working.
+the reason; every other model keeps working. So is a broken plugin of a model
+loaded from an entry point (its ``plugin_errors``: the ``microfacet`` model's
+term plugins, :mod:`vislight.models.terms`).
 """
 
 from __future__ import annotations
@@ -42,7 +44,7 @@ ENTRY_POINT_GROUP = "vislight.models"
 
 @dataclass(frozen=True)
 class PluginError:
-    """A model plugin that could not be used, and why.
+    """A model plugin (or a microfacet term plugin) that could not be used, and why.
 
     Attributes
     ----------
@@ -53,14 +55,18 @@ class PluginError:
         ``plugin file /path/toon.py``).
     reason : str
         What went wrong, in one line.
+    kind : str
+        ``"model"``, or ``"term"`` for a term of the ``microfacet`` model
+        (:mod:`vislight.models.terms`).
     """
 
     name: str
     source: str
     reason: str
+    kind: str = "model"
 
     def __str__(self) -> str:
-        return f"model plugin {self.name!r} ({self.source}): {self.reason}"
+        return f"{self.kind} plugin {self.name!r} ({self.source}): {self.reason}"
 
 
 class DuplicateModelError(ValueError):
@@ -193,6 +199,9 @@ class Registry:
                     self.register(m, source)
                 except DuplicateModelError as exc:
                     self.errors.append(PluginError(m.name, source, str(exc)))
+                    continue
+                # a composed model's own broken plugins (the microfacet model's terms)
+                self.errors.extend(e for e in m.plugin_errors if e not in self.errors)
         return self
 
     def register(

@@ -198,17 +198,19 @@ class GPUEvaluator(FloatWindow):
         if not 1 <= len(exprs) <= 3:
             raise ValueError("between one and three expressions")
         p = model.resolve(values)
+        compiled = model.specialise(p)  # the variant of a specialised choice (its code alone)
         n, l, v = (np.asarray(a, dtype=np.float32) for a in (n, l, v))
         shape = np.broadcast_shapes(n.shape, l.shape, v.shape)
         if shape[-1:] != (3,):
             raise ValueError(f"n, l, v must have shape (..., 3), got {shape}")
         flat = [np.ascontiguousarray(np.broadcast_to(a, shape).reshape(-1, 3)) for a in (n, l, v)]
         total = flat[0].shape[0]
-        actor, mapper, shader = self._actor(model, exprs)
+        actor, mapper, shader = self._actor(compiled, exprs)
         self._show(actor)
         uniforms = actor.GetShaderProperty().GetFragmentCustomUniforms()
         for prm in model.all_params():
-            set_uniform(uniforms, prm.uniform, prm.glsl_value(p[prm.name]))
+            if prm.name not in model.variant_params:  # compiled in, no uniform
+                set_uniform(uniforms, prm.uniform, prm.glsl_value(p[prm.name]))
         for name, data in model.data_arrays(p).items():  # the model's own data arrays
             set_uniform(uniforms, name, data)
         out = np.empty((total, len(exprs)))

@@ -4,8 +4,9 @@
 actor. Values (model parameters, material, light colours and positions) are
 uploaded as uniforms and never recompile; the program changes only when the
 variant (the object's effect set, :mod:`vislight.shaders.effects`) changes: model,
-number or kind of lights, attenuation, presence of a texture, and ``ks``
-moving between 0 and a positive value.
+a specialised choice (:meth:`~vislight.models.base.LightingModel.specialise`: the
+microfacet model's terms), number or kind of lights, attenuation, presence of a texture,
+and ``ks`` moving between 0 and a positive value.
 Camera-dependent uniforms are refreshed from the renderer's ``StartEvent``,
 so they are right for every render, interactive or not.
 
@@ -267,8 +268,9 @@ class ModelShader(EnvironmentShading):
     # Structure
     def _rebuild(self) -> None:
         casting = self.shadow_lights
+        model = self.model.specialise(self.params)  # a specialised choice's variant
         shader = compose_effects(
-            derive(self.model, self.lights, self.material, "diffuse" in self.textures,
+            derive(model, self.lights, self.material, "diffuse" in self.textures,
                    "specular" in self.textures, shadow_lights=casting, receivers=bool(casting),
                    normal_map="normal" in self.textures, environment=self.environment),
             self.all_effects,
@@ -334,6 +336,10 @@ class ModelShader(EnvironmentShading):
             self.model, structural = model, True
         if params is not None or structural:
             self.params = self.model.resolve(params if params is not None else {})
+            # a specialised choice (the microfacet model's terms) selects the code: a variant
+            structural |= self.shader is None or (
+                self.model.specialise(self.params) is not self.shader.model
+            )
         if material is not None:
             new = resolve_material(material)
             structural |= new != self.material

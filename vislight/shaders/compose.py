@@ -265,9 +265,19 @@ def _compiled_model(model: type[LightingModel], specular: bool) -> type[Lighting
 
 
 def _code_parts(model: type[LightingModel], specular: bool) -> tuple[list[tuple[str, str]], tuple]:
-    """Snippets and parameters compiled in (:func:`_compiled_model`)."""
+    """Snippets and parameters compiled in (:func:`_compiled_model`). A specialised model's
+    choices (:attr:`LightingModel.variant_params`) have no uniform, nor have the parameters
+    its variant's code does not read (an unchosen term's)."""
     compiled = _compiled_model(model, specular)
-    return compiled.glsl_parts(), compiled.all_params()
+    parts, params = compiled.glsl_parts(), compiled.all_params()
+    if compiled.variant_params:
+        code = "\n".join(text for _, text in parts)
+        params = tuple(
+            p
+            for p in params
+            if p.name not in compiled.variant_params and re.search(rf"\b{p.uniform}\b", code)
+        )
+    return parts, params
 
 
 def data_uniforms(model: type[LightingModel], specular: bool) -> list[tuple[str, str]]:

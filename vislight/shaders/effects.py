@@ -14,6 +14,12 @@ Effects (names as printed by ``vislight scene info``):
     :attr:`~vislight.models.base.LightingModel.uses_material`). Skipping it is a
     variant change: moving ``ks`` from 0 to a positive value recompiles (once; the
     variant is cached by VTK).
+``variant:<choice>=<value>``
+    A specialised model's choice (:attr:`~vislight.models.base.LightingModel.variant_params`,
+    the ``microfacet`` model's ``d``, ``g`` and ``f``): the effect set is derived for the
+    class :meth:`~vislight.models.base.LightingModel.specialise` gives for the object's
+    values, which holds only the chosen code. A change of choice is a new variant, in the
+    uber-shader too (as a change of model).
 ``diffuse-texture``, ``specular-map``
     Sampling the diffuse texture; sampling the specular map (only with the
     specular term). Only for a model that uses them
@@ -291,6 +297,7 @@ def derive(
         The scene's environment (:class:`vislight.scene.environment.Environment`), if any.
     """
     specular, out = _term_effects(model, resolve_material(material))
+    out += _variant_effects(model)
     out += _texture_effects(model, diffuse_texture, specular_texture and specular, normal_map)
     out += _input_effects(model, specular)
     out += _light_effects(lights)
@@ -320,6 +327,20 @@ def _term_effects(model: type[LightingModel], mat: Mapping[str, Any]) -> tuple[b
         why = f"and ks = {list(mat['ks'])} > 0" if scaled else "(ks does not scale it)"
         out.append(Effect("specular", f"{model.name} has a specular term {why}"))
     return specular, out
+
+
+def _variant_effects(model: type[LightingModel]) -> list[Effect]:
+    """``variant:<choice>=<value>`` of a specialised model (:meth:`LightingModel.specialise`:
+    the microfacet model's ``d``, ``g``, ``f`` terms): only that choice's code is compiled."""
+    values = getattr(model, "variant_values", None) or {}
+    return [
+        Effect(
+            f"variant:{k}={v}",
+            f"{model.name}'s {k} is {v}: only its code is compiled (a specialisation, not a "
+            "runtime branch)",
+        )
+        for k, v in values.items()
+    ]
 
 
 def _texture_effects(
@@ -481,7 +502,7 @@ def object_effects(scene, index: int, registry=None, textures: Mapping[str, bool
         textures = {r: obj.has_texture(r) for r in ("diffuse", "specular", "normal")}
     casting = [i for i, light in enumerate(scene.lights) if light.casts_shadows]
     return derive(
-        reg.get(obj.model),
+        reg.get(obj.model).specialise(obj.params),
         scene.lights,
         obj.material,
         textures.get("diffuse", False),

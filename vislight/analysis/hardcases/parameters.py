@@ -6,7 +6,7 @@ from typing import Any
 
 from vislight.models.base import LightingModel
 
-__all__ = ["parameter_settings"]
+__all__ = ["parameter_settings", "MAX_CROSSED_CHOICES"]
 
 
 def _numeric_values(p) -> list[tuple[str, Any]]:
@@ -39,14 +39,42 @@ def _numeric_values(p) -> list[tuple[str, Any]]:
     return out
 
 
-def parameter_settings(model: type[LightingModel]) -> list[tuple[str, dict[str, Any]]]:
+#: Combinations of choice values crossed with the other parameters' extremes, at most: a
+#: model whose choices make more (the microfacet model's 3 x 6 x 3 terms) has each choice
+#: value once, the other choices at their defaults (``all_combinations`` crosses them all).
+MAX_CROSSED_CHOICES = 16
+
+
+def _choice_combinations(choices, all_combinations: bool) -> list[dict[str, Any]]:
+    """Every combination of the choices' values, or (more than :data:`MAX_CROSSED_CHOICES` of
+    them, and not ``all_combinations``) the defaults and each value once."""
+    total = 1
+    for p in choices:
+        total *= len(p.choices)
+    if all_combinations or total <= MAX_CROSSED_CHOICES:
+        combos: list[dict[str, Any]] = [{}]
+        for p in choices:
+            combos = [dict(c, **{p.name: ch}) for c in combos for ch in p.choices]
+        return combos
+    defaults = {p.name: p.default for p in choices}
+    out = [dict(defaults)]
+    for p in choices:
+        out += [dict(defaults, **{p.name: ch}) for ch in p.choices if ch != p.default]
+    return out
+
+
+def parameter_settings(
+    model: type[LightingModel], all_combinations: bool = False
+) -> list[tuple[str, dict[str, Any]]]:
     """Named parameter settings covering every parameter's extremes, from the schema.
 
     The defaults; each ``float``/``int`` parameter at its minimum, maximum and
     one slider step inside them (the others at their defaults); each ``bool``
     both ways; each ``color`` at 0 and at its maximum (100 when unbounded).
     Every combination of ``choice`` values (they switch formulas) is crossed
-    with all of these.
+    with all of these; where the choices make more than :data:`MAX_CROSSED_CHOICES`
+    combinations, each choice value once (the other choices at their defaults), unless
+    ``all_combinations``.
     """
     params = model.all_params()
     single: list[tuple[str, dict[str, Any]]] = [("defaults", {})]
@@ -63,9 +91,7 @@ def parameter_settings(model: type[LightingModel]) -> list[tuple[str, dict[str, 
                 (f"{p.name}={hi:g}", {p.name: (hi, hi, hi)}),
             ]
     choices = [p for p in params if p.type == "choice"]
-    combos: list[dict[str, Any]] = [{}]
-    for p in choices:
-        combos = [dict(c, **{p.name: ch}) for c in combos for ch in p.choices]
+    combos = _choice_combinations(choices, all_combinations)
     out = []
     for combo in combos:
         tag = ", ".join(
