@@ -51,6 +51,7 @@ import numpy as np
 
 from vislight.analysis.cost_reference import image_table, study_reference
 from vislight.analysis.fit import BRDFTable, brdf_l2, fit_model, object_mask, rel_rmse
+from vislight.analysis.model_specs import ModelSpec, parse_model_specs
 from vislight.models import default_registry
 from vislight.models.base import LightingModel
 from vislight.reference import ReferenceCancelled, ReferenceResult
@@ -116,7 +117,8 @@ class StudyConfig:
         Reference material: a :data:`vislight.reference.PRESETS` name, or a measured
         material ``merl:NAME``, ``rgl:NAME``, ``nielsen:NAME`` (``vislight materials``).
     models : list of str or None
-        Model names (default: every registered model).
+        Model names, or model specs fixing some values (``microfacet:d=beckmann``, one row
+        each: :mod:`vislight.analysis.model_specs`) (default: every registered model).
     frames : int
         Timed frames per model (median).
     integrator, max_spp, min_spp, target_error, brdf_samples :
@@ -338,10 +340,11 @@ def _setup(renderer, scene: Scene, model: type[LightingModel], params, material)
     renderer.load(s)
 
 
-def _compile_ms(model: type[LightingModel], scene: Scene) -> float:
-    """First frame in a fresh window (compile and link) minus the median warm frame."""
+def _compile_ms(model: type[LightingModel], scene: Scene, values=None) -> float:
+    """First frame in a fresh window (compile and link) minus the median warm frame (of the
+    variant ``values`` select, for a specialised model)."""
     with OffscreenRenderer((64, 64)) as r:
-        _setup(r, scene, model, None, None)
+        _setup(r, scene, model, values, None)
         t0 = time.perf_counter()
         r.window.Render()
         r.window.WaitForCompletion()
@@ -383,8 +386,7 @@ def run_study(
     """
     report = progress or (lambda f, m: None)
     reg = registry if registry is not None else default_registry()
-    names = list(config.models) if config.models else [m.name for m in reg]
-    models = [reg.get(n) for n in names]
+    models = parse_model_specs(config.models or [m.name for m in reg], reg)
     scene, fits_wanted = _checked_scene_and_fits(config)
     jobs = [(f, m) for f in fits_wanted for m in models]
     with OffscreenRenderer(config.size) as r:
@@ -490,12 +492,14 @@ def _reference_and_tables(
 
 
 def _fit_all(jobs, tables, report, cancel) -> dict[tuple[str, str], Any]:
-    """Step 2: every ``(fit, model)`` job fitted to its table."""
+    """Step 2: every ``(fit, model spec)`` job fitted to its table (the spec's values fixed)."""
     fits: dict[tuple[str, str], Any] = {}
     for i, (f, m) in enumerate(jobs):
         _check_cancel(cancel)
         report(0.6 + 0.1 * i / len(jobs), f"fitting {m.name} ({f} space)")
-        fits[f, m.name] = fit_model(m, tables[f], cancel=cancel)
+        fits[f, m.name] = fit_model(
+            m.model, tables[f], start=m.values, fixed=m.values, cancel=cancel
+        )
     return fits
 
 
@@ -506,7 +510,7 @@ def _fitted_images(r, scene, jobs, fits, reference, config, cancel):
     mask, shaded = None, 0
     for f, m in jobs:
         _check_cancel(cancel)
-        _setup(r, scene, m, fits[f, m.name].params, fits[f, m.name].material)
+        _setup(r, scene, m.model, fits[f, m.name].params, fits[f, m.name].material)
         res = render_converged(r, config.samples)
         images[f, m.name] = res.linear
         if mask is None:
@@ -515,14 +519,16 @@ def _fitted_images(r, scene, jobs, fits, reference, config, cancel):
     return images, mask, shaded
 
 
-def _timing_configs(models, fits, first: str) -> list[tuple[str, type[LightingModel], dict, dict]]:
+def _timing_configs(
+    models: list[ModelSpec], fits, first: str
+) -> list[tuple[str, type[LightingModel], dict, dict]]:
     """``(name, model, params, material)`` of the timed frames: the flat baseline, then each
-    model with the values of its ``first`` fit."""
+    model spec with the values of its ``first`` fit."""
     configs: list[tuple[str, type[LightingModel], dict, dict]] = [
         ("flat-baseline", FlatBaseline, {}, {})
     ]
     configs += [
-        (m.name, m, fits[first, m.name].params, fits[first, m.name].material) for m in models
+        (m.name, m.model, fits[first, m.name].params, fits[first, m.name].material) for m in models
     ]
     return configs
 
@@ -556,15 +562,15 @@ def _compile_times(models, scene, config, report, cancel) -> dict[str, float | N
         _check_cancel(cancel)
         if config.compile_times:
             report(0.95 + 0.05 * i / len(models), f"compile time: {m.name}")
-            compile_ms[m.name] = _compile_ms(m, scene)
+            compile_ms[m.name] = _compile_ms(m.model, scene, m.values)
         else:
             compile_ms[m.name] = None
     return compile_ms
 
 
 def _model_row(m, fit, f, times, image, shaded, compile_ms, reference, mask, table) -> ModelCost:
-    """The row of model ``m`` fitted in ``fit`` space (values ``f``): its costs over the flat
-    baseline's, its ratio to Lambert's, its errors."""
+    """The row of model spec ``m`` fitted in ``fit`` space (values ``f``): its costs over the
+    flat baseline's, its ratio to Lambert's, its errors."""
     per_pixel = 1e6 / max(shaded, 1)
     shading, shading_ci = shading_cost(times[m.name], times["flat-baseline"])
     if m.name == "lambert":
@@ -584,7 +590,7 @@ def _model_row(m, fit, f, times, image, shaded, compile_ms, reference, mask, tab
         ns_per_pixel=max(shading, 0.0) * per_pixel,
         ratio_to_lambert=ratio,
         rel_rmse=rel_rmse(image, reference.image, mask),
-        brdf_l2=brdf_l2(m, f.params, f.material["kd"], f.material["ks"], table),
+        brdf_l2=brdf_l2(m.model, f.params, f.material["kd"], f.material["ks"], table),
         compile_ms=compile_ms[m.name],
         image=image,
         ms_per_frame_ci=median_interval(times[m.name]),

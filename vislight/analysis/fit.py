@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -336,6 +336,7 @@ def fit_model(
     start: Mapping[str, Any] | None = None,
     grid: int = 12,
     cancel: Any = None,
+    fixed: Collection[str] = (),
 ) -> FitResult:
     """Fit ``model``'s float parameters and ``kd``, ``ks`` to ``table`` (least squares).
 
@@ -351,14 +352,18 @@ def fit_model(
         :data:`MAX_CHOICE_COMBINATIONS` combinations is refused (``ValueError``).
     cancel : threading.Event or callable, optional
         Checked between choice combinations.
+    fixed : collection of str
+        Parameters held at their ``start`` value, not fitted (a float) nor tried (a choice):
+        a model spec's (:mod:`vislight.analysis.model_specs`, ``microfacet:d=beckmann``).
 
     Returns
     -------
     FitResult
     """
     base = model.resolve(start)
-    floats = [p for p in model.all_params() if p.type == "float"]
-    choices = [p for p in model.all_params() if p.type == "choice"]
+    fixed = set(fixed)
+    floats = [p for p in model.all_params() if p.type == "float" and p.name not in fixed]
+    choices = [p for p in model.all_params() if p.type == "choice" and p.name not in fixed]
     combos = math.prod(len(p.choices) for p in choices)
     if combos > MAX_CHOICE_COMBINATIONS:
         raise ValueError(

@@ -17,6 +17,7 @@ from vislight.analysis.cost import (
     run_study,
 )
 from vislight.analysis.cost_report import format_table, write_plot
+from vislight.analysis.model_specs import parse_model_specs
 from vislight.cli.errors import CliError
 from vislight.cli.options import (
     add_environment_options,
@@ -26,6 +27,7 @@ from vislight.cli.options import (
 )
 from vislight.cli.outputs import ProgressBar, output_file, write_json_and_plot
 from vislight.cli.values import MAX_FRAMES, MAX_SAMPLES, MAX_SPP, positive_int, size
+from vislight.models import ParamValueError
 from vislight.reference import PRESETS
 from vislight.reference.presets import is_measured, measured_reference
 from vislight.scene.document import Scene
@@ -84,7 +86,11 @@ def _add_subject_options(p: argparse.ArgumentParser) -> None:
         help="list the reference material presets and exit",
     )
     p.add_argument(
-        "--models", metavar="A,B,...", help="models to study (default: every registered model)"
+        "--models",
+        metavar="A,B,...",
+        help="models to study, each NAME or NAME:PARAM=VALUE[:PARAM=VALUE...] to hold values "
+        "(one row each; e.g. microfacet:d=beckmann,microfacet:d=ggx:g=implicit) (default: "
+        "every registered model)",
     )
 
 
@@ -163,9 +169,14 @@ def run(args: argparse.Namespace) -> int:
     else:
         scene = Scene.single(mesh=args.mesh or "torus")
     environment = environment_from_args(args, scene.environment)
-    models = [s.strip() for s in args.models.split(",") if s.strip()] if args.models else None
-    for n in models or []:
-        reg.get(n)
+    models = None
+    if args.models:
+        try:  # NAME or NAME:PARAM=VALUE... (vislight.analysis.model_specs)
+            models = [m.name for m in parse_model_specs(args.models, reg)]
+        except ParamValueError as exc:
+            raise CliError(f"--models: {exc}") from None
+        if not models:
+            raise CliError("--models: no model named")
     config = StudyConfig(
         scene=scene,
         size=wh,
