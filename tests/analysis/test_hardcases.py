@@ -52,10 +52,11 @@ def samples():
 def test_builtins_are_all_covered():
     """Every built-in model is in BUILTINS, except the measured model: its 159 materials' hard
     cases are in tests/models/test_measured.py (five of them; ``vislight check --model
-    measured`` runs all)."""
+    measured`` runs all), and the microfacet model: its terms' in
+    tests/models/test_microfacet.py (each once, and all 54 combinations on the GPU)."""
     assert sorted(
         m.name for m in default_registry() if m.__module__.startswith("vislight.")
-    ) == sorted([*BUILTINS, "measured"])
+    ) == sorted([*BUILTINS, "measured", "microfacet"])
 
 
 def test_catalogue_names_the_issue_cases():

@@ -17,6 +17,7 @@ from vislight.models import default_registry
 from vislight.models.cook_torrance import CookTorrance
 from vislight.models.microfacet import CHOICES, Microfacet
 from vislight.models.terms import TERM_KINDS, default_term_registry
+from vislight.scene.document import Scene
 from vislight.scene.lights import Light
 from vislight.shaders.compose import compose
 from vislight.shaders.effects import derive
@@ -142,6 +143,30 @@ def test_a_term_change_is_a_new_variant_and_a_value_is_not():
     assert Microfacet.specialise({"d": "beckmann"}) is Microfacet.specialise({"d": "beckmann"})
     assert Microfacet.specialise() is not Microfacet  # the model compiles as its default variant
     assert Microfacet.specialise().glsl == Microfacet.glsl
+
+
+@pytest.mark.gpu
+def test_a_rendered_term_change_recompiles_and_a_value_does_not(vislight_renderer):
+    """On a lit sphere through VTK: microfacet's GGX / Smith-GGX / Schlick is cook-torrance's
+    picture; Beckmann is another variant (and picture), alpha only a uniform."""
+
+    def show(model, **params):
+        light = Light("directional", direction=(0.3, 0.4, 1.0))
+        vislight_renderer.load(Scene.single(mesh="sphere", model=model, params=params,
+                                            lights=[light], ambient=0.0))  # fmt: skip
+        return vislight_renderer.render().linear, vislight_renderer.shader
+
+    ct, _ = show("cook-torrance", alpha=0.2, f0=0.5)
+    ggx, shader = show("microfacet", alpha=0.2, f0=0.5)
+    assert ct.max() > 0.3 and np.max(np.abs(ggx - ct)) <= 1e-5 * ct.max()
+    variants = shader.variant_count
+    shader.update(params={"alpha": 0.4, "f0": 0.5})
+    assert shader.variant_count == variants  # a value: uniforms
+    shader.update(params={"d": "beckmann", "alpha": 0.4, "f0": 0.5})
+    assert shader.variant_count == variants + 1  # a term: the Beckmann variant
+    assert "variant:d=beckmann" in shader.shader.key.effects
+    assert "mf_d_beckmann" in shader.shader.declarations
+    assert "mf_d_ggx" not in shader.shader.declarations
 
 
 @pytest.mark.gpu

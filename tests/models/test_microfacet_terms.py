@@ -5,6 +5,7 @@ third-party term is a choice, a broken one is one line and skipped)."""
 
 from __future__ import annotations
 
+import json
 import math
 from importlib import metadata
 
@@ -165,11 +166,11 @@ class GTR1(DistributionTerm):
     params = (FloatParam("gtr_floor", 0.0, 0.0, 1.0),)
     glsl = '''float mf_d_gtr1(float c, float s2, float a) {
   if (c <= 0.0) return 0.0;
-  float a2 = max(a * a, 1e-4);
+  float a2 = min(max(a * a, 1e-4), 0.9999);
   return (a2 - 1.0) / (VL_PI * log(a2) * (1.0 + (a2 - 1.0) * c * c)) + u_gtr_floor;
 }'''
     def d(self, c, s2, a, p):
-        a2 = max(a * a, 1e-4)
+        a2 = min(max(a * a, 1e-4), 0.9999)
         d = (a2 - 1.0) / (np.pi * np.log(a2) * (1.0 + (a2 - 1.0) * c * c)) + p["gtr_floor"]
         return np.where(c > 0, d, 0.0)
 
@@ -228,3 +229,33 @@ def test_a_broken_term_plugin_is_one_error_and_is_skipped(monkeypatch, tmp_path)
     reg = Registry().load_entry_points()
     assert [str(e) for e in reg.errors] == lines
     assert "microfacet" in reg
+
+
+def test_an_installed_term_package_is_a_choice_and_a_broken_one_a_warning(tmp_path):
+    """A test-installed distribution (dist-info on PYTHONPATH) with two terms in the group:
+    ``vislight models --json`` lists the good one among ``d``'s choices and warns of the broken
+    one in one line; everything else works (a child process: the real entry points)."""
+    from reliability.catalogue import assert_warned, child_env, run_cli, write_files
+
+    site = tmp_path / "site"
+    write_files(
+        site,
+        {
+            "my_terms.py": GTR,
+            "broken_terms.py": "raise SystemExit(5)\n",
+            "my_terms-0.1.dist-info/METADATA": "Metadata-Version: 2.1\nName: my-terms\n"
+            "Version: 0.1\n",
+            "my_terms-0.1.dist-info/entry_points.txt": "[vislight.terms]\n"
+            "gtr1 = my_terms:GTR1\nbroken = broken_terms:Broken\n",
+        },
+    )
+    ws = tmp_path / "ws"
+    ws.mkdir()
+    proc = run_cli(["models", "--json"], ws, child_env(tmp_path, PYTHONPATH=str(site)))
+    line = assert_warned(proc, ["term plugin 'broken'", "entry point broken", "sys.exit(5)"])
+    assert "my-terms 0.1" in line and len(proc.stderr.strip().splitlines()) == 1
+    models = {m["name"]: m for m in json.loads(proc.stdout)}
+    d = next(p for p in models["microfacet"]["params"] if p["name"] == "d")
+    assert d["choices"] == ["ggx", "beckmann", "blinn-phong", "gtr1"]
+    assert "gtr_floor" in [p["name"] for p in models["microfacet"]["params"]]
+    assert "lambert" in models and "cook-torrance" in models

@@ -265,7 +265,8 @@ def test_uniform_anywhere_outside_comments_fails(glsl):
 def test_every_builtin_declares_what_its_glsl_reads():
     """Redefining each built-in (a subclass inherits its GLSL and needs) runs every check again."""
     models = [m for m in default_registry() if m.__module__.startswith("vislight.")]
-    assert len(models) == 10 and default_registry().errors == []  # nine analytic + measured
+    # nine analytic, the composed microfacet and measured
+    assert len(models) == 11 and default_registry().errors == []
     for m in models:
         type(m.__name__, (m,), {"name": f"{m.name}-again"})
     assert [m.name for m in models if m.needs == ()] == ["lambert", "wrap"]
