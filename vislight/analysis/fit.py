@@ -370,16 +370,17 @@ def fit_model(
             f"model {model.name!r}: its choices make {combos} combinations to fit, more than "
             f"{MAX_CHOICE_COMBINATIONS} (each is a fit of its own); fit fewer choices"
         )
-    axes = [_Axis(p) for p in floats]
-    best: tuple[float, dict, np.ndarray, np.ndarray] | None = None
+    best: tuple[float, dict, np.ndarray, np.ndarray, list] | None = None
     evals = 0
     for combo in itertools.product(*[p.choices for p in choices]) if choices else [()]:
         if cancel is not None and (cancel.is_set() if hasattr(cancel, "is_set") else cancel()):
             raise ReferenceCancelled("fit cancelled")
         values = dict(base)
         values.update({p.name: c for p, c in zip(choices, combo)})
+        inactive = set(model.inactive_params(values))  # an unchosen term's: left as it is
+        axes = [_Axis(p) for p in floats if p.name not in inactive]
 
-        def at(u: np.ndarray, values: dict = values) -> dict:
+        def at(u: np.ndarray, values: dict = values, axes: list = axes) -> dict:
             v = dict(values)
             v.update({a.p.name: a.value(float(x)) for a, x in zip(axes, u)})
             return v
@@ -400,9 +401,9 @@ def fit_model(
         kd, ks, err = _linear_fit(model, v, table)
         evals += 1
         if best is None or err < best[0]:
-            best = (err, v, kd, ks)
+            best = (err, v, kd, ks, axes)
     assert best is not None
-    err, v, kd, ks = best
+    err, v, kd, ks, axes = best
     # Clamp after the optimiser: every fitted value within its parameter's range, exactly.
     v = dict(v)
     for a in axes:

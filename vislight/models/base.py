@@ -476,6 +476,23 @@ class LightingModel:
         return cls
 
     @classmethod
+    def inactive_params(cls, values: Mapping[str, Any] | None = None) -> tuple[str, ...]:
+        """The parameters that have no effect at these values (an unchosen term's).
+
+        Parameters
+        ----------
+        values : mapping, optional
+            Parameter values (defaults fill the rest).
+
+        Returns
+        -------
+        tuple of str
+            Names a fit leaves at their value and the hard cases do not vary there (the base
+            class: none; the microfacet model: the unchosen terms' own parameters).
+        """
+        return ()
+
+    @classmethod
     def resolve(cls, values: Mapping[str, Any] | None = None) -> dict[str, Any]:
         """All parameter values: defaults overlaid with ``values``, validated.
 

@@ -159,6 +159,23 @@ class MicrofacetModel(LightingModel, abstract=True):
         return model._variants[key]
 
     @classmethod
+    def inactive_params(cls, values: Mapping[str, Any] | None = None) -> tuple[str, ...]:
+        """The term parameters of the terms ``values`` do not choose (``ior`` with Schlick).
+
+        Parameters
+        ----------
+        values : mapping, optional
+            Parameter values (defaults fill the rest).
+
+        Returns
+        -------
+        tuple of str
+        """
+        model = cls.variant_of or cls
+        used = {p.name for t in model.terms_of(values).values() for p in t.params}
+        return tuple(n for n in model.term_registry.params() if n not in used)
+
+    @classmethod
     def glsl_parts(cls) -> list[tuple[str, str]]:
         """The GLSL snippets: Lambert's, then each chosen term's and the glue (one block each,
         so that a compile error names the term and its own line).

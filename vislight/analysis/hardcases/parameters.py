@@ -74,7 +74,9 @@ def parameter_settings(
     Every combination of ``choice`` values (they switch formulas) is crossed
     with all of these; where the choices make more than :data:`MAX_CROSSED_CHOICES`
     combinations, each choice value once (the other choices at their defaults), unless
-    ``all_combinations``.
+    ``all_combinations``. A parameter that has no effect under a combination
+    (:meth:`~vislight.models.base.LightingModel.inactive_params`: an unchosen term's) is not
+    varied there.
     """
     params = model.all_params()
     single: list[tuple[str, dict[str, Any]]] = [("defaults", {})]
@@ -99,7 +101,10 @@ def parameter_settings(
             for k, v in combo.items()
             if v != next(p.default for p in choices if p.name == k)
         )
+        inactive = set(model.inactive_params(combo))  # an unchosen term's: no effect here
         for label, values in single:
+            if set(values) & inactive:
+                continue
             merged = dict(values, **combo)
             name = label if not tag else (tag if label == "defaults" else f"{tag}, {label}")
             out.append((name, merged))
