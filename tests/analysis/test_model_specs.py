@@ -69,6 +69,8 @@ def test_the_fit_keeps_a_specs_values_and_fits_the_rest():
     spec = parse_model_spec("microfacet:d=ggx:g=smith-ggx:f=none", REG)
     kept = fit_model(spec.model, table, start=spec.values, fixed=spec.values, grid=4)
     assert {k: kept.params[k] for k in "dgf"} == spec.values
+    # F = 1 reads neither f0 nor ior (Microfacet.inactive_params): left at their defaults
+    assert (kept.params["f0"], kept.params["ior"]) == (0.04, 1.5)
     free = fit_model(Microfacet, table, start={"f": "none", "g": "smith-beckmann"},
                      fixed=("f", "g"), grid=4)  # fmt: skip
     assert free.params["d"] == "beckmann" and free.params["alpha"] == pytest.approx(0.2, abs=0.02)
