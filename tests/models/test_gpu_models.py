@@ -63,6 +63,15 @@ CASES = {
         {"params": {"shininess": 1.0}},
         {"params": {"shininess": 300.0}, "material": {"ks": 0.1}},
     ],
+    "microfacet": [
+        {},
+        {"params": {"d": "beckmann", "g": "smith-beckmann", "f": "dielectric", "alpha": 0.15}},
+        {
+            "params": {"d": "blinn-phong", "g": "kelemen", "f": "none", "alpha": 0.5},
+            "light": (-0.4, 0.3, 0.8),
+        },
+        {"params": {"g": "cook-torrance", "alpha": 0.2, "f0": 0.9}, "material": {"ks": 0.2}},
+    ],
     "measured": [
         {},
         {"params": {"material": "white-diffuse-bball"}, "material": {"kd": 1.0}},
