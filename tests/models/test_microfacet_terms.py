@@ -259,3 +259,23 @@ def test_an_installed_term_package_is_a_choice_and_a_broken_one_a_warning(tmp_pa
     assert d["choices"] == ["ggx", "beckmann", "blinn-phong", "gtr1"]
     assert "gtr_floor" in [p["name"] for p in models["microfacet"]["params"]]
     assert "lambert" in models and "cook-torrance" in models
+
+
+@pytest.mark.gpu
+def test_a_terms_glsl_error_names_the_term_and_its_own_line(vislight_gpu):
+    from vislight.render.shading import ShaderCompileError
+
+    bad = _term(
+        DistributionTerm,
+        "typo",
+        "float mf_d_typo(float c, float s2, float a) {\n  float x = 1.0;\n  return x +* c;\n}",
+    )
+    terms = TermRegistry().load_entry_points()
+    terms.register(bad)
+    model = microfacet_model(terms)
+    n = np.array([0.0, 0.0, 1.0])
+    with pytest.raises(ShaderCompileError) as exc:
+        vislight_gpu.evaluate(model, n, n, n, {"d": "typo"})
+    assert "D term typo line 3" in str(exc.value)
+    d, s = vislight_gpu.evaluate(model, n, n, n, {"d": "ggx"})  # the other variants compile
+    assert float(s) > 0
