@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -336,6 +336,7 @@ def fit_model(
     start: Mapping[str, Any] | None = None,
     grid: int = 12,
     cancel: Any = None,
+    fixed: Collection[str] = (),
 ) -> FitResult:
     """Fit ``model``'s float parameters and ``kd``, ``ks`` to ``table`` (least squares).
 
@@ -351,30 +352,35 @@ def fit_model(
         :data:`MAX_CHOICE_COMBINATIONS` combinations is refused (``ValueError``).
     cancel : threading.Event or callable, optional
         Checked between choice combinations.
+    fixed : collection of str
+        Parameters held at their ``start`` value, not fitted (a float) nor tried (a choice):
+        a model spec's (:mod:`vislight.analysis.model_specs`, ``microfacet:d=beckmann``).
 
     Returns
     -------
     FitResult
     """
     base = model.resolve(start)
-    floats = [p for p in model.all_params() if p.type == "float"]
-    choices = [p for p in model.all_params() if p.type == "choice"]
+    fixed = set(fixed)
+    floats = [p for p in model.all_params() if p.type == "float" and p.name not in fixed]
+    choices = [p for p in model.all_params() if p.type == "choice" and p.name not in fixed]
     combos = math.prod(len(p.choices) for p in choices)
     if combos > MAX_CHOICE_COMBINATIONS:
         raise ValueError(
             f"model {model.name!r}: its choices make {combos} combinations to fit, more than "
             f"{MAX_CHOICE_COMBINATIONS} (each is a fit of its own); fit fewer choices"
         )
-    axes = [_Axis(p) for p in floats]
-    best: tuple[float, dict, np.ndarray, np.ndarray] | None = None
+    best: tuple[float, dict, np.ndarray, np.ndarray, list] | None = None
     evals = 0
     for combo in itertools.product(*[p.choices for p in choices]) if choices else [()]:
         if cancel is not None and (cancel.is_set() if hasattr(cancel, "is_set") else cancel()):
             raise ReferenceCancelled("fit cancelled")
         values = dict(base)
         values.update({p.name: c for p, c in zip(choices, combo)})
+        inactive = set(model.inactive_params(values))  # an unchosen term's: left as it is
+        axes = [_Axis(p) for p in floats if p.name not in inactive]
 
-        def at(u: np.ndarray, values: dict = values) -> dict:
+        def at(u: np.ndarray, values: dict = values, axes: list = axes) -> dict:
             v = dict(values)
             v.update({a.p.name: a.value(float(x)) for a, x in zip(axes, u)})
             return v
@@ -395,9 +401,9 @@ def fit_model(
         kd, ks, err = _linear_fit(model, v, table)
         evals += 1
         if best is None or err < best[0]:
-            best = (err, v, kd, ks)
+            best = (err, v, kd, ks, axes)
     assert best is not None
-    err, v, kd, ks = best
+    err, v, kd, ks, axes = best
     # Clamp after the optimiser: every fitted value within its parameter's range, exactly.
     v = dict(v)
     for a in axes:
