@@ -26,6 +26,7 @@ from .registry import (
     get_model,
     register,
 )
+from .sampling import Sampling
 from .schema import (
     BoolParam,
     ChoiceParam,
@@ -56,4 +57,5 @@ __all__ = [
     "Param",
     "ParamValueError",
     "SchemaError",
+    "Sampling",
 ]

@@ -75,6 +75,17 @@ What of the material a model uses
     compiled (``"ka"``: no ambient term); the measured model uses none
     (:mod:`vislight.models.material_use`).
 
+Optional: a sampling routine
+----------------------------
+``sampling``
+    A :class:`~vislight.models.sampling.Sampling` (GLSL ``vl_sample``/``vl_sample_pdf``, the
+    term it follows, its share of the BRDF samples) and the NumPy twins ``sample(self, n, v,
+    xi, p)`` and ``sample_pdf(self, n, v, l, p)``: directions drawn from two uniform numbers
+    and their density, as Mitsuba's BSDF ``sample``/``pdf``. The environment's Monte Carlo
+    combines them with its own samples by multiple importance sampling
+    (:mod:`vislight.models.sampling` says what they must be; ``docs/plugins.md`` shows one).
+    Models without keep cosine-weighted BRDF samples.
+
 Optional hooks: exact formulas
 ------------------------------
 A term that vislight evaluates in a *bounded formulation* (a textbook formula
@@ -111,6 +122,7 @@ import numpy as np
 from .glsl import HORIZON, dot, tangent
 from .guard import MAX_GLSL_BYTES, plugin_call
 from .material_use import MATERIAL_INPUTS, check_uses_material
+from .sampling import Sampling, check_sampling
 from .schema import (
     MAX_DATA_COMPONENTS,
     DataArray,
@@ -317,6 +329,10 @@ class LightingModel:
     data: ClassVar[tuple[DataArray, ...]] = ()
     #: What of the object's material applies (the module docstring); ``()``: a measured BRDF.
     uses_material: ClassVar[tuple[str, ...]] = MATERIAL_INPUTS
+    #: Optional BRDF importance sampling (:class:`~vislight.models.sampling.Sampling`, with the
+    #: NumPy methods ``sample`` and ``sample_pdf``): what the environment's Monte Carlo draws
+    #: its BRDF samples from (see "Optional: a sampling routine" in the module docstring).
+    sampling: ClassVar[Sampling | None] = None
 
     def __init_subclass__(cls, abstract: bool = False, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
@@ -382,6 +398,7 @@ class LightingModel:
                     f"model {name!r}: no NumPy implementation of its {t} term (method '{t}')"
                 )
         _check_extensions(cls, name)
+        check_sampling(cls, name)
         cls.uses_material = check_uses_material(name, cls.uses_material)
         for t in TERMS:
             if t not in terms and _EXACT[t] in cls.__dict__:

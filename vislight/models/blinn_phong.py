@@ -8,6 +8,7 @@ from .base import LightingModel
 from .glsl import HORIZON, dot, vl_half, vl_lobe
 from .lambert import Lambert
 from .phong import SHININESS
+from .sampling import Sampling, smp_blinn, smp_blinn_pdf
 
 
 class BlinnPhong(LightingModel):
@@ -57,6 +58,22 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
   return f.w * vl_lobe(dot(n, f.h), u_shininess);
 }
 """
+
+    sampling = Sampling(
+        "specular",
+        """\
+vec3 vl_sample(vec3 n, vec3 v, vec2 xi) { return vl_smp_blinn(n, v, u_shininess, xi); }
+float vl_sample_pdf(vec3 n, vec3 v, vec3 l) { return vl_smp_blinn_pdf(n, v, u_shininess, l); }
+""",
+    )
+
+    def sample(self, n, v, xi, p):
+        """Half vectors ``(s + 1) / (2 pi) (n.h)^s`` about ``n``, reflected."""
+        return smp_blinn(n, v, p["shininess"], xi)
+
+    def sample_pdf(self, n, v, l, p):
+        """The density of :meth:`sample` (1/sr)."""
+        return smp_blinn_pdf(n, v, p["shininess"], l)
 
     def specular(self, n, l, v, p):
         """Blinn-Phong's ``S`` in NumPy, the formula of the class docstring."""

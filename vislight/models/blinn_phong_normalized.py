@@ -9,6 +9,7 @@ from .blinn_phong import BlinnPhong
 from .glsl import dot, vl_half, vl_lobe
 from .lambert import Lambert
 from .phong import SHININESS
+from .sampling import Sampling, smp_blinn, smp_blinn_pdf
 
 
 class BlinnPhongNormalized(LightingModel):
@@ -57,6 +58,22 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
   return f.w * (u_shininess + 8.0) * 0.125 * vl_lobe(dot(n, f.h), u_shininess) * f.cl;
 }
 """
+
+    sampling = Sampling(
+        "specular",
+        """\
+vec3 vl_sample(vec3 n, vec3 v, vec2 xi) { return vl_smp_blinn(n, v, u_shininess, xi); }
+float vl_sample_pdf(vec3 n, vec3 v, vec3 l) { return vl_smp_blinn_pdf(n, v, u_shininess, l); }
+""",
+    )
+
+    def sample(self, n, v, xi, p):
+        """Half vectors ``(s + 1) / (2 pi) (n.h)^s`` about ``n``, reflected."""
+        return smp_blinn(n, v, p["shininess"], xi)
+
+    def sample_pdf(self, n, v, l, p):
+        """The density of :meth:`sample` (1/sr)."""
+        return smp_blinn_pdf(n, v, p["shininess"], l)
 
     def specular(self, n, l, v, p):
         """The normalised Blinn-Phong ``S`` in NumPy, the formula of the class docstring."""

@@ -7,6 +7,7 @@ import numpy as np
 from .base import LightingModel
 from .glsl import dot, vl_half
 from .lambert import Lambert
+from .sampling import Sampling, smp_beckmann, smp_beckmann_pdf, smp_ggx_vndf, smp_ggx_vndf_pdf
 from .schema import ChoiceParam, FloatParam
 
 
@@ -226,6 +227,32 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
   return w * VL_PI * d * f * g * 0.25;
 }
 """
+
+    sampling = Sampling(
+        "specular",
+        """\
+vec3 vl_sample(vec3 n, vec3 v, vec2 xi) {
+  if (DISTRIBUTION_GGX == u_distribution) return vl_smp_ggx_vndf(n, v, u_alpha, xi);
+  return vl_smp_beckmann(n, v, u_alpha, xi);
+}
+float vl_sample_pdf(vec3 n, vec3 v, vec3 l) {
+  if (DISTRIBUTION_GGX == u_distribution) return vl_smp_ggx_vndf_pdf(n, v, u_alpha, l);
+  return vl_smp_beckmann_pdf(n, v, u_alpha, l);
+}
+""",
+    )
+
+    def sample(self, n, v, xi, p):
+        """GGX: its visible normals (Heitz 2018), reflected; Beckmann: ``D(h) cos(theta_h)``."""
+        if p["distribution"] == "ggx":
+            return smp_ggx_vndf(n, v, float(p["alpha"]), xi)
+        return smp_beckmann(n, v, float(p["alpha"]), xi)
+
+    def sample_pdf(self, n, v, l, p):
+        """The density of :meth:`sample` (1/sr)."""
+        if p["distribution"] == "ggx":
+            return smp_ggx_vndf_pdf(n, v, float(p["alpha"]), l)
+        return smp_beckmann_pdf(n, v, float(p["alpha"]), l)
 
     def specular(self, n, l, v, p):
         """Cook-Torrance's ``S`` in NumPy, the bounded formula of the class docstring."""

@@ -9,6 +9,7 @@ import numpy as np
 from . import measured_data
 from .base import LightingModel
 from .glsl import dot
+from .sampling import Sampling, smp_cosine, smp_cosine_pdf, smp_ggx, smp_ggx_pdf
 from .schema import ChoiceParam, ColorParam, DataArray, FloatParam
 
 #: The material the model starts with.
@@ -134,6 +135,56 @@ def measured_rgb(name: str, n, l, v, tint=(1.0, 1.0, 1.0), scale: float = 1.0) -
     return f * (np.pi * np.maximum(cl, 0.0))[..., None] * factor
 
 
+#: The proxy's candidate roughnesses and lobe weights (:func:`sampling_proxy`).
+PROXY_ALPHAS = tuple(float(a) for a in np.geomspace(0.01, 1.0, 28))
+PROXY_WEIGHTS = tuple(float(w) for w in np.linspace(0.05, 0.95, 19))
+#: The views the proxy is fitted at (angles from the normal, radians).
+PROXY_VIEWS = (0.2, 0.7, 1.1, 1.4)
+
+
+@lru_cache(maxsize=256)
+def sampling_proxy(name: str) -> tuple[float, float]:
+    """``(alpha, w)`` of a material's sampling proxy: with probability ``w`` a GGX lobe of
+    roughness ``alpha`` (half vectors ``D(h) cos(theta_h)``, reflected), else cosine-weighted.
+
+    Fitted as Sztrajman et al. 2021 fit an analytic proxy for importance sampling, here by the
+    variance the proxy gives: among :data:`PROXY_ALPHAS` x :data:`PROXY_WEIGHTS` the pair that
+    minimises ``sum over views of (integral g^2 / q) / (integral g)^2``, ``g`` the luminance of
+    ``f cos(theta_l)`` and ``q`` the proxy's density, at the views :data:`PROXY_VIEWS` (a
+    half-vector grid, fine near the normal). Deterministic; cached per material.
+    """
+    weights = measured_data.load().weights_of(name)
+    t = (np.arange(48) + 0.5) / 48
+    th = 0.5 * np.pi * t * t
+    dth = np.pi * t / 48
+    ph = (np.arange(32) + 0.5) / 32 * 2 * np.pi
+    th2, ph2 = np.meshgrid(th, ph, indexing="ij")
+    h = np.stack([np.sin(th2) * np.cos(ph2), np.sin(th2) * np.sin(ph2), np.cos(th2)], -1)
+    dwh = (np.sin(th) * dth)[:, None] * (2 * np.pi / 32)
+    n = np.array([0.0, 0.0, 1.0])
+    cost = np.zeros((len(PROXY_ALPHAS), len(PROXY_WEIGHTS)))
+    for tv in PROXY_VIEWS:
+        v = np.array([np.sin(tv), 0.0, np.cos(tv)])
+        vh = h @ v
+        l = 2 * vh[..., None] * h - v
+        ok = (vh > 0) & (l[..., 2] > 1e-3)
+        dw = np.where(ok, 4 * np.maximum(vh, 0) * dwh, 0.0)
+        f = measured_data.brdf(weights, n, np.where(ok[..., None], l, n), v)
+        g = np.where(ok, np.maximum(f @ np.array([0.2126, 0.7152, 0.0722]), 0.0) * l[..., 2], 0)
+        total = float((g * dw).sum())
+        if not total > 0:
+            continue
+        pc = smp_cosine_pdf(n, l)
+        g2 = g * g * dw / (total * total)
+        wts = np.asarray(PROXY_WEIGHTS)[:, None]
+        g2, pc = g2[ok], pc[ok]
+        for i, a in enumerate(PROXY_ALPHAS):
+            q = wts * smp_ggx_pdf(n, v, a, l[ok])[None] + (1 - wts) * pc[None]
+            cost[i] += (g2[None] / np.maximum(q, 1e-30)).sum(axis=1)
+    i, j = np.unravel_index(int(np.argmin(cost)), cost.shape)
+    return PROXY_ALPHAS[i], PROXY_WEIGHTS[j]
+
+
 def _names() -> tuple[str, ...]:
     return tuple(m.name for m in measured_data.materials())
 
@@ -219,12 +270,52 @@ class Measured(LightingModel):
                 "the material's network weights (vislight.models.measured_data.pack_weights)"
             ),
         ),
+        DataArray(
+            "nbrdf_proxy",
+            "float",
+            2,
+            description="the material's sampling proxy: GGX alpha and lobe weight "
+            "(vislight.models.measured.sampling_proxy)",
+        ),
     )
     glsl = _glsl()
+    sampling = Sampling(
+        "diffuse",
+        """\
+// the material's proxy (sampling_proxy): a GGX lobe with probability w, else cosine-weighted
+vec3 vl_sample(vec3 n, vec3 v, vec2 xi) {
+  float w = u_nbrdf_proxy[1];
+  if (xi.x < w) return vl_smp_ggx(n, v, u_nbrdf_proxy[0], vec2(min(xi.x / w, 0.99999994), xi.y));
+  return vl_smp_cosine(n, vec2(min((xi.x - w) / (1.0 - w), 0.99999994), xi.y));
+}
+float vl_sample_pdf(vec3 n, vec3 v, vec3 l) {
+  float w = u_nbrdf_proxy[1];
+  return w * vl_smp_ggx_pdf(n, v, u_nbrdf_proxy[0], l) + (1.0 - w) * vl_smp_cosine_pdf(n, l);
+}
+""",
+        share=1.0,
+    )
 
     def data_values(self, p):
-        """The material's packed network weights, ``{"nbrdf": 744 float32}``."""
-        return {"nbrdf": _packed(p["material"])}
+        """The material's packed network weights and its sampling proxy, ``{"nbrdf": 744
+        float32, "nbrdf_proxy": (alpha, w)}`` (:func:`sampling_proxy`)."""
+        proxy = np.asarray(sampling_proxy(p["material"]), dtype=np.float32)
+        return {"nbrdf": _packed(p["material"]), "nbrdf_proxy": proxy}
+
+    def sample(self, n, v, xi, p):
+        """Directions of the material's proxy (:func:`sampling_proxy`): GGX ``D(h) cos`` half
+        vectors reflected with probability ``w``, else cosine-weighted."""
+        a, w = sampling_proxy(p["material"])
+        xi = np.asarray(xi, dtype=np.float64)
+        lobe = xi[..., 0] < w
+        x0 = np.minimum(np.where(lobe, xi[..., 0] / w, (xi[..., 0] - w) / (1.0 - w)), 1 - 1e-12)
+        xs = np.stack([x0, np.broadcast_to(xi[..., 1], x0.shape)], axis=-1)
+        return np.where(lobe[..., None], smp_ggx(n, v, a, xs), smp_cosine(n, xs))
+
+    def sample_pdf(self, n, v, l, p):
+        """The density of :meth:`sample` (1/sr): ``w`` GGX's plus ``1 - w`` the cosine's."""
+        a, w = sampling_proxy(p["material"])
+        return w * smp_ggx_pdf(n, v, a, l) + (1.0 - w) * smp_cosine_pdf(n, l)
 
     def diffuse_rgb(self, n, l, v, p):
         """``D`` per channel, ``scale tint pi f(l, v) max(n.l, 0)`` (:func:`measured_rgb`)."""

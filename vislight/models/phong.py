@@ -7,6 +7,7 @@ import numpy as np
 from .base import LightingModel
 from .glsl import HORIZON, dot, reflect, vl_horizon, vl_lobe
 from .lambert import Lambert
+from .sampling import Sampling, smp_power, smp_power_pdf
 from .schema import FloatParam
 
 SHININESS = FloatParam(
@@ -71,6 +72,25 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
   return vl_horizon(cl) * vl_lobe(dot(v, r), u_shininess);
 }
 """
+
+    sampling = Sampling(
+        "specular",
+        """\
+vec3 vl_sample(vec3 n, vec3 v, vec2 xi) { return vl_smp_power(reflect(-v, n), u_shininess, xi); }
+float vl_sample_pdf(vec3 n, vec3 v, vec3 l) {
+  return vl_smp_power_pdf(reflect(-v, n), u_shininess, l);
+}
+""",
+    )
+
+    def sample(self, n, v, xi, p):
+        """Directions ``(s + 1) / (2 pi) cos^s`` about the mirror direction of ``v``."""
+        return smp_power(reflect(-np.asarray(v, float), np.asarray(n, float)), p["shininess"], xi)
+
+    def sample_pdf(self, n, v, l, p):
+        """The density of :meth:`sample` (1/sr)."""
+        r = reflect(-np.asarray(v, float), np.asarray(n, float))
+        return smp_power_pdf(r, p["shininess"], l)
 
     def specular(self, n, l, v, p):
         """Phong's ``S`` in NumPy, the formula of the class docstring."""

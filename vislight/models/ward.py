@@ -7,6 +7,7 @@ import numpy as np
 from .base import LightingModel
 from .glsl import dot, vl_half
 from .lambert import Lambert
+from .sampling import Sampling, smp_beckmann, smp_beckmann_pdf
 from .schema import ChoiceParam, FloatParam
 
 #: Lower bound of ``n.v`` under the normalised form's square root (only
@@ -97,6 +98,23 @@ float vl_specular(vec3 n, vec3 l, vec3 v) {
   return w * s;
 }
 """
+
+    sampling = Sampling(
+        "specular",
+        """\
+vec3 vl_sample(vec3 n, vec3 v, vec2 xi) { return vl_smp_beckmann(n, v, u_alpha, xi); }
+float vl_sample_pdf(vec3 n, vec3 v, vec3 l) { return vl_smp_beckmann_pdf(n, v, u_alpha, l); }
+""",
+    )
+
+    def sample(self, n, v, xi, p):
+        """Ward's half vectors (Walter 2005), ``exp(-tan^2 / alpha^2) / (pi alpha^2 cos^3)``,
+        reflected."""
+        return smp_beckmann(n, v, float(p["alpha"]), xi)
+
+    def sample_pdf(self, n, v, l, p):
+        """The density of :meth:`sample` (1/sr)."""
+        return smp_beckmann_pdf(n, v, float(p["alpha"]), l)
 
     def specular(self, n, l, v, p):
         """Ward's ``S`` in NumPy (``form = thesis`` or ``normalized``), with the fades."""

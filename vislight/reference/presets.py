@@ -50,7 +50,7 @@ class Preset:
 
 def _presets() -> dict[str, Preset]:
     out = [Preset("diffuse", "diffuse", "Mitsuba 'diffuse': ideal Lambertian, reflectance = kd")]
-    for dist, alphas in (("ggx", (0.05, 0.2, 0.5)), ("beckmann", (0.1, 0.3))):
+    for dist, alphas in (("ggx", (0.05, 0.1, 0.2, 0.5)), ("beckmann", (0.1, 0.3))):
         for a in alphas:
             out.append(
                 Preset(

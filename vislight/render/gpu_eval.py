@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from vislight.models.base import LightingModel
+from vislight.models.sampling import SAMPLING_GLSL
 from vislight.render import vtkerrors
 from vislight.render.offscreen import FloatWindow
 from vislight.render.shading import ShaderCompileError, set_uniform
@@ -106,6 +107,7 @@ class GPUEvaluator(FloatWindow):
 
     def _actor(self, model: type[LightingModel], exprs: tuple[str, ...]):
         key = (model, exprs)
+        sampled = any("vl_sample" in e or "vl_smp_" in e for e in exprs)
         if key in self._actors:
             return self._actors[key]
         from vtkmodules.vtkRenderingCore import vtkActor
@@ -121,9 +123,10 @@ class GPUEvaluator(FloatWindow):
         sp = actor.GetShaderProperty()
         sp.AddVertexShaderReplacement("//VTK::Normal::Dec", True, _VS_DEC, False)
         sp.AddVertexShaderReplacement("//VTK::Normal::Impl", True, _VS_IMPL, False)
-        sp.AddFragmentShaderReplacement(
-            "//VTK::Light::Dec", True, _FS_IN + shader.declarations, False
-        )
+        dec = shader.declarations
+        if sampled and model.sampling is not None:  # the model's sampling routine and helpers
+            dec += "\n" + SAMPLING_GLSL + model.sampling.glsl
+        sp.AddFragmentShaderReplacement("//VTK::Light::Dec", True, _FS_IN + dec, False)
         channels = list(exprs) + ["0.0"] * (3 - len(exprs))
         # The tangent frame along y, as LightingModel.evaluate's default (for models that need it).
         frame = "  vl_t = vl_tangent(n, vec3(0.0, 1.0, 0.0));\n  vl_b = cross(n, vl_t);\n"
@@ -182,7 +185,9 @@ class GPUEvaluator(FloatWindow):
         values : mapping, optional
             Parameter values (validated; defaults fill the rest).
         exprs : sequence of str
-            GLSL expressions (``"vl_specular(n, l, v)"``, ``"n.x"``...).
+            GLSL expressions (``"vl_specular(n, l, v)"``, ``"n.x"``...). Expressions that call
+            the model's sampling routine (``vl_sample(n, v, l.xy).x``, ``vl_sample_pdf(n, v,
+            l)``) get its GLSL and :data:`vislight.models.sampling.SAMPLING_GLSL` in scope.
 
         Returns
         -------

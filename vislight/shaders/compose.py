@@ -44,6 +44,7 @@ from vislight.scene.lights import Light
 from vislight.shaders.display import TRANSFORM_GLSL
 from vislight.shaders.effects import EffectSet, LightSlot, ShaderKey, derive, shader_key  # noqa: F401
 from vislight.shaders.environment import compose_parts as environment_parts
+from vislight.shaders.environment import sampling_of
 from vislight.shaders.light_code import (
     LightLoop,
     as_rgb,
@@ -325,7 +326,7 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
     f = _features(effects, all_effects)
     parts, params = _code_parts(model, f.specular)
     env_dec, env_impl, env_uniforms, env_samplers = environment_parts(
-        effects.compiled, all_effects, f.specular, term_names(model)
+        effects.compiled, all_effects, f.specular, term_names(model), sampling_of(model, f.specular)
     )
     blocks, dec = _declaration_blocks(params, parts, env_dec)
     d_call, s_call = term_calls(model)  # vl_<term>_rgb for colour terms

@@ -40,6 +40,7 @@ import numpy as np
 
 from vislight.models.base import LightingModel
 from vislight.models.lambert import Lambert
+from vislight.models.sampling import SAMPLING_GLSL
 from vislight.scene.transform import rotation
 
 __all__ = [
@@ -229,6 +230,84 @@ def _mc_block(has_s: bool, terms: tuple[str, str] = TERMS) -> list[str]:
     return [x for x in lines if x is not None]
 
 
+def sampling_of(model: type[LightingModel], has_s: bool):
+    """The model's :class:`~vislight.models.sampling.Sampling` the environment uses (None: the
+    model has none, or it follows the specular term and that is not compiled)."""
+    s = getattr(model, "sampling", None)
+    if s is None or (s.term == "specular" and not has_s):
+        return None
+    return s
+
+
+def _mc_block_sampled(has_s: bool, terms: tuple[str, str], share: float) -> list[str]:
+    """The Monte Carlo of a model with a sampling routine: per sample the environment's
+    direction and one BRDF direction (the model's ``vl_sample`` with probability ``share``,
+    else cosine-weighted), each weighed by the power heuristic of the two densities (the BRDF
+    one the mixture ``share * vl_sample_pdf + (1 - share) cos / pi``)."""
+    d, sp = terms
+    s = float(share)
+    cos_part = f" + {1.0 - s!r} * vl_smp_cosine_pdf(vl_n, {{l}})" if s < 1.0 else ""
+    pb = f"{s!r} * vl_sample_pdf(vl_n, vl_v, {{l}}){cos_part}"
+    spec = f"        vl_es += L * {sp}(vl_n, l, vl_v);" if has_s else None
+    spec2 = f"        vl_es += L2 * {sp}(vl_n, l2, vl_v);" if has_s else None
+    if s < 1.0:
+        pick = [
+            f"      bool vl_lobe = vl_xc.x < {s!r};",
+            f"      vl_xc.x = vl_lobe ? vl_xc.x * {1.0 / s!r}"
+            f" : (vl_xc.x - {s!r}) * {1.0 / (1.0 - s)!r};",
+            "      vl_xc.x = min(vl_xc.x, 0.99999994);",
+            "      vec3 l2 = vl_lobe ? vl_sample(vl_n, vl_v, vl_xc) : vl_smp_cosine(vl_n, vl_xc);",
+        ]
+    else:
+        pick = ["      vec3 l2 = vl_sample(vl_n, vl_v, vl_xc);"]
+    lines = [
+        "    vec3 vl_ed = vec3(0.0), vl_es = vec3(0.0);",
+        "    uint vl_px = uint(gl_FragCoord.x) * 0x9e3779b9u ^ uint(gl_FragCoord.y) * 0x85ebca6bu;",
+        "    uint vl_h1 = vl_env_hash(vl_px + 0x68e31da4u), vl_h2 = vl_env_hash(vl_h1);",
+        "    uint vl_h3 = vl_env_hash(vl_h2), vl_h4 = vl_env_hash(vl_h3);",
+        "    vec2 vl_rot_e = vec2(vl_env_unit(vl_h1), vl_env_unit(vl_h2));",
+        "    vec2 vl_rot_c = vec2(vl_env_unit(vl_h3), vl_env_unit(vl_h4));",
+        "    for (int vl_k = 0; vl_k < vl_env_count; ++vl_k) {",
+        "      uint vl_idx = uint(vl_env_first + vl_k);",
+        "      vec2 vl_q = vec2(vl_env_vdc(vl_idx), vl_env_sobol2(vl_idx));",
+        "      // the environment's sample",
+        "      float vl_pe_uv;",
+        "      vec2 vl_uv = vl_env_sample(vl_env_map, vl_env_cdf, fract(vl_q + vl_rot_e),"
+        " vl_pe_uv);",
+        "      vec3 vl_dm = vl_env_dir(vl_uv);",
+        "      vec3 l = vl_env_x * vl_dm.x + vl_env_y * vl_dm.y + vl_env_z * vl_dm.z;",
+        "      float vl_cl = dot(vl_n, l), vl_st = sin(vl_uv.y * VL_PI);",
+        "      if (vl_cl > 0.0 && vl_pe_uv > 0.0 && vl_st > 0.0) {",
+        "        float vl_pe = vl_pe_uv / (2.0 * VL_PI * VL_PI * vl_st);",
+        f"        float vl_pb = {pb.format(l='l')};",
+        "        vec3 L = vl_env_lookup(vl_env_map, vl_dm)"
+        " * (vl_pe / (vl_pe * vl_pe + vl_pb * vl_pb));",
+        f"        vl_ed += L * {d}(vl_n, l, vl_v);",
+        spec,
+        "      }",
+        "      // the BRDF's sample",
+        "      vec2 vl_xc = fract(vl_q + vl_rot_c);",
+        *pick,
+        "      float vl_cl2 = dot(vl_n, l2);",
+        f"      float vl_pb2 = vl_cl2 > 0.0 ? {pb.format(l='l2')} : 0.0;",
+        "      if (vl_pb2 > 0.0) {",
+        "        vec3 vl_dm2 = vec3(dot(vl_env_x, l2), dot(vl_env_y, l2), dot(vl_env_z, l2));",
+        "        float vl_st2 = sqrt(max(1.0 - vl_dm2.y * vl_dm2.y, 0.0));",
+        "        float vl_pe2 = vl_st2 > 0.0 ? vl_env_pdf_uv(vl_env_map, vl_env_uv(vl_dm2)) / "
+        "(2.0 * VL_PI * VL_PI * vl_st2) : 0.0;",
+        "        vec3 L2 = vl_env_lookup(vl_env_map, vl_dm2)"
+        " * (vl_pb2 / (vl_pe2 * vl_pe2 + vl_pb2 * vl_pb2));",
+        f"        vl_ed += L2 * {d}(vl_n, l2, vl_v);",
+        spec2,
+        "      }",
+        "    }",
+        "    float vl_ew = vl_env_intensity / (VL_PI * float(max(vl_env_count, 1)));",
+        "    vl_sum_d += vl_ew * vl_ed;",
+        "    vl_sum_s += vl_ew * vl_es;" if has_s else None,
+    ]
+    return [x for x in lines if x is not None]
+
+
 def _irradiance_block() -> list[str]:
     return [
         "    vec3 vl_nm = vec3(dot(vl_env_x, vl_n), dot(vl_env_y, vl_n), dot(vl_env_z, vl_n));",
@@ -236,22 +315,36 @@ def _irradiance_block() -> list[str]:
     ]
 
 
-def environment_block(mode: str, has_s: bool, terms: tuple[str, str] = TERMS) -> tuple[str, str]:
+def environment_block(
+    mode: str, has_s: bool, terms: tuple[str, str] = TERMS, sampling=None
+) -> tuple[str, str]:
     """``(declarations, implementation)`` of a variant: ``"monte-carlo"``, ``"irradiance"`` or
     ``"all"`` (the uber-shader: both, switched by ``vl_env_on`` = 0 off, 1 Monte Carlo,
     2 irradiance map). The implementation goes after the lights, before the colour is formed;
-    its samples call the model's ``terms`` (the diffuse and specular functions)."""
+    its samples call the model's ``terms`` (the diffuse and specular functions). ``sampling``:
+    the model's sampling routine (:func:`sampling_of`), whose GLSL and the helpers
+    (:data:`vislight.models.sampling.SAMPLING_GLSL`) then come with the Monte Carlo's."""
     dec = ENV_DECLARATIONS + (_MC_DECLARATIONS if mode != "irradiance" else "")
+    if sampling is not None and mode != "irradiance":
+        dec += SAMPLING_GLSL + "// the model's sampling routine\n" + sampling.glsl
+        if not dec.endswith("\n"):
+            dec += "\n"
+
+    def mc() -> list[str]:
+        if sampling is None:
+            return _mc_block(has_s, terms)
+        return _mc_block_sampled(has_s, terms, sampling.share)
+
     if mode == "monte-carlo":
         body = ["  { // environment: Monte Carlo (environment and cosine samples, MIS)",
-                *_mc_block(has_s, terms), "  }"]  # fmt: skip
+                *mc(), "  }"]  # fmt: skip
     elif mode == "irradiance":
         body = ["  { // environment: the irradiance map of a Lambert term", *_irradiance_block(),
                 "  }"]  # fmt: skip
     else:
         body = [
             "  if (vl_env_on == 1) { // environment: Monte Carlo, switched",
-            *_mc_block(has_s, terms),
+            *mc(),
             "  } else if (vl_env_on == 2) { // environment: irradiance map, switched",
             *_irradiance_block(),
             "  }",
@@ -294,18 +387,23 @@ def environment_values(
 
 
 def compose_parts(
-    compiled: Sequence[str], all_effects: bool, has_s: bool, terms: tuple[str, str] = TERMS
+    compiled: Sequence[str],
+    all_effects: bool,
+    has_s: bool,
+    terms: tuple[str, str] = TERMS,
+    sampling=None,
 ) -> tuple[str, list[str], list[tuple[str, str]], list[str]]:
     """What the composed shader holds of the environment: ``(declarations, implementation
     lines, uniforms, samplers)``, empty where the scene has no environment (the uber-shader's
     too: its code for such scenes is what it was). The declarations end with the composed
     code's last declaration line (:data:`END_DECLARATIONS`). The uber-shader of a scene with
-    an environment holds both variants behind ``vl_env_on``."""
+    an environment holds both variants behind ``vl_env_on``. ``sampling``: the model's sampling
+    routine (:func:`sampling_of`; None: cosine-weighted BRDF samples, the balance heuristic)."""
     mode = mode_of(compiled)
     mode = "all" if all_effects and mode is not None else mode
     if mode is None:  # (the uber-shader of a scene without one holds none either)
         return END_DECLARATIONS, [], [], []
-    dec, impl = environment_block(mode, has_s, terms)
+    dec, impl = environment_block(mode, has_s, terms, sampling)
     return dec + END_DECLARATIONS, [impl], environment_uniforms(mode), environment_samplers(mode)
 
 
