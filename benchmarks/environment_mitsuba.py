@@ -8,14 +8,15 @@ environment's samples) and without (the same model with ``sampling = None``: cos
 the balance heuristic, what every model had before); Mitsuba 3 (``scalar_rgb``, vislight's
 reference integrator: one ``envmap`` sample and one BSDF sample per vertex, balance heuristic)
 renders the matching material (``roughplastic`` GGX alpha 0.1; the measured material's own
-network as a Mitsuba BSDF, cosine-sampled) at the same spp. Each image's error is the relative
-RMSE over the object's pixels against the same renderer's converged image (``--truth`` spp,
-other samples: a different index range for vislight, another seed for Mitsuba): the noise,
-not the models' difference. Fireflies: the largest ratio of a pixel at ``--spp`` to its
-converged value (pixels above 2 % of the mean), for vislight's command-line accumulation
-(frames of 16) and the app's (frames of 4, :data:`vislight.app.environment.PER_FRAME`).
+network as a Mitsuba BSDF, cosine-sampled) at the same spp. Each renderer's error is its noise:
+the relative RMSE over the object's pixels of one of two independent images at ``--spp``
+(``rms(a - b) / sqrt(2)``: a different index range for vislight, another seed for Mitsuba), so
+neither the models' difference nor a converged image's own noise is in it. Fireflies: the
+largest ratio of a pixel at ``--spp`` to its converged value (vislight's ``--truth`` spp;
+pixels above 2 % of the mean), for vislight's command-line accumulation (frames of 16) and the
+app's (frames of 4, :data:`vislight.app.environment.PER_FRAME`).
 
-    python benchmarks/environment_mitsuba.py [--size 32] [--spp 64] [--truth 512]
+    python benchmarks/environment_mitsuba.py [--size 32] [--spp 64] [--truth 1024]
         [--json environment_mitsuba.json]
 """
 
@@ -23,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 
@@ -96,9 +98,11 @@ def vislight_case(reg, name, params, args, env):
             cli = accumulate(r, 0, args.spp, 16)
             t_spp = time.perf_counter() - t0
             app = accumulate(r, 0, args.spp, PER_FRAME)
+            other = accumulate(r, 1 << 15, args.spp, 16)  # independent: other indices
         mask = truth.sum(-1) > 0
         out[label] = {
-            "rel_rmse": rel_rmse(cli, truth, mask),
+            "rel_rmse": pair_noise(cli, other, mask),
+            "rel_rmse_vs_truth": rel_rmse(cli, truth, mask),
             "worst_ratio_cli": worst_ratio(cli, truth, mask),
             "worst_ratio_app": worst_ratio(app, truth, mask),
             "app_equals_cli": float(np.abs(app - cli).max()),
@@ -109,6 +113,15 @@ def vislight_case(reg, name, params, args, env):
     return out
 
 
+def pair_noise(a, b, mask) -> float:
+    """The relative RMSE of one of two independent estimates of the same image:
+    ``rms(a - b) / sqrt(2)`` over the mask, relative to their mean's RMS (no converged image
+    needed, no converged image's noise in it)."""
+    mean = 0.5 * (a + b)
+    norm = float(np.sqrt(np.mean(mean[mask] ** 2)))
+    return float(np.sqrt(np.mean((a - b)[mask] ** 2)) / math.sqrt(2)) / norm
+
+
 def mitsuba_case(scene, preset, args):
     def run(spp, seed):
         spec = spec_from_scene(scene, (args.size, args.size), preset=preset, min_spp=spp,
@@ -117,28 +130,19 @@ def mitsuba_case(scene, preset, args):
         return render_reference(spec, use_cache=False)
 
     t0 = time.perf_counter()
-    truth = run(args.truth, 7)
-    t_truth = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    img = run(args.spp, 1)
+    a = run(args.spp, 1)
     t_spp = time.perf_counter() - t0
-    tr = truth.image.astype(np.float64)
-    mask = (truth.coverage > 0.999) & (tr.sum(-1) > 0)
-    im = img.image.astype(np.float64)
-    return {
-        "rel_rmse": rel_rmse(im, tr, mask),
-        "worst_ratio": worst_ratio(im, tr, mask),
-        "seconds": t_spp,
-        "truth_seconds": t_truth,
-        "variant": img.variant,
-    }
+    b = run(args.spp, 2)
+    ia, ib = a.image.astype(np.float64), b.image.astype(np.float64)
+    mask = (a.coverage > 0.999) & (b.coverage > 0.999) & (ia.sum(-1) + ib.sum(-1) > 0)
+    return {"rel_rmse": pair_noise(ia, ib, mask), "seconds": t_spp, "variant": a.variant}
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--size", type=int, default=32)
     ap.add_argument("--spp", type=int, default=64)
-    ap.add_argument("--truth", type=int, default=512)
+    ap.add_argument("--truth", type=int, default=1024)
     ap.add_argument("--cases", default="all", help="comma-separated labels (default: all)")
     ap.add_argument("--json", default="environment_mitsuba.json")
     args = ap.parse_args(argv)
@@ -157,16 +161,16 @@ def main(argv=None) -> int:
         row["mitsuba_result"] = mitsuba_case(scene, preset, args)
         rows.append(row)
         print(json.dumps(row), file=sys.stderr, flush=True)
-    print(f"sky, sphere {args.size}x{args.size}, {args.spp} spp, errors against each renderer's "
-          f"own {args.truth}-spp image")  # fmt: skip
+    print(f"sky, sphere {args.size}x{args.size}, {args.spp} spp: noise (relative RMSE of one "
+          f"of two independent images); worst pixel / vislight's {args.truth}-spp image")  # fmt: skip
     head = (f"{'case':<24} {'vislight':>9} {'no sampler':>11} {'Mitsuba':>9} "
-            f"{'worst cli':>10} {'worst app':>10} {'Mitsuba worst':>14}")  # fmt: skip
+            f"{'worst cli':>10} {'worst app':>10} {'no sampler':>11}")  # fmt: skip
     print(head)
     for row in rows:
         v, u, m = row["vislight"]["sampled"], row["vislight"]["unsampled"], row["mitsuba_result"]
         print(f"{row['case']:<24} {v['rel_rmse']:>9.2%} {u['rel_rmse']:>11.2%} "
               f"{m['rel_rmse']:>9.2%} {v['worst_ratio_cli']:>9.2f}x {v['worst_ratio_app']:>9.2f}x "
-              f"{m['worst_ratio']:>13.2f}x")  # fmt: skip
+              f"{u['worst_ratio_cli']:>10.2f}x")  # fmt: skip
     out = {"size": args.size, "spp": args.spp, "truth": args.truth, "rows": rows}
     print(f"wrote {atomic_write(args.json, json.dumps(out, indent=2) + chr(10))}", file=sys.stderr)
     return 0

@@ -1,6 +1,7 @@
 """vislight.models.sampling: every built-in sampler's density integrates to (at most) 1, matches
-the histogram of its draws (chi-square, as Mitsuba 3's test suite), never gives NaN, and the GPU
-draws what NumPy draws; the declaration is checked."""
+the histogram of its draws (chi-square, as Mitsuba 3's test suite), never gives NaN (and the
+checks fail samplers that do not), and the GPU draws what NumPy draws; the declaration is
+checked."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ import pytest
 
 from vislight.models import get_model
 from vislight.models.lambert import Lambert
-from vislight.models.sampling import Sampling, mixture_pdf, mixture_sample
+from vislight.models.sampling import Sampling, check_sampler
 from vislight.models.schema import SchemaError
 
 #: (model, parameters): every built-in sampler, narrow and wide lobes.
@@ -43,105 +44,41 @@ def view(theta: float) -> np.ndarray:
     return np.array([math.sin(theta), 0.0, math.cos(theta)])
 
 
-def sphere_grid(rows: int = 400):
-    """Midpoint directions over the sphere (in cos theta, phi) and their solid angles."""
-    c = 1.0 - (np.arange(2 * rows) + 0.5) / rows  # cos theta in (-1, 1), equal areas
-    ph = (np.arange(2 * rows) + 0.5) / (2 * rows) * 2 * math.pi
-    cc, pp = np.meshgrid(c, ph, indexing="ij")
-    s = np.sqrt(1 - cc * cc)
-    d = np.stack([s * np.cos(pp), s * np.sin(pp), cc], -1).reshape(-1, 3)
-    return d, (1.0 / rows) * (2 * math.pi / (2 * rows))
-
-
-def chi2_p(stat: float, dof: int) -> float:
-    """Upper tail of the chi-square distribution (Wilson-Hilferty)."""
-    z = ((stat / dof) ** (1 / 3) - (1 - 2 / (9 * dof))) / math.sqrt(2 / (9 * dof))
-    return 0.5 * math.erfc(z / math.sqrt(2))
-
-
 @pytest.mark.parametrize(("name", "params"), SAMPLERS, ids=IDS)
-def test_the_density_integrates_to_the_share_of_draws_that_are_directions(name, params):
-    m = get_model(name)
-    p = m.resolve(params)
-    d, dw = sphere_grid()
-    rng = np.random.default_rng(1)
-    for theta in (0.0, 0.7, 1.35):
-        v = view(theta)
-        pdf = m().sample_pdf(N, v, d, p)
-        assert np.isfinite(pdf).all() and (pdf >= 0).all()
-        total = float(pdf.sum() * dw)
-        draws = m().sample(N, v, rng.random((40000, 2)), p)
-        valid = float((np.linalg.norm(draws, axis=-1) > 0.5).mean())
-        assert total == pytest.approx(valid, abs=0.02), (theta, total, valid)
-        if theta == 0.0:  # at normal incidence every draw is a direction
-            assert total == pytest.approx(1.0, abs=0.02)
+def test_every_builtin_sampler_passes_the_checks(name, params):
+    """Its density integrates to the share of draws that are directions (1 at normal
+    incidence), matches the histogram of its draws (chi-square), and nothing is NaN
+    (:func:`vislight.models.sampling.check_sampler`)."""
+    assert check_sampler(get_model(name), params, draws=100_000) == []
 
 
-@pytest.mark.parametrize(("name", "params"), SAMPLERS, ids=IDS)
-def test_the_histogram_of_draws_matches_the_density(name, params):
-    """Chi-square over a 16 x 32 grid in (cos theta, phi) of the hemisphere above the normal
-    (what the environment uses; below it, near ``l = -v``, the half-vector densities are
-    too steep for the quadrature) (bins whose expected
-    count is below 5 pooled), as Mitsuba 3's ``ChiSquareTest``; the density integrated per bin
-    on a finer grid (32 x 12 points a bin)."""
-    m = get_model(name)
-    p = m.resolve(params)
-    rows, cols, kr, kc = 16, 32, 32, 12
-    rng = np.random.default_rng(2)
-    for theta in (0.4, 1.2):
-        v = view(theta)
-        count = 200_000
-        draws = m().sample(N, v, rng.random((count, 2)), p)
-        ok = (np.linalg.norm(draws, axis=-1) > 0.5) & (draws[:, 2] > 0)
-        dd = draws[ok]
-        ci = np.clip(((1 - dd[:, 2]) * rows).astype(int), 0, rows - 1)
-        pi = np.clip((np.arctan2(dd[:, 1], dd[:, 0]) % (2 * math.pi)) / (2 * math.pi) * cols, 0,
-                     cols - 1).astype(int)  # fmt: skip
-        observed = np.bincount(ci * cols + pi, minlength=rows * cols).astype(float)
-        fr, fc = rows * kr, cols * kc
-        c = 1 - (np.arange(fr) + 0.5) / fr
-        ph = (np.arange(fc) + 0.5) / fc * 2 * math.pi
-        cc, pp = np.meshgrid(c, ph, indexing="ij")
-        s = np.sqrt(1 - cc * cc)
-        d = np.stack([s * np.cos(pp), s * np.sin(pp), cc], -1)
-        dens = (
-            m().sample_pdf(N, v, d.reshape(-1, 3), p).reshape(fr, fc)
-            * (1 / fr)
-            * (2 * math.pi / fc)
-        )
-        expected = dens.reshape(rows, kr, cols, kc).sum(axis=(1, 3)).reshape(-1) * count
-        order = np.argsort(expected)
-        small = np.cumsum(expected[order]) < 5 * 5
-        pool = order[small]
-        keep = order[~small]
-        keep = keep[expected[keep] >= 5]
-        stat = float(((observed[keep] - expected[keep]) ** 2 / expected[keep]).sum())
-        e_pool, o_pool = expected[pool].sum(), observed[pool].sum()
-        if e_pool > 0:
-            stat += (o_pool - e_pool) ** 2 / e_pool
-        # draws where the density has no mass are a failure by themselves
-        assert observed[expected < 1e-9 * count].sum() <= 1e-4 * count
-        dof = len(keep)
-        assert chi2_p(stat, dof) > 1e-3, (theta, stat, dof)
+def test_the_checks_fail_a_wrong_density_and_a_wrong_sampler():
+    ct = get_model("cook-torrance")
 
+    class Scaled(ct):
+        name = "scaled-density"
 
-@pytest.mark.parametrize(("name", "params"), SAMPLERS, ids=IDS)
-def test_no_nan_anywhere(name, params):
-    """Grazing and back-facing views, ``l = -v``, ``xi`` at its ends: finite directions and
-    densities (0 where nothing is drawn), as the environment's mixture."""
-    m = get_model(name)
-    p = m.resolve(params)
-    v = np.array([view(t) for t in (0.0, 1.5707, 1.5708, 2.0, math.pi)])
-    xi = np.array([[0.0, 0.0], [1 - 1e-12, 0.5], [0.5, 1 - 1e-12], [1e-12, 0.25], [0.3, 0.7]])
-    for x in xi:
-        d = m().sample(N, v, np.broadcast_to(x, (len(v), 2)), p)
-        assert np.isfinite(d).all()
-        for l in (d, -v, v, np.broadcast_to(N, v.shape)):
-            pdf = m().sample_pdf(N, v, l, p)
-            assert np.isfinite(pdf).all() and (pdf >= 0).all()
-            mix = mixture_pdf(m, N, v, l, p)
-            assert np.isfinite(mix).all()
-        assert np.isfinite(mixture_sample(m, N, v, np.broadcast_to(x, (len(v), 2)), p)).all()
+        def sample_pdf(self, n, v, l, p):
+            return 1.5 * super().sample_pdf(n, v, l, p)
+
+    assert any("integrates to" in x for x in check_sampler(Scaled, {"alpha": 0.3}))
+
+    class Mismatched(ct):
+        name = "mismatched-sampler"
+
+        def sample(self, n, v, xi, p):  # draws a rougher lobe than its density says
+            return super().sample(n, v, xi, {**p, "alpha": 1.3 * p["alpha"]})
+
+    assert any("histogram" in x for x in check_sampler(Mismatched, {"alpha": 0.3}))
+
+    class Nan(ct):
+        name = "nan-density"
+
+        def sample_pdf(self, n, v, l, p):
+            out = super().sample_pdf(n, v, l, p)
+            return np.where(out > 0, out, np.nan)
+
+    assert check_sampler(Nan, {"alpha": 0.3})
 
 
 @pytest.mark.gpu

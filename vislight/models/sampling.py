@@ -32,10 +32,11 @@ methods, the twins of the GLSL functions:
     use is the mixture ``share * vl_sample_pdf + (1 - share) * cos / pi``. ``share = 1``: the
     sampler covers the whole BRDF itself (the measured model's proxy mixes its own cosine part).
 
-The sampler need not follow the BRDF exactly; its density must be exact: the tests
-(``tests/models/test_sampling.py``) check that it integrates to at most 1 (to 1 where every
-draw is a direction) and matches the histogram of its draws (a chi-square test, as Mitsuba 3's
-test suite does), and that the GPU draws what NumPy draws.
+The sampler need not follow the BRDF exactly; its density must be exact: :func:`check_sampler`
+(what ``tests/models/test_sampling.py`` runs on every built-in one; a plugin's test calls it
+too) checks that it integrates to at most 1 (to 1 where every draw is a direction) and matches
+the histogram of its draws (a chi-square test, as Mitsuba 3's test suite does), with no NaN;
+the tests also check that the GPU draws what NumPy draws.
 
 The lobes
 ---------
@@ -94,6 +95,7 @@ __all__ = [
     "smp_beckmann_pdf",
     "mixture_sample",
     "mixture_pdf",
+    "check_sampler",
 ]
 
 #: The terms a sampler may follow.
@@ -453,3 +455,132 @@ def mixture_pdf(model, n, v, l, p):
     if s < 1.0:
         out = out + (1.0 - s) * smp_cosine_pdf(n, l)
     return out
+
+
+# ----------------------------------------------------------------------
+# Checks a sampler must pass (what tests/models/test_sampling.py runs on every built-in one)
+def _chi2_p(stat: float, dof: int) -> float:
+    """Upper tail of the chi-square distribution with ``dof`` degrees (Wilson-Hilferty)."""
+    z = ((stat / dof) ** (1 / 3) - (1 - 2 / (9 * dof))) / math.sqrt(2 / (9 * dof))
+    return 0.5 * math.erfc(z / math.sqrt(2))
+
+
+def _view(theta: float) -> np.ndarray:
+    return np.array([math.sin(theta), 0.0, math.cos(theta)])
+
+
+def check_sampler(
+    model, params=None, views=(0.0, 0.7, 1.35), draws: int = 200_000, seed: int = 0
+) -> list[str]:
+    """The problems of a model's sampler, NumPy only (empty: it passes).
+
+    For each view angle in ``views`` (radians from the normal ``+z``): the density is finite
+    and ``>= 0`` and integrates (midpoint rule, 800 x 800 over the sphere) to the fraction of
+    draws that are directions (1 at normal incidence); the histogram of ``draws`` directions
+    over a 16 x 32 grid of the upper hemisphere in ``(cos theta, phi)`` matches the density
+    integrated per bin (a chi-square test at significance 1e-3, bins expected below 5 pooled,
+    as Mitsuba 3's ``ChiSquareTest``; none drawn where the density has no mass); grazing and
+    back-facing views, ``l = -v`` and ``xi`` at its ends give no NaN. Lobes narrower than
+    about 2 degrees are below the grids' resolution.
+
+    Parameters
+    ----------
+    model : LightingModel subclass
+        With a ``sampling`` declaration.
+    params : dict, optional
+        Parameter values (defaults fill the rest).
+    views : sequence of float
+        View angles.
+    draws : int
+        Draws per view for the histogram.
+    seed : int
+        Of the uniform numbers.
+
+    Returns
+    -------
+    list of str
+        One line per problem.
+    """
+    p = model.resolve(params)
+    m = model()
+    n = np.array([0.0, 0.0, 1.0])
+    rng = np.random.default_rng(seed)
+    out: list[str] = []
+    rows = 400
+    c = 1.0 - (np.arange(2 * rows) + 0.5) / rows
+    ph = (np.arange(2 * rows) + 0.5) / (2 * rows) * 2 * math.pi
+    cc, pp = np.meshgrid(c, ph, indexing="ij")
+    ss = np.sqrt(1 - cc * cc)
+    sphere = np.stack([ss * np.cos(pp), ss * np.sin(pp), cc], -1).reshape(-1, 3)
+    dw = (1.0 / rows) * (2 * math.pi / (2 * rows))
+    for theta in views:
+        v = _view(theta)
+        pdf = m.sample_pdf(n, v, sphere, p)
+        if not (np.isfinite(pdf).all() and (pdf >= 0).all()):
+            out.append(f"view {theta:g}: the density is negative or not finite")
+            continue
+        total = float(pdf.sum() * dw)
+        ls = m.sample(n, v, rng.random((draws, 2)), p)
+        if not np.isfinite(ls).all():
+            out.append(f"view {theta:g}: a drawn direction is not finite")
+            continue
+        ok = np.linalg.norm(ls, axis=-1) > 0.5
+        if abs(total - ok.mean()) > 0.02 or (theta == 0.0 and abs(total - 1.0) > 0.02):
+            out.append(f"view {theta:g}: the density integrates to {total:.4f}, "
+                       f"{ok.mean():.4f} of the draws are directions")  # fmt: skip
+        out += _histogram_problems(m, p, n, v, theta, ls[ok & (ls[:, 2] > 0)], draws)
+    out += _nan_problems(model, p, n)
+    return out
+
+
+def _histogram_problems(m, p, n, v, theta, dd, draws) -> list[str]:
+    rows, cols, kr, kc = 16, 32, 32, 12
+    ci = np.clip(((1 - dd[:, 2]) * rows).astype(int), 0, rows - 1)
+    phi = np.arctan2(dd[:, 1], dd[:, 0]) % (2 * math.pi)
+    pi = np.clip(phi / (2 * math.pi) * cols, 0, cols - 1).astype(int)
+    observed = np.bincount(ci * cols + pi, minlength=rows * cols).astype(float)
+    fr, fc = rows * kr, cols * kc
+    c = 1 - (np.arange(fr) + 0.5) / fr
+    ph = (np.arange(fc) + 0.5) / fc * 2 * math.pi
+    cc, pp = np.meshgrid(c, ph, indexing="ij")
+    s = np.sqrt(1 - cc * cc)
+    d = np.stack([s * np.cos(pp), s * np.sin(pp), cc], -1).reshape(-1, 3)
+    dens = m.sample_pdf(n, v, d, p).reshape(fr, fc) * (1 / fr) * (2 * math.pi / fc)
+    expected = dens.reshape(rows, kr, cols, kc).sum(axis=(1, 3)).reshape(-1) * draws
+    if observed[expected < 1e-9 * draws].sum() > 1e-4 * draws:
+        return [f"view {theta:g}: directions drawn where the density has no mass"]
+    order = np.argsort(expected)
+    small = np.cumsum(expected[order]) < 25
+    pool, keep = order[small], order[~small]
+    keep = keep[expected[keep] >= 5]
+    if len(keep) < 2:
+        return []
+    stat = float(((observed[keep] - expected[keep]) ** 2 / expected[keep]).sum())
+    e_pool, o_pool = expected[pool].sum(), observed[pool].sum()
+    if e_pool > 0:
+        stat += (o_pool - e_pool) ** 2 / e_pool
+    p_value = _chi2_p(stat, len(keep))
+    if p_value < 1e-3:
+        return [f"view {theta:g}: the draws' histogram does not match the density "
+                f"(chi-square {stat:.1f}, {len(keep)} bins, p = {p_value:.2g})"]  # fmt: skip
+    return []
+
+
+def _nan_problems(model, p, n) -> list[str]:
+    m = model()
+    v = np.array([_view(t) for t in (0.0, 1.5707, 1.5708, 2.0, math.pi)])
+    xi = np.array([[0.0, 0.0], [1 - 1e-12, 0.5], [0.5, 1 - 1e-12], [1e-12, 0.25], [0.3, 0.7]])
+    for x in xi:
+        x2 = np.broadcast_to(x, (len(v), 2))
+        d = m.sample(n, v, x2, p)
+        if not np.isfinite(d).all():
+            return [f"xi {x.tolist()}: a drawn direction is not finite at a grazing view"]
+        for l in (d, -v, v, np.broadcast_to(n, v.shape)):
+            pdf = m.sample_pdf(n, v, l, p)
+            if not (np.isfinite(pdf).all() and (pdf >= 0).all()):
+                return [f"xi {x.tolist()}: the density is not finite or negative at a grazing view"]
+            if not np.isfinite(mixture_pdf(model, n, v, l, p)).all():
+                return ["the environment's mixture density is not finite"]
+        if not np.isfinite(mixture_sample(model, n, v, x2, p)).all():
+            return ["the environment's mixture draws a direction that is not finite"]
+    return []
