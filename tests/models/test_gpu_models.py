@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from helpers import rendered_sphere
+from helpers import rendered_sphere, sphere_uv_tangent
 
 from vislight.models import default_registry
 from vislight.scene.document import Scene
@@ -63,6 +63,32 @@ CASES = {
         {"params": {"shininess": 1.0}},
         {"params": {"shininess": 300.0}, "material": {"ks": 0.1}},
     ],
+    "ggx-anisotropic": [
+        {},
+        {"params": {"alpha_x": 0.3, "alpha_y": 0.3}},
+        {"params": {"alpha_x": 0.05, "alpha_y": 0.6, "f0": 0.8}, "light": (-0.4, 0.3, 0.8)},
+    ],
+    "ward-anisotropic": [{}, {"params": {"alpha_x": 0.4, "alpha_y": 0.08}}],
+    "disney": [
+        {},
+        {
+            "params": {
+                "base_color": (0.7, 0.3, 0.2),
+                "metallic": 0.3,
+                "subsurface": 0.4,
+                "specular_tint": 0.5,
+                "roughness": 0.45,
+                "anisotropic": 0.7,
+                "sheen": 0.8,
+                "clearcoat": 0.9,
+                "clearcoat_gloss": 0.6,
+            },
+        },  # fmt: skip
+        {
+            "params": {"metallic": 1.0, "roughness": 0.5, "anisotropic": 0.8},
+            "light": (-0.4, 0.3, 0.8),
+        },
+    ],
     "measured": [
         {},
         {"params": {"material": "white-diffuse-bball"}, "material": {"kd": 1.0}},
@@ -108,9 +134,13 @@ def test_gpu_matches_numpy(renderer, model_name, case):
     assert keep.mean() > 0.9
     rows, cols, n = rows[keep], cols[keep], n[keep]
     v = np.broadcast_to([0.0, 0.0, 1.0], n.shape)
+    # the sphere's tangents follow dP/du (render.meshes.uv_tangents); away from its poles
+    keep = np.abs(n[:, 1]) < 0.95
+    rows, cols, n, v = rows[keep], cols[keep], n[keep], v[keep]
     ref = shade(
-        model, n, n, v, [light], scene.subject.params, scene.subject.material, scene.ambient
-    )
+        model, n, n, v, [light], scene.subject.params, scene.subject.material, scene.ambient,
+        tangent_axis=sphere_uv_tangent(n, 0.0),
+    )  # fmt: skip
     got = img[rows, cols].astype(np.float64)
     err = np.abs(got - ref)
     assert np.isfinite(got).all()
