@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from helpers import sphere_pixels
+from helpers import sphere_pixels, sphere_uv_tangent
 
 from vislight.models import FloatParam, LightingModel, Registry, default_registry
 from vislight.models.glsl import dot, tangent
@@ -91,36 +91,68 @@ def test_gpu_matches_numpy_on_exact_inputs(registry):
     assert rs.std() > 0.05  # the highlight varies: the test compares something
 
 
-@pytest.mark.parametrize("rotate", [0.0, 90.0])
-def test_rendered_frame_follows_the_object(registry, rotate):
+def _render_brushed(registry, mesh, rotate):
     from vislight.render.offscreen import OffscreenRenderer
 
     with OffscreenRenderer((160, 160), registry) as r:
         scene = Scene.single(
-            mesh="sphere",
+            mesh=mesh,
             model="brushed-test",
             material={"ks": 0.8},
             lights=[LIGHT],
             view="front",
             projection="ortho",
         )
-        scene.objects[0].rotate = (0.0, 0.0, rotate)  # turn the sphere (and its y axis) about z
+        scene.objects[0].rotate = (0.0, 0.0, rotate)  # turn the sphere (and its frame) about z
         r.load(scene)
         img = r.render().linear
         scale = r.renderer.GetActiveCamera().GetParallelScale()
     rows, cols, n = sphere_pixels(160, scale)
-    keep = np.abs(n @ LIGHT.unit_direction()) >= 0.02
-    rows, cols, n = rows[keep], cols[keep], n[keep]
+    # away from the terminator and the poles (where dP/du turns round within a pixel)
     a = np.radians(rotate)
-    axis = (-np.sin(a), np.cos(a), 0.0)  # the object's y axis in the world
+    pole = np.array([-np.sin(a), np.cos(a), 0.0])
+    keep = (np.abs(n @ LIGHT.unit_direction()) >= 0.02) & (np.abs(n @ pole) < 0.95)
+    return scene, img, rows[keep], cols[keep], n[keep], pole
+
+
+@pytest.mark.parametrize("rotate", [0.0, 90.0])
+def test_rendered_frame_follows_the_texture_tangent(registry, rotate):
+    """The built-in sphere has per-vertex tangents along dP/du (render.meshes.uv_tangents): the
+    highlight follows them, and turns with the object."""
+    scene, img, rows, cols, n, _ = _render_brushed(registry, "sphere", rotate)
+    v = np.broadcast_to([0.0, 0.0, 1.0], n.shape)
+    t = sphere_uv_tangent(n, rotate)
+    ref = shade(
+        Brushed, n, n, v, [LIGHT], {}, scene.subject.material, scene.ambient, tangent_axis=t
+    )
+    err = np.abs(img[rows, cols] - ref)
+    assert np.percentile(err, 99) < 0.01 and err.max() < 0.05
+    y_axis = shade(Brushed, n, n, v, [LIGHT], {}, scene.subject.material, scene.ambient)
+    assert np.abs(img[rows, cols] - y_axis).max() > 0.1  # not the fallback's frame
+    if rotate:
+        unturned = shade(
+            Brushed, n, n, v, [LIGHT], {}, scene.subject.material, scene.ambient,
+            tangent_axis=sphere_uv_tangent(n, 0.0),
+        )  # fmt: skip
+        assert np.abs(img[rows, cols] - unturned).max() > 0.1  # the highlight turned
+
+
+@pytest.mark.parametrize("rotate", [0.0, 90.0])
+def test_fallback_without_texture_coordinates(registry, tmp_path, rotate):
+    """A mesh file without texture coordinates has no tangents: the frame is the fallback, the
+    tangent along the object's y axis, turning with the object."""
+    import pyvista as pv
+
+    from vislight.render.meshes import TANGENT_ARRAY, builtin_mesh, get_mesh
+
+    sphere = builtin_mesh("sphere").poly
+    path = tmp_path / "bare.ply"
+    pv.PolyData(np.asarray(sphere.points), sphere.faces).save(path)  # positions only
+    assert TANGENT_ARRAY not in get_mesh(str(path)).poly.point_data
+    scene, img, rows, cols, n, axis = _render_brushed(registry, str(path), rotate)
     v = np.broadcast_to([0.0, 0.0, 1.0], n.shape)
     ref = shade(
         Brushed, n, n, v, [LIGHT], {}, scene.subject.material, scene.ambient, tangent_axis=axis
     )
     err = np.abs(img[rows, cols] - ref)
     assert np.percentile(err, 99) < 0.01 and err.max() < 0.05
-    unturned = shade(Brushed, n, n, v, [LIGHT], {}, scene.subject.material, scene.ambient)
-    if rotate:
-        assert (
-            np.abs(img[rows, cols] - unturned).max() > 0.1
-        )  # the highlight turned with the object

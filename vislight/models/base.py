@@ -302,12 +302,12 @@ class LightingModel:
     #: constant ``(0, 0, 1)`` and its computation is not compiled) and
     #: ``"half-vector"`` (the snippet forms ``h = normalize(l + v)``; implies
     #: the view vector) and ``"tangent-frame"`` (the snippet reads the globals
-    #: ``vl_t``, the unit tangent along the object's y axis in the tangent plane
-    #: (``vl_tangent``), and ``vl_b = cross(n, t)``; the NumPy methods get it as
-    #: keyword ``t``). ``None`` (the default, for models that do not say)
-    #: is taken as ``("view-vector",)``. A model reusing a ``diffuse_model``
-    #: declares the needs of its own term; those of the diffuse model are
-    #: added by :mod:`vislight.shaders.effects`.
+    #: ``vl_t``, the mesh's texture tangent or without one the unit tangent along the
+    #: object's y axis (``vl_tangent``, :mod:`vislight.render.meshes`), and ``vl_b =
+    #: +-cross(n, t)``; the NumPy methods get it as keyword ``t``). ``None`` (the default,
+    #: for models that do not say) is taken as ``("view-vector",)``. A model reusing a
+    #: ``diffuse_model`` declares the needs of its own term; those of the diffuse model
+    #: are added by :mod:`vislight.shaders.effects`.
     needs: ClassVar[tuple[str, ...] | None] = None
     #: Terms of the class's own whose value is a colour (see "Extensions" in the module
     #: docstring): ``vec3 vl_<term>_rgb`` in the GLSL, ``<term>_rgb`` in NumPy.

@@ -3,6 +3,20 @@
 Every mesh comes out as a :class:`pyvista.PolyData` of triangles with point
 normals (``Normals``, active) and texture coordinates (active), plus the
 textures that belong to it (the planet's).
+
+Tangents. A mesh whose texture coordinates are its own (the built-in objects, a file with
+UVs) also has per-vertex tangents, the point array :data:`TANGENT_ARRAY` (4 components:
+the unit tangent along ``dP/du`` and the handedness sign ``w = +-1`` of ``dP/dv``), built
+by :func:`uv_tangents` the way MikkTSpace does: per triangle from the derivatives of its
+positions against its texture coordinates, summed per vertex (weighted by the triangle's
+area), made orthogonal to the vertex normal (Gram-Schmidt) and normalised. The shading
+glue of the models that need ``"tangent-frame"`` passes it to the fragment shader as a
+vertex attribute (:mod:`vislight.render.shading`) and orthogonalises the interpolated
+tangent against the fragment's normal again. The fallback, where a mesh has no texture
+coordinates of its own (their stand-in :func:`spherical_uv` gets no tangents), where a
+vertex's triangles have degenerate texture coordinates (tangent ``(0, 0, 0)``), or on a
+mesh made without them: the tangent along the object's y axis in the tangent plane
+(:func:`vislight.models.glsl.vl_tangent`), as before tangents existed.
 """
 
 from __future__ import annotations
@@ -35,6 +49,8 @@ __all__ = [
     "plane",
     "from_arrays",
     "with_tangents",
+    "uv_tangents",
+    "TANGENT_ARRAY",
     "vertex_normals",
     "crease_normals",
     "spherical_uv",
@@ -61,8 +77,83 @@ class MeshData:
         return int(self.poly.n_cells)
 
 
-def from_arrays(points, faces, normals=None, uv=None):
-    """A PolyData from triangle arrays; normals are computed when missing or unusable."""
+#: The point array of a mesh's per-vertex tangents ``(x, y, z, w)`` (:func:`uv_tangents`).
+TANGENT_ARRAY = "vl_tangent"
+
+
+def uv_tangents(points, faces, normals, uv, chunk: int = 1 << 19) -> np.ndarray:
+    """Per-vertex tangents from texture coordinates, MikkTSpace-style.
+
+    Per triangle, ``T = (e1 dv2 - e2 dv1) / r`` and ``B = (e2 du1 - e1 du2) / r`` (``e1``,
+    ``e2`` its edges, ``du``, ``dv`` their texture-coordinate differences, ``r = du1 dv2 -
+    du2 dv1``): ``dP/du`` and ``dP/dv``. Their unit directions, weighted by the triangle's
+    area, are summed onto its corners (triangles of ``|r| <= 1e-12`` are left out); each
+    vertex's sum is made orthogonal to its normal and normalised, and ``w`` is the sign of
+    ``(n x t) . B`` (``-1``: a mirrored mapping).
+
+    Parameters
+    ----------
+    points : (N, 3) array
+    faces : (F, 3) int array
+    normals : (N, 3) array
+        Unit vertex normals.
+    uv : (N, 2) array
+        Texture coordinates.
+    chunk : int
+        Triangles summed at a time (memory stays linear).
+
+    Returns
+    -------
+    (N, 4) float32 array
+        ``(t, w)``; ``(0, 0, 0, 1)`` at a vertex no usable triangle reaches (the shader's
+        fallback: the object's y axis).
+
+    Examples
+    --------
+    >>> p = np.array([[0.0, 0, 0], [2, 0, 0], [0, 1, 0]])
+    >>> uv_tangents(p, [[0, 1, 2]], [[0, 0, 1.0]] * 3, [[0, 0], [1, 0], [0, 1]])[0].tolist()
+    [1.0, 0.0, 0.0, 1.0]
+    """
+    points = np.asarray(points, dtype=np.float64)
+    faces = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    normals = np.asarray(normals, dtype=np.float64)
+    uv = np.asarray(uv, dtype=np.float64)
+    count = len(points)
+    acc = np.zeros((6, count))
+    for s in range(0, len(faces), chunk):
+        f = faces[s : s + chunk]
+        e1, e2 = points[f[:, 1]] - points[f[:, 0]], points[f[:, 2]] - points[f[:, 0]]
+        d1, d2 = uv[f[:, 1]] - uv[f[:, 0]], uv[f[:, 2]] - uv[f[:, 0]]
+        r = d1[:, 0] * d2[:, 1] - d2[:, 0] * d1[:, 1]
+        ok = np.abs(r) > 1e-12
+        r = np.where(ok, r, 1.0)[:, None]
+        t = (e1 * d2[:, 1:] - e2 * d1[:, 1:]) / r
+        b = (e2 * d1[:, :1] - e1 * d2[:, :1]) / r
+        area = np.linalg.norm(np.cross(e1, e2), axis=1) * ok
+        rows = []
+        for x in (t, b):
+            length = np.linalg.norm(x, axis=1)
+            rows.append(x * (area / np.where(length > 0, length, 1.0))[:, None])
+        weights = np.concatenate(rows, axis=1)
+        corners = f.ravel()
+        for c in range(6):
+            acc[c] += np.bincount(corners, weights=np.repeat(weights[:, c], 3), minlength=count)
+    t, b = acc[:3].T, acc[3:].T
+    t = t - normals * np.einsum("ij,ij->i", normals, t)[:, None]
+    length = np.linalg.norm(t, axis=1)
+    ok = np.isfinite(length) & (length > 1e-12)
+    t = np.where(ok[:, None], t / np.where(ok, length, 1.0)[:, None], 0.0)
+    w = np.where(np.einsum("ij,ij->i", np.cross(normals, t), b) < 0.0, -1.0, 1.0)
+    return np.column_stack([t, w]).astype(np.float32)
+
+
+def from_arrays(points, faces, normals=None, uv=None, tangents=None):
+    """A PolyData from triangle arrays; normals are computed when missing or unusable.
+
+    ``uv`` None gives the stand-in :func:`spherical_uv`. ``tangents``: None computes them
+    (:func:`uv_tangents`) from a ``uv`` given, ``False`` leaves them out, an ``(N, 4)``
+    array is used as it is (the point array :data:`TANGENT_ARRAY`).
+    """
     import pyvista as pv
 
     points = np.asarray(points, dtype=np.float64)
@@ -73,9 +164,13 @@ def from_arrays(points, faces, normals=None, uv=None):
     normals = np.asarray(normals, dtype=np.float32)
     poly.point_data["Normals"] = normals
     poly.point_data.active_normals_name = "Normals"
+    if tangents is None and uv is not None:
+        tangents = uv_tangents(points, faces, normals, uv)
     if uv is None:
         uv = spherical_uv(points)
     poly.active_texture_coordinates = np.asarray(uv, dtype=np.float32)
+    if tangents is not None and tangents is not False:
+        poly.point_data[TANGENT_ARRAY] = np.asarray(tangents, dtype=np.float32)
     return poly
 
 
@@ -439,7 +534,7 @@ def load_mesh(path: str | os.PathLike, crease_angle: float | None = None) -> Mes
             kind = p.suffix.lstrip(".").upper() or "mesh"
             text = f"malformed {kind} file ({type(exc).__name__}: {text})"
         raise MeshError(f"cannot read mesh {p.name!r}: {text}") from None
-    pts_all, faces_all, nrm_all, uv_all = [], [], [], []
+    pts_all, faces_all, nrm_all, uv_all, tan_all = [], [], [], [], []
     offset = 0
     for node in scene.graph.nodes_geometry:
         transform, geom_name = scene.graph[node]
@@ -472,6 +567,10 @@ def load_mesh(path: str | os.PathLike, crease_angle: float | None = None) -> Mes
             source, normals, faces = crease_normals(pts, faces, crease_angle, seams=own_uv)
             pts, uv = pts[source], np.asarray(uv)[source] if own_uv else None
         uv = np.asarray(uv, dtype=np.float64) if own_uv else spherical_uv(pts)
+        # tangents from the file's own texture coordinates; none (the fallback) without
+        tan_all.append(
+            uv_tangents(pts, faces, normals, uv) if own_uv else np.zeros((len(pts), 4), np.float32)
+        )
         pts_all.append(pts)
         faces_all.append(faces + offset if offset else faces)
         nrm_all.append(normals)
@@ -486,7 +585,13 @@ def load_mesh(path: str | os.PathLike, crease_angle: float | None = None) -> Mes
     del scene
     return MeshData(
         p.stem,
-        from_arrays(joined(pts_all), joined(faces_all), joined(nrm_all), joined(uv_all)),
+        from_arrays(
+            joined(pts_all),
+            joined(faces_all),
+            joined(nrm_all),
+            joined(uv_all),
+            joined(tan_all) if any(t.any() for t in tan_all) else False,
+        ),
     )
 
 

@@ -33,7 +33,7 @@ from vislight.render.camera import apply_camera, camera_for
 from vislight.render.environment import EnvironmentView
 from vislight.render.environment_map import EnvironmentMap
 from vislight.render.markers import LightMarkers
-from vislight.render.meshes import MeshData, get_mesh, interactive_lod
+from vislight.render.meshes import TANGENT_ARRAY, MeshData, get_mesh, interactive_lod
 from vislight.render.shading import ModelShader, load_texture
 from vislight.render.shadows import ShadowMaps
 from vislight.scene.document import TEXTURE_ROLES, Scene, SceneObject
@@ -45,6 +45,7 @@ from vislight.scene.limits import (
 )
 from vislight.scene.material import resolve_material
 from vislight.scene.transform import check_transform
+from vislight.shaders.compose import TANGENT_ATTRIBUTE
 from vislight.shaders.display import DEFAULT_DISPLAY, display_code, display_encode
 
 __all__ = ["SceneView", "ObjectView", "resolve_texture", "world_points"]
@@ -86,6 +87,9 @@ def _new_actor():
 
     mapper = vtkPolyDataMapper()
     mapper.ScalarVisibilityOff()
+    # The mesh's per-vertex tangents as the attribute the tangent-frame models' vertex code reads
+    # (TANGENT_VS_DEC; a mesh without the array leaves it unbound: the y-axis fallback).
+    mapper.MapDataArrayToVertexAttribute(TANGENT_ATTRIBUTE, TANGENT_ARRAY, 0, -1)  # 0: points
     actor = vtkActor()
     actor.SetMapper(mapper)
     actor.GetProperty().SetInterpolationToPhong()

@@ -37,6 +37,8 @@ from vislight.shaders.compose import (
     NORMAL_SAMPLER,
     SHADOW_GUARD,
     SHADOW_TAIL,
+    TANGENT_VS_DEC,
+    TANGENT_VS_IMPL,
     ComposedShader,
     camera_uniform_values,
     compose_effects,
@@ -281,7 +283,11 @@ class ModelShader(EnvironmentShading):
             return
         sp = self.actor.GetShaderProperty()
         sp.ClearAllFragmentShaderReplacements()
+        sp.ClearAllVertexShaderReplacements()
         sp.GetFragmentCustomUniforms().RemoveAllUniforms()
+        if shader.reads("vl_tangent_axis"):  # the tangent frame: the mesh's tangents too
+            sp.AddVertexShaderReplacement("//VTK::Normal::Dec", True, TANGENT_VS_DEC, False)
+            sp.AddVertexShaderReplacement("//VTK::Normal::Impl", True, TANGENT_VS_IMPL, False)
         impl = self._accumulated_stage(shader, shader.implementation)
         impl = display_stage(impl) if self.display else impl
         install_replacements(sp, shader.declarations, impl, shader.vtk_shadows)

@@ -72,6 +72,9 @@ __all__ = [
     "display_stage",
     "NORMAL_SAMPLER",
     "NORMAL_MAP_CODE",
+    "TANGENT_ATTRIBUTE",
+    "TANGENT_VS_DEC",
+    "TANGENT_VS_IMPL",
     "data_uniforms",
     "data_values",
     "term_names",
@@ -88,6 +91,26 @@ SHADOW_GUARD = (
 #: What follows vislight's code in a shadowed variant: VTK's own light code (and the
 #: baker's depth output after it), compiled only where VL_SHADOWS is not defined.
 SHADOW_TAIL = "#ifndef VL_SHADOWS\n//VTK::Light::Impl\n#endif\n"
+
+#: The vertex attribute of a mesh's per-vertex tangents (``vislight.render.meshes.TANGENT_ARRAY``,
+#: ``(t, w)`` in model coordinates), for the models that need ``"tangent-frame"``.
+TANGENT_ATTRIBUTE = "vl_tangent_mc"
+#: Vertex-shader replacements of ``//VTK::Normal::Dec`` and ``//VTK::Normal::Impl`` that pass
+#: it to the fragment shader in view coordinates (VTK's ``normalMatrix``, as VTK's own
+#: ``tangentMC``): ``vl_vertex_tangent``. An unbound attribute (a mesh without tangents) reads
+#: ``(0, 0, 0, 1)``, and the fragment falls back to the object's y axis.
+TANGENT_VS_DEC = f"//VTK::Normal::Dec\nin vec4 {TANGENT_ATTRIBUTE};\nout vec4 vl_vertex_tangent;\n"
+TANGENT_VS_IMPL = (
+    "//VTK::Normal::Impl\n"
+    f"  vl_vertex_tangent = vec4(normalMatrix * {TANGENT_ATTRIBUTE}.xyz, {TANGENT_ATTRIBUTE}.w);\n"
+)
+#: The fragment's tangent frame: the interpolated vertex tangent made orthogonal to the normal
+#: (:func:`vislight.models.glsl.vl_tangent`), or where the mesh has none the object's y axis
+#: (``vl_tangent_axis``); ``vl_b`` takes the vertex tangent's handedness.
+TANGENT_FRAME_CODE = """\
+  vl_t = vl_tangent(vl_n, dot(vl_vertex_tangent.xyz, vl_vertex_tangent.xyz) > 1e-12
+                              ? vl_vertex_tangent.xyz : vl_tangent_axis);
+  vl_b = (vl_vertex_tangent.w < 0.0 ? -1.0 : 1.0) * cross(vl_n, vl_t);"""
 
 #: The sampler of an object's normal map.
 NORMAL_SAMPLER = "vl_tex_normal"
@@ -328,6 +351,8 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
         effects.compiled, all_effects, f.specular, term_names(model)
     )
     blocks, dec = _declaration_blocks(params, parts, env_dec)
+    if f.tangent:  # from the vertex shader (TANGENT_VS_DEC)
+        dec.insert(1, "in vec4 vl_vertex_tangent;")
     d_call, s_call = term_calls(model)  # vl_<term>_rgb for colour terms
     light_lines, light_uniforms, loops = light_code(
         effects, all_effects, key.slots, (d_call, s_call if f.specular else None)
@@ -486,8 +511,7 @@ def _surface_lines(f: _Features, all_effects: bool) -> list[str]:
     if f.normal_map:
         impl.append(NORMAL_MAP_CODE)
     if f.tangent:
-        impl.append("  vl_t = vl_tangent(vl_n, vl_tangent_axis);")
-        impl.append("  vl_b = cross(vl_n, vl_t);")
+        impl.append(TANGENT_FRAME_CODE)
     tex_d = "texture(vl_tex_diffuse, tcoordVCVSOutput).rgb"
     if "diffuse-texture" in f.material:  # else no tex_d at all (LightingModel.uses_material)
         impl.append(

@@ -378,8 +378,8 @@ def _input_effects(model: type[LightingModel], specular: bool) -> list[Effect]:
         out.append(
             Effect(
                 "tangent-frame",
-                needs["tangent-frame"] + " (t along the object's y axis in the "
-                "tangent plane, b = n x t)",
+                needs["tangent-frame"] + " (t along the mesh's texture tangent, or "
+                "without one the object's y axis in the tangent plane; b = n x t)",
             )
         )
     return out
