@@ -26,12 +26,43 @@ class Preset:
     props : dict
         Plugin properties; the scene's diffuse colour ``kd`` is filled in as
         ``reflectance``/``diffuse_reflectance``/``base_color``.
+    model : tuple of (str, dict), optional
+        The vislight model that evaluates the same BRDF, and its parameter values (the
+        scene's ``kd`` fills the model's ``base_color``): :meth:`counterpart`. Only where the
+        two agree term for term: Mitsuba's ``principled`` is ``disney``, exactly for a metal;
+        for a dielectric Mitsuba's specular takes the exact Fresnel of ``eta`` (from
+        ``specular``, 1.5 at 0.5) where Burley takes Schlick's, a few per cent apart near
+        grazing half-angles (``tests/reference/test_principled_disney.py``).
     """
 
     name: str
     plugin: str
     description: str
     props: Mapping[str, Any] = field(default_factory=dict)
+    model: tuple[str, Mapping[str, Any]] | None = None
+
+    def counterpart(self, kd: Sequence[float]) -> tuple[str, dict[str, Any]] | None:
+        """The vislight model and parameter values of the same BRDF with diffuse colour ``kd``.
+
+        Parameters
+        ----------
+        kd : (r, g, b)
+            The scene's diffuse colour (Mitsuba's ``base_color``).
+
+        Returns
+        -------
+        (str, dict) or None
+            ``(model name, parameter values)``; None for a preset without one.
+
+        Examples
+        --------
+        >>> PRESETS["principled-metal"].counterpart((0.9, 0.6, 0.2))
+        ('disney', {'roughness': 0.3, 'metallic': 1.0, 'base_color': (0.9, 0.6, 0.2)})
+        """
+        if self.model is None:
+            return None
+        name, values = self.model
+        return name, {**dict(values), "base_color": tuple(float(c) for c in kd)}
 
     def bsdf_dict(self, kd: Sequence[float]) -> dict[str, Any]:
         """The Mitsuba ``load_dict`` description with diffuse colour ``kd``."""
@@ -83,6 +114,7 @@ def _presets() -> dict[str, Preset]:
             "principled",
             "Mitsuba 'principled' (Disney): base colour kd, roughness 0.4, specular 0.5",
             {"roughness": 0.4, "metallic": 0.0, "specular": 0.5},
+            ("disney", {"roughness": 0.4, "metallic": 0.0, "specular": 0.5}),
         )
     )
     out.append(
@@ -91,6 +123,7 @@ def _presets() -> dict[str, Preset]:
             "principled",
             "Mitsuba 'principled': base colour kd, metallic 1, roughness 0.3",
             {"roughness": 0.3, "metallic": 1.0},
+            ("disney", {"roughness": 0.3, "metallic": 1.0}),
         )
     )
     return {p.name: p for p in out}
