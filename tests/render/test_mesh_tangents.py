@@ -71,3 +71,28 @@ def test_mesh_files_tangents_only_from_their_own_uvs(tmp_path):
     bare = tmp_path / "quad_bare.obj"
     bare.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n")
     assert TANGENT_ARRAY not in get_mesh(str(bare)).poly.point_data
+
+
+@pytest.mark.gpu
+def test_picked_points_take_the_meshs_tangent(tmp_path):
+    """ObjectView.tangent_axis (the probe's and the BRDF dock's tangent) is the mesh's own
+    tangent at a surface point, turned with the object; a mesh without one gives the y axis."""
+    import pyvista as pv
+
+    from vislight.render.offscreen import OffscreenRenderer
+    from vislight.scene.document import Scene
+
+    bare = tmp_path / "bare.ply"
+    sphere = builtin_mesh("sphere").poly
+    pv.PolyData(np.asarray(sphere.points), sphere.faces).save(bare)
+    with OffscreenRenderer((32, 32)) as r:
+        scene = Scene.single(mesh="sphere", model="ggx-anisotropic")
+        scene.objects[0].rotate = (0.0, 0.0, 90.0)  # its y axis is the world's -x
+        r.load(scene)
+        ov = r.view.objects[0]
+        point = ov.obj.matrix()[:3, :3] @ np.array([0.0, 0.0, 1.0])  # the sphere's u = 0.5
+        t = ov.tangent_axis(point)
+        # dP/du at (0, 0, 1) is +x in the sphere's frame: +y in the world's
+        assert np.allclose(t / np.linalg.norm(t), [0.0, 1.0, 0.0], atol=1e-3)
+        r.load(Scene.single(mesh=str(bare), model="ggx-anisotropic"))
+        assert np.allclose(r.view.objects[0].tangent_axis((0.0, 0.0, 1.0)), [0.0, 1.0, 0.0])

@@ -479,7 +479,9 @@ class AppModel(
         }
         for side in SIDES:
             obj = self.scene.for_side(side).objects[index]
-            axis = obj.matrix()[:3, 1]
+            shown = self.views[side].objects
+            # the tangent the views' shaders use: the mesh's (or the object's y axis)
+            axis = shown[index].tangent_axis(p) if index < len(shown) else obj.matrix()[:3, 1]
             rgb = shade(self.models.get(obj.model), n[None], p[None], v[None], lights, obj.params,
                         obj.material, self.scene.ambient, tangent_axis=axis)[0]  # fmt: skip
             out[side] = tuple(float(c) for c in rgb)

@@ -136,6 +136,21 @@ class ObjectView:
         """The mesh as drawn."""
         return self.source
 
+    def tangent_axis(self, point) -> np.ndarray:
+        """The tangent-frame models' tangent direction at the world ``point`` of the surface,
+        for the NumPy shading of a picked point (``tangent_axis`` of
+        :func:`vislight.shaders.equation.shade`): the mesh's texture tangent at the vertex
+        closest to it (:func:`vislight.render.meshes.uv_tangents`) in world coordinates, or
+        the object's y axis where the mesh has none there (the shader's fallback)."""
+        m = np.asarray(self.obj.matrix(), dtype=np.float64)
+        poly = self.source.poly
+        if TANGENT_ARRAY in poly.point_data.keys() and poly.n_points:
+            local = np.linalg.solve(m, np.append(np.asarray(point, dtype=np.float64), 1.0))[:3]
+            t = np.asarray(poly.point_data[TANGENT_ARRAY][poly.find_closest_point(local), :3])
+            if float(t @ t) > 1e-12:
+                return m[:3, :3] @ t.astype(np.float64)
+        return m[:3, 1]
+
     #: ``(poly, mapper or None)``: the decimated stand-in of ``poly`` (:func:`interactive_lod`)
     lod: Any = None
 

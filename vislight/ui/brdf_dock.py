@@ -327,7 +327,8 @@ class QtBrdfDock(QtWidgets.QWidget):
 
     def set_surface_point(self, position, normal, axis=(0.0, 1.0, 0.0), light: int | None = 0):
         """Take the incident direction from ``light`` (index; None: the one chosen) at a
-        surface point (world position and normal, the object's y axis for the tangent)."""
+        surface point (world position and normal, and the direction of the tangent: the
+        mesh's own there or the object's y axis, ``ObjectView.tangent_axis``)."""
         n = np.asarray(normal, dtype=float)
         self.point = (np.asarray(position, dtype=float), n / np.linalg.norm(n),
                       np.asarray(axis, dtype=float))  # fmt: skip
@@ -384,7 +385,7 @@ class QtBrdfDock(QtWidgets.QWidget):
         picker.PickFromListOn()
         if not picker.Pick(x, y, 0, sv.renderer) or picker.GetActor() is None:
             return False
-        axis = np.asarray(subject.obj.matrix())[:3, 1]
+        axis = subject.tangent_axis(picker.GetPickPosition())  # the mesh's tangent there
         self.set_surface_point(picker.GetPickPosition(), picker.GetPickNormal(), axis,
                                light=max(0, self.light.currentIndex() - 1))  # fmt: skip
         return True
