@@ -32,11 +32,10 @@ def rendered_sphere(renderer, scene, inner: float = 0.97):
     return (img, *sphere_pixels(img.shape[0], scale, inner))
 
 
-def sphere_uv_tangent(n, rotate_deg):
+def sphere_uv_tangent(n, rotation=None):
     """dP/du of the built-in sphere (u along the azimuth about its y axis, render.meshes.uv_sphere)
-    at the world normals ``n`` of the sphere turned by ``rotate_deg`` about z."""
-    a = np.radians(rotate_deg)
-    rot = np.array([[np.cos(a), -np.sin(a), 0.0], [np.sin(a), np.cos(a), 0.0], [0.0, 0.0, 1.0]])
+    at the world normals ``n`` of the sphere turned by the 3 x 3 ``rotation`` (default none)."""
+    rot = np.eye(3) if rotation is None else np.asarray(rotation, dtype=np.float64)
     no = n @ rot  # R^T n: the normal in the object's frame
     to = np.stack([no[:, 2], np.zeros(len(no)), -no[:, 0]], axis=1)
     return (to / np.linalg.norm(to, axis=1, keepdims=True)) @ rot.T

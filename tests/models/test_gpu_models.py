@@ -139,7 +139,7 @@ def test_gpu_matches_numpy(renderer, model_name, case):
     rows, cols, n, v = rows[keep], cols[keep], n[keep], v[keep]
     ref = shade(
         model, n, n, v, [light], scene.subject.params, scene.subject.material, scene.ambient,
-        tangent_axis=sphere_uv_tangent(n, 0.0),
+        tangent_axis=sphere_uv_tangent(n),
     )  # fmt: skip
     got = img[rows, cols].astype(np.float64)
     err = np.abs(got - ref)

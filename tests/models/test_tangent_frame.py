@@ -103,25 +103,24 @@ def _render_brushed(registry, mesh, rotate):
             view="front",
             projection="ortho",
         )
-        scene.objects[0].rotate = (0.0, 0.0, rotate)  # turn the sphere (and its frame) about z
+        scene.objects[0].rotate = rotate  # turn the sphere (and its frame)
         r.load(scene)
         img = r.render().linear
         scale = r.renderer.GetActiveCamera().GetParallelScale()
     rows, cols, n = sphere_pixels(160, scale)
     # away from the terminator and the poles (where dP/du turns round within a pixel)
-    a = np.radians(rotate)
-    pole = np.array([-np.sin(a), np.cos(a), 0.0])
+    pole = scene.objects[0].matrix()[:3, 1]
     keep = (np.abs(n @ LIGHT.unit_direction()) >= 0.02) & (np.abs(n @ pole) < 0.95)
     return scene, img, rows[keep], cols[keep], n[keep], pole
 
 
-@pytest.mark.parametrize("rotate", [0.0, 90.0])
+@pytest.mark.parametrize("rotate", [(0.0, 0.0, 0.0), (0.0, 0.0, 90.0), (30.0, 0.0, 50.0)])
 def test_rendered_frame_follows_the_texture_tangent(registry, rotate):
     """The built-in sphere has per-vertex tangents along dP/du (render.meshes.uv_tangents): the
     highlight follows them, and turns with the object."""
     scene, img, rows, cols, n, _ = _render_brushed(registry, "sphere", rotate)
     v = np.broadcast_to([0.0, 0.0, 1.0], n.shape)
-    t = sphere_uv_tangent(n, rotate)
+    t = sphere_uv_tangent(n, scene.objects[0].matrix()[:3, :3])
     ref = shade(
         Brushed, n, n, v, [LIGHT], {}, scene.subject.material, scene.ambient, tangent_axis=t
     )
@@ -129,15 +128,15 @@ def test_rendered_frame_follows_the_texture_tangent(registry, rotate):
     assert np.percentile(err, 99) < 0.01 and err.max() < 0.05
     y_axis = shade(Brushed, n, n, v, [LIGHT], {}, scene.subject.material, scene.ambient)
     assert np.abs(img[rows, cols] - y_axis).max() > 0.1  # not the fallback's frame
-    if rotate:
+    if any(rotate):
         unturned = shade(
             Brushed, n, n, v, [LIGHT], {}, scene.subject.material, scene.ambient,
-            tangent_axis=sphere_uv_tangent(n, 0.0),
+            tangent_axis=sphere_uv_tangent(n),
         )  # fmt: skip
         assert np.abs(img[rows, cols] - unturned).max() > 0.1  # the highlight turned
 
 
-@pytest.mark.parametrize("rotate", [0.0, 90.0])
+@pytest.mark.parametrize("rotate", [(0.0, 0.0, 0.0), (0.0, 0.0, 90.0)])
 def test_fallback_without_texture_coordinates(registry, tmp_path, rotate):
     """A mesh file without texture coordinates has no tangents: the frame is the fallback, the
     tangent along the object's y axis, turning with the object."""

@@ -422,6 +422,7 @@ def check_scenes(
             mask = mask & (np.abs(np.sum(nrm * d, axis=-1)) >= TERMINATOR_BAND)
         bad = int(np.sum(~np.isfinite(img)) + np.sum(img < 0))
         got = img[mask]
+        frame = any("tangent-frame" in (m.needs or ()) for m in (model, model.diffuse_model) if m)
         ref = shade(
             model,
             nrm[mask],
@@ -431,6 +432,8 @@ def check_scenes(
             {},
             {},
             0.1,
+            # the mesh's own tangents, as the shader interpolates them (or the y-axis fallback)
+            tangent_axis=renderer.view.objects[0].tangent_axes(pos[mask]) if frame else (0, 1, 0),
         )
         scale = max(1.0, float(np.max(np.abs(ref))) if ref.size else 1.0)
         diff = _abs_diff(got, ref)

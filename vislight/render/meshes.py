@@ -50,6 +50,7 @@ __all__ = [
     "from_arrays",
     "with_tangents",
     "uv_tangents",
+    "tangents_at",
     "TANGENT_ARRAY",
     "vertex_normals",
     "crease_normals",
@@ -145,6 +146,57 @@ def uv_tangents(points, faces, normals, uv, chunk: int = 1 << 19) -> np.ndarray:
     t = np.where(ok[:, None], t / np.where(ok, length, 1.0)[:, None], 0.0)
     w = np.where(np.einsum("ij,ij->i", np.cross(normals, t), b) < 0.0, -1.0, 1.0)
     return np.column_stack([t, w]).astype(np.float32)
+
+
+def tangents_at(poly, points) -> np.ndarray:
+    """The mesh's tangents (:data:`TANGENT_ARRAY`) interpolated at surface points, as the
+    rasteriser interpolates the vertex attribute: at each point's closest point on the mesh,
+    by its triangle's barycentric weights.
+
+    Parameters
+    ----------
+    poly : pyvista.PolyData
+        A triangle mesh.
+    points : (N, 3) array
+        Points on (or next to) its surface, in its coordinates.
+
+    Returns
+    -------
+    (N, 3) float64 array
+        The interpolated tangents, not normalised; zeros where the mesh has none (no
+        :data:`TANGENT_ARRAY`, or a vertex without one: the fallback's cue).
+    """
+    from vtkmodules.vtkCommonCore import mutable
+    from vtkmodules.vtkCommonDataModel import vtkGenericCell, vtkStaticCellLocator
+
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    out = np.zeros((len(points), 3))
+    if TANGENT_ARRAY not in poly.point_data.keys() or poly.n_cells == 0:
+        return out
+    tangents = np.asarray(poly.point_data[TANGENT_ARRAY], dtype=np.float64)[:, :3]
+    faces = np.asarray(poly.regular_faces)
+    corners = np.asarray(poly.points, dtype=np.float64)
+    locator = vtkStaticCellLocator()
+    locator.SetDataSet(poly)
+    locator.BuildLocator()
+    cell, cell_id, sub_id, dist2 = vtkGenericCell(), mutable(0), mutable(0), mutable(0.0)
+    closest = [0.0, 0.0, 0.0]
+    for k, x in enumerate(points):
+        locator.FindClosestPoint(x.tolist(), closest, cell, cell_id, sub_id, dist2)
+        f = faces[int(cell_id)]
+        a, b, c = corners[f]
+        # barycentric weights of the closest point in its triangle
+        v0, v1, v2 = b - a, c - a, np.asarray(closest) - a
+        d00, d01, d11 = v0 @ v0, v0 @ v1, v1 @ v1
+        d20, d21 = v2 @ v0, v2 @ v1
+        den = d00 * d11 - d01 * d01
+        if den <= 0.0:
+            out[k] = tangents[f[0]]
+            continue
+        wb = (d11 * d20 - d01 * d21) / den
+        wc = (d00 * d21 - d01 * d20) / den
+        out[k] = (1.0 - wb - wc) * tangents[f[0]] + wb * tangents[f[1]] + wc * tangents[f[2]]
+    return out
 
 
 def from_arrays(points, faces, normals=None, uv=None, tangents=None):

@@ -33,7 +33,13 @@ from vislight.render.camera import apply_camera, camera_for
 from vislight.render.environment import EnvironmentView
 from vislight.render.environment_map import EnvironmentMap
 from vislight.render.markers import LightMarkers
-from vislight.render.meshes import TANGENT_ARRAY, MeshData, get_mesh, interactive_lod
+from vislight.render.meshes import (
+    TANGENT_ARRAY,
+    MeshData,
+    get_mesh,
+    interactive_lod,
+    tangents_at,
+)
 from vislight.render.shading import ModelShader, load_texture
 from vislight.render.shadows import ShadowMaps
 from vislight.scene.document import TEXTURE_ROLES, Scene, SceneObject
@@ -139,17 +145,20 @@ class ObjectView:
     def tangent_axis(self, point) -> np.ndarray:
         """The tangent-frame models' tangent direction at the world ``point`` of the surface,
         for the NumPy shading of a picked point (``tangent_axis`` of
-        :func:`vislight.shaders.equation.shade`): the mesh's texture tangent at the vertex
-        closest to it (:func:`vislight.render.meshes.uv_tangents`) in world coordinates, or
-        the object's y axis where the mesh has none there (the shader's fallback)."""
+        :func:`vislight.shaders.equation.shade`): :meth:`tangent_axes` of one point."""
+        return self.tangent_axes(np.asarray(point, dtype=np.float64)[None])[0]
+
+    def tangent_axes(self, points) -> np.ndarray:
+        """The tangent directions at world surface points ``(N, 3)``: the mesh's texture
+        tangents interpolated there (:func:`vislight.render.meshes.tangents_at`) in world
+        coordinates, or the object's y axis where the mesh has none (the shader's fallback).
+        ``(N, 3)``, not normalised (``shade`` projects them on the tangent plane)."""
         m = np.asarray(self.obj.matrix(), dtype=np.float64)
-        poly = self.source.poly
-        if TANGENT_ARRAY in poly.point_data.keys() and poly.n_points:
-            local = np.linalg.solve(m, np.append(np.asarray(point, dtype=np.float64), 1.0))[:3]
-            t = np.asarray(poly.point_data[TANGENT_ARRAY][poly.find_closest_point(local), :3])
-            if float(t @ t) > 1e-12:
-                return m[:3, :3] @ t.astype(np.float64)
-        return m[:3, 1]
+        pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        local = (pts - m[:3, 3]) @ np.linalg.inv(m[:3, :3]).T
+        t = tangents_at(self.source.poly, local) @ m[:3, :3].T
+        none = np.einsum("ij,ij->i", t, t) <= 1e-12
+        return np.where(none[:, None], m[:3, 1], t)
 
     #: ``(poly, mapper or None)``: the decimated stand-in of ``poly`` (:func:`interactive_lod`)
     lod: Any = None

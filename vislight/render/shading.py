@@ -107,9 +107,11 @@ def matrix_array(m) -> np.ndarray:
 
 def set_uniform(uniforms, name: str, value: Any) -> None:
     """Set one custom uniform: a float, an int (or bool), an ``(r, g, b)`` tuple, a 1-D array
-    (``float[N]``: a model's data array) or an ``(N, 4, 4)`` one (``mat4[N]``, each matrix
-    column by column: a light loop's array)."""
-    if isinstance(value, np.ndarray) and value.ndim == 3:
+    (``float[N]``: a model's data array), a ``(3, 3)`` one (``mat3``: the tangents' matrix) or
+    an ``(N, 4, 4)`` one (``mat4[N]``, each matrix column by column: a light loop's array)."""
+    if isinstance(value, np.ndarray) and value.shape == (3, 3):  # a mat3, column by column
+        uniforms.SetUniformMatrix3x3(name, np.asarray(value, np.float32).T.ravel().tolist())
+    elif isinstance(value, np.ndarray) and value.ndim == 3:
         a = np.ascontiguousarray(value, dtype=np.float32)
         uniforms.SetUniformMatrix4x4v(name, int(a.shape[0]), a.ravel().tolist())
     elif isinstance(value, np.ndarray):

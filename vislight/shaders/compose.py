@@ -96,20 +96,19 @@ SHADOW_TAIL = "#ifndef VL_SHADOWS\n//VTK::Light::Impl\n#endif\n"
 #: ``(t, w)`` in model coordinates), for the models that need ``"tangent-frame"``.
 TANGENT_ATTRIBUTE = "vl_tangent_mc"
 #: Vertex-shader replacements of ``//VTK::Normal::Dec`` and ``//VTK::Normal::Impl`` that pass
-#: it to the fragment shader in view coordinates (VTK's ``normalMatrix``, as VTK's own
-#: ``tangentMC``): ``vl_vertex_tangent``. An unbound attribute (a mesh without tangents) reads
-#: ``(0, 0, 0, 1)``, and the fragment falls back to the object's y axis.
+#: it to the fragment shader as it is (model coordinates): ``vl_vertex_tangent``. The fragment
+#: turns it into view coordinates with ``vl_tangent_matrix`` (the camera's rotation times the
+#: object's matrix, a uniform: VTK's vertex shader has no ``normalMatrix`` without normals or
+#: lights). An unbound attribute (a mesh without tangents) reads ``(0, 0, 0, 1)``, and the
+#: fragment falls back to the object's y axis.
 TANGENT_VS_DEC = f"//VTK::Normal::Dec\nin vec4 {TANGENT_ATTRIBUTE};\nout vec4 vl_vertex_tangent;\n"
-TANGENT_VS_IMPL = (
-    "//VTK::Normal::Impl\n"
-    f"  vl_vertex_tangent = vec4(normalMatrix * {TANGENT_ATTRIBUTE}.xyz, {TANGENT_ATTRIBUTE}.w);\n"
-)
+TANGENT_VS_IMPL = f"//VTK::Normal::Impl\n  vl_vertex_tangent = {TANGENT_ATTRIBUTE};\n"
 #: The fragment's tangent frame: the interpolated vertex tangent made orthogonal to the normal
 #: (:func:`vislight.models.glsl.vl_tangent`), or where the mesh has none the object's y axis
 #: (``vl_tangent_axis``); ``vl_b`` takes the vertex tangent's handedness.
 TANGENT_FRAME_CODE = """\
-  vl_t = vl_tangent(vl_n, dot(vl_vertex_tangent.xyz, vl_vertex_tangent.xyz) > 1e-12
-                              ? vl_vertex_tangent.xyz : vl_tangent_axis);
+  vec3 vl_ta = vl_tangent_matrix * vl_vertex_tangent.xyz;
+  vl_t = vl_tangent(vl_n, dot(vl_ta, vl_ta) > 1e-12 ? vl_ta : vl_tangent_axis);
   vl_b = (vl_vertex_tangent.w < 0.0 ? -1.0 : 1.0) * cross(vl_n, vl_t);"""
 
 #: The sampler of an object's normal map.
@@ -468,6 +467,7 @@ def _uniforms(
             uniforms.append(("vl_fx_texs", "int"))
     if f.tangent:  # the object's y axis in view coordinates, per frame (camera_uniform_values)
         uniforms.append(("vl_tangent_axis", "vec3"))
+        uniforms.append(("vl_tangent_matrix", "mat3"))  # model to view, for the mesh's tangents
     return uniforms
 
 
@@ -605,7 +605,8 @@ def camera_uniform_values(
 ) -> dict[str, Any]:
     """Light positions and directions in view coordinates, the projection kind, the
     viewport's aspect ratio (width / height; the shadow-map lookup needs it) and the
-    object's y axis in view coordinates (the tangent frame's axis).
+    object's y axis in view coordinates (the tangent frame's axis) and its model-to-view
+    rotation ``vl_tangent_matrix`` (a ``(3, 3)`` array, for the mesh's tangents).
 
     ``view_matrix`` is the camera's 4x4 world-to-view transform and
     ``model_matrix`` the object's object-to-world one (default identity);
@@ -621,6 +622,9 @@ def camera_uniform_values(
         mm = np.eye(4) if model_matrix is None else np.asarray(model_matrix, dtype=float)
         axis = rot @ (mm[:3, :3] @ np.array([0.0, 1.0, 0.0]))
         out["vl_tangent_axis"] = as_rgb(axis / max(np.linalg.norm(axis), 1e-30))
+    if "vl_tangent_matrix" in names:  # a mesh's tangents, model to view coordinates
+        mm = np.eye(4) if model_matrix is None else np.asarray(model_matrix, dtype=float)
+        out["vl_tangent_matrix"] = rot @ mm[:3, :3]
     if "vl_shadow_aspect" in names:
         out["vl_shadow_aspect"] = float(aspect) if aspect > 0 and math.isfinite(aspect) else 1.0
     out.update(light_camera_values(names, shader.loops, shader.key.slots, lights, m))
