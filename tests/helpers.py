@@ -30,3 +30,12 @@ def rendered_sphere(renderer, scene, inner: float = 0.97):
     img = renderer.render().linear
     scale = renderer.renderer.GetActiveCamera().GetParallelScale()
     return (img, *sphere_pixels(img.shape[0], scale, inner))
+
+
+def sphere_uv_tangent(n, rotation=None):
+    """dP/du of the built-in sphere (u along the azimuth about its y axis, render.meshes.uv_sphere)
+    at the world normals ``n`` of the sphere turned by the 3 x 3 ``rotation`` (default none)."""
+    rot = np.eye(3) if rotation is None else np.asarray(rotation, dtype=np.float64)
+    no = n @ rot  # R^T n: the normal in the object's frame
+    to = np.stack([no[:, 2], np.zeros(len(no)), -no[:, 0]], axis=1)
+    return (to / np.linalg.norm(to, axis=1, keepdims=True)) @ rot.T

@@ -33,7 +33,13 @@ from vislight.render.camera import apply_camera, camera_for
 from vislight.render.environment import EnvironmentView
 from vislight.render.environment_map import EnvironmentMap
 from vislight.render.markers import LightMarkers
-from vislight.render.meshes import MeshData, get_mesh, interactive_lod
+from vislight.render.meshes import (
+    TANGENT_ARRAY,
+    MeshData,
+    get_mesh,
+    interactive_lod,
+    tangents_at,
+)
 from vislight.render.shading import ModelShader, load_texture
 from vislight.render.shadows import ShadowMaps
 from vislight.scene.document import TEXTURE_ROLES, Scene, SceneObject
@@ -45,6 +51,7 @@ from vislight.scene.limits import (
 )
 from vislight.scene.material import resolve_material
 from vislight.scene.transform import check_transform
+from vislight.shaders.compose import TANGENT_ATTRIBUTE
 from vislight.shaders.display import DEFAULT_DISPLAY, display_code, display_encode
 
 __all__ = ["SceneView", "ObjectView", "resolve_texture", "world_points"]
@@ -86,6 +93,9 @@ def _new_actor():
 
     mapper = vtkPolyDataMapper()
     mapper.ScalarVisibilityOff()
+    # The mesh's per-vertex tangents as the attribute the tangent-frame models' vertex code reads
+    # (TANGENT_VS_DEC; a mesh without the array leaves it unbound: the y-axis fallback).
+    mapper.MapDataArrayToVertexAttribute(TANGENT_ATTRIBUTE, TANGENT_ARRAY, 0, -1)  # 0: points
     actor = vtkActor()
     actor.SetMapper(mapper)
     actor.GetProperty().SetInterpolationToPhong()
@@ -131,6 +141,24 @@ class ObjectView:
     def mesh(self) -> MeshData:
         """The mesh as drawn."""
         return self.source
+
+    def tangent_axis(self, point) -> np.ndarray:
+        """The tangent-frame models' tangent direction at the world ``point`` of the surface,
+        for the NumPy shading of a picked point (``tangent_axis`` of
+        :func:`vislight.shaders.equation.shade`): :meth:`tangent_axes` of one point."""
+        return self.tangent_axes(np.asarray(point, dtype=np.float64)[None])[0]
+
+    def tangent_axes(self, points) -> np.ndarray:
+        """The tangent directions at world surface points ``(N, 3)``: the mesh's texture
+        tangents interpolated there (:func:`vislight.render.meshes.tangents_at`) in world
+        coordinates, or the object's y axis where the mesh has none (the shader's fallback).
+        ``(N, 3)``, not normalised (``shade`` projects them on the tangent plane)."""
+        m = np.asarray(self.obj.matrix(), dtype=np.float64)
+        pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        local = (pts - m[:3, 3]) @ np.linalg.inv(m[:3, :3]).T
+        t = tangents_at(self.source.poly, local) @ m[:3, :3].T
+        none = np.einsum("ij,ij->i", t, t) <= 1e-12
+        return np.where(none[:, None], m[:3, 1], t)
 
     #: ``(poly, mapper or None)``: the decimated stand-in of ``poly`` (:func:`interactive_lod`)
     lod: Any = None
