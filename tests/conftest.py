@@ -11,10 +11,17 @@ and says so.
 from __future__ import annotations
 
 import inspect
+import os
 import re
+import tempfile
 from pathlib import Path
 
 import pytest
+
+#: The user's materials folder (MERL tables, vislight.models.user_materials) of the whole
+#: session: an empty folder of its own, never the user's (tests that add tables set
+#: XDG_DATA_HOME under their tmp_path: the ``user_merl`` fixture).
+os.environ["XDG_DATA_HOME"] = tempfile.mkdtemp(prefix="vislight-tests-data-")
 
 #: Code that opens an OpenGL context, here or in a child process.
 GL_CODE = re.compile(
@@ -152,3 +159,27 @@ def plugin_path(tmp_path, monkeypatch):
         return tmp_path
 
     return write
+
+
+@pytest.fixture(scope="session")
+def merl_table_file(tmp_path_factory):
+    """A full-size MERL table of ``helpers.merl_analytic``, written once per session (35 MB)."""
+    from helpers import write_merl_analytic
+
+    return write_merl_analytic(tmp_path_factory.mktemp("merl") / "analytic-lobe.binary")
+
+
+@pytest.fixture
+def user_merl(tmp_path, monkeypatch, merl_table_file):
+    """The session's MERL table added as the user material ``analytic-lobe`` in a materials
+    folder of this test's own (``XDG_DATA_HOME`` under ``tmp_path``); the measured model's
+    choices include it for the test. Returns the material's name."""
+    from vislight.models import user_materials
+    from vislight.models.measured import refresh_materials
+
+    monkeypatch.setenv("XDG_DATA_HOME", str(tmp_path / "xdg"))
+    user_materials.add(merl_table_file)
+    refresh_materials()
+    yield "analytic-lobe"
+    monkeypatch.undo()
+    refresh_materials()

@@ -30,3 +30,30 @@ def rendered_sphere(renderer, scene, inner: float = 0.97):
     img = renderer.render().linear
     scale = renderer.renderer.GetActiveCamera().GetParallelScale()
     return (img, *sphere_pixels(img.shape[0], scale, inner))
+
+
+# ----------------------------------------------------------------------
+# MERL tables written by the tests (vislight.models.merl_table)
+#: The analytic model the tests' MERL table holds: a Lambert term (per channel) plus a
+#: normalised Blinn-Phong lobe in theta_h, times a Schlick factor in theta_d and a
+#: reciprocal (pi-periodic) ripple in phi_d, so that every axis of the table is checked.
+MERL_KD = np.array([0.55, 0.35, 0.12])
+MERL_KS, MERL_EXPONENT = 0.25, 30.0
+
+
+def merl_analytic(theta_h, theta_d, phi_d):
+    """The tests' analytic BRDF (1/sr, RGB) of the Rusinkiewicz angles (broadcast)."""
+    th, td, pd = np.broadcast_arrays(
+        *(np.asarray(a, dtype=np.float64) for a in (theta_h, theta_d, phi_d))
+    )
+    lobe = MERL_KS * (MERL_EXPONENT + 2.0) / (2.0 * np.pi) * np.cos(th) ** MERL_EXPONENT
+    fresnel = 0.2 + 0.8 * (1.0 - np.cos(td)) ** 5
+    ripple = 1.0 + 0.3 * np.cos(2.0 * pd)
+    return MERL_KD / np.pi + (lobe * fresnel * ripple)[..., None] * np.array([1.0, 0.9, 0.8])
+
+
+def write_merl_analytic(path):
+    """Write :func:`merl_analytic` as a full-size MERL table (35 MB) at ``path``; returns it."""
+    from vislight.models import merl_table
+
+    return merl_table.write_table(path, merl_table.table_from_function(merl_analytic))

@@ -79,7 +79,7 @@ def test_converted_weights_reproduce_the_h5_networks():
         np.testing.assert_allclose(measured_data.network(ours, x), keras, rtol=1e-4, atol=1e-6)
         seen.append(name)
     assert len(seen) == 159 == len(measured_data.materials())
-    assert {s: len(measured_data.materials(s)) for s in measured_data.SOURCES} == {
+    assert {s: len(measured_data.materials(s)) for s in measured_data.ARCHIVES} == {
         "merl": 100,
         "rgl": 51,
         "nielsen": 8,
@@ -90,7 +90,7 @@ def test_the_file_records_its_provenance():
     prov = measured_data.load().provenance
     assert prov["repository"] == "asztr/Neural-BRDF"
     assert prov["commit"] == measured_data.SOURCE_COMMIT
-    assert set(prov["archives"]) == set(measured_data.SOURCES)
+    assert set(prov["archives"]) == set(measured_data.ARCHIVES)
     assert (ROOT / "assets" / "measured" / "LICENSE").read_text().startswith("MIT License")
 
 

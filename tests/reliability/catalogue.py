@@ -83,6 +83,7 @@ def child_env(tmp: Path, **extra: str) -> dict[str, str]:
         VISLIGHT_CACHE=str(tmp / "cache"),
         VISLIGHT_AUTOSAVE=str(tmp / "autosave"),
         XDG_CONFIG_HOME=str(tmp / "config"),
+        XDG_DATA_HOME=str(tmp / "data"),  # the user's materials folder (MERL tables)
     )
     env.update(extra)
     return env

@@ -31,7 +31,7 @@ def run_main(
     env = child_env(tmp)
     with monkeypatch.context() as m:
         m.chdir(ws)
-        for key in ("VISLIGHT_PLUGINS", "VISLIGHT_CACHE", "VISLIGHT_AUTOSAVE"):
+        for key in ("VISLIGHT_PLUGINS", "VISLIGHT_CACHE", "VISLIGHT_AUTOSAVE", "XDG_DATA_HOME"):
             m.setenv(key, env[key])
         m.setattr(default_registry(), "errors", [])  # other tests' broken plugins
         capfd.readouterr()

@@ -1,11 +1,13 @@
 """The cost study's reference and its image-space fitting table (for :mod:`vislight.analysis.cost`).
 
 A reference is a Mitsuba preset (:data:`vislight.reference.PRESETS`) or a measured
-material ``merl:NAME``, ``rgl:NAME``, ``nielsen:NAME``. A measured material under
-point, directional and spot lights without shadows (the study's direct case) is
-exact: its network at every pixel (:func:`vislight.reference.exact.exact_reference`);
-anything that needs integration (the path integrator) renders with Mitsuba and a
-BSDF plugin evaluating the same network (:mod:`vislight.reference.child`).
+material ``merl:NAME``, ``rgl:NAME``, ``nielsen:NAME``, ``user:NAME`` (a MERL table the
+user added, :mod:`vislight.models.user_materials`) or ``merl-binary:PATH`` (a MERL table
+file used directly). A measured material under point, directional and spot lights without
+shadows (the study's direct case) is exact: its network or table at every pixel
+(:func:`vislight.reference.exact.exact_reference`); anything that needs integration (the
+path integrator) renders with Mitsuba and a BSDF plugin evaluating the same BRDF
+(:mod:`vislight.reference.child`).
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ def study_reference(
     if is_measured(config.preset):
         m = measured_reference(config.preset)
         if scene.environment is None and not needs_integration(scene.lights, config.integrator):
-            progress(0.0, f"reference: {config.preset}, exact (the network at every pixel)")
+            progress(0.0, f"reference: {config.preset}, exact (the BRDF at every pixel)")
             ref, buffers = exact_reference(renderer, m, config.brdf_samples)
             progress(0.6, f"reference: exact, {ref.seconds:.1f} s")
             return ref, buffers

@@ -66,6 +66,12 @@ unaffected.
     arrays ``u_<name>`` (declared by vislight, as parameters are), whose values
     the method ``data_values(self, p)`` returns for parameter values ``p``
     (``{name: float32 array of the array's shape}``, :meth:`LightingModel.data_arrays`).
+``textures``
+    A tuple of :class:`~vislight.models.data_texture.DataTexture`: the model's own float tables,
+    bound as 2D textures (too large for uniform arrays: a MERL table), whose values the
+    method ``texture_values(self, p)`` returns (``{name: float32 (H, W, C)}``,
+    :meth:`LightingModel.texture_arrays`); the GLSL reads them with
+    ``vl_texel_<name>(ivec2)`` and ``vl_texsize_<name>()``.
 
 What of the material a model uses
 ---------------------------------
@@ -108,6 +114,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from .data_texture import MAX_TEXTURE_SIZE, DataTexture
 from .glsl import HORIZON, dot, tangent
 from .guard import MAX_GLSL_BYTES, plugin_call
 from .material_use import MATERIAL_INPUTS, check_uses_material
@@ -232,6 +239,18 @@ def _check_extensions(cls, name: str) -> None:
     if data and cls.data_values is LightingModel.data_values:
         raise SchemaError(f"model {name!r}: declares data arrays but no method 'data_values'")
     cls.data = data
+    textures = tuple(cls.__dict__.get("textures", ()))
+    for t in textures:
+        if not isinstance(t, DataTexture):
+            raise SchemaError(f"model {name!r}: textures entry {t!r} is not a vislight DataTexture")
+        probs = t.problems()
+        if probs or t.name in params or t.name in seen:
+            why = "; ".join(probs) or "the name of a parameter, data array or other texture"
+            raise SchemaError(f"model {name!r}: texture {t.name!r}: {why}")
+        seen.add(t.name)
+    if textures and cls.texture_values is LightingModel.texture_values:
+        raise SchemaError(f"model {name!r}: declares textures but no method 'texture_values'")
+    cls.textures = textures
 
 
 def _frame_kw(m: type[LightingModel], n, shape, t) -> dict:
@@ -315,6 +334,9 @@ class LightingModel:
     #: The model's own uniform arrays (:class:`~vislight.models.schema.DataArray`), their
     #: values from ``data_values(self, p)`` (see "Extensions" in the module docstring).
     data: ClassVar[tuple[DataArray, ...]] = ()
+    #: The model's own float textures (:class:`~vislight.models.data_texture.DataTexture`), their
+    #: values from ``texture_values(self, p)`` (see "Extensions" in the module docstring).
+    textures: ClassVar[tuple[DataTexture, ...]] = ()
     #: What of the object's material applies (the module docstring); ``()``: a measured BRDF.
     uses_material: ClassVar[tuple[str, ...]] = MATERIAL_INPUTS
 
@@ -647,6 +669,68 @@ class LightingModel:
             ``{data array name: array of the DataArray's shape}`` (the base class: ``{}``).
         """
         return {}
+
+    def texture_values(self, p: Mapping[str, Any]) -> dict[str, np.ndarray]:
+        """The values of the model's :attr:`textures`: override in a model that declares any.
+
+        Parameters
+        ----------
+        p : mapping
+            The parameter values by name, resolved.
+
+        Returns
+        -------
+        dict
+            ``{texture name: float32 array (H, W, C)}``, ``C`` 1 to 4 (the base class: ``{}``).
+        """
+        return {}
+
+    @classmethod
+    def texture_arrays(cls, values: Mapping[str, Any] | None = None) -> dict[str, np.ndarray]:
+        """The arrays to bind for every texture of the model (its own and the reused diffuse
+        model's), checked.
+
+        Parameters
+        ----------
+        values : mapping, optional
+            Parameter values (defaults fill the rest).
+
+        Returns
+        -------
+        dict
+            ``{sampler name: float32 (H, W, C) array}``.
+
+        Raises
+        ------
+        ValueError
+            ``texture_values`` gave an array missing, of another rank, too large or not finite.
+        """
+        p = cls.resolve(values)
+        out: dict[str, np.ndarray] = {}
+        owners = (cls.diffuse_model, cls) if cls.diffuse_model is not None else (cls,)
+        for owner in owners:
+            if not owner.textures:
+                continue
+            got = owner().texture_values(p)
+            for t in owner.textures:
+                arr = got.get(t.name)
+                arr = None if arr is None else np.asarray(arr, dtype=np.float32)
+                ok = arr is not None and arr.ndim == 3 and 1 <= arr.shape[2] <= 4
+                ok = ok and max(arr.shape[:2]) <= MAX_TEXTURE_SIZE and min(arr.shape[:2]) >= 1
+                if not ok or not np.all(np.isfinite(arr)):
+                    raise ValueError(
+                        f"model {owner.name!r}: texture_values gave {t.name!r} as "
+                        f"{None if arr is None else arr.shape}, expected finite float values "
+                        f"(H, W, 1 to 4), at most {MAX_TEXTURE_SIZE} a side"
+                    )
+                out[t.uniform] = arr
+        return out
+
+    @classmethod
+    def all_textures(cls) -> tuple[DataTexture, ...]:
+        """The textures of the whole model: the reused diffuse model's, then its own."""
+        reused = cls.diffuse_model.all_textures() if cls.diffuse_model is not None else ()
+        return tuple(reused) + tuple(cls.textures)
 
     @classmethod
     def all_data(cls) -> tuple[tuple[type[LightingModel], DataArray], ...]:

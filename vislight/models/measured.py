@@ -6,8 +6,9 @@ from functools import lru_cache
 
 import numpy as np
 
-from . import measured_data
+from . import measured_data, merl_table, user_materials
 from .base import LightingModel
+from .data_texture import DataTexture
 from .glsl import dot
 from .schema import ChoiceParam, ColorParam, DataArray, FloatParam
 
@@ -75,6 +76,12 @@ def _glsl() -> str:
         "  vec3 b = cross(h, u);",
         "  vec4 p = vec4(sh, c, dot(l, h), 1.0);",
         "  vec2 q = vec2(-dot(l, u), -dot(l, b));",
+        "  if (vl_texsize_merl().x > 3) {",
+        "    // a MERL table (vislight.models.merl_table): the nearest bin, no network",
+        "    float pd = (q.x != 0.0 || q.y != 0.0) ? atan(q.y, q.x) : 0.0;",
+        "    float td = acos(clamp(dot(l, h), -1.0, 1.0));",
+        "    return vl_texel_merl(vl_merl_texel(atan(sh, c), td, pd)).rgb;",
+        "  }",
         "  vec3 f = measured_net(p, q);",
         f"  if (sh < {measured_data.MIRROR_BLEND!r}) {{",
         "    // near the mirror direction the frame across h is rounding's choice: blend into",
@@ -86,7 +93,7 @@ def _glsl() -> str:
         "  return f;",
         "}",
     ]
-    lines += body + ["  return 0.5 * (fp + fm);", "}"] + frame
+    lines += body + ["  return 0.5 * (fp + fm);", "}", merl_table.GLSL_LOOKUP] + frame
     lines += [
         "vec3 vl_diffuse_rgb(vec3 n, vec3 l, vec3 v) {",
         "  float cl = dot(n, l);",
@@ -105,16 +112,42 @@ def _glsl() -> str:
 
 @lru_cache(maxsize=256)
 def _packed(name: str) -> np.ndarray:
+    if measured_data.material(name).path is not None:
+        return _NO_NETWORK  # a MERL table: the network is not evaluated
     return measured_data.pack_weights(measured_data.load().weights_of(name))
 
 
-def measured_rgb(name: str, n, l, v, tint=(1.0, 1.0, 1.0), scale: float = 1.0) -> np.ndarray:
+_NO_NETWORK = np.zeros(measured_data.PACKED_FLOATS, dtype=np.float32)
+#: The texture of a neural material: 3 x 3 (the GLSL reads the network where the texture is
+#: narrower than a table's atlas). Not 1 x 1: like the atlas its sides are not powers of two,
+#: so that llvmpipe, which compiles a fragment program per kind of bound texture, does not
+#: compile the whole network again when a table replaces it.
+_NO_TABLE = np.zeros((3, 3, 3), dtype=np.float32)
+
+
+@lru_cache(maxsize=2)
+def _atlas(path: str, digest: str) -> np.ndarray:
+    a = merl_table.atlas(user_materials.table(path))
+    a.setflags(write=False)
+    return a
+
+
+def _table_texture(name: str) -> np.ndarray:
+    m = measured_data.material(name)
+    if m.path is None:
+        return _NO_TABLE
+    return _atlas(str(m.path), measured_data.material_digest(m))
+
+
+def measured_rgb(
+    name: str | measured_data.Material, n, l, v, tint=(1.0, 1.0, 1.0), scale: float = 1.0
+) -> np.ndarray:
     """``D`` per channel of a measured material, ``scale tint pi f(l, v) max(n.l, 0)``.
 
     Parameters
     ----------
-    name : str
-        The material.
+    name : str or Material
+        The material (its name, or a :class:`~vislight.models.measured_data.Material`).
     n, l, v : array_like (..., 3)
         Unit normal, direction towards the light, towards the viewer.
     tint : (3,) float, optional
@@ -126,16 +159,49 @@ def measured_rgb(name: str, n, l, v, tint=(1.0, 1.0, 1.0), scale: float = 1.0) -
     -------
     ndarray (..., 3)
         float64; ``f`` the symmetrised network with the horizon fades,
-        :func:`vislight.models.measured_data.brdf`.
+        :func:`vislight.models.measured_data.brdf`, or a MERL table's lookup
+        (:func:`vislight.models.measured_data.material_brdf`).
     """
-    f = measured_data.brdf(measured_data.load().weights_of(name), n, l, v)
+    f = measured_data.material_brdf(name, n, l, v)
     cl = dot(np.asarray(n, dtype=np.float64), np.asarray(l, dtype=np.float64))
     factor = float(scale) * np.asarray(tint, dtype=np.float64)
     return f * (np.pi * np.maximum(cl, 0.0))[..., None] * factor
 
 
 def _names() -> tuple[str, ...]:
-    return tuple(m.name for m in measured_data.materials())
+    """The shipped materials, then the user's (their names only: the tables are read when used)."""
+    shipped = tuple(m.name for m in measured_data.load().materials)
+    return shipped + tuple(n for n in user_materials.names() if n not in shipped)
+
+
+def _material_param(names: tuple[str, ...]):
+    return ChoiceParam(
+        "material",
+        DEFAULT_MATERIAL,
+        names,
+        description=(
+            "the measured material (vislight materials lists them; your own MERL tables: "
+            "vislight materials --add); it renders as measured: the object's kd, ks, ka and "
+            "textures do not scale it"
+        ),
+    )
+
+
+def refresh_materials() -> tuple[str, ...]:
+    """Read the user's materials folder again: the measured model's ``material`` choices become
+    the shipped materials and the user's tables there now (a table added or removed while the
+    process runs, :mod:`vislight.models.user_materials`).
+
+    Returns
+    -------
+    tuple of str
+        The choices.
+    """
+    names = _names()
+    if names != Measured.params[0].choices:
+        Measured.params = (_material_param(names), *Measured.params[1:])
+        _packed.cache_clear()
+    return names
 
 
 class Measured(LightingModel):
@@ -187,15 +253,7 @@ class Measured(LightingModel):
         "or the textures, no ambient term"
     )
     params = (
-        ChoiceParam(
-            "material",
-            DEFAULT_MATERIAL,
-            _names(),
-            description=(
-                "the measured material (vislight materials lists them); it renders as "
-                "measured: the object's kd, ks, ka and textures do not scale it"
-            ),
-        ),
+        _material_param(_names()),
         ColorParam(
             "tint",
             (1.0, 1.0, 1.0),
@@ -220,11 +278,21 @@ class Measured(LightingModel):
             ),
         ),
     )
+    textures = (
+        DataTexture(
+            "merl",
+            "a MERL table's bins (vislight.models.merl_table.atlas); 3 x 3 for a neural material",
+        ),
+    )
     glsl = _glsl()
 
     def data_values(self, p):
         """The material's packed network weights, ``{"nbrdf": 744 float32}``."""
         return {"nbrdf": _packed(p["material"])}
+
+    def texture_values(self, p):
+        """A MERL table material's atlas (``{"merl": 810 x 1800 x 3}``), else ``3 x 3``."""
+        return {"merl": _table_texture(p["material"])}
 
     def diffuse_rgb(self, n, l, v, p):
         """``D`` per channel, ``scale tint pi f(l, v) max(n.l, 0)`` (:func:`measured_rgb`)."""

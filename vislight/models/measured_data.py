@@ -63,6 +63,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import merl_table, user_materials
 from .glsl import dot, vl_horizon, vl_safe_normalize
 
 __all__ = [
@@ -80,6 +81,9 @@ __all__ = [
     "material_digest",
     "materials",
     "material",
+    "file_material",
+    "material_brdf",
+    "table_brdf",
     "closest_names",
     "network",
     "hd_inputs",
@@ -100,8 +104,9 @@ ARCHIVES = {
     "rgl": "rgl-isotropic_nbrdf.zip",
     "nielsen": "nielsen_nbrdf.zip",
 }
-#: The sources, in listing order.
-SOURCES = tuple(ARCHIVES)
+#: The sources, in listing order: the shipped ones, then ``user`` (the user's own MERL tables,
+#: :mod:`vislight.models.user_materials`).
+SOURCES = (*ARCHIVES, "user")
 #: The commit of asztr/Neural-BRDF the archives come from (its folder ``data/``, unchanged).
 SOURCE_COMMIT = "e229dda3308c78f05e57dbc9455326884f766301"
 #: The weight arrays of one network, in order.
@@ -128,9 +133,12 @@ class Material:
     source : str
         ``merl``, ``rgl`` or ``nielsen``.
     index : int
-        Its row in the data file.
+        Its row in the data file (-1: a MERL table).
     albedo : (r, g, b)
         Directional albedo seen from the normal (:func:`albedo`): the representative colour.
+    path : Path or None
+        A MERL table's file (a ``user`` material, or one a reference ``merl-binary:PATH``
+        names, :func:`file_material`); None for a neural material.
 
     Examples
     --------
@@ -143,6 +151,7 @@ class Material:
     source: str
     index: int
     albedo: tuple[float, float, float]
+    path: Path | None = None
 
     @property
     def colour(self) -> str:
@@ -208,8 +217,10 @@ class MeasuredData:
         UnknownMaterialError
             No material of that name.
         """
-        i = material(name).index
-        return {k: self.weights[k][i] for k in WEIGHT_KEYS}
+        m = material(name)
+        if m.path is not None:
+            raise UnknownMaterialError(f"{name!r} is a MERL table ({m.path}), not a neural BRDF")
+        return {k: self.weights[k][m.index] for k in WEIGHT_KEYS}
 
 
 def data_path() -> Path:
@@ -279,7 +290,7 @@ def _read(path: Path) -> MeasuredData:
             )
     if weights_digest(arrays) != str(arrays["digest"]):
         raise _damaged(path, "the weights do not match their SHA-256")
-    if any(s not in SOURCES for s in sources) or len(set(names)) != m:
+    if any(s not in ARCHIVES for s in sources) or len(set(names)) != m:
         raise _damaged(path, "unknown source or repeated name")
     rho = np.asarray(arrays["albedo"], dtype=np.float64).reshape(m, 3)
     mats = tuple(
@@ -336,24 +347,47 @@ def _material_digest(path: str, name: str) -> str:
     return weights_digest({k: a[None] for k, a in w.items()})
 
 
-def material_digest(name: str) -> str:
-    """The :func:`weights_digest` of one material's network (what caches key on).
+def material_digest(name: str | Material) -> str:
+    """What caches key on: the :func:`weights_digest` of a material's network, or the SHA-256
+    of a MERL table's file.
 
     Parameters
     ----------
-    name : str
-        The material's name.
+    name : str or Material
+        The material (its name, or the :class:`Material` itself: one of :func:`file_material`).
 
     Returns
     -------
     str
-        The hex digest, computed once per process.
+        The hex digest, computed once per process (a table's: once per version of the file).
     """
-    return _material_digest(str(data_path()), name)
+    m = name if isinstance(name, Material) else material(name)
+    if m.path is not None:
+        return "merl-" + user_materials.table(m.path).digest
+    return _material_digest(str(data_path()), m.name)
+
+
+def _user_materials() -> list[Material]:
+    out = []
+    for n in user_materials.names():
+        p = user_materials.path_of(n)
+        try:
+            t = user_materials.table(p)
+        except merl_table.MerlTableError:
+            continue  # left out; user_materials.problems() says why
+        out.append(Material(n, "user", -1, _table_albedo(t.digest, str(p)), p))
+    return out
+
+
+@lru_cache(maxsize=64)
+def _table_albedo(digest: str, path: str) -> tuple[float, float, float]:
+    rho = _albedo_of(lambda n, l, v: _table_brdf(Path(path), n, l, v))
+    return tuple(float(x) for x in rho)
 
 
 def materials(source: str | None = None) -> list[Material]:
-    """Every material, in the file's order: by source, then name.
+    """Every material, in the file's order (by source, then name), then the user's own
+    (:mod:`vislight.models.user_materials`, sorted by name).
 
     Parameters
     ----------
@@ -371,12 +405,13 @@ def materials(source: str | None = None) -> list[Material]:
 
     Examples
     --------
-    >>> len(materials()), len(materials("nielsen"))
-    (159, 8)
+    >>> len(materials("merl")), len(materials("nielsen"))
+    (100, 8)
     """
     if source is not None and source not in SOURCES:
         raise ValueError(f"unknown source {source!r} (sources: {', '.join(SOURCES)})")
-    return [m for m in load().materials if source is None or m.source == source]
+    shipped = [m for m in load().materials if source is None or m.source == source]
+    return shipped + (_user_materials() if source in (None, "user") else [])
 
 
 def closest_names(name: str, count: int = 5) -> list[str]:
@@ -399,7 +434,7 @@ def closest_names(name: str, count: int = 5) -> list[str]:
     >>> closest_names("alum-bronz", 1)
     ['alum-bronze']
     """
-    names = [m.name for m in load().materials]
+    names = [m.name for m in load().materials] + user_materials.names()
     close = difflib.get_close_matches(name, names, n=count, cutoff=0.4)
     if len(close) < count:
         low = name.lower()
@@ -408,7 +443,7 @@ def closest_names(name: str, count: int = 5) -> list[str]:
 
 
 def material(name: str) -> Material:
-    """The material called ``name``.
+    """The material called ``name``: a shipped one, else one of the user's.
 
     Parameters
     ----------
@@ -423,13 +458,81 @@ def material(name: str) -> Material:
     ------
     UnknownMaterialError
         No such material; the message lists the closest names.
+    MerlTableError
+        A user material whose table is no longer a MERL table (one line).
     """
     for m in load().materials:
         if m.name == name:
             return m
+    if name in user_materials.names():
+        p = user_materials.path_of(name)
+        t = user_materials.table(p)  # MerlTableError: one line
+        return Material(name, "user", -1, _table_albedo(t.digest, str(p)), p)
     close = closest_names(name)
     hint = f"closest: {', '.join(close)}" if close else "see vislight materials"
     raise UnknownMaterialError(f"unknown measured material {name!r} ({hint})")
+
+
+def file_material(path: str | os.PathLike) -> Material:
+    """A MERL table file as a material of the source ``merl-binary`` (the reference
+    ``merl-binary:PATH``), named after the file.
+
+    Raises
+    ------
+    MerlTableError
+        Not a MERL table (one line).
+    """
+    p = Path(path).expanduser().resolve()
+    t = user_materials.table(p)
+    return Material(p.stem, "merl-binary", -1, _table_albedo(t.digest, str(p)), p)
+
+
+def table_brdf(table: merl_table.MerlTable, n, l, v) -> np.ndarray:
+    """A MERL table's BRDF ``f(l, v)`` by the MERL lookup, times the horizon fades (as
+    :func:`brdf`: 0 below either horizon).
+
+    Parameters
+    ----------
+    table : MerlTable
+        :func:`vislight.models.merl_table.read_table`'s.
+    n, l, v : array_like (..., 3)
+        Unit normal, towards the light, towards the viewer.
+
+    Returns
+    -------
+    ndarray (..., 3)
+        1/sr, RGB, float64: the bin of the Rusinkiewicz angles of :func:`hd_inputs`
+        (:func:`vislight.models.merl_table.lookup`).
+    """
+    f = merl_table.lookup(table, *merl_table.angles(hd_inputs(n, l, v)))
+    n, l, v = (np.asarray(a, dtype=np.float64) for a in (n, l, v))
+    return f * (vl_horizon(dot(n, l)) * vl_horizon(dot(n, v)))[..., None]
+
+
+def _table_brdf(path: Path, n, l, v) -> np.ndarray:
+    return table_brdf(user_materials.table(path), n, l, v)
+
+
+def material_brdf(m: str | Material, n, l, v) -> np.ndarray:
+    """A material's BRDF ``f`` (1/sr, RGB, horizon fades included), whatever it is made of.
+
+    Parameters
+    ----------
+    m : str or Material
+        The material (a name: :func:`material`).
+    n, l, v : array_like (..., 3)
+        Unit normal, towards the light, towards the viewer.
+
+    Returns
+    -------
+    ndarray (..., 3)
+        A neural material's :func:`brdf`; a MERL table's lookup
+        (:func:`vislight.models.merl_table.lookup`) with the same horizon fades.
+    """
+    mat = m if isinstance(m, Material) else material(m)
+    if mat.path is not None:
+        return _table_brdf(mat.path, n, l, v)
+    return brdf(load().weights_of(mat.name), n, l, v)
 
 
 # ----------------------------------------------------------------------
@@ -588,12 +691,17 @@ def albedo(weights: Mapping[str, np.ndarray], steps: int = 128) -> np.ndarray:
     ndarray (3,)
         RGB.
     """
+    return _albedo_of(lambda n, l, v: brdf(weights, n, l, v), steps)
+
+
+def _albedo_of(f, steps: int = 128) -> np.ndarray:
+    """:func:`albedo` of any ``f(n, l, v) -> (..., 3)``."""
     theta = (np.arange(steps) + 0.5) * (0.5 * np.pi / steps)
     phi = (np.arange(steps // 2) + 0.5) * (2.0 * np.pi / (steps // 2))
     t, p = np.meshgrid(theta, phi, indexing="ij")
     l = np.stack([np.sin(t) * np.cos(p), np.sin(t) * np.sin(p), np.cos(t)], axis=-1)
     z3 = np.array([0.0, 0.0, 1.0])
-    f = brdf(weights, z3, l.reshape(-1, 3), z3).reshape(t.shape + (3,))
+    f = np.asarray(f(z3, l.reshape(-1, 3), z3)).reshape(t.shape + (3,))
     weight = (np.sin(t) * np.cos(t))[..., None] * (0.5 * np.pi / steps) * (2.0 * np.pi / len(phi))
     return np.sum(f * weight, axis=(0, 1))
 

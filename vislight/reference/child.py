@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from vislight.models.measured_data import brdf, load
+from vislight.models.measured_data import material_brdf
 from vislight.reference.exact import measured_brdf_table
 from vislight.reference.presets import PRESETS, measured_reference
 from vislight.reference.spec import brdf_directions
@@ -161,15 +161,15 @@ def _measured_bsdf_class(mi):
     class MeasuredBSDF(mi.BSDF):
         def __init__(self, props):
             mi.BSDF.__init__(self, props)
-            self.weights = load().weights_of(props["material"])
+            self.material = measured_reference(props["material"])
             self.m_flags = mi.BSDFFlags.GlossyReflection | mi.BSDFFlags.FrontSide
             self.m_components = [self.m_flags]
 
         def _f_cos(self, wi, wo):
             if wi[2] <= 0.0 or wo[2] <= 0.0:
                 return mi.Color3f(0.0)
-            f = brdf(
-                self.weights, _Z, np.array([wo[0], wo[1], wo[2]]), np.array([wi[0], wi[1], wi[2]])
+            f = material_brdf(
+                self.material, _Z, np.array([wo[0], wo[1], wo[2]]), np.array([wi[0], wi[1], wi[2]])
             )
             return mi.Color3f(*(f * float(wo[2])))
 
@@ -211,7 +211,8 @@ def bsdf_dict(mi, settings: Mapping[str, Any]) -> dict[str, Any]:
         return PRESETS[settings["preset"]].bsdf_dict(settings["kd"])
     cls = _measured_bsdf_class(mi)
     mi.register_bsdf("vislight_measured", lambda props: cls(props))
-    return {"type": "vislight_measured", "material": measured_reference(settings["preset"]).name}
+    # the reference itself (merl:NAME, user:NAME, merl-binary:PATH): the plugin resolves it
+    return {"type": "vislight_measured", "material": settings["preset"]}
 
 
 def uses_builtin_integrator(spec_settings: Mapping[str, Any]) -> bool:

@@ -1,4 +1,4 @@
-"""The exact reference of a measured material: its network at every pixel's ``n``, ``l``, ``v``.
+"""The exact reference of a measured material: its BRDF (network or MERL table) at every pixel.
 
 For point, directional and spot lights without shadows the reference needs no
 Monte Carlo: the image is ``sum_i Id_i a_i pi f(l_i, v) cos(theta_i)`` at every
@@ -18,8 +18,9 @@ import time
 
 import numpy as np
 
-from vislight.models.measured import Measured
-from vislight.models.measured_data import Material, brdf, load
+from vislight.models.measured import Measured, measured_rgb
+from vislight.models.measured_data import Material, material_brdf
+from vislight.models.schema import ChoiceParam
 from vislight.reference.spec import ReferenceResult, brdf_directions
 from vislight.render.gbuffer import SurfaceBuffers, surface_buffers
 from vislight.scene.lights import Light
@@ -32,6 +33,7 @@ __all__ = [
     "measured_brdf_table",
     "light_in_view",
     "shade_buffers",
+    "shading_model",
 ]
 
 #: Light kinds the exact reference computes (each a direction and a factor per point).
@@ -47,7 +49,7 @@ def measured_brdf_table(m: Material, count: int = 4096, seed: int = 0) -> dict[s
     """``{"wi", "wo", "value"}``: ``f cos(theta_l)`` of ``m`` at ``count`` direction pairs (view
     ``wi``, light ``wo``, local frame), as Mitsuba's ``bsdf.eval`` gives it for a preset."""
     wi, wo = brdf_directions(count, seed)
-    f = brdf(load().weights_of(m.name), np.array([0.0, 0.0, 1.0]), wo, wi)
+    f = material_brdf(m, np.array([0.0, 0.0, 1.0]), wo, wi)
     return {"wi": wi, "wo": wo, "value": f * wo[:, 2:3]}
 
 
@@ -62,19 +64,42 @@ def light_in_view(light: Light, m: np.ndarray) -> Light:
     return dataclasses.replace(light, **changes)
 
 
+def shading_model(m: Material) -> tuple[type[Measured], dict]:
+    """The measured model showing ``m`` and its parameter values: the measured model itself
+    for one of its materials (shipped or the user's); for a MERL table file named by a
+    reference ``merl-binary:PATH`` (not one of its choices) a model of its own, the measured
+    model with that table as its only material (``file``)."""
+    if m.source != "merl-binary":
+        return Measured, {"material": m.name}
+
+    class FileMaterial(Measured):
+        name = "measured-file"
+        label = f"Measured ({m.path})"
+        params = (ChoiceParam("material", "file", ("file",)), *Measured.params[1:])
+
+        def texture_values(self, p):
+            raise NotImplementedError("a merl-binary reference is evaluated in NumPy only")
+
+        def diffuse_rgb(self, n, l, v, p):
+            return measured_rgb(m, n, l, v, p["tint"], p["scale"])
+
+    return FileMaterial, {"material": "file"}
+
+
 def shade_buffers(buffers: SurfaceBuffers, m: Material, lights) -> np.ndarray:
     """The measured material's image over ``buffers`` (H, W, 3, float32; 0 off the object)."""
+    model, values = shading_model(m)
     img = np.zeros(buffers.normal.shape, dtype=np.float64)
     cov = buffers.coverage
     view_lights = [light_in_view(l, buffers.view_matrix) for l in lights]
     v = buffers.view_vectors()[cov]
     img[cov] = shade(
-        Measured,
+        model,
         buffers.normal[cov].astype(np.float64),
         buffers.position[cov].astype(np.float64),
         v,
         view_lights,
-        {"material": m.name},
+        values,
         {"ka": 0.0, "kd": 1.0, "ks": 0.0},
         ambient=0.0,
         fallback_normal=np.array([0.0, 0.0, 1.0]),
@@ -103,7 +128,7 @@ def exact_reference(
             history=[],
             seconds=time.perf_counter() - t0,
             variant="exact",
-            integrator="exact: the network at every pixel (NumPy)",
+            integrator="exact: the measured BRDF (network or MERL table) at every pixel (NumPy)",
             brdf=measured_brdf_table(m, brdf_samples, seed) if brdf_samples > 0 else None,
             key=key,
         ),

@@ -6,7 +6,13 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from vislight.models.measured_data import SOURCES, Material, UnknownMaterialError, material
+from vislight.models.measured_data import (
+    SOURCES,
+    Material,
+    UnknownMaterialError,
+    file_material,
+    material,
+)
 
 
 # ----------------------------------------------------------------------
@@ -106,23 +112,37 @@ def list_presets() -> list[Preset]:
 
 
 # ----------------------------------------------------------------------
-# Measured materials as references: ``merl:NAME``, ``rgl:NAME``, ``nielsen:NAME``
+# Measured materials as references: ``merl:NAME``, ``rgl:NAME``, ``nielsen:NAME``, ``user:NAME``
+# and a MERL table file used directly, ``merl-binary:PATH``
+#: The reference prefix of a MERL table file used directly (``merl-binary:PATH``).
+MERL_BINARY = "merl-binary"
+
+
 def is_measured(name: str) -> bool:
-    """Whether ``name`` is written as a measured reference (``SOURCE:NAME``)."""
-    return isinstance(name, str) and name.partition(":")[0] in SOURCES and ":" in name
+    """Whether ``name`` is written as a measured reference: ``SOURCE:NAME`` or
+    ``merl-binary:PATH``."""
+    return (
+        isinstance(name, str) and ":" in name and name.partition(":")[0] in (*SOURCES, MERL_BINARY)
+    )
 
 
 def measured_reference(name: str) -> Material:
-    """The measured material of a reference ``SOURCE:NAME`` (``merl:blue-acrylic``).
+    """The measured material of a reference ``SOURCE:NAME`` (``merl:blue-acrylic``, ``user:N``)
+    or ``merl-binary:PATH`` (a MERL table file,
+    :func:`~vislight.models.measured_data.file_material`).
 
     Raises :class:`~vislight.models.measured_data.UnknownMaterialError` (a ``ValueError``, one line,
-    the closest names listed) for an unknown name or a name of another source.
+    the closest names listed) for an unknown name or a name of another source, and
+    :class:`~vislight.models.merl_table.MerlTableError` (a ``ValueError``, one line) for a file
+    that is not a MERL table.
     """
     source, _, material_name = name.partition(":")
+    if source == MERL_BINARY:
+        return file_material(material_name)
     if source not in SOURCES:
         raise ValueError(
-            f"unknown reference {name!r} (a preset, or {'|'.join(SOURCES)}:NAME; "
-            "see vislight materials)"
+            f"unknown reference {name!r} (a preset, {'|'.join(SOURCES)}:NAME or "
+            f"{MERL_BINARY}:PATH; see vislight materials)"
         )
     m = material(material_name)
     if m.source != source:
@@ -141,5 +161,5 @@ def check_reference(name: str) -> None:
         return
     raise ValueError(
         f"unknown reference preset {name!r} (presets: {', '.join(PRESETS)}; or "
-        f"{'|'.join(SOURCES)}:NAME, see vislight materials)"
+        f"{'|'.join(SOURCES)}:NAME or {MERL_BINARY}:PATH, see vislight materials)"
     )

@@ -137,7 +137,7 @@ class ReferenceSpec:
         d["kd"] = [float(c) for c in self.kd]
         d["shadows"] = self.use_shadows
         if is_measured(self.preset):  # the network's weights (presets keep their keys)
-            d["measured"] = material_digest(measured_reference(self.preset).name)
+            d["measured"] = material_digest(measured_reference(self.preset))
         return d
 
     def key(self) -> str:

@@ -45,6 +45,7 @@ from vislight.shaders.display import display_encode
 
 __all__ = [
     "float_texture",
+    "ModelTextures",
     "environment_textures",
     "ENV_TEXTURE_SAMPLERS",
     "env_dummy",
@@ -58,12 +59,10 @@ __all__ = [
 
 # ----------------------------------------------------------------------
 # Textures
-def float_texture(array: np.ndarray, interpolate: bool = False) -> Any:
-    """A ``vtkTexture`` of a float array (H x W x C, row 0 first: texel row 0 is array row 0),
-    uploaded as is (32-bit float, no colour mapping, no mipmaps), repeat-wrapped."""
+def _float_image(array: np.ndarray) -> Any:
+    """A ``vtkImageData`` of a float array (H x W x C), 32-bit float scalars."""
     from vtkmodules.util.numpy_support import numpy_to_vtk
     from vtkmodules.vtkCommonDataModel import vtkImageData
-    from vtkmodules.vtkRenderingCore import vtkTexture
 
     a = np.asarray(array, dtype=np.float32)
     if a.ndim == 2:
@@ -72,13 +71,51 @@ def float_texture(array: np.ndarray, interpolate: bool = False) -> Any:
     img = vtkImageData()
     img.SetDimensions(w, h, 1)
     img.GetPointData().SetScalars(numpy_to_vtk(np.ascontiguousarray(a.reshape(-1, c)), deep=True))
+    return img
+
+
+def float_texture(array: np.ndarray, interpolate: bool = False) -> Any:
+    """A ``vtkTexture`` of a float array (H x W x C, row 0 first: texel row 0 is array row 0),
+    uploaded as is (32-bit float, no colour mapping, no mipmaps), repeat-wrapped."""
+    from vtkmodules.vtkRenderingCore import vtkTexture
+
     tex = vtkTexture()
-    tex.SetInputData(img)
+    tex.SetInputData(_float_image(array))
     tex.SetColorModeToDirectScalars()
     tex.SetInterpolate(bool(interpolate))
     tex.SetRepeat(True)
     tex.SetMipmap(False)
     return tex
+
+
+class ModelTextures:
+    """A model's own textures (:meth:`~vislight.models.base.LightingModel.texture_arrays`) as
+    bound on one actor: one :func:`float_texture` per sampler, kept; when the model gives
+    another array (another material) its image is replaced in that texture, so that the
+    actor's textures stay the same objects and VTK does not rebuild the program."""
+
+    def __init__(self) -> None:
+        self._textures: dict[str, Any] = {}
+        self._arrays: dict[str, np.ndarray] = {}
+
+    def textures(self, model, params) -> dict[str, Any]:
+        """``{sampler: vtkTexture}`` holding the model's arrays for ``params``.
+
+        Raises
+        ------
+        ValueError
+            The model gave a bad array (:meth:`~vislight.models.base.LightingModel.texture_arrays`).
+        """
+        out = {}
+        for name, arr in model.texture_arrays(params).items():
+            tex = self._textures.get(name)
+            if tex is None:
+                tex = self._textures[name] = float_texture(arr)
+            elif self._arrays[name] is not arr:
+                tex.SetInputData(_float_image(arr))
+            self._arrays[name] = arr
+            out[name] = tex
+        return out
 
 
 def environment_textures(m: EnvironmentMap) -> dict[str, Any]:

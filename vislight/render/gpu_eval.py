@@ -27,6 +27,7 @@ import numpy as np
 
 from vislight.models.base import LightingModel
 from vislight.render import vtkerrors
+from vislight.render.environment import ModelTextures
 from vislight.render.offscreen import FloatWindow
 from vislight.render.shading import ShaderCompileError, set_uniform
 from vislight.shaders.compose import compose, parse_compile_log
@@ -87,6 +88,7 @@ class GPUEvaluator(FloatWindow):
         ] = {}  # key -> (actor, mapper, composed shader)
         self._shown = None
         self.renders = 0
+        self._textures = ModelTextures()  # the models' own textures (one per sampler)
 
     @property
     def capacity(self) -> int:
@@ -133,6 +135,11 @@ class GPUEvaluator(FloatWindow):
             + f"  gl_FragData[0] = vec4({channels[0]}, {channels[1]}, {channels[2]}, 1.0);\n"
         )
         sp.AddFragmentShaderReplacement("//VTK::Light::Impl", True, impl, False)
+        if shader.texture_code:  # the model's own tables: readers after VTK's samplers
+            sp.AddFragmentShaderReplacement(
+                "//VTK::TCoord::Dec", True, "//VTK::TCoord::Dec\n" + shader.texture_code, False
+            )
+            sp.AddFragmentShaderReplacement("//VTK::TCoord::Impl", True, "", False)
         self._actors[key] = (actor, mapper, shader)
         return self._actors[key]
 
@@ -211,6 +218,9 @@ class GPUEvaluator(FloatWindow):
             set_uniform(uniforms, prm.uniform, prm.glsl_value(p[prm.name]))
         for name, data in model.data_arrays(p).items():  # the model's own data arrays
             set_uniform(uniforms, name, data)
+        for name, tex in self._textures.textures(model, p).items():  # the model's own
+            if actor.GetProperty().GetTexture(name) is not tex:
+                actor.GetProperty().SetTexture(name, tex)
         out = np.empty((total, len(exprs)))
         h = self.size[1]
         for start in range(0, max(total, 1), self.capacity):

@@ -29,7 +29,7 @@ import numpy as np
 
 from vislight.models.base import LightingModel
 from vislight.render import vtkerrors
-from vislight.render.environment import ENV_TEXTURE_SAMPLERS, EnvironmentShading
+from vislight.render.environment import ENV_TEXTURE_SAMPLERS, EnvironmentShading, ModelTextures
 from vislight.scene.images import image_problem
 from vislight.scene.lights import Light
 from vislight.scene.material import resolve_material
@@ -125,7 +125,11 @@ _WHITE: list = []
 
 
 def install_replacements(
-    shader_property, declarations: str, implementation: str, vtk_shadows: bool
+    shader_property,
+    declarations: str,
+    implementation: str,
+    vtk_shadows: bool,
+    texture_code: str = "",
 ) -> None:
     """Put vislight's declarations and implementation in place of VTK's light code.
 
@@ -135,10 +139,15 @@ def install_replacements(
     (:data:`~vislight.shaders.compose.SHADOW_TAIL`); in the shadow pass
     (:data:`~vislight.shaders.compose.SHADOW_GUARD` defines ``VL_SHADOWS``) VTK's
     light code and shadow factors are compiled out and vislight looks the
-    maps up itself.
+    maps up itself. ``texture_code`` (the model's texture readers,
+    :func:`vislight.shaders.compose.texture_code`) goes after VTK's sampler declarations.
     """
     sp = shader_property
     sp.AddFragmentShaderReplacement("//VTK::Light::Dec", True, declarations, False)
+    if texture_code:  # after VTK's sampler declarations (the prototypes are in declarations)
+        sp.AddFragmentShaderReplacement(
+            "//VTK::TCoord::Dec", True, "//VTK::TCoord::Dec\n" + texture_code, False
+        )
     if vtk_shadows:
         sp.AddFragmentShaderReplacement(
             "//VTK::Light::Impl", True, implementation + SHADOW_TAIL, False
@@ -261,6 +270,9 @@ class ModelShader(EnvironmentShading):
         self.compile_count = 0
         self.variant_count = 0
         self._observer = renderer.AddObserver("StartEvent", self._on_start)
+        # samplers of models' own textures bound on the actor (removed when another model shows)
+        self._own_samplers: list[str] = []
+        self._model_textures = ModelTextures()
         self._rebuild()
 
     # ------------------------------------------------------------------
@@ -284,7 +296,7 @@ class ModelShader(EnvironmentShading):
         sp.GetFragmentCustomUniforms().RemoveAllUniforms()
         impl = self._accumulated_stage(shader, shader.implementation)
         impl = display_stage(impl) if self.display else impl
-        install_replacements(sp, shader.declarations, impl, shader.vtk_shadows)
+        install_replacements(sp, shader.declarations, impl, shader.vtk_shadows, shader.texture_code)
         if shader.samplers:
             # VTK multiplies the colour by the first texture itself; the model samples its own.
             sp.AddFragmentShaderReplacement("//VTK::TCoord::Impl", True, "", False)
@@ -306,7 +318,12 @@ class ModelShader(EnvironmentShading):
             if sampler in shader.samplers:
                 bound[sampler] = self.textures.get(role) or _white_texture()
         bound.update(self._environment_bound(shader))
-        for name in ("vl_tex_diffuse", "vl_tex_specular", NORMAL_SAMPLER, *ENV_TEXTURE_SAMPLERS):
+        own = [t.uniform for t in self.model.all_textures()]
+        if own:  # the model's own tables (LightingModel.textures), for its parameter values
+            bound.update(self._model_textures.textures(self.model, self.params))
+        self._own_samplers = sorted(set(self._own_samplers) | set(own))
+        names = ("vl_tex_diffuse", "vl_tex_specular", NORMAL_SAMPLER, *ENV_TEXTURE_SAMPLERS)
+        for name in (*names, *self._own_samplers):
             if name not in bound:
                 prop.RemoveTexture(name)
             elif prop.GetTexture(name) is not bound[name]:
@@ -437,8 +454,11 @@ class ModelShader(EnvironmentShading):
         self.push_values()
 
     def push_values(self) -> None:
-        """Upload every value (parameters, material, lights, camera) as uniforms."""
+        """Upload every value (parameters, material, lights, camera) as uniforms (and bind the
+        model's own textures for its parameter values)."""
         assert self.shader is not None
+        if self.model.all_textures():
+            self._bind_textures(self.shader)
         u = self.actor.GetShaderProperty().GetFragmentCustomUniforms()
         for name, value in uniform_values(
             self.shader, self.params, self.material, self.lights, self.ambient

@@ -74,6 +74,8 @@ __all__ = [
     "NORMAL_MAP_CODE",
     "data_uniforms",
     "data_values",
+    "texture_prototypes",
+    "texture_code",
     "term_names",
     "term_calls",
 ]
@@ -174,6 +176,9 @@ class ComposedShader:
     effects: EffectSet | None = None
     #: The loops over lights of one class (:mod:`vislight.shaders.light_code`).
     loops: tuple[LightLoop, ...] = ()
+    #: The bodies of the model's texture readers (``vl_texel_<name>``, :func:`texture_code`):
+    #: compiled after VTK declares the samplers (their prototypes are in the prelude).
+    texture_code: str = ""
 
     @property
     def terms(self) -> tuple[str, ...]:
@@ -327,7 +332,7 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
     env_dec, env_impl, env_uniforms, env_samplers = environment_parts(
         effects.compiled, all_effects, f.specular, term_names(model)
     )
-    blocks, dec = _declaration_blocks(params, parts, env_dec)
+    blocks, dec = _declaration_blocks(params, parts, env_dec, texture_prototypes(model))
     d_call, s_call = term_calls(model)  # vl_<term>_rgb for colour terms
     light_lines, light_uniforms, loops = light_code(
         effects, all_effects, key.slots, (d_call, s_call if f.specular else None)
@@ -342,10 +347,30 @@ def compose_effects(effects: EffectSet, all_effects: bool = False) -> ComposedSh
         declarations="\n".join(dec),
         implementation=f"#line {_IMPL_BLOCK * BLOCK_BASE}\n{impl_text}",
         uniforms=tuple(_uniforms(model, params, f, all_effects) + light_uniforms + env_uniforms),
-        samplers=tuple(_samplers(f) + env_samplers),
+        samplers=tuple(_samplers(f) + env_samplers + [t.uniform for t in model.all_textures()]),
         blocks=tuple(blocks),
         effects=effects,
         loops=loops,
+        texture_code=texture_code(model),
+    )
+
+
+def texture_prototypes(model: type[LightingModel]) -> str:
+    """The prototypes of the model's texture readers (:attr:`LightingModel.textures`):
+    ``vec4 vl_texel_<name>(ivec2 p)`` and ``ivec2 vl_texsize_<name>()``, in the prelude."""
+    return "".join(
+        f"vec4 {t.texel_function}(ivec2 p);\nivec2 vl_texsize_{t.name}();\n"
+        for t in model.all_textures()
+    )
+
+
+def texture_code(model: type[LightingModel]) -> str:
+    """The bodies of the model's texture readers: ``texelFetch`` of its sampler ``u_<name>``
+    (VTK declares the sampler at ``//VTK::TCoord::Dec``, after vislight's declarations)."""
+    return "".join(
+        f"vec4 {t.texel_function}(ivec2 p) {{ return texelFetch({t.uniform}, p, 0); }}\n"
+        f"ivec2 vl_texsize_{t.name}() {{ return textureSize({t.uniform}, 0); }}\n"
+        for t in model.all_textures()
     )
 
 
@@ -399,14 +424,16 @@ def _features(effects: EffectSet, all_effects: bool) -> _Features:
     )
 
 
-def _declaration_blocks(params: tuple, parts: Sequence[tuple[str, str]], env_dec: str):
+def _declaration_blocks(
+    params: tuple, parts: Sequence[tuple[str, str]], env_dec: str, prototypes: str = ""
+):
     """``(blocks, declaration lines)``: the prelude with the choice constants of ``params``, each
     of the model's snippets, then vislight's own (the environment's helpers), each a block with
     its own ``#line`` base."""
     blocks: list[Block] = []
     dec: list[str] = ["//VTK::Light::Dec"]
     consts = glsl_choice_constants(params)
-    texts = [("vislight prelude", 1, PRELUDE + (consts + "\n" if consts else ""))]
+    texts = [("vislight prelude", 1, PRELUDE + (consts + "\n" if consts else "") + prototypes)]
     texts += [(owner, k, snippet) for k, (owner, snippet) in enumerate(parts, start=2)]
     texts.append(("vislight", _VISLIGHT_DEC_BLOCK, env_dec))
     for owner, k, text in texts:
