@@ -42,6 +42,8 @@ CASES = [
     Case("merl-bad-name", [*ADD, "cut.binary", "--name", "Bad Name"], ["'Bad Name'", "lower-case"],
          {"cut.binary": HEADER}),
     Case("merl-remove-unknown", ["materials", "--remove", "nothing"], ["no user material"]),
+    Case("study-no-user-materials", ["study", "--materials", "user", "--models", "lambert"],
+         ["--materials user: none", "vislight materials --add"]),
     Case("merl-binary-reference-truncated", [*COST, "merl-binary:cut.binary"],
          ["--reference", "cut.binary", "truncated"], {"cut.binary": HEADER + b"\0" * 4096}),
 ]  # fmt: skip

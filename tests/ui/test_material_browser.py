@@ -90,3 +90,32 @@ def test_the_thumbnails_are_drawn_again_through_a_new_display_transform(make_mai
     want = thumbnail("gold-metallic-paint", ICON, "linear").astype(int)
     np.testing.assert_array_equal(shown, want)
     assert np.abs(shown - srgb).max() > 20  # linear is darker in the mid-tones
+
+
+def test_a_users_merl_table_is_a_material_of_the_browser(user_merl, make_main_window, qtbot):
+    win = make_main_window()
+    win.action_materials.trigger()
+    b = win.material_browser
+    assert b.list.count() == 160 and b.sources[user_merl] == "user"
+    b.source.setCurrentText("user")
+    assert b.visible_names() == [user_merl]
+    assert b.count.text() == "1 of 160 materials"
+    # its thumbnail: the table's lit sphere, a warm diffuse body and a white highlight
+    qtbot.waitUntil(lambda: user_merl not in b.pending, timeout=60000)
+    shot = b.list.viewport().grab().toImage()  # what the list shows: that one sphere
+    px = np.array(
+        [[shot.pixelColor(x, y).getRgb()[:3] for x in range(0, shot.width(), 2)]
+         for y in range(0, min(shot.height(), 80), 2)]
+    ).astype(float)  # fmt: skip
+    sphere = px[px.min(axis=-1) < 200]  # not the white background, not the label's grey text
+    sphere = sphere[sphere.max(axis=-1) - sphere.min(axis=-1) > 30]  # coloured: the sphere
+    assert len(sphere) > 100
+    grey = sphere.mean(axis=-1)
+    assert grey.max() - np.median(grey) > 40  # the lobe's highlight over the body
+    assert np.median(sphere[:, 0] - sphere[:, 2]) > 40  # warm: kd's red over its blue
+    b.select(user_merl)
+    qtbot.mouseClick(b.left_button, QtCore.Qt.LeftButton)
+    left = win.model.scene.view("left")
+    assert (left.model, left.params["material"]) == ("measured", user_merl)
+    qtbot.mouseClick(b.reference_button, QtCore.Qt.LeftButton)
+    assert win.cost_panel.preset.currentData() == f"user:{user_merl}"

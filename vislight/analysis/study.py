@@ -77,14 +77,20 @@ WORKER_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THRE
 
 
 def select_materials(spec: str) -> list[measured_data.Material]:
-    """``merl``, ``rgl``, ``nielsen``, ``all`` or ``NAME,NAME,...`` as materials (unknown
+    """``merl``, ``rgl``, ``nielsen``, ``user`` (the user's MERL tables), ``all`` or
+    ``NAME,NAME,...`` as materials (unknown
     names raise :class:`~vislight.models.measured_data.UnknownMaterialError`, closest names
     listed)."""
     spec = spec.strip()
     if spec == "all":
         return measured_data.materials()
     if spec in measured_data.SOURCES:
-        return measured_data.materials(spec)
+        found = measured_data.materials(spec)
+        if not found:
+            raise ValueError(
+                f"--materials {spec}: none (add your MERL tables with vislight materials --add)"
+            )
+        return found
     names = [s.strip() for s in spec.split(",") if s.strip()]
     if not names:
         raise ValueError("--materials: no material named")

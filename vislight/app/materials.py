@@ -1,7 +1,8 @@
 """The measured materials in the app: shown in a view, offered with their thumbnails.
 
-Qt-free: the material browser (:mod:`vislight.ui.material_browser`) calls
-:func:`show_measured` and draws :func:`thumbnail`.
+Qt-free: the material browser (:mod:`vislight.ui.material_browser`) lists
+:func:`available_materials`, calls :func:`show_measured` and draws :func:`thumbnail`. The
+user's own MERL tables (``vislight materials --add``) are materials like the shipped ones.
 """
 
 from __future__ import annotations
@@ -14,13 +15,21 @@ from vislight.analysis.thumbnails import lit_sphere
 from vislight.app.history import Change
 from vislight.app.state import AppModel, kept_values
 from vislight.models import measured_data
-from vislight.models.measured import Measured
+from vislight.models.measured import Measured, refresh_materials
 from vislight.scene.document import Scene
 
-__all__ = ["MODEL", "show_measured", "thumbnail"]
+__all__ = ["MODEL", "available_materials", "show_measured", "thumbnail"]
 
 #: The model that shows a measured material.
 MODEL = Measured.name
+
+
+def available_materials() -> list[measured_data.Material]:
+    """Every measured material, the user's MERL tables in the materials folder as they are now
+    included (the measured model's ``material`` choices are read again: a table added while
+    the app runs is offered; one no longer a MERL table is left out)."""
+    refresh_materials()
+    return measured_data.materials()
 
 
 def show_measured(app: AppModel, side: str, material: str) -> Change:

@@ -68,8 +68,9 @@ def _add_subject_options(p: argparse.ArgumentParser) -> None:
         default=DEFAULT_PRESET,
         metavar="PRESET",
         help="reference material: a preset (see --list-references) or a measured material "
-        "merl:NAME, rgl:NAME, nielsen:NAME (see vislight materials; exact under point, "
-        "directional and spot lights) (default: %(default)s)",
+        "merl:NAME, rgl:NAME, nielsen:NAME, user:NAME (see vislight materials) or a raw MERL "
+        "table file merl-binary:PATH (exact under point, directional and spot lights) "
+        "(default: %(default)s)",
     )
     p.add_argument(
         "--fit",

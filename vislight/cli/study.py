@@ -52,7 +52,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "--materials",
         required=True,
         metavar="merl|rgl|nielsen|all|NAME,NAME",
-        help="a source, all, or material names (see vislight materials)",
+        help="a source (merl, rgl, nielsen, user: your MERL tables), all, or material names "
+        "(see vislight materials)",
     )
     p.add_argument(
         "--models",

@@ -1,4 +1,5 @@
-"""The measured model: 159 measured materials, each a neural BRDF evaluated per fragment."""
+"""The measured model: 159 measured materials, each a neural BRDF evaluated per fragment, and the
+user's own raw MERL tables (looked up per fragment in a float texture)."""
 
 from __future__ import annotations
 
@@ -78,8 +79,10 @@ def _glsl() -> str:
         "  vec2 q = vec2(-dot(l, u), -dot(l, b));",
         "  if (vl_texsize_merl().x > 3) {",
         "    // a MERL table (vislight.models.merl_table): the nearest bin, no network",
-        "    float pd = (q.x != 0.0 || q.y != 0.0) ? atan(q.y, q.x) : 0.0;",
-        "    float td = acos(clamp(dot(l, h), -1.0, 1.0));",
+        "    // phi_d: rounding's choice near the mirror direction, bin 0 there (as NumPy)",
+        f"    bool frame = sh >= {measured_data.MIRROR_BLEND!r} && (q.x != 0.0 || q.y != 0.0);",
+        "    float pd = frame ? atan(q.y, q.x) : 0.0;",
+        "    float td = atan(length(q), dot(l, h)); // not acos: float32 loses it near 0",
         "    return vl_texel_merl(vl_merl_texel(atan(sh, c), td, pd)).rgb;",
         "  }",
         "  vec3 f = measured_net(p, q);",
@@ -222,7 +225,12 @@ class Measured(LightingModel):
     The network ``6 -> 21 (ReLU) -> 21 (ReLU) -> 3``, ``max(exp(x) - 1, 0)``, is
     unrolled in the fragment shader; its 675 weights are the data array
     ``u_nbrdf`` (744 floats, read as 186 vec4s; re-uploaded when ``material`` changes:
-    no recompile). It is evaluated at the Rusinkiewicz coordinates of ``(l, v)``
+    no recompile). A user material (a raw MERL table added with ``vislight materials
+    --add``, :mod:`vislight.models.user_materials`) is its table instead, by the MERL
+    lookup (:mod:`vislight.models.merl_table`; the nearest bin, missing samples 0) in
+    NumPy and, on the GPU, from the texture ``u_merl`` (the table's atlas; a neural
+    material binds a 3 x 3 texture and the network is evaluated): a texture, not a
+    variant. It is evaluated at the Rusinkiewicz coordinates of ``(l, v)``
     and of ``(v, l)`` and averaged: reciprocal, and continuous where the half
     vector crosses the normal (the raw network is not, by a few per cent). The
     output layer's pre-activation is clamped at 80 (``exp`` stays finite in float32).

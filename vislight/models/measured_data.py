@@ -502,9 +502,16 @@ def table_brdf(table: merl_table.MerlTable, n, l, v) -> np.ndarray:
     -------
     ndarray (..., 3)
         1/sr, RGB, float64: the bin of the Rusinkiewicz angles of :func:`hd_inputs`
-        (:func:`vislight.models.merl_table.lookup`).
+        (:func:`vislight.models.merl_table.lookup`); within ``sin theta_h <``
+        :data:`MIRROR_BLEND` of the mirror direction, where the frame across ``h`` and so
+        ``phi_d`` are float rounding's choice, the bin ``phi_d = 0`` (deterministic on the
+        GPU and in NumPy).
     """
-    f = merl_table.lookup(table, *merl_table.angles(hd_inputs(n, l, v)))
+    x = hd_inputs(n, l, v)
+    theta_h, theta_d, phi_d = merl_table.angles(x)
+    # near the mirror direction phi_d is the rounding's choice: bin 0 (as the GLSL)
+    phi_d = np.where(x[..., 0] < MIRROR_BLEND, 0.0, phi_d)
+    f = merl_table.lookup(table, theta_h, theta_d, phi_d)
     n, l, v = (np.asarray(a, dtype=np.float64) for a in (n, l, v))
     return f * (vl_horizon(dot(n, l)) * vl_horizon(dot(n, v)))[..., None]
 

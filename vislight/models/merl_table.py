@@ -267,7 +267,7 @@ def angles(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     tuple of ndarray
     """
     theta_h = np.arctan2(x[..., 0], x[..., 2])
-    theta_d = np.arccos(np.clip(x[..., 5], -1.0, 1.0))
+    theta_d = np.arctan2(np.hypot(x[..., 3], x[..., 4]), x[..., 5])  # not acos: exact near 0
     phi_d = np.arctan2(x[..., 4], x[..., 3])
     return theta_h, theta_d, phi_d
 

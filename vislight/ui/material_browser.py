@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from qtpy import QtCore, QtGui, QtWidgets
 
-from vislight.app.materials import show_measured, thumbnail
+from vislight.app.materials import available_materials, show_measured, thumbnail
 from vislight.models import measured_data
 
 __all__ = ["QtMaterialBrowser", "open_for", "ICON", "PER_TICK"]
@@ -74,7 +74,7 @@ class QtMaterialBrowser(QtWidgets.QDialog):
         self.list.setTextElideMode(QtCore.Qt.ElideMiddle)
         self.items: dict[str, QtWidgets.QListWidgetItem] = {}
         self.sources: dict[str, str] = {}
-        for m in measured_data.materials():
+        for m in available_materials():  # the user's MERL tables too
             # Breakable after '-' and '_' (a zero-width space): long names wrap, not cut.
             label = m.name.replace("-", "-\u200b").replace("_", "_\u200b")
             item = QtWidgets.QListWidgetItem(_disc(m.colour), label)
