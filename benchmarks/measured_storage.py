@@ -58,6 +58,7 @@ class MeasuredTexture(Measured):
 
     name = "measured-texture"
     data = ()
+    textures = Measured.textures  # its MERL-table texture (a 3 x 3 placeholder: the network)
     glsl = _texture_glsl()
 
     def data_values(self, p):

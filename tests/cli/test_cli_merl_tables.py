@@ -61,8 +61,9 @@ def test_cost_with_a_table_reference_is_exact(how, tmp_path, merl_table_file, us
     doc = json.loads(out.read_text())
     assert doc["reference"]["preset"] == ref and doc["reference"]["variant"] == "exact"
     rows = {r["fit"]: r for r in doc["models"]}
-    kd = _kd(rows["brdf"])  # Lambert fitted to the table: its colour is the table's kd's
-    assert kd[0] > kd[1] > kd[2] and kd[2] / kd[0] < 0.5
+    for fit in ("brdf", "image"):  # Lambert fitted to the table: the colour of the table's kd
+        kd = _kd(rows[fit])
+        assert kd[0] > kd[1] > kd[2] and kd[2] / kd[0] < 0.5, (fit, kd)
     assert 0.0 < rows["image"]["rel_rmse"] < 1.0
 
 

@@ -76,6 +76,10 @@ def shading_model(m: Material) -> tuple[type[Measured], dict]:
         name = "measured-file"
         label = f"Measured ({m.path})"
         params = (ChoiceParam("material", "file", ("file",)), *Measured.params[1:])
+        # declarations a subclass does not inherit: the colour term, the needs, the texture
+        rgb_terms = Measured.rgb_terms
+        needs = Measured.needs
+        textures = Measured.textures
 
         def texture_values(self, p):
             raise NotImplementedError("a merl-binary reference is evaluated in NumPy only")
