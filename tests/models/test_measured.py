@@ -8,7 +8,8 @@ import pytest
 from helpers import rendered_sphere
 
 from vislight.analysis import hardcases as hc
-from vislight.models import default_registry, measured_data
+from vislight.models import default_registry, measured_data, merl_table, user_materials
+from vislight.models.glsl import vl_horizon
 from vislight.models.measured import Measured
 from vislight.scene.document import Scene
 from vislight.scene.lights import Light
@@ -131,7 +132,27 @@ def _sensitivity(n, l, v, p, ref, reps=2, rel=2.0**-21):
     return out
 
 
-def test_glsl_equals_numpy_on_exact_inputs():
+def _bin_steps(name, n, l, v, p):
+    """How much a table material's ``D`` changes where float32 rounding of the angles (1e-5
+    rad) moves a pair of directions into the neighbouring bin: 0 but on a bin's boundary."""
+    table = user_materials.table(measured_data.material(name).path)
+    x = measured_data.hd_inputs(n, l, v)
+    ang = np.stack(merl_table.angles(x))
+    ang[2] = np.where(x[..., 0] < measured_data.MIRROR_BLEND, 0.0, ang[2])
+    base = merl_table.lookup(table, *ang)
+    step = np.zeros_like(base)
+    for axis in range(3):
+        for sign in (-1.0, 1.0):
+            moved = ang.copy()
+            moved[axis] += sign * 1e-5
+            step = np.maximum(step, np.abs(merl_table.lookup(table, *moved) - base))
+    cl, cv = np.sum(n * l, -1), np.sum(n * v, -1)
+    return step * (np.pi * np.maximum(cl, 0) * vl_horizon(cl) * vl_horizon(cv))[..., None]
+
+
+def test_glsl_equals_numpy_on_exact_inputs(user_merl):
+    """The networks and a MERL table (the user's ``analytic-lobe``: the atlas texture, the
+    same bins as NumPy's lookup), in one program: a table is a texture, not a variant."""
     from vislight.render.gpu_eval import GPUEvaluator
 
     rng = np.random.default_rng(2)
@@ -148,17 +169,23 @@ def test_glsl_equals_numpy_on_exact_inputs():
     l[mirror] = 2 * np.sum(n[mirror] * v[mirror], 1, keepdims=True) * n[mirror] - v[mirror]
     n32, l32, v32 = (a.astype(np.float32) for a in (n, l, v))
     with GPUEvaluator((64, 64)) as gpu:
-        for name in MATERIALS:
+        for name in (*MATERIALS[:3], user_merl, *MATERIALS[3:]):
             p = {"material": name}
             got = gpu.run(Measured, n32, l32, v32, p, RGB)
             ref = Measured.evaluate_rgb(*(a.astype(np.float64) for a in (n32, l32, v32)), p)[0]
             # The hard cases' tolerance: 1e-5 + RTOL |ref| + 4 x the change of a few float32
             # ulps of the inputs (where h = n the frame across h is the rounding's choice).
             allowed = hc.allowed_difference(ref, _sensitivity(n32, l32, v32, p, ref))
+            if name == user_merl:  # a table: the GPU's float32 angles may be a bin over
+                allowed = allowed + _bin_steps(
+                    name, *(a.astype(np.float64) for a in (n32, l32, v32)), p
+                )
             assert np.all(np.abs(got - ref) <= allowed), (name, np.max(np.abs(got - ref) / allowed))
             assert ref.max() > 0.2 and (ref == 0).any()
             d, _ = gpu.evaluate(Measured, n32, l32, v32, p)  # the float term: the channels' mean
-            np.testing.assert_allclose(d, ref.mean(-1), rtol=4e-3, atol=1e-5)
+            # (a table's: the GPU's own channels, which may be a bin over)
+            rgb = got if name == user_merl else ref
+            np.testing.assert_allclose(d, rgb.mean(-1), rtol=4e-3, atol=1e-5)
 
 
 @pytest.mark.parametrize("name", MATERIALS[:3])
@@ -194,6 +221,33 @@ def test_lit_sphere_gpu_equals_numpy(renderer, name):
     assert np.isfinite(got).all()
     assert np.abs(got - ref).max() <= tol, np.abs(got - ref).max()
     assert ref.max() - ref.min() > 0.1
+
+
+def test_a_merl_table_on_a_lit_sphere_is_its_numpy_lookup(renderer, user_merl):
+    """The user's MERL table rendered (the atlas texture) is the NumPy lookup at each pixel but
+    where an interpolated normal falls in the neighbouring bin: few pixels, a bin's step."""
+    light = Light("directional", direction=(0.3, 0.4, 0.87))
+    scene = Scene.single(
+        mesh="sphere",
+        model="measured",
+        params={"material": user_merl},
+        lights=[light],
+        ambient=0.0,
+        view="front",
+        projection="ortho",
+    )
+    img, rows, cols, n = rendered_sphere(renderer, scene)
+    keep = np.abs(n @ light.unit_direction()) >= 0.02
+    rows, cols, n = rows[keep], cols[keep], n[keep]
+    v = np.broadcast_to([0.0, 0.0, 1.0], n.shape)
+    ref = shade(Measured, n, n, v, [light], {"material": user_merl}, {"ka": 0.0}, 0.0)
+    got = img[rows, cols].astype(np.float64)
+    diff = np.abs(got - ref).max(axis=-1)
+    assert np.isfinite(got).all() and ref.max() > 1.0  # the lobe's highlight
+    assert np.median(diff) < 1e-3 and np.mean(diff > 0.01 * ref.max()) < 0.03
+    assert diff.max() < 0.2 * ref.max()
+    red, _, blue = np.median(got, axis=0)
+    assert red > 2 * blue  # the table's kd, not a network's colour
 
 
 def test_passes_check_model_for_some_materials(vislight_check_model):
