@@ -83,6 +83,11 @@ def test_a_table_damaged_in_the_folder_is_left_out_with_one_line(folder, merl_ta
     user_materials.add(merl_table_file, "fine")
     folder.joinpath("broken.binary").write_bytes(b"\0" * 100)
     assert [m.name for m in measured_data.materials("user")] == ["fine"]
+    try:
+        assert refresh_materials()[-1] == "fine"  # not offered by the measured model either
+    finally:
+        user_materials.remove("fine")
+        refresh_materials()
     (line,) = user_materials.problems()
     assert "'broken'" in line and "not a MERL table" in line and "\n" not in line
     with pytest.raises(merl_table.MerlTableError, match="dimensions"):

@@ -172,9 +172,13 @@ def measured_rgb(
 
 
 def _names() -> tuple[str, ...]:
-    """The shipped materials, then the user's (their names only: the tables are read when used)."""
+    """The shipped materials, then the user's (their names only: the tables are read when used;
+    a file of the wrong size is left out, as :func:`vislight.models.user_materials.problems`
+    says)."""
     shipped = tuple(m.name for m in measured_data.load().materials)
-    return shipped + tuple(n for n in user_materials.names() if n not in shipped)
+    users = [n for n in user_materials.names() if n not in shipped]
+    ok = [n for n in users if user_materials.path_of(n).stat().st_size == merl_table.FILE_BYTES]
+    return shipped + tuple(ok)
 
 
 def _material_param(names: tuple[str, ...]):
