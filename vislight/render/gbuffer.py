@@ -63,6 +63,9 @@ def _frame(renderer, actor, code: str) -> np.ndarray:
     sp.ClearAllFragmentShaderReplacements()
     sp.AddFragmentShaderReplacement("//VTK::Light::Dec", True, "//VTK::Light::Dec", False)
     sp.AddFragmentShaderReplacement("//VTK::Light::Impl", True, code, False)
+    # VTK multiplies the colour by the actor's first texture (a model's own table, say): not
+    # a normal's or a position's
+    sp.AddFragmentShaderReplacement("//VTK::TCoord::Impl", True, "", False)
     with vtkerrors.collect():
         renderer.window.Render()
     rgba = renderer.read_target()
