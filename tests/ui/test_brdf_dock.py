@@ -320,9 +320,14 @@ def wide_dock(make_main_window, qtbot):
     win = make_main_window(size=(1800, 1000))
     win.action_brdf.trigger()
     panel = win.brdf_panel
+    # floated off its tab beside the scene panel (its title bar's button) and made wide
+    win.brdf_dock.setFloating(True)
+    win.brdf_dock.resize(1800, 700)
     qtbot.waitUntil(lambda: panel.draws["polar"] >= 1)
     qtbot.wait(100)
-    return win, panel
+    assert panel.width() >= 1700
+    yield win, panel
+    win.brdf_dock.setFloating(False)
 
 
 def test_the_slice_panels_show_the_clis_values_over_0_to_90_degrees_with_colour_bars(

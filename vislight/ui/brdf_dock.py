@@ -102,11 +102,12 @@ class QtBrdfDock(QtWidgets.QWidget):
     def _build(self) -> None:
         lay = QtWidgets.QVBoxLayout(self)
         lay.setContentsMargins(2, 2, 2, 2)
-        row = QtWidgets.QHBoxLayout()
+        legend = QtWidgets.QHBoxLayout()
         self.legend = {s: QtWidgets.QLabel() for s in SIDES}
         for s in SIDES:
-            row.addWidget(self.legend[s])
-        row.addStretch(1)
+            legend.addWidget(self.legend[s])
+        legend.addStretch(1)
+        lay.addLayout(legend)
         self.channel = QtWidgets.QComboBox()
         self.channel.addItems(CHANNELS)
         self.channel.setToolTip("what the plots show of the RGB BRDF")
@@ -119,9 +120,16 @@ class QtBrdfDock(QtWidgets.QWidget):
                               "picked on the object (click it in a view)")  # fmt: skip
         self.theta = self._spin(0.0, 89.0, "\u03b8\u1d62 ", "incident angle")
         self.phi = self._spin(-180.0, 180.0, "\u03c6\u1d62 ", "azimuth of the plane of incidence")
-        for w in (self.channel, self.log, self.times_cos, self.light, self.theta, self.phi):
-            row.addWidget(w)
-        lay.addLayout(row)
+        # Two rows of controls: the panel fits the dock area beside the scene panel.
+        for widgets in (
+            (self.channel, self.log, self.times_cos),
+            (self.light, self.theta, self.phi),
+        ):
+            row = QtWidgets.QHBoxLayout()
+            for w in widgets:
+                row.addWidget(w)
+            row.addStretch(1)
+            lay.addLayout(row)
         self.status = QtWidgets.QLabel("")
         self.status.setSizePolicy(QtWidgets.QSizePolicy.Ignored, QtWidgets.QSizePolicy.Preferred)
         lay.addWidget(self.status)
@@ -413,13 +421,14 @@ class _CloseWatcher(QtCore.QObject):
 
 
 def add_to(win) -> QtWidgets.QDockWidget:
-    """Add the BRDF dock (hidden, at the bottom) to a main window with ``model`` and
+    """Add the BRDF dock (hidden, on the right: a tab beside the scene panel, see
+    :mod:`vislight.ui.side_docks`) to a main window with ``model`` and
     ``views``. Its panel (``win.brdf_panel``, None until then) is built the first time the dock
     is shown -- its plots and 3-D lobe view cost the start-up half a second otherwise -- and
     stops following the app when the window closes. Returns the dock."""
     dock = QtWidgets.QDockWidget("BRDF", win)
     dock.setObjectName("brdf_dock")
-    win.addDockWidget(QtCore.Qt.BottomDockWidgetArea, dock)
+    win.addDockWidget(QtCore.Qt.RightDockWidgetArea, dock)  # (a tab: vislight.ui.side_docks)
     dock.hide()
     win.brdf_panel = None
 
@@ -428,9 +437,6 @@ def add_to(win) -> QtWidgets.QDockWidget:
             win.brdf_panel = QtBrdfDock(win.model, win.views)
             dock.setWidget(win.brdf_panel)
             win.installEventFilter(_CloseWatcher(win.brdf_panel, win))
-            if win.shown_once:  # opened now (not shown by the saved layout, with its height):
-                # the dock was laid out empty; as tall as the panel asks, as if it always held it
-                win.resizeDocks([dock], [dock.sizeHint().height()], QtCore.Qt.Vertical)
 
     dock.visibilityChanged.connect(build)
     return dock

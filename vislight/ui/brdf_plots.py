@@ -59,8 +59,8 @@ class _PolarBox(pg.ViewBox):
 
 class PolarPlot(pg.PlotWidget):
     """The BRDF in the plane of incidence: ``theta_o`` from the normal (up), the light on the
-    left (grey line), the mirror direction dashed. Dragging sets the incident angle
-    (``angleDragged``).
+    left (grey line), the mirror direction dashed, the rings' step and what is plotted in the
+    title above. Dragging sets the incident angle (``angleDragged``).
 
     The scale (rings, range) changes only when the curves outgrow it or shrink below 60 % of
     it, so that a slider step replaces just the curves' data."""
@@ -78,8 +78,6 @@ class PolarPlot(pg.PlotWidget):
         self.light = self.plot(pen=pg.mkPen(_GREY, width=2))
         self.mirror = self.plot(pen=pg.mkPen(_GREY, style=QtCore.Qt.DashLine))
         self.curves = [self.plot(pen=pg.mkPen(c, width=2)) for c in COLOURS]
-        self.scale_text = pg.TextItem(color=(110, 110, 110), anchor=(0, 1))
-        self.addItem(self.scale_text)
         self.top: float | None = None
         self._theta: float | None = None
         self._text = ""
@@ -100,7 +98,6 @@ class PolarPlot(pg.PlotWidget):
         self.step = step
         self.setXRange(-top, top, padding=0.04)
         self.setYRange(0, top, padding=0.04)
-        self.scale_text.setPos(-top, 0)
         self._theta = None
 
     def show_results(self, curves: Sequence, theta_in: float, which="luminance", log=False,
@@ -122,7 +119,7 @@ class PolarPlot(pg.PlotWidget):
         text = f"rings: {self.step:g}  {_label(which, log, times_cos)}"
         if text != self._text:
             self._text = text
-            self.scale_text.setText(text)
+            self.setTitle(text, size="9pt", color=(110, 110, 110))
 
     def reset_scale(self) -> None:
         """Fit the scale to the next curves (another channel, log, x cos)."""

@@ -54,6 +54,13 @@ class _Picture(QtWidgets.QLabel):
     def full_pixmap(self) -> QtGui.QPixmap | None:
         return self._full
 
+    def sizeHint(self) -> QtCore.QSize:  # noqa: N802 - Qt API
+        return QtCore.QSize(PLOT_HEIGHT, PLOT_HEIGHT)
+
+    def minimumSizeHint(self) -> QtCore.QSize:  # noqa: N802 - Qt API
+        # not the scaled pixmap's size (QLabel's): that held the picture at its largest size
+        return QtCore.QSize(1, 1)
+
     def resizeEvent(self, event) -> None:  # noqa: N802 - Qt API
         super().resizeEvent(event)
         self._fit()
@@ -128,17 +135,22 @@ class QtCostPanel(QtWidgets.QWidget):
         self.models.setToolTip("comma-separated model names; empty: every registered model")
         form.addRow("models", self.models)
         self.size = _spin(32, 1024, 128, " px")
-        form.addRow("image size", self.size)
         self.spp = _spin(1, 4096, 64)
         self.spp.setToolTip(
             "most samples per pixel of the reference (it stops earlier once converged)"
         )
-        form.addRow("reference spp", self.spp)
         self.frames = _spin(1, 200, 11)
-        form.addRow("timed frames", self.frames)
         self.integrator = QtWidgets.QComboBox()
         self.integrator.addItems(["direct", "path"])
-        form.addRow("integrator", self.integrator)
+        pairs = QtWidgets.QGridLayout()  # two a row: the panel fits beside the views on a laptop
+        for k, (label, w) in enumerate((("image size", self.size), ("reference spp", self.spp),
+                                        ("timed frames", self.frames),
+                                        ("integrator", self.integrator))):  # fmt: skip
+            pairs.addWidget(QtWidgets.QLabel(label), k // 2, 2 * (k % 2))
+            pairs.addWidget(w, k // 2, 2 * (k % 2) + 1)
+        pairs.setColumnStretch(1, 1)
+        pairs.setColumnStretch(3, 1)
+        form.addRow(pairs)
         return form
 
     def _run_row(self) -> QtWidgets.QHBoxLayout:

@@ -34,6 +34,7 @@ from vislight.ui import brdf_dock, closing, difference, display, jobs, menus, pr
 from vislight.ui.cost_panel import QtCostPanel
 from vislight.ui.model_view import QtModelView
 from vislight.ui.scene_panel import QtScenePanel
+from vislight.ui.side_docks import arrange as arrange_side_docks
 
 __all__ = ["QtMainWindow", "USER_ERRORS"]
 
@@ -120,9 +121,9 @@ class QtMainWindow(QtWidgets.QMainWindow):
         )
         self.cost_panel = QtCostPanel(self)
         self.cost_dock = self._dock("Cost and accuracy", "cost_dock", self.cost_panel,
-                                    QtCore.Qt.BottomDockWidgetArea, min_width=0)  # fmt: skip
-        self.cost_dock.hide()
+                                    QtCore.Qt.RightDockWidgetArea, min_width=0)  # fmt: skip
         self.brdf_dock = brdf_dock.add_to(self)
+        arrange_side_docks(self)  # both in tabs beside the scene panel, hidden
         self.setAcceptDrops(True)
         self.statusBar()  # from the start, so that a first message does not shrink the views
         self._autosave_timer = self._timer(self.autosave)
