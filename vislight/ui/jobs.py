@@ -4,7 +4,8 @@
 worker thread hands it the delivery of an event and a queued signal runs it on the GUI thread,
 so that every listener (the widgets) sees every event there (:mod:`vislight.app.jobs`).
 :class:`MainThreadCollector` keeps Python's cyclic garbage collection on the GUI thread while
-any job runs.
+any job runs. The memory freed goes back to the system (:func:`vislight.app.memory.trim`)
+once the document rests or the last job has ended (:data:`TRIM_AFTER_MS`).
 """
 
 from __future__ import annotations
@@ -14,9 +15,14 @@ from collections.abc import Callable
 
 from qtpy import QtCore
 
+from vislight.app import memory
 from vislight.app.events import JOB_ENDS, EventKind
 
-__all__ = ["EventRelay", "MainThreadCollector"]
+__all__ = ["EventRelay", "MainThreadCollector", "TRIM_AFTER_MS"]
+
+#: The freed memory is given back (:func:`vislight.app.memory.trim`) this long after the
+#: last change of the document or the last job's end.
+TRIM_AFTER_MS = 2000
 
 
 class EventRelay(QtCore.QObject):
@@ -34,6 +40,11 @@ class EventRelay(QtCore.QObject):
         self.posted.connect(self._run, QtCore.Qt.QueuedConnection)
         self.collector = MainThreadCollector(self)
         self._app = None
+        memory.limit_arenas()  # before the first job's thread (vislight.app.memory)
+        self._trim = QtCore.QTimer(self)  # the memory freed, back once the document rests
+        self._trim.setSingleShot(True)
+        self._trim.setInterval(TRIM_AFTER_MS)
+        self._trim.timeout.connect(memory.trim)
 
     def post(self, fn: Callable[[], None]) -> None:
         """Run ``fn()`` on the GUI thread soon (callable from any thread)."""
@@ -53,6 +64,9 @@ class EventRelay(QtCore.QObject):
             self.collector.start()
         elif event.kind in JOB_ENDS and not self._app.jobs:
             self.collector.stop()
+            self._trim.start()
+        elif event.kind in (EventKind.CHANGED, EventKind.OPENED):
+            self._trim.start()  # (again: later)
 
 
 class MainThreadCollector:
