@@ -63,6 +63,26 @@ CASES = {
         {"params": {"shininess": 1.0}},
         {"params": {"shininess": 300.0}, "material": {"ks": 0.1}},
     ],
+    "ward-duer": [
+        {},
+        {"params": {"alpha": 0.4}},
+        {"params": {"alpha": 0.6}, "light": (-0.4, 0.3, 0.8)},
+    ],
+    "lafortune": [
+        {},
+        {"params": {"cxy": -0.6, "cz": 1.0, "n": 5.0}},
+        {"params": {"cxy": 0.7, "cz": 0.9, "n": 3.0}, "light": (-0.5, 0.2, 0.7)},
+    ],
+    "ashikhmin-shirley": [
+        {},
+        {"params": {"nu": 10.0, "nv": 1000.0, "rs": 0.5}},
+        {"params": {"nu": 2000.0, "nv": 20.0}, "light": (-0.4, 0.3, 0.8)},
+    ],
+    "he": [
+        {},
+        {"params": {"sigma": 0.4, "tau": 2.0, "eta": 3.0}, "material": {"ks": 0.3}},
+        {"params": {"sigma": 0.02, "tau": 20.0}, "light": (-0.4, 0.3, 0.8)},
+    ],
     "measured": [
         {},
         {"params": {"material": "white-diffuse-bball"}, "material": {"kd": 1.0}},
