@@ -68,6 +68,8 @@ __all__ = [
     "time_models",
     "run_materials_study",
     "write_study_plot",
+    "sort_model",
+    "study_figure",
     "format_study_table",
 ]
 
@@ -421,18 +423,23 @@ def format_study_table(study: MaterialsStudy | dict) -> str:
     return "\n".join(lines)
 
 
-def write_study_plot(study: MaterialsStudy | dict, path: str | Path) -> Path:
-    """Each model's error distribution over the materials (a box of its BRDF-space L2: quartiles,
-    whiskers at the 10th and 90th percentiles, the median marked) against its ms/frame, log
-    axes: what accuracy costs in time over real materials."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    from matplotlib.figure import Figure
-
+def sort_model(study: MaterialsStudy | dict, sort_by: str | None = None) -> str:
+    """The model whose errors order the materials of Ngan's figure: ``sort_by``, or the one
+    of the lowest median BRDF error (``ValueError`` naming the models for one not in the study)."""
     doc = study.to_json() if isinstance(study, MaterialsStudy) else study
-    fig = Figure(figsize=(8, 5.5), dpi=110)
-    ax = fig.add_subplot(1, 1, 1)
+    names = [s["model"] for s in doc["summary"]]
+    if sort_by is not None:
+        if sort_by not in names:
+            raise ValueError(f"--sort-by: {sort_by!r} is not a model of the study "
+                             f"({', '.join(names)})")  # fmt: skip
+        return sort_by
+    finite = [s for s in doc["summary"] if math.isfinite(s["median_brdf_l2"])]
+    return min(finite or doc["summary"], key=lambda s: s["median_brdf_l2"])["model"]
+
+
+def _cost_panel(ax, doc: dict) -> None:
+    """Each model's error distribution (quartiles, whiskers at 10 and 90 %, the median marked)
+    against its ms/frame, log axes."""
     names = [s["model"] for s in doc["summary"]]
     xs = []
     for i, s in enumerate(doc["summary"]):
@@ -456,18 +463,81 @@ def write_study_plot(study: MaterialsStudy | dict, path: str | Path) -> Path:
         "time per frame [ms]" if any(s["ms_per_frame"] for s in doc["summary"]) else "model"
     )
     ax.set_ylabel("BRDF-space L2 after fitting [1/sr] (10/25/50/75/90 %)")
-    sources = sorted({row["source"] for row in doc["materials"]})
-    ax.set_title(
-        f"What accuracy costs over {len(doc['materials'])} measured materials "
-        f"({', '.join(sources)}), on {doc['device']}",
-        fontsize=9,
-    )
+    ax.set_title("What accuracy costs", fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
     if xs:
         ax.set_xlim(min(xs) / 1.5, max(xs) * 2.5)
+
+
+#: Line styles of Ngan's figure: colour and marker cycle, so that ten and more models stay apart.
+_MARKERS = ("o", "s", "^", "v", "D", "x", "+", "*", "<", ">", "p", "h")
+
+
+def _ngan_panel(ax, doc: dict, key: str) -> None:
+    """Ngan et al.'s figure: each model's error on every material, the materials sorted by the
+    error of model ``key``, log scale."""
+    names = [s["model"] for s in doc["summary"]]
+    errors = np.array(
+        [[row["models"][i]["brdf_l2"] for i in range(len(names))] for row in doc["materials"]],
+        dtype=float,
+    ).reshape(len(doc["materials"]), len(names))
+    k = names.index(key)
+    order = np.argsort(np.where(np.isfinite(errors[:, k]), errors[:, k], np.inf), kind="stable")
+    x = np.arange(len(order))
+    medians = np.nanmedian(np.where(np.isfinite(errors), errors, np.nan), axis=0)
+    for i in np.argsort(medians):  # the legend from the best model down
+        y = np.maximum(errors[order, i], 1e-6)
+        ax.plot(
+            x,
+            y,
+            marker=_MARKERS[i % len(_MARKERS)],
+            ms=3,
+            lw=1.6 if i == k else 0.7,
+            color=f"C{i % 10}",
+            label=names[i],
+            zorder=3 if i == k else 2,
+        )
+    ax.set_yscale("log")
+    ax.set_xlabel(f"material, sorted by the error of {key}")
+    ax.set_ylabel("BRDF-space L2 after fitting [1/sr]")
+    ax.set_title("Each model's error on every material (as Ngan et al. 2005 plot it)", fontsize=9)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.set_xlim(-1, max(len(order), 1))
+    ax.legend(fontsize=7, ncol=2, loc="upper left", framealpha=0.8)
+
+
+def study_figure(study: MaterialsStudy | dict, sort_by: str | None = None):
+    """The study's figure (a matplotlib ``Figure``, no GUI backend): each model's error
+    distribution over the materials against its ms/frame (log axes: what accuracy costs in time
+    over real materials), and beside it Ngan et al.'s figure (each model's error on every
+    material, the materials sorted by the error of ``sort_by``, default the model of the lowest
+    median error, :func:`sort_model`; log scale)."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    from matplotlib.figure import Figure
+
+    doc = study.to_json() if isinstance(study, MaterialsStudy) else study
+    key = sort_model(doc, sort_by)
+    fig = Figure(figsize=(15, 6), dpi=100)
+    _cost_panel(fig.add_subplot(1, 2, 1), doc)
+    _ngan_panel(fig.add_subplot(1, 2, 2), doc, key)
+    sources = sorted({row["source"] for row in doc["materials"]})
+    fig.suptitle(
+        f"{len(doc['summary'])} models fitted to {len(doc['materials'])} measured materials "
+        f"({', '.join(sources)}), on {doc['device']}",
+        fontsize=10,
+    )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
         fig.tight_layout()
+    return fig
+
+
+def write_study_plot(
+    study: MaterialsStudy | dict, path: str | Path, sort_by: str | None = None
+) -> Path:
+    """:func:`study_figure` as a PNG (1500 x 600 pixels), written atomically."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png")
+    study_figure(study, sort_by).savefig(buf, format="png")
     return atomic_write(Path(path), buf.getvalue())

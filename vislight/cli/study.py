@@ -76,7 +76,16 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     )
     p.add_argument("--json", metavar="F.json", help="write the report as JSON")
     p.add_argument(
-        "--plot", metavar="F.png", help="write each model's error distribution against ms/frame"
+        "--plot",
+        metavar="F.png",
+        help="write each model's error distribution against ms/frame, beside Ngan et al.'s "
+        "figure (each model's error on every material, the materials sorted by one model's)",
+    )
+    p.add_argument(
+        "--sort-by",
+        metavar="MODEL",
+        help="the model whose errors order the materials in the plot (default: the one of "
+        "the lowest median error)",
     )
     p.add_argument(
         "--workers",
@@ -132,6 +141,10 @@ def run(args: argparse.Namespace) -> int:
         models = default_models(reg)
     if not models:
         raise CliError("--models: no model named")
+    if args.sort_by is not None and args.sort_by not in models:
+        raise CliError(
+            f"--sort-by: {args.sort_by!r} is not a model of the study ({', '.join(models)})"
+        )
     if args.scheduler is not None and not SCHEDULER_ADDRESS.fullmatch(args.scheduler):
         raise CliError(
             f"--scheduler: expected a dask scheduler's address like tcp://host:8786, "
@@ -185,5 +198,7 @@ def run(args: argparse.Namespace) -> int:
         f"\n{study.jobs} fits ({study.cached_jobs} from the cache) in {study.seconds:.1f} s, "
         f"{len(models)} models x {len(mats)} materials, {args.fit} fits"
     )
-    write_json_and_plot(study.to_json(), json_path, plot_path, lambda p: write_study_plot(study, p))
+    write_json_and_plot(
+        study.to_json(), json_path, plot_path, lambda p: write_study_plot(study, p, args.sort_by)
+    )
     return 0

@@ -157,15 +157,23 @@ def he_series(g, q):
         The series' value.
     """
     g, q = np.broadcast_arrays(np.asarray(g, np.float64), np.asarray(q, np.float64))
-    terms = he_terms(g)
-    top = int(min(np.max(terms, initial=0.0), HE_MAX_TERMS))
+    shape = g.shape
+    terms = np.minimum(he_terms(g), HE_MAX_TERMS).ravel()
+    # The samples in the order of their number of terms: term m is summed over a tail of them
+    # (those of terms >= m), the same operations per sample as the GLSL's loop.
+    order = np.argsort(terms, kind="stable")
+    terms, g, q = terms[order], g.ravel()[order], q.ravel()[order]
+    first = np.searchsorted(terms, np.arange(1, HE_MAX_TERMS + 1), side="left")
     with np.errstate(under="ignore"):
         w = np.exp(-g)
         total = np.zeros(g.shape)
-        for m in range(1, top + 1):
-            w = w * g / m
-            total = total + np.where(m <= terms, w / m * np.exp(-q / m), 0.0)
-    return total
+        for m in range(1, int(terms[-1]) + 1 if terms.size else 1):
+            i = first[m - 1]
+            w[i:] = w[i:] * g[i:] / m
+            total[i:] += w[i:] / m * np.exp(-q[i:] / m)
+    out = np.empty_like(total)
+    out[order] = total
+    return out.reshape(shape)
 
 
 def fresnel_dielectric(c, eta):
