@@ -437,6 +437,12 @@ def sort_model(study: MaterialsStudy | dict, sort_by: str | None = None) -> str:
     return min(finite or doc["summary"], key=lambda s: s["median_brdf_l2"])["model"]
 
 
+def _colour(i: int, count: int) -> str:
+    """Model ``i``'s colour: matplotlib's ten-colour cycle (past ten models the markers and line
+    styles of Ngan's figure tell them apart)."""
+    return f"C{i % 10}"
+
+
 def _cost_panel(ax, doc: dict) -> None:
     """Each model's error distribution (quartiles, whiskers at 10 and 90 %, the median marked)
     against its ms/frame, log axes."""
@@ -450,7 +456,7 @@ def _cost_panel(ax, doc: dict) -> None:
         if not l2.size:
             continue
         p10, q1, med, q3, p90 = np.percentile(l2, [10, 25, 50, 75, 90])
-        colour = f"C{i % 10}"
+        colour = _colour(i, len(names))
         ax.vlines(x, p10, p90, color=colour, lw=1)
         ax.vlines(x, q1, q3, color=colour, lw=7, alpha=0.55)
         ax.plot([x], [med], "o", color=colour, ms=5, zorder=3)
@@ -492,8 +498,9 @@ def _ngan_panel(ax, doc: dict, key: str) -> None:
             y,
             marker=_MARKERS[i % len(_MARKERS)],
             ms=3,
-            lw=1.6 if i == k else 0.7,
-            color=f"C{i % 10}",
+            lw=2.0 if i == k else 0.8,
+            ls="-" if i < 10 or i == k else "--",
+            color="black" if i == k else _colour(i, len(names)),
             label=names[i],
             zorder=3 if i == k else 2,
         )
