@@ -1,4 +1,4 @@
-"""The full MERL study: every built-in model fitted to the 100 MERL materials, wall time.
+"""The full MERL study: every registered model fitted to the 100 MERL materials, wall time.
 
 Usage::
 
@@ -6,14 +6,14 @@ Usage::
         [--fit brdf] [--json benchmarks/measured_study.json]
 
 Runs :func:`vislight.analysis.study.run_materials_study` exactly as ``vislight study
---materials merl --models <the nine built-in models> --fit brdf --workers 2`` does
+--materials merl --fit brdf --workers 2`` does (every registered model but ``measured``)
 (default mesh, size and BRDF table), with an empty cache of its own (every fit is
 computed), and prints the wall time of the whole study (start-up of the local dask
 cluster, the scene's pixels, the timing of every model and all the fits) and the
 summary table, with the CPU time (this process and the cluster's workers) and the load
-average at the start and the end (the machine is shared); ``--json`` writes them all. The
-issue asks for the full MERL study of the nine built-in models with BRDF-space fits in at
-most 5 minutes on a 2-core machine.
+average at the start and the end (the machine is shared); ``--json`` writes them all. Issue
+24 asks for the full MERL study of every model (Ngan's seven and the others) with BRDF-space
+fits in at most 10 minutes on 2 workers.
 """
 
 from __future__ import annotations
@@ -52,7 +52,7 @@ def _cpu() -> float:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--materials", default="merl")
-    ap.add_argument("--models", default=None, help="default: the nine built-in models")
+    ap.add_argument("--models", default=None, help="default: every registered model but measured")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--fit", default="brdf", choices=("brdf", "image"))
     ap.add_argument("--json", default=None)
