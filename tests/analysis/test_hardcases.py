@@ -36,6 +36,13 @@ BUILTINS = [
     "ward",
     "cook-torrance",
     "blinn-phong-normalized",
+    "ward-duer",
+    "lafortune",
+    "ashikhmin-shirley",
+    "he",
+    "ggx-anisotropic",
+    "ward-anisotropic",
+    "disney",
 ]
 CASE_NAMES = [c.name for c in hc.DIRECTION_CASES]
 
@@ -276,6 +283,13 @@ BOUNDED = [
     "ward",
     "cook-torrance",
     "blinn-phong-normalized",
+    "ward-duer",
+    "lafortune",
+    "ashikhmin-shirley",
+    "he",
+    "ggx-anisotropic",
+    "ward-anisotropic",
+    "disney",
 ]
 
 
@@ -298,7 +312,10 @@ def test_bounded_formulations_against_the_exact_ones(name):
         ):
             continue  # the exact thesis form is infinite at v = n; see the model docstring
         e = hc.bounded_error(m, values, count=20000)
-        assert e["max_abs_bulk"] <= 1e-9 * max(1.0, e["max_abs"]), (label, e)
+        # He's twin evaluates erfc by the Numerical Recipes fit (relative error < 1.2e-7, as its
+        # GLSL must), its exact formula by math.erfc: they agree to the fit's precision.
+        bulk = 1e-6 if name == "he" else 1e-9
+        assert e["max_abs_bulk"] <= bulk * max(1.0, e["max_abs"]), (label, e)
         if m.resolve(values).get("shininess", 1.0) < 1.0:
             # shininess 0: the exact 0^0 = 1 lights the back half of the lobe, the bounded form
             # does not
