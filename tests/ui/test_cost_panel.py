@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import gc
 import threading
+from dataclasses import replace
 
 import pytest
 from qtpy import QtCore
 
+from vislight.analysis.cost import cost_ratio
 from vislight.app.events import EventKind
 
 pytest.importorskip("mitsuba")
@@ -120,3 +122,64 @@ def test_measured_materials_are_references_and_the_study_shows_both_fits(make_ma
         "Lambert (brdf fit)",
         "Lambert (image fit)",
     ]
+
+
+def _watch_progress(win, panel):
+    seen = []
+
+    def on(event):
+        if event.kind is EventKind.JOB_PROGRESS and event.job is panel.job:
+            seen.append((event.fraction, event.message, panel.progress.value()))
+
+    win.model.subscribe(on)
+    return seen
+
+
+def test_the_reference_renders_the_spp_chosen_and_says_so(
+    make_main_window, qtbot, monkeypatch, tmp_path
+):
+    monkeypatch.setenv("VISLIGHT_CACHE", str(tmp_path / "cache"))  # rendered, not cached
+    win = make_main_window()
+    panel = win.cost_panel
+    _tiny(panel, models="lambert")
+    panel.spp.setValue(6)  # neither a multiple of the 4 spp chunks nor the old least 8
+    seen = _watch_progress(win, panel)
+    qtbot.mouseClick(panel.run_button, QtCore.Qt.LeftButton)
+    qtbot.waitUntil(lambda: panel.result is not None, timeout=300000)
+    qtbot.waitUntil(lambda: panel.job is None, timeout=10000)
+    assert panel.result.reference.spp == 6
+    assert "6 spp" in panel.status.text()
+    # the reference's samples as they come: as soon as it is loaded, and after each pass
+    messages = [m for _, m, _ in seen]
+    assert "reference: 0 of 6 spp" in messages
+    assert any(m.startswith("reference: 3 of 6 spp") for m in messages), messages
+    # the ratio column: a number wherever the interval excludes 1 (issue 23: 71 ms/frame
+    # against Lambert's 13 read "below noise", Lambert's own cost within noise of 0)
+    ratio, ci = cost_ratio(58.1, (57.0, 59.0), 0.1, (-0.2, 0.4))
+    dear = replace(panel.result.models[0], name="dear", label="Dear", ratio_to_lambert=ratio,
+                   ratio_to_lambert_ci=ci)  # fmt: skip
+    panel.result.models.append(dear)
+    panel._done(panel.result)
+    column = [panel.table.horizontalHeaderItem(c).text() for c in range(7)].index(
+        "ratio to Lambert"
+    )
+    assert panel.table.item(1, column).text() == "581.00 [142.50, \u221e]"
+    assert panel.table.item(0, column).text() == "1.00"
+
+
+def test_the_progress_moves_before_the_first_samples_are_done(make_main_window, qtbot):
+    win = make_main_window()
+    panel = win.cost_panel
+    _tiny(panel, models="lambert")
+    panel.spp.setValue(4096)  # a reference of many 4-spp chunks, each a second or more
+    panel.size.setValue(256)
+    seen = _watch_progress(win, panel)
+    qtbot.mouseClick(panel.run_button, QtCore.Qt.LeftButton)
+    # Mitsuba's blocks of the first chunk, forwarded: the bar moves within the first chunk
+    within = lambda: [m for _, m, bar in seen if bar > 0 and m.startswith("reference: ")]  # noqa: E731
+    qtbot.waitUntil(lambda: bool(within()), timeout=120000)
+    first = within()[0]
+    spp = float(first.split()[1])
+    assert 0 < spp < 4, first
+    qtbot.mouseClick(panel.cancel_button, QtCore.Qt.LeftButton)
+    qtbot.waitUntil(lambda: panel.job is None, timeout=60000)

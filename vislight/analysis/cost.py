@@ -174,6 +174,9 @@ class ModelCost:
     #: 95 % intervals (bootstrap over the interleaved rounds) of ms/frame and ns/pixel.
     ms_per_frame_ci: tuple[float, float] = (0.0, 0.0)
     ns_per_pixel_ci: tuple[float, float] = (0.0, 0.0)
+    #: 95 % interval of :attr:`ratio_to_lambert` (the upper end infinite where Lambert's own
+    #: shading cost is within noise of 0).
+    ratio_to_lambert_ci: tuple[float, float] = (math.nan, math.nan)
     #: Where the parameters were fitted: ``"brdf"`` (Ngan's BRDF-space L2) or ``"image"``
     #: (least squares over the object's pixels in the study's scene).
     fit: str = "brdf"
@@ -212,6 +215,7 @@ class ModelCost:
             "ns_per_pixel_ci": list(self.ns_per_pixel_ci),
             "below_noise": self.below_noise,
             "ratio_to_lambert": self.ratio_to_lambert,
+            "ratio_to_lambert_ci": [_finite_or_none(x) for x in self.ratio_to_lambert_ci],
             "rel_rmse": None if "rel_rmse" in undefined else self.rel_rmse,
             "brdf_l2": None if "brdf_l2" in undefined else self.brdf_l2,
             "compile_ms": self.compile_ms,
@@ -311,6 +315,30 @@ def shading_cost(times, baseline, level: float = 0.95):
     timed interleaved (round ``k`` of both in the same pass: paired differences)."""
     d = np.asarray(times, dtype=float) - np.asarray(baseline, dtype=float)
     return float(np.median(d)), median_interval(d, level)
+
+
+def cost_ratio(shading, shading_ci, lam, lam_ci) -> tuple[float | None, tuple[float, float]]:
+    """A model's shading cost over Lambert's: ``(ratio, (lo, hi))``, from both costs and their
+    95 % intervals (``lo`` the smallest cost over the largest Lambert's, ``hi`` the other way
+    round, infinite where Lambert's reaches 0).
+
+    The ratio is a number wherever its interval excludes 1 (the model measurably dearer or
+    cheaper than Lambert), or both costs are measurably above 0: ``shading / lam``, or ``lo``
+    where Lambert's own cost is 0 or below (a lower bound). None: the two are within noise of
+    each other and Lambert's of 0.
+    """
+    s_lo, s_hi = max(shading_ci[0], 0.0), max(shading_ci[1], 0.0)
+    l_lo, l_hi = lam_ci
+    lo = s_lo / l_hi if l_hi > 0 else math.inf
+    hi = s_hi / l_lo if l_lo > 0 else math.inf
+    if l_hi <= 0:
+        lo = math.inf if s_lo > 0 else math.nan
+    excludes = lo > 1 or hi < 1
+    if lam > 0 and (excludes or (shading_ci[0] > 0 and l_lo > 0)):
+        return shading / lam, (lo, hi)
+    if excludes and math.isfinite(lo):
+        return lo, (lo, hi)
+    return None, (lo, hi)
 
 
 def study_scene(scene: Scene) -> Scene:
@@ -567,14 +595,12 @@ def _model_row(m, fit, f, times, image, shaded, compile_ms, reference, mask, tab
     baseline's, its ratio to Lambert's, its errors."""
     per_pixel = 1e6 / max(shaded, 1)
     shading, shading_ci = shading_cost(times[m.name], times["flat-baseline"])
+    ratio, ratio_ci = None, (math.nan, math.nan)
     if m.name == "lambert":
-        ratio = 1.0
+        ratio, ratio_ci = 1.0, (1.0, 1.0)
     elif "lambert" in times:
         lam = shading_cost(times["lambert"], times["flat-baseline"])
-        # None: one of the two is below measurement noise
-        ratio = shading / lam[0] if shading_ci[0] > 0 and lam[1][0] > 0 else None
-    else:
-        ratio = None
+        ratio, ratio_ci = cost_ratio(shading, shading_ci, *lam)
     return ModelCost(
         name=m.name,
         label=m.label,
@@ -583,6 +609,7 @@ def _model_row(m, fit, f, times, image, shaded, compile_ms, reference, mask, tab
         ms_per_frame=statistics.median(times[m.name]),
         ns_per_pixel=max(shading, 0.0) * per_pixel,
         ratio_to_lambert=ratio,
+        ratio_to_lambert_ci=ratio_ci,
         rel_rmse=rel_rmse(image, reference.image, mask),
         brdf_l2=brdf_l2(m, f.params, f.material["kd"], f.material["ks"], table),
         compile_ms=compile_ms[m.name],

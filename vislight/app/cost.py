@@ -63,8 +63,8 @@ class CostActions:
         integrator : str
             ``"direct"`` or ``"path"`` (the reference's).
         max_spp : int
-            Most samples per pixel of the reference (it stops earlier once converged; at
-            least ``min(8, max_spp)``).
+            Samples per pixel of the reference: it renders exactly this many (the spp its
+            result reports), its progress coming as the samples do.
         """
         scene = self.scene.copy()  # the compared object, from the views' camera preset
         scene.camera = {"view": self.preset, "projection": self.projection}
@@ -79,7 +79,7 @@ class CostActions:
             frames=frames,
             integrator=integrator,
             max_spp=max_spp,
-            min_spp=min(8, max_spp),
+            min_spp=max_spp,
         )
 
     def start_cost_study(self, config: StudyConfig) -> Job:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 import sys
+import threading
 import time
 import traceback
 from collections.abc import Mapping, Sequence
@@ -227,10 +228,37 @@ class _LineQueue:
 
     def __init__(self, stream) -> None:
         self.stream = stream
+        self._lock = threading.Lock()  # Mitsuba's worker threads report progress too
 
     def put(self, msg) -> None:
-        self.stream.write(json.dumps(list(msg)) + "\n")
-        self.stream.flush()
+        with self._lock:
+            self.stream.write(json.dumps(list(msg)) + "\n")
+            self.stream.flush()
+
+
+class _MitsubaLog:
+    """Mitsuba's log in the child: warnings and errors on stderr (stdout is the channel), its
+    render progress (the image's blocks as they finish, from its worker threads) to
+    :attr:`on_fraction` (fraction of the current render). Mitsuba reports progress only at the
+    Info level; its Info lines are dropped."""
+
+    def __init__(self, mi) -> None:
+        self.on_fraction = lambda fraction: None
+        log = self
+
+        class _Appender(mi.Appender):
+            def append(self, level, text) -> None:
+                if level >= mi.LogLevel.Warn:
+                    sys.stderr.write(text + "\n")
+
+            def log_progress(self, progress, name, formatted, eta, ptr=None) -> None:
+                log.on_fraction(float(progress))
+
+        logger = mi.logger()
+        logger.clear_appenders()
+        self._appender = _Appender()
+        logger.add_appender(self._appender)
+        mi.set_log_level(mi.LogLevel.Info)
 
 
 def _child(settings: dict[str, Any], mesh_path: str, out_path: str, variant: str, q) -> None:
@@ -242,6 +270,7 @@ def _child(settings: dict[str, Any], mesh_path: str, out_path: str, variant: str
         builtin = uses_builtin_integrator(settings)
         variant_used = variant if builtin and "measured" not in settings else "scalar_rgb"
         mi.set_variant(variant_used)
+        log = _MitsubaLog(mi)
         bsdf = bsdf_dict(mi, settings)
         mesh = np.load(mesh_path)
         tmp = Path(out_path).with_suffix(".ply")
@@ -265,7 +294,7 @@ def _child(settings: dict[str, Any], mesh_path: str, out_path: str, variant: str
         scene = mi.load_dict(scene_d)
         tmp.unlink(missing_ok=True)
         env_path.unlink(missing_ok=True)
-        rendered = _render_progressively(mi, scene, settings, q)
+        rendered = _render_progressively(mi, scene, settings, q, log)
         np.savez(
             out_path,
             **rendered,
@@ -342,43 +371,58 @@ def _add_integrator(mi, scene_d: dict[str, Any], settings, builtin: bool, depth:
     return integrator_name
 
 
-def _render_progressively(mi, scene, settings: Mapping[str, Any], q) -> dict[str, Any]:
-    """Chunks of ``chunk_spp`` until the estimated error reaches ``target_error`` (checked at
-    ``min_spp`` and each doubling) or ``max_spp``, progress on ``q``; the result's arrays."""
+def _render_progressively(
+    mi, scene, settings: Mapping[str, Any], q, log: _MitsubaLog | None = None
+) -> dict[str, Any]:
+    """Chunks of ``chunk_spp`` (the last one cut to end at ``max_spp`` exactly) until the
+    estimated error reaches ``target_error`` (checked at ``min_spp`` and each doubling) or
+    ``max_spp``, progress on ``q`` as the samples come (each chunk's blocks as Mitsuba
+    finishes them, then the chunk); the result's arrays."""
     w, h = settings["size"]
     t0 = time.perf_counter()
     s1 = np.zeros((h, w, 3))
     s2 = np.zeros((h, w, 3))
     alpha = np.zeros((h, w))
-    k = 0
-    chunk = settings["chunk_spp"]
+    k = spp = 0
+    chunk, cap = settings["chunk_spp"], settings["max_spp"]
     checkpoint = settings["min_spp"]
     history = []
     err = float("nan")
+    state = {"done": 0, "n": chunk, "err": err}
+
+    def blocks(fraction: float) -> None:
+        if 0.0 < fraction < 1.0:
+            q.put(("progress", state["done"] + fraction * state["n"], cap, state["err"]))
+
+    if log is not None:
+        log.on_fraction = blocks
+    q.put(("progress", 0, cap, None))  # loaded: the first samples come next
     while True:
+        n = min(chunk, cap - spp)
+        state.update(done=spp, n=n, err=err)
         img = np.array(
-            mi.render(scene, seed=settings["seed"] * 100003 + k, spp=chunk), dtype=np.float64
+            mi.render(scene, seed=settings["seed"] * 100003 + k, spp=n), dtype=np.float64
         )
         k += 1
-        s1 += img[..., :3]
-        s2 += img[..., :3] ** 2
-        alpha += img[..., 3]
-        spp = k * chunk
-        if spp >= checkpoint or spp >= settings["max_spp"]:
-            err = _estimated_error(s1, s2, alpha, k)
+        spp += n
+        s1 += img[..., :3] * n
+        s2 += img[..., :3] ** 2 * n
+        alpha += img[..., 3] * n
+        if spp >= checkpoint or spp >= cap:
+            err = _estimated_error(s1 / spp * k, s2 / spp * k, alpha / spp * k, k)
             history.append(
                 {"spp": spp, "estimated_error": err, "seconds": time.perf_counter() - t0}
             )
             checkpoint *= 2
-            if err <= settings["target_error"] or spp >= settings["max_spp"]:
+            if err <= settings["target_error"] or spp >= cap:
                 q.put(("progress", spp, spp, err))
                 break
-        q.put(("progress", spp, settings["max_spp"], err))
+        q.put(("progress", spp, cap, err))
     seconds = time.perf_counter() - t0
     return {
-        "image": (s1 / k).astype(np.float32),
-        "coverage": (alpha / k).astype(np.float32),
-        "spp": k * chunk,
+        "image": (s1 / spp).astype(np.float32),
+        "coverage": (alpha / spp).astype(np.float32),
+        "spp": spp,
         "estimated_error": err,
         "seconds": seconds,
         "history": json.dumps(history),

@@ -288,7 +288,7 @@ def _wait_for_child(proc, q, progress, cancel, timeout, t0: float) -> Path:
             stderr.append(line)
             continue
         try:
-            msg = json.loads(line)
+            msg = json.loads(line[line.find("[") :])  # (after a stray escape code)
         except ValueError:
             continue
         if msg[0] == "progress":
@@ -299,7 +299,7 @@ def _wait_for_child(proc, q, progress, cancel, timeout, t0: float) -> Path:
                     if not (err is not None and math.isfinite(err))
                     else f", estimated error {err:.2%}"
                 )
-                progress(min(spp / total, 1.0), f"reference: {spp} spp{e}")
+                progress(min(spp / total, 1.0), f"reference: {spp:.0f} of {total} spp{e}")
         elif msg[0] == "done":
             return Path(msg[1])
         else:

@@ -119,7 +119,8 @@ class ReferenceSpec:
         self.normals = np.ascontiguousarray(self.normals, dtype=np.float32)
         self.faces = np.ascontiguousarray(self.faces, dtype=np.int32)
         self.size = (int(self.size[0]), int(self.size[1]))
-        self.chunk_spp = max(1, int(self.chunk_spp))
+        # at least two chunks, in max_spp (a small max_spp is rendered as asked)
+        self.chunk_spp = max(1, min(int(self.chunk_spp), int(self.max_spp) // 2))
         self.min_spp = max(2 * self.chunk_spp, int(self.min_spp))
         self.max_spp = max(self.min_spp, int(self.max_spp))
 

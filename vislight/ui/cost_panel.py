@@ -8,6 +8,7 @@ model's fitted parameters into a view with one click.
 
 from __future__ import annotations
 
+import math
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -130,9 +131,7 @@ class QtCostPanel(QtWidgets.QWidget):
         self.size = _spin(32, 1024, 128, " px")
         form.addRow("image size", self.size)
         self.spp = _spin(1, 4096, 64)
-        self.spp.setToolTip(
-            "most samples per pixel of the reference (it stops earlier once converged)"
-        )
+        self.spp.setToolTip("samples per pixel of the reference (it renders exactly this many)")
         form.addRow("reference spp", self.spp)
         self.frames = _spin(1, 200, 11)
         form.addRow("timed frames", self.frames)
@@ -277,7 +276,7 @@ class QtCostPanel(QtWidgets.QWidget):
                 params,
                 f"{m.ms_per_frame:.2f} [{m.ms_per_frame_ci[0]:.2f}, {m.ms_per_frame_ci[1]:.2f}]",
                 format_ns(m),
-                "below noise" if m.ratio_to_lambert is None else f"{m.ratio_to_lambert:.2f}",
+                _ratio(m),
                 f"{m.rel_rmse:.4f}",
                 f"{m.brdf_l2:.4f}",
             )
@@ -306,6 +305,17 @@ class QtCostPanel(QtWidgets.QWidget):
             return
         material = dict(m.material) if self.apply_material.isChecked() else {}
         self.applyRequested.emit(side, m.name, dict(m.params), material)
+
+
+def _ratio(m) -> str:
+    """The ratio column: the number and its 95 % interval, or why there is none."""
+    if m.ratio_to_lambert is None:
+        return "within noise of Lambert"
+    lo, hi = m.ratio_to_lambert_ci
+    if m.name == "lambert" or not math.isfinite(lo):
+        return f"{m.ratio_to_lambert:.2f}"
+    top = f"{hi:.2f}" if math.isfinite(hi) else "\u221e"
+    return f"{m.ratio_to_lambert:.2f} [{lo:.2f}, {top}]"
 
 
 def _fmt(v: Any) -> str:
