@@ -33,7 +33,13 @@ median with a bootstrap 95 % interval and the goal of issue 16:
     both first frames);
 ``difference``
     difference mode on the icosphere: the first refresh and each refresh after a
-    camera move, against one view's frame in the same process.
+    camera move, against one view's frame in the same process;
+``loop``
+    the longest turn of the event loop (a 10 ms ``QTimer`` heartbeat) while each heavy mode
+    runs: an environment accumulation of a measured model under *sky*, a shader compile, the
+    cost study's reference render (issue 23; ``benchmarks/_event_loop.py``). The
+    accumulation and the study run with a Mesa shader cache of the row's own (their compiles
+    are not what they measure), the compile with none.
 """
 
 from __future__ import annotations
@@ -64,7 +70,7 @@ try:  # the most lights a scene may have (vislight.scene.limits, since the relia
 except ImportError:
     MAX_LIGHTS = None
 
-ROWS = ("drag", "startup", "lights", "ply", "difference")
+ROWS = ("drag", "startup", "lights", "ply", "difference", "loop")
 WINDOW = (1500, 860)
 GOALS = {
     "drag_ms": 100.0,
@@ -73,6 +79,7 @@ GOALS = {
     "ply_s": 5.0,
     "ply_rss_mb": 600.0,
     "difference_ratio": 2.0,
+    "loop_ms": 100.0,
 }
 
 
@@ -381,11 +388,35 @@ def measure(row: str, env, tmp: Path, args, inputs: dict) -> dict:
     if row == "ply":
         return {"load": run_child("ply", env, mesh=inputs["big"]),
                 "app": run_child("ply-app", env, mesh=inputs["big"])}  # fmt: skip
+    if row == "loop":
+        return measure_loop(env, tmp, args)
     return run_child("difference", env, mesh=inputs["ico"], moves=max(5, args.moves // 3))
+
+
+def measure_loop(env, tmp: Path, args) -> dict:
+    """One round of the ``loop`` row: each mode in its child."""
+    from _event_loop import MODES
+
+    cached = dict(env, MESA_SHADER_CACHE_DIR=str(tmp / "mesa-cache"))
+    cached.pop("MESA_SHADER_CACHE_DISABLE", None)
+    return {mode: run_child("loop", env if mode == "compile" else cached, mode=mode,
+                            seconds=args.seconds) for mode in MODES}  # fmt: skip
+
+
+def child_loop(args) -> dict:
+    from _event_loop import child_loop as run
+
+    return run(args.mode, args.seconds)
 
 
 def summarise(row: str, runs: list[dict], args) -> dict:
     """A row's figures over its rounds."""
+    if row == "loop":
+        from _event_loop import MODES
+
+        return {mode: {"longest_ms": median_ci([r[mode]["longest_ms"] for r in runs]),
+                       "samples": [r[mode] for r in runs]} for mode in MODES} | {
+            "goal_ms": GOALS["loop_ms"]}  # fmt: skip
     if row == "drag":
         ms = [t for r in runs for t in r["ms"][2:]]  # the first moves start the drag
         cpu = [t for r in runs for t in r["cpu_ms"][2:]]
@@ -461,6 +492,13 @@ def print_table(results: dict) -> None:
         print(f"{'difference, first (ms)':<44}{fmt_ci(r['first_ms'], 1, ' ms'):>34}")
         print(f"{'difference, refresh (ms)':<44}{fmt_ci(r['refresh_ms'], 1, ' ms'):>34}")
         line("  refresh / one view frame", r["ratio"], r["goal_ratio"], "x")
+    if "loop" in rows:
+        r = rows["loop"]
+        for mode, what in (("accumulate", "measured under sky, accumulating"),
+                           ("compile", "a shader compile (ward, both views)"),
+                           ("cost", "cost study, reference and timing")):  # fmt: skip
+            line(f"longest event-loop turn: {what} (ms)", r[mode]["longest_ms"], r["goal_ms"],
+                 " ms", 0)  # fmt: skip
 
 
 def main(argv=None) -> int:
@@ -473,13 +511,17 @@ def main(argv=None) -> int:
     ap.add_argument("--against", metavar="SOURCE",
                     help="also run every row with the vislight package of another source tree "
                          "(e.g. an export of main), rounds interleaved: before and after")  # fmt: skip
+    ap.add_argument("--seconds", type=float, default=10.0,
+                    help="loop row: seconds of accumulation heartbeat (10)")  # fmt: skip
     ap.add_argument("--child", choices=ROWS + ("ply-app", "device"), help=argparse.SUPPRESS)
+    ap.add_argument("--mode", help=argparse.SUPPRESS)
     ap.add_argument("--mesh", help=argparse.SUPPRESS)
     ap.add_argument("--session", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
         fn = {"drag": child_drag, "lights": child_lights, "ply": child_ply, "device": child_device,
-              "ply-app": child_ply_app, "difference": child_difference}[args.child]  # fmt: skip
+              "ply-app": child_ply_app, "difference": child_difference,
+              "loop": child_loop}[args.child]  # fmt: skip
         print("VISLIGHT-BENCH " + json.dumps(fn(args)), flush=True)
         os._exit(0)  # skip VTK's and Qt's teardown (not what is measured)
     rows = [r.strip() for r in args.rows.split(",") if r.strip()]

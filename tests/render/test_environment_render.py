@@ -255,3 +255,21 @@ def test_a_map_too_bright_for_float32_is_refused_naming_the_product(small, tmp_p
     assert problem.path == "environment.intensity"
     assert "peak radiance x intensity = 1e+10 is too large" in problem.message
     assert small.scene is ok  # the shown scene kept
+
+
+def test_an_accumulation_in_bands_is_the_accumulation_in_frames(small):
+    """Bands of rows rendered alone (the app's slices) give the whole frames' image: each pixel
+    keeps its own sample sequence (``vl_env_origin``), the projection is cut to the band."""
+    small.load(sphere_scene("phong", Environment("sky")), markers=False)
+    frames = Accumulation(small, 2)
+    for _ in range(2):
+        frames.step()
+    bands = Accumulation(small, 2)
+    done = [bands.slice(rows) for rows in (5, 11, 1, 40, 7, 48)]
+    assert done == [False, False, False, True, False, True]
+    assert bands.samples == frames.samples == 4 and bands.pass_rows == 0
+    lit = frames.image.sum(-1) > 0
+    assert lit.mean() > 0.2 and (bands.coverage == frames.coverage).all()
+    # the same estimate up to the rasteriser's rounding of a band's interpolants
+    off = np.abs(bands.image - frames.image).max(-1)
+    assert off.max() < 2e-3 and (off > 1e-4).mean() < 0.01

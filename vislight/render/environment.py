@@ -40,7 +40,7 @@ import numpy as np
 from vislight.render.environment_map import EnvironmentMap, environment_map, map_rotation
 from vislight.scene.limits import SceneValueError, radiance_problem
 from vislight.shaders import environment as envglsl
-from vislight.shaders.compose import OUTPUT_LINE, ComposedShader
+from vislight.shaders.compose import DISPLAY_STAGE, ComposedShader
 from vislight.shaders.display import display_encode
 
 __all__ = [
@@ -124,6 +124,8 @@ class EnvironmentShading:
         #: The Monte Carlo samples of the next frame: first index and count per pixel.
         self.env_first = 0
         self.env_count = 1
+        #: Where the framebuffer's pixel (0, 0) is in the whole image (a band rendered alone).
+        self.env_origin = (0.0, 0.0)
         #: A display shader's accumulated image (a float texture), shown instead of its frame.
         self.accumulated = None
 
@@ -142,7 +144,7 @@ class EnvironmentShading:
         accumulated image when there is one
         (:func:`vislight.shaders.environment.accumulated_stage`); any other unchanged."""
         if self.display and self._env_mode(shader) is not None:
-            return envglsl.accumulated_stage(implementation, OUTPUT_LINE)
+            return envglsl.accumulated_stage(implementation, DISPLAY_STAGE)
         return implementation
 
     def _environment_bound(self, shader: ComposedShader) -> dict[str, Any]:
@@ -169,7 +171,9 @@ class EnvironmentShading:
             fx = self.shader.effects.compiled if self.shader.effects is not None else ()
             env_on = envglsl.mode_of(fx)
         intensity = self.environment.intensity if self.environment is not None else 0.0
-        values = envglsl.environment_values(env_on, intensity, self.env_first, self.env_count)
+        values = envglsl.environment_values(
+            env_on, intensity, self.env_first, self.env_count, self.env_origin
+        )
         names = {n for n, _ in self.shader.uniforms}
         out = {name: value for name, value in values.items() if name in names}
         if self.display:
@@ -210,13 +214,18 @@ class EnvironmentShading:
             return envglsl.mode_of(fx) == "monte-carlo"
         return mode == "monte-carlo"
 
-    def set_env_samples(self, first: int, count: int) -> None:
-        """The Monte Carlo samples of the next frame (values only)."""
+    def set_env_samples(
+        self, first: int, count: int, origin: tuple[float, float] = (0.0, 0.0)
+    ) -> None:
+        """The Monte Carlo samples of the next frame (values only); ``origin``: where the
+        framebuffer's pixel (0, 0) is in the whole image (a band of it rendered alone)."""
         self.env_first, self.env_count = int(first), max(1, int(count))
+        self.env_origin = (float(origin[0]), float(origin[1]))
         if self.shader is not None and self.env_mode is not None:
             u = self.actor.GetShaderProperty().GetFragmentCustomUniforms()
             u.SetUniformi("vl_env_first", self.env_first)
             u.SetUniformi("vl_env_count", self.env_count)
+            u.SetUniform2f("vl_env_origin", list(self.env_origin))
 
     def set_accumulated(self, texture) -> None:
         """Show ``texture`` (one texel per pixel: a progressive render's image) instead of this

@@ -357,10 +357,18 @@ class SceneView:
         """Whether some object's frames are Monte Carlo estimates of the environment."""
         return any(sh.env_sampled for sh in self.shaders)
 
-    def set_env_samples(self, first: int, count: int) -> None:
-        """The environment samples every object's next frame takes (values only)."""
+    def set_env_samples(
+        self, first: int, count: int, origin: tuple[float, float] = (0.0, 0.0)
+    ) -> None:
+        """The environment samples every object's next frame takes (values only); ``origin``:
+        where the framebuffer's pixel (0, 0) is in the whole image."""
         for sh in self.shaders:
-            sh.set_env_samples(first, count)
+            sh.set_env_samples(first, count, origin)
+
+    @property
+    def will_compile(self) -> bool:
+        """Whether the next frame compiles a shader (a variant this view has not drawn)."""
+        return any(sh.will_compile for sh in self.shaders)
 
     def set_accumulated(self, texture) -> None:
         """Show a progressive render's image (display views), or the live frame (None)."""

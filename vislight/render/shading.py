@@ -113,6 +113,8 @@ def set_uniform(uniforms, name: str, value: Any) -> None:
     elif isinstance(value, np.ndarray):
         a = np.ascontiguousarray(value, dtype=np.float32).ravel()
         uniforms.SetUniform1fv(name, int(a.size), a.tolist())
+    elif isinstance(value, tuple) and len(value) == 2:
+        uniforms.SetUniform2f(name, list(value))
     elif isinstance(value, tuple):
         uniforms.SetUniform3f(name, list(value))
     elif isinstance(value, (bool, int, np.integer)):
@@ -282,8 +284,8 @@ class ModelShader(EnvironmentShading):
         sp = self.actor.GetShaderProperty()
         sp.ClearAllFragmentShaderReplacements()
         sp.GetFragmentCustomUniforms().RemoveAllUniforms()
-        impl = self._accumulated_stage(shader, shader.implementation)
-        impl = display_stage(impl) if self.display else impl
+        impl = display_stage(shader.implementation) if self.display else shader.implementation
+        impl = self._accumulated_stage(shader, impl)
         install_replacements(sp, shader.declarations, impl, shader.vtk_shadows)
         if shader.samplers:
             # VTK multiplies the colour by the first texture itself; the model samples its own.
@@ -498,6 +500,15 @@ class ModelShader(EnvironmentShading):
                 self._rendered.add(
                     self.shader.key
                 )  # VTK compiles it in this render (or has it cached)
+
+    @property
+    def will_compile(self) -> bool:
+        """Whether the next render compiles this shader's variant (not drawn before here)."""
+        return (
+            self.shader is not None
+            and bool(self.actor.GetVisibility())
+            and self.shader.key not in self._rendered
+        )
 
     # ------------------------------------------------------------------
     def check_compile(self, messages: Sequence[str]) -> None:

@@ -159,7 +159,7 @@ def environment_uniforms(mode: str) -> list[tuple[str, str]]:
     out = [("vl_env_x", "vec3"), ("vl_env_y", "vec3"), ("vl_env_z", "vec3"),
            ("vl_env_intensity", "float")]  # fmt: skip
     if mode in ("monte-carlo", "all"):
-        out += [("vl_env_first", "int"), ("vl_env_count", "int")]
+        out += [("vl_env_first", "int"), ("vl_env_count", "int"), ("vl_env_origin", "vec2")]
     if mode == "all":
         out.append(("vl_env_on", "int"))
     return out
@@ -183,7 +183,8 @@ def _mc_block(has_s: bool, terms: tuple[str, str] = TERMS) -> list[str]:
     spec2 = f"        vl_es += L2 * {sp}(vl_n, l2, vl_v);" if has_s else None
     lines = [
         "    vec3 vl_ed = vec3(0.0), vl_es = vec3(0.0);",
-        "    uint vl_px = uint(gl_FragCoord.x) * 0x9e3779b9u ^ uint(gl_FragCoord.y) * 0x85ebca6bu;",
+        "    vec2 vl_fc = gl_FragCoord.xy + vl_env_origin;",
+        "    uint vl_px = uint(vl_fc.x) * 0x9e3779b9u ^ uint(vl_fc.y) * 0x85ebca6bu;",
         "    uint vl_h1 = vl_env_hash(vl_px + 0x68e31da4u), vl_h2 = vl_env_hash(vl_h1);",
         "    uint vl_h3 = vl_env_hash(vl_h2), vl_h4 = vl_env_hash(vl_h3);",
         "    vec2 vl_rot_e = vec2(vl_env_unit(vl_h1), vl_env_unit(vl_h2));",
@@ -259,17 +260,20 @@ def environment_block(mode: str, has_s: bool, terms: tuple[str, str] = TERMS) ->
     return dec, "\n".join(body)
 
 
-def accumulated_stage(implementation: str, output_line: str) -> str:
+def accumulated_stage(implementation: str, output_code: str) -> str:
     """A display shader's code that, with ``vl_env_show`` 1, shows the accumulated image of a
     progressive render (sampler :data:`ACCUM_SAMPLER`, one texel per pixel) instead of its own
-    frame; inserted just before ``output_line``."""
+    frame: first thing, it takes the texel as ``vl_color``, runs ``output_code`` (the display
+    stage, which writes the output) and returns, so that showing the image costs a texel
+    fetch, not the model's lighting."""
     stage = (
-        "  if (vl_env_show != 0) vl_color = texelFetch(vl_env_accum, ivec2(gl_FragCoord.xy), "
-        "0).rgb;\n"
+        "  if (vl_env_show != 0) {\n"
+        "    vec3 vl_color = texelFetch(vl_env_accum, ivec2(gl_FragCoord.xy), 0).rgb;\n"
+        f"{output_code}\n"
+        "    return;\n"
+        "  }\n"
     )
-    if output_line not in implementation:
-        raise ValueError("the composed code has no output line")
-    return implementation.replace(output_line, stage + output_line, 1)
+    return stage + implementation
 
 
 def view_to_map_rows(view_rotation: np.ndarray, rotate_deg: float) -> dict[str, Any]:
@@ -282,13 +286,20 @@ def view_to_map_rows(view_rotation: np.ndarray, rotate_deg: float) -> dict[str, 
 
 
 def environment_values(
-    mode: str | None, intensity: float, first: int = 0, count: int = 1
+    mode: str | None,
+    intensity: float,
+    first: int = 0,
+    count: int = 1,
+    origin: tuple[float, float] = (0.0, 0.0),
 ) -> dict[str, Any]:
     """Values of the uniforms that do not depend on the camera (``mode`` None: the uber-shader
-    with the environment switched off)."""
+    with the environment switched off). ``origin``: where the framebuffer's pixel (0, 0) is in
+    the whole image (a band of it rendered alone, :mod:`vislight.render.accumulate`), so that
+    each pixel keeps its own sample sequence."""
     out: dict[str, Any] = {"vl_env_intensity": float(intensity)}
     out["vl_env_first"] = int(first)
     out["vl_env_count"] = int(count)
+    out["vl_env_origin"] = (float(origin[0]), float(origin[1]))
     out["vl_env_on"] = {None: 0, "monte-carlo": 1, "irradiance": 2}[mode]
     return out
 

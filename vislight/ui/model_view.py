@@ -262,6 +262,11 @@ class QtModelView(QtWidgets.QWidget):
         if self._render_queued:
             self.render_now()
 
+    @property
+    def dragging(self) -> bool:
+        """Whether a camera drag lasts (in either view)."""
+        return self._interactive
+
     def set_interactive(self, on: bool) -> None:
         """A camera drag in either view (both views follow it): big meshes drawn as their
         decimated stand-ins while it lasts, the meshes themselves on the frame after

@@ -1,0 +1,98 @@
+"""The event loop never waits long (issue 23): an environment accumulation of a measured model
+is rendered in slices the event loop turns between, a camera drag stops it until it ends, and
+a shader compile (which must hold the GL context) shows a busy cursor and a status message."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+from qtpy import QtCore, QtWidgets
+
+from vislight.app.materials import show_measured
+from vislight.scene.environment import Environment
+
+pytestmark = pytest.mark.gpu
+
+
+class Heartbeat:
+    """A 10 ms timer on the GUI thread; the gaps between its beats are the event loop's turns."""
+
+    def __init__(self) -> None:
+        self.gaps: list[float] = []
+        self._last = None
+        self.timer = QtCore.QTimer()
+        self.timer.setInterval(10)
+        self.timer.timeout.connect(self._beat)
+
+    def _beat(self) -> None:
+        now = time.perf_counter()
+        if self._last is not None:
+            self.gaps.append(now - self._last)
+        self._last = now
+
+    def start(self) -> None:
+        self._last = None
+        self.timer.start()
+
+    def stop(self) -> float:
+        self.timer.stop()
+        return max(self.gaps)
+
+
+def _measured_under_sky(make_main_window, qtbot):
+    win = make_main_window((560, 380))  # small views: cheap passes
+    show_measured(win.model, "left", "gold-metallic-paint")
+    show_measured(win.model, "right", "gold-metallic-paint")
+    win.model.set_environment(Environment("sky"))
+    p = win.progressive.progressive
+    # the compiles (views and accumulation renderers) hold the event loop: past them first
+    qtbot.waitUntil(lambda: p.samples("left") >= 1 and p.samples("right") >= 1, timeout=400000)
+    return win, p
+
+
+def test_accumulating_a_measured_model_under_sky_keeps_the_event_loop_turning(
+    make_main_window, qtbot
+):
+    win, p = _measured_under_sky(make_main_window, qtbot)
+    beat = Heartbeat()
+    beat.start()
+    first = p.samples("left")
+    qtbot.waitUntil(lambda: p.samples("left") >= first + 1, timeout=120000)
+    longest = beat.stop()
+    # one frame of 4 spp per view per turn took over a second here (issue 23: 11-16 s for a
+    # click at the window's size); a slice is sized for 40 ms
+    assert longest < 0.5, f"the event loop waited {longest * 1000:.0f} ms"
+    assert len(beat.gaps) > 20
+    # a camera drag stops it until it ends, then it starts again
+    win.left.set_interactive(True)
+    tick_before = p.sides["left"].acc
+    qtbot.wait(200)
+    assert p.sides["left"].acc is tick_before and win.left.dragging
+    win.model.set_view("side")
+    win.left.set_interactive(False)
+    qtbot.waitUntil(lambda: p.samples("left") >= 1 and p.sides["left"].acc is not tick_before,
+                    timeout=120000)  # fmt: skip
+
+
+def test_a_shader_compile_shows_a_busy_cursor_and_says_so(make_main_window, qtbot):
+    win = make_main_window((560, 380))
+    seen = []
+
+    def at_render(*_):
+        cursor = QtWidgets.QApplication.overrideCursor()
+        seen.append((cursor.shape() if cursor is not None else None,
+                     win.statusBar().currentMessage()))  # fmt: skip
+
+    win.left.window.AddObserver("StartEvent", at_render)
+    win.model.set_model("left", "ward")  # a variant the view has not compiled
+    qtbot.waitUntil(lambda: bool(seen), timeout=60000)
+    qtbot.wait(50)
+    assert seen[0][0] == QtCore.Qt.WaitCursor, seen
+    assert "compiling shaders" in seen[0][1]
+    assert QtWidgets.QApplication.overrideCursor() is None  # and back once it is done
+    # a frame that compiles nothing: no busy cursor
+    seen.clear()
+    win.model.set_params("left", alpha=0.3)
+    qtbot.waitUntil(lambda: bool(seen), timeout=60000)
+    assert seen[0][0] is None
