@@ -38,8 +38,8 @@ median with a bootstrap 95 % interval and the goal of issue 16:
     the longest turn of the event loop (a 10 ms ``QTimer`` heartbeat) while each heavy mode
     runs: an environment accumulation of a measured model under *sky*, a shader compile, the
     cost study's reference render (issue 23; ``benchmarks/_event_loop.py``). The
-    accumulation and the study run with a Mesa shader cache of the row's own (their compiles
-    are not what they measure), the compile with none.
+    accumulation and the study run with the user's Mesa shader cache (their compiles are not
+    what they measure), the compile with none.
 """
 
 from __future__ import annotations
@@ -397,7 +397,10 @@ def measure_loop(env, tmp: Path, args) -> dict:
     """One round of the ``loop`` row: each mode in its child."""
     from _event_loop import MODES
 
-    cached = dict(env, MESA_SHADER_CACHE_DIR=str(tmp / "mesa-cache"))
+    # Mesa's shader cache where the user's is (a measured material's cold compile under sky
+    # takes minutes on a loaded llvmpipe; the compile mode measures one), references not cached
+    home_cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
+    cached = dict(env, MESA_SHADER_CACHE_DIR=str(home_cache), VISLIGHT_CACHE=str(tmp / "refs"))
     cached.pop("MESA_SHADER_CACHE_DISABLE", None)
     return {mode: run_child("loop", env if mode == "compile" else cached, mode=mode,
                             seconds=args.seconds) for mode in MODES}  # fmt: skip

@@ -14,7 +14,7 @@ from vislight.scene.environment import Environment
 from vislight.shaders.display import display_encode
 
 
-def wait_samples(win, qtbot, side, n, timeout=60000):
+def wait_samples(win, qtbot, side, n, timeout=300000):
     p = win.progressive.progressive
     qtbot.waitUntil(lambda: p.samples(side) >= n, timeout=timeout)
     win.progressive.timer.stop()  # hold the image still while the test reads it
@@ -60,7 +60,7 @@ def test_accumulation_restarts_on_change_and_converges_to_the_cli_image(make_mai
     assert "spp" in win.progressive.label.text()
     win.progressive.timer.start()
     m.set_environment(Environment("sky", intensity=0.5))  # any change starts again
-    qtbot.waitUntil(lambda: 0 < p.samples("left") < first, timeout=20000)
+    qtbot.waitUntil(lambda: 0 < p.samples("left") < first, timeout=120000)
     n = wait_samples(win, qtbot, "left", 32)
     acc = p.sides["left"].acc.image
     view = win.left

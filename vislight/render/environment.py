@@ -172,7 +172,7 @@ class EnvironmentShading:
             env_on = envglsl.mode_of(fx)
         intensity = self.environment.intensity if self.environment is not None else 0.0
         values = envglsl.environment_values(
-            env_on, intensity, self.env_first, self.env_count, self.env_origin
+            env_on, intensity, self.env_first, self._env_count_now(), self.env_origin
         )
         names = {n for n, _ in self.shader.uniforms}
         out = {name: value for name, value in values.items() if name in names}
@@ -224,8 +224,14 @@ class EnvironmentShading:
         if self.shader is not None and self.env_mode is not None:
             u = self.actor.GetShaderProperty().GetFragmentCustomUniforms()
             u.SetUniformi("vl_env_first", self.env_first)
-            u.SetUniformi("vl_env_count", self.env_count)
+            u.SetUniformi("vl_env_count", self._env_count_now())
             u.SetUniform2f("vl_env_origin", list(self.env_origin))
+
+    def _env_count_now(self) -> int:
+        """The frame's samples per pixel as uploaded: none while a display shader shows the
+        accumulated image instead of its frame (the sampling loop is skipped; a software
+        rasteriser runs the code after an early return anyway, masked)."""
+        return 0 if self.display and self.accumulated is not None else self.env_count
 
     def set_accumulated(self, texture) -> None:
         """Show ``texture`` (one texel per pixel: a progressive render's image) instead of this

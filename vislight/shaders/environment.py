@@ -264,16 +264,19 @@ def accumulated_stage(implementation: str, output_code: str) -> str:
     """A display shader's code that, with ``vl_env_show`` 1, shows the accumulated image of a
     progressive render (sampler :data:`ACCUM_SAMPLER`, one texel per pixel) instead of its own
     frame: first thing, it takes the texel as ``vl_color``, runs ``output_code`` (the display
-    stage, which writes the output) and returns, so that showing the image costs a texel
-    fetch, not the model's lighting."""
+    stage, which writes the output) and returns, and the frame's own code is in a loop of no
+    turn then, so that showing the image costs a texel fetch, not the model's lighting."""
     stage = (
         "  if (vl_env_show != 0) {\n"
         "    vec3 vl_color = texelFetch(vl_env_accum, ivec2(gl_FragCoord.xy), 0).rgb;\n"
         f"{output_code}\n"
         "    return;\n"
         "  }\n"
+        # A software rasteriser (llvmpipe) runs both sides of a branch, masked, but leaves a
+        # loop once no pixel is in it: the frame's own code in a loop of no turn when shown.
+        "  for (int vl_live = vl_env_show; vl_live < 1; ++vl_live) {\n"
     )
-    return stage + implementation
+    return stage + implementation + "\n  }\n"
 
 
 def view_to_map_rows(view_rotation: np.ndarray, rotate_deg: float) -> dict[str, Any]:
