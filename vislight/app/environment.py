@@ -33,7 +33,7 @@ import numpy as np
 
 from vislight.app.history import Change
 from vislight.render.accumulate import Accumulation
-from vislight.render.environment import float_texture
+from vislight.render.environment import float_texture, update_float_texture
 from vislight.render.offscreen import OffscreenRenderer
 from vislight.render.sceneview import SceneView
 from vislight.scene.environment import Environment
@@ -202,8 +202,10 @@ class Progressive:
             self._adapt(s, seconds, min(rows, size[1]), count, size[1])
         if not whole:
             return False
-        img = s.acc.image
-        s.texture = float_texture(np.ascontiguousarray(img[::-1]))  # row 0 at the bottom
+        img = np.ascontiguousarray(s.acc.image[::-1])  # row 0 at the bottom
+        if s.texture is not None and update_float_texture(s.texture, img):
+            return True  # the same texture, new texels: nothing to bind again
+        s.texture = float_texture(img)
         view.set_accumulated(s.texture)
         return True
 

@@ -45,6 +45,7 @@ from vislight.shaders.display import display_encode
 
 __all__ = [
     "float_texture",
+    "update_float_texture",
     "environment_textures",
     "ENV_TEXTURE_SAMPLERS",
     "env_dummy",
@@ -79,6 +80,27 @@ def float_texture(array: np.ndarray, interpolate: bool = False) -> Any:
     tex.SetRepeat(True)
     tex.SetMipmap(False)
     return tex
+
+
+def update_float_texture(texture, array: np.ndarray) -> bool:
+    """Put ``array`` (H x W x C float, row 0 first) into a :func:`float_texture`'s own image
+    if it has that shape (whoever binds the texture keeps it; VTK uploads the new texels at
+    the next render); whether it did."""
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
+    a = np.asarray(array, dtype=np.float32)
+    data = texture.GetInput()
+    if a.ndim != 3 or data is None or tuple(data.GetDimensions()[:2]) != (a.shape[1], a.shape[0]):
+        return False
+    scalars = data.GetPointData().GetScalars()
+    texels = vtk_to_numpy(scalars)
+    if texels.shape != (a.shape[0] * a.shape[1], a.shape[2]):
+        return False
+    texels[:] = a.reshape(texels.shape)
+    scalars.Modified()
+    data.Modified()
+    texture.Modified()
+    return True
 
 
 def environment_textures(m: EnvironmentMap) -> dict[str, Any]:
