@@ -75,8 +75,8 @@ class CostActions:
         integrator : str
             ``"direct"`` or ``"path"`` (the reference's).
         max_spp : int
-            Most samples per pixel of the reference (it stops earlier once converged; at
-            least ``min(8, max_spp)``).
+            Samples per pixel of the reference: it renders exactly this many (the spp its
+            result reports), its progress coming as the samples do.
         reference_budget : float
             Seconds of rendering the reference may take while it is refined towards a quarter
             of the smallest model error (0: no refinement).
@@ -94,7 +94,7 @@ class CostActions:
             frames=frames,
             integrator=integrator,
             max_spp=max_spp,
-            min_spp=min(8, max_spp),
+            min_spp=max_spp,
             reference_budget=reference_budget,
         )
 

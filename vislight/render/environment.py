@@ -40,12 +40,13 @@ import numpy as np
 from vislight.render.environment_map import EnvironmentMap, environment_map, map_rotation
 from vislight.scene.limits import SceneValueError, radiance_problem
 from vislight.shaders import environment as envglsl
-from vislight.shaders.compose import OUTPUT_LINE, ComposedShader
+from vislight.shaders.compose import DISPLAY_STAGE, ComposedShader
 from vislight.shaders.display import display_encode
 
 __all__ = [
     "float_texture",
     "ModelTextures",
+    "update_float_texture",
     "environment_textures",
     "ENV_TEXTURE_SAMPLERS",
     "env_dummy",
@@ -118,6 +119,27 @@ class ModelTextures:
         return out
 
 
+def update_float_texture(texture, array: np.ndarray) -> bool:
+    """Put ``array`` (H x W x C float, row 0 first) into a :func:`float_texture`'s own image
+    if it has that shape (whoever binds the texture keeps it; VTK uploads the new texels at
+    the next render); whether it did."""
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
+    a = np.asarray(array, dtype=np.float32)
+    data = texture.GetInput()
+    if a.ndim != 3 or data is None or tuple(data.GetDimensions()[:2]) != (a.shape[1], a.shape[0]):
+        return False
+    scalars = data.GetPointData().GetScalars()
+    texels = vtk_to_numpy(scalars)
+    if texels.shape != (a.shape[0] * a.shape[1], a.shape[2]):
+        return False
+    texels[:] = a.reshape(texels.shape)
+    scalars.Modified()
+    data.Modified()
+    texture.Modified()
+    return True
+
+
 def environment_textures(m: EnvironmentMap) -> dict[str, Any]:
     """The shader's textures of a map: ``vl_env_map`` (radiance and, in alpha, the sampling pdf),
     ``vl_env_cdf`` (both CDFs) and ``vl_env_irr`` (the irradiance map)."""
@@ -161,6 +183,8 @@ class EnvironmentShading:
         #: The Monte Carlo samples of the next frame: first index and count per pixel.
         self.env_first = 0
         self.env_count = 1
+        #: Where the framebuffer's pixel (0, 0) is in the whole image (a band rendered alone).
+        self.env_origin = (0.0, 0.0)
         #: A display shader's accumulated image (a float texture), shown instead of its frame.
         self.accumulated = None
 
@@ -179,7 +203,7 @@ class EnvironmentShading:
         accumulated image when there is one
         (:func:`vislight.shaders.environment.accumulated_stage`); any other unchanged."""
         if self.display and self._env_mode(shader) is not None:
-            return envglsl.accumulated_stage(implementation, OUTPUT_LINE)
+            return envglsl.accumulated_stage(implementation, DISPLAY_STAGE)
         return implementation
 
     def _environment_bound(self, shader: ComposedShader) -> dict[str, Any]:
@@ -206,7 +230,9 @@ class EnvironmentShading:
             fx = self.shader.effects.compiled if self.shader.effects is not None else ()
             env_on = envglsl.mode_of(fx)
         intensity = self.environment.intensity if self.environment is not None else 0.0
-        values = envglsl.environment_values(env_on, intensity, self.env_first, self.env_count)
+        values = envglsl.environment_values(
+            env_on, intensity, self.env_first, self._env_count_now(), self.env_origin
+        )
         names = {n for n, _ in self.shader.uniforms}
         out = {name: value for name, value in values.items() if name in names}
         if self.display:
@@ -247,13 +273,24 @@ class EnvironmentShading:
             return envglsl.mode_of(fx) == "monte-carlo"
         return mode == "monte-carlo"
 
-    def set_env_samples(self, first: int, count: int) -> None:
-        """The Monte Carlo samples of the next frame (values only)."""
+    def set_env_samples(
+        self, first: int, count: int, origin: tuple[float, float] = (0.0, 0.0)
+    ) -> None:
+        """The Monte Carlo samples of the next frame (values only); ``origin``: where the
+        framebuffer's pixel (0, 0) is in the whole image (a band of it rendered alone)."""
         self.env_first, self.env_count = int(first), max(1, int(count))
+        self.env_origin = (float(origin[0]), float(origin[1]))
         if self.shader is not None and self.env_mode is not None:
             u = self.actor.GetShaderProperty().GetFragmentCustomUniforms()
             u.SetUniformi("vl_env_first", self.env_first)
-            u.SetUniformi("vl_env_count", self.env_count)
+            u.SetUniformi("vl_env_count", self._env_count_now())
+            u.SetUniform2f("vl_env_origin", list(self.env_origin))
+
+    def _env_count_now(self) -> int:
+        """The frame's samples per pixel as uploaded: none while a display shader shows the
+        accumulated image instead of its frame (the sampling loop is skipped; a software
+        rasteriser runs the code after an early return anyway, masked)."""
+        return 0 if self.display and self.accumulated is not None else self.env_count
 
     def set_accumulated(self, texture) -> None:
         """Show ``texture`` (one texel per pixel: a progressive render's image) instead of this
