@@ -180,8 +180,10 @@ def test_the_progress_moves_before_the_first_samples_are_done(make_main_window, 
     win = make_main_window()
     panel = win.cost_panel
     _tiny(panel, models="lambert")
-    panel.spp.setValue(4096)  # a reference of many 4-spp chunks, each a second or more
-    panel.size.setValue(256)
+    # a reference of many 4-spp chunks of 512 x 512, each long enough for Mitsuba to report its
+    # progress within it (it reports a few times a second: a tiny chunk has no report of its own)
+    panel.spp.setValue(4096)
+    panel.size.setValue(512)
     seen = _watch_progress(win, panel)
     qtbot.mouseClick(panel.run_button, QtCore.Qt.LeftButton)
     # Mitsuba's blocks of the first chunk, forwarded: the bar moves within the first chunk

@@ -263,7 +263,8 @@ def _mc_block_sampled(has_s: bool, terms: tuple[str, str], share: float) -> list
         pick = ["      vec3 l2 = vl_sample(vl_n, vl_v, vl_xc);"]
     lines = [
         "    vec3 vl_ed = vec3(0.0), vl_es = vec3(0.0);",
-        "    uint vl_px = uint(gl_FragCoord.x) * 0x9e3779b9u ^ uint(gl_FragCoord.y) * 0x85ebca6bu;",
+        "    vec2 vl_fc = gl_FragCoord.xy + vl_env_origin;",
+        "    uint vl_px = uint(vl_fc.x) * 0x9e3779b9u ^ uint(vl_fc.y) * 0x85ebca6bu;",
         "    uint vl_h1 = vl_env_hash(vl_px + 0x68e31da4u), vl_h2 = vl_env_hash(vl_h1);",
         "    uint vl_h3 = vl_env_hash(vl_h2), vl_h4 = vl_env_hash(vl_h3);",
         "    vec2 vl_rot_e = vec2(vl_env_unit(vl_h1), vl_env_unit(vl_h2));",
