@@ -265,9 +265,9 @@ def test_uniform_anywhere_outside_comments_fails(glsl):
 def test_every_builtin_declares_what_its_glsl_reads():
     """Redefining each built-in (a subclass inherits its GLSL and needs) runs every check again."""
     models = [m for m in default_registry() if m.__module__.startswith("vislight.")]
-    # seventeen analytic (Ngan's, Disney's, the anisotropic ones), the composed microfacet
+    # sixteen analytic (Ngan's, Disney's, the anisotropic ones), the composed microfacet
     # and measured
-    assert len(models) == 19 and default_registry().errors == []
+    assert len(models) == 18 and default_registry().errors == []
     for m in models:
         type(m.__name__, (m,), {"name": f"{m.name}-again"})
     assert [m.name for m in models if m.needs == ()] == ["lambert", "wrap"]

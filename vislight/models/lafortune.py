@@ -46,7 +46,7 @@ class Lafortune(LightingModel):
 
     name = "lafortune"
     label = "Lafortune (one isotropic lobe)"
-    order = 66
+    order = 75
     claims = {"reciprocal": {}, "energy-conserving": {}}
     terms = ("specular",)
     needs = ("view-vector",)
