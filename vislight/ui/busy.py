@@ -23,9 +23,10 @@ def busy(window, message: str = COMPILING):
     bar = window.statusBar()
     before = bar.currentMessage()
     bar.showMessage(message)
-    bar.repaint()  # painted now: the event loop will not run until the block ends
-    QtWidgets.QApplication.sendPostedEvents()
-    QtGui.QGuiApplication.sync() if hasattr(QtGui.QGuiApplication, "sync") else None
+    # Painted now (the event loop will not run until the block ends). Only the status bar: no
+    # posted events are processed here, for this runs inside a view's render (a deferred
+    # delete or a resize delivered there crashed VTK mid-frame).
+    bar.repaint()
     try:
         yield
     finally:
