@@ -82,5 +82,9 @@ def test_accumulation_restarts_on_change_and_converges_to_the_cli_image(make_mai
     win.progressive.timer.start()
     m.set_model("left", "lambert")
     m.set_model("right", "lambert")
-    qtbot.waitUntil(lambda: p.samples("left") == 0 and not p.active, timeout=20000)
-    assert win.progressive.label.text() == ""
+    # both views dropped their accumulation (the right one a frame after the left), and the
+    # samples label, set at the end of the accumulation's next tick, says nothing any more
+    qtbot.waitUntil(
+        lambda: p.samples("left") == p.samples("right") == 0 and not p.active, timeout=20000
+    )
+    qtbot.waitUntil(lambda: win.progressive.label.text() == "", timeout=5000)

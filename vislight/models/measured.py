@@ -190,7 +190,6 @@ def sampling_proxy(name: str) -> tuple[float, float]:
     ``f cos(theta_l)`` and ``q`` the proxy's density, at the views :data:`PROXY_VIEWS` (a
     half-vector grid, fine near the normal). Deterministic; cached per material.
     """
-    weights = measured_data.load().weights_of(name)
     t = (np.arange(48) + 0.5) / 48
     th = 0.5 * np.pi * t * t
     dth = np.pi * t / 48
@@ -206,7 +205,8 @@ def sampling_proxy(name: str) -> tuple[float, float]:
         l = 2 * vh[..., None] * h - v
         ok = (vh > 0) & (l[..., 2] > 1e-3)
         dw = np.where(ok, 4 * np.maximum(vh, 0) * dwh, 0.0)
-        f = measured_data.brdf(weights, n, np.where(ok[..., None], l, n), v)
+        # the network or the MERL table, whichever the material is made of
+        f = measured_data.material_brdf(name, n, np.where(ok[..., None], l, n), v)
         g = np.where(ok, np.maximum(f @ np.array([0.2126, 0.7152, 0.0722]), 0.0) * l[..., 2], 0)
         total = float((g * dw).sum())
         if not total > 0:
