@@ -81,6 +81,18 @@ def test_the_brdf_dock_leaves_the_views_their_room_and_has_its_own(laptop, qtbot
     assert lobe.height() >= 250 and lobe.width() >= 250, f"3D lobe {lobe}"
     assert win.rect().contains(lobe)
     assert_views_have_room(win)
+    # The slices: each of the three panels (both models, their difference) whole on screen and
+    # wide enough for its axis labels (three in a row of a 480 px tab were 150 px, the third cut)
+    panel.tabs.setCurrentWidget(panel.slice)
+    qtbot.waitUntil(lambda: panel.draws["slice"] >= 1, timeout=20000)
+    settle(qtbot, win)
+    shot(win, "brdf-slice")
+    shown = on_window(win, panel.slice)
+    for k, p in enumerate(panel.slice.plots):
+        box = panel.slice.mapFromScene(p.sceneBoundingRect()).boundingRect()
+        box.translate(panel.slice.mapTo(win, QtCore.QPoint(0, 0)))
+        assert shown.contains(box), f"slice panel {k} {box} cut (the tab shows {shown})"
+        assert box.width() >= 200 and box.height() >= 200, f"slice panel {k} {box}"
 
 
 def test_the_cost_panel_leaves_the_views_their_room_and_shows_its_table_and_plot(laptop, qtbot):

@@ -208,6 +208,11 @@ def slice_colormap(k: int) -> pg.ColorMap:
     return pg.colormap.get(name) if name == "magma" else pg.colormap.getFromMatplotlib(name)
 
 
+#: Narrower than this, the slice panels go two to a row (a side tab of 480 px gave each of three
+#: in a row 150 px, its axis labels overlapping, the difference cut at the tab's edge).
+SLICE_ROW_WIDTH = 780
+
+
 class SlicePlot(pg.GraphicsLayoutWidget):
     """The theta_h/theta_d slices of both models and their difference, right minus left.
 
@@ -217,9 +222,10 @@ class SlicePlot(pg.GraphicsLayoutWidget):
     colour maps as ``vislight plot --kind slice``."""
 
     def __init__(self, parent=None) -> None:
+        self.plots, self.images, self.bars = [], [], []
+        self._columns = 3  # (before the base class: it may resize the widget)
         super().__init__(parent)
         self.setBackground("w")
-        self.plots, self.images, self.bars = [], [], []
         rect = QtCore.QRectF(*SLICE_RECT)
         for k in range(3):
             p = self.addPlot(row=0, col=k)
@@ -240,6 +246,18 @@ class SlicePlot(pg.GraphicsLayoutWidget):
             self.images.append(img)
             self.bars.append(bar)
         self.values: list[np.ndarray] = []
+
+    def resizeEvent(self, ev) -> None:  # noqa: N802 - Qt's name
+        """Three panels in a row where they are wide enough (:data:`SLICE_ROW_WIDTH`), else the
+        two models above their difference: a panel never narrower than its labels."""
+        columns = 3 if self.width() >= SLICE_ROW_WIDTH else 2
+        if columns != self._columns and self.plots:
+            self._columns = columns
+            for p in self.plots:
+                self.ci.removeItem(p)
+            for k, p in enumerate(self.plots):
+                self.ci.addItem(p, row=k // columns, col=k % columns)
+        super().resizeEvent(ev)
 
     def show_results(self, slices: Sequence, which="luminance", log=False, times_cos=False):
         self.values = [shown(s.values, which, log, s.cos_in if times_cos else None) for s in slices]
