@@ -104,9 +104,9 @@ def test_the_frame_time_in_the_header_follows_a_drag_without_a_repaint_per_frame
     w, h = widget.width(), widget.height()
     send_mouse(widget, "press", (w * 0.3, h * 0.5))
     frames0, t0 = win.left.render_count, time.perf_counter()
-    for i in range(1, 9):
+    for i in range(1, 9):  # a drag longer than the 150 ms after which its pixels are counted
         send_mouse(widget, "move", (w * 0.3 + 6 * i, h * 0.5))
-        QtCore.QCoreApplication.processEvents()
+        qtbot.wait(25)
     elapsed_ms = (time.perf_counter() - t0) * 1000.0
     send_mouse(widget, "release", (w * 0.3 + 48, h * 0.5))
     assert win.left.render_count - frames0 >= 8

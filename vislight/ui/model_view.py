@@ -378,9 +378,10 @@ class QtModelView(QtWidgets.QWidget):
             one = float(display_encode(np.float32(1.0), self.scene_view.transform))
             clipped = np.any(img >= round(255 * one), axis=-1) & drawn
         self.clipped = float(clipped.sum()) / max(int(drawn.sum()), 1)
-        if show:
-            self._update_status()
-        return (self.bad_pixels, self.clipped) != before
+        changed = (self.bad_pixels, self.clipped) != before
+        if show:  # during a drag (counted every 150 ms) no more often than the frame time
+            self._status_soon(now=changed and not self._interactive)
+        return changed
 
     # ------------------------------------------------------------------
     # Keyboard
@@ -455,13 +456,19 @@ class QtModelView(QtWidgets.QWidget):
                 self._count_timer.start(150)
         else:
             fresh |= self.count_warnings(show=False)
-        if fresh or not self._status_timer.isActive():
+        self._status_soon(now=fresh)
+        self._update_effects()
+
+    def _status_soon(self, now: bool = False) -> None:
+        """Update the header now where ``now`` or none was shown in the last
+        STATUS_EVERY_MS, else once that period ends: at most one repaint per period while
+        frames (and the drag's pixel counts) come."""
+        if now or not self._status_timer.isActive():
             self._status_pending = False
             self._update_status()
             self._status_timer.start(STATUS_EVERY_MS)
         else:
             self._status_pending = True
-        self._update_effects()
 
     def _retime(self) -> None:
         """One frame more after a frame that compiled a checked, good variant: its time is
