@@ -138,6 +138,7 @@ class QtModelView(QtWidgets.QWidget):
         self.window.AddObserver("StartEvent", self._on_start)
         self.window.AddObserver("EndEvent", self._on_end)
         self.interactor.installEventFilter(self)
+        self.status.installEventFilter(self)  # its width: the words that fit
         self._drag: tuple[int, float] | None = None  # (light, marker depth) while dragged
         self._camera_drag = False  # a mouse drag moving the camera (interacting emitted)
         self.probe_enabled = False
@@ -390,6 +391,8 @@ class QtModelView(QtWidgets.QWidget):
             return self._key(event.key())
         if obj is self.interactor and event.type() == QtCore.QEvent.Resize:
             self.resized.emit()
+        if obj is self.status and event.type() == QtCore.QEvent.Resize:
+            self._update_status()  # the words that fit the new width
         if obj is self.interactor and event.type() in (
             QtCore.QEvent.MouseButtonPress, QtCore.QEvent.MouseMove,
             QtCore.QEvent.MouseButtonRelease,
@@ -535,25 +538,50 @@ class QtModelView(QtWidgets.QWidget):
     def median_frame_ms(self) -> float | None:
         return statistics.median(self.frame_ms) if self.frame_ms else None
 
+    def _status_html(self, level: int) -> str:
+        """The header's figures at a level of detail: 0 in words, 1 the badges shortened,
+        2 the clipped share as its figure only; the frame time always whole (it is the view's
+        cost, the badges have the tooltip)."""
+        ms = self.median_frame_ms()
+        text = f"{ms:.1f} ms/frame" if ms is not None else ""  # the chooser names the model
+        if self.clipped >= 0.001:
+            word = ("% clipped", "% clip", "%")[level]
+            text = f"<span style='color:#c60'>{100 * self.clipped:.1f} {word}</span>  " + text
+        if self.bad_pixels:
+            word = (" NaN, infinite or negative", " NaN/inf/neg", " NaN/inf/neg")[level]
+            text = (f"<span style='color:white;background:#c00'>&nbsp;{self.bad_pixels}{word}"
+                    "&nbsp;</span>  " + text)  # fmt: skip
+        return text
+
+    def _status_width(self, html: str) -> float:
+        """The width the label would draw ``html`` in (its font, no wrapping)."""
+        doc = QtGui.QTextDocument()
+        doc.setDefaultFont(self.status.font())
+        doc.setDocumentMargin(0)
+        doc.setHtml(html)
+        return doc.idealWidth()
+
     def _update_status(self) -> None:
         title = DISPLAY_TITLES.get(self.scene_view.transform, self.scene_view.transform)
         if self.display_label.text() != title:
             self.display_label.setText(title)
-        ms = self.median_frame_ms()
-        text = f"{ms:.1f} ms/frame" if ms is not None else ""  # the chooser names the model
-        if self.clipped >= 0.001:
-            text = f"<span style='color:#c60'>{100 * self.clipped:.1f} % clipped</span>  " + text
-        if self.bad_pixels:
-            text = (f"<span style='color:white;background:#c00'>&nbsp;{self.bad_pixels} NaN, "
-                    "infinite or negative&nbsp;</span>  " + text)  # fmt: skip
+        # The most words that fit: a label cuts rich text at its right end, the frame time
+        # first (a 1366 px window with a side tab open showed "1.4 % clipped 34.1 ms/fram")
+        room = self.status.contentsRect().width() - 2
+        text = self._status_html(2)
+        for level in (0, 1):
+            full = self._status_html(level)
+            if self._status_width(full) <= room:
+                text = full
+                break
         self.status.setText(text)
         self.status.setToolTip(
             "median frame time of the last frames (frames that compiled a shader not counted)"
-            + ("; clipped: pixels over 1 after the exposure, before the display transform "
-               "(View ▸ Mark clipped pixels, or lower the exposure)"
+            + (f"; {100 * self.clipped:.1f} % clipped: pixels over 1 after the exposure, before "
+               "the display transform (View ▸ Mark clipped pixels, or lower the exposure)"
                if self.clipped >= 0.001 else "")
-            + ("; NaN, infinite or negative: the model's value there is not a colour (shown "
-               "in green)" if self.bad_pixels else "")
+            + (f"; {self.bad_pixels} NaN, infinite or negative: the model's value there is not "
+               "a colour (shown in green)" if self.bad_pixels else "")
         )  # fmt: skip
 
     # ------------------------------------------------------------------
