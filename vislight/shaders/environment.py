@@ -178,32 +178,62 @@ def environment_samplers(mode: str) -> list[str]:
 TERMS = ("vl_diffuse", "vl_specular")
 
 
+#: The Monte Carlo's sums and its per-pixel seeds: a hash of the pixel (its place in the
+#: whole image, ``vl_env_origin`` where a band is rendered) gives each estimator a
+#: Cranley-Patterson rotation.
+_MC_SEEDS = [
+    "    vec3 vl_ed = vec3(0.0), vl_es = vec3(0.0);",
+    "    vec2 vl_fc = gl_FragCoord.xy + vl_env_origin;",
+    "    uint vl_px = uint(vl_fc.x) * 0x9e3779b9u ^ uint(vl_fc.y) * 0x85ebca6bu;",
+    "    uint vl_h1 = vl_env_hash(vl_px + 0x68e31da4u), vl_h2 = vl_env_hash(vl_h1);",
+    "    uint vl_h3 = vl_env_hash(vl_h2), vl_h4 = vl_env_hash(vl_h3);",
+    "    vec2 vl_rot_e = vec2(vl_env_unit(vl_h1), vl_env_unit(vl_h2));",
+    "    vec2 vl_rot_c = vec2(vl_env_unit(vl_h3), vl_env_unit(vl_h4));",
+]
+
+#: The loop over the pass's samples and the environment's own sample of each: its direction
+#: ``l``, cosine ``vl_cl`` and density ``vl_pe`` (per solid angle), the branch where it counts.
+_MC_ENV_SAMPLE = [
+    "    for (int vl_k = 0; vl_k < vl_env_count; ++vl_k) {",
+    "      uint vl_idx = uint(vl_env_first + vl_k);",
+    "      vec2 vl_q = vec2(vl_env_vdc(vl_idx), vl_env_sobol2(vl_idx));",
+    "      // the environment's sample",
+    "      float vl_pe_uv;",
+    "      vec2 vl_uv = vl_env_sample(vl_env_map, vl_env_cdf, fract(vl_q + vl_rot_e), vl_pe_uv);",
+    "      vec3 vl_dm = vl_env_dir(vl_uv);",
+    "      vec3 l = vl_env_x * vl_dm.x + vl_env_y * vl_dm.y + vl_env_z * vl_dm.z;",
+    "      float vl_cl = dot(vl_n, l), vl_st = sin(vl_uv.y * VL_PI);",
+    "      if (vl_cl > 0.0 && vl_pe_uv > 0.0 && vl_st > 0.0) {",
+    "        float vl_pe = vl_pe_uv / (2.0 * VL_PI * VL_PI * vl_st);",
+]
+
+#: The environment's density ``vl_pe2`` of the second (BRDF or cosine) direction ``l2``.
+_MC_ENV_PDF2 = [
+    "        vec3 vl_dm2 = vec3(dot(vl_env_x, l2), dot(vl_env_y, l2), dot(vl_env_z, l2));",
+    "        float vl_st2 = sqrt(max(1.0 - vl_dm2.y * vl_dm2.y, 0.0));",
+    "        float vl_pe2 = vl_st2 > 0.0 ? vl_env_pdf_uv(vl_env_map, vl_env_uv(vl_dm2)) / "
+    "(2.0 * VL_PI * VL_PI * vl_st2) : 0.0;",
+]
+
+
+def _mc_sum(has_s: bool) -> list[str | None]:
+    """The pass's weighted sums added to the fragment's diffuse and specular parts."""
+    return [
+        "    float vl_ew = vl_env_intensity / (VL_PI * float(max(vl_env_count, 1)));",
+        "    vl_sum_d += vl_ew * vl_ed;",
+        "    vl_sum_s += vl_ew * vl_es;" if has_s else None,
+    ]
+
+
 def _mc_block(has_s: bool, terms: tuple[str, str] = TERMS) -> list[str]:
     d, sp = terms
     spec = f"        vl_es += L * {sp}(vl_n, l, vl_v);" if has_s else None
     spec2 = f"        vl_es += L2 * {sp}(vl_n, l2, vl_v);" if has_s else None
     lines = [
-        "    vec3 vl_ed = vec3(0.0), vl_es = vec3(0.0);",
-        "    vec2 vl_fc = gl_FragCoord.xy + vl_env_origin;",
-        "    uint vl_px = uint(vl_fc.x) * 0x9e3779b9u ^ uint(vl_fc.y) * 0x85ebca6bu;",
-        "    uint vl_h1 = vl_env_hash(vl_px + 0x68e31da4u), vl_h2 = vl_env_hash(vl_h1);",
-        "    uint vl_h3 = vl_env_hash(vl_h2), vl_h4 = vl_env_hash(vl_h3);",
-        "    vec2 vl_rot_e = vec2(vl_env_unit(vl_h1), vl_env_unit(vl_h2));",
-        "    vec2 vl_rot_c = vec2(vl_env_unit(vl_h3), vl_env_unit(vl_h4));",
+        *_MC_SEEDS,
         "    vec3 vl_e1 = vl_tangent(vl_n, vec3(0.0, 1.0, 0.0));",
         "    vec3 vl_e2 = cross(vl_n, vl_e1);",
-        "    for (int vl_k = 0; vl_k < vl_env_count; ++vl_k) {",
-        "      uint vl_idx = uint(vl_env_first + vl_k);",
-        "      vec2 vl_q = vec2(vl_env_vdc(vl_idx), vl_env_sobol2(vl_idx));",
-        "      // the environment's sample",
-        "      float vl_pe_uv;",
-        "      vec2 vl_uv = vl_env_sample(vl_env_map, vl_env_cdf, fract(vl_q + vl_rot_e),"
-        " vl_pe_uv);",
-        "      vec3 vl_dm = vl_env_dir(vl_uv);",
-        "      vec3 l = vl_env_x * vl_dm.x + vl_env_y * vl_dm.y + vl_env_z * vl_dm.z;",
-        "      float vl_cl = dot(vl_n, l), vl_st = sin(vl_uv.y * VL_PI);",
-        "      if (vl_cl > 0.0 && vl_pe_uv > 0.0 && vl_st > 0.0) {",
-        "        float vl_pe = vl_pe_uv / (2.0 * VL_PI * VL_PI * vl_st);",
+        *_MC_ENV_SAMPLE,
         "        vec3 L = vl_env_lookup(vl_env_map, vl_dm) / (vl_pe + vl_cl / VL_PI);",
         f"        vl_ed += L * {d}(vl_n, l, vl_v);",
         spec,
@@ -215,18 +245,13 @@ def _mc_block(has_s: bool, terms: tuple[str, str] = TERMS) -> list[str]:
         " + vl_e2 * (vl_r * sin(vl_ph)) + vl_n * sqrt(max(1.0 - vl_xc.x, 0.0)), vl_n);",
         "      float vl_cl2 = dot(vl_n, l2);",
         "      if (vl_cl2 > 0.0) {",
-        "        vec3 vl_dm2 = vec3(dot(vl_env_x, l2), dot(vl_env_y, l2), dot(vl_env_z, l2));",
-        "        float vl_st2 = sqrt(max(1.0 - vl_dm2.y * vl_dm2.y, 0.0));",
-        "        float vl_pe2 = vl_st2 > 0.0 ? vl_env_pdf_uv(vl_env_map, vl_env_uv(vl_dm2)) / "
-        "(2.0 * VL_PI * VL_PI * vl_st2) : 0.0;",
+        *_MC_ENV_PDF2,
         "        vec3 L2 = vl_env_lookup(vl_env_map, vl_dm2) / (vl_pe2 + vl_cl2 / VL_PI);",
         f"        vl_ed += L2 * {d}(vl_n, l2, vl_v);",
         spec2,
         "      }",
         "    }",
-        "    float vl_ew = vl_env_intensity / (VL_PI * float(max(vl_env_count, 1)));",
-        "    vl_sum_d += vl_ew * vl_ed;",
-        "    vl_sum_s += vl_ew * vl_es;" if has_s else None,
+        *_mc_sum(has_s),
     ]
     return [x for x in lines if x is not None]
 
@@ -262,25 +287,8 @@ def _mc_block_sampled(has_s: bool, terms: tuple[str, str], share: float) -> list
     else:
         pick = ["      vec3 l2 = vl_sample(vl_n, vl_v, vl_xc);"]
     lines = [
-        "    vec3 vl_ed = vec3(0.0), vl_es = vec3(0.0);",
-        "    vec2 vl_fc = gl_FragCoord.xy + vl_env_origin;",
-        "    uint vl_px = uint(vl_fc.x) * 0x9e3779b9u ^ uint(vl_fc.y) * 0x85ebca6bu;",
-        "    uint vl_h1 = vl_env_hash(vl_px + 0x68e31da4u), vl_h2 = vl_env_hash(vl_h1);",
-        "    uint vl_h3 = vl_env_hash(vl_h2), vl_h4 = vl_env_hash(vl_h3);",
-        "    vec2 vl_rot_e = vec2(vl_env_unit(vl_h1), vl_env_unit(vl_h2));",
-        "    vec2 vl_rot_c = vec2(vl_env_unit(vl_h3), vl_env_unit(vl_h4));",
-        "    for (int vl_k = 0; vl_k < vl_env_count; ++vl_k) {",
-        "      uint vl_idx = uint(vl_env_first + vl_k);",
-        "      vec2 vl_q = vec2(vl_env_vdc(vl_idx), vl_env_sobol2(vl_idx));",
-        "      // the environment's sample",
-        "      float vl_pe_uv;",
-        "      vec2 vl_uv = vl_env_sample(vl_env_map, vl_env_cdf, fract(vl_q + vl_rot_e),"
-        " vl_pe_uv);",
-        "      vec3 vl_dm = vl_env_dir(vl_uv);",
-        "      vec3 l = vl_env_x * vl_dm.x + vl_env_y * vl_dm.y + vl_env_z * vl_dm.z;",
-        "      float vl_cl = dot(vl_n, l), vl_st = sin(vl_uv.y * VL_PI);",
-        "      if (vl_cl > 0.0 && vl_pe_uv > 0.0 && vl_st > 0.0) {",
-        "        float vl_pe = vl_pe_uv / (2.0 * VL_PI * VL_PI * vl_st);",
+        *_MC_SEEDS,
+        *_MC_ENV_SAMPLE,
         f"        float vl_pb = {pb.format(l='l')};",
         "        vec3 L = vl_env_lookup(vl_env_map, vl_dm)"
         " * (vl_pe / (vl_pe * vl_pe + vl_pb * vl_pb));",
@@ -293,19 +301,14 @@ def _mc_block_sampled(has_s: bool, terms: tuple[str, str], share: float) -> list
         "      float vl_cl2 = dot(vl_n, l2);",
         f"      float vl_pb2 = vl_cl2 > 0.0 ? {pb.format(l='l2')} : 0.0;",
         "      if (vl_pb2 > 0.0) {",
-        "        vec3 vl_dm2 = vec3(dot(vl_env_x, l2), dot(vl_env_y, l2), dot(vl_env_z, l2));",
-        "        float vl_st2 = sqrt(max(1.0 - vl_dm2.y * vl_dm2.y, 0.0));",
-        "        float vl_pe2 = vl_st2 > 0.0 ? vl_env_pdf_uv(vl_env_map, vl_env_uv(vl_dm2)) / "
-        "(2.0 * VL_PI * VL_PI * vl_st2) : 0.0;",
+        *_MC_ENV_PDF2,
         "        vec3 L2 = vl_env_lookup(vl_env_map, vl_dm2)"
         " * (vl_pb2 / (vl_pe2 * vl_pe2 + vl_pb2 * vl_pb2));",
         f"        vl_ed += L2 * {d}(vl_n, l2, vl_v);",
         spec2,
         "      }",
         "    }",
-        "    float vl_ew = vl_env_intensity / (VL_PI * float(max(vl_env_count, 1)));",
-        "    vl_sum_d += vl_ew * vl_ed;",
-        "    vl_sum_s += vl_ew * vl_es;" if has_s else None,
+        *_mc_sum(has_s),
     ]
     return [x for x in lines if x is not None]
 
