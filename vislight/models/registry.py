@@ -22,6 +22,7 @@ from collections.abc import Iterator
 from contextlib import nullcontext
 from dataclasses import dataclass
 from importlib import metadata
+from typing import Any
 
 from .base import LightingModel
 from .guard import PluginExit, PluginTimeout, import_timeout, plugin_code
@@ -30,6 +31,7 @@ __all__ = [
     "ENTRY_POINT_GROUP",
     "PluginError",
     "describe_import_failure",
+    "plugin_entry_points",
     "DuplicateModelError",
     "UnknownModelError",
     "Registry",
@@ -163,36 +165,15 @@ class Registry:
         Registry
             This registry.
         """
-        # Built-ins first (in their declared order) so that a third party
-        # cannot shadow them; then the others by distribution, in file order.
-        eps = list(metadata.entry_points(group=group))
-        eps.sort(
-            key=lambda e: (
-                (0, "") if e.value.startswith("vislight.") else (1, e.dist.name if e.dist else "")
-            )
-        )
-        seen: set[tuple[str, str]] = set()
-        for ep in eps:
-            key = (ep.name, ep.value)
-            if key in seen:  # the same distribution visible twice on sys.path
+        for name, source, loaded in plugin_entry_points(group, "model plugin"):
+            if isinstance(loaded, BaseException):
+                self.errors.append(PluginError(name, source, _describe_exception(loaded)))
                 continue
-            seen.add(key)
-            dist = f"{ep.dist.name} {ep.dist.version}" if ep.dist else "unknown distribution"
-            source = f"entry point {ep.name} = {ep.value} in {dist}"
-            builtin = ep.value.startswith("vislight.")
-            try:
-                # A third party's import: under its time budget, its prints on stderr.
-                guard = plugin_code(import_timeout(), f"model plugin {ep.name!r} ({source})")
-                with nullcontext() if builtin else guard:
-                    obj = ep.load()
-            except BaseException as exc:  # noqa: BLE001 - a plugin may raise anything, exits too
-                self.errors.append(PluginError(ep.name, source, _describe_exception(exc)))
-                continue
-            models = obj if isinstance(obj, (list, tuple)) else [obj]
+            models = loaded
             for m in models:
                 if not (isinstance(m, type) and issubclass(m, LightingModel)):
                     self.errors.append(
-                        PluginError(ep.name, source, f"{m!r} is not a LightingModel subclass")
+                        PluginError(name, source, f"{m!r} is not a LightingModel subclass")
                     )
                     continue
                 try:
@@ -380,3 +361,52 @@ def get_model(name: str) -> type[LightingModel]:
     'Blinn-Phong'
     """
     return default_registry().get(name)
+
+
+def plugin_entry_points(
+    group: str, what: str
+) -> Iterator[tuple[str, str, list[Any] | BaseException]]:
+    """Load the entry points of a plugin group, the built-ins first (in their declared order,
+    so that a third party cannot shadow them), then the others by distribution, each once.
+
+    A third party's import runs under its time budget with its prints on stderr
+    (:func:`~vislight.models.guard.plugin_code`); whatever it raises is handed back, not raised.
+
+    Parameters
+    ----------
+    group : str
+        The entry-point group.
+    what : str
+        What its plugins are, for the time budget's message (``"model plugin"``).
+
+    Yields
+    ------
+    name : str
+        The entry point's name.
+    source : str
+        ``entry point NAME = VALUE in DISTRIBUTION VERSION``.
+    loaded : list or BaseException
+        What it names (a list as it is, anything else as a list of one), or what its import
+        raised.
+    """
+    eps = list(metadata.entry_points(group=group))
+    eps.sort(
+        key=lambda e: (
+            (0, "") if e.value.startswith("vislight.") else (1, e.dist.name if e.dist else "")
+        )
+    )
+    seen: set[tuple[str, str]] = set()
+    for ep in eps:
+        if (ep.name, ep.value) in seen:  # the same distribution visible twice on sys.path
+            continue
+        seen.add((ep.name, ep.value))
+        dist = f"{ep.dist.name} {ep.dist.version}" if ep.dist else "unknown distribution"
+        source = f"entry point {ep.name} = {ep.value} in {dist}"
+        guard = plugin_code(import_timeout(), f"{what} {ep.name!r} ({source})")
+        try:
+            with nullcontext() if ep.value.startswith("vislight.") else guard:
+                obj = ep.load()
+        except BaseException as exc:  # noqa: BLE001 - a plugin may raise anything, exits too
+            yield ep.name, source, exc
+            continue
+        yield ep.name, source, list(obj) if isinstance(obj, (list, tuple)) else [obj]

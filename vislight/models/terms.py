@@ -74,14 +74,12 @@ from __future__ import annotations
 import re
 import traceback
 from collections.abc import Iterator
-from contextlib import nullcontext
-from importlib import metadata
 from typing import Any, ClassVar
 
 import numpy as np
 
-from .guard import MAX_GLSL_BYTES, import_timeout, plugin_code
-from .registry import PluginError, describe_import_failure
+from .guard import MAX_GLSL_BYTES
+from .registry import PluginError, describe_import_failure, plugin_entry_points
 from .schema import Param, SchemaError, check_schema
 
 __all__ = [
@@ -364,32 +362,15 @@ class TermRegistry:
         TermRegistry
             This registry.
         """
-        eps = list(metadata.entry_points(group=group))
-        eps.sort(
-            key=lambda e: (
-                (0, "") if e.value.startswith("vislight.") else (1, e.dist.name if e.dist else "")
-            )
-        )
-        seen: set[tuple[str, str]] = set()
-        for ep in eps:
-            if (ep.name, ep.value) in seen:
+        for name, source, loaded in plugin_entry_points(group, "term plugin"):
+            if isinstance(loaded, BaseException):
+                self.errors.append(PluginError(name, source, _describe(loaded), kind="term"))
                 continue
-            seen.add((ep.name, ep.value))
-            dist = f"{ep.dist.name} {ep.dist.version}" if ep.dist else "unknown distribution"
-            source = f"entry point {ep.name} = {ep.value} in {dist}"
-            builtin = ep.value.startswith("vislight.")
-            try:
-                guard = plugin_code(import_timeout(), f"term plugin {ep.name!r} ({source})")
-                with nullcontext() if builtin else guard:
-                    obj = ep.load()
-            except BaseException as exc:  # noqa: BLE001 - a plugin may raise anything, exits too
-                self.errors.append(PluginError(ep.name, source, _describe(exc), kind="term"))
-                continue
-            for t in obj if isinstance(obj, (list, tuple)) else [obj]:
+            for t in loaded:
                 try:
                     self.register(t, source)
                 except (TypeError, ValueError) as exc:
-                    self.errors.append(PluginError(ep.name, source, str(exc), kind="term"))
+                    self.errors.append(PluginError(name, source, str(exc), kind="term"))
         return self
 
     def register(self, term: type[MicrofacetTerm], source: str | None = None):
