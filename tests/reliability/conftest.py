@@ -7,7 +7,7 @@ import pytest
 from qt_helpers import make_main_window  # noqa: F401 - the fixture
 
 from reliability.catalogue import child_env, in_process, make_workspace, run_cli
-from reliability.in_process import run_main
+from reliability.in_process import run_main, run_main_with_plugins
 
 
 def pytest_configure(config):
@@ -40,3 +40,11 @@ def cli(ws, tmp_path, capfd, monkeypatch):
         return run_main(argv, ws, tmp_path, monkeypatch, capfd)
 
     return run
+
+
+@pytest.fixture
+def plugin_cli(ws, tmp_path, capfd, monkeypatch):
+    """``plugin_cli(argv, **env)``: vislight run in ``ws`` inside this process with a registry
+    of its own (:func:`reliability.in_process.run_main_with_plugins`), for the ``--plugins``
+    cases whose plugin fails in a way the process survives; a ``CompletedProcess``."""
+    return lambda argv, **env: run_main_with_plugins(argv, ws, tmp_path, monkeypatch, capfd, **env)

@@ -19,7 +19,8 @@ import pytest
 
 from reliability.catalogue import child_env
 from vislight.cli import main
-from vislight.models import default_registry
+from vislight.models import Registry, default_registry, guard
+from vislight.models import registry as registry_module
 
 
 def run_main(
@@ -41,6 +42,24 @@ def run_main(
             rc = exc.code
         out, err = capfd.readouterr()
     return subprocess.CompletedProcess(argv, rc, out, err)
+
+
+def run_main_with_plugins(
+    argv: Sequence[str], ws: Path, tmp: Path, monkeypatch: pytest.MonkeyPatch, capfd, **env: str
+) -> subprocess.CompletedProcess:
+    """:func:`run_main` with a process-wide registry of its own (the built-in models only), so
+    that the models a ``--plugins`` folder registers are gone after it; ``env``: more
+    environment variables (``VISLIGHT_PLUGIN_TIMEOUT``). For a plugin that fails or
+    misbehaves in a way the process survives; a plugin that ends or hangs the process, or
+    whose thread outlives the command, is a child's case (``run_cli``)."""
+    with monkeypatch.context() as m:
+        m.setattr(registry_module, "_default", Registry().load_entry_points())
+        for key, value in env.items():
+            m.setenv(key, value)
+        try:
+            return run_main(argv, ws, tmp, monkeypatch, capfd)
+        finally:
+            guard.set_timeout(None)  # what --plugin-timeout set
 
 
 def without_progress(proc: subprocess.CompletedProcess) -> subprocess.CompletedProcess:

@@ -69,19 +69,19 @@ BROKEN = [
 
 @pytest.mark.bad_input
 @pytest.mark.parametrize("id,source,says", BROKEN, ids=[b[0] for b in BROKEN])
-def test_broken_plugin_file_is_a_warning(id, source, says, ws):
+def test_broken_plugin_file_is_a_warning(id, source, says, ws, plugin_cli):
     write_files(ws, {f"plugins/{id.replace('-', '_')}.py": source})
-    proc = run_cli(R, ws)
+    proc = plugin_cli(R)
     line = assert_warned(proc, [says])
     assert f"plugins/{id.replace('-', '_')}.py" in line
     assert (ws / "new.png").is_file(), "the render went on"
 
 
 @pytest.mark.bad_input
-def test_broken_plugin_asked_for_by_name_is_one_error(ws):
+def test_broken_plugin_asked_for_by_name_is_one_error(ws, plugin_cli):
     write_files(ws, {"plugins/gone.py": "import sys\nsys.exit(3)\n"})
     before = snapshot(ws)
-    proc = run_cli(["render", "--plugins", "plugins", "--model", "gone", "--out", "old.png"], ws)
+    proc = plugin_cli(["render", "--plugins", "plugins", "--model", "gone", "--out", "old.png"])
     assert proc.returncode == 1 and "Traceback" not in proc.stderr
     warning, error = proc.stderr.strip().splitlines()
     assert warning.startswith("vislight: warning: model plugin 'gone' (plugin file plugins/gone")
@@ -113,8 +113,8 @@ def test_entry_point_that_exits_is_a_broken_plugin(how, says, ws, tmp_path):
 
 
 @pytest.mark.bad_input
-def test_missing_plugin_folder_is_a_warning(ws):
-    proc = run_cli(["render", "--plugins", "nowhere", "--size", "8", "--out", "new.png"], ws)
+def test_missing_plugin_folder_is_a_warning(plugin_cli):
+    proc = plugin_cli(["render", "--plugins", "nowhere", "--size", "8", "--out", "new.png"])
     assert_warned(proc, ["plugin folder 'nowhere' does not exist"])
 
 
@@ -129,9 +129,9 @@ BAD_PIXELS = [
 
 @pytest.mark.bad_input
 @pytest.mark.parametrize("kind,expr,what", BAD_PIXELS, ids=[b[0] for b in BAD_PIXELS])
-def test_render_warns_of_bad_pixels_with_the_model_and_count(kind, expr, what, ws):
+def test_render_warns_of_bad_pixels_with_the_model_and_count(kind, expr, what, ws, plugin_cli):
     write_files(ws, {"plugins/bad.py": model(f"bad-{kind}", expr)})
-    proc = run_cli([*R, "--model", f"bad-{kind}", "--raw", "new.npy"], ws)
+    proc = plugin_cli([*R, "--model", f"bad-{kind}", "--raw", "new.npy"])
     line = assert_warned(proc, [f"model 'bad-{kind}' (object 'torus') produced", what])
     count = int(line.split("produced ")[1].split()[0])
     raw = np.load(ws / "new.npy")
@@ -140,7 +140,7 @@ def test_render_warns_of_bad_pixels_with_the_model_and_count(kind, expr, what, w
 
 
 @pytest.mark.bad_input
-def test_scene_render_names_the_object_whose_model_is_bad(ws):
+def test_scene_render_names_the_object_whose_model_is_bad(ws, plugin_cli):
     write_files(
         ws,
         {
@@ -154,24 +154,24 @@ def test_scene_render_names_the_object_whose_model_is_bad(ws):
         },
     )
     cmd = ["scene", "render", "s.toml", "--plugins", "plugins", "--size", "48", "--out", "x.png"]
-    proc = run_cli(cmd, ws)
+    proc = plugin_cli(cmd)
     assert_warned(proc, ["model 'bad-nan' (object 'broken') produced", "NaN"])
     assert "'good'" not in proc.stderr
 
 
 @pytest.mark.bad_input
-def test_compare_warns_of_bad_pixels(ws):
+def test_compare_warns_of_bad_pixels(ws, plugin_cli):
     write_files(ws, {"plugins/bad.py": model("bad-neg", "-u_level")})
     cmd = ["compare", "--plugins", "plugins", "--left", "bad-neg", "--right", "lambert"]
-    proc = run_cli([*cmd, "--size", "16", "--out", "pair"], ws)
+    proc = plugin_cli([*cmd, "--size", "16", "--out", "pair"])
     assert_warned(proc, ["model 'bad-neg'", "negative"])
 
 
 @pytest.mark.bad_input
-def test_check_fails_a_model_with_bad_pixels(ws):
+def test_check_fails_a_model_with_bad_pixels(ws, plugin_cli):
     write_files(ws, {"plugins/bad.py": model("bad-nan", "sqrt(-1.0 - u_level)")})
     cmd = ["check", "--plugins", "plugins", "--model", "bad-nan", "--kind", "light"]
-    proc = run_cli([*cmd, "--size", "16"], ws)
+    proc = plugin_cli([*cmd, "--size", "16"])
     assert proc.returncode == 1 and "Traceback" not in proc.stderr
     rows = [l for l in proc.stdout.splitlines() if l.startswith("bad-nan ")]
     assert rows and all("FAIL" in r and "non-finite or negative" in r for r in rows)

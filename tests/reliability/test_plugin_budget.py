@@ -2,7 +2,8 @@
 prints, or is not a file is one warning and the command goes on; a NumPy twin that raises
 anything or blocks is one error line naming the model, its file and the call, exit 1; a
 plugin's thread or atexit handler does not keep the process alive. Every child runs under
-the test's own timeout."""
+the test's own timeout (a hung, exiting or lingering plugin: a child process; a plugin
+that only raises: in this process, with a registry of its own)."""
 
 from __future__ import annotations
 
@@ -18,9 +19,13 @@ from vislight.models import LightingModel, guard
 from vislight.models.guard import PluginCallError, plugin_call, plugin_code
 from vislight.models.schema import SchemaError
 
-#: A budget short enough for a test, long enough for an import on a loaded machine.
-FAST = {"VISLIGHT_PLUGIN_TIMEOUT": "3"}
+#: A budget short enough for a test, long enough for an import on a loaded machine (the
+#: good plugin's import is a few milliseconds; built-in models are not under the budget).
+FAST = {"VISLIGHT_PLUGIN_TIMEOUT": "1"}
 MODELS = ["models", "--plugins", "plugins", "--json"]
+#: The plain listing: the same plugin loading without ``--json``'s instruction counts (a shader
+#: compile per model), for the cases about a plugin's import and the process.
+LISTING = ["models", "--plugins", "plugins"]
 
 TWIN = """
 import numpy as np
@@ -45,11 +50,18 @@ def run(argv, ws, timeout=120, **env):
     return run_cli(argv, ws, child_env(ws.parent, **env), timeout=timeout)
 
 
-#: (id, plugin file content, what the warning says): ``models --json`` goes on, valid JSON.
+def listed(proc) -> set[str]:
+    """The model names ``vislight models`` (without ``--json``) listed on stdout."""
+    lines = proc.stdout.splitlines()
+    assert not [ln for ln in lines if ln.startswith("vislight:")], proc.stdout
+    return {ln.split()[0] for ln in lines if ln.strip() and not ln[0].isspace()}
+
+
+#: (id, plugin file content, what the warning says): ``models`` goes on and lists the models.
 BLOCKING_IMPORTS = [
-    ("busy-loop", "while True:\n    pass\n", "took longer than 3 s"),
-    ("event-wait", "import threading\nthreading.Event().wait()\n", "took longer than 3 s"),
-    ("sleep", "import time\ntime.sleep(1000)\n", "took longer than 3 s"),
+    ("busy-loop", "while True:\n    pass\n", "took longer than 1 s"),
+    ("event-wait", "import threading\nthreading.Event().wait()\n", "took longer than 1 s"),
+    ("sleep", "import time\ntime.sleep(1000)\n", "took longer than 1 s"),
     ("os-exit", "import os\nos._exit(0)\n", "called os._exit(0) while being imported (line 2)"),
     (
         "huge-glsl",
@@ -60,15 +72,27 @@ BLOCKING_IMPORTS = [
 
 
 @pytest.mark.bad_input
-@pytest.mark.parametrize("id,source,says", BLOCKING_IMPORTS, ids=[b[0] for b in BLOCKING_IMPORTS])
-def test_plugin_import_under_budget(id, source, says, ws):
+@pytest.mark.parametrize(
+    "id,source,says",
+    [
+        pytest.param(*b, id=b[0], marks=[pytest.mark.gpu] if b[0] == "huge-glsl" else [])
+        for b in BLOCKING_IMPORTS
+    ],
+)
+def test_plugin_import_under_budget(id, source, says, ws, plugin_cli):
+    """Hung and exiting imports in a child; the too-large snippet (a schema error the
+    process survives) in this process, with ``--json``."""
     name = id.replace("-", "_")
     write_files(ws, {f"plugins/{name}.py": source, "plugins/zz_good.py": twin("return 1.0")})
-    proc = run(MODELS, ws, **FAST)
+    if id == "huge-glsl":
+        proc = plugin_cli(MODELS, **FAST)
+        names = {m["name"] for m in json.loads(proc.stdout)}
+    else:
+        proc = run(LISTING, ws, **FAST)
+        names = listed(proc)
     line = assert_warned(proc, [f"plugins/{name}.py", says])
     assert line.startswith(f"vislight: warning: model plugin '{name}'")
-    listed = {m["name"] for m in json.loads(proc.stdout)}
-    assert {"lambert", "twin"} <= listed  # the plugin after it still loads
+    assert {"lambert", "twin"} <= names  # the plugin after it still loads
 
 
 @pytest.mark.bad_input
@@ -83,9 +107,10 @@ def test_plugin_that_catches_its_timeout_ends_the_process_with_one_line(ws):
 
 
 @pytest.mark.bad_input
-def test_plugin_print_goes_to_stderr(ws):
+@pytest.mark.gpu  # --json's instruction counts render in this process
+def test_plugin_print_goes_to_stderr(ws, plugin_cli):
     write_files(ws, {"plugins/noisy.py": 'print("hello from a plugin")\n' + twin("return 1.0")})
-    proc = run(MODELS, ws)
+    proc = plugin_cli(MODELS)
     assert "twin" in {m["name"] for m in json.loads(proc.stdout)}
     assert "hello from a plugin" in proc.stderr
 
@@ -123,13 +148,14 @@ def test_plugin_file_that_is_not_a_file(kind, ws, tmp_path):
 def test_plugin_cannot_keep_the_process_alive(id, source, ws):
     write_files(ws, {f"plugins/{id}.py": source + twin("return 1.0")})
     start = time.monotonic()
-    proc = run(MODELS, ws, timeout=90)
+    proc = run(LISTING, ws, timeout=90)
     assert proc.returncode == 0, proc.stderr
-    assert "twin" in {m["name"] for m in json.loads(proc.stdout)}
+    assert "twin" in listed(proc)
     assert time.monotonic() - start < 80
 
 
 #: (id, the twin's body, its constructor, what the error says): ``plot`` exits 1, one line.
+#: The ids in :data:`CHILD` run in a child (a hang, an exit, an interrupt), the others here.
 BAD_TWINS = [
     ("runtime-error", 'raise RuntimeError("boom")', "", "raised RuntimeError: boom"),
     ("keyboard-interrupt", "raise KeyboardInterrupt", "", "raised KeyboardInterrupt"),
@@ -147,18 +173,31 @@ BAD_TWINS = [
         "",
         "raised RecursionError",
     ),
-    ("blocks", "import threading\nthreading.Event().wait()", "", "took longer than 3 s"),
-    ("busy", "while True:\n    pass", "", "took longer than 3 s"),
+    ("blocks", "import threading\nthreading.Event().wait()", "", "took longer than 1 s"),
+    ("busy", "while True:\n    pass", "", "took longer than 1 s"),
 ]
+
+
+CHILD = {"keyboard-interrupt", "os-exit", "blocks", "busy"}
 
 
 @pytest.mark.bad_input
 @pytest.mark.parametrize("id,body,init,says", BAD_TWINS, ids=[b[0] for b in BAD_TWINS])
-def test_twin_failure_is_one_line(id, body, init, says, ws):
+def test_twin_failure_is_one_line(id, body, init, says, ws, plugin_cli):
     write_files(ws, {"plugins/t.py": twin(body, init)})
     before = snapshot(ws)
-    argv = ["plot", "--plugins", "plugins", "--model", "twin", "--kind", "polar"]
-    proc = run([*argv, "--json", "old.json"], ws, **FAST)
+    argv = [
+        "plot",
+        "--plugins",
+        "plugins",
+        "--model",
+        "twin",
+        "--kind",
+        "polar",
+        "--json",
+        "old.json",
+    ]
+    proc = run(argv, ws, **FAST) if id in CHILD else plugin_cli(argv, **FAST)
     everything = proc.stdout + proc.stderr
     assert "Traceback" not in everything, everything[-3000:]
     assert proc.returncode == 1, everything[-3000:]
@@ -170,8 +209,8 @@ def test_twin_failure_is_one_line(id, body, init, says, ws):
 
 
 @pytest.mark.bad_input
-def test_plugin_timeout_option_is_checked(ws):
-    proc = run(["models", "--plugin-timeout", "-1"], ws)
+def test_plugin_timeout_option_is_checked(plugin_cli):
+    proc = plugin_cli(["models", "--plugin-timeout", "-1"])
     assert proc.returncode == 2 and "--plugin-timeout" in proc.stderr
     assert "expected 0 to 86400 seconds" in proc.stderr
 
