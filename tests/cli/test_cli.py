@@ -3,9 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -16,13 +13,7 @@ from vislight.render.meshes import BUILTIN_MESHES
 BUILTINS = ["lambert", "wrap", "oren-nayar", "minnaert", "phong", "blinn-phong", "ward"]
 
 
-def run_cli(*args, timeout=120):
-    """The installed console script, as a user runs it."""
-    exe = os.path.join(os.path.dirname(sys.executable), "vislight")
-    return subprocess.run([exe, *args], capture_output=True, text=True, timeout=timeout)
-
-
-def test_models_json_schema():
+def test_models_json_schema(run_cli):
     proc = run_cli("models", "--json")
     assert proc.returncode == 0, proc.stderr
     models = json.loads(proc.stdout)
@@ -80,7 +71,7 @@ def test_render_every_builtin_object_with_every_model(mesh, tmp_path):
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_render_options_end_to_end(tmp_path):
+def test_render_options_end_to_end(tmp_path, run_cli):
     raw = tmp_path / "x.npy"
     proc = run_cli(
         "render",
@@ -126,7 +117,7 @@ def test_render_options_end_to_end(tmp_path):
     assert img[..., 0].sum() > 2 * img[..., 2].sum()
 
 
-def test_help_documents_every_option():
+def test_help_documents_every_option(run_cli):
     proc = run_cli("render", "--help")
     assert proc.returncode == 0
     for opt in [
@@ -168,7 +159,7 @@ def test_help_documents_every_option():
         (["--light", "spot", "--light-cutoff", "120"], "cut-off must be between 0 and 90"),
     ],
 )
-def test_errors_exit_non_zero_with_one_line(args, fragment, tmp_path):
+def test_errors_exit_non_zero_with_one_line(args, fragment, tmp_path, run_cli):
     proc = run_cli("render", "--out", str(tmp_path / "x.png"), *args)
     assert proc.returncode != 0
     lines = [l for l in proc.stderr.splitlines() if l.strip()]
@@ -177,7 +168,7 @@ def test_errors_exit_non_zero_with_one_line(args, fragment, tmp_path):
     assert not (tmp_path / "x.png").exists()
 
 
-def test_unreadable_mesh_files(tmp_path):
+def test_unreadable_mesh_files(tmp_path, run_cli):
     bad = tmp_path / "broken.obj"
     bad.write_text("v 0 0 0\nv 1 0 0\nthis is not obj\n")
     empty = tmp_path / "empty.ply"

@@ -7,7 +7,6 @@ import zlib
 
 import numpy as np
 import pytest
-from test_cli import run_cli
 
 from vislight.shaders.display import display_encode
 
@@ -34,17 +33,17 @@ def read_png(path) -> np.ndarray:
     return rows[:, 1:].reshape(h, w, 3)
 
 
-def render(tmp_path, name, *display):
+def render(run_cli, tmp_path, name, *display):
     png, raw = tmp_path / f"{name}.png", tmp_path / f"{name}.npy"
     proc = run_cli("render", *SCENE, "--out", str(png), "--raw", str(raw), *display)
     assert proc.returncode == 0, proc.stderr
     return read_png(png), np.load(raw)
 
 
-def test_render_png_is_srgb_by_default_and_the_raw_stays_linear(tmp_path):
-    default, raw = render(tmp_path, "default")
-    linear, raw_linear = render(tmp_path, "linear", "--display", "linear")
-    filmic, raw_filmic = render(tmp_path, "filmic", "--display", "filmic")
+def test_render_png_is_srgb_by_default_and_the_raw_stays_linear(tmp_path, run_cli):
+    default, raw = render(run_cli, tmp_path, "default")
+    linear, raw_linear = render(run_cli, tmp_path, "linear", "--display", "linear")
+    filmic, raw_filmic = render(run_cli, tmp_path, "filmic", "--display", "filmic")
     assert np.array_equal(raw, raw_linear) and np.array_equal(raw, raw_filmic)  # --raw: linear
     for png, name in ((default, "srgb"), (linear, "linear"), (filmic, "filmic")):
         want = np.round(display_encode(raw, name) * 255).astype(int)
@@ -55,7 +54,7 @@ def test_render_png_is_srgb_by_default_and_the_raw_stays_linear(tmp_path):
 
 
 @pytest.mark.parametrize("command", ["compare", "scene"])
-def test_compare_and_scene_render_take_display(tmp_path, command):
+def test_compare_and_scene_render_take_display(tmp_path, command, run_cli):
     if command == "compare":
         args = ["compare", "--mesh", "sphere", "--size", "64x48", "--out", str(tmp_path)]
         pngs = [tmp_path / "lambert.png", tmp_path / "oren-nayar.png"]
@@ -76,7 +75,7 @@ def test_compare_and_scene_render_take_display(tmp_path, command):
     assert bad.returncode == 2 and "srgb" in bad.stderr
 
 
-def test_help_says_what_a_png_is():
+def test_help_says_what_a_png_is(run_cli):
     for command in (["render"], ["compare"], ["scene", "render"]):
         out = run_cli(*command, "--help").stdout
         assert "--display" in out and "sRGB" in out, command

@@ -211,7 +211,7 @@ def assert_warned(proc, says: Sequence[str], rc: int = 0) -> str:
 
 #: Commands a case may run inside the test process (``vislight.cli.main``, the console
 #: script's own function): no plugins (they would stay registered), not the app (Qt).
-IN_PROCESS = ("models", "render", "compare", "check", "cost", "scene")
+IN_PROCESS = ("models", "render", "compare", "check", "cost", "scene", "plot", "study", "materials")
 
 
 def in_process(argv: Sequence[str]) -> bool:
