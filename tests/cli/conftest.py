@@ -7,6 +7,8 @@ import subprocess
 import pytest
 
 from vislight import cli
+from vislight.models import Registry, guard
+from vislight.models import registry as registry_module
 
 
 @pytest.fixture
@@ -25,5 +27,24 @@ def run_cli(capfd):
             rc = exc.code
         out, err = capfd.readouterr()
         return subprocess.CompletedProcess(args, rc, out, err)
+
+    return run
+
+
+@pytest.fixture
+def run_cli_own_registry(run_cli, monkeypatch):
+    """``run_cli_own_registry(*args, cwd=None)``: :func:`run_cli` in ``cwd`` with a process-wide
+    registry of its own (the built-in models only), so that what ``--plugins`` registers is gone
+    after it."""
+
+    def run(*args, cwd=None):
+        with monkeypatch.context() as m:
+            m.setattr(registry_module, "_default", Registry().load_entry_points())
+            if cwd is not None:
+                m.chdir(cwd)
+            try:
+                return run_cli(*args)
+            finally:
+                guard.set_timeout(None)  # what --plugin-timeout set
 
     return run

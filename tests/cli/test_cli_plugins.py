@@ -1,11 +1,9 @@
-"""``--plugins DIR`` on every command (``check`` included) and the one plugin-folder set-up."""
+"""``--plugins DIR`` on every command (``check`` included) and the one plugin-folder set-up.
+The commands run in this process (``vislight.cli.main``), each with a registry of its own."""
 
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 
 import pytest
 
@@ -26,14 +24,6 @@ class Flat(LightingModel):
 """
 
 
-def run_cli(*args, cwd=None, env=None, timeout=120):
-    """The installed console script, as a user runs it."""
-    exe = os.path.join(os.path.dirname(sys.executable), "vislight")
-    return subprocess.run(
-        [exe, *map(str, args)], capture_output=True, text=True, timeout=timeout, cwd=cwd, env=env
-    )
-
-
 @pytest.fixture
 def plugin_dir(tmp_path):
     folder = tmp_path / "my-models"
@@ -44,8 +34,9 @@ def plugin_dir(tmp_path):
 
 @pytest.mark.gpu
 @pytest.mark.parametrize("where", ["after", "before"])
-def test_check_loads_plugins(plugin_dir, where):
+def test_check_loads_plugins(plugin_dir, where, run_cli_own_registry):
     """``vislight check --plugins DIR --model M`` (as the README tells plugin authors)."""
+    run_cli = run_cli_own_registry
     args = ["--model", "flat-file", "--kind", "light", "--size", "16"]
     if where == "after":
         proc = run_cli("check", "--plugins", plugin_dir, *args)
@@ -58,7 +49,7 @@ def test_check_loads_plugins(plugin_dir, where):
     assert "warning" not in proc.stderr, proc.stderr
 
 
-def test_check_help_lists_plugins():
+def test_check_help_lists_plugins(run_cli):
     proc = run_cli("check", "--help")
     assert proc.returncode == 0
     assert "--plugins DIR" in proc.stdout and "also load model plugins" in proc.stdout
@@ -74,9 +65,11 @@ def test_check_help_lists_plugins():
         ["compare", "--size", "8", "--out", "pair"],
     ],
 )
-def test_a_missing_plugin_folder_is_one_warning_line(tmp_path, plugin_dir, command):
+def test_a_missing_plugin_folder_is_one_warning_line(
+    tmp_path, plugin_dir, command, run_cli_own_registry
+):
     missing = tmp_path / "no-such-folder"
-    proc = run_cli(
+    proc = run_cli_own_registry(
         command[0], "--plugins", plugin_dir, "--plugins", missing, *command[1:], cwd=tmp_path
     )
     warnings = [l for l in proc.stderr.splitlines() if "warning" in l]
