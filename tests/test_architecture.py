@@ -10,6 +10,7 @@ import may defer, module and function sizes and private names.
 from __future__ import annotations
 
 import ast
+import functools
 import re
 import shutil
 import subprocess
@@ -40,6 +41,24 @@ LONG_ALLOWED: dict[str, str] = {
 }
 
 
+@functools.cache
+def parse(text: str) -> ast.Module:
+    """``ast.parse(text)``, once per text for the whole session (the tests here walk every
+    module several times; none changes a tree)."""
+    return ast.parse(text)
+
+
+def statements(tree: ast.AST):
+    """Every statement of ``tree``, nested ones too (an import is a statement, and a statement
+    is only ever inside another one, an ``except`` or a ``case``: the expressions, most of a
+    tree, are not walked)."""
+    for node in ast.iter_child_nodes(tree):
+        if isinstance(node, (ast.stmt, ast.excepthandler, ast.match_case)):
+            if isinstance(node, ast.stmt):
+                yield node
+            yield from statements(node)
+
+
 def module_name(path: Path) -> str:
     parts = list(path.relative_to(ROOT).with_suffix("").parts)
     if parts[-1] == "__init__":
@@ -53,10 +72,10 @@ def modules() -> dict[str, Path]:
 
 def imports(path: Path, name: str):
     """``(target, names, top_level, line)`` of every import statement in a module."""
-    tree = ast.parse(path.read_text())
+    tree = parse(path.read_text())
     is_pkg = path.name == "__init__.py"
     top = {id(n) for n in tree.body}
-    for node in ast.walk(tree):
+    for node in statements(tree):
         if isinstance(node, ast.Import):
             for a in node.names:
                 yield a.name, (), id(node) in top, node.lineno
@@ -171,7 +190,7 @@ def sizes(known: dict[str, Path]) -> dict[str, int]:
         text = path.read_text(encoding="utf-8")
         if (n := len(text.splitlines())) > MAX_MODULE_LINES:
             out[m] = n
-        for name, n in functions(ast.parse(text)):
+        for name, n in functions(parse(text)):
             if n > MAX_FUNCTION_LINES:
                 out[f"{m}:{name}"] = n
     return out
@@ -221,8 +240,8 @@ def test_no_private_name_is_imported_across_modules():
     ]
     bad = []
     for path in files:
-        tree = ast.parse(path.read_text())
-        for node in ast.walk(tree):
+        tree = parse(path.read_text())
+        for node in statements(tree):
             if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("vislight"):
                 for a in node.names:
                     if a.name.startswith("_") and not a.name.startswith("__"):
@@ -302,7 +321,7 @@ def _imported_by_tests() -> set[str]:
     ``from a.b import c`` where ``c`` may itself be a module), at any depth of the file."""
     out: set[str] = set()
     for path in (ROOT / "tests").rglob("*.py"):
-        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        for node in statements(parse(path.read_text(encoding="utf-8"))):
             if isinstance(node, ast.Import):
                 out.update(a.name for a in node.names)
             elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
