@@ -72,20 +72,13 @@ BLOCKING_IMPORTS = [
 
 
 @pytest.mark.bad_input
-@pytest.mark.parametrize(
-    "id,source,says",
-    [
-        pytest.param(*b, id=b[0], marks=[pytest.mark.gpu] if b[0] == "huge-glsl" else [])
-        for b in BLOCKING_IMPORTS
-    ],
-)
-def test_plugin_import_under_budget(id, source, says, ws, plugin_cli):
-    """Hung and exiting imports in a child; the too-large snippet (a schema error the
-    process survives) in this process, with ``--json``."""
+@pytest.mark.parametrize("id,source,says", BLOCKING_IMPORTS, ids=[b[0] for b in BLOCKING_IMPORTS])
+def test_plugin_import_under_budget(id, source, says, ws):
+    """Each in a child; the too-large snippet with ``--json`` (valid JSON after it)."""
     name = id.replace("-", "_")
     write_files(ws, {f"plugins/{name}.py": source, "plugins/zz_good.py": twin("return 1.0")})
     if id == "huge-glsl":
-        proc = plugin_cli(MODELS, **FAST)
+        proc = run(MODELS, ws, **FAST)
         names = {m["name"] for m in json.loads(proc.stdout)}
     else:
         proc = run(LISTING, ws, **FAST)
