@@ -4,9 +4,6 @@ the metrics computed by hand from the two renders' ``--raw`` outputs."""
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -14,12 +11,6 @@ import pytest
 from vislight import cli
 
 SCENE = ["--mesh", "sphere", "--size", "64x48", "--ambient", "0.2"]
-
-
-def run_cli(*args, timeout=120):
-    """The installed console script, as a user runs it."""
-    exe = os.path.join(os.path.dirname(sys.executable), "vislight")
-    return subprocess.run([exe, *args], capture_output=True, text=True, timeout=timeout)
 
 
 def metrics_by_hand(left, right, region):
@@ -35,7 +26,7 @@ def metrics_by_hand(left, right, region):
     }
 
 
-def test_the_json_holds_the_metrics_of_the_two_renders(tmp_path):
+def test_the_json_holds_the_metrics_of_the_two_renders(tmp_path, run_cli):
     out = tmp_path / "m.json"
     diff = tmp_path / "d.npy"
     proc = run_cli("compare", "--left", "lambert", "--right", "oren-nayar", *SCENE,
