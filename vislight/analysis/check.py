@@ -10,7 +10,8 @@ For every model (built-in or third-party) and every case of
   values. A row passes when GPU and NumPy values are finite and non-negative,
   every GPU value is within :func:`~vislight.analysis.hardcases.allowed_difference`
   of NumPy, and no sweep has a jump (:func:`~vislight.analysis.hardcases.sweep_jumps`,
-  float64).
+  float64; all cases of a setting bisected together,
+  :func:`~vislight.analysis.hardcases.sweep_jumps_of_cases`).
 * ``geometry`` and ``light`` rows (:func:`check_scenes`): the scene is rendered
   through VTK (the whole shading equation, orthographic front view, float
   framebuffer) and compared with :func:`vislight.shaders.equation.shade` per pixel.
@@ -287,8 +288,12 @@ def check_directions(
         sd, ss = hc.perturbation_sensitivity(model, n32, l32, v32, p, reps=reps, rel=rel)
         dg, sg = gpu.evaluate(model, n32, l32, v32, p)
         prow = Row(model.name, "parameter", pname)
+        sls = [slice(offsets[i], offsets[i + 1]) for i in range(len(names))]
+        jumps = hc.sweep_jumps_of_cases(
+            model, p, [samples[c] for c in names], [(d64[sl], s64[sl]) for sl in sls]
+        )
         for i, c in enumerate(names):
-            sl = slice(offsets[i], offsets[i + 1])
+            sl = sls[i]
             case = _Case(
                 model,
                 pname,
@@ -300,7 +305,7 @@ def check_directions(
                 (dref[sl], sref[sl]),
                 (dg[sl], sg[sl]),
                 (hc.allowed_difference(dref[sl], sd[sl]), hc.allowed_difference(sref[sl], ss[sl])),
-                hc.sweep_jumps(model, p, samples[c], (d64[sl], s64[sl])),
+                jumps[i],
             )
             row = _case_row(case, discontinuous)
             if not row.ok:

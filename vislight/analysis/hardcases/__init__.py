@@ -67,6 +67,7 @@ from vislight.analysis.hardcases.sweeps import (
     allowed_difference,
     perturbation_sensitivity,
     sweep_jumps,
+    sweep_jumps_of_cases,
 )
 
 __all__ = [
@@ -81,6 +82,7 @@ __all__ = [
     "parameter_settings",
     "direction_samples",
     "sweep_jumps",
+    "sweep_jumps_of_cases",
     "perturbation_sensitivity",
     "allowed_difference",
     "bounded_error",

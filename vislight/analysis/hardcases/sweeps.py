@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -14,6 +14,7 @@ __all__ = [
     "BISECTIONS",
     "SUSPECTS",
     "sweep_jumps",
+    "sweep_jumps_of_cases",
     "perturbation_sensitivity",
     "RTOL",
     "allowed_difference",
@@ -54,37 +55,87 @@ def sweep_jumps(
     (float, float)
         The largest jump of ``D`` and of ``S``.
     """
+    return sweep_jumps_of_cases(model, values, [samples], None if terms is None else [terms])[0]
+
+
+def _suspects(samples: Samples, f: np.ndarray) -> np.ndarray:
+    """Indices ``i`` of the suspect steps ``f[i] -> f[i + 1]`` on the sweeps of ``samples``."""
+    idx = []
+    for a, b in samples.sweeps:
+        steps = np.abs(np.diff(f[a:b]))
+        top = np.argsort(steps)[-SUSPECTS:]
+        idx.extend(a + top[steps[top] > 0])
+    return np.asarray(idx, dtype=np.intp)
+
+
+def sweep_jumps_of_cases(
+    model: type[LightingModel],
+    values: Mapping[str, Any] | None,
+    samples: Sequence[Samples],
+    terms: Sequence[tuple[np.ndarray, np.ndarray]] | None = None,
+) -> list[tuple[float, float]]:
+    """:func:`sweep_jumps` of several sample sets under one parameter setting, bisected together.
+
+    The same numbers as ``[sweep_jumps(model, values, s, t) for s, t in zip(samples, terms)]``:
+    every suspect step of every set and of both terms is bisected in one batch, so that the
+    model is evaluated :data:`BISECTIONS` times in all, not ``2 x`` :data:`BISECTIONS` times
+    per set.
+
+    Parameters
+    ----------
+    model : LightingModel subclass
+    values : mapping or None
+        The parameter setting.
+    samples : sequence of Samples
+        The sample sets (direction cases) whose sweeps are searched.
+    terms : sequence of (D, S), optional
+        The model's values on each set's samples (default: evaluated here).
+
+    Returns
+    -------
+    list of (float, float)
+        The largest jump of ``D`` and of ``S`` of each set.
+    """
     p = model.resolve(values)
-    d, s = terms if terms is not None else model.evaluate(samples.n, samples.l, samples.v, p)
-    out = []
-    for which, f in enumerate((d, s)):
-        idx = []
-        for a, b in samples.sweeps:
-            steps = np.abs(np.diff(f[a:b]))
-            top = np.argsort(steps)[-SUSPECTS:]
-            idx.extend(a + top[steps[top] > 0])
-        if not idx:
-            out.append(0.0)
-            continue
-        i = np.asarray(idx)
-        A = [x[i] for x in (samples.n, samples.l, samples.v)]
-        B = [x[i + 1] for x in (samples.n, samples.l, samples.v)]
-        fa, fb = f[i].copy(), f[i + 1].copy()
-        initial = np.abs(fb - fa)
-        for _ in range(BISECTIONS):
-            M = [_midpoint(x, y) for x, y in zip(A, B)]
-            fm = model.evaluate(*M, p)[which]
-            left = np.abs(fm - fa) >= np.abs(fb - fm)
-            for k in range(3):
-                B[k] = np.where(left[:, None], M[k], B[k])
-                A[k] = np.where(left[:, None], A[k], M[k])
-            fb = np.where(left, fm, fb)
-            fa = np.where(left, fa, fm)
-        left_over = np.abs(fb - fa)
-        floor = 1e-6 * max(1.0, float(np.max(np.abs(f))))
-        jump = np.where((left_over > 0.5 * initial) & (left_over > floor), left_over, 0.0)
-        out.append(float(np.max(jump)))
-    return out[0], out[1]
+    if terms is None:
+        terms = [model.evaluate(s.n, s.l, s.v, p) for s in samples]
+    A: list[list[np.ndarray]] = [[], [], []]
+    B: list[list[np.ndarray]] = [[], [], []]
+    fa, fb, which, group, floors = [], [], [], [], []
+    for k, (s, ds) in enumerate(zip(samples, terms)):
+        for w, f in enumerate(ds):
+            i = _suspects(s, f)
+            for x, lo, hi in zip((s.n, s.l, s.v), A, B):
+                lo.append(x[i])
+                hi.append(x[i + 1])
+            fa.append(f[i])
+            fb.append(f[i + 1])
+            which.append(np.full(len(i), w))
+            group.append(np.full(len(i), 2 * k + w))
+            floors.append(1e-6 * max(1.0, float(np.max(np.abs(f)))) if f.size else 1e-6)
+    out = np.zeros(2 * len(samples))
+    if not sum(len(x) for x in fa):
+        return [(float(out[2 * k]), float(out[2 * k + 1])) for k in range(len(samples))]
+    A = [np.concatenate(x) for x in A]
+    B = [np.concatenate(x) for x in B]
+    fa, fb = np.concatenate(fa), np.concatenate(fb)
+    which, group = np.concatenate(which), np.concatenate(group)
+    initial = np.abs(fb - fa)
+    for _ in range(BISECTIONS):
+        M = [_midpoint(x, y) for x, y in zip(A, B)]
+        dm, sm = model.evaluate(*M, p)
+        fm = np.where(which == 0, dm, sm)
+        left = np.abs(fm - fa) >= np.abs(fb - fm)
+        for k in range(3):
+            B[k] = np.where(left[:, None], M[k], B[k])
+            A[k] = np.where(left[:, None], A[k], M[k])
+        fb = np.where(left, fm, fb)
+        fa = np.where(left, fa, fm)
+    left_over = np.abs(fb - fa)
+    floor = np.asarray(floors)[group]
+    jump = np.where((left_over > 0.5 * initial) & (left_over > floor), left_over, 0.0)
+    np.maximum.at(out, group, jump)
+    return [(float(out[2 * k]), float(out[2 * k + 1])) for k in range(len(samples))]
 
 
 # ----------------------------------------------------------------------
