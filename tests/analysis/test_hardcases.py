@@ -167,20 +167,52 @@ def test_parameter_settings_for_a_third_party_schema():
         Odd.resolve(values)  # every setting is valid
 
 
+@pytest.fixture(scope="module")
+def numpy_hard_cases(samples):
+    """What test_numpy_finite_non_negative_continuous asserts, per model, computed once for all
+    of its cases: ``[name][case]`` is a list of ``(label, [(finite, non-negative)] x 4, jD,
+    jS)`` per parameter setting (D and S on float64 and on float32-rounded inputs). Each setting
+    evaluates the model once on every case's samples together and bisects every case's sweeps
+    together (:func:`vislight.analysis.hardcases.sweep_jumps_of_cases`: the same numbers as
+    :func:`~vislight.analysis.hardcases.sweep_jumps` case by case)."""
+    names = list(samples)
+    stops = np.cumsum([0] + [len(samples[c]) for c in names])
+    sl = [slice(a, b) for a, b in zip(stops[:-1], stops[1:])]
+    n, l, v = (np.concatenate([getattr(samples[c], x) for c in names]) for x in "nlv")
+    f32 = [a.astype(np.float32).astype(np.float64) for a in (n, l, v)]
+    out = {}
+
+    def of(name):
+        if name in out:
+            return out[name]
+        m = get(name)
+        by_case = {c: [] for c in names}
+        for label, values in hc.parameter_settings(m):
+            d64, s64 = m.evaluate(n, l, v, values)
+            d32, s32 = m.evaluate(*f32, values)
+            jumps = hc.sweep_jumps_of_cases(
+                m, values, [samples[c] for c in names], [(d64[k], s64[k]) for k in sl]
+            )
+            for c, k, (jd, js) in zip(names, sl, jumps):
+                flags = [
+                    (bool(np.isfinite(t[k]).all()), bool((t[k] >= 0).all()))
+                    for t in (d64, s64, d32, s32)
+                ]
+                by_case[c].append((label, flags, jd, js))
+        out[name] = by_case
+        return by_case
+
+    return of
+
+
 @pytest.mark.parametrize("name", BUILTINS)
 @pytest.mark.parametrize("case", CASE_NAMES)
-def test_numpy_finite_non_negative_continuous(samples, name, case):
+def test_numpy_finite_non_negative_continuous(numpy_hard_cases, name, case):
     """Every parameter setting: finite, >= 0, no jump on any sweep (float64 and float32 inputs)."""
-    m = get(name)
-    s = samples[case]
-    f32 = [a.astype(np.float32).astype(np.float64) for a in (s.n, s.l, s.v)]
-    for label, values in hc.parameter_settings(m):
-        for inputs in ((s.n, s.l, s.v), f32):
-            d, sp = m.evaluate(*inputs, values)
-            for t in (d, sp):
-                assert np.isfinite(t).all(), (label, case)
-                assert (t >= 0).all(), (label, case)
-        jd, js = hc.sweep_jumps(m, values, s)
+    for label, flags, jd, js in numpy_hard_cases(name)[case]:
+        for finite, non_negative in flags:
+            assert finite, (label, case)
+            assert non_negative, (label, case)
         assert jd == 0.0 and js == 0.0, f"{name} {label}: jump D {jd:.3g}, S {js:.3g} in {case}"
 
 
