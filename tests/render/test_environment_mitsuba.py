@@ -23,6 +23,10 @@ from vislight.scene.environment import Environment  # noqa: E402
 
 pytestmark = pytest.mark.gpu
 SIZE = (32, 32)
+#: Mitsuba's samples per pixel under the gradient map (its noise ~0.008 relative RMSE): noise in
+#: the reference only adds to the error ours is measured with, so fewer samples make the 2 %
+#: bound harder to meet, not easier (1024 took four times as long for a noise of ~0.004).
+GRADIENT_SPP = 256
 
 
 @pytest.fixture(scope="module")
@@ -67,7 +71,7 @@ def rel_rmse(a, b, mask):
 def test_lambert_matches_mitsuba_diffuse_under_a_rotated_gradient(r32, cache, gradient_exr):
     path = gradient_exr
     scene = scene_of("lambert", Environment("file", file=path, rotate=35.0, intensity=0.7))
-    ref = reference(scene, cache, 1024)
+    ref = reference(scene, cache, GRADIENT_SPP)
     r32.load(scene, markers=False)
     ours = render_converged(r32, 1).linear
     inside = ref.coverage > 0.999
@@ -107,7 +111,7 @@ def test_monte_carlo_converges_to_mitsuba_with_samples(r32, cache, gradient_exr)
     but for the model: Mitsuba's reference is the same diffuse one, from the cache.)"""
     env = Environment("file", file=gradient_exr, rotate=35.0, intensity=0.7)
     scene = scene_of("oren-nayar", env, {"sigma": 0.0})
-    ref = reference(scene, cache, 1024)
+    ref = reference(scene, cache, GRADIENT_SPP)
     inside = ref.coverage > 0.999
     r32.load(scene, markers=False)
     errors = [rel_rmse(render_converged(r32, n).linear, ref.image, inside) for n in (1, 4, 16, 256)]
