@@ -285,7 +285,9 @@ def check_directions(
         d64, s64 = model.evaluate(n, l, v, p)
         dref, sref = model.evaluate(n32, l32, v32, p)
         rel, reps = DISCONTINUOUS_PERTURBATION if discontinuous else (2.0**-21, 2)
-        sd, ss = hc.perturbation_sensitivity(model, n32, l32, v32, p, reps=reps, rel=rel)
+        sd, ss = hc.perturbation_sensitivity(
+            model, n32, l32, v32, p, reps=reps, rel=rel, terms=(dref, sref)
+        )
         dg, sg = gpu.evaluate(model, n32, l32, v32, p)
         prow = Row(model.name, "parameter", pname)
         sls = [slice(offsets[i], offsets[i + 1]) for i in range(len(names))]

@@ -141,7 +141,15 @@ def sweep_jumps_of_cases(
 # ----------------------------------------------------------------------
 # GPU vs NumPy tolerance
 def perturbation_sensitivity(
-    model: type[LightingModel], n, l, v, values, reps: int = 2, rel: float = 2.0**-21, seed: int = 0
+    model: type[LightingModel],
+    n,
+    l,
+    v,
+    values,
+    reps: int = 2,
+    rel: float = 2.0**-21,
+    seed: int = 0,
+    terms: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """How much ``(D, S)`` move when the inputs move by a few float32 ulps.
 
@@ -149,10 +157,11 @@ def perturbation_sensitivity(
     (random signs, ``rel`` = 4 float32 ulps), ``reps`` times; returns the
     largest change of ``D`` and of ``S``. Where a formula is steep (a highlight
     of shininess 10 000, Ward's alpha = 1e-4) float32 rounding inside the GPU
-    moves the result by about this much.
+    moves the result by about this much. ``terms``: the model's ``(D, S)`` at
+    ``n, l, v`` where the caller has them already (default: evaluated here).
     """
     rng = np.random.default_rng(seed)
-    d0, s0 = model.evaluate(n, l, v, values)
+    d0, s0 = terms if terms is not None else model.evaluate(n, l, v, values)
     sd, ss = np.zeros_like(d0), np.zeros_like(s0)
     for _ in range(reps):
         pert = [a * (1.0 + rel * rng.choice([-1.0, 1.0], size=a.shape)) for a in (n, l, v)]
