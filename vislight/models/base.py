@@ -653,8 +653,15 @@ class LightingModel:
         shape = np.broadcast_shapes(n.shape, l.shape, v.shape)[:-1]
         p = cls.resolve(values)
 
+        frames: list[dict] = []
+
         def kw(m) -> dict:
-            return _frame_kw(m, n, shape, t)
+            if "tangent-frame" not in (m.needs or ()):
+                return {}
+            if not frames:  # the frame once per call (a copy for the second term)
+                frames.append(_frame_kw(m, n, shape, t))
+                return frames[0]
+            return {"t": frames[0]["t"].copy()}
 
         dm = cls if "diffuse" in cls.terms else cls.diffuse_model
         with plugin_call(cls, f"{cls.__name__}.evaluate()"):  # the twin under its budget

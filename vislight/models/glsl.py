@@ -347,9 +347,13 @@ def vl_tangent(n: np.ndarray, axis) -> np.ndarray:
     n = np.asarray(n, dtype=np.float64)
     axis = np.broadcast_to(np.asarray(axis, dtype=np.float64), n.shape)
     t = axis - n * dot(n, axis)[..., None]
-    alt = np.where((np.abs(n[..., 0]) < 0.9)[..., None], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0])
-    t = np.where((dot(t, t) < 1e-8)[..., None], alt - n * dot(n, alt)[..., None], t)
-    return t / np.linalg.norm(t, axis=-1, keepdims=True)
+    short = dot(t, t) < 1e-8
+    if np.any(short):  # the fallback axis, only where it is needed
+        ns = n[short] if n.ndim > 1 else n
+        alt = np.where((np.abs(ns[..., 0]) < 0.9)[..., None], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0])
+        t[short] = alt - ns * dot(ns, alt)[..., None]
+    # |t| as np.linalg.norm sums the squares, in the same order
+    return t / np.sqrt(dot(t, t))[..., None]
 
 
 #: Old name of :func:`vl_safe_normalize` (kept for existing plugins).
