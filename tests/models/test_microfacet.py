@@ -174,10 +174,11 @@ def test_every_combination_on_the_gpu_equals_numpy(vislight_gpu):
     """All 54 variants compiled and run on the hard direction cases at the default values."""
     n, l, v = samples()
     for values in COMBOS:
-        _, want = Microfacet.evaluate(n, l, v, values)
+        terms = Microfacet.evaluate(n, l, v, values)
+        want = terms[1]
         _, got = vislight_gpu.evaluate(Microfacet, n, l, v, values)
         assert np.all(np.isfinite(got)) and np.all(got >= 0), values
-        _, sens = hc.perturbation_sensitivity(Microfacet, n, l, v, values)
+        _, sens = hc.perturbation_sensitivity(Microfacet, n, l, v, values, terms=terms)
         over = np.abs(got - want) - hc.allowed_difference(want, sens)  # vislight check's
         assert float(np.max(over)) <= 0.0, (values, float(np.max(over)))
 
