@@ -19,7 +19,9 @@ float32 and evaluate the NumPy reference on the same rounded values.
 
 from __future__ import annotations
 
+import hashlib
 import re
+from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -35,6 +37,8 @@ from vislight.shaders.compose import compose, parse_compile_log
 
 __all__ = ["GPUEvaluator", "TERM_EXPRESSIONS"]
 
+#: Quad meshes (one per render of up to ``size`` samples) kept for inputs evaluated again.
+QUAD_CACHE = 4
 #: GLSL expressions of the two terms, in the order of :meth:`GPUEvaluator.evaluate`'s result.
 TERM_EXPRESSIONS = {"diffuse": "vl_diffuse(n, l, v)", "specular": "vl_specular(n, l, v)"}
 
@@ -90,6 +94,7 @@ class GPUEvaluator(FloatWindow):
         self._shown = None
         self.renders = 0
         self._textures = ModelTextures()  # the models' own textures (one per sampler)
+        self._poly_cache: OrderedDict[bytes, tuple[Any, np.ndarray, np.ndarray]] = OrderedDict()
 
     @property
     def capacity(self) -> int:
@@ -152,6 +157,23 @@ class GPUEvaluator(FloatWindow):
                 self.renderer.RemoveActor(self._shown)
             self.renderer.AddActor(actor)
             self._shown = actor
+
+    def _cached_quads(self, n: np.ndarray, l: np.ndarray, v: np.ndarray):
+        """:meth:`_quads`, the same object for the same inputs as one of the last few calls
+        (the hard-case checks evaluate one set of directions under every parameter setting)."""
+        digest = hashlib.blake2b(digest_size=16)
+        for a in (n, l, v):
+            digest.update(str(a.shape).encode())
+            digest.update(np.ascontiguousarray(a, dtype=np.float32).tobytes())
+        key = digest.digest()
+        if key in self._poly_cache:
+            self._poly_cache.move_to_end(key)
+            return self._poly_cache[key]
+        made = self._quads(n, l, v)
+        self._poly_cache[key] = made
+        while len(self._poly_cache) > QUAD_CACHE:
+            self._poly_cache.popitem(last=False)
+        return made
 
     def _quads(self, n: np.ndarray, l: np.ndarray, v: np.ndarray):
         import pyvista as pv
@@ -234,7 +256,7 @@ class GPUEvaluator(FloatWindow):
             stop = min(start + self.capacity, total)
             if stop <= start:
                 break
-            poly, x, y = self._quads(*(a[start:stop] for a in flat))
+            poly, x, y = self._cached_quads(*(a[start:stop] for a in flat))
             mapper.SetInputData(poly)
             with vtkerrors.collect() as messages:
                 self.window.Render()
@@ -268,4 +290,5 @@ class GPUEvaluator(FloatWindow):
     # ------------------------------------------------------------------
     def close(self) -> None:
         self._actors.clear()
+        self._poly_cache.clear()
         super().close()
