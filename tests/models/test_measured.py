@@ -87,6 +87,29 @@ def test_the_material_renders_as_measured_and_tint_and_scale_scale_it():
     assert Measured.uses_material == ()
 
 
+def test_a_remembered_brdf_is_the_one_computed_again():
+    """measured_rgb remembers a neural material's f for the next call at equal directions (a
+    fit's every value of scale): equal arrays hit (not only the same objects) and give the
+    numbers computed afresh; another material or other directions are computed."""
+    from vislight.models import measured
+
+    rng = np.random.default_rng(4)
+    n = np.array([0.0, 0.0, 1.0])
+    l, v = _hemisphere(rng, 64), _hemisphere(rng, 64)
+    measured._memo.clear()
+    fresh = {m: measured_data.material_brdf(m, n, l, v) for m in MATERIALS[:3]}
+    for m in MATERIALS[:3]:  # computed, then remembered (copies of the arrays: equal, new)
+        for ll, vv in ((l, v), (l.copy(), v.copy())):
+            got = measured.measured_rgb(m, n, ll, vv, (1.0, 0.5, 2.0), 0.5)
+            want = fresh[m] * (np.pi * l[:, 2:]) * (0.5 * np.array([1.0, 0.5, 2.0]))
+            np.testing.assert_array_equal(got, want)
+    assert len(measured._memo) == 3
+    swapped = measured.measured_rgb(MATERIALS[0], n, v, l)  # l and v exchanged: computed
+    want = measured_data.material_brdf(MATERIALS[0], n, v, l) * (np.pi * v[:, 2:])
+    np.testing.assert_array_equal(swapped, want)
+    assert len(measured._memo) == 4
+
+
 @pytest.fixture(scope="module")
 def direction_samples():
     return hc.direction_samples()

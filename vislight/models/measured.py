@@ -3,6 +3,9 @@ user's own raw MERL tables (looked up per fragment in a float texture)."""
 
 from __future__ import annotations
 
+import hashlib
+import threading
+from collections import OrderedDict
 from functools import lru_cache
 
 import numpy as np
@@ -21,17 +24,40 @@ DEFAULT_MATERIAL = "gold-metallic-paint"
 MAX_EXPONENT = measured_data.MAX_EXPONENT
 
 
-def _glsl() -> str:
-    """The snippet: the network unrolled (constant indices into ``u_nbrdf``, the layout of
-    :func:`vislight.models.measured_data.pack_weights`), evaluated at ``d`` and ``d'`` at once."""
+#: Marks a loop that runs every iteration (a constant trip count) for the instruction counts
+#: (:mod:`vislight.shaders.spirv`): glslang compiles for SPIR-V with ``GL_SPIRV`` defined, and
+#: there the loop is unrolled before counting (``[[unroll]]``), so that it counts the work the
+#: GPU does; the GPU's own compiler sees a plain loop.
+_UNROLL_FOR_COUNTS = """\
+#ifdef GL_SPIRV
+#extension GL_EXT_control_flow_attributes : require
+#define VL_MEASURED_UNROLL [[unroll]]
+#else
+#define VL_MEASURED_UNROLL
+#endif"""
+
+
+def _network_glsl() -> list[str]:
+    """``measured_net``: the network (the layout of
+    :func:`vislight.models.measured_data.pack_weights` in ``u_nbrdf``), evaluated at ``d`` and
+    ``d'`` at once.
+
+    The first layer is unrolled (constant indices); the second and the output layer are a loop
+    over the second layer's 21 neurons (computed indices): llvmpipe compiled the network fully
+    unrolled in ~12 s of CPU for each variant (textures, lights, the environment), the loop in
+    under 1 s, for the same arithmetic. The instruction counts see the loop unrolled
+    (``VL_MEASURED_UNROLL``): every iteration runs.
+    """
 
     def w(i: int) -> str:  # vec4 i of the packed weights
         return "vec4(" + ", ".join(f"u_nbrdf[{4 * i + c}]" for c in range(4)) + ")"
 
+    out = 42 + 126  # vec4 index of the output layer
     lines = [
         "// The measured material's neural BRDF (vislight.models.nbrdf): 6 -> 21 -> 21 -> 3,",
         "// weights in u_nbrdf, evaluated at d and at d' = (-dx, -dy, dz) and averaged.",
         "// p = (sin theta_h, cos theta_h, dz, 1), q = (dx, dy).",
+        _UNROLL_FOR_COUNTS,
         "vec3 measured_net(vec4 p, vec2 q) {",
     ]
     body = []
@@ -46,21 +72,32 @@ def _glsl() -> str:
             comps = ", ".join(f"s{j} {sign} t{j}" for j in js)
             body.append(f"  vec4 a{tag}{k} = max(vec4({comps}), 0.0);")
         body.append(f"  vec4 a{tag}5 = vec4(max(s20 {sign} t20, 0.0), 1.0, 0.0, 0.0);")
+
+    # the output biases (input 21 of the output layer holds 1)
+    bias = ", ".join(f"u_nbrdf[{4 * (out + 6 * o) + 21}]" for o in range(3))
+    body.append(f"  vec3 yp = vec3({bias});")
+    body.append("  vec3 ym = yp;")
+    body.append("  // neuron j of the second layer and its share of the output layer")
+    body.append("  VL_MEASURED_UNROLL for (int j = 0; j < 21; ++j) {")
+    body.append("    int i = 4 * (42 + 6 * j);")
+    for k in range(6):
+        comps = ", ".join(f"u_nbrdf[i + {4 * k + c}]" for c in range(4))
+        body.append(f"    vec4 w{k} = vec4({comps});")
     for tag in ("p", "m"):
-        for j in range(21):
-            base = 42 + 6 * j
-            terms = " + ".join(f"dot(a{tag}{k}, {w(base + k)})" for k in range(6))
-            body.append(f"  float z{tag}{j} = {terms};")
-        for k in range(5):
-            comps = ", ".join(f"z{tag}{j}" for j in range(4 * k, 4 * k + 4))
-            body.append(f"  vec4 b{tag}{k} = max(vec4({comps}), 0.0);")
-        body.append(f"  vec4 b{tag}5 = vec4(max(z{tag}20, 0.0), 1.0, 0.0, 0.0);")
-        outs = []
-        for o in range(3):
-            base = 42 + 126 + 6 * o
-            outs.append(" + ".join(f"dot(b{tag}{k}, {w(base + k)})" for k in range(6)))
-        body.append(f"  vec3 y{tag} = vec3({', '.join(outs)});")
+        terms = " + ".join(f"dot(a{tag}{k}, w{k})" for k in range(6))
+        body.append(f"    float z{tag} = {terms};")
+    wo = ", ".join(f"u_nbrdf[{4 * (out + 6 * o)} + j]" for o in range(3))
+    body.append(f"    vec3 wo = vec3({wo});")
+    body.append("    yp += max(zp, 0.0) * wo;")
+    body.append("    ym += max(zm, 0.0) * wo;")
+    body.append("  }")
+    for tag in ("p", "m"):
         body.append(f"  vec3 f{tag} = max(exp(min(y{tag}, {MAX_EXPONENT:.1f})) - 1.0, vec3(0.0));")
+    return lines + body + ["  return 0.5 * (fp + fm);", "}"]
+
+
+def _glsl() -> str:
+    """The snippet: :func:`_network_glsl`, the MERL lookup, the frame of ``(l, v)``, the terms."""
     frame = [
         "vec3 measured_f(vec3 n, vec3 l, vec3 v) {",
         "  vec3 h = vl_safe_normalize(l + v, n);",
@@ -97,7 +134,7 @@ def _glsl() -> str:
         "  return f;",
         "}",
     ]
-    lines += body + ["  return 0.5 * (fp + fm);", "}", merl_table.GLSL_LOOKUP] + frame
+    lines = _network_glsl() + [merl_table.GLSL_LOOKUP] + frame
     lines += [
         "vec3 vl_diffuse_rgb(vec3 n, vec3 l, vec3 v) {",
         "  float cl = dot(n, l);",
@@ -143,6 +180,44 @@ def _table_texture(name: str) -> np.ndarray:
     return _atlas(str(m.path), measured_data.material_digest(m))
 
 
+#: Samples (rows of ``n``, ``l``, ``v``) up to which :func:`measured_rgb` keeps a neural
+#: material's ``f`` for the next call at the same directions, and how many it keeps.
+MEMO_ROWS = 1 << 16
+MEMO_ENTRIES = 8
+_memo: OrderedDict[tuple[str, bytes], np.ndarray] = OrderedDict()
+_memo_lock = threading.Lock()
+
+
+def _material_f(name: str | measured_data.Material, n, l, v) -> np.ndarray:
+    """``f`` of :func:`vislight.models.measured_data.material_brdf`, remembered for the last
+    :data:`MEMO_ENTRIES` (material, directions) of a neural material: a fit evaluates the same
+    directions at every value of ``scale`` (the network ran ~130 times per material where
+    once gives the same numbers). Keyed by the material's weights digest and a hash of the
+    arrays (bytes and shapes), so that equal inputs, not the same objects, hit."""
+    m = name if isinstance(name, measured_data.Material) else measured_data.material(name)
+    arrays = [np.asarray(a, dtype=np.float64) for a in (n, l, v)]
+    shape = np.broadcast_shapes(*(a.shape for a in arrays))
+    if m.path is not None or int(np.prod(shape[:-1])) > MEMO_ROWS:
+        return measured_data.material_brdf(m, n, l, v)
+    h = hashlib.blake2b(digest_size=16)
+    for a in arrays:
+        h.update(repr(a.shape).encode())
+        h.update(np.ascontiguousarray(a).tobytes())
+    key = (measured_data.material_digest(m), h.digest())
+    with _memo_lock:
+        f = _memo.get(key)
+        if f is not None:
+            _memo.move_to_end(key)
+            return f
+    f = measured_data.material_brdf(m, *arrays)
+    f.setflags(write=False)
+    with _memo_lock:
+        _memo[key] = f
+        while len(_memo) > MEMO_ENTRIES:
+            _memo.popitem(last=False)
+    return f
+
+
 def measured_rgb(
     name: str | measured_data.Material, n, l, v, tint=(1.0, 1.0, 1.0), scale: float = 1.0
 ) -> np.ndarray:
@@ -166,7 +241,7 @@ def measured_rgb(
         :func:`vislight.models.measured_data.brdf`, or a MERL table's lookup
         (:func:`vislight.models.measured_data.material_brdf`).
     """
-    f = measured_data.material_brdf(name, n, l, v)
+    f = _material_f(name, n, l, v)
     cl = dot(np.asarray(n, dtype=np.float64), np.asarray(l, dtype=np.float64))
     factor = float(scale) * np.asarray(tint, dtype=np.float64)
     return f * (np.pi * np.maximum(cl, 0.0))[..., None] * factor
@@ -278,7 +353,8 @@ class Measured(LightingModel):
     :attr:`~vislight.models.base.LightingModel.rgb_terms`); there is no specular term.
 
     The network ``6 -> 21 (ReLU) -> 21 (ReLU) -> 3``, ``max(exp(x) - 1, 0)``, is
-    unrolled in the fragment shader; its 675 weights are the data array
+    evaluated in the fragment shader (the first layer unrolled, then a loop over the second
+    layer's neurons: it compiles in a twelfth of the time); its 675 weights are the data array
     ``u_nbrdf`` (744 floats, read as 186 vec4s; re-uploaded when ``material`` changes:
     no recompile). A user material (a raw MERL table added with ``vislight materials
     --add``, :mod:`vislight.models.user_materials`) is its table instead, by the MERL

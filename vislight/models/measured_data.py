@@ -233,8 +233,13 @@ def data_path() -> Path:
         ``assets/measured/nbrdf.npz``.
     """
     env = os.environ.get("VISLIGHT_ASSETS")
-    base = Path(env) if env else Path(__file__).resolve().parents[2] / "assets"
+    base = Path(env) if env else _REPOSITORY_ASSETS
     return base / "measured" / "nbrdf.npz"
+
+
+#: The repository's assets folder, resolved once (:func:`data_path` is called for every
+#: evaluation of a material: resolving the path each time was a quarter of a fit's time).
+_REPOSITORY_ASSETS = Path(__file__).resolve().parents[2] / "assets"
 
 
 def weights_digest(weights: Mapping[str, np.ndarray]) -> str:
