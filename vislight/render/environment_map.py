@@ -348,7 +348,14 @@ class EnvironmentMap:
         :data:`IRRADIANCE_ROWS` x twice as many (``rows x cols x 3`` float32, laid out and looked up
         as the radiance is). Midpoint rule over :data:`IRRADIANCE_QUADRATURE_WIDTH` x half as many
         cells, each ``sin(theta) dtheta dphi``, the radiance there Mitsuba's bilinear one of the map
-        (box-filtered to at most that many columns first)."""
+        (box-filtered to at most that many columns first).
+
+        The sum is computed as a convolution: ``n.w = sin(theta_n) sin(theta_w) cos(phi_n -
+        phi_w) + cos(theta_n) cos(theta_w)`` depends on the azimuths through their difference
+        alone, and the normals' azimuths fall on every other cell's (the quadrature has twice the
+        normals' columns), so each row of normals is a circular convolution over azimuth of
+        ``max(n.w, 0)`` with each row of cells, done by FFT: the very sum over every normal and
+        cell (up to float64 rounding), in milliseconds rather than seconds."""
         if self._irradiance is None:
             img = self.radiance.astype(np.float64)
             h, w, _ = img.shape
@@ -360,21 +367,29 @@ class EnvironmentMap:
             u = (np.arange(qw) + 0.5) / qw
             v = (np.arange(qh) + 0.5) / qh
             d = directions(u[None, :], v[:, None])
-            radiance = self._bilinear(img, *lat_long(d)).reshape(-1, 3)
+            radiance = self._bilinear(img, *lat_long(d))  # (qh, qw, 3)
             wt = np.sin(v * math.pi) * (math.pi / qh) * (2 * math.pi / qw)
-            wt = np.broadcast_to(wt[:, None], (qh, qw)).reshape(-1)
-            lw = radiance * wt[:, None] / math.pi
-            d = d.reshape(-1, 3)
+            lw = radiance * (wt / math.pi)[:, None, None]
             rows = IRRADIANCE_ROWS
-            nu = (np.arange(2 * rows) + 0.5) / (2 * rows)
-            nv = np.arange(rows) / (rows - 1)
-            normals = directions(nu[None, :], nv[:, None]).reshape(-1, 3)
-            out = np.empty((len(normals), 3))
-            step = max(1, 4_000_000 // len(d))
-            for k in range(0, len(normals), step):
-                cos = np.maximum(normals[k : k + step] @ d.T, 0.0)
-                out[k : k + step] = cos @ lw
-            self._irradiance = out.reshape(rows, 2 * rows, 3).astype(np.float32)
+            cols = 2 * rows
+            ratio = qw // cols  # normal column i's azimuth is cell column ratio * i's + shift
+            assert ratio * cols == qw, "the quadrature's columns: a multiple of the normals'"
+            theta_n = np.arange(rows) / (rows - 1) * math.pi
+            theta_w = v * math.pi
+            # cos(phi_n - phi_w) for normal column i and cell column k, m = ratio * i - k (mod qw)
+            shift = (ratio - 1) / 2  # (i + 1/2) ratio - (k + 1/2) - m
+            cos_d = np.cos(2 * math.pi * (np.arange(qw) + shift) / qw)
+            kernel = np.maximum(
+                np.sin(theta_n)[:, None, None] * np.sin(theta_w)[None, :, None] * cos_d
+                + np.cos(theta_n)[:, None, None] * np.cos(theta_w)[None, :, None],
+                0.0,
+            )  # (rows, qh, qw)
+            # per frequency f: (rows x qh) @ (qh x 3), the sum over the rows of cells
+            k_f = np.fft.rfft(kernel, axis=-1).transpose(2, 0, 1)  # (f, rows, qh)
+            l_f = np.fft.rfft(lw, axis=1).transpose(1, 0, 2)  # (f, qh, 3)
+            spectrum = np.matmul(k_f, l_f).transpose(1, 0, 2)  # (rows, f, 3)
+            out = np.fft.irfft(spectrum, n=qw, axis=1)[:, ::ratio]  # (rows, cols, 3)
+            self._irradiance = np.ascontiguousarray(out, dtype=np.float32)
         return self._irradiance
 
 
