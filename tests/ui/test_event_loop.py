@@ -1,15 +1,21 @@
-"""The event loop never waits long (issue 23): an environment accumulation of a measured model
+"""The event loop never waits long (issue 23): an environment accumulation of a costly model
 is rendered in slices the event loop turns between, a camera drag stops it until it ends, and
-a shader compile (which must hold the GL context) shows a busy cursor and a status message."""
+a shader compile (which must hold the GL context) shows a busy cursor and a status message.
+
+The costly model is a plugin (:data:`COSTLY`): a diffuse term whose GLSL loops
+:data:`LOOP` times per evaluation, so that a whole frame of 4 samples per pixel takes seconds
+on llvmpipe, as a measured material's does, while it compiles in a fraction of a second
+(a measured material's variants take ~17 s each cold). It goes the same way through the
+accumulation (a Monte Carlo environment: not Lambert's term)."""
 
 from __future__ import annotations
 
+import textwrap
 import time
 
 import pytest
 from qtpy import QtCore, QtWidgets
 
-from vislight.app.materials import show_measured
 from vislight.scene.environment import Environment
 
 pytestmark = pytest.mark.gpu
@@ -40,21 +46,56 @@ class Heartbeat:
         return max(self.gaps)
 
 
-def _measured_under_sky(make_main_window, qtbot):
-    win = make_main_window((560, 380))  # small views: cheap passes
-    show_measured(win.model, "left", "gold-metallic-paint")
-    show_measured(win.model, "right", "gold-metallic-paint")
+#: Iterations of the costly model's loop per evaluation (a 4 spp frame of the test's view: a
+#: few seconds here, over the bound of one turn below; a 1 spp pass in slices: about one).
+LOOP = 3000
+
+#: A plugin whose diffuse term costs per sample about what a measured material does.
+COSTLY = textwrap.dedent(f'''
+    import numpy as np
+    from vislight.models import LightingModel
+
+    class Costly(LightingModel):
+        """Lambert's cosine after a {LOOP}-step loop the compiler cannot drop."""
+
+        name = "costly-diffuse"
+        terms = ("diffuse",)
+        glsl = """
+    float vl_diffuse(vec3 n, vec3 l, vec3 v) {{
+      float c = max(dot(n, l), 0.0);
+      float x = c;
+      for (int i = 0; i < {LOOP}; i++) x = fract(x * 1.618 + 0.1);
+      return c + 1e-9 * x;
+    }}
+    """
+
+        def diffuse(self, n, l, v, p):
+            return np.clip((n * l).sum(-1), 0.0, None)
+''')
+
+
+def _costly_under_sky(make_main_window, qtbot, tmp_path):
+    plugins = tmp_path / "plugins"
+    plugins.mkdir()
+    (plugins / "costly.py").write_text(COSTLY)
+    win = make_main_window((560, 380), plugin_dirs=[plugins])  # small views: cheap passes
+    # the right view shows Lambert's term (its exact irradiance: nothing to accumulate), so
+    # the left view's passes run back to back
+    win.model.set_model("left", "costly-diffuse")
+    win.model.set_model("right", "lambert")
     win.model.set_environment(Environment("sky"))
     p = win.progressive.progressive
     # the compiles (views and accumulation renderers) hold the event loop: past them first
-    qtbot.waitUntil(lambda: p.samples("left") >= 1 and p.samples("right") >= 1, timeout=400000)
+    qtbot.waitUntil(lambda: p.samples("left") >= 1, timeout=400000)
+    assert not win.right.scene_view.env_sampled and p.samples("right") == 0
     return win, p
 
 
-def test_accumulating_a_measured_model_under_sky_keeps_the_event_loop_turning(
-    make_main_window, qtbot
+def test_accumulating_a_costly_model_under_sky_keeps_the_event_loop_turning(
+    make_main_window, qtbot, tmp_path
 ):
-    win, p = _measured_under_sky(make_main_window, qtbot)
+    win, p = _costly_under_sky(make_main_window, qtbot, tmp_path)
+    assert win.left.scene_view.env_sampled  # Monte Carlo, in slices
     beat = Heartbeat()
     beat.start()
     first = p.samples("left")
