@@ -335,7 +335,7 @@ HIDPI = textwrap.dedent("""
 
     app = _application()
     win = make_window(user_plugins=False)
-    win.resize(1366, 740)
+    win.resize(1000, 600)  # 2000 x 1200 device pixels: the grabs' cost goes with them
     win.show()
     settle(app)
     t.lit_everywhere_differently(win)
