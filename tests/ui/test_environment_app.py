@@ -55,6 +55,10 @@ def test_accumulation_restarts_on_change_and_converges_to_the_cli_image(make_mai
     m.set_ambient(0.0)
     m.set_environment(Environment("sky"))
     p = win.progressive.progressive
+    # slices of up to half a second (whole passes soon): this test is about what the passes
+    # add up to, which the slicing does not change (tests/ui/test_event_loop.py: the event
+    # loop between slices); a loaded machine's fixed cost per slice then stays a small part
+    p.slice_seconds = 0.5
     assert p.active
     first = wait_samples(win, qtbot, "left", 16)
     assert "spp" in win.progressive.label.text()
