@@ -6,6 +6,8 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 OUT    ?= out
+# pytest workers (pytest-xdist): one per core; `make test JOBS=0` runs the suite in one process.
+JOBS   ?= auto
 
 .PHONY: run test sysdeps assets clean
 
@@ -23,7 +25,7 @@ test: sysdeps $(STAMP)
 	$(BIN)/ruff check vislight tests scripts benchmarks examples
 	$(BIN)/ruff format --check vislight tests scripts benchmarks examples
 	$(BIN)/lint-imports
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n $(JOBS) --dist worksteal
 
 sysdeps:
 	@sh scripts/sysdeps.sh

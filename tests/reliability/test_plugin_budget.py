@@ -213,7 +213,7 @@ def test_plugin_timeout_option_is_checked(plugin_cli):
 def test_plugin_code_restores_what_it_changes():
     limit, exit_, stdout = os.sys.getrecursionlimit(), os._exit, os.sys.stdout
     with pytest.raises(guard.PluginExit, match=r"called os._exit\(4\)"), plugin_code(5):
-        os.sys.setrecursionlimit(50)
+        os.sys.setrecursionlimit(limit + 1000)  # (a low one breaks the pytest-xdist worker)
         assert os.sys.stdout is os.sys.stderr
         os._exit(4)
     assert (os.sys.getrecursionlimit(), os._exit, os.sys.stdout) == (limit, exit_, stdout)
