@@ -4,36 +4,21 @@ quadrature: ``(1/pi) sum L(w) max(n.w, 0) sin(theta) dtheta dphi``, normal by no
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
 from vislight.render.environment_map import (
-    IRRADIANCE_QUADRATURE_WIDTH,
     IRRADIANCE_ROWS,
     EnvironmentMap,
     directions,
-    lat_long,
 )
 
 
 def direct_sum(m: EnvironmentMap, normals: np.ndarray) -> np.ndarray:
     """The quadrature summed cell by cell for ``normals`` (N, 3): no symmetry used."""
-    img = m.radiance.astype(np.float64)
-    h, w, _ = img.shape
-    while w > IRRADIANCE_QUADRATURE_WIDTH and w % 2 == 0 and h % 2 == 0 and h > 4:
-        img = 0.25 * (img[0::2, 0::2] + img[1::2, 0::2] + img[0::2, 1::2] + img[1::2, 1::2])
-        h, w = h // 2, w // 2
-    qw, qh = IRRADIANCE_QUADRATURE_WIDTH, IRRADIANCE_QUADRATURE_WIDTH // 2
-    u = (np.arange(qw) + 0.5) / qw
-    v = (np.arange(qh) + 0.5) / qh
-    d = directions(u[None, :], v[:, None])
-    radiance = EnvironmentMap._bilinear(img, *lat_long(d)).reshape(-1, 3)
-    wt = np.broadcast_to((np.sin(v * math.pi) * (math.pi / qh) * (2 * math.pi / qw))[:, None],
-                         (qh, qw)).reshape(-1)  # fmt: skip
+    d, lw = m.irradiance_quadrature()
     cos = np.maximum(normals @ d.reshape(-1, 3).T, 0.0)
-    return cos @ (radiance * wt[:, None] / math.pi)
+    return cos @ lw.reshape(-1, 3)
 
 
 @pytest.mark.parametrize("shape", [(256, 512), (48, 96)])  # box-filtered first; read as it is

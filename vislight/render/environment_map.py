@@ -343,6 +343,24 @@ class EnvironmentMap:
         bottom = img[j0 + 1, i0] * (1 - fx) + img[j0 + 1, i1] * fx
         return top * (1 - fy) + bottom * fy
 
+    def irradiance_quadrature(self) -> tuple[np.ndarray, np.ndarray]:
+        """The cells :meth:`irradiance` sums: their directions and ``L(w) sin(theta) dtheta
+        dphi / pi`` there (``qh x qw x 3`` each, :data:`IRRADIANCE_QUADRATURE_WIDTH` columns),
+        the radiance Mitsuba's bilinear one of the map box-filtered to at most that many
+        columns (the irradiance of a normal ``n`` is ``sum max(n.w, 0) * weight``)."""
+        img = self.radiance.astype(np.float64)
+        h, w, _ = img.shape
+        while w > IRRADIANCE_QUADRATURE_WIDTH and w % 2 == 0 and h % 2 == 0 and h > 4:
+            img = 0.25 * (img[0::2, 0::2] + img[1::2, 0::2] + img[0::2, 1::2] + img[1::2, 1::2])
+            h, w = h // 2, w // 2
+        qw, qh = IRRADIANCE_QUADRATURE_WIDTH, IRRADIANCE_QUADRATURE_WIDTH // 2
+        u = (np.arange(qw) + 0.5) / qw
+        v = (np.arange(qh) + 0.5) / qh
+        d = directions(u[None, :], v[:, None])
+        radiance = self._bilinear(img, *lat_long(d))  # (qh, qw, 3)
+        wt = np.sin(v * math.pi) * (math.pi / qh) * (2 * math.pi / qw)
+        return d, radiance * (wt / math.pi)[:, None, None]
+
     def irradiance(self) -> np.ndarray:
         """``(1/pi) * integral of L(w) max(n.w, 0) dw`` for normals ``n`` on a lat-long grid of
         :data:`IRRADIANCE_ROWS` x twice as many (``rows x cols x 3`` float32, laid out and looked up
@@ -357,19 +375,9 @@ class EnvironmentMap:
         ``max(n.w, 0)`` with each row of cells, done by FFT: the very sum over every normal and
         cell (up to float64 rounding), in milliseconds rather than seconds."""
         if self._irradiance is None:
-            img = self.radiance.astype(np.float64)
-            h, w, _ = img.shape
-            while w > IRRADIANCE_QUADRATURE_WIDTH and w % 2 == 0 and h % 2 == 0 and h > 4:
-                img = 0.25 * (img[0::2, 0::2] + img[1::2, 0::2] + img[0::2, 1::2] + img[1::2, 1::2])
-                h, w = h // 2, w // 2
-            # midpoint rule over a fixed grid of cells, the radiance there as Mitsuba's bilinear
-            qw, qh = IRRADIANCE_QUADRATURE_WIDTH, IRRADIANCE_QUADRATURE_WIDTH // 2
-            u = (np.arange(qw) + 0.5) / qw
+            d, lw = self.irradiance_quadrature()
+            qh, qw = d.shape[:2]
             v = (np.arange(qh) + 0.5) / qh
-            d = directions(u[None, :], v[:, None])
-            radiance = self._bilinear(img, *lat_long(d))  # (qh, qw, 3)
-            wt = np.sin(v * math.pi) * (math.pi / qh) * (2 * math.pi / qw)
-            lw = radiance * (wt / math.pi)[:, None, None]
             rows = IRRADIANCE_ROWS
             cols = 2 * rows
             ratio = qw // cols  # normal column i's azimuth is cell column ratio * i's + shift
