@@ -48,7 +48,7 @@ class Heartbeat:
 
 #: Iterations of the costly model's loop per evaluation (a 4 spp frame of the test's view: a
 #: few seconds here, over the bound of one turn below; a 1 spp pass in slices: about one).
-LOOP = 3000
+LOOP = 12000
 
 #: A plugin whose diffuse term costs per sample about what a measured material does.
 COSTLY = textwrap.dedent(f'''
@@ -99,7 +99,9 @@ def test_accumulating_a_costly_model_under_sky_keeps_the_event_loop_turning(
     beat = Heartbeat()
     beat.start()
     first = p.samples("left")
-    qtbot.waitUntil(lambda: p.samples("left") >= first + 1, timeout=120000)
+    # two passes' ends: the beat covers one whole pass (it may start in the middle of one:
+    # 17 turns seen where the rest of a pass was short)
+    qtbot.waitUntil(lambda: p.samples("left") >= first + 2, timeout=120000)
     longest = beat.stop()
     # main rendered a frame of 4 spp per view in one turn: 23.6 s here on the shared 2 cores
     # (issue 23: 11-16 s for a click). A slice is sized for 40 ms; what is left over it is the
